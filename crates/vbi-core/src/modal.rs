@@ -1,0 +1,391 @@
+//! The modal bridge model: what the bridge FMU integrates and the monolithic modal solver uses.
+//!
+//! With mass-normalised modes `Φ` (ΦᵀMΦ = I) truncated to N₀ modes, the bridge obeys
+//! `q̈ + 2νΩ q̇ + Ω² q = Φᵀ p` (seed eq. 4.14: `C* = 2νΩ`, `K* = Ω²`). Only the mode shapes **at the
+//! track** matter for the interaction: a force `F` at abscissa `x` contributes `φⱼ(x) F` to mode j,
+//! and the rail deflection there is `w(x) = Σⱼ φⱼ(x) qⱼ`.
+//!
+//! A [`ModalModel`] holds stations along the track (x, φ at each station, optionally the slopes
+//! dφ/dx). Between stations the shape is interpolated with cubic Hermite functions when slopes are
+//! given (exact for a beam FE model whose nodes are the stations) or linearly otherwise (a 3D model's
+//! track nodes). Outside `[x_first, x_last]` the track is on rigid ground: φ = 0.
+//! Output points carry their own shape values (they may be off the track, e.g. a truss member).
+//!
+//! ## File format (`*.modal.csv`, text, `#` starts a comment)
+//! ```text
+//! vbi-modal,1
+//! name,<text>
+//! interpolation,hermite            # or linear
+//! frequency_hz,f1,f2,...,fN        # N modes
+//! damping_ratio,z1,...,zN
+//! station,x,phi1..phiN[,dphi1..dphiN]   # one per station, x strictly increasing (m);
+//!                                        # the slopes are required with hermite, absent with linear
+//! point,<name>,phi1..phiN          # output points (optional, names unique)
+//! ```
+//! Mode shapes are in m/√kg (mass-normalised). Every error names the file, the line and the field.
+use crate::beam::BeamModel;
+use crate::damping::Rayleigh;
+use crate::eigen;
+use crate::error::{damping_ratio, invalid, positive, CoreError, Result};
+use crate::shape;
+
+/// Interpolation of the mode shapes between stations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Cubic Hermite (needs slopes).
+    Hermite,
+    /// Piecewise linear.
+    Linear,
+}
+
+/// An output point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputPoint {
+    /// Name, used in variable names (`point[<name>].w`).
+    pub name: String,
+    /// φⱼ at the point.
+    pub phi: Vec<f64>,
+}
+
+/// A modal bridge model (see module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalModel {
+    /// Descriptive name.
+    pub name: String,
+    /// Ω (rad/s).
+    pub omega: Vec<f64>,
+    /// ν (damping ratios).
+    pub zeta: Vec<f64>,
+    /// Station abscissae (m), strictly increasing.
+    pub stations: Vec<f64>,
+    /// φ at stations: `phi[station][mode]`.
+    pub phi: Vec<Vec<f64>>,
+    /// dφ/dx at stations (Hermite only).
+    pub slope: Option<Vec<Vec<f64>>>,
+    /// Output points.
+    pub points: Vec<OutputPoint>,
+}
+
+/// How the modal damping ratios of a beam-derived model are set.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModalDamping {
+    /// The same ratio for every mode.
+    Constant(f64),
+    /// One ratio per retained mode.
+    PerMode(Vec<f64>),
+    /// Rayleigh damping with `ratio` at the first and at the last frequency of the full FE model
+    /// (the seed's choice), expressed per mode as `ν(ω) = a₀/2ω + a₁ω/2`.
+    RayleighFirstLast(f64),
+}
+
+impl ModalModel {
+    /// Number of modes.
+    pub fn n_modes(&self) -> usize {
+        self.omega.len()
+    }
+
+    /// First and last station (m).
+    pub fn track_range(&self) -> (f64, f64) {
+        (self.stations[0], *self.stations.last().expect("validated: >= 2 stations"))
+    }
+
+    /// Interpolation in use.
+    pub fn interpolation(&self) -> Interpolation {
+        if self.slope.is_some() {
+            Interpolation::Hermite
+        } else {
+            Interpolation::Linear
+        }
+    }
+
+    /// φⱼ(x) for all modes into `out`; returns false (and zeros) when x is off the track.
+    pub fn shape_at(&self, x: f64, out: &mut [f64]) -> bool {
+        let n = self.n_modes();
+        match shape::locate(&self.stations, x) {
+            None => {
+                out[..n].iter_mut().for_each(|v| *v = 0.0);
+                false
+            }
+            Some((e, xi, l)) => {
+                let (a, b) = (&self.phi[e], &self.phi[e + 1]);
+                match &self.slope {
+                    Some(s) => {
+                        let h = shape::hermite(xi, l);
+                        let (sa, sb) = (&s[e], &s[e + 1]);
+                        for j in 0..n {
+                            out[j] = h[0] * a[j] + h[1] * sa[j] + h[2] * b[j] + h[3] * sb[j];
+                        }
+                    }
+                    None => {
+                        for j in 0..n {
+                            out[j] = (1.0 - xi) * a[j] + xi * b[j];
+                        }
+                    }
+                }
+                true
+            }
+        }
+    }
+
+    /// Validate sizes and values.
+    pub fn validate(&self, file: &str) -> Result<()> {
+        let err = |field: &str, reason: String| CoreError::File { file: file.into(), line: 0, field: field.into(), reason };
+        let n = self.n_modes();
+        if n == 0 {
+            return Err(err("frequency_hz", "at least one mode is required".into()));
+        }
+        if self.zeta.len() != n {
+            return Err(err("damping_ratio", format!("{} values for {} modes", self.zeta.len(), n)));
+        }
+        for (j, w) in self.omega.iter().enumerate() {
+            positive(&format!("frequency_hz[{}]", j + 1), *w).map_err(|e| err("frequency_hz", e.to_string()))?;
+        }
+        for (j, z) in self.zeta.iter().enumerate() {
+            damping_ratio(&format!("damping_ratio[{}]", j + 1), *z).map_err(|e| err("damping_ratio", e.to_string()))?;
+        }
+        if self.stations.len() < 2 {
+            return Err(err("station", "at least two stations are required".into()));
+        }
+        if self.phi.len() != self.stations.len() || self.phi.iter().any(|r| r.len() != n) {
+            return Err(err("station", "each station needs one value per mode".into()));
+        }
+        for w in self.stations.windows(2) {
+            if !(w[1] > w[0]) {
+                return Err(err("station", format!("x must increase strictly ({} then {})", w[0], w[1])));
+            }
+        }
+        Ok(())
+    }
+
+    /// Build from a beam model: all modes computed, the first `n_modes` kept; stations = nodes,
+    /// with slopes (Hermite); a `midspan` output point (the deflection at L/2).
+    pub fn from_beam(name: &str, beam: &BeamModel, n_modes: usize, damping: &ModalDamping) -> Result<Self> {
+        let asm = beam.assemble()?;
+        let w_dofs: Vec<usize> = (0..beam.n_nodes()).filter_map(|i| asm.w_dof(i)).collect();
+        let all = eigen::modes(&asm.k, &asm.m, &w_dofs)?;
+        if n_modes == 0 || n_modes > all.len() {
+            return Err(invalid("modes", n_modes, format!("must be in 1..={}", all.len())));
+        }
+        let zeta: Vec<f64> = match damping {
+            ModalDamping::Constant(z) => {
+                damping_ratio("damping", *z)?;
+                vec![*z; n_modes]
+            }
+            ModalDamping::PerMode(v) => {
+                if v.len() != n_modes {
+                    return Err(invalid("damping", format!("{} ratios", v.len()), format!("need {n_modes}")));
+                }
+                for z in v {
+                    damping_ratio("damping", *z)?;
+                }
+                v.clone()
+            }
+            ModalDamping::RayleighFirstLast(z) => {
+                let r = Rayleigh::from_pairs(all.omega[0], *z, *all.omega.last().expect("non-empty"), *z)?;
+                all.omega[..n_modes].iter().map(|w| r.ratio(*w)).collect()
+            }
+        };
+        let modes = all.truncate(n_modes);
+        let nodes = asm.node_x.clone();
+        let mut phi = Vec::with_capacity(nodes.len());
+        let mut slope = Vec::with_capacity(nodes.len());
+        for i in 0..nodes.len() {
+            let wv = asm.w_dof(i).map(|r| modes.shapes.row(r).iter().copied().collect()).unwrap_or_else(|| vec![0.0; n_modes]);
+            let tv = asm.theta_dof(i).map(|r| modes.shapes.row(r).iter().copied().collect()).unwrap_or_else(|| vec![0.0; n_modes]);
+            phi.push(wv);
+            slope.push(tv);
+        }
+        let mut m = ModalModel { name: name.into(), omega: modes.omega.clone(), zeta, stations: nodes, phi, slope: Some(slope), points: vec![] };
+        let mut mid = vec![0.0; n_modes];
+        let (a, b) = m.track_range();
+        m.shape_at(0.5 * (a + b), &mut mid);
+        m.points.push(OutputPoint { name: "midspan".into(), phi: mid });
+        Ok(m)
+    }
+
+    /// Serialise to the text format.
+    pub fn to_text(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let join = |v: &[f64]| v.iter().map(|x| format!("{x:.17e}")).collect::<Vec<_>>().join(",");
+        let _ = writeln!(s, "vbi-modal,1");
+        let _ = writeln!(s, "name,{}", self.name.replace(',', ";"));
+        let _ = writeln!(s, "interpolation,{}", if self.slope.is_some() { "hermite" } else { "linear" });
+        let f: Vec<f64> = self.omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
+        let _ = writeln!(s, "frequency_hz,{}", join(&f));
+        let _ = writeln!(s, "damping_ratio,{}", join(&self.zeta));
+        for (i, x) in self.stations.iter().enumerate() {
+            let mut row = vec![*x];
+            row.extend(&self.phi[i]);
+            if let Some(sl) = &self.slope {
+                row.extend(&sl[i]);
+            }
+            let _ = writeln!(s, "station,{}", join(&row));
+        }
+        for p in &self.points {
+            let _ = writeln!(s, "point,{},{}", p.name, join(&p.phi));
+        }
+        s
+    }
+
+    /// Parse the text format; `file` names the source in error messages.
+    pub fn parse(text: &str, file: &str) -> Result<Self> {
+        let ferr = |line: usize, field: &str, reason: String| CoreError::File { file: file.into(), line, field: field.into(), reason };
+        let num = |line: usize, field: &str, s: &str| -> Result<f64> {
+            let v: f64 = s.trim().parse().map_err(|_| ferr(line, field, format!("'{}' is not a number", s.trim())))?;
+            if !v.is_finite() {
+                return Err(ferr(line, field, format!("{v} is not finite")));
+            }
+            Ok(v)
+        };
+        let mut header = false;
+        let mut name = String::from("modal model");
+        let mut interp: Option<Interpolation> = None;
+        let mut freq: Option<Vec<f64>> = None;
+        let mut zeta: Option<Vec<f64>> = None;
+        let mut stations = Vec::new();
+        let mut phi = Vec::new();
+        let mut slope = Vec::new();
+        let mut points: Vec<OutputPoint> = Vec::new();
+        for (i, raw) in text.lines().enumerate() {
+            let ln = i + 1;
+            let line = raw.split('#').next().unwrap_or("").trim();
+            if line.is_empty() {
+                continue;
+            }
+            let cols: Vec<&str> = line.split(',').map(|c| c.trim()).collect();
+            if !header {
+                if cols.first() != Some(&"vbi-modal") || cols.get(1) != Some(&"1") {
+                    return Err(ferr(ln, "format", format!("expected 'vbi-modal,1' as the first line, found '{line}'")));
+                }
+                header = true;
+                continue;
+            }
+            let key = cols[0];
+            match key {
+                "name" => name = cols[1..].join(","),
+                "interpolation" => {
+                    interp = Some(match cols.get(1).copied() {
+                        Some("hermite") => Interpolation::Hermite,
+                        Some("linear") => Interpolation::Linear,
+                        other => return Err(ferr(ln, "interpolation", format!("'{}' is not 'hermite' or 'linear'", other.unwrap_or("")))),
+                    })
+                }
+                "frequency_hz" => {
+                    let v = cols[1..].iter().enumerate().map(|(j, c)| num(ln, &format!("frequency_hz[{}]", j + 1), c)).collect::<Result<Vec<_>>>()?;
+                    for (j, f) in v.iter().enumerate() {
+                        if *f <= 0.0 {
+                            return Err(ferr(ln, &format!("frequency_hz[{}]", j + 1), format!("{f} must be > 0")));
+                        }
+                    }
+                    if v.is_empty() {
+                        return Err(ferr(ln, "frequency_hz", "no values".into()));
+                    }
+                    freq = Some(v);
+                }
+                "damping_ratio" => {
+                    let v = cols[1..].iter().enumerate().map(|(j, c)| num(ln, &format!("damping_ratio[{}]", j + 1), c)).collect::<Result<Vec<_>>>()?;
+                    for (j, z) in v.iter().enumerate() {
+                        if !(0.0..1.0).contains(z) {
+                            return Err(ferr(ln, &format!("damping_ratio[{}]", j + 1), format!("{z} must be in [0, 1)")));
+                        }
+                    }
+                    zeta = Some(v);
+                }
+                "station" | "point" => {
+                    let n = freq.as_ref().map(|f| f.len()).ok_or_else(|| ferr(ln, key, "frequency_hz must come before stations and points".into()))?;
+                    if key == "station" {
+                        let it = interp.ok_or_else(|| ferr(ln, "interpolation", "interpolation must be given before stations".into()))?;
+                        let need = 1 + if it == Interpolation::Hermite { 2 * n } else { n };
+                        if cols.len() - 1 != need {
+                            return Err(ferr(ln, "station", format!("{} values, expected {need} (x, {n} shapes{})", cols.len() - 1, if it == Interpolation::Hermite { format!(", {n} slopes") } else { String::new() })));
+                        }
+                        let x = num(ln, "station.x", cols[1])?;
+                        if let Some(last) = stations.last() {
+                            if x <= *last {
+                                return Err(ferr(ln, "station.x", format!("{x} does not increase (previous station at {last})")));
+                            }
+                        }
+                        stations.push(x);
+                        phi.push(cols[2..2 + n].iter().enumerate().map(|(j, c)| num(ln, &format!("phi[{}]", j + 1), c)).collect::<Result<Vec<_>>>()?);
+                        if it == Interpolation::Hermite {
+                            slope.push(cols[2 + n..].iter().enumerate().map(|(j, c)| num(ln, &format!("dphi[{}]", j + 1), c)).collect::<Result<Vec<_>>>()?);
+                        }
+                    } else {
+                        if cols.len() != 2 + n {
+                            return Err(ferr(ln, "point", format!("{} columns, expected name and {n} shape values", cols.len() - 1)));
+                        }
+                        let pname = cols[1].to_string();
+                        if pname.is_empty() || !pname.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+                            return Err(ferr(ln, "point.name", format!("'{pname}' must be non-empty ASCII letters, digits or '_'")));
+                        }
+                        if points.iter().any(|p| p.name == pname) {
+                            return Err(ferr(ln, "point.name", format!("duplicate point '{pname}'")));
+                        }
+                        let v = cols[2..].iter().enumerate().map(|(j, c)| num(ln, &format!("point.phi[{}]", j + 1), c)).collect::<Result<Vec<_>>>()?;
+                        points.push(OutputPoint { name: pname, phi: v });
+                    }
+                }
+                other => return Err(ferr(ln, "row", format!("unknown row kind '{other}'"))),
+            }
+        }
+        if !header {
+            return Err(ferr(0, "format", "empty file".into()));
+        }
+        let freq = freq.ok_or_else(|| ferr(0, "frequency_hz", "missing".into()))?;
+        let zeta = zeta.ok_or_else(|| ferr(0, "damping_ratio", "missing".into()))?;
+        let m = ModalModel {
+            name,
+            omega: freq.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect(),
+            zeta,
+            stations,
+            phi,
+            slope: if interp == Some(Interpolation::Hermite) { Some(slope) } else { None },
+            points,
+        };
+        m.validate(file)?;
+        Ok(m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn text_round_trip_is_exact() {
+        let b = BeamModel::simply_supported(30.0, 10, 2e10, 5000.0).unwrap();
+        let m = ModalModel::from_beam("t", &b, 4, &ModalDamping::RayleighFirstLast(0.02)).unwrap();
+        let back = ModalModel::parse(&m.to_text(), "mem").unwrap();
+        assert_eq!(m, back);
+    }
+
+    #[test]
+    fn errors_name_line_and_field() {
+        let bad = "vbi-modal,1\ninterpolation,linear\nfrequency_hz,3.0\ndamping_ratio,0.02\nstation,0,0\nstation,-1,0.1\n";
+        let e = ModalModel::parse(bad, "b.modal.csv").unwrap_err().to_string();
+        assert!(e.contains("b.modal.csv:6") && e.contains("station.x"), "{e}");
+        let bad = "vbi-modal,1\ninterpolation,linear\nfrequency_hz,3.0\ndamping_ratio,1.5\n";
+        let e = ModalModel::parse(bad, "b").unwrap_err().to_string();
+        assert!(e.contains("b:4") && e.contains("damping_ratio[1]"), "{e}");
+        let bad = "vbi-modal,1\ninterpolation,linear\nfrequency_hz,abc\n";
+        assert!(ModalModel::parse(bad, "b").unwrap_err().to_string().contains("b:3"));
+        assert!(ModalModel::parse("", "b").is_err());
+    }
+
+    #[test]
+    fn hermite_interpolation_reproduces_beam_mode() {
+        // first mode of a simply supported beam ≈ sin(πx/L) scaled; interpolated shape is smooth
+        let b = BeamModel::simply_supported(20.0, 8, 1e10, 3000.0).unwrap();
+        let m = ModalModel::from_beam("t", &b, 1, &ModalDamping::Constant(0.01)).unwrap();
+        let mut v = [0.0];
+        m.shape_at(10.0, &mut v);
+        let amp = v[0];
+        for x in [1.3, 4.4, 7.9, 13.1] {
+            m.shape_at(x, &mut v);
+            let s = (std::f64::consts::PI * x / 20.0).sin() * amp;
+            assert!((v[0] - s).abs() < 2e-3 * amp, "x={x}: {} vs {s}", v[0]);
+        }
+        assert!(!m.shape_at(-0.5, &mut v) && v[0] == 0.0);
+    }
+}

@@ -1,0 +1,503 @@
+//! Vehicle models: every model is a builder ([`VehicleModel`]) of one [`LinearVehicle`] per train.
+//!
+//! ## Formulation (common to all models)
+//! * Vertical, positive **downward**; displacements `u` of the vehicle DOFs (bodies, bogies) are
+//!   measured from the static equilibrium on a rigid straight rail.
+//! * Wheelsets follow the rail (no loss of contact): the wheelset under axle i moves with the rail,
+//!   `z_w,i = zᵢ`, `ż_w,i = vzᵢ`, `z̈_w,i = azᵢ`, where `zᵢ, vzᵢ, azᵢ` are the rail's displacement,
+//!   velocity and acceleration at the contact point (velocity and acceleration are the bridge's
+//!   nodal/modal ones interpolated at xᵢ, as in the seed §4.4: convective terms v·∂/∂x neglected).
+//! * Each contact i has springs `s` (stiffness `kₛ`, damping `cₛ`) from a vehicle point `gₛᵀu` (a
+//!   linear combination of DOFs, e.g. a bogie's bounce, or a body's bounce ± a·pitch) to the
+//!   wheelset. The force on the rail, positive downward, is
+//!
+//!   `Fᵢ = Qᵢ − m_w,i azᵢ + Σₛ [kₛ (gₛᵀu − zᵢ) + cₛ (gₛᵀu̇ − vzᵢ)]`
+//!
+//!   (static axle load `Qᵢ` applied directly; wheel inertia included; seed eq. 4.15).
+//! * The vehicle DOFs obey `M ü + C u̇ + K u = Σᵢ Σₛ gₛ (kₛ zᵢ + cₛ vzᵢ)`, where `K` and `C`
+//!   contain the contact springs' `kₛ gₛgₛᵀ` and the internal springs. `M` is diagonal.
+//!   Every internal spring between points `a` and `b` adds `k (gₐ − g_b)(gₐ − g_b)ᵀ`: `K` and `C`
+//!   are symmetric positive semi-definite by construction.
+//!
+//! ## Models
+//! * [`MovingLoad`]: no DOFs, `Fᵢ = Qᵢ`.
+//! * [`SprungMass`]: per axle one mass `Qᵢ/g − m_w` on a single spring, the series combination of the
+//!   primary (per axle) and the axle's share of the secondary stage; unsprung wheel mass `m_w`.
+//! * [`TwoDof`]: per vehicle one rigid body with bounce and pitch, carrying the bogie masses, on the
+//!   same series springs at each axle. Pitch inertia `I = m r²`, with the radius of gyration of the
+//!   ETR500Y body (Table 8.1: r² = I_y2/M₂).
+//! * [`ThreeDof`] (seed §4.2, Fig. 4.1c, eqs. 4.2–4.8): per vehicle a body (bounce) resting on its
+//!   bogies (bounce) through the secondary stage, each bogie on its wheelsets through the primary
+//!   stage. Generalised: a bogie has 2 or 3 axles (`n·K_V + K_VV` on the bogie diagonal); a lone
+//!   wheelset (two-axle wagons) is hung from the body by the primary stage alone; a shared
+//!   (articulation) bogie carries two bodies, each through half its secondary stage. For a 4-axle
+//!   car this is exactly eq. 4.3: bogie `2K_V + K_VV`, body `2K_VV`, coupling `−K_VV`.
+//!
+//! Body mass: when the train gives it (ETR500Y) it is used; otherwise it is the vehicle's share of
+//! `ΣQ/g` less its bogies and wheelsets, so that the static axle loads and the masses agree.
+//! Suspension data (seed Table 7.2, per axle / per bogie): locomotive data for locomotives and for
+//! every freight wagon, passenger-car data for coaches.
+use crate::error::{invalid, Result};
+use crate::train::{Train, VehicleRole};
+use crate::G;
+use nalgebra::DMatrix;
+
+/// Suspension and mass data of one vehicle class (seed Table 7.2: per axle / per bogie).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SuspensionData {
+    /// Bogie mass M₁ (kg).
+    pub bogie_mass: f64,
+    /// Wheelset mass M_W (kg).
+    pub wheel_mass: f64,
+    /// Primary vertical stiffness K_V per axle (N/m).
+    pub kp: f64,
+    /// Primary vertical damping C_V per axle (N·s/m).
+    pub cp: f64,
+    /// Secondary vertical stiffness K_VV per bogie (N/m).
+    pub ks: f64,
+    /// Secondary vertical damping C_VV per bogie (N·s/m).
+    pub cs: f64,
+    /// Body pitch radius of gyration squared (m²), used by [`TwoDof`].
+    pub pitch_gyration_sq: f64,
+}
+
+impl SuspensionData {
+    /// ETR500Y locomotive (Table 7.2; r² from Table 8.1).
+    pub const ETR500Y_LOCOMOTIVE: Self = Self { bogie_mass: 3896.0, wheel_mass: 2059.0, kp: 1_792_200.0, cp: 15_250.0, ks: 472_060.0, cs: 36_250.0, pitch_gyration_sq: 1_643_086.0 / 55_976.0 };
+    /// ETR500Y passenger car.
+    pub const ETR500Y_CAR: Self = Self { bogie_mass: 2760.0, wheel_mass: 1583.0, kp: 808_740.0, cp: 7_500.0, ks: 180_554.0, cs: 16_250.0, pitch_gyration_sq: 1_821_521.0 / 34_231.0 };
+
+    /// Scale stiffness and damping (the seed's "doubled suspension" case uses 2).
+    pub fn scaled(mut self, factor: f64) -> Self {
+        self.kp *= factor;
+        self.cp *= factor;
+        self.ks *= factor;
+        self.cs *= factor;
+        self
+    }
+
+    fn validate(&self, what: &str) -> Result<()> {
+        for (f, v) in [("bogie_mass", self.bogie_mass), ("wheel_mass", self.wheel_mass), ("kp", self.kp), ("cp", self.cp), ("ks", self.ks), ("cs", self.cs), ("pitch_gyration_sq", self.pitch_gyration_sq)] {
+            crate::error::non_negative(&format!("{what}.{f}"), v)?;
+        }
+        Ok(())
+    }
+}
+
+/// Suspension data for a whole train, by vehicle role.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Suspensions {
+    /// For locomotives and freight wagons.
+    pub locomotive: SuspensionData,
+    /// For passenger cars.
+    pub car: SuspensionData,
+}
+
+impl Default for Suspensions {
+    fn default() -> Self {
+        Self { locomotive: SuspensionData::ETR500Y_LOCOMOTIVE, car: SuspensionData::ETR500Y_CAR }
+    }
+}
+
+impl Suspensions {
+    /// Data for a role (seed §7.3 rule).
+    pub fn for_role(&self, r: VehicleRole) -> &SuspensionData {
+        match r {
+            VehicleRole::Locomotive | VehicleRole::FreightWagon => &self.locomotive,
+            VehicleRole::PassengerCar => &self.car,
+        }
+    }
+
+    /// Both scaled (stiffness and damping).
+    pub fn scaled(&self, f: f64) -> Self {
+        Self { locomotive: self.locomotive.scaled(f), car: self.car.scaled(f) }
+    }
+}
+
+/// A spring from a vehicle point `gᵀu` to a contact's wheelset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactSpring {
+    /// Point as sparse combination of DOFs.
+    pub g: Vec<(usize, f64)>,
+    /// Stiffness (N/m).
+    pub k: f64,
+    /// Damping (N·s/m).
+    pub c: f64,
+}
+
+/// One wheel–rail contact (one axle).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contact {
+    /// Offset behind the first axle (m): xᵢ = x₁ − offset.
+    pub offset: f64,
+    /// Static axle load Qᵢ (N).
+    pub static_load: f64,
+    /// Wheelset (unsprung) mass (kg).
+    pub wheel_mass: f64,
+    /// Suspension springs acting on this wheelset.
+    pub springs: Vec<ContactSpring>,
+}
+
+/// The assembled linear vehicle system of a whole train (see module docs).
+#[derive(Debug, Clone)]
+pub struct LinearVehicle {
+    /// Model name.
+    pub model: String,
+    /// Mass matrix (diagonal).
+    pub m: DMatrix<f64>,
+    /// Damping matrix.
+    pub c: DMatrix<f64>,
+    /// Stiffness matrix.
+    pub k: DMatrix<f64>,
+    /// DOF names (e.g. `car[2].body`, `car[2].bogie[1]`).
+    pub dof_names: Vec<String>,
+    /// Contacts in running order.
+    pub contacts: Vec<Contact>,
+    /// For each vehicle, the DOF of its body bounce (if the model has one).
+    pub body_dofs: Vec<Option<usize>>,
+}
+
+impl LinearVehicle {
+    /// Number of DOFs.
+    pub fn n_dof(&self) -> usize {
+        self.m.nrows()
+    }
+
+    /// True when there are no DOFs and no wheel inertia (pure moving loads).
+    pub fn is_moving_load(&self) -> bool {
+        self.n_dof() == 0 && self.contacts.iter().all(|c| c.wheel_mass == 0.0 && c.springs.is_empty())
+    }
+
+    /// Right-hand side `Σ gₛ (kₛ zᵢ + cₛ vzᵢ)` into `p`.
+    pub fn rhs(&self, z: &[f64], vz: &[f64], p: &mut [f64]) {
+        p.iter_mut().for_each(|v| *v = 0.0);
+        for (i, c) in self.contacts.iter().enumerate() {
+            for s in &c.springs {
+                let f = s.k * z[i] + s.c * vz[i];
+                for &(d, w) in &s.g {
+                    p[d] += w * f;
+                }
+            }
+        }
+    }
+
+    /// Contact force on the rail of contact i (see module docs).
+    pub fn contact_force(&self, i: usize, u: &[f64], ud: &[f64], z: f64, vz: f64, az: f64) -> f64 {
+        let c = &self.contacts[i];
+        let mut f = c.static_load - c.wheel_mass * az;
+        for s in &c.springs {
+            let (mut gu, mut gv) = (0.0, 0.0);
+            for &(d, w) in &s.g {
+                gu += w * u[d];
+                gv += w * ud[d];
+            }
+            f += s.k * (gu - z) + s.c * (gv - vz);
+        }
+        f
+    }
+
+    /// The free–free stiffness including the wheelsets as DOFs (vehicle lifted off the rail):
+    /// order `[u; wheelsets]`. Its null space holds the rigid-body modes.
+    pub fn free_free_stiffness(&self) -> DMatrix<f64> {
+        let (n, nc) = (self.n_dof(), self.contacts.len());
+        let mut k = DMatrix::zeros(n + nc, n + nc);
+        k.view_mut((0, 0), (n, n)).copy_from(&self.k);
+        for (i, c) in self.contacts.iter().enumerate() {
+            for s in &c.springs {
+                k[(n + i, n + i)] += s.k;
+                for &(d, w) in &s.g {
+                    k[(d, n + i)] -= s.k * w;
+                    k[(n + i, d)] -= s.k * w;
+                }
+            }
+        }
+        k
+    }
+}
+
+/// A vehicle model: turns a train (geometry, loads) and suspension data into a [`LinearVehicle`].
+pub trait VehicleModel {
+    /// Short name (`moving-load`, `sprung-mass`, `2dof`, `3dof`).
+    fn name(&self) -> &'static str;
+    /// Build the linear system for a whole train.
+    fn build(&self, train: &Train, susp: &Suspensions) -> Result<LinearVehicle>;
+}
+
+/// The model by name.
+pub fn model_by_name(name: &str) -> Result<Box<dyn VehicleModel>> {
+    match name {
+        "moving-load" | "ml" => Ok(Box::new(MovingLoad)),
+        "sprung-mass" | "1dof" => Ok(Box::new(SprungMass)),
+        "2dof" => Ok(Box::new(TwoDof)),
+        "3dof" => Ok(Box::new(ThreeDof)),
+        _ => Err(crate::CoreError::Unknown { kind: "vehicle model".into(), name: name.into(), known: "moving-load, sprung-mass, 2dof, 3dof".into() }),
+    }
+}
+
+/// Moving loads.
+#[derive(Debug, Clone, Copy)]
+pub struct MovingLoad;
+/// Sprung mass per axle.
+#[derive(Debug, Clone, Copy)]
+pub struct SprungMass;
+/// Body bounce + pitch per vehicle.
+#[derive(Debug, Clone, Copy)]
+pub struct TwoDof;
+/// The seed's 3-DOF car, generalised.
+#[derive(Debug, Clone, Copy)]
+pub struct ThreeDof;
+
+struct Builder {
+    mass: Vec<f64>,
+    names: Vec<String>,
+    k: Vec<(Vec<(usize, f64)>, f64, f64)>, // internal springs as (a − b) combination, k, c
+    contacts: Vec<Contact>,
+}
+
+impl Builder {
+    fn new(train: &Train, wheel_mass: impl Fn(usize) -> f64) -> Self {
+        let first = train.axles[0].offset;
+        let contacts = train.axles.iter().enumerate().map(|(i, a)| Contact { offset: a.offset - first, static_load: a.load, wheel_mass: wheel_mass(i), springs: vec![] }).collect();
+        Self { mass: vec![], names: vec![], k: vec![], contacts }
+    }
+    fn dof(&mut self, m: f64, name: String) -> usize {
+        self.mass.push(m);
+        self.names.push(name);
+        self.mass.len() - 1
+    }
+    fn finish(self, model: &str, body_dofs: Vec<Option<usize>>) -> Result<LinearVehicle> {
+        let n = self.mass.len();
+        for (i, m) in self.mass.iter().enumerate() {
+            if !(m.is_finite() && *m > 0.0) {
+                return Err(invalid(format!("mass of {}", self.names[i]), m, "must be > 0 (axle loads too small for the bogie and wheelset masses?)"));
+            }
+        }
+        let mut km = DMatrix::zeros(n, n);
+        let mut cm = DMatrix::zeros(n, n);
+        for (g, k, c) in &self.k {
+            for &(a, wa) in g {
+                for &(b, wb) in g {
+                    km[(a, b)] += k * wa * wb;
+                    cm[(a, b)] += c * wa * wb;
+                }
+            }
+        }
+        for ct in &self.contacts {
+            for s in &ct.springs {
+                for &(a, wa) in &s.g {
+                    for &(b, wb) in &s.g {
+                        km[(a, b)] += s.k * wa * wb;
+                        cm[(a, b)] += s.c * wa * wb;
+                    }
+                }
+            }
+        }
+        Ok(LinearVehicle { model: model.into(), m: DMatrix::from_diagonal(&nalgebra::DVector::from_vec(self.mass)), c: cm, k: km, dof_names: self.names, contacts: self.contacts, body_dofs })
+    }
+}
+
+fn validate(train: &Train, susp: &Suspensions) -> Result<()> {
+    if train.axles.is_empty() {
+        return Err(invalid("train.axles", 0, "a train needs at least one axle"));
+    }
+    susp.locomotive.validate("suspension.locomotive")?;
+    susp.car.validate("suspension.car")
+}
+
+/// Body masses per vehicle (see module docs).
+fn body_masses(train: &Train, susp: &Suspensions) -> Vec<f64> {
+    if let Some(b) = &train.body_mass {
+        return b.clone();
+    }
+    let mut m = train.vehicle_static_mass();
+    for b in train.bogies() {
+        for &v in &b.vehicles {
+            let s = susp.for_role(train.vehicles[v].role);
+            let share = 1.0 / b.vehicles.len() as f64;
+            if !b.is_lone_wheelset() {
+                m[v] -= s.bogie_mass * share;
+            }
+            m[v] -= s.wheel_mass * b.axles.len() as f64 * share;
+        }
+    }
+    m
+}
+
+fn series(a: f64, b: f64) -> f64 {
+    if a == 0.0 || b == 0.0 {
+        0.0
+    } else {
+        a * b / (a + b)
+    }
+}
+
+impl VehicleModel for MovingLoad {
+    fn name(&self) -> &'static str {
+        "moving-load"
+    }
+    fn build(&self, train: &Train, susp: &Suspensions) -> Result<LinearVehicle> {
+        validate(train, susp)?;
+        let b = Builder::new(train, |_| 0.0);
+        let nv = train.vehicles.len();
+        b.finish(self.name(), vec![None; nv])
+    }
+}
+
+/// Per-axle series spring of primary and the axle's share of the secondary stage.
+fn axle_series(train: &Train, susp: &Suspensions) -> Vec<(f64, f64)> {
+    let mut out = vec![(0.0, 0.0); train.axles.len()];
+    for b in train.bogies() {
+        let s = susp.for_role(train.vehicles[b.vehicles[0]].role);
+        let n = b.axles.len() as f64;
+        for &i in &b.axles {
+            out[i] = if b.is_lone_wheelset() { (s.kp, s.cp) } else { (series(s.kp, s.ks / n), series(s.cp, s.cs / n)) };
+        }
+    }
+    out
+}
+
+impl VehicleModel for SprungMass {
+    fn name(&self) -> &'static str {
+        "sprung-mass"
+    }
+    fn build(&self, train: &Train, susp: &Suspensions) -> Result<LinearVehicle> {
+        validate(train, susp)?;
+        let wm: Vec<f64> = train.axles.iter().map(|a| susp.for_role(train.vehicles[a.vehicle].role).wheel_mass).collect();
+        let mut b = Builder::new(train, |i| wm[i]);
+        let sp = axle_series(train, susp);
+        for (i, a) in train.axles.iter().enumerate() {
+            let d = b.dof(a.load / G - wm[i], format!("axle[{}].mass", i + 1));
+            b.contacts[i].springs.push(ContactSpring { g: vec![(d, 1.0)], k: sp[i].0, c: sp[i].1 });
+        }
+        b.finish(self.name(), vec![None; train.vehicles.len()])
+    }
+}
+
+impl VehicleModel for TwoDof {
+    fn name(&self) -> &'static str {
+        "2dof"
+    }
+    fn build(&self, train: &Train, susp: &Suspensions) -> Result<LinearVehicle> {
+        validate(train, susp)?;
+        let wm: Vec<f64> = train.axles.iter().map(|a| susp.for_role(train.vehicles[a.vehicle].role).wheel_mass).collect();
+        let mut b = Builder::new(train, |i| wm[i]);
+        let sp = axle_series(train, susp);
+        let mut bodies = Vec::new();
+        // body + bogie masses: the vehicle's static mass less its wheelsets
+        let mut mass = train.vehicle_static_mass();
+        for bg in train.bogies() {
+            for &v in &bg.vehicles {
+                mass[v] -= wm[bg.axles[0]] * bg.axles.len() as f64 / bg.vehicles.len() as f64;
+            }
+        }
+        for v in 0..train.vehicles.len() {
+            let s = susp.for_role(train.vehicles[v].role);
+            let ax = train.vehicle_axles(v);
+            let xc = ax.iter().map(|&i| train.axles[i].offset).sum::<f64>() / ax.len() as f64;
+            let zb = b.dof(mass[v], format!("car[{}].body", v + 1));
+            let pb = b.dof(mass[v] * s.pitch_gyration_sq, format!("car[{}].pitch", v + 1));
+            bodies.push(Some(zb));
+            // pitch θ positive when the rear end goes down: the point at offset a behind the
+            // centre moves z + a·θ.
+            for &i in &ax {
+                let a = train.axles[i].offset - xc;
+                b.contacts[i].springs.push(ContactSpring { g: vec![(zb, 1.0), (pb, a)], k: sp[i].0, c: sp[i].1 });
+            }
+        }
+        b.finish(self.name(), bodies)
+    }
+}
+
+impl VehicleModel for ThreeDof {
+    fn name(&self) -> &'static str {
+        "3dof"
+    }
+    fn build(&self, train: &Train, susp: &Suspensions) -> Result<LinearVehicle> {
+        validate(train, susp)?;
+        let wm: Vec<f64> = train.axles.iter().map(|a| susp.for_role(train.vehicles[a.vehicle].role).wheel_mass).collect();
+        let mut b = Builder::new(train, |i| wm[i]);
+        let body_m = body_masses(train, susp);
+        let bodies: Vec<usize> = (0..train.vehicles.len()).map(|v| b.dof(body_m[v], format!("car[{}].body", v + 1))).collect();
+        let mut count = vec![0usize; train.vehicles.len()];
+        for bg in train.bogies() {
+            let v0 = bg.vehicles[0];
+            let s = *susp.for_role(train.vehicles[v0].role);
+            if bg.is_lone_wheelset() {
+                let i = bg.axles[0];
+                b.contacts[i].springs.push(ContactSpring { g: vec![(bodies[v0], 1.0)], k: s.kp, c: s.cp });
+                continue;
+            }
+            count[v0] += 1;
+            let d = b.dof(s.bogie_mass, format!("car[{}].bogie[{}]", v0 + 1, count[v0]));
+            for &i in &bg.axles {
+                b.contacts[i].springs.push(ContactSpring { g: vec![(d, 1.0)], k: s.kp, c: s.cp });
+            }
+            let share = 1.0 / bg.vehicles.len() as f64;
+            for &v in &bg.vehicles {
+                b.k.push((vec![(d, 1.0), (bodies[v], -1.0)], s.ks * share, s.cs * share));
+            }
+        }
+        b.finish(self.name(), bodies.into_iter().map(Some).collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sym_psd(a: &DMatrix<f64>) {
+        assert!((a - a.transpose()).amax() <= 1e-9 * a.amax().max(1.0));
+        let e = a.clone().symmetric_eigen();
+        let scale = a.amax().max(1.0);
+        assert!(e.eigenvalues.iter().all(|l| *l >= -1e-9 * scale), "eigenvalues {:?}", e.eigenvalues);
+    }
+
+    #[test]
+    fn three_dof_car_is_eq_4_3() {
+        let t = Train::catalogue("etr500y").unwrap();
+        let v = ThreeDof.build(&t, &Suspensions::default()).unwrap();
+        assert_eq!(v.n_dof(), 30);
+        let (kv, kvv) = (SuspensionData::ETR500Y_LOCOMOTIVE.kp, SuspensionData::ETR500Y_LOCOMOTIVE.ks);
+        // dof 0 = body of car 1; bogies follow the 10 bodies
+        let body = v.body_dofs[0].unwrap();
+        let bogie = v.dof_names.iter().position(|n| n == "car[1].bogie[1]").unwrap();
+        assert!((v.k[(body, body)] - 2.0 * kvv).abs() < 1e-6);
+        assert!((v.k[(bogie, bogie)] - (2.0 * kv + kvv)).abs() < 1e-6);
+        assert!((v.k[(bogie, body)] + kvv).abs() < 1e-6);
+        assert!((v.m[(body, body)] - 55976.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn matrices_symmetric_psd_and_rigid_body_modes() {
+        for name in Train::catalogue_names() {
+            let t = Train::catalogue(&name).unwrap();
+            for model in [&ThreeDof as &dyn VehicleModel, &TwoDof, &SprungMass] {
+                let v = model.build(&t, &Suspensions::default()).unwrap_or_else(|e| panic!("{name}/{}: {e}", model.name()));
+                sym_psd(&v.k);
+                sym_psd(&v.c);
+                assert!(v.m.diagonal().iter().all(|m| *m > 0.0));
+                // lifted off the rail: rigid translation (every DOF and wheelset moves by 1) is free
+                let kf = v.free_free_stiffness();
+                let n = v.n_dof();
+                let ones = nalgebra::DVector::from_fn(kf.nrows(), |i, _| if i < n && v.dof_names[i].ends_with("pitch") { 0.0 } else { 1.0 });
+                assert!((&kf * &ones).amax() < 1e-6 * kf.amax(), "{name}/{}", model.name());
+                sym_psd(&kf);
+                // on the rail: positive definite (grounded through the contact springs)
+                assert!(v.k.clone().cholesky().is_some(), "{name}/{} K not PD on rail", model.name());
+            }
+        }
+    }
+
+    #[test]
+    fn static_axle_loads_on_rigid_rail() {
+        let t = Train::catalogue("ec1-5").unwrap();
+        let v = ThreeDof.build(&t, &Suspensions::default()).unwrap();
+        let z = vec![0.0; v.n_dof()];
+        for i in 0..v.contacts.len() {
+            assert_eq!(v.contact_force(i, &z, &z, 0.0, 0.0, 0.0), t.axles[i].load);
+        }
+        // mass balance: vehicle masses + wheelsets = ΣQ/g
+        let total: f64 = v.m.diagonal().sum() + v.contacts.iter().map(|c| c.wheel_mass).sum::<f64>();
+        assert!((total - t.total_load() / G).abs() < 1e-6 * total);
+    }
+}
