@@ -1,1 +1,306 @@
-//! placeholder
+//! Time-domain solvers: moving loads and the monolithic coupled reference (seed eq. 4.20).
+//!
+//! Both work on a [`Bridge`]: either the FE model in real coordinates ([`FeBridge`]) or the modal
+//! model ([`ModalBridge`], `M = I`, `C = diag 2νΩ`, `K = diag Ω²`). For a unit force at x the bridge
+//! gets the load vector `y(x)` (Hermite nodal loads, or the mode shapes φ(x)), and by reciprocity
+//! the rail deflection there is `yᵀ V_b`.
+//!
+//! ## Monolithic system
+//! With the vehicle formulation of [`crate::vehicle`] and `yᵢ = y(xᵢ(t))`,
+//! ```text
+//!  ⎡M_b + Σ m_w yᵢyᵢᵀ   0 ⎤ ⎡V̈_b⎤   ⎡C_b + Σₛ cₛ yᵢyᵢᵀ   −Σₛ cₛ yᵢgₛᵀ⎤ ⎡V̇_b⎤   ⎡K_b + …   −Σₛ kₛ yᵢgₛᵀ⎤ ⎡V_b⎤   ⎡Σ yᵢQᵢ⎤
+//!  ⎣0                 M_v ⎦ ⎣ ü ⎦ + ⎣−Σₛ cₛ gₛyᵢᵀ          C_v       ⎦ ⎣ u̇ ⎦ + ⎣−Σₛ kₛ gₛyᵢᵀ    K_v     ⎦ ⎣ u ⎦ = ⎣  0   ⎦
+//! ```
+//! — symmetric, time-varying. It is integrated with Newmark in acceleration form (see
+//! [`crate::newmark`]), the matrices evaluated at the end of each step, and solved by Cholesky
+//! every step. The converged partitioned (co-simulation) scheme with end-of-step coupling solves
+//! exactly these equations, which makes this the yardstick for the master.
+//!
+//! Axle i is at `xᵢ(t) = x₀ + v t − offsetᵢ`; off the bridge its rail is rigid (`yᵢ = 0`).
+use crate::beam::AssembledBeam;
+use crate::error::{invalid, positive, CoreError, Result};
+use crate::modal::ModalModel;
+use crate::newmark::{Factor, NewmarkParams};
+use crate::vehicle::LinearVehicle;
+use nalgebra::{DMatrix, DVector};
+
+/// A bridge operator: matrices and load vectors.
+pub trait Bridge {
+    /// Number of DOFs.
+    fn n(&self) -> usize;
+    /// Mass matrix.
+    fn m(&self) -> &DMatrix<f64>;
+    /// Damping matrix.
+    fn c(&self) -> &DMatrix<f64>;
+    /// Stiffness matrix.
+    fn k(&self) -> &DMatrix<f64>;
+    /// Load vector of a unit downward force at x (sparse; empty off the bridge).
+    fn y(&self, x: f64, out: &mut Vec<(usize, f64)>);
+    /// Span endpoints (m).
+    fn range(&self) -> (f64, f64);
+    /// Load vector at the observation point (m): used for the recorded deflection.
+    fn observe(&self, x: f64) -> Vec<(usize, f64)> {
+        let mut v = Vec::new();
+        self.y(x, &mut v);
+        v
+    }
+}
+
+/// The FE bridge in real coordinates.
+#[derive(Debug, Clone)]
+pub struct FeBridge {
+    /// Assembled beam.
+    pub beam: AssembledBeam,
+    /// Damping matrix.
+    pub c: DMatrix<f64>,
+}
+
+impl Bridge for FeBridge {
+    fn n(&self) -> usize {
+        self.beam.n_dof()
+    }
+    fn m(&self) -> &DMatrix<f64> {
+        &self.beam.m
+    }
+    fn c(&self) -> &DMatrix<f64> {
+        &self.c
+    }
+    fn k(&self) -> &DMatrix<f64> {
+        &self.beam.k
+    }
+    fn y(&self, x: f64, out: &mut Vec<(usize, f64)>) {
+        out.clear();
+        out.extend(self.beam.load_vector(x));
+    }
+    fn range(&self) -> (f64, f64) {
+        (0.0, self.beam.span())
+    }
+}
+
+/// The modal bridge.
+#[derive(Debug, Clone)]
+pub struct ModalBridge {
+    /// Model.
+    pub model: ModalModel,
+    m: DMatrix<f64>,
+    c: DMatrix<f64>,
+    k: DMatrix<f64>,
+    buf: std::cell::RefCell<Vec<f64>>,
+}
+
+impl ModalBridge {
+    /// Wrap a modal model.
+    pub fn new(model: ModalModel) -> Self {
+        let n = model.n_modes();
+        let m = DMatrix::identity(n, n);
+        let c = DMatrix::from_fn(n, n, |i, j| if i == j { 2.0 * model.zeta[i] * model.omega[i] } else { 0.0 });
+        let k = DMatrix::from_fn(n, n, |i, j| if i == j { model.omega[i].powi(2) } else { 0.0 });
+        Self { buf: std::cell::RefCell::new(vec![0.0; n]), model, m, c, k }
+    }
+}
+
+impl Bridge for ModalBridge {
+    fn n(&self) -> usize {
+        self.model.n_modes()
+    }
+    fn m(&self) -> &DMatrix<f64> {
+        &self.m
+    }
+    fn c(&self) -> &DMatrix<f64> {
+        &self.c
+    }
+    fn k(&self) -> &DMatrix<f64> {
+        &self.k
+    }
+    fn y(&self, x: f64, out: &mut Vec<(usize, f64)>) {
+        out.clear();
+        let mut b = self.buf.borrow_mut();
+        if self.model.shape_at(x, &mut b) {
+            out.extend(b.iter().copied().enumerate());
+        }
+    }
+    fn range(&self) -> (f64, f64) {
+        self.model.track_range()
+    }
+}
+
+/// Crossing parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crossing {
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Position of the first axle at t = 0 (m); negative = before the bridge.
+    pub x0: f64,
+    /// Time step (s).
+    pub dt: f64,
+    /// End time (s).
+    pub t_end: f64,
+    /// Newmark parameters.
+    pub newmark: NewmarkParams,
+}
+
+impl Crossing {
+    /// A crossing from x₀ until the last axle (at `train_length` behind the first) has left the
+    /// span plus `free_s` seconds of free vibration.
+    pub fn until_clear(speed: f64, x0: f64, dt: f64, span_end: f64, last_offset: f64, free_s: f64) -> Self {
+        let t_end = (span_end + last_offset - x0) / speed + free_s;
+        Self { speed, x0, dt, t_end, newmark: NewmarkParams::default() }
+    }
+
+    fn validate(&self) -> Result<()> {
+        positive("speed", self.speed)?;
+        positive("dt", self.dt)?;
+        positive("t_end", self.t_end)?;
+        if !self.x0.is_finite() {
+            return Err(invalid("x0", self.x0, "must be finite"));
+        }
+        NewmarkParams::new(self.newmark.beta, self.newmark.gamma)?;
+        Ok(())
+    }
+
+    /// Number of steps.
+    pub fn n_steps(&self) -> usize {
+        (self.t_end / self.dt - 1e-9).ceil() as usize
+    }
+}
+
+/// Recorded response.
+#[derive(Debug, Clone, Default)]
+pub struct Response {
+    /// Time (s).
+    pub time: Vec<f64>,
+    /// Deflection at the observation point (m, downward).
+    pub w_obs: Vec<f64>,
+    /// Acceleration at the observation point (m/s²).
+    pub a_obs: Vec<f64>,
+    /// Contact force of every axle per step (N), `force[step][axle]`.
+    pub force: Vec<Vec<f64>>,
+    /// Vehicle DOF displacements per step.
+    pub u: Vec<Vec<f64>>,
+    /// Vehicle DOF accelerations per step.
+    pub ua: Vec<Vec<f64>>,
+    /// Final bridge DOFs (modal coordinates or nodal DOFs).
+    pub bridge_final: Vec<f64>,
+}
+
+impl Response {
+    /// Largest downward deflection at the observation point (m).
+    pub fn max_w(&self) -> f64 {
+        self.w_obs.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+/// Solve the coupled bridge + vehicle system monolithically (see module docs). `x_obs` is the
+/// observation point (m). For pure moving loads the effective matrix is constant and is
+/// factorised once.
+pub fn monolithic(bridge: &dyn Bridge, veh: &LinearVehicle, cr: &Crossing, x_obs: f64) -> Result<Response> {
+    cr.validate()?;
+    let (nb, nv) = (bridge.n(), veh.n_dof());
+    let n = nb + nv;
+    let nc = veh.contacts.len();
+    let (h, beta, gamma) = (cr.dt, cr.newmark.beta, cr.newmark.gamma);
+    let obs = bridge.observe(x_obs);
+    let moving_load = veh.is_moving_load();
+    // constant parts
+    let mut m0 = DMatrix::zeros(n, n);
+    let mut c0 = DMatrix::zeros(n, n);
+    let mut k0 = DMatrix::zeros(n, n);
+    m0.view_mut((0, 0), (nb, nb)).copy_from(bridge.m());
+    c0.view_mut((0, 0), (nb, nb)).copy_from(bridge.c());
+    k0.view_mut((0, 0), (nb, nb)).copy_from(bridge.k());
+    m0.view_mut((nb, nb), (nv, nv)).copy_from(&veh.m);
+    c0.view_mut((nb, nb), (nv, nv)).copy_from(&veh.c);
+    k0.view_mut((nb, nb), (nv, nv)).copy_from(&veh.k);
+    let const_factor = if moving_load { Some(Factor::new(&m0 + &c0 * (gamma * h) + &k0 * (beta * h * h), "moving-load effective matrix")?) } else { None };
+
+    let mut ys: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nc];
+    let positions = |t: f64| -> Vec<f64> { veh.contacts.iter().map(|c| cr.x0 + cr.speed * t - c.offset).collect() };
+    // assemble time-varying matrices and load at time t
+    let assemble = |t: f64, ys: &mut Vec<Vec<(usize, f64)>>, mm: &mut DMatrix<f64>, cc: &mut DMatrix<f64>, kk: &mut DMatrix<f64>, p: &mut DVector<f64>| {
+        p.fill(0.0);
+        let xs = positions(t);
+        for (i, ct) in veh.contacts.iter().enumerate() {
+            bridge.y(xs[i], &mut ys[i]);
+            let y = &ys[i];
+            for &(a, wa) in y {
+                p[a] += wa * ct.static_load;
+            }
+            if moving_load || y.is_empty() {
+                continue;
+            }
+            for &(a, wa) in y {
+                for &(b, wb) in y {
+                    mm[(a, b)] += ct.wheel_mass * wa * wb;
+                }
+            }
+            for s in &ct.springs {
+                for &(a, wa) in y {
+                    for &(b, wb) in y {
+                        cc[(a, b)] += s.c * wa * wb;
+                        kk[(a, b)] += s.k * wa * wb;
+                    }
+                    for &(d, wd) in &s.g {
+                        let (ia, id) = (a, nb + d);
+                        cc[(ia, id)] -= s.c * wa * wd;
+                        cc[(id, ia)] -= s.c * wa * wd;
+                        kk[(ia, id)] -= s.k * wa * wd;
+                        kk[(id, ia)] -= s.k * wa * wd;
+                    }
+                }
+            }
+        }
+    };
+    let mut mm = m0.clone();
+    let mut cc = c0.clone();
+    let mut kk = k0.clone();
+    let mut p = DVector::zeros(n);
+    assemble(0.0, &mut ys, &mut mm, &mut cc, &mut kk, &mut p);
+    let mut x = DVector::<f64>::zeros(n);
+    let mut v = DVector::<f64>::zeros(n);
+    let mut a = p.clone();
+    Factor::new(mm.clone(), "initial mass matrix")?.solve_mut(&mut a);
+    let steps = cr.n_steps();
+    let mut out = Response::default();
+    let record = |t: f64, x: &DVector<f64>, v: &DVector<f64>, a: &DVector<f64>, ys: &Vec<Vec<(usize, f64)>>, out: &mut Response| {
+        out.time.push(t);
+        out.w_obs.push(obs.iter().map(|&(i, w)| w * x[i]).sum());
+        out.a_obs.push(obs.iter().map(|&(i, w)| w * a[i]).sum());
+        let (u, ud) = (&x.as_slice()[nb..], &v.as_slice()[nb..]);
+        let f: Vec<f64> = (0..nc)
+            .map(|i| {
+                let y = &ys[i];
+                let z: f64 = y.iter().map(|&(j, w)| w * x[j]).sum();
+                let vz: f64 = y.iter().map(|&(j, w)| w * v[j]).sum();
+                let az: f64 = y.iter().map(|&(j, w)| w * a[j]).sum();
+                veh.contact_force(i, u, ud, z, vz, az)
+            })
+            .collect();
+        out.force.push(f);
+        out.u.push(u.to_vec());
+        out.ua.push(a.as_slice()[nb..].to_vec());
+    };
+    record(0.0, &x, &v, &a, &ys, &mut out);
+    for s in 1..=steps {
+        let t = s as f64 * h;
+        let xp = &x + &v * h + &a * (h * h * (0.5 - beta));
+        let vp = &v + &a * (h * (1.0 - gamma));
+        mm.copy_from(&m0);
+        cc.copy_from(&c0);
+        kk.copy_from(&k0);
+        assemble(t, &mut ys, &mut mm, &mut cc, &mut kk, &mut p);
+        let mut rhs = &p - &cc * &vp - &kk * &xp;
+        match &const_factor {
+            Some(f) => f.solve_mut(&mut rhs),
+            None => Factor::new(&mm + &cc * (gamma * h) + &kk * (beta * h * h), "monolithic effective matrix")?.solve_mut(&mut rhs),
+        }
+        a = rhs;
+        x = xp + &a * (beta * h * h);
+        v = vp + &a * (gamma * h);
+        if !x[0].is_finite() || x.iter().any(|q| !q.is_finite()) {
+            return Err(CoreError::NonFinite { what: "monolithic state".into(), time: t });
+        }
+        record(t, &x, &v, &a, &ys, &mut out);
+    }
+    out.bridge_final = x.as_slice()[..nb].to_vec();
+    Ok(out)
+}

@@ -501,3 +501,15 @@ mod tests {
         assert!((total - t.total_load() / G).abs() < 1e-6 * total);
     }
 }
+
+/// Convenience for tests and examples.
+pub trait BuildDefault {
+    /// Build with the default (ETR500Y) suspension data, panicking on error.
+    fn build_default(&self, train: &Train) -> LinearVehicle;
+}
+
+impl<T: VehicleModel> BuildDefault for T {
+    fn build_default(&self, train: &Train) -> LinearVehicle {
+        self.build(train, &Suspensions::default()).expect("catalogue train builds")
+    }
+}
