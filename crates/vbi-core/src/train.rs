@@ -174,6 +174,7 @@ impl Train {
             .iter()
             .map(|w| headers.iter().position(|h| h == *w).ok_or_else(|| ferr(1, w, format!("missing column '{w}' (have: {})", headers.iter().collect::<Vec<_>>().join(",")))))
             .collect::<Result<_>>()?;
+        let body_col = headers.iter().position(|h| h == "body_mass_kg");
         let mut out: Vec<(String, Train, Vec<i64>)> = Vec::new();
         for rec in rdr.records() {
             let rec = rec.map_err(|e| ferr(e.position().map(|p| p.line() as usize).unwrap_or(0), "row", e.to_string()))?;
@@ -219,6 +220,18 @@ impl Train {
             if vids.last() != Some(&veh) {
                 vids.push(veh);
                 t.vehicles.push(Vehicle { kind: get(4).to_string(), role: VehicleRole::from_kind(get(4)) });
+                if let Some(bc) = body_col {
+                    let sv = rec.get(bc).unwrap_or("");
+                    if !sv.is_empty() {
+                        let m: f64 = sv.parse().map_err(|_| ferr(line, "body_mass_kg", format!("'{sv}' is not a number")))?;
+                        if !(m.is_finite() && m > 0.0) {
+                            return Err(ferr(line, "body_mass_kg", format!("{m} must be > 0")));
+                        }
+                        let bm = t.body_mass.get_or_insert_with(Vec::new);
+                        bm.resize(t.vehicles.len() - 1, f64::NAN);
+                        bm.push(m);
+                    }
+                }
             }
             let vi = t.vehicles.len() - 1;
             t.axles.push(Axle { offset: pos, load: load * 1e3, vehicle: vi });
@@ -231,6 +244,18 @@ impl Train {
                 (k, t)
             })
             .collect())
+    }
+
+    /// Write in the CSV layout (with the optional `body_mass_kg` column when body masses are known).
+    pub fn to_csv(&self, train_type: &str) -> String {
+        use std::fmt::Write;
+        let mut s = String::from("train_type,description,speed_kmh,vehicle,vehicle_kind,axle,position_m,load_kN,body_mass_kg\n");
+        let desc = self.name.replace([',', '"'], " ");
+        for (i, a) in self.axles.iter().enumerate() {
+            let bm = self.body_mass.as_ref().and_then(|b| b.get(a.vehicle)).filter(|m| m.is_finite()).map(|m| format!("{m:?}")).unwrap_or_default();
+            let _ = writeln!(s, "{},{},{:?},{},{},{},{:?},{:?},{}", train_type, desc, self.speed * 3.6, a.vehicle + 1, self.vehicles[a.vehicle].kind.replace(',', " "), i + 1, a.offset, a.load / 1e3, bm);
+        }
+        s
     }
 
     /// Total static load (N).
@@ -452,5 +477,25 @@ mod tests {
         let t = Train::catalogue("etr500y").unwrap();
         assert_eq!(t.axles.len(), 40);
         assert!((t.length - (2.0 * 19.7 + 8.0 * 26.1)).abs() < 1e-9);
+    }
+}
+
+#[cfg(test)]
+mod csv_tests {
+    use super::*;
+    #[test]
+    fn csv_round_trip() {
+        for n in ["etr500y", "ec1-4", "hslm-a3"] {
+            let t = Train::catalogue(n).unwrap();
+            let back = Train::parse_csv(&t.to_csv("x"), "mem").unwrap().remove(0).1;
+            assert_eq!(back.axles.len(), t.axles.len());
+            assert_eq!(back.vehicles, t.vehicles);
+            assert_eq!(back.body_mass, t.body_mass);
+            for (a, b) in t.axles.iter().zip(&back.axles) {
+                assert_eq!(a.offset, b.offset);
+                assert!((a.load - b.load).abs() <= 1e-9 * a.load);
+            }
+            assert!((back.speed - t.speed).abs() < 1e-12);
+        }
     }
 }

@@ -306,9 +306,6 @@ fn validate(train: &Train, susp: &Suspensions) -> Result<()> {
 
 /// Body masses per vehicle (see module docs).
 fn body_masses(train: &Train, susp: &Suspensions) -> Vec<f64> {
-    if let Some(b) = &train.body_mass {
-        return b.clone();
-    }
     let mut m = train.vehicle_static_mass();
     for b in train.bogies() {
         for &v in &b.vehicles {
@@ -318,6 +315,13 @@ fn body_masses(train: &Train, susp: &Suspensions) -> Vec<f64> {
                 m[v] -= s.bogie_mass * share;
             }
             m[v] -= s.wheel_mass * b.axles.len() as f64 * share;
+        }
+    }
+    if let Some(b) = &train.body_mass {
+        for (v, mv) in m.iter_mut().enumerate() {
+            if let Some(x) = b.get(v).filter(|x| x.is_finite()) {
+                *mv = *x;
+            }
         }
     }
     m

@@ -1,0 +1,2 @@
+//! The bridge modal subsystem FMU: thin glue exporting [`vbi_models::bridge::BridgeModel`].
+fmi_export::export_fmi2!(vbi_models::bridge::BridgeModel);

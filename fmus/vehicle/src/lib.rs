@@ -1,0 +1,2 @@
+//! The vehicle (train) FMU: thin glue exporting [`vbi_models::train::TrainModel`].
+fmi_export::export_fmi2!(vbi_models::train::TrainModel);

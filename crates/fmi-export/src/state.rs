@@ -1,0 +1,100 @@
+//! Byte layout helpers for FMU states: little-endian, length-prefixed, validated on read.
+//!
+//! A serialized state is
+//! `magic "VBIFMUST" | u32 layout version | u64 hash of the GUID | u32 life-cycle state | f64 time |
+//!  u64 payload length | payload | u64 FNV-1a checksum of everything before it`.
+//! The payload is written by the model with [`StateWriter`] and read back with [`StateReader`];
+//! every read checks the remaining length, so a truncated or corrupt buffer is an error, never a
+//! panic or an out-of-bounds read.
+
+/// Writes a state payload.
+#[derive(Debug, Default, Clone)]
+pub struct StateWriter {
+    /// Bytes written so far.
+    pub buf: Vec<u8>,
+}
+
+impl StateWriter {
+    /// Append a u32.
+    pub fn u32(&mut self, v: u32) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    /// Append a u64.
+    pub fn u64(&mut self, v: u64) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    /// Append an f64.
+    pub fn f64(&mut self, v: f64) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    /// Append a length-prefixed f64 slice.
+    pub fn f64s(&mut self, v: &[f64]) {
+        self.u64(v.len() as u64);
+        for x in v {
+            self.f64(*x);
+        }
+    }
+}
+
+/// Reads a state payload.
+#[derive(Debug, Clone)]
+pub struct StateReader<'a> {
+    data: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> StateReader<'a> {
+    /// Over a byte slice.
+    pub fn new(data: &'a [u8]) -> Self {
+        Self { data, pos: 0 }
+    }
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        if self.data.len() - self.pos < n {
+            return Err(format!("state truncated: need {n} bytes at offset {}, have {}", self.pos, self.data.len() - self.pos));
+        }
+        let s = &self.data[self.pos..self.pos + n];
+        self.pos += n;
+        Ok(s)
+    }
+    /// Read a u32.
+    pub fn u32(&mut self) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes")))
+    }
+    /// Read a u64.
+    pub fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
+    }
+    /// Read an f64 (must be finite).
+    pub fn f64(&mut self) -> Result<f64, String> {
+        let v = f64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes"));
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("non-finite value in state at offset {}", self.pos - 8))
+        }
+    }
+    /// Read a length-prefixed f64 vector of exactly `expect` entries.
+    pub fn f64s(&mut self, expect: usize) -> Result<Vec<f64>, String> {
+        let n = self.u64()? as usize;
+        if n != expect {
+            return Err(format!("state vector of length {n}, this instance needs {expect}"));
+        }
+        (0..n).map(|_| self.f64()).collect()
+    }
+    /// Read into an existing slice (length checked).
+    pub fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), String> {
+        let v = self.f64s(out.len())?;
+        out.copy_from_slice(&v);
+        Ok(())
+    }
+    /// The unread bytes (consumes them).
+    pub fn rest(&mut self) -> &'a [u8] {
+        let s = &self.data[self.pos..];
+        self.pos = self.data.len();
+        s
+    }
+    /// True if everything was consumed.
+    pub fn is_done(&self) -> bool {
+        self.pos == self.data.len()
+    }
+}
