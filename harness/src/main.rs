@@ -1,1 +1,161 @@
-fn main() {}
+//! `vbi`: run co-simulation scenarios, the seed's chapter 7 study, and core utilities.
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use vbi_harness::{default_scenario, logsink, run, scenario::Scenario, study};
+
+#[derive(Parser)]
+#[command(name = "vbi", version, about = "Vehicle–bridge interaction: FMI co-simulation of trains on bridges")]
+struct Cli {
+    /// Print FMU log messages.
+    #[arg(long, global = true)]
+    verbose: bool,
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run a scenario (TOML); without one, the built-in default (EC1 type 1, 3-DOF cars, 59.4 m beam).
+    Run {
+        /// Scenario file.
+        scenario: Option<PathBuf>,
+        /// Output directory.
+        #[arg(short, long, default_value = "vbi-out")]
+        out: PathBuf,
+    },
+    /// The seed's chapter 7 study: moving loads vs 3-DOF VBI (§7.4) and the §7.5 parameter cases.
+    Study {
+        /// Which study (ml-vs-vbi).
+        #[arg(default_value = "ml-vs-vbi")]
+        name: String,
+        /// Output directory.
+        #[arg(short, long, default_value = "vbi-study")]
+        out: PathBuf,
+        /// Communication step (s); the seed used 0.02 s. FMUs sub-step at 1 ms internally.
+        #[arg(long, default_value_t = 0.02)]
+        dt: f64,
+    },
+    /// Natural frequencies of a uniform simply supported beam (core, no FMI).
+    Modes {
+        /// Span (m).
+        #[arg(long, default_value_t = 59.4)]
+        span: f64,
+        /// EI (N·m²).
+        #[arg(long, default_value_t = 2e11 * 1.3645)]
+        ei: f64,
+        /// Mass per length (kg/m).
+        #[arg(long, default_value_t = 3790.81)]
+        mass: f64,
+        /// Elements.
+        #[arg(long, default_value_t = 25)]
+        elements: usize,
+        /// How many to print.
+        #[arg(long, default_value_t = 5)]
+        modes: usize,
+    },
+    /// Monolithic reference solution (core, no FMI): a train on the 59.4 m beam, CSV to stdout or a file.
+    Mono {
+        /// Train (catalogue name or CSV file).
+        #[arg(long, default_value = "ec1-1")]
+        train: String,
+        /// Vehicle model: moving-load | sprung-mass | 2dof | 3dof.
+        #[arg(long, default_value = "3dof")]
+        model: String,
+        /// Time step (s).
+        #[arg(long, default_value_t = 0.001)]
+        dt: f64,
+        /// Modes (0 = real coordinates, 25 elements, Rayleigh 2 %).
+        #[arg(long, default_value_t = 10)]
+        modes: usize,
+        /// Output CSV (default stdout).
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+    },
+}
+
+fn main() {
+    let cli = Cli::parse();
+    logsink::init(cli.verbose);
+    if let Err(e) = real_main(cli) {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn real_main(cli: Cli) -> Result<()> {
+    match cli.cmd {
+        Cmd::Run { scenario, out } => {
+            let sc = match scenario {
+                Some(p) => Scenario::from_file(&p)?,
+                None => {
+                    let fdir = out.join("fmus");
+                    let mut sc = default_scenario(&fdir)?;
+                    std::fs::create_dir_all(&out)?;
+                    let toml_text = toml::to_string_pretty(&sc)?;
+                    std::fs::write(out.join("scenario.toml"), format!("# the built-in default scenario (paths relative to this file's directory)\n{}", toml_text.replace("path = \"", "path = \"fmus/")))?;
+                    for f in &mut sc.fmu {
+                        f.path = fdir.join(&f.path);
+                    }
+                    eprintln!("default scenario: EC1 type 1 (3-DOF cars) on the 59.4 m Pontelagoscuro equivalent beam; FMUs in {}", fdir.display());
+                    sc
+                }
+            };
+            let r = run::run(&sc, &run::RunOptions { progress: true })?;
+            run::write_outputs(&out, &sc, &r)?;
+            let n = r.iterations.len().max(1) as f64;
+            eprintln!("{} steps in {:.2} s wall, {:.2} iterations/step (max {}); outputs in {}", r.steps, r.wall_s, r.iterations.iter().sum::<usize>() as f64 / n, r.iterations.iter().max().unwrap_or(&0), out.display());
+            for c in r.columns.iter().skip(1) {
+                let col = r.column(c).unwrap_or_default();
+                let mx = col.iter().copied().fold(f64::MIN, f64::max);
+                let mn = col.iter().copied().fold(f64::MAX, f64::min);
+                eprintln!("  {c:<28} min {mn:>12.5e}  max {mx:>12.5e}");
+            }
+        }
+        Cmd::Study { name, out, dt } => {
+            anyhow::ensure!(name == "ml-vs-vbi", "unknown study '{name}' (known: ml-vs-vbi)");
+            std::fs::create_dir_all(&out)?;
+            let rows = study::run_study(&out, dt)?;
+            let t = study::table(&rows);
+            std::fs::write(out.join("table.md"), &t)?;
+            println!("{t}");
+        }
+        Cmd::Modes { span, ei, mass, elements, modes } => {
+            let b = vbi_core::beam::BeamModel::simply_supported(span, elements, ei, mass)?.assemble()?;
+            let md = vbi_core::eigen::modes(&b.k, &b.m, &[])?;
+            println!("mode,frequency_hz,closed_form_hz");
+            for (j, f) in md.frequencies_hz().iter().take(modes).enumerate() {
+                let jf = (j + 1) as f64;
+                let exact = (jf * std::f64::consts::PI / span).powi(2) * (ei / mass).sqrt() / (2.0 * std::f64::consts::PI);
+                println!("{},{f:.6},{exact:.6}", j + 1);
+            }
+        }
+        Cmd::Mono { train, model, dt, modes, out } => {
+            use vbi_core::solve::*;
+            let t = vbi_pack::train_by_name_or_file(&train)?;
+            let veh = vbi_core::vehicle::model_by_name(&model)?.build(&t, &Default::default())?;
+            let last = veh.contacts.last().map(|c| c.offset).unwrap_or(0.0);
+            let cr = Crossing::until_clear(t.speed, 0.0, dt, 59.4, last, 3.0);
+            let spec = vbi_pack::BeamSpec::pontelagoscuro();
+            let r = if modes == 0 {
+                let beam = vbi_core::beam::BeamModel::simply_supported(59.4, 25, spec.ei, spec.mass_per_length)?.assemble()?;
+                let md = vbi_core::eigen::modes(&beam.k, &beam.m, &[])?;
+                let c = vbi_core::damping::Rayleigh::from_pairs(md.omega[0], 0.02, *md.omega.last().context("modes")?, 0.02)?.matrix(&beam.m, &beam.k);
+                monolithic(&FeBridge { beam, c }, &veh, &cr, 29.7)?
+            } else {
+                let s = vbi_pack::BeamSpec { modes, ..spec };
+                monolithic(&ModalBridge::new(s.modal()?), &veh, &cr, 29.7)?
+            };
+            let mut csv = String::from("time,midspan.w,midspan.a,contact[1].Fz\n");
+            for k in 0..r.time.len() {
+                csv.push_str(&format!("{:.6},{:.9e},{:.9e},{:.6e}\n", r.time[k], r.w_obs[k], r.a_obs[k], r.force[k].first().copied().unwrap_or(0.0)));
+            }
+            match out {
+                Some(p) => std::fs::write(&p, csv).with_context(|| format!("writing {}", p.display()))?,
+                None => print!("{csv}"),
+            }
+            eprintln!("max midspan deflection {:.3} mm", r.max_w() * 1e3);
+        }
+    }
+    Ok(())
+}

@@ -385,7 +385,7 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
                     return i.error(&format!("fmi2SetReal: unknown value reference {r} (this FMU has 0..{})", nv.saturating_sub(1)));
                 };
                 match var.causality {
-                    Causality::Output => return i.error(&format!("fmi2SetReal: '{}' (vr {r}) is an output and cannot be set", var.name)),
+                    Causality::Output | Causality::CalculatedParameter => return i.error(&format!("fmi2SetReal: '{}' (vr {r}) is an {} and cannot be set", var.name, if var.causality == Causality::Output { "output" } else { "calculated parameter" })),
                     Causality::Parameter if i.life == Life::StepComplete => return i.error(&format!("fmi2SetReal: parameter '{}' is fixed after initialization", var.name)),
                     _ => {}
                 }

@@ -22,6 +22,8 @@ pub enum Causality {
     Input,
     /// Output, read after each step.
     Output,
+    /// A constant computed from the resources (e.g. the track's extent); read-only.
+    CalculatedParameter,
 }
 
 /// A real scalar variable.
@@ -201,13 +203,18 @@ impl ModelDescription {
                     e.push_attribute(("causality", "output"));
                     e.push_attribute(("variability", "continuous"));
                 }
+                Causality::CalculatedParameter => {
+                    e.push_attribute(("causality", "calculatedParameter"));
+                    e.push_attribute(("variability", "fixed"));
+                    e.push_attribute(("initial", "calculated"));
+                }
             }
             ev(&mut w, Event::Start(e));
             let mut r = BytesStart::new("Real");
             if let Some(u) = v.unit {
                 r.push_attribute(("unit", u));
             }
-            if v.causality != Causality::Output {
+            if matches!(v.causality, Causality::Parameter | Causality::Input) {
                 r.push_attribute(("start", fmt(v.start.unwrap_or(0.0)).as_str()));
             }
             ev(&mut w, Event::Empty(r));
@@ -216,6 +223,7 @@ impl ModelDescription {
         ev(&mut w, Event::End(BytesEnd::new("ModelVariables")));
         ev(&mut w, Event::Start(BytesStart::new("ModelStructure")));
         let outs: Vec<usize> = self.variables.iter().enumerate().filter(|(_, v)| v.causality == Causality::Output).map(|(i, _)| i + 1).collect();
+        let calc: Vec<usize> = self.variables.iter().enumerate().filter(|(_, v)| v.causality == Causality::CalculatedParameter).map(|(i, _)| i + 1).collect();
         if !outs.is_empty() {
             ev(&mut w, Event::Start(BytesStart::new("Outputs")));
             for i in &outs {
@@ -226,7 +234,9 @@ impl ModelDescription {
             }
             ev(&mut w, Event::End(BytesEnd::new("Outputs")));
             ev(&mut w, Event::Start(BytesStart::new("InitialUnknowns")));
-            for i in &outs {
+            let mut all: Vec<usize> = outs.iter().chain(&calc).copied().collect();
+            all.sort_unstable();
+            for i in &all {
                 let mut u = BytesStart::new("Unknown");
                 u.push_attribute(("index", i.to_string().as_str()));
                 ev(&mut w, Event::Empty(u));

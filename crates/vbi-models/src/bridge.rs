@@ -57,6 +57,8 @@ impl BridgeModel {
         let span = modal.track_range();
         d.default_experiment = (0.0, 10.0, max_step);
         let vr_max_step = d.add("max_step".into(), Causality::Parameter, Some(max_step), Some("s"), "largest internal Newmark step; a communication step is split into equal sub-steps no larger than this");
+        d.add("track.x_begin".into(), Causality::CalculatedParameter, None, Some("m"), "first station of the track model: contacts before it carry no load");
+        d.add("track.x_end".into(), Causality::CalculatedParameter, None, Some("m"), "last station of the track model: contacts beyond it carry no load");
         let vr_contact0 = d.variables.len() as u32;
         for i in 1..=n_ch {
             d.add(format!("contact[{i}].x"), Causality::Input, Some(X_OFF), Some("m"), &format!("abscissa of contact {i} from the left support (track {:.3}..{:.3} m); off the track = no load", span.0, span.1));
@@ -199,6 +201,12 @@ impl Model for BridgeModel {
     fn get_real(&mut self, vr: u32) -> f64 {
         if vr == self.vr_max_step {
             return self.max_step;
+        }
+        if vr == self.vr_max_step + 1 {
+            return self.modal.track_range().0;
+        }
+        if vr == self.vr_max_step + 2 {
+            return self.modal.track_range().1;
         }
         if vr >= self.vr_contact0 && vr < self.vr_modes0 {
             let k = vr - self.vr_contact0;

@@ -1,0 +1,147 @@
+//! A co-simulation slave seen only through the FMI 2.0 C ABI (via the `fmi` crate).
+use anyhow::{anyhow, bail, Context, Result};
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
+use fmi::fmi2::schema::Causality;
+use fmi::traits::FmiImport;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A variable of a slave.
+#[derive(Debug, Clone)]
+pub struct Var {
+    /// Name.
+    pub name: String,
+    /// Value reference.
+    pub vr: u32,
+    /// Causality.
+    pub causality: Causality,
+}
+
+/// One loaded and instantiated FMU.
+pub struct Slave {
+    /// Instance name (scenario key).
+    pub name: String,
+    /// All real variables.
+    pub vars: Vec<Var>,
+    by_name: HashMap<String, usize>,
+    inst: InstanceCS,
+    /// Saved state for rollback.
+    state: Option<fmi::fmi2::instance::FmuState>,
+    /// The importer (keeps the unpacked archive alive; must outlive the instance).
+    _import: Fmi2Import,
+    /// GUID and model name for reports.
+    pub model_name: String,
+}
+
+fn messages() -> String {
+    let m = crate::logsink::take();
+    if m.is_empty() {
+        String::new()
+    } else {
+        format!(": {}", m.join(" | "))
+    }
+}
+
+impl Slave {
+    /// Load and instantiate an FMU.
+    pub fn load(name: &str, path: &Path) -> Result<Self> {
+        let import: Fmi2Import = fmi::import::from_path(path).map_err(|e| anyhow!("{}: cannot import FMU: {e}", path.display()))?;
+        let md = import.model_description();
+        if md.co_simulation.is_none() {
+            bail!("{}: not a co-simulation FMU", path.display());
+        }
+        let model_name = md.model_name.clone();
+        let mut vars = Vec::new();
+        for v in md.get_model_variables() {
+            if !matches!(v.elem, fmi::fmi2::schema::ScalarVariableElement::Real { .. }) {
+                continue;
+            }
+            vars.push(Var { name: v.name.clone(), vr: v.value_reference, causality: v.causality.clone() });
+        }
+        let by_name = vars.iter().enumerate().map(|(i, v)| (v.name.clone(), i)).collect();
+        let inst = import.instantiate_cs(name, false, true).map_err(|e| anyhow!("{}: fmi2Instantiate failed ({e}){}", path.display(), messages()))?;
+        Ok(Self { name: name.into(), vars, by_name, inst, state: None, _import: import, model_name })
+    }
+
+    /// Variable by name.
+    pub fn var(&self, name: &str) -> Option<&Var> {
+        self.by_name.get(name).map(|&i| &self.vars[i])
+    }
+
+    fn check(&self, what: &str, r: Result<fmi::fmi2::Fmi2Res, fmi::fmi2::Fmi2Error>) -> Result<()> {
+        r.map(|_| ()).map_err(|e| anyhow!("{}: {what} failed ({e:?}){}", self.name, messages()))
+    }
+
+    /// SetupExperiment + EnterInitializationMode.
+    pub fn setup(&mut self, t0: f64, params: &[(u32, f64)]) -> Result<()> {
+        let r = self.inst.setup_experiment(None, t0, None);
+        self.check("fmi2SetupExperiment", r)?;
+        if !params.is_empty() {
+            let (vr, v): (Vec<u32>, Vec<f64>) = params.iter().copied().unzip();
+            let r = self.inst.set_real(&vr, &v);
+            self.check("fmi2SetReal (parameters)", r)?;
+        }
+        let r = self.inst.enter_initialization_mode();
+        self.check("fmi2EnterInitializationMode", r)
+    }
+
+    /// ExitInitializationMode.
+    pub fn exit_init(&mut self) -> Result<()> {
+        let r = self.inst.exit_initialization_mode();
+        self.check("fmi2ExitInitializationMode", r)
+    }
+
+    /// Set reals.
+    pub fn set(&mut self, vr: &[u32], v: &[f64]) -> Result<()> {
+        let r = self.inst.set_real(vr, v);
+        self.check("fmi2SetReal", r)
+    }
+
+    /// Get reals (checked finite).
+    pub fn get(&mut self, vr: &[u32], v: &mut [f64], t: f64) -> Result<()> {
+        let r = self.inst.get_real(vr, v);
+        self.check("fmi2GetReal", r)?;
+        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+            let name = self.vars.iter().find(|x| x.vr == vr[k]).map(|x| x.name.clone()).unwrap_or_default();
+            bail!("{}: output '{}' is {} at t = {t} s", self.name, name, v[k]);
+        }
+        Ok(())
+    }
+
+    /// DoStep.
+    pub fn step(&mut self, t: f64, h: f64, final_step: bool) -> Result<()> {
+        let r = self.inst.do_step(t, h, final_step);
+        r.map(|_| ()).map_err(|e| anyhow!("{}: fmi2DoStep(t = {t}, h = {h}) failed ({e:?}){}", self.name, messages()))
+    }
+
+    /// Save the state (fmi2GetFMUstate, overwriting the previous snapshot in place).
+    pub fn save(&mut self) -> Result<()> {
+        match &self.state {
+            None => {
+                let s = self.inst.get_fmu_state().map_err(|e| anyhow!("{}: fmi2GetFMUstate failed ({e:?}){}", self.name, messages()))?;
+                self.state = Some(s);
+            }
+            Some(s) => {
+                let st = self.inst.update_fmu_state(s);
+                let r: Result<fmi::fmi2::Fmi2Res, fmi::fmi2::Fmi2Error> = fmi::traits::FmiStatus::ok(st);
+                self.check("fmi2GetFMUstate", r)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Restore the saved state (fmi2SetFMUstate).
+    pub fn restore(&mut self) -> Result<()> {
+        let s = self.state.as_ref().context("no saved state")?;
+        let st = self.inst.set_fmu_state(s);
+        let r: Result<fmi::fmi2::Fmi2Res, fmi::fmi2::Fmi2Error> = fmi::traits::FmiStatus::ok(st);
+        self.check("fmi2SetFMUstate", r)
+    }
+
+    /// Terminate.
+    pub fn terminate(&mut self) -> Result<()> {
+        let r = self.inst.terminate();
+        self.check("fmi2Terminate", r)
+    }
+}

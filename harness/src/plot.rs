@@ -1,0 +1,105 @@
+//! Minimal SVG line plots (no font or system dependencies).
+use std::fmt::Write;
+
+/// One series.
+pub struct Series<'a> {
+    /// Legend label.
+    pub label: &'a str,
+    /// x values.
+    pub x: &'a [f64],
+    /// y values.
+    pub y: &'a [f64],
+}
+
+const COLORS: [&str; 6] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"];
+
+fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    let span = (hi - lo).max(1e-300);
+    let raw = span / n as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * mag).find(|s| *s >= raw).unwrap_or(10.0 * mag);
+    let mut t = (lo / step).ceil() * step;
+    let mut v = Vec::new();
+    while t <= hi + 1e-9 * step {
+        v.push(if t.abs() < 1e-12 * step { 0.0 } else { t });
+        t += step;
+    }
+    v
+}
+
+/// Render series to an SVG string.
+pub fn svg(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> String {
+    let (w, h) = (900.0, 420.0);
+    let (ml, mr, mt, mb) = (80.0, 20.0, 40.0, 50.0);
+    let finite = |v: &&f64| v.is_finite();
+    let xs = series.iter().flat_map(|s| s.x.iter().filter(finite));
+    let ys = series.iter().flat_map(|s| s.y.iter().filter(finite));
+    let (mut x0, mut x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+    let (mut y0, mut y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+    if !x0.is_finite() {
+        (x0, x1) = (0.0, 1.0);
+    }
+    if !y0.is_finite() {
+        (y0, y1) = (0.0, 1.0);
+    }
+    if x1 <= x0 {
+        x1 = x0 + 1.0;
+    }
+    if y1 <= y0 {
+        let d = y0.abs().max(1e-12);
+        y0 -= d;
+        y1 += d;
+    }
+    let pad = 0.05 * (y1 - y0);
+    y0 -= pad;
+    y1 += pad;
+    let px = |x: f64| ml + (x - x0) / (x1 - x0) * (w - ml - mr);
+    let py = |y: f64| h - mb - (y - y0) / (y1 - y0) * (h - mt - mb);
+    let mut s = String::new();
+    let _ = writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"#);
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(s, r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{}</text>"#, w / 2.0, esc(title));
+    for t in nice_ticks(x0, x1, 8) {
+        let _ = writeln!(s, r##"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#ddd"/><text x="{0}" y="{3}" text-anchor="middle">{4}</text>"##, px(t), mt, h - mb, h - mb + 16.0, fmt_tick(t));
+    }
+    for t in nice_ticks(y0, y1, 6) {
+        let _ = writeln!(s, r##"<line x1="{1}" y1="{0}" x2="{2}" y2="{0}" stroke="#ddd"/><text x="{3}" y="{4}" text-anchor="end">{5}</text>"##, py(t), ml, w - mr, ml - 6.0, py(t) + 4.0, fmt_tick(t));
+    }
+    let _ = writeln!(s, r##"<rect x="{ml}" y="{mt}" width="{}" height="{}" fill="none" stroke="#333"/>"##, w - ml - mr, h - mt - mb);
+    let _ = writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, (ml + w - mr) / 2.0, h - 12.0, esc(xlabel));
+    let _ = writeln!(s, r#"<text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">{}</text>"#, (mt + h - mb) / 2.0, (mt + h - mb) / 2.0, esc(ylabel));
+    for (k, se) in series.iter().enumerate() {
+        let c = COLORS[k % COLORS.len()];
+        let mut d = String::new();
+        // decimate to at most ~4000 points per series
+        let n = se.x.len().min(se.y.len());
+        let stride = (n / 4000).max(1);
+        let mut first = true;
+        for i in (0..n).step_by(stride) {
+            if se.x[i].is_finite() && se.y[i].is_finite() {
+                let _ = write!(d, "{}{:.2},{:.2} ", if first { "M" } else { "L" }, px(se.x[i]), py(se.y[i]));
+                first = false;
+            }
+        }
+        let _ = writeln!(s, r#"<path d="{d}" fill="none" stroke="{c}" stroke-width="1.3"/>"#);
+        let ly = mt + 16.0 + 16.0 * k as f64;
+        let _ = writeln!(s, r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{c}" stroke-width="2"/><text x="{}" y="{}">{}</text>"#, w - mr - 200.0, w - mr - 175.0, w - mr - 170.0, ly + 4.0, esc(se.label));
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+fn fmt_tick(t: f64) -> String {
+    if t == 0.0 {
+        "0".into()
+    } else if t.abs() >= 1e4 || t.abs() < 1e-3 {
+        format!("{t:.1e}")
+    } else {
+        let s = format!("{t:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}

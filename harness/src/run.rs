@@ -1,0 +1,249 @@
+//! Running a scenario and writing its outputs.
+use crate::fmu::Slave;
+use crate::master::{connect_by_name, Master, Scheme};
+use crate::plot::{svg, Series};
+use crate::scenario::Scenario;
+use anyhow::{anyhow, bail, Context, Result};
+use fmi::fmi2::schema::Causality;
+use std::io::Write;
+use std::path::Path;
+
+/// The recorded result of a run.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct RunResult {
+    /// Column names (`time` first).
+    pub columns: Vec<String>,
+    /// Rows.
+    #[serde(skip)]
+    pub rows: Vec<Vec<f64>>,
+    /// Iterations per step.
+    #[serde(skip)]
+    pub iterations: Vec<usize>,
+    /// Residual per step.
+    #[serde(skip)]
+    pub residuals: Vec<f64>,
+    /// Wall time (s).
+    pub wall_s: f64,
+    /// Steps.
+    pub steps: usize,
+    /// Scheme.
+    pub scheme: Scheme,
+}
+
+impl RunResult {
+    /// Column by name.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let k = self.columns.iter().position(|c| c == name)?;
+        Some(self.rows.iter().map(|r| r[k]).collect())
+    }
+}
+
+/// Run options.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+/// Run a scenario.
+pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
+    sc.validate()?;
+    let t_wall = std::time::Instant::now();
+    let mut slaves = Vec::new();
+    for f in &sc.fmu {
+        slaves.push(Slave::load(&f.name, &f.path)?);
+    }
+    // parameters by name
+    let mut params = Vec::new();
+    for (f, s) in sc.fmu.iter().zip(&slaves) {
+        let mut p = Vec::new();
+        for (k, v) in &f.parameters {
+            let var = s.var(k).ok_or_else(|| anyhow!("fmu '{}': no variable '{k}' (parameters: {})", f.name, s.vars.iter().filter(|v| v.causality == Causality::Parameter).map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ")))?;
+            if var.causality != Causality::Parameter {
+                bail!("fmu '{}': '{k}' is not a parameter", f.name);
+            }
+            p.push((var.vr, *v));
+        }
+        params.push(p);
+    }
+    let links = connect_by_name(&slaves);
+    if links.is_empty() {
+        bail!("no connections: no output of one FMU has the name of an input of another");
+    }
+    // recorded variables
+    let names: Vec<String> = if sc.record.variables.is_empty() {
+        let mut v = Vec::new();
+        for s in &slaves {
+            for cand in ["midspan.w", "midspan.a", "contact[1].Fz", "car[1].z", "car[1].a"] {
+                if s.var(cand).map(|x| x.causality == Causality::Output).unwrap_or(false) {
+                    v.push(format!("{}.{cand}", s.name));
+                }
+            }
+        }
+        v
+    } else {
+        sc.record.variables.clone()
+    };
+    let mut rec: Vec<(usize, u32)> = Vec::new();
+    for n in &names {
+        let (inst, var) = n.split_once('.').ok_or_else(|| anyhow!("record variable '{n}' must be <instance>.<variable>"))?;
+        let si = slaves.iter().position(|s| s.name == inst).ok_or_else(|| anyhow!("record variable '{n}': no FMU instance '{inst}'"))?;
+        let v = slaves[si].var(var).ok_or_else(|| anyhow!("record variable '{n}': FMU '{inst}' has no variable '{var}'"))?;
+        rec.push((si, v.vr));
+    }
+    // end condition
+    let track_end = slaves.iter().enumerate().find_map(|(i, s)| s.var("track.x_end").map(|v| (i, v.vr)));
+    let contact_x: Vec<(usize, u32)> = slaves.iter().enumerate().flat_map(|(i, s)| s.vars.iter().filter(|v| v.causality == Causality::Output && v.name.starts_with("contact[") && v.name.ends_with("].x")).map(move |v| (i, v.vr))).collect();
+    let mut m = Master::new(slaves, links, sc.coupling.clone())?;
+    m.initialize(sc.time.start, &params)?;
+    let x_end = match (sc.time.end, track_end) {
+        (Some(_), _) => None,
+        (None, Some((i, vr))) => {
+            let mut v = [0.0];
+            m.get(i, &[vr], &mut v)?;
+            Some(v[0])
+        }
+        (None, None) => bail!("time.end is not given and no FMU exposes track.x_end to detect when the train has left"),
+    };
+    if x_end.is_some() && contact_x.is_empty() {
+        bail!("time.end is not given and no FMU has contact[i].x outputs");
+    }
+    let h = sc.time.step;
+    let mut columns = vec!["time".to_string()];
+    columns.extend(names.iter().cloned());
+    let mut rows = Vec::new();
+    let mut iterations = Vec::new();
+    let mut residuals = Vec::new();
+    let sample = |m: &mut Master, rows: &mut Vec<Vec<f64>>| -> Result<()> {
+        let mut row = vec![m.time];
+        let mut v = [0.0];
+        for &(s, vr) in &rec {
+            m.get(s, &[vr], &mut v)?;
+            row.push(v[0]);
+        }
+        rows.push(row);
+        Ok(())
+    };
+    sample(&mut m, &mut rows)?;
+    let t_max = sc.time.end.unwrap_or(sc.time.start + 7200.0);
+    let mut clear_at: Option<f64> = None;
+    let est_steps = sc.time.end.map(|e| ((e - sc.time.start) / h).ceil() as u64).unwrap_or(0);
+    let bar = if opt.progress {
+        let b = if est_steps > 0 { indicatif::ProgressBar::new(est_steps) } else { indicatif::ProgressBar::new_spinner() };
+        b.set_style(indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps {msg}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+        Some(b)
+    } else {
+        None
+    };
+    let mut xs = vec![0.0; 1];
+    loop {
+        let t = m.time;
+        if let Some(e) = sc.time.end {
+            if t >= e - 1e-9 * h {
+                break;
+            }
+        } else if let Some(c) = clear_at {
+            if t >= c + sc.time.free_vibration - 1e-9 * h {
+                break;
+            }
+        }
+        if t > t_max {
+            bail!("the train has not left the bridge after {t_max} s; give time.end");
+        }
+        let st = m.step(h).with_context(|| format!("at t = {:.6} s", t + h))?;
+        iterations.push(st.iterations);
+        residuals.push(st.residual);
+        sample(&mut m, &mut rows)?;
+        if let (Some(xe), None) = (x_end, clear_at) {
+            let mut all_past = true;
+            for &(s, vr) in &contact_x {
+                m.get(s, &[vr], &mut xs)?;
+                if xs[0] <= xe {
+                    all_past = false;
+                    break;
+                }
+            }
+            if all_past {
+                clear_at = Some(m.time);
+            }
+        }
+        if let Some(b) = &bar {
+            b.inc(1);
+            if iterations.len() % 500 == 0 {
+                b.set_message(format!("t = {:.2} s", m.time));
+            }
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    m.terminate()?;
+    Ok(RunResult { columns, rows, steps: iterations.len(), iterations, residuals, wall_s: t_wall.elapsed().as_secs_f64(), scheme: sc.coupling.scheme })
+}
+
+fn write_atomic(path: &Path, data: &[u8]) -> Result<()> {
+    let tmp = path.with_extension("part");
+    {
+        let mut f = std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        f.write_all(data)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
+    Ok(())
+}
+
+/// Write timeseries.csv, summary.json and plots into `dir`.
+pub fn write_outputs(dir: &Path, sc: &Scenario, r: &RunResult) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut csv = String::new();
+    csv.push_str(&r.columns.join(","));
+    csv.push_str(",master.iterations,master.residual\n");
+    for (k, row) in r.rows.iter().enumerate() {
+        let (it, res) = if k == 0 { (0, 0.0) } else { (r.iterations[k - 1], r.residuals[k - 1]) };
+        let line: Vec<String> = row.iter().map(|v| format!("{v:.10e}")).collect();
+        csv.push_str(&line.join(","));
+        csv.push_str(&format!(",{it},{res:.3e}\n"));
+    }
+    write_atomic(&dir.join("timeseries.csv"), csv.as_bytes())?;
+    let mut extremes = serde_json::Map::new();
+    for (k, name) in r.columns.iter().enumerate().skip(1) {
+        let col: Vec<f64> = r.rows.iter().map(|row| row[k]).collect();
+        let (imax, max) = col.iter().enumerate().fold((0, f64::NEG_INFINITY), |a, (i, v)| if *v > a.1 { (i, *v) } else { a });
+        let (imin, min) = col.iter().enumerate().fold((0, f64::INFINITY), |a, (i, v)| if *v < a.1 { (i, *v) } else { a });
+        extremes.insert(name.clone(), serde_json::json!({"max": max, "t_max": r.rows[imax][0], "min": min, "t_min": r.rows[imin][0]}));
+    }
+    let n = r.iterations.len().max(1);
+    let summary = serde_json::json!({
+        "scenario": sc,
+        "steps": r.steps,
+        "wall_time_s": r.wall_s,
+        "scheme": r.scheme,
+        "iterations": {"mean": r.iterations.iter().sum::<usize>() as f64 / n as f64, "max": r.iterations.iter().copied().max().unwrap_or(0), "total": r.iterations.iter().sum::<usize>()},
+        "residual": {"max": r.residuals.iter().copied().fold(0.0, f64::max), "note": "max over steps of max_i |ũ_i − u_i| / (atol_i + rtol·|ũ_i|); ≤ 1 means converged"},
+        "extremes": extremes,
+    });
+    write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    let t: Vec<f64> = r.rows.iter().map(|row| row[0]).collect();
+    for (k, name) in r.columns.iter().enumerate().skip(1) {
+        let y: Vec<f64> = r.rows.iter().map(|row| row[k]).collect();
+        let (scale, unit) = unit_of(name);
+        let ys: Vec<f64> = y.iter().map(|v| v * scale).collect();
+        let file = format!("{}.svg", name.replace(['[', ']'], "_").replace('.', "_"));
+        write_atomic(&dir.join(file), svg(name, "time (s)", unit, &[Series { label: name, x: &t, y: &ys }]).as_bytes())?;
+    }
+    let it: Vec<f64> = r.iterations.iter().map(|v| *v as f64).collect();
+    write_atomic(&dir.join("iterations.svg"), svg("iterations per step", "time (s)", "iterations", &[Series { label: "iterations", x: &t[1..], y: &it }]).as_bytes())?;
+    Ok(())
+}
+
+fn unit_of(name: &str) -> (f64, &'static str) {
+    if name.ends_with(".w") || name.ends_with("].z") {
+        (1e3, "mm (downward)")
+    } else if name.ends_with(".a") || name.ends_with(".az") {
+        (1.0, "m/s²")
+    } else if name.ends_with(".Fz") {
+        (1e-3, "kN (downward)")
+    } else {
+        (1.0, "")
+    }
+}
