@@ -68,6 +68,12 @@ enum Cmd {
         /// Modes (0 = real coordinates, 25 elements, Rayleigh 2 %).
         #[arg(long, default_value_t = 10)]
         modes: usize,
+        /// Instead of a train: one sprung mass "ms,mw,k,c" (kg, kg, N/m, N·s/m), static load (ms+mw)·g.
+        #[arg(long)]
+        sprung: Option<String>,
+        /// Speed (m/s), default the train's.
+        #[arg(long)]
+        speed: Option<f64>,
         /// Output CSV (default stdout).
         #[arg(short, long)]
         out: Option<PathBuf>,
@@ -130,12 +136,20 @@ fn real_main(cli: Cli) -> Result<()> {
                 println!("{},{f:.6},{exact:.6}", j + 1);
             }
         }
-        Cmd::Mono { train, model, dt, modes, out } => {
+        Cmd::Mono { train, model, dt, modes, sprung, speed, out } => {
             use vbi_core::solve::*;
             let t = vbi_pack::train_by_name_or_file(&train)?;
-            let veh = vbi_core::vehicle::model_by_name(&model)?.build(&t, &Default::default())?;
+            let veh = match sprung {
+                None => vbi_core::vehicle::model_by_name(&model)?.build(&t, &Default::default())?,
+                Some(s) => {
+                    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().with_context(|| format!("--sprung '{s}': expected ms,mw,k,c"))?;
+                    anyhow::ensure!(v.len() == 4 && v.iter().all(|x| x.is_finite() && *x >= 0.0) && v[0] > 0.0, "--sprung '{s}': expected four non-negative numbers ms,mw,k,c with ms > 0");
+                    vbi_core::vehicle::LinearVehicle::single_sprung_mass(v[0], v[1], v[2], v[3])
+                }
+            };
+            let v = speed.unwrap_or(t.speed);
             let last = veh.contacts.last().map(|c| c.offset).unwrap_or(0.0);
-            let cr = Crossing::until_clear(t.speed, 0.0, dt, 59.4, last, 3.0);
+            let cr = Crossing::until_clear(v, 0.0, dt, 59.4, last, 3.0);
             let spec = vbi_pack::BeamSpec::pontelagoscuro();
             let r = if modes == 0 {
                 let beam = vbi_core::beam::BeamModel::simply_supported(59.4, 25, spec.ei, spec.mass_per_length)?.assemble()?;

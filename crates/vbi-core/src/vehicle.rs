@@ -158,6 +158,20 @@ pub struct LinearVehicle {
 }
 
 impl LinearVehicle {
+    /// One sprung mass `ms` on a spring `k` and damper `c` over an unsprung wheel `mw`; static load
+    /// `(ms + mw)·g` (a reference vehicle for tests and third-party FMU checks).
+    pub fn single_sprung_mass(ms: f64, mw: f64, k: f64, c: f64) -> Self {
+        LinearVehicle {
+            model: "sprung-mass".into(),
+            m: DMatrix::from_element(1, 1, ms),
+            c: DMatrix::from_element(1, 1, c),
+            k: DMatrix::from_element(1, 1, k),
+            dof_names: vec!["mass".into()],
+            contacts: vec![Contact { offset: 0.0, static_load: (ms + mw) * G, wheel_mass: mw, springs: vec![ContactSpring { g: vec![(0, 1.0)], k, c }] }],
+            body_dofs: vec![Some(0)],
+        }
+    }
+
     /// Number of DOFs.
     pub fn n_dof(&self) -> usize {
         self.m.nrows()
