@@ -103,3 +103,16 @@ impl Raw {
         md.split(&key).nth(1).unwrap_or_else(|| panic!("no variable {name}")).split('"').next().unwrap().parse().unwrap()
     }
 }
+
+/// The `vbi` binary of this build (next to the test executable's directory).
+pub fn vbi_exe() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let dir = exe.parent().unwrap();
+    for d in [dir, dir.parent().unwrap()] {
+        let p = d.join("vbi");
+        if p.is_file() {
+            return p;
+        }
+    }
+    panic!("vbi binary not found near {}; run cargo build first", exe.display());
+}
