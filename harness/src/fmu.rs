@@ -60,7 +60,9 @@ impl Slave {
             vars.push(Var { name: v.name.clone(), vr: v.value_reference, causality: v.causality.clone() });
         }
         let by_name = vars.iter().enumerate().map(|(i, v)| (v.name.clone(), i)).collect();
-        let inst = import.instantiate_cs(name, false, true).map_err(|e| anyhow!("{}: fmi2Instantiate failed ({e}){}", path.display(), messages()))?;
+        let inst = import
+            .instantiate_cs(name, false, true)
+            .map_err(|e| anyhow!("{}: fmi2Instantiate failed ({e}){}", path.display(), messages()))?;
         Ok(Self { name: name.into(), vars, by_name, inst, state: None, _import: import, model_name })
     }
 

@@ -8,6 +8,8 @@
 //! The master module never links model code; [`study`] and the default scenario *build* FMUs
 //! with `vbi-pack` before running them through the C ABI like any others.
 #![deny(missing_docs)]
+// index loops mirror the equations in the docs
+#![allow(clippy::needless_range_loop)]
 
 pub mod fmu;
 pub mod logsink;

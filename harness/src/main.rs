@@ -99,18 +99,34 @@ fn real_main(cli: Cli) -> Result<()> {
                     let mut sc = default_scenario(&fdir)?;
                     std::fs::create_dir_all(&out)?;
                     let toml_text = toml::to_string_pretty(&sc)?;
-                    std::fs::write(out.join("scenario.toml"), format!("# the built-in default scenario (paths relative to this file's directory)\n{}", toml_text.replace("path = \"", "path = \"fmus/")))?;
+                    std::fs::write(
+                        out.join("scenario.toml"),
+                        format!(
+                            "# the built-in default scenario (paths relative to this file's directory)\n{}",
+                            toml_text.replace("path = \"", "path = \"fmus/")
+                        ),
+                    )?;
                     for f in &mut sc.fmu {
                         f.path = fdir.join(&f.path);
                     }
-                    eprintln!("default scenario: EC1 type 1 (3-DOF cars) on the 59.4 m Pontelagoscuro equivalent beam; FMUs in {}", fdir.display());
+                    eprintln!(
+                        "default scenario: EC1 type 1 (3-DOF cars) on the 59.4 m Pontelagoscuro equivalent beam; FMUs in {}",
+                        fdir.display()
+                    );
                     sc
                 }
             };
             let r = run::run(&sc, &run::RunOptions { progress: true })?;
             run::write_outputs(&out, &sc, &r)?;
             let n = r.iterations.len().max(1) as f64;
-            eprintln!("{} steps in {:.2} s wall, {:.2} iterations/step (max {}); outputs in {}", r.steps, r.wall_s, r.iterations.iter().sum::<usize>() as f64 / n, r.iterations.iter().max().unwrap_or(&0), out.display());
+            eprintln!(
+                "{} steps in {:.2} s wall, {:.2} iterations/step (max {}); outputs in {}",
+                r.steps,
+                r.wall_s,
+                r.iterations.iter().sum::<usize>() as f64 / n,
+                r.iterations.iter().max().unwrap_or(&0),
+                out.display()
+            );
             for c in r.columns.iter().skip(1) {
                 let col = r.column(c).unwrap_or_default();
                 let mx = col.iter().copied().fold(f64::MIN, f64::max);
@@ -142,8 +158,15 @@ fn real_main(cli: Cli) -> Result<()> {
             let veh = match sprung {
                 None => vbi_core::vehicle::model_by_name(&model)?.build(&t, &Default::default())?,
                 Some(s) => {
-                    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().with_context(|| format!("--sprung '{s}': expected ms,mw,k,c"))?;
-                    anyhow::ensure!(v.len() == 4 && v.iter().all(|x| x.is_finite() && *x >= 0.0) && v[0] > 0.0, "--sprung '{s}': expected four non-negative numbers ms,mw,k,c with ms > 0");
+                    let v: Vec<f64> = s
+                        .split(',')
+                        .map(|x| x.trim().parse::<f64>())
+                        .collect::<Result<_, _>>()
+                        .with_context(|| format!("--sprung '{s}': expected ms,mw,k,c"))?;
+                    anyhow::ensure!(
+                        v.len() == 4 && v.iter().all(|x| x.is_finite() && *x >= 0.0) && v[0] > 0.0,
+                        "--sprung '{s}': expected four non-negative numbers ms,mw,k,c with ms > 0"
+                    );
                     vbi_core::vehicle::LinearVehicle::single_sprung_mass(v[0], v[1], v[2], v[3])
                 }
             };
@@ -154,7 +177,8 @@ fn real_main(cli: Cli) -> Result<()> {
             let r = if modes == 0 {
                 let beam = vbi_core::beam::BeamModel::simply_supported(59.4, 25, spec.ei, spec.mass_per_length)?.assemble()?;
                 let md = vbi_core::eigen::modes(&beam.k, &beam.m, &[])?;
-                let c = vbi_core::damping::Rayleigh::from_pairs(md.omega[0], 0.02, *md.omega.last().context("modes")?, 0.02)?.matrix(&beam.m, &beam.k);
+                let c = vbi_core::damping::Rayleigh::from_pairs(md.omega[0], 0.02, *md.omega.last().context("modes")?, 0.02)?
+                    .matrix(&beam.m, &beam.k);
                 monolithic(&FeBridge { beam, c }, &veh, &cr, 29.7)?
             } else {
                 let s = vbi_pack::BeamSpec { modes, ..spec };
@@ -162,7 +186,13 @@ fn real_main(cli: Cli) -> Result<()> {
             };
             let mut csv = String::from("time,midspan.w,midspan.a,contact[1].Fz\n");
             for k in 0..r.time.len() {
-                csv.push_str(&format!("{:.6},{:.9e},{:.9e},{:.6e}\n", r.time[k], r.w_obs[k], r.a_obs[k], r.force[k].first().copied().unwrap_or(0.0)));
+                csv.push_str(&format!(
+                    "{:.6},{:.9e},{:.9e},{:.6e}\n",
+                    r.time[k],
+                    r.w_obs[k],
+                    r.a_obs[k],
+                    r.force[k].first().copied().unwrap_or(0.0)
+                ));
             }
             match out {
                 Some(p) => std::fs::write(&p, csv).with_context(|| format!("writing {}", p.display()))?,

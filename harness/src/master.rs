@@ -72,7 +72,16 @@ impl Default for Coupling {
         atol.insert(".z".into(), 1e-13);
         atol.insert(".vz".into(), 1e-11);
         atol.insert(".az".into(), 1e-9);
-        Self { scheme: Scheme::Strong, relaxation: Relaxation::Aitken, omega: 1.0, max_iterations: 50, rtol: 1e-10, atol, atol_default: 1e-10, predictor: "extrapolate".into() }
+        Self {
+            scheme: Scheme::Strong,
+            relaxation: Relaxation::Aitken,
+            omega: 1.0,
+            max_iterations: 50,
+            rtol: 1e-10,
+            atol,
+            atol_default: 1e-10,
+            predictor: "extrapolate".into(),
+        }
     }
 }
 
@@ -85,7 +94,7 @@ impl Coupling {
         if self.max_iterations == 0 {
             bail!("coupling.max_iterations must be >= 1");
         }
-        if !(self.rtol.is_finite() && self.rtol >= 0.0) || !(self.atol_default.is_finite() && self.atol_default >= 0.0) {
+        if !(self.rtol.is_finite() && self.rtol >= 0.0 && self.atol_default.is_finite() && self.atol_default >= 0.0) {
             bail!("coupling.rtol and coupling.atol_default must be finite and >= 0");
         }
         for (k, v) in &self.atol {
@@ -100,7 +109,12 @@ impl Coupling {
     }
 
     fn atol_for(&self, name: &str) -> f64 {
-        self.atol.iter().filter(|(k, _)| name.ends_with(k.as_str())).max_by_key(|(k, _)| k.len()).map(|(_, v)| *v).unwrap_or(self.atol_default)
+        self.atol
+            .iter()
+            .filter(|(k, _)| name.ends_with(k.as_str()))
+            .max_by_key(|(k, _)| k.len())
+            .map(|(_, v)| *v)
+            .unwrap_or(self.atol_default)
     }
 }
 
@@ -311,7 +325,13 @@ impl Master {
             for k in 0..u.len() {
                 let scale = self.atol[idx0[k]] + self.coupling.rtol * ut[k].abs();
                 let d = ut[k] - u[k];
-                r[k] = if scale > 0.0 { d / scale } else if d == 0.0 { 0.0 } else { f64::INFINITY };
+                r[k] = if scale > 0.0 {
+                    d / scale
+                } else if d == 0.0 {
+                    0.0
+                } else {
+                    f64::INFINITY
+                };
                 if !r[k].is_finite() {
                     bail!("interface residual is not finite at t = {} s, iteration {it} ('{}')", t + h, self.links[idx0[k]].name);
                 }

@@ -56,18 +56,44 @@ pub fn svg(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> String
     let px = |x: f64| ml + (x - x0) / (x1 - x0) * (w - ml - mr);
     let py = |y: f64| h - mb - (y - y0) / (y1 - y0) * (h - mt - mb);
     let mut s = String::new();
-    let _ = writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"#);
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"#
+    );
     let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
     let _ = writeln!(s, r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{}</text>"#, w / 2.0, esc(title));
     for t in nice_ticks(x0, x1, 8) {
-        let _ = writeln!(s, r##"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#ddd"/><text x="{0}" y="{3}" text-anchor="middle">{4}</text>"##, px(t), mt, h - mb, h - mb + 16.0, fmt_tick(t));
+        let _ = writeln!(
+            s,
+            r##"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#ddd"/><text x="{0}" y="{3}" text-anchor="middle">{4}</text>"##,
+            px(t),
+            mt,
+            h - mb,
+            h - mb + 16.0,
+            fmt_tick(t)
+        );
     }
     for t in nice_ticks(y0, y1, 6) {
-        let _ = writeln!(s, r##"<line x1="{1}" y1="{0}" x2="{2}" y2="{0}" stroke="#ddd"/><text x="{3}" y="{4}" text-anchor="end">{5}</text>"##, py(t), ml, w - mr, ml - 6.0, py(t) + 4.0, fmt_tick(t));
+        let _ = writeln!(
+            s,
+            r##"<line x1="{1}" y1="{0}" x2="{2}" y2="{0}" stroke="#ddd"/><text x="{3}" y="{4}" text-anchor="end">{5}</text>"##,
+            py(t),
+            ml,
+            w - mr,
+            ml - 6.0,
+            py(t) + 4.0,
+            fmt_tick(t)
+        );
     }
     let _ = writeln!(s, r##"<rect x="{ml}" y="{mt}" width="{}" height="{}" fill="none" stroke="#333"/>"##, w - ml - mr, h - mt - mb);
     let _ = writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, (ml + w - mr) / 2.0, h - 12.0, esc(xlabel));
-    let _ = writeln!(s, r#"<text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">{}</text>"#, (mt + h - mb) / 2.0, (mt + h - mb) / 2.0, esc(ylabel));
+    let _ = writeln!(
+        s,
+        r#"<text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">{}</text>"#,
+        (mt + h - mb) / 2.0,
+        (mt + h - mb) / 2.0,
+        esc(ylabel)
+    );
     for (k, se) in series.iter().enumerate() {
         let c = COLORS[k % COLORS.len()];
         let mut d = String::new();
@@ -83,7 +109,15 @@ pub fn svg(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> String
         }
         let _ = writeln!(s, r#"<path d="{d}" fill="none" stroke="{c}" stroke-width="1.3"/>"#);
         let ly = mt + 16.0 + 16.0 * k as f64;
-        let _ = writeln!(s, r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{c}" stroke-width="2"/><text x="{}" y="{}">{}</text>"#, w - mr - 200.0, w - mr - 175.0, w - mr - 170.0, ly + 4.0, esc(se.label));
+        let _ = writeln!(
+            s,
+            r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{c}" stroke-width="2"/><text x="{}" y="{}">{}</text>"#,
+            w - mr - 200.0,
+            w - mr - 175.0,
+            w - mr - 170.0,
+            ly + 4.0,
+            esc(se.label)
+        );
     }
     s.push_str("</svg>\n");
     s

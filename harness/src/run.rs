@@ -58,7 +58,13 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
     for (f, s) in sc.fmu.iter().zip(&slaves) {
         let mut p = Vec::new();
         for (k, v) in &f.parameters {
-            let var = s.var(k).ok_or_else(|| anyhow!("fmu '{}': no variable '{k}' (parameters: {})", f.name, s.vars.iter().filter(|v| v.causality == Causality::Parameter).map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ")))?;
+            let var = s.var(k).ok_or_else(|| {
+                anyhow!(
+                    "fmu '{}': no variable '{k}' (parameters: {})",
+                    f.name,
+                    s.vars.iter().filter(|v| v.causality == Causality::Parameter).map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ")
+                )
+            })?;
             if var.causality != Causality::Parameter {
                 bail!("fmu '{}': '{k}' is not a parameter", f.name);
             }
@@ -93,7 +99,16 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
     }
     // end condition
     let track_end = slaves.iter().enumerate().find_map(|(i, s)| s.var("track.x_end").map(|v| (i, v.vr)));
-    let contact_x: Vec<(usize, u32)> = slaves.iter().enumerate().flat_map(|(i, s)| s.vars.iter().filter(|v| v.causality == Causality::Output && v.name.starts_with("contact[") && v.name.ends_with("].x")).map(move |v| (i, v.vr))).collect();
+    let contact_x: Vec<(usize, u32)> = slaves
+        .iter()
+        .enumerate()
+        .flat_map(|(i, s)| {
+            s.vars
+                .iter()
+                .filter(|v| v.causality == Causality::Output && v.name.starts_with("contact[") && v.name.ends_with("].x"))
+                .map(move |v| (i, v.vr))
+        })
+        .collect();
     let mut m = Master::new(slaves, links, sc.coupling.clone())?;
     m.initialize(sc.time.start, &params)?;
     let x_end = match (sc.time.end, track_end) {
@@ -130,7 +145,10 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
     let est_steps = sc.time.end.map(|e| ((e - sc.time.start) / h).ceil() as u64).unwrap_or(0);
     let bar = if opt.progress {
         let b = if est_steps > 0 { indicatif::ProgressBar::new(est_steps) } else { indicatif::ProgressBar::new_spinner() };
-        b.set_style(indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps {msg}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
         Some(b)
     } else {
         None
@@ -178,7 +196,15 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
         b.finish_and_clear();
     }
     m.terminate()?;
-    Ok(RunResult { columns, rows, steps: iterations.len(), iterations, residuals, wall_s: t_wall.elapsed().as_secs_f64(), scheme: sc.coupling.scheme })
+    Ok(RunResult {
+        columns,
+        rows,
+        steps: iterations.len(),
+        iterations,
+        residuals,
+        wall_s: t_wall.elapsed().as_secs_f64(),
+        scheme: sc.coupling.scheme,
+    })
 }
 
 fn write_atomic(path: &Path, data: &[u8]) -> Result<()> {
@@ -232,7 +258,10 @@ pub fn write_outputs(dir: &Path, sc: &Scenario, r: &RunResult) -> Result<()> {
         write_atomic(&dir.join(file), svg(name, "time (s)", unit, &[Series { label: name, x: &t, y: &ys }]).as_bytes())?;
     }
     let it: Vec<f64> = r.iterations.iter().map(|v| *v as f64).collect();
-    write_atomic(&dir.join("iterations.svg"), svg("iterations per step", "time (s)", "iterations", &[Series { label: "iterations", x: &t[1..], y: &it }]).as_bytes())?;
+    write_atomic(
+        &dir.join("iterations.svg"),
+        svg("iterations per step", "time (s)", "iterations", &[Series { label: "iterations", x: &t[1..], y: &it }]).as_bytes(),
+    )?;
     Ok(())
 }
 

@@ -23,7 +23,14 @@ pub struct Case {
 
 /// The cases of §7.4 and §7.5.
 pub fn cases() -> Vec<Case> {
-    let c = |label: &str, ty: u32, v: Option<f64>, long: bool, scale: f64, ml: Option<f64>, vbi: Option<f64>| Case { label: label.into(), train: format!("ec1-{ty}"), speed_kmh: v, long_bridge: long, scale, seed_mm: (ml, vbi) };
+    let c = |label: &str, ty: u32, v: Option<f64>, long: bool, scale: f64, ml: Option<f64>, vbi: Option<f64>| Case {
+        label: label.into(),
+        train: format!("ec1-{ty}"),
+        speed_kmh: v,
+        long_bridge: long,
+        scale,
+        seed_mm: (ml, vbi),
+    };
     vec![
         c("type 1", 1, None, true, 1.0, Some(25.0), Some(27.0)),
         c("type 2", 2, None, true, 1.0, Some(17.0), Some(17.0)),
@@ -59,7 +66,10 @@ fn scenario(bridge: &Path, train: &Path, speed: f64, dt: f64) -> Scenario {
     let mut p = std::collections::BTreeMap::new();
     p.insert("speed".to_string(), speed);
     Scenario {
-        fmu: vec![FmuEntry { name: "bridge".into(), path: bridge.into(), parameters: Default::default() }, FmuEntry { name: "train".into(), path: train.into(), parameters: p }],
+        fmu: vec![
+            FmuEntry { name: "bridge".into(), path: bridge.into(), parameters: Default::default() },
+            FmuEntry { name: "train".into(), path: train.into(), parameters: p },
+        ],
         time: Time { start: 0.0, step: dt, end: None, free_vibration: 2.0 },
         coupling: Default::default(),
         record: Record { variables: vec!["bridge.midspan.w".into()] },
@@ -94,7 +104,12 @@ pub fn run_study(dir: &Path, dt: f64) -> Result<Vec<Row>> {
         let vmax = wv.iter().copied().fold(f64::MIN, f64::max) * 1e3;
         let to_mm = |v: &[f64]| v.iter().map(|x| x * 1e3).collect::<Vec<_>>();
         let (a, b) = (to_mm(&wm), to_mm(&wv));
-        let svg = crate::plot::svg(&format!("Midspan displacement, {} ({:.0} km/h)", c.label, speed * 3.6), "time (s)", "mm (downward)", &[crate::plot::Series { label: "moving loads", x: &tm, y: &a }, crate::plot::Series { label: "3-DOF VBI", x: &tv, y: &b }]);
+        let svg = crate::plot::svg(
+            &format!("Midspan displacement, {} ({:.0} km/h)", c.label, speed * 3.6),
+            "time (s)",
+            "mm (downward)",
+            &[crate::plot::Series { label: "moving loads", x: &tm, y: &a }, crate::plot::Series { label: "3-DOF VBI", x: &tv, y: &b }],
+        );
         std::fs::write(dir.join(format!("{tag}.svg")), svg)?;
         let im = vbi.iterations.iter().sum::<usize>() as f64 / vbi.iterations.len().max(1) as f64;
         eprintln!("{:<28} {:>6.0} km/h  ML {:>7.2} mm  VBI {:>7.2} mm  ({:.2} it/step)", c.label, speed * 3.6, mmax, vmax, im);
@@ -106,9 +121,19 @@ pub fn run_study(dir: &Path, dt: f64) -> Result<Vec<Row>> {
 /// Markdown table.
 pub fn table(rows: &[Row]) -> String {
     let f = |x: Option<f64>| x.map(|v| format!("{v:.0}")).unwrap_or_else(|| "–".into());
-    let mut s = String::from("| case | km/h | ML max (mm) | VBI max (mm) | seed ML | seed VBI | it/step |\n|---|---|---|---|---|---|---|\n");
+    let mut s =
+        String::from("| case | km/h | ML max (mm) | VBI max (mm) | seed ML | seed VBI | it/step |\n|---|---|---|---|---|---|---|\n");
     for r in rows {
-        s.push_str(&format!("| {} | {:.0} | {:.2} | {:.2} | {} | {} | {:.2} |\n", r.label, r.speed_kmh, r.ml_mm, r.vbi_mm, f(r.seed_mm.0), f(r.seed_mm.1), r.iterations_mean));
+        s.push_str(&format!(
+            "| {} | {:.0} | {:.2} | {:.2} | {} | {} | {:.2} |\n",
+            r.label,
+            r.speed_kmh,
+            r.ml_mm,
+            r.vbi_mm,
+            f(r.seed_mm.0),
+            f(r.seed_mm.1),
+            r.iterations_mean
+        ));
     }
     s
 }

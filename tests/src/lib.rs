@@ -1,10 +1,10 @@
 //! Helpers for the end-to-end tests: building FMUs into temporary directories, unpacking them,
 //! and calling their C ABI directly (`unsafe` here is test code exercising the FFI boundary).
 #![allow(clippy::missing_safety_doc)]
+pub use fmi_sys::fmi2 as sys;
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-pub use fmi_sys::fmi2 as sys;
 
 static LOG: Mutex<Vec<(String, String)>> = Mutex::new(Vec::new());
 
@@ -75,7 +75,13 @@ impl Raw {
 
     /// Callback struct with the C logger trampoline.
     pub fn callbacks() -> sys::fmi2CallbackFunctions {
-        sys::fmi2CallbackFunctions { logger: Some(sys::logger::callback_logger_handler), allocateMemory: None, freeMemory: None, stepFinished: None, componentEnvironment: std::ptr::null_mut() }
+        sys::fmi2CallbackFunctions {
+            logger: Some(sys::logger::callback_logger_handler),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        }
     }
 
     /// Instantiate with a name (NULL on failure).

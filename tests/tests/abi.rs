@@ -270,10 +270,13 @@ fn two_instances_of_one_vehicle_fmu_are_independent() {
     }
     // and on two threads at once
     let fx = std::sync::Arc::new(fx);
-    let hs: Vec<_> = [(1e-3, "thr-a"), (-2e-3, "thr-b")].into_iter().map(|(z, n)| {
-        let fx = fx.clone();
-        std::thread::spawn(move || run_train(&fx.train, n, z, 300))
-    }).collect();
+    let hs: Vec<_> = [(1e-3, "thr-a"), (-2e-3, "thr-b")]
+        .into_iter()
+        .map(|(z, n)| {
+            let fx = fx.clone();
+            std::thread::spawn(move || run_train(&fx.train, n, z, 300))
+        })
+        .collect();
     let r: Vec<Vec<f64>> = hs.into_iter().map(|h| h.join().unwrap()).collect();
     assert_eq!(r[0], alone_a);
     assert_eq!(r[1], alone_b);

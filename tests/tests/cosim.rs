@@ -1,17 +1,20 @@
 //! The master over real FMUs against the core's monolithic solver (same modes, same dt).
+use std::path::Path;
 use vbi_core::modal::ModalModel;
 use vbi_core::solve::{monolithic, Crossing, ModalBridge};
 use vbi_core::vehicle::{model_by_name, Suspensions};
 use vbi_harness::master::{Coupling, Scheme};
 use vbi_harness::run::{run, RunOptions, RunResult};
 use vbi_harness::scenario::{FmuEntry, Record, Scenario, Time};
-use std::path::Path;
 
 const L: f64 = 59.4;
 
 fn scenario(bridge: &Path, train: &Path, dt: f64, end: f64, coupling: Coupling, record: Vec<String>) -> Scenario {
     Scenario {
-        fmu: vec![FmuEntry { name: "bridge".into(), path: bridge.into(), parameters: Default::default() }, FmuEntry { name: "train".into(), path: train.into(), parameters: Default::default() }],
+        fmu: vec![
+            FmuEntry { name: "bridge".into(), path: bridge.into(), parameters: Default::default() },
+            FmuEntry { name: "train".into(), path: train.into(), parameters: Default::default() },
+        ],
         time: Time { start: 0.0, step: dt, end: Some(end), free_vibration: 0.0 },
         coupling,
         record: Record { variables: record },
@@ -66,7 +69,10 @@ fn strong_coupling_equals_monolithic_sprung_mass() {
 #[test]
 fn strong_coupling_equals_monolithic_ec1_type1_3dof_and_weak_is_worse() {
     let strong = compare("ec1-1", "3dof", 1e-3, 7.0, Coupling::default());
-    eprintln!("EC1-1 3-DOF strong: midspan rel err {:.2e}, force rel err {:.2e}, {:.2} it/step", strong.w_err, strong.f_err, strong.iterations_mean);
+    eprintln!(
+        "EC1-1 3-DOF strong: midspan rel err {:.2e}, force rel err {:.2e}, {:.2} it/step",
+        strong.w_err, strong.f_err, strong.iterations_mean
+    );
     assert!(strong.w_err <= 1e-6 && strong.f_err <= 1e-6, "w {:.2e} F {:.2e}", strong.w_err, strong.f_err);
     assert!(strong.iterations_mean > 1.0 && strong.iterations_mean < 10.0);
     let weak = |dt: f64| compare("ec1-1", "3dof", dt, 7.0, Coupling { scheme: Scheme::WeakGaussSeidel, ..Default::default() });

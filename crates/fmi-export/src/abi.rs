@@ -179,7 +179,15 @@ pub fn resource_path(loc: &str) -> Option<std::path::PathBuf> {
 }
 
 /// `fmi2Instantiate`.
-pub unsafe fn instantiate<M: Model>(name: fmi2String, kind: fmi2Type, guid: fmi2String, res: fmi2String, f: *const fmi2CallbackFunctions, _visible: fmi2Boolean, logging_on: fmi2Boolean) -> fmi2Component {
+pub unsafe fn instantiate<M: Model>(
+    name: fmi2String,
+    kind: fmi2Type,
+    guid: fmi2String,
+    res: fmi2String,
+    f: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
     let r = catch_unwind(AssertUnwindSafe(|| {
         if f.is_null() {
             return std::ptr::null_mut();
@@ -193,7 +201,9 @@ pub unsafe fn instantiate<M: Model>(name: fmi2String, kind: fmi2Type, guid: fmi2
             if let Some(logger) = callbacks.logger {
                 let text = CString::new(msg.replace('\0', " ")).unwrap_or_default();
                 // SAFETY: importer's callback, fixed "%s" format, NUL-terminated strings.
-                unsafe { logger(callbacks.componentEnvironment, cname.as_ptr(), ERROR, c"logStatusError".as_ptr(), c"%s".as_ptr(), text.as_ptr()) };
+                unsafe {
+                    logger(callbacks.componentEnvironment, cname.as_ptr(), ERROR, c"logStatusError".as_ptr(), c"%s".as_ptr(), text.as_ptr())
+                };
             }
         };
         if name.is_null() || name_s.is_empty() {
@@ -218,10 +228,22 @@ pub unsafe fn instantiate<M: Model>(name: fmi2String, kind: fmi2Type, guid: fmi2
         // SAFETY: caller contract.
         let given = unsafe { cstr(guid) }.unwrap_or("");
         if given != expected {
-            log(&format!("fmi2Instantiate: GUID mismatch: the importer passed '{given}', this binary with these resources has '{expected}'"));
+            log(&format!(
+                "fmi2Instantiate: GUID mismatch: the importer passed '{given}', this binary with these resources has '{expected}'"
+            ));
             return std::ptr::null_mut();
         }
-        let inst = Box::new(Instance { magic: INSTANCE_MAGIC, name: cname.clone(), guid_hash: fnv64(expected.as_bytes(), 0xcbf2_9ce4_8422_2325), callbacks, logging_on: logging_on != 0, life: Life::Instantiated, start_time: 0.0, time: 0.0, model });
+        let inst = Box::new(Instance {
+            magic: INSTANCE_MAGIC,
+            name: cname.clone(),
+            guid_hash: fnv64(expected.as_bytes(), 0xcbf2_9ce4_8422_2325),
+            callbacks,
+            logging_on: logging_on != 0,
+            life: Life::Instantiated,
+            start_time: 0.0,
+            time: 0.0,
+            model,
+        });
         inst.log(OK, "logInfo", "instantiated");
         Box::into_raw(inst) as fmi2Component
     }));
@@ -263,7 +285,14 @@ pub unsafe fn set_debug_logging<M: Model>(c: fmi2Component, on: fmi2Boolean, n: 
 }
 
 /// `fmi2SetupExperiment`.
-pub unsafe fn setup_experiment<M: Model>(c: fmi2Component, _tol_def: fmi2Boolean, _tol: f64, t0: f64, _stop_def: fmi2Boolean, _stop: f64) -> fmi2Status {
+pub unsafe fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    _tol_def: fmi2Boolean,
+    _tol: f64,
+    t0: f64,
+    _stop_def: fmi2Boolean,
+    _stop: f64,
+) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2SetupExperiment", |i| {
             if let Err(s) = i.require("fmi2SetupExperiment", &[Life::Instantiated]) {
@@ -385,8 +414,16 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
                     return i.error(&format!("fmi2SetReal: unknown value reference {r} (this FMU has 0..{})", nv.saturating_sub(1)));
                 };
                 match var.causality {
-                    Causality::Output | Causality::CalculatedParameter => return i.error(&format!("fmi2SetReal: '{}' (vr {r}) is an {} and cannot be set", var.name, if var.causality == Causality::Output { "output" } else { "calculated parameter" })),
-                    Causality::Parameter if i.life == Life::StepComplete => return i.error(&format!("fmi2SetReal: parameter '{}' is fixed after initialization", var.name)),
+                    Causality::Output | Causality::CalculatedParameter => {
+                        return i.error(&format!(
+                            "fmi2SetReal: '{}' (vr {r}) is an {} and cannot be set",
+                            var.name,
+                            if var.causality == Causality::Output { "output" } else { "calculated parameter" }
+                        ))
+                    }
+                    Causality::Parameter if i.life == Life::StepComplete => {
+                        return i.error(&format!("fmi2SetReal: parameter '{}' is fixed after initialization", var.name))
+                    }
                     _ => {}
                 }
                 if !x.is_finite() {
@@ -404,16 +441,14 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
 }
 
 /// Get/Set Integer/Boolean/String: this layer exposes only real variables.
-pub unsafe fn no_variables_of_type<M: Model>(c: fmi2Component, _vr: *const fmi2ValueReference, n: usize, call: &str, ty: &str) -> fmi2Status {
-    unsafe {
-        with::<M>(c, call, |i| {
-            if n == 0 {
-                OK
-            } else {
-                i.error(&format!("{call}: this FMU has no {ty} variables"))
-            }
-        })
-    }
+pub unsafe fn no_variables_of_type<M: Model>(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    n: usize,
+    call: &str,
+    ty: &str,
+) -> fmi2Status {
+    unsafe { with::<M>(c, call, |i| if n == 0 { OK } else { i.error(&format!("{call}: this FMU has no {ty} variables")) }) }
 }
 
 /// Unsupported optional functions.

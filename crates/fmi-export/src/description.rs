@@ -69,7 +69,8 @@ pub const UNITS: &[Unit] = &[
 ];
 
 /// Log categories declared and used.
-pub const LOG_CATEGORIES: &[(&str, &str)] = &[("logStatusError", "Errors"), ("logStatusWarning", "Warnings"), ("logInfo", "Life cycle and step information")];
+pub const LOG_CATEGORIES: &[(&str, &str)] =
+    &[("logStatusError", "Errors"), ("logStatusWarning", "Warnings"), ("logInfo", "Life cycle and step information")];
 
 /// The full description of one FMU.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,7 +90,13 @@ pub struct ModelDescription {
 impl ModelDescription {
     /// New, empty.
     pub fn new(model_name: &str, model_identifier: &str, description: &str) -> Self {
-        Self { model_name: model_name.into(), model_identifier: model_identifier.into(), description: description.into(), default_experiment: (0.0, 1.0, 1e-3), variables: vec![] }
+        Self {
+            model_name: model_name.into(),
+            model_identifier: model_identifier.into(),
+            description: description.into(),
+            default_experiment: (0.0, 1.0, 1e-3),
+            variables: vec![],
+        }
     }
 
     /// Append a variable with the next value reference; returns it.
@@ -113,7 +120,14 @@ impl ModelDescription {
     pub fn guid(&self) -> String {
         let xml = self.xml_with_guid("");
         let (a, b) = fnv128(xml.as_bytes());
-        format!("{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}", (a >> 32) as u32, (a >> 16) as u16, a as u16, (b >> 48) as u16, b & 0xffff_ffff_ffff)
+        format!(
+            "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+            (a >> 32) as u32,
+            (a >> 16) as u16,
+            a as u16,
+            (b >> 48) as u16,
+            b & 0xffff_ffff_ffff
+        )
     }
 
     /// The complete `modelDescription.xml`.
@@ -222,8 +236,10 @@ impl ModelDescription {
         }
         ev(&mut w, Event::End(BytesEnd::new("ModelVariables")));
         ev(&mut w, Event::Start(BytesStart::new("ModelStructure")));
-        let outs: Vec<usize> = self.variables.iter().enumerate().filter(|(_, v)| v.causality == Causality::Output).map(|(i, _)| i + 1).collect();
-        let calc: Vec<usize> = self.variables.iter().enumerate().filter(|(_, v)| v.causality == Causality::CalculatedParameter).map(|(i, _)| i + 1).collect();
+        let outs: Vec<usize> =
+            self.variables.iter().enumerate().filter(|(_, v)| v.causality == Causality::Output).map(|(i, _)| i + 1).collect();
+        let calc: Vec<usize> =
+            self.variables.iter().enumerate().filter(|(_, v)| v.causality == Causality::CalculatedParameter).map(|(i, _)| i + 1).collect();
         if !outs.is_empty() {
             ev(&mut w, Event::Start(BytesStart::new("Outputs")));
             for i in &outs {

@@ -25,6 +25,8 @@
 //! * No mutable statics: every instance owns its data; instances of one FMU may run on different
 //!   threads.
 #![deny(missing_docs)]
+// index loops mirror the equations in the docs
+#![allow(clippy::needless_range_loop)]
 
 pub mod abi;
 pub mod description;
@@ -87,93 +89,271 @@ macro_rules! export_fmi2 {
             type M = $model;
 
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char { abi::types_platform() }
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+                abi::types_platform()
+            }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2GetVersion() -> *const c_char { abi::version() }
+            pub extern "C" fn fmi2GetVersion() -> *const c_char {
+                abi::version()
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, on: fmi2Boolean, n: usize, cat: *const fmi2String) -> fmi2Status { unsafe { abi::set_debug_logging::<M>(c, on, n, cat) } }
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: fmi2Component,
+                on: fmi2Boolean,
+                n: usize,
+                cat: *const fmi2String,
+            ) -> fmi2Status {
+                unsafe { abi::set_debug_logging::<M>(c, on, n, cat) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Instantiate(name: fmi2String, kind: fmi2Type, guid: fmi2String, res: fmi2String, f: *const fmi2CallbackFunctions, vis: fmi2Boolean, log: fmi2Boolean) -> fmi2Component { unsafe { abi::instantiate::<M>(name, kind, guid, res, f, vis, log) } }
+            pub unsafe extern "C" fn fmi2Instantiate(
+                name: fmi2String,
+                kind: fmi2Type,
+                guid: fmi2String,
+                res: fmi2String,
+                f: *const fmi2CallbackFunctions,
+                vis: fmi2Boolean,
+                log: fmi2Boolean,
+            ) -> fmi2Component {
+                unsafe { abi::instantiate::<M>(name, kind, guid, res, f, vis, log) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) { unsafe { abi::free_instance::<M>(c) } }
+            pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+                unsafe { abi::free_instance::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetupExperiment(c: fmi2Component, tol_def: fmi2Boolean, tol: fmi2Real, t0: fmi2Real, stop_def: fmi2Boolean, stop: fmi2Real) -> fmi2Status { unsafe { abi::setup_experiment::<M>(c, tol_def, tol, t0, stop_def, stop) } }
+            pub unsafe extern "C" fn fmi2SetupExperiment(
+                c: fmi2Component,
+                tol_def: fmi2Boolean,
+                tol: fmi2Real,
+                t0: fmi2Real,
+                stop_def: fmi2Boolean,
+                stop: fmi2Real,
+            ) -> fmi2Status {
+                unsafe { abi::setup_experiment::<M>(c, tol_def, tol, t0, stop_def, stop) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status { unsafe { abi::enter_initialization_mode::<M>(c) } }
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+                unsafe { abi::enter_initialization_mode::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status { unsafe { abi::exit_initialization_mode::<M>(c) } }
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+                unsafe { abi::exit_initialization_mode::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status { unsafe { abi::terminate::<M>(c) } }
+            pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+                unsafe { abi::terminate::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status { unsafe { abi::reset::<M>(c) } }
+            pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+                unsafe { abi::reset::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status { unsafe { abi::get_real::<M>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Real,
+            ) -> fmi2Status {
+                unsafe { abi::get_real::<M>(c, vr, n, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, _v: *mut fmi2Integer) -> fmi2Status { unsafe { abi::no_variables_of_type::<M>(c, vr, n, "fmi2GetInteger", "Integer") } }
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                _v: *mut fmi2Integer,
+            ) -> fmi2Status {
+                unsafe { abi::no_variables_of_type::<M>(c, vr, n, "fmi2GetInteger", "Integer") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, _v: *mut fmi2Boolean) -> fmi2Status { unsafe { abi::no_variables_of_type::<M>(c, vr, n, "fmi2GetBoolean", "Boolean") } }
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                _v: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { abi::no_variables_of_type::<M>(c, vr, n, "fmi2GetBoolean", "Boolean") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, _v: *mut fmi2String) -> fmi2Status { unsafe { abi::no_variables_of_type::<M>(c, vr, n, "fmi2GetString", "String") } }
+            pub unsafe extern "C" fn fmi2GetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                _v: *mut fmi2String,
+            ) -> fmi2Status {
+                unsafe { abi::no_variables_of_type::<M>(c, vr, n, "fmi2GetString", "String") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status { unsafe { abi::set_real::<M>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Real,
+            ) -> fmi2Status {
+                unsafe { abi::set_real::<M>(c, vr, n, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, _v: *const fmi2Integer) -> fmi2Status { unsafe { abi::no_variables_of_type::<M>(c, vr, n, "fmi2SetInteger", "Integer") } }
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                _v: *const fmi2Integer,
+            ) -> fmi2Status {
+                unsafe { abi::no_variables_of_type::<M>(c, vr, n, "fmi2SetInteger", "Integer") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, _v: *const fmi2Boolean) -> fmi2Status { unsafe { abi::no_variables_of_type::<M>(c, vr, n, "fmi2SetBoolean", "Boolean") } }
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                _v: *const fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { abi::no_variables_of_type::<M>(c, vr, n, "fmi2SetBoolean", "Boolean") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, _v: *const fmi2String) -> fmi2Status { unsafe { abi::no_variables_of_type::<M>(c, vr, n, "fmi2SetString", "String") } }
+            pub unsafe extern "C" fn fmi2SetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                _v: *const fmi2String,
+            ) -> fmi2Status {
+                unsafe { abi::no_variables_of_type::<M>(c, vr, n, "fmi2SetString", "String") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status { unsafe { abi::get_fmu_state::<M>(c, s) } }
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+                unsafe { abi::get_fmu_state::<M>(c, s) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status { unsafe { abi::set_fmu_state::<M>(c, s) } }
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
+                unsafe { abi::set_fmu_state::<M>(c, s) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status { unsafe { abi::free_fmu_state::<M>(c, s) } }
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+                unsafe { abi::free_fmu_state::<M>(c, s) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status { unsafe { abi::serialized_size::<M>(c, s, size) } }
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+                unsafe { abi::serialized_size::<M>(c, s, size) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, b: *mut fmi2Byte, size: usize) -> fmi2Status { unsafe { abi::serialize::<M>(c, s, b, size) } }
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, b: *mut fmi2Byte, size: usize) -> fmi2Status {
+                unsafe { abi::serialize::<M>(c, s, b, size) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, b: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status { unsafe { abi::deserialize::<M>(c, b, size, s) } }
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: fmi2Component,
+                b: *const fmi2Byte,
+                size: usize,
+                s: *mut fmi2FMUstate,
+            ) -> fmi2Status {
+                unsafe { abi::deserialize::<M>(c, b, size, s) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize, _z: *const fmi2ValueReference, _nz: usize, _dv: *const fmi2Real, _dz: *mut fmi2Real) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2GetDirectionalDerivative") } }
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+                c: fmi2Component,
+                _u: *const fmi2ValueReference,
+                _nu: usize,
+                _z: *const fmi2ValueReference,
+                _nz: usize,
+                _dv: *const fmi2Real,
+                _dz: *mut fmi2Real,
+            ) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2GetDirectionalDerivative") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2EnterEventMode (Model Exchange)") } }
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2EnterEventMode (Model Exchange)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, _e: *mut fmi2EventInfo) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2NewDiscreteStates (Model Exchange)") } }
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, _e: *mut fmi2EventInfo) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2NewDiscreteStates (Model Exchange)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2EnterContinuousTimeMode (Model Exchange)") } }
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2EnterContinuousTimeMode (Model Exchange)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(c: fmi2Component, _n: fmi2Boolean, _e: *mut fmi2Boolean, _t: *mut fmi2Boolean) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2CompletedIntegratorStep (Model Exchange)") } }
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                _n: fmi2Boolean,
+                _e: *mut fmi2Boolean,
+                _t: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2CompletedIntegratorStep (Model Exchange)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _t: fmi2Real) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2SetTime (Model Exchange)") } }
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _t: fmi2Real) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2SetTime (Model Exchange)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, _x: *const fmi2Real, _n: usize) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2SetContinuousStates (Model Exchange)") } }
+            pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, _x: *const fmi2Real, _n: usize) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2SetContinuousStates (Model Exchange)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2GetDerivatives (Model Exchange)") } }
+            pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2GetDerivatives (Model Exchange)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetEventIndicators(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2GetEventIndicators (Model Exchange)") } }
+            pub unsafe extern "C" fn fmi2GetEventIndicators(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2GetEventIndicators (Model Exchange)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2GetContinuousStates (Model Exchange)") } }
+            pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2GetContinuousStates (Model Exchange)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2GetNominalsOfContinuousStates (Model Exchange)") } }
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2GetNominalsOfContinuousStates (Model Exchange)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _o: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2SetRealInputDerivatives (canInterpolateInputs=false)") } }
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+                c: fmi2Component,
+                _vr: *const fmi2ValueReference,
+                _n: usize,
+                _o: *const fmi2Integer,
+                _v: *const fmi2Real,
+            ) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2SetRealInputDerivatives (canInterpolateInputs=false)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _o: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2GetRealOutputDerivatives (maxOutputDerivativeOrder=0)") } }
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+                c: fmi2Component,
+                _vr: *const fmi2ValueReference,
+                _n: usize,
+                _o: *const fmi2Integer,
+                _v: *mut fmi2Real,
+            ) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2GetRealOutputDerivatives (maxOutputDerivativeOrder=0)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status { unsafe { abi::do_step::<M>(c, t, h, no_prior) } }
+            pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status {
+                unsafe { abi::do_step::<M>(c, t, h, no_prior) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2CancelStep (steps are synchronous)") } }
+            pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2CancelStep (steps are synchronous)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status { unsafe { abi::get_status::<M>(c, k, v) } }
+            pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status {
+                unsafe { abi::get_status::<M>(c, k, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status { unsafe { abi::get_real_status::<M>(c, k, v) } }
+            pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status {
+                unsafe { abi::get_real_status::<M>(c, k, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, _k: fmi2StatusKind, _v: *mut fmi2Integer) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2GetIntegerStatus (no integer status is defined)") } }
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, _k: fmi2StatusKind, _v: *mut fmi2Integer) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2GetIntegerStatus (no integer status is defined)") }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status { unsafe { abi::get_boolean_status::<M>(c, k, v) } }
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status {
+                unsafe { abi::get_boolean_status::<M>(c, k, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, _k: fmi2StatusKind, _v: *mut fmi2String) -> fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2GetStringStatus (steps are synchronous)") } }
+            pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, _k: fmi2StatusKind, _v: *mut fmi2String) -> fmi2Status {
+                unsafe { abi::unsupported::<M>(c, "fmi2GetStringStatus (steps are synchronous)") }
+            }
             #[allow(dead_code)]
             const _UNUSED: (Option<c_int>, Option<c_uint>, Option<*const c_void>) = (None, None, None);
         }

@@ -58,10 +58,16 @@ fn to_faer(a: &DMatrix<f64>) -> Mat<f64> {
 pub fn modes(k: &DMatrix<f64>, m: &DMatrix<f64>, sign_dofs: &[usize]) -> Result<Modes> {
     let n = k.nrows();
     if k.ncols() != n || m.nrows() != n || m.ncols() != n || n == 0 {
-        return Err(CoreError::LinearAlgebra { what: "eigen".into(), reason: format!("shapes K {}x{}, M {}x{}", k.nrows(), k.ncols(), m.nrows(), m.ncols()) });
+        return Err(CoreError::LinearAlgebra {
+            what: "eigen".into(),
+            reason: format!("shapes K {}x{}, M {}x{}", k.nrows(), k.ncols(), m.nrows(), m.ncols()),
+        });
     }
     let mf = to_faer(m);
-    let llt = mf.llt(Side::Lower).map_err(|e| CoreError::LinearAlgebra { what: "Cholesky of M".into(), reason: format!("{e:?} (mass matrix not positive definite)") })?;
+    let llt = mf.llt(Side::Lower).map_err(|e| CoreError::LinearAlgebra {
+        what: "Cholesky of M".into(),
+        reason: format!("{e:?} (mass matrix not positive definite)"),
+    })?;
     let l = llt.L();
     // X = L⁻¹ K
     let mut x = to_faer(k);
@@ -70,7 +76,9 @@ pub fn modes(k: &DMatrix<f64>, m: &DMatrix<f64>, sign_dofs: &[usize]) -> Result<
     let mut a = x.transpose().to_owned();
     l.solve_lower_triangular_in_place(a.as_mut());
     let a = Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
-    let evd = a.self_adjoint_eigen(Side::Lower).map_err(|e| CoreError::LinearAlgebra { what: "symmetric eigensolver".into(), reason: format!("{e:?}") })?;
+    let evd = a
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|e| CoreError::LinearAlgebra { what: "symmetric eigensolver".into(), reason: format!("{e:?}") })?;
     let s = evd.S();
     let mut y = evd.U().to_owned();
     // φ = L⁻ᵀ y

@@ -27,6 +27,8 @@
 //! * [`vehicle`] — vehicle models behind one trait, assembled into one linear system per train.
 //! * [`solve`] — moving-load solvers and the monolithic coupled reference solver (eq. 4.20).
 #![deny(missing_docs)]
+// index loops mirror the equations in the docs
+#![allow(clippy::needless_range_loop)]
 
 pub mod beam;
 pub mod damping;

@@ -150,7 +150,7 @@ impl ModalModel {
             return Err(err("station", "each station needs one value per mode".into()));
         }
         for w in self.stations.windows(2) {
-            if !(w[1] > w[0]) {
+            if w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) {
                 return Err(err("station", format!("x must increase strictly ({} then {})", w[0], w[1])));
             }
         }
@@ -195,7 +195,8 @@ impl ModalModel {
             phi.push(wv);
             slope.push(tv);
         }
-        let mut m = ModalModel { name: name.into(), omega: modes.omega.clone(), zeta, stations: nodes, phi, slope: Some(slope), points: vec![] };
+        let mut m =
+            ModalModel { name: name.into(), omega: modes.omega.clone(), zeta, stations: nodes, phi, slope: Some(slope), points: vec![] };
         let mut mid = vec![0.0; n_modes];
         let (a, b) = m.track_range();
         m.shape_at(0.5 * (a + b), &mut mid);
@@ -272,7 +273,11 @@ impl ModalModel {
                     })
                 }
                 "frequency_hz" => {
-                    let v = cols[1..].iter().enumerate().map(|(j, c)| num(ln, &format!("frequency_hz[{}]", j + 1), c)).collect::<Result<Vec<_>>>()?;
+                    let v = cols[1..]
+                        .iter()
+                        .enumerate()
+                        .map(|(j, c)| num(ln, &format!("frequency_hz[{}]", j + 1), c))
+                        .collect::<Result<Vec<_>>>()?;
                     for (j, f) in v.iter().enumerate() {
                         if *f <= 0.0 {
                             return Err(ferr(ln, &format!("frequency_hz[{}]", j + 1), format!("{f} must be > 0")));
@@ -284,7 +289,11 @@ impl ModalModel {
                     freq = Some(v);
                 }
                 "damping_ratio" => {
-                    let v = cols[1..].iter().enumerate().map(|(j, c)| num(ln, &format!("damping_ratio[{}]", j + 1), c)).collect::<Result<Vec<_>>>()?;
+                    let v = cols[1..]
+                        .iter()
+                        .enumerate()
+                        .map(|(j, c)| num(ln, &format!("damping_ratio[{}]", j + 1), c))
+                        .collect::<Result<Vec<_>>>()?;
                     for (j, z) in v.iter().enumerate() {
                         if !(0.0..1.0).contains(z) {
                             return Err(ferr(ln, &format!("damping_ratio[{}]", j + 1), format!("{z} must be in [0, 1)")));
@@ -293,12 +302,23 @@ impl ModalModel {
                     zeta = Some(v);
                 }
                 "station" | "point" => {
-                    let n = freq.as_ref().map(|f| f.len()).ok_or_else(|| ferr(ln, key, "frequency_hz must come before stations and points".into()))?;
+                    let n = freq
+                        .as_ref()
+                        .map(|f| f.len())
+                        .ok_or_else(|| ferr(ln, key, "frequency_hz must come before stations and points".into()))?;
                     if key == "station" {
                         let it = interp.ok_or_else(|| ferr(ln, "interpolation", "interpolation must be given before stations".into()))?;
                         let need = 1 + if it == Interpolation::Hermite { 2 * n } else { n };
                         if cols.len() - 1 != need {
-                            return Err(ferr(ln, "station", format!("{} values, expected {need} (x, {n} shapes{})", cols.len() - 1, if it == Interpolation::Hermite { format!(", {n} slopes") } else { String::new() })));
+                            return Err(ferr(
+                                ln,
+                                "station",
+                                format!(
+                                    "{} values, expected {need} (x, {n} shapes{})",
+                                    cols.len() - 1,
+                                    if it == Interpolation::Hermite { format!(", {n} slopes") } else { String::new() }
+                                ),
+                            ));
                         }
                         let x = num(ln, "station.x", cols[1])?;
                         if let Some(last) = stations.last() {
@@ -307,9 +327,21 @@ impl ModalModel {
                             }
                         }
                         stations.push(x);
-                        phi.push(cols[2..2 + n].iter().enumerate().map(|(j, c)| num(ln, &format!("phi[{}]", j + 1), c)).collect::<Result<Vec<_>>>()?);
+                        phi.push(
+                            cols[2..2 + n]
+                                .iter()
+                                .enumerate()
+                                .map(|(j, c)| num(ln, &format!("phi[{}]", j + 1), c))
+                                .collect::<Result<Vec<_>>>()?,
+                        );
                         if it == Interpolation::Hermite {
-                            slope.push(cols[2 + n..].iter().enumerate().map(|(j, c)| num(ln, &format!("dphi[{}]", j + 1), c)).collect::<Result<Vec<_>>>()?);
+                            slope.push(
+                                cols[2 + n..]
+                                    .iter()
+                                    .enumerate()
+                                    .map(|(j, c)| num(ln, &format!("dphi[{}]", j + 1), c))
+                                    .collect::<Result<Vec<_>>>()?,
+                            );
                         }
                     } else {
                         if cols.len() != 2 + n {
@@ -322,7 +354,11 @@ impl ModalModel {
                         if points.iter().any(|p| p.name == pname) {
                             return Err(ferr(ln, "point.name", format!("duplicate point '{pname}'")));
                         }
-                        let v = cols[2..].iter().enumerate().map(|(j, c)| num(ln, &format!("point.phi[{}]", j + 1), c)).collect::<Result<Vec<_>>>()?;
+                        let v = cols[2..]
+                            .iter()
+                            .enumerate()
+                            .map(|(j, c)| num(ln, &format!("point.phi[{}]", j + 1), c))
+                            .collect::<Result<Vec<_>>>()?;
                         points.push(OutputPoint { name: pname, phi: v });
                     }
                 }

@@ -186,7 +186,8 @@ impl ModalNewmark {
     /// Build for given Ω, ν and step.
     pub fn new(omega: Vec<f64>, zeta: Vec<f64>, h: f64, params: NewmarkParams) -> Result<Self> {
         positive("dt", h)?;
-        let inv_eff = omega.iter().zip(&zeta).map(|(w, z)| 1.0 / (1.0 + params.gamma * h * 2.0 * z * w + params.beta * h * h * w * w)).collect();
+        let inv_eff =
+            omega.iter().zip(&zeta).map(|(w, z)| 1.0 / (1.0 + params.gamma * h * 2.0 * z * w + params.beta * h * h * w * w)).collect();
         Ok(Self { params, h, omega, zeta, inv_eff })
     }
 
@@ -223,10 +224,17 @@ mod tests {
     }
 
     fn sdof_error(h: f64) -> f64 {
-        let (m, k, z) = (2.0, 800.0, 0.05);
-        let w = (k / m as f64).sqrt();
+        let (m, k, z) = (2.0f64, 800.0f64, 0.05);
+        let w = (k / m).sqrt();
         let c = 2.0 * z * w * m;
-        let nm = Newmark::new(DMatrix::from_element(1, 1, m), DMatrix::from_element(1, 1, c), DMatrix::from_element(1, 1, k), h, NewmarkParams::default()).unwrap();
+        let nm = Newmark::new(
+            DMatrix::from_element(1, 1, m),
+            DMatrix::from_element(1, 1, c),
+            DMatrix::from_element(1, 1, k),
+            h,
+            NewmarkParams::default(),
+        )
+        .unwrap();
         let mut s = nm.initial(DVector::from_element(1, 0.01), DVector::zeros(1), &DVector::zeros(1));
         let n = (2.0 / h).round() as usize;
         let p = DVector::zeros(1);
@@ -266,7 +274,14 @@ mod tests {
     fn modal_newmark_equals_matrix_newmark() {
         let (w, z, h) = (15.0f64, 0.02, 0.01);
         let mn = ModalNewmark::new(vec![w], vec![z], h, NewmarkParams::default()).unwrap();
-        let nm = Newmark::new(DMatrix::identity(1, 1), DMatrix::from_element(1, 1, 2.0 * z * w), DMatrix::from_element(1, 1, w * w), h, NewmarkParams::default()).unwrap();
+        let nm = Newmark::new(
+            DMatrix::identity(1, 1),
+            DMatrix::from_element(1, 1, 2.0 * z * w),
+            DMatrix::from_element(1, 1, w * w),
+            h,
+            NewmarkParams::default(),
+        )
+        .unwrap();
         let (mut q, mut qd, mut qdd) = ([0.0], [0.0], [0.0]);
         let mut s = State::zeros(1);
         for i in 0..200 {

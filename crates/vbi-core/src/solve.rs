@@ -211,12 +211,18 @@ pub fn monolithic(bridge: &dyn Bridge, veh: &LinearVehicle, cr: &Crossing, x_obs
     m0.view_mut((nb, nb), (nv, nv)).copy_from(&veh.m);
     c0.view_mut((nb, nb), (nv, nv)).copy_from(&veh.c);
     k0.view_mut((nb, nb), (nv, nv)).copy_from(&veh.k);
-    let const_factor = if moving_load { Some(Factor::new(&m0 + &c0 * (gamma * h) + &k0 * (beta * h * h), "moving-load effective matrix")?) } else { None };
+    let const_factor =
+        if moving_load { Some(Factor::new(&m0 + &c0 * (gamma * h) + &k0 * (beta * h * h), "moving-load effective matrix")?) } else { None };
 
     let mut ys: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nc];
     let positions = |t: f64| -> Vec<f64> { veh.contacts.iter().map(|c| cr.x0 + cr.speed * t - c.offset).collect() };
     // assemble time-varying matrices and load at time t
-    let assemble = |t: f64, ys: &mut Vec<Vec<(usize, f64)>>, mm: &mut DMatrix<f64>, cc: &mut DMatrix<f64>, kk: &mut DMatrix<f64>, p: &mut DVector<f64>| {
+    let assemble = |t: f64,
+                    ys: &mut Vec<Vec<(usize, f64)>>,
+                    mm: &mut DMatrix<f64>,
+                    cc: &mut DMatrix<f64>,
+                    kk: &mut DMatrix<f64>,
+                    p: &mut DVector<f64>| {
         p.fill(0.0);
         let xs = positions(t);
         for (i, ct) in veh.contacts.iter().enumerate() {

@@ -156,7 +156,12 @@ impl Train {
     /// Load a user train file (first train in it).
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| CoreError::File { file: file.clone(), line: 0, field: "-".into(), reason: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| CoreError::File {
+            file: file.clone(),
+            line: 0,
+            field: "-".into(),
+            reason: e.to_string(),
+        })?;
         let mut all = Self::parse_csv(&text, &file)?;
         if all.is_empty() {
             return Err(CoreError::File { file, line: 0, field: "-".into(), reason: "no axles".into() });
@@ -172,7 +177,12 @@ impl Train {
         let want = ["train_type", "description", "speed_kmh", "vehicle", "vehicle_kind", "axle", "position_m", "load_kN"];
         let idx: Vec<usize> = want
             .iter()
-            .map(|w| headers.iter().position(|h| h == *w).ok_or_else(|| ferr(1, w, format!("missing column '{w}' (have: {})", headers.iter().collect::<Vec<_>>().join(",")))))
+            .map(|w| {
+                headers
+                    .iter()
+                    .position(|h| h == *w)
+                    .ok_or_else(|| ferr(1, w, format!("missing column '{w}' (have: {})", headers.iter().collect::<Vec<_>>().join(","))))
+            })
             .collect::<Result<_>>()?;
         let body_col = headers.iter().position(|h| h == "body_mass_kg");
         let mut out: Vec<(String, Train, Vec<i64>)> = Vec::new();
@@ -203,7 +213,18 @@ impl Train {
                 if out.iter().any(|(k, _, _)| k == &tt) {
                     return Err(ferr(line, "train_type", format!("rows of train '{tt}' are not contiguous")));
                 }
-                out.push((tt.clone(), Train { name: format!("{} ({})", tt, get(1)), speed: speed / 3.6, axles: vec![], vehicles: vec![], length: 0.0, body_mass: None }, vec![]));
+                out.push((
+                    tt.clone(),
+                    Train {
+                        name: format!("{} ({})", tt, get(1)),
+                        speed: speed / 3.6,
+                        axles: vec![],
+                        vehicles: vec![],
+                        length: 0.0,
+                        body_mass: None,
+                    },
+                    vec![],
+                ));
             }
             let (_, t, vids) = out.last_mut().expect("pushed");
             if (t.speed - speed / 3.6).abs() > 1e-9 {
@@ -211,7 +232,11 @@ impl Train {
             }
             if let Some(last) = t.axles.last() {
                 if pos <= last.offset {
-                    return Err(ferr(line, "position_m", format!("{pos} m overlaps or precedes the previous axle at {} m (positions must increase)", last.offset)));
+                    return Err(ferr(
+                        line,
+                        "position_m",
+                        format!("{pos} m overlaps or precedes the previous axle at {} m (positions must increase)", last.offset),
+                    ));
                 }
             }
             if vids.last().map(|l| veh < *l).unwrap_or(false) {
@@ -252,8 +277,26 @@ impl Train {
         let mut s = String::from("train_type,description,speed_kmh,vehicle,vehicle_kind,axle,position_m,load_kN,body_mass_kg\n");
         let desc = self.name.replace([',', '"'], " ");
         for (i, a) in self.axles.iter().enumerate() {
-            let bm = self.body_mass.as_ref().and_then(|b| b.get(a.vehicle)).filter(|m| m.is_finite()).map(|m| format!("{m:?}")).unwrap_or_default();
-            let _ = writeln!(s, "{},{},{:?},{},{},{},{:?},{:?},{}", train_type, desc, self.speed * 3.6, a.vehicle + 1, self.vehicles[a.vehicle].kind.replace(',', " "), i + 1, a.offset, a.load / 1e3, bm);
+            let bm = self
+                .body_mass
+                .as_ref()
+                .and_then(|b| b.get(a.vehicle))
+                .filter(|m| m.is_finite())
+                .map(|m| format!("{m:?}"))
+                .unwrap_or_default();
+            let _ = writeln!(
+                s,
+                "{},{},{:?},{},{},{},{:?},{:?},{}",
+                train_type,
+                desc,
+                self.speed * 3.6,
+                a.vehicle + 1,
+                self.vehicles[a.vehicle].kind.replace(',', " "),
+                i + 1,
+                a.offset,
+                a.load / 1e3,
+                bm
+            );
         }
         s
     }

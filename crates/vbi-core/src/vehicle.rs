@@ -63,9 +63,25 @@ pub struct SuspensionData {
 
 impl SuspensionData {
     /// ETR500Y locomotive (Table 7.2; r² from Table 8.1).
-    pub const ETR500Y_LOCOMOTIVE: Self = Self { bogie_mass: 3896.0, wheel_mass: 2059.0, kp: 1_792_200.0, cp: 15_250.0, ks: 472_060.0, cs: 36_250.0, pitch_gyration_sq: 1_643_086.0 / 55_976.0 };
+    pub const ETR500Y_LOCOMOTIVE: Self = Self {
+        bogie_mass: 3896.0,
+        wheel_mass: 2059.0,
+        kp: 1_792_200.0,
+        cp: 15_250.0,
+        ks: 472_060.0,
+        cs: 36_250.0,
+        pitch_gyration_sq: 1_643_086.0 / 55_976.0,
+    };
     /// ETR500Y passenger car.
-    pub const ETR500Y_CAR: Self = Self { bogie_mass: 2760.0, wheel_mass: 1583.0, kp: 808_740.0, cp: 7_500.0, ks: 180_554.0, cs: 16_250.0, pitch_gyration_sq: 1_821_521.0 / 34_231.0 };
+    pub const ETR500Y_CAR: Self = Self {
+        bogie_mass: 2760.0,
+        wheel_mass: 1583.0,
+        kp: 808_740.0,
+        cp: 7_500.0,
+        ks: 180_554.0,
+        cs: 16_250.0,
+        pitch_gyration_sq: 1_821_521.0 / 34_231.0,
+    };
 
     /// Scale stiffness and damping (the seed's "doubled suspension" case uses 2).
     pub fn scaled(mut self, factor: f64) -> Self {
@@ -77,7 +93,15 @@ impl SuspensionData {
     }
 
     fn validate(&self, what: &str) -> Result<()> {
-        for (f, v) in [("bogie_mass", self.bogie_mass), ("wheel_mass", self.wheel_mass), ("kp", self.kp), ("cp", self.cp), ("ks", self.ks), ("cs", self.cs), ("pitch_gyration_sq", self.pitch_gyration_sq)] {
+        for (f, v) in [
+            ("bogie_mass", self.bogie_mass),
+            ("wheel_mass", self.wheel_mass),
+            ("kp", self.kp),
+            ("cp", self.cp),
+            ("ks", self.ks),
+            ("cs", self.cs),
+            ("pitch_gyration_sq", self.pitch_gyration_sq),
+        ] {
             crate::error::non_negative(&format!("{what}.{f}"), v)?;
         }
         Ok(())
@@ -167,7 +191,12 @@ impl LinearVehicle {
             c: DMatrix::from_element(1, 1, c),
             k: DMatrix::from_element(1, 1, k),
             dof_names: vec!["mass".into()],
-            contacts: vec![Contact { offset: 0.0, static_load: (ms + mw) * G, wheel_mass: mw, springs: vec![ContactSpring { g: vec![(0, 1.0)], k, c }] }],
+            contacts: vec![Contact {
+                offset: 0.0,
+                static_load: (ms + mw) * G,
+                wheel_mass: mw,
+                springs: vec![ContactSpring { g: vec![(0, 1.0)], k, c }],
+            }],
             body_dofs: vec![Some(0)],
         }
     }
@@ -244,7 +273,11 @@ pub fn model_by_name(name: &str) -> Result<Box<dyn VehicleModel>> {
         "sprung-mass" | "1dof" => Ok(Box::new(SprungMass)),
         "2dof" => Ok(Box::new(TwoDof)),
         "3dof" => Ok(Box::new(ThreeDof)),
-        _ => Err(crate::CoreError::Unknown { kind: "vehicle model".into(), name: name.into(), known: "moving-load, sprung-mass, 2dof, 3dof".into() }),
+        _ => Err(crate::CoreError::Unknown {
+            kind: "vehicle model".into(),
+            name: name.into(),
+            known: "moving-load, sprung-mass, 2dof, 3dof".into(),
+        }),
     }
 }
 
@@ -261,17 +294,25 @@ pub struct TwoDof;
 #[derive(Debug, Clone, Copy)]
 pub struct ThreeDof;
 
+/// An internal spring–damper: the relative displacement `Σ wᵢ u_dofᵢ`, stiffness, damping.
+type InternalSpring = (Vec<(usize, f64)>, f64, f64);
+
 struct Builder {
     mass: Vec<f64>,
     names: Vec<String>,
-    k: Vec<(Vec<(usize, f64)>, f64, f64)>, // internal springs as (a − b) combination, k, c
+    k: Vec<InternalSpring>,
     contacts: Vec<Contact>,
 }
 
 impl Builder {
     fn new(train: &Train, wheel_mass: impl Fn(usize) -> f64) -> Self {
         let first = train.axles[0].offset;
-        let contacts = train.axles.iter().enumerate().map(|(i, a)| Contact { offset: a.offset - first, static_load: a.load, wheel_mass: wheel_mass(i), springs: vec![] }).collect();
+        let contacts = train
+            .axles
+            .iter()
+            .enumerate()
+            .map(|(i, a)| Contact { offset: a.offset - first, static_load: a.load, wheel_mass: wheel_mass(i), springs: vec![] })
+            .collect();
         Self { mass: vec![], names: vec![], k: vec![], contacts }
     }
     fn dof(&mut self, m: f64, name: String) -> usize {
@@ -283,7 +324,11 @@ impl Builder {
         let n = self.mass.len();
         for (i, m) in self.mass.iter().enumerate() {
             if !(m.is_finite() && *m > 0.0) {
-                return Err(invalid(format!("mass of {}", self.names[i]), m, "must be > 0 (axle loads too small for the bogie and wheelset masses?)"));
+                return Err(invalid(
+                    format!("mass of {}", self.names[i]),
+                    m,
+                    "must be > 0 (axle loads too small for the bogie and wheelset masses?)",
+                ));
             }
         }
         let mut km = DMatrix::zeros(n, n);
@@ -306,7 +351,15 @@ impl Builder {
                 }
             }
         }
-        Ok(LinearVehicle { model: model.into(), m: DMatrix::from_diagonal(&nalgebra::DVector::from_vec(self.mass)), c: cm, k: km, dof_names: self.names, contacts: self.contacts, body_dofs })
+        Ok(LinearVehicle {
+            model: model.into(),
+            m: DMatrix::from_diagonal(&nalgebra::DVector::from_vec(self.mass)),
+            c: cm,
+            k: km,
+            dof_names: self.names,
+            contacts: self.contacts,
+            body_dofs,
+        })
     }
 }
 
@@ -459,6 +512,18 @@ impl VehicleModel for ThreeDof {
     }
 }
 
+/// Convenience for tests and examples.
+pub trait BuildDefault {
+    /// Build with the default (ETR500Y) suspension data, panicking on error.
+    fn build_default(&self, train: &Train) -> LinearVehicle;
+}
+
+impl<T: VehicleModel> BuildDefault for T {
+    fn build_default(&self, train: &Train) -> LinearVehicle {
+        self.build(train, &Suspensions::default()).expect("catalogue train builds")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -497,7 +562,8 @@ mod tests {
                 // lifted off the rail: rigid translation (every DOF and wheelset moves by 1) is free
                 let kf = v.free_free_stiffness();
                 let n = v.n_dof();
-                let ones = nalgebra::DVector::from_fn(kf.nrows(), |i, _| if i < n && v.dof_names[i].ends_with("pitch") { 0.0 } else { 1.0 });
+                let ones =
+                    nalgebra::DVector::from_fn(kf.nrows(), |i, _| if i < n && v.dof_names[i].ends_with("pitch") { 0.0 } else { 1.0 });
                 assert!((&kf * &ones).amax() < 1e-6 * kf.amax(), "{name}/{}", model.name());
                 sym_psd(&kf);
                 // on the rail: positive definite (grounded through the contact springs)
@@ -517,17 +583,5 @@ mod tests {
         // mass balance: vehicle masses + wheelsets = ΣQ/g
         let total: f64 = v.m.diagonal().sum() + v.contacts.iter().map(|c| c.wheel_mass).sum::<f64>();
         assert!((total - t.total_load() / G).abs() < 1e-6 * total);
-    }
-}
-
-/// Convenience for tests and examples.
-pub trait BuildDefault {
-    /// Build with the default (ETR500Y) suspension data, panicking on error.
-    fn build_default(&self, train: &Train) -> LinearVehicle;
-}
-
-impl<T: VehicleModel> BuildDefault for T {
-    fn build_default(&self, train: &Train) -> LinearVehicle {
-        self.build(train, &Suspensions::default()).expect("catalogue train builds")
     }
 }

@@ -1,6 +1,7 @@
 //! Integration tests of the structural-dynamics core, strongest oracle first:
 //! closed forms (beam frequencies, Frýba, PL³/48EI), convergence slopes, then properties of the
 //! coupled solver (limits, momentum balance, modal = real coordinates).
+use nalgebra::DMatrix;
 use std::f64::consts::PI;
 use vbi_core::beam::BeamModel;
 use vbi_core::damping::Rayleigh;
@@ -9,7 +10,6 @@ use vbi_core::modal::{ModalDamping, ModalModel};
 use vbi_core::newmark::NewmarkParams;
 use vbi_core::solve::{monolithic, Crossing, FeBridge, ModalBridge};
 use vbi_core::vehicle::{BuildDefault, Contact, ContactSpring, LinearVehicle};
-use nalgebra::DMatrix;
 
 const L: f64 = 59.4;
 const M: f64 = 3790.81;
@@ -48,7 +48,15 @@ fn frequencies_converge_at_fourth_order() {
 }
 
 fn single_load(p: f64) -> LinearVehicle {
-    LinearVehicle { model: "ml".into(), m: DMatrix::zeros(0, 0), c: DMatrix::zeros(0, 0), k: DMatrix::zeros(0, 0), dof_names: vec![], contacts: vec![Contact { offset: 0.0, static_load: p, wheel_mass: 0.0, springs: vec![] }], body_dofs: vec![] }
+    LinearVehicle {
+        model: "ml".into(),
+        m: DMatrix::zeros(0, 0),
+        c: DMatrix::zeros(0, 0),
+        k: DMatrix::zeros(0, 0),
+        dof_names: vec![],
+        contacts: vec![Contact { offset: 0.0, static_load: p, wheel_mass: 0.0, springs: vec![] }],
+        body_dofs: vec![],
+    }
 }
 
 fn fe_bridge(n: usize, zeta: Option<f64>) -> FeBridge {

@@ -53,15 +53,43 @@ impl BridgeModel {
             return Err("channels must be at least 1".into());
         }
         let nm = modal.n_modes();
-        let mut d = ModelDescription::new(name, "vbi_bridge", &format!("Modal bridge subsystem '{}': {} modes, {} contact channels", modal.name, nm, n_ch));
+        let mut d = ModelDescription::new(
+            name,
+            "vbi_bridge",
+            &format!("Modal bridge subsystem '{}': {} modes, {} contact channels", modal.name, nm, n_ch),
+        );
         let span = modal.track_range();
         d.default_experiment = (0.0, 10.0, max_step);
-        let vr_max_step = d.add("max_step".into(), Causality::Parameter, Some(max_step), Some("s"), "largest internal Newmark step; a communication step is split into equal sub-steps no larger than this");
-        d.add("track.x_begin".into(), Causality::CalculatedParameter, None, Some("m"), "first station of the track model: contacts before it carry no load");
-        d.add("track.x_end".into(), Causality::CalculatedParameter, None, Some("m"), "last station of the track model: contacts beyond it carry no load");
+        let vr_max_step = d.add(
+            "max_step".into(),
+            Causality::Parameter,
+            Some(max_step),
+            Some("s"),
+            "largest internal Newmark step; a communication step is split into equal sub-steps no larger than this",
+        );
+        d.add(
+            "track.x_begin".into(),
+            Causality::CalculatedParameter,
+            None,
+            Some("m"),
+            "first station of the track model: contacts before it carry no load",
+        );
+        d.add(
+            "track.x_end".into(),
+            Causality::CalculatedParameter,
+            None,
+            Some("m"),
+            "last station of the track model: contacts beyond it carry no load",
+        );
         let vr_contact0 = d.variables.len() as u32;
         for i in 1..=n_ch {
-            d.add(format!("contact[{i}].x"), Causality::Input, Some(X_OFF), Some("m"), &format!("abscissa of contact {i} from the left support (track {:.3}..{:.3} m); off the track = no load", span.0, span.1));
+            d.add(
+                format!("contact[{i}].x"),
+                Causality::Input,
+                Some(X_OFF),
+                Some("m"),
+                &format!("abscissa of contact {i} from the left support (track {:.3}..{:.3} m); off the track = no load", span.0, span.1),
+            );
             d.add(format!("contact[{i}].Fz"), Causality::Input, Some(0.0), Some("N"), "contact force on the rail, positive downward");
             d.add(format!("contact[{i}].z"), Causality::Output, None, Some("m"), "rail displacement under the contact, positive downward");
             d.add(format!("contact[{i}].vz"), Causality::Output, None, Some("m/s"), "rail velocity under the contact");
@@ -69,7 +97,17 @@ impl BridgeModel {
         }
         let vr_modes0 = d.variables.len() as u32;
         for j in 1..=nm {
-            d.add(format!("mode[{j}].q"), Causality::Output, None, Some("m.kg0.5"), &format!("modal coordinate {j} ({:.4} Hz, ν = {:.4})", modal.omega[j - 1] / (2.0 * std::f64::consts::PI), modal.zeta[j - 1]));
+            d.add(
+                format!("mode[{j}].q"),
+                Causality::Output,
+                None,
+                Some("m.kg0.5"),
+                &format!(
+                    "modal coordinate {j} ({:.4} Hz, ν = {:.4})",
+                    modal.omega[j - 1] / (2.0 * std::f64::consts::PI),
+                    modal.zeta[j - 1]
+                ),
+            );
         }
         let vr_points0 = d.variables.len() as u32;
         for p in &modal.points {
@@ -107,7 +145,12 @@ impl BridgeModel {
         let modal = ModalModel::parse(modal_text, modal_file).map_err(|e| e.to_string())?;
         let cfg = Config::parse(cfg_text, cfg_file)?;
         cfg.only(&["name", "channels", "max_step"])?;
-        let n = cfg.num("channels", DEFAULT_CHANNELS as f64, |x| x >= 1.0 && x.fract() == 0.0 && x <= 10000.0, "must be an integer in 1..=10000")? as usize;
+        let n = cfg.num(
+            "channels",
+            DEFAULT_CHANNELS as f64,
+            |x| x >= 1.0 && x.fract() == 0.0 && x <= 10000.0,
+            "must be an integer in 1..=10000",
+        )? as usize;
         let h = cfg.num("max_step", 1e-3, |x| x > 0.0, "must be > 0")?;
         Self::new(modal, cfg.str("name").unwrap_or("bridge"), n, h)
     }
@@ -236,7 +279,10 @@ impl Model for BridgeModel {
         let n = ((h / self.max_step) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
         let hs = h / n as f64;
         if self.integ.as_ref().map(|g| (g.h - hs).abs() > 1e-15 * hs).unwrap_or(true) {
-            self.integ = Some(ModalNewmark::new(self.modal.omega.clone(), self.modal.zeta.clone(), hs, NewmarkParams::default()).map_err(|e| e.to_string())?);
+            self.integ = Some(
+                ModalNewmark::new(self.modal.omega.clone(), self.modal.zeta.clone(), hs, NewmarkParams::default())
+                    .map_err(|e| e.to_string())?,
+            );
         }
         let mut xs = vec![0.0; self.n_ch];
         let mut fs = vec![0.0; self.n_ch];

@@ -10,6 +10,8 @@
 //! `fmi2DoStep(t, h)` are the values at `t + h`** (end of step; linearly interpolated from the
 //! previous step's values when the model sub-steps), outputs after the step are the values at `t + h`.
 #![deny(missing_docs)]
+// index loops mirror the equations in the docs
+#![allow(clippy::needless_range_loop)]
 
 pub mod bridge;
 pub mod config;

@@ -56,16 +56,45 @@ impl TrainModel {
         }
         let veh = m.build(train, &Suspensions::default().scaled(scale)).map_err(|e| e.to_string())?;
         let na = veh.contacts.len();
-        let mut d = ModelDescription::new(name, "vbi_vehicle", &format!("Train '{}' ({} axles, {} vehicles) as {} model, {} DOFs", train.name, na, train.vehicles.len(), m.name(), veh.n_dof()));
+        let mut d = ModelDescription::new(
+            name,
+            "vbi_vehicle",
+            &format!(
+                "Train '{}' ({} axles, {} vehicles) as {} model, {} DOFs",
+                train.name,
+                na,
+                train.vehicles.len(),
+                m.name(),
+                veh.n_dof()
+            ),
+        );
         let length = veh.contacts.last().map(|c| c.offset).unwrap_or(0.0);
         d.default_experiment = (0.0, ((60.0 + length) / train.speed).ceil(), 1e-3);
         let vr_speed = d.add("speed".into(), Causality::Parameter, Some(train.speed), Some("m/s"), "running speed");
-        let vr_x0 = d.add("x0".into(), Causality::Parameter, Some(0.0), Some("m"), "abscissa of the first axle at the start time (negative = before the bridge)");
+        let vr_x0 = d.add(
+            "x0".into(),
+            Causality::Parameter,
+            Some(0.0),
+            Some("m"),
+            "abscissa of the first axle at the start time (negative = before the bridge)",
+        );
         let vr_contact0 = d.variables.len() as u32;
         for (i, c) in veh.contacts.iter().enumerate() {
             let k = i + 1;
-            d.add(format!("contact[{k}].x"), Causality::Output, None, Some("m"), &format!("abscissa of axle {k} ({:.3} m behind the first)", c.offset));
-            d.add(format!("contact[{k}].Fz"), Causality::Output, None, Some("N"), &format!("force on the rail, positive downward (static {:.1} kN)", c.static_load / 1e3));
+            d.add(
+                format!("contact[{k}].x"),
+                Causality::Output,
+                None,
+                Some("m"),
+                &format!("abscissa of axle {k} ({:.3} m behind the first)", c.offset),
+            );
+            d.add(
+                format!("contact[{k}].Fz"),
+                Causality::Output,
+                None,
+                Some("N"),
+                &format!("force on the rail, positive downward (static {:.1} kN)", c.static_load / 1e3),
+            );
             d.add(format!("contact[{k}].z"), Causality::Input, Some(0.0), Some("m"), "rail displacement under the axle, positive downward");
             d.add(format!("contact[{k}].vz"), Causality::Input, Some(0.0), Some("m/s"), "rail velocity under the axle");
             d.add(format!("contact[{k}].az"), Causality::Input, Some(0.0), Some("m/s2"), "rail acceleration under the axle");
@@ -75,7 +104,13 @@ impl TrainModel {
         for (v, b) in veh.body_dofs.iter().enumerate() {
             if let Some(dof) = b {
                 cars.push(*dof);
-                d.add(format!("car[{}].z", v + 1), Causality::Output, None, Some("m"), "body bounce from static equilibrium, positive downward");
+                d.add(
+                    format!("car[{}].z", v + 1),
+                    Causality::Output,
+                    None,
+                    Some("m"),
+                    "body bounce from static equilibrium, positive downward",
+                );
                 d.add(format!("car[{}].a", v + 1), Causality::Output, None, Some("m/s2"), "body vertical acceleration");
             }
         }
@@ -223,7 +258,10 @@ impl Model for TrainModel {
         let hs = h / ns as f64;
         if n > 0 {
             if self.integ.as_ref().map(|g| (g.h - hs).abs() > 1e-15 * hs).unwrap_or(true) {
-                self.integ = Some(Newmark::new(self.veh.m.clone(), self.veh.c.clone(), self.veh.k.clone(), hs, NewmarkParams::default()).map_err(|e| e.to_string())?);
+                self.integ = Some(
+                    Newmark::new(self.veh.m.clone(), self.veh.c.clone(), self.veh.k.clone(), hs, NewmarkParams::default())
+                        .map_err(|e| e.to_string())?,
+                );
             }
             let na = self.z.len();
             let (mut zs, mut vs) = (vec![0.0; na], vec![0.0; na]);
@@ -255,7 +293,9 @@ impl Model for TrainModel {
         for x in [self.speed, self.x0, self.max_step, self.t0, self.time] {
             w.f64(x);
         }
-        for v in [self.st.u.as_slice(), self.st.v.as_slice(), self.st.a.as_slice(), &self.z, &self.vz, &self.az, &self.zp, &self.vzp, &self.azp] {
+        for v in
+            [self.st.u.as_slice(), self.st.v.as_slice(), self.st.a.as_slice(), &self.z, &self.vz, &self.az, &self.zp, &self.vzp, &self.azp]
+        {
             w.f64s(v);
         }
     }

@@ -130,7 +130,18 @@ impl BeamSpec {
     /// The seed's Pontelagoscuro equivalent beam (§7.2): 59.4 m, m = 3790.81 kg/m,
     /// EI = 2e11 · 1.3645 N·m², 25 elements, Rayleigh 2 %, 10 modes.
     pub fn pontelagoscuro() -> Self {
-        Self { span: 59.4, ei: 2e11 * 1.3645, mass_per_length: 3790.81, elements: 25, modes: 10, left: hinge(), right: roller(), kv: 0.0, kr: 0.0, damping: DampingSpec::default() }
+        Self {
+            span: 59.4,
+            ei: 2e11 * 1.3645,
+            mass_per_length: 3790.81,
+            elements: 25,
+            modes: 10,
+            left: hinge(),
+            right: roller(),
+            kv: 0.0,
+            kr: 0.0,
+            damping: DampingSpec::default(),
+        }
     }
 
     /// The modal model.
@@ -187,7 +198,12 @@ pub fn bridge_fmu(out: &Path, modal: &ModalModel, name: &str, channels: usize, m
     let cfg = format!("name,{name}\nchannels,{channels}\nmax_step,{max_step:?}\n");
     let m = BridgeModel::from_texts(&modal_text, "bridge.modal.csv", &cfg, "bridge.cfg").map_err(|e| anyhow!(e))?;
     let lib = lib_path(BridgeModel::MODEL_IDENTIFIER)?;
-    fmi_export::package::write_fmu(out, m.description(), &lib, &[("bridge.modal.csv".into(), modal_text.into_bytes()), ("bridge.cfg".into(), cfg.into_bytes())])?;
+    fmi_export::package::write_fmu(
+        out,
+        m.description(),
+        &lib,
+        &[("bridge.modal.csv".into(), modal_text.into_bytes()), ("bridge.cfg".into(), cfg.into_bytes())],
+    )?;
     Ok(())
 }
 
@@ -197,7 +213,12 @@ pub fn vehicle_fmu(out: &Path, train: &Train, name: &str, model: &str, suspensio
     let cfg = format!("name,{name}\nmodel,{model}\nsuspension_scale,{suspension_scale:?}\nmax_step,{max_step:?}\n");
     let m = TrainModel::from_texts(&csv, "train.csv", &cfg, "vehicle.cfg").map_err(|e| anyhow!(e))?;
     let lib = lib_path(TrainModel::MODEL_IDENTIFIER)?;
-    fmi_export::package::write_fmu(out, m.description(), &lib, &[("train.csv".into(), csv.into_bytes()), ("vehicle.cfg".into(), cfg.into_bytes())])?;
+    fmi_export::package::write_fmu(
+        out,
+        m.description(),
+        &lib,
+        &[("train.csv".into(), csv.into_bytes()), ("vehicle.cfg".into(), cfg.into_bytes())],
+    )?;
     Ok(())
 }
 

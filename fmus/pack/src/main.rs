@@ -57,7 +57,13 @@ fn main() -> Result<()> {
         Cmd::Bridge { spec, out, channels } => {
             let s = match spec {
                 Some(p) => BridgeSpec::from_file(&p)?,
-                None => BridgeSpec { name: "pontelagoscuro_2d".into(), channels: 128, max_step: 1e-3, beam: Some(BeamSpec::pontelagoscuro()), modal_file: None },
+                None => BridgeSpec {
+                    name: "pontelagoscuro_2d".into(),
+                    channels: 128,
+                    max_step: 1e-3,
+                    beam: Some(BeamSpec::pontelagoscuro()),
+                    modal_file: None,
+                },
             };
             let m = s.modal()?;
             bridge_fmu(&out, &m, &s.name, channels.unwrap_or(s.channels), s.max_step)?;

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs what the tests need and runs every test. This is the README's test command; .ci/run calls it.
+#   - libclang-dev (bindgen in fmi-sys needs it) via apt when missing
+#   - a Python venv in .venv with the pinned packages of tests/requirements.txt (fmpy, pythonfmu, pytest)
+#   - cargo fmt --check, cargo clippy -D warnings, release build, Rust tests, Python tests
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1 && ! ldconfig -p 2>/dev/null | grep -q libclang; then
+  echo "== installing libclang-dev (needed by bindgen in fmi-sys)"
+  if [ "$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq libclang-dev >/dev/null; else sudo apt-get update -qq && sudo apt-get install -y -qq libclang-dev >/dev/null; fi
+fi
+if ! command -v nm >/dev/null 2>&1; then
+  echo "== installing binutils (nm)"; apt-get install -y -qq binutils >/dev/null
+fi
+
+PY=${PYTHON:-python3}
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, pythonfmu, pytest, numpy" 2>/dev/null \
+   || ! cmp -s tests/requirements.txt .venv/.requirements 2>/dev/null; then
+  echo "== creating .venv with tests/requirements.txt"
+  rm -rf .venv
+  "$PY" -m venv .venv
+  .venv/bin/pip install -q --upgrade pip >/dev/null
+  .venv/bin/pip install -q -r tests/requirements.txt
+  cp tests/requirements.txt .venv/.requirements
+fi
+
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+echo "== cargo clippy"
+cargo clippy --release --all-targets -- -D warnings
+echo "== cargo build --release"
+cargo build --release
+echo "== cargo test --release"
+cargo test --release
+echo "== python tests (fmpy, pythonfmu)"
+.venv/bin/python -m pytest -q tests/python
