@@ -8,8 +8,8 @@
 //!
 //! ## Schemes (per macro step t → t + h, inputs are end-of-step values, `docs/interface.md`)
 //! * **Strong** (implicit, Gauss–Seidel with rollback): save every slave's state
-//!   (`fmi2GetFMUstate`); predict the inputs `u` of the first slave (linear extrapolation of the
-//!   last two converged steps); then iterate: restore states (from the 2nd iterate on), step slave 1
+//!   (`fmi2GetFMUstate`); predict the inputs `u` of the first slave (quadratic extrapolation
+//!   through the last three converged steps, by default); then iterate: restore states (from the 2nd iterate on), step slave 1
 //!   with `u`, pass its outputs, step slave 2, read back `ũ` (the first slave's inputs). Converged
 //!   when `|ũᵢ − uᵢ| ≤ atolᵢ + rtol·|ũᵢ|` for every coupled value; otherwise
 //!   `u ← u + ω (ũ − u)` with Aitken's dynamic ω (scaled by the tolerances so that N and m
@@ -32,10 +32,13 @@ pub enum Scheme {
     WeakGaussSeidel,
 }
 
-/// Relaxation of the strong scheme.
+/// Acceleration of the strong scheme's fixed-point iteration `u ← H(u)`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Relaxation {
+    /// Interface quasi-Newton with inverse Jacobian from a least-squares model (IQN-ILS,
+    /// Degroote et al. 2009), reusing the secant information of the last `reuse` steps.
+    IqnIls,
     /// Aitken's dynamic relaxation starting from `omega`.
     Aitken,
     /// Constant `omega`.
@@ -60,14 +63,17 @@ pub struct Coupling {
     pub atol: std::collections::BTreeMap<String, f64>,
     /// Absolute tolerance for names matching no suffix.
     pub atol_default: f64,
-    /// Predictor for the first iterate: "extrapolate" (linear) or "hold".
+    /// IQN-ILS: number of past steps whose secant pairs are reused.
+    pub reuse: usize,
+    /// Predictor for the first iterate: "quadratic" (through the last three converged steps),
+    /// "extrapolate" (linear, last two) or "hold" (last value).
     pub predictor: String,
 }
 
 impl Default for Coupling {
     fn default() -> Self {
         let mut atol = std::collections::BTreeMap::new();
-        atol.insert(".Fz".into(), 1e-4);
+        atol.insert(".Fz".into(), 1e-3);
         atol.insert(".x".into(), 1e-9);
         atol.insert(".z".into(), 1e-13);
         atol.insert(".vz".into(), 1e-11);
@@ -77,10 +83,11 @@ impl Default for Coupling {
             relaxation: Relaxation::Aitken,
             omega: 1.0,
             max_iterations: 50,
-            rtol: 1e-10,
+            rtol: 1e-8,
             atol,
             atol_default: 1e-10,
-            predictor: "extrapolate".into(),
+            reuse: 8,
+            predictor: "quadratic".into(),
         }
     }
 }
@@ -102,8 +109,8 @@ impl Coupling {
                 bail!("coupling.atol.\"{k}\" = {v} must be finite and >= 0");
             }
         }
-        if self.predictor != "extrapolate" && self.predictor != "hold" {
-            bail!("coupling.predictor = '{}' must be 'extrapolate' or 'hold'", self.predictor);
+        if !["quadratic", "extrapolate", "hold"].contains(&self.predictor.as_str()) {
+            bail!("coupling.predictor = '{}' must be 'quadratic', 'extrapolate' or 'hold'", self.predictor);
         }
         Ok(())
     }
@@ -173,6 +180,13 @@ pub struct Master {
     from: Vec<(Vec<u32>, Vec<usize>)>,
     values: Vec<f64>, // current value of every link (as last read from its source)
     history: Vec<Vec<f64>>,
+    // iteration work vectors (interface values into slave 0)
+    w_u: Vec<f64>,
+    w_ut: Vec<f64>,
+    w_r: Vec<f64>,
+    w_pr: Vec<f64>,
+    iqn: Iqn,
+    step_count: usize,
     atol: Vec<f64>,
     buf: Vec<f64>,
     /// Current time.
@@ -197,7 +211,25 @@ impl Master {
         }
         let atol = links.iter().map(|l| coupling.atol_for(&l.name)).collect();
         let nl = links.len();
-        Ok(Self { slaves, links, coupling, into, from, values: vec![0.0; nl], history: vec![], atol, buf: vec![], time: 0.0 })
+        let n0 = into.first().map(|x| x.1.len()).unwrap_or(0);
+        Ok(Self {
+            slaves,
+            links,
+            coupling,
+            into,
+            from,
+            values: vec![0.0; nl],
+            history: vec![],
+            w_u: vec![0.0; n0],
+            w_ut: vec![0.0; n0],
+            w_r: vec![0.0; n0],
+            w_pr: vec![0.0; n0],
+            iqn: Iqn::default(),
+            step_count: 0,
+            atol,
+            buf: vec![],
+            time: 0.0,
+        })
     }
 
     /// The links.
@@ -250,11 +282,6 @@ impl Master {
         Ok(())
     }
 
-    /// Values of the links into slave 0 (the iterated interface variables).
-    fn u0(&self) -> Vec<f64> {
-        self.into[0].1.iter().map(|&li| self.values[li]).collect()
-    }
-
     /// One macro step.
     pub fn step(&mut self, h: f64) -> Result<StepStats> {
         let t = self.time;
@@ -282,9 +309,11 @@ impl Master {
             Scheme::Strong => self.strong_step(t, h)?,
         };
         self.time = t + h;
-        self.history.push(self.values.clone());
-        if self.history.len() > 2 {
-            self.history.remove(0);
+        if self.history.len() < 3 {
+            self.history.push(self.values.clone());
+        } else {
+            self.history.rotate_left(1);
+            self.history[2].copy_from_slice(&self.values);
         }
         Ok(st)
     }
@@ -293,89 +322,138 @@ impl Master {
         for s in self.slaves.iter_mut() {
             s.save()?;
         }
-        let idx0: Vec<usize> = self.into[0].1.clone();
+        let n0 = self.into[0].1.len();
+        let (mut u, mut ut, mut r, mut pr) =
+            (std::mem::take(&mut self.w_u), std::mem::take(&mut self.w_ut), std::mem::take(&mut self.w_r), std::mem::take(&mut self.w_pr));
         // predictor
-        let mut u: Vec<f64> = if self.coupling.predictor == "extrapolate" && self.history.len() == 2 {
-            idx0.iter().map(|&li| 2.0 * self.history[1][li] - self.history[0][li]).collect()
-        } else {
-            self.u0()
-        };
-        let mut prev_r: Option<Vec<f64>> = None;
+        for k in 0..n0 {
+            let li = self.into[0].1[k];
+            let hs = &self.history;
+            let n = hs.len();
+            u[k] = match self.coupling.predictor.as_str() {
+                "quadratic" if n >= 3 => 3.0 * hs[n - 1][li] - 3.0 * hs[n - 2][li] + hs[n - 3][li],
+                "quadratic" | "extrapolate" if n >= 2 => 2.0 * hs[n - 1][li] - hs[n - 2][li],
+                _ => self.values[li],
+            };
+        }
         let mut omega = self.coupling.omega;
+        let mut out = None;
+        self.step_count += 1;
+        let step_id = self.step_count;
+        // fixed scaling of this step for the least squares: the tolerance at the predicted values
+        let scale: Vec<f64> = (0..n0).map(|k| self.atol[self.into[0].1[k]] + self.coupling.rtol * u[k].abs()).collect();
+        let mut prev: Option<(Vec<f64>, Vec<f64>)> = None; // (r, ũ) of the previous iterate
         for it in 1..=self.coupling.max_iterations {
-            if it > 1 {
-                for s in self.slaves.iter_mut() {
-                    s.restore()?;
+            let res = self.iterate(it, t, h, &u, &mut ut, &mut r);
+            let (res, worst) = match res {
+                Ok(x) => x,
+                Err(e) => {
+                    out = Some(Err(e));
+                    break;
                 }
-            }
-            for (k, &li) in idx0.iter().enumerate() {
-                self.values[li] = u[k];
-            }
-            self.write(0)?;
-            self.slaves[0].step(t, h, false)?;
-            self.read(0)?;
-            self.write(1)?;
-            self.slaves[1].step(t, h, false)?;
-            self.read(1)?;
-            let ut = self.u0();
-            // normalised residual
-            let mut r = vec![0.0; u.len()];
-            let mut res = 0.0f64;
-            let mut worst = 0;
-            for k in 0..u.len() {
-                let scale = self.atol[idx0[k]] + self.coupling.rtol * ut[k].abs();
-                let d = ut[k] - u[k];
-                r[k] = if scale > 0.0 {
-                    d / scale
-                } else if d == 0.0 {
-                    0.0
-                } else {
-                    f64::INFINITY
-                };
-                if !r[k].is_finite() {
-                    bail!("interface residual is not finite at t = {} s, iteration {it} ('{}')", t + h, self.links[idx0[k]].name);
-                }
-                if r[k].abs() > res {
-                    res = r[k].abs();
-                    worst = k;
-                }
-            }
+            };
             if res <= 1.0 {
-                // accept: the slaves hold the step computed with inputs u; report the outputs ũ
-                return Ok(StepStats { iterations: it, residual: res });
+                // accept: the slaves hold the step computed with inputs u; the outputs read are ũ
+                out = Some(Ok(StepStats { iterations: it, residual: res }));
+                break;
             }
             if it == self.coupling.max_iterations {
-                bail!(
+                let li = self.into[0].1[worst];
+                out = Some(Err(anyhow::anyhow!(
                     "strong coupling did not converge at t = {:.6} s: after iteration {it} the residual is {res:.3e} × tolerance on '{}' ({} vs {})",
                     t + h,
-                    self.links[idx0[worst]].name,
+                    self.links[li].name,
                     ut[worst],
                     u[worst]
-                );
+                )));
+                break;
             }
-            if self.coupling.relaxation == Relaxation::Aitken {
-                if let Some(pr) = &prev_r {
-                    let mut num = 0.0;
-                    let mut den = 0.0;
-                    for k in 0..r.len() {
-                        let dr = r[k] - pr[k];
-                        num += pr[k] * dr;
-                        den += dr * dr;
+            if self.coupling.relaxation == Relaxation::IqnIls {
+                let rr: Vec<f64> = (0..n0).map(|k| ut[k] - u[k]).collect();
+                if let Some((pr_, pu)) = prev.take() {
+                    let dr: Vec<f64> = (0..n0).map(|k| (rr[k] - pr_[k]) / scale[k]).collect();
+                    let dx: Vec<f64> = (0..n0).map(|k| ut[k] - pu[k]).collect();
+                    self.iqn.push(dr, dx, step_id, self.coupling.reuse);
+                }
+                let rs: Vec<f64> = (0..n0).map(|k| rr[k] / scale[k]).collect();
+                match self.iqn.update(&rs) {
+                    Some(dx) => {
+                        for k in 0..n0 {
+                            u[k] = ut[k] + dx[k];
+                        }
                     }
-                    if den > 0.0 {
-                        omega = -omega * num / den;
-                    }
-                    if !omega.is_finite() || omega == 0.0 {
-                        omega = self.coupling.omega;
+                    None => {
+                        for k in 0..n0 {
+                            u[k] += omega * (ut[k] - u[k]);
+                        }
                     }
                 }
+                prev = Some((rr, ut.clone()));
+                continue;
             }
-            for k in 0..u.len() {
+            if self.coupling.relaxation == Relaxation::Aitken && it > 1 {
+                let mut num = 0.0;
+                let mut den = 0.0;
+                for k in 0..n0 {
+                    let dr = r[k] - pr[k];
+                    num += pr[k] * dr;
+                    den += dr * dr;
+                }
+                if den > 0.0 {
+                    omega = -omega * num / den;
+                }
+                if !omega.is_finite() || omega == 0.0 {
+                    omega = self.coupling.omega;
+                }
+            }
+            for k in 0..n0 {
                 u[k] += omega * (ut[k] - u[k]);
             }
-            prev_r = Some(r);
+            std::mem::swap(&mut r, &mut pr);
         }
-        unreachable!("loop returns or bails")
+        (self.w_u, self.w_ut, self.w_r, self.w_pr) = (u, ut, r, pr);
+        out.expect("the loop always sets a result")
+    }
+
+    /// One Gauss–Seidel pass with inputs `u` into slave 0: fills ũ and the normalised residual,
+    /// returns (max |residual|, index of the worst value).
+    fn iterate(&mut self, it: usize, t: f64, h: f64, u: &[f64], ut: &mut [f64], r: &mut [f64]) -> Result<(f64, usize)> {
+        if it > 1 {
+            for s in self.slaves.iter_mut() {
+                s.restore()?;
+            }
+        }
+        for (k, &li) in self.into[0].1.iter().enumerate() {
+            self.values[li] = u[k];
+        }
+        self.write(0)?;
+        self.slaves[0].step(t, h, false)?;
+        self.read(0)?;
+        self.write(1)?;
+        self.slaves[1].step(t, h, false)?;
+        self.read(1)?;
+        let mut res = 0.0f64;
+        let mut worst = 0;
+        for (k, &li) in self.into[0].1.iter().enumerate() {
+            ut[k] = self.values[li];
+            let scale = self.atol[li] + self.coupling.rtol * ut[k].abs();
+            let d = ut[k] - u[k];
+            r[k] = if scale > 0.0 {
+                d / scale
+            } else if d == 0.0 {
+                0.0
+            } else {
+                f64::INFINITY
+            };
+            if !r[k].is_finite() {
+                bail!("interface residual is not finite at t = {} s, iteration {it} ('{}')", t + h, self.links[li].name);
+            }
+            if r[k].abs() > res {
+                res = r[k].abs();
+                worst = k;
+            }
+        }
+        Ok((res, worst))
     }
 
     /// Read outputs of a slave by value reference.
@@ -390,5 +468,54 @@ impl Master {
             s.terminate()?;
         }
         Ok(())
+    }
+}
+
+/// Secant pairs of IQN-ILS: columns of ΔR (scaled residual differences) and ΔX̃ (output
+/// differences), newest first, tagged with the step that produced them.
+#[derive(Debug, Default)]
+struct Iqn {
+    cols: std::collections::VecDeque<(Vec<f64>, Vec<f64>, usize)>,
+}
+
+impl Iqn {
+    const MAX_COLS: usize = 60;
+
+    fn push(&mut self, dr: Vec<f64>, dx: Vec<f64>, step: usize, reuse: usize) {
+        if dr.iter().all(|v| *v == 0.0) {
+            return;
+        }
+        self.cols.push_front((dr, dx, step));
+        self.cols.retain(|c| step - c.2 <= reuse);
+        self.cols.truncate(Self::MAX_COLS);
+    }
+
+    /// The quasi-Newton correction Δu = W α with α = argmin ‖V α + r‖, or None without columns.
+    /// Columns that are (nearly) linearly dependent on newer ones are dropped (QR filtering).
+    fn update(&mut self, r: &[f64]) -> Option<Vec<f64>> {
+        loop {
+            let m = self.cols.len();
+            if m == 0 {
+                return None;
+            }
+            let n = r.len();
+            let v = nalgebra::DMatrix::from_fn(n, m, |i, j| self.cols[j].0[i]);
+            let qr = v.clone().qr();
+            let rmat = qr.r();
+            let norm = v.norm();
+            if let Some(bad) = (0..m).find(|&j| rmat[(j, j)].abs() <= 1e-10 * norm) {
+                self.cols.remove(bad);
+                continue;
+            }
+            let qtr = qr.q().transpose() * nalgebra::DVector::from_column_slice(r);
+            let alpha = rmat.solve_upper_triangular(&(-qtr))?;
+            let mut dx = vec![0.0; n];
+            for j in 0..m {
+                for (i, d) in dx.iter_mut().enumerate() {
+                    *d += self.cols[j].1[i] * alpha[j];
+                }
+            }
+            return Some(dx);
+        }
     }
 }

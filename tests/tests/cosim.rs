@@ -114,3 +114,12 @@ fn convergence_failure_names_time_iteration_residual_and_writes_no_csv() {
     assert!(err.contains("did not converge at t ="), "{err}");
     assert!(!dir.join("timeseries.csv").exists(), "no CSV may be presented after a failure");
 }
+
+#[test]
+fn iqn_ils_and_constant_relaxation_converge_to_the_same_solution() {
+    use vbi_harness::master::Relaxation;
+    for relaxation in [Relaxation::IqnIls, Relaxation::Constant] {
+        let c = compare("ec1-9", "3dof", 1e-3, 3.0, Coupling { relaxation, omega: 0.9, ..Default::default() });
+        assert!(c.w_err <= 1e-6 && c.f_err <= 1e-6, "{relaxation:?}: w {:.2e} F {:.2e}", c.w_err, c.f_err);
+    }
+}

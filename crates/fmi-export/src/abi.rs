@@ -478,16 +478,11 @@ pub unsafe fn do_step<M: Model>(c: fmi2Component, t: f64, h: f64, _no_prior: fmi
                 }
             }
             // never pass a non-finite output on
-            let nvars = i.model.description().variables.len();
-            for r in 0..nvars as u32 {
-                if i.model.description().variables[r as usize].causality == Causality::Output {
-                    let x = i.model.get_real(r);
-                    if !x.is_finite() {
-                        i.life = Life::StepFailed;
-                        let name = i.model.description().variables[r as usize].name.clone();
-                        return i.error(&format!("fmi2DoStep at t = {t}: output '{name}' became {x}; restore a state or reset"));
-                    }
-                }
+            if let Some(r) = i.model.first_non_finite_output() {
+                i.life = Life::StepFailed;
+                let x = i.model.get_real(r);
+                let name = i.model.description().variable(r).map(|v| v.name.clone()).unwrap_or_else(|| format!("vr {r}"));
+                return i.error(&format!("fmi2DoStep at t = {t}: output '{name}' became {x}; restore a state or reset"));
             }
             i.time = t + h;
             OK
@@ -511,15 +506,22 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, s: *mut fmi2FMUstate) ->
             if s.is_null() {
                 return i.error("fmi2GetFMUstate: FMUstate pointer is NULL");
             }
-            let snap = snapshot(i);
             let existing = *s as *mut Snapshot;
             if !existing.is_null() {
                 if (*existing).magic != SNAPSHOT_MAGIC {
                     return i.error("fmi2GetFMUstate: *FMUstate is neither NULL nor a state of this FMU");
                 }
-                *existing = snap;
+                // overwrite in place, reusing the payload buffer
+                let ex = &mut *existing;
+                let mut w = StateWriter { buf: std::mem::take(&mut ex.payload) };
+                w.buf.clear();
+                i.model.save_state(&mut w);
+                ex.payload = w.buf;
+                ex.life = i.life;
+                ex.time = i.time;
+                ex.start_time = i.start_time;
             } else {
-                *s = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+                *s = Box::into_raw(Box::new(snapshot(i))) as fmi2FMUstate;
             }
             OK
         })
@@ -551,16 +553,8 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, s: fmi2FMUstate) -> fmi2
             if p.is_null() || (*p).magic != SNAPSHOT_MAGIC {
                 return i.error("fmi2SetFMUstate: FMUstate is NULL or not a state of this FMU");
             }
-            // restore into a scratch copy first so that a failing restore changes nothing
-            let snap = &*p;
-            let mut probe = StateWriter::default();
-            i.model.save_state(&mut probe);
-            let status = restore(i, snap);
-            if status != OK {
-                let mut r = StateReader::new(&probe.buf);
-                let _ = i.model.restore_state(&mut r);
-            }
-            status
+            // Model::restore_state validates before it changes anything
+            restore(i, &*p)
         })
     }
 }

@@ -65,10 +65,18 @@ pub trait Model: Sized + 'static {
     /// Advance from `t` to `t + h`. Inputs set before the call are the values at `t + h`.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
 
+    /// The value reference of an output that is not finite, if any (checked after every step).
+    /// The default reads every output with `get_real`; models with an output array override it.
+    fn first_non_finite_output(&mut self) -> Option<u32> {
+        let outs: Vec<u32> = self.description().variables.iter().filter(|v| v.causality == Causality::Output).map(|v| v.vr).collect();
+        outs.into_iter().find(|&vr| !self.get_real(vr).is_finite())
+    }
+
     /// Write the complete state (everything `do_step` depends on).
     fn save_state(&self, w: &mut StateWriter);
 
     /// Restore a state written by `save_state` of an instance with the same description.
+    /// Must validate the whole payload before changing anything: on `Err` the instance is unchanged.
     fn restore_state(&mut self, r: &mut StateReader) -> Result<(), String>;
 
     /// Return to the just-instantiated state (parameters and inputs back to their start values).

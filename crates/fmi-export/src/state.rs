@@ -81,11 +81,34 @@ impl<'a> StateReader<'a> {
         }
         (0..n).map(|_| self.f64()).collect()
     }
-    /// Read into an existing slice (length checked).
+    /// Read a length-prefixed vector into an existing slice (length and finiteness checked, no
+    /// allocation). On error `out` may be partly written: validate with [`Self::check_f64s`] first
+    /// when the target must stay untouched.
     pub fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), String> {
-        let v = self.f64s(out.len())?;
-        out.copy_from_slice(&v);
+        let bytes = self.vector_bytes(out.len())?;
+        for (o, c) in out.iter_mut().zip(bytes.chunks_exact(8)) {
+            *o = f64::from_le_bytes(c.try_into().expect("8 bytes"));
+        }
         Ok(())
+    }
+
+    /// Skip a length-prefixed vector of `expect` finite values, checking it.
+    pub fn check_f64s(&mut self, expect: usize) -> Result<(), String> {
+        self.vector_bytes(expect).map(|_| ())
+    }
+
+    fn vector_bytes(&mut self, expect: usize) -> Result<&'a [u8], String> {
+        let n = self.u64()? as usize;
+        if n != expect {
+            return Err(format!("state vector of length {n}, this instance needs {expect}"));
+        }
+        let at = self.pos;
+        let bytes = self.take(n.checked_mul(8).ok_or("state vector length overflows")?)?;
+        // exponent bits all ones = NaN or ±Inf
+        if let Some(k) = bytes.chunks_exact(8).position(|c| (u64::from_le_bytes(c.try_into().expect("8 bytes")) >> 52) & 0x7ff == 0x7ff) {
+            return Err(format!("non-finite value in state at offset {}", at + 8 * k));
+        }
+        Ok(bytes)
     }
     /// The unread bytes (consumes them).
     pub fn rest(&mut self) -> &'a [u8] {

@@ -1,1 +1,40 @@
-fn main() {}
+//! Core benchmarks: a Newmark step of the 25-element beam; the monolithic VBI crossing of EC1 type 5
+//! (96 axles, 3-DOF cars) over the 59.4 m beam (10 modes) at dt = 1 ms.
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::{DMatrix, DVector};
+use vbi_core::beam::BeamModel;
+use vbi_core::damping::Rayleigh;
+use vbi_core::eigen;
+use vbi_core::modal::{ModalDamping, ModalModel};
+use vbi_core::newmark::{Newmark, NewmarkParams};
+use vbi_core::solve::{monolithic, Crossing, ModalBridge};
+use vbi_core::train::Train;
+use vbi_core::vehicle::{BuildDefault, ThreeDof};
+
+fn beam() -> BeamModel {
+    BeamModel::simply_supported(59.4, 25, 2e11 * 1.3645, 3790.81).unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let a = beam().assemble().unwrap();
+    let md = eigen::modes(&a.k, &a.m, &[]).unwrap();
+    let cm: DMatrix<f64> = Rayleigh::from_pairs(md.omega[0], 0.02, *md.omega.last().unwrap(), 0.02).unwrap().matrix(&a.m, &a.k);
+    let mut nm = Newmark::new(a.m.clone(), cm, a.k.clone(), 1e-3, NewmarkParams::default()).unwrap();
+    let p = DVector::from_element(a.n_dof(), 1.0);
+    let mut s = nm.initial(DVector::zeros(a.n_dof()), DVector::zeros(a.n_dof()), &p);
+    c.bench_function("newmark_step_25_elements", |b| b.iter(|| nm.step(&mut s, p.as_slice())));
+
+    let modal = ModalModel::from_beam("b", &beam(), 10, &ModalDamping::RayleighFirstLast(0.02)).unwrap();
+    let bridge = ModalBridge::new(modal);
+    let t = Train::catalogue("ec1-5").unwrap();
+    let veh = ThreeDof.build_default(&t);
+    let last = veh.contacts.last().unwrap().offset;
+    let cr = Crossing::until_clear(t.speed, 0.0, 1e-3, 59.4, last, 0.0);
+    let mut g = c.benchmark_group("monolithic");
+    g.sample_size(10);
+    g.bench_function(format!("ec1_5_3dof_crossing_{}_steps", cr.n_steps()), |b| b.iter(|| monolithic(&bridge, &veh, &cr, 29.7).unwrap()));
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

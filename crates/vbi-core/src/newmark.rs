@@ -111,7 +111,22 @@ impl Factor {
     }
 }
 
-/// Newmark integrator for constant `M, C, K` and step `h` (effective matrix factorised once).
+/// One independent block of DOFs (a connected component of the sparsity graph of M + C + K).
+#[derive(Debug, Clone)]
+struct Block {
+    dofs: Vec<usize>,
+    /// Row-major local C, K and the inverse of the effective matrix M + γhC + βh²K.
+    c: Vec<f64>,
+    k: Vec<f64>,
+    eff_inv: Vec<f64>,
+}
+
+/// Newmark integrator for constant `M, C, K` and step `h`.
+///
+/// The DOFs are split into the connected components of the sparsity pattern of `M + C + K`
+/// (for a train: one component per vehicle, or per articulated set), and the effective matrix of
+/// each component is factorised (Cholesky, or LU if not SPD) and inverted once: a step costs one
+/// small dense product per component and allocates nothing.
 #[derive(Debug, Clone)]
 pub struct Newmark {
     /// Parameters.
@@ -121,8 +136,38 @@ pub struct Newmark {
     m: DMatrix<f64>,
     c: DMatrix<f64>,
     k: DMatrix<f64>,
-    eff: Factor,
+    blocks: Vec<Block>,
     m_fac: Factor,
+    up: Vec<f64>,
+    vp: Vec<f64>,
+    rhs: Vec<f64>,
+}
+
+fn components(a: &DMatrix<f64>) -> Vec<Vec<usize>> {
+    let n = a.nrows();
+    let mut comp = vec![usize::MAX; n];
+    let mut out = Vec::new();
+    for s in 0..n {
+        if comp[s] != usize::MAX {
+            continue;
+        }
+        let id = out.len();
+        let mut stack = vec![s];
+        comp[s] = id;
+        let mut members = Vec::new();
+        while let Some(i) = stack.pop() {
+            members.push(i);
+            for j in 0..n {
+                if comp[j] == usize::MAX && (a[(i, j)] != 0.0 || a[(j, i)] != 0.0) {
+                    comp[j] = id;
+                    stack.push(j);
+                }
+            }
+        }
+        members.sort_unstable();
+        out.push(members);
+    }
+    out
 }
 
 impl Newmark {
@@ -138,9 +183,25 @@ impl Newmark {
                 return Err(invalid(name, "non-finite entry", "matrices must be finite"));
             }
         }
-        let eff = Factor::new(&m + &c * (params.gamma * h) + &k * (params.beta * h * h), "Newmark effective matrix")?;
+        let pattern = m.abs() + c.abs() + k.abs();
+        let mut blocks = Vec::new();
+        for dofs in components(&pattern) {
+            let nb = dofs.len();
+            let sub = |x: &DMatrix<f64>| DMatrix::from_fn(nb, nb, |i, j| x[(dofs[i], dofs[j])]);
+            let (mb, cb, kb) = (sub(&m), sub(&c), sub(&k));
+            let eff = Factor::new(&mb + &cb * (params.gamma * h) + &kb * (params.beta * h * h), "Newmark effective matrix")?;
+            let mut inv = DMatrix::<f64>::zeros(nb, nb);
+            for j in 0..nb {
+                let mut e = DVector::zeros(nb);
+                e[j] = 1.0;
+                eff.solve_mut(&mut e);
+                inv.set_column(j, &e);
+            }
+            let flat = |x: &DMatrix<f64>| (0..nb * nb).map(|q| x[(q / nb, q % nb)]).collect::<Vec<f64>>();
+            blocks.push(Block { c: flat(&cb), k: flat(&kb), eff_inv: flat(&inv), dofs });
+        }
         let m_fac = Factor::new(m.clone(), "mass matrix")?;
-        Ok(Self { params, h, m, c, k, eff, m_fac })
+        Ok(Self { params, h, m, c, k, blocks, m_fac, up: vec![0.0; n], vp: vec![0.0; n], rhs: vec![0.0; n] })
     }
 
     /// Initial state from u₀, u̇₀ and p₀: ü₀ = M⁻¹(p₀ − C u̇₀ − K u₀).
@@ -150,16 +211,40 @@ impl Newmark {
         State { u: u0, v: v0, a }
     }
 
-    /// Advance one step with the load at the end of the step, `p₊`.
-    pub fn step(&self, s: &mut State, p_new: &DVector<f64>) {
+    /// Advance one step with the load at the end of the step, `p₊` (any slice of length n).
+    pub fn step(&mut self, s: &mut State, p_new: &[f64]) {
         let (h, b, g) = (self.h, self.params.beta, self.params.gamma);
-        let up = &s.u + &s.v * h + &s.a * (h * h * (0.5 - b));
-        let vp = &s.v + &s.a * (h * (1.0 - g));
-        let mut a = p_new - &self.c * &vp - &self.k * &up;
-        self.eff.solve_mut(&mut a);
-        s.u = up + &a * (b * h * h);
-        s.v = vp + &a * (g * h);
-        s.a = a;
+        let n = s.u.len();
+        for i in 0..n {
+            self.up[i] = s.u[i] + h * s.v[i] + h * h * (0.5 - b) * s.a[i];
+            self.vp[i] = s.v[i] + h * (1.0 - g) * s.a[i];
+        }
+        for blk in &self.blocks {
+            let nb = blk.dofs.len();
+            for (r, &i) in blk.dofs.iter().enumerate() {
+                let mut acc = p_new[i];
+                for (q, &j) in blk.dofs.iter().enumerate() {
+                    acc -= blk.c[r * nb + q] * self.vp[j] + blk.k[r * nb + q] * self.up[j];
+                }
+                self.rhs[r] = acc;
+            }
+            for (r, &i) in blk.dofs.iter().enumerate() {
+                let mut a = 0.0;
+                for q in 0..nb {
+                    a += blk.eff_inv[r * nb + q] * self.rhs[q];
+                }
+                s.a[i] = a;
+            }
+        }
+        for i in 0..n {
+            s.u[i] = self.up[i] + b * h * h * s.a[i];
+            s.v[i] = self.vp[i] + g * h * s.a[i];
+        }
+    }
+
+    /// Number of independent blocks.
+    pub fn n_blocks(&self) -> usize {
+        self.blocks.len()
     }
 
     /// Total mechanical energy `½u̇ᵀMu̇ + ½uᵀKu`.
@@ -227,7 +312,7 @@ mod tests {
         let (m, k, z) = (2.0f64, 800.0f64, 0.05);
         let w = (k / m).sqrt();
         let c = 2.0 * z * w * m;
-        let nm = Newmark::new(
+        let mut nm = Newmark::new(
             DMatrix::from_element(1, 1, m),
             DMatrix::from_element(1, 1, c),
             DMatrix::from_element(1, 1, k),
@@ -237,7 +322,7 @@ mod tests {
         .unwrap();
         let mut s = nm.initial(DVector::from_element(1, 0.01), DVector::zeros(1), &DVector::zeros(1));
         let n = (2.0 / h).round() as usize;
-        let p = DVector::zeros(1);
+        let p = [0.0];
         let mut err: f64 = 0.0;
         for i in 1..=n {
             nm.step(&mut s, &p);
@@ -261,11 +346,11 @@ mod tests {
     fn undamped_average_acceleration_conserves_energy() {
         let m = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 1.0]);
         let k = DMatrix::from_row_slice(2, 2, &[600.0, -200.0, -200.0, 200.0]);
-        let nm = Newmark::new(m, DMatrix::zeros(2, 2), k, 0.05, NewmarkParams::default()).unwrap();
+        let mut nm = Newmark::new(m, DMatrix::zeros(2, 2), k, 0.05, NewmarkParams::default()).unwrap();
         let mut s = nm.initial(DVector::from_vec(vec![0.01, -0.02]), DVector::from_vec(vec![0.3, 0.0]), &DVector::zeros(2));
         let e0 = nm.energy(&s);
         for _ in 0..5000 {
-            nm.step(&mut s, &DVector::zeros(2));
+            nm.step(&mut s, &[0.0, 0.0]);
         }
         assert!(((nm.energy(&s) - e0) / e0).abs() < 1e-11);
     }
@@ -274,7 +359,7 @@ mod tests {
     fn modal_newmark_equals_matrix_newmark() {
         let (w, z, h) = (15.0f64, 0.02, 0.01);
         let mn = ModalNewmark::new(vec![w], vec![z], h, NewmarkParams::default()).unwrap();
-        let nm = Newmark::new(
+        let mut nm = Newmark::new(
             DMatrix::identity(1, 1),
             DMatrix::from_element(1, 1, 2.0 * z * w),
             DMatrix::from_element(1, 1, w * w),
@@ -287,8 +372,37 @@ mod tests {
         for i in 0..200 {
             let f = (i as f64 * 0.1).sin();
             mn.step(&mut q, &mut qd, &mut qdd, &[f]);
-            nm.step(&mut s, &DVector::from_element(1, f));
+            nm.step(&mut s, &[f]);
             assert!((q[0] - s.u[0]).abs() < 1e-15 + 1e-12 * s.u[0].abs());
+        }
+    }
+
+    #[test]
+    fn blocks_follow_the_sparsity_and_give_the_dense_answer() {
+        // two uncoupled 2-DOF systems interleaved: DOFs {0, 2} and {1, 3}
+        let k = DMatrix::from_row_slice(
+            4,
+            4,
+            &[300.0, 0.0, -100.0, 0.0, 0.0, 50.0, 0.0, -20.0, -100.0, 0.0, 100.0, 0.0, 0.0, -20.0, 0.0, 20.0],
+        );
+        let m = DMatrix::from_diagonal(&DVector::from_vec(vec![2.0, 1.0, 1.0, 3.0]));
+        let c = &k * 0.01;
+        let mut nm = Newmark::new(m.clone(), c.clone(), k.clone(), 0.01, NewmarkParams::default()).unwrap();
+        assert_eq!(nm.n_blocks(), 2);
+        let mut s = State::zeros(4);
+        // reference: the acceleration-form update with one dense solve
+        let eff = (&m + &c * 0.005 + &k * 0.25e-4).cholesky().unwrap();
+        let mut r = State::zeros(4);
+        for i in 0..100 {
+            let p = DVector::from_vec(vec![(i as f64 * 0.1).sin(), 1.0, 0.0, -0.5]);
+            nm.step(&mut s, p.as_slice());
+            let up = &r.u + &r.v * 0.01 + &r.a * (0.25e-4);
+            let vp = &r.v + &r.a * 0.005;
+            let a = eff.solve(&(&p - &c * &vp - &k * &up));
+            r.u = up + &a * 0.25e-4;
+            r.v = vp + &a * 0.005;
+            r.a = a;
+            assert!((&s.u - &r.u).amax() <= 1e-12 * r.u.amax().max(1e-12));
         }
     }
 

@@ -41,9 +41,16 @@ pub struct BridgeModel {
     x_prev: Vec<f64>,
     f_prev: Vec<f64>,
     out: Vec<f64>,
+    dirty: bool,
     integ: Option<ModalNewmark>,
     phi: Vec<f64>,
     force: Vec<f64>,
+    /// φ(xᵢ) of every channel at `cache_x[i]` (n_ch × n_modes), `on_track[i]` whether xᵢ is on it.
+    cache: Vec<f64>,
+    cache_x: Vec<f64>,
+    on_track: Vec<bool>,
+    xs: Vec<f64>,
+    fs: Vec<f64>,
 }
 
 impl BridgeModel {
@@ -133,9 +140,15 @@ impl BridgeModel {
             x_prev: vec![X_OFF; n_ch],
             f_prev: vec![0.0; n_ch],
             out: vec![0.0; nvar],
+            dirty: false,
             integ: None,
             phi: vec![0.0; nm],
             force: vec![0.0; nm],
+            cache: vec![0.0; nm * n_ch],
+            cache_x: vec![f64::NAN; n_ch],
+            on_track: vec![false; n_ch],
+            xs: vec![0.0; n_ch],
+            fs: vec![0.0; n_ch],
             modal,
         })
     }
@@ -165,27 +178,50 @@ impl BridgeModel {
         self.vr_contact0 + 5 * (i as u32 - 1) + field as u32
     }
 
-    fn modal_force(&mut self, x: &[f64], f: &[f64]) {
+    /// Refresh the cached shapes of every channel at its current input x (only where x changed).
+    fn refresh_cache(&mut self) {
+        let nm = self.q.len();
+        for i in 0..self.n_ch {
+            if self.cache_x[i].to_bits() != self.x[i].to_bits() {
+                self.on_track[i] = self.modal.shape_at(self.x[i], &mut self.cache[i * nm..(i + 1) * nm]);
+                self.cache_x[i] = self.x[i];
+            }
+        }
+    }
+
+    /// Modal force Σ φ(xᵢ) Fᵢ: from the cache for the end-of-step inputs, else evaluated at (xs, fs).
+    fn modal_force(&mut self, end_of_step: bool) {
+        let nm = self.q.len();
         self.force.iter_mut().for_each(|v| *v = 0.0);
         for i in 0..self.n_ch {
-            if f[i] != 0.0 && self.modal.shape_at(x[i], &mut self.phi) {
-                for j in 0..self.phi.len() {
-                    self.force[j] += self.phi[j] * f[i];
+            if end_of_step {
+                if self.f[i] != 0.0 && self.on_track[i] {
+                    let phi = &self.cache[i * nm..(i + 1) * nm];
+                    for j in 0..nm {
+                        self.force[j] += phi[j] * self.f[i];
+                    }
+                }
+            } else if self.fs[i] != 0.0 && self.modal.shape_at(self.xs[i], &mut self.phi) {
+                for j in 0..nm {
+                    self.force[j] += self.phi[j] * self.fs[i];
                 }
             }
         }
     }
 
     fn update_outputs(&mut self) {
+        self.dirty = false;
+        self.refresh_cache();
         let nm = self.q.len();
         for i in 0..self.n_ch {
             let base = (self.vr_contact0 + 5 * i as u32) as usize;
-            if self.modal.shape_at(self.x[i], &mut self.phi) {
+            if self.on_track[i] {
+                let phi = &self.cache[i * nm..(i + 1) * nm];
                 let (mut z, mut v, mut a) = (0.0, 0.0, 0.0);
                 for j in 0..nm {
-                    z += self.phi[j] * self.q[j];
-                    v += self.phi[j] * self.qd[j];
-                    a += self.phi[j] * self.qdd[j];
+                    z += phi[j] * self.q[j];
+                    v += phi[j] * self.qd[j];
+                    a += phi[j] * self.qdd[j];
                 }
                 self.out[base + 2] = z;
                 self.out[base + 3] = v;
@@ -242,6 +278,9 @@ impl Model for BridgeModel {
     }
 
     fn get_real(&mut self, vr: u32) -> f64 {
+        if self.dirty {
+            self.update_outputs();
+        }
         if vr == self.vr_max_step {
             return self.max_step;
         }
@@ -264,8 +303,8 @@ impl Model for BridgeModel {
     }
 
     fn exit_initialization_mode(&mut self, _t0: f64) -> Result<(), String> {
-        let (x, f) = (self.x.clone(), self.f.clone());
-        self.modal_force(&x, &f);
+        self.refresh_cache();
+        self.modal_force(true);
         self.q.iter_mut().for_each(|v| *v = 0.0);
         self.qd.iter_mut().for_each(|v| *v = 0.0);
         self.qdd.copy_from_slice(&self.force);
@@ -284,20 +323,17 @@ impl Model for BridgeModel {
                     .map_err(|e| e.to_string())?,
             );
         }
-        let mut xs = vec![0.0; self.n_ch];
-        let mut fs = vec![0.0; self.n_ch];
+        self.refresh_cache();
         for s in 1..=n {
-            let r = s as f64 / n as f64;
-            if s == n {
-                xs.copy_from_slice(&self.x);
-                fs.copy_from_slice(&self.f);
-            } else {
+            let last = s == n;
+            if !last {
+                let r = s as f64 / n as f64;
                 for i in 0..self.n_ch {
-                    xs[i] = self.x_prev[i] + r * (self.x[i] - self.x_prev[i]);
-                    fs[i] = self.f_prev[i] + r * (self.f[i] - self.f_prev[i]);
+                    self.xs[i] = self.x_prev[i] + r * (self.x[i] - self.x_prev[i]);
+                    self.fs[i] = self.f_prev[i] + r * (self.f[i] - self.f_prev[i]);
                 }
             }
-            self.modal_force(&xs, &fs);
+            self.modal_force(last);
             let g = self.integ.as_ref().expect("set above");
             g.step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
         }
@@ -305,6 +341,14 @@ impl Model for BridgeModel {
         self.f_prev.copy_from_slice(&self.f);
         self.update_outputs();
         Ok(())
+    }
+
+    fn first_non_finite_output(&mut self) -> Option<u32> {
+        if self.dirty {
+            self.update_outputs();
+        }
+        // inputs and parameters are stored elsewhere and are finite (checked by the export layer)
+        self.out.iter().position(|v| !v.is_finite()).map(|k| k as u32)
     }
 
     fn save_state(&self, w: &mut StateWriter) {
@@ -324,20 +368,21 @@ impl Model for BridgeModel {
         if ms <= 0.0 {
             return Err(format!("max_step {ms} in state must be > 0"));
         }
+        // validate the whole payload before touching the instance
+        let start = r.clone();
         let (nm, nc) = (self.q.len(), self.n_ch);
-        let q = r.f64s(nm)?;
-        let qd = r.f64s(nm)?;
-        let qdd = r.f64s(nm)?;
-        let x = r.f64s(nc)?;
-        let f = r.f64s(nc)?;
-        let xp = r.f64s(nc)?;
-        let fp = r.f64s(nc)?;
+        for n in [nm, nm, nm, nc, nc, nc, nc] {
+            r.check_f64s(n)?;
+        }
+        let mut r2 = start;
+        for v in [&mut self.q, &mut self.qd, &mut self.qdd, &mut self.x, &mut self.f, &mut self.x_prev, &mut self.f_prev] {
+            r2.f64s_into(v)?;
+        }
         if ms != self.max_step {
             self.integ = None;
         }
         self.max_step = ms;
-        (self.q, self.qd, self.qdd, self.x, self.f, self.x_prev, self.f_prev) = (q, qd, qdd, x, f, xp, fp);
-        self.update_outputs();
+        self.dirty = true; // outputs recomputed on the next read
         Ok(())
     }
 

@@ -12,7 +12,6 @@
 //! `model` = moving-load | sprung-mass | 2dof | 3dof, `suspension_scale`, `max_step`).
 use crate::config::{self, Config};
 use fmi_export::{Causality, Model, ModelDescription, StateReader, StateWriter};
-use nalgebra::DVector;
 use vbi_core::newmark::{Newmark, NewmarkParams, State};
 use vbi_core::train::Train;
 use vbi_core::vehicle::{model_by_name, LinearVehicle, Suspensions};
@@ -44,7 +43,10 @@ pub struct TrainModel {
     st: State,
     integ: Option<Newmark>,
     out: Vec<f64>,
+    dirty: bool,
     p: Vec<f64>,
+    zs: Vec<f64>,
+    vs: Vec<f64>,
 }
 
 impl TrainModel {
@@ -138,7 +140,10 @@ impl TrainModel {
             st: State::zeros(n),
             integ: None,
             out: vec![0.0; nvar],
+            dirty: false,
             p: vec![0.0; n],
+            zs: vec![0.0; na],
+            vs: vec![0.0; na],
             veh,
         })
     }
@@ -164,6 +169,7 @@ impl TrainModel {
     }
 
     fn update_outputs(&mut self) {
+        self.dirty = false;
         let (u, ud) = (self.st.u.as_slice(), self.st.v.as_slice());
         for i in 0..self.veh.contacts.len() {
             let base = self.vr_contact0 as usize + 5 * i;
@@ -214,6 +220,9 @@ impl Model for TrainModel {
     }
 
     fn get_real(&mut self, vr: u32) -> f64 {
+        if self.dirty {
+            self.update_outputs();
+        }
         if vr == self.vr_speed {
             return self.speed;
         }
@@ -264,20 +273,19 @@ impl Model for TrainModel {
                 );
             }
             let na = self.z.len();
-            let (mut zs, mut vs) = (vec![0.0; na], vec![0.0; na]);
             for s in 1..=ns {
-                let r = s as f64 / ns as f64;
-                for i in 0..na {
-                    zs[i] = self.zp[i] + r * (self.z[i] - self.zp[i]);
-                    vs[i] = self.vzp[i] + r * (self.vz[i] - self.vzp[i]);
-                }
                 if s == ns {
-                    zs.copy_from_slice(&self.z);
-                    vs.copy_from_slice(&self.vz);
+                    self.zs.copy_from_slice(&self.z);
+                    self.vs.copy_from_slice(&self.vz);
+                } else {
+                    let r = s as f64 / ns as f64;
+                    for i in 0..na {
+                        self.zs[i] = self.zp[i] + r * (self.z[i] - self.zp[i]);
+                        self.vs[i] = self.vzp[i] + r * (self.vz[i] - self.vzp[i]);
+                    }
                 }
-                self.veh.rhs(&zs, &vs, &mut self.p);
-                let p = DVector::from_column_slice(&self.p);
-                self.integ.as_ref().expect("set above").step(&mut self.st, &p);
+                self.veh.rhs(&self.zs, &self.vs, &mut self.p);
+                self.integ.as_mut().expect("set above").step(&mut self.st, &self.p);
             }
         }
         self.zp.copy_from_slice(&self.z);
@@ -286,6 +294,14 @@ impl Model for TrainModel {
         self.time = t + h;
         self.update_outputs();
         Ok(())
+    }
+
+    fn first_non_finite_output(&mut self) -> Option<u32> {
+        if self.dirty {
+            self.update_outputs();
+        }
+        // inputs and parameters are stored elsewhere and are finite (checked by the export layer)
+        self.out.iter().position(|v| !v.is_finite()).map(|k| k as u32)
     }
 
     fn save_state(&self, w: &mut StateWriter) {
@@ -309,24 +325,31 @@ impl Model for TrainModel {
         if speed <= 0.0 || ms <= 0.0 {
             return Err("speed and max_step in state must be > 0".into());
         }
+        // validate the whole payload before touching the instance
         let (n, na) = (self.veh.n_dof(), self.z.len());
-        let u = r.f64s(n)?;
-        let v = r.f64s(n)?;
-        let a = r.f64s(n)?;
-        let vecs: Vec<Vec<f64>> = (0..6).map(|_| r.f64s(na)).collect::<Result<_, _>>()?;
+        let start = r.clone();
+        for k in [n, n, n, na, na, na, na, na, na] {
+            r.check_f64s(k)?;
+        }
+        let mut r2 = start;
+        for v in [
+            self.st.u.as_mut_slice(),
+            self.st.v.as_mut_slice(),
+            self.st.a.as_mut_slice(),
+            &mut self.z,
+            &mut self.vz,
+            &mut self.az,
+            &mut self.zp,
+            &mut self.vzp,
+            &mut self.azp,
+        ] {
+            r2.f64s_into(v)?;
+        }
         if ms != self.max_step {
             self.integ = None;
         }
         (self.speed, self.x0, self.max_step, self.t0, self.time) = (speed, x0, ms, t0, time);
-        self.st = State { u: DVector::from_vec(u), v: DVector::from_vec(v), a: DVector::from_vec(a) };
-        let mut it = vecs.into_iter();
-        self.z = it.next().expect("6");
-        self.vz = it.next().expect("6");
-        self.az = it.next().expect("6");
-        self.zp = it.next().expect("6");
-        self.vzp = it.next().expect("6");
-        self.azp = it.next().expect("6");
-        self.update_outputs();
+        self.dirty = true; // outputs recomputed on the next read
         Ok(())
     }
 

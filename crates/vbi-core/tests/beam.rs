@@ -1,0 +1,108 @@
+//! Beam model invariants and bad input.
+use nalgebra::{DMatrix, DVector};
+use vbi_core::beam::{BeamModel, MassFormulation, PointMass, Support, SupportKind};
+use vbi_core::eigen;
+
+fn freqs(b: &BeamModel) -> Vec<f64> {
+    let a = b.assemble().unwrap();
+    eigen::modes(&a.k, &a.m, &[]).unwrap().frequencies_hz()
+}
+
+fn sym_psd(a: &DMatrix<f64>) {
+    assert!((a - a.transpose()).amax() <= 1e-12 * a.amax());
+    let e = a.clone().symmetric_eigen();
+    assert!(e.eigenvalues.iter().all(|l| *l >= -1e-9 * a.amax()));
+}
+
+#[test]
+fn free_free_beam_has_two_rigid_body_modes_and_total_mass() {
+    let mut b = BeamModel::uniform(12.0, 6, 3e8, 500.0).unwrap();
+    b.point_masses.push(PointMass { node: 3, mass: 700.0, rotary_inertia: 0.0 });
+    let a = b.assemble().unwrap();
+    sym_psd(&a.k);
+    sym_psd(&a.m);
+    let n = a.n_dof();
+    // translation: w = 1, θ = 0; rotation about x = 0: w = x, θ = 1
+    let tr = DVector::from_fn(n, |i, _| if i % 2 == 0 { 1.0 } else { 0.0 });
+    let rot = DVector::from_fn(n, |i, _| if i % 2 == 0 { a.node_x[i / 2] } else { 1.0 });
+    assert!((&a.k * &tr).amax() < 1e-6 * a.k.amax());
+    assert!((&a.k * &rot).amax() < 1e-6 * a.k.amax());
+    assert!((tr.dot(&(&a.m * &tr)) - (12.0 * 500.0 + 700.0)).abs() < 1e-9 * 6700.0);
+    let f = freqs(&b);
+    assert!(f[0] < 1e-4 * f[2] && f[1] < 1e-4 * f[2], "{:?}", &f[..3]);
+}
+
+#[test]
+fn supports_springs_and_lumped_mass() {
+    let (l, ei, m) = (20.0f64, 4e9f64, 2500.0f64);
+    let exact_ss = (std::f64::consts::PI / l).powi(2) * (ei / m).sqrt() / (2.0 * std::f64::consts::PI);
+    let exact_cc = 22.3733 / (l * l) * (ei / m).sqrt() / (2.0 * std::f64::consts::PI);
+    let mut cc = BeamModel::uniform(l, 20, ei, m).unwrap();
+    cc.supports = vec![Support { node: 0, kind: SupportKind::Clamped }, Support { node: 20, kind: SupportKind::Clamped }];
+    assert!((freqs(&cc)[0] - exact_cc).abs() < 1e-4 * exact_cc);
+    // stiff springs reproduce the constraints
+    let mut sp = cc.clone();
+    sp.supports = vec![
+        Support { node: 0, kind: SupportKind::Spring { kv: 1e15, kr: 1e15 } },
+        Support { node: 20, kind: SupportKind::Spring { kv: 1e15, kr: 1e15 } },
+    ];
+    assert!((freqs(&sp)[0] - exact_cc).abs() < 1e-4 * exact_cc);
+    let mut hinge_sp = cc.clone();
+    hinge_sp.supports = vec![
+        Support { node: 0, kind: SupportKind::Spring { kv: 1e15, kr: 0.0 } },
+        Support { node: 20, kind: SupportKind::Spring { kv: 1e15, kr: 0.0 } },
+    ];
+    assert!((freqs(&hinge_sp)[0] - exact_ss).abs() < 1e-4 * exact_ss);
+    // a rotational spring stiffens between the hinge and the clamp (partial fixity)
+    let mut part = hinge_sp.clone();
+    part.supports[0].kind = SupportKind::Spring { kv: 1e15, kr: ei / l * 4.0 };
+    part.supports[1].kind = SupportKind::Spring { kv: 1e15, kr: ei / l * 4.0 };
+    let fp = freqs(&part)[0];
+    assert!(fp > exact_ss * 1.01 && fp < exact_cc * 0.99, "{fp}");
+    // lumped (HRZ) mass converges to the same frequency from below
+    let mut lm = BeamModel::simply_supported(l, 40, ei, m).unwrap();
+    lm.mass = MassFormulation::Lumped;
+    let fl = freqs(&lm)[0];
+    assert!(fl < exact_ss && (fl - exact_ss).abs() < 1e-3 * exact_ss, "{fl} vs {exact_ss}");
+    sym_psd(&lm.assemble().unwrap().m);
+}
+
+#[test]
+fn bad_input_names_the_field_and_the_value() {
+    let e = |r: vbi_core::Result<BeamModel>| r.unwrap_err().to_string();
+    assert!(e(BeamModel::uniform(-1.0, 5, 1e9, 100.0)).contains("span = -1"));
+    assert!(e(BeamModel::uniform(10.0, 0, 1e9, 100.0)).contains("elements = 0"));
+    assert!(e(BeamModel::uniform(10.0, 5, -1e9, 100.0)).contains("EI = -1000000000"));
+    assert!(e(BeamModel::uniform(10.0, 5, 1e9, f64::NAN)).contains("mass_per_length = NaN"));
+    let mut b = BeamModel::uniform(10.0, 5, 1e9, 100.0).unwrap();
+    b.elements[2].ei = 0.0;
+    assert!(b.assemble().unwrap_err().to_string().contains("elements[2].EI = 0"));
+    let mut b = BeamModel::uniform(10.0, 5, 1e9, 100.0).unwrap();
+    b.supports.push(Support { node: 9, kind: SupportKind::Hinge });
+    assert!(b.assemble().unwrap_err().to_string().contains("supports[0].node = 9"));
+    let mut b = BeamModel::uniform(10.0, 5, 1e9, 100.0).unwrap();
+    b.supports.push(Support { node: 0, kind: SupportKind::Spring { kv: -5.0, kr: 0.0 } });
+    assert!(b.assemble().unwrap_err().to_string().contains("supports[0].kv = -5"));
+    let b = BeamModel::simply_supported(10.0, 5, 1e9, 100.0).unwrap();
+    let e = vbi_core::modal::ModalModel::from_beam("x", &b, 3, &vbi_core::modal::ModalDamping::Constant(1.0)).unwrap_err().to_string();
+    assert!(e.contains("damping = 1") && e.contains("[0, 1)"), "{e}");
+    let e = vbi_core::newmark::NewmarkParams::new(0.1, 0.5).unwrap_err().to_string();
+    assert!(e.contains("newmark.beta = 0.1"), "{e}");
+}
+
+#[test]
+fn non_uniform_beam_matches_uniform_when_properties_agree() {
+    // a beam made of elements of different lengths but the same EI and m has the same f1
+    let (l, ei, m) = (30.0f64, 8e9f64, 3000.0f64);
+    let mut b = BeamModel::simply_supported(l, 3, ei, m).unwrap();
+    b.elements =
+        [3.0, 5.0, 7.0, 4.0, 6.0, 5.0].iter().map(|&len| vbi_core::beam::Element { length: len, ei, mass_per_length: m }).collect();
+    b.supports[1].node = 6;
+    let exact = (std::f64::consts::PI / l).powi(2) * (ei / m).sqrt() / (2.0 * std::f64::consts::PI);
+    assert!((freqs(&b)[0] - exact).abs() < 1e-3 * exact);
+    // a stiffer middle raises f1
+    let mut s = b.clone();
+    s.elements[2].ei *= 3.0;
+    s.elements[3].ei *= 3.0;
+    assert!(freqs(&s)[0] > 1.05 * exact);
+}
