@@ -78,6 +78,8 @@ struct Instance<M: Model> {
     life: Life,
     start_time: f64,
     time: f64,
+    /// Causality per value reference (index = vr), for O(1) argument checks.
+    kinds: Vec<Option<Causality>>,
     model: M,
 }
 
@@ -233,7 +235,13 @@ pub unsafe fn instantiate<M: Model>(
             ));
             return std::ptr::null_mut();
         }
+        let nv = model.description().variables.iter().map(|v| v.vr as usize + 1).max().unwrap_or(0);
+        let mut kinds = vec![None; nv];
+        for v in &model.description().variables {
+            kinds[v.vr as usize] = Some(v.causality);
+        }
         let inst = Box::new(Instance {
+            kinds,
             magic: INSTANCE_MAGIC,
             name: cname.clone(),
             guid_hash: fnv64(expected.as_bytes(), 0xcbf2_9ce4_8422_2325),
@@ -380,13 +388,11 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
             }
             let vrs = std::slice::from_raw_parts(vr, n);
             let out = std::slice::from_raw_parts_mut(v, n);
-            let nvars = i.model.description().variables.len();
-            for (k, &r) in vrs.iter().enumerate() {
-                if r as usize >= nvars {
-                    return i.error(&format!("fmi2GetReal: unknown value reference {r} (this FMU has 0..{})", nvars - 1));
-                }
-                out[k] = i.model.get_real(r);
+            let nvars = i.kinds.len();
+            if let Some(&r) = vrs.iter().find(|&&r| i.kinds.get(r as usize).copied().flatten().is_none()) {
+                return i.error(&format!("fmi2GetReal: unknown value reference {r} (this FMU has 0..{})", nvars.saturating_sub(1)));
             }
+            i.model.get_reals(vrs, out);
             OK
         })
     }
@@ -408,32 +414,32 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
             let vrs = std::slice::from_raw_parts(vr, n);
             let vals = std::slice::from_raw_parts(v, n);
             // validate everything first: a rejected call changes nothing
+            let after_init = i.life == Life::StepComplete;
             for (&r, &x) in vrs.iter().zip(vals) {
-                let Some(var) = i.model.description().variable(r) else {
-                    let nv = i.model.description().variables.len();
-                    return i.error(&format!("fmi2SetReal: unknown value reference {r} (this FMU has 0..{})", nv.saturating_sub(1)));
+                let kind = i.kinds.get(r as usize).copied().flatten();
+                let bad = match kind {
+                    None => Some("unknown"),
+                    Some(Causality::Output) => Some("output"),
+                    Some(Causality::CalculatedParameter) => Some("calculated"),
+                    Some(Causality::Parameter) if after_init => Some("fixed"),
+                    _ if !x.is_finite() => Some("nonfinite"),
+                    _ => None,
                 };
-                match var.causality {
-                    Causality::Output | Causality::CalculatedParameter => {
-                        return i.error(&format!(
-                            "fmi2SetReal: '{}' (vr {r}) is an {} and cannot be set",
-                            var.name,
-                            if var.causality == Causality::Output { "output" } else { "calculated parameter" }
-                        ))
-                    }
-                    Causality::Parameter if i.life == Life::StepComplete => {
-                        return i.error(&format!("fmi2SetReal: parameter '{}' is fixed after initialization", var.name))
-                    }
-                    _ => {}
-                }
-                if !x.is_finite() {
-                    return i.error(&format!("fmi2SetReal: value {x} for '{}' (vr {r}) is not finite", var.name));
+                if let Some(why) = bad {
+                    let name = i.model.description().variable(r).map(|v| v.name.clone()).unwrap_or_default();
+                    let nv = i.kinds.len();
+                    let msg = match why {
+                        "unknown" => format!("fmi2SetReal: unknown value reference {r} (this FMU has 0..{})", nv.saturating_sub(1)),
+                        "output" => format!("fmi2SetReal: '{name}' (vr {r}) is an output and cannot be set"),
+                        "calculated" => format!("fmi2SetReal: '{name}' (vr {r}) is a calculated parameter and cannot be set"),
+                        "fixed" => format!("fmi2SetReal: parameter '{name}' is fixed after initialization"),
+                        _ => format!("fmi2SetReal: value {x} for '{name}' (vr {r}) is not finite"),
+                    };
+                    return i.error(&msg);
                 }
             }
-            for (&r, &x) in vrs.iter().zip(vals) {
-                if let Err(e) = i.model.set_real(r, x) {
-                    return i.error(&format!("fmi2SetReal: {e}"));
-                }
+            if let Err(e) = i.model.set_reals(vrs, vals) {
+                return i.error(&format!("fmi2SetReal: {e}"));
             }
             OK
         })
@@ -529,7 +535,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, s: *mut fmi2FMUstate) ->
 }
 
 fn restore<M: Model>(i: &mut Instance<M>, snap: &Snapshot) -> fmi2Status {
-    let mut r = StateReader::new(&snap.payload);
+    let mut r = StateReader::trusted(&snap.payload);
     match i.model.restore_state(&mut r) {
         Ok(()) if r.is_done() => {
             i.life = snap.life;

@@ -59,6 +59,21 @@ pub trait Model: Sized + 'static {
     /// Get any variable.
     fn get_real(&mut self, vr: u32) -> f64;
 
+    /// Set several (validated) values; the default calls `set_real` for each.
+    fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
+        for (&vr, &v) in vrs.iter().zip(values) {
+            self.set_real(vr, v)?;
+        }
+        Ok(())
+    }
+
+    /// Get several (validated) values; the default calls `get_real` for each.
+    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) {
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = self.get_real(vr);
+        }
+    }
+
     /// Called once when initialization mode is left, at `start_time`.
     fn exit_initialization_mode(&mut self, start_time: f64) -> Result<(), String>;
 

@@ -41,12 +41,20 @@ impl StateWriter {
 pub struct StateReader<'a> {
     data: &'a [u8],
     pos: usize,
+    check_finite: bool,
 }
 
 impl<'a> StateReader<'a> {
-    /// Over a byte slice.
+    /// Over a byte slice from outside (every value is checked to be finite).
     pub fn new(data: &'a [u8]) -> Self {
-        Self { data, pos: 0 }
+        Self { data, pos: 0, check_finite: true }
+    }
+
+    /// Over a payload this very instance wrote into memory (fmi2GetFMUstate): lengths are still
+    /// checked, the per-value finiteness scan is skipped (the values were finite when saved: the
+    /// export layer never lets a non-finite value into an instance).
+    pub fn trusted(data: &'a [u8]) -> Self {
+        Self { data, pos: 0, check_finite: false }
     }
     fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
         if self.data.len() - self.pos < n {
@@ -105,6 +113,9 @@ impl<'a> StateReader<'a> {
         let at = self.pos;
         let bytes = self.take(n.checked_mul(8).ok_or("state vector length overflows")?)?;
         // exponent bits all ones = NaN or ±Inf
+        if !self.check_finite {
+            return Ok(bytes);
+        }
         if let Some(k) = bytes.chunks_exact(8).position(|c| (u64::from_le_bytes(c.try_into().expect("8 bytes")) >> 52) & 0x7ff == 0x7ff) {
             return Err(format!("non-finite value in state at offset {}", at + 8 * k));
         }
