@@ -2,6 +2,7 @@
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
+use vbi_core::vehicle::BuildDefault;
 use vbi_harness::{default_scenario, logsink, run, scenario::Scenario, study};
 
 #[derive(Parser)]
@@ -35,6 +36,24 @@ enum Cmd {
         /// Communication step (s); the seed used 0.02 s. FMUs sub-step at 1 ms internally.
         #[arg(long, default_value_t = 0.02)]
         dt: f64,
+    },
+    /// Benchmark, side by side in one run: EC1 type 5 (96 axles, 3-DOF cars) on the 59.4 m beam
+    /// (10 modes), dt = 1 ms, strong coupling: (1) the core's monolithic solver, (2) this master over
+    /// the FMUs, (3) a Python Gauss–Seidel loop with rollback in fmpy (bench/gs_master.py).
+    Bench {
+        /// Simulated window (s) used for all three (the Python loop is slow); the full crossing is also
+        /// timed for (1) and (2).
+        #[arg(long, default_value_t = 2.0)]
+        window: f64,
+        /// Python interpreter with fmpy (default: .venv/bin/python).
+        #[arg(long, default_value = ".venv/bin/python")]
+        python: PathBuf,
+        /// Working directory for the FMUs and bench.json.
+        #[arg(short, long, default_value = "vbi-bench")]
+        out: PathBuf,
+        /// Repetitions of the Rust timings (best of).
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
     },
     /// Natural frequencies of a uniform simply supported beam (core, no FMI).
     Modes {
@@ -142,6 +161,7 @@ fn real_main(cli: Cli) -> Result<()> {
             std::fs::write(out.join("table.md"), &t)?;
             println!("{t}");
         }
+        Cmd::Bench { window, python, out, repeat } => bench(window, &python, &out, repeat)?,
         Cmd::Modes { span, ei, mass, elements, modes } => {
             let b = vbi_core::beam::BeamModel::simply_supported(span, elements, ei, mass)?.assemble()?;
             let md = vbi_core::eigen::modes(&b.k, &b.m, &[])?;
@@ -201,5 +221,92 @@ fn real_main(cli: Cli) -> Result<()> {
             eprintln!("max midspan deflection {:.3} mm", r.max_w() * 1e3);
         }
     }
+    Ok(())
+}
+
+fn bench(window: f64, python: &std::path::Path, out: &std::path::Path, repeat: usize) -> Result<()> {
+    use vbi_core::solve::{monolithic, Crossing, ModalBridge};
+    use vbi_harness::scenario::{FmuEntry, Record, Time};
+    std::fs::create_dir_all(out)?;
+    let (b, t) = (out.join("bridge.fmu"), out.join("ec1_5_3dof.fmu"));
+    let modal = vbi_pack::BeamSpec::pontelagoscuro().modal()?;
+    vbi_pack::bridge_fmu(&b, &modal, "pontelagoscuro_2d", 128, 1e-3)?;
+    let train = vbi_core::train::Train::catalogue("ec1-5")?;
+    vbi_pack::vehicle_fmu(&t, &train, "ec1_5_3dof", "3dof", 1.0, 1e-3)?;
+    let veh = vbi_core::vehicle::ThreeDof.build_default(&train);
+    let bridge = ModalBridge::new(vbi_core::modal::ModalModel::parse(&modal.to_text(), "mem")?);
+    let last = veh.contacts.last().map(|c| c.offset).unwrap_or(0.0);
+    let full = Crossing::until_clear(train.speed, 0.0, 1e-3, 59.4, last, 0.0);
+    let best = |f: &mut dyn FnMut() -> Result<f64>| -> Result<f64> {
+        let mut b = f64::INFINITY;
+        for _ in 0..repeat.max(1) {
+            b = b.min(f()?);
+        }
+        Ok(b)
+    };
+    let mono = |t_end: f64| -> Result<f64> {
+        let cr = Crossing { t_end, ..full };
+        let t0 = std::time::Instant::now();
+        let r = monolithic(&bridge, &veh, &cr, 29.7)?;
+        std::hint::black_box(&r);
+        Ok(t0.elapsed().as_secs_f64())
+    };
+    let sc = |end: f64| Scenario {
+        fmu: vec![
+            FmuEntry { name: "bridge".into(), path: b.clone(), parameters: Default::default() },
+            FmuEntry { name: "train".into(), path: t.clone(), parameters: Default::default() },
+        ],
+        time: Time { start: 0.0, step: 1e-3, end: Some(end), free_vibration: 0.0 },
+        coupling: Default::default(),
+        record: Record { variables: vec!["bridge.midspan.w".into()] },
+    };
+    let iters = std::cell::Cell::new(0.0);
+    let master = |end: f64| -> Result<f64> {
+        let s = sc(end);
+        let t0 = std::time::Instant::now();
+        let r = run::run(&s, &run::RunOptions::default())?;
+        let dt = t0.elapsed().as_secs_f64();
+        iters.set(r.iterations.iter().sum::<usize>() as f64 / r.iterations.len().max(1) as f64);
+        Ok(dt)
+    };
+    let n_full = full.n_steps();
+    let n_win = (window / 1e-3).round() as usize;
+    let m_full = best(&mut || mono(full.t_end))?;
+    let m_win = best(&mut || mono(window))?;
+    let f_full = best(&mut || master(full.t_end))?;
+    let it_full = iters.get();
+    let f_win = best(&mut || master(window))?;
+    let it_win = iters.get();
+    eprintln!("running the Python loop over {window} s ...");
+    let py = std::process::Command::new(python)
+        .arg("bench/gs_master.py")
+        .arg(&b)
+        .arg(&t)
+        .arg(window.to_string())
+        .arg("0.001")
+        .output()
+        .with_context(|| format!("running {}", python.display()))?;
+    anyhow::ensure!(py.status.success(), "python loop failed: {}", String::from_utf8_lossy(&py.stderr));
+    let pj: serde_json::Value = serde_json::from_slice(&py.stdout)?;
+    let p_win = pj["wall_s"].as_f64().context("wall_s")?;
+    let p_it = pj["iterations"].as_f64().unwrap_or(0.0) / pj["steps"].as_f64().unwrap_or(1.0);
+    let table = format!(
+        "| | steps | wall (s) | per step (µs) | it/step | ratio |\n|---|---|---|---|---|---|\n\
+         | (1) core monolithic, full crossing | {n_full} | {m_full:.3} | {:.1} | – | 1 |\n\
+         | (2) master over FMUs, full crossing | {n_full} | {f_full:.3} | {:.1} | {it_full:.2} | (2)/(1) = {:.2} |\n\
+         | (1) core monolithic, first {window} s | {n_win} | {m_win:.3} | {:.1} | – | 1 |\n\
+         | (2) master over FMUs, first {window} s | {n_win} | {f_win:.3} | {:.1} | {it_win:.2} | (2)/(1) = {:.2} |\n\
+         | (3) Python GS + rollback in fmpy, first {window} s | {n_win} | {p_win:.3} | {:.1} | {p_it:.2} | (3)/(2) = {:.1} |\n",
+        m_full / n_full as f64 * 1e6,
+        f_full / n_full as f64 * 1e6,
+        f_full / m_full,
+        m_win / n_win as f64 * 1e6,
+        f_win / n_win as f64 * 1e6,
+        f_win / m_win,
+        p_win / n_win as f64 * 1e6,
+        p_win / f_win,
+    );
+    println!("{table}");
+    std::fs::write(out.join("bench.md"), &table)?;
     Ok(())
 }
