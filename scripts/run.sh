@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The main job on a fresh machine: installs the build prerequisite (libclang-dev, for bindgen in
+# fmi-sys), builds everything in release mode, and runs the built-in default scenario
+# (EC1 fatigue train type 1 with 3-DOF cars crossing the 59.4 m Pontelagoscuro equivalent beam,
+# bridge and train as FMI 2.0 FMUs coupled by the strong co-simulation master).
+# Extra arguments go to `vbi run` (e.g. a scenario file, or -o DIR).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1 && ! ldconfig -p 2>/dev/null | grep -q libclang; then
+  echo "== installing libclang-dev (needed by bindgen in fmi-sys)"
+  if [ "$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq libclang-dev >/dev/null; else sudo apt-get update -qq && sudo apt-get install -y -qq libclang-dev >/dev/null; fi
+fi
+cargo build --release
+if [ "$#" -eq 0 ]; then set -- -o vbi-out; fi
+exec target/release/vbi run "$@"
