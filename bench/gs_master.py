@@ -1,6 +1,7 @@
 """A strongly coupled Gauss-Seidel master with rollback written in Python over fmpy, for the
 benchmark against the Rust master: the same algorithm (bridge first, then train; quadratic
-predictor; Aitken relaxation on tolerance-scaled residuals; |ũ−u| ≤ atol + rtol·|ũ|) and the same
+predictor; Aitken relaxation on tolerance-scaled residuals, its factor carried over from the
+previous step; |ũ−u| ≤ atol + rtol·|ũ|) and the same
 tolerances. Usage: python gs_master.py BRIDGE.fmu TRAIN.fmu T_END DT  → prints JSON.
 """
 import json
@@ -53,6 +54,7 @@ def main():
     steps = 0
     iters = 0
     wmax = 0.0
+    last_omega = None
     t0 = time.perf_counter()
     while now < t_end - 1e-9 * dt:
         sb = b.getFMUstate() if sb is None else (b.freeFMUstate(sb), b.getFMUstate())[1]
@@ -63,7 +65,7 @@ def main():
             u = 2 * hist[-1] - hist[-2]
         else:
             u = hist[-1].copy()
-        omega, pr = 1.0, None
+        omega, pr = (last_omega if last_omega is not None else 1.0), None
         for it in range(1, 51):
             if it > 1:
                 b.setFMUstate(sb)
@@ -75,6 +77,8 @@ def main():
             ut = np.array(t.getReal(vr_tb_src))
             r = (ut - u) / (atol + RTOL * np.abs(ut))
             if np.max(np.abs(r)) <= 1.0:
+                if it > 2:
+                    last_omega = min(max(omega, 0.05), 1.5)
                 break
             if it == 50:
                 raise RuntimeError(f"no convergence at t = {now + dt}")

@@ -187,6 +187,7 @@ pub struct Master {
     w_pr: Vec<f64>,
     iqn: Iqn,
     step_count: usize,
+    last_omega: Option<f64>,
     atol: Vec<f64>,
     buf: Vec<f64>,
     /// Current time.
@@ -226,6 +227,7 @@ impl Master {
             w_pr: vec![0.0; n0],
             iqn: Iqn::default(),
             step_count: 0,
+            last_omega: None,
             atol,
             buf: vec![],
             time: 0.0,
@@ -336,7 +338,13 @@ impl Master {
                 _ => self.values[li],
             };
         }
-        let mut omega = self.coupling.omega;
+        // Aitken: start from the factor the previous step ended with (the interface operator changes
+        // slowly from step to step); the first step starts from `omega`
+        let mut omega = if self.coupling.relaxation == Relaxation::Aitken {
+            self.last_omega.unwrap_or(self.coupling.omega)
+        } else {
+            self.coupling.omega
+        };
         let mut out = None;
         self.step_count += 1;
         let step_id = self.step_count;
@@ -354,6 +362,9 @@ impl Master {
             };
             if res <= 1.0 {
                 // accept: the slaves hold the step computed with inputs u; the outputs read are ũ
+                if it > 2 {
+                    self.last_omega = Some(omega.clamp(0.05, 1.5));
+                }
                 out = Some(Ok(StepStats { iterations: it, residual: res }));
                 break;
             }

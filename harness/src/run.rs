@@ -154,6 +154,13 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
         None
     };
     let mut xs = vec![0.0; 1];
+    let mut contact_x_by_slave: Vec<(usize, Vec<u32>)> = Vec::new();
+    for &(s, vr) in &contact_x {
+        match contact_x_by_slave.iter_mut().find(|(k, _)| *k == s) {
+            Some((_, v)) => v.push(vr),
+            None => contact_x_by_slave.push((s, vec![vr])),
+        }
+    }
     loop {
         let t = m.time;
         if let Some(e) = sc.time.end {
@@ -174,9 +181,10 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
         sample(&mut m, &mut rows)?;
         if let (Some(xe), None) = (x_end, clear_at) {
             let mut all_past = true;
-            for &(s, vr) in &contact_x {
-                m.get(s, &[vr], &mut xs)?;
-                if xs[0] <= xe {
+            for (s, vrs) in &contact_x_by_slave {
+                xs.resize(vrs.len(), 0.0);
+                m.get(*s, vrs, &mut xs)?;
+                if xs.iter().any(|x| *x <= xe) {
                     all_past = false;
                     break;
                 }

@@ -123,3 +123,44 @@ fn iqn_ils_and_constant_relaxation_converge_to_the_same_solution() {
         assert!(c.w_err <= 1e-6 && c.f_err <= 1e-6, "{relaxation:?}: w {:.2e} F {:.2e}", c.w_err, c.f_err);
     }
 }
+
+#[test]
+fn default_scenario_runs_end_to_end_and_writes_its_outputs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let r = std::process::Command::new(vbi_tests::vbi_exe()).arg("run").arg("-o").arg(&out).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for f in [
+        "timeseries.csv",
+        "summary.json",
+        "scenario.toml",
+        "iterations.svg",
+        "bridge_midspan_w.svg",
+        "bridge_midspan_a.svg",
+        "train_contact_1__Fz.svg",
+        "train_car_1__a.svg",
+        "fmus/bridge.fmu",
+        "fmus/ec1_1_3dof.fmu",
+    ] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("time,bridge.midspan.w,bridge.midspan.a,train.contact[1].Fz"), "{header}");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let wmax = summary["extremes"]["bridge.midspan.w"]["max"].as_f64().unwrap();
+    // the same crossing solved monolithically by the core (dt 1 ms, 10 modes): 25.63 mm
+    let t = vbi_core::train::Train::catalogue("ec1-1").unwrap();
+    let veh = model_by_name("3dof").unwrap().build(&t, &Suspensions::default()).unwrap();
+    let modal = ModalModel::parse(&vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap().to_text(), "mem").unwrap();
+    let cr = Crossing::until_clear(t.speed, 0.0, 1e-3, L, veh.contacts.last().unwrap().offset, 0.0);
+    let m = monolithic(&ModalBridge::new(modal), &veh, &cr, L / 2.0).unwrap();
+    assert!((wmax - m.max_w()).abs() <= 1e-6 * m.max_w(), "{wmax} vs {}", m.max_w());
+    assert!(summary["iterations"]["mean"].as_f64().unwrap() >= 1.0);
+    // the written scenario reproduces the run
+    let again = tmp.path().join("again");
+    let r =
+        std::process::Command::new(vbi_tests::vbi_exe()).arg("run").arg(out.join("scenario.toml")).arg("-o").arg(&again).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(std::fs::read_to_string(again.join("timeseries.csv")).unwrap(), csv);
+}

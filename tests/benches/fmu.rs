@@ -1,0 +1,64 @@
+//! Overhead of the FMI boundary: one communication step of the bridge FMU with 96 channels and
+//! 10 modes — set all contact inputs (x, Fz), fmi2DoStep, get all contact outputs (z, vz, az),
+//! get (in place) and set the FMU state — through the C ABI, against the same sequence on the
+//! model called directly in Rust.
+use criterion::{criterion_group, criterion_main, Criterion};
+use fmi_export::{Model, StateReader, StateWriter};
+use std::ptr::null_mut;
+use vbi_models::bridge::BridgeModel;
+use vbi_tests::*;
+
+const N: usize = 96;
+
+fn bench(c: &mut Criterion) {
+    init_log();
+    let tmp = tempfile::tempdir().unwrap();
+    let b = tmp.path().join("bridge.fmu");
+    let modal = vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap();
+    vbi_pack::bridge_fmu(&b, &modal, "bench", N, 1e-3).unwrap();
+    let raw = Raw::open(&b, &tmp.path().join("x"));
+    let xin: Vec<u32> = (1..=N).flat_map(|i| [raw.vr(&format!("contact[{i}].x")), raw.vr(&format!("contact[{i}].Fz"))]).collect();
+    let outs: Vec<u32> = (1..=N).flat_map(|i| ["z", "vz", "az"].map(|f| raw.vr(&format!("contact[{i}].{f}")))).collect();
+    let vals: Vec<f64> = (0..N).flat_map(|i| [0.6 * i as f64, 2e5]).collect();
+    let mut out = vec![0.0; outs.len()];
+
+    // direct
+    let mut m = BridgeModel::new(modal.clone(), "bench", N, 1e-3).unwrap();
+    m.exit_initialization_mode(0.0).unwrap();
+    let mut w = StateWriter::default();
+    let mut t = 0.0;
+    c.bench_function("bridge_step_direct_rust", |bch| {
+        bch.iter(|| {
+            m.set_reals(&xin, &vals).unwrap();
+            m.do_step(t, 1e-3).unwrap();
+            m.get_reals(&outs, &mut out);
+            w.buf.clear();
+            m.save_state(&mut w);
+            m.restore_state(&mut StateReader::trusted(&w.buf)).unwrap();
+            t += 1e-3;
+        })
+    });
+
+    // through the C ABI
+    let cb = Raw::callbacks();
+    let comp = raw.ready("bench", &cb);
+    let mut state: sys::fmi2FMUstate = null_mut();
+    let mut t = 0.0;
+    c.bench_function("bridge_step_fmi_c_abi", |bch| {
+        bch.iter(|| unsafe {
+            assert_eq!(raw.b.fmi2SetReal(comp, xin.as_ptr(), xin.len(), vals.as_ptr()), 0);
+            assert_eq!(raw.b.fmi2DoStep(comp, t, 1e-3, 0), 0);
+            assert_eq!(raw.b.fmi2GetReal(comp, outs.as_ptr(), outs.len(), out.as_mut_ptr()), 0);
+            assert_eq!(raw.b.fmi2GetFMUstate(comp, &mut state), 0);
+            assert_eq!(raw.b.fmi2SetFMUstate(comp, state), 0);
+            t += 1e-3;
+        })
+    });
+    unsafe {
+        raw.b.fmi2FreeFMUstate(comp, &mut state);
+        raw.b.fmi2FreeInstance(comp);
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
