@@ -302,15 +302,6 @@ impl Model for BridgeModel {
         self.out[vr as usize]
     }
 
-    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) {
-        if self.dirty {
-            self.update_outputs();
-        }
-        for (o, &vr) in out.iter_mut().zip(vrs) {
-            *o = self.get_real(vr);
-        }
-    }
-
     fn exit_initialization_mode(&mut self, _t0: f64) -> Result<(), String> {
         self.refresh_cache();
         self.modal_force(true);

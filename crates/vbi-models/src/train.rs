@@ -242,15 +242,6 @@ impl Model for TrainModel {
         self.out[vr as usize]
     }
 
-    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) {
-        if self.dirty {
-            self.update_outputs();
-        }
-        for (o, &vr) in out.iter_mut().zip(vrs) {
-            *o = self.get_real(vr);
-        }
-    }
-
     fn exit_initialization_mode(&mut self, t0: f64) -> Result<(), String> {
         self.t0 = t0;
         self.time = t0;
