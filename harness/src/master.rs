@@ -454,7 +454,10 @@ impl Master {
             } else if d == 0.0 {
                 0.0
             } else {
-                f64::INFINITY
+                bail!(
+                    "coupling tolerance is zero for '{}' (atol = 0 and rtol·|value| = 0): give coupling.atol or rtol",
+                    self.links[li].name
+                );
             };
             if !r[k].is_finite() {
                 bail!("interface residual is not finite at t = {} s, iteration {it} ('{}')", t + h, self.links[li].name);

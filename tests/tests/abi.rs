@@ -332,3 +332,98 @@ fn rollback_replays_a_step_bit_identically() {
         b.fmi2FreeInstance(c2);
     }
 }
+
+/// Regressions from the code review of the export layer and the models.
+#[test]
+fn review_regressions() {
+    let fx = fixture();
+    let cb = Raw::callbacks();
+    let (b, t) = (&fx.bridge.b, &fx.train.b);
+    unsafe {
+        // a finite input that makes an output overflow is caught at ExitInitializationMode
+        let c = fx.train.instantiate("rv1", &cb);
+        assert_eq!(t.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(t.fmi2EnterInitializationMode(c), OK);
+        let vaz = fx.train.vr("contact[1].az");
+        assert_eq!(t.fmi2SetReal(c, &vaz, 1, [1e308].as_ptr()), OK);
+        check("rv1", t.fmi2ExitInitializationMode(c), ERROR, &["contact[1].Fz", "inf"]);
+        t.fmi2FreeInstance(c);
+        // ... and at a step, after which GetReal refuses to hand out the bad value
+        let c = fx.train.ready("rv1b", &cb);
+        assert_eq!(t.fmi2SetReal(c, &vaz, 1, [1e308].as_ptr()), OK);
+        check("rv1b", t.fmi2DoStep(c, 0.0, 1e-3, 1), ERROR, &["became"]);
+        let vf = fx.train.vr("contact[1].Fz");
+        let mut f = [0.0];
+        check("rv1b", t.fmi2GetReal(c, &vf, 1, f.as_mut_ptr()), ERROR, &["contact[1].Fz"]);
+        t.fmi2FreeInstance(c);
+
+        // outputs in initialization mode are the start-time values (not zeros), from the parameters
+        let c = fx.train.instantiate("rv2", &cb);
+        assert_eq!(t.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(t.fmi2EnterInitializationMode(c), OK);
+        let (vx0, vx1, vf1) = (fx.train.vr("x0"), fx.train.vr("contact[2].x"), fx.train.vr("contact[1].Fz"));
+        assert_eq!(t.fmi2SetReal(c, &vx0, 1, [20.0].as_ptr()), OK);
+        let mut v = [0.0, 0.0];
+        assert_eq!(t.fmi2GetReal(c, [vx1, vf1].as_ptr(), 2, v.as_mut_ptr()), OK);
+        let tr = vbi_core::train::Train::catalogue("ec1-9").unwrap();
+        assert_eq!(v[0], 20.0 - (tr.axles[1].offset - tr.axles[0].offset));
+        assert_eq!(v[1], tr.axles[0].load);
+        // a model-level rejection inside one SetReal call changes nothing
+        let vspeed = fx.train.vr("speed");
+        check("rv2", t.fmi2SetReal(c, [vx0, vspeed].as_ptr(), 2, [5.0, -1.0].as_ptr()), ERROR, &["speed = -1"]);
+        let mut x0 = [0.0];
+        assert_eq!(t.fmi2GetReal(c, &vx0, 1, x0.as_mut_ptr()), OK);
+        assert_eq!(x0[0], 20.0);
+        assert_eq!(t.fmi2ExitInitializationMode(c), OK);
+        // outputs after a restore are those of the last step, even if next inputs were already set
+        let vz1 = fx.train.vr("contact[1].z");
+        assert_eq!(t.fmi2DoStep(c, 0.0, 1e-3, 1), OK);
+        let mut before = [0.0];
+        assert_eq!(t.fmi2GetReal(c, &vf1, 1, before.as_mut_ptr()), OK);
+        assert_eq!(t.fmi2SetReal(c, &vz1, 1, [0.01].as_ptr()), OK);
+        let mut s: sys::fmi2FMUstate = null_mut();
+        assert_eq!(t.fmi2GetFMUstate(c, &mut s), OK);
+        assert_eq!(t.fmi2SetFMUstate(c, s), OK);
+        let mut after = [0.0];
+        assert_eq!(t.fmi2GetReal(c, &vf1, 1, after.as_mut_ptr()), OK);
+        assert_eq!(before[0].to_bits(), after[0].to_bits());
+        // DeSerializeFMUstate does not touch the instance
+        let mut size = 0;
+        assert_eq!(t.fmi2SerializedFMUstateSize(c, s, &mut size), OK);
+        let mut buf = vec![0u8; size];
+        assert_eq!(t.fmi2SerializeFMUstate(c, s, buf.as_mut_ptr() as *mut _, size), OK);
+        assert_eq!(t.fmi2DoStep(c, 1e-3, 1e-3, 1), OK);
+        let mut o1 = [0.0];
+        assert_eq!(t.fmi2GetReal(c, &vf1, 1, o1.as_mut_ptr()), OK);
+        let mut s2: sys::fmi2FMUstate = null_mut();
+        assert_eq!(t.fmi2DeSerializeFMUstate(c, buf.as_ptr() as *const _, size, &mut s2), OK);
+        let mut o2 = [0.0];
+        assert_eq!(t.fmi2GetReal(c, &vf1, 1, o2.as_mut_ptr()), OK);
+        assert_eq!(o1[0].to_bits(), o2[0].to_bits());
+        t.fmi2FreeFMUstate(c, &mut s);
+        t.fmi2FreeFMUstate(c, &mut s2);
+        t.fmi2FreeInstance(c);
+
+        // max_step so small that a step would never end is refused
+        let c = fx.bridge.instantiate("rv3", &cb);
+        let vms = fx.bridge.vr("max_step");
+        check("rv3", b.fmi2SetReal(c, &vms, 1, [1e-300].as_ptr()), ERROR, &["max_step"]);
+        b.fmi2FreeInstance(c);
+    }
+    // a state of a bridge FMU with other resources (another GUID) is refused by SetFMUstate
+    let tmp = tempfile::tempdir().unwrap();
+    let other = tmp.path().join("other.fmu");
+    let spec = vbi_pack::BeamSpec { elements: 10, ..vbi_pack::BeamSpec::pontelagoscuro() };
+    vbi_pack::bridge_fmu(&other, &spec.modal().unwrap(), "other", 8, 1e-3).unwrap();
+    let raw2 = Raw::open(&other, &tmp.path().join("o"));
+    let ca = fx.bridge.ready("rv4", &cb);
+    let cbb = raw2.ready("rv5", &cb);
+    unsafe {
+        let mut s: sys::fmi2FMUstate = null_mut();
+        assert_eq!(raw2.b.fmi2GetFMUstate(cbb, &mut s), OK);
+        check("rv4", b.fmi2SetFMUstate(ca, s), ERROR, &["another GUID"]);
+        raw2.b.fmi2FreeFMUstate(cbb, &mut s);
+        b.fmi2FreeInstance(ca);
+        raw2.b.fmi2FreeInstance(cbb);
+    }
+}

@@ -9,7 +9,7 @@
 //!      ▲                                                     │ DoStep fails ─▶ StepFailed
 //!      └──────────────────── Reset (from any state) ─────────┴─ Terminate ─▶ Terminated
 //! ```
-//! `Error` is entered after a panic or an internal failure: only Reset/FreeInstance remain legal.
+//! `Error` is entered after a panic (reported as fmi2Error): SetFMUstate, Reset and FreeInstance remain legal.
 //! SetReal: parameters in Instantiated/Initialization; inputs in Instantiated/Initialization/
 //! StepComplete. GetReal: Initialization, StepComplete, StepFailed, Terminated. DoStep: StepComplete.
 //! Get/SetFMUstate: any state but Error; a snapshot carries the life-cycle state and the time.
@@ -31,7 +31,6 @@ const OK: fmi2Status = fmi2Status_fmi2OK;
 const WARNING: fmi2Status = fmi2Status_fmi2Warning;
 const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
-const FATAL: fmi2Status = fmi2Status_fmi2Fatal;
 
 const INSTANCE_MAGIC: u64 = 0x5642_4946_4d55_494e; // "VBIFMUIN"
 const SNAPSHOT_MAGIC: u64 = 0x5642_4946_4d55_5354; // "VBIFMUST"
@@ -85,6 +84,7 @@ struct Instance<M: Model> {
 
 struct Snapshot {
     magic: u64,
+    guid_hash: u64,
     life: Life,
     time: f64,
     start_time: f64,
@@ -134,8 +134,12 @@ unsafe fn with<M: Model>(c: fmi2Component, call: &str, f: impl FnOnce(&mut Insta
         Err(p) => {
             let what = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_default();
             inst.life = Life::Error;
-            inst.log(FATAL, "logStatusError", &format!("{call}: internal error (panic: {what}); the instance must be reset or freed"));
-            FATAL
+            inst.log(
+                ERROR,
+                "logStatusError",
+                &format!("{call}: internal error (panic: {what}); restore a state, reset or free the instance"),
+            );
+            ERROR
         }
     }
 }
@@ -324,6 +328,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
                 return s;
             }
             i.life = Life::Initialization;
+            i.model.enter_initialization_mode(i.start_time);
             OK
         })
     }
@@ -338,6 +343,11 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
             }
             match i.model.exit_initialization_mode(i.start_time) {
                 Ok(()) => {
+                    if let Some(r) = i.model.first_non_finite_output() {
+                        let name = i.model.description().variable(r).map(|v| v.name.clone()).unwrap_or_else(|| format!("vr {r}"));
+                        let x = i.model.get_real(r);
+                        return i.error(&format!("fmi2ExitInitializationMode: output '{name}' is {x} with these inputs"));
+                    }
                     i.life = Life::StepComplete;
                     OK
                 }
@@ -393,6 +403,10 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
                 return i.error(&format!("fmi2GetReal: unknown value reference {r} (this FMU has 0..{})", nvars.saturating_sub(1)));
             }
             i.model.get_reals(vrs, out);
+            if let Some(k) = out.iter().position(|x| !x.is_finite()) {
+                let name = i.model.description().variable(vrs[k]).map(|v| v.name.clone()).unwrap_or_default();
+                return i.error(&format!("fmi2GetReal: '{name}' is {} (the last step failed; restore a state or reset)", out[k]));
+            }
             OK
         })
     }
@@ -436,6 +450,11 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
                         _ => format!("fmi2SetReal: value {x} for '{name}' (vr {r}) is not finite"),
                     };
                     return i.error(&msg);
+                }
+            }
+            for (&r, &x) in vrs.iter().zip(vals) {
+                if let Err(e) = i.model.check_real(r, x) {
+                    return i.error(&format!("fmi2SetReal: {e}"));
                 }
             }
             if let Err(e) = i.model.set_reals(vrs, vals) {
@@ -499,7 +518,7 @@ pub unsafe fn do_step<M: Model>(c: fmi2Component, t: f64, h: f64, _no_prior: fmi
 fn snapshot<M: Model>(i: &Instance<M>) -> Snapshot {
     let mut w = StateWriter::default();
     i.model.save_state(&mut w);
-    Snapshot { magic: SNAPSHOT_MAGIC, life: i.life, time: i.time, start_time: i.start_time, payload: w.buf }
+    Snapshot { magic: SNAPSHOT_MAGIC, guid_hash: i.guid_hash, life: i.life, time: i.time, start_time: i.start_time, payload: w.buf }
 }
 
 /// `fmi2GetFMUstate`: a new snapshot, or overwrite `*s` in place when it is one of ours.
@@ -523,6 +542,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, s: *mut fmi2FMUstate) ->
                 w.buf.clear();
                 i.model.save_state(&mut w);
                 ex.payload = w.buf;
+                ex.guid_hash = i.guid_hash;
                 ex.life = i.life;
                 ex.time = i.time;
                 ex.start_time = i.start_time;
@@ -552,12 +572,12 @@ fn restore<M: Model>(i: &mut Instance<M>, snap: &Snapshot) -> fmi2Status {
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2SetFMUstate", |i| {
-            if i.life == Life::Error {
-                return i.error("fmi2SetFMUstate is not allowed in state Error");
-            }
             let p = s as *const Snapshot;
             if p.is_null() || (*p).magic != SNAPSHOT_MAGIC {
                 return i.error("fmi2SetFMUstate: FMUstate is NULL or not a state of this FMU");
+            }
+            if (*p).guid_hash != i.guid_hash {
+                return i.error("fmi2SetFMUstate: the state belongs to an FMU with another GUID");
             }
             // Model::restore_state validates before it changes anything
             restore(i, &*p)
@@ -671,19 +691,16 @@ pub unsafe fn deserialize<M: Model>(c: fmi2Component, b: *const fmi2Byte, size: 
                 if rest.len() != n {
                     return Err(format!("payload length {n} but {} bytes follow", rest.len()));
                 }
-                Ok(Snapshot { magic: SNAPSHOT_MAGIC, life, time, start_time, payload: rest.to_vec() })
+                Ok(Snapshot { magic: SNAPSHOT_MAGIC, guid_hash: i.guid_hash, life, time, start_time, payload: rest.to_vec() })
             })();
             let snap = match parsed {
                 Ok(sn) => sn,
                 Err(e) => return i.error(&format!("fmi2DeSerializeFMUstate: {e}")),
             };
-            // check that the model accepts the payload, without changing this instance
-            let mut keep = StateWriter::default();
-            i.model.save_state(&mut keep);
+            // check that the model accepts the payload, on a copy: this instance is not touched
+            let mut probe = i.model.clone();
             let mut r = StateReader::new(&snap.payload);
-            let check = i.model.restore_state(&mut r).and_then(|_| if r.is_done() { Ok(()) } else { Err("trailing bytes".into()) });
-            let mut back = StateReader::new(&keep.buf);
-            let _ = i.model.restore_state(&mut back);
+            let check = probe.restore_state(&mut r).and_then(|_| if r.is_done() { Ok(()) } else { Err("trailing bytes".into()) });
             if let Err(e) = check {
                 return i.error(&format!("fmi2DeSerializeFMUstate: payload rejected: {e}"));
             }

@@ -43,7 +43,7 @@ pub use fmi_sys::fmi2 as sys;
 ///
 /// The export layer calls these only in legal states and with validated arguments: `vr` exists
 /// and has the causality the call allows, values are finite, `h > 0`, `t` is the current time.
-pub trait Model: Sized + 'static {
+pub trait Model: Sized + Clone + 'static {
     /// The model identifier: name of the shared library in `binaries/linux64/`.
     const MODEL_IDENTIFIER: &'static str;
 
@@ -53,7 +53,14 @@ pub trait Model: Sized + 'static {
     /// The description of this instance (built from its resources, so it can depend on them).
     fn description(&self) -> &ModelDescription;
 
-    /// Set a parameter or input.
+    /// Model-specific check of a value before any value of the same `fmi2SetReal` call is applied
+    /// (so that a rejected call changes nothing). The layer has already checked causality and
+    /// finiteness.
+    fn check_real(&self, _vr: u32, _value: f64) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Set a parameter or input (already checked by `check_real`).
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String>;
 
     /// Get any variable.
@@ -73,6 +80,10 @@ pub trait Model: Sized + 'static {
             *o = self.get_real(vr);
         }
     }
+
+    /// Called when initialization mode is entered (outputs read in initialization mode are the
+    /// values at `start_time`).
+    fn enter_initialization_mode(&mut self, _start_time: f64) {}
 
     /// Called once when initialization mode is left, at `start_time`.
     fn exit_initialization_mode(&mut self, start_time: f64) -> Result<(), String>;

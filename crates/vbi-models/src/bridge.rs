@@ -19,7 +19,9 @@ use vbi_core::newmark::{ModalNewmark, NewmarkParams};
 pub const DEFAULT_CHANNELS: usize = 128;
 /// Start value of `contact[i].x`: far before the bridge (no load).
 pub const X_OFF: f64 = -1.0e4;
-const STATE_VERSION: u32 = 1;
+const STATE_VERSION: u32 = 2;
+/// Sub-steps allowed in one communication step.
+const MAX_SUBSTEPS: f64 = 1e6;
 
 /// The bridge model.
 #[derive(Debug, Clone)]
@@ -42,6 +44,8 @@ pub struct BridgeModel {
     f_prev: Vec<f64>,
     out: Vec<f64>,
     dirty: bool,
+    /// Initialization mode has been left (outputs then come from the last step's inputs).
+    initialized: bool,
     integ: Option<ModalNewmark>,
     phi: Vec<f64>,
     force: Vec<f64>,
@@ -141,6 +145,7 @@ impl BridgeModel {
             f_prev: vec![0.0; n_ch],
             out: vec![0.0; nvar],
             dirty: false,
+            initialized: false,
             integ: None,
             phi: vec![0.0; nm],
             force: vec![0.0; nm],
@@ -164,7 +169,7 @@ impl BridgeModel {
             |x| x >= 1.0 && x.fract() == 0.0 && x <= 10000.0,
             "must be an integer in 1..=10000",
         )? as usize;
-        let h = cfg.num("max_step", 1e-3, |x| x > 0.0, "must be > 0")?;
+        let h = cfg.num("max_step", 1e-3, |x| x >= 1e-7, "must be >= 1e-7 s")?;
         Self::new(modal, cfg.str("name").unwrap_or("bridge"), n, h)
     }
 
@@ -178,13 +183,15 @@ impl BridgeModel {
         self.vr_contact0 + 5 * (i as u32 - 1) + field as u32
     }
 
-    /// Refresh the cached shapes of every channel at its current input x (only where x changed).
-    fn refresh_cache(&mut self) {
+    /// Refresh the cached shapes of every channel (only where x changed) at the current inputs x, or
+    /// at the inputs of the last completed step (`prev`).
+    fn refresh_cache(&mut self, prev: bool) {
         let nm = self.q.len();
         for i in 0..self.n_ch {
-            if self.cache_x[i].to_bits() != self.x[i].to_bits() {
-                self.on_track[i] = self.modal.shape_at(self.x[i], &mut self.cache[i * nm..(i + 1) * nm]);
-                self.cache_x[i] = self.x[i];
+            let x = if prev { self.x_prev[i] } else { self.x[i] };
+            if self.cache_x[i].to_bits() != x.to_bits() {
+                self.on_track[i] = self.modal.shape_at(x, &mut self.cache[i * nm..(i + 1) * nm]);
+                self.cache_x[i] = x;
             }
         }
     }
@@ -209,9 +216,11 @@ impl BridgeModel {
         }
     }
 
+    /// Outputs at the end of the last completed step: from its inputs (`x_prev`), not from inputs
+    /// already set for the next step. Before initialization ends, from the current inputs.
     fn update_outputs(&mut self) {
         self.dirty = false;
-        self.refresh_cache();
+        self.refresh_cache(self.initialized);
         let nm = self.q.len();
         for i in 0..self.n_ch {
             let base = (self.vr_contact0 + 5 * i as u32) as usize;
@@ -258,11 +267,15 @@ impl Model for BridgeModel {
         &self.desc
     }
 
+    fn check_real(&self, vr: u32, value: f64) -> Result<(), String> {
+        if vr == self.vr_max_step && value < 1e-7 {
+            return Err(format!("max_step = {value} s must be >= 1e-7 s"));
+        }
+        Ok(())
+    }
+
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
         if vr == self.vr_max_step {
-            if value <= 0.0 {
-                return Err(format!("max_step = {value} must be > 0"));
-            }
             self.max_step = value;
             self.integ = None;
             return Ok(());
@@ -303,19 +316,26 @@ impl Model for BridgeModel {
     }
 
     fn exit_initialization_mode(&mut self, _t0: f64) -> Result<(), String> {
-        self.refresh_cache();
+        self.refresh_cache(false);
         self.modal_force(true);
         self.q.iter_mut().for_each(|v| *v = 0.0);
         self.qd.iter_mut().for_each(|v| *v = 0.0);
         self.qdd.copy_from_slice(&self.force);
         self.x_prev.copy_from_slice(&self.x);
         self.f_prev.copy_from_slice(&self.f);
+        self.initialized = true;
         self.update_outputs();
         Ok(())
     }
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
-        let n = ((h / self.max_step) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        let nf = ((h / self.max_step) * (1.0 - 1e-12)).ceil().max(1.0);
+        if nf > MAX_SUBSTEPS {
+            return Err(format!(
+                "h / max_step = {nf:.3e} sub-steps exceeds {MAX_SUBSTEPS:e}; increase max_step or reduce the communication step"
+            ));
+        }
+        let n = nf as usize;
         let hs = h / n as f64;
         if self.integ.as_ref().map(|g| (g.h - hs).abs() > 1e-15 * hs).unwrap_or(true) {
             self.integ = Some(
@@ -323,7 +343,7 @@ impl Model for BridgeModel {
                     .map_err(|e| e.to_string())?,
             );
         }
-        self.refresh_cache();
+        self.refresh_cache(false);
         for s in 1..=n {
             let last = s == n;
             if !last {
@@ -353,6 +373,7 @@ impl Model for BridgeModel {
 
     fn save_state(&self, w: &mut StateWriter) {
         w.u32(STATE_VERSION);
+        w.u32(self.initialized as u32);
         w.f64(self.max_step);
         for v in [&self.q, &self.qd, &self.qdd, &self.x, &self.f, &self.x_prev, &self.f_prev] {
             w.f64s(v);
@@ -364,9 +385,14 @@ impl Model for BridgeModel {
         if ver != STATE_VERSION {
             return Err(format!("bridge state version {ver}, expected {STATE_VERSION}"));
         }
+        let initialized = match r.u32()? {
+            0 => false,
+            1 => true,
+            v => return Err(format!("bridge state: invalid initialized flag {v}")),
+        };
         let ms = r.f64()?;
-        if ms <= 0.0 {
-            return Err(format!("max_step {ms} in state must be > 0"));
+        if ms < 1e-7 {
+            return Err(format!("max_step {ms} in state must be >= 1e-7 s"));
         }
         // validate the whole payload before touching the instance
         let start = r.clone();
@@ -382,11 +408,14 @@ impl Model for BridgeModel {
             self.integ = None;
         }
         self.max_step = ms;
+        self.initialized = initialized;
         self.dirty = true; // outputs recomputed on the next read
         Ok(())
     }
 
     fn reset(&mut self) {
+        self.initialized = false;
+        self.dirty = true;
         self.max_step = self.max_step_default;
         self.integ = None;
         for v in [&mut self.q, &mut self.qd, &mut self.qdd, &mut self.f, &mut self.f_prev] {

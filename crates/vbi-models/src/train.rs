@@ -16,7 +16,9 @@ use vbi_core::newmark::{Newmark, NewmarkParams, State};
 use vbi_core::train::Train;
 use vbi_core::vehicle::{model_by_name, LinearVehicle, Suspensions};
 
-const STATE_VERSION: u32 = 1;
+const STATE_VERSION: u32 = 2;
+/// Sub-steps allowed in one communication step.
+const MAX_SUBSTEPS: f64 = 1e6;
 
 /// The train model.
 #[derive(Debug, Clone)]
@@ -44,6 +46,8 @@ pub struct TrainModel {
     integ: Option<Newmark>,
     out: Vec<f64>,
     dirty: bool,
+    /// Initialization mode has been left (outputs then come from the last step's inputs).
+    initialized: bool,
     p: Vec<f64>,
     zs: Vec<f64>,
     vs: Vec<f64>,
@@ -140,7 +144,8 @@ impl TrainModel {
             st: State::zeros(n),
             integ: None,
             out: vec![0.0; nvar],
-            dirty: false,
+            dirty: true,
+            initialized: false,
             p: vec![0.0; n],
             zs: vec![0.0; na],
             vs: vec![0.0; na],
@@ -158,7 +163,7 @@ impl TrainModel {
         let cfg = Config::parse(cfg_text, cfg_file)?;
         cfg.only(&["name", "model", "suspension_scale", "max_step"])?;
         let scale = cfg.num("suspension_scale", 1.0, |x| x > 0.0, "must be > 0")?;
-        let h = cfg.num("max_step", 1e-3, |x| x > 0.0, "must be > 0")?;
+        let h = cfg.num("max_step", 1e-3, |x| x >= 1e-7, "must be >= 1e-7 s")?;
         let model = cfg.str("model").unwrap_or("3dof");
         Self::new(&train, cfg.str("name").unwrap_or("train"), model, scale, h).map_err(|e| format!("{cfg_file}: {e}"))
     }
@@ -168,13 +173,16 @@ impl TrainModel {
         &self.veh
     }
 
+    /// Outputs at the end of the last completed step, from its inputs (`zp`, `vzp`, `azp`), not
+    /// from inputs already set for the next step. Before initialization ends, from the current inputs.
     fn update_outputs(&mut self) {
         self.dirty = false;
         let (u, ud) = (self.st.u.as_slice(), self.st.v.as_slice());
+        let (z, vz, az) = if self.initialized { (&self.zp, &self.vzp, &self.azp) } else { (&self.z, &self.vz, &self.az) };
         for i in 0..self.veh.contacts.len() {
             let base = self.vr_contact0 as usize + 5 * i;
             self.out[base] = self.x0 + self.speed * (self.time - self.t0) - self.veh.contacts[i].offset;
-            self.out[base + 1] = self.veh.contact_force(i, u, ud, self.z[i], self.vz[i], self.az[i]);
+            self.out[base + 1] = self.veh.contact_force(i, u, ud, z[i], vz[i], az[i]);
         }
         for (k, &dof) in self.cars.iter().enumerate() {
             self.out[self.vr_cars0 as usize + 2 * k] = self.st.u[dof];
@@ -196,11 +204,22 @@ impl Model for TrainModel {
         &self.desc
     }
 
+    fn check_real(&self, vr: u32, value: f64) -> Result<(), String> {
+        if vr == self.vr_speed && value <= 0.0 {
+            return Err(format!("speed = {value} m/s must be > 0"));
+        }
+        Ok(())
+    }
+
+    fn enter_initialization_mode(&mut self, start_time: f64) {
+        self.t0 = start_time;
+        self.time = start_time;
+        self.dirty = true;
+    }
+
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        self.dirty = true;
         if vr == self.vr_speed {
-            if value <= 0.0 {
-                return Err(format!("speed = {value} m/s must be > 0"));
-            }
             self.speed = value;
             return Ok(());
         }
@@ -257,13 +276,18 @@ impl Model for TrainModel {
         self.zp.copy_from_slice(&self.z);
         self.vzp.copy_from_slice(&self.vz);
         self.azp.copy_from_slice(&self.az);
+        self.initialized = true;
         self.update_outputs();
         Ok(())
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         let n = self.veh.n_dof();
-        let ns = ((h / self.max_step) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        let nf = ((h / self.max_step) * (1.0 - 1e-12)).ceil().max(1.0);
+        if nf > MAX_SUBSTEPS {
+            return Err(format!("h / max_step = {nf:.3e} sub-steps exceeds {MAX_SUBSTEPS:e}"));
+        }
+        let ns = nf as usize;
         let hs = h / ns as f64;
         if n > 0 {
             if self.integ.as_ref().map(|g| (g.h - hs).abs() > 1e-15 * hs).unwrap_or(true) {
@@ -306,6 +330,7 @@ impl Model for TrainModel {
 
     fn save_state(&self, w: &mut StateWriter) {
         w.u32(STATE_VERSION);
+        w.u32(self.initialized as u32);
         for x in [self.speed, self.x0, self.max_step, self.t0, self.time] {
             w.f64(x);
         }
@@ -321,9 +346,14 @@ impl Model for TrainModel {
         if ver != STATE_VERSION {
             return Err(format!("train state version {ver}, expected {STATE_VERSION}"));
         }
+        let initialized = match r.u32()? {
+            0 => false,
+            1 => true,
+            v => return Err(format!("train state: invalid initialized flag {v}")),
+        };
         let (speed, x0, ms, t0, time) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?, r.f64()?);
-        if speed <= 0.0 || ms <= 0.0 {
-            return Err("speed and max_step in state must be > 0".into());
+        if speed <= 0.0 || ms < 1e-7 {
+            return Err("speed > 0 and max_step >= 1e-7 s are required in a state".into());
         }
         // validate the whole payload before touching the instance
         let (n, na) = (self.veh.n_dof(), self.z.len());
@@ -349,11 +379,14 @@ impl Model for TrainModel {
             self.integ = None;
         }
         (self.speed, self.x0, self.max_step, self.t0, self.time) = (speed, x0, ms, t0, time);
+        self.initialized = initialized;
         self.dirty = true; // outputs recomputed on the next read
         Ok(())
     }
 
     fn reset(&mut self) {
+        self.initialized = false;
+        self.dirty = true;
         self.speed = self.speed_default;
         self.x0 = 0.0;
         self.t0 = 0.0;
