@@ -429,32 +429,33 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
             let vals = std::slice::from_raw_parts(v, n);
             // validate everything first: a rejected call changes nothing
             let after_init = i.life == Life::StepComplete;
-            for (&r, &x) in vrs.iter().zip(vals) {
-                let kind = i.kinds.get(r as usize).copied().flatten();
-                let bad = match kind {
-                    None => Some("unknown"),
-                    Some(Causality::Output) => Some("output"),
-                    Some(Causality::CalculatedParameter) => Some("calculated"),
-                    Some(Causality::Parameter) if after_init => Some("fixed"),
-                    _ if !x.is_finite() => Some("nonfinite"),
-                    _ => None,
-                };
-                if let Some(why) = bad {
+            let ok = |k: Option<Causality>| matches!(k, Some(Causality::Input)) || (matches!(k, Some(Causality::Parameter)) && !after_init);
+            let all_ok = vrs.iter().zip(vals).all(|(&r, &x)| x.is_finite() && ok(i.kinds.get(r as usize).copied().flatten()));
+            if !all_ok {
+                for (&r, &x) in vrs.iter().zip(vals) {
+                    let kind = i.kinds.get(r as usize).copied().flatten();
                     let name = i.model.description().variable(r).map(|v| v.name.clone()).unwrap_or_default();
-                    let nv = i.kinds.len();
-                    let msg = match why {
-                        "unknown" => format!("fmi2SetReal: unknown value reference {r} (this FMU has 0..{})", nv.saturating_sub(1)),
-                        "output" => format!("fmi2SetReal: '{name}' (vr {r}) is an output and cannot be set"),
-                        "calculated" => format!("fmi2SetReal: '{name}' (vr {r}) is a calculated parameter and cannot be set"),
-                        "fixed" => format!("fmi2SetReal: parameter '{name}' is fixed after initialization"),
-                        _ => format!("fmi2SetReal: value {x} for '{name}' (vr {r}) is not finite"),
+                    let msg = match kind {
+                        None => format!("fmi2SetReal: unknown value reference {r} (this FMU has 0..{})", i.kinds.len().saturating_sub(1)),
+                        Some(Causality::Output) => format!("fmi2SetReal: '{name}' (vr {r}) is an output and cannot be set"),
+                        Some(Causality::CalculatedParameter) => {
+                            format!("fmi2SetReal: '{name}' (vr {r}) is a calculated parameter and cannot be set")
+                        }
+                        Some(Causality::Parameter) if after_init => {
+                            format!("fmi2SetReal: parameter '{name}' is fixed after initialization")
+                        }
+                        _ if !x.is_finite() => format!("fmi2SetReal: value {x} for '{name}' (vr {r}) is not finite"),
+                        _ => continue,
                     };
                     return i.error(&msg);
                 }
             }
+            // model-specific checks of parameters
             for (&r, &x) in vrs.iter().zip(vals) {
-                if let Err(e) = i.model.check_real(r, x) {
-                    return i.error(&format!("fmi2SetReal: {e}"));
+                if matches!(i.kinds[r as usize], Some(Causality::Parameter)) {
+                    if let Err(e) = i.model.check_real(r, x) {
+                        return i.error(&format!("fmi2SetReal: {e}"));
+                    }
                 }
             }
             if let Err(e) = i.model.set_reals(vrs, vals) {

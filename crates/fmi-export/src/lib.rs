@@ -53,9 +53,9 @@ pub trait Model: Sized + Clone + 'static {
     /// The description of this instance (built from its resources, so it can depend on them).
     fn description(&self) -> &ModelDescription;
 
-    /// Model-specific check of a value before any value of the same `fmi2SetReal` call is applied
-    /// (so that a rejected call changes nothing). The layer has already checked causality and
-    /// finiteness.
+    /// Model-specific check of a **parameter** value before any value of the same `fmi2SetReal`
+    /// call is applied (so that a rejected call changes nothing). The layer has already checked
+    /// causality and finiteness; inputs need only be finite.
     fn check_real(&self, _vr: u32, _value: f64) -> Result<(), String> {
         Ok(())
     }

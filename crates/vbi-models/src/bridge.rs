@@ -155,7 +155,13 @@ impl BridgeModel {
             xs: vec![0.0; n_ch],
             fs: vec![0.0; n_ch],
             modal,
-        })
+        }
+        .with_outputs())
+    }
+
+    fn with_outputs(mut self) -> Self {
+        self.update_outputs();
+        self
     }
 
     /// From resource texts (the same parsing the binary does at instantiation).
@@ -244,6 +250,16 @@ impl BridgeModel {
         for j in 0..nm {
             self.out[self.vr_modes0 as usize + j] = self.q[j];
         }
+        // mirror parameters and inputs, so that every value reference reads from `out`
+        let (x0, x1) = self.modal.track_range();
+        self.out[self.vr_max_step as usize] = self.max_step;
+        self.out[self.vr_max_step as usize + 1] = x0;
+        self.out[self.vr_max_step as usize + 2] = x1;
+        for i in 0..self.n_ch {
+            let base = (self.vr_contact0 + 5 * i as u32) as usize;
+            self.out[base] = self.x[i];
+            self.out[base + 1] = self.f[i];
+        }
         for (k, p) in self.modal.points.iter().enumerate() {
             let base = self.vr_points0 as usize + 3 * k;
             let dot = |v: &[f64]| p.phi.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
@@ -275,6 +291,7 @@ impl Model for BridgeModel {
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        self.out[vr as usize] = value;
         if vr == self.vr_max_step {
             self.max_step = value;
             self.integ = None;
@@ -294,24 +311,7 @@ impl Model for BridgeModel {
         if self.dirty {
             self.update_outputs();
         }
-        if vr == self.vr_max_step {
-            return self.max_step;
-        }
-        if vr == self.vr_max_step + 1 {
-            return self.modal.track_range().0;
-        }
-        if vr == self.vr_max_step + 2 {
-            return self.modal.track_range().1;
-        }
-        if vr >= self.vr_contact0 && vr < self.vr_modes0 {
-            let k = vr - self.vr_contact0;
-            let (i, field) = ((k / 5) as usize, k % 5);
-            return match field {
-                0 => self.x[i],
-                1 => self.f[i],
-                _ => self.out[vr as usize],
-            };
-        }
+        // parameters and inputs are mirrored into `out` (set_real, update_outputs)
         self.out[vr as usize]
     }
 

@@ -184,6 +184,15 @@ impl TrainModel {
             self.out[base] = self.x0 + self.speed * (self.time - self.t0) - self.veh.contacts[i].offset;
             self.out[base + 1] = self.veh.contact_force(i, u, ud, z[i], vz[i], az[i]);
         }
+        // mirror parameters and inputs, so that every value reference reads from `out`
+        self.out[self.vr_speed as usize] = self.speed;
+        self.out[self.vr_x0 as usize] = self.x0;
+        for i in 0..self.veh.contacts.len() {
+            let base = self.vr_contact0 as usize + 5 * i;
+            self.out[base + 2] = self.z[i];
+            self.out[base + 3] = self.vz[i];
+            self.out[base + 4] = self.az[i];
+        }
         for (k, &dof) in self.cars.iter().enumerate() {
             self.out[self.vr_cars0 as usize + 2 * k] = self.st.u[dof];
             self.out[self.vr_cars0 as usize + 2 * k + 1] = self.st.a[dof];
@@ -218,7 +227,9 @@ impl Model for TrainModel {
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        self.dirty = true;
+        // before the first step the outputs follow the inputs and parameters
+        self.dirty |= !self.initialized;
+        self.out[vr as usize] = value;
         if vr == self.vr_speed {
             self.speed = value;
             return Ok(());
@@ -242,22 +253,7 @@ impl Model for TrainModel {
         if self.dirty {
             self.update_outputs();
         }
-        if vr == self.vr_speed {
-            return self.speed;
-        }
-        if vr == self.vr_x0 {
-            return self.x0;
-        }
-        if vr >= self.vr_contact0 && vr < self.vr_cars0 {
-            let k = vr - self.vr_contact0;
-            let (i, field) = ((k / 5) as usize, k % 5);
-            return match field {
-                2 => self.z[i],
-                3 => self.vz[i],
-                4 => self.az[i],
-                _ => self.out[vr as usize],
-            };
-        }
+        // inputs and parameters are mirrored into `out` (set_real, update_outputs)
         self.out[vr as usize]
     }
 
