@@ -24,12 +24,10 @@ use crate::description::{fnv64, Causality};
 use crate::state::{StateReader, StateWriter};
 use crate::sys::*;
 use crate::Model;
-use std::ffi::{c_char, c_void, CStr, CString};
+use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
-const WARNING: fmi2Status = fmi2Status_fmi2Warning;
-const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
 
 const INSTANCE_MAGIC: u64 = 0x5642_4946_4d55_494e; // "VBIFMUIN"
@@ -722,7 +720,6 @@ pub unsafe fn get_status<M: Model>(c: fmi2Component, k: fmi2StatusKind, v: *mut 
                 *v = OK;
                 OK
             } else {
-                let _ = (WARNING, DISCARD);
                 i.error(&format!("fmi2GetStatus: status kind {k} is not available"))
             }
         })
@@ -762,9 +759,6 @@ pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, k: fmi2StatusKind, 
         })
     }
 }
-
-#[allow(dead_code)]
-fn _assert_types(_: *mut c_void) {}
 
 #[cfg(test)]
 mod tests {

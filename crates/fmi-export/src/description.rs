@@ -139,8 +139,6 @@ impl ModelDescription {
         let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
         let ev = |w: &mut Writer<Vec<u8>>, e: Event| w.write_event(e).expect("writing to a Vec cannot fail");
         ev(&mut w, Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
-        let n_states = 0;
-        let _ = n_states;
         let mut root = BytesStart::new("fmiModelDescription");
         root.push_attribute(("fmiVersion", "2.0"));
         root.push_attribute(("modelName", self.model_name.as_str()));

@@ -117,7 +117,7 @@ macro_rules! export_fmi2 {
         mod __fmi2_exports {
             #![allow(non_snake_case, clippy::missing_safety_doc)]
             use super::*;
-            use ::std::os::raw::{c_char, c_int, c_uint, c_void};
+            use ::std::os::raw::c_char;
             use $crate::abi;
             use $crate::sys::*;
             type M = $model;
@@ -388,8 +388,6 @@ macro_rules! export_fmi2 {
             pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, _k: fmi2StatusKind, _v: *mut fmi2String) -> fmi2Status {
                 unsafe { abi::unsupported::<M>(c, "fmi2GetStringStatus (steps are synchronous)") }
             }
-            #[allow(dead_code)]
-            const _UNUSED: (Option<c_int>, Option<c_uint>, Option<*const c_void>) = (None, None, None);
         }
     };
 }
