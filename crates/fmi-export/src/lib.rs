@@ -7,7 +7,8 @@
 //!
 //! What the layer guarantees, so that models need not:
 //! * **No panic crosses the FFI boundary**: every entry point runs inside `catch_unwind`; a panic
-//!   becomes `fmi2Fatal` (or `fmi2Error`) with a log message and the instance is marked unusable.
+//!   becomes `fmi2Error` with a log message; the instance enters `Life::Error`, from which only
+//!   fmi2SetFMUstate, fmi2Reset and fmi2FreeInstance are accepted.
 //! * **Life cycle** as a state machine ([`abi::Life`]): calls illegal in the current state are
 //!   rejected with `fmi2Error` and a message naming the call and the state.
 //! * **Arguments are checked**: NULL pointers, unknown value references, setting an output or
