@@ -265,14 +265,27 @@ impl Master {
         for (s, p) in self.slaves.iter_mut().zip(params) {
             s.setup(t0, p)?;
         }
-        // initial exchange in initialization mode (outputs of the last slave first, as in the loop)
-        for _ in 0..2 {
+        // Initial exchange in initialization mode, iterated to a fixed point: the start-time outputs
+        // can depend on the other side's (e.g. the rail acceleration under a train standing on the
+        // bridge depends on the wheel forces, which depend on it through the wheel inertia).
+        let mut prev = vec![f64::NAN; self.values.len()];
+        let mut converged = false;
+        for _ in 0..self.coupling.max_iterations.max(2) {
             for s in (0..self.slaves.len()).rev() {
                 self.read(s)?;
             }
             for d in 0..self.slaves.len() {
                 self.write(d)?;
             }
+            let done = self.values.iter().zip(&prev).zip(&self.atol).all(|((v, p), a)| (v - p).abs() <= a + self.coupling.rtol * v.abs());
+            prev.copy_from_slice(&self.values);
+            if done {
+                converged = true;
+                break;
+            }
+        }
+        if !converged {
+            bail!("the initial exchange in initialization mode did not converge in {} passes", self.coupling.max_iterations.max(2));
         }
         for s in self.slaves.iter_mut() {
             s.exit_init()?;

@@ -10,10 +10,16 @@ use vbi_harness::scenario::{FmuEntry, Record, Scenario, Time};
 const L: f64 = 59.4;
 
 fn scenario(bridge: &Path, train: &Path, dt: f64, end: f64, coupling: Coupling, record: Vec<String>) -> Scenario {
+    scenario_x0(bridge, train, dt, end, coupling, record, 0.0)
+}
+
+fn scenario_x0(bridge: &Path, train: &Path, dt: f64, end: f64, coupling: Coupling, record: Vec<String>, x0: f64) -> Scenario {
+    let mut p = std::collections::BTreeMap::new();
+    p.insert("x0".to_string(), x0);
     Scenario {
         fmu: vec![
             FmuEntry { name: "bridge".into(), path: bridge.into(), parameters: Default::default() },
-            FmuEntry { name: "train".into(), path: train.into(), parameters: Default::default() },
+            FmuEntry { name: "train".into(), path: train.into(), parameters: p },
         ],
         time: Time { start: 0.0, step: dt, end: Some(end), free_vibration: 0.0 },
         coupling,
@@ -29,6 +35,10 @@ struct Compare {
 
 /// Co-simulate and compare with the monolithic modal solver at the same dt.
 fn compare(train: &str, model: &str, dt: f64, end: f64, coupling: Coupling) -> Compare {
+    compare_x0(train, model, dt, end, coupling, 0.0)
+}
+
+fn compare_x0(train: &str, model: &str, dt: f64, end: f64, coupling: Coupling, x0: f64) -> Compare {
     vbi_tests::init_log();
     let tmp = tempfile::tempdir().unwrap();
     let (b, t) = vbi_tests::build(tmp.path(), train, model, 128);
@@ -37,11 +47,11 @@ fn compare(train: &str, model: &str, dt: f64, end: f64, coupling: Coupling) -> C
     let probes = [1, na / 2, na];
     let mut rec = vec!["bridge.midspan.w".to_string()];
     rec.extend(probes.iter().map(|i| format!("train.contact[{i}].Fz")));
-    let r: RunResult = run(&scenario(&b, &t, dt, end, coupling, rec), &RunOptions::default()).unwrap();
+    let r: RunResult = run(&scenario_x0(&b, &t, dt, end, coupling, rec, x0), &RunOptions::default()).unwrap();
     // the monolithic reference with the very modal model inside the FMU
     let modal = ModalModel::parse(&vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap().to_text(), "mem").unwrap();
     let veh = model_by_name(model).unwrap().build(&tr, &Suspensions::default()).unwrap();
-    let cr = Crossing { speed: tr.speed, x0: 0.0, dt, t_end: end, newmark: Default::default() };
+    let cr = Crossing { speed: tr.speed, x0, dt, t_end: end, newmark: Default::default() };
     let m = monolithic(&ModalBridge::new(modal), &veh, &cr, L / 2.0).unwrap();
     let w = r.column("bridge.midspan.w").unwrap();
     assert_eq!(w.len(), m.w_obs.len(), "same number of samples");
@@ -80,6 +90,14 @@ fn strong_coupling_equals_monolithic_ec1_type1_3dof_and_weak_is_worse() {
     eprintln!("EC1-1 weak GS: dt 1 ms: w {:.2e} F {:.2e}; dt 10 ms: w {:.2e} F {:.2e}", w1.w_err, w1.f_err, w10.w_err, w10.f_err);
     assert!(w1.f_err > 100.0 * strong.f_err.max(1e-12), "weak coupling must be visibly worse than strong");
     assert!(w10.f_err > w1.f_err, "weak coupling error grows with dt");
+}
+
+#[test]
+fn a_train_standing_on_the_bridge_at_the_start_time_matches_monolithic() {
+    // the initial exchange in initialization mode is iterated to the consistent start accelerations
+    let c = compare_x0("ec1-1", "3dof", 1e-3, 3.0, Coupling::default(), 40.0);
+    eprintln!("EC1-1 from x0 = 40 m: midspan rel err {:.2e}, force rel err {:.2e}", c.w_err, c.f_err);
+    assert!(c.w_err <= 1e-6 && c.f_err <= 1e-6, "w {:.2e} F {:.2e}", c.w_err, c.f_err);
 }
 
 #[test]

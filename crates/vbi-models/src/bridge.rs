@@ -228,6 +228,11 @@ impl BridgeModel {
         self.dirty = false;
         self.refresh_cache(self.initialized);
         let nm = self.q.len();
+        if !self.initialized {
+            // at the start time, from rest: q = q̇ = 0, q̈ = Φᵀ F of the current inputs
+            self.modal_force(true);
+            self.qdd.copy_from_slice(&self.force);
+        }
         for i in 0..self.n_ch {
             let base = (self.vr_contact0 + 5 * i as u32) as usize;
             if self.on_track[i] {
@@ -291,6 +296,8 @@ impl Model for BridgeModel {
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        // before the first step the outputs follow the inputs
+        self.dirty |= !self.initialized;
         self.out[vr as usize] = value;
         if vr == self.vr_max_step {
             self.max_step = value;
