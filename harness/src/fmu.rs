@@ -30,8 +30,6 @@ pub struct Slave {
     state: Option<fmi::fmi2::instance::FmuState>,
     /// The importer (keeps the unpacked archive alive; must outlive the instance).
     _import: Fmi2Import,
-    /// GUID and model name for reports.
-    pub model_name: String,
 }
 
 fn messages() -> String {
@@ -51,7 +49,6 @@ impl Slave {
         if md.co_simulation.is_none() {
             bail!("{}: not a co-simulation FMU", path.display());
         }
-        let model_name = md.model_name.clone();
         let mut vars = Vec::new();
         for v in md.get_model_variables() {
             if !matches!(v.elem, fmi::fmi2::schema::ScalarVariableElement::Real { .. }) {
@@ -63,7 +60,7 @@ impl Slave {
         let inst = import
             .instantiate_cs(name, false, true)
             .map_err(|e| anyhow!("{}: fmi2Instantiate failed ({e}){}", path.display(), messages()))?;
-        Ok(Self { name: name.into(), vars, by_name, inst, state: None, _import: import, model_name })
+        Ok(Self { name: name.into(), vars, by_name, inst, state: None, _import: import })
     }
 
     /// Variable by name.

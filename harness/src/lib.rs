@@ -28,13 +28,6 @@ pub fn default_scenario(dir: &Path) -> anyhow::Result<scenario::Scenario> {
     let t = dir.join("ec1_1_3dof.fmu");
     vbi_pack::bridge_fmu(&b, &vbi_pack::BeamSpec::pontelagoscuro().modal()?, "pontelagoscuro_2d", 128, 1e-3)?;
     vbi_pack::vehicle_fmu(&t, &vbi_core::train::Train::catalogue("ec1-1")?, "ec1_1_3dof", "3dof", 1.0, 1e-3)?;
-    Ok(scenario::Scenario {
-        fmu: vec![
-            scenario::FmuEntry { name: "bridge".into(), path: "bridge.fmu".into(), parameters: Default::default() },
-            scenario::FmuEntry { name: "train".into(), path: "ec1_1_3dof.fmu".into(), parameters: Default::default() },
-        ],
-        time: scenario::Time { start: 0.0, step: 1e-3, end: None, free_vibration: 3.0 },
-        coupling: Default::default(),
-        record: Default::default(),
-    })
+    let time = scenario::Time { start: 0.0, step: 1e-3, end: None, free_vibration: 3.0 };
+    Ok(scenario::Scenario::bridge_and_train(Path::new("bridge.fmu"), Path::new("ec1_1_3dof.fmu"), Default::default(), time))
 }

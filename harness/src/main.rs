@@ -226,7 +226,7 @@ fn real_main(cli: Cli) -> Result<()> {
 
 fn bench(window: f64, python: &std::path::Path, out: &std::path::Path, repeat: usize) -> Result<()> {
     use vbi_core::solve::{monolithic, Crossing, ModalBridge};
-    use vbi_harness::scenario::{FmuEntry, Record, Time};
+    use vbi_harness::scenario::{Record, Time};
     std::fs::create_dir_all(out)?;
     let (b, t) = (out.join("bridge.fmu"), out.join("ec1_5_3dof.fmu"));
     let modal = vbi_pack::BeamSpec::pontelagoscuro().modal()?;
@@ -252,13 +252,8 @@ fn bench(window: f64, python: &std::path::Path, out: &std::path::Path, repeat: u
         Ok(t0.elapsed().as_secs_f64())
     };
     let sc = |end: f64| Scenario {
-        fmu: vec![
-            FmuEntry { name: "bridge".into(), path: b.clone(), parameters: Default::default() },
-            FmuEntry { name: "train".into(), path: t.clone(), parameters: Default::default() },
-        ],
-        time: Time { start: 0.0, step: 1e-3, end: Some(end), free_vibration: 0.0 },
-        coupling: Default::default(),
         record: Record { variables: vec!["bridge.midspan.w".into()] },
+        ..Scenario::bridge_and_train(&b, &t, Default::default(), Time { start: 0.0, step: 1e-3, end: Some(end), free_vibration: 0.0 })
     };
     let iters = std::cell::Cell::new(0.0);
     let master = |end: f64| -> Result<f64> {

@@ -234,11 +234,6 @@ impl Master {
         })
     }
 
-    /// The links.
-    pub fn links(&self) -> &[Link] {
-        &self.links
-    }
-
     fn read(&mut self, s: usize) -> Result<()> {
         let (vrs, idx) = (&self.from[s].0, &self.from[s].1);
         self.buf.resize(vrs.len(), 0.0);

@@ -85,6 +85,20 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The usual pair: instance `bridge` first, then instance `train` with the given parameters;
+    /// default coupling and recording.
+    pub fn bridge_and_train(bridge: &Path, train: &Path, train_parameters: BTreeMap<String, f64>, time: Time) -> Self {
+        Scenario {
+            fmu: vec![
+                FmuEntry { name: "bridge".into(), path: bridge.into(), parameters: Default::default() },
+                FmuEntry { name: "train".into(), path: train.into(), parameters: train_parameters },
+            ],
+            time,
+            coupling: Default::default(),
+            record: Default::default(),
+        }
+    }
+
     /// Read and validate; FMU paths become relative to the file.
     pub fn from_file(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| anyhow!("{}: {e}", path.display()))?;

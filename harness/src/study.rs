@@ -1,6 +1,6 @@
 //! The seed's chapter 7 study (§7.4 and §7.5) run through the FMUs and the master.
 use crate::run::{run, RunOptions, RunResult};
-use crate::scenario::{FmuEntry, Record, Scenario, Time};
+use crate::scenario::{Record, Scenario, Time};
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 use vbi_pack::{bridge_fmu, train_by_name_or_file, vehicle_fmu, BeamSpec};
@@ -63,17 +63,9 @@ pub struct Row {
 }
 
 fn scenario(bridge: &Path, train: &Path, speed: f64, dt: f64) -> Scenario {
-    let mut p = std::collections::BTreeMap::new();
-    p.insert("speed".to_string(), speed);
-    Scenario {
-        fmu: vec![
-            FmuEntry { name: "bridge".into(), path: bridge.into(), parameters: Default::default() },
-            FmuEntry { name: "train".into(), path: train.into(), parameters: p },
-        ],
-        time: Time { start: 0.0, step: dt, end: None, free_vibration: 2.0 },
-        coupling: Default::default(),
-        record: Record { variables: vec!["bridge.midspan.w".into()] },
-    }
+    let p = [("speed".to_string(), speed)].into_iter().collect();
+    let time = Time { start: 0.0, step: dt, end: None, free_vibration: 2.0 };
+    Scenario { record: Record { variables: vec!["bridge.midspan.w".into()] }, ..Scenario::bridge_and_train(bridge, train, p, time) }
 }
 
 /// Run the study; FMUs are built into `dir/fmus`.

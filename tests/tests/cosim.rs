@@ -5,7 +5,7 @@ use vbi_core::solve::{monolithic, Crossing, ModalBridge};
 use vbi_core::vehicle::{model_by_name, Suspensions};
 use vbi_harness::master::{Coupling, Scheme};
 use vbi_harness::run::{run, RunOptions, RunResult};
-use vbi_harness::scenario::{FmuEntry, Record, Scenario, Time};
+use vbi_harness::scenario::{Record, Scenario, Time};
 
 const L: f64 = 59.4;
 
@@ -14,17 +14,9 @@ fn scenario(bridge: &Path, train: &Path, dt: f64, end: f64, coupling: Coupling, 
 }
 
 fn scenario_x0(bridge: &Path, train: &Path, dt: f64, end: f64, coupling: Coupling, record: Vec<String>, x0: f64) -> Scenario {
-    let mut p = std::collections::BTreeMap::new();
-    p.insert("x0".to_string(), x0);
-    Scenario {
-        fmu: vec![
-            FmuEntry { name: "bridge".into(), path: bridge.into(), parameters: Default::default() },
-            FmuEntry { name: "train".into(), path: train.into(), parameters: p },
-        ],
-        time: Time { start: 0.0, step: dt, end: Some(end), free_vibration: 0.0 },
-        coupling,
-        record: Record { variables: record },
-    }
+    let p = [("x0".to_string(), x0)].into_iter().collect();
+    let time = Time { start: 0.0, step: dt, end: Some(end), free_vibration: 0.0 };
+    Scenario { coupling, record: Record { variables: record }, ..Scenario::bridge_and_train(bridge, train, p, time) }
 }
 
 struct Compare {
