@@ -101,7 +101,9 @@ impl Slave {
     pub fn get(&mut self, vr: &[u32], v: &mut [f64], t: f64) -> Result<()> {
         let r = self.inst.get_real(vr, v);
         self.check("fmi2GetReal", r)?;
-        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+        // branch-free scan first (vectorises), the position only on failure
+        if !v.iter().fold(true, |ok, x| ok & x.is_finite()) {
+            let k = v.iter().position(|x| !x.is_finite()).unwrap_or_default();
             let name = self.vars.iter().find(|x| x.vr == vr[k]).map(|x| x.name.clone()).unwrap_or_default();
             bail!("{}: output '{}' is {} at t = {t} s", self.name, name, v[k]);
         }

@@ -115,6 +115,14 @@ impl Coupling {
         Ok(())
     }
 
+    fn predictor_kind(&self) -> Predictor {
+        match self.predictor.as_str() {
+            "quadratic" => Predictor::Quadratic,
+            "extrapolate" => Predictor::Extrapolate,
+            _ => Predictor::Hold,
+        }
+    }
+
     fn atol_for(&self, name: &str) -> f64 {
         self.atol
             .iter()
@@ -123,6 +131,13 @@ impl Coupling {
             .map(|(_, v)| *v)
             .unwrap_or(self.atol_default)
     }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Predictor {
+    Quadratic,
+    Extrapolate,
+    Hold,
 }
 
 /// A link: output `src_vr` of slave `src` feeds input `dst_vr` of slave `dst`.
@@ -189,7 +204,12 @@ pub struct Master {
     step_count: usize,
     last_omega: Option<f64>,
     atol: Vec<f64>,
+    /// Tolerances of slave 0's inputs, in the order of `into[0]`.
+    atol0: Vec<f64>,
+    predictor: Predictor,
     buf: Vec<f64>,
+    /// Slave 0's outputs for slave 1 in the current iterate (order of `from[0]` = `into[1]`).
+    w_01: Vec<f64>,
     /// Current time.
     pub time: f64,
 }
@@ -210,9 +230,17 @@ impl Master {
             from[l.src].0.push(l.src_vr);
             from[l.src].1.push(k);
         }
-        let atol = links.iter().map(|l| coupling.atol_for(&l.name)).collect();
+        let atol: Vec<f64> = links.iter().map(|l| coupling.atol_for(&l.name)).collect();
         let nl = links.len();
         let n0 = into.first().map(|x| x.1.len()).unwrap_or(0);
+        if coupling.scheme == Scheme::Strong {
+            // with two slaves every link out of one is a link into the other, in the same order:
+            // a slave's outputs pass to the other without reordering
+            debug_assert!(into[0].1 == from[1].1 && into[1].1 == from[0].1);
+        }
+        let predictor = coupling.predictor_kind();
+        let atol0 = into.first().map(|x| x.1.iter().map(|&li| atol[li]).collect()).unwrap_or_default();
+        let n01 = from.first().map(|x| x.1.len()).unwrap_or(0);
         Ok(Self {
             slaves,
             links,
@@ -229,7 +257,10 @@ impl Master {
             step_count: 0,
             last_omega: None,
             atol,
+            atol0,
+            predictor,
             buf: vec![],
+            w_01: vec![0.0; n01],
             time: 0.0,
         })
     }
@@ -336,13 +367,16 @@ impl Master {
         let (mut u, mut ut, mut r, mut pr) =
             (std::mem::take(&mut self.w_u), std::mem::take(&mut self.w_ut), std::mem::take(&mut self.w_r), std::mem::take(&mut self.w_pr));
         // predictor
-        for k in 0..n0 {
-            let li = self.into[0].1[k];
-            let hs = &self.history;
-            let n = hs.len();
-            u[k] = match self.coupling.predictor.as_str() {
-                "quadratic" if n >= 3 => 3.0 * hs[n - 1][li] - 3.0 * hs[n - 2][li] + hs[n - 3][li],
-                "quadratic" | "extrapolate" if n >= 2 => 2.0 * hs[n - 1][li] - hs[n - 2][li],
+        let (hs, n) = (&self.history, self.history.len());
+        let order = match self.predictor {
+            Predictor::Quadratic => n.min(3),
+            Predictor::Extrapolate => n.min(2),
+            Predictor::Hold => 1,
+        };
+        for (k, &li) in self.into[0].1.iter().enumerate() {
+            u[k] = match order {
+                3 => 3.0 * hs[n - 1][li] - 3.0 * hs[n - 2][li] + hs[n - 3][li],
+                2 => 2.0 * hs[n - 1][li] - hs[n - 2][li],
                 _ => self.values[li],
             };
         }
@@ -357,7 +391,11 @@ impl Master {
         self.step_count += 1;
         let step_id = self.step_count;
         // fixed scaling of this step for the least squares: the tolerance at the predicted values
-        let scale: Vec<f64> = (0..n0).map(|k| self.atol[self.into[0].1[k]] + self.coupling.rtol * u[k].abs()).collect();
+        let scale: Vec<f64> = if self.coupling.relaxation == Relaxation::IqnIls {
+            (0..n0).map(|k| self.atol0[k] + self.coupling.rtol * u[k].abs()).collect()
+        } else {
+            Vec::new()
+        };
         let mut prev: Option<(Vec<f64>, Vec<f64>)> = None; // (r, ũ) of the previous iterate
         for it in 1..=self.coupling.max_iterations {
             let res = self.iterate(it, t, h, &u, &mut ut, &mut r);
@@ -370,6 +408,12 @@ impl Master {
             };
             if res <= 1.0 {
                 // accept: the slaves hold the step computed with inputs u; the outputs read are ũ
+                for (k, &li) in self.from[0].1.iter().enumerate() {
+                    self.values[li] = self.w_01[k];
+                }
+                for (k, &li) in self.into[0].1.iter().enumerate() {
+                    self.values[li] = ut[k];
+                }
                 if it > 2 {
                     self.last_omega = Some(omega.clamp(0.05, 1.5));
                 }
@@ -435,46 +479,50 @@ impl Master {
     }
 
     /// One Gauss–Seidel pass with inputs `u` into slave 0: fills ũ and the normalised residual,
-    /// returns (max |residual|, index of the worst value).
+    /// returns (max |residual|, index of the worst value). The values pass between the slaves
+    /// directly (`w_01`, `ut`); `values` is updated when the step is accepted.
     fn iterate(&mut self, it: usize, t: f64, h: f64, u: &[f64], ut: &mut [f64], r: &mut [f64]) -> Result<(f64, usize)> {
         if it > 1 {
             for s in self.slaves.iter_mut() {
                 s.restore()?;
             }
         }
-        for (k, &li) in self.into[0].1.iter().enumerate() {
-            self.values[li] = u[k];
-        }
-        self.write(0)?;
+        self.slaves[0].set(&self.into[0].0, u)?;
         self.slaves[0].step(t, h, false)?;
-        self.read(0)?;
-        self.write(1)?;
+        self.slaves[0].get(&self.from[0].0, &mut self.w_01, t + h)?;
+        self.slaves[1].set(&self.into[1].0, &self.w_01)?;
         self.slaves[1].step(t, h, false)?;
-        self.read(1)?;
+        self.slaves[1].get(&self.from[1].0, ut, t + h)?;
+        // branch-free (vectorises); a zero tolerance with a zero difference gives 0/0, sorted out below
+        let rtol = self.coupling.rtol;
         let mut res = 0.0f64;
-        let mut worst = 0;
-        for (k, &li) in self.into[0].1.iter().enumerate() {
-            ut[k] = self.values[li];
-            let scale = self.atol[li] + self.coupling.rtol * ut[k].abs();
-            let d = ut[k] - u[k];
-            r[k] = if scale > 0.0 {
-                d / scale
-            } else if d == 0.0 {
-                0.0
-            } else {
-                bail!(
-                    "coupling tolerance is zero for '{}' (atol = 0 and rtol·|value| = 0): give coupling.atol or rtol",
-                    self.links[li].name
-                );
-            };
-            if !r[k].is_finite() {
-                bail!("interface residual is not finite at t = {} s, iteration {it} ('{}')", t + h, self.links[li].name);
-            }
-            if r[k].abs() > res {
-                res = r[k].abs();
-                worst = k;
-            }
+        let mut finite = true;
+        for k in 0..u.len() {
+            let rk = (ut[k] - u[k]) / (self.atol0[k] + rtol * ut[k].abs());
+            r[k] = rk;
+            res = res.max(rk.abs());
+            finite &= rk.is_finite();
         }
+        if !finite {
+            for k in 0..u.len() {
+                if r[k].is_finite() {
+                    continue;
+                }
+                let li = self.into[0].1[k];
+                if ut[k] == u[k] {
+                    r[k] = 0.0;
+                } else if self.atol0[k] + rtol * ut[k].abs() == 0.0 {
+                    bail!(
+                        "coupling tolerance is zero for '{}' (atol = 0 and rtol·|value| = 0): give coupling.atol or rtol",
+                        self.links[li].name
+                    );
+                } else {
+                    bail!("interface residual is not finite at t = {} s, iteration {it} ('{}')", t + h, self.links[li].name);
+                }
+            }
+            res = r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        }
+        let worst = if res > 1.0 { r.iter().position(|x| x.abs() == res).unwrap_or(0) } else { 0 };
         Ok((res, worst))
     }
 

@@ -397,17 +397,26 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
             let vrs = std::slice::from_raw_parts(vr, n);
             let out = std::slice::from_raw_parts_mut(v, n);
             let nvars = i.kinds.len();
-            if let Some(&r) = vrs.iter().find(|&&r| i.kinds.get(r as usize).copied().flatten().is_none()) {
+            let known = |r: u32| i.kinds.get(r as usize).is_some_and(|k| k.is_some());
+            if !vrs.iter().all(|&r| known(r)) {
+                let r = vrs.iter().copied().find(|&r| !known(r)).unwrap_or_default();
                 return i.error(&format!("fmi2GetReal: unknown value reference {r} (this FMU has 0..{})", nvars.saturating_sub(1)));
             }
             i.model.get_reals(vrs, out);
-            if let Some(k) = out.iter().position(|x| !x.is_finite()) {
+            // a branch-free scan first (the common case), the position only on failure
+            if !all_finite(out) {
+                let k = out.iter().position(|x| !x.is_finite()).unwrap_or_default();
                 let name = i.model.description().variable(vrs[k]).map(|v| v.name.clone()).unwrap_or_default();
                 return i.error(&format!("fmi2GetReal: '{name}' is {} (the last step failed; restore a state or reset)", out[k]));
             }
             OK
         })
     }
+}
+
+/// True if no value is NaN or ±Inf (written so that it vectorises: no early exit).
+pub fn all_finite(v: &[f64]) -> bool {
+    v.iter().fold(true, |ok, x| ok & x.is_finite())
 }
 
 /// `fmi2SetReal`.
@@ -427,11 +436,19 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
             let vals = std::slice::from_raw_parts(v, n);
             // validate everything first: a rejected call changes nothing
             let after_init = i.life == Life::StepComplete;
-            let ok = |k: Option<Causality>| matches!(k, Some(Causality::Input)) || (matches!(k, Some(Causality::Parameter)) && !after_init);
-            let all_ok = vrs.iter().zip(vals).all(|(&r, &x)| x.is_finite() && ok(i.kinds.get(r as usize).copied().flatten()));
-            if !all_ok {
+            // fast path: only finite inputs (what a master sends in every iteration)
+            let all_inputs = vrs
+                .iter()
+                .zip(vals)
+                .fold(true, |ok, (&r, &x)| ok & x.is_finite() & (i.kinds.get(r as usize) == Some(&Some(Causality::Input))));
+            if !all_inputs {
+                let ok =
+                    |k: Option<Causality>| matches!(k, Some(Causality::Input)) || (matches!(k, Some(Causality::Parameter)) && !after_init);
                 for (&r, &x) in vrs.iter().zip(vals) {
                     let kind = i.kinds.get(r as usize).copied().flatten();
+                    if x.is_finite() && ok(kind) {
+                        continue;
+                    }
                     let name = i.model.description().variable(r).map(|v| v.name.clone()).unwrap_or_default();
                     let msg = match kind {
                         None => format!("fmi2SetReal: unknown value reference {r} (this FMU has 0..{})", i.kinds.len().saturating_sub(1)),
@@ -442,17 +459,16 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
                         Some(Causality::Parameter) if after_init => {
                             format!("fmi2SetReal: parameter '{name}' is fixed after initialization")
                         }
-                        _ if !x.is_finite() => format!("fmi2SetReal: value {x} for '{name}' (vr {r}) is not finite"),
-                        _ => continue,
+                        _ => format!("fmi2SetReal: value {x} for '{name}' (vr {r}) is not finite"),
                     };
                     return i.error(&msg);
                 }
-            }
-            // model-specific checks of parameters
-            for (&r, &x) in vrs.iter().zip(vals) {
-                if matches!(i.kinds[r as usize], Some(Causality::Parameter)) {
-                    if let Err(e) = i.model.check_real(r, x) {
-                        return i.error(&format!("fmi2SetReal: {e}"));
+                // model-specific checks of parameters, before anything is applied
+                for (&r, &x) in vrs.iter().zip(vals) {
+                    if matches!(i.kinds[r as usize], Some(Causality::Parameter)) {
+                        if let Err(e) = i.model.check_real(r, x) {
+                            return i.error(&format!("fmi2SetReal: {e}"));
+                        }
                     }
                 }
             }

@@ -258,6 +258,91 @@ impl LinearVehicle {
     }
 }
 
+/// The wheel–rail coupling terms of a [`LinearVehicle`] in flat arrays (one pass over contiguous
+/// memory instead of nested vectors): the same [`LinearVehicle::rhs`] and
+/// [`LinearVehicle::contact_force`], for the inner loop of a co-simulation step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlatCoupling {
+    /// Per contact: static load, wheel mass, and the range of its springs in `spring_*`.
+    static_load: Vec<f64>,
+    wheel_mass: Vec<f64>,
+    springs_of: Vec<std::ops::Range<usize>>,
+    /// Per spring: k, c, and the range of its point combination in `g_*`.
+    spring_k: Vec<f64>,
+    spring_c: Vec<f64>,
+    g_of: Vec<std::ops::Range<usize>>,
+    g_dof: Vec<usize>,
+    g_w: Vec<f64>,
+}
+
+impl FlatCoupling {
+    /// Flatten the contacts of `v`.
+    pub fn new(v: &LinearVehicle) -> Self {
+        let mut f = FlatCoupling {
+            static_load: Vec::new(),
+            wheel_mass: Vec::new(),
+            springs_of: Vec::new(),
+            spring_k: Vec::new(),
+            spring_c: Vec::new(),
+            g_of: Vec::new(),
+            g_dof: Vec::new(),
+            g_w: Vec::new(),
+        };
+        for c in &v.contacts {
+            f.static_load.push(c.static_load);
+            f.wheel_mass.push(c.wheel_mass);
+            let s0 = f.spring_k.len();
+            for s in &c.springs {
+                f.spring_k.push(s.k);
+                f.spring_c.push(s.c);
+                let g0 = f.g_dof.len();
+                for &(d, w) in &s.g {
+                    f.g_dof.push(d);
+                    f.g_w.push(w);
+                }
+                f.g_of.push(g0..f.g_dof.len());
+            }
+            f.springs_of.push(s0..f.spring_k.len());
+        }
+        f
+    }
+
+    /// Number of contacts.
+    pub fn n_contacts(&self) -> usize {
+        self.static_load.len()
+    }
+
+    /// [`LinearVehicle::rhs`]: `p = Σ gₛ (kₛ zᵢ + cₛ vzᵢ)`.
+    pub fn rhs(&self, z: &[f64], vz: &[f64], p: &mut [f64]) {
+        p.iter_mut().for_each(|v| *v = 0.0);
+        for (i, sr) in self.springs_of.iter().enumerate() {
+            let (zi, vi) = (z[i], vz[i]);
+            for s in sr.clone() {
+                let f = self.spring_k[s] * zi + self.spring_c[s] * vi;
+                for g in self.g_of[s].clone() {
+                    p[self.g_dof[g]] += self.g_w[g] * f;
+                }
+            }
+        }
+    }
+
+    /// [`LinearVehicle::contact_force`] of contact i.
+    #[inline]
+    pub fn contact_force(&self, i: usize, u: &[f64], ud: &[f64], z: f64, vz: f64, az: f64) -> f64 {
+        let mut f = self.static_load[i] - self.wheel_mass[i] * az;
+        for s in self.springs_of[i].clone() {
+            let (mut gu, mut gv) = (0.0, 0.0);
+            for g in self.g_of[s].clone() {
+                let (d, w) = (self.g_dof[g], self.g_w[g]);
+                gu += w * u[d];
+                gv += w * ud[d];
+            }
+            f += self.spring_k[s] * (gu - z) + self.spring_c[s] * (gv - vz);
+        }
+        f
+    }
+}
+
 /// A vehicle model: turns a train (geometry, loads) and suspension data into a [`LinearVehicle`].
 pub trait VehicleModel {
     /// Short name (`moving-load`, `sprung-mass`, `2dof`, `3dof`).
@@ -533,6 +618,33 @@ mod tests {
         let e = a.clone().symmetric_eigen();
         let scale = a.amax().max(1.0);
         assert!(e.eigenvalues.iter().all(|l| *l >= -1e-9 * scale), "eigenvalues {:?}", e.eigenvalues);
+    }
+
+    #[test]
+    fn flat_coupling_equals_the_nested_form() {
+        for name in Train::catalogue_names() {
+            let t = Train::catalogue(&name).unwrap();
+            for m in [&MovingLoad as &dyn VehicleModel, &SprungMass, &TwoDof, &ThreeDof] {
+                let v = m.build(&t, &Suspensions::default()).unwrap();
+                let f = FlatCoupling::new(&v);
+                let (n, na) = (v.n_dof(), v.contacts.len());
+                assert_eq!(f.n_contacts(), na);
+                // arbitrary, distinct values
+                let z: Vec<f64> = (0..na).map(|i| 1e-3 * ((i * 7 % 11) as f64 - 5.0)).collect();
+                let vz: Vec<f64> = (0..na).map(|i| 1e-2 * ((i * 5 % 13) as f64 - 6.0)).collect();
+                let u: Vec<f64> = (0..n).map(|d| 1e-3 * ((d * 3 % 17) as f64 - 8.0)).collect();
+                let ud: Vec<f64> = (0..n).map(|d| 1e-2 * ((d * 11 % 19) as f64 - 9.0)).collect();
+                let (mut p1, mut p2) = (vec![0.0; n], vec![1.0; n]);
+                v.rhs(&z, &vz, &mut p1);
+                f.rhs(&z, &vz, &mut p2);
+                assert_eq!(p1, p2, "{name} {}", m.name());
+                for i in 0..na {
+                    let a = v.contact_force(i, &u, &ud, z[i], vz[i], 0.3);
+                    let b = f.contact_force(i, &u, &ud, z[i], vz[i], 0.3);
+                    assert_eq!(a.to_bits(), b.to_bits(), "{name} {} contact {i}", m.name());
+                }
+            }
+        }
     }
 
     #[test]

@@ -24,13 +24,16 @@ const STATE_VERSION: u32 = 2;
 const MAX_SUBSTEPS: f64 = 1e6;
 
 /// The bridge model.
+///
+/// Every variable lives in one table `v` indexed by value reference (parameters and inputs as
+/// set, outputs as last computed): `fmi2SetReal`/`fmi2GetReal` are a scatter and a gather, and the
+/// physics reads the inputs of channel i at `v[c0 + 5i]` (x) and `v[c0 + 5i + 1]` (Fz).
 #[derive(Debug, Clone)]
 pub struct BridgeModel {
     desc: ModelDescription,
     modal: ModalModel,
     n_ch: usize,
     max_step_default: f64,
-    max_step: f64,
     vr_max_step: u32,
     vr_contact0: u32,
     vr_modes0: u32,
@@ -38,11 +41,11 @@ pub struct BridgeModel {
     q: Vec<f64>,
     qd: Vec<f64>,
     qdd: Vec<f64>,
-    x: Vec<f64>,
-    f: Vec<f64>,
+    /// The variable table.
+    v: Vec<f64>,
     x_prev: Vec<f64>,
     f_prev: Vec<f64>,
-    out: Vec<f64>,
+    /// Outputs must be recomputed before they are read.
     dirty: bool,
     /// Initialization mode has been left (outputs then come from the last step's inputs).
     initialized: bool,
@@ -53,6 +56,7 @@ pub struct BridgeModel {
     cache: Vec<f64>,
     cache_x: Vec<f64>,
     on_track: Vec<bool>,
+    /// Per channel: abscissa and force the cache and the modal force refer to (end of step or sub-step).
     xs: Vec<f64>,
     fs: Vec<f64>,
 }
@@ -126,12 +130,9 @@ impl BridgeModel {
             d.add(format!("{}.v", p.name), Causality::Output, None, Some("m/s"), "velocity");
             d.add(format!("{}.a", p.name), Causality::Output, None, Some("m/s2"), "acceleration");
         }
-        let nvar = d.variables.len();
         Ok(Self {
-            desc: d,
             n_ch,
             max_step_default: max_step,
-            max_step,
             vr_max_step,
             vr_contact0,
             vr_modes0,
@@ -139,12 +140,10 @@ impl BridgeModel {
             q: vec![0.0; nm],
             qd: vec![0.0; nm],
             qdd: vec![0.0; nm],
-            x: vec![X_OFF; n_ch],
-            f: vec![0.0; n_ch],
+            v: Self::start_values(&d, vr_contact0, n_ch),
             x_prev: vec![X_OFF; n_ch],
             f_prev: vec![0.0; n_ch],
-            out: vec![0.0; nvar],
-            dirty: false,
+            dirty: true,
             initialized: false,
             integ: None,
             phi: vec![0.0; nm],
@@ -152,16 +151,35 @@ impl BridgeModel {
             cache: vec![0.0; nm * n_ch],
             cache_x: vec![f64::NAN; n_ch],
             on_track: vec![false; n_ch],
-            xs: vec![0.0; n_ch],
+            xs: vec![X_OFF; n_ch],
             fs: vec![0.0; n_ch],
             modal,
+            desc: d,
         }
         .with_outputs())
+    }
+
+    fn start_values(d: &ModelDescription, vr_contact0: u32, n_ch: usize) -> Vec<f64> {
+        let mut v: Vec<f64> = d.variables.iter().map(|x| x.start.unwrap_or(0.0)).collect();
+        for i in 0..n_ch {
+            v[vr_contact0 as usize + 5 * i] = X_OFF;
+        }
+        v
     }
 
     fn with_outputs(mut self) -> Self {
         self.update_outputs();
         self
+    }
+
+    #[inline]
+    fn x(&self, i: usize) -> f64 {
+        self.v[self.vr_contact0 as usize + 5 * i]
+    }
+
+    #[inline]
+    fn f(&self, i: usize) -> f64 {
+        self.v[self.vr_contact0 as usize + 5 * i + 1]
     }
 
     /// From resource texts (the same parsing the binary does at instantiation).
@@ -189,12 +207,22 @@ impl BridgeModel {
         self.vr_contact0 + 5 * (i as u32 - 1) + field as u32
     }
 
-    /// Refresh the cached shapes of every channel (only where x changed) at the current inputs x, or
-    /// at the inputs of the last completed step (`prev`).
-    fn refresh_cache(&mut self, prev: bool) {
+    /// Set (xs, fs) to the end-of-step inputs (`prev` = false) or to those of the last completed
+    /// step (`prev` = true), and refresh the cached shapes where x changed.
+    fn at_inputs(&mut self, prev: bool) {
+        for i in 0..self.n_ch {
+            let (x, f) = if prev { (self.x_prev[i], self.f_prev[i]) } else { (self.x(i), self.f(i)) };
+            self.xs[i] = x;
+            self.fs[i] = f;
+        }
+        self.refresh_cache();
+    }
+
+    /// Shapes at `xs`, re-evaluated only where x changed.
+    fn refresh_cache(&mut self) {
         let nm = self.q.len();
         for i in 0..self.n_ch {
-            let x = if prev { self.x_prev[i] } else { self.x[i] };
+            let x = self.xs[i];
             if self.cache_x[i].to_bits() != x.to_bits() {
                 self.on_track[i] = self.modal.shape_at(x, &mut self.cache[i * nm..(i + 1) * nm]);
                 self.cache_x[i] = x;
@@ -202,22 +230,28 @@ impl BridgeModel {
         }
     }
 
-    /// Modal force Σ φ(xᵢ) Fᵢ: from the cache for the end-of-step inputs, else evaluated at (xs, fs).
-    fn modal_force(&mut self, end_of_step: bool) {
+    /// Modal force Σ φ(xsᵢ) fsᵢ: from the cache (`cached`, shapes at xs) or evaluated at xs.
+    fn modal_force(&mut self, cached: bool) {
         let nm = self.q.len();
         self.force.iter_mut().for_each(|v| *v = 0.0);
         for i in 0..self.n_ch {
-            if end_of_step {
-                if self.f[i] != 0.0 && self.on_track[i] {
-                    let phi = &self.cache[i * nm..(i + 1) * nm];
-                    for j in 0..nm {
-                        self.force[j] += phi[j] * self.f[i];
-                    }
+            let f = self.fs[i];
+            if f == 0.0 {
+                continue;
+            }
+            let phi = if cached {
+                if !self.on_track[i] {
+                    continue;
                 }
-            } else if self.fs[i] != 0.0 && self.modal.shape_at(self.xs[i], &mut self.phi) {
-                for j in 0..nm {
-                    self.force[j] += self.phi[j] * self.fs[i];
+                &self.cache[i * nm..(i + 1) * nm]
+            } else {
+                if !self.modal.shape_at(self.xs[i], &mut self.phi) {
+                    continue;
                 }
+                &self.phi[..]
+            };
+            for j in 0..nm {
+                self.force[j] += phi[j] * f;
             }
         }
     }
@@ -226,51 +260,40 @@ impl BridgeModel {
     /// already set for the next step. Before initialization ends, from the current inputs.
     fn update_outputs(&mut self) {
         self.dirty = false;
-        self.refresh_cache(self.initialized);
+        self.at_inputs(self.initialized);
         let nm = self.q.len();
         if !self.initialized {
             // at the start time, from rest: q = q̇ = 0, q̈ = Φᵀ F of the current inputs
             self.modal_force(true);
             self.qdd.copy_from_slice(&self.force);
         }
+        let c0 = self.vr_contact0 as usize;
         for i in 0..self.n_ch {
-            let base = (self.vr_contact0 + 5 * i as u32) as usize;
+            let base = c0 + 5 * i;
+            let (mut z, mut v, mut a) = (0.0, 0.0, 0.0);
             if self.on_track[i] {
                 let phi = &self.cache[i * nm..(i + 1) * nm];
-                let (mut z, mut v, mut a) = (0.0, 0.0, 0.0);
                 for j in 0..nm {
                     z += phi[j] * self.q[j];
                     v += phi[j] * self.qd[j];
                     a += phi[j] * self.qdd[j];
                 }
-                self.out[base + 2] = z;
-                self.out[base + 3] = v;
-                self.out[base + 4] = a;
-            } else {
-                self.out[base + 2] = 0.0;
-                self.out[base + 3] = 0.0;
-                self.out[base + 4] = 0.0;
             }
+            self.v[base + 2] = z;
+            self.v[base + 3] = v;
+            self.v[base + 4] = a;
         }
-        for j in 0..nm {
-            self.out[self.vr_modes0 as usize + j] = self.q[j];
-        }
-        // mirror parameters and inputs, so that every value reference reads from `out`
+        let m0 = self.vr_modes0 as usize;
+        self.v[m0..m0 + nm].copy_from_slice(&self.q);
         let (x0, x1) = self.modal.track_range();
-        self.out[self.vr_max_step as usize] = self.max_step;
-        self.out[self.vr_max_step as usize + 1] = x0;
-        self.out[self.vr_max_step as usize + 2] = x1;
-        for i in 0..self.n_ch {
-            let base = (self.vr_contact0 + 5 * i as u32) as usize;
-            self.out[base] = self.x[i];
-            self.out[base + 1] = self.f[i];
-        }
+        self.v[self.vr_max_step as usize + 1] = x0;
+        self.v[self.vr_max_step as usize + 2] = x1;
         for (k, p) in self.modal.points.iter().enumerate() {
             let base = self.vr_points0 as usize + 3 * k;
             let dot = |v: &[f64]| p.phi.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
-            self.out[base] = dot(&self.q);
-            self.out[base + 1] = dot(&self.qd);
-            self.out[base + 2] = dot(&self.qdd);
+            self.v[base] = dot(&self.q);
+            self.v[base + 1] = dot(&self.qd);
+            self.v[base + 2] = dot(&self.qdd);
         }
     }
 }
@@ -296,21 +319,15 @@ impl Model for BridgeModel {
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        self.set_reals(&[vr], &[value])
+    }
+
+    fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
+        for (&r, &x) in vrs.iter().zip(values) {
+            self.v[r as usize] = x;
+        }
         // before the first step the outputs follow the inputs
         self.dirty |= !self.initialized;
-        self.out[vr as usize] = value;
-        if vr == self.vr_max_step {
-            self.max_step = value;
-            self.integ = None;
-            return Ok(());
-        }
-        let k = vr - self.vr_contact0;
-        let (i, field) = ((k / 5) as usize, k % 5);
-        match field {
-            0 => self.x[i] = value,
-            1 => self.f[i] = value,
-            _ => unreachable!("outputs are rejected by the export layer"),
-        }
         Ok(())
     }
 
@@ -318,25 +335,34 @@ impl Model for BridgeModel {
         if self.dirty {
             self.update_outputs();
         }
-        // parameters and inputs are mirrored into `out` (set_real, update_outputs)
-        self.out[vr as usize]
+        self.v[vr as usize]
+    }
+
+    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) {
+        if self.dirty {
+            self.update_outputs();
+        }
+        for (o, &r) in out.iter_mut().zip(vrs) {
+            *o = self.v[r as usize];
+        }
     }
 
     fn exit_initialization_mode(&mut self, _t0: f64) -> Result<(), String> {
-        self.refresh_cache(false);
+        self.at_inputs(false);
         self.modal_force(true);
         self.q.iter_mut().for_each(|v| *v = 0.0);
         self.qd.iter_mut().for_each(|v| *v = 0.0);
         self.qdd.copy_from_slice(&self.force);
-        self.x_prev.copy_from_slice(&self.x);
-        self.f_prev.copy_from_slice(&self.f);
+        self.x_prev.copy_from_slice(&self.xs);
+        self.f_prev.copy_from_slice(&self.fs);
         self.initialized = true;
         self.update_outputs();
         Ok(())
     }
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
-        let nf = ((h / self.max_step) * (1.0 - 1e-12)).ceil().max(1.0);
+        let max_step = self.v[self.vr_max_step as usize];
+        let nf = ((h / max_step) * (1.0 - 1e-12)).ceil().max(1.0);
         if nf > MAX_SUBSTEPS {
             return Err(format!(
                 "h / max_step = {nf:.3e} sub-steps exceeds {MAX_SUBSTEPS:e}; increase max_step or reduce the communication step"
@@ -350,22 +376,24 @@ impl Model for BridgeModel {
                     .map_err(|e| e.to_string())?,
             );
         }
-        self.refresh_cache(false);
         for s in 1..=n {
-            let last = s == n;
-            if !last {
+            if s == n {
+                self.at_inputs(false);
+                self.modal_force(true);
+            } else {
                 let r = s as f64 / n as f64;
                 for i in 0..self.n_ch {
-                    self.xs[i] = self.x_prev[i] + r * (self.x[i] - self.x_prev[i]);
-                    self.fs[i] = self.f_prev[i] + r * (self.f[i] - self.f_prev[i]);
+                    let (x, f) = (self.x(i), self.f(i));
+                    self.xs[i] = self.x_prev[i] + r * (x - self.x_prev[i]);
+                    self.fs[i] = self.f_prev[i] + r * (f - self.f_prev[i]);
                 }
+                self.modal_force(false);
             }
-            self.modal_force(last);
             let g = self.integ.as_ref().expect("set above");
             g.step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
         }
-        self.x_prev.copy_from_slice(&self.x);
-        self.f_prev.copy_from_slice(&self.f);
+        self.x_prev.copy_from_slice(&self.xs);
+        self.f_prev.copy_from_slice(&self.fs);
         self.update_outputs();
         Ok(())
     }
@@ -374,17 +402,26 @@ impl Model for BridgeModel {
         if self.dirty {
             self.update_outputs();
         }
-        // inputs and parameters are stored elsewhere and are finite (checked by the export layer)
-        self.out.iter().position(|v| !v.is_finite()).map(|k| k as u32)
+        // parameters and inputs are finite (checked by the export layer): scanning the whole
+        // table finds the first non-finite output
+        if fmi_export::abi::all_finite(&self.v) {
+            return None;
+        }
+        self.v.iter().position(|v| !v.is_finite()).map(|k| k as u32)
     }
 
     fn save_state(&self, w: &mut StateWriter) {
         w.u32(STATE_VERSION);
         w.u32(self.initialized as u32);
-        w.f64(self.max_step);
-        for v in [&self.q, &self.qd, &self.qdd, &self.x, &self.f, &self.x_prev, &self.f_prev] {
+        w.f64(self.v[self.vr_max_step as usize]);
+        for v in [&self.q, &self.qd, &self.qdd] {
             w.f64s(v);
         }
+        let c0 = self.vr_contact0 as usize;
+        w.f64s_strided(&self.v, c0, 5, self.n_ch);
+        w.f64s_strided(&self.v, c0 + 1, 5, self.n_ch);
+        w.f64s(&self.x_prev);
+        w.f64s(&self.f_prev);
     }
 
     fn restore_state(&mut self, r: &mut StateReader) -> Result<(), String> {
@@ -408,13 +445,15 @@ impl Model for BridgeModel {
             r.check_f64s(n)?;
         }
         let mut r2 = start;
-        for v in [&mut self.q, &mut self.qd, &mut self.qdd, &mut self.x, &mut self.f, &mut self.x_prev, &mut self.f_prev] {
+        for v in [&mut self.q, &mut self.qd, &mut self.qdd] {
             r2.f64s_into(v)?;
         }
-        if ms != self.max_step {
-            self.integ = None;
-        }
-        self.max_step = ms;
+        let c0 = self.vr_contact0 as usize;
+        r2.f64s_into_strided(&mut self.v, c0, 5, nc)?;
+        r2.f64s_into_strided(&mut self.v, c0 + 1, 5, nc)?;
+        r2.f64s_into(&mut self.x_prev)?;
+        r2.f64s_into(&mut self.f_prev)?;
+        self.v[self.vr_max_step as usize] = ms;
         self.initialized = initialized;
         self.dirty = true; // outputs recomputed on the next read
         Ok(())
@@ -423,13 +462,12 @@ impl Model for BridgeModel {
     fn reset(&mut self) {
         self.initialized = false;
         self.dirty = true;
-        self.max_step = self.max_step_default;
         self.integ = None;
-        for v in [&mut self.q, &mut self.qd, &mut self.qdd, &mut self.f, &mut self.f_prev] {
+        for v in [&mut self.q, &mut self.qd, &mut self.qdd, &mut self.f_prev] {
             v.iter_mut().for_each(|x| *x = 0.0);
         }
-        self.x.iter_mut().for_each(|x| *x = X_OFF);
         self.x_prev.iter_mut().for_each(|x| *x = X_OFF);
-        self.out.iter_mut().for_each(|x| *x = 0.0);
+        self.v = Self::start_values(&self.desc, self.vr_contact0, self.n_ch);
+        self.v[self.vr_max_step as usize] = self.max_step_default;
     }
 }

@@ -14,20 +14,24 @@ use crate::config::{self, Config};
 use fmi_export::{Causality, Model, ModelDescription, StateReader, StateWriter};
 use vbi_core::newmark::{Newmark, NewmarkParams, State};
 use vbi_core::train::Train;
-use vbi_core::vehicle::{model_by_name, LinearVehicle, Suspensions};
+use vbi_core::vehicle::{model_by_name, FlatCoupling, LinearVehicle, Suspensions};
 
 const STATE_VERSION: u32 = 2;
 /// Sub-steps allowed in one communication step.
 const MAX_SUBSTEPS: f64 = 1e6;
 
 /// The train model.
+///
+/// Every variable lives in one table `v` indexed by value reference (parameters and inputs as
+/// set, outputs as last computed); contact i occupies `v[c0 + 5i ..]` = x, Fz (outputs), z, vz,
+/// az (inputs).
 #[derive(Debug, Clone)]
 pub struct TrainModel {
     desc: ModelDescription,
     veh: LinearVehicle,
+    flat: FlatCoupling,
+    offsets: Vec<f64>,
     speed_default: f64,
-    speed: f64,
-    x0: f64,
     max_step: f64,
     t0: f64,
     time: f64,
@@ -36,15 +40,14 @@ pub struct TrainModel {
     vr_contact0: u32,
     vr_cars0: u32,
     cars: Vec<usize>,
-    z: Vec<f64>,
-    vz: Vec<f64>,
-    az: Vec<f64>,
+    /// The variable table.
+    v: Vec<f64>,
     zp: Vec<f64>,
     vzp: Vec<f64>,
     azp: Vec<f64>,
     st: State,
     integ: Option<Newmark>,
-    out: Vec<f64>,
+    /// Outputs must be recomputed before they are read.
     dirty: bool,
     /// Initialization mode has been left (outputs then come from the last step's inputs).
     initialized: bool,
@@ -121,12 +124,12 @@ impl TrainModel {
             }
         }
         let n = veh.n_dof();
-        let nvar = d.variables.len();
         Ok(Self {
+            v: Self::start_values(&d),
             desc: d,
+            flat: FlatCoupling::new(&veh),
+            offsets: veh.contacts.iter().map(|c| c.offset).collect(),
             speed_default: train.speed,
-            speed: train.speed,
-            x0: 0.0,
             max_step,
             t0: 0.0,
             time: 0.0,
@@ -135,15 +138,11 @@ impl TrainModel {
             vr_contact0,
             vr_cars0,
             cars,
-            z: vec![0.0; na],
-            vz: vec![0.0; na],
-            az: vec![0.0; na],
             zp: vec![0.0; na],
             vzp: vec![0.0; na],
             azp: vec![0.0; na],
             st: State::zeros(n),
             integ: None,
-            out: vec![0.0; nvar],
             dirty: true,
             initialized: false,
             p: vec![0.0; n],
@@ -151,6 +150,10 @@ impl TrainModel {
             vs: vec![0.0; na],
             veh,
         })
+    }
+
+    fn start_values(d: &ModelDescription) -> Vec<f64> {
+        d.variables.iter().map(|x| x.start.unwrap_or(0.0)).collect()
     }
 
     /// From resource texts (the same parsing the binary does at instantiation).
@@ -173,29 +176,37 @@ impl TrainModel {
         &self.veh
     }
 
+    fn na(&self) -> usize {
+        self.offsets.len()
+    }
+
+    /// Rail input `field` (2 = z, 3 = vz, 4 = az) of every contact into `out`.
+    fn inputs_into(v: &[f64], c0: usize, field: usize, out: &mut [f64]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = v[c0 + 5 * i + field];
+        }
+    }
+
     /// Outputs at the end of the last completed step, from its inputs (`zp`, `vzp`, `azp`), not
     /// from inputs already set for the next step. Before initialization ends, from the current inputs.
     fn update_outputs(&mut self) {
         self.dirty = false;
-        let (u, ud) = (self.st.u.as_slice(), self.st.v.as_slice());
-        let (z, vz, az) = if self.initialized { (&self.zp, &self.vzp, &self.azp) } else { (&self.z, &self.vz, &self.az) };
-        for i in 0..self.veh.contacts.len() {
-            let base = self.vr_contact0 as usize + 5 * i;
-            self.out[base] = self.x0 + self.speed * (self.time - self.t0) - self.veh.contacts[i].offset;
-            self.out[base + 1] = self.veh.contact_force(i, u, ud, z[i], vz[i], az[i]);
+        let c0 = self.vr_contact0 as usize;
+        if !self.initialized {
+            Self::inputs_into(&self.v, c0, 2, &mut self.zp);
+            Self::inputs_into(&self.v, c0, 3, &mut self.vzp);
+            Self::inputs_into(&self.v, c0, 4, &mut self.azp);
         }
-        // mirror parameters and inputs, so that every value reference reads from `out`
-        self.out[self.vr_speed as usize] = self.speed;
-        self.out[self.vr_x0 as usize] = self.x0;
-        for i in 0..self.veh.contacts.len() {
-            let base = self.vr_contact0 as usize + 5 * i;
-            self.out[base + 2] = self.z[i];
-            self.out[base + 3] = self.vz[i];
-            self.out[base + 4] = self.az[i];
+        let (u, ud) = (self.st.u.as_slice(), self.st.v.as_slice());
+        let x1 = self.v[self.vr_x0 as usize] + self.v[self.vr_speed as usize] * (self.time - self.t0);
+        for i in 0..self.offsets.len() {
+            let base = c0 + 5 * i;
+            self.v[base] = x1 - self.offsets[i];
+            self.v[base + 1] = self.flat.contact_force(i, u, ud, self.zp[i], self.vzp[i], self.azp[i]);
         }
         for (k, &dof) in self.cars.iter().enumerate() {
-            self.out[self.vr_cars0 as usize + 2 * k] = self.st.u[dof];
-            self.out[self.vr_cars0 as usize + 2 * k + 1] = self.st.a[dof];
+            self.v[self.vr_cars0 as usize + 2 * k] = self.st.u[dof];
+            self.v[self.vr_cars0 as usize + 2 * k + 1] = self.st.a[dof];
         }
     }
 }
@@ -227,25 +238,15 @@ impl Model for TrainModel {
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        self.set_reals(&[vr], &[value])
+    }
+
+    fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
+        for (&r, &x) in vrs.iter().zip(values) {
+            self.v[r as usize] = x;
+        }
         // before the first step the outputs follow the inputs and parameters
         self.dirty |= !self.initialized;
-        self.out[vr as usize] = value;
-        if vr == self.vr_speed {
-            self.speed = value;
-            return Ok(());
-        }
-        if vr == self.vr_x0 {
-            self.x0 = value;
-            return Ok(());
-        }
-        let k = vr - self.vr_contact0;
-        let (i, field) = ((k / 5) as usize, k % 5);
-        match field {
-            2 => self.z[i] = value,
-            3 => self.vz[i] = value,
-            4 => self.az[i] = value,
-            _ => unreachable!("outputs are rejected by the export layer"),
-        }
         Ok(())
     }
 
@@ -253,8 +254,16 @@ impl Model for TrainModel {
         if self.dirty {
             self.update_outputs();
         }
-        // inputs and parameters are mirrored into `out` (set_real, update_outputs)
-        self.out[vr as usize]
+        self.v[vr as usize]
+    }
+
+    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) {
+        if self.dirty {
+            self.update_outputs();
+        }
+        for (o, &r) in out.iter_mut().zip(vrs) {
+            *o = self.v[r as usize];
+        }
     }
 
     fn exit_initialization_mode(&mut self, t0: f64) -> Result<(), String> {
@@ -262,16 +271,17 @@ impl Model for TrainModel {
         self.time = t0;
         let n = self.veh.n_dof();
         self.st = State::zeros(n);
+        let c0 = self.vr_contact0 as usize;
+        Self::inputs_into(&self.v, c0, 2, &mut self.zp);
+        Self::inputs_into(&self.v, c0, 3, &mut self.vzp);
+        Self::inputs_into(&self.v, c0, 4, &mut self.azp);
         if n > 0 {
             // ü₀ = M⁻¹ p₀ (u = u̇ = 0: static equilibrium)
-            self.veh.rhs(&self.z, &self.vz, &mut self.p);
+            self.flat.rhs(&self.zp, &self.vzp, &mut self.p);
             for d in 0..n {
                 self.st.a[d] = self.p[d] / self.veh.m[(d, d)];
             }
         }
-        self.zp.copy_from_slice(&self.z);
-        self.vzp.copy_from_slice(&self.vz);
-        self.azp.copy_from_slice(&self.az);
         self.initialized = true;
         self.update_outputs();
         Ok(())
@@ -285,6 +295,7 @@ impl Model for TrainModel {
         }
         let ns = nf as usize;
         let hs = h / ns as f64;
+        let c0 = self.vr_contact0 as usize;
         if n > 0 {
             if self.integ.as_ref().map(|g| (g.h - hs).abs() > 1e-15 * hs).unwrap_or(true) {
                 self.integ = Some(
@@ -292,25 +303,25 @@ impl Model for TrainModel {
                         .map_err(|e| e.to_string())?,
                 );
             }
-            let na = self.z.len();
             for s in 1..=ns {
                 if s == ns {
-                    self.zs.copy_from_slice(&self.z);
-                    self.vs.copy_from_slice(&self.vz);
+                    Self::inputs_into(&self.v, c0, 2, &mut self.zs);
+                    Self::inputs_into(&self.v, c0, 3, &mut self.vs);
                 } else {
                     let r = s as f64 / ns as f64;
-                    for i in 0..na {
-                        self.zs[i] = self.zp[i] + r * (self.z[i] - self.zp[i]);
-                        self.vs[i] = self.vzp[i] + r * (self.vz[i] - self.vzp[i]);
+                    for i in 0..self.na() {
+                        let (z, vz) = (self.v[c0 + 5 * i + 2], self.v[c0 + 5 * i + 3]);
+                        self.zs[i] = self.zp[i] + r * (z - self.zp[i]);
+                        self.vs[i] = self.vzp[i] + r * (vz - self.vzp[i]);
                     }
                 }
-                self.veh.rhs(&self.zs, &self.vs, &mut self.p);
+                self.flat.rhs(&self.zs, &self.vs, &mut self.p);
                 self.integ.as_mut().expect("set above").step(&mut self.st, &self.p);
             }
         }
-        self.zp.copy_from_slice(&self.z);
-        self.vzp.copy_from_slice(&self.vz);
-        self.azp.copy_from_slice(&self.az);
+        Self::inputs_into(&self.v, c0, 2, &mut self.zp);
+        Self::inputs_into(&self.v, c0, 3, &mut self.vzp);
+        Self::inputs_into(&self.v, c0, 4, &mut self.azp);
         self.time = t + h;
         self.update_outputs();
         Ok(())
@@ -320,19 +331,28 @@ impl Model for TrainModel {
         if self.dirty {
             self.update_outputs();
         }
-        // inputs and parameters are stored elsewhere and are finite (checked by the export layer)
-        self.out.iter().position(|v| !v.is_finite()).map(|k| k as u32)
+        // parameters and inputs are finite (checked by the export layer): scanning the whole
+        // table finds the first non-finite output
+        if fmi_export::abi::all_finite(&self.v) {
+            return None;
+        }
+        self.v.iter().position(|v| !v.is_finite()).map(|k| k as u32)
     }
 
     fn save_state(&self, w: &mut StateWriter) {
         w.u32(STATE_VERSION);
         w.u32(self.initialized as u32);
-        for x in [self.speed, self.x0, self.max_step, self.t0, self.time] {
+        for x in [self.v[self.vr_speed as usize], self.v[self.vr_x0 as usize], self.max_step, self.t0, self.time] {
             w.f64(x);
         }
-        for v in
-            [self.st.u.as_slice(), self.st.v.as_slice(), self.st.a.as_slice(), &self.z, &self.vz, &self.az, &self.zp, &self.vzp, &self.azp]
-        {
+        for v in [self.st.u.as_slice(), self.st.v.as_slice(), self.st.a.as_slice()] {
+            w.f64s(v);
+        }
+        let (c0, na) = (self.vr_contact0 as usize, self.na());
+        for field in 2..5 {
+            w.f64s_strided(&self.v, c0 + field, 5, na);
+        }
+        for v in [&self.zp, &self.vzp, &self.azp] {
             w.f64s(v);
         }
     }
@@ -352,29 +372,28 @@ impl Model for TrainModel {
             return Err("speed > 0 and max_step >= 1e-7 s are required in a state".into());
         }
         // validate the whole payload before touching the instance
-        let (n, na) = (self.veh.n_dof(), self.z.len());
+        let (n, na) = (self.veh.n_dof(), self.na());
         let start = r.clone();
         for k in [n, n, n, na, na, na, na, na, na] {
             r.check_f64s(k)?;
         }
         let mut r2 = start;
-        for v in [
-            self.st.u.as_mut_slice(),
-            self.st.v.as_mut_slice(),
-            self.st.a.as_mut_slice(),
-            &mut self.z,
-            &mut self.vz,
-            &mut self.az,
-            &mut self.zp,
-            &mut self.vzp,
-            &mut self.azp,
-        ] {
+        for v in [self.st.u.as_mut_slice(), self.st.v.as_mut_slice(), self.st.a.as_mut_slice()] {
+            r2.f64s_into(v)?;
+        }
+        let c0 = self.vr_contact0 as usize;
+        for field in 2..5 {
+            r2.f64s_into_strided(&mut self.v, c0 + field, 5, na)?;
+        }
+        for v in [&mut self.zp, &mut self.vzp, &mut self.azp] {
             r2.f64s_into(v)?;
         }
         if ms != self.max_step {
             self.integ = None;
         }
-        (self.speed, self.x0, self.max_step, self.t0, self.time) = (speed, x0, ms, t0, time);
+        self.v[self.vr_speed as usize] = speed;
+        self.v[self.vr_x0 as usize] = x0;
+        (self.max_step, self.t0, self.time) = (ms, t0, time);
         self.initialized = initialized;
         self.dirty = true; // outputs recomputed on the next read
         Ok(())
@@ -383,14 +402,13 @@ impl Model for TrainModel {
     fn reset(&mut self) {
         self.initialized = false;
         self.dirty = true;
-        self.speed = self.speed_default;
-        self.x0 = 0.0;
         self.t0 = 0.0;
         self.time = 0.0;
         self.st = State::zeros(self.veh.n_dof());
-        for v in [&mut self.z, &mut self.vz, &mut self.az, &mut self.zp, &mut self.vzp, &mut self.azp] {
+        for v in [&mut self.zp, &mut self.vzp, &mut self.azp] {
             v.iter_mut().for_each(|x| *x = 0.0);
         }
-        self.out.iter_mut().for_each(|x| *x = 0.0);
+        self.v = Self::start_values(&self.desc);
+        debug_assert_eq!(self.v[self.vr_speed as usize], self.speed_default);
     }
 }
