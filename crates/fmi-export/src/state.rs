@@ -36,16 +36,6 @@ impl StateWriter {
             c.copy_from_slice(&x.to_le_bytes());
         }
     }
-    /// Append a length-prefixed vector made of every `stride`-th value of `v` from `first`
-    /// (`n` values): a field of an interleaved variable table.
-    pub fn f64s_strided(&mut self, v: &[f64], first: usize, stride: usize, n: usize) {
-        self.u64(n as u64);
-        let at = self.buf.len();
-        self.buf.resize(at + 8 * n, 0);
-        for (k, c) in self.buf[at..].chunks_exact_mut(8).enumerate() {
-            c.copy_from_slice(&v[first + k * stride].to_le_bytes());
-        }
-    }
 }
 
 /// Reads a state payload.
@@ -108,17 +98,6 @@ impl<'a> StateReader<'a> {
         let bytes = self.vector_bytes(out.len())?;
         for (o, c) in out.iter_mut().zip(bytes.chunks_exact(8)) {
             *o = f64::from_le_bytes(c.try_into().expect("8 bytes"));
-        }
-        Ok(())
-    }
-
-    /// Read a length-prefixed vector of `n` values into every `stride`-th entry of `out` from
-    /// `first` (the inverse of [`StateWriter::f64s_strided`]). Validate with
-    /// [`Self::check_f64s`] first when the target must stay untouched.
-    pub fn f64s_into_strided(&mut self, out: &mut [f64], first: usize, stride: usize, n: usize) -> Result<(), String> {
-        let bytes = self.vector_bytes(n)?;
-        for (k, c) in bytes.chunks_exact(8).enumerate() {
-            out[first + k * stride] = f64::from_le_bytes(c.try_into().expect("8 bytes"));
         }
         Ok(())
     }

@@ -8,6 +8,10 @@
 //! (rail displacement, velocity, acceleration under the contact, positive downward),
 //! `mode[j].q`, and for every output point `<name>.w/.v/.a`.
 //!
+//! Variables are grouped by field (`contact[1..n].x`, then every `.Fz`, `.z`, `.vz`, `.az`), so
+//! that each field is one contiguous block of value references: the model reads and writes
+//! whole slices of its variable table.
+//!
 //! Resources: `bridge.modal.csv` (see `vbi_core::modal`), `bridge.cfg` (`name`, `channels`,
 //! `max_step`).
 use crate::config::{self, Config};
@@ -19,30 +23,32 @@ use vbi_core::newmark::{ModalNewmark, NewmarkParams};
 pub const DEFAULT_CHANNELS: usize = 128;
 /// Start value of `contact[i].x`: far before the bridge (no load).
 pub const X_OFF: f64 = -1.0e4;
-const STATE_VERSION: u32 = 2;
+const STATE_VERSION: u32 = 3;
 /// Sub-steps allowed in one communication step.
 const MAX_SUBSTEPS: f64 = 1e6;
 
 /// The bridge model.
 ///
 /// Every variable lives in one table `v` indexed by value reference (parameters and inputs as
-/// set, outputs as last computed): `fmi2SetReal`/`fmi2GetReal` are a scatter and a gather, and the
-/// physics reads the inputs of channel i at `v[c0 + 5i]` (x) and `v[c0 + 5i + 1]` (Fz).
+/// set, outputs as last computed): `fmi2SetReal`/`fmi2GetReal` are a scatter and a gather, and
+/// the physics works on the contiguous field blocks `v[x]`, `v[fz]`, `v[z]`, `v[vz]`, `v[az]`.
 #[derive(Debug, Clone)]
 pub struct BridgeModel {
     desc: ModelDescription,
     modal: ModalModel,
     n_ch: usize,
     max_step_default: f64,
-    vr_max_step: u32,
-    vr_contact0: u32,
-    vr_modes0: u32,
-    vr_points0: u32,
+    vr_max_step: usize,
+    /// First value reference of each contact field: x, Fz, z, vz, az.
+    field0: [usize; 5],
+    vr_modes0: usize,
+    vr_points0: usize,
     q: Vec<f64>,
     qd: Vec<f64>,
     qdd: Vec<f64>,
     /// The variable table.
     v: Vec<f64>,
+    /// Inputs of the last completed step (the outputs refer to them).
     x_prev: Vec<f64>,
     f_prev: Vec<f64>,
     /// Outputs must be recomputed before they are read.
@@ -56,10 +62,16 @@ pub struct BridgeModel {
     cache: Vec<f64>,
     cache_x: Vec<f64>,
     on_track: Vec<bool>,
-    /// Per channel: abscissa and force the cache and the modal force refer to (end of step or sub-step).
+    /// Sub-step inputs (interpolated).
     xs: Vec<f64>,
     fs: Vec<f64>,
 }
+
+const X: usize = 0;
+const FZ: usize = 1;
+const Z: usize = 2;
+const VZ: usize = 3;
+const AZ: usize = 4;
 
 impl BridgeModel {
     /// From a parsed modal model, channel count and maximum internal step.
@@ -81,7 +93,7 @@ impl BridgeModel {
             Some(max_step),
             Some("s"),
             "largest internal Newmark step; a communication step is split into equal sub-steps no larger than this",
-        );
+        ) as usize;
         d.add(
             "track.x_begin".into(),
             Causality::CalculatedParameter,
@@ -96,7 +108,8 @@ impl BridgeModel {
             Some("m"),
             "last station of the track model: contacts beyond it carry no load",
         );
-        let vr_contact0 = d.variables.len() as u32;
+        let mut field0 = [0; 5];
+        field0[X] = d.variables.len();
         for i in 1..=n_ch {
             d.add(
                 format!("contact[{i}].x"),
@@ -105,12 +118,24 @@ impl BridgeModel {
                 Some("m"),
                 &format!("abscissa of contact {i} from the left support (track {:.3}..{:.3} m); off the track = no load", span.0, span.1),
             );
+        }
+        field0[FZ] = d.variables.len();
+        for i in 1..=n_ch {
             d.add(format!("contact[{i}].Fz"), Causality::Input, Some(0.0), Some("N"), "contact force on the rail, positive downward");
+        }
+        field0[Z] = d.variables.len();
+        for i in 1..=n_ch {
             d.add(format!("contact[{i}].z"), Causality::Output, None, Some("m"), "rail displacement under the contact, positive downward");
+        }
+        field0[VZ] = d.variables.len();
+        for i in 1..=n_ch {
             d.add(format!("contact[{i}].vz"), Causality::Output, None, Some("m/s"), "rail velocity under the contact");
+        }
+        field0[AZ] = d.variables.len();
+        for i in 1..=n_ch {
             d.add(format!("contact[{i}].az"), Causality::Output, None, Some("m/s2"), "rail acceleration under the contact");
         }
-        let vr_modes0 = d.variables.len() as u32;
+        let vr_modes0 = d.variables.len();
         for j in 1..=nm {
             d.add(
                 format!("mode[{j}].q"),
@@ -124,23 +149,24 @@ impl BridgeModel {
                 ),
             );
         }
-        let vr_points0 = d.variables.len() as u32;
+        let vr_points0 = d.variables.len();
         for p in &modal.points {
             d.add(format!("{}.w", p.name), Causality::Output, None, Some("m"), "displacement, positive downward");
             d.add(format!("{}.v", p.name), Causality::Output, None, Some("m/s"), "velocity");
             d.add(format!("{}.a", p.name), Causality::Output, None, Some("m/s2"), "acceleration");
         }
         Ok(Self {
+            v: Self::start_values(&d),
+            desc: d,
             n_ch,
             max_step_default: max_step,
             vr_max_step,
-            vr_contact0,
+            field0,
             vr_modes0,
             vr_points0,
             q: vec![0.0; nm],
             qd: vec![0.0; nm],
             qdd: vec![0.0; nm],
-            v: Self::start_values(&d, vr_contact0, n_ch),
             x_prev: vec![X_OFF; n_ch],
             f_prev: vec![0.0; n_ch],
             dirty: true,
@@ -154,32 +180,17 @@ impl BridgeModel {
             xs: vec![X_OFF; n_ch],
             fs: vec![0.0; n_ch],
             modal,
-            desc: d,
         }
         .with_outputs())
     }
 
-    fn start_values(d: &ModelDescription, vr_contact0: u32, n_ch: usize) -> Vec<f64> {
-        let mut v: Vec<f64> = d.variables.iter().map(|x| x.start.unwrap_or(0.0)).collect();
-        for i in 0..n_ch {
-            v[vr_contact0 as usize + 5 * i] = X_OFF;
-        }
-        v
+    fn start_values(d: &ModelDescription) -> Vec<f64> {
+        d.variables.iter().map(|x| x.start.unwrap_or(0.0)).collect()
     }
 
     fn with_outputs(mut self) -> Self {
         self.update_outputs();
         self
-    }
-
-    #[inline]
-    fn x(&self, i: usize) -> f64 {
-        self.v[self.vr_contact0 as usize + 5 * i]
-    }
-
-    #[inline]
-    fn f(&self, i: usize) -> f64 {
-        self.v[self.vr_contact0 as usize + 5 * i + 1]
     }
 
     /// From resource texts (the same parsing the binary does at instantiation).
@@ -202,74 +213,61 @@ impl BridgeModel {
         self.n_ch
     }
 
-    /// Value reference of `contact[i].<field>` (i from 1; field index 0..5 = x, Fz, z, vz, az).
+    /// Value reference of `contact[i].<field>` (i from 1; field 0..5 = x, Fz, z, vz, az).
     pub fn contact_vr(&self, i: usize, field: usize) -> u32 {
-        self.vr_contact0 + 5 * (i as u32 - 1) + field as u32
+        (self.field0[field] + i - 1) as u32
     }
 
-    /// Set (xs, fs) to the end-of-step inputs (`prev` = false) or to those of the last completed
-    /// step (`prev` = true), and refresh the cached shapes where x changed.
-    fn at_inputs(&mut self, prev: bool) {
-        for i in 0..self.n_ch {
-            let (x, f) = if prev { (self.x_prev[i], self.f_prev[i]) } else { (self.x(i), self.f(i)) };
-            self.xs[i] = x;
-            self.fs[i] = f;
-        }
-        self.refresh_cache();
+    fn field(&self, f: usize) -> std::ops::Range<usize> {
+        self.field0[f]..self.field0[f] + self.n_ch
     }
 
-    /// Shapes at `xs`, re-evaluated only where x changed.
-    fn refresh_cache(&mut self) {
-        let nm = self.q.len();
-        for i in 0..self.n_ch {
-            let x = self.xs[i];
-            if self.cache_x[i].to_bits() != x.to_bits() {
-                self.on_track[i] = self.modal.shape_at(x, &mut self.cache[i * nm..(i + 1) * nm]);
-                self.cache_x[i] = x;
+    /// Shapes at `x`, re-evaluated only where x changed since the last call.
+    fn refresh_cache(modal: &ModalModel, cache: &mut [f64], cache_x: &mut [f64], on_track: &mut [bool], x: &[f64]) {
+        let nm = modal.n_modes();
+        for i in 0..x.len() {
+            if cache_x[i].to_bits() != x[i].to_bits() {
+                on_track[i] = modal.shape_at(x[i], &mut cache[i * nm..(i + 1) * nm]);
+                cache_x[i] = x[i];
             }
         }
     }
 
-    /// Modal force Σ φ(xsᵢ) fsᵢ: from the cache (`cached`, shapes at xs) or evaluated at xs.
-    fn modal_force(&mut self, cached: bool) {
+    /// Modal force Σ φ(xᵢ) fᵢ with φ from the cache (valid for the x it was refreshed at).
+    fn modal_force_cached(&mut self, f: &[f64]) {
+        let nm = self.q.len();
+        self.force.iter_mut().for_each(|v| *v = 0.0);
+        for (i, &fi) in f.iter().enumerate() {
+            if fi != 0.0 && self.on_track[i] {
+                let phi = &self.cache[i * nm..(i + 1) * nm];
+                for j in 0..nm {
+                    self.force[j] += phi[j] * fi;
+                }
+            }
+        }
+    }
+
+    /// Modal force at the sub-step inputs (xs, fs), shapes evaluated there.
+    fn modal_force_substep(&mut self) {
         let nm = self.q.len();
         self.force.iter_mut().for_each(|v| *v = 0.0);
         for i in 0..self.n_ch {
             let f = self.fs[i];
-            if f == 0.0 {
-                continue;
-            }
-            let phi = if cached {
-                if !self.on_track[i] {
-                    continue;
+            if f != 0.0 && self.modal.shape_at(self.xs[i], &mut self.phi) {
+                for j in 0..nm {
+                    self.force[j] += self.phi[j] * f;
                 }
-                &self.cache[i * nm..(i + 1) * nm]
-            } else {
-                if !self.modal.shape_at(self.xs[i], &mut self.phi) {
-                    continue;
-                }
-                &self.phi[..]
-            };
-            for j in 0..nm {
-                self.force[j] += phi[j] * f;
             }
         }
     }
 
-    /// Outputs at the end of the last completed step: from its inputs (`x_prev`), not from inputs
-    /// already set for the next step. Before initialization ends, from the current inputs.
-    fn update_outputs(&mut self) {
+    /// Outputs from q, q̇, q̈ and the cached shapes (which must be those at the inputs the outputs
+    /// refer to).
+    fn compute_outputs(&mut self) {
         self.dirty = false;
-        self.at_inputs(self.initialized);
         let nm = self.q.len();
-        if !self.initialized {
-            // at the start time, from rest: q = q̇ = 0, q̈ = Φᵀ F of the current inputs
-            self.modal_force(true);
-            self.qdd.copy_from_slice(&self.force);
-        }
-        let c0 = self.vr_contact0 as usize;
+        let (z0, v0, a0) = (self.field0[Z], self.field0[VZ], self.field0[AZ]);
         for i in 0..self.n_ch {
-            let base = c0 + 5 * i;
             let (mut z, mut v, mut a) = (0.0, 0.0, 0.0);
             if self.on_track[i] {
                 let phi = &self.cache[i * nm..(i + 1) * nm];
@@ -279,22 +277,38 @@ impl BridgeModel {
                     a += phi[j] * self.qdd[j];
                 }
             }
-            self.v[base + 2] = z;
-            self.v[base + 3] = v;
-            self.v[base + 4] = a;
+            self.v[z0 + i] = z;
+            self.v[v0 + i] = v;
+            self.v[a0 + i] = a;
         }
-        let m0 = self.vr_modes0 as usize;
+        let m0 = self.vr_modes0;
         self.v[m0..m0 + nm].copy_from_slice(&self.q);
         let (x0, x1) = self.modal.track_range();
-        self.v[self.vr_max_step as usize + 1] = x0;
-        self.v[self.vr_max_step as usize + 2] = x1;
+        self.v[self.vr_max_step + 1] = x0;
+        self.v[self.vr_max_step + 2] = x1;
         for (k, p) in self.modal.points.iter().enumerate() {
-            let base = self.vr_points0 as usize + 3 * k;
+            let base = self.vr_points0 + 3 * k;
             let dot = |v: &[f64]| p.phi.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
             self.v[base] = dot(&self.q);
             self.v[base + 1] = dot(&self.qd);
             self.v[base + 2] = dot(&self.qdd);
         }
+    }
+
+    /// Outputs at the end of the last completed step: from its inputs (`x_prev`), not from inputs
+    /// already set for the next step. Before initialization ends, from the current inputs (at the
+    /// start time, from rest: q = q̇ = 0, q̈ = Φᵀ F).
+    fn update_outputs(&mut self) {
+        if self.initialized {
+            Self::refresh_cache(&self.modal, &mut self.cache, &mut self.cache_x, &mut self.on_track, &self.x_prev);
+        } else {
+            let (x, f) = (self.field(X), self.field(FZ));
+            Self::refresh_cache(&self.modal, &mut self.cache, &mut self.cache_x, &mut self.on_track, &self.v[x]);
+            let f = self.v[f].to_vec();
+            self.modal_force_cached(&f);
+            self.qdd.copy_from_slice(&self.force);
+        }
+        self.compute_outputs();
     }
 }
 
@@ -312,7 +326,7 @@ impl Model for BridgeModel {
     }
 
     fn check_real(&self, vr: u32, value: f64) -> Result<(), String> {
-        if vr == self.vr_max_step && value < 1e-7 {
+        if vr as usize == self.vr_max_step && value < 1e-7 {
             return Err(format!("max_step = {value} s must be >= 1e-7 s"));
         }
         Ok(())
@@ -348,20 +362,19 @@ impl Model for BridgeModel {
     }
 
     fn exit_initialization_mode(&mut self, _t0: f64) -> Result<(), String> {
-        self.at_inputs(false);
-        self.modal_force(true);
         self.q.iter_mut().for_each(|v| *v = 0.0);
         self.qd.iter_mut().for_each(|v| *v = 0.0);
-        self.qdd.copy_from_slice(&self.force);
-        self.x_prev.copy_from_slice(&self.xs);
-        self.f_prev.copy_from_slice(&self.fs);
+        self.initialized = false;
+        self.update_outputs(); // q̈ at the start time from the current inputs
+        let (x, f) = (self.field(X), self.field(FZ));
+        self.x_prev.copy_from_slice(&self.v[x]);
+        self.f_prev.copy_from_slice(&self.v[f]);
         self.initialized = true;
-        self.update_outputs();
         Ok(())
     }
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
-        let max_step = self.v[self.vr_max_step as usize];
+        let max_step = self.v[self.vr_max_step];
         let nf = ((h / max_step) * (1.0 - 1e-12)).ceil().max(1.0);
         if nf > MAX_SUBSTEPS {
             return Err(format!(
@@ -376,25 +389,34 @@ impl Model for BridgeModel {
                     .map_err(|e| e.to_string())?,
             );
         }
-        for s in 1..=n {
-            if s == n {
-                self.at_inputs(false);
-                self.modal_force(true);
-            } else {
-                let r = s as f64 / n as f64;
-                for i in 0..self.n_ch {
-                    let (x, f) = (self.x(i), self.f(i));
-                    self.xs[i] = self.x_prev[i] + r * (x - self.x_prev[i]);
-                    self.fs[i] = self.f_prev[i] + r * (f - self.f_prev[i]);
-                }
-                self.modal_force(false);
+        let (xr, fr) = (self.field(X), self.field(FZ));
+        for s in 1..n {
+            let r = s as f64 / n as f64;
+            for i in 0..self.n_ch {
+                let (x, f) = (self.v[xr.start + i], self.v[fr.start + i]);
+                self.xs[i] = self.x_prev[i] + r * (x - self.x_prev[i]);
+                self.fs[i] = self.f_prev[i] + r * (f - self.f_prev[i]);
             }
-            let g = self.integ.as_ref().expect("set above");
-            g.step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
+            self.modal_force_substep();
+            self.integ.as_ref().expect("set above").step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
         }
-        self.x_prev.copy_from_slice(&self.xs);
-        self.f_prev.copy_from_slice(&self.fs);
-        self.update_outputs();
+        // the last sub-step ends at the inputs: shapes from the cache
+        Self::refresh_cache(&self.modal, &mut self.cache, &mut self.cache_x, &mut self.on_track, &self.v[xr.clone()]);
+        self.force.iter_mut().for_each(|v| *v = 0.0);
+        let nm = self.q.len();
+        for i in 0..self.n_ch {
+            let f = self.v[fr.start + i];
+            if f != 0.0 && self.on_track[i] {
+                let phi = &self.cache[i * nm..(i + 1) * nm];
+                for j in 0..nm {
+                    self.force[j] += phi[j] * f;
+                }
+            }
+        }
+        self.integ.as_ref().expect("set above").step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
+        self.x_prev.copy_from_slice(&self.v[xr]);
+        self.f_prev.copy_from_slice(&self.v[fr]);
+        self.compute_outputs();
         Ok(())
     }
 
@@ -413,15 +435,10 @@ impl Model for BridgeModel {
     fn save_state(&self, w: &mut StateWriter) {
         w.u32(STATE_VERSION);
         w.u32(self.initialized as u32);
-        w.f64(self.v[self.vr_max_step as usize]);
-        for v in [&self.q, &self.qd, &self.qdd] {
+        w.f64(self.v[self.vr_max_step]);
+        for v in [&self.q, &self.qd, &self.qdd, &self.v[self.field(X)], &self.v[self.field(FZ)], &self.x_prev, &self.f_prev] {
             w.f64s(v);
         }
-        let c0 = self.vr_contact0 as usize;
-        w.f64s_strided(&self.v, c0, 5, self.n_ch);
-        w.f64s_strided(&self.v, c0 + 1, 5, self.n_ch);
-        w.f64s(&self.x_prev);
-        w.f64s(&self.f_prev);
     }
 
     fn restore_state(&mut self, r: &mut StateReader) -> Result<(), String> {
@@ -445,15 +462,15 @@ impl Model for BridgeModel {
             r.check_f64s(n)?;
         }
         let mut r2 = start;
-        for v in [&mut self.q, &mut self.qd, &mut self.qdd] {
-            r2.f64s_into(v)?;
-        }
-        let c0 = self.vr_contact0 as usize;
-        r2.f64s_into_strided(&mut self.v, c0, 5, nc)?;
-        r2.f64s_into_strided(&mut self.v, c0 + 1, 5, nc)?;
+        let (x, f) = (self.field(X), self.field(FZ));
+        r2.f64s_into(&mut self.q)?;
+        r2.f64s_into(&mut self.qd)?;
+        r2.f64s_into(&mut self.qdd)?;
+        r2.f64s_into(&mut self.v[x])?;
+        r2.f64s_into(&mut self.v[f])?;
         r2.f64s_into(&mut self.x_prev)?;
         r2.f64s_into(&mut self.f_prev)?;
-        self.v[self.vr_max_step as usize] = ms;
+        self.v[self.vr_max_step] = ms;
         self.initialized = initialized;
         self.dirty = true; // outputs recomputed on the next read
         Ok(())
@@ -467,7 +484,7 @@ impl Model for BridgeModel {
             v.iter_mut().for_each(|x| *x = 0.0);
         }
         self.x_prev.iter_mut().for_each(|x| *x = X_OFF);
-        self.v = Self::start_values(&self.desc, self.vr_contact0, self.n_ch);
-        self.v[self.vr_max_step as usize] = self.max_step_default;
+        self.v = Self::start_values(&self.desc);
+        debug_assert_eq!(self.v[self.vr_max_step], self.max_step_default);
     }
 }

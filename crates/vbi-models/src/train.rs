@@ -8,6 +8,9 @@
 //! force on the rail, positive downward), and for every vehicle with a body DOF `car[k].z`,
 //! `car[k].a` (body bounce displacement from static equilibrium, and acceleration).
 //!
+//! Variables are grouped by field (every `contact[i].x`, then every `.Fz`, `.z`, `.vz`, `.az`):
+//! each field is one contiguous block of value references.
+//!
 //! Resources: `train.csv` (the train file format of `vbi_core::train`), `vehicle.cfg` (`name`,
 //! `model` = moving-load | sprung-mass | 2dof | 3dof, `suspension_scale`, `max_step`).
 use crate::config::{self, Config};
@@ -16,15 +19,15 @@ use vbi_core::newmark::{Newmark, NewmarkParams, State};
 use vbi_core::train::Train;
 use vbi_core::vehicle::{model_by_name, FlatCoupling, LinearVehicle, Suspensions};
 
-const STATE_VERSION: u32 = 2;
+const STATE_VERSION: u32 = 3;
 /// Sub-steps allowed in one communication step.
 const MAX_SUBSTEPS: f64 = 1e6;
 
 /// The train model.
 ///
 /// Every variable lives in one table `v` indexed by value reference (parameters and inputs as
-/// set, outputs as last computed); contact i occupies `v[c0 + 5i ..]` = x, Fz (outputs), z, vz,
-/// az (inputs).
+/// set, outputs as last computed); the contact fields x, Fz (outputs), z, vz, az (inputs) are
+/// contiguous blocks `v[field0[f] .. field0[f] + n_axles]`.
 #[derive(Debug, Clone)]
 pub struct TrainModel {
     desc: ModelDescription,
@@ -37,7 +40,7 @@ pub struct TrainModel {
     time: f64,
     vr_speed: u32,
     vr_x0: u32,
-    vr_contact0: u32,
+    field0: [usize; 5],
     vr_cars0: u32,
     cars: Vec<usize>,
     /// The variable table.
@@ -55,6 +58,12 @@ pub struct TrainModel {
     zs: Vec<f64>,
     vs: Vec<f64>,
 }
+
+const X: usize = 0;
+const FZ: usize = 1;
+const Z: usize = 2;
+const VZ: usize = 3;
+const AZ: usize = 4;
 
 impl TrainModel {
     /// From a train, a vehicle model name and a suspension scale factor.
@@ -87,25 +96,37 @@ impl TrainModel {
             Some("m"),
             "abscissa of the first axle at the start time (negative = before the bridge)",
         );
-        let vr_contact0 = d.variables.len() as u32;
+        let mut field0 = [0; 5];
+        field0[X] = d.variables.len();
         for (i, c) in veh.contacts.iter().enumerate() {
-            let k = i + 1;
             d.add(
-                format!("contact[{k}].x"),
+                format!("contact[{}].x", i + 1),
                 Causality::Output,
                 None,
                 Some("m"),
-                &format!("abscissa of axle {k} ({:.3} m behind the first)", c.offset),
+                &format!("abscissa of axle {} ({:.3} m behind the first)", i + 1, c.offset),
             );
+        }
+        field0[FZ] = d.variables.len();
+        for (i, c) in veh.contacts.iter().enumerate() {
             d.add(
-                format!("contact[{k}].Fz"),
+                format!("contact[{}].Fz", i + 1),
                 Causality::Output,
                 None,
                 Some("N"),
                 &format!("force on the rail, positive downward (static {:.1} kN)", c.static_load / 1e3),
             );
+        }
+        field0[Z] = d.variables.len();
+        for k in 1..=na {
             d.add(format!("contact[{k}].z"), Causality::Input, Some(0.0), Some("m"), "rail displacement under the axle, positive downward");
+        }
+        field0[VZ] = d.variables.len();
+        for k in 1..=na {
             d.add(format!("contact[{k}].vz"), Causality::Input, Some(0.0), Some("m/s"), "rail velocity under the axle");
+        }
+        field0[AZ] = d.variables.len();
+        for k in 1..=na {
             d.add(format!("contact[{k}].az"), Causality::Input, Some(0.0), Some("m/s2"), "rail acceleration under the axle");
         }
         let vr_cars0 = d.variables.len() as u32;
@@ -135,7 +156,7 @@ impl TrainModel {
             time: 0.0,
             vr_speed,
             vr_x0,
-            vr_contact0,
+            field0,
             vr_cars0,
             cars,
             zp: vec![0.0; na],
@@ -180,29 +201,31 @@ impl TrainModel {
         self.offsets.len()
     }
 
-    /// Rail input `field` (2 = z, 3 = vz, 4 = az) of every contact into `out`.
-    fn inputs_into(v: &[f64], c0: usize, field: usize, out: &mut [f64]) {
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = v[c0 + 5 * i + field];
-        }
+    fn field(&self, f: usize) -> std::ops::Range<usize> {
+        self.field0[f]..self.field0[f] + self.na()
+    }
+
+    /// The inputs (z, vz, az) become those of the last completed step.
+    fn inputs_to_prev(&mut self) {
+        let (z, vz, az) = (self.field(Z), self.field(VZ), self.field(AZ));
+        self.zp.copy_from_slice(&self.v[z]);
+        self.vzp.copy_from_slice(&self.v[vz]);
+        self.azp.copy_from_slice(&self.v[az]);
     }
 
     /// Outputs at the end of the last completed step, from its inputs (`zp`, `vzp`, `azp`), not
     /// from inputs already set for the next step. Before initialization ends, from the current inputs.
     fn update_outputs(&mut self) {
         self.dirty = false;
-        let c0 = self.vr_contact0 as usize;
         if !self.initialized {
-            Self::inputs_into(&self.v, c0, 2, &mut self.zp);
-            Self::inputs_into(&self.v, c0, 3, &mut self.vzp);
-            Self::inputs_into(&self.v, c0, 4, &mut self.azp);
+            self.inputs_to_prev();
         }
         let (u, ud) = (self.st.u.as_slice(), self.st.v.as_slice());
         let x1 = self.v[self.vr_x0 as usize] + self.v[self.vr_speed as usize] * (self.time - self.t0);
+        let (x0, f0) = (self.field0[X], self.field0[FZ]);
         for i in 0..self.offsets.len() {
-            let base = c0 + 5 * i;
-            self.v[base] = x1 - self.offsets[i];
-            self.v[base + 1] = self.flat.contact_force(i, u, ud, self.zp[i], self.vzp[i], self.azp[i]);
+            self.v[x0 + i] = x1 - self.offsets[i];
+            self.v[f0 + i] = self.flat.contact_force(i, u, ud, self.zp[i], self.vzp[i], self.azp[i]);
         }
         for (k, &dof) in self.cars.iter().enumerate() {
             self.v[self.vr_cars0 as usize + 2 * k] = self.st.u[dof];
@@ -271,10 +294,7 @@ impl Model for TrainModel {
         self.time = t0;
         let n = self.veh.n_dof();
         self.st = State::zeros(n);
-        let c0 = self.vr_contact0 as usize;
-        Self::inputs_into(&self.v, c0, 2, &mut self.zp);
-        Self::inputs_into(&self.v, c0, 3, &mut self.vzp);
-        Self::inputs_into(&self.v, c0, 4, &mut self.azp);
+        self.inputs_to_prev();
         if n > 0 {
             // ü₀ = M⁻¹ p₀ (u = u̇ = 0: static equilibrium)
             self.flat.rhs(&self.zp, &self.vzp, &mut self.p);
@@ -295,7 +315,7 @@ impl Model for TrainModel {
         }
         let ns = nf as usize;
         let hs = h / ns as f64;
-        let c0 = self.vr_contact0 as usize;
+        let (zr, vr) = (self.field(Z), self.field(VZ));
         if n > 0 {
             if self.integ.as_ref().map(|g| (g.h - hs).abs() > 1e-15 * hs).unwrap_or(true) {
                 self.integ = Some(
@@ -305,23 +325,20 @@ impl Model for TrainModel {
             }
             for s in 1..=ns {
                 if s == ns {
-                    Self::inputs_into(&self.v, c0, 2, &mut self.zs);
-                    Self::inputs_into(&self.v, c0, 3, &mut self.vs);
+                    self.flat.rhs(&self.v[zr.clone()], &self.v[vr.clone()], &mut self.p);
                 } else {
                     let r = s as f64 / ns as f64;
                     for i in 0..self.na() {
-                        let (z, vz) = (self.v[c0 + 5 * i + 2], self.v[c0 + 5 * i + 3]);
+                        let (z, vz) = (self.v[zr.start + i], self.v[vr.start + i]);
                         self.zs[i] = self.zp[i] + r * (z - self.zp[i]);
                         self.vs[i] = self.vzp[i] + r * (vz - self.vzp[i]);
                     }
+                    self.flat.rhs(&self.zs, &self.vs, &mut self.p);
                 }
-                self.flat.rhs(&self.zs, &self.vs, &mut self.p);
                 self.integ.as_mut().expect("set above").step(&mut self.st, &self.p);
             }
         }
-        Self::inputs_into(&self.v, c0, 2, &mut self.zp);
-        Self::inputs_into(&self.v, c0, 3, &mut self.vzp);
-        Self::inputs_into(&self.v, c0, 4, &mut self.azp);
+        self.inputs_to_prev();
         self.time = t + h;
         self.update_outputs();
         Ok(())
@@ -348,9 +365,8 @@ impl Model for TrainModel {
         for v in [self.st.u.as_slice(), self.st.v.as_slice(), self.st.a.as_slice()] {
             w.f64s(v);
         }
-        let (c0, na) = (self.vr_contact0 as usize, self.na());
-        for field in 2..5 {
-            w.f64s_strided(&self.v, c0 + field, 5, na);
+        for f in [Z, VZ, AZ] {
+            w.f64s(&self.v[self.field(f)]);
         }
         for v in [&self.zp, &self.vzp, &self.azp] {
             w.f64s(v);
@@ -381,9 +397,9 @@ impl Model for TrainModel {
         for v in [self.st.u.as_mut_slice(), self.st.v.as_mut_slice(), self.st.a.as_mut_slice()] {
             r2.f64s_into(v)?;
         }
-        let c0 = self.vr_contact0 as usize;
-        for field in 2..5 {
-            r2.f64s_into_strided(&mut self.v, c0 + field, 5, na)?;
+        for f in [Z, VZ, AZ] {
+            let range = self.field(f);
+            r2.f64s_into(&mut self.v[range])?;
         }
         for v in [&mut self.zp, &mut self.vzp, &mut self.azp] {
             r2.f64s_into(v)?;
