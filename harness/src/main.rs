@@ -41,10 +41,10 @@ enum Cmd {
     /// (10 modes), dt = 1 ms, strong coupling: (1) the core's monolithic solver, (2) this master over
     /// the FMUs, (3) a Python Gauss–Seidel loop with rollback in fmpy (bench/gs_master.py).
     Bench {
-        /// Simulated window (s) used for all three (the Python loop is slow); the full crossing is also
-        /// timed for (1) and (2).
-        #[arg(long, default_value_t = 2.0)]
-        window: f64,
+        /// Simulate only the first WINDOW seconds in (3) (and time (1), (2) over it too); default: the
+        /// full crossing for all three (the Python loop takes about a minute).
+        #[arg(long)]
+        window: Option<f64>,
         /// Python interpreter with fmpy (default: .venv/bin/python).
         #[arg(long, default_value = ".venv/bin/python")]
         python: PathBuf,
@@ -224,7 +224,7 @@ fn real_main(cli: Cli) -> Result<()> {
     Ok(())
 }
 
-fn bench(window: f64, python: &std::path::Path, out: &std::path::Path, repeat: usize) -> Result<()> {
+fn bench(window: Option<f64>, python: &std::path::Path, out: &std::path::Path, repeat: usize) -> Result<()> {
     use vbi_core::solve::{monolithic, Crossing, ModalBridge};
     use vbi_harness::scenario::{Record, Time};
     std::fs::create_dir_all(out)?;
@@ -258,21 +258,27 @@ fn bench(window: f64, python: &std::path::Path, out: &std::path::Path, repeat: u
     let iters = std::cell::Cell::new(0.0);
     let master = |end: f64| -> Result<f64> {
         let s = sc(end);
-        let t0 = std::time::Instant::now();
+        // the stepping loop alone, as the Python loop times it (loading and initialization excluded)
         let r = run::run(&s, &run::RunOptions::default())?;
-        let dt = t0.elapsed().as_secs_f64();
+        let dt = r.loop_s;
         iters.set(r.iterations.iter().sum::<usize>() as f64 / r.iterations.len().max(1) as f64);
         Ok(dt)
     };
     let n_full = full.n_steps();
+    let window = window.unwrap_or(full.t_end).min(full.t_end);
     let n_win = (window / 1e-3).round() as usize;
     let m_full = best(&mut || mono(full.t_end))?;
-    let m_win = best(&mut || mono(window))?;
     let f_full = best(&mut || master(full.t_end))?;
     let it_full = iters.get();
-    let f_win = best(&mut || master(window))?;
-    let it_win = iters.get();
-    eprintln!("running the Python loop over {window} s ...");
+    let partial = n_win < n_full;
+    let (m_win, f_win, it_win) = if partial {
+        let m = best(&mut || mono(window))?;
+        let f = best(&mut || master(window))?;
+        (m, f, iters.get())
+    } else {
+        (m_full, f_full, it_full)
+    };
+    eprintln!("running the Python loop over {window:.3} s ...");
     let py = std::process::Command::new(python)
         .arg("bench/gs_master.py")
         .arg(&b)
@@ -284,23 +290,31 @@ fn bench(window: f64, python: &std::path::Path, out: &std::path::Path, repeat: u
     anyhow::ensure!(py.status.success(), "python loop failed: {}", String::from_utf8_lossy(&py.stderr));
     let pj: serde_json::Value = serde_json::from_slice(&py.stdout)?;
     let p_win = pj["wall_s"].as_f64().context("wall_s")?;
-    let p_it = pj["iterations"].as_f64().unwrap_or(0.0) / pj["steps"].as_f64().unwrap_or(1.0);
-    let table = format!(
-        "| | steps | wall (s) | per step (µs) | it/step | ratio |\n|---|---|---|---|---|---|\n\
-         | (1) core monolithic, full crossing | {n_full} | {m_full:.3} | {:.1} | – | 1 |\n\
-         | (2) master over FMUs, full crossing | {n_full} | {f_full:.3} | {:.1} | {it_full:.2} | (2)/(1) = {:.2} |\n\
-         | (1) core monolithic, first {window} s | {n_win} | {m_win:.3} | {:.1} | – | 1 |\n\
-         | (2) master over FMUs, first {window} s | {n_win} | {f_win:.3} | {:.1} | {it_win:.2} | (2)/(1) = {:.2} |\n\
-         | (3) Python GS + rollback in fmpy, first {window} s | {n_win} | {p_win:.3} | {:.1} | {p_it:.2} | (3)/(2) = {:.1} |\n",
-        m_full / n_full as f64 * 1e6,
-        f_full / n_full as f64 * 1e6,
-        f_full / m_full,
-        m_win / n_win as f64 * 1e6,
-        f_win / n_win as f64 * 1e6,
-        f_win / m_win,
-        p_win / n_win as f64 * 1e6,
-        p_win / f_win,
+    let p_steps = pj["steps"].as_f64().unwrap_or(1.0);
+    let p_it = pj["iterations"].as_f64().unwrap_or(0.0) / p_steps;
+    let us = |s: f64, n: usize| s / n as f64 * 1e6;
+    let mut table = String::from("| | steps | wall (s) | per step (µs) | it/step | ratio |\n|---|---|---|---|---|---|\n");
+    table += &format!("| (1) core monolithic, full crossing | {n_full} | {m_full:.3} | {:.1} | – | 1 |\n", us(m_full, n_full));
+    table += &format!(
+        "| (2) master over FMUs, full crossing | {n_full} | {f_full:.3} | {:.1} | {it_full:.2} | (2)/(1) = {:.2} |\n",
+        us(f_full, n_full),
+        f_full / m_full
     );
+    let span = if partial { format!("first {window} s") } else { "full crossing".into() };
+    if partial {
+        table += &format!("| (1) core monolithic, {span} | {n_win} | {m_win:.3} | {:.1} | – | 1 |\n", us(m_win, n_win));
+        table += &format!(
+            "| (2) master over FMUs, {span} | {n_win} | {f_win:.3} | {:.1} | {it_win:.2} | (2)/(1) = {:.2} |\n",
+            us(f_win, n_win),
+            f_win / m_win
+        );
+    }
+    table += &format!(
+        "| (3) Python GS + rollback in fmpy, {span} | {p_steps} | {p_win:.3} | {:.1} | {p_it:.2} | (3)/(2) = {:.1} |\n",
+        us(p_win, p_steps as usize),
+        p_win / f_win
+    );
+    table += "\n(2) and (3) time the stepping loop only (after loading and initialization); (1) includes its assembly.\n";
     println!("{table}");
     std::fs::write(out.join("bench.md"), &table)?;
     Ok(())

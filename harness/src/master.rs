@@ -455,11 +455,10 @@ impl Master {
                 continue;
             }
             if self.coupling.relaxation == Relaxation::Aitken && it > 1 {
-                let mut num = 0.0;
-                let mut den = 0.0;
-                for k in 0..n0 {
-                    let dr = r[k] - pr[k];
-                    num += pr[k] * dr;
+                let (mut num, mut den) = (0.0, 0.0);
+                for (&a, &b) in r.iter().zip(pr.iter()) {
+                    let dr = a - b;
+                    num += b * dr;
                     den += dr * dr;
                 }
                 if den > 0.0 {
@@ -469,8 +468,8 @@ impl Master {
                     omega = self.coupling.omega;
                 }
             }
-            for k in 0..n0 {
-                u[k] += omega * (ut[k] - u[k]);
+            for (x, &y) in u.iter_mut().zip(ut.iter()) {
+                *x += omega * (y - *x);
             }
             std::mem::swap(&mut r, &mut pr);
         }
@@ -495,14 +494,11 @@ impl Master {
         self.slaves[1].get(&self.from[1].0, ut, t + h)?;
         // branch-free (vectorises); a zero tolerance with a zero difference gives 0/0, sorted out below
         let rtol = self.coupling.rtol;
-        let mut res = 0.0f64;
-        let mut finite = true;
-        for k in 0..u.len() {
-            let rk = (ut[k] - u[k]) / (self.atol0[k] + rtol * ut[k].abs());
-            r[k] = rk;
-            res = res.max(rk.abs());
-            finite &= rk.is_finite();
+        for (((rk, &a), &b), &tol) in r.iter_mut().zip(ut.iter()).zip(u).zip(&self.atol0) {
+            *rk = (a - b) / (tol + rtol * a.abs());
         }
+        let finite = r.iter().fold(true, |ok, x| ok & x.is_finite());
+        let mut res = r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         if !finite {
             for k in 0..u.len() {
                 if r[k].is_finite() {

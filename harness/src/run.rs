@@ -24,6 +24,8 @@ pub struct RunResult {
     pub residuals: Vec<f64>,
     /// Wall time (s).
     pub wall_s: f64,
+    /// Wall time (s) of the time-stepping loop alone (after loading and initialization).
+    pub loop_s: f64,
     /// Steps.
     pub steps: usize,
     /// Scheme.
@@ -154,6 +156,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
         None
     };
     let mut xs = vec![0.0; 1];
+    let t_loop = std::time::Instant::now();
     let mut contact_x_by_slave: Vec<(usize, Vec<u32>)> = Vec::new();
     for &(s, vr) in &contact_x {
         match contact_x_by_slave.iter_mut().find(|(k, _)| *k == s) {
@@ -200,6 +203,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
             }
         }
     }
+    let loop_s = t_loop.elapsed().as_secs_f64();
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -211,6 +215,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
         iterations,
         residuals,
         wall_s: t_wall.elapsed().as_secs_f64(),
+        loop_s,
         scheme: sc.coupling.scheme,
     })
 }
@@ -251,6 +256,7 @@ pub fn write_outputs(dir: &Path, sc: &Scenario, r: &RunResult) -> Result<()> {
         "scenario": sc,
         "steps": r.steps,
         "wall_time_s": r.wall_s,
+        "loop_time_s": r.loop_s,
         "scheme": r.scheme,
         "iterations": {"mean": r.iterations.iter().sum::<usize>() as f64 / n as f64, "max": r.iterations.iter().copied().max().unwrap_or(0), "total": r.iterations.iter().sum::<usize>()},
         "residual": {"max": r.residuals.iter().copied().fold(0.0, f64::max), "note": "max over steps of max_i |ũ_i − u_i| / (atol_i + rtol·|ũ_i|); ≤ 1 means converged"},

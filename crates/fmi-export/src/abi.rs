@@ -77,6 +77,9 @@ struct Instance<M: Model> {
     time: f64,
     /// Causality per value reference (index = vr), for O(1) argument checks.
     kinds: Vec<Option<Causality>>,
+    /// Every output was checked finite since the last call that can change outputs (a successful
+    /// DoStep or ExitInitializationMode); GetReal then need not scan what it returns.
+    outputs_verified: bool,
     model: M,
 }
 
@@ -132,6 +135,7 @@ unsafe fn with<M: Model>(c: fmi2Component, call: &str, f: impl FnOnce(&mut Insta
         Err(p) => {
             let what = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_default();
             inst.life = Life::Error;
+            inst.outputs_verified = false;
             inst.log(
                 ERROR,
                 "logStatusError",
@@ -244,6 +248,7 @@ pub unsafe fn instantiate<M: Model>(
         }
         let inst = Box::new(Instance {
             kinds,
+            outputs_verified: false,
             magic: INSTANCE_MAGIC,
             name: cname.clone(),
             guid_hash: fnv64(expected.as_bytes(), 0xcbf2_9ce4_8422_2325),
@@ -347,6 +352,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
                         return i.error(&format!("fmi2ExitInitializationMode: output '{name}' is {x} with these inputs"));
                     }
                     i.life = Life::StepComplete;
+                    i.outputs_verified = true;
                     OK
                 }
                 Err(e) => i.error(&format!("fmi2ExitInitializationMode: {e}")),
@@ -373,6 +379,7 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2Reset", |i| {
             i.model.reset();
+            i.outputs_verified = false;
             i.life = Life::Instantiated;
             i.start_time = 0.0;
             i.time = 0.0;
@@ -403,8 +410,9 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
                 return i.error(&format!("fmi2GetReal: unknown value reference {r} (this FMU has 0..{})", nvars.saturating_sub(1)));
             }
             i.model.get_reals(vrs, out);
-            // a branch-free scan first (the common case), the position only on failure
-            if !all_finite(out) {
+            // outputs checked after the step need no second scan; otherwise a branch-free scan
+            // first, the position only on failure
+            if !i.outputs_verified && !all_finite(out) {
                 let k = out.iter().position(|x| !x.is_finite()).unwrap_or_default();
                 let name = i.model.description().variable(vrs[k]).map(|v| v.name.clone()).unwrap_or_default();
                 return i.error(&format!("fmi2GetReal: '{name}' is {} (the last step failed; restore a state or reset)", out[k]));
@@ -472,6 +480,7 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
                     }
                 }
             }
+            i.outputs_verified = false;
             if let Err(e) = i.model.set_reals(vrs, vals) {
                 return i.error(&format!("fmi2SetReal: {e}"));
             }
@@ -510,6 +519,7 @@ pub unsafe fn do_step<M: Model>(c: fmi2Component, t: f64, h: f64, _no_prior: fmi
             if !t.is_finite() || (t - i.time).abs() > tol {
                 return i.error(&format!("fmi2DoStep: currentCommunicationPoint {t} is not the current time {} of this instance", i.time));
             }
+            i.outputs_verified = false;
             match i.model.do_step(t, h) {
                 Ok(()) => {}
                 Err(e) => {
@@ -525,6 +535,7 @@ pub unsafe fn do_step<M: Model>(c: fmi2Component, t: f64, h: f64, _no_prior: fmi
                 return i.error(&format!("fmi2DoStep at t = {t}: output '{name}' became {x}; restore a state or reset"));
             }
             i.time = t + h;
+            i.outputs_verified = true;
             OK
         })
     }
@@ -571,6 +582,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, s: *mut fmi2FMUstate) ->
 
 fn restore<M: Model>(i: &mut Instance<M>, snap: &Snapshot) -> fmi2Status {
     let mut r = StateReader::trusted(&snap.payload);
+    i.outputs_verified = false;
     match i.model.restore_state(&mut r) {
         Ok(()) if r.is_done() => {
             i.life = snap.life;

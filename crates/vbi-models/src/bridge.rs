@@ -424,12 +424,12 @@ impl Model for BridgeModel {
         if self.dirty {
             self.update_outputs();
         }
-        // parameters and inputs are finite (checked by the export layer): scanning the whole
-        // table finds the first non-finite output
-        if fmi_export::abi::all_finite(&self.v) {
+        // the computed outputs are one block: contact z, vz, az, modes, points
+        let outs = &self.v[self.field0[Z]..];
+        if fmi_export::abi::all_finite(outs) {
             return None;
         }
-        self.v.iter().position(|v| !v.is_finite()).map(|k| k as u32)
+        outs.iter().position(|v| !v.is_finite()).map(|k| (self.field0[Z] + k) as u32)
     }
 
     fn save_state(&self, w: &mut StateWriter) {

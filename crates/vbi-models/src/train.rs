@@ -348,12 +348,12 @@ impl Model for TrainModel {
         if self.dirty {
             self.update_outputs();
         }
-        // parameters and inputs are finite (checked by the export layer): scanning the whole
-        // table finds the first non-finite output
-        if fmi_export::abi::all_finite(&self.v) {
+        // the computed outputs: contact x and Fz (one block), car z and a (the last block)
+        let (a, b, c) = (self.field0[X], self.field0[Z], self.vr_cars0 as usize);
+        if fmi_export::abi::all_finite(&self.v[a..b]) && fmi_export::abi::all_finite(&self.v[c..]) {
             return None;
         }
-        self.v.iter().position(|v| !v.is_finite()).map(|k| k as u32)
+        (a..b).chain(c..self.v.len()).find(|&k| !self.v[k].is_finite()).map(|k| k as u32)
     }
 
     fn save_state(&self, w: &mut StateWriter) {
