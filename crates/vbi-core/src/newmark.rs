@@ -121,6 +121,52 @@ struct Block {
     eff_inv: Vec<f64>,
 }
 
+impl Block {
+    /// ü of the block's DOFs: `E⁻¹ (p − C ṽ − K ũ)` (predictors ũ, ṽ), for a block of N DOFs.
+    #[inline]
+    fn solve<const N: usize>(&self, p: &[f64], up: &[f64], vp: &[f64], a: &mut [f64]) {
+        let mut rhs = [0.0; N];
+        let (mut lu, mut lv) = ([0.0; N], [0.0; N]);
+        for r in 0..N {
+            let i = self.dofs[r];
+            rhs[r] = p[i];
+            lu[r] = up[i];
+            lv[r] = vp[i];
+        }
+        for r in 0..N {
+            for q in 0..N {
+                rhs[r] -= self.c[r * N + q] * lv[q] + self.k[r * N + q] * lu[q];
+            }
+        }
+        for r in 0..N {
+            let mut x = 0.0;
+            for q in 0..N {
+                x += self.eff_inv[r * N + q] * rhs[q];
+            }
+            a[self.dofs[r]] = x;
+        }
+    }
+
+    /// The same for any size, with a work vector.
+    fn solve_any(&self, p: &[f64], up: &[f64], vp: &[f64], a: &mut [f64], rhs: &mut [f64]) {
+        let nb = self.dofs.len();
+        for (r, &i) in self.dofs.iter().enumerate() {
+            let mut acc = p[i];
+            for (q, &j) in self.dofs.iter().enumerate() {
+                acc -= self.c[r * nb + q] * vp[j] + self.k[r * nb + q] * up[j];
+            }
+            rhs[r] = acc;
+        }
+        for (r, &i) in self.dofs.iter().enumerate() {
+            let mut x = 0.0;
+            for q in 0..nb {
+                x += self.eff_inv[r * nb + q] * rhs[q];
+            }
+            a[i] = x;
+        }
+    }
+}
+
 /// Newmark integrator for constant `M, C, K` and step `h`.
 ///
 /// The DOFs are split into the connected components of the sparsity pattern of `M + C + K`
@@ -220,20 +266,22 @@ impl Newmark {
             self.vp[i] = s.v[i] + h * (1.0 - g) * s.a[i];
         }
         for blk in &self.blocks {
-            let nb = blk.dofs.len();
-            for (r, &i) in blk.dofs.iter().enumerate() {
-                let mut acc = p_new[i];
-                for (q, &j) in blk.dofs.iter().enumerate() {
-                    acc -= blk.c[r * nb + q] * self.vp[j] + blk.k[r * nb + q] * self.up[j];
+            // zero predictors and zero load give exactly ü = 0: skip the block (a train's
+            // vehicles at rest before the bridge)
+            let idle = blk.dofs.iter().all(|&i| p_new[i] == 0.0 && self.up[i] == 0.0 && self.vp[i] == 0.0);
+            if idle {
+                for &i in &blk.dofs {
+                    s.a[i] = 0.0;
                 }
-                self.rhs[r] = acc;
+                continue;
             }
-            for (r, &i) in blk.dofs.iter().enumerate() {
-                let mut a = 0.0;
-                for q in 0..nb {
-                    a += blk.eff_inv[r * nb + q] * self.rhs[q];
-                }
-                s.a[i] = a;
+            match blk.dofs.len() {
+                1 => blk.solve::<1>(p_new, &self.up, &self.vp, s.a.as_mut_slice()),
+                2 => blk.solve::<2>(p_new, &self.up, &self.vp, s.a.as_mut_slice()),
+                3 => blk.solve::<3>(p_new, &self.up, &self.vp, s.a.as_mut_slice()),
+                4 => blk.solve::<4>(p_new, &self.up, &self.vp, s.a.as_mut_slice()),
+                5 => blk.solve::<5>(p_new, &self.up, &self.vp, s.a.as_mut_slice()),
+                _ => blk.solve_any(p_new, &self.up, &self.vp, s.a.as_mut_slice(), &mut self.rhs),
             }
         }
         for i in 0..n {
@@ -379,22 +427,42 @@ mod tests {
 
     #[test]
     fn blocks_follow_the_sparsity_and_give_the_dense_answer() {
-        // two uncoupled 2-DOF systems interleaved: DOFs {0, 2} and {1, 3}
-        let k = DMatrix::from_row_slice(
-            4,
-            4,
-            &[300.0, 0.0, -100.0, 0.0, 0.0, 50.0, 0.0, -20.0, -100.0, 0.0, 100.0, 0.0, 0.0, -20.0, 0.0, 20.0],
-        );
-        let m = DMatrix::from_diagonal(&DVector::from_vec(vec![2.0, 1.0, 1.0, 3.0]));
+        // two uncoupled 2-DOF systems interleaved, DOFs {0, 2} and {1, 3}, and a 6-DOF chain
+        // {4..9} (the general-size path); {1, 3} stays unloaded and at rest for 50 steps (the
+        // skip of idle blocks), then is loaded
+        let n = 10;
+        let mut k = DMatrix::zeros(n, n);
+        let spring = |k: &mut DMatrix<f64>, a: usize, b: Option<usize>, s: f64| {
+            k[(a, a)] += s;
+            if let Some(b) = b {
+                k[(b, b)] += s;
+                k[(a, b)] -= s;
+                k[(b, a)] -= s;
+            }
+        };
+        spring(&mut k, 0, None, 200.0);
+        spring(&mut k, 0, Some(2), 100.0);
+        spring(&mut k, 1, None, 30.0);
+        spring(&mut k, 1, Some(3), 20.0);
+        spring(&mut k, 4, None, 500.0);
+        for d in 4..9 {
+            spring(&mut k, d, Some(d + 1), 150.0 + 10.0 * d as f64);
+        }
+        let m = DMatrix::from_diagonal(&DVector::from_vec(vec![2.0, 1.0, 1.0, 3.0, 1.0, 1.5, 2.0, 1.0, 0.5, 1.2]));
         let c = &k * 0.01;
         let mut nm = Newmark::new(m.clone(), c.clone(), k.clone(), 0.01, NewmarkParams::default()).unwrap();
-        assert_eq!(nm.n_blocks(), 2);
-        let mut s = State::zeros(4);
+        assert_eq!(nm.n_blocks(), 3);
+        let mut s = State::zeros(n);
         // reference: the acceleration-form update with one dense solve
         let eff = (&m + &c * 0.005 + &k * 0.25e-4).cholesky().unwrap();
-        let mut r = State::zeros(4);
+        let mut r = State::zeros(n);
         for i in 0..100 {
-            let p = DVector::from_vec(vec![(i as f64 * 0.1).sin(), 1.0, 0.0, -0.5]);
+            let on = if i >= 50 { 1.0 } else { 0.0 };
+            let mut p = DVector::zeros(n);
+            p[0] = (i as f64 * 0.1).sin();
+            p[1] = on;
+            p[3] = -0.5 * on;
+            p[9] = (i as f64 * 0.05).cos();
             nm.step(&mut s, p.as_slice());
             let up = &r.u + &r.v * 0.01 + &r.a * (0.25e-4);
             let vp = &r.v + &r.a * 0.005;
@@ -402,8 +470,13 @@ mod tests {
             r.u = up + &a * 0.25e-4;
             r.v = vp + &a * 0.005;
             r.a = a;
-            assert!((&s.u - &r.u).amax() <= 1e-12 * r.u.amax().max(1e-12));
+            assert!((&s.u - &r.u).amax() <= 1e-12 * r.u.amax().max(1e-12), "step {i}");
+            assert!((&s.a - &r.a).amax() <= 1e-12 * r.a.amax().max(1e-12), "step {i}");
+            if i < 50 {
+                assert!(s.u[1] == 0.0 && s.u[3] == 0.0 && s.a[1] == 0.0, "the unloaded block stays at rest");
+            }
         }
+        assert!(s.u[1] != 0.0);
     }
 
     #[test]

@@ -258,51 +258,50 @@ impl LinearVehicle {
     }
 }
 
-/// The wheel–rail coupling terms of a [`LinearVehicle`] in flat arrays (one pass over contiguous
-/// memory instead of nested vectors): the same [`LinearVehicle::rhs`] and
-/// [`LinearVehicle::contact_force`], for the inner loop of a co-simulation step.
+/// The wheel–rail coupling terms of a [`LinearVehicle`] as two sparse matrices, for the inner loop
+/// of a co-simulation step. Expanding the sums over springs,
+///
+/// `Fᵢ = Qᵢ − m_w,i azᵢ − (Σₛ kₛ) zᵢ − (Σₛ cₛ) vzᵢ + Σₑ (kₛwₑ u_dₑ + cₛwₑ u̇_dₑ)` and
+/// `p_d = Σₑ (kₛwₑ z_i + cₛwₑ vz_i)`,
+///
+/// where `e` runs over the entries `(i, d, wₑ)` of every spring's point combination `gₛ`: one
+/// flat list of entries `(i, d, kₛwₑ, cₛwₑ)` serves both (the matrices `G_k`, `G_c` and their
+/// transposes). Equal to [`LinearVehicle::rhs`] and [`LinearVehicle::contact_force`] up to the
+/// order of the floating-point sums.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FlatCoupling {
-    /// Per contact: static load, wheel mass, and the range of its springs in `spring_*`.
     static_load: Vec<f64>,
     wheel_mass: Vec<f64>,
-    springs_of: Vec<std::ops::Range<usize>>,
-    /// Per spring: k, c, and the range of its point combination in `g_*`.
-    spring_k: Vec<f64>,
-    spring_c: Vec<f64>,
-    g_of: Vec<std::ops::Range<usize>>,
-    g_dof: Vec<usize>,
-    g_w: Vec<f64>,
+    k_sum: Vec<f64>,
+    c_sum: Vec<f64>,
+    e_contact: Vec<usize>,
+    e_dof: Vec<usize>,
+    e_k: Vec<f64>,
+    e_c: Vec<f64>,
 }
 
 impl FlatCoupling {
     /// Flatten the contacts of `v`.
     pub fn new(v: &LinearVehicle) -> Self {
         let mut f = FlatCoupling {
-            static_load: Vec::new(),
-            wheel_mass: Vec::new(),
-            springs_of: Vec::new(),
-            spring_k: Vec::new(),
-            spring_c: Vec::new(),
-            g_of: Vec::new(),
-            g_dof: Vec::new(),
-            g_w: Vec::new(),
+            static_load: v.contacts.iter().map(|c| c.static_load).collect(),
+            wheel_mass: v.contacts.iter().map(|c| c.wheel_mass).collect(),
+            k_sum: v.contacts.iter().map(|c| c.springs.iter().map(|s| s.k).sum()).collect(),
+            c_sum: v.contacts.iter().map(|c| c.springs.iter().map(|s| s.c).sum()).collect(),
+            e_contact: Vec::new(),
+            e_dof: Vec::new(),
+            e_k: Vec::new(),
+            e_c: Vec::new(),
         };
-        for c in &v.contacts {
-            f.static_load.push(c.static_load);
-            f.wheel_mass.push(c.wheel_mass);
-            let s0 = f.spring_k.len();
+        for (i, c) in v.contacts.iter().enumerate() {
             for s in &c.springs {
-                f.spring_k.push(s.k);
-                f.spring_c.push(s.c);
-                let g0 = f.g_dof.len();
                 for &(d, w) in &s.g {
-                    f.g_dof.push(d);
-                    f.g_w.push(w);
+                    f.e_contact.push(i);
+                    f.e_dof.push(d);
+                    f.e_k.push(s.k * w);
+                    f.e_c.push(s.c * w);
                 }
-                f.g_of.push(g0..f.g_dof.len());
             }
-            f.springs_of.push(s0..f.spring_k.len());
         }
         f
     }
@@ -312,34 +311,27 @@ impl FlatCoupling {
         self.static_load.len()
     }
 
-    /// [`LinearVehicle::rhs`]: `p = Σ gₛ (kₛ zᵢ + cₛ vzᵢ)`.
+    /// [`LinearVehicle::rhs`]: `p = G_kᵀ z + G_cᵀ vz`.
     pub fn rhs(&self, z: &[f64], vz: &[f64], p: &mut [f64]) {
         p.iter_mut().for_each(|v| *v = 0.0);
-        for (i, sr) in self.springs_of.iter().enumerate() {
-            let (zi, vi) = (z[i], vz[i]);
-            for s in sr.clone() {
-                let f = self.spring_k[s] * zi + self.spring_c[s] * vi;
-                for g in self.g_of[s].clone() {
-                    p[self.g_dof[g]] += self.g_w[g] * f;
-                }
-            }
+        for e in 0..self.e_dof.len() {
+            let i = self.e_contact[e];
+            p[self.e_dof[e]] += self.e_k[e] * z[i] + self.e_c[e] * vz[i];
         }
     }
 
-    /// [`LinearVehicle::contact_force`] of contact i.
-    #[inline]
-    pub fn contact_force(&self, i: usize, u: &[f64], ud: &[f64], z: f64, vz: f64, az: f64) -> f64 {
-        let mut f = self.static_load[i] - self.wheel_mass[i] * az;
-        for s in self.springs_of[i].clone() {
-            let (mut gu, mut gv) = (0.0, 0.0);
-            for g in self.g_of[s].clone() {
-                let (d, w) = (self.g_dof[g], self.g_w[g]);
-                gu += w * u[d];
-                gv += w * ud[d];
-            }
-            f += self.spring_k[s] * (gu - z) + self.spring_c[s] * (gv - vz);
+    /// Every contact force ([`LinearVehicle::contact_force`]) into `f`.
+    pub fn contact_forces(&self, u: &[f64], ud: &[f64], z: &[f64], vz: &[f64], az: &[f64], f: &mut [f64]) {
+        let n = f.len();
+        let (q, mw, ks, cs) = (&self.static_load[..n], &self.wheel_mass[..n], &self.k_sum[..n], &self.c_sum[..n]);
+        let (z, vz, az) = (&z[..n], &vz[..n], &az[..n]);
+        for i in 0..n {
+            f[i] = q[i] - mw[i] * az[i] - ks[i] * z[i] - cs[i] * vz[i];
         }
-        f
+        for e in 0..self.e_dof.len() {
+            let d = self.e_dof[e];
+            f[self.e_contact[e]] += self.e_k[e] * u[d] + self.e_c[e] * ud[d];
+        }
     }
 }
 
@@ -622,6 +614,7 @@ mod tests {
 
     #[test]
     fn flat_coupling_equals_the_nested_form() {
+        // same terms, summed in another order: equal to round-off (relative to the largest term)
         for name in Train::catalogue_names() {
             let t = Train::catalogue(&name).unwrap();
             for m in [&MovingLoad as &dyn VehicleModel, &SprungMass, &TwoDof, &ThreeDof] {
@@ -632,16 +625,26 @@ mod tests {
                 // arbitrary, distinct values
                 let z: Vec<f64> = (0..na).map(|i| 1e-3 * ((i * 7 % 11) as f64 - 5.0)).collect();
                 let vz: Vec<f64> = (0..na).map(|i| 1e-2 * ((i * 5 % 13) as f64 - 6.0)).collect();
+                let az: Vec<f64> = (0..na).map(|i| 0.1 * ((i * 3 % 7) as f64 - 3.0)).collect();
                 let u: Vec<f64> = (0..n).map(|d| 1e-3 * ((d * 3 % 17) as f64 - 8.0)).collect();
                 let ud: Vec<f64> = (0..n).map(|d| 1e-2 * ((d * 11 % 19) as f64 - 9.0)).collect();
                 let (mut p1, mut p2) = (vec![0.0; n], vec![1.0; n]);
                 v.rhs(&z, &vz, &mut p1);
                 f.rhs(&z, &vz, &mut p2);
-                assert_eq!(p1, p2, "{name} {}", m.name());
+                let scale = p1.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+                for d in 0..n {
+                    assert!((p1[d] - p2[d]).abs() <= 1e-14 * scale, "{name} {} dof {d}: {} vs {}", m.name(), p1[d], p2[d]);
+                }
+                let mut fz = vec![0.0; na];
+                f.contact_forces(&u, &ud, &z, &vz, &az, &mut fz);
                 for i in 0..na {
-                    let a = v.contact_force(i, &u, &ud, z[i], vz[i], 0.3);
-                    let b = f.contact_force(i, &u, &ud, z[i], vz[i], 0.3);
-                    assert_eq!(a.to_bits(), b.to_bits(), "{name} {} contact {i}", m.name());
+                    let a = v.contact_force(i, &u, &ud, z[i], vz[i], az[i]);
+                    assert!(
+                        (a - fz[i]).abs() <= 1e-14 * v.contacts[i].static_load.max(1.0),
+                        "{name} {} contact {i}: {a} vs {}",
+                        m.name(),
+                        fz[i]
+                    );
                 }
             }
         }

@@ -222,11 +222,11 @@ impl TrainModel {
         }
         let (u, ud) = (self.st.u.as_slice(), self.st.v.as_slice());
         let x1 = self.v[self.vr_x0 as usize] + self.v[self.vr_speed as usize] * (self.time - self.t0);
-        let (x0, f0) = (self.field0[X], self.field0[FZ]);
-        for i in 0..self.offsets.len() {
-            self.v[x0 + i] = x1 - self.offsets[i];
-            self.v[f0 + i] = self.flat.contact_force(i, u, ud, self.zp[i], self.vzp[i], self.azp[i]);
+        let (xr, fr) = (self.field(X), self.field(FZ));
+        for (x, o) in self.v[xr].iter_mut().zip(&self.offsets) {
+            *x = x1 - o;
         }
+        self.flat.contact_forces(u, ud, &self.zp, &self.vzp, &self.azp, &mut self.v[fr]);
         for (k, &dof) in self.cars.iter().enumerate() {
             self.v[self.vr_cars0 as usize + 2 * k] = self.st.u[dof];
             self.v[self.vr_cars0 as usize + 2 * k + 1] = self.st.a[dof];
