@@ -62,6 +62,8 @@ pub struct BridgeModel {
     cache: Vec<f64>,
     cache_x: Vec<f64>,
     on_track: Vec<bool>,
+    /// The channels on the track, ascending (from the last cache refresh).
+    active: Vec<usize>,
     /// Sub-step inputs (interpolated).
     xs: Vec<f64>,
     fs: Vec<f64>,
@@ -177,6 +179,7 @@ impl BridgeModel {
             cache: vec![0.0; nm * n_ch],
             cache_x: vec![f64::NAN; n_ch],
             on_track: vec![false; n_ch],
+            active: Vec::with_capacity(n_ch),
             xs: vec![X_OFF; n_ch],
             fs: vec![0.0; n_ch],
             modal,
@@ -222,23 +225,35 @@ impl BridgeModel {
         self.field0[f]..self.field0[f] + self.n_ch
     }
 
-    /// Shapes at `x`, re-evaluated only where x changed since the last call.
-    fn refresh_cache(modal: &ModalModel, cache: &mut [f64], cache_x: &mut [f64], on_track: &mut [bool], x: &[f64]) {
-        let nm = modal.n_modes();
+    /// Shapes at `x`, re-evaluated only where x changed since the last call; `active` = the
+    /// channels on the track.
+    fn refresh_cache(&mut self, prev: bool) {
+        let nm = self.q.len();
+        let (x0, x1) = self.modal.track_range();
+        let xr = self.field(X);
+        let x = if prev { &self.x_prev[..] } else { &self.v[xr] };
+        self.active.clear();
         for i in 0..x.len() {
-            if cache_x[i].to_bits() != x[i].to_bits() {
-                on_track[i] = modal.shape_at(x[i], &mut cache[i * nm..(i + 1) * nm]);
-                cache_x[i] = x[i];
+            let xi = x[i];
+            if self.cache_x[i].to_bits() != xi.to_bits() {
+                self.on_track[i] = xi >= x0 && xi <= x1 && self.modal.shape_at(xi, &mut self.cache[i * nm..(i + 1) * nm]);
+                self.cache_x[i] = xi;
+            }
+            if self.on_track[i] {
+                self.active.push(i);
             }
         }
     }
 
-    /// Modal force Σ φ(xᵢ) fᵢ with φ from the cache (valid for the x it was refreshed at).
-    fn modal_force_cached(&mut self, f: &[f64]) {
+    /// Modal force Σ φ(xᵢ) fᵢ over the channels on the track, φ from the cache (refreshed at the
+    /// x the forces act at).
+    fn modal_force_cached(&mut self, prev: bool) {
         let nm = self.q.len();
         self.force.iter_mut().for_each(|v| *v = 0.0);
-        for (i, &fi) in f.iter().enumerate() {
-            if fi != 0.0 && self.on_track[i] {
+        let f0 = self.field0[FZ];
+        for &i in &self.active {
+            let fi = if prev { self.f_prev[i] } else { self.v[f0 + i] };
+            if fi != 0.0 {
                 let phi = &self.cache[i * nm..(i + 1) * nm];
                 for j in 0..nm {
                     self.force[j] += phi[j] * fi;
@@ -262,20 +277,19 @@ impl BridgeModel {
     }
 
     /// Outputs from q, q̇, q̈ and the cached shapes (which must be those at the inputs the outputs
-    /// refer to).
+    /// refer to): zero off the track.
     fn compute_outputs(&mut self) {
         self.dirty = false;
         let nm = self.q.len();
         let (z0, v0, a0) = (self.field0[Z], self.field0[VZ], self.field0[AZ]);
-        for i in 0..self.n_ch {
+        self.v[z0..a0 + self.n_ch].iter_mut().for_each(|x| *x = 0.0);
+        for &i in &self.active {
+            let phi = &self.cache[i * nm..(i + 1) * nm];
             let (mut z, mut v, mut a) = (0.0, 0.0, 0.0);
-            if self.on_track[i] {
-                let phi = &self.cache[i * nm..(i + 1) * nm];
-                for j in 0..nm {
-                    z += phi[j] * self.q[j];
-                    v += phi[j] * self.qd[j];
-                    a += phi[j] * self.qdd[j];
-                }
+            for j in 0..nm {
+                z += phi[j] * self.q[j];
+                v += phi[j] * self.qd[j];
+                a += phi[j] * self.qdd[j];
             }
             self.v[z0 + i] = z;
             self.v[v0 + i] = v;
@@ -299,13 +313,9 @@ impl BridgeModel {
     /// already set for the next step. Before initialization ends, from the current inputs (at the
     /// start time, from rest: q = q̇ = 0, q̈ = Φᵀ F).
     fn update_outputs(&mut self) {
-        if self.initialized {
-            Self::refresh_cache(&self.modal, &mut self.cache, &mut self.cache_x, &mut self.on_track, &self.x_prev);
-        } else {
-            let (x, f) = (self.field(X), self.field(FZ));
-            Self::refresh_cache(&self.modal, &mut self.cache, &mut self.cache_x, &mut self.on_track, &self.v[x]);
-            let f = self.v[f].to_vec();
-            self.modal_force_cached(&f);
+        self.refresh_cache(self.initialized);
+        if !self.initialized {
+            self.modal_force_cached(false);
             self.qdd.copy_from_slice(&self.force);
         }
         self.compute_outputs();
@@ -401,18 +411,8 @@ impl Model for BridgeModel {
             self.integ.as_ref().expect("set above").step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
         }
         // the last sub-step ends at the inputs: shapes from the cache
-        Self::refresh_cache(&self.modal, &mut self.cache, &mut self.cache_x, &mut self.on_track, &self.v[xr.clone()]);
-        self.force.iter_mut().for_each(|v| *v = 0.0);
-        let nm = self.q.len();
-        for i in 0..self.n_ch {
-            let f = self.v[fr.start + i];
-            if f != 0.0 && self.on_track[i] {
-                let phi = &self.cache[i * nm..(i + 1) * nm];
-                for j in 0..nm {
-                    self.force[j] += phi[j] * f;
-                }
-            }
-        }
+        self.refresh_cache(false);
+        self.modal_force_cached(false);
         self.integ.as_ref().expect("set above").step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
         self.x_prev.copy_from_slice(&self.v[xr]);
         self.f_prev.copy_from_slice(&self.v[fr]);
