@@ -17,9 +17,11 @@ fn bench(c: &mut Criterion) {
     let modal = vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap();
     vbi_pack::bridge_fmu(&b, &modal, "bench", N, 1e-3).unwrap();
     let raw = Raw::open(&b, &tmp.path().join("x"));
-    let xin: Vec<u32> = (1..=N).flat_map(|i| [raw.vr(&format!("contact[{i}].x")), raw.vr(&format!("contact[{i}].Fz"))]).collect();
-    let outs: Vec<u32> = (1..=N).flat_map(|i| ["z", "vz", "az"].map(|f| raw.vr(&format!("contact[{i}].{f}")))).collect();
-    let vals: Vec<f64> = (0..N).flat_map(|i| [0.6 * i as f64, 2e5]).collect();
+    // in the order a master connecting by name sends them: every x, then every Fz
+    let xin: Vec<u32> = ["x", "Fz"].iter().flat_map(|f| (1..=N).map(move |i| format!("contact[{i}].{f}"))).map(|n| raw.vr(&n)).collect();
+    let outs: Vec<u32> =
+        ["z", "vz", "az"].iter().flat_map(|f| (1..=N).map(move |i| format!("contact[{i}].{f}"))).map(|n| raw.vr(&n)).collect();
+    let vals: Vec<f64> = (0..N).map(|i| 0.6 * i as f64).chain((0..N).map(|_| 2e5)).collect();
     let mut out = vec![0.0; outs.len()];
 
     // direct
@@ -29,9 +31,13 @@ fn bench(c: &mut Criterion) {
     let mut t = 0.0;
     c.bench_function("bridge_step_direct_rust", |bch| {
         bch.iter(|| {
-            m.set_reals(&xin, &vals).unwrap();
+            for (&r, &v) in xin.iter().zip(&vals) {
+                m.set_real(r, v).unwrap();
+            }
             m.do_step(t, 1e-3).unwrap();
-            m.get_reals(&outs, &mut out);
+            for (o, &r) in out.iter_mut().zip(&outs) {
+                *o = m.get_real(r);
+            }
             w.buf.clear();
             m.save_state(&mut w);
             m.restore_state(&mut StateReader::trusted(&w.buf)).unwrap();

@@ -80,7 +80,38 @@ struct Instance<M: Model> {
     /// Every output was checked finite since the last call that can change outputs (a successful
     /// DoStep or ExitInitializationMode); GetReal then need not scan what it returns.
     outputs_verified: bool,
+    /// For each vr: the end (exclusive) of the run of consecutive value references of its causality.
+    run_end: Vec<u32>,
+    /// Scratch: runs of the current Get/SetReal call.
+    runs: Vec<Run>,
     model: M,
+}
+
+/// A run of consecutive value references of one causality in a Get/SetReal call: position in the
+/// call's arrays, first value reference, length.
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    at: usize,
+    first: u32,
+    len: usize,
+}
+
+/// Split `vrs` into maximal runs of consecutive value references of one causality (an unknown
+/// value reference is a run of its own).
+fn split_runs(vrs: &[u32], run_end: &[u32], out: &mut Vec<Run>) {
+    out.clear();
+    let mut at = 0;
+    while at < vrs.len() {
+        let first = vrs[at];
+        let end = run_end.get(first as usize).copied().unwrap_or(first.saturating_add(1));
+        let max = (end - first) as usize;
+        let mut len = 1;
+        while len < max && at + len < vrs.len() && vrs[at + len] == first + len as u32 {
+            len += 1;
+        }
+        out.push(Run { at, first, len });
+        at += len;
+    }
 }
 
 struct Snapshot {
@@ -246,9 +277,15 @@ pub unsafe fn instantiate<M: Model>(
         for v in &model.description().variables {
             kinds[v.vr as usize] = Some(v.causality);
         }
+        let mut run_end = vec![0u32; nv];
+        for r in (0..nv).rev() {
+            run_end[r] = if r + 1 < nv && kinds[r].is_some() && kinds[r + 1] == kinds[r] { run_end[r + 1] } else { r as u32 + 1 };
+        }
         let inst = Box::new(Instance {
             kinds,
             outputs_verified: false,
+            run_end,
+            runs: Vec::new(),
             magic: INSTANCE_MAGIC,
             name: cname.clone(),
             guid_hash: fnv64(expected.as_bytes(), 0xcbf2_9ce4_8422_2325),
@@ -404,12 +441,18 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
             let vrs = std::slice::from_raw_parts(vr, n);
             let out = std::slice::from_raw_parts_mut(v, n);
             let nvars = i.kinds.len();
+            let mut runs = std::mem::take(&mut i.runs);
+            split_runs(vrs, &i.run_end, &mut runs);
             let known = |r: u32| i.kinds.get(r as usize).is_some_and(|k| k.is_some());
-            if !vrs.iter().all(|&r| known(r)) {
-                let r = vrs.iter().copied().find(|&r| !known(r)).unwrap_or_default();
+            if let Some(bad) = runs.iter().find(|run| !known(run.first)) {
+                let r = bad.first;
+                i.runs = runs;
                 return i.error(&format!("fmi2GetReal: unknown value reference {r} (this FMU has 0..{})", nvars.saturating_sub(1)));
             }
-            i.model.get_reals(vrs, out);
+            for run in &runs {
+                i.model.get_real_range(run.first, &mut out[run.at..run.at + run.len]);
+            }
+            i.runs = runs;
             // outputs checked after the step need no second scan; otherwise a branch-free scan
             // first, the position only on failure
             if !i.outputs_verified && !all_finite(out) {
@@ -444,11 +487,12 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
             let vals = std::slice::from_raw_parts(v, n);
             // validate everything first: a rejected call changes nothing
             let after_init = i.life == Life::StepComplete;
-            // fast path: only finite inputs (what a master sends in every iteration)
-            let all_inputs = vrs
+            // fast path: runs of finite inputs (what a master sends in every iteration)
+            let mut runs = std::mem::take(&mut i.runs);
+            split_runs(vrs, &i.run_end, &mut runs);
+            let all_inputs = runs
                 .iter()
-                .zip(vals)
-                .fold(true, |ok, (&r, &x)| ok & x.is_finite() & (i.kinds.get(r as usize) == Some(&Some(Causality::Input))));
+                .all(|run| i.kinds.get(run.first as usize) == Some(&Some(Causality::Input)) && all_finite(&vals[run.at..run.at + run.len]));
             if !all_inputs {
                 let ok =
                     |k: Option<Causality>| matches!(k, Some(Causality::Input)) || (matches!(k, Some(Causality::Parameter)) && !after_init);
@@ -469,21 +513,27 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
                         }
                         _ => format!("fmi2SetReal: value {x} for '{name}' (vr {r}) is not finite"),
                     };
+                    i.runs = runs;
                     return i.error(&msg);
                 }
                 // model-specific checks of parameters, before anything is applied
                 for (&r, &x) in vrs.iter().zip(vals) {
                     if matches!(i.kinds[r as usize], Some(Causality::Parameter)) {
                         if let Err(e) = i.model.check_real(r, x) {
+                            i.runs = runs;
                             return i.error(&format!("fmi2SetReal: {e}"));
                         }
                     }
                 }
             }
             i.outputs_verified = false;
-            if let Err(e) = i.model.set_reals(vrs, vals) {
-                return i.error(&format!("fmi2SetReal: {e}"));
+            for run in &runs {
+                if let Err(e) = i.model.set_real_range(run.first, &vals[run.at..run.at + run.len]) {
+                    i.runs = runs;
+                    return i.error(&format!("fmi2SetReal: {e}"));
+                }
             }
+            i.runs = runs;
             OK
         })
     }

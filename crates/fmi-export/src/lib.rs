@@ -67,18 +67,23 @@ pub trait Model: Sized + Clone + 'static {
     /// Get any variable.
     fn get_real(&mut self, vr: u32) -> f64;
 
-    /// Set several (validated) values; the default calls `set_real` for each.
-    fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
-        for (&vr, &v) in vrs.iter().zip(values) {
-            self.set_real(vr, v)?;
+    /// Set the (validated) values of the consecutive value references `first, first + 1, …`, all
+    /// of one causality; the default calls `set_real` for each. (The export layer splits every
+    /// `fmi2SetReal` into such runs: a model that stores its variables in an array by value
+    /// reference copies a slice.) If one value is rejected, earlier runs of the same call may
+    /// already be applied: model-level rejections belong in `check_real`.
+    fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String> {
+        for (k, &v) in values.iter().enumerate() {
+            self.set_real(first + k as u32, v)?;
         }
         Ok(())
     }
 
-    /// Get several (validated) values; the default calls `get_real` for each.
-    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) {
-        for (o, &vr) in out.iter_mut().zip(vrs) {
-            *o = self.get_real(vr);
+    /// Get the values of the consecutive value references `first, first + 1, …` (all known); the
+    /// default calls `get_real` for each.
+    fn get_real_range(&mut self, first: u32, out: &mut [f64]) {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = self.get_real(first + k as u32);
         }
     }
 

@@ -100,18 +100,29 @@ impl ModalModel {
 
     /// φⱼ(x) for all modes into `out`; returns false (and zeros) when x is off the track.
     pub fn shape_at(&self, x: f64, out: &mut [f64]) -> bool {
+        self.fill(shape::locate(&self.stations, x), out)
+    }
+
+    /// [`Self::shape_at`] with a guess of the track element (updated): O(1) for a point that
+    /// moved little since the last call. The same result as `shape_at` whatever the guess.
+    pub fn shape_at_near(&self, x: f64, hint: &mut usize, out: &mut [f64]) -> bool {
+        self.fill(shape::locate_near(&self.stations, x, hint), out)
+    }
+
+    fn fill(&self, at: Option<(usize, f64, f64)>, out: &mut [f64]) -> bool {
         let n = self.n_modes();
-        match shape::locate(&self.stations, x) {
+        match at {
             None => {
                 out[..n].iter_mut().for_each(|v| *v = 0.0);
                 false
             }
             Some((e, xi, l)) => {
-                let (a, b) = (&self.phi[e], &self.phi[e + 1]);
+                let (a, b) = (&self.phi[e][..n], &self.phi[e + 1][..n]);
+                let out = &mut out[..n];
                 match &self.slope {
                     Some(s) => {
                         let h = shape::hermite(xi, l);
-                        let (sa, sb) = (&s[e], &s[e + 1]);
+                        let (sa, sb) = (&s[e][..n], &s[e + 1][..n]);
                         for j in 0..n {
                             out[j] = h[0] * a[j] + h[1] * sa[j] + h[2] * b[j] + h[3] * sb[j];
                         }

@@ -53,9 +53,40 @@ pub fn locate(nodes: &[f64], x: f64) -> Option<(usize, f64, f64)> {
     Some((e, xi, l))
 }
 
+/// [`locate`] starting from a guess `hint` of the element (e.g. where the same point was a moment
+/// ago): O(1) when the guess is right, and always the same result as [`locate`]. `hint` is
+/// updated to the element found.
+pub fn locate_near(nodes: &[f64], x: f64, hint: &mut usize) -> Option<(usize, f64, f64)> {
+    let n = nodes.len();
+    let e = *hint;
+    // the element locate() would choose: nodes[e] <= x < nodes[e+1], or x on the last node
+    if e + 1 < n && nodes[e] <= x && (x < nodes[e + 1] || (e + 2 == n && x <= nodes[e + 1])) {
+        let l = nodes[e + 1] - nodes[e];
+        return Some((e, ((x - nodes[e]) / l).clamp(0.0, 1.0), l));
+    }
+    let r = locate(nodes, x);
+    if let Some((e, _, _)) = r {
+        *hint = e;
+    }
+    r
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn locate_near_equals_locate_for_any_hint() {
+        let nodes = [0.0, 1.5, 2.0, 4.0, 7.25];
+        let xs = [-1.0, 0.0, 0.3, 1.5, 1.7, 2.0, 3.999, 4.0, 5.0, 7.25, 7.3, f64::NAN];
+        for &x in &xs {
+            for h0 in 0..6 {
+                let mut h = h0;
+                let (a, b) = (locate(&nodes, x), locate_near(&nodes, x, &mut h));
+                assert_eq!(format!("{a:?}"), format!("{b:?}"), "x = {x}, hint {h0}");
+            }
+        }
+    }
 
     #[test]
     fn nodal_loads_match_corrected_closed_forms() {

@@ -64,6 +64,8 @@ pub struct BridgeModel {
     on_track: Vec<bool>,
     /// The channels on the track, ascending (from the last cache refresh).
     active: Vec<usize>,
+    /// Per channel: the track element it was last found on (a guess for the next evaluation).
+    element: Vec<usize>,
     /// Sub-step inputs (interpolated).
     xs: Vec<f64>,
     fs: Vec<f64>,
@@ -180,6 +182,7 @@ impl BridgeModel {
             cache_x: vec![f64::NAN; n_ch],
             on_track: vec![false; n_ch],
             active: Vec::with_capacity(n_ch),
+            element: vec![0; n_ch],
             xs: vec![X_OFF; n_ch],
             fs: vec![0.0; n_ch],
             modal,
@@ -236,7 +239,8 @@ impl BridgeModel {
         for i in 0..x.len() {
             let xi = x[i];
             if self.cache_x[i].to_bits() != xi.to_bits() {
-                self.on_track[i] = xi >= x0 && xi <= x1 && self.modal.shape_at(xi, &mut self.cache[i * nm..(i + 1) * nm]);
+                self.on_track[i] =
+                    xi >= x0 && xi <= x1 && self.modal.shape_at_near(xi, &mut self.element[i], &mut self.cache[i * nm..(i + 1) * nm]);
                 self.cache_x[i] = xi;
             }
             if self.on_track[i] {
@@ -268,7 +272,7 @@ impl BridgeModel {
         self.force.iter_mut().for_each(|v| *v = 0.0);
         for i in 0..self.n_ch {
             let f = self.fs[i];
-            if f != 0.0 && self.modal.shape_at(self.xs[i], &mut self.phi) {
+            if f != 0.0 && self.modal.shape_at_near(self.xs[i], &mut self.element[i], &mut self.phi) {
                 for j in 0..nm {
                     self.force[j] += self.phi[j] * f;
                 }
@@ -343,13 +347,12 @@ impl Model for BridgeModel {
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        self.set_reals(&[vr], &[value])
+        self.set_real_range(vr, &[value])
     }
 
-    fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
-        for (&r, &x) in vrs.iter().zip(values) {
-            self.v[r as usize] = x;
-        }
+    fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String> {
+        let f = first as usize;
+        self.v[f..f + values.len()].copy_from_slice(values);
         // before the first step the outputs follow the inputs
         self.dirty |= !self.initialized;
         Ok(())
@@ -362,13 +365,12 @@ impl Model for BridgeModel {
         self.v[vr as usize]
     }
 
-    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) {
+    fn get_real_range(&mut self, first: u32, out: &mut [f64]) {
         if self.dirty {
             self.update_outputs();
         }
-        for (o, &r) in out.iter_mut().zip(vrs) {
-            *o = self.v[r as usize];
-        }
+        let f = first as usize;
+        out.copy_from_slice(&self.v[f..f + out.len()]);
     }
 
     fn exit_initialization_mode(&mut self, _t0: f64) -> Result<(), String> {

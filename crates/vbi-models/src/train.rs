@@ -261,13 +261,12 @@ impl Model for TrainModel {
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        self.set_reals(&[vr], &[value])
+        self.set_real_range(vr, &[value])
     }
 
-    fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
-        for (&r, &x) in vrs.iter().zip(values) {
-            self.v[r as usize] = x;
-        }
+    fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String> {
+        let f = first as usize;
+        self.v[f..f + values.len()].copy_from_slice(values);
         // before the first step the outputs follow the inputs and parameters
         self.dirty |= !self.initialized;
         Ok(())
@@ -280,13 +279,12 @@ impl Model for TrainModel {
         self.v[vr as usize]
     }
 
-    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) {
+    fn get_real_range(&mut self, first: u32, out: &mut [f64]) {
         if self.dirty {
             self.update_outputs();
         }
-        for (o, &r) in out.iter_mut().zip(vrs) {
-            *o = self.v[r as usize];
-        }
+        let f = first as usize;
+        out.copy_from_slice(&self.v[f..f + out.len()]);
     }
 
     fn exit_initialization_mode(&mut self, t0: f64) -> Result<(), String> {
