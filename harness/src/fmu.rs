@@ -101,8 +101,13 @@ impl Slave {
     pub fn get(&mut self, vr: &[u32], v: &mut [f64], t: f64) -> Result<()> {
         let r = self.inst.get_real(vr, v);
         self.check("fmi2GetReal", r)?;
-        // branch-free scan first (vectorises), the position only on failure
-        if !v.iter().fold(true, |ok, x| ok & x.is_finite()) {
+        // branch-free scan first (x − x is NaN unless x is finite; the sums vectorise), the
+        // position only on failure
+        let mut acc = [0.0f64; 4];
+        for (k, x) in v.iter().enumerate() {
+            acc[k % 4] += x - x;
+        }
+        if acc.iter().sum::<f64>() != 0.0 {
             let k = v.iter().position(|x| !x.is_finite()).unwrap_or_default();
             let name = self.vars.iter().find(|x| x.vr == vr[k]).map(|x| x.name.clone()).unwrap_or_default();
             bail!("{}: output '{}' is {} at t = {t} s", self.name, name, v[k]);

@@ -104,9 +104,15 @@ fn split_runs(vrs: &[u32], run_end: &[u32], out: &mut Vec<Run>) {
     while at < vrs.len() {
         let first = vrs[at];
         let end = run_end.get(first as usize).copied().unwrap_or(first.saturating_add(1));
-        let max = (end - first) as usize;
+        let lim = ((end - first) as usize).min(vrs.len() - at);
+        let seg = &vrs[at..at + lim];
+        let next = |j: usize| first.wrapping_add(j as u32);
         let mut len = 1;
-        while len < max && at + len < vrs.len() && vrs[at + len] == first + len as u32 {
+        // eight at a time (vectorises), then one by one
+        while len + 8 <= lim && (0..8).fold(true, |ok, j| ok & (seg[len + j] == next(len + j))) {
+            len += 8;
+        }
+        while len < lim && seg[len] == next(len) {
             len += 1;
         }
         out.push(Run { at, first, len });
@@ -465,9 +471,21 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
     }
 }
 
-/// True if no value is NaN or ±Inf (written so that it vectorises: no early exit).
+/// True if no value is NaN or ±Inf. `x − x` is 0 for a finite x and NaN otherwise, and NaN
+/// survives any sum: eight independent sums over the slice vectorise, with no early exit.
 pub fn all_finite(v: &[f64]) -> bool {
-    v.iter().fold(true, |ok, x| ok & x.is_finite())
+    let mut acc = [0.0f64; 8];
+    let mut chunks = v.chunks_exact(8);
+    for c in &mut chunks {
+        for k in 0..8 {
+            acc[k] += c[k] - c[k];
+        }
+    }
+    let mut s = chunks.remainder().iter().fold(0.0, |s, x| s + (x - x));
+    for a in acc {
+        s += a;
+    }
+    s == 0.0
 }
 
 /// `fmi2SetReal`.
@@ -840,6 +858,48 @@ pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, k: fmi2StatusKind, 
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    #[test]
+    fn all_finite_finds_any_nan_or_inf() {
+        for n in [0, 1, 7, 8, 9, 33] {
+            let v: Vec<f64> = (0..n).map(|i| (i as f64 - 3.0) * 1e300).collect();
+            assert!(all_finite(&v));
+            for k in 0..n {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut w = v.clone();
+                    w[k] = bad;
+                    assert!(!all_finite(&w), "n = {n}, k = {k}, {bad}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn runs_split_at_gaps_and_causality_changes() {
+        // causality runs: [0, 3) [3, 10) [10, 20)
+        let kinds: Vec<Option<Causality>> = (0..20)
+            .map(|r| {
+                Some(if r < 3 {
+                    Causality::Parameter
+                } else if r < 10 {
+                    Causality::Input
+                } else {
+                    Causality::Output
+                })
+            })
+            .collect();
+        let mut run_end = vec![0u32; 20];
+        for r in (0..20).rev() {
+            run_end[r] = if r + 1 < 20 && kinds[r + 1] == kinds[r] { run_end[r + 1] } else { r as u32 + 1 };
+        }
+        let vrs: Vec<u32> = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 5, 6, 25, 26].to_vec();
+        let mut runs = Vec::new();
+        split_runs(&vrs, &run_end, &mut runs);
+        let got: Vec<(usize, u32, usize)> = runs.iter().map(|r| (r.at, r.first, r.len)).collect();
+        assert_eq!(got, vec![(0, 1, 2), (2, 3, 7), (9, 10, 10), (19, 5, 2), (21, 25, 1), (22, 26, 1)]);
+    }
+
     use super::resource_path;
     use std::path::PathBuf;
 
