@@ -455,12 +455,7 @@ impl Master {
                 continue;
             }
             if self.coupling.relaxation == Relaxation::Aitken && it > 1 {
-                let (mut num, mut den) = (0.0, 0.0);
-                for (&a, &b) in r.iter().zip(pr.iter()) {
-                    let dr = a - b;
-                    num += b * dr;
-                    den += dr * dr;
-                }
+                let (num, den) = aitken_sums(&r, &pr);
                 if den > 0.0 {
                     omega = -omega * num / den;
                 }
@@ -497,8 +492,7 @@ impl Master {
         for (((rk, &a), &b), &tol) in r.iter_mut().zip(ut.iter()).zip(u).zip(&self.atol0) {
             *rk = (a - b) / (tol + rtol * a.abs());
         }
-        let finite = r.iter().fold(true, |ok, x| ok & x.is_finite());
-        let mut res = r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let (mut res, finite) = max_abs_and_finite(r);
         if !finite {
             for k in 0..u.len() {
                 if r[k].is_finite() {
@@ -535,6 +529,43 @@ impl Master {
         }
         Ok(())
     }
+}
+
+/// max |rₖ| and whether every rₖ is finite, in one pass over four lanes (vectorises).
+fn max_abs_and_finite(r: &[f64]) -> (f64, bool) {
+    let (mut m, mut nf) = ([0.0f64; 4], [0.0f64; 4]);
+    let mut chunks = r.chunks_exact(4);
+    for c in &mut chunks {
+        for k in 0..4 {
+            m[k] = m[k].max(c[k].abs());
+            nf[k] += c[k] - c[k];
+        }
+    }
+    for (k, x) in chunks.remainder().iter().enumerate() {
+        m[k] = m[k].max(x.abs());
+        nf[k] += x - x;
+    }
+    (m.iter().fold(0.0f64, |a, &b| a.max(b)), nf.iter().sum::<f64>() == 0.0)
+}
+
+/// Aitken's sums Σ pᵢ(rᵢ − pᵢ) and Σ (rᵢ − pᵢ)² of the current (r) and previous (p) residuals,
+/// over four lanes.
+fn aitken_sums(r: &[f64], p: &[f64]) -> (f64, f64) {
+    let (mut num, mut den) = ([0.0f64; 4], [0.0f64; 4]);
+    let (mut rc, mut pc) = (r.chunks_exact(4), p.chunks_exact(4));
+    for (a, b) in (&mut rc).zip(&mut pc) {
+        for k in 0..4 {
+            let d = a[k] - b[k];
+            num[k] += b[k] * d;
+            den[k] += d * d;
+        }
+    }
+    for (k, (a, b)) in rc.remainder().iter().zip(pc.remainder()).enumerate() {
+        let d = a - b;
+        num[k] += b * d;
+        den[k] += d * d;
+    }
+    (num.iter().sum(), den.iter().sum())
 }
 
 /// Secant pairs of IQN-ILS: columns of ΔR (scaled residual differences) and ΔX̃ (output
