@@ -104,10 +104,14 @@ impl Slave {
         // branch-free scan first (x − x is NaN unless x is finite; the sums vectorise), the
         // position only on failure
         let mut acc = [0.0f64; 4];
-        for (k, x) in v.iter().enumerate() {
-            acc[k % 4] += x - x;
+        let mut chunks = v.chunks_exact(4);
+        for c in &mut chunks {
+            for k in 0..4 {
+                acc[k] += c[k] - c[k];
+            }
         }
-        if acc.iter().sum::<f64>() != 0.0 {
+        let tail: f64 = chunks.remainder().iter().map(|x| x - x).sum();
+        if acc.iter().sum::<f64>() + tail != 0.0 {
             let k = v.iter().position(|x| !x.is_finite()).unwrap_or_default();
             let name = self.vars.iter().find(|x| x.vr == vr[k]).map(|x| x.name.clone()).unwrap_or_default();
             bail!("{}: output '{}' is {} at t = {t} s", self.name, name, v[k]);
