@@ -236,16 +236,17 @@ impl BridgeModel {
         let xr = self.field(X);
         let x = if prev { &self.x_prev[..] } else { &self.v[xr] };
         self.active.clear();
-        for i in 0..x.len() {
-            let xi = x[i];
+        for (i, &xi) in x.iter().enumerate() {
+            // off the track: no load, zero outputs, nothing to evaluate
+            self.on_track[i] = xi >= x0 && xi <= x1;
+            if !self.on_track[i] {
+                continue;
+            }
             if self.cache_x[i].to_bits() != xi.to_bits() {
-                self.on_track[i] =
-                    xi >= x0 && xi <= x1 && self.modal.shape_at_near(xi, &mut self.element[i], &mut self.cache[i * nm..(i + 1) * nm]);
+                self.modal.shape_at_near(xi, &mut self.element[i], &mut self.cache[i * nm..(i + 1) * nm]);
                 self.cache_x[i] = xi;
             }
-            if self.on_track[i] {
-                self.active.push(i);
-            }
+            self.active.push(i);
         }
     }
 
