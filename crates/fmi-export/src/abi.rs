@@ -82,8 +82,9 @@ struct Instance<M: Model> {
     outputs_verified: bool,
     /// For each vr: the end (exclusive) of the run of consecutive value references of its causality.
     run_end: Vec<u32>,
-    /// Scratch: runs of the current Get/SetReal call.
-    runs: Vec<Run>,
+    /// Runs of the last GetReal and SetReal value-reference lists (a master repeats its lists).
+    get_runs: RunCache,
+    set_runs: RunCache,
     model: M,
 }
 
@@ -117,6 +118,23 @@ fn split_runs(vrs: &[u32], run_end: &[u32], out: &mut Vec<Run>) {
         }
         out.push(Run { at, first, len });
         at += len;
+    }
+}
+
+/// The runs of one value-reference list, kept while the importer passes the same list again.
+#[derive(Debug, Default)]
+struct RunCache {
+    vrs: Vec<u32>,
+    runs: Vec<Run>,
+}
+
+impl RunCache {
+    fn update(&mut self, vrs: &[u32], run_end: &[u32]) {
+        if self.vrs[..] != *vrs {
+            split_runs(vrs, run_end, &mut self.runs);
+            self.vrs.clear();
+            self.vrs.extend_from_slice(vrs);
+        }
     }
 }
 
@@ -291,7 +309,8 @@ pub unsafe fn instantiate<M: Model>(
             kinds,
             outputs_verified: false,
             run_end,
-            runs: Vec::new(),
+            get_runs: RunCache::default(),
+            set_runs: RunCache::default(),
             magic: INSTANCE_MAGIC,
             name: cname.clone(),
             guid_hash: fnv64(expected.as_bytes(), 0xcbf2_9ce4_8422_2325),
@@ -447,18 +466,19 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
             let vrs = std::slice::from_raw_parts(vr, n);
             let out = std::slice::from_raw_parts_mut(v, n);
             let nvars = i.kinds.len();
-            let mut runs = std::mem::take(&mut i.runs);
-            split_runs(vrs, &i.run_end, &mut runs);
+            let mut cache = std::mem::take(&mut i.get_runs);
+            cache.update(vrs, &i.run_end);
+            let runs = &cache.runs;
             let known = |r: u32| i.kinds.get(r as usize).is_some_and(|k| k.is_some());
             if let Some(bad) = runs.iter().find(|run| !known(run.first)) {
                 let r = bad.first;
-                i.runs = runs;
+                i.get_runs = cache;
                 return i.error(&format!("fmi2GetReal: unknown value reference {r} (this FMU has 0..{})", nvars.saturating_sub(1)));
             }
-            for run in &runs {
+            for run in runs {
                 i.model.get_real_range(run.first, &mut out[run.at..run.at + run.len]);
             }
-            i.runs = runs;
+            i.get_runs = cache;
             // outputs checked after the step need no second scan; otherwise a branch-free scan
             // first, the position only on failure
             if !i.outputs_verified && !all_finite(out) {
@@ -506,8 +526,9 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
             // validate everything first: a rejected call changes nothing
             let after_init = i.life == Life::StepComplete;
             // fast path: runs of finite inputs (what a master sends in every iteration)
-            let mut runs = std::mem::take(&mut i.runs);
-            split_runs(vrs, &i.run_end, &mut runs);
+            let mut cache = std::mem::take(&mut i.set_runs);
+            cache.update(vrs, &i.run_end);
+            let runs = &cache.runs;
             let all_inputs = runs
                 .iter()
                 .all(|run| i.kinds.get(run.first as usize) == Some(&Some(Causality::Input)) && all_finite(&vals[run.at..run.at + run.len]));
@@ -531,27 +552,27 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
                         }
                         _ => format!("fmi2SetReal: value {x} for '{name}' (vr {r}) is not finite"),
                     };
-                    i.runs = runs;
+                    i.set_runs = cache;
                     return i.error(&msg);
                 }
                 // model-specific checks of parameters, before anything is applied
                 for (&r, &x) in vrs.iter().zip(vals) {
                     if matches!(i.kinds[r as usize], Some(Causality::Parameter)) {
                         if let Err(e) = i.model.check_real(r, x) {
-                            i.runs = runs;
+                            i.set_runs = cache;
                             return i.error(&format!("fmi2SetReal: {e}"));
                         }
                     }
                 }
             }
             i.outputs_verified = false;
-            for run in &runs {
+            for run in runs {
                 if let Err(e) = i.model.set_real_range(run.first, &vals[run.at..run.at + run.len]) {
-                    i.runs = runs;
+                    i.set_runs = cache;
                     return i.error(&format!("fmi2SetReal: {e}"));
                 }
             }
-            i.runs = runs;
+            i.set_runs = cache;
             OK
         })
     }
