@@ -194,6 +194,8 @@ pub struct Master {
     // per source slave: (vrs read, link indices)
     from: Vec<(Vec<u32>, Vec<usize>)>,
     values: Vec<f64>, // current value of every link (as last read from its source)
+    /// The last (up to three) converged values of slave 0's inputs, oldest first, in the order of
+    /// `into[0]` (the predictor's data).
     history: Vec<Vec<f64>>,
     // iteration work vectors (interface values into slave 0)
     w_u: Vec<f64>,
@@ -319,7 +321,7 @@ impl Master {
         for s in 0..self.slaves.len() {
             self.read(s)?;
         }
-        self.history.push(self.values.clone());
+        self.push_history();
         Ok(())
     }
 
@@ -350,13 +352,19 @@ impl Master {
             Scheme::Strong => self.strong_step(t, h)?,
         };
         self.time = t + h;
-        if self.history.len() < 3 {
-            self.history.push(self.values.clone());
-        } else {
-            self.history.rotate_left(1);
-            self.history[2].copy_from_slice(&self.values);
+        if self.coupling.scheme == Scheme::Strong {
+            self.push_history();
         }
         Ok(st)
+    }
+
+    /// Append slave 0's current inputs (from `values`) to the predictor's history.
+    fn push_history(&mut self) {
+        let mut h = if self.history.len() < 3 { vec![0.0; self.into[0].1.len()] } else { self.history.remove(0) };
+        for (x, &li) in h.iter_mut().zip(&self.into[0].1) {
+            *x = self.values[li];
+        }
+        self.history.push(h);
     }
 
     fn strong_step(&mut self, t: f64, h: f64) -> Result<StepStats> {
@@ -373,12 +381,18 @@ impl Master {
             Predictor::Extrapolate => n.min(2),
             Predictor::Hold => 1,
         };
-        for (k, &li) in self.into[0].1.iter().enumerate() {
-            u[k] = match order {
-                3 => 3.0 * hs[n - 1][li] - 3.0 * hs[n - 2][li] + hs[n - 3][li],
-                2 => 2.0 * hs[n - 1][li] - hs[n - 2][li],
-                _ => self.values[li],
-            };
+        match order {
+            3 => {
+                for (((x, &a), &b), &c) in u.iter_mut().zip(&hs[n - 1]).zip(&hs[n - 2]).zip(&hs[n - 3]) {
+                    *x = 3.0 * a - 3.0 * b + c;
+                }
+            }
+            2 => {
+                for ((x, &a), &b) in u.iter_mut().zip(&hs[n - 1]).zip(&hs[n - 2]) {
+                    *x = 2.0 * a - b;
+                }
+            }
+            _ => u.copy_from_slice(&hs[n - 1]),
         }
         // Aitken: start from the factor the previous step ended with (the interface operator changes
         // slowly from step to step); the first step starts from `omega`
