@@ -413,7 +413,7 @@ impl Master {
         let mut prev: Option<(Vec<f64>, Vec<f64>)> = None; // (r, ũ) of the previous iterate
         for it in 1..=self.coupling.max_iterations {
             let res = self.iterate(it, t, h, &u, &mut ut, &mut r);
-            let (res, worst) = match res {
+            let res = match res {
                 Ok(x) => x,
                 Err(e) => {
                     out = Some(Err(e));
@@ -435,6 +435,7 @@ impl Master {
                 break;
             }
             if it == self.coupling.max_iterations {
+                let worst = r.iter().position(|x| x.abs() == res).unwrap_or(0);
                 let li = self.into[0].1[worst];
                 out = Some(Err(anyhow::anyhow!(
                     "strong coupling did not converge at t = {:.6} s: after iteration {it} the residual is {res:.3e} × tolerance on '{}' ({} vs {})",
@@ -487,9 +488,9 @@ impl Master {
     }
 
     /// One Gauss–Seidel pass with inputs `u` into slave 0: fills ũ and the normalised residual,
-    /// returns (max |residual|, index of the worst value). The values pass between the slaves
+    /// returns max |residual|. The values pass between the slaves
     /// directly (`w_01`, `ut`); `values` is updated when the step is accepted.
-    fn iterate(&mut self, it: usize, t: f64, h: f64, u: &[f64], ut: &mut [f64], r: &mut [f64]) -> Result<(f64, usize)> {
+    fn iterate(&mut self, it: usize, t: f64, h: f64, u: &[f64], ut: &mut [f64], r: &mut [f64]) -> Result<f64> {
         if it > 1 {
             for s in self.slaves.iter_mut() {
                 s.restore()?;
@@ -526,8 +527,7 @@ impl Master {
             }
             res = r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         }
-        let worst = if res > 1.0 { r.iter().position(|x| x.abs() == res).unwrap_or(0) } else { 0 };
-        Ok((res, worst))
+        Ok(res)
     }
 
     /// Read outputs of a slave by value reference.

@@ -15,6 +15,7 @@
 //! Resources: `bridge.modal.csv` (see `vbi_core::modal`), `bridge.cfg` (`name`, `channels`,
 //! `max_step`).
 use crate::config::{self, Config};
+use crate::last::LastInputs;
 use fmi_export::{Causality, Model, ModelDescription, StateReader, StateWriter};
 use vbi_core::modal::ModalModel;
 use vbi_core::newmark::{ModalNewmark, NewmarkParams};
@@ -23,7 +24,7 @@ use vbi_core::newmark::{ModalNewmark, NewmarkParams};
 pub const DEFAULT_CHANNELS: usize = 128;
 /// Start value of `contact[i].x`: far before the bridge (no load).
 pub const X_OFF: f64 = -1.0e4;
-const STATE_VERSION: u32 = 3;
+const STATE_VERSION: u32 = 4;
 /// Sub-steps allowed in one communication step.
 const MAX_SUBSTEPS: f64 = 1e6;
 
@@ -48,9 +49,8 @@ pub struct BridgeModel {
     qdd: Vec<f64>,
     /// The variable table.
     v: Vec<f64>,
-    /// Inputs of the last completed step (the outputs refer to them).
-    x_prev: Vec<f64>,
-    f_prev: Vec<f64>,
+    /// Inputs (x, then Fz) of the last completed step (the outputs refer to them).
+    last: LastInputs,
     /// Outputs must be recomputed before they are read.
     dirty: bool,
     /// Initialization mode has been left (outputs then come from the last step's inputs).
@@ -171,8 +171,7 @@ impl BridgeModel {
             q: vec![0.0; nm],
             qd: vec![0.0; nm],
             qdd: vec![0.0; nm],
-            x_prev: vec![X_OFF; n_ch],
-            f_prev: vec![0.0; n_ch],
+            last: LastInputs::new(field0[X]..field0[FZ] + n_ch),
             dirty: true,
             initialized: false,
             integ: None,
@@ -234,7 +233,7 @@ impl BridgeModel {
         let nm = self.q.len();
         let (x0, x1) = self.modal.track_range();
         let xr = self.field(X);
-        let x = if prev { &self.x_prev[..] } else { &self.v[xr] };
+        let x = if prev { &self.last.get(&self.v)[..self.n_ch] } else { &self.v[xr] };
         self.active.clear();
         for (i, &xi) in x.iter().enumerate() {
             // off the track: no load, zero outputs, nothing to evaluate
@@ -257,7 +256,7 @@ impl BridgeModel {
         self.force.iter_mut().for_each(|v| *v = 0.0);
         let f0 = self.field0[FZ];
         for &i in &self.active {
-            let fi = if prev { self.f_prev[i] } else { self.v[f0 + i] };
+            let fi = if prev { self.last.get(&self.v)[self.n_ch + i] } else { self.v[f0 + i] };
             if fi != 0.0 {
                 let phi = &self.cache[i * nm..(i + 1) * nm];
                 for j in 0..nm {
@@ -314,7 +313,7 @@ impl BridgeModel {
         }
     }
 
-    /// Outputs at the end of the last completed step: from its inputs (`x_prev`), not from inputs
+    /// Outputs at the end of the last completed step: from its inputs (`last`), not from inputs
     /// already set for the next step. Before initialization ends, from the current inputs (at the
     /// start time, from rest: q = q̇ = 0, q̈ = Φᵀ F).
     fn update_outputs(&mut self) {
@@ -353,6 +352,7 @@ impl Model for BridgeModel {
 
     fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String> {
         let f = first as usize;
+        self.last.before_write(&self.v, f..f + values.len());
         self.v[f..f + values.len()].copy_from_slice(values);
         // before the first step the outputs follow the inputs
         self.dirty |= !self.initialized;
@@ -379,9 +379,7 @@ impl Model for BridgeModel {
         self.qd.iter_mut().for_each(|v| *v = 0.0);
         self.initialized = false;
         self.update_outputs(); // q̈ at the start time from the current inputs
-        let (x, f) = (self.field(X), self.field(FZ));
-        self.x_prev.copy_from_slice(&self.v[x]);
-        self.f_prev.copy_from_slice(&self.v[f]);
+        self.last.step_done();
         self.initialized = true;
         Ok(())
     }
@@ -405,10 +403,12 @@ impl Model for BridgeModel {
         let (xr, fr) = (self.field(X), self.field(FZ));
         for s in 1..n {
             let r = s as f64 / n as f64;
+            let last = self.last.get(&self.v);
+            let (x_prev, f_prev) = last.split_at(self.n_ch);
             for i in 0..self.n_ch {
                 let (x, f) = (self.v[xr.start + i], self.v[fr.start + i]);
-                self.xs[i] = self.x_prev[i] + r * (x - self.x_prev[i]);
-                self.fs[i] = self.f_prev[i] + r * (f - self.f_prev[i]);
+                self.xs[i] = x_prev[i] + r * (x - x_prev[i]);
+                self.fs[i] = f_prev[i] + r * (f - f_prev[i]);
             }
             self.modal_force_substep();
             self.integ.as_ref().expect("set above").step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
@@ -417,8 +417,7 @@ impl Model for BridgeModel {
         self.refresh_cache(false);
         self.modal_force_cached(false);
         self.integ.as_ref().expect("set above").step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
-        self.x_prev.copy_from_slice(&self.v[xr]);
-        self.f_prev.copy_from_slice(&self.v[fr]);
+        self.last.step_done();
         self.compute_outputs();
         Ok(())
     }
@@ -439,9 +438,10 @@ impl Model for BridgeModel {
         w.u32(STATE_VERSION);
         w.u32(self.initialized as u32);
         w.f64(self.v[self.vr_max_step]);
-        for v in [&self.q, &self.qd, &self.qdd, &self.v[self.field(X)], &self.v[self.field(FZ)], &self.x_prev, &self.f_prev] {
+        for v in [&self.q, &self.qd, &self.qdd, &self.v[self.field(X)], &self.v[self.field(FZ)]] {
             w.f64s(v);
         }
+        self.last.save(w);
     }
 
     fn restore_state(&mut self, r: &mut StateReader) -> Result<(), String> {
@@ -461,9 +461,10 @@ impl Model for BridgeModel {
         // validate the whole payload before touching the instance
         let start = r.clone();
         let (nm, nc) = (self.q.len(), self.n_ch);
-        for n in [nm, nm, nm, nc, nc, nc, nc] {
+        for n in [nm, nm, nm, nc, nc] {
             r.check_f64s(n)?;
         }
+        self.last.check(r)?;
         let mut r2 = start;
         let (x, f) = (self.field(X), self.field(FZ));
         r2.f64s_into(&mut self.q)?;
@@ -471,8 +472,7 @@ impl Model for BridgeModel {
         r2.f64s_into(&mut self.qdd)?;
         r2.f64s_into(&mut self.v[x])?;
         r2.f64s_into(&mut self.v[f])?;
-        r2.f64s_into(&mut self.x_prev)?;
-        r2.f64s_into(&mut self.f_prev)?;
+        self.last.restore(&mut r2)?;
         self.v[self.vr_max_step] = ms;
         self.initialized = initialized;
         self.dirty = true; // outputs recomputed on the next read
@@ -483,10 +483,10 @@ impl Model for BridgeModel {
         self.initialized = false;
         self.dirty = true;
         self.integ = None;
-        for v in [&mut self.q, &mut self.qd, &mut self.qdd, &mut self.f_prev] {
+        for v in [&mut self.q, &mut self.qd, &mut self.qdd] {
             v.iter_mut().for_each(|x| *x = 0.0);
         }
-        self.x_prev.iter_mut().for_each(|x| *x = X_OFF);
+        self.last.step_done(); // the start values
         self.v = Self::start_values(&self.desc);
         debug_assert_eq!(self.v[self.vr_max_step], self.max_step_default);
     }

@@ -15,4 +15,5 @@
 
 pub mod bridge;
 pub mod config;
+mod last;
 pub mod train;

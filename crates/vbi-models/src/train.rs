@@ -14,12 +14,13 @@
 //! Resources: `train.csv` (the train file format of `vbi_core::train`), `vehicle.cfg` (`name`,
 //! `model` = moving-load | sprung-mass | 2dof | 3dof, `suspension_scale`, `max_step`).
 use crate::config::{self, Config};
+use crate::last::LastInputs;
 use fmi_export::{Causality, Model, ModelDescription, StateReader, StateWriter};
 use vbi_core::newmark::{Newmark, NewmarkParams, State};
 use vbi_core::train::Train;
 use vbi_core::vehicle::{model_by_name, FlatCoupling, LinearVehicle, Suspensions};
 
-const STATE_VERSION: u32 = 3;
+const STATE_VERSION: u32 = 4;
 /// Sub-steps allowed in one communication step.
 const MAX_SUBSTEPS: f64 = 1e6;
 
@@ -45,9 +46,8 @@ pub struct TrainModel {
     cars: Vec<usize>,
     /// The variable table.
     v: Vec<f64>,
-    zp: Vec<f64>,
-    vzp: Vec<f64>,
-    azp: Vec<f64>,
+    /// Rail inputs (z, vz, az) of the last completed step (the outputs refer to them).
+    last: LastInputs,
     st: State,
     integ: Option<Newmark>,
     /// Outputs must be recomputed before they are read.
@@ -159,9 +159,7 @@ impl TrainModel {
             field0,
             vr_cars0,
             cars,
-            zp: vec![0.0; na],
-            vzp: vec![0.0; na],
-            azp: vec![0.0; na],
+            last: LastInputs::new(field0[Z]..field0[AZ] + na),
             st: State::zeros(n),
             integ: None,
             dirty: true,
@@ -205,28 +203,24 @@ impl TrainModel {
         self.field0[f]..self.field0[f] + self.na()
     }
 
-    /// The inputs (z, vz, az) become those of the last completed step.
-    fn inputs_to_prev(&mut self) {
-        let (z, vz, az) = (self.field(Z), self.field(VZ), self.field(AZ));
-        self.zp.copy_from_slice(&self.v[z]);
-        self.vzp.copy_from_slice(&self.v[vz]);
-        self.azp.copy_from_slice(&self.v[az]);
-    }
-
-    /// Outputs at the end of the last completed step, from its inputs (`zp`, `vzp`, `azp`), not
+    /// Outputs at the end of the last completed step, from its inputs (`last`), not
     /// from inputs already set for the next step. Before initialization ends, from the current inputs.
     fn update_outputs(&mut self) {
         self.dirty = false;
-        if !self.initialized {
-            self.inputs_to_prev();
-        }
-        let (u, ud) = (self.st.u.as_slice(), self.st.v.as_slice());
+        let na = self.na();
         let x1 = self.v[self.vr_x0 as usize] + self.v[self.vr_speed as usize] * (self.time - self.t0);
         let (xr, fr) = (self.field(X), self.field(FZ));
-        for (x, o) in self.v[xr].iter_mut().zip(&self.offsets) {
+        // the outputs x, Fz lie before the inputs z, vz, az in the table
+        let (outs, ins) = self.v.split_at_mut(self.field0[Z]);
+        let current = &ins[..3 * na];
+        // before initialization ends, from the current inputs
+        let zin = if self.initialized { self.last.get_from(current) } else { current };
+        let (z, rest) = zin.split_at(na);
+        let (vz, az) = rest.split_at(na);
+        self.flat.contact_forces(self.st.u.as_slice(), self.st.v.as_slice(), z, vz, az, &mut outs[fr]);
+        for (x, o) in outs[xr].iter_mut().zip(&self.offsets) {
             *x = x1 - o;
         }
-        self.flat.contact_forces(u, ud, &self.zp, &self.vzp, &self.azp, &mut self.v[fr]);
         for (k, &dof) in self.cars.iter().enumerate() {
             self.v[self.vr_cars0 as usize + 2 * k] = self.st.u[dof];
             self.v[self.vr_cars0 as usize + 2 * k + 1] = self.st.a[dof];
@@ -266,6 +260,7 @@ impl Model for TrainModel {
 
     fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String> {
         let f = first as usize;
+        self.last.before_write(&self.v, f..f + values.len());
         self.v[f..f + values.len()].copy_from_slice(values);
         // before the first step the outputs follow the inputs and parameters
         self.dirty |= !self.initialized;
@@ -292,10 +287,11 @@ impl Model for TrainModel {
         self.time = t0;
         let n = self.veh.n_dof();
         self.st = State::zeros(n);
-        self.inputs_to_prev();
+        self.last.step_done();
         if n > 0 {
             // ü₀ = M⁻¹ p₀ (u = u̇ = 0: static equilibrium)
-            self.flat.rhs(&self.zp, &self.vzp, &mut self.p);
+            let (z, vz) = (self.field(Z), self.field(VZ));
+            self.flat.rhs(&self.v[z], &self.v[vz], &mut self.p);
             for d in 0..n {
                 self.st.a[d] = self.p[d] / self.veh.m[(d, d)];
             }
@@ -326,17 +322,20 @@ impl Model for TrainModel {
                     self.flat.rhs(&self.v[zr.clone()], &self.v[vr.clone()], &mut self.p);
                 } else {
                     let r = s as f64 / ns as f64;
-                    for i in 0..self.na() {
+                    let na = self.na();
+                    let last = self.last.get(&self.v);
+                    let (zp, vzp) = (&last[..na], &last[na..2 * na]);
+                    for i in 0..na {
                         let (z, vz) = (self.v[zr.start + i], self.v[vr.start + i]);
-                        self.zs[i] = self.zp[i] + r * (z - self.zp[i]);
-                        self.vs[i] = self.vzp[i] + r * (vz - self.vzp[i]);
+                        self.zs[i] = zp[i] + r * (z - zp[i]);
+                        self.vs[i] = vzp[i] + r * (vz - vzp[i]);
                     }
                     self.flat.rhs(&self.zs, &self.vs, &mut self.p);
                 }
                 self.integ.as_mut().expect("set above").step(&mut self.st, &self.p);
             }
         }
-        self.inputs_to_prev();
+        self.last.step_done();
         self.time = t + h;
         self.update_outputs();
         Ok(())
@@ -366,9 +365,7 @@ impl Model for TrainModel {
         for f in [Z, VZ, AZ] {
             w.f64s(&self.v[self.field(f)]);
         }
-        for v in [&self.zp, &self.vzp, &self.azp] {
-            w.f64s(v);
-        }
+        self.last.save(w);
     }
 
     fn restore_state(&mut self, r: &mut StateReader) -> Result<(), String> {
@@ -388,9 +385,10 @@ impl Model for TrainModel {
         // validate the whole payload before touching the instance
         let (n, na) = (self.veh.n_dof(), self.na());
         let start = r.clone();
-        for k in [n, n, n, na, na, na, na, na, na] {
+        for k in [n, n, n, na, na, na] {
             r.check_f64s(k)?;
         }
+        self.last.check(r)?;
         let mut r2 = start;
         for v in [self.st.u.as_mut_slice(), self.st.v.as_mut_slice(), self.st.a.as_mut_slice()] {
             r2.f64s_into(v)?;
@@ -399,9 +397,7 @@ impl Model for TrainModel {
             let range = self.field(f);
             r2.f64s_into(&mut self.v[range])?;
         }
-        for v in [&mut self.zp, &mut self.vzp, &mut self.azp] {
-            r2.f64s_into(v)?;
-        }
+        self.last.restore(&mut r2)?;
         if ms != self.max_step {
             self.integ = None;
         }
@@ -419,10 +415,8 @@ impl Model for TrainModel {
         self.t0 = 0.0;
         self.time = 0.0;
         self.st = State::zeros(self.veh.n_dof());
-        for v in [&mut self.zp, &mut self.vzp, &mut self.azp] {
-            v.iter_mut().for_each(|x| *x = 0.0);
-        }
         self.v = Self::start_values(&self.desc);
+        self.last.step_done(); // the start values
         debug_assert_eq!(self.v[self.vr_speed as usize], self.speed_default);
     }
 }

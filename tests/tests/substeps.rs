@@ -1,0 +1,106 @@
+//! Sub-stepping inside one communication step equals stepping the sub-steps one by one with the
+//! inputs interpolated linearly (the contract, `docs/interface.md`), for both models; and a state
+//! taken after new inputs were set (the last step's inputs then differ from the current ones)
+//! replays the step bit for bit.
+use fmi_export::{Model, StateReader, StateWriter};
+use vbi_models::bridge::BridgeModel;
+use vbi_models::train::TrainModel;
+
+const N: usize = 5; // sub-steps per communication step
+const H: f64 = 5e-3; // communication step
+
+/// Values by name.
+fn vrs(m: &impl Model, names: &[String]) -> Vec<u32> {
+    names.iter().map(|n| m.description().vr_of(n).unwrap_or_else(|| panic!("no variable {n}"))).collect()
+}
+
+fn get(m: &mut impl Model, vr: &[u32]) -> Vec<f64> {
+    vr.iter().map(|&r| m.get_real(r)).collect()
+}
+
+fn set(m: &mut impl Model, vr: &[u32], v: &[f64]) {
+    for (&r, &x) in vr.iter().zip(v) {
+        m.set_real(r, x).unwrap();
+    }
+}
+
+/// Drive `coarse` (max_step = H/N, steps of H) and `fine` (steps of H/N, inputs interpolated by
+/// this test) with the same inputs; compare `outs` after every coarse step (relative to `scale`).
+/// In the middle, replay one coarse step from a state taken after its inputs were set.
+fn check<M: Model>(mut coarse: M, mut fine: M, ins: &[u32], outs: &[u32], input: impl Fn(f64) -> Vec<f64>, scale: f64) -> f64 {
+    for m in [&mut coarse, &mut fine] {
+        set(m, ins, &input(0.0));
+        m.exit_initialization_mode(0.0).unwrap();
+    }
+    let mut prev = input(0.0);
+    let mut worst = 0.0f64;
+    for k in 0..40 {
+        let t = k as f64 * H;
+        let next = input(t + H);
+        set(&mut coarse, ins, &next);
+        if k == 20 {
+            let mut w = StateWriter::default();
+            coarse.save_state(&mut w);
+            coarse.do_step(t, H).unwrap();
+            let first = get(&mut coarse, outs);
+            coarse.restore_state(&mut StateReader::new(&w.buf)).unwrap();
+            coarse.do_step(t, H).unwrap();
+            let again = get(&mut coarse, outs);
+            assert!(first.iter().zip(&again).all(|(a, b)| a.to_bits() == b.to_bits()), "replay after a restore differs");
+        } else {
+            coarse.do_step(t, H).unwrap();
+        }
+        for s in 1..=N {
+            let r = s as f64 / N as f64;
+            let u: Vec<f64> = if s == N { next.clone() } else { prev.iter().zip(&next).map(|(p, n)| p + r * (n - p)).collect() };
+            set(&mut fine, ins, &u);
+            fine.do_step(t + (s - 1) as f64 * H / N as f64, H / N as f64).unwrap();
+        }
+        let (a, b) = (get(&mut coarse, outs), get(&mut fine, outs));
+        for (x, y) in a.iter().zip(&b) {
+            worst = worst.max((x - y).abs() / scale);
+        }
+        prev = next;
+    }
+    worst
+}
+
+#[test]
+fn bridge_sub_steps_equal_interpolated_steps() {
+    let modal = vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap();
+    let n = 8;
+    let coarse = BridgeModel::new(modal.clone(), "b", n, H / N as f64).unwrap();
+    let fine = BridgeModel::new(modal, "b", n, H / N as f64).unwrap();
+    let names = |f: &str| (1..=n).map(|i| format!("contact[{i}].{f}")).collect::<Vec<_>>();
+    let ins = vrs(&coarse, &[names("x"), names("Fz")].concat());
+    let outs = vrs(&coarse, &[names("z"), names("az"), vec!["midspan.w".into()]].concat());
+    // axles entering at 30 m/s, 2.5 m apart, forces varying in time
+    let input = |t: f64| -> Vec<f64> {
+        let x = (0..n).map(|i| 30.0 * t - 2.5 * i as f64 + 1.0);
+        let f = (0..n).map(|i| 2e5 * (1.0 + 0.1 * (40.0 * t + i as f64).sin()));
+        x.chain(f).collect()
+    };
+    let e = check(coarse, fine, &ins, &outs, input, 1e-3);
+    assert!(e <= 1e-9, "sub-stepped bridge differs from interpolated steps by {e:.2e}");
+}
+
+#[test]
+fn train_sub_steps_equal_interpolated_steps() {
+    let t = vbi_core::train::Train::catalogue("ec1-1").unwrap();
+    let coarse = TrainModel::new(&t, "t", "3dof", 1.0, H / N as f64).unwrap();
+    let fine = TrainModel::new(&t, "t", "3dof", 1.0, H / N as f64).unwrap();
+    let na = t.axles.len();
+    let names = |f: &str| (1..=na).map(|i| format!("contact[{i}].{f}")).collect::<Vec<_>>();
+    let ins = vrs(&coarse, &[names("z"), names("vz"), names("az")].concat());
+    let outs = vrs(&coarse, &[names("Fz"), vec!["car[1].z".into(), "car[1].a".into()]].concat());
+    // a rail wave under the axles (z, its rate, its acceleration)
+    let input = |t: f64| -> Vec<f64> {
+        let ph = |i: usize| 25.0 * t + 0.3 * i as f64;
+        let z = (0..na).map(|i| 2e-3 * ph(i).sin());
+        let vz = (0..na).map(|i| 2e-3 * 25.0 * ph(i).cos());
+        let az = (0..na).map(|i| -2e-3 * 625.0 * ph(i).sin());
+        z.chain(vz).chain(az).collect()
+    };
+    let e = check(coarse, fine, &ins, &outs, input, 1e5);
+    assert!(e <= 1e-9, "sub-stepped train differs from interpolated steps by {e:.2e}");
+}
