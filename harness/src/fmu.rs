@@ -98,6 +98,7 @@ impl Slave {
     }
 
     /// Get reals (checked finite).
+    #[allow(clippy::eq_op)] // x − x on purpose: NaN unless x is finite
     pub fn get(&mut self, vr: &[u32], v: &mut [f64], t: f64) -> Result<()> {
         let r = self.inst.get_real(vr, v);
         self.check("fmi2GetReal", r)?;

@@ -546,6 +546,7 @@ impl Master {
 }
 
 /// max |rₖ| and whether every rₖ is finite, in one pass over four lanes (vectorises).
+#[allow(clippy::eq_op)] // x − x on purpose: NaN unless x is finite
 fn max_abs_and_finite(r: &[f64]) -> (f64, bool) {
     let (mut m, mut nf) = ([0.0f64; 4], [0.0f64; 4]);
     let mut chunks = r.chunks_exact(4);

@@ -493,6 +493,7 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
 
 /// True if no value is NaN or ±Inf. `x − x` is 0 for a finite x and NaN otherwise, and NaN
 /// survives any sum: eight independent sums over the slice vectorise, with no early exit.
+#[allow(clippy::eq_op)] // x − x on purpose
 pub fn all_finite(v: &[f64]) -> bool {
     let mut acc = [0.0f64; 8];
     let mut chunks = v.chunks_exact(8);
