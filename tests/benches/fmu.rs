@@ -1,7 +1,7 @@
 //! Overhead of the FMI boundary: one communication step of the bridge FMU with 96 channels and
 //! 10 modes — set all contact inputs (x, Fz), fmi2DoStep, get all contact outputs (z, vz, az),
 //! get (in place) and set the FMU state — through the C ABI, against the same sequence on the
-//! model called directly in Rust.
+//! model called directly in Rust (the model functions the export layer calls for these lists).
 use criterion::{criterion_group, criterion_main, Criterion};
 use fmi_export::{Model, StateReader, StateWriter};
 use std::ptr::null_mut;
@@ -31,12 +31,12 @@ fn bench(c: &mut Criterion) {
     let mut t = 0.0;
     c.bench_function("bridge_step_direct_rust", |bch| {
         bch.iter(|| {
-            for (&r, &v) in xin.iter().zip(&vals) {
-                m.set_real(r, v).unwrap();
-            }
+            // the calls the export layer makes for these value-reference lists: one slice per field
+            m.set_real_range(m.contact_vr(1, 0), &vals[..N]).unwrap();
+            m.set_real_range(m.contact_vr(1, 1), &vals[N..]).unwrap();
             m.do_step(t, 1e-3).unwrap();
-            for (o, &r) in out.iter_mut().zip(&outs) {
-                *o = m.get_real(r);
+            for (f, o) in out.chunks_mut(N).enumerate() {
+                m.get_real_range(m.contact_vr(1, 2 + f), o);
             }
             w.buf.clear();
             m.save_state(&mut w);
