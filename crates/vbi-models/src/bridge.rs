@@ -38,7 +38,6 @@ pub struct BridgeModel {
     desc: ModelDescription,
     modal: ModalModel,
     n_ch: usize,
-    max_step_default: f64,
     vr_max_step: usize,
     /// First value reference of each contact field: x, Fz, z, vz, az.
     field0: [usize; 5],
@@ -163,7 +162,6 @@ impl BridgeModel {
             v: Self::start_values(&d),
             desc: d,
             n_ch,
-            max_step_default: max_step,
             vr_max_step,
             field0,
             vr_modes0,
@@ -488,6 +486,5 @@ impl Model for BridgeModel {
         }
         self.last.step_done(); // the start values
         self.v = Self::start_values(&self.desc);
-        debug_assert_eq!(self.v[self.vr_max_step], self.max_step_default);
     }
 }

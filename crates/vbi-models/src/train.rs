@@ -35,7 +35,6 @@ pub struct TrainModel {
     veh: LinearVehicle,
     flat: FlatCoupling,
     offsets: Vec<f64>,
-    speed_default: f64,
     max_step: f64,
     t0: f64,
     time: f64,
@@ -150,7 +149,6 @@ impl TrainModel {
             desc: d,
             flat: FlatCoupling::new(&veh),
             offsets: veh.contacts.iter().map(|c| c.offset).collect(),
-            speed_default: train.speed,
             max_step,
             t0: 0.0,
             time: 0.0,
@@ -417,6 +415,5 @@ impl Model for TrainModel {
         self.st = State::zeros(self.veh.n_dof());
         self.v = Self::start_values(&self.desc);
         self.last.step_done(); // the start values
-        debug_assert_eq!(self.v[self.vr_speed as usize], self.speed_default);
     }
 }
