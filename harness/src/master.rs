@@ -238,7 +238,9 @@ impl Master {
         if coupling.scheme == Scheme::Strong {
             // with two slaves every link out of one is a link into the other, in the same order:
             // a slave's outputs pass to the other without reordering
-            debug_assert!(into[0].1 == from[1].1 && into[1].1 == from[0].1);
+            if !(into[0].1 == from[1].1 && into[1].1 == from[0].1) {
+                bail!("the strong scheme needs every link to go from one FMU to the other (a link from an FMU to itself?)");
+            }
         }
         let predictor = coupling.predictor_kind();
         let atol0 = into.first().map(|x| x.1.iter().map(|&li| atol[li]).collect()).unwrap_or_default();
@@ -368,6 +370,9 @@ impl Master {
     }
 
     fn strong_step(&mut self, t: f64, h: f64) -> Result<StepStats> {
+        if self.history.is_empty() {
+            bail!("Master::step before Master::initialize");
+        }
         for s in self.slaves.iter_mut() {
             s.save()?;
         }
