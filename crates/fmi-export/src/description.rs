@@ -111,6 +111,15 @@ impl ModelDescription {
         self.variables.get(vr as usize).filter(|v| v.vr == vr)
     }
 
+    /// The start value of every variable, indexed by value reference (0 where it has none).
+    pub fn start_values(&self) -> Vec<f64> {
+        let mut v = vec![0.0; self.variables.iter().map(|x| x.vr as usize + 1).max().unwrap_or(0)];
+        for x in &self.variables {
+            v[x.vr as usize] = x.start.unwrap_or(0.0);
+        }
+        v
+    }
+
     /// Value reference by name.
     pub fn vr_of(&self, name: &str) -> Option<u32> {
         self.variables.iter().find(|v| v.name == name).map(|v| v.vr)

@@ -15,6 +15,7 @@
 //! Resources: `bridge.modal.csv` (see `vbi_core::modal`), `bridge.cfg` (`name`, `channels`,
 //! `max_step`).
 use crate::config::{self, Config};
+use crate::contact::{add_field, AZ, FZ, VZ, X, Z};
 use crate::last::LastInputs;
 use fmi_export::{Causality, Model, ModelDescription, StateReader, StateWriter};
 use vbi_core::modal::ModalModel;
@@ -70,12 +71,6 @@ pub struct BridgeModel {
     fs: Vec<f64>,
 }
 
-const X: usize = 0;
-const FZ: usize = 1;
-const Z: usize = 2;
-const VZ: usize = 3;
-const AZ: usize = 4;
-
 impl BridgeModel {
     /// From a parsed modal model, channel count and maximum internal step.
     pub fn new(modal: ModalModel, name: &str, n_ch: usize, max_step: f64) -> Result<Self, String> {
@@ -112,32 +107,15 @@ impl BridgeModel {
             "last station of the track model: contacts beyond it carry no load",
         );
         let mut field0 = [0; 5];
-        field0[X] = d.variables.len();
-        for i in 1..=n_ch {
-            d.add(
-                format!("contact[{i}].x"),
-                Causality::Input,
-                Some(X_OFF),
-                Some("m"),
-                &format!("abscissa of contact {i} from the left support (track {:.3}..{:.3} m); off the track = no load", span.0, span.1),
-            );
-        }
-        field0[FZ] = d.variables.len();
-        for i in 1..=n_ch {
-            d.add(format!("contact[{i}].Fz"), Causality::Input, Some(0.0), Some("N"), "contact force on the rail, positive downward");
-        }
-        field0[Z] = d.variables.len();
-        for i in 1..=n_ch {
-            d.add(format!("contact[{i}].z"), Causality::Output, None, Some("m"), "rail displacement under the contact, positive downward");
-        }
-        field0[VZ] = d.variables.len();
-        for i in 1..=n_ch {
-            d.add(format!("contact[{i}].vz"), Causality::Output, None, Some("m/s"), "rail velocity under the contact");
-        }
-        field0[AZ] = d.variables.len();
-        for i in 1..=n_ch {
-            d.add(format!("contact[{i}].az"), Causality::Output, None, Some("m/s2"), "rail acceleration under the contact");
-        }
+        field0[X] = add_field(&mut d, n_ch, X, Causality::Input, Some(X_OFF), "m", |i| {
+            format!("abscissa of contact {i} from the left support (track {:.3}..{:.3} m); off the track = no load", span.0, span.1)
+        });
+        field0[FZ] =
+            add_field(&mut d, n_ch, FZ, Causality::Input, Some(0.0), "N", |_| "contact force on the rail, positive downward".into());
+        field0[Z] =
+            add_field(&mut d, n_ch, Z, Causality::Output, None, "m", |_| "rail displacement under the contact, positive downward".into());
+        field0[VZ] = add_field(&mut d, n_ch, VZ, Causality::Output, None, "m/s", |_| "rail velocity under the contact".into());
+        field0[AZ] = add_field(&mut d, n_ch, AZ, Causality::Output, None, "m/s2", |_| "rail acceleration under the contact".into());
         let vr_modes0 = d.variables.len();
         for j in 1..=nm {
             d.add(
@@ -159,7 +137,7 @@ impl BridgeModel {
             d.add(format!("{}.a", p.name), Causality::Output, None, Some("m/s2"), "acceleration");
         }
         Ok(Self {
-            v: Self::start_values(&d),
+            v: d.start_values(),
             desc: d,
             n_ch,
             vr_max_step,
@@ -185,10 +163,6 @@ impl BridgeModel {
             modal,
         }
         .with_outputs())
-    }
-
-    fn start_values(d: &ModelDescription) -> Vec<f64> {
-        d.variables.iter().map(|x| x.start.unwrap_or(0.0)).collect()
     }
 
     fn with_outputs(mut self) -> Self {
@@ -349,9 +323,7 @@ impl Model for BridgeModel {
     }
 
     fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String> {
-        let f = first as usize;
-        self.last.before_write(&self.v, f..f + values.len());
-        self.v[f..f + values.len()].copy_from_slice(values);
+        self.last.write(&mut self.v, first as usize, values);
         // before the first step the outputs follow the inputs
         self.dirty |= !self.initialized;
         Ok(())
@@ -485,6 +457,6 @@ impl Model for BridgeModel {
             v.iter_mut().for_each(|x| *x = 0.0);
         }
         self.last.step_done(); // the start values
-        self.v = Self::start_values(&self.desc);
+        self.v = self.desc.start_values();
     }
 }

@@ -23,14 +23,16 @@ impl LastInputs {
         Self { saved: vec![0.0; range.len()], range, same: true }
     }
 
-    /// Call before the table entries `w` change: keeps the last inputs if they are about to be
-    /// overwritten.
+    /// Write `values` into the table `v` from entry `first`, keeping the last inputs first if
+    /// they are about to be overwritten.
     #[inline]
-    pub(crate) fn before_write(&mut self, v: &[f64], w: Range<usize>) {
+    pub(crate) fn write(&mut self, v: &mut [f64], first: usize, values: &[f64]) {
+        let w = first..first + values.len();
         if self.same && w.start < self.range.end && self.range.start < w.end {
             self.saved.copy_from_slice(&v[self.range.clone()]);
             self.same = false;
         }
+        v[w].copy_from_slice(values);
     }
 
     /// A step has completed with the current inputs: they become the last inputs.

@@ -15,5 +15,6 @@
 
 pub mod bridge;
 pub mod config;
+mod contact;
 mod last;
 pub mod train;

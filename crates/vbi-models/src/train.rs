@@ -14,6 +14,7 @@
 //! Resources: `train.csv` (the train file format of `vbi_core::train`), `vehicle.cfg` (`name`,
 //! `model` = moving-load | sprung-mass | 2dof | 3dof, `suspension_scale`, `max_step`).
 use crate::config::{self, Config};
+use crate::contact::{add_field, AZ, FZ, VZ, X, Z};
 use crate::last::LastInputs;
 use fmi_export::{Causality, Model, ModelDescription, StateReader, StateWriter};
 use vbi_core::newmark::{Newmark, NewmarkParams, State};
@@ -58,12 +59,6 @@ pub struct TrainModel {
     vs: Vec<f64>,
 }
 
-const X: usize = 0;
-const FZ: usize = 1;
-const Z: usize = 2;
-const VZ: usize = 3;
-const AZ: usize = 4;
-
 impl TrainModel {
     /// From a train, a vehicle model name and a suspension scale factor.
     pub fn new(train: &Train, name: &str, model: &str, scale: f64, max_step: f64) -> Result<Self, String> {
@@ -95,39 +90,18 @@ impl TrainModel {
             Some("m"),
             "abscissa of the first axle at the start time (negative = before the bridge)",
         );
+        let c = &veh.contacts;
         let mut field0 = [0; 5];
-        field0[X] = d.variables.len();
-        for (i, c) in veh.contacts.iter().enumerate() {
-            d.add(
-                format!("contact[{}].x", i + 1),
-                Causality::Output,
-                None,
-                Some("m"),
-                &format!("abscissa of axle {} ({:.3} m behind the first)", i + 1, c.offset),
-            );
-        }
-        field0[FZ] = d.variables.len();
-        for (i, c) in veh.contacts.iter().enumerate() {
-            d.add(
-                format!("contact[{}].Fz", i + 1),
-                Causality::Output,
-                None,
-                Some("N"),
-                &format!("force on the rail, positive downward (static {:.1} kN)", c.static_load / 1e3),
-            );
-        }
-        field0[Z] = d.variables.len();
-        for k in 1..=na {
-            d.add(format!("contact[{k}].z"), Causality::Input, Some(0.0), Some("m"), "rail displacement under the axle, positive downward");
-        }
-        field0[VZ] = d.variables.len();
-        for k in 1..=na {
-            d.add(format!("contact[{k}].vz"), Causality::Input, Some(0.0), Some("m/s"), "rail velocity under the axle");
-        }
-        field0[AZ] = d.variables.len();
-        for k in 1..=na {
-            d.add(format!("contact[{k}].az"), Causality::Input, Some(0.0), Some("m/s2"), "rail acceleration under the axle");
-        }
+        field0[X] = add_field(&mut d, na, X, Causality::Output, None, "m", |i| {
+            format!("abscissa of axle {i} ({:.3} m behind the first)", c[i - 1].offset)
+        });
+        field0[FZ] = add_field(&mut d, na, FZ, Causality::Output, None, "N", |i| {
+            format!("force on the rail, positive downward (static {:.1} kN)", c[i - 1].static_load / 1e3)
+        });
+        field0[Z] =
+            add_field(&mut d, na, Z, Causality::Input, Some(0.0), "m", |_| "rail displacement under the axle, positive downward".into());
+        field0[VZ] = add_field(&mut d, na, VZ, Causality::Input, Some(0.0), "m/s", |_| "rail velocity under the axle".into());
+        field0[AZ] = add_field(&mut d, na, AZ, Causality::Input, Some(0.0), "m/s2", |_| "rail acceleration under the axle".into());
         let vr_cars0 = d.variables.len() as u32;
         let mut cars = Vec::new();
         for (v, b) in veh.body_dofs.iter().enumerate() {
@@ -145,7 +119,7 @@ impl TrainModel {
         }
         let n = veh.n_dof();
         Ok(Self {
-            v: Self::start_values(&d),
+            v: d.start_values(),
             desc: d,
             flat: FlatCoupling::new(&veh),
             offsets: veh.contacts.iter().map(|c| c.offset).collect(),
@@ -167,10 +141,6 @@ impl TrainModel {
             vs: vec![0.0; na],
             veh,
         })
-    }
-
-    fn start_values(d: &ModelDescription) -> Vec<f64> {
-        d.variables.iter().map(|x| x.start.unwrap_or(0.0)).collect()
     }
 
     /// From resource texts (the same parsing the binary does at instantiation).
@@ -257,9 +227,7 @@ impl Model for TrainModel {
     }
 
     fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String> {
-        let f = first as usize;
-        self.last.before_write(&self.v, f..f + values.len());
-        self.v[f..f + values.len()].copy_from_slice(values);
+        self.last.write(&mut self.v, first as usize, values);
         // before the first step the outputs follow the inputs and parameters
         self.dirty |= !self.initialized;
         Ok(())
@@ -413,7 +381,7 @@ impl Model for TrainModel {
         self.t0 = 0.0;
         self.time = 0.0;
         self.st = State::zeros(self.veh.n_dof());
-        self.v = Self::start_values(&self.desc);
+        self.v = self.desc.start_values();
         self.last.step_done(); // the start values
     }
 }
