@@ -61,30 +61,26 @@ pub trait Model: Sized + Clone + 'static {
         Ok(())
     }
 
-    /// Set a parameter or input (already checked by `check_real`).
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String>;
+    /// Set the (validated, already `check_real`ed) parameters or inputs with the consecutive value
+    /// references `first, first + 1, …`, all of one causality. The export layer splits every
+    /// `fmi2SetReal` into such runs, so a model that stores its variables in an array by value
+    /// reference copies a slice. If one value is rejected, earlier runs of the same call may already
+    /// be applied: model-level rejections belong in `check_real`.
+    fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String>;
 
-    /// Get any variable.
-    fn get_real(&mut self, vr: u32) -> f64;
+    /// Get the values of the consecutive (known) value references `first, first + 1, …`.
+    fn get_real_range(&mut self, first: u32, out: &mut [f64]);
 
-    /// Set the (validated) values of the consecutive value references `first, first + 1, …`, all
-    /// of one causality; the default calls `set_real` for each. (The export layer splits every
-    /// `fmi2SetReal` into such runs: a model that stores its variables in an array by value
-    /// reference copies a slice.) If one value is rejected, earlier runs of the same call may
-    /// already be applied: model-level rejections belong in `check_real`.
-    fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String> {
-        for (k, &v) in values.iter().enumerate() {
-            self.set_real(first + k as u32, v)?;
-        }
-        Ok(())
+    /// Set one parameter or input: a run of one.
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        self.set_real_range(vr, &[value])
     }
 
-    /// Get the values of the consecutive value references `first, first + 1, …` (all known); the
-    /// default calls `get_real` for each.
-    fn get_real_range(&mut self, first: u32, out: &mut [f64]) {
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = self.get_real(first + k as u32);
-        }
+    /// Get any variable: a run of one.
+    fn get_real(&mut self, vr: u32) -> f64 {
+        let mut v = [0.0];
+        self.get_real_range(vr, &mut v);
+        v[0]
     }
 
     /// Called when initialization mode is entered (outputs read in initialization mode are the

@@ -318,22 +318,11 @@ impl Model for BridgeModel {
         Ok(())
     }
 
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        self.set_real_range(vr, &[value])
-    }
-
     fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String> {
         self.last.write(&mut self.v, first as usize, values);
         // before the first step the outputs follow the inputs
         self.dirty |= !self.initialized;
         Ok(())
-    }
-
-    fn get_real(&mut self, vr: u32) -> f64 {
-        if self.dirty {
-            self.update_outputs();
-        }
-        self.v[vr as usize]
     }
 
     fn get_real_range(&mut self, first: u32, out: &mut [f64]) {
