@@ -56,7 +56,11 @@ def main():
     wmax = 0.0
     last_omega = None
     t0 = time.perf_counter()
-    while now < t_end - 1e-9 * dt:
+    # the time grid t_k = k·dt (not a running sum), as the Rust master; exactly n_steps steps
+    n_steps = round(t_end / dt) if abs(t_end / dt - round(t_end / dt)) <= 1e-9 * max(round(t_end / dt), 1) else int(np.ceil(t_end / dt))
+    while steps < n_steps:
+        now = steps * dt
+        h = (steps + 1) * dt - now
         sb = b.getFMUstate() if sb is None else (b.freeFMUstate(sb), b.getFMUstate())[1]
         st = t.getFMUstate() if st is None else (t.freeFMUstate(st), t.getFMUstate())[1]
         if len(hist) >= 3:
@@ -71,9 +75,9 @@ def main():
                 b.setFMUstate(sb)
                 t.setFMUstate(st)
             b.setReal(vr_tb_dst, list(u))
-            b.doStep(now, dt, noSetFMUStatePriorToCurrentPoint=False)
+            b.doStep(now, h, noSetFMUStatePriorToCurrentPoint=False)
             t.setReal(vr_bt_dst, b.getReal(vr_bt_src))
-            t.doStep(now, dt, noSetFMUStatePriorToCurrentPoint=False)
+            t.doStep(now, h, noSetFMUStatePriorToCurrentPoint=False)
             ut = np.array(t.getReal(vr_tb_src))
             r = (ut - u) / (atol + RTOL * np.abs(ut))
             if np.max(np.abs(r)) <= 1.0:
@@ -91,7 +95,6 @@ def main():
             pr = r
         iters += it
         hist = (hist + [ut])[-3:]
-        now += dt
         steps += 1
         wmax = max(wmax, b.getReal([mid])[0])
     wall = time.perf_counter() - t0

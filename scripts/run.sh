@@ -6,10 +6,8 @@
 # Extra arguments go to `vbi run` (e.g. a scenario file, or -o DIR).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1 && ! ldconfig -p 2>/dev/null | grep -q libclang; then
-  echo "== installing libclang-dev (needed by bindgen in fmi-sys)"
-  if [ "$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq libclang-dev >/dev/null; else sudo apt-get update -qq && sudo apt-get install -y -qq libclang-dev >/dev/null; fi
-fi
+source scripts/prereq.sh
+vbi_prereqs
 cargo build --release
 if [ "$#" -eq 0 ]; then set -- -o vbi-out; fi
 exec target/release/vbi run "$@"

@@ -6,13 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1 && ! ldconfig -p 2>/dev/null | grep -q libclang; then
-  echo "== installing libclang-dev (needed by bindgen in fmi-sys)"
-  if [ "$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq libclang-dev >/dev/null; else sudo apt-get update -qq && sudo apt-get install -y -qq libclang-dev >/dev/null; fi
-fi
-if ! command -v nm >/dev/null 2>&1; then
-  echo "== installing binutils (nm)"; apt-get install -y -qq binutils >/dev/null
-fi
+source scripts/prereq.sh
+vbi_prereqs
 
 PY=${PYTHON:-python3}
 if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, pythonfmu, pytest, numpy" 2>/dev/null \

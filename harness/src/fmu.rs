@@ -1,5 +1,5 @@
 //! A co-simulation slave seen only through the FMI 2.0 C ABI (via the `fmi` crate).
-use anyhow::{anyhow, bail, Context, Result};
+use crate::error::{CosimError, Result};
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::fmi2::schema::Causality;
@@ -32,22 +32,18 @@ pub struct Slave {
     _import: Fmi2Import,
 }
 
-fn messages() -> String {
-    let m = crate::logsink::take();
-    if m.is_empty() {
-        String::new()
-    } else {
-        format!(": {}", m.join(" | "))
-    }
+fn messages() -> Vec<String> {
+    crate::logsink::take()
 }
 
 impl Slave {
     /// Load and instantiate an FMU.
     pub fn load(name: &str, path: &Path) -> Result<Self> {
-        let import: Fmi2Import = fmi::import::from_path(path).map_err(|e| anyhow!("{}: cannot import FMU: {e}", path.display()))?;
+        let import: Fmi2Import =
+            fmi::import::from_path(path).map_err(|e| CosimError::Import { path: path.into(), reason: e.to_string() })?;
         let md = import.model_description();
         if md.co_simulation.is_none() {
-            bail!("{}: not a co-simulation FMU", path.display());
+            return Err(CosimError::NotCoSimulation { path: path.into() });
         }
         let mut vars = Vec::new();
         for v in md.get_model_variables() {
@@ -57,9 +53,12 @@ impl Slave {
             vars.push(Var { name: v.name.clone(), vr: v.value_reference, causality: v.causality.clone() });
         }
         let by_name = vars.iter().enumerate().map(|(i, v)| (v.name.clone(), i)).collect();
-        let inst = import
-            .instantiate_cs(name, false, true)
-            .map_err(|e| anyhow!("{}: fmi2Instantiate failed ({e}){}", path.display(), messages()))?;
+        let inst = import.instantiate_cs(name, false, true).map_err(|e| CosimError::Fmi {
+            instance: name.into(),
+            call: format!("fmi2Instantiate ({})", path.display()),
+            status: e.to_string(),
+            messages: messages(),
+        })?;
         Ok(Self { name: name.into(), vars, by_name, inst, state: None, _import: import })
     }
 
@@ -69,7 +68,12 @@ impl Slave {
     }
 
     fn check(&self, what: &str, r: Result<fmi::fmi2::Fmi2Res, fmi::fmi2::Fmi2Error>) -> Result<()> {
-        r.map(|_| ()).map_err(|e| anyhow!("{}: {what} failed ({e:?}){}", self.name, messages()))
+        r.map(|_| ()).map_err(|e| CosimError::Fmi {
+            instance: self.name.clone(),
+            call: what.into(),
+            status: format!("{e:?}"),
+            messages: messages(),
+        })
     }
 
     /// SetupExperiment + EnterInitializationMode.
@@ -115,7 +119,7 @@ impl Slave {
         if acc.iter().sum::<f64>() + tail != 0.0 {
             let k = v.iter().position(|x| !x.is_finite()).unwrap_or_default();
             let name = self.vars.iter().find(|x| x.vr == vr[k]).map(|x| x.name.clone()).unwrap_or_default();
-            bail!("{}: output '{}' is {} at t = {t} s", self.name, name, v[k]);
+            return Err(CosimError::NonFiniteOutput { instance: self.name.clone(), variable: name, value: v[k], t });
         }
         Ok(())
     }
@@ -123,14 +127,19 @@ impl Slave {
     /// DoStep.
     pub fn step(&mut self, t: f64, h: f64, final_step: bool) -> Result<()> {
         let r = self.inst.do_step(t, h, final_step);
-        r.map(|_| ()).map_err(|e| anyhow!("{}: fmi2DoStep(t = {t}, h = {h}) failed ({e:?}){}", self.name, messages()))
+        self.check(&format!("fmi2DoStep(t = {t}, h = {h})"), r)
     }
 
     /// Save the state (fmi2GetFMUstate, overwriting the previous snapshot in place).
     pub fn save(&mut self) -> Result<()> {
         match &self.state {
             None => {
-                let s = self.inst.get_fmu_state().map_err(|e| anyhow!("{}: fmi2GetFMUstate failed ({e:?}){}", self.name, messages()))?;
+                let s = self.inst.get_fmu_state().map_err(|e| CosimError::Fmi {
+                    instance: self.name.clone(),
+                    call: "fmi2GetFMUstate".into(),
+                    status: format!("{e:?}"),
+                    messages: messages(),
+                })?;
                 self.state = Some(s);
             }
             Some(s) => {
@@ -144,7 +153,7 @@ impl Slave {
 
     /// Restore the saved state (fmi2SetFMUstate).
     pub fn restore(&mut self) -> Result<()> {
-        let s = self.state.as_ref().context("no saved state")?;
+        let s = self.state.as_ref().ok_or(CosimError::NotInitialized)?;
         let st = self.inst.set_fmu_state(s);
         let r: Result<fmi::fmi2::Fmi2Res, fmi::fmi2::Fmi2Error> = fmi::traits::FmiStatus::ok(st);
         self.check("fmi2SetFMUstate", r)

@@ -1,7 +1,7 @@
 //! # vbi-harness: the co-simulation master
 //!
 //! Loads FMUs through the FMI 2.0 C ABI only ([`fmu`], via the `fmi` crate), connects them by the
-//! interface contract ([`master::connect_by_name`]), and runs strong (iterative, with rollback) or
+//! interface contract and the scenario's explicit connections ([`connect`]), and runs strong (iterative, with rollback) or
 //! weak coupling ([`master`]). [`scenario`] reads TOML scenarios, [`run`] executes them and writes
 //! `timeseries.csv`, `summary.json` and SVG plots. [`study`] is the seed's chapter 7 study.
 //!
@@ -11,6 +11,9 @@
 // index loops mirror the equations in the docs
 #![allow(clippy::needless_range_loop)]
 
+pub mod connect;
+pub mod divergence;
+pub mod error;
 pub mod fmu;
 pub mod logsink;
 pub mod master;

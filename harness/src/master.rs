@@ -1,30 +1,47 @@
-//! The co-simulation master: couples slaves by connections, knowing only the interface contract.
+//! The co-simulation master: couples any number of slaves by links, knowing only the interface
+//! contract.
 //!
-//! ## Connections
-//! By default every output of one slave is connected to the input **of the same name** of another
-//! (`contact[i].Fz` of the train → `contact[i].Fz` of the bridge, `contact[i].z` of the bridge →
-//! `contact[i].z` of the train, …). Inputs without a source keep their start values (a bridge
-//! channel beyond the train's last axle stays off the track and unloaded).
+//! ## Links
+//! A [`Link`] feeds an output of one slave into an input of another. [`crate::run`] makes them from
+//! the scenario: by default every output is connected to the input **of the same name** of another
+//! FMU (`contact[i].Fz` of the train → `contact[i].Fz` of the bridge, `contact[i].z` of the bridge
+//! → `contact[i].z` of the train, …), plus explicit `[[connection]]` entries (single variables or
+//! channel ranges) for FMUs whose names or channels differ. Inputs without a source keep their
+//! start values (a bridge channel beyond the train's last axle stays off the track and unloaded).
 //!
-//! ## Schemes (per macro step t → t + h, inputs are end-of-step values, `docs/interface.md`)
-//! * **Strong** (implicit, Gauss–Seidel with rollback): save every slave's state
-//!   (`fmi2GetFMUstate`); predict the inputs `u` of the first slave (quadratic extrapolation
-//!   through the last three converged steps, by default); then iterate: restore states (from the 2nd iterate on), step slave 1
-//!   with `u`, pass its outputs, step slave 2, read back `ũ` (the first slave's inputs). Converged
-//!   when `|ũᵢ − uᵢ| ≤ atolᵢ + rtol·|ũᵢ|` for every coupled value; otherwise
-//!   `u ← u + ω (ũ − u)` with Aitken's dynamic ω (scaled by the tolerances so that N and m
-//!   mix), or a constant ω. Trial steps pass `noSetFMUStatePriorToCurrentPoint = false`.
-//! * **Weak** Jacobi (every slave steps with the outputs at t) or Gauss–Seidel (slave 2 uses slave 1's
-//!   new outputs), no iteration.
+//! ## Schemes (per macro step t_k → t_{k+1}, inputs are end-of-step values, `docs/interface.md`)
+//! * **Strong** (implicit, block Gauss–Seidel with rollback): the slaves step in the scenario's
+//!   order; a link whose source comes at or after its destination in that order is a **back link**
+//!   (the train's forces into the bridge): its value is not known when the destination steps, so it
+//!   is the unknown `u` of a fixed-point problem `u = H(u)`. Per step: save every slave's state
+//!   (`fmi2GetFMUstate`); predict `u` (quadratic extrapolation through the last three converged
+//!   steps, by default); then iterate: restore all states (from the 2nd iterate on), step the
+//!   slaves in order, each with the newest values of its inputs (forward links from this pass,
+//!   back links from `u`), and read back `ũ = H(u)`. Converged when
+//!   `|ũᵢ − uᵢ| ≤ atolᵢ + rtol·|ũᵢ|` for every back-link value; otherwise `u ← u + ω (ũ − u)` with
+//!   Aitken's dynamic ω (on tolerance-scaled residuals, so forces and metres mix), a constant ω,
+//!   or IQN-ILS. Trial steps pass `noSetFMUStatePriorToCurrentPoint = false`. With two slaves
+//!   (bridge, train) this is the classic interface iteration on the contact forces.
+//! * **Weak** Jacobi (every slave steps with the outputs at t_k) or Gauss–Seidel (each slave uses
+//!   the newest outputs of the slaves before it), no iteration.
+//!
+//! ## Time grid
+//! Communication points are `t_k = t₀ + k·Δt` (never a running sum), and step k passes
+//! `h = t_{k+1} − t_k` to fmi2DoStep, so that the FMU's own clock lands on the grid.
+//!
+//! ## Divergence
+//! After every step the coupled values are watched by [`crate::divergence::Watch`]; geometric
+//! growth by orders of magnitude against the run's own scale stops the run with
+//! [`CosimError::Diverged`] (an unstable weak coupling, typically).
+use crate::divergence::Watch;
+use crate::error::{CosimError, Result};
 use crate::fmu::Slave;
-use anyhow::{bail, Result};
-use fmi::fmi2::schema::Causality;
 
 /// Coupling scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Scheme {
-    /// Iterative Gauss–Seidel with rollback.
+    /// Iterative block Gauss–Seidel with rollback.
     Strong,
     /// Explicit Jacobi.
     WeakJacobi,
@@ -33,7 +50,7 @@ pub enum Scheme {
 }
 
 /// Acceleration of the strong scheme's fixed-point iteration `u ← H(u)`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Relaxation {
     /// Interface quasi-Newton with inverse Jacobian from a least-squares model (IQN-ILS,
@@ -43,6 +60,18 @@ pub enum Relaxation {
     Aitken,
     /// Constant `omega`.
     Constant,
+}
+
+/// Predictor of the strong scheme's first iterate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Predictor {
+    /// Quadratic extrapolation through the last three converged steps.
+    Quadratic,
+    /// Linear extrapolation through the last two.
+    Extrapolate,
+    /// The last converged value.
+    Hold,
 }
 
 /// Coupling settings.
@@ -65,9 +94,8 @@ pub struct Coupling {
     pub atol_default: f64,
     /// IQN-ILS: number of past steps whose secant pairs are reused.
     pub reuse: usize,
-    /// Predictor for the first iterate: "quadratic" (through the last three converged steps),
-    /// "extrapolate" (linear, last two) or "hold" (last value).
-    pub predictor: String,
+    /// Predictor for the first iterate.
+    pub predictor: Predictor,
 }
 
 impl Default for Coupling {
@@ -87,7 +115,7 @@ impl Default for Coupling {
             atol,
             atol_default: 1e-10,
             reuse: 8,
-            predictor: "quadratic".into(),
+            predictor: Predictor::Quadratic,
         }
     }
 }
@@ -96,31 +124,23 @@ impl Coupling {
     /// Check the settings.
     pub fn validate(&self) -> Result<()> {
         if !(self.omega.is_finite() && self.omega > 0.0 && self.omega <= 2.0) {
-            bail!("coupling.omega = {} must be in (0, 2]", self.omega);
+            return Err(CosimError::invalid("coupling.omega", self.omega, "must be in (0, 2]"));
         }
         if self.max_iterations == 0 {
-            bail!("coupling.max_iterations must be >= 1");
+            return Err(CosimError::invalid("coupling.max_iterations", 0, "must be >= 1"));
         }
-        if !(self.rtol.is_finite() && self.rtol >= 0.0 && self.atol_default.is_finite() && self.atol_default >= 0.0) {
-            bail!("coupling.rtol and coupling.atol_default must be finite and >= 0");
+        if !(self.rtol.is_finite() && self.rtol >= 0.0) {
+            return Err(CosimError::invalid("coupling.rtol", self.rtol, "must be finite and >= 0"));
+        }
+        if !(self.atol_default.is_finite() && self.atol_default >= 0.0) {
+            return Err(CosimError::invalid("coupling.atol_default", self.atol_default, "must be finite and >= 0"));
         }
         for (k, v) in &self.atol {
             if !(v.is_finite() && *v >= 0.0) {
-                bail!("coupling.atol.\"{k}\" = {v} must be finite and >= 0");
+                return Err(CosimError::invalid(format!("coupling.atol.\"{k}\""), v, "must be finite and >= 0"));
             }
         }
-        if !["quadratic", "extrapolate", "hold"].contains(&self.predictor.as_str()) {
-            bail!("coupling.predictor = '{}' must be 'quadratic', 'extrapolate' or 'hold'", self.predictor);
-        }
         Ok(())
-    }
-
-    fn predictor_kind(&self) -> Predictor {
-        match self.predictor.as_str() {
-            "quadratic" => Predictor::Quadratic,
-            "extrapolate" => Predictor::Extrapolate,
-            _ => Predictor::Hold,
-        }
     }
 
     fn atol_for(&self, name: &str) -> f64 {
@@ -133,15 +153,8 @@ impl Coupling {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Predictor {
-    Quadratic,
-    Extrapolate,
-    Hold,
-}
-
 /// A link: output `src_vr` of slave `src` feeds input `dst_vr` of slave `dst`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Link {
     /// Source slave index.
     pub src: usize,
@@ -151,26 +164,10 @@ pub struct Link {
     pub dst: usize,
     /// Destination value reference.
     pub dst_vr: u32,
-    /// Variable name (same on both sides).
+    /// `<instance>.<variable>` of the source output (tolerances are chosen by its suffix).
     pub name: String,
-}
-
-/// Connect outputs to inputs of the same name.
-pub fn connect_by_name(slaves: &[Slave]) -> Vec<Link> {
-    let mut links = Vec::new();
-    for (d, ds) in slaves.iter().enumerate() {
-        for v in ds.vars.iter().filter(|v| v.causality == Causality::Input) {
-            for (s, ss) in slaves.iter().enumerate() {
-                if s == d {
-                    continue;
-                }
-                if let Some(o) = ss.var(&v.name).filter(|o| o.causality == Causality::Output) {
-                    links.push(Link { src: s, src_vr: o.vr, dst: d, dst_vr: v.vr, name: v.name.clone() });
-                }
-            }
-        }
-    }
-    links
+    /// `<instance>.<variable>` of the destination input.
+    pub dst_name: String,
 }
 
 /// Per-step statistics.
@@ -189,15 +186,22 @@ pub struct Master {
     links: Vec<Link>,
     /// Settings.
     pub coupling: Coupling,
-    // per destination slave: (vrs, link indices)
+    /// Per destination slave: (input vrs, link indices), in link order.
     into: Vec<(Vec<u32>, Vec<usize>)>,
-    // per source slave: (vrs read, link indices)
+    /// Per source slave: (output vrs read, link indices), in link order.
     from: Vec<(Vec<u32>, Vec<usize>)>,
-    values: Vec<f64>, // current value of every link (as last read from its source)
-    /// The last (up to three) converged values of slave 0's inputs, oldest first, in the order of
-    /// `into[0]` (the predictor's data).
+    /// Current value of every link (as last read from its source, converged).
+    values: Vec<f64>,
+    /// Value of every link in the current iterate of the strong scheme.
+    cur: Vec<f64>,
+    /// The back links (source at or after destination in the order): the strong scheme's unknowns
+    /// `u`, ordered by destination slave, then link order.
+    back: Vec<usize>,
+    /// Per link: its position in `back`, if it is a back link.
+    back_pos: Vec<Option<usize>>,
+    /// The last (up to three) converged values of `u`, oldest first (the predictor's data).
     history: Vec<Vec<f64>>,
-    // iteration work vectors (interface values into slave 0)
+    // iteration work vectors (over `back`)
     w_u: Vec<f64>,
     w_ut: Vec<f64>,
     w_r: Vec<f64>,
@@ -205,28 +209,33 @@ pub struct Master {
     iqn: Iqn,
     step_count: usize,
     last_omega: Option<f64>,
-    atol: Vec<f64>,
-    /// Tolerances of slave 0's inputs, in the order of `into[0]`.
-    atol0: Vec<f64>,
-    predictor: Predictor,
+    /// Tolerances of the back links, in the order of `back`.
+    atol_u: Vec<f64>,
     buf: Vec<f64>,
-    /// Slave 0's outputs for slave 1 in the current iterate (order of `from[0]` = `into[1]`).
-    w_01: Vec<f64>,
-    /// Current time.
+    watch: Watch,
+    t0: f64,
+    h: f64,
+    k: u64,
+    initialized: bool,
+    /// Current time, `t₀ + k·Δt`.
     pub time: f64,
 }
 
 impl Master {
-    /// Build from slaves and links.
+    /// Build from slaves (in stepping order) and links.
     pub fn new(slaves: Vec<Slave>, links: Vec<Link>, coupling: Coupling) -> Result<Self> {
         coupling.validate()?;
-        if slaves.len() != 2 && coupling.scheme == Scheme::Strong {
-            bail!("the strong scheme couples exactly two FMUs (got {})", slaves.len());
-        }
         let n = slaves.len();
         let mut into = vec![(Vec::new(), Vec::new()); n];
         let mut from = vec![(Vec::new(), Vec::new()); n];
         for (k, l) in links.iter().enumerate() {
+            if l.src == l.dst {
+                return Err(CosimError::SelfLink {
+                    context: "connections".into(),
+                    instance: slaves[l.src].name.clone(),
+                    variable: format!("{} → {}", l.name, l.dst_name),
+                });
+            }
             into[l.dst].0.push(l.dst_vr);
             into[l.dst].1.push(k);
             from[l.src].0.push(l.src_vr);
@@ -234,17 +243,29 @@ impl Master {
         }
         let atol: Vec<f64> = links.iter().map(|l| coupling.atol_for(&l.name)).collect();
         let nl = links.len();
-        let n0 = into.first().map(|x| x.1.len()).unwrap_or(0);
-        if coupling.scheme == Scheme::Strong {
-            // with two slaves every link out of one is a link into the other, in the same order:
-            // a slave's outputs pass to the other without reordering
-            if !(into[0].1 == from[1].1 && into[1].1 == from[0].1) {
-                bail!("the strong scheme needs every link to go from one FMU to the other (a link from an FMU to itself?)");
-            }
+        let back: Vec<usize> = into.iter().flat_map(|(_, idx)| idx.iter().copied().filter(|&li| links[li].src >= links[li].dst)).collect();
+        let mut back_pos = vec![None; nl];
+        for (k, &li) in back.iter().enumerate() {
+            back_pos[li] = Some(k);
         }
-        let predictor = coupling.predictor_kind();
-        let atol0 = into.first().map(|x| x.1.iter().map(|&li| atol[li]).collect()).unwrap_or_default();
-        let n01 = from.first().map(|x| x.1.len()).unwrap_or(0);
+        let atol_u: Vec<f64> = back.iter().map(|&li| atol[li]).collect();
+        let nu = back.len();
+        // divergence groups: (source instance, field)
+        let mut keys: Vec<(usize, String)> = Vec::new();
+        let group_of = links
+            .iter()
+            .map(|l| {
+                let var = l.name.split_once('.').map(|x| x.1).unwrap_or(&l.name);
+                let key = (l.src, Watch::field(var).to_string());
+                match keys.iter().position(|k| *k == key) {
+                    Some(g) => g,
+                    None => {
+                        keys.push(key);
+                        keys.len() - 1
+                    }
+                }
+            })
+            .collect();
         Ok(Self {
             slaves,
             links,
@@ -252,21 +273,36 @@ impl Master {
             into,
             from,
             values: vec![0.0; nl],
+            cur: vec![0.0; nl],
+            back,
+            back_pos,
             history: vec![],
-            w_u: vec![0.0; n0],
-            w_ut: vec![0.0; n0],
-            w_r: vec![0.0; n0],
-            w_pr: vec![0.0; n0],
+            w_u: vec![0.0; nu],
+            w_ut: vec![0.0; nu],
+            w_r: vec![0.0; nu],
+            w_pr: vec![0.0; nu],
             iqn: Iqn::default(),
             step_count: 0,
             last_omega: None,
-            atol,
-            atol0,
-            predictor,
+            atol_u,
             buf: vec![],
-            w_01: vec![0.0; n01],
+            watch: Watch::new(group_of, &atol),
+            t0: 0.0,
+            h: 0.0,
+            k: 0,
+            initialized: false,
             time: 0.0,
         })
+    }
+
+    /// The links, in the order given.
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+
+    /// Steps made since the start.
+    pub fn steps(&self) -> u64 {
+        self.k
     }
 
     fn read(&mut self, s: usize) -> Result<()> {
@@ -289,25 +325,31 @@ impl Master {
         r
     }
 
-    /// Initialise: parameters, initialization mode, initial exchange, exit.
-    pub fn initialize(&mut self, t0: f64, params: &[Vec<(u32, f64)>]) -> Result<()> {
-        self.time = t0;
+    /// Initialise: parameters, initialization mode, initial exchange, exit. Communication points
+    /// are then `t₀ + k·h`.
+    pub fn initialize(&mut self, t0: f64, h: f64, params: &[Vec<(u32, f64)>]) -> Result<()> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(CosimError::invalid("time.step", h, "must be > 0"));
+        }
+        (self.t0, self.h, self.k, self.time) = (t0, h, 0, t0);
         for (s, p) in self.slaves.iter_mut().zip(params) {
             s.setup(t0, p)?;
         }
         // Initial exchange in initialization mode, iterated to a fixed point: the start-time outputs
         // can depend on the other side's (e.g. the rail acceleration under a train standing on the
         // bridge depends on the wheel forces, which depend on it through the wheel inertia).
+        let atol: Vec<f64> = self.links.iter().map(|l| self.coupling.atol_for(&l.name)).collect();
         let mut prev = vec![f64::NAN; self.values.len()];
+        let passes = self.coupling.max_iterations.max(2);
         let mut converged = false;
-        for _ in 0..self.coupling.max_iterations.max(2) {
+        for _ in 0..passes {
             for s in (0..self.slaves.len()).rev() {
                 self.read(s)?;
             }
             for d in 0..self.slaves.len() {
                 self.write(d)?;
             }
-            let done = self.values.iter().zip(&prev).zip(&self.atol).all(|((v, p), a)| (v - p).abs() <= a + self.coupling.rtol * v.abs());
+            let done = self.values.iter().zip(&prev).zip(&atol).all(|((v, p), a)| (v - p).abs() <= a + self.coupling.rtol * v.abs());
             prev.copy_from_slice(&self.values);
             if done {
                 converged = true;
@@ -315,7 +357,7 @@ impl Master {
             }
         }
         if !converged {
-            bail!("the initial exchange in initialization mode did not converge in {} passes", self.coupling.max_iterations.max(2));
+            return Err(CosimError::InitNotConverged { passes });
         }
         for s in self.slaves.iter_mut() {
             s.exit_init()?;
@@ -324,12 +366,19 @@ impl Master {
             self.read(s)?;
         }
         self.push_history();
+        self.watch.observe(&self.values);
+        self.initialized = true;
         Ok(())
     }
 
-    /// One macro step.
-    pub fn step(&mut self, h: f64) -> Result<StepStats> {
+    /// One macro step, t_k → t_{k+1} = t₀ + (k+1)·h.
+    pub fn step(&mut self) -> Result<StepStats> {
+        if !self.initialized {
+            return Err(CosimError::NotInitialized);
+        }
         let t = self.time;
+        let t1 = self.t0 + (self.k + 1) as f64 * self.h;
+        let h = t1 - t;
         let st = match self.coupling.scheme {
             Scheme::WeakJacobi => {
                 for d in 0..self.slaves.len() {
@@ -338,12 +387,14 @@ impl Master {
                 for s in 0..self.slaves.len() {
                     self.slaves[s].step(t, h, true)?;
                 }
+                self.time = t1;
                 for s in 0..self.slaves.len() {
                     self.read(s)?;
                 }
                 StepStats { iterations: 1, residual: 0.0 }
             }
             Scheme::WeakGaussSeidel => {
+                self.time = t1;
                 for s in 0..self.slaves.len() {
                     self.write(s)?;
                     self.slaves[s].step(t, h, true)?;
@@ -351,37 +402,49 @@ impl Master {
                 }
                 StepStats { iterations: 1, residual: 0.0 }
             }
-            Scheme::Strong => self.strong_step(t, h)?,
+            Scheme::Strong => {
+                let st = self.strong_step(t, h)?;
+                self.push_history();
+                st
+            }
         };
-        self.time = t + h;
-        if self.coupling.scheme == Scheme::Strong {
-            self.push_history();
+        self.time = t1;
+        self.k += 1;
+        if let Some(d) = self.watch.observe(&self.values) {
+            let l = &self.links[d.link];
+            let advice = match self.coupling.scheme {
+                Scheme::Strong => "a slave or the coupled system is unstable at this step size: try a smaller time.step".to_string(),
+                _ => format!(
+                    "{} coupling is unstable here: use coupling.scheme = \"strong\" or a smaller time.step (now {} s)",
+                    if self.coupling.scheme == Scheme::WeakJacobi { "weak Jacobi" } else { "weak Gauss–Seidel" },
+                    self.h
+                ),
+            };
+            return Err(CosimError::Diverged {
+                t: t1,
+                variable: l.name.clone(),
+                from: d.from,
+                to: d.to,
+                since: self.t0 + d.since_step as f64 * self.h,
+                steps_per_decade: d.steps_per_decade as f64,
+                advice,
+            });
         }
         Ok(st)
     }
 
-    /// Append slave 0's current inputs (from `values`) to the predictor's history.
+    /// Append the current `u` (the back links' values) to the predictor's history.
     fn push_history(&mut self) {
-        let mut h = if self.history.len() < 3 { vec![0.0; self.into[0].1.len()] } else { self.history.remove(0) };
-        for (x, &li) in h.iter_mut().zip(&self.into[0].1) {
+        let mut h = if self.history.len() < 3 { vec![0.0; self.back.len()] } else { self.history.remove(0) };
+        for (x, &li) in h.iter_mut().zip(&self.back) {
             *x = self.values[li];
         }
         self.history.push(h);
     }
 
-    fn strong_step(&mut self, t: f64, h: f64) -> Result<StepStats> {
-        if self.history.is_empty() {
-            bail!("Master::step before Master::initialize");
-        }
-        for s in self.slaves.iter_mut() {
-            s.save()?;
-        }
-        let n0 = self.into[0].1.len();
-        let (mut u, mut ut, mut r, mut pr) =
-            (std::mem::take(&mut self.w_u), std::mem::take(&mut self.w_ut), std::mem::take(&mut self.w_r), std::mem::take(&mut self.w_pr));
-        // predictor
+    fn predict(&self, u: &mut [f64]) {
         let (hs, n) = (&self.history, self.history.len());
-        let order = match self.predictor {
+        let order = match self.coupling.predictor {
             Predictor::Quadratic => n.min(3),
             Predictor::Extrapolate => n.min(2),
             Predictor::Hold => 1,
@@ -399,6 +462,16 @@ impl Master {
             }
             _ => u.copy_from_slice(&hs[n - 1]),
         }
+    }
+
+    fn strong_step(&mut self, t: f64, h: f64) -> Result<StepStats> {
+        for s in self.slaves.iter_mut() {
+            s.save()?;
+        }
+        let n0 = self.back.len();
+        let (mut u, mut ut, mut r, mut pr) =
+            (std::mem::take(&mut self.w_u), std::mem::take(&mut self.w_ut), std::mem::take(&mut self.w_r), std::mem::take(&mut self.w_pr));
+        self.predict(&mut u);
         // Aitken: start from the factor the previous step ended with (the interface operator changes
         // slowly from step to step); the first step starts from `omega`
         let mut omega = if self.coupling.relaxation == Relaxation::Aitken {
@@ -411,14 +484,13 @@ impl Master {
         let step_id = self.step_count;
         // fixed scaling of this step for the least squares: the tolerance at the predicted values
         let scale: Vec<f64> = if self.coupling.relaxation == Relaxation::IqnIls {
-            (0..n0).map(|k| self.atol0[k] + self.coupling.rtol * u[k].abs()).collect()
+            (0..n0).map(|k| self.atol_u[k] + self.coupling.rtol * u[k].abs()).collect()
         } else {
             Vec::new()
         };
         let mut prev: Option<(Vec<f64>, Vec<f64>)> = None; // (r, ũ) of the previous iterate
         for it in 1..=self.coupling.max_iterations {
-            let res = self.iterate(it, t, h, &u, &mut ut, &mut r);
-            let res = match res {
+            let res = match self.iterate(it, t, h, &u, &mut ut, &mut r) {
                 Ok(x) => x,
                 Err(e) => {
                     out = Some(Err(e));
@@ -427,12 +499,7 @@ impl Master {
             };
             if res <= 1.0 {
                 // accept: the slaves hold the step computed with inputs u; the outputs read are ũ
-                for (k, &li) in self.from[0].1.iter().enumerate() {
-                    self.values[li] = self.w_01[k];
-                }
-                for (k, &li) in self.into[0].1.iter().enumerate() {
-                    self.values[li] = ut[k];
-                }
+                self.values.copy_from_slice(&self.cur);
                 if it > 2 {
                     self.last_omega = Some(omega.clamp(0.05, 1.5));
                 }
@@ -441,14 +508,15 @@ impl Master {
             }
             if it == self.coupling.max_iterations {
                 let worst = r.iter().position(|x| x.abs() == res).unwrap_or(0);
-                let li = self.into[0].1[worst];
-                out = Some(Err(anyhow::anyhow!(
-                    "strong coupling did not converge at t = {:.6} s: after iteration {it} the residual is {res:.3e} × tolerance on '{}' ({} vs {})",
-                    t + h,
-                    self.links[li].name,
-                    ut[worst],
-                    u[worst]
-                )));
+                let li = self.back[worst];
+                out = Some(Err(CosimError::NotConverged {
+                    t: t + h,
+                    iteration: it,
+                    residual: res,
+                    variable: self.links[li].name.clone(),
+                    value: ut[worst],
+                    previous: u[worst],
+                }));
                 break;
             }
             if self.coupling.relaxation == Relaxation::IqnIls {
@@ -489,27 +557,40 @@ impl Master {
             std::mem::swap(&mut r, &mut pr);
         }
         (self.w_u, self.w_ut, self.w_r, self.w_pr) = (u, ut, r, pr);
-        out.expect("the loop always sets a result")
+        out.unwrap_or(Err(CosimError::NotInitialized))
     }
 
-    /// One Gauss–Seidel pass with inputs `u` into slave 0: fills ũ and the normalised residual,
-    /// returns max |residual|. The values pass between the slaves
-    /// directly (`w_01`, `ut`); `values` is updated when the step is accepted.
+    /// One block Gauss–Seidel pass with the back links at `u`: steps every slave in order with the
+    /// newest values of its inputs, fills ũ (the back links' new values) and the normalised
+    /// residual, returns max |residual|. `values` is updated when the step is accepted.
     fn iterate(&mut self, it: usize, t: f64, h: f64, u: &[f64], ut: &mut [f64], r: &mut [f64]) -> Result<f64> {
         if it > 1 {
             for s in self.slaves.iter_mut() {
                 s.restore()?;
             }
         }
-        self.slaves[0].set(&self.into[0].0, u)?;
-        self.slaves[0].step(t, h, false)?;
-        self.slaves[0].get(&self.from[0].0, &mut self.w_01, t + h)?;
-        self.slaves[1].set(&self.into[1].0, &self.w_01)?;
-        self.slaves[1].step(t, h, false)?;
-        self.slaves[1].get(&self.from[1].0, ut, t + h)?;
+        let mut buf = std::mem::take(&mut self.buf);
+        for s in 0..self.slaves.len() {
+            buf.clear();
+            buf.extend(self.into[s].1.iter().map(|&li| match self.back_pos[li] {
+                Some(k) => u[k],
+                None => self.cur[li],
+            }));
+            self.slaves[s].set(&self.into[s].0, &buf)?;
+            self.slaves[s].step(t, h, false)?;
+            buf.resize(self.from[s].0.len(), 0.0);
+            self.slaves[s].get(&self.from[s].0, &mut buf, t + h)?;
+            for (k, &li) in self.from[s].1.iter().enumerate() {
+                self.cur[li] = buf[k];
+            }
+        }
+        self.buf = buf;
+        for (x, &li) in ut.iter_mut().zip(&self.back) {
+            *x = self.cur[li];
+        }
         // branch-free (vectorises); a zero tolerance with a zero difference gives 0/0, sorted out below
         let rtol = self.coupling.rtol;
-        for (((rk, &a), &b), &tol) in r.iter_mut().zip(ut.iter()).zip(u).zip(&self.atol0) {
+        for (((rk, &a), &b), &tol) in r.iter_mut().zip(ut.iter()).zip(u).zip(&self.atol_u) {
             *rk = (a - b) / (tol + rtol * a.abs());
         }
         let (mut res, finite) = max_abs_and_finite(r);
@@ -518,16 +599,13 @@ impl Master {
                 if r[k].is_finite() {
                     continue;
                 }
-                let li = self.into[0].1[k];
+                let name = self.links[self.back[k]].name.clone();
                 if ut[k] == u[k] {
                     r[k] = 0.0;
-                } else if self.atol0[k] + rtol * ut[k].abs() == 0.0 {
-                    bail!(
-                        "coupling tolerance is zero for '{}' (atol = 0 and rtol·|value| = 0): give coupling.atol or rtol",
-                        self.links[li].name
-                    );
+                } else if self.atol_u[k] + rtol * ut[k].abs() == 0.0 {
+                    return Err(CosimError::ZeroTolerance { variable: name });
                 } else {
-                    bail!("interface residual is not finite at t = {} s, iteration {it} ('{}')", t + h, self.links[li].name);
+                    return Err(CosimError::NonFiniteResidual { t: t + h, iteration: it, variable: name });
                 }
             }
             res = r.iter().fold(0.0f64, |m, x| m.max(x.abs()));

@@ -1,9 +1,9 @@
 //! Running a scenario and writing its outputs.
+use crate::error::{CosimError, Result};
 use crate::fmu::Slave;
-use crate::master::{connect_by_name, Master, Scheme};
+use crate::master::{Master, Scheme};
 use crate::plot::{svg, Series};
-use crate::scenario::Scenario;
-use anyhow::{anyhow, bail, Context, Result};
+use crate::scenario::{steps_for, Scenario};
 use fmi::fmi2::schema::Causality;
 use std::io::Write;
 use std::path::Path;
@@ -60,24 +60,21 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
     for (f, s) in sc.fmu.iter().zip(&slaves) {
         let mut p = Vec::new();
         for (k, v) in &f.parameters {
-            let var = s.var(k).ok_or_else(|| {
-                anyhow!(
-                    "fmu '{}': no variable '{k}' (parameters: {})",
+            let var = s.var(k).filter(|v| v.causality == Causality::Parameter).ok_or_else(|| CosimError::UnknownVariable {
+                context: format!(
+                    "fmu '{}' parameters (it has: {})",
                     f.name,
                     s.vars.iter().filter(|v| v.causality == Causality::Parameter).map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ")
-                )
+                ),
+                instance: f.name.clone(),
+                variable: k.clone(),
+                wanted: "parameter",
             })?;
-            if var.causality != Causality::Parameter {
-                bail!("fmu '{}': '{k}' is not a parameter", f.name);
-            }
             p.push((var.vr, *v));
         }
         params.push(p);
     }
-    let links = connect_by_name(&slaves);
-    if links.is_empty() {
-        bail!("no connections: no output of one FMU has the name of an input of another");
-    }
+    let links = crate::connect::links(sc, &slaves)?;
     // recorded variables
     let names: Vec<String> = if sc.record.variables.is_empty() {
         let mut v = Vec::new();
@@ -94,9 +91,19 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
     };
     let mut rec: Vec<(usize, u32)> = Vec::new();
     for n in &names {
-        let (inst, var) = n.split_once('.').ok_or_else(|| anyhow!("record variable '{n}' must be <instance>.<variable>"))?;
-        let si = slaves.iter().position(|s| s.name == inst).ok_or_else(|| anyhow!("record variable '{n}': no FMU instance '{inst}'"))?;
-        let v = slaves[si].var(var).ok_or_else(|| anyhow!("record variable '{n}': FMU '{inst}' has no variable '{var}'"))?;
+        let context = format!("record.variables \"{n}\"");
+        let (inst, var) = n.split_once('.').ok_or_else(|| CosimError::invalid("record.variables", n, "must be <instance>.<variable>"))?;
+        let si = slaves.iter().position(|s| s.name == inst).ok_or_else(|| CosimError::UnknownInstance {
+            context: context.clone(),
+            instance: inst.into(),
+            known: slaves.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", "),
+        })?;
+        let v = slaves[si].var(var).ok_or_else(|| CosimError::UnknownVariable {
+            context,
+            instance: inst.into(),
+            variable: var.into(),
+            wanted: "variable",
+        })?;
         rec.push((si, v.vr));
     }
     // end condition
@@ -112,7 +119,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
         })
         .collect();
     let mut m = Master::new(slaves, links, sc.coupling.clone())?;
-    m.initialize(sc.time.start, &params)?;
+    m.initialize(sc.time.start, sc.time.step, &params)?;
     let x_end = match (sc.time.end, track_end) {
         (Some(_), _) => None,
         (None, Some((i, vr))) => {
@@ -120,10 +127,16 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
             m.get(i, &[vr], &mut v)?;
             Some(v[0])
         }
-        (None, None) => bail!("time.end is not given and no FMU exposes track.x_end to detect when the train has left"),
+        (None, None) => {
+            return Err(CosimError::invalid(
+                "time.end",
+                "(none)",
+                "is needed: no FMU exposes track.x_end to detect when the train has left",
+            ))
+        }
     };
     if x_end.is_some() && contact_x.is_empty() {
-        bail!("time.end is not given and no FMU has contact[i].x outputs");
+        return Err(CosimError::invalid("time.end", "(none)", "is needed: no FMU has contact[i].x outputs"));
     }
     let h = sc.time.step;
     let mut columns = vec!["time".to_string()];
@@ -142,15 +155,16 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
         Ok(())
     };
     sample(&mut m, &mut rows)?;
-    let t_max = sc.time.end.unwrap_or(sc.time.start + 7200.0);
-    let mut clear_at: Option<f64> = None;
-    let est_steps = sc.time.end.map(|e| ((e - sc.time.start) / h).ceil() as u64).unwrap_or(0);
+    const T_MAX: f64 = 7200.0;
+    let max_steps = steps_for(T_MAX, h);
+    // step at which to stop: known from time.end, or set when the train is clear
+    let mut stop_at: Option<u64> = sc.steps_to_end();
+    let est_steps = stop_at.unwrap_or(0);
     let bar = if opt.progress {
         let b = if est_steps > 0 { indicatif::ProgressBar::new(est_steps) } else { indicatif::ProgressBar::new_spinner() };
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
+        if let Ok(style) = indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps {msg}") {
+            b.set_style(style);
+        }
         Some(b)
     } else {
         None
@@ -165,24 +179,17 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
         }
     }
     loop {
-        let t = m.time;
-        if let Some(e) = sc.time.end {
-            if t >= e - 1e-9 * h {
-                break;
-            }
-        } else if let Some(c) = clear_at {
-            if t >= c + sc.time.free_vibration - 1e-9 * h {
-                break;
-            }
+        if stop_at.is_some_and(|n| m.steps() >= n) {
+            break;
         }
-        if t > t_max {
-            bail!("the train has not left the bridge after {t_max} s; give time.end");
+        if m.steps() >= max_steps {
+            return Err(CosimError::NeverClear { t_max: T_MAX });
         }
-        let st = m.step(h).with_context(|| format!("at t = {:.6} s", t + h))?;
+        let st = m.step()?;
         iterations.push(st.iterations);
         residuals.push(st.residual);
         sample(&mut m, &mut rows)?;
-        if let (Some(xe), None) = (x_end, clear_at) {
+        if let (Some(xe), None) = (x_end, stop_at) {
             let mut all_past = true;
             for (s, vrs) in &contact_x_by_slave {
                 xs.resize(vrs.len(), 0.0);
@@ -193,7 +200,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
                 }
             }
             if all_past {
-                clear_at = Some(m.time);
+                stop_at = Some(m.steps() + steps_for(sc.time.free_vibration, h));
             }
         }
         if let Some(b) = &bar {
@@ -220,20 +227,21 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
     })
 }
 
-fn write_atomic(path: &Path, data: &[u8]) -> Result<()> {
+/// Write a file atomically: to `<path>.part`, then rename.
+pub fn write_atomic(path: &Path, data: &[u8]) -> Result<()> {
     let tmp = path.with_extension("part");
+    let io = |e| CosimError::io(&tmp, e);
     {
-        let mut f = std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        f.write_all(data)?;
-        f.sync_all()?;
+        let mut f = std::fs::File::create(&tmp).map_err(io)?;
+        f.write_all(data).map_err(io)?;
+        f.sync_all().map_err(io)?;
     }
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
-    Ok(())
+    std::fs::rename(&tmp, path).map_err(|e| CosimError::io(path, e))
 }
 
 /// Write timeseries.csv, summary.json and plots into `dir`.
 pub fn write_outputs(dir: &Path, sc: &Scenario, r: &RunResult) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|e| CosimError::io(dir, e))?;
     let mut csv = String::new();
     csv.push_str(&r.columns.join(","));
     csv.push_str(",master.iterations,master.residual\n");
@@ -262,7 +270,8 @@ pub fn write_outputs(dir: &Path, sc: &Scenario, r: &RunResult) -> Result<()> {
         "residual": {"max": r.residuals.iter().copied().fold(0.0, f64::max), "note": "max over steps of max_i |ũ_i − u_i| / (atol_i + rtol·|ũ_i|); ≤ 1 means converged"},
         "extremes": extremes,
     });
-    write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| CosimError::io(dir.join("summary.json"), e.into()))?;
+    write_atomic(&dir.join("summary.json"), text.as_bytes())?;
     let t: Vec<f64> = r.rows.iter().map(|row| row[0]).collect();
     for (k, name) in r.columns.iter().enumerate().skip(1) {
         let y: Vec<f64> = r.rows.iter().map(|row| row[k]).collect();

@@ -17,11 +17,15 @@
 //! [coupling]                      # see master::Coupling
 //! scheme = "strong"               # strong | weak-jacobi | weak-gauss-seidel
 //!
+//! [[connection]]                # optional: explicit links (see docs/scenario.md)
+//! from = "train.contact[1..48]"  # a channel block: every field, each way by causality
+//! to = "bridge.contact[49..96]"
+//!
 //! [record]
 //! variables = ["bridge.midspan.w", "bridge.midspan.a", "train.contact[1].Fz", "train.car[1].a"]
 //! ```
+use crate::error::{CosimError, Result};
 use crate::master::Coupling;
-use anyhow::{anyhow, bail, Result};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -37,6 +41,32 @@ pub struct FmuEntry {
     /// Parameter values by variable name.
     #[serde(default)]
     pub parameters: BTreeMap<String, f64>,
+    /// Connect this FMU's inputs and outputs to those of the same name of the others (default);
+    /// `false`: only the explicit `[[connection]]` entries.
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub connect_by_name: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
+}
+
+/// An explicit connection. Each side is `<instance>.<variable>`; a variable may carry one channel
+/// range `name[a..b]rest` (inclusive, both sides of equal length). With a field after the range
+/// (`train.contact[1..48].Fz`), or without a range, `from` is an output and `to` an input. A bare
+/// channel block (`train.contact[1..48]` ↔ `bridge.contact[49..96]`) connects every field the two
+/// sides share, each in the direction of its causality (output → input).
+#[derive(Debug, Clone, Deserialize, serde::Serialize, PartialEq, Eq)]
+#[serde(deny_unknown_fields)]
+pub struct Connection {
+    /// Source side.
+    pub from: String,
+    /// Destination side.
+    pub to: String,
 }
 
 /// Time settings.
@@ -79,6 +109,9 @@ pub struct Scenario {
     /// Coupling.
     #[serde(default)]
     pub coupling: Coupling,
+    /// Explicit connections (besides those made by name).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub connection: Vec<Connection>,
     /// Recording.
     #[serde(default)]
     pub record: Record,
@@ -90,58 +123,79 @@ impl Scenario {
     pub fn bridge_and_train(bridge: &Path, train: &Path, train_parameters: BTreeMap<String, f64>, time: Time) -> Self {
         Scenario {
             fmu: vec![
-                FmuEntry { name: "bridge".into(), path: bridge.into(), parameters: Default::default() },
-                FmuEntry { name: "train".into(), path: train.into(), parameters: train_parameters },
+                FmuEntry { name: "bridge".into(), path: bridge.into(), parameters: Default::default(), connect_by_name: true },
+                FmuEntry { name: "train".into(), path: train.into(), parameters: train_parameters, connect_by_name: true },
             ],
             time,
             coupling: Default::default(),
+            connection: Vec::new(),
             record: Default::default(),
         }
     }
 
     /// Read and validate; FMU paths become relative to the file.
     pub fn from_file(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-        let mut s: Scenario = toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        let text = std::fs::read_to_string(path).map_err(|e| CosimError::io(path, e))?;
+        let mut s: Scenario = toml::from_str(&text).map_err(|e| CosimError::ScenarioFile { path: path.into(), message: e.to_string() })?;
         let base = path.parent().unwrap_or(Path::new("."));
         for f in &mut s.fmu {
             if f.path.is_relative() {
                 f.path = base.join(&f.path);
             }
         }
-        s.validate().map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        s.validate().map_err(|e| CosimError::ScenarioFile { path: path.into(), message: e.to_string() })?;
         Ok(s)
     }
 
     /// Check values.
     pub fn validate(&self) -> Result<()> {
         if self.fmu.len() < 2 {
-            bail!("[[fmu]]: at least two FMUs are needed (got {})", self.fmu.len());
+            return Err(CosimError::invalid("[[fmu]]", self.fmu.len(), "at least two FMUs are needed"));
         }
         for (i, f) in self.fmu.iter().enumerate() {
             if f.name.is_empty() || f.name.contains('.') {
-                bail!("fmu[{i}].name = '{}' must be non-empty and contain no '.'", f.name);
+                return Err(CosimError::invalid(format!("fmu[{i}].name"), &f.name, "must be non-empty and contain no '.'"));
             }
             if self.fmu.iter().filter(|g| g.name == f.name).count() > 1 {
-                bail!("fmu[{i}].name = '{}' is not unique", f.name);
+                return Err(CosimError::invalid(format!("fmu[{i}].name"), &f.name, "is not unique (instance names must differ)"));
             }
             for (k, v) in &f.parameters {
                 if !v.is_finite() {
-                    bail!("fmu[{i}].parameters.{k} = {v} is not finite");
+                    return Err(CosimError::invalid(format!("fmu[{i}].parameters.{k}"), v, "is not finite"));
                 }
             }
         }
         if !(self.time.step.is_finite() && self.time.step > 0.0) {
-            bail!("time.step = {} must be > 0", self.time.step);
+            return Err(CosimError::invalid("time.step", self.time.step, "must be > 0"));
+        }
+        if !self.time.start.is_finite() {
+            return Err(CosimError::invalid("time.start", self.time.start, "must be finite"));
         }
         if let Some(e) = self.time.end {
             if !(e.is_finite() && e > self.time.start) {
-                bail!("time.end = {e} must be after time.start = {}", self.time.start);
+                return Err(CosimError::invalid("time.end", e, format!("must be after time.start = {}", self.time.start)));
             }
         }
         if !(self.time.free_vibration.is_finite() && self.time.free_vibration >= 0.0) {
-            bail!("time.free_vibration = {} must be >= 0", self.time.free_vibration);
+            return Err(CosimError::invalid("time.free_vibration", self.time.free_vibration, "must be >= 0"));
         }
         self.coupling.validate()
+    }
+
+    /// Number of steps to `time.end` on the grid `t_k = start + k·step` (the end counts as reached
+    /// within 1e-9 of a step, so `end = 14.657, step = 0.001` makes 14 657 steps).
+    pub fn steps_to_end(&self) -> Option<u64> {
+        self.time.end.map(|e| steps_for(e - self.time.start, self.time.step))
+    }
+}
+
+/// Steps of size `h` to cover `span`: the span is reached within 1e-9 of a step.
+pub fn steps_for(span: f64, h: f64) -> u64 {
+    let x = span / h;
+    let r = x.round();
+    if (x - r).abs() <= 1e-9 * r.max(1.0) {
+        r.max(0.0) as u64
+    } else {
+        x.ceil().max(0.0) as u64
     }
 }

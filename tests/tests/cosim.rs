@@ -105,7 +105,7 @@ fn convergence_failure_names_time_iteration_residual_and_writes_no_csv() {
     vbi_tests::init_log();
     let tmp = tempfile::tempdir().unwrap();
     let (b, t) = vbi_tests::build(tmp.path(), "ec1-1", "3dof", 128);
-    let cpl = Coupling { max_iterations: 1, rtol: 1e-14, predictor: "hold".into(), ..Default::default() };
+    let cpl = Coupling { max_iterations: 1, rtol: 1e-14, predictor: vbi_harness::master::Predictor::Hold, ..Default::default() };
     let sc = scenario(&b, &t, 1e-3, 2.0, cpl, vec![]);
     let e = format!("{:#}", run(&sc, &RunOptions::default()).unwrap_err());
     assert!(e.contains("did not converge at t =") && e.contains("iteration 1") && e.contains("residual"), "{e}");

@@ -104,3 +104,69 @@ fn train_sub_steps_equal_interpolated_steps() {
     let e = check(coarse, fine, &ins, &outs, input, 1e5);
     assert!(e <= 1e-9, "sub-stepped train differs from interpolated steps by {e:.2e}");
 }
+
+/// Issue 8.2: importers that keep time as integers (libcosim) or take `h = t_{k+1} − t_k` pass
+/// `h = Δt·(1 ± 1e-13)`. Drive two instances with the same inputs on the grid t_k = k·Δt, one with
+/// the constant Δt, one with such a wobbling h (including steps a hair above `max_step`): every
+/// output agrees to 1e-9 of its peak (values below `floor` count as `floor`), i.e. the wobble is
+/// not a new step size and is not split into two sub-steps. (The reused integrator's step differs
+/// by δ ≈ 1e-13: the phase drifts by δ·ω·t ≈ 1e-13·1400·0.4 ≈ 6e-11 in the highest mode.)
+fn wobble<M: Model>(mut a: M, mut b: M, ins: &[u32], outs: &[u32], input: impl Fn(f64) -> Vec<f64>, floor: f64) -> f64 {
+    const DT: f64 = 1e-3;
+    for m in [&mut a, &mut b] {
+        set(m, ins, &input(0.0));
+        m.exit_initialization_mode(0.0).unwrap();
+    }
+    let (mut diff, mut peak) = (vec![0.0f64; outs.len()], vec![0.0f64; outs.len()]);
+    let mut t_b = 0.0;
+    for k in 0..400 {
+        let t = k as f64 * DT;
+        let h_b = DT * (1.0 + [1e-13, -1e-13, 3e-13, 0.0][k % 4]);
+        for m in [&mut a, &mut b] {
+            set(m, ins, &input(t + DT));
+        }
+        a.do_step(t, DT).unwrap();
+        b.do_step(t_b, h_b).unwrap();
+        t_b += h_b;
+        for (j, (x, y)) in get(&mut a, outs).iter().zip(&get(&mut b, outs)).enumerate() {
+            diff[j] = diff[j].max((x - y).abs());
+            peak[j] = peak[j].max(x.abs());
+        }
+    }
+    diff.iter().zip(&peak).map(|(d, p)| d / p.max(floor)).fold(0.0, f64::max)
+}
+
+#[test]
+fn issue_8_wobbling_step_sizes_give_the_constant_step_outputs() {
+    let modal = vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap();
+    let n = 8;
+    let mk = || BridgeModel::new(modal.clone(), "b", n, 1e-3).unwrap();
+    let names = |f: &str| (1..=n).map(|i| format!("contact[{i}].{f}")).collect::<Vec<_>>();
+    let (a, b) = (mk(), mk());
+    let ins = vrs(&a, &[names("x"), names("Fz")].concat());
+    let outs = vrs(&a, &[names("z"), names("az"), vec!["midspan.w".into()]].concat());
+    let input = |t: f64| -> Vec<f64> {
+        let x = (0..n).map(|i| 30.0 * t - 2.5 * i as f64 + 1.0);
+        let f = (0..n).map(|i| 2e5 * (1.0 + 0.1 * (40.0 * t + i as f64).sin()));
+        x.chain(f).collect()
+    };
+    let e = wobble(a, b, &ins, &outs, input, 1e-3);
+    assert!(e <= 1e-9, "bridge: wobbling h changes the outputs by {e:.2e}");
+
+    let t = vbi_core::train::Train::catalogue("ec1-5").unwrap();
+    let mk = || TrainModel::new(&t, "t", "3dof", 1.0, 1e-3).unwrap();
+    let na = t.axles.len();
+    let names = |f: &str| (1..=na).map(|i| format!("contact[{i}].{f}")).collect::<Vec<_>>();
+    let (a, b) = (mk(), mk());
+    let ins = vrs(&a, &[names("z"), names("vz"), names("az")].concat());
+    let outs = vrs(&a, &[names("Fz"), vec!["car[1].z".into(), "car[1].a".into()]].concat());
+    let input = |t: f64| -> Vec<f64> {
+        let ph = |i: usize| 25.0 * t + 0.3 * i as f64;
+        let z = (0..na).map(|i| 2e-3 * ph(i).sin());
+        let vz = (0..na).map(|i| 2e-3 * 25.0 * ph(i).cos());
+        let az = (0..na).map(|i| -2e-3 * 625.0 * ph(i).sin());
+        z.chain(vz).chain(az).collect()
+    };
+    let e = wobble(a, b, &ins, &outs, input, 1e5);
+    assert!(e <= 1e-9, "train: wobbling h changes the outputs by {e:.2e}");
+}

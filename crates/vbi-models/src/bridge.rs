@@ -17,6 +17,7 @@
 use crate::config::{self, Config};
 use crate::contact::{add_field, AZ, FZ, VZ, X, Z};
 use crate::last::LastInputs;
+use crate::substep::{substeps, Integrators, MAX_SUBSTEPS};
 use fmi_export::{Causality, Model, ModelDescription, StateReader, StateWriter};
 use vbi_core::modal::ModalModel;
 use vbi_core::newmark::{ModalNewmark, NewmarkParams};
@@ -27,7 +28,6 @@ pub const DEFAULT_CHANNELS: usize = 128;
 pub const X_OFF: f64 = -1.0e4;
 const STATE_VERSION: u32 = 4;
 /// Sub-steps allowed in one communication step.
-const MAX_SUBSTEPS: f64 = 1e6;
 
 /// The bridge model.
 ///
@@ -55,7 +55,7 @@ pub struct BridgeModel {
     dirty: bool,
     /// Initialization mode has been left (outputs then come from the last step's inputs).
     initialized: bool,
-    integ: Option<ModalNewmark>,
+    integ: Integrators<ModalNewmark>,
     phi: Vec<f64>,
     force: Vec<f64>,
     /// φ(xᵢ) of every channel at `cache_x[i]` (n_ch × n_modes), `on_track[i]` whether xᵢ is on it.
@@ -150,7 +150,7 @@ impl BridgeModel {
             last: LastInputs::new(field0[X]..field0[FZ] + n_ch),
             dirty: true,
             initialized: false,
-            integ: None,
+            integ: Integrators::default(),
             phi: vec![0.0; nm],
             force: vec![0.0; nm],
             cache: vec![0.0; nm * n_ch],
@@ -345,20 +345,19 @@ impl Model for BridgeModel {
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
         let max_step = self.v[self.vr_max_step];
-        let nf = ((h / max_step) * (1.0 - 1e-12)).ceil().max(1.0);
-        if nf > MAX_SUBSTEPS {
-            return Err(format!(
-                "h / max_step = {nf:.3e} sub-steps exceeds {MAX_SUBSTEPS:e}; increase max_step or reduce the communication step"
-            ));
-        }
-        let n = nf as usize;
-        let hs = h / n as f64;
-        if self.integ.as_ref().map(|g| (g.h - hs).abs() > 1e-15 * hs).unwrap_or(true) {
-            self.integ = Some(
-                ModalNewmark::new(self.modal.omega.clone(), self.modal.zeta.clone(), hs, NewmarkParams::default())
-                    .map_err(|e| e.to_string())?,
-            );
-        }
+        let (n, hs) = substeps(h, max_step).map_err(|nf| {
+            format!("h / max_step = {nf:.3e} sub-steps exceeds {MAX_SUBSTEPS:e}; increase max_step or reduce the communication step")
+        })?;
+        // taken out for the step (the sub-step loop borrows the model mutably), put back below
+        let mut cache = std::mem::take(&mut self.integ);
+        let (omega, zeta) = (&self.modal.omega, &self.modal.zeta);
+        let integ = match cache.get(hs, |hs| ModalNewmark::new(omega.clone(), zeta.clone(), hs, NewmarkParams::default())) {
+            Ok(g) => g,
+            Err(e) => {
+                self.integ = cache;
+                return Err(e.to_string());
+            }
+        };
         let (xr, fr) = (self.field(X), self.field(FZ));
         for s in 1..n {
             let r = s as f64 / n as f64;
@@ -370,12 +369,13 @@ impl Model for BridgeModel {
                 self.fs[i] = f_prev[i] + r * (f - f_prev[i]);
             }
             self.modal_force_substep();
-            self.integ.as_ref().expect("set above").step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
+            integ.step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
         }
         // the last sub-step ends at the inputs: shapes from the cache
         self.refresh_cache(false);
         self.modal_force_cached(false);
-        self.integ.as_ref().expect("set above").step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
+        integ.step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
+        self.integ = cache;
         self.last.step_done();
         self.compute_outputs();
         Ok(())
@@ -441,7 +441,7 @@ impl Model for BridgeModel {
     fn reset(&mut self) {
         self.initialized = false;
         self.dirty = true;
-        self.integ = None;
+        self.integ.clear();
         for v in [&mut self.q, &mut self.qd, &mut self.qdd] {
             v.iter_mut().for_each(|x| *x = 0.0);
         }

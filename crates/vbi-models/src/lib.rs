@@ -17,4 +17,5 @@ pub mod bridge;
 pub mod config;
 mod contact;
 mod last;
+pub mod substep;
 pub mod train;

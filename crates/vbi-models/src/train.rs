@@ -16,6 +16,7 @@
 use crate::config::{self, Config};
 use crate::contact::{add_field, AZ, FZ, VZ, X, Z};
 use crate::last::LastInputs;
+use crate::substep::{substeps, Integrators, MAX_SUBSTEPS};
 use fmi_export::{Causality, Model, ModelDescription, StateReader, StateWriter};
 use vbi_core::newmark::{Newmark, NewmarkParams, State};
 use vbi_core::train::Train;
@@ -23,7 +24,6 @@ use vbi_core::vehicle::{model_by_name, FlatCoupling, LinearVehicle, Suspensions}
 
 const STATE_VERSION: u32 = 4;
 /// Sub-steps allowed in one communication step.
-const MAX_SUBSTEPS: f64 = 1e6;
 
 /// The train model.
 ///
@@ -49,7 +49,7 @@ pub struct TrainModel {
     /// Rail inputs (z, vz, az) of the last completed step (the outputs refer to them).
     last: LastInputs,
     st: State,
-    integ: Option<Newmark>,
+    integ: Integrators<Newmark>,
     /// Outputs must be recomputed before they are read.
     dirty: bool,
     /// Initialization mode has been left (outputs then come from the last step's inputs).
@@ -133,7 +133,7 @@ impl TrainModel {
             cars,
             last: LastInputs::new(field0[Z]..field0[AZ] + na),
             st: State::zeros(n),
-            integ: None,
+            integ: Integrators::default(),
             dirty: true,
             initialized: false,
             p: vec![0.0; n],
@@ -258,20 +258,21 @@ impl Model for TrainModel {
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         let n = self.veh.n_dof();
-        let nf = ((h / self.max_step) * (1.0 - 1e-12)).ceil().max(1.0);
-        if nf > MAX_SUBSTEPS {
-            return Err(format!("h / max_step = {nf:.3e} sub-steps exceeds {MAX_SUBSTEPS:e}"));
-        }
-        let ns = nf as usize;
-        let hs = h / ns as f64;
+        let (ns, hs) = substeps(h, self.max_step).map_err(|nf| {
+            format!("h / max_step = {nf:.3e} sub-steps exceeds {MAX_SUBSTEPS:e}; increase max_step or reduce the communication step")
+        })?;
         let (zr, vr) = (self.field(Z), self.field(VZ));
         if n > 0 {
-            if self.integ.as_ref().map(|g| (g.h - hs).abs() > 1e-15 * hs).unwrap_or(true) {
-                self.integ = Some(
-                    Newmark::new(self.veh.m.clone(), self.veh.c.clone(), self.veh.k.clone(), hs, NewmarkParams::default())
-                        .map_err(|e| e.to_string())?,
-                );
-            }
+            let veh = &self.veh;
+            let mut cache = std::mem::take(&mut self.integ);
+            let built = cache.get(hs, |hs| Newmark::new(veh.m.clone(), veh.c.clone(), veh.k.clone(), hs, NewmarkParams::default()));
+            let integ = match built {
+                Ok(g) => g,
+                Err(e) => {
+                    self.integ = cache;
+                    return Err(e.to_string());
+                }
+            };
             for s in 1..=ns {
                 if s == ns {
                     self.flat.rhs(&self.v[zr.clone()], &self.v[vr.clone()], &mut self.p);
@@ -287,8 +288,9 @@ impl Model for TrainModel {
                     }
                     self.flat.rhs(&self.zs, &self.vs, &mut self.p);
                 }
-                self.integ.as_mut().expect("set above").step(&mut self.st, &self.p);
+                integ.step(&mut self.st, &self.p);
             }
+            self.integ = cache;
         }
         self.last.step_done();
         self.time = t + h;
@@ -354,7 +356,7 @@ impl Model for TrainModel {
         }
         self.last.restore(&mut r2)?;
         if ms != self.max_step {
-            self.integ = None;
+            self.integ.clear();
         }
         self.v[self.vr_speed as usize] = speed;
         self.v[self.vr_x0 as usize] = x0;
