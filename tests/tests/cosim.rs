@@ -1,11 +1,11 @@
 //! The master over real FMUs against the core's monolithic solver (same modes, same dt).
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use vbi_core::modal::ModalModel;
 use vbi_core::solve::{monolithic, Crossing, ModalBridge};
 use vbi_core::vehicle::{model_by_name, Suspensions};
 use vbi_harness::master::{Coupling, Scheme};
 use vbi_harness::run::{run, RunOptions, RunResult};
-use vbi_harness::scenario::{Record, Scenario, Time};
+use vbi_harness::scenario::{Connection, FmuEntry, Record, Scenario, Time};
 
 const L: f64 = 59.4;
 
@@ -173,4 +173,146 @@ fn default_scenario_runs_end_to_end_and_writes_its_outputs() {
         std::process::Command::new(vbi_tests::vbi_exe()).arg("run").arg(out.join("scenario.toml")).arg("-o").arg(&again).output().unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(std::fs::read_to_string(again.join("timeseries.csv")).unwrap(), csv);
+}
+
+/// EC1 type 1 split at a vehicle boundary into two train FMUs (front and rear half; a train FMU's
+/// x0 is its first axle, so the rear half starts at x0 = −(the distance from the front half's first
+/// axle to its own)).
+fn halves(dir: &Path) -> (PathBuf, PathBuf, PathBuf, usize, usize) {
+    use vbi_core::train::{Axle, Train};
+    let tr = Train::catalogue("ec1-1").unwrap();
+    let split = tr.vehicles.len() / 2;
+    let half = |vs: std::ops::Range<usize>| Train {
+        name: format!("ec1-1 vehicles {}..{}", vs.start + 1, vs.end),
+        axles: tr.axles.iter().filter(|a| vs.contains(&a.vehicle)).map(|a| Axle { vehicle: a.vehicle - vs.start, ..*a }).collect(),
+        vehicles: tr.vehicles[vs.clone()].to_vec(),
+        ..tr.clone()
+    };
+    let (a, b) = (half(0..split), half(split..tr.vehicles.len()));
+    let (pa, pb) = (dir.join("front.fmu"), dir.join("rear.fmu"));
+    vbi_pack::vehicle_fmu(&pa, &a, "ec1_1_front", "3dof", 1.0, 1e-3).unwrap();
+    vbi_pack::vehicle_fmu(&pb, &b, "ec1_1_rear", "3dof", 1.0, 1e-3).unwrap();
+    let bridge = dir.join("bridge.fmu");
+    vbi_pack::bridge_fmu(&bridge, &vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap(), "pontelagoscuro_2d", 128, 1e-3).unwrap();
+    (bridge, pa, pb, a.axles.len(), b.axles.len())
+}
+
+fn three(bridge: &Path, front: &Path, rear: &Path, na: usize, nb: usize, end: f64) -> Scenario {
+    let entry = |name: &str, path: &Path, by_name: bool, x0: Option<f64>| FmuEntry {
+        name: name.into(),
+        path: path.into(),
+        parameters: x0.map(|x| ("x0".to_string(), x)).into_iter().collect(),
+        connect_by_name: by_name,
+    };
+    let axles = vbi_core::train::Train::catalogue("ec1-1").unwrap().axles;
+    let rear_x0 = -(axles[na].offset - axles[0].offset);
+    Scenario {
+        fmu: vec![entry("bridge", bridge, true, None), entry("front", front, true, None), entry("rear", rear, false, Some(rear_x0))],
+        time: Time { start: 0.0, step: 1e-3, end: Some(end), free_vibration: 0.0 },
+        coupling: Coupling::default(),
+        connection: vec![Connection { from: format!("rear.contact[1..{nb}]"), to: format!("bridge.contact[{}..{}]", na + 1, na + nb) }],
+        record: Record { variables: vec!["bridge.midspan.w".into(), "front.contact[1].Fz".into(), "rear.contact[1].Fz".into()] },
+    }
+}
+
+#[test]
+fn issue_8_bridge_and_two_train_fmus_strongly_coupled_equal_monolithic() {
+    vbi_tests::init_log();
+    let tmp = tempfile::tempdir().unwrap();
+    let (b, f, r, na, nb) = halves(tmp.path());
+    // long enough for both halves to be on the span together (the rear half enters at ~2.4 s)
+    let end = 4.5;
+    let res = run(&three(&b, &f, &r, na, nb, end), &RunOptions::default()).unwrap();
+    let tr = vbi_core::train::Train::catalogue("ec1-1").unwrap();
+    let modal = ModalModel::parse(&vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap().to_text(), "mem").unwrap();
+    let veh = model_by_name("3dof").unwrap().build(&tr, &Suspensions::default()).unwrap();
+    let cr = Crossing { speed: tr.speed, x0: 0.0, dt: 1e-3, t_end: end, newmark: Default::default() };
+    let m = monolithic(&ModalBridge::new(modal), &veh, &cr, L / 2.0).unwrap();
+    let w = res.column("bridge.midspan.w").unwrap();
+    assert_eq!(w.len(), m.w_obs.len(), "same number of samples");
+    let wmax = m.w_obs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let w_err = w.iter().zip(&m.w_obs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / wmax;
+    let mut f_err = 0.0f64;
+    for (col, axle) in [("front.contact[1].Fz", 0), ("rear.contact[1].Fz", na)] {
+        let q = tr.axles[axle].load;
+        for (a, row) in res.column(col).unwrap().iter().zip(&m.force) {
+            f_err = f_err.max((a - row[axle]).abs() / q);
+        }
+    }
+    let it = res.iterations.iter().sum::<usize>() as f64 / res.iterations.len() as f64;
+    eprintln!("bridge + 2 train FMUs: midspan rel err {w_err:.2e}, force rel err {f_err:.2e}, {it:.2} it/step");
+    assert!(w_err <= 1e-6 && f_err <= 1e-6, "w {w_err:.2e} F {f_err:.2e}");
+}
+
+#[test]
+fn issue_8_bad_connections_are_typed_errors() {
+    use vbi_harness::error::CosimError;
+    vbi_tests::init_log();
+    let tmp = tempfile::tempdir().unwrap();
+    let (b, f, r, na, nb) = halves(tmp.path());
+    let base = three(&b, &f, &r, na, nb, 0.1);
+    let err = |sc: Scenario| run(&sc, &RunOptions::default()).err().expect("must fail");
+    // a variable that does not exist
+    let mut sc = base.clone();
+    sc.connection[0].to = "bridge.contact[500..520]".into();
+    sc.connection[0].from = format!("rear.contact[1..21]");
+    let e = err(sc);
+    assert!(matches!(&e, CosimError::Invalid { .. } | CosimError::UnknownVariable { .. }), "{e}");
+    let mut sc = base.clone();
+    sc.connection = vec![Connection { from: "rear.contact[1].Fz".into(), to: "bridge.nothing".into() }];
+    assert!(matches!(err(sc), CosimError::UnknownVariable { ref variable, .. } if variable == "nothing"));
+    // an unknown instance
+    let mut sc = base.clone();
+    sc.connection[0].from = "nobody.contact[1..2]".into();
+    assert!(matches!(err(sc), CosimError::UnknownInstance { ref instance, .. } if instance == "nobody"));
+    // a link from an FMU to itself: no scheme can order it
+    let mut sc = base.clone();
+    sc.connection.push(Connection { from: "rear.contact[1].Fz".into(), to: "rear.contact[1].z".into() });
+    assert!(matches!(err(sc), CosimError::SelfLink { .. } | CosimError::AmbiguousSource { .. }));
+    let mut sc = base.clone();
+    sc.fmu[2].connect_by_name = true;
+    sc.connection.clear();
+    sc.connection.push(Connection { from: "rear.contact[5].Fz".into(), to: "rear.contact[5].z".into() });
+    let e = err(sc);
+    assert!(matches!(e, CosimError::SelfLink { .. } | CosimError::AmbiguousSource { .. }), "{e}");
+    // two sources by name for one input
+    let mut sc = base.clone();
+    sc.fmu[2].connect_by_name = true;
+    sc.connection.clear();
+    let e = err(sc);
+    assert!(matches!(&e, CosimError::AmbiguousSource { input, .. } if input == "bridge.contact[1].x"), "{e}");
+    // a duplicate instance name
+    let mut sc = base.clone();
+    sc.fmu[2].name = "front".into();
+    assert!(matches!(err(sc), CosimError::Invalid { ref field, .. } if field == "fmu[1].name"));
+    // channel ranges of different lengths
+    let mut sc = base;
+    sc.connection[0].to = format!("bridge.contact[{}..{}]", na + 1, na + nb + 1);
+    assert!(matches!(err(sc), CosimError::Invalid { ref reason, .. } if reason.contains("channels against")));
+}
+
+#[test]
+fn issue_8_unstable_weak_jacobi_is_stopped_with_a_diverged_error() {
+    use vbi_harness::error::CosimError;
+    vbi_tests::init_log();
+    let tmp = tempfile::tempdir().unwrap();
+    let (b, t) = vbi_tests::build(tmp.path(), "ec1-5", "3dof", 128);
+    let cpl = Coupling { scheme: Scheme::WeakJacobi, ..Default::default() };
+    let sc = scenario(&b, &t, 1e-3, 14.657, cpl, vec![]);
+    assert_eq!(sc.steps_to_end(), Some(14_657), "exactly the steps asked for");
+    match run(&sc, &RunOptions::default()) {
+        Err(CosimError::Diverged { t, variable, to, from, advice, .. }) => {
+            eprintln!("diverged at t = {t}: {variable} {from:e} → {to:e}");
+            assert!(t < 5.0 && to >= 1e6 * from && to < 1e100, "caught early, orders of magnitude above the run's scale");
+            assert!(advice.contains("strong"), "{advice}");
+        }
+        Err(e) => panic!("wrong error: {e}"),
+        Ok(_) => panic!("an unstable run finished"),
+    }
+    // the same crossing under weak Gauss–Seidel is stable and is not flagged; the grid makes
+    // exactly the steps asked for (end = 14.657, step = 0.001: 14 657 steps, not 14 658)
+    let cpl = Coupling { scheme: Scheme::WeakGaussSeidel, ..Default::default() };
+    let r = run(&scenario(&b, &t, 1e-3, 14.657, cpl, vec!["bridge.midspan.w".into()]), &RunOptions::default()).unwrap();
+    assert_eq!(r.steps, 14_657);
+    assert_eq!(r.rows.last().unwrap()[0], 14.657, "the last sample is at t_end = 14 657·0.001");
 }
