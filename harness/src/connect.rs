@@ -15,7 +15,7 @@
 //! The links are returned ordered by destination FMU, then by the destination variable's position
 //! in its model description (the strong scheme's unknowns follow this order).
 use crate::error::{CosimError, Result};
-use crate::fmu::Slave;
+use crate::fmu::Vars;
 use crate::master::Link;
 use crate::scenario::Scenario;
 use fmi::fmi2::schema::Causality;
@@ -30,10 +30,10 @@ struct Side {
     rest: String,
 }
 
-fn parse_side(text: &str, what: &str, slaves: &[Slave]) -> Result<Side> {
-    let known = || slaves.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", ");
+fn parse_side(text: &str, what: &str, slaves: &[impl Vars]) -> Result<Side> {
+    let known = || slaves.iter().map(|s| s.name()).collect::<Vec<_>>().join(", ");
     let (inst, var) = text.split_once('.').ok_or_else(|| CosimError::invalid(what, text, "must be <instance>.<variable>"))?;
-    let i = slaves.iter().position(|s| s.name == inst).ok_or_else(|| CosimError::UnknownInstance {
+    let i = slaves.iter().position(|s| s.name() == inst).ok_or_else(|| CosimError::UnknownInstance {
         context: format!("{what} = \"{text}\""),
         instance: inst.into(),
         known: known(),
@@ -67,36 +67,36 @@ impl Side {
     }
 
     /// Fields `f` of the block: variables named `prefix[c]<f>` for the first channel.
-    fn fields(&self, s: &Slave) -> Vec<String> {
+    fn fields(&self, s: &impl Vars) -> Vec<String> {
         let c = self.channels.as_ref().and_then(|c| c.first()).copied().unwrap_or(0);
         let head = format!("{}[{c}]", self.prefix);
-        s.vars.iter().filter_map(|v| v.name.strip_prefix(&head).map(str::to_string)).filter(|f| f.starts_with('.')).collect()
+        s.vars().iter().filter_map(|v| v.name.strip_prefix(&head).map(str::to_string)).filter(|f| f.starts_with('.')).collect()
     }
 }
 
-fn link(slaves: &[Slave], s: usize, sv: &str, d: usize, dv: &str, context: &str) -> Result<Link> {
+fn link(slaves: &[impl Vars], s: usize, sv: &str, d: usize, dv: &str, context: &str) -> Result<Link> {
     let unknown = |inst: usize, v: &str, wanted| CosimError::UnknownVariable {
         context: context.into(),
-        instance: slaves[inst].name.clone(),
+        instance: slaves[inst].name().to_string(),
         variable: v.into(),
         wanted,
     };
     let o = slaves[s].var(sv).filter(|o| o.causality == Causality::Output).ok_or_else(|| unknown(s, sv, "output"))?;
     let i = slaves[d].var(dv).filter(|o| o.causality == Causality::Input).ok_or_else(|| unknown(d, dv, "input"))?;
     if s == d {
-        return Err(CosimError::SelfLink { context: context.into(), instance: slaves[s].name.clone(), variable: sv.into() });
+        return Err(CosimError::SelfLink { context: context.into(), instance: slaves[s].name().to_string(), variable: sv.into() });
     }
     Ok(Link {
         src: s,
         src_vr: o.vr,
         dst: d,
         dst_vr: i.vr,
-        name: format!("{}.{sv}", slaves[s].name),
-        dst_name: format!("{}.{dv}", slaves[d].name),
+        name: format!("{}.{sv}", slaves[s].name()),
+        dst_name: format!("{}.{dv}", slaves[d].name()),
     })
 }
 
-fn explicit(sc: &Scenario, slaves: &[Slave]) -> Result<Vec<Link>> {
+fn explicit(sc: &Scenario, slaves: &[impl Vars]) -> Result<Vec<Link>> {
     let mut links = Vec::new();
     for (k, c) in sc.connection.iter().enumerate() {
         let context = format!("connection[{k}] ({} → {})", c.from, c.to);
@@ -123,17 +123,32 @@ fn explicit(sc: &Scenario, slaves: &[Slave]) -> Result<Vec<Link>> {
             }
             continue;
         }
-        let fb = b.fields(&slaves[b.inst]);
+        let (fa, fb) = (a.fields(&slaves[a.inst]), b.fields(&slaves[b.inst]));
+        for (side, fields, text) in [(&a, &fa, &c.from), (&b, &fb, &c.to)] {
+            if fields.is_empty() {
+                return Err(CosimError::UnknownVariable {
+                    context: context.clone(),
+                    instance: slaves[side.inst].name().to_string(),
+                    variable: text.split_once('.').map(|x| x.1).unwrap_or(text).to_string(),
+                    wanted: "channel block",
+                });
+            }
+        }
         let mut any = false;
-        for f in a.fields(&slaves[a.inst]).into_iter().filter(|f| fb.contains(f)) {
+        for f in fa.into_iter().filter(|f| fb.contains(f)) {
             let causality = |inst: usize, name: &str| slaves[inst].var(name).map(|v| v.causality.clone());
             let (an, bn) = (a.names(&f), b.names(&f));
+            // the field's causality on the first channel decides whether it is coupled at all
+            let first = (causality(a.inst, &an[0]), causality(b.inst, &bn[0]));
+            let forward = match first {
+                (Some(Causality::Output), Some(Causality::Input)) => true,
+                (Some(Causality::Input), Some(Causality::Output)) => false,
+                _ => continue,
+            };
             for (x, y) in an.iter().zip(&bn) {
-                match (causality(a.inst, x), causality(b.inst, y)) {
-                    (Some(Causality::Output), _) => links.push(link(slaves, a.inst, x, b.inst, y, &context)?),
-                    (Some(Causality::Input), _) => links.push(link(slaves, b.inst, y, a.inst, x, &context)?),
-                    _ => continue,
-                }
+                // every channel of the range must exist with the same causality (link() checks)
+                let l = if forward { link(slaves, a.inst, x, b.inst, y, &context)? } else { link(slaves, b.inst, y, a.inst, x, &context)? };
+                links.push(l);
                 any = true;
             }
         }
@@ -149,11 +164,11 @@ fn explicit(sc: &Scenario, slaves: &[Slave]) -> Result<Vec<Link>> {
 }
 
 /// All links of a scenario over its loaded slaves (in the scenario's order).
-pub fn links(sc: &Scenario, slaves: &[Slave]) -> Result<Vec<Link>> {
+pub fn links(sc: &Scenario, slaves: &[impl Vars]) -> Result<Vec<Link>> {
     let mut links = explicit(sc, slaves)?;
     let auto_ok = |i: usize| sc.fmu.get(i).map(|f| f.connect_by_name).unwrap_or(true);
     for (d, ds) in slaves.iter().enumerate().filter(|(d, _)| auto_ok(*d)) {
-        for v in ds.vars.iter().filter(|v| v.causality == Causality::Input) {
+        for v in ds.vars().iter().filter(|v| v.causality == Causality::Input) {
             if links.iter().any(|l| l.dst == d && l.dst_vr == v.vr) {
                 continue;
             }
@@ -166,8 +181,8 @@ pub fn links(sc: &Scenario, slaves: &[Slave]) -> Result<Vec<Link>> {
                 [s] => links.push(link(slaves, *s, &v.name, d, &v.name, "connect by name")?),
                 many => {
                     return Err(CosimError::AmbiguousSource {
-                        input: format!("{}.{}", ds.name, v.name),
-                        sources: many.iter().map(|&s| format!("{}.{}", slaves[s].name, v.name)).collect::<Vec<_>>().join(", "),
+                        input: format!("{}.{}", ds.name(), v.name),
+                        sources: many.iter().map(|&s| format!("{}.{}", slaves[s].name(), v.name)).collect::<Vec<_>>().join(", "),
                     })
                 }
             }
@@ -178,7 +193,7 @@ pub fn links(sc: &Scenario, slaves: &[Slave]) -> Result<Vec<Link>> {
             return Err(CosimError::AmbiguousSource { input: l.dst_name.clone(), sources: format!("{}, {}", o.name, l.name) });
         }
     }
-    let pos = |l: &Link| slaves[l.dst].vars.iter().position(|v| v.vr == l.dst_vr).unwrap_or(usize::MAX);
+    let pos = |l: &Link| slaves[l.dst].vars().iter().position(|v| v.vr == l.dst_vr).unwrap_or(usize::MAX);
     links.sort_by_key(|l| (l.dst, pos(l)));
     if links.is_empty() {
         return Err(CosimError::NoConnections);

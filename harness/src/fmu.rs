@@ -18,6 +18,77 @@ pub struct Var {
     pub causality: Causality,
 }
 
+/// What the connection logic needs to know of an FMU: its instance name and real variables.
+pub trait Vars {
+    /// Instance name.
+    fn name(&self) -> &str;
+    /// All real variables.
+    fn vars(&self) -> &[Var];
+    /// Variable by name.
+    fn var(&self, name: &str) -> Option<&Var>;
+}
+
+/// An FMU's interface read from its model description, without instantiating it.
+#[derive(Debug, Clone)]
+pub struct Interface {
+    /// Instance name.
+    pub name: String,
+    /// All real variables.
+    pub vars: Vec<Var>,
+    by_name: HashMap<String, usize>,
+    /// The model description's GUID.
+    pub guid: String,
+}
+
+impl Interface {
+    /// Read the model description of the FMU at `path` for an instance `name`.
+    pub fn read(name: &str, path: &Path) -> Result<Self> {
+        let import: Fmi2Import =
+            fmi::import::from_path(path).map_err(|e| CosimError::Import { path: path.into(), reason: e.to_string() })?;
+        let (vars, guid) = real_vars(&import, path)?;
+        let by_name = vars.iter().enumerate().map(|(i, v)| (v.name.clone(), i)).collect();
+        Ok(Self { name: name.into(), vars, by_name, guid })
+    }
+}
+
+impl Vars for Interface {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn vars(&self) -> &[Var] {
+        &self.vars
+    }
+    fn var(&self, name: &str) -> Option<&Var> {
+        self.by_name.get(name).map(|&i| &self.vars[i])
+    }
+}
+
+impl Vars for Slave {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn vars(&self) -> &[Var] {
+        &self.vars
+    }
+    fn var(&self, name: &str) -> Option<&Var> {
+        Slave::var(self, name)
+    }
+}
+
+/// The real variables and the GUID of an imported co-simulation FMU.
+fn real_vars(import: &Fmi2Import, path: &Path) -> Result<(Vec<Var>, String)> {
+    let md = import.model_description();
+    if md.co_simulation.is_none() {
+        return Err(CosimError::NotCoSimulation { path: path.into() });
+    }
+    let vars = md
+        .get_model_variables()
+        .filter(|v| matches!(v.elem, fmi::fmi2::schema::ScalarVariableElement::Real { .. }))
+        .map(|v| Var { name: v.name.clone(), vr: v.value_reference, causality: v.causality.clone() })
+        .collect();
+    Ok((vars, md.guid.clone()))
+}
+
 /// One loaded and instantiated FMU.
 pub struct Slave {
     /// Instance name (scenario key).
@@ -41,17 +112,7 @@ impl Slave {
     pub fn load(name: &str, path: &Path) -> Result<Self> {
         let import: Fmi2Import =
             fmi::import::from_path(path).map_err(|e| CosimError::Import { path: path.into(), reason: e.to_string() })?;
-        let md = import.model_description();
-        if md.co_simulation.is_none() {
-            return Err(CosimError::NotCoSimulation { path: path.into() });
-        }
-        let mut vars = Vec::new();
-        for v in md.get_model_variables() {
-            if !matches!(v.elem, fmi::fmi2::schema::ScalarVariableElement::Real { .. }) {
-                continue;
-            }
-            vars.push(Var { name: v.name.clone(), vr: v.value_reference, causality: v.causality.clone() });
-        }
+        let (vars, _) = real_vars(&import, path)?;
         let by_name = vars.iter().enumerate().map(|(i, v)| (v.name.clone(), i)).collect();
         let inst = import.instantiate_cs(name, false, true).map_err(|e| CosimError::Fmi {
             instance: name.into(),

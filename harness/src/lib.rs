@@ -11,6 +11,7 @@
 // index loops mirror the equations in the docs
 #![allow(clippy::needless_range_loop)]
 
+pub mod bench;
 pub mod connect;
 pub mod divergence;
 pub mod error;
@@ -18,8 +19,10 @@ pub mod fmu;
 pub mod logsink;
 pub mod master;
 pub mod plot;
+pub mod reference;
 pub mod run;
 pub mod scenario;
+pub mod ssp;
 pub mod study;
 
 use std::path::Path;

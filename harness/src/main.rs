@@ -2,7 +2,6 @@
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
-use vbi_core::vehicle::BuildDefault;
 use vbi_harness::{default_scenario, logsink, run, scenario::Scenario, study};
 
 #[derive(Parser)]
@@ -25,6 +24,16 @@ enum Cmd {
         #[arg(short, long, default_value = "vbi-out")]
         out: PathBuf,
     },
+    /// Write a scenario (default: the built-in one) as an SSP 1.0 package for other FMI tools
+    /// (OMSimulator, libcosim, …): SystemStructure.ssd with components, connections, parameter
+    /// values and the step, and the FMUs. The coupling scheme is not part of SSP.
+    Ssp {
+        /// Scenario file.
+        scenario: Option<PathBuf>,
+        /// The .ssp to write (must not exist).
+        #[arg(short, long, default_value = "vbi.ssp")]
+        out: PathBuf,
+    },
     /// The seed's chapter 7 study: moving loads vs 3-DOF VBI (§7.4) and the §7.5 parameter cases.
     Study {
         /// Which study (ml-vs-vbi).
@@ -45,7 +54,7 @@ enum Cmd {
         /// full crossing for all three (the Python loop takes about a minute).
         #[arg(long)]
         window: Option<f64>,
-        /// Python interpreter with fmpy (default: .venv/bin/python).
+        /// Python interpreter with fmpy and libcosimpy (default: .venv/bin/python, made by scripts/test.sh).
         #[arg(long, default_value = ".venv/bin/python")]
         python: PathBuf,
         /// Working directory for the FMUs and bench.json.
@@ -153,6 +162,22 @@ fn real_main(cli: Cli) -> Result<()> {
                 eprintln!("  {c:<28} min {mn:>12.5e}  max {mx:>12.5e}");
             }
         }
+        Cmd::Ssp { scenario, out } => {
+            anyhow::ensure!(!out.exists(), "{} already exists; remove it or choose another path (nothing was written)", out.display());
+            let tmp = tempfile::tempdir()?;
+            let sc = match scenario {
+                Some(p) => Scenario::from_file(&p)?,
+                None => {
+                    let mut sc = default_scenario(tmp.path())?;
+                    for f in &mut sc.fmu {
+                        f.path = tmp.path().join(&f.path);
+                    }
+                    sc
+                }
+            };
+            vbi_harness::ssp::write_ssp(&sc, &out)?;
+            eprintln!("wrote {} ({} FMUs)", out.display(), sc.fmu.len());
+        }
         Cmd::Study { name, out, dt } => {
             anyhow::ensure!(name == "ml-vs-vbi", "unknown study '{name}' (known: ml-vs-vbi)");
             std::fs::create_dir_all(&out)?;
@@ -161,7 +186,10 @@ fn real_main(cli: Cli) -> Result<()> {
             std::fs::write(out.join("table.md"), &t)?;
             println!("{t}");
         }
-        Cmd::Bench { window, python, out, repeat } => bench(window, &python, &out, repeat)?,
+        Cmd::Bench { window, python, out, repeat } => {
+            let t = vbi_harness::bench::bench(&vbi_harness::bench::BenchOptions { window, python, out, repeat })?;
+            println!("{t}");
+        }
         Cmd::Modes { span, ei, mass, elements, modes } => {
             let b = vbi_core::beam::BeamModel::simply_supported(span, elements, ei, mass)?.assemble()?;
             let md = vbi_core::eigen::modes(&b.k, &b.m, &[])?;
@@ -221,101 +249,5 @@ fn real_main(cli: Cli) -> Result<()> {
             eprintln!("max midspan deflection {:.3} mm", r.max_w() * 1e3);
         }
     }
-    Ok(())
-}
-
-fn bench(window: Option<f64>, python: &std::path::Path, out: &std::path::Path, repeat: usize) -> Result<()> {
-    use vbi_core::solve::{monolithic, Crossing, ModalBridge};
-    use vbi_harness::scenario::{Record, Time};
-    std::fs::create_dir_all(out)?;
-    let (b, t) = (out.join("bridge.fmu"), out.join("ec1_5_3dof.fmu"));
-    let modal = vbi_pack::BeamSpec::pontelagoscuro().modal()?;
-    vbi_pack::bridge_fmu(&b, &modal, "pontelagoscuro_2d", 128, 1e-3)?;
-    let train = vbi_core::train::Train::catalogue("ec1-5")?;
-    vbi_pack::vehicle_fmu(&t, &train, "ec1_5_3dof", "3dof", 1.0, 1e-3)?;
-    let veh = vbi_core::vehicle::ThreeDof.build_default(&train);
-    let bridge = ModalBridge::new(vbi_core::modal::ModalModel::parse(&modal.to_text(), "mem")?);
-    let last = veh.contacts.last().map(|c| c.offset).unwrap_or(0.0);
-    let full = Crossing::until_clear(train.speed, 0.0, 1e-3, 59.4, last, 0.0);
-    let best = |f: &mut dyn FnMut() -> Result<f64>| -> Result<f64> {
-        let mut b = f64::INFINITY;
-        for _ in 0..repeat.max(1) {
-            b = b.min(f()?);
-        }
-        Ok(b)
-    };
-    let mono = |t_end: f64| -> Result<f64> {
-        let cr = Crossing { t_end, ..full };
-        let t0 = std::time::Instant::now();
-        let r = monolithic(&bridge, &veh, &cr, 29.7)?;
-        std::hint::black_box(&r);
-        Ok(t0.elapsed().as_secs_f64())
-    };
-    let sc = |end: f64| Scenario {
-        record: Record { variables: vec!["bridge.midspan.w".into()] },
-        ..Scenario::bridge_and_train(&b, &t, Default::default(), Time { start: 0.0, step: 1e-3, end: Some(end), free_vibration: 0.0 })
-    };
-    let iters = std::cell::Cell::new(0.0);
-    let master = |end: f64| -> Result<f64> {
-        let s = sc(end);
-        // the stepping loop alone, as the Python loop times it (loading and initialization excluded)
-        let r = run::run(&s, &run::RunOptions::default())?;
-        let dt = r.loop_s;
-        iters.set(r.iterations.iter().sum::<usize>() as f64 / r.iterations.len().max(1) as f64);
-        Ok(dt)
-    };
-    let n_full = full.n_steps();
-    let window = window.unwrap_or(full.t_end).min(full.t_end);
-    let n_win = (window / 1e-3).round() as usize;
-    let m_full = best(&mut || mono(full.t_end))?;
-    let f_full = best(&mut || master(full.t_end))?;
-    let it_full = iters.get();
-    let partial = n_win < n_full;
-    let (m_win, f_win, it_win) = if partial {
-        let m = best(&mut || mono(window))?;
-        let f = best(&mut || master(window))?;
-        (m, f, iters.get())
-    } else {
-        (m_full, f_full, it_full)
-    };
-    eprintln!("running the Python loop over {window:.3} s ...");
-    let py = std::process::Command::new(python)
-        .arg("bench/gs_master.py")
-        .arg(&b)
-        .arg(&t)
-        .arg(window.to_string())
-        .arg("0.001")
-        .output()
-        .with_context(|| format!("running {}", python.display()))?;
-    anyhow::ensure!(py.status.success(), "python loop failed: {}", String::from_utf8_lossy(&py.stderr));
-    let pj: serde_json::Value = serde_json::from_slice(&py.stdout)?;
-    let p_win = pj["wall_s"].as_f64().context("wall_s")?;
-    let p_steps = pj["steps"].as_f64().unwrap_or(1.0);
-    let p_it = pj["iterations"].as_f64().unwrap_or(0.0) / p_steps;
-    let us = |s: f64, n: usize| s / n as f64 * 1e6;
-    let mut table = String::from("| | steps | wall (s) | per step (µs) | it/step | ratio |\n|---|---|---|---|---|---|\n");
-    table += &format!("| (1) core monolithic, full crossing | {n_full} | {m_full:.3} | {:.1} | – | 1 |\n", us(m_full, n_full));
-    table += &format!(
-        "| (2) master over FMUs, full crossing | {n_full} | {f_full:.3} | {:.1} | {it_full:.2} | (2)/(1) = {:.2} |\n",
-        us(f_full, n_full),
-        f_full / m_full
-    );
-    let span = if partial { format!("first {window} s") } else { "full crossing".into() };
-    if partial {
-        table += &format!("| (1) core monolithic, {span} | {n_win} | {m_win:.3} | {:.1} | – | 1 |\n", us(m_win, n_win));
-        table += &format!(
-            "| (2) master over FMUs, {span} | {n_win} | {f_win:.3} | {:.1} | {it_win:.2} | (2)/(1) = {:.2} |\n",
-            us(f_win, n_win),
-            f_win / m_win
-        );
-    }
-    table += &format!(
-        "| (3) Python GS + rollback in fmpy, {span} | {p_steps} | {p_win:.3} | {:.1} | {p_it:.2} | (3)/(2) = {:.1} |\n",
-        us(p_win, p_steps as usize),
-        p_win / f_win
-    );
-    table += "\n(2) and (3) time the stepping loop only (after loading and initialization); (1) includes its assembly.\n";
-    println!("{table}");
-    std::fs::write(out.join("bench.md"), &table)?;
     Ok(())
 }

@@ -251,13 +251,18 @@ fn issue_8_bad_connections_are_typed_errors() {
     let tmp = tempfile::tempdir().unwrap();
     let (b, f, r, na, nb) = halves(tmp.path());
     let base = three(&b, &f, &r, na, nb, 0.1);
-    let err = |sc: Scenario| run(&sc, &RunOptions::default()).err().expect("must fail");
+    let err = |sc: Scenario| run(&sc, &RunOptions::default()).expect_err("must fail");
     // a variable that does not exist
     let mut sc = base.clone();
     sc.connection[0].to = "bridge.contact[500..520]".into();
-    sc.connection[0].from = format!("rear.contact[1..21]");
+    sc.connection[0].from = "rear.contact[1..21]".to_string();
     let e = err(sc);
-    assert!(matches!(&e, CosimError::Invalid { .. } | CosimError::UnknownVariable { .. }), "{e}");
+    assert!(matches!(&e, CosimError::UnknownVariable { variable, .. } if variable == "contact[500..520]"), "{e}");
+    // a range that runs past the bridge's 128 channels
+    let mut sc = base.clone();
+    sc.connection[0].to = format!("bridge.contact[{}..{}]", 128 - nb + 2, 129);
+    let e = err(sc);
+    assert!(matches!(&e, CosimError::UnknownVariable { variable, .. } if variable == "contact[129].x"), "{e}");
     let mut sc = base.clone();
     sc.connection = vec![Connection { from: "rear.contact[1].Fz".into(), to: "bridge.nothing".into() }];
     assert!(matches!(err(sc), CosimError::UnknownVariable { ref variable, .. } if variable == "nothing"));

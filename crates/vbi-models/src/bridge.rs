@@ -27,8 +27,6 @@ pub const DEFAULT_CHANNELS: usize = 128;
 /// Start value of `contact[i].x`: far before the bridge (no load).
 pub const X_OFF: f64 = -1.0e4;
 const STATE_VERSION: u32 = 4;
-/// Sub-steps allowed in one communication step.
-
 /// The bridge model.
 ///
 /// Every variable lives in one table `v` indexed by value reference (parameters and inputs as

@@ -24,7 +24,7 @@ const KEEP: usize = 4;
 /// when it exceeds [`MAX_SUBSTEPS`].
 pub fn substeps(h: f64, max_step: f64) -> Result<(usize, f64), f64> {
     let nf = ((h / max_step) * (1.0 - STEP_RTOL)).ceil().max(1.0);
-    if !(nf <= MAX_SUBSTEPS as f64) {
+    if nf.is_nan() || nf > MAX_SUBSTEPS as f64 {
         return Err(nf);
     }
     let n = nf as usize;

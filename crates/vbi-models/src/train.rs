@@ -23,8 +23,6 @@ use vbi_core::train::Train;
 use vbi_core::vehicle::{model_by_name, FlatCoupling, LinearVehicle, Suspensions};
 
 const STATE_VERSION: u32 = 4;
-/// Sub-steps allowed in one communication step.
-
 /// The train model.
 ///
 /// Every variable lives in one table `v` indexed by value reference (parameters and inputs as
