@@ -14,7 +14,7 @@ fn bench(c: &mut Criterion) {
     init_log();
     let tmp = tempfile::tempdir().unwrap();
     let b = tmp.path().join("bridge.fmu");
-    let modal = vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap();
+    let modal = vbi_fe::reference::pontelagoscuro().modal().unwrap();
     vbi_pack::bridge_fmu(&b, &modal, "bench", N, 1e-3).unwrap();
     let raw = Raw::open(&b, &tmp.path().join("x"));
     // in the order a master connecting by name sends them: every x, then every Fz

@@ -34,9 +34,10 @@ pub fn messages(instance: &str) -> Vec<String> {
 pub fn build(dir: &Path, train: &str, model: &str, channels: usize) -> (PathBuf, PathBuf) {
     let b = dir.join("bridge.fmu");
     let t = dir.join(format!("{}_{}.fmu", train.replace('-', "_"), model.replace('-', "_")));
-    vbi_pack::bridge_fmu(&b, &vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap(), "pontelagoscuro_2d", channels, 1e-3).unwrap();
+    vbi_pack::bridge_fmu(&b, &vbi_fe::reference::pontelagoscuro().modal().unwrap(), "pontelagoscuro_2d", channels, 1e-3).unwrap();
     let tr = vbi_pack::train_by_name_or_file(train).unwrap();
-    vbi_pack::vehicle_fmu(&t, &tr, &format!("{}_{}", train.replace('-', "_"), model.replace('-', "_")), model, 1.0, 1e-3).unwrap();
+    vbi_pack::vehicle_fmu(&t, &tr, &format!("{}_{}", train.replace('-', "_"), model.replace('-', "_")), model.parse().unwrap(), 1.0, 1e-3)
+        .unwrap();
     (b, t)
 }
 

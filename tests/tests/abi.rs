@@ -413,7 +413,7 @@ fn review_regressions() {
     // a state of a bridge FMU with other resources (another GUID) is refused by SetFMUstate
     let tmp = tempfile::tempdir().unwrap();
     let other = tmp.path().join("other.fmu");
-    let spec = vbi_pack::BeamSpec { elements: 10, ..vbi_pack::BeamSpec::pontelagoscuro() };
+    let spec = vbi_pack::BeamSpec { elements: 10, ..vbi_fe::reference::pontelagoscuro() };
     vbi_pack::bridge_fmu(&other, &spec.modal().unwrap(), "other", 8, 1e-3).unwrap();
     let raw2 = Raw::open(&other, &tmp.path().join("o"));
     let ca = fx.bridge.ready("rv4", &cb);

@@ -1,11 +1,11 @@
 //! The master over real FMUs against the core's monolithic solver (same modes, same dt).
 use std::path::{Path, PathBuf};
-use vbi_core::modal::ModalModel;
 use vbi_core::solve::{monolithic, Crossing, ModalBridge};
-use vbi_core::vehicle::{model_by_name, Suspensions};
-use vbi_harness::master::{Coupling, Scheme};
-use vbi_harness::run::{run, RunOptions, RunResult};
-use vbi_harness::scenario::{Connection, FmuEntry, Record, Scenario, Time};
+use vbi_core::vehicle::{model_by_name, Suspensions, VehicleModelKind};
+use vbi_cosim::master::{Coupling, Scheme};
+use vbi_cosim::run::{run, RunOptions, RunResult};
+use vbi_cosim::scenario::{Connection, FmuEntry, Record, Scenario, Time};
+use vbi_fe::modal::ModalModel;
 
 const L: f64 = 59.4;
 
@@ -41,7 +41,7 @@ fn compare_x0(train: &str, model: &str, dt: f64, end: f64, coupling: Coupling, x
     rec.extend(probes.iter().map(|i| format!("train.contact[{i}].Fz")));
     let r: RunResult = run(&scenario_x0(&b, &t, dt, end, coupling, rec, x0), &RunOptions::default()).unwrap();
     // the monolithic reference with the very modal model inside the FMU
-    let modal = ModalModel::parse(&vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap().to_text(), "mem").unwrap();
+    let modal = ModalModel::parse(&vbi_fe::reference::pontelagoscuro().modal().unwrap().to_text(), "mem").unwrap();
     let veh = model_by_name(model).unwrap().build(&tr, &Suspensions::default()).unwrap();
     let cr = Crossing { speed: tr.speed, x0, dt, t_end: end, newmark: Default::default() };
     let m = monolithic(&ModalBridge::new(modal), &veh, &cr, L / 2.0).unwrap();
@@ -105,7 +105,7 @@ fn convergence_failure_names_time_iteration_residual_and_writes_no_csv() {
     vbi_tests::init_log();
     let tmp = tempfile::tempdir().unwrap();
     let (b, t) = vbi_tests::build(tmp.path(), "ec1-1", "3dof", 128);
-    let cpl = Coupling { max_iterations: 1, rtol: 1e-14, predictor: vbi_harness::master::Predictor::Hold, ..Default::default() };
+    let cpl = Coupling { max_iterations: 1, rtol: 1e-14, predictor: vbi_cosim::master::Predictor::Hold, ..Default::default() };
     let sc = scenario(&b, &t, 1e-3, 2.0, cpl, vec![]);
     let e = format!("{:#}", run(&sc, &RunOptions::default()).unwrap_err());
     assert!(e.contains("did not converge at t =") && e.contains("iteration 1") && e.contains("residual"), "{e}");
@@ -127,7 +127,7 @@ fn convergence_failure_names_time_iteration_residual_and_writes_no_csv() {
 
 #[test]
 fn iqn_ils_and_constant_relaxation_converge_to_the_same_solution() {
-    use vbi_harness::master::Relaxation;
+    use vbi_cosim::master::Relaxation;
     for relaxation in [Relaxation::IqnIls, Relaxation::Constant] {
         let c = compare("ec1-9", "3dof", 1e-3, 3.0, Coupling { relaxation, omega: 0.9, ..Default::default() });
         assert!(c.w_err <= 1e-6 && c.f_err <= 1e-6, "{relaxation:?}: w {:.2e} F {:.2e}", c.w_err, c.f_err);
@@ -162,7 +162,7 @@ fn default_scenario_runs_end_to_end_and_writes_its_outputs() {
     // the same crossing solved monolithically by the core (dt 1 ms, 10 modes): 25.63 mm
     let t = vbi_core::train::Train::catalogue("ec1-1").unwrap();
     let veh = model_by_name("3dof").unwrap().build(&t, &Suspensions::default()).unwrap();
-    let modal = ModalModel::parse(&vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap().to_text(), "mem").unwrap();
+    let modal = ModalModel::parse(&vbi_fe::reference::pontelagoscuro().modal().unwrap().to_text(), "mem").unwrap();
     let cr = Crossing::until_clear(t.speed, 0.0, 1e-3, L, veh.contacts.last().unwrap().offset, 0.0);
     let m = monolithic(&ModalBridge::new(modal), &veh, &cr, L / 2.0).unwrap();
     assert!((wmax - m.max_w()).abs() <= 1e-6 * m.max_w(), "{wmax} vs {}", m.max_w());
@@ -190,10 +190,10 @@ fn halves(dir: &Path) -> (PathBuf, PathBuf, PathBuf, usize, usize) {
     };
     let (a, b) = (half(0..split), half(split..tr.vehicles.len()));
     let (pa, pb) = (dir.join("front.fmu"), dir.join("rear.fmu"));
-    vbi_pack::vehicle_fmu(&pa, &a, "ec1_1_front", "3dof", 1.0, 1e-3).unwrap();
-    vbi_pack::vehicle_fmu(&pb, &b, "ec1_1_rear", "3dof", 1.0, 1e-3).unwrap();
+    vbi_pack::vehicle_fmu(&pa, &a, "ec1_1_front", VehicleModelKind::ThreeDof, 1.0, 1e-3).unwrap();
+    vbi_pack::vehicle_fmu(&pb, &b, "ec1_1_rear", VehicleModelKind::ThreeDof, 1.0, 1e-3).unwrap();
     let bridge = dir.join("bridge.fmu");
-    vbi_pack::bridge_fmu(&bridge, &vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap(), "pontelagoscuro_2d", 128, 1e-3).unwrap();
+    vbi_pack::bridge_fmu(&bridge, &vbi_fe::reference::pontelagoscuro().modal().unwrap(), "pontelagoscuro_2d", 128, 1e-3).unwrap();
     (bridge, pa, pb, a.axles.len(), b.axles.len())
 }
 
@@ -224,7 +224,7 @@ fn issue_8_bridge_and_two_train_fmus_strongly_coupled_equal_monolithic() {
     let end = 4.5;
     let res = run(&three(&b, &f, &r, na, nb, end), &RunOptions::default()).unwrap();
     let tr = vbi_core::train::Train::catalogue("ec1-1").unwrap();
-    let modal = ModalModel::parse(&vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap().to_text(), "mem").unwrap();
+    let modal = ModalModel::parse(&vbi_fe::reference::pontelagoscuro().modal().unwrap().to_text(), "mem").unwrap();
     let veh = model_by_name("3dof").unwrap().build(&tr, &Suspensions::default()).unwrap();
     let cr = Crossing { speed: tr.speed, x0: 0.0, dt: 1e-3, t_end: end, newmark: Default::default() };
     let m = monolithic(&ModalBridge::new(modal), &veh, &cr, L / 2.0).unwrap();
@@ -246,7 +246,7 @@ fn issue_8_bridge_and_two_train_fmus_strongly_coupled_equal_monolithic() {
 
 #[test]
 fn issue_8_bad_connections_are_typed_errors() {
-    use vbi_harness::error::CosimError;
+    use vbi_cosim::error::CosimError;
     vbi_tests::init_log();
     let tmp = tempfile::tempdir().unwrap();
     let (b, f, r, na, nb) = halves(tmp.path());
@@ -298,7 +298,7 @@ fn issue_8_bad_connections_are_typed_errors() {
 
 #[test]
 fn issue_8_unstable_weak_jacobi_is_stopped_with_a_diverged_error() {
-    use vbi_harness::error::CosimError;
+    use vbi_cosim::error::CosimError;
     vbi_tests::init_log();
     let tmp = tempfile::tempdir().unwrap();
     let (b, t) = vbi_tests::build(tmp.path(), "ec1-5", "3dof", 128);

@@ -67,7 +67,7 @@ fn check<M: Model>(mut coarse: M, mut fine: M, ins: &[u32], outs: &[u32], input:
 
 #[test]
 fn bridge_sub_steps_equal_interpolated_steps() {
-    let modal = vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap();
+    let modal = vbi_fe::reference::pontelagoscuro().modal().unwrap();
     let n = 8;
     let coarse = BridgeModel::new(modal.clone(), "b", n, H / N as f64).unwrap();
     let fine = BridgeModel::new(modal, "b", n, H / N as f64).unwrap();
@@ -87,8 +87,8 @@ fn bridge_sub_steps_equal_interpolated_steps() {
 #[test]
 fn train_sub_steps_equal_interpolated_steps() {
     let t = vbi_core::train::Train::catalogue("ec1-1").unwrap();
-    let coarse = TrainModel::new(&t, "t", "3dof", 1.0, H / N as f64).unwrap();
-    let fine = TrainModel::new(&t, "t", "3dof", 1.0, H / N as f64).unwrap();
+    let coarse = TrainModel::new(&t, "t", vbi_core::vehicle::VehicleModelKind::ThreeDof, 1.0, H / N as f64).unwrap();
+    let fine = TrainModel::new(&t, "t", vbi_core::vehicle::VehicleModelKind::ThreeDof, 1.0, H / N as f64).unwrap();
     let na = t.axles.len();
     let names = |f: &str| (1..=na).map(|i| format!("contact[{i}].{f}")).collect::<Vec<_>>();
     let ins = vrs(&coarse, &[names("z"), names("vz"), names("az")].concat());
@@ -138,7 +138,7 @@ fn wobble<M: Model>(mut a: M, mut b: M, ins: &[u32], outs: &[u32], input: impl F
 
 #[test]
 fn issue_8_wobbling_step_sizes_give_the_constant_step_outputs() {
-    let modal = vbi_pack::BeamSpec::pontelagoscuro().modal().unwrap();
+    let modal = vbi_fe::reference::pontelagoscuro().modal().unwrap();
     let n = 8;
     let mk = || BridgeModel::new(modal.clone(), "b", n, 1e-3).unwrap();
     let names = |f: &str| (1..=n).map(|i| format!("contact[{i}].{f}")).collect::<Vec<_>>();
@@ -154,7 +154,7 @@ fn issue_8_wobbling_step_sizes_give_the_constant_step_outputs() {
     assert!(e <= 1e-9, "bridge: wobbling h changes the outputs by {e:.2e}");
 
     let t = vbi_core::train::Train::catalogue("ec1-5").unwrap();
-    let mk = || TrainModel::new(&t, "t", "3dof", 1.0, 1e-3).unwrap();
+    let mk = || TrainModel::new(&t, "t", vbi_core::vehicle::VehicleModelKind::ThreeDof, 1.0, 1e-3).unwrap();
     let na = t.axles.len();
     let names = |f: &str| (1..=na).map(|i| format!("contact[{i}].{f}")).collect::<Vec<_>>();
     let (a, b) = (mk(), mk());

@@ -277,9 +277,15 @@ fn fmt(x: f64) -> String {
     format!("{x:?}")
 }
 
+/// The standard 64-bit FNV-1a offset basis.
+pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// A second offset basis, for the upper half of [`fnv128`].
+const FNV_OFFSET_2: u64 = 0x6c62_272e_07bb_0142;
+
 /// 128-bit FNV-1a as two 64-bit halves with different offset bases.
 pub fn fnv128(data: &[u8]) -> (u64, u64) {
-    (fnv64(data, 0xcbf2_9ce4_8422_2325), fnv64(data, 0x6c62_272e_07bb_0142))
+    (fnv64(data, FNV_OFFSET), fnv64(data, FNV_OFFSET_2))
 }
 
 /// 64-bit FNV-1a with a given offset basis.

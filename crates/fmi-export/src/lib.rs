@@ -35,7 +35,7 @@ pub mod package;
 pub mod state;
 
 pub use description::{Causality, ModelDescription, RealVariable};
-pub use state::{StateReader, StateWriter};
+pub use state::{StateError, StateReader, StateWriter};
 
 /// Re-export of the FMI 2 C types (bindgen from the official headers).
 pub use fmi_sys::fmi2 as sys;
@@ -48,8 +48,12 @@ pub trait Model: Sized + Clone + 'static {
     /// The model identifier: name of the shared library in `binaries/linux64/`.
     const MODEL_IDENTIFIER: &'static str;
 
+    /// The model's error type: what `instantiate`, the setters, the steps and `restore_state` report
+    /// (the layer logs it through the importer's logger and returns `fmi2Error`).
+    type Error: std::error::Error + From<StateError> + 'static;
+
     /// Build the model from its resources directory (`None` if the importer gave none).
-    fn instantiate(resources: Option<&std::path::Path>) -> Result<Self, String>;
+    fn instantiate(resources: Option<&std::path::Path>) -> Result<Self, Self::Error>;
 
     /// The description of this instance (built from its resources, so it can depend on them).
     fn description(&self) -> &ModelDescription;
@@ -57,7 +61,7 @@ pub trait Model: Sized + Clone + 'static {
     /// Model-specific check of a **parameter** value before any value of the same `fmi2SetReal`
     /// call is applied (so that a rejected call changes nothing). The layer has already checked
     /// causality and finiteness; inputs need only be finite.
-    fn check_real(&self, _vr: u32, _value: f64) -> Result<(), String> {
+    fn check_real(&self, _vr: u32, _value: f64) -> Result<(), Self::Error> {
         Ok(())
     }
 
@@ -66,13 +70,13 @@ pub trait Model: Sized + Clone + 'static {
     /// `fmi2SetReal` into such runs, so a model that stores its variables in an array by value
     /// reference copies a slice. If one value is rejected, earlier runs of the same call may already
     /// be applied: model-level rejections belong in `check_real`.
-    fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String>;
+    fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), Self::Error>;
 
     /// Get the values of the consecutive (known) value references `first, first + 1, …`.
     fn get_real_range(&mut self, first: u32, out: &mut [f64]);
 
     /// Set one parameter or input: a run of one.
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), Self::Error> {
         self.set_real_range(vr, &[value])
     }
 
@@ -88,10 +92,10 @@ pub trait Model: Sized + Clone + 'static {
     fn enter_initialization_mode(&mut self, _start_time: f64) {}
 
     /// Called once when initialization mode is left, at `start_time`.
-    fn exit_initialization_mode(&mut self, start_time: f64) -> Result<(), String>;
+    fn exit_initialization_mode(&mut self, start_time: f64) -> Result<(), Self::Error>;
 
     /// Advance from `t` to `t + h`. Inputs set before the call are the values at `t + h`.
-    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), Self::Error>;
 
     /// The value reference of an output that is not finite, if any (checked after every step).
     /// The default reads every output with `get_real`; models with an output array override it.
@@ -105,7 +109,7 @@ pub trait Model: Sized + Clone + 'static {
 
     /// Restore a state written by `save_state` of an instance with the same description.
     /// Must validate the whole payload before changing anything: on `Err` the instance is unchanged.
-    fn restore_state(&mut self, r: &mut StateReader) -> Result<(), String>;
+    fn restore_state(&mut self, r: &mut StateReader) -> Result<(), Self::Error>;
 
     /// Return to the just-instantiated state (parameters and inputs back to their start values).
     fn reset(&mut self);

@@ -7,6 +7,57 @@
 //! every read checks the remaining length, so a truncated or corrupt buffer is an error, never a
 //! panic or an out-of-bounds read.
 
+/// Why a state payload cannot be read.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum StateError {
+    /// Fewer bytes than the layout needs.
+    #[error("state truncated: need {need} bytes at offset {offset}, have {have}")]
+    Truncated {
+        /// Bytes needed.
+        need: usize,
+        /// Where.
+        offset: usize,
+        /// Bytes left.
+        have: usize,
+    },
+    /// A NaN or infinity where a finite value is required.
+    #[error("non-finite value in state at offset {offset}")]
+    NonFinite {
+        /// Byte offset of the value.
+        offset: usize,
+    },
+    /// A vector of the wrong length for this instance.
+    #[error("state vector of length {found}, this instance needs {expected}")]
+    Length {
+        /// Length in the state.
+        found: usize,
+        /// Length this instance needs.
+        expected: usize,
+    },
+    /// A model's payload of another layout version.
+    #[error("{model} state layout version {found}, expected {expected}")]
+    Version {
+        /// Which model.
+        model: &'static str,
+        /// Version in the state.
+        found: u32,
+        /// Version this build writes.
+        expected: u32,
+    },
+    /// A value outside what the model can hold.
+    #[error("{model} state: {field} = {value} {reason}")]
+    Invalid {
+        /// Which model.
+        model: &'static str,
+        /// Which field.
+        field: &'static str,
+        /// The value, formatted.
+        value: String,
+        /// Why it is rejected.
+        reason: &'static str,
+    },
+}
+
 /// Writes a state payload.
 #[derive(Debug, Default, Clone)]
 pub struct StateWriter {
@@ -58,43 +109,43 @@ impl<'a> StateReader<'a> {
     pub fn trusted(data: &'a [u8]) -> Self {
         Self { data, pos: 0, check_finite: false }
     }
-    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], StateError> {
         if self.data.len() - self.pos < n {
-            return Err(format!("state truncated: need {n} bytes at offset {}, have {}", self.pos, self.data.len() - self.pos));
+            return Err(StateError::Truncated { need: n, offset: self.pos, have: self.data.len() - self.pos });
         }
         let s = &self.data[self.pos..self.pos + n];
         self.pos += n;
         Ok(s)
     }
     /// Read a u32.
-    pub fn u32(&mut self) -> Result<u32, String> {
+    pub fn u32(&mut self) -> Result<u32, StateError> {
         Ok(u32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes")))
     }
     /// Read a u64.
-    pub fn u64(&mut self) -> Result<u64, String> {
+    pub fn u64(&mut self) -> Result<u64, StateError> {
         Ok(u64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
     }
     /// Read an f64 (must be finite).
-    pub fn f64(&mut self) -> Result<f64, String> {
+    pub fn f64(&mut self) -> Result<f64, StateError> {
         let v = f64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes"));
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(format!("non-finite value in state at offset {}", self.pos - 8))
+            Err(StateError::NonFinite { offset: self.pos - 8 })
         }
     }
     /// Read a length-prefixed f64 vector of exactly `expect` entries.
-    pub fn f64s(&mut self, expect: usize) -> Result<Vec<f64>, String> {
+    pub fn f64s(&mut self, expect: usize) -> Result<Vec<f64>, StateError> {
         let n = self.u64()? as usize;
         if n != expect {
-            return Err(format!("state vector of length {n}, this instance needs {expect}"));
+            return Err(StateError::Length { found: n, expected: expect });
         }
         (0..n).map(|_| self.f64()).collect()
     }
     /// Read a length-prefixed vector into an existing slice (length and finiteness checked, no
     /// allocation). On error `out` may be partly written: validate with [`Self::check_f64s`] first
     /// when the target must stay untouched.
-    pub fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), String> {
+    pub fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), StateError> {
         let bytes = self.vector_bytes(out.len())?;
         for (o, c) in out.iter_mut().zip(bytes.chunks_exact(8)) {
             *o = f64::from_le_bytes(c.try_into().expect("8 bytes"));
@@ -103,23 +154,23 @@ impl<'a> StateReader<'a> {
     }
 
     /// Skip a length-prefixed vector of `expect` finite values, checking it.
-    pub fn check_f64s(&mut self, expect: usize) -> Result<(), String> {
+    pub fn check_f64s(&mut self, expect: usize) -> Result<(), StateError> {
         self.vector_bytes(expect).map(|_| ())
     }
 
-    fn vector_bytes(&mut self, expect: usize) -> Result<&'a [u8], String> {
+    fn vector_bytes(&mut self, expect: usize) -> Result<&'a [u8], StateError> {
         let n = self.u64()? as usize;
         if n != expect {
-            return Err(format!("state vector of length {n}, this instance needs {expect}"));
+            return Err(StateError::Length { found: n, expected: expect });
         }
         let at = self.pos;
-        let bytes = self.take(n.checked_mul(8).ok_or("state vector length overflows")?)?;
+        let bytes = self.take(n.checked_mul(8).ok_or(StateError::Length { found: n, expected: expect })?)?;
         // exponent bits all ones = NaN or ±Inf
         if !self.check_finite {
             return Ok(bytes);
         }
         if let Some(k) = bytes.chunks_exact(8).position(|c| (u64::from_le_bytes(c.try_into().expect("8 bytes")) >> 52) & 0x7ff == 0x7ff) {
-            return Err(format!("non-finite value in state at offset {}", at + 8 * k));
+            return Err(StateError::NonFinite { offset: at + 8 * k });
         }
         Ok(bytes)
     }

@@ -2,14 +2,14 @@
 //! (96 axles, 3-DOF cars) over the 59.4 m beam (10 modes) at dt = 1 ms.
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DMatrix, DVector};
-use vbi_core::beam::BeamModel;
-use vbi_core::damping::Rayleigh;
-use vbi_core::eigen;
-use vbi_core::modal::{ModalDamping, ModalModel};
 use vbi_core::newmark::{Newmark, NewmarkParams};
-use vbi_core::solve::{monolithic, Crossing, ModalBridge};
+use vbi_core::solve::{monolithic, to_nalgebra, Crossing, ModalBridge};
 use vbi_core::train::Train;
 use vbi_core::vehicle::{BuildDefault, ThreeDof};
+use vbi_fe::beam::BeamModel;
+use vbi_fe::damping::Rayleigh;
+use vbi_fe::eigen;
+use vbi_fe::modal::{ModalDamping, ModalModel};
 
 fn beam() -> BeamModel {
     BeamModel::simply_supported(59.4, 25, 2e11 * 1.3645, 3790.81).unwrap()
@@ -18,8 +18,9 @@ fn beam() -> BeamModel {
 fn bench(c: &mut Criterion) {
     let a = beam().assemble().unwrap();
     let md = eigen::modes(&a.k, &a.m, &[]).unwrap();
-    let cm: DMatrix<f64> = Rayleigh::from_pairs(md.omega[0], 0.02, *md.omega.last().unwrap(), 0.02).unwrap().matrix(&a.m, &a.k);
-    let mut nm = Newmark::new(a.m.clone(), cm, a.k.clone(), 1e-3, NewmarkParams::default()).unwrap();
+    let cm: DMatrix<f64> =
+        to_nalgebra(Rayleigh::from_pairs(md.omega[0], 0.02, *md.omega.last().unwrap(), 0.02).unwrap().matrix(&a.m, &a.k).as_ref());
+    let mut nm = Newmark::new(to_nalgebra(a.m.as_ref()), cm, to_nalgebra(a.k.as_ref()), 1e-3, NewmarkParams::default()).unwrap();
     let p = DVector::from_element(a.n_dof(), 1.0);
     let mut s = nm.initial(DVector::zeros(a.n_dof()), DVector::zeros(a.n_dof()), &p);
     c.bench_function("newmark_step_25_elements", |b| b.iter(|| nm.step(&mut s, p.as_slice())));

@@ -1,19 +1,19 @@
 //! The seed's §7.4 study with the core's monolithic solver (real coordinates, 25 elements,
 //! dt = 0.02 s, Rayleigh 2 % at the first and last frequency): max midspan deflection of EC1
 //! types 1, 2, 3, 5, 7, 9, 10 as moving loads and as 3-DOF cars.
-use vbi_core::beam::BeamModel;
-use vbi_core::damping::Rayleigh;
-use vbi_core::eigen;
 use vbi_core::solve::{monolithic, Crossing, FeBridge};
 use vbi_core::train::Train;
 use vbi_core::vehicle::{MovingLoad, Suspensions, ThreeDof, VehicleModel};
+use vbi_fe::beam::BeamModel;
+use vbi_fe::damping::Rayleigh;
+use vbi_fe::eigen;
 
 fn main() {
     let (l, n) = (59.4, 25);
     let beam = BeamModel::simply_supported(l, n, 2e11 * 1.3645, 3790.81).unwrap().assemble().unwrap();
     let md = eigen::modes(&beam.k, &beam.m, &[]).unwrap();
     let c = Rayleigh::from_pairs(md.omega[0], 0.02, *md.omega.last().unwrap(), 0.02).unwrap().matrix(&beam.m, &beam.k);
-    let bridge = FeBridge { beam, c };
+    let bridge = FeBridge::new(beam, &c);
     let dt: f64 = std::env::args().nth(1).map(|s| s.parse().unwrap()).unwrap_or(0.02);
     println!("type,speed_kmh,ml_max_mm,vbi_max_mm");
     for ty in [1, 2, 3, 5, 7, 9, 10] {

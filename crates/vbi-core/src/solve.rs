@@ -17,12 +17,12 @@
 //! exactly these equations, which makes this the yardstick for the master.
 //!
 //! Axle i is at `xᵢ(t) = x₀ + v t − offsetᵢ`; off the bridge its rail is rigid (`yᵢ = 0`).
-use crate::beam::AssembledBeam;
 use crate::error::{invalid, positive, CoreError, Result};
-use crate::modal::ModalModel;
 use crate::newmark::{Factor, NewmarkParams};
 use crate::vehicle::LinearVehicle;
 use nalgebra::{DMatrix, DVector};
+use vbi_fe::beam::AssembledBeam;
+use vbi_fe::modal::ModalModel;
 
 /// A bridge operator: matrices and load vectors.
 pub trait Bridge {
@@ -49,10 +49,32 @@ pub trait Bridge {
 /// The FE bridge in real coordinates.
 #[derive(Debug, Clone)]
 pub struct FeBridge {
-    /// Assembled beam.
+    /// Assembled beam (its faer matrices, and the load vectors).
     pub beam: AssembledBeam,
-    /// Damping matrix.
-    pub c: DMatrix<f64>,
+    m: DMatrix<f64>,
+    k: DMatrix<f64>,
+    c: DMatrix<f64>,
+}
+
+/// A dense faer matrix as an nalgebra one (both column-major: one slice copy per column).
+pub fn to_nalgebra(a: faer::MatRef<'_, f64>) -> DMatrix<f64> {
+    let mut out = DMatrix::zeros(a.nrows(), a.ncols());
+    for j in 0..a.ncols() {
+        let col = a.col(j);
+        let dst = out.column_mut(j);
+        for (d, s) in dst.into_iter().zip(col.iter()) {
+            *d = *s;
+        }
+    }
+    out
+}
+
+impl FeBridge {
+    /// The beam with damping matrix `c` (e.g. Rayleigh, [`vbi_fe::damping::Rayleigh::matrix`]).
+    pub fn new(beam: AssembledBeam, c: &faer::Mat<f64>) -> Self {
+        let (m, k, c) = (to_nalgebra(beam.m.as_ref()), to_nalgebra(beam.k.as_ref()), to_nalgebra(c.as_ref()));
+        Self { beam, m, k, c }
+    }
 }
 
 impl Bridge for FeBridge {
@@ -60,13 +82,13 @@ impl Bridge for FeBridge {
         self.beam.n_dof()
     }
     fn m(&self) -> &DMatrix<f64> {
-        &self.beam.m
+        &self.m
     }
     fn c(&self) -> &DMatrix<f64> {
         &self.c
     }
     fn k(&self) -> &DMatrix<f64> {
-        &self.beam.k
+        &self.k
     }
     fn y(&self, x: f64, out: &mut Vec<(usize, f64)>) {
         out.clear();

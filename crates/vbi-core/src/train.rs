@@ -3,7 +3,7 @@
 //! A [`Train`] is a list of axles (offset behind the front buffer in m, static load in N) grouped
 //! into vehicles, plus a nominal speed. Built-in catalogue ([`Train::catalogue`]):
 //! * `ec1-1` … `ec1-12`: EN 1991-2 Annex D fatigue trains, axle by axle (project copy of
-//!   `data/ec1_fatigue_trains.csv`), at the seed's speeds;
+//!   `crates/vbi-core/data/ec1_fatigue_trains.csv`, from `shared/data`), at the seed's speeds;
 //! * `hslm-a1` … `hslm-a10`: EN 1991-2 Annex E (power cars with axles at 0, 3, 14, 17 m; 3.525 m to
 //!   the end coach's outer bogie; N intermediate coaches; N+1 articulation bogies at spacing D;
 //!   2N + 14 axles). The centre spacing between an end coach's outer bogie and the first
@@ -26,7 +26,7 @@
 //! under the body (two-axle wagons, types 6, 8, 12). Two lone axles at the facing ends of two
 //! consecutive vehicles, closer than the same limit, form one **shared (articulation) bogie** (type
 //! 4, HSLM).
-use crate::error::{CoreError, Result};
+use crate::error::{CoreError, FileError, Result};
 use crate::G;
 
 /// Largest axle spacing (m) inside one bogie. EC1 and HSLM bogies have wheelbases ≤ 3.5 m; the
@@ -121,7 +121,7 @@ fn t_num(name: &str) -> usize {
     name.trim_start_matches("ec1-").parse().unwrap_or(1)
 }
 
-const EC1_CSV: &str = include_str!("../../../data/ec1_fatigue_trains.csv");
+const EC1_CSV: &str = include_str!("../data/ec1_fatigue_trains.csv");
 
 impl Train {
     /// Names of the built-in trains.
@@ -136,7 +136,7 @@ impl Train {
     pub fn catalogue(name: &str) -> Result<Self> {
         let n = name.to_ascii_lowercase();
         if let Some(t) = n.strip_prefix("ec1-") {
-            let all = Self::parse_csv(EC1_CSV, "data/ec1_fatigue_trains.csv")?;
+            let all = Self::parse_csv(EC1_CSV, "vbi-core/data/ec1_fatigue_trains.csv")?;
             let mut t = all.into_iter().find(|(k, _)| k == t).map(|(_, t)| t).ok_or_else(|| unknown(name))?;
             t.name = n.clone();
             let k: usize = t_num(&n);
@@ -156,22 +156,19 @@ impl Train {
     /// Load a user train file (first train in it).
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| CoreError::File {
-            file: file.clone(),
-            line: 0,
-            field: "-".into(),
-            reason: e.to_string(),
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CoreError::from(FileError { file: file.clone(), line: 0, field: "-".into(), reason: e.to_string() }))?;
         let mut all = Self::parse_csv(&text, &file)?;
         if all.is_empty() {
-            return Err(CoreError::File { file, line: 0, field: "-".into(), reason: "no axles".into() });
+            return Err(CoreError::from(FileError { file, line: 0, field: "-".into(), reason: "no axles".into() }));
         }
         Ok(all.remove(0).1)
     }
 
     /// Parse the CSV layout (see module docs) into (train_type, Train) pairs, in file order.
     pub fn parse_csv(text: &str, file: &str) -> Result<Vec<(String, Train)>> {
-        let ferr = |line: usize, field: &str, reason: String| CoreError::File { file: file.into(), line, field: field.into(), reason };
+        let ferr =
+            |line: usize, field: &str, reason: String| CoreError::from(FileError { file: file.into(), line, field: field.into(), reason });
         let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).trim(csv::Trim::All).from_reader(text.as_bytes());
         let headers = rdr.headers().map_err(|e| ferr(1, "header", e.to_string()))?.clone();
         let want = ["train_type", "description", "speed_kmh", "vehicle", "vehicle_kind", "axle", "position_m", "load_kN"];

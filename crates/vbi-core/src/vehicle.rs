@@ -343,19 +343,80 @@ pub trait VehicleModel {
     fn build(&self, train: &Train, susp: &Suspensions) -> Result<LinearVehicle>;
 }
 
-/// The model by name.
-pub fn model_by_name(name: &str) -> Result<Box<dyn VehicleModel>> {
-    match name {
-        "moving-load" | "ml" => Ok(Box::new(MovingLoad)),
-        "sprung-mass" | "1dof" => Ok(Box::new(SprungMass)),
-        "2dof" => Ok(Box::new(TwoDof)),
-        "3dof" => Ok(Box::new(ThreeDof)),
-        _ => Err(crate::CoreError::Unknown {
-            kind: "vehicle model".into(),
-            name: name.into(),
-            known: "moving-load, sprung-mass, 2dof, 3dof".into(),
-        }),
+/// The vehicle models by name (`moving-load`, `sprung-mass`, `2dof`, `3dof`), as used in files,
+/// scenario tables and on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum VehicleModelKind {
+    /// [`MovingLoad`].
+    #[serde(rename = "moving-load", alias = "ml")]
+    #[cfg_attr(feature = "clap", value(name = "moving-load", alias = "ml"))]
+    MovingLoad,
+    /// [`SprungMass`].
+    #[serde(rename = "sprung-mass", alias = "1dof")]
+    #[cfg_attr(feature = "clap", value(name = "sprung-mass", alias = "1dof"))]
+    SprungMass,
+    /// [`TwoDof`].
+    #[serde(rename = "2dof")]
+    #[cfg_attr(feature = "clap", value(name = "2dof"))]
+    TwoDof,
+    /// [`ThreeDof`].
+    #[serde(rename = "3dof")]
+    #[cfg_attr(feature = "clap", value(name = "3dof"))]
+    ThreeDof,
+}
+
+impl VehicleModelKind {
+    /// Every kind, in order of growing detail.
+    pub const ALL: [Self; 4] = [Self::MovingLoad, Self::SprungMass, Self::TwoDof, Self::ThreeDof];
+
+    /// The name used in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::MovingLoad => "moving-load",
+            Self::SprungMass => "sprung-mass",
+            Self::TwoDof => "2dof",
+            Self::ThreeDof => "3dof",
+        }
     }
+
+    /// The model.
+    pub fn model(self) -> Box<dyn VehicleModel> {
+        match self {
+            Self::MovingLoad => Box::new(MovingLoad),
+            Self::SprungMass => Box::new(SprungMass),
+            Self::TwoDof => Box::new(TwoDof),
+            Self::ThreeDof => Box::new(ThreeDof),
+        }
+    }
+}
+
+impl std::fmt::Display for VehicleModelKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for VehicleModelKind {
+    type Err = crate::CoreError;
+    fn from_str(name: &str) -> Result<Self> {
+        match name {
+            "moving-load" | "ml" => Ok(Self::MovingLoad),
+            "sprung-mass" | "1dof" => Ok(Self::SprungMass),
+            "2dof" => Ok(Self::TwoDof),
+            "3dof" => Ok(Self::ThreeDof),
+            _ => Err(crate::CoreError::Unknown {
+                kind: "vehicle model".into(),
+                name: name.into(),
+                known: Self::ALL.map(Self::name).join(", "),
+            }),
+        }
+    }
+}
+
+/// The model by name (see [`VehicleModelKind`]).
+pub fn model_by_name(name: &str) -> Result<Box<dyn VehicleModel>> {
+    Ok(name.parse::<VehicleModelKind>()?.model())
 }
 
 /// Moving loads.

@@ -3,13 +3,13 @@
 //! coupled solver (limits, momentum balance, modal = real coordinates).
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
-use vbi_core::beam::BeamModel;
-use vbi_core::damping::Rayleigh;
-use vbi_core::eigen;
-use vbi_core::modal::{ModalDamping, ModalModel};
 use vbi_core::newmark::NewmarkParams;
 use vbi_core::solve::{monolithic, Crossing, FeBridge, ModalBridge};
 use vbi_core::vehicle::{BuildDefault, Contact, ContactSpring, LinearVehicle};
+use vbi_fe::beam::BeamModel;
+use vbi_fe::damping::Rayleigh;
+use vbi_fe::eigen;
+use vbi_fe::modal::{ModalDamping, ModalModel};
 
 const L: f64 = 59.4;
 const M: f64 = 3790.81;
@@ -62,13 +62,13 @@ fn single_load(p: f64) -> LinearVehicle {
 fn fe_bridge(n: usize, zeta: Option<f64>) -> FeBridge {
     let beam = BeamModel::simply_supported(L, n, EI, M).unwrap().assemble().unwrap();
     let c = match zeta {
-        None => DMatrix::zeros(beam.n_dof(), beam.n_dof()),
+        None => faer::Mat::zeros(beam.n_dof(), beam.n_dof()),
         Some(z) => {
             let md = eigen::modes(&beam.k, &beam.m, &[]).unwrap();
             Rayleigh::from_pairs(md.omega[0], z, *md.omega.last().unwrap(), z).unwrap().matrix(&beam.m, &beam.k)
         }
     };
-    FeBridge { beam, c }
+    FeBridge::new(beam, &c)
 }
 
 /// Frýba's series for the midspan deflection (REFERENCE §4).

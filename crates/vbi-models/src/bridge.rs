@@ -12,15 +12,17 @@
 //! that each field is one contiguous block of value references: the model reads and writes
 //! whole slices of its variable table.
 //!
-//! Resources: `bridge.modal.csv` (see `vbi_core::modal`), `bridge.cfg` (`name`, `channels`,
+//! Resources: `bridge.modal.csv` (see `vbi_fe::modal`), `bridge.cfg` (`name`, `channels`,
 //! `max_step`).
+use crate::common::{read_header, read_range, write_header};
 use crate::config::{self, Config};
 use crate::contact::{add_field, AZ, FZ, VZ, X, Z};
+use crate::error::{ModelError, Result};
 use crate::last::LastInputs;
-use crate::substep::{substeps, Integrators, MAX_SUBSTEPS};
-use fmi_export::{Causality, Model, ModelDescription, StateReader, StateWriter};
-use vbi_core::modal::ModalModel;
+use crate::substep::{substeps, Integrators, DEFAULT_MAX_STEP, MAX_SUBSTEPS, MIN_STEP};
+use fmi_export::{Causality, Model, ModelDescription, StateError, StateReader, StateWriter};
 use vbi_core::newmark::{ModalNewmark, NewmarkParams};
+use vbi_fe::modal::ModalModel;
 
 /// Default number of contact channels (≥ 96 axles of EC1 type 5).
 pub const DEFAULT_CHANNELS: usize = 128;
@@ -71,9 +73,9 @@ pub struct BridgeModel {
 
 impl BridgeModel {
     /// From a parsed modal model, channel count and maximum internal step.
-    pub fn new(modal: ModalModel, name: &str, n_ch: usize, max_step: f64) -> Result<Self, String> {
+    pub fn new(modal: ModalModel, name: &str, n_ch: usize, max_step: f64) -> Result<Self> {
         if n_ch == 0 {
-            return Err("channels must be at least 1".into());
+            return Err(ModelError::Parameter { name: "channels", value: n_ch as f64, rule: "must be at least 1" });
         }
         let nm = modal.n_modes();
         let mut d = ModelDescription::new(
@@ -169,8 +171,8 @@ impl BridgeModel {
     }
 
     /// From resource texts (the same parsing the binary does at instantiation).
-    pub fn from_texts(modal_text: &str, modal_file: &str, cfg_text: &str, cfg_file: &str) -> Result<Self, String> {
-        let modal = ModalModel::parse(modal_text, modal_file).map_err(|e| e.to_string())?;
+    pub fn from_texts(modal_text: &str, modal_file: &str, cfg_text: &str, cfg_file: &str) -> Result<Self> {
+        let modal = ModalModel::parse(modal_text, modal_file)?;
         let cfg = Config::parse(cfg_text, cfg_file)?;
         cfg.only(&["name", "channels", "max_step"])?;
         let n = cfg.num(
@@ -179,7 +181,7 @@ impl BridgeModel {
             |x| x >= 1.0 && x.fract() == 0.0 && x <= 10000.0,
             "must be an integer in 1..=10000",
         )? as usize;
-        let h = cfg.num("max_step", 1e-3, |x| x >= 1e-7, "must be >= 1e-7 s")?;
+        let h = cfg.num("max_step", DEFAULT_MAX_STEP, |x| x >= MIN_STEP, "must be >= 1e-7 s")?;
         Self::new(modal, cfg.str("name").unwrap_or("bridge"), n, h)
     }
 
@@ -298,8 +300,9 @@ impl BridgeModel {
 
 impl Model for BridgeModel {
     const MODEL_IDENTIFIER: &'static str = "vbi_bridge";
+    type Error = ModelError;
 
-    fn instantiate(resources: Option<&std::path::Path>) -> Result<Self, String> {
+    fn instantiate(resources: Option<&std::path::Path>) -> Result<Self> {
         let (m, mf) = config::read(resources, "bridge.modal.csv")?;
         let (c, cf) = config::read(resources, "bridge.cfg")?;
         Self::from_texts(&m, &mf, &c, &cf)
@@ -309,14 +312,14 @@ impl Model for BridgeModel {
         &self.desc
     }
 
-    fn check_real(&self, vr: u32, value: f64) -> Result<(), String> {
-        if vr as usize == self.vr_max_step && value < 1e-7 {
-            return Err(format!("max_step = {value} s must be >= 1e-7 s"));
+    fn check_real(&self, vr: u32, value: f64) -> Result<()> {
+        if vr as usize == self.vr_max_step && value < MIN_STEP {
+            return Err(ModelError::Parameter { name: "max_step", value, rule: "s must be >= 1e-7 s" });
         }
         Ok(())
     }
 
-    fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String> {
+    fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<()> {
         self.last.write(&mut self.v, first as usize, values);
         // before the first step the outputs follow the inputs
         self.dirty |= !self.initialized;
@@ -327,11 +330,10 @@ impl Model for BridgeModel {
         if self.dirty {
             self.update_outputs();
         }
-        let f = first as usize;
-        out.copy_from_slice(&self.v[f..f + out.len()]);
+        read_range(&self.v, first, out);
     }
 
-    fn exit_initialization_mode(&mut self, _t0: f64) -> Result<(), String> {
+    fn exit_initialization_mode(&mut self, _t0: f64) -> Result<()> {
         self.q.iter_mut().for_each(|v| *v = 0.0);
         self.qd.iter_mut().for_each(|v| *v = 0.0);
         self.initialized = false;
@@ -341,11 +343,9 @@ impl Model for BridgeModel {
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<()> {
         let max_step = self.v[self.vr_max_step];
-        let (n, hs) = substeps(h, max_step).map_err(|nf| {
-            format!("h / max_step = {nf:.3e} sub-steps exceeds {MAX_SUBSTEPS:e}; increase max_step or reduce the communication step")
-        })?;
+        let (n, hs) = substeps(h, max_step).map_err(|count| ModelError::TooManySubsteps { count, max: MAX_SUBSTEPS as f64 })?;
         // taken out for the step (the sub-step loop borrows the model mutably), put back below
         let mut cache = std::mem::take(&mut self.integ);
         let (omega, zeta) = (&self.modal.omega, &self.modal.zeta);
@@ -353,7 +353,7 @@ impl Model for BridgeModel {
             Ok(g) => g,
             Err(e) => {
                 self.integ = cache;
-                return Err(e.to_string());
+                return Err(e.into());
             }
         };
         let (xr, fr) = (self.field(X), self.field(FZ));
@@ -392,8 +392,7 @@ impl Model for BridgeModel {
     }
 
     fn save_state(&self, w: &mut StateWriter) {
-        w.u32(STATE_VERSION);
-        w.u32(self.initialized as u32);
+        write_header(w, STATE_VERSION, self.initialized);
         w.f64(self.v[self.vr_max_step]);
         for v in [&self.q, &self.qd, &self.qdd, &self.v[self.field(X)], &self.v[self.field(FZ)]] {
             w.f64s(v);
@@ -401,19 +400,13 @@ impl Model for BridgeModel {
         self.last.save(w);
     }
 
-    fn restore_state(&mut self, r: &mut StateReader) -> Result<(), String> {
-        let ver = r.u32()?;
-        if ver != STATE_VERSION {
-            return Err(format!("bridge state version {ver}, expected {STATE_VERSION}"));
-        }
-        let initialized = match r.u32()? {
-            0 => false,
-            1 => true,
-            v => return Err(format!("bridge state: invalid initialized flag {v}")),
-        };
+    fn restore_state(&mut self, r: &mut StateReader) -> Result<()> {
+        let initialized = read_header(r, "bridge", STATE_VERSION)?;
         let ms = r.f64()?;
-        if ms < 1e-7 {
-            return Err(format!("max_step {ms} in state must be >= 1e-7 s"));
+        if ms < MIN_STEP {
+            return Err(
+                StateError::Invalid { model: "bridge", field: "max_step", value: ms.to_string(), reason: "must be >= 1e-7 s" }.into()
+            );
         }
         // validate the whole payload before touching the instance
         let start = r.clone();

@@ -5,7 +5,7 @@
 //! *are* the current ones, and a master reads the outputs before it sets the next inputs: so the
 //! block is copied away only when an input is about to change, and a state snapshot taken right
 //! after a step stores it once.
-use fmi_export::{StateReader, StateWriter};
+use fmi_export::{StateError, StateReader, StateWriter};
 use std::ops::Range;
 
 /// The last step's values of one contiguous block of inputs in a model's variable table.
@@ -65,16 +65,16 @@ impl LastInputs {
     }
 
     /// Validate what [`Self::save`] wrote, without changing anything.
-    pub(crate) fn check(&self, r: &mut StateReader) -> Result<(), String> {
+    pub(crate) fn check(&self, r: &mut StateReader) -> Result<(), StateError> {
         match r.u32()? {
             1 => Ok(()),
             0 => r.check_f64s(self.saved.len()),
-            f => Err(format!("state: invalid last-inputs flag {f}")),
+            f => Err(StateError::Invalid { model: "model", field: "last-inputs flag", value: f.to_string(), reason: "must be 0 or 1" }),
         }
     }
 
     /// Read what [`Self::save`] wrote (validated with [`Self::check`] first).
-    pub(crate) fn restore(&mut self, r: &mut StateReader) -> Result<(), String> {
+    pub(crate) fn restore(&mut self, r: &mut StateReader) -> Result<(), StateError> {
         self.same = r.u32()? == 1;
         if !self.same {
             r.f64s_into(&mut self.saved)?;

@@ -13,9 +13,13 @@
 // index loops mirror the equations in the docs
 #![allow(clippy::needless_range_loop)]
 
+pub use error::ModelError;
+
 pub mod bridge;
+mod common;
 pub mod config;
 mod contact;
+pub mod error;
 mod last;
 pub mod substep;
 pub mod train;

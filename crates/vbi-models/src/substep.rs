@@ -13,6 +13,12 @@
 /// Relative tolerance under which two step sizes are the same step.
 pub const STEP_RTOL: f64 = 1e-9;
 
+/// Smallest internal step a model accepts (s).
+pub const MIN_STEP: f64 = 1e-7;
+
+/// Largest internal step by default (s): the Newmark step the models take unless told otherwise.
+pub const DEFAULT_MAX_STEP: f64 = 1e-3;
+
 /// Largest number of sub-steps per communication step.
 pub const MAX_SUBSTEPS: usize = 1_000_000;
 

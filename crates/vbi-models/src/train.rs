@@ -13,14 +13,17 @@
 //!
 //! Resources: `train.csv` (the train file format of `vbi_core::train`), `vehicle.cfg` (`name`,
 //! `model` = moving-load | sprung-mass | 2dof | 3dof, `suspension_scale`, `max_step`).
+use crate::common::{read_header, read_range, write_header};
 use crate::config::{self, Config};
 use crate::contact::{add_field, AZ, FZ, VZ, X, Z};
+use crate::error::{ModelError, Result};
 use crate::last::LastInputs;
-use crate::substep::{substeps, Integrators, MAX_SUBSTEPS};
-use fmi_export::{Causality, Model, ModelDescription, StateReader, StateWriter};
+use crate::substep::{substeps, Integrators, DEFAULT_MAX_STEP, MAX_SUBSTEPS, MIN_STEP};
+use fmi_export::{Causality, Model, ModelDescription, StateError, StateReader, StateWriter};
 use vbi_core::newmark::{Newmark, NewmarkParams, State};
 use vbi_core::train::Train;
-use vbi_core::vehicle::{model_by_name, FlatCoupling, LinearVehicle, Suspensions};
+use vbi_core::vehicle::{FlatCoupling, LinearVehicle, Suspensions, VehicleModelKind};
+use vbi_fe::FileError;
 
 const STATE_VERSION: u32 = 4;
 /// The train model.
@@ -59,12 +62,12 @@ pub struct TrainModel {
 
 impl TrainModel {
     /// From a train, a vehicle model name and a suspension scale factor.
-    pub fn new(train: &Train, name: &str, model: &str, scale: f64, max_step: f64) -> Result<Self, String> {
-        let m = model_by_name(model).map_err(|e| e.to_string())?;
+    pub fn new(train: &Train, name: &str, model: VehicleModelKind, scale: f64, max_step: f64) -> Result<Self> {
         if !(scale.is_finite() && scale > 0.0) {
-            return Err(format!("suspension_scale = {scale} must be > 0"));
+            return Err(ModelError::Parameter { name: "suspension_scale", value: scale, rule: "must be > 0" });
         }
-        let veh = m.build(train, &Suspensions::default().scaled(scale)).map_err(|e| e.to_string())?;
+        let m = model.model();
+        let veh = m.build(train, &Suspensions::default().scaled(scale))?;
         let na = veh.contacts.len();
         let mut d = ModelDescription::new(
             name,
@@ -142,18 +145,18 @@ impl TrainModel {
     }
 
     /// From resource texts (the same parsing the binary does at instantiation).
-    pub fn from_texts(train_text: &str, train_file: &str, cfg_text: &str, cfg_file: &str) -> Result<Self, String> {
-        let mut trains = Train::parse_csv(train_text, train_file).map_err(|e| e.to_string())?;
+    pub fn from_texts(train_text: &str, train_file: &str, cfg_text: &str, cfg_file: &str) -> Result<Self> {
+        let mut trains = Train::parse_csv(train_text, train_file)?;
         if trains.is_empty() {
-            return Err(format!("{train_file}: no axles"));
+            return Err(FileError { file: train_file.into(), line: 0, field: "-".into(), reason: "no axles".into() }.into());
         }
         let train = trains.remove(0).1;
         let cfg = Config::parse(cfg_text, cfg_file)?;
         cfg.only(&["name", "model", "suspension_scale", "max_step"])?;
         let scale = cfg.num("suspension_scale", 1.0, |x| x > 0.0, "must be > 0")?;
-        let h = cfg.num("max_step", 1e-3, |x| x >= 1e-7, "must be >= 1e-7 s")?;
-        let model = cfg.str("model").unwrap_or("3dof");
-        Self::new(&train, cfg.str("name").unwrap_or("train"), model, scale, h).map_err(|e| format!("{cfg_file}: {e}"))
+        let h = cfg.num("max_step", DEFAULT_MAX_STEP, |x| x >= MIN_STEP, "must be >= 1e-7 s")?;
+        let model: VehicleModelKind = cfg.parse_field("model", VehicleModelKind::ThreeDof)?;
+        Self::new(&train, cfg.str("name").unwrap_or("train"), model, scale, h)
     }
 
     /// The linear vehicle system.
@@ -196,8 +199,9 @@ impl TrainModel {
 
 impl Model for TrainModel {
     const MODEL_IDENTIFIER: &'static str = "vbi_vehicle";
+    type Error = ModelError;
 
-    fn instantiate(resources: Option<&std::path::Path>) -> Result<Self, String> {
+    fn instantiate(resources: Option<&std::path::Path>) -> Result<Self> {
         let (t, tf) = config::read(resources, "train.csv")?;
         let (c, cf) = config::read(resources, "vehicle.cfg")?;
         Self::from_texts(&t, &tf, &c, &cf)
@@ -207,9 +211,9 @@ impl Model for TrainModel {
         &self.desc
     }
 
-    fn check_real(&self, vr: u32, value: f64) -> Result<(), String> {
+    fn check_real(&self, vr: u32, value: f64) -> Result<()> {
         if vr == self.vr_speed && value <= 0.0 {
-            return Err(format!("speed = {value} m/s must be > 0"));
+            return Err(ModelError::Parameter { name: "speed", value, rule: "m/s must be > 0" });
         }
         Ok(())
     }
@@ -220,7 +224,7 @@ impl Model for TrainModel {
         self.dirty = true;
     }
 
-    fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<(), String> {
+    fn set_real_range(&mut self, first: u32, values: &[f64]) -> Result<()> {
         self.last.write(&mut self.v, first as usize, values);
         // before the first step the outputs follow the inputs and parameters
         self.dirty |= !self.initialized;
@@ -231,11 +235,10 @@ impl Model for TrainModel {
         if self.dirty {
             self.update_outputs();
         }
-        let f = first as usize;
-        out.copy_from_slice(&self.v[f..f + out.len()]);
+        read_range(&self.v, first, out);
     }
 
-    fn exit_initialization_mode(&mut self, t0: f64) -> Result<(), String> {
+    fn exit_initialization_mode(&mut self, t0: f64) -> Result<()> {
         self.t0 = t0;
         self.time = t0;
         let n = self.veh.n_dof();
@@ -254,11 +257,9 @@ impl Model for TrainModel {
         Ok(())
     }
 
-    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
         let n = self.veh.n_dof();
-        let (ns, hs) = substeps(h, self.max_step).map_err(|nf| {
-            format!("h / max_step = {nf:.3e} sub-steps exceeds {MAX_SUBSTEPS:e}; increase max_step or reduce the communication step")
-        })?;
+        let (ns, hs) = substeps(h, self.max_step).map_err(|count| ModelError::TooManySubsteps { count, max: MAX_SUBSTEPS as f64 })?;
         let (zr, vr) = (self.field(Z), self.field(VZ));
         if n > 0 {
             let veh = &self.veh;
@@ -268,7 +269,7 @@ impl Model for TrainModel {
                 Ok(g) => g,
                 Err(e) => {
                     self.integ = cache;
-                    return Err(e.to_string());
+                    return Err(e.into());
                 }
             };
             for s in 1..=ns {
@@ -309,8 +310,7 @@ impl Model for TrainModel {
     }
 
     fn save_state(&self, w: &mut StateWriter) {
-        w.u32(STATE_VERSION);
-        w.u32(self.initialized as u32);
+        write_header(w, STATE_VERSION, self.initialized);
         for x in [self.v[self.vr_speed as usize], self.v[self.vr_x0 as usize], self.max_step, self.t0, self.time] {
             w.f64(x);
         }
@@ -323,19 +323,16 @@ impl Model for TrainModel {
         self.last.save(w);
     }
 
-    fn restore_state(&mut self, r: &mut StateReader) -> Result<(), String> {
-        let ver = r.u32()?;
-        if ver != STATE_VERSION {
-            return Err(format!("train state version {ver}, expected {STATE_VERSION}"));
-        }
-        let initialized = match r.u32()? {
-            0 => false,
-            1 => true,
-            v => return Err(format!("train state: invalid initialized flag {v}")),
-        };
+    fn restore_state(&mut self, r: &mut StateReader) -> Result<()> {
+        let initialized = read_header(r, "train", STATE_VERSION)?;
         let (speed, x0, ms, t0, time) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?, r.f64()?);
-        if speed <= 0.0 || ms < 1e-7 {
-            return Err("speed > 0 and max_step >= 1e-7 s are required in a state".into());
+        if speed <= 0.0 {
+            return Err(StateError::Invalid { model: "train", field: "speed", value: speed.to_string(), reason: "must be > 0" }.into());
+        }
+        if ms < MIN_STEP {
+            return Err(
+                StateError::Invalid { model: "train", field: "max_step", value: ms.to_string(), reason: "must be >= 1e-7 s" }.into()
+            );
         }
         // validate the whole payload before touching the instance
         let (n, na) = (self.veh.n_dof(), self.na());

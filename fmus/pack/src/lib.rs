@@ -9,15 +9,54 @@
 //! directory (test binaries live in `target/<profile>/deps`).
 #![deny(missing_docs)]
 
-use anyhow::{anyhow, bail, Context, Result};
 use fmi_export::Model;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
-use vbi_core::beam::{BeamModel, Support, SupportKind};
-use vbi_core::modal::{ModalDamping, ModalModel};
 use vbi_core::train::Train;
-use vbi_models::bridge::{BridgeModel, DEFAULT_CHANNELS};
+use vbi_core::vehicle::VehicleModelKind;
+use vbi_fe::modal::ModalModel;
+pub use vbi_fe::spec::BeamSpec;
+use vbi_models::bridge::BridgeModel;
+pub use vbi_models::bridge::DEFAULT_CHANNELS;
+pub use vbi_models::substep::DEFAULT_MAX_STEP;
 use vbi_models::train::TrainModel;
+use vbi_models::ModelError;
+
+/// Errors of the packager.
+#[derive(Debug, thiserror::Error)]
+pub enum PackError {
+    /// The model's shared library was not found.
+    #[error("{file} not found in {dirs}; build the workspace first (cargo build --release) or set VBI_FMU_LIB_DIR")]
+    LibraryNotFound {
+        /// The library file name.
+        file: String,
+        /// The directories searched.
+        dirs: String,
+    },
+    /// A bridge spec file cannot be read or parsed.
+    #[error("{path}: {message}")]
+    Spec {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong (with line and column from the TOML parser).
+        message: String,
+    },
+    /// The model rejected its resources.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// From the FE crate (beam, modal model file).
+    #[error(transparent)]
+    Fe(#[from] vbi_fe::FeError),
+    /// From the core (train data).
+    #[error(transparent)]
+    Core(#[from] vbi_core::CoreError),
+    /// Writing the archive failed.
+    #[error(transparent)]
+    Package(#[from] fmi_export::package::PackageError),
+}
+
+/// Result alias of the packager.
+pub type Result<T, E = PackError> = std::result::Result<T, E>;
 
 /// Find the shared library of a model identifier.
 pub fn lib_path(model_identifier: &str) -> Result<PathBuf> {
@@ -40,7 +79,7 @@ pub fn lib_path(model_identifier: &str) -> Result<PathBuf> {
             return Ok(p);
         }
     }
-    bail!("{file} not found in {:?}; build the workspace first (cargo build --release) or set VBI_FMU_LIB_DIR", dirs)
+    Err(PackError::LibraryNotFound { file, dirs: format!("{dirs:?}") })
 }
 
 /// A bridge description file (`*.bridge.toml`): either a beam or a modal model file.
@@ -69,108 +108,15 @@ fn default_channels() -> usize {
     DEFAULT_CHANNELS
 }
 fn default_max_step() -> f64 {
-    1e-3
-}
-
-/// A uniform beam with end supports.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BeamSpec {
-    /// Span (m).
-    pub span: f64,
-    /// Bending stiffness (N·m²).
-    pub ei: f64,
-    /// Mass per length (kg/m).
-    pub mass_per_length: f64,
-    /// Number of elements.
-    pub elements: usize,
-    /// Number of modes kept.
-    pub modes: usize,
-    /// Left support: hinge | roller | clamped | spring (with kv, kr).
-    #[serde(default = "hinge")]
-    pub left: String,
-    /// Right support.
-    #[serde(default = "roller")]
-    pub right: String,
-    /// Spring stiffnesses for `spring` supports: translational (N/m).
-    #[serde(default)]
-    pub kv: f64,
-    /// Rotational (N·m/rad).
-    #[serde(default)]
-    pub kr: f64,
-    /// Damping: `rayleigh` ratio at first and last FE frequency (default 0.02), or a constant ratio.
-    #[serde(default)]
-    pub damping: DampingSpec,
-}
-
-fn hinge() -> String {
-    "hinge".into()
-}
-fn roller() -> String {
-    "roller".into()
-}
-
-/// Damping choice.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DampingSpec {
-    /// `rayleigh` (ratio at first and last FE frequency) or `constant`.
-    pub kind: String,
-    /// The ratio.
-    pub ratio: f64,
-}
-
-impl Default for DampingSpec {
-    fn default() -> Self {
-        Self { kind: "rayleigh".into(), ratio: 0.02 }
-    }
-}
-
-impl BeamSpec {
-    /// The seed's Pontelagoscuro equivalent beam (§7.2): 59.4 m, m = 3790.81 kg/m,
-    /// EI = 2e11 · 1.3645 N·m², 25 elements, Rayleigh 2 %, 10 modes.
-    pub fn pontelagoscuro() -> Self {
-        Self {
-            span: 59.4,
-            ei: 2e11 * 1.3645,
-            mass_per_length: 3790.81,
-            elements: 25,
-            modes: 10,
-            left: hinge(),
-            right: roller(),
-            kv: 0.0,
-            kr: 0.0,
-            damping: DampingSpec::default(),
-        }
-    }
-
-    /// The modal model.
-    pub fn modal(&self) -> Result<ModalModel> {
-        let mut b = BeamModel::uniform(self.span, self.elements, self.ei, self.mass_per_length)?;
-        let kind = |s: &str| -> Result<SupportKind> {
-            Ok(match s {
-                "hinge" => SupportKind::Hinge,
-                "roller" => SupportKind::Roller,
-                "clamped" => SupportKind::Clamped,
-                "spring" => SupportKind::Spring { kv: self.kv, kr: self.kr },
-                o => bail!("unknown support '{o}' (hinge, roller, clamped, spring)"),
-            })
-        };
-        b.supports = vec![Support { node: 0, kind: kind(&self.left)? }, Support { node: self.elements, kind: kind(&self.right)? }];
-        let d = match self.damping.kind.as_str() {
-            "rayleigh" => ModalDamping::RayleighFirstLast(self.damping.ratio),
-            "constant" => ModalDamping::Constant(self.damping.ratio),
-            o => bail!("unknown damping kind '{o}' (rayleigh, constant)"),
-        };
-        Ok(ModalModel::from_beam(&format!("beam L={} m, {} elements", self.span, self.elements), &b, self.modes, &d)?)
-    }
+    DEFAULT_MAX_STEP
 }
 
 impl BridgeSpec {
     /// Read a spec file.
     pub fn from_file(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        let mut s: Self = toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        let spec_err = |message: String| PackError::Spec { path: path.into(), message };
+        let text = std::fs::read_to_string(path).map_err(|e| spec_err(e.to_string()))?;
+        let mut s: Self = toml::from_str(&text).map_err(|e| spec_err(e.to_string()))?;
         if let Some(m) = &s.modal_file {
             if m.is_relative() {
                 s.modal_file = Some(path.parent().unwrap_or(Path::new(".")).join(m));
@@ -182,12 +128,15 @@ impl BridgeSpec {
     /// The modal model this spec describes.
     pub fn modal(&self) -> Result<ModalModel> {
         match (&self.beam, &self.modal_file) {
-            (Some(b), None) => b.modal(),
+            (Some(b), None) => Ok(b.modal()?),
             (None, Some(f)) => {
-                let text = std::fs::read_to_string(f).with_context(|| format!("reading {}", f.display()))?;
+                let text = std::fs::read_to_string(f).map_err(|e| PackError::Spec { path: f.clone(), message: e.to_string() })?;
                 Ok(ModalModel::parse(&text, &f.display().to_string())?)
             }
-            _ => bail!("a bridge spec needs exactly one of [beam] or modal_file"),
+            _ => Err(PackError::Spec {
+                path: PathBuf::from("(bridge spec)"),
+                message: "a bridge spec needs exactly one of [beam] or modal_file".into(),
+            }),
         }
     }
 }
@@ -196,7 +145,7 @@ impl BridgeSpec {
 pub fn bridge_fmu(out: &Path, modal: &ModalModel, name: &str, channels: usize, max_step: f64) -> Result<()> {
     let modal_text = modal.to_text();
     let cfg = format!("name,{name}\nchannels,{channels}\nmax_step,{max_step:?}\n");
-    let m = BridgeModel::from_texts(&modal_text, "bridge.modal.csv", &cfg, "bridge.cfg").map_err(|e| anyhow!(e))?;
+    let m = BridgeModel::from_texts(&modal_text, "bridge.modal.csv", &cfg, "bridge.cfg")?;
     let lib = lib_path(BridgeModel::MODEL_IDENTIFIER)?;
     fmi_export::package::write_fmu(
         out,
@@ -208,10 +157,10 @@ pub fn bridge_fmu(out: &Path, modal: &ModalModel, name: &str, channels: usize, m
 }
 
 /// Build a vehicle FMU for a train and a vehicle model.
-pub fn vehicle_fmu(out: &Path, train: &Train, name: &str, model: &str, suspension_scale: f64, max_step: f64) -> Result<()> {
+pub fn vehicle_fmu(out: &Path, train: &Train, name: &str, model: VehicleModelKind, suspension_scale: f64, max_step: f64) -> Result<()> {
     let csv = train.to_csv(name);
     let cfg = format!("name,{name}\nmodel,{model}\nsuspension_scale,{suspension_scale:?}\nmax_step,{max_step:?}\n");
-    let m = TrainModel::from_texts(&csv, "train.csv", &cfg, "vehicle.cfg").map_err(|e| anyhow!(e))?;
+    let m = TrainModel::from_texts(&csv, "train.csv", &cfg, "vehicle.cfg")?;
     let lib = lib_path(TrainModel::MODEL_IDENTIFIER)?;
     fmi_export::package::write_fmu(
         out,

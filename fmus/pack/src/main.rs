@@ -2,6 +2,8 @@
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
+use vbi_core::vehicle::VehicleModelKind;
+use vbi_models::substep::DEFAULT_MAX_STEP;
 use vbi_pack::*;
 
 #[derive(Parser)]
@@ -30,9 +32,9 @@ enum Cmd {
         /// Train name or file.
         #[arg(long, default_value = "ec1-1")]
         train: String,
-        /// moving-load | sprung-mass | 2dof | 3dof.
-        #[arg(long, default_value = "3dof")]
-        model: String,
+        /// Vehicle model.
+        #[arg(long, value_enum, default_value_t = VehicleModelKind::ThreeDof)]
+        model: VehicleModelKind,
         /// Scale factor on all suspension stiffness and damping.
         #[arg(long, default_value_t = 1.0)]
         suspension_scale: f64,
@@ -46,8 +48,8 @@ enum Cmd {
         #[arg(short, long, default_value = "fmus-out")]
         out: PathBuf,
         /// Vehicle model.
-        #[arg(long, default_value = "3dof")]
-        model: String,
+        #[arg(long, value_enum, default_value_t = VehicleModelKind::ThreeDof)]
+        model: VehicleModelKind,
     },
 }
 
@@ -59,9 +61,9 @@ fn main() -> Result<()> {
                 Some(p) => BridgeSpec::from_file(&p)?,
                 None => BridgeSpec {
                     name: "pontelagoscuro_2d".into(),
-                    channels: 128,
-                    max_step: 1e-3,
-                    beam: Some(BeamSpec::pontelagoscuro()),
+                    channels: vbi_models::bridge::DEFAULT_CHANNELS,
+                    max_step: DEFAULT_MAX_STEP,
+                    beam: Some(vbi_fe::reference::pontelagoscuro()),
                     modal_file: None,
                 },
             };
@@ -71,9 +73,9 @@ fn main() -> Result<()> {
         }
         Cmd::Vehicle { train, model, suspension_scale, out } => {
             let t = train_by_name_or_file(&train)?;
-            let name = format!("{}_{}", sanitize(&train), model.replace('-', "_"));
+            let name = format!("{}_{}", sanitize(&train), model.name().replace('-', "_"));
             let out = out.unwrap_or_else(|| PathBuf::from(format!("{name}.fmu")));
-            vehicle_fmu(&out, &t, &name, &model, suspension_scale, 1e-3)?;
+            vehicle_fmu(&out, &t, &name, model, suspension_scale, DEFAULT_MAX_STEP)?;
             println!("wrote {}", out.display());
         }
         Cmd::All { out, model } => {
@@ -81,9 +83,9 @@ fn main() -> Result<()> {
             names.push("etr500y".into());
             for n in names {
                 let t = train_by_name_or_file(&n)?;
-                let name = format!("{}_{}", sanitize(&n), model.replace('-', "_"));
+                let name = format!("{}_{}", sanitize(&n), model.name().replace('-', "_"));
                 let p = out.join(format!("{name}.fmu"));
-                vehicle_fmu(&p, &t, &name, &model, 1.0, 1e-3)?;
+                vehicle_fmu(&p, &t, &name, model, 1.0, DEFAULT_MAX_STEP)?;
                 println!("wrote {}", p.display());
             }
         }

@@ -9,7 +9,7 @@
 //! print a₀ twice; a₁ is the second.) The seed's choice is 2 % at the first and the last frequency
 //! of the discrete model.
 use crate::error::{damping_ratio, invalid, positive, Result};
-use nalgebra::DMatrix;
+use faer::Mat;
 
 /// Rayleigh coefficients.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,8 +42,8 @@ impl Rayleigh {
     }
 
     /// `a₀ M + a₁ K`.
-    pub fn matrix(&self, m: &DMatrix<f64>, k: &DMatrix<f64>) -> DMatrix<f64> {
-        m * self.a0 + k * self.a1
+    pub fn matrix(&self, m: &Mat<f64>, k: &Mat<f64>) -> Mat<f64> {
+        Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)] * self.a0 + k[(i, j)] * self.a1)
     }
 }
 

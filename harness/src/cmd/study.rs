@@ -1,9 +1,47 @@
 //! The seed's chapter 7 study (§7.4 and §7.5) run through the FMUs and the master.
-use crate::run::{run, RunOptions, RunResult};
-use crate::scenario::{Record, Scenario, Time};
 use anyhow::Result;
 use std::path::{Path, PathBuf};
-use vbi_pack::{bridge_fmu, train_by_name_or_file, vehicle_fmu, BeamSpec};
+use vbi_core::vehicle::VehicleModelKind;
+use vbi_cosim::run::{run, RunOptions, RunResult};
+use vbi_cosim::scenario::{Record, Scenario, Time};
+use vbi_fe::reference::{beam_34m, pontelagoscuro};
+use vbi_pack::{bridge_fmu, train_by_name_or_file, vehicle_fmu, DEFAULT_CHANNELS, DEFAULT_MAX_STEP};
+use vbi_report::plot::{svg, Series};
+
+/// Which study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Study {
+    /// §7.4/§7.5: moving loads against 3-DOF vehicle–bridge interaction.
+    MlVsVbi,
+}
+
+/// Arguments of `vbi study`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Which study.
+    #[arg(value_enum, default_value_t = Study::MlVsVbi)]
+    name: Study,
+    /// Output directory.
+    #[arg(short, long, default_value = "vbi-study")]
+    out: PathBuf,
+    /// Communication step (s); the seed used 0.02 s. FMUs sub-step at 1 ms internally.
+    #[arg(long, default_value_t = 0.02)]
+    dt: f64,
+}
+
+/// `vbi study`.
+pub fn main(a: Args) -> Result<()> {
+    match a.name {
+        Study::MlVsVbi => {
+            std::fs::create_dir_all(&a.out)?;
+            let rows = run_study(&a.out, a.dt)?;
+            let t = table(&rows);
+            vbi_report::write_atomic(&a.out.join("table.md"), t.as_bytes())?;
+            println!("{t}");
+        }
+    }
+    Ok(())
+}
 
 /// One case of the study.
 pub struct Case {
@@ -73,9 +111,8 @@ pub fn run_study(dir: &Path, dt: f64) -> Result<Vec<Row>> {
     let fdir = dir.join("fmus");
     let long = fdir.join("bridge_59m.fmu");
     let short = fdir.join("bridge_34m.fmu");
-    bridge_fmu(&long, &BeamSpec::pontelagoscuro().modal()?, "pontelagoscuro_2d", 128, 1e-3)?;
-    let b34 = BeamSpec { span: 34.0, ei: 9.92e10, mass_per_length: 11400.0, ..BeamSpec::pontelagoscuro() };
-    bridge_fmu(&short, &b34.modal()?, "beam_34m", 128, 1e-3)?;
+    bridge_fmu(&long, &pontelagoscuro().modal()?, "pontelagoscuro_2d", DEFAULT_CHANNELS, DEFAULT_MAX_STEP)?;
+    bridge_fmu(&short, &beam_34m().modal()?, "beam_34m", DEFAULT_CHANNELS, DEFAULT_MAX_STEP)?;
     let mut rows = Vec::new();
     for c in cases() {
         let t = train_by_name_or_file(&c.train)?;
@@ -83,8 +120,8 @@ pub fn run_study(dir: &Path, dt: f64) -> Result<Vec<Row>> {
         let tag = c.label.replace([' ', ',', '/'], "_");
         let ml_path: PathBuf = fdir.join(format!("{tag}_ml.fmu"));
         let vbi_path: PathBuf = fdir.join(format!("{tag}_3dof.fmu"));
-        vehicle_fmu(&ml_path, &t, &format!("{}_ml", c.train.replace('-', "_")), "moving-load", 1.0, 1e-3)?;
-        vehicle_fmu(&vbi_path, &t, &format!("{}_3dof", c.train.replace('-', "_")), "3dof", c.scale, 1e-3)?;
+        vehicle_fmu(&ml_path, &t, &format!("{}_ml", c.train.replace('-', "_")), VehicleModelKind::MovingLoad, 1.0, DEFAULT_MAX_STEP)?;
+        vehicle_fmu(&vbi_path, &t, &format!("{}_3dof", c.train.replace('-', "_")), VehicleModelKind::ThreeDof, c.scale, DEFAULT_MAX_STEP)?;
         let bridge = if c.long_bridge { &long } else { &short };
         let ml: RunResult = run(&scenario(bridge, &ml_path, speed, dt), &RunOptions::default())?;
         let vbi: RunResult = run(&scenario(bridge, &vbi_path, speed, dt), &RunOptions::default())?;
@@ -96,13 +133,13 @@ pub fn run_study(dir: &Path, dt: f64) -> Result<Vec<Row>> {
         let vmax = wv.iter().copied().fold(f64::MIN, f64::max) * 1e3;
         let to_mm = |v: &[f64]| v.iter().map(|x| x * 1e3).collect::<Vec<_>>();
         let (a, b) = (to_mm(&wm), to_mm(&wv));
-        let svg = crate::plot::svg(
+        let plot = svg(
             &format!("Midspan displacement, {} ({:.0} km/h)", c.label, speed * 3.6),
             "time (s)",
             "mm (downward)",
-            &[crate::plot::Series { label: "moving loads", x: &tm, y: &a }, crate::plot::Series { label: "3-DOF VBI", x: &tv, y: &b }],
+            &[Series { label: "moving loads", x: &tm, y: &a }, Series { label: "3-DOF VBI", x: &tv, y: &b }],
         );
-        std::fs::write(dir.join(format!("{tag}.svg")), svg)?;
+        vbi_report::write_atomic(&dir.join(format!("{tag}.svg")), plot.as_bytes())?;
         let im = vbi.iterations.iter().sum::<usize>() as f64 / vbi.iterations.len().max(1) as f64;
         eprintln!("{:<28} {:>6.0} km/h  ML {:>7.2} mm  VBI {:>7.2} mm  ({:.2} it/step)", c.label, speed * 3.6, mmax, vmax, im);
         rows.push(Row { label: c.label, speed_kmh: speed * 3.6, ml_mm: mmax, vbi_mm: vmax, seed_mm: c.seed_mm, iterations_mean: im });

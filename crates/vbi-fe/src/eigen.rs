@@ -11,9 +11,8 @@
 //! `M` must be symmetric positive definite (consistent or HRZ-lumped masses are); `K` symmetric.
 //! Dense is right for the beam models here (≤ a few hundred DOFs). A sparse shift-invert Lanczos
 //! would slot in behind the same [`Modes`] result for large 3D models.
-use crate::error::{CoreError, Result};
+use crate::error::{FeError, Result};
 use faer::{Mat, Side};
-use nalgebra::{DMatrix, DVector};
 
 /// Modal data of a discrete model.
 #[derive(Debug, Clone)]
@@ -21,7 +20,7 @@ pub struct Modes {
     /// Circular frequencies ω (rad/s), non-decreasing.
     pub omega: Vec<f64>,
     /// Mode shapes as columns (n_dof × n_modes), mass-normalised.
-    pub shapes: DMatrix<f64>,
+    pub shapes: Mat<f64>,
 }
 
 impl Modes {
@@ -34,7 +33,7 @@ impl Modes {
     pub fn truncate(mut self, n: usize) -> Self {
         let n = n.min(self.omega.len());
         self.omega.truncate(n);
-        self.shapes = self.shapes.columns(0, n).into_owned();
+        self.shapes = self.shapes.subcols(0, n).to_owned();
         self
     }
 
@@ -49,28 +48,23 @@ impl Modes {
     }
 }
 
-fn to_faer(a: &DMatrix<f64>) -> Mat<f64> {
-    Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)])
-}
-
 /// Solve `K φ = ω² M φ` for all modes (see module docs). `sign_dofs` lists the DOFs considered for
 /// the sign convention (e.g. the translational ones); empty means all.
-pub fn modes(k: &DMatrix<f64>, m: &DMatrix<f64>, sign_dofs: &[usize]) -> Result<Modes> {
+pub fn modes(k: &Mat<f64>, m: &Mat<f64>, sign_dofs: &[usize]) -> Result<Modes> {
     let n = k.nrows();
     if k.ncols() != n || m.nrows() != n || m.ncols() != n || n == 0 {
-        return Err(CoreError::LinearAlgebra {
+        return Err(FeError::LinearAlgebra {
             what: "eigen".into(),
             reason: format!("shapes K {}x{}, M {}x{}", k.nrows(), k.ncols(), m.nrows(), m.ncols()),
         });
     }
-    let mf = to_faer(m);
-    let llt = mf.llt(Side::Lower).map_err(|e| CoreError::LinearAlgebra {
+    let llt = m.llt(Side::Lower).map_err(|e| FeError::LinearAlgebra {
         what: "Cholesky of M".into(),
         reason: format!("{e:?} (mass matrix not positive definite)"),
     })?;
     let l = llt.L();
     // X = L⁻¹ K
-    let mut x = to_faer(k);
+    let mut x = k.to_owned();
     l.solve_lower_triangular_in_place(x.as_mut());
     // A = L⁻¹ (L⁻¹ K)ᵀ = L⁻¹ K L⁻ᵀ
     let mut a = x.transpose().to_owned();
@@ -78,20 +72,20 @@ pub fn modes(k: &DMatrix<f64>, m: &DMatrix<f64>, sign_dofs: &[usize]) -> Result<
     let a = Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
     let evd = a
         .self_adjoint_eigen(Side::Lower)
-        .map_err(|e| CoreError::LinearAlgebra { what: "symmetric eigensolver".into(), reason: format!("{e:?}") })?;
+        .map_err(|e| FeError::LinearAlgebra { what: "symmetric eigensolver".into(), reason: format!("{e:?}") })?;
     let s = evd.S();
     let mut y = evd.U().to_owned();
     // φ = L⁻ᵀ y
     l.transpose().solve_upper_triangular_in_place(y.as_mut());
     let mut omega = Vec::with_capacity(n);
-    let mut shapes = DMatrix::zeros(n, n);
+    let mut shapes = Mat::zeros(n, n);
     for j in 0..n {
         let lam = s[j];
         if !lam.is_finite() {
-            return Err(CoreError::LinearAlgebra { what: "eigen".into(), reason: format!("eigenvalue {j} not finite") });
+            return Err(FeError::LinearAlgebra { what: "eigen".into(), reason: format!("eigenvalue {j} not finite") });
         }
         omega.push(lam.max(0.0).sqrt());
-        let mut col = DVector::from_fn(n, |i, _| y[(i, j)]);
+        let col = y.col(j);
         let candidates: Vec<usize> = if sign_dofs.is_empty() { (0..n).collect() } else { sign_dofs.to_vec() };
         let mut best = 0.0f64;
         for &i in &candidates {
@@ -99,10 +93,10 @@ pub fn modes(k: &DMatrix<f64>, m: &DMatrix<f64>, sign_dofs: &[usize]) -> Result<
                 best = col[i];
             }
         }
-        if best < 0.0 {
-            col.neg_mut();
+        let sign = if best < 0.0 { -1.0 } else { 1.0 };
+        for i in 0..n {
+            shapes[(i, j)] = if sign < 0.0 { -col[i] } else { col[i] };
         }
-        shapes.set_column(j, &col);
     }
     Ok(Modes { omega, shapes })
 }

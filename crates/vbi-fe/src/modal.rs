@@ -26,7 +26,7 @@
 use crate::beam::BeamModel;
 use crate::damping::Rayleigh;
 use crate::eigen;
-use crate::error::{damping_ratio, invalid, positive, CoreError, Result};
+use crate::error::{damping_ratio, invalid, positive, FeError, FileError, Result};
 use crate::shape;
 
 /// Interpolation of the mode shapes between stations.
@@ -140,7 +140,7 @@ impl ModalModel {
 
     /// Validate sizes and values.
     pub fn validate(&self, file: &str) -> Result<()> {
-        let err = |field: &str, reason: String| CoreError::File { file: file.into(), line: 0, field: field.into(), reason };
+        let err = |field: &str, reason: String| FeError::from(FileError { file: file.into(), line: 0, field: field.into(), reason });
         let n = self.n_modes();
         if n == 0 {
             return Err(err("frequency_hz", "at least one mode is required".into()));
@@ -201,8 +201,8 @@ impl ModalModel {
         let mut phi = Vec::with_capacity(nodes.len());
         let mut slope = Vec::with_capacity(nodes.len());
         for i in 0..nodes.len() {
-            let wv = asm.w_dof(i).map(|r| modes.shapes.row(r).iter().copied().collect()).unwrap_or_else(|| vec![0.0; n_modes]);
-            let tv = asm.theta_dof(i).map(|r| modes.shapes.row(r).iter().copied().collect()).unwrap_or_else(|| vec![0.0; n_modes]);
+            let wv = asm.w_dof(i).map(|r| (0..n_modes).map(|j| modes.shapes[(r, j)]).collect()).unwrap_or_else(|| vec![0.0; n_modes]);
+            let tv = asm.theta_dof(i).map(|r| (0..n_modes).map(|j| modes.shapes[(r, j)]).collect()).unwrap_or_else(|| vec![0.0; n_modes]);
             phi.push(wv);
             slope.push(tv);
         }
@@ -242,7 +242,8 @@ impl ModalModel {
 
     /// Parse the text format; `file` names the source in error messages.
     pub fn parse(text: &str, file: &str) -> Result<Self> {
-        let ferr = |line: usize, field: &str, reason: String| CoreError::File { file: file.into(), line, field: field.into(), reason };
+        let ferr =
+            |line: usize, field: &str, reason: String| FeError::from(FileError { file: file.into(), line, field: field.into(), reason });
         let num = |line: usize, field: &str, s: &str| -> Result<f64> {
             let v: f64 = s.trim().parse().map_err(|_| ferr(line, field, format!("'{}' is not a number", s.trim())))?;
             if !v.is_finite() {

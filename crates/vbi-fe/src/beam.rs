@@ -25,7 +25,7 @@
 //! global DOF numbers to reduced ones.
 use crate::error::{invalid, non_negative, positive, Result};
 use crate::shape;
-use nalgebra::DMatrix;
+use faer::Mat;
 
 /// One beam element.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -175,8 +175,8 @@ impl BeamModel {
     pub fn assemble(&self) -> Result<AssembledBeam> {
         self.validate()?;
         let nd = 2 * self.n_nodes();
-        let mut k = DMatrix::<f64>::zeros(nd, nd);
-        let mut m = DMatrix::<f64>::zeros(nd, nd);
+        let mut k = Mat::<f64>::zeros(nd, nd);
+        let mut m = Mat::<f64>::zeros(nd, nd);
         for (e, el) in self.elements.iter().enumerate() {
             let ke = element_stiffness(el);
             let me = match self.mass {
@@ -217,8 +217,8 @@ impl BeamModel {
             }
         }
         let nf = free.len();
-        let kr = DMatrix::from_fn(nf, nf, |i, j| k[(free[i], free[j])]);
-        let mr = DMatrix::from_fn(nf, nf, |i, j| m[(free[i], free[j])]);
+        let kr = Mat::from_fn(nf, nf, |i, j| k[(free[i], free[j])]);
+        let mr = Mat::from_fn(nf, nf, |i, j| m[(free[i], free[j])]);
         Ok(AssembledBeam { k: kr, m: mr, map, node_x: self.node_x() })
     }
 }
@@ -259,9 +259,9 @@ pub fn element_mass_lumped(e: &Element) -> [[f64; 4]; 4] {
 #[derive(Debug, Clone)]
 pub struct AssembledBeam {
     /// Reduced stiffness matrix (N/m, N, N·m).
-    pub k: DMatrix<f64>,
+    pub k: Mat<f64>,
     /// Reduced mass matrix.
-    pub m: DMatrix<f64>,
+    pub m: Mat<f64>,
     /// Global DOF (2·node + {0: w, 1: θ}) → reduced index, `None` if constrained.
     pub map: Vec<Option<usize>>,
     /// Node abscissae (m).

@@ -11,27 +11,41 @@
 //! 5. the FMUs' per-step cost (set inputs, fmi2DoStep, get outputs, through the C ABI) with a
 //!    constant step and with a step that wobbles in its last bits, `h = Δt·(1 ± 1e-13)`, as
 //!    masters that keep integer time pass it (issue 8.2; target ≤ 1.5×).
-use crate::fmu::Slave;
-use crate::master::{Coupling, Scheme};
-use crate::run::{run, RunOptions};
-use crate::scenario::{Record, Scenario, Time};
 use anyhow::{ensure, Context, Result};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vbi_core::solve::{monolithic, Crossing, ModalBridge};
-use vbi_core::vehicle::BuildDefault;
+use vbi_core::vehicle::{BuildDefault, VehicleModelKind};
+use vbi_cosim::fmu::Slave;
+use vbi_cosim::master::{Coupling, Scheme};
+use vbi_cosim::run::{run, RunOptions};
+use vbi_cosim::scenario::{Record, Scenario, Time};
+use vbi_fe::reference::{pontelagoscuro, PONTELAGOSCURO_MIDSPAN, PONTELAGOSCURO_SPAN};
+use vbi_pack::{DEFAULT_CHANNELS, DEFAULT_MAX_STEP};
 
-/// Options of `vbi bench`.
-#[derive(Debug, Clone)]
-pub struct BenchOptions {
-    /// Simulate only the first `window` seconds in (3), (4) (and time (1), (2) over it too).
-    pub window: Option<f64>,
-    /// Python interpreter with fmpy and libcosimpy.
-    pub python: PathBuf,
-    /// Working directory.
-    pub out: PathBuf,
+/// Arguments of `vbi bench`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Args {
+    /// Simulate only the first WINDOW seconds in (3), (4) (and time (1), (2) over it too); default:
+    /// the full crossing for all (the Python loop takes about a minute).
+    #[arg(long)]
+    window: Option<f64>,
+    /// Python interpreter with fmpy and libcosimpy (default: .venv/bin/python, made by scripts/test.sh).
+    #[arg(long, default_value = ".venv/bin/python")]
+    python: PathBuf,
+    /// Working directory for the FMUs and bench.md.
+    #[arg(short, long, default_value = "vbi-bench")]
+    out: PathBuf,
     /// Repetitions of the Rust timings (best of).
-    pub repeat: usize,
+    #[arg(long, default_value_t = 3)]
+    repeat: usize,
+}
+
+/// `vbi bench`.
+pub fn main(a: Args) -> Result<()> {
+    let t = bench(&a)?;
+    println!("{t}");
+    Ok(())
 }
 
 struct Case {
@@ -43,14 +57,14 @@ struct Case {
 fn build(out: &Path) -> Result<(Case, ModalBridge, vbi_core::vehicle::LinearVehicle)> {
     std::fs::create_dir_all(out)?;
     let (b, t) = (out.join("bridge.fmu"), out.join("ec1_5_3dof.fmu"));
-    let modal = crate::reference::pontelagoscuro_modal()?;
-    vbi_pack::bridge_fmu(&b, &modal, "pontelagoscuro_2d", crate::reference::CHANNELS, crate::reference::MAX_STEP)?;
+    let modal = pontelagoscuro().modal()?;
+    vbi_pack::bridge_fmu(&b, &modal, "pontelagoscuro_2d", DEFAULT_CHANNELS, DEFAULT_MAX_STEP)?;
     let train = vbi_core::train::Train::catalogue("ec1-5")?;
-    vbi_pack::vehicle_fmu(&t, &train, "ec1_5_3dof", "3dof", 1.0, crate::reference::MAX_STEP)?;
+    vbi_pack::vehicle_fmu(&t, &train, "ec1_5_3dof", VehicleModelKind::ThreeDof, 1.0, DEFAULT_MAX_STEP)?;
     let veh = vbi_core::vehicle::ThreeDof.build_default(&train);
-    let bridge = ModalBridge::new(vbi_core::modal::ModalModel::parse(&modal.to_text(), "mem")?);
+    let bridge = ModalBridge::new(vbi_fe::modal::ModalModel::parse(&modal.to_text(), "mem")?);
     let last = veh.contacts.last().map(|c| c.offset).unwrap_or(0.0);
-    let full = Crossing::until_clear(train.speed, 0.0, 1e-3, crate::reference::SPAN, last, 0.0);
+    let full = Crossing::until_clear(train.speed, 0.0, 1e-3, PONTELAGOSCURO_SPAN, last, 0.0);
     Ok((Case { bridge: b, train: t, full }, bridge, veh))
 }
 
@@ -75,7 +89,7 @@ fn scenario(c: &Case, end: f64, scheme: Scheme) -> Scenario {
     }
 }
 
-fn python(opt: &BenchOptions, args: &[&std::ffi::OsStr]) -> Result<serde_json::Value> {
+fn python(opt: &Args, args: &[&std::ffi::OsStr]) -> Result<serde_json::Value> {
     let out = std::process::Command::new(&opt.python).args(args).output().with_context(|| format!("running {}", opt.python.display()))?;
     ensure!(out.status.success(), "{} failed: {}", opt.python.display(), String::from_utf8_lossy(&out.stderr));
     Ok(serde_json::from_slice(&out.stdout)?)
@@ -154,7 +168,7 @@ fn wobble_rows(c: &Case, repeat: usize) -> Result<String> {
 }
 
 /// Run the benchmark; prints and writes `bench.md` into `opt.out`.
-pub fn bench(opt: &BenchOptions) -> Result<String> {
+fn bench(opt: &Args) -> Result<String> {
     ensure!(
         opt.python.is_file(),
         "{} not found: `vbi bench` runs Python loops in the test venv; run scripts/test.sh first (it creates .venv), or pass --python",
@@ -165,7 +179,7 @@ pub fn bench(opt: &BenchOptions) -> Result<String> {
     let mono = |t_end: f64| -> Result<f64> {
         let cr = Crossing { t_end, ..full };
         let t0 = Instant::now();
-        let r = monolithic(&bridge, &veh, &cr, crate::reference::SPAN / 2.0)?;
+        let r = monolithic(&bridge, &veh, &cr, PONTELAGOSCURO_MIDSPAN)?;
         std::hint::black_box(&r);
         Ok(t0.elapsed().as_secs_f64())
     };
@@ -178,7 +192,7 @@ pub fn bench(opt: &BenchOptions) -> Result<String> {
     };
     let n_full = full.n_steps();
     let window = opt.window.unwrap_or(full.t_end).min(full.t_end);
-    let n_win = crate::scenario::steps_for(window, 1e-3) as usize;
+    let n_win = vbi_cosim::scenario::steps_for(window, 1e-3) as usize;
     let partial = n_win < n_full;
     let m_full = best(opt.repeat, &mut || mono(full.t_end))?;
     let f_full = best(opt.repeat, &mut || master(full.t_end))?;
@@ -199,7 +213,7 @@ pub fn bench(opt: &BenchOptions) -> Result<String> {
     // (4) libcosim, weak fixed step, from an .ssp of the same scenario
     let ssp = opt.out.join("bench.ssp");
     let _ = std::fs::remove_file(&ssp);
-    crate::ssp::write_ssp(&scenario(&c, window, Scheme::WeakJacobi), &ssp)?;
+    vbi_cosim::ssp::write_ssp(&scenario(&c, window, Scheme::WeakJacobi), &ssp)?;
     eprintln!("running libcosim over {window:.3} s ...");
     let lj = python(opt, &["bench/libcosim_run.py".as_ref(), ssp.as_os_str(), "0.001".as_ref(), w.as_ref()])?;
     let l_wall = lj["wall_s"].as_f64().context("wall_s")?;

@@ -1,17 +1,17 @@
 //! Beam model invariants and bad input.
-use nalgebra::{DMatrix, DVector};
-use vbi_core::beam::{BeamModel, MassFormulation, PointMass, Support, SupportKind};
-use vbi_core::eigen;
+use faer::{Col, Mat, Side};
+use vbi_fe::beam::{BeamModel, MassFormulation, PointMass, Support, SupportKind};
+use vbi_fe::eigen;
 
 fn freqs(b: &BeamModel) -> Vec<f64> {
     let a = b.assemble().unwrap();
     eigen::modes(&a.k, &a.m, &[]).unwrap().frequencies_hz()
 }
 
-fn sym_psd(a: &DMatrix<f64>) {
-    assert!((a - a.transpose()).amax() <= 1e-12 * a.amax());
-    let e = a.clone().symmetric_eigen();
-    assert!(e.eigenvalues.iter().all(|l| *l >= -1e-9 * a.amax()));
+fn sym_psd(a: &Mat<f64>) {
+    assert!((a - a.transpose()).norm_max() <= 1e-12 * a.norm_max());
+    let e = a.self_adjoint_eigenvalues(Side::Lower).unwrap();
+    assert!(e.iter().all(|l| *l >= -1e-9 * a.norm_max()));
 }
 
 #[test]
@@ -23,11 +23,12 @@ fn free_free_beam_has_two_rigid_body_modes_and_total_mass() {
     sym_psd(&a.m);
     let n = a.n_dof();
     // translation: w = 1, θ = 0; rotation about x = 0: w = x, θ = 1
-    let tr = DVector::from_fn(n, |i, _| if i % 2 == 0 { 1.0 } else { 0.0 });
-    let rot = DVector::from_fn(n, |i, _| if i % 2 == 0 { a.node_x[i / 2] } else { 1.0 });
-    assert!((&a.k * &tr).amax() < 1e-6 * a.k.amax());
-    assert!((&a.k * &rot).amax() < 1e-6 * a.k.amax());
-    assert!((tr.dot(&(&a.m * &tr)) - (12.0 * 500.0 + 700.0)).abs() < 1e-9 * 6700.0);
+    let tr = Col::from_fn(n, |i| if i % 2 == 0 { 1.0 } else { 0.0 });
+    let rot = Col::from_fn(n, |i| if i % 2 == 0 { a.node_x[i / 2] } else { 1.0 });
+    assert!((&a.k * &tr).norm_max() < 1e-6 * a.k.norm_max());
+    assert!((&a.k * &rot).norm_max() < 1e-6 * a.k.norm_max());
+    let mass: f64 = tr.transpose() * (&a.m * &tr);
+    assert!((mass - (12.0 * 500.0 + 700.0)).abs() < 1e-9 * 6700.0);
     let f = freqs(&b);
     assert!(f[0] < 1e-4 * f[2] && f[1] < 1e-4 * f[2], "{:?}", &f[..3]);
 }
@@ -69,7 +70,7 @@ fn supports_springs_and_lumped_mass() {
 
 #[test]
 fn bad_input_names_the_field_and_the_value() {
-    let e = |r: vbi_core::Result<BeamModel>| r.unwrap_err().to_string();
+    let e = |r: vbi_fe::Result<BeamModel>| r.unwrap_err().to_string();
     assert!(e(BeamModel::uniform(-1.0, 5, 1e9, 100.0)).contains("span = -1"));
     assert!(e(BeamModel::uniform(10.0, 0, 1e9, 100.0)).contains("elements = 0"));
     assert!(e(BeamModel::uniform(10.0, 5, -1e9, 100.0)).contains("EI = -1000000000"));
@@ -84,10 +85,8 @@ fn bad_input_names_the_field_and_the_value() {
     b.supports.push(Support { node: 0, kind: SupportKind::Spring { kv: -5.0, kr: 0.0 } });
     assert!(b.assemble().unwrap_err().to_string().contains("supports[0].kv = -5"));
     let b = BeamModel::simply_supported(10.0, 5, 1e9, 100.0).unwrap();
-    let e = vbi_core::modal::ModalModel::from_beam("x", &b, 3, &vbi_core::modal::ModalDamping::Constant(1.0)).unwrap_err().to_string();
+    let e = vbi_fe::modal::ModalModel::from_beam("x", &b, 3, &vbi_fe::modal::ModalDamping::Constant(1.0)).unwrap_err().to_string();
     assert!(e.contains("damping = 1") && e.contains("[0, 1)"), "{e}");
-    let e = vbi_core::newmark::NewmarkParams::new(0.1, 0.5).unwrap_err().to_string();
-    assert!(e.contains("newmark.beta = 0.1"), "{e}");
 }
 
 #[test]
@@ -95,8 +94,7 @@ fn non_uniform_beam_matches_uniform_when_properties_agree() {
     // a beam made of elements of different lengths but the same EI and m has the same f1
     let (l, ei, m) = (30.0f64, 8e9f64, 3000.0f64);
     let mut b = BeamModel::simply_supported(l, 3, ei, m).unwrap();
-    b.elements =
-        [3.0, 5.0, 7.0, 4.0, 6.0, 5.0].iter().map(|&len| vbi_core::beam::Element { length: len, ei, mass_per_length: m }).collect();
+    b.elements = [3.0, 5.0, 7.0, 4.0, 6.0, 5.0].iter().map(|&len| vbi_fe::beam::Element { length: len, ei, mass_per_length: m }).collect();
     b.supports[1].node = 6;
     let exact = (std::f64::consts::PI / l).powi(2) * (ei / m).sqrt() / (2.0 * std::f64::consts::PI);
     assert!((freqs(&b)[0] - exact).abs() < 1e-3 * exact);
