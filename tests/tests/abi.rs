@@ -1,6 +1,7 @@
-//! The FMI C ABI of our FMUs, called directly: the misuse suite (≥ 30 cases: wrong state, NULL
-//! pointers, unknown value references, NaN/Inf, bad step sizes, wrong GUID, missing or corrupt
-//! resources, corrupt serialized state, setting an output) and instance independence.
+//! The FMI C ABI of our FMUs, called directly: the misuse suite (36 cases, one test per case or
+//! per pair of closely related cases, numbered `misuse_NN_…`: wrong state, NULL pointers, unknown
+//! value references, NaN/Inf, bad step sizes, wrong GUID, missing or corrupt resources, corrupt
+//! serialized state, setting an output), the review regressions, and instance independence.
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 use vbi_tests::*;
@@ -32,197 +33,293 @@ fn check(name: &str, status: u32, want: u32, words: &[&str]) {
     }
 }
 
-#[test]
-fn misuse_suite_returns_errors_with_messages() {
-    let fx = fixture();
+/// An instance of the bridge at the given stage: after instantiation (`init = false`) or after
+/// initialization at t = 0.
+fn bridge(fx: &Fx, name: &str, init: bool) -> sys::fmi2Component {
     let cb = Raw::callbacks();
+    if init {
+        fx.bridge.ready(name, &cb)
+    } else {
+        let c = fx.bridge.instantiate(name, &cb);
+        assert!(!c.is_null());
+        c
+    }
+}
+
+/// Instantiate the bridge FMU with `guid`, `resources` and `kind` (1 = co-simulation): must fail
+/// with a message containing `words`.
+fn instantiate_fails(fx: &Fx, name: &str, kind: u32, guid: Option<&CString>, resources: Option<&CString>, words: &[&str]) {
+    let cb = Raw::callbacks();
+    let n = CString::new(name).unwrap();
+    let g = guid.unwrap_or(&fx.bridge.guid);
+    let r = resources.map(|r| r.as_ptr()).unwrap_or(null());
+    let c = unsafe { fx.bridge.b.fmi2Instantiate(n.as_ptr(), kind, g.as_ptr(), r, &cb, 0, 1) };
+    assert!(c.is_null(), "{name}: instantiation must fail");
+    check(name, ERROR, ERROR, words);
+}
+
+#[test]
+fn misuse_01_wrong_guid() {
+    let fx = fixture();
+    let bad = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
+    instantiate_fails(&fx, "m01", 1, Some(&bad), Some(&fx.bridge.res), &["GUID mismatch"]);
+}
+
+#[test]
+fn misuse_02_missing_resources() {
+    let fx = fixture();
+    let nores = CString::new("file:///nonexistent/resources").unwrap();
+    instantiate_fails(&fx, "m02", 1, None, Some(&nores), &["bridge.modal.csv"]);
+}
+
+#[test]
+fn misuse_03_corrupt_resources_name_file_line_field() {
+    let fx = fixture();
+    let cdir = fx.bridge.dir.join("corrupt");
+    std::fs::create_dir_all(&cdir).unwrap();
+    std::fs::copy(fx.bridge.dir.join("resources/bridge.cfg"), cdir.join("bridge.cfg")).unwrap();
+    std::fs::write(cdir.join("bridge.modal.csv"), "vbi-modal,1\ninterpolation,linear\nfrequency_hz,3.7,abc\n").unwrap();
+    let uri = CString::new(format!("file://{}", cdir.display())).unwrap();
+    instantiate_fails(&fx, "m03", 1, None, Some(&uri), &["bridge.modal.csv:3", "frequency_hz[2]"]);
+}
+
+#[test]
+fn misuse_04_null_resource_location() {
+    let fx = fixture();
+    instantiate_fails(&fx, "m04", 1, None, None, &["no resource location"]);
+}
+
+#[test]
+fn misuse_05_model_exchange_requested() {
+    let fx = fixture();
+    instantiate_fails(&fx, "m05", 0, None, Some(&fx.bridge.res), &["Co-Simulation"]);
+}
+
+#[test]
+fn misuse_06_null_callbacks_give_null() {
+    let fx = fixture();
+    let n = CString::new("m06").unwrap();
+    let c = unsafe { fx.bridge.b.fmi2Instantiate(n.as_ptr(), 1, fx.bridge.guid.as_ptr(), fx.bridge.res.as_ptr(), null(), 0, 1) };
+    assert!(c.is_null());
+}
+
+#[test]
+fn misuse_07_null_component_is_an_error_not_a_crash() {
+    let fx = fixture();
     let b = &fx.bridge.b;
-    let mut cases = 0;
     unsafe {
-        // 1. wrong GUID → NULL
-        let n = CString::new("m01").unwrap();
-        let bad = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
-        let c = b.fmi2Instantiate(n.as_ptr(), 1, bad.as_ptr(), fx.bridge.res.as_ptr(), &cb, 0, 1);
-        assert!(c.is_null());
-        check("m01", ERROR, ERROR, &["GUID mismatch"]);
-        cases += 1;
-        // 2. missing resources → NULL
-        let n = CString::new("m02").unwrap();
-        let nores = CString::new("file:///nonexistent/resources").unwrap();
-        assert!(b.fmi2Instantiate(n.as_ptr(), 1, fx.bridge.guid.as_ptr(), nores.as_ptr(), &cb, 0, 1).is_null());
-        check("m02", ERROR, ERROR, &["bridge.modal.csv"]);
-        cases += 1;
-        // 3. corrupt resources → NULL with file and line
-        let cdir = fx.bridge.dir.join("corrupt");
-        std::fs::create_dir_all(&cdir).unwrap();
-        std::fs::copy(fx.bridge.dir.join("resources/bridge.cfg"), cdir.join("bridge.cfg")).unwrap();
-        std::fs::write(cdir.join("bridge.modal.csv"), "vbi-modal,1\ninterpolation,linear\nfrequency_hz,3.7,abc\n").unwrap();
-        let uri = CString::new(format!("file://{}", cdir.display())).unwrap();
-        let n = CString::new("m03").unwrap();
-        assert!(b.fmi2Instantiate(n.as_ptr(), 1, fx.bridge.guid.as_ptr(), uri.as_ptr(), &cb, 0, 1).is_null());
-        check("m03", ERROR, ERROR, &["bridge.modal.csv:3", "frequency_hz[2]"]);
-        cases += 1;
-        // 4. NULL resource location → NULL
-        let n = CString::new("m04").unwrap();
-        assert!(b.fmi2Instantiate(n.as_ptr(), 1, fx.bridge.guid.as_ptr(), null(), &cb, 0, 1).is_null());
-        check("m04", ERROR, ERROR, &["no resource location"]);
-        cases += 1;
-        // 5. Model Exchange requested → NULL
-        let n = CString::new("m05").unwrap();
-        assert!(b.fmi2Instantiate(n.as_ptr(), 0, fx.bridge.guid.as_ptr(), fx.bridge.res.as_ptr(), &cb, 0, 1).is_null());
-        check("m05", ERROR, ERROR, &["Co-Simulation"]);
-        cases += 1;
-        // 6. NULL callbacks → NULL (nothing to log to)
-        let n = CString::new("m06").unwrap();
-        assert!(b.fmi2Instantiate(n.as_ptr(), 1, fx.bridge.guid.as_ptr(), fx.bridge.res.as_ptr(), null(), 0, 1).is_null());
-        cases += 1;
-        // 7. NULL component everywhere → error, no crash
         assert_eq!(b.fmi2DoStep(null_mut(), 0.0, 0.1, 1), ERROR);
         assert_eq!(b.fmi2SetupExperiment(null_mut(), 0, 0.0, 0.0, 0, 0.0), ERROR);
         b.fmi2FreeInstance(null_mut());
-        cases += 1;
+    }
+}
 
-        // life-cycle errors on a fresh instance
-        let c = fx.bridge.instantiate("m08", &cb);
-        assert!(!c.is_null());
-        let vr_x = fx.bridge.vr("contact[1].x");
-        let vr_z = fx.bridge.vr("contact[1].z");
-        let mut v = [0.0f64];
-        // 8. GetReal before initialization mode
+#[test]
+fn misuse_08_to_11_calls_before_initialization() {
+    let fx = fixture();
+    let (b, c) = (&fx.bridge.b, bridge(&fx, "m08", false));
+    let vr_z = fx.bridge.vr("contact[1].z");
+    let mut v = [0.0f64];
+    unsafe {
         check("m08", b.fmi2GetReal(c, &vr_z, 1, v.as_mut_ptr()), ERROR, &["fmi2GetReal is not allowed in state Instantiated"]);
-        cases += 1;
-        // 9. DoStep before initialization
         check("m08", b.fmi2DoStep(c, 0.0, 0.01, 1), ERROR, &["fmi2DoStep is not allowed"]);
-        cases += 1;
-        // 10. ExitInitializationMode before Enter
         check("m08", b.fmi2ExitInitializationMode(c), ERROR, &["fmi2ExitInitializationMode is not allowed"]);
-        cases += 1;
-        // 11. Terminate before initialization
         check("m08", b.fmi2Terminate(c), ERROR, &["fmi2Terminate is not allowed"]);
-        cases += 1;
-        // 12. SetupExperiment with non-finite start
-        check("m08", b.fmi2SetupExperiment(c, 0, 0.0, f64::NAN, 0, 0.0), ERROR, &["startTime"]);
-        cases += 1;
+        b.fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn misuse_12_non_finite_start_time() {
+    let fx = fixture();
+    let (b, c) = (&fx.bridge.b, bridge(&fx, "m12", false));
+    unsafe {
+        check("m12", b.fmi2SetupExperiment(c, 0, 0.0, f64::NAN, 0, 0.0), ERROR, &["startTime"]);
+        b.fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn misuse_13_enter_initialization_twice() {
+    let fx = fixture();
+    let (b, c) = (&fx.bridge.b, bridge(&fx, "m13", false));
+    unsafe {
         assert_eq!(b.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
         assert_eq!(b.fmi2EnterInitializationMode(c), OK);
-        // 13. EnterInitializationMode twice
-        check("m08", b.fmi2EnterInitializationMode(c), ERROR, &["not allowed in state Initialization"]);
-        cases += 1;
-        assert_eq!(b.fmi2ExitInitializationMode(c), OK);
-        // 14. unknown value reference (get)
-        let bogus = 999_999u32;
-        check("m08", b.fmi2GetReal(c, &bogus, 1, v.as_mut_ptr()), ERROR, &["unknown value reference 999999"]);
-        cases += 1;
-        // 15. unknown value reference (set)
-        check("m08", b.fmi2SetReal(c, &bogus, 1, [1.0].as_ptr()), ERROR, &["unknown value reference 999999"]);
-        cases += 1;
-        // 16. NULL value array
-        check("m08", b.fmi2GetReal(c, &vr_z, 1, null_mut()), ERROR, &["NULL"]);
-        cases += 1;
-        // 17. NULL vr array on set
-        check("m08", b.fmi2SetReal(c, null(), 1, [1.0].as_ptr()), ERROR, &["NULL"]);
-        cases += 1;
-        // 18. NaN input
-        check("m08", b.fmi2SetReal(c, &vr_x, 1, [f64::NAN].as_ptr()), ERROR, &["not finite"]);
-        cases += 1;
-        // 19. Inf input
-        check("m08", b.fmi2SetReal(c, &vr_x, 1, [f64::INFINITY].as_ptr()), ERROR, &["not finite"]);
-        cases += 1;
-        // 20. setting an output
-        check("m08", b.fmi2SetReal(c, &vr_z, 1, [1.0].as_ptr()), ERROR, &["is an output"]);
-        cases += 1;
-        // 21. setting a parameter after initialization
-        let vr_ms = fx.bridge.vr("max_step");
-        check("m08", b.fmi2SetReal(c, &vr_ms, 1, [0.01].as_ptr()), ERROR, &["fixed after initialization"]);
-        cases += 1;
-        // 22. setting a calculated parameter
-        let vr_te = fx.bridge.vr("track.x_end");
-        check("m08", b.fmi2SetReal(c, &vr_te, 1, [1.0].as_ptr()), ERROR, &["calculated parameter"]);
-        cases += 1;
-        // 23. step size zero
-        check("m08", b.fmi2DoStep(c, 0.0, 0.0, 1), ERROR, &["communicationStepSize"]);
-        cases += 1;
-        // 24. negative step size
-        check("m08", b.fmi2DoStep(c, 0.0, -0.01, 1), ERROR, &["communicationStepSize"]);
-        cases += 1;
-        // 25. NaN step
-        check("m08", b.fmi2DoStep(c, 0.0, f64::NAN, 1), ERROR, &["communicationStepSize"]);
-        cases += 1;
-        // 26. communication point not at the current time
-        check("m08", b.fmi2DoStep(c, 0.5, 0.01, 1), ERROR, &["not the current time"]);
-        cases += 1;
+        check("m13", b.fmi2EnterInitializationMode(c), ERROR, &["not allowed in state Initialization"]);
+        b.fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn misuse_14_15_unknown_value_references() {
+    let fx = fixture();
+    let (b, c) = (&fx.bridge.b, bridge(&fx, "m14", true));
+    let (bogus, mut v) = (999_999u32, [0.0f64]);
+    unsafe {
+        check("m14", b.fmi2GetReal(c, &bogus, 1, v.as_mut_ptr()), ERROR, &["unknown value reference 999999"]);
+        check("m14", b.fmi2SetReal(c, &bogus, 1, [1.0].as_ptr()), ERROR, &["unknown value reference 999999"]);
+        b.fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn misuse_16_17_null_arrays() {
+    let fx = fixture();
+    let (b, c) = (&fx.bridge.b, bridge(&fx, "m16", true));
+    let vr_z = fx.bridge.vr("contact[1].z");
+    unsafe {
+        check("m16", b.fmi2GetReal(c, &vr_z, 1, null_mut()), ERROR, &["NULL"]);
+        check("m16", b.fmi2SetReal(c, null(), 1, [1.0].as_ptr()), ERROR, &["NULL"]);
+        b.fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn misuse_18_19_non_finite_inputs() {
+    let fx = fixture();
+    let (b, c) = (&fx.bridge.b, bridge(&fx, "m18", true));
+    let vr_x = fx.bridge.vr("contact[1].x");
+    unsafe {
+        check("m18", b.fmi2SetReal(c, &vr_x, 1, [f64::NAN].as_ptr()), ERROR, &["not finite"]);
+        check("m18", b.fmi2SetReal(c, &vr_x, 1, [f64::INFINITY].as_ptr()), ERROR, &["not finite"]);
+        b.fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn misuse_20_to_22_setting_outputs_fixed_and_calculated_parameters() {
+    let fx = fixture();
+    let (b, c) = (&fx.bridge.b, bridge(&fx, "m20", true));
+    let (vr_z, vr_ms, vr_te) = (fx.bridge.vr("contact[1].z"), fx.bridge.vr("max_step"), fx.bridge.vr("track.x_end"));
+    unsafe {
+        check("m20", b.fmi2SetReal(c, &vr_z, 1, [1.0].as_ptr()), ERROR, &["is an output"]);
+        check("m20", b.fmi2SetReal(c, &vr_ms, 1, [0.01].as_ptr()), ERROR, &["fixed after initialization"]);
+        check("m20", b.fmi2SetReal(c, &vr_te, 1, [1.0].as_ptr()), ERROR, &["calculated parameter"]);
+        b.fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn misuse_23_to_26_bad_step_sizes_and_communication_points() {
+    let fx = fixture();
+    let (b, c) = (&fx.bridge.b, bridge(&fx, "m23", true));
+    unsafe {
+        for h in [0.0, -0.01, f64::NAN] {
+            check("m23", b.fmi2DoStep(c, 0.0, h, 1), ERROR, &["communicationStepSize"]);
+        }
+        check("m23", b.fmi2DoStep(c, 0.5, 0.01, 1), ERROR, &["not the current time"]);
         // a drifted communication point is accepted
         assert_eq!(b.fmi2DoStep(c, 1e-17, 0.01, 1), OK);
         assert_eq!(b.fmi2DoStep(c, 0.010000000000000002, 0.01, 1), OK);
-        // 27. Integer/Boolean/String variables do not exist
-        let mut iv = [0i32];
-        check("m08", b.fmi2GetInteger(c, &vr_z, 1, iv.as_mut_ptr()), ERROR, &["no Integer variables"]);
-        cases += 1;
-        // 28. unsupported functions answer with an error
-        check("m08", b.fmi2GetDirectionalDerivative(c, null(), 0, null(), 0, null(), null_mut()), ERROR, &["not supported"]);
-        check("m08", b.fmi2SetTime(c, 0.0), ERROR, &["not supported"]);
-        cases += 1;
-        // 29. unknown log category
-        let cat = CString::new("noSuchCategory").unwrap();
-        let cats = [cat.as_ptr()];
-        check("m08", b.fmi2SetDebugLogging(c, 1, 1, cats.as_ptr()), ERROR, &["unknown log category"]);
-        cases += 1;
-        // 30. SetFMUstate with NULL / foreign state
-        check("m08", b.fmi2SetFMUstate(c, null_mut()), ERROR, &["NULL or not a state"]);
-        let mut junk = [0u64; 8];
-        check("m08", b.fmi2SetFMUstate(c, junk.as_mut_ptr() as *mut _), ERROR, &["not a state"]);
-        cases += 1;
-        // 31. GetFMUstate with NULL out-pointer
-        check("m08", b.fmi2GetFMUstate(c, null_mut()), ERROR, &["NULL"]);
-        cases += 1;
-        // 32. corrupt serialized state: flipped byte, truncated, empty
-        let mut s: sys::fmi2FMUstate = null_mut();
+        b.fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn misuse_27_to_29_other_types_unsupported_calls_unknown_log_category() {
+    let fx = fixture();
+    let (b, c) = (&fx.bridge.b, bridge(&fx, "m27", true));
+    let vr_z = fx.bridge.vr("contact[1].z");
+    let mut iv = [0i32];
+    let cat = CString::new("noSuchCategory").unwrap();
+    let cats = [cat.as_ptr()];
+    unsafe {
+        check("m27", b.fmi2GetInteger(c, &vr_z, 1, iv.as_mut_ptr()), ERROR, &["no Integer variables"]);
+        check("m27", b.fmi2GetDirectionalDerivative(c, null(), 0, null(), 0, null(), null_mut()), ERROR, &["not supported"]);
+        check("m27", b.fmi2SetTime(c, 0.0), ERROR, &["not supported"]);
+        check("m27", b.fmi2SetDebugLogging(c, 1, 1, cats.as_ptr()), ERROR, &["unknown log category"]);
+        b.fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn misuse_30_31_null_and_foreign_states() {
+    let fx = fixture();
+    let (b, c) = (&fx.bridge.b, bridge(&fx, "m30", true));
+    let mut junk = [0u64; 8];
+    unsafe {
+        check("m30", b.fmi2SetFMUstate(c, null_mut()), ERROR, &["NULL or not a state"]);
+        check("m30", b.fmi2SetFMUstate(c, junk.as_mut_ptr() as *mut _), ERROR, &["not a state"]);
+        check("m30", b.fmi2GetFMUstate(c, null_mut()), ERROR, &["NULL"]);
+        b.fmi2FreeInstance(c);
+    }
+}
+
+/// A serialized state of an initialized bridge instance (and the instance, and its state handle).
+fn serialized_bridge_state(fx: &Fx, name: &str) -> (sys::fmi2Component, sys::fmi2FMUstate, Vec<u8>) {
+    let (b, c) = (&fx.bridge.b, bridge(fx, name, true));
+    let mut s: sys::fmi2FMUstate = null_mut();
+    let mut size = 0usize;
+    unsafe {
         assert_eq!(b.fmi2GetFMUstate(c, &mut s), OK);
-        let mut size = 0usize;
         assert_eq!(b.fmi2SerializedFMUstateSize(c, s, &mut size), OK);
         let mut buf = vec![0u8; size];
         assert_eq!(b.fmi2SerializeFMUstate(c, s, buf.as_mut_ptr() as *mut _, size), OK);
-        let mut bad = buf.clone();
-        bad[size / 2] ^= 0x5a;
-        let mut out: sys::fmi2FMUstate = null_mut();
-        check("m08", b.fmi2DeSerializeFMUstate(c, bad.as_ptr() as *const _, size, &mut out), ERROR, &["checksum"]);
-        check("m08", b.fmi2DeSerializeFMUstate(c, buf.as_ptr() as *const _, size - 9, &mut out), ERROR, &["fmi2DeSerializeFMUstate"]);
-        check("m08", b.fmi2DeSerializeFMUstate(c, buf.as_ptr() as *const _, 0, &mut out), ERROR, &["too short"]);
+        (c, s, buf)
+    }
+}
+
+#[test]
+fn misuse_32_corrupt_serialized_states_are_rejected() {
+    let fx = fixture();
+    let b = &fx.bridge.b;
+    let (c, mut s, buf) = serialized_bridge_state(&fx, "m32");
+    let size = buf.len();
+    let mut bad = buf.clone();
+    bad[size / 2] ^= 0x5a;
+    let mut out: sys::fmi2FMUstate = null_mut();
+    unsafe {
+        check("m32", b.fmi2DeSerializeFMUstate(c, bad.as_ptr() as *const _, size, &mut out), ERROR, &["checksum"]);
+        check("m32", b.fmi2DeSerializeFMUstate(c, buf.as_ptr() as *const _, size - 9, &mut out), ERROR, &["fmi2DeSerializeFMUstate"]);
+        check("m32", b.fmi2DeSerializeFMUstate(c, buf.as_ptr() as *const _, 0, &mut out), ERROR, &["too short"]);
         assert!(out.is_null());
-        cases += 1;
-        // 33. serialize into a too small buffer
-        check("m08", b.fmi2SerializeFMUstate(c, s, buf.as_mut_ptr() as *mut _, 4), ERROR, &["needed"]);
-        cases += 1;
-        // 34. a state of the bridge is rejected by the train FMU (other GUID / layout)
-        let ct = fx.train.ready("m34", &cb);
-        check("m34", fx.train.b.fmi2DeSerializeFMUstate(ct, buf.as_ptr() as *const _, size, &mut out), ERROR, &["another GUID"]);
-        cases += 1;
-        // 35. train: setting an output and a parameter after init
-        let vr_f = fx.train.vr("contact[1].Fz");
-        check("m34", fx.train.b.fmi2SetReal(ct, &vr_f, 1, [1.0].as_ptr()), ERROR, &["is an output"]);
-        let vr_speed = fx.train.vr("speed");
-        check("m34", fx.train.b.fmi2SetReal(ct, &vr_speed, 1, [10.0].as_ptr()), ERROR, &["fixed after initialization"]);
-        cases += 1;
-        // 36. a rejected SetReal changes nothing (all-or-nothing)
-        let vr_z1 = fx.train.vr("contact[1].z");
-        let vrs = [vr_z1, vr_f];
-        check("m34", fx.train.b.fmi2SetReal(ct, vrs.as_ptr(), 2, [0.5, 1.0].as_ptr()), ERROR, &["is an output"]);
-        let mut zz = [1.0];
-        assert_eq!(fx.train.b.fmi2GetReal(ct, &vr_z1, 1, zz.as_mut_ptr()), OK);
-        assert_eq!(zz[0], 0.0, "rejected call must not set contact[1].z");
-        cases += 1;
-        // after all of this the bridge instance still works: restore and step
+        // 33: serialize into a too small buffer
+        let mut small = [0u8; 4];
+        check("m32", b.fmi2SerializeFMUstate(c, s, small.as_mut_ptr() as *mut _, 4), ERROR, &["needed"]);
+        // after all this the instance still works: restore and step
         assert_eq!(b.fmi2SetFMUstate(c, s), OK);
-        assert_eq!(b.fmi2DoStep(c, 0.02, 0.01, 1), OK);
+        assert_eq!(b.fmi2DoStep(c, 0.0, 0.01, 1), OK);
         assert_eq!(b.fmi2FreeFMUstate(c, &mut s), OK);
         assert!(s.is_null());
         // Reset returns to Instantiated
         assert_eq!(b.fmi2Reset(c), OK);
-        check("m08", b.fmi2DoStep(c, 0.0, 0.01, 1), ERROR, &["not allowed in state Instantiated"]);
+        check("m32", b.fmi2DoStep(c, 0.0, 0.01, 1), ERROR, &["not allowed in state Instantiated"]);
         b.fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn misuse_34_a_bridge_state_is_rejected_by_the_train() {
+    let fx = fixture();
+    let (c, mut s, buf) = serialized_bridge_state(&fx, "m34b");
+    let ct = fx.train.ready("m34", &Raw::callbacks());
+    let mut out: sys::fmi2FMUstate = null_mut();
+    unsafe {
+        check("m34", fx.train.b.fmi2DeSerializeFMUstate(ct, buf.as_ptr() as *const _, buf.len(), &mut out), ERROR, &["another GUID"]);
+        fx.bridge.b.fmi2FreeFMUstate(c, &mut s);
+        fx.bridge.b.fmi2FreeInstance(c);
         fx.train.b.fmi2FreeInstance(ct);
     }
-    assert!(cases >= 30, "{cases} cases");
+}
+
+#[test]
+fn misuse_35_36_train_outputs_parameters_and_all_or_nothing_set() {
+    let fx = fixture();
+    let t = &fx.train.b;
+    let ct = fx.train.ready("m35", &Raw::callbacks());
+    let (vr_f, vr_speed, vr_z1) = (fx.train.vr("contact[1].Fz"), fx.train.vr("speed"), fx.train.vr("contact[1].z"));
+    unsafe {
+        check("m35", t.fmi2SetReal(ct, &vr_f, 1, [1.0].as_ptr()), ERROR, &["is an output"]);
+        check("m35", t.fmi2SetReal(ct, &vr_speed, 1, [10.0].as_ptr()), ERROR, &["fixed after initialization"]);
+        // a rejected SetReal changes nothing
+        let vrs = [vr_z1, vr_f];
+        check("m35", t.fmi2SetReal(ct, vrs.as_ptr(), 2, [0.5, 1.0].as_ptr()), ERROR, &["is an output"]);
+        let mut zz = [1.0];
+        assert_eq!(t.fmi2GetReal(ct, &vr_z1, 1, zz.as_mut_ptr()), OK);
+        assert_eq!(zz[0], 0.0, "rejected call must not set contact[1].z");
+        t.fmi2FreeInstance(ct);
+    }
 }
 
 fn run_train(raw: &Raw, name: &str, z: f64, steps: usize) -> Vec<f64> {
@@ -333,22 +430,20 @@ fn rollback_replays_a_step_bit_identically() {
     }
 }
 
-/// Regressions from the code review of the export layer and the models.
+/// Regression (review of the export layer): a finite input that makes an output overflow is
+/// caught at ExitInitializationMode, and at a step, after which GetReal refuses the bad value.
 #[test]
-fn review_regressions() {
+fn regression_overflowing_outputs_are_caught() {
     let fx = fixture();
-    let cb = Raw::callbacks();
-    let (b, t) = (&fx.bridge.b, &fx.train.b);
+    let (cb, t) = (Raw::callbacks(), &fx.train.b);
+    let vaz = fx.train.vr("contact[1].az");
     unsafe {
-        // a finite input that makes an output overflow is caught at ExitInitializationMode
         let c = fx.train.instantiate("rv1", &cb);
         assert_eq!(t.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
         assert_eq!(t.fmi2EnterInitializationMode(c), OK);
-        let vaz = fx.train.vr("contact[1].az");
         assert_eq!(t.fmi2SetReal(c, &vaz, 1, [1e308].as_ptr()), OK);
         check("rv1", t.fmi2ExitInitializationMode(c), ERROR, &["contact[1].Fz", "inf"]);
         t.fmi2FreeInstance(c);
-        // ... and at a step, after which GetReal refuses to hand out the bad value
         let c = fx.train.ready("rv1b", &cb);
         assert_eq!(t.fmi2SetReal(c, &vaz, 1, [1e308].as_ptr()), OK);
         check("rv1b", t.fmi2DoStep(c, 0.0, 1e-3, 1), ERROR, &["became"]);
@@ -356,74 +451,109 @@ fn review_regressions() {
         let mut f = [0.0];
         check("rv1b", t.fmi2GetReal(c, &vf, 1, f.as_mut_ptr()), ERROR, &["contact[1].Fz"]);
         t.fmi2FreeInstance(c);
+    }
+}
 
-        // outputs in initialization mode are the start-time values (not zeros), from the parameters
-        let c = fx.train.instantiate("rv2", &cb);
+/// The train in initialization mode at t = 0 with x0 = 20 m.
+fn train_in_init(fx: &Fx, name: &str) -> sys::fmi2Component {
+    let t = &fx.train.b;
+    let c = fx.train.instantiate(name, &Raw::callbacks());
+    unsafe {
         assert_eq!(t.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
         assert_eq!(t.fmi2EnterInitializationMode(c), OK);
-        let (vx0, vx1, vf1) = (fx.train.vr("x0"), fx.train.vr("contact[2].x"), fx.train.vr("contact[1].Fz"));
-        assert_eq!(t.fmi2SetReal(c, &vx0, 1, [20.0].as_ptr()), OK);
+        assert_eq!(t.fmi2SetReal(c, &fx.train.vr("x0"), 1, [20.0].as_ptr()), OK);
+    }
+    c
+}
+
+/// Regression: outputs in initialization mode are the start-time values (not zeros), from the
+/// parameters; a model-level rejection inside one SetReal call changes nothing.
+#[test]
+fn regression_outputs_in_initialization_mode_and_atomic_parameter_set() {
+    let fx = fixture();
+    let t = &fx.train.b;
+    let c = train_in_init(&fx, "rv2");
+    let (vx0, vx1, vf1, vspeed) = (fx.train.vr("x0"), fx.train.vr("contact[2].x"), fx.train.vr("contact[1].Fz"), fx.train.vr("speed"));
+    let tr = vbi_core::train::Train::catalogue("ec1-9").unwrap();
+    unsafe {
         let mut v = [0.0, 0.0];
         assert_eq!(t.fmi2GetReal(c, [vx1, vf1].as_ptr(), 2, v.as_mut_ptr()), OK);
-        let tr = vbi_core::train::Train::catalogue("ec1-9").unwrap();
         assert_eq!(v[0], 20.0 - (tr.axles[1].offset - tr.axles[0].offset));
         assert_eq!(v[1], tr.axles[0].load);
-        // a model-level rejection inside one SetReal call changes nothing
-        let vspeed = fx.train.vr("speed");
         check("rv2", t.fmi2SetReal(c, [vx0, vspeed].as_ptr(), 2, [5.0, -1.0].as_ptr()), ERROR, &["speed = -1"]);
         let mut x0 = [0.0];
         assert_eq!(t.fmi2GetReal(c, &vx0, 1, x0.as_mut_ptr()), OK);
         assert_eq!(x0[0], 20.0);
+        t.fmi2FreeInstance(c);
+    }
+}
+
+/// Regression: outputs after a restore are those of the last step, even if the next inputs were
+/// already set; DeSerializeFMUstate does not touch the instance.
+#[test]
+fn regression_outputs_after_restore_and_deserialize_leaves_the_instance_alone() {
+    let fx = fixture();
+    let t = &fx.train.b;
+    let c = train_in_init(&fx, "rv3");
+    let (vf1, vz1) = (fx.train.vr("contact[1].Fz"), fx.train.vr("contact[1].z"));
+    let get = |c| {
+        let mut v = [0.0];
+        assert_eq!(unsafe { t.fmi2GetReal(c, &vf1, 1, v.as_mut_ptr()) }, OK);
+        v[0]
+    };
+    unsafe {
         assert_eq!(t.fmi2ExitInitializationMode(c), OK);
-        // outputs after a restore are those of the last step, even if next inputs were already set
-        let vz1 = fx.train.vr("contact[1].z");
         assert_eq!(t.fmi2DoStep(c, 0.0, 1e-3, 1), OK);
-        let mut before = [0.0];
-        assert_eq!(t.fmi2GetReal(c, &vf1, 1, before.as_mut_ptr()), OK);
+        let before = get(c);
         assert_eq!(t.fmi2SetReal(c, &vz1, 1, [0.01].as_ptr()), OK);
         let mut s: sys::fmi2FMUstate = null_mut();
         assert_eq!(t.fmi2GetFMUstate(c, &mut s), OK);
         assert_eq!(t.fmi2SetFMUstate(c, s), OK);
-        let mut after = [0.0];
-        assert_eq!(t.fmi2GetReal(c, &vf1, 1, after.as_mut_ptr()), OK);
-        assert_eq!(before[0].to_bits(), after[0].to_bits());
-        // DeSerializeFMUstate does not touch the instance
+        assert_eq!(get(c).to_bits(), before.to_bits());
         let mut size = 0;
         assert_eq!(t.fmi2SerializedFMUstateSize(c, s, &mut size), OK);
         let mut buf = vec![0u8; size];
         assert_eq!(t.fmi2SerializeFMUstate(c, s, buf.as_mut_ptr() as *mut _, size), OK);
         assert_eq!(t.fmi2DoStep(c, 1e-3, 1e-3, 1), OK);
-        let mut o1 = [0.0];
-        assert_eq!(t.fmi2GetReal(c, &vf1, 1, o1.as_mut_ptr()), OK);
+        let o1 = get(c);
         let mut s2: sys::fmi2FMUstate = null_mut();
         assert_eq!(t.fmi2DeSerializeFMUstate(c, buf.as_ptr() as *const _, size, &mut s2), OK);
-        let mut o2 = [0.0];
-        assert_eq!(t.fmi2GetReal(c, &vf1, 1, o2.as_mut_ptr()), OK);
-        assert_eq!(o1[0].to_bits(), o2[0].to_bits());
+        assert_eq!(get(c).to_bits(), o1.to_bits());
         t.fmi2FreeFMUstate(c, &mut s);
         t.fmi2FreeFMUstate(c, &mut s2);
         t.fmi2FreeInstance(c);
-
-        // max_step so small that a step would never end is refused
-        let c = fx.bridge.instantiate("rv3", &cb);
-        let vms = fx.bridge.vr("max_step");
-        check("rv3", b.fmi2SetReal(c, &vms, 1, [1e-300].as_ptr()), ERROR, &["max_step"]);
-        b.fmi2FreeInstance(c);
     }
-    // a state of a bridge FMU with other resources (another GUID) is refused by SetFMUstate
+}
+
+/// Regression: a max_step so small that a step would never end is refused.
+#[test]
+fn regression_tiny_max_step_is_refused() {
+    let fx = fixture();
+    let c = fx.bridge.instantiate("rv4", &Raw::callbacks());
+    let vms = fx.bridge.vr("max_step");
+    unsafe {
+        check("rv4", fx.bridge.b.fmi2SetReal(c, &vms, 1, [1e-300].as_ptr()), ERROR, &["max_step"]);
+        fx.bridge.b.fmi2FreeInstance(c);
+    }
+}
+
+/// Regression: a state of a bridge FMU with other resources (another GUID) is refused by SetFMUstate.
+#[test]
+fn regression_a_state_of_another_bridge_is_refused() {
+    let fx = fixture();
+    let cb = Raw::callbacks();
     let tmp = tempfile::tempdir().unwrap();
     let other = tmp.path().join("other.fmu");
     let spec = vbi_pack::BeamSpec { elements: 10, ..vbi_fe::reference::pontelagoscuro() };
     vbi_pack::bridge_fmu(&other, &spec.modal().unwrap(), "other", 8, 1e-3).unwrap();
     let raw2 = Raw::open(&other, &tmp.path().join("o"));
-    let ca = fx.bridge.ready("rv4", &cb);
-    let cbb = raw2.ready("rv5", &cb);
+    let (ca, cbb) = (fx.bridge.ready("rv5", &cb), raw2.ready("rv6", &cb));
     unsafe {
         let mut s: sys::fmi2FMUstate = null_mut();
         assert_eq!(raw2.b.fmi2GetFMUstate(cbb, &mut s), OK);
-        check("rv4", b.fmi2SetFMUstate(ca, s), ERROR, &["another GUID"]);
+        check("rv5", fx.bridge.b.fmi2SetFMUstate(ca, s), ERROR, &["another GUID"]);
         raw2.b.fmi2FreeFMUstate(cbb, &mut s);
-        b.fmi2FreeInstance(ca);
+        fx.bridge.b.fmi2FreeInstance(ca);
         raw2.b.fmi2FreeInstance(cbb);
     }
 }

@@ -43,29 +43,27 @@ pub struct RealVariable {
     pub description: String,
 }
 
-/// A unit with SI base exponents (kg, m, s).
+/// A unit with its SI base exponents (kg, m, s), when integer exponents can express it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Unit {
     /// Name.
     pub name: &'static str,
-    /// kg exponent.
-    pub kg: i32,
-    /// m exponent.
-    pub m: i32,
-    /// s exponent.
-    pub s: i32,
+    /// Exponents of kg, m, s for `<BaseUnit>`; `None`: declared by name only.
+    pub base: Option<(i32, i32, i32)>,
 }
 
 /// Units known to the export layer.
 pub const UNITS: &[Unit] = &[
-    Unit { name: "m", kg: 0, m: 1, s: 0 },
-    Unit { name: "m/s", kg: 0, m: 1, s: -1 },
-    Unit { name: "m/s2", kg: 0, m: 1, s: -2 },
-    Unit { name: "N", kg: 1, m: 1, s: -2 },
-    Unit { name: "s", kg: 0, m: 0, s: 1 },
-    Unit { name: "kg", kg: 1, m: 0, s: 0 },
-    Unit { name: "m.kg0.5", kg: 1, m: 1, s: 0 },
-    Unit { name: "1", kg: 0, m: 0, s: 0 },
+    Unit { name: "m", base: Some((0, 1, 0)) },
+    Unit { name: "m/s", base: Some((0, 1, -1)) },
+    Unit { name: "m/s2", base: Some((0, 1, -2)) },
+    Unit { name: "N", base: Some((1, 1, -2)) },
+    Unit { name: "s", base: Some((0, 0, 1)) },
+    Unit { name: "kg", base: Some((1, 0, 0)) },
+    // modal coordinates of mass-normalised modes: m·kg^½. FMI 2.0 BaseUnit exponents are
+    // integers, so this unit cannot be expressed by one; it is declared by name only.
+    Unit { name: "m.kg0.5", base: None },
+    Unit { name: "1", base: Some((0, 0, 0)) },
 ];
 
 /// Log categories declared and used.
@@ -145,131 +143,148 @@ impl ModelDescription {
     }
 
     fn xml_with_guid(&self, guid: &str) -> String {
-        let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-        let ev = |w: &mut Writer<Vec<u8>>, e: Event| w.write_event(e).expect("writing to a Vec cannot fail");
-        ev(&mut w, Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
-        let mut root = BytesStart::new("fmiModelDescription");
-        root.push_attribute(("fmiVersion", "2.0"));
-        root.push_attribute(("modelName", self.model_name.as_str()));
-        root.push_attribute(("guid", guid));
-        root.push_attribute(("description", self.description.as_str()));
-        root.push_attribute(("generationTool", concat!("vbi fmi-export ", env!("CARGO_PKG_VERSION"))));
-        root.push_attribute(("variableNamingConvention", "structured"));
-        root.push_attribute(("numberOfEventIndicators", "0"));
-        ev(&mut w, Event::Start(root));
-        let mut cs = BytesStart::new("CoSimulation");
-        cs.push_attribute(("modelIdentifier", self.model_identifier.as_str()));
-        cs.push_attribute(("needsExecutionTool", "false"));
-        cs.push_attribute(("canHandleVariableCommunicationStepSize", "true"));
-        cs.push_attribute(("canInterpolateInputs", "false"));
-        cs.push_attribute(("maxOutputDerivativeOrder", "0"));
-        cs.push_attribute(("canRunAsynchronuously", "false"));
-        cs.push_attribute(("canBeInstantiatedOnlyOncePerProcess", "false"));
-        cs.push_attribute(("canNotUseMemoryManagementFunctions", "true"));
-        cs.push_attribute(("canGetAndSetFMUstate", "true"));
-        cs.push_attribute(("canSerializeFMUstate", "true"));
-        cs.push_attribute(("providesDirectionalDerivative", "false"));
-        ev(&mut w, Event::Empty(cs));
-        // units actually used
-        let used: Vec<&Unit> = UNITS.iter().filter(|u| self.variables.iter().any(|v| v.unit == Some(u.name))).collect();
-        if !used.is_empty() {
-            ev(&mut w, Event::Start(BytesStart::new("UnitDefinitions")));
-            for u in used {
-                let mut e = BytesStart::new("Unit");
-                e.push_attribute(("name", u.name));
-                ev(&mut w, Event::Start(e));
-                let mut b = BytesStart::new("BaseUnit");
-                for (k, x) in [("kg", u.kg), ("m", u.m), ("s", u.s)] {
-                    if x != 0 {
-                        b.push_attribute((k, x.to_string().as_str()));
-                    }
-                }
-                ev(&mut w, Event::Empty(b));
-                ev(&mut w, Event::End(BytesEnd::new("Unit")));
-            }
-            ev(&mut w, Event::End(BytesEnd::new("UnitDefinitions")));
-        }
-        ev(&mut w, Event::Start(BytesStart::new("LogCategories")));
+        let mut w = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
+        w.ev(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
+        let tool = concat!("vbi fmi-export ", env!("CARGO_PKG_VERSION"));
+        w.start(
+            "fmiModelDescription",
+            &[
+                ("fmiVersion", "2.0"),
+                ("modelName", &self.model_name),
+                ("guid", guid),
+                ("description", &self.description),
+                ("generationTool", tool),
+                ("variableNamingConvention", "structured"),
+                ("numberOfEventIndicators", "0"),
+            ],
+        );
+        w.empty(
+            "CoSimulation",
+            &[
+                ("modelIdentifier", &self.model_identifier),
+                ("needsExecutionTool", "false"),
+                ("canHandleVariableCommunicationStepSize", "true"),
+                ("canInterpolateInputs", "false"),
+                ("maxOutputDerivativeOrder", "0"),
+                ("canRunAsynchronuously", "false"),
+                ("canBeInstantiatedOnlyOncePerProcess", "false"),
+                ("canNotUseMemoryManagementFunctions", "true"),
+                ("canGetAndSetFMUstate", "true"),
+                ("canSerializeFMUstate", "true"),
+                ("providesDirectionalDerivative", "false"),
+            ],
+        );
+        self.write_units(&mut w);
+        w.start("LogCategories", &[]);
         for (n, d) in LOG_CATEGORIES {
-            let mut e = BytesStart::new("Category");
-            e.push_attribute(("name", *n));
-            e.push_attribute(("description", *d));
-            ev(&mut w, Event::Empty(e));
+            w.empty("Category", &[("name", n), ("description", d)]);
         }
-        ev(&mut w, Event::End(BytesEnd::new("LogCategories")));
-        let mut de = BytesStart::new("DefaultExperiment");
-        de.push_attribute(("startTime", fmt(self.default_experiment.0).as_str()));
-        de.push_attribute(("stopTime", fmt(self.default_experiment.1).as_str()));
-        de.push_attribute(("stepSize", fmt(self.default_experiment.2).as_str()));
-        ev(&mut w, Event::Empty(de));
-        ev(&mut w, Event::Start(BytesStart::new("ModelVariables")));
+        w.end("LogCategories");
+        let (t0, t1, h) = self.default_experiment;
+        w.empty("DefaultExperiment", &[("startTime", &fmt(t0)), ("stopTime", &fmt(t1)), ("stepSize", &fmt(h))]);
+        w.start("ModelVariables", &[]);
         for v in &self.variables {
-            let mut e = BytesStart::new("ScalarVariable");
-            e.push_attribute(("name", v.name.as_str()));
-            e.push_attribute(("valueReference", v.vr.to_string().as_str()));
-            if !v.description.is_empty() {
-                e.push_attribute(("description", v.description.as_str()));
-            }
-            match v.causality {
-                Causality::Parameter => {
-                    e.push_attribute(("causality", "parameter"));
-                    e.push_attribute(("variability", "fixed"));
-                    e.push_attribute(("initial", "exact"));
-                }
-                Causality::Input => {
-                    e.push_attribute(("causality", "input"));
-                    e.push_attribute(("variability", "continuous"));
-                }
-                Causality::Output => {
-                    e.push_attribute(("causality", "output"));
-                    e.push_attribute(("variability", "continuous"));
-                }
-                Causality::CalculatedParameter => {
-                    e.push_attribute(("causality", "calculatedParameter"));
-                    e.push_attribute(("variability", "fixed"));
-                    e.push_attribute(("initial", "calculated"));
-                }
-            }
-            ev(&mut w, Event::Start(e));
-            let mut r = BytesStart::new("Real");
-            if let Some(u) = v.unit {
-                r.push_attribute(("unit", u));
-            }
-            if matches!(v.causality, Causality::Parameter | Causality::Input) {
-                r.push_attribute(("start", fmt(v.start.unwrap_or(0.0)).as_str()));
-            }
-            ev(&mut w, Event::Empty(r));
-            ev(&mut w, Event::End(BytesEnd::new("ScalarVariable")));
+            write_variable(&mut w, v);
         }
-        ev(&mut w, Event::End(BytesEnd::new("ModelVariables")));
-        ev(&mut w, Event::Start(BytesStart::new("ModelStructure")));
-        let outs: Vec<usize> =
-            self.variables.iter().enumerate().filter(|(_, v)| v.causality == Causality::Output).map(|(i, _)| i + 1).collect();
-        let calc: Vec<usize> =
-            self.variables.iter().enumerate().filter(|(_, v)| v.causality == Causality::CalculatedParameter).map(|(i, _)| i + 1).collect();
-        if !outs.is_empty() {
-            ev(&mut w, Event::Start(BytesStart::new("Outputs")));
-            for i in &outs {
-                let mut u = BytesStart::new("Unknown");
-                u.push_attribute(("index", i.to_string().as_str()));
-                u.push_attribute(("dependencies", ""));
-                ev(&mut w, Event::Empty(u));
+        w.end("ModelVariables");
+        self.write_structure(&mut w);
+        w.end("fmiModelDescription");
+        String::from_utf8(w.0.into_inner()).expect("quick-xml writes UTF-8")
+    }
+
+    /// `UnitDefinitions`: the units used, each with its `BaseUnit` when it has one.
+    fn write_units(&self, w: &mut Xml) {
+        let used: Vec<&Unit> = UNITS.iter().filter(|u| self.variables.iter().any(|v| v.unit == Some(u.name))).collect();
+        if used.is_empty() {
+            return;
+        }
+        w.start("UnitDefinitions", &[]);
+        for u in used {
+            w.start("Unit", &[("name", u.name)]);
+            if let Some((kg, m, s)) = u.base {
+                let exps: Vec<(&str, String)> =
+                    [("kg", kg), ("m", m), ("s", s)].into_iter().filter(|(_, x)| *x != 0).map(|(k, x)| (k, x.to_string())).collect();
+                let attrs: Vec<(&str, &str)> = exps.iter().map(|(k, x)| (*k, x.as_str())).collect();
+                w.empty("BaseUnit", &attrs);
             }
-            ev(&mut w, Event::End(BytesEnd::new("Outputs")));
-            ev(&mut w, Event::Start(BytesStart::new("InitialUnknowns")));
+            w.end("Unit");
+        }
+        w.end("UnitDefinitions");
+    }
+
+    /// `ModelStructure`: every output (no direct feedthrough) and the initial unknowns.
+    fn write_structure(&self, w: &mut Xml) {
+        w.start("ModelStructure", &[]);
+        let index_of = |c: Causality| -> Vec<usize> {
+            self.variables.iter().enumerate().filter(|(_, v)| v.causality == c).map(|(i, _)| i + 1).collect()
+        };
+        let (outs, calc) = (index_of(Causality::Output), index_of(Causality::CalculatedParameter));
+        if !outs.is_empty() {
+            w.start("Outputs", &[]);
+            for i in &outs {
+                w.empty("Unknown", &[("index", &i.to_string()), ("dependencies", "")]);
+            }
+            w.end("Outputs");
+            w.start("InitialUnknowns", &[]);
             let mut all: Vec<usize> = outs.iter().chain(&calc).copied().collect();
             all.sort_unstable();
             for i in &all {
-                let mut u = BytesStart::new("Unknown");
-                u.push_attribute(("index", i.to_string().as_str()));
-                ev(&mut w, Event::Empty(u));
+                w.empty("Unknown", &[("index", &i.to_string())]);
             }
-            ev(&mut w, Event::End(BytesEnd::new("InitialUnknowns")));
+            w.end("InitialUnknowns");
         }
-        ev(&mut w, Event::End(BytesEnd::new("ModelStructure")));
-        ev(&mut w, Event::End(BytesEnd::new("fmiModelDescription")));
-        String::from_utf8(w.into_inner()).expect("quick-xml writes UTF-8")
+        w.end("ModelStructure");
     }
+}
+
+/// The XML writer with the few element shapes a model description needs.
+struct Xml(Writer<Vec<u8>>);
+
+impl Xml {
+    fn ev(&mut self, e: Event) {
+        self.0.write_event(e).expect("writing to a Vec cannot fail");
+    }
+    fn element<'a>(name: &'a str, attrs: &[(&str, &str)]) -> BytesStart<'a> {
+        let mut e = BytesStart::new(name);
+        for a in attrs {
+            e.push_attribute(*a);
+        }
+        e
+    }
+    fn start(&mut self, name: &str, attrs: &[(&str, &str)]) {
+        self.ev(Event::Start(Self::element(name, attrs)));
+    }
+    fn empty(&mut self, name: &str, attrs: &[(&str, &str)]) {
+        self.ev(Event::Empty(Self::element(name, attrs)));
+    }
+    fn end(&mut self, name: &str) {
+        self.ev(Event::End(BytesEnd::new(name)));
+    }
+}
+
+fn write_variable(w: &mut Xml, v: &RealVariable) {
+    let vr = v.vr.to_string();
+    let mut attrs: Vec<(&str, &str)> = vec![("name", &v.name), ("valueReference", &vr)];
+    if !v.description.is_empty() {
+        attrs.push(("description", &v.description));
+    }
+    attrs.extend_from_slice(match v.causality {
+        Causality::Parameter => &[("causality", "parameter"), ("variability", "fixed"), ("initial", "exact")][..],
+        Causality::Input => &[("causality", "input"), ("variability", "continuous")][..],
+        Causality::Output => &[("causality", "output"), ("variability", "continuous")][..],
+        Causality::CalculatedParameter => &[("causality", "calculatedParameter"), ("variability", "fixed"), ("initial", "calculated")][..],
+    });
+    w.start("ScalarVariable", &attrs);
+    let start = fmt(v.start.unwrap_or(0.0));
+    let mut real: Vec<(&str, &str)> = Vec::new();
+    if let Some(u) = v.unit {
+        real.push(("unit", u));
+    }
+    if matches!(v.causality, Causality::Parameter | Causality::Input) {
+        real.push(("start", &start));
+    }
+    w.empty("Real", &real);
+    w.end("ScalarVariable");
 }
 
 fn fmt(x: f64) -> String {

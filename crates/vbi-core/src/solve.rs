@@ -162,8 +162,8 @@ pub struct Crossing {
 }
 
 impl Crossing {
-    /// A crossing from x₀ until the last axle (at `train_length` behind the first) has left the
-    /// span plus `free_s` seconds of free vibration.
+    /// A crossing from x₀ until the last axle (`last_offset` behind the first) has passed
+    /// `span_end`, plus `free_s` seconds of free vibration.
     pub fn until_clear(speed: f64, x0: f64, dt: f64, span_end: f64, last_offset: f64, free_s: f64) -> Self {
         let t_end = (span_end + last_offset - x0) / speed + free_s;
         Self { speed, x0, dt, t_end, newmark: NewmarkParams::default() }
@@ -212,48 +212,58 @@ impl Response {
     }
 }
 
-/// Solve the coupled bridge + vehicle system monolithically (see module docs). `x_obs` is the
-/// observation point (m). For pure moving loads the effective matrix is constant and is
-/// factorised once.
-pub fn monolithic(bridge: &dyn Bridge, veh: &LinearVehicle, cr: &Crossing, x_obs: f64) -> Result<Response> {
-    cr.validate()?;
-    let (nb, nv) = (bridge.n(), veh.n_dof());
-    let n = nb + nv;
-    let nc = veh.contacts.len();
-    let (h, beta, gamma) = (cr.dt, cr.newmark.beta, cr.newmark.gamma);
-    let obs = bridge.observe(x_obs);
-    let moving_load = veh.is_moving_load();
-    // constant parts
-    let mut m0 = DMatrix::zeros(n, n);
-    let mut c0 = DMatrix::zeros(n, n);
-    let mut k0 = DMatrix::zeros(n, n);
-    m0.view_mut((0, 0), (nb, nb)).copy_from(bridge.m());
-    c0.view_mut((0, 0), (nb, nb)).copy_from(bridge.c());
-    k0.view_mut((0, 0), (nb, nb)).copy_from(bridge.k());
-    m0.view_mut((nb, nb), (nv, nv)).copy_from(&veh.m);
-    c0.view_mut((nb, nb), (nv, nv)).copy_from(&veh.c);
-    k0.view_mut((nb, nb), (nv, nv)).copy_from(&veh.k);
-    let const_factor =
-        if moving_load { Some(Factor::new(&m0 + &c0 * (gamma * h) + &k0 * (beta * h * h), "moving-load effective matrix")?) } else { None };
+/// The coupled system of [`monolithic`]: the constant parts and the per-step assembly.
+struct Coupled<'a> {
+    bridge: &'a dyn Bridge,
+    veh: &'a LinearVehicle,
+    cr: &'a Crossing,
+    nb: usize,
+    moving_load: bool,
+    m0: DMatrix<f64>,
+    c0: DMatrix<f64>,
+    k0: DMatrix<f64>,
+    /// Load vectors y(xᵢ) of the contacts at the current time.
+    ys: Vec<Vec<(usize, f64)>>,
+    /// Observation vector.
+    obs: Vec<(usize, f64)>,
+}
 
-    let mut ys: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nc];
-    let positions = |t: f64| -> Vec<f64> { veh.contacts.iter().map(|c| cr.x0 + cr.speed * t - c.offset).collect() };
-    // assemble time-varying matrices and load at time t
-    let assemble = |t: f64,
-                    ys: &mut Vec<Vec<(usize, f64)>>,
-                    mm: &mut DMatrix<f64>,
-                    cc: &mut DMatrix<f64>,
-                    kk: &mut DMatrix<f64>,
-                    p: &mut DVector<f64>| {
+impl<'a> Coupled<'a> {
+    fn new(bridge: &'a dyn Bridge, veh: &'a LinearVehicle, cr: &'a Crossing, x_obs: f64) -> Self {
+        let (nb, nv) = (bridge.n(), veh.n_dof());
+        let n = nb + nv;
+        let block = |b: &DMatrix<f64>, v: &DMatrix<f64>| {
+            let mut m = DMatrix::zeros(n, n);
+            m.view_mut((0, 0), (nb, nb)).copy_from(b);
+            m.view_mut((nb, nb), (nv, nv)).copy_from(v);
+            m
+        };
+        Self {
+            bridge,
+            veh,
+            cr,
+            nb,
+            moving_load: veh.is_moving_load(),
+            m0: block(bridge.m(), &veh.m),
+            c0: block(bridge.c(), &veh.c),
+            k0: block(bridge.k(), &veh.k),
+            ys: vec![Vec::new(); veh.contacts.len()],
+            obs: bridge.observe(x_obs),
+        }
+    }
+
+    /// Add the time-varying contact terms at time t to `mm`, `cc`, `kk` and set the load `p`.
+    fn assemble(&mut self, t: f64, mm: &mut DMatrix<f64>, cc: &mut DMatrix<f64>, kk: &mut DMatrix<f64>, p: &mut DVector<f64>) {
         p.fill(0.0);
-        let xs = positions(t);
-        for (i, ct) in veh.contacts.iter().enumerate() {
-            bridge.y(xs[i], &mut ys[i]);
-            let y = &ys[i];
+        let nb = self.nb;
+        for (i, ct) in self.veh.contacts.iter().enumerate() {
+            let x = self.cr.x0 + self.cr.speed * t - ct.offset;
+            self.bridge.y(x, &mut self.ys[i]);
+            let y = &self.ys[i];
             for &(a, wa) in y {
                 p[a] += wa * ct.static_load;
             }
-            if moving_load || y.is_empty() {
+            if self.moving_load || y.is_empty() {
                 continue;
             }
             for &(a, wa) in y {
@@ -277,45 +287,60 @@ pub fn monolithic(bridge: &dyn Bridge, veh: &LinearVehicle, cr: &Crossing, x_obs
                 }
             }
         }
-    };
-    let mut mm = m0.clone();
-    let mut cc = c0.clone();
-    let mut kk = k0.clone();
-    let mut p = DVector::zeros(n);
-    assemble(0.0, &mut ys, &mut mm, &mut cc, &mut kk, &mut p);
-    let mut x = DVector::<f64>::zeros(n);
-    let mut v = DVector::<f64>::zeros(n);
-    let mut a = p.clone();
-    Factor::new(mm.clone(), "initial mass matrix")?.solve_mut(&mut a);
-    let steps = cr.n_steps();
-    let mut out = Response::default();
-    let record = |t: f64, x: &DVector<f64>, v: &DVector<f64>, a: &DVector<f64>, ys: &Vec<Vec<(usize, f64)>>, out: &mut Response| {
+    }
+
+    /// Record the response at time t.
+    fn record(&self, t: f64, x: &DVector<f64>, v: &DVector<f64>, a: &DVector<f64>, out: &mut Response) {
+        let nb = self.nb;
         out.time.push(t);
-        out.w_obs.push(obs.iter().map(|&(i, w)| w * x[i]).sum());
-        out.a_obs.push(obs.iter().map(|&(i, w)| w * a[i]).sum());
+        out.w_obs.push(self.obs.iter().map(|&(i, w)| w * x[i]).sum());
+        out.a_obs.push(self.obs.iter().map(|&(i, w)| w * a[i]).sum());
         let (u, ud) = (&x.as_slice()[nb..], &v.as_slice()[nb..]);
-        let f: Vec<f64> = (0..nc)
+        let f: Vec<f64> = (0..self.ys.len())
             .map(|i| {
-                let y = &ys[i];
+                let y = &self.ys[i];
                 let z: f64 = y.iter().map(|&(j, w)| w * x[j]).sum();
                 let vz: f64 = y.iter().map(|&(j, w)| w * v[j]).sum();
                 let az: f64 = y.iter().map(|&(j, w)| w * a[j]).sum();
-                veh.contact_force(i, u, ud, z, vz, az)
+                self.veh.contact_force(i, u, ud, z, vz, az)
             })
             .collect();
         out.force.push(f);
         out.u.push(u.to_vec());
         out.ua.push(a.as_slice()[nb..].to_vec());
+    }
+}
+
+/// Solve the coupled bridge + vehicle system monolithically (see module docs). `x_obs` is the
+/// observation point (m). For pure moving loads the effective matrix is constant and is
+/// factorised once.
+pub fn monolithic(bridge: &dyn Bridge, veh: &LinearVehicle, cr: &Crossing, x_obs: f64) -> Result<Response> {
+    cr.validate()?;
+    let mut sys = Coupled::new(bridge, veh, cr, x_obs);
+    let n = sys.m0.nrows();
+    let (h, beta, gamma) = (cr.dt, cr.newmark.beta, cr.newmark.gamma);
+    let const_factor = if sys.moving_load {
+        Some(Factor::new(&sys.m0 + &sys.c0 * (gamma * h) + &sys.k0 * (beta * h * h), "moving-load effective matrix")?)
+    } else {
+        None
     };
-    record(0.0, &x, &v, &a, &ys, &mut out);
-    for s in 1..=steps {
+    let (mut mm, mut cc, mut kk) = (sys.m0.clone(), sys.c0.clone(), sys.k0.clone());
+    let mut p = DVector::zeros(n);
+    sys.assemble(0.0, &mut mm, &mut cc, &mut kk, &mut p);
+    let mut x = DVector::<f64>::zeros(n);
+    let mut v = DVector::<f64>::zeros(n);
+    let mut a = p.clone();
+    Factor::new(mm.clone(), "initial mass matrix")?.solve_mut(&mut a);
+    let mut out = Response::default();
+    sys.record(0.0, &x, &v, &a, &mut out);
+    for s in 1..=cr.n_steps() {
         let t = s as f64 * h;
         let xp = &x + &v * h + &a * (h * h * (0.5 - beta));
         let vp = &v + &a * (h * (1.0 - gamma));
-        mm.copy_from(&m0);
-        cc.copy_from(&c0);
-        kk.copy_from(&k0);
-        assemble(t, &mut ys, &mut mm, &mut cc, &mut kk, &mut p);
+        mm.copy_from(&sys.m0);
+        cc.copy_from(&sys.c0);
+        kk.copy_from(&sys.k0);
+        sys.assemble(t, &mut mm, &mut cc, &mut kk, &mut p);
         let mut rhs = &p - &cc * &vp - &kk * &xp;
         match &const_factor {
             Some(f) => f.solve_mut(&mut rhs),
@@ -327,8 +352,8 @@ pub fn monolithic(bridge: &dyn Bridge, veh: &LinearVehicle, cr: &Crossing, x_obs
         if !x[0].is_finite() || x.iter().any(|q| !q.is_finite()) {
             return Err(CoreError::NonFinite { what: "monolithic state".into(), time: t });
         }
-        record(t, &x, &v, &a, &ys, &mut out);
+        sys.record(t, &x, &v, &a, &mut out);
     }
-    out.bridge_final = x.as_slice()[..nb].to_vec();
+    out.bridge_final = x.as_slice()[..sys.nb].to_vec();
     Ok(out)
 }

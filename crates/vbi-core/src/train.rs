@@ -123,6 +123,111 @@ fn t_num(name: &str) -> usize {
 
 const EC1_CSV: &str = include_str!("../data/ec1_fatigue_trains.csv");
 
+/// The required columns of a train CSV file, in the order [`CsvRow::parse`] reads them.
+const CSV_COLUMNS: [&str; 8] = ["train_type", "description", "speed_kmh", "vehicle", "vehicle_kind", "axle", "position_m", "load_kN"];
+
+fn file_error(file: &str, line: usize, field: &str, reason: String) -> CoreError {
+    CoreError::from(FileError { file: file.into(), line, field: field.into(), reason })
+}
+
+/// One validated row of a train CSV file.
+struct CsvRow {
+    line: usize,
+    train_type: String,
+    description: String,
+    speed_kmh: f64,
+    vehicle: i64,
+    kind: String,
+    position: f64,
+    load_kn: f64,
+    body_mass: Option<f64>,
+}
+
+impl CsvRow {
+    fn parse(rec: &csv::StringRecord, idx: &[usize], body_col: Option<usize>, file: &str) -> Result<Self> {
+        let line = rec.position().map(|p| p.line() as usize).unwrap_or(0);
+        let ferr = |field: &str, reason: String| file_error(file, line, field, reason);
+        let get = |k: usize| rec.get(idx[k]).unwrap_or("");
+        let num = |k: usize| -> Result<f64> {
+            let s = get(k);
+            let v: f64 = s.parse().map_err(|_| ferr(CSV_COLUMNS[k], format!("'{s}' is not a number")))?;
+            if !v.is_finite() {
+                return Err(ferr(CSV_COLUMNS[k], format!("{v} is not finite")));
+            }
+            Ok(v)
+        };
+        let speed_kmh = num(2)?;
+        if speed_kmh <= 0.0 {
+            return Err(ferr("speed_kmh", format!("{speed_kmh} must be > 0")));
+        }
+        let vehicle: i64 = get(3).parse().map_err(|_| ferr("vehicle", format!("'{}' is not an integer", get(3))))?;
+        let (position, load_kn) = (num(6)?, num(7)?);
+        if load_kn < 0.0 {
+            return Err(ferr("load_kN", format!("{load_kn} is negative")));
+        }
+        let body_mass = match body_col.map(|bc| rec.get(bc).unwrap_or("")).filter(|s| !s.is_empty()) {
+            None => None,
+            Some(sv) => {
+                let m: f64 = sv.parse().map_err(|_| ferr("body_mass_kg", format!("'{sv}' is not a number")))?;
+                if !(m.is_finite() && m > 0.0) {
+                    return Err(ferr("body_mass_kg", format!("{m} must be > 0")));
+                }
+                Some(m)
+            }
+        };
+        Ok(Self {
+            line,
+            train_type: get(0).to_string(),
+            description: get(1).to_string(),
+            speed_kmh,
+            vehicle,
+            kind: get(4).to_string(),
+            position,
+            load_kn,
+            body_mass,
+        })
+    }
+
+    /// Append to the trains read so far (a new train when the type changes).
+    fn add_to(self, out: &mut Vec<(String, Train, Vec<i64>)>, file: &str) -> Result<()> {
+        let ferr = |field: &str, reason: String| file_error(file, self.line, field, reason);
+        let tt = &self.train_type;
+        if out.last().map(|(k, _, _)| k != tt).unwrap_or(true) {
+            if out.iter().any(|(k, _, _)| k == tt) {
+                return Err(ferr("train_type", format!("rows of train '{tt}' are not contiguous")));
+            }
+            let name = format!("{} ({})", tt, self.description);
+            let t = Train { name, speed: self.speed_kmh / 3.6, axles: vec![], vehicles: vec![], length: 0.0, body_mass: None };
+            out.push((tt.clone(), t, vec![]));
+        }
+        let (_, t, vids) = out.last_mut().expect("pushed");
+        if (t.speed - self.speed_kmh / 3.6).abs() > 1e-9 {
+            return Err(ferr("speed_kmh", format!("{} differs from the train's first row", self.speed_kmh)));
+        }
+        if let Some(last) = t.axles.last() {
+            if self.position <= last.offset {
+                let why = format!("{} m overlaps or precedes the previous axle at {} m (positions must increase)", self.position, last.offset);
+                return Err(ferr("position_m", why));
+            }
+        }
+        if vids.last().map(|l| self.vehicle < *l).unwrap_or(false) {
+            return Err(ferr("vehicle", format!("{} decreases", self.vehicle)));
+        }
+        if vids.last() != Some(&self.vehicle) {
+            vids.push(self.vehicle);
+            t.vehicles.push(Vehicle { kind: self.kind.clone(), role: VehicleRole::from_kind(&self.kind) });
+            if let Some(m) = self.body_mass {
+                let bm = t.body_mass.get_or_insert_with(Vec::new);
+                bm.resize(t.vehicles.len() - 1, f64::NAN);
+                bm.push(m);
+            }
+        }
+        let vi = t.vehicles.len() - 1;
+        t.axles.push(Axle { offset: self.position, load: self.load_kn * 1e3, vehicle: vi });
+        Ok(())
+    }
+}
+
 impl Train {
     /// Names of the built-in trains.
     pub fn catalogue_names() -> Vec<String> {
@@ -167,12 +272,10 @@ impl Train {
 
     /// Parse the CSV layout (see module docs) into (train_type, Train) pairs, in file order.
     pub fn parse_csv(text: &str, file: &str) -> Result<Vec<(String, Train)>> {
-        let ferr =
-            |line: usize, field: &str, reason: String| CoreError::from(FileError { file: file.into(), line, field: field.into(), reason });
+        let ferr = |line: usize, field: &str, reason: String| file_error(file, line, field, reason);
         let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).trim(csv::Trim::All).from_reader(text.as_bytes());
         let headers = rdr.headers().map_err(|e| ferr(1, "header", e.to_string()))?.clone();
-        let want = ["train_type", "description", "speed_kmh", "vehicle", "vehicle_kind", "axle", "position_m", "load_kN"];
-        let idx: Vec<usize> = want
+        let idx: Vec<usize> = CSV_COLUMNS
             .iter()
             .map(|w| {
                 headers
@@ -185,78 +288,8 @@ impl Train {
         let mut out: Vec<(String, Train, Vec<i64>)> = Vec::new();
         for rec in rdr.records() {
             let rec = rec.map_err(|e| ferr(e.position().map(|p| p.line() as usize).unwrap_or(0), "row", e.to_string()))?;
-            let line = rec.position().map(|p| p.line() as usize).unwrap_or(0);
-            let get = |k: usize| rec.get(idx[k]).unwrap_or("");
-            let num = |k: usize| -> Result<f64> {
-                let s = get(k);
-                let v: f64 = s.parse().map_err(|_| ferr(line, want[k], format!("'{s}' is not a number")))?;
-                if !v.is_finite() {
-                    return Err(ferr(line, want[k], format!("{v} is not finite")));
-                }
-                Ok(v)
-            };
-            let tt = get(0).to_string();
-            let speed = num(2)?;
-            if speed <= 0.0 {
-                return Err(ferr(line, "speed_kmh", format!("{speed} must be > 0")));
-            }
-            let veh: i64 = get(3).parse().map_err(|_| ferr(line, "vehicle", format!("'{}' is not an integer", get(3))))?;
-            let pos = num(6)?;
-            let load = num(7)?;
-            if load < 0.0 {
-                return Err(ferr(line, "load_kN", format!("{load} is negative")));
-            }
-            if out.last().map(|(k, _, _)| k != &tt).unwrap_or(true) {
-                if out.iter().any(|(k, _, _)| k == &tt) {
-                    return Err(ferr(line, "train_type", format!("rows of train '{tt}' are not contiguous")));
-                }
-                out.push((
-                    tt.clone(),
-                    Train {
-                        name: format!("{} ({})", tt, get(1)),
-                        speed: speed / 3.6,
-                        axles: vec![],
-                        vehicles: vec![],
-                        length: 0.0,
-                        body_mass: None,
-                    },
-                    vec![],
-                ));
-            }
-            let (_, t, vids) = out.last_mut().expect("pushed");
-            if (t.speed - speed / 3.6).abs() > 1e-9 {
-                return Err(ferr(line, "speed_kmh", format!("{speed} differs from the train's first row")));
-            }
-            if let Some(last) = t.axles.last() {
-                if pos <= last.offset {
-                    return Err(ferr(
-                        line,
-                        "position_m",
-                        format!("{pos} m overlaps or precedes the previous axle at {} m (positions must increase)", last.offset),
-                    ));
-                }
-            }
-            if vids.last().map(|l| veh < *l).unwrap_or(false) {
-                return Err(ferr(line, "vehicle", format!("{veh} decreases")));
-            }
-            if vids.last() != Some(&veh) {
-                vids.push(veh);
-                t.vehicles.push(Vehicle { kind: get(4).to_string(), role: VehicleRole::from_kind(get(4)) });
-                if let Some(bc) = body_col {
-                    let sv = rec.get(bc).unwrap_or("");
-                    if !sv.is_empty() {
-                        let m: f64 = sv.parse().map_err(|_| ferr(line, "body_mass_kg", format!("'{sv}' is not a number")))?;
-                        if !(m.is_finite() && m > 0.0) {
-                            return Err(ferr(line, "body_mass_kg", format!("{m} must be > 0")));
-                        }
-                        let bm = t.body_mass.get_or_insert_with(Vec::new);
-                        bm.resize(t.vehicles.len() - 1, f64::NAN);
-                        bm.push(m);
-                    }
-                }
-            }
-            let vi = t.vehicles.len() - 1;
-            t.axles.push(Axle { offset: pos, load: load * 1e3, vehicle: vi });
+            let row = CsvRow::parse(&rec, &idx, body_col, file)?;
+            row.add_to(&mut out, file)?;
         }
         Ok(out
             .into_iter()

@@ -520,36 +520,11 @@ impl Master {
                 break;
             }
             if self.coupling.relaxation == Relaxation::IqnIls {
-                let rr: Vec<f64> = (0..n0).map(|k| ut[k] - u[k]).collect();
-                if let Some((pr_, pu)) = prev.take() {
-                    let dr: Vec<f64> = (0..n0).map(|k| (rr[k] - pr_[k]) / scale[k]).collect();
-                    let dx: Vec<f64> = (0..n0).map(|k| ut[k] - pu[k]).collect();
-                    self.iqn.push(dr, dx, step_id, self.coupling.reuse);
-                }
-                let rs: Vec<f64> = (0..n0).map(|k| rr[k] / scale[k]).collect();
-                match self.iqn.update(&rs) {
-                    Some(dx) => {
-                        for k in 0..n0 {
-                            u[k] = ut[k] + dx[k];
-                        }
-                    }
-                    None => {
-                        for k in 0..n0 {
-                            u[k] += omega * (ut[k] - u[k]);
-                        }
-                    }
-                }
-                prev = Some((rr, ut.clone()));
+                self.iqn_update(&mut u, &ut, &scale, &mut prev, step_id, omega);
                 continue;
             }
             if self.coupling.relaxation == Relaxation::Aitken && it > 1 {
-                let (num, den) = aitken_sums(&r, &pr);
-                if den > 0.0 {
-                    omega = -omega * num / den;
-                }
-                if !omega.is_finite() || omega == 0.0 {
-                    omega = self.coupling.omega;
-                }
+                omega = self.aitken(omega, &r, &pr);
             }
             for (x, &y) in u.iter_mut().zip(ut.iter()) {
                 *x += omega * (y - *x);
@@ -558,6 +533,44 @@ impl Master {
         }
         (self.w_u, self.w_ut, self.w_r, self.w_pr) = (u, ut, r, pr);
         out.unwrap_or(Err(CosimError::NotInitialized))
+    }
+
+    /// IQN-ILS: the next iterate from the secant pairs (relaxation with ω while there are none).
+    fn iqn_update(&mut self, u: &mut [f64], ut: &[f64], scale: &[f64], prev: &mut Option<(Vec<f64>, Vec<f64>)>, step_id: usize, omega: f64) {
+        let n0 = u.len();
+        let rr: Vec<f64> = (0..n0).map(|k| ut[k] - u[k]).collect();
+        if let Some((pr_, pu)) = prev.take() {
+            let dr: Vec<f64> = (0..n0).map(|k| (rr[k] - pr_[k]) / scale[k]).collect();
+            let dx: Vec<f64> = (0..n0).map(|k| ut[k] - pu[k]).collect();
+            self.iqn.push(dr, dx, step_id, self.coupling.reuse);
+        }
+        let rs: Vec<f64> = (0..n0).map(|k| rr[k] / scale[k]).collect();
+        match self.iqn.update(&rs) {
+            Some(dx) => {
+                for k in 0..n0 {
+                    u[k] = ut[k] + dx[k];
+                }
+            }
+            None => {
+                for k in 0..n0 {
+                    u[k] += omega * (ut[k] - u[k]);
+                }
+            }
+        }
+        *prev = Some((rr, ut.to_vec()));
+    }
+
+    /// Aitken's update of the relaxation factor from the current and previous scaled residuals.
+    fn aitken(&self, omega: f64, r: &[f64], pr: &[f64]) -> f64 {
+        let (num, den) = aitken_sums(r, pr);
+        let mut w = omega;
+        if den > 0.0 {
+            w = -omega * num / den;
+        }
+        if !w.is_finite() || w == 0.0 {
+            w = self.coupling.omega;
+        }
+        w
     }
 
     /// One block Gauss–Seidel pass with the back links at `u`: steps every slave in order with the

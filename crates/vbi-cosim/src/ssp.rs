@@ -29,105 +29,125 @@ const NS: [(&str, &str); 4] = [
     ("xmlns:osp", "http://opensimulationplatform.com/SSP/OSPAnnotations"),
 ];
 
+/// An XML writer whose errors are [`CosimError`]s.
+struct Xml(Writer<Vec<u8>>);
+
+impl Xml {
+    fn ev(&mut self, e: Event) -> Result<()> {
+        self.0.write_event(e).map_err(|e| CosimError::io("SystemStructure.ssd", std::io::Error::other(e)))
+    }
+    fn tag<'a>(name: &'a str, attrs: &[(&str, &str)]) -> BytesStart<'a> {
+        let mut e = BytesStart::new(name);
+        for a in attrs {
+            e.push_attribute(*a);
+        }
+        e
+    }
+    fn start(&mut self, name: &str, attrs: &[(&str, &str)]) -> Result<()> {
+        self.ev(Event::Start(Self::tag(name, attrs)))
+    }
+    fn empty(&mut self, name: &str, attrs: &[(&str, &str)]) -> Result<()> {
+        self.ev(Event::Empty(Self::tag(name, attrs)))
+    }
+    fn end(&mut self, names: &[&str]) -> Result<()> {
+        names.iter().try_for_each(|n| self.ev(Event::End(BytesEnd::new(*n))))
+    }
+}
+
+/// The variable part of `<instance>.<variable>`.
+fn var(name: &str) -> &str {
+    name.split_once('.').map(|x| x.1).unwrap_or(name)
+}
+
 /// The text of `SystemStructure.ssd` for a scenario whose FMUs have the given interfaces.
 pub fn system_structure(sc: &Scenario, ifaces: &[Interface], system_name: &str) -> Result<String> {
     let links = crate::connect::links(sc, ifaces)?;
-    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-    let mut ev = |e: Event| w.write_event(e).map_err(|e| CosimError::io("SystemStructure.ssd", std::io::Error::other(e)));
-    ev(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-    let mut root = BytesStart::new("ssd:SystemStructureDescription");
-    for (k, v) in NS {
-        root.push_attribute((k, v));
-    }
-    root.push_attribute(("version", "1.0"));
-    root.push_attribute(("name", system_name));
-    root.push_attribute(("generationTool", concat!("vbi ", env!("CARGO_PKG_VERSION"))));
-    ev(Event::Start(root))?;
-    ev(Event::Start(BytesStart::new("ssd:System").with_attributes([("name", system_name)])))?;
-    ev(Event::Start(BytesStart::new("ssd:Elements")))?;
+    let mut w = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
+    w.ev(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+    let tool = concat!("vbi ", env!("CARGO_PKG_VERSION"));
+    let mut root: Vec<(&str, &str)> = NS.to_vec();
+    root.extend([("version", "1.0"), ("name", system_name), ("generationTool", tool)]);
+    w.start("ssd:SystemStructureDescription", &root)?;
+    w.start("ssd:System", &[("name", system_name)])?;
+    w.start("ssd:Elements", &[])?;
     for (i, (f, iface)) in sc.fmu.iter().zip(ifaces).enumerate() {
-        let source = format!("resources/{}.fmu", f.name);
-        ev(Event::Start(BytesStart::new("ssd:Component").with_attributes([
-            ("name", f.name.as_str()),
-            ("type", "application/x-fmu-sharedlibrary"),
-            ("source", source.as_str()),
-        ])))?;
-        // connectors: every variable of this instance that a link uses
-        let mut used: Vec<(&str, &str)> = Vec::new();
-        for l in &links {
-            for (inst, name, kind) in [(l.src, &l.name, "output"), (l.dst, &l.dst_name, "input")] {
-                let var = name.split_once('.').map(|x| x.1).unwrap_or(name);
-                if inst == i && !used.iter().any(|(v, _)| *v == var) {
-                    used.push((var, kind));
-                }
-            }
-        }
-        ev(Event::Start(BytesStart::new("ssd:Connectors")))?;
-        for (var, kind) in &used {
-            ev(Event::Start(BytesStart::new("ssd:Connector").with_attributes([("name", *var), ("kind", *kind)])))?;
-            ev(Event::Empty(BytesStart::new("ssc:Real")))?;
-            ev(Event::End(BytesEnd::new("ssd:Connector")))?;
-        }
-        ev(Event::End(BytesEnd::new("ssd:Connectors")))?;
-        if !f.parameters.is_empty() {
-            for k in f.parameters.keys() {
-                if !iface.var(k).is_some_and(|v| v.causality == Causality::Parameter) {
-                    return Err(CosimError::UnknownVariable {
-                        context: format!("fmu '{}' parameters", f.name),
-                        instance: f.name.clone(),
-                        variable: k.clone(),
-                        wanted: "parameter",
-                    });
-                }
-            }
-            ev(Event::Start(BytesStart::new("ssd:ParameterBindings")))?;
-            ev(Event::Start(BytesStart::new("ssd:ParameterBinding")))?;
-            ev(Event::Start(BytesStart::new("ssd:ParameterValues")))?;
-            let set = format!("{}_parameters", f.name);
-            ev(Event::Start(BytesStart::new("ssv:ParameterSet").with_attributes([("version", "1.0"), ("name", set.as_str())])))?;
-            ev(Event::Start(BytesStart::new("ssv:Parameters")))?;
-            for (k, v) in &f.parameters {
-                ev(Event::Start(BytesStart::new("ssv:Parameter").with_attributes([("name", k.as_str())])))?;
-                let value = format!("{v:?}");
-                ev(Event::Empty(BytesStart::new("ssv:Real").with_attributes([("value", value.as_str())])))?;
-                ev(Event::End(BytesEnd::new("ssv:Parameter")))?;
-            }
-            for end in ["ssv:Parameters", "ssv:ParameterSet", "ssd:ParameterValues", "ssd:ParameterBinding", "ssd:ParameterBindings"] {
-                ev(Event::End(BytesEnd::new(end)))?;
-            }
-        }
-        ev(Event::End(BytesEnd::new("ssd:Component")))?;
+        component(&mut w, i, f, iface, &links)?;
     }
-    ev(Event::End(BytesEnd::new("ssd:Elements")))?;
-    ev(Event::Start(BytesStart::new("ssd:Connections")))?;
+    w.end(&["ssd:Elements"])?;
+    w.start("ssd:Connections", &[])?;
     for l in &links {
-        let var = |n: &str| n.split_once('.').map(|x| x.1.to_string()).unwrap_or_default();
-        let (sv, dv) = (var(&l.name), var(&l.dst_name));
-        ev(Event::Empty(BytesStart::new("ssd:Connection").with_attributes([
+        let attrs = [
             ("startElement", sc.fmu[l.src].name.as_str()),
-            ("startConnector", sv.as_str()),
+            ("startConnector", var(&l.name)),
             ("endElement", sc.fmu[l.dst].name.as_str()),
-            ("endConnector", dv.as_str()),
-        ])))?;
+            ("endConnector", var(&l.dst_name)),
+        ];
+        w.empty("ssd:Connection", &attrs)?;
     }
-    ev(Event::End(BytesEnd::new("ssd:Connections")))?;
-    ev(Event::End(BytesEnd::new("ssd:System")))?;
-    let start = format!("{:?}", sc.time.start);
-    let mut de = BytesStart::new("ssd:DefaultExperiment").with_attributes([("startTime", start.as_str())]);
-    let stop = sc.time.end.map(|e| format!("{e:?}"));
+    w.end(&["ssd:Connections", "ssd:System"])?;
+    let (start, stop, step) = (format!("{:?}", sc.time.start), sc.time.end.map(|e| format!("{e:?}")), format!("{:?}", sc.time.step));
+    let mut de = vec![("startTime", start.as_str())];
     if let Some(s) = &stop {
-        de.push_attribute(("stopTime", s.as_str()));
+        de.push(("stopTime", s.as_str()));
     }
-    ev(Event::Start(de))?;
-    ev(Event::Start(BytesStart::new("ssd:Annotations")))?;
-    ev(Event::Start(BytesStart::new("ssc:Annotation").with_attributes([("type", "com.opensimulationplatform")])))?;
-    ev(Event::Start(BytesStart::new("osp:Algorithm")))?;
-    let step = format!("{:?}", sc.time.step);
-    ev(Event::Empty(BytesStart::new("osp:FixedStepAlgorithm").with_attributes([("baseStepSize", step.as_str())])))?;
-    for end in ["osp:Algorithm", "ssc:Annotation", "ssd:Annotations", "ssd:DefaultExperiment", "ssd:SystemStructureDescription"] {
-        ev(Event::End(BytesEnd::new(end)))?;
+    w.start("ssd:DefaultExperiment", &de)?;
+    w.start("ssd:Annotations", &[])?;
+    w.start("ssc:Annotation", &[("type", "com.opensimulationplatform")])?;
+    w.start("osp:Algorithm", &[])?;
+    w.empty("osp:FixedStepAlgorithm", &[("baseStepSize", &step)])?;
+    w.end(&["osp:Algorithm", "ssc:Annotation", "ssd:Annotations", "ssd:DefaultExperiment", "ssd:SystemStructureDescription"])?;
+    String::from_utf8(w.0.into_inner()).map_err(|e| CosimError::io("SystemStructure.ssd", std::io::Error::other(e)))
+}
+
+/// One `ssd:Component`: its connectors (every variable of instance `i` a link uses) and its
+/// parameter values.
+fn component(w: &mut Xml, i: usize, f: &crate::scenario::FmuEntry, iface: &Interface, links: &[crate::master::Link]) -> Result<()> {
+    let source = format!("resources/{}.fmu", f.name);
+    w.start("ssd:Component", &[("name", &f.name), ("type", "application/x-fmu-sharedlibrary"), ("source", &source)])?;
+    let mut used: Vec<(&str, &str)> = Vec::new();
+    for l in links {
+        for (inst, name, kind) in [(l.src, &l.name, "output"), (l.dst, &l.dst_name, "input")] {
+            if inst == i && !used.iter().any(|(v, _)| *v == var(name)) {
+                used.push((var(name), kind));
+            }
+        }
     }
-    String::from_utf8(w.into_inner()).map_err(|e| CosimError::io("SystemStructure.ssd", std::io::Error::other(e)))
+    w.start("ssd:Connectors", &[])?;
+    for (v, kind) in &used {
+        w.start("ssd:Connector", &[("name", v), ("kind", kind)])?;
+        w.empty("ssc:Real", &[])?;
+        w.end(&["ssd:Connector"])?;
+    }
+    w.end(&["ssd:Connectors"])?;
+    if !f.parameters.is_empty() {
+        parameters(w, f, iface)?;
+    }
+    w.end(&["ssd:Component"])
+}
+
+/// The component's parameter values, inline (libcosim applies only the first binding of a
+/// component, so all go into one).
+fn parameters(w: &mut Xml, f: &crate::scenario::FmuEntry, iface: &Interface) -> Result<()> {
+    if let Some(k) = f.parameters.keys().find(|k| !iface.var(k).is_some_and(|v| v.causality == Causality::Parameter)) {
+        return Err(CosimError::UnknownVariable {
+            context: format!("fmu '{}' parameters", f.name),
+            instance: f.name.clone(),
+            variable: k.clone(),
+            wanted: "parameter",
+        });
+    }
+    w.start("ssd:ParameterBindings", &[])?;
+    w.start("ssd:ParameterBinding", &[])?;
+    w.start("ssd:ParameterValues", &[])?;
+    let set = format!("{}_parameters", f.name);
+    w.start("ssv:ParameterSet", &[("version", "1.0"), ("name", &set)])?;
+    w.start("ssv:Parameters", &[])?;
+    for (k, v) in &f.parameters {
+        w.start("ssv:Parameter", &[("name", k)])?;
+        w.empty("ssv:Real", &[("value", &format!("{v:?}"))])?;
+        w.end(&["ssv:Parameter"])?;
+    }
+    w.end(&["ssv:Parameters", "ssv:ParameterSet", "ssd:ParameterValues", "ssd:ParameterBinding", "ssd:ParameterBindings"])
 }
 
 /// Write the scenario as an `.ssp` package at `out` (refused if it exists; written to a temporary

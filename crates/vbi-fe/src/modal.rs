@@ -20,7 +20,8 @@
 //! damping_ratio,z1,...,zN
 //! station,x,phi1..phiN[,dphi1..dphiN]   # one per station, x strictly increasing (m);
 //!                                        # the slopes are required with hermite, absent with linear
-//! point,<name>,phi1..phiN          # output points (optional, names unique)
+//! point,<name>,phi1..phiN          # output points (optional, names unique): FMU outputs
+//!                                  # <name>.w, <name>.v, <name>.a
 //! ```
 //! Mode shapes are in m/√kg (mass-normalised). Every error names the file, the line and the field.
 use crate::beam::BeamModel;
@@ -41,7 +42,7 @@ pub enum Interpolation {
 /// An output point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutputPoint {
-    /// Name, used in variable names (`point[<name>].w`).
+    /// Name, used in the bridge FMU's variable names (`<name>.w`, `<name>.v`, `<name>.a`).
     pub name: String,
     /// φⱼ at the point.
     pub phi: Vec<f64>,
@@ -242,24 +243,8 @@ impl ModalModel {
 
     /// Parse the text format; `file` names the source in error messages.
     pub fn parse(text: &str, file: &str) -> Result<Self> {
-        let ferr =
-            |line: usize, field: &str, reason: String| FeError::from(FileError { file: file.into(), line, field: field.into(), reason });
-        let num = |line: usize, field: &str, s: &str| -> Result<f64> {
-            let v: f64 = s.trim().parse().map_err(|_| ferr(line, field, format!("'{}' is not a number", s.trim())))?;
-            if !v.is_finite() {
-                return Err(ferr(line, field, format!("{v} is not finite")));
-            }
-            Ok(v)
-        };
+        let mut p = Parser { file, ..Parser::default() };
         let mut header = false;
-        let mut name = String::from("modal model");
-        let mut interp: Option<Interpolation> = None;
-        let mut freq: Option<Vec<f64>> = None;
-        let mut zeta: Option<Vec<f64>> = None;
-        let mut stations = Vec::new();
-        let mut phi = Vec::new();
-        let mut slope = Vec::new();
-        let mut points: Vec<OutputPoint> = Vec::new();
         for (i, raw) in text.lines().enumerate() {
             let ln = i + 1;
             let line = raw.split('#').next().unwrap_or("").trim();
@@ -269,129 +254,145 @@ impl ModalModel {
             let cols: Vec<&str> = line.split(',').map(|c| c.trim()).collect();
             if !header {
                 if cols.first() != Some(&"vbi-modal") || cols.get(1) != Some(&"1") {
-                    return Err(ferr(ln, "format", format!("expected 'vbi-modal,1' as the first line, found '{line}'")));
+                    return Err(p.err(ln, "format", format!("expected 'vbi-modal,1' as the first line, found '{line}'")));
                 }
                 header = true;
                 continue;
             }
-            let key = cols[0];
-            match key {
-                "name" => name = cols[1..].join(","),
-                "interpolation" => {
-                    interp = Some(match cols.get(1).copied() {
-                        Some("hermite") => Interpolation::Hermite,
-                        Some("linear") => Interpolation::Linear,
-                        other => return Err(ferr(ln, "interpolation", format!("'{}' is not 'hermite' or 'linear'", other.unwrap_or("")))),
-                    })
-                }
-                "frequency_hz" => {
-                    let v = cols[1..]
-                        .iter()
-                        .enumerate()
-                        .map(|(j, c)| num(ln, &format!("frequency_hz[{}]", j + 1), c))
-                        .collect::<Result<Vec<_>>>()?;
-                    for (j, f) in v.iter().enumerate() {
-                        if *f <= 0.0 {
-                            return Err(ferr(ln, &format!("frequency_hz[{}]", j + 1), format!("{f} must be > 0")));
-                        }
-                    }
-                    if v.is_empty() {
-                        return Err(ferr(ln, "frequency_hz", "no values".into()));
-                    }
-                    freq = Some(v);
-                }
-                "damping_ratio" => {
-                    let v = cols[1..]
-                        .iter()
-                        .enumerate()
-                        .map(|(j, c)| num(ln, &format!("damping_ratio[{}]", j + 1), c))
-                        .collect::<Result<Vec<_>>>()?;
-                    for (j, z) in v.iter().enumerate() {
-                        if !(0.0..1.0).contains(z) {
-                            return Err(ferr(ln, &format!("damping_ratio[{}]", j + 1), format!("{z} must be in [0, 1)")));
-                        }
-                    }
-                    zeta = Some(v);
-                }
-                "station" | "point" => {
-                    let n = freq
-                        .as_ref()
-                        .map(|f| f.len())
-                        .ok_or_else(|| ferr(ln, key, "frequency_hz must come before stations and points".into()))?;
-                    if key == "station" {
-                        let it = interp.ok_or_else(|| ferr(ln, "interpolation", "interpolation must be given before stations".into()))?;
-                        let need = 1 + if it == Interpolation::Hermite { 2 * n } else { n };
-                        if cols.len() - 1 != need {
-                            return Err(ferr(
-                                ln,
-                                "station",
-                                format!(
-                                    "{} values, expected {need} (x, {n} shapes{})",
-                                    cols.len() - 1,
-                                    if it == Interpolation::Hermite { format!(", {n} slopes") } else { String::new() }
-                                ),
-                            ));
-                        }
-                        let x = num(ln, "station.x", cols[1])?;
-                        if let Some(last) = stations.last() {
-                            if x <= *last {
-                                return Err(ferr(ln, "station.x", format!("{x} does not increase (previous station at {last})")));
-                            }
-                        }
-                        stations.push(x);
-                        phi.push(
-                            cols[2..2 + n]
-                                .iter()
-                                .enumerate()
-                                .map(|(j, c)| num(ln, &format!("phi[{}]", j + 1), c))
-                                .collect::<Result<Vec<_>>>()?,
-                        );
-                        if it == Interpolation::Hermite {
-                            slope.push(
-                                cols[2 + n..]
-                                    .iter()
-                                    .enumerate()
-                                    .map(|(j, c)| num(ln, &format!("dphi[{}]", j + 1), c))
-                                    .collect::<Result<Vec<_>>>()?,
-                            );
-                        }
-                    } else {
-                        if cols.len() != 2 + n {
-                            return Err(ferr(ln, "point", format!("{} columns, expected name and {n} shape values", cols.len() - 1)));
-                        }
-                        let pname = cols[1].to_string();
-                        if pname.is_empty() || !pname.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-                            return Err(ferr(ln, "point.name", format!("'{pname}' must be non-empty ASCII letters, digits or '_'")));
-                        }
-                        if points.iter().any(|p| p.name == pname) {
-                            return Err(ferr(ln, "point.name", format!("duplicate point '{pname}'")));
-                        }
-                        let v = cols[2..]
-                            .iter()
-                            .enumerate()
-                            .map(|(j, c)| num(ln, &format!("point.phi[{}]", j + 1), c))
-                            .collect::<Result<Vec<_>>>()?;
-                        points.push(OutputPoint { name: pname, phi: v });
-                    }
-                }
-                other => return Err(ferr(ln, "row", format!("unknown row kind '{other}'"))),
-            }
+            p.row(ln, &cols)?;
         }
         if !header {
-            return Err(ferr(0, "format", "empty file".into()));
+            return Err(p.err(0, "format", "empty file".into()));
         }
-        let freq = freq.ok_or_else(|| ferr(0, "frequency_hz", "missing".into()))?;
-        let zeta = zeta.ok_or_else(|| ferr(0, "damping_ratio", "missing".into()))?;
+        p.finish()
+    }
+}
+
+/// The state of [`ModalModel::parse`]: what the rows read so far gave.
+#[derive(Default)]
+struct Parser<'a> {
+    file: &'a str,
+    name: Option<String>,
+    interp: Option<Interpolation>,
+    freq: Option<Vec<f64>>,
+    zeta: Option<Vec<f64>>,
+    stations: Vec<f64>,
+    phi: Vec<Vec<f64>>,
+    slope: Vec<Vec<f64>>,
+    points: Vec<OutputPoint>,
+}
+
+impl Parser<'_> {
+    fn err(&self, line: usize, field: &str, reason: String) -> FeError {
+        FeError::from(FileError { file: self.file.into(), line, field: field.into(), reason })
+    }
+
+    fn num(&self, line: usize, field: &str, s: &str) -> Result<f64> {
+        let v: f64 = s.trim().parse().map_err(|_| self.err(line, field, format!("'{}' is not a number", s.trim())))?;
+        if !v.is_finite() {
+            return Err(self.err(line, field, format!("{v} is not finite")));
+        }
+        Ok(v)
+    }
+
+    /// Numbers `cols`, named `<field>[1]`, `<field>[2]`, … in errors.
+    fn nums(&self, line: usize, field: &str, cols: &[&str]) -> Result<Vec<f64>> {
+        cols.iter().enumerate().map(|(j, c)| self.num(line, &format!("{field}[{}]", j + 1), c)).collect()
+    }
+
+    fn row(&mut self, ln: usize, cols: &[&str]) -> Result<()> {
+        match cols[0] {
+            "name" => self.name = Some(cols[1..].join(",")),
+            "interpolation" => {
+                self.interp = Some(match cols.get(1).copied() {
+                    Some("hermite") => Interpolation::Hermite,
+                    Some("linear") => Interpolation::Linear,
+                    other => return Err(self.err(ln, "interpolation", format!("'{}' is not 'hermite' or 'linear'", other.unwrap_or("")))),
+                })
+            }
+            "frequency_hz" => {
+                let v = self.nums(ln, "frequency_hz", &cols[1..])?;
+                if let Some((j, f)) = v.iter().enumerate().find(|(_, f)| **f <= 0.0) {
+                    return Err(self.err(ln, &format!("frequency_hz[{}]", j + 1), format!("{f} must be > 0")));
+                }
+                if v.is_empty() {
+                    return Err(self.err(ln, "frequency_hz", "no values".into()));
+                }
+                self.freq = Some(v);
+            }
+            "damping_ratio" => {
+                let v = self.nums(ln, "damping_ratio", &cols[1..])?;
+                if let Some((j, z)) = v.iter().enumerate().find(|(_, z)| !(0.0..1.0).contains(*z)) {
+                    return Err(self.err(ln, &format!("damping_ratio[{}]", j + 1), format!("{z} must be in [0, 1)")));
+                }
+                self.zeta = Some(v);
+            }
+            "station" => self.station(ln, cols)?,
+            "point" => self.point(ln, cols)?,
+            other => return Err(self.err(ln, "row", format!("unknown row kind '{other}'"))),
+        }
+        Ok(())
+    }
+
+    fn n_modes(&self, ln: usize, key: &str) -> Result<usize> {
+        self.freq.as_ref().map(|f| f.len()).ok_or_else(|| self.err(ln, key, "frequency_hz must come before stations and points".into()))
+    }
+
+    fn station(&mut self, ln: usize, cols: &[&str]) -> Result<()> {
+        let n = self.n_modes(ln, "station")?;
+        let it = self.interp.ok_or_else(|| self.err(ln, "interpolation", "interpolation must be given before stations".into()))?;
+        let hermite = it == Interpolation::Hermite;
+        let need = 1 + if hermite { 2 * n } else { n };
+        if cols.len() - 1 != need {
+            let slopes = if hermite { format!(", {n} slopes") } else { String::new() };
+            return Err(self.err(ln, "station", format!("{} values, expected {need} (x, {n} shapes{slopes})", cols.len() - 1)));
+        }
+        let x = self.num(ln, "station.x", cols[1])?;
+        if let Some(last) = self.stations.last() {
+            if x <= *last {
+                return Err(self.err(ln, "station.x", format!("{x} does not increase (previous station at {last})")));
+            }
+        }
+        self.stations.push(x);
+        let phi = self.nums(ln, "phi", &cols[2..2 + n])?;
+        self.phi.push(phi);
+        if hermite {
+            let slope = self.nums(ln, "dphi", &cols[2 + n..])?;
+            self.slope.push(slope);
+        }
+        Ok(())
+    }
+
+    fn point(&mut self, ln: usize, cols: &[&str]) -> Result<()> {
+        let n = self.n_modes(ln, "point")?;
+        if cols.len() != 2 + n {
+            return Err(self.err(ln, "point", format!("{} columns, expected name and {n} shape values", cols.len() - 1)));
+        }
+        let pname = cols[1].to_string();
+        if pname.is_empty() || !pname.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return Err(self.err(ln, "point.name", format!("'{pname}' must be non-empty ASCII letters, digits or '_'")));
+        }
+        if self.points.iter().any(|p| p.name == pname) {
+            return Err(self.err(ln, "point.name", format!("duplicate point '{pname}'")));
+        }
+        let phi = self.nums(ln, "point.phi", &cols[2..])?;
+        self.points.push(OutputPoint { name: pname, phi });
+        Ok(())
+    }
+
+    fn finish(self) -> Result<ModalModel> {
+        let freq = self.freq.clone().ok_or_else(|| self.err(0, "frequency_hz", "missing".into()))?;
+        let zeta = self.zeta.clone().ok_or_else(|| self.err(0, "damping_ratio", "missing".into()))?;
         let m = ModalModel {
-            name,
+            name: self.name.unwrap_or_else(|| String::from("modal model")),
             omega: freq.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect(),
             zeta,
-            stations,
-            phi,
-            slope: if interp == Some(Interpolation::Hermite) { Some(slope) } else { None },
-            points,
+            stations: self.stations,
+            phi: self.phi,
+            slope: if self.interp == Some(Interpolation::Hermite) { Some(self.slope) } else { None },
+            points: self.points,
         };
-        m.validate(file)?;
+        m.validate(self.file)?;
         Ok(m)
     }
 }

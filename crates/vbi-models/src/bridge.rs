@@ -71,6 +71,57 @@ pub struct BridgeModel {
     fs: Vec<f64>,
 }
 
+/// Where the variables of a bridge description start (value references).
+struct Layout {
+    vr_max_step: usize,
+    field0: [usize; 5],
+    vr_modes0: usize,
+    vr_points0: usize,
+}
+
+/// The model description of a bridge with `n_ch` contact channels (variables in value-reference
+/// order: max_step, track extent, the contact fields x, Fz, z, vz, az, the modal coordinates, the
+/// output points).
+fn describe(modal: &ModalModel, name: &str, n_ch: usize, max_step: f64) -> (ModelDescription, Layout) {
+    let nm = modal.n_modes();
+    let mut d =
+        ModelDescription::new(name, "vbi_bridge", &format!("Modal bridge subsystem '{}': {} modes, {} contact channels", modal.name, nm, n_ch));
+    let span = modal.track_range();
+    d.default_experiment = (0.0, 10.0, max_step);
+    let vr_max_step = d.add(
+        "max_step".into(),
+        Causality::Parameter,
+        Some(max_step),
+        Some("s"),
+        "largest internal Newmark step; a communication step is split into equal sub-steps no larger than this",
+    ) as usize;
+    let first = "first station of the track model: contacts before it carry no load";
+    d.add("track.x_begin".into(), Causality::CalculatedParameter, None, Some("m"), first);
+    let last = "last station of the track model: contacts beyond it carry no load";
+    d.add("track.x_end".into(), Causality::CalculatedParameter, None, Some("m"), last);
+    let mut field0 = [0; 5];
+    field0[X] = add_field(&mut d, n_ch, X, Causality::Input, Some(X_OFF), "m", |i| {
+        format!("abscissa of contact {i} from the left support (track {:.3}..{:.3} m); off the track = no load", span.0, span.1)
+    });
+    field0[FZ] = add_field(&mut d, n_ch, FZ, Causality::Input, Some(0.0), "N", |_| "contact force on the rail, positive downward".into());
+    field0[Z] = add_field(&mut d, n_ch, Z, Causality::Output, None, "m", |_| "rail displacement under the contact, positive downward".into());
+    field0[VZ] = add_field(&mut d, n_ch, VZ, Causality::Output, None, "m/s", |_| "rail velocity under the contact".into());
+    field0[AZ] = add_field(&mut d, n_ch, AZ, Causality::Output, None, "m/s2", |_| "rail acceleration under the contact".into());
+    let vr_modes0 = d.variables.len();
+    for j in 1..=nm {
+        let f = modal.omega[j - 1] / (2.0 * std::f64::consts::PI);
+        let text = format!("modal coordinate {j} ({f:.4} Hz, ν = {:.4})", modal.zeta[j - 1]);
+        d.add(format!("mode[{j}].q"), Causality::Output, None, Some("m.kg0.5"), &text);
+    }
+    let vr_points0 = d.variables.len();
+    for p in &modal.points {
+        d.add(format!("{}.w", p.name), Causality::Output, None, Some("m"), "displacement, positive downward");
+        d.add(format!("{}.v", p.name), Causality::Output, None, Some("m/s"), "velocity");
+        d.add(format!("{}.a", p.name), Causality::Output, None, Some("m/s2"), "acceleration");
+    }
+    (d, Layout { vr_max_step, field0, vr_modes0, vr_points0 })
+}
+
 impl BridgeModel {
     /// From a parsed modal model, channel count and maximum internal step.
     pub fn new(modal: ModalModel, name: &str, n_ch: usize, max_step: f64) -> Result<Self> {
@@ -78,64 +129,8 @@ impl BridgeModel {
             return Err(ModelError::Parameter { name: "channels", value: n_ch as f64, rule: "must be at least 1" });
         }
         let nm = modal.n_modes();
-        let mut d = ModelDescription::new(
-            name,
-            "vbi_bridge",
-            &format!("Modal bridge subsystem '{}': {} modes, {} contact channels", modal.name, nm, n_ch),
-        );
-        let span = modal.track_range();
-        d.default_experiment = (0.0, 10.0, max_step);
-        let vr_max_step = d.add(
-            "max_step".into(),
-            Causality::Parameter,
-            Some(max_step),
-            Some("s"),
-            "largest internal Newmark step; a communication step is split into equal sub-steps no larger than this",
-        ) as usize;
-        d.add(
-            "track.x_begin".into(),
-            Causality::CalculatedParameter,
-            None,
-            Some("m"),
-            "first station of the track model: contacts before it carry no load",
-        );
-        d.add(
-            "track.x_end".into(),
-            Causality::CalculatedParameter,
-            None,
-            Some("m"),
-            "last station of the track model: contacts beyond it carry no load",
-        );
-        let mut field0 = [0; 5];
-        field0[X] = add_field(&mut d, n_ch, X, Causality::Input, Some(X_OFF), "m", |i| {
-            format!("abscissa of contact {i} from the left support (track {:.3}..{:.3} m); off the track = no load", span.0, span.1)
-        });
-        field0[FZ] =
-            add_field(&mut d, n_ch, FZ, Causality::Input, Some(0.0), "N", |_| "contact force on the rail, positive downward".into());
-        field0[Z] =
-            add_field(&mut d, n_ch, Z, Causality::Output, None, "m", |_| "rail displacement under the contact, positive downward".into());
-        field0[VZ] = add_field(&mut d, n_ch, VZ, Causality::Output, None, "m/s", |_| "rail velocity under the contact".into());
-        field0[AZ] = add_field(&mut d, n_ch, AZ, Causality::Output, None, "m/s2", |_| "rail acceleration under the contact".into());
-        let vr_modes0 = d.variables.len();
-        for j in 1..=nm {
-            d.add(
-                format!("mode[{j}].q"),
-                Causality::Output,
-                None,
-                Some("m.kg0.5"),
-                &format!(
-                    "modal coordinate {j} ({:.4} Hz, ν = {:.4})",
-                    modal.omega[j - 1] / (2.0 * std::f64::consts::PI),
-                    modal.zeta[j - 1]
-                ),
-            );
-        }
-        let vr_points0 = d.variables.len();
-        for p in &modal.points {
-            d.add(format!("{}.w", p.name), Causality::Output, None, Some("m"), "displacement, positive downward");
-            d.add(format!("{}.v", p.name), Causality::Output, None, Some("m/s"), "velocity");
-            d.add(format!("{}.a", p.name), Causality::Output, None, Some("m/s2"), "acceleration");
-        }
+        let (d, layout) = describe(&modal, name, n_ch, max_step);
+        let Layout { vr_max_step, field0, vr_modes0, vr_points0 } = layout;
         Ok(Self {
             v: d.start_values(),
             desc: d,

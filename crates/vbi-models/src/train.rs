@@ -60,6 +60,40 @@ pub struct TrainModel {
     vs: Vec<f64>,
 }
 
+/// The model description of a train FMU: speed, x0, the contact fields x, Fz, z, vz, az, and the
+/// car body outputs. Returns it with the value references where the blocks start and the body
+/// DOFs of the cars that have one.
+fn describe(train: &Train, veh: &LinearVehicle, name: &str, model: &str) -> (ModelDescription, u32, u32, [usize; 5], u32, Vec<usize>) {
+    let na = veh.contacts.len();
+    let text = format!("Train '{}' ({} axles, {} vehicles) as {} model, {} DOFs", train.name, na, train.vehicles.len(), model, veh.n_dof());
+    let mut d = ModelDescription::new(name, "vbi_vehicle", &text);
+    let length = veh.contacts.last().map(|c| c.offset).unwrap_or(0.0);
+    d.default_experiment = (0.0, ((60.0 + length) / train.speed).ceil(), 1e-3);
+    let vr_speed = d.add("speed".into(), Causality::Parameter, Some(train.speed), Some("m/s"), "running speed");
+    let x0 = "abscissa of the first axle at the start time (negative = before the bridge)";
+    let vr_x0 = d.add("x0".into(), Causality::Parameter, Some(0.0), Some("m"), x0);
+    let c = &veh.contacts;
+    let mut field0 = [0; 5];
+    field0[X] = add_field(&mut d, na, X, Causality::Output, None, "m", |i| format!("abscissa of axle {i} ({:.3} m behind the first)", c[i - 1].offset));
+    field0[FZ] = add_field(&mut d, na, FZ, Causality::Output, None, "N", |i| {
+        format!("force on the rail, positive downward (static {:.1} kN)", c[i - 1].static_load / 1e3)
+    });
+    field0[Z] = add_field(&mut d, na, Z, Causality::Input, Some(0.0), "m", |_| "rail displacement under the axle, positive downward".into());
+    field0[VZ] = add_field(&mut d, na, VZ, Causality::Input, Some(0.0), "m/s", |_| "rail velocity under the axle".into());
+    field0[AZ] = add_field(&mut d, na, AZ, Causality::Input, Some(0.0), "m/s2", |_| "rail acceleration under the axle".into());
+    let vr_cars0 = d.variables.len() as u32;
+    let mut cars = Vec::new();
+    for (v, b) in veh.body_dofs.iter().enumerate() {
+        if let Some(dof) = b {
+            cars.push(*dof);
+            let bounce = "body bounce from static equilibrium, positive downward";
+            d.add(format!("car[{}].z", v + 1), Causality::Output, None, Some("m"), bounce);
+            d.add(format!("car[{}].a", v + 1), Causality::Output, None, Some("m/s2"), "body vertical acceleration");
+        }
+    }
+    (d, vr_speed, vr_x0, field0, vr_cars0, cars)
+}
+
 impl TrainModel {
     /// From a train, a vehicle model name and a suspension scale factor.
     pub fn new(train: &Train, name: &str, model: VehicleModelKind, scale: f64, max_step: f64) -> Result<Self> {
@@ -69,55 +103,7 @@ impl TrainModel {
         let m = model.model();
         let veh = m.build(train, &Suspensions::default().scaled(scale))?;
         let na = veh.contacts.len();
-        let mut d = ModelDescription::new(
-            name,
-            "vbi_vehicle",
-            &format!(
-                "Train '{}' ({} axles, {} vehicles) as {} model, {} DOFs",
-                train.name,
-                na,
-                train.vehicles.len(),
-                m.name(),
-                veh.n_dof()
-            ),
-        );
-        let length = veh.contacts.last().map(|c| c.offset).unwrap_or(0.0);
-        d.default_experiment = (0.0, ((60.0 + length) / train.speed).ceil(), 1e-3);
-        let vr_speed = d.add("speed".into(), Causality::Parameter, Some(train.speed), Some("m/s"), "running speed");
-        let vr_x0 = d.add(
-            "x0".into(),
-            Causality::Parameter,
-            Some(0.0),
-            Some("m"),
-            "abscissa of the first axle at the start time (negative = before the bridge)",
-        );
-        let c = &veh.contacts;
-        let mut field0 = [0; 5];
-        field0[X] = add_field(&mut d, na, X, Causality::Output, None, "m", |i| {
-            format!("abscissa of axle {i} ({:.3} m behind the first)", c[i - 1].offset)
-        });
-        field0[FZ] = add_field(&mut d, na, FZ, Causality::Output, None, "N", |i| {
-            format!("force on the rail, positive downward (static {:.1} kN)", c[i - 1].static_load / 1e3)
-        });
-        field0[Z] =
-            add_field(&mut d, na, Z, Causality::Input, Some(0.0), "m", |_| "rail displacement under the axle, positive downward".into());
-        field0[VZ] = add_field(&mut d, na, VZ, Causality::Input, Some(0.0), "m/s", |_| "rail velocity under the axle".into());
-        field0[AZ] = add_field(&mut d, na, AZ, Causality::Input, Some(0.0), "m/s2", |_| "rail acceleration under the axle".into());
-        let vr_cars0 = d.variables.len() as u32;
-        let mut cars = Vec::new();
-        for (v, b) in veh.body_dofs.iter().enumerate() {
-            if let Some(dof) = b {
-                cars.push(*dof);
-                d.add(
-                    format!("car[{}].z", v + 1),
-                    Causality::Output,
-                    None,
-                    Some("m"),
-                    "body bounce from static equilibrium, positive downward",
-                );
-                d.add(format!("car[{}].a", v + 1), Causality::Output, None, Some("m/s2"), "body vertical acceleration");
-            }
-        }
+        let (d, vr_speed, vr_x0, field0, vr_cars0, cars) = describe(train, &veh, name, m.name());
         let n = veh.n_dof();
         Ok(Self {
             v: d.start_values(),

@@ -27,97 +27,122 @@ fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     v
 }
 
-/// Render series to an SVG string.
-pub fn svg(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> String {
-    let (w, h) = (900.0, 420.0);
-    let (ml, mr, mt, mb) = (80.0, 20.0, 40.0, 50.0);
-    let finite = |v: &&f64| v.is_finite();
-    let xs = series.iter().flat_map(|s| s.x.iter().filter(finite));
-    let ys = series.iter().flat_map(|s| s.y.iter().filter(finite));
-    let (mut x0, mut x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
-    let (mut y0, mut y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
-    if !x0.is_finite() {
-        (x0, x1) = (0.0, 1.0);
+/// The plot frame: size, margins and the data ranges mapped onto it.
+struct Frame {
+    w: f64,
+    h: f64,
+    ml: f64,
+    mr: f64,
+    mt: f64,
+    mb: f64,
+    x: (f64, f64),
+    y: (f64, f64),
+}
+
+impl Frame {
+    fn new(series: &[Series]) -> Self {
+        let finite = |v: &&f64| v.is_finite();
+        let range = |vals: &mut dyn Iterator<Item = &f64>| vals.filter(finite).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+        let (mut x0, mut x1) = range(&mut series.iter().flat_map(|s| s.x.iter()));
+        let (mut y0, mut y1) = range(&mut series.iter().flat_map(|s| s.y.iter()));
+        if !x0.is_finite() {
+            (x0, x1) = (0.0, 1.0);
+        }
+        if !y0.is_finite() {
+            (y0, y1) = (0.0, 1.0);
+        }
+        if x1 <= x0 {
+            x1 = x0 + 1.0;
+        }
+        if y1 <= y0 {
+            let d = y0.abs().max(1e-12);
+            y0 -= d;
+            y1 += d;
+        }
+        let pad = 0.05 * (y1 - y0);
+        Self { w: 900.0, h: 420.0, ml: 80.0, mr: 20.0, mt: 40.0, mb: 50.0, x: (x0, x1), y: (y0 - pad, y1 + pad) }
     }
-    if !y0.is_finite() {
-        (y0, y1) = (0.0, 1.0);
+    fn px(&self, x: f64) -> f64 {
+        self.ml + (x - self.x.0) / (self.x.1 - self.x.0) * (self.w - self.ml - self.mr)
     }
-    if x1 <= x0 {
-        x1 = x0 + 1.0;
+    fn py(&self, y: f64) -> f64 {
+        self.h - self.mb - (y - self.y.0) / (self.y.1 - self.y.0) * (self.h - self.mt - self.mb)
     }
-    if y1 <= y0 {
-        let d = y0.abs().max(1e-12);
-        y0 -= d;
-        y1 += d;
+
+    /// Grid lines with tick labels, the frame, the title and the axis labels.
+    fn axes(&self, s: &mut String, title: &str, xlabel: &str, ylabel: &str) {
+        let Frame { w, h, ml, mr, mt, mb, .. } = *self;
+        let _ = writeln!(s, r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{}</text>"#, w / 2.0, esc(title));
+        for t in nice_ticks(self.x.0, self.x.1, 8) {
+            let _ = writeln!(
+                s,
+                r##"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#ddd"/><text x="{0}" y="{3}" text-anchor="middle">{4}</text>"##,
+                self.px(t),
+                mt,
+                h - mb,
+                h - mb + 16.0,
+                fmt_tick(t)
+            );
+        }
+        for t in nice_ticks(self.y.0, self.y.1, 6) {
+            let _ = writeln!(
+                s,
+                r##"<line x1="{1}" y1="{0}" x2="{2}" y2="{0}" stroke="#ddd"/><text x="{3}" y="{4}" text-anchor="end">{5}</text>"##,
+                self.py(t),
+                ml,
+                w - mr,
+                ml - 6.0,
+                self.py(t) + 4.0,
+                fmt_tick(t)
+            );
+        }
+        let _ = writeln!(s, r##"<rect x="{ml}" y="{mt}" width="{}" height="{}" fill="none" stroke="#333"/>"##, w - ml - mr, h - mt - mb);
+        let _ = writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, (ml + w - mr) / 2.0, h - 12.0, esc(xlabel));
+        let ym = (mt + h - mb) / 2.0;
+        let _ = writeln!(s, r#"<text x="18" y="{ym}" text-anchor="middle" transform="rotate(-90 18 {ym})">{}</text>"#, esc(ylabel));
     }
-    let pad = 0.05 * (y1 - y0);
-    y0 -= pad;
-    y1 += pad;
-    let px = |x: f64| ml + (x - x0) / (x1 - x0) * (w - ml - mr);
-    let py = |y: f64| h - mb - (y - y0) / (y1 - y0) * (h - mt - mb);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"#
-    );
-    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(s, r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{}</text>"#, w / 2.0, esc(title));
-    for t in nice_ticks(x0, x1, 8) {
-        let _ = writeln!(
-            s,
-            r##"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#ddd"/><text x="{0}" y="{3}" text-anchor="middle">{4}</text>"##,
-            px(t),
-            mt,
-            h - mb,
-            h - mb + 16.0,
-            fmt_tick(t)
-        );
-    }
-    for t in nice_ticks(y0, y1, 6) {
-        let _ = writeln!(
-            s,
-            r##"<line x1="{1}" y1="{0}" x2="{2}" y2="{0}" stroke="#ddd"/><text x="{3}" y="{4}" text-anchor="end">{5}</text>"##,
-            py(t),
-            ml,
-            w - mr,
-            ml - 6.0,
-            py(t) + 4.0,
-            fmt_tick(t)
-        );
-    }
-    let _ = writeln!(s, r##"<rect x="{ml}" y="{mt}" width="{}" height="{}" fill="none" stroke="#333"/>"##, w - ml - mr, h - mt - mb);
-    let _ = writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, (ml + w - mr) / 2.0, h - 12.0, esc(xlabel));
-    let _ = writeln!(
-        s,
-        r#"<text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">{}</text>"#,
-        (mt + h - mb) / 2.0,
-        (mt + h - mb) / 2.0,
-        esc(ylabel)
-    );
-    for (k, se) in series.iter().enumerate() {
+
+    /// One series as a path (decimated to at most ~4000 points) with its legend entry.
+    fn series(&self, s: &mut String, k: usize, se: &Series) {
         let c = COLORS[k % COLORS.len()];
         let mut d = String::new();
-        // decimate to at most ~4000 points per series
         let n = se.x.len().min(se.y.len());
         let stride = (n / 4000).max(1);
         let mut first = true;
         for i in (0..n).step_by(stride) {
             if se.x[i].is_finite() && se.y[i].is_finite() {
-                let _ = write!(d, "{}{:.2},{:.2} ", if first { "M" } else { "L" }, px(se.x[i]), py(se.y[i]));
+                let _ = write!(d, "{}{:.2},{:.2} ", if first { "M" } else { "L" }, self.px(se.x[i]), self.py(se.y[i]));
                 first = false;
             }
         }
         let _ = writeln!(s, r#"<path d="{d}" fill="none" stroke="{c}" stroke-width="1.3"/>"#);
-        let ly = mt + 16.0 + 16.0 * k as f64;
+        let (ly, right) = (self.mt + 16.0 + 16.0 * k as f64, self.w - self.mr);
         let _ = writeln!(
             s,
             r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{c}" stroke-width="2"/><text x="{}" y="{}">{}</text>"#,
-            w - mr - 200.0,
-            w - mr - 175.0,
-            w - mr - 170.0,
+            right - 200.0,
+            right - 175.0,
+            right - 170.0,
             ly + 4.0,
             esc(se.label)
         );
+    }
+}
+
+/// Render series to an SVG string.
+pub fn svg(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> String {
+    let f = Frame::new(series);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"#,
+        w = f.w,
+        h = f.h
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    f.axes(&mut s, title, xlabel, ylabel);
+    for (k, se) in series.iter().enumerate() {
+        f.series(&mut s, k, se);
     }
     s.push_str("</svg>\n");
     s

@@ -167,6 +167,26 @@ fn wobble_rows(c: &Case, repeat: usize) -> Result<String> {
     Ok(rows)
 }
 
+/// (4): libcosim, weak fixed step, from an `.ssp` of the same scenario; `ours_us` is our
+/// master's cost per step for the ratio.
+fn libcosim_row(opt: &Args, c: &Case, window: f64, span: &str, ours_us: f64) -> Result<String> {
+    let ssp = opt.out.join("bench.ssp");
+    let _ = std::fs::remove_file(&ssp);
+    vbi_cosim::ssp::write_ssp(&scenario(c, window, Scheme::WeakJacobi), &ssp)?;
+    eprintln!("running libcosim over {window:.3} s ...");
+    let w = window.to_string();
+    let lj = python(opt, &["bench/libcosim_run.py".as_ref(), ssp.as_os_str(), "0.001".as_ref(), w.as_ref()])?;
+    let l_wall = lj["wall_s"].as_f64().context("wall_s")?;
+    let l_steps = lj["steps"].as_f64().unwrap_or(1.0).max(1.0);
+    let l_div = lj["diverged"].as_bool().unwrap_or(true);
+    let per = l_wall / l_steps * 1e6;
+    Ok(format!(
+        "| (4) libcosim fixed-step Jacobi (weak), {span} | {l_steps} | {l_wall:.3} | {per:.1} | 1 | (4)/(2) per step = {:.2}{} |\n",
+        per / ours_us,
+        if l_div { " — **diverged** (weak coupling is unstable here)" } else { "" }
+    ))
+}
+
 /// Run the benchmark; prints and writes `bench.md` into `opt.out`.
 fn bench(opt: &Args) -> Result<String> {
     ensure!(
@@ -204,55 +224,34 @@ fn bench(opt: &Args) -> Result<String> {
     } else {
         (m_full, f_full, it_full)
     };
-    eprintln!("running the Python loop over {window:.3} s ...");
     let w = window.to_string();
-    let pj = python(opt, &["bench/gs_master.py".as_ref(), c.bridge.as_os_str(), c.train.as_os_str(), w.as_ref(), "0.001".as_ref()])?;
-    let p_win = pj["wall_s"].as_f64().context("wall_s")?;
-    let p_steps = pj["steps"].as_f64().unwrap_or(1.0);
-    let p_it = pj["iterations"].as_f64().unwrap_or(0.0) / p_steps;
-    // (4) libcosim, weak fixed step, from an .ssp of the same scenario
-    let ssp = opt.out.join("bench.ssp");
-    let _ = std::fs::remove_file(&ssp);
-    vbi_cosim::ssp::write_ssp(&scenario(&c, window, Scheme::WeakJacobi), &ssp)?;
-    eprintln!("running libcosim over {window:.3} s ...");
-    let lj = python(opt, &["bench/libcosim_run.py".as_ref(), ssp.as_os_str(), "0.001".as_ref(), w.as_ref()])?;
-    let l_wall = lj["wall_s"].as_f64().context("wall_s")?;
-    let l_steps = lj["steps"].as_f64().unwrap_or(1.0).max(1.0);
-    let l_div = lj["diverged"].as_bool().unwrap_or(true);
-    let ours_weak = match run(&scenario(&c, window, Scheme::WeakJacobi), &RunOptions::default()) {
-        Ok(r) => format!("completed, {:.1} µs/step", r.loop_s / r.steps.max(1) as f64 * 1e6),
-        Err(e) => format!("stopped: {e}"),
-    };
+    let span = if partial { format!("first {window} s") } else { "full crossing".into() };
     let us = |s: f64, n: f64| s / n * 1e6;
     let mut t = String::from("| | steps | wall (s) | per step (µs) | it/step | ratio |\n|---|---|---|---|---|---|\n");
-    t += &format!("| (1) core monolithic, full crossing | {n_full} | {m_full:.3} | {:.1} | – | 1 |\n", us(m_full, n_full as f64));
-    t += &format!(
-        "| (2) master over FMUs, full crossing | {n_full} | {f_full:.3} | {:.1} | {it_full:.2} | (2)/(1) = {:.2} |\n",
-        us(f_full, n_full as f64),
-        f_full / m_full
-    );
-    let span = if partial { format!("first {window} s") } else { "full crossing".into() };
+    let mut rows = vec![("full crossing".to_string(), n_full, m_full, f_full, it_full)];
     if partial {
-        t += &format!("| (1) core monolithic, {span} | {n_win} | {m_win:.3} | {:.1} | – | 1 |\n", us(m_win, n_win as f64));
-        t += &format!(
-            "| (2) master over FMUs, {span} | {n_win} | {f_win:.3} | {:.1} | {it_win:.2} | (2)/(1) = {:.2} |\n",
-            us(f_win, n_win as f64),
-            f_win / m_win
-        );
+        rows.push((span.clone(), n_win, m_win, f_win, it_win));
     }
+    for (what, n, m, f, it) in rows {
+        t += &format!("| (1) core monolithic, {what} | {n} | {m:.3} | {:.1} | – | 1 |\n", us(m, n as f64));
+        t += &format!("| (2) master over FMUs, {what} | {n} | {f:.3} | {:.1} | {it:.2} | (2)/(1) = {:.2} |\n", us(f, n as f64), f / m);
+    }
+    eprintln!("running the Python loop over {window:.3} s ...");
+    let pj = python(opt, &["bench/gs_master.py".as_ref(), c.bridge.as_os_str(), c.train.as_os_str(), w.as_ref(), "0.001".as_ref()])?;
+    let (p_win, p_steps) = (pj["wall_s"].as_f64().context("wall_s")?, pj["steps"].as_f64().unwrap_or(1.0));
+    let p_it = pj["iterations"].as_f64().unwrap_or(0.0) / p_steps;
     t += &format!(
         "| (3) Python GS + rollback in fmpy, {span} | {p_steps} | {p_win:.3} | {:.1} | {p_it:.2} | (3)/(2) = {:.1} |\n",
         us(p_win, p_steps),
         p_win / f_win
     );
-    t += &format!(
-        "| (4) libcosim fixed-step Jacobi (weak), {span} | {l_steps} | {l_wall:.3} | {:.1} | 1 | (4)/(2) per step = {:.2}{} |\n",
-        us(l_wall, l_steps),
-        us(l_wall, l_steps) / us(f_win, n_win as f64),
-        if l_div { " — **diverged** (weak coupling is unstable here)" } else { "" }
-    );
+    t += &libcosim_row(opt, &c, window, &span, us(f_win, n_win as f64))?;
     t += &wobble_rows(&c, opt.repeat)?;
     t += "\n(2)–(4) time the stepping loop only (after loading and initialization); (1) includes its assembly.\n";
+    let ours_weak = match run(&scenario(&c, window, Scheme::WeakJacobi), &RunOptions::default()) {
+        Ok(r) => format!("completed, {:.1} µs/step", r.loop_s / r.steps.max(1) as f64 * 1e6),
+        Err(e) => format!("stopped: {e}"),
+    };
     t += &format!("Our master under weak Jacobi on the same case: {ours_weak}\n");
     std::fs::write(opt.out.join("bench.md"), &t)?;
     Ok(t)
