@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Installs what the tests need and runs every test. This is the README's test command; .ci/run calls it.
 #   - libclang-dev (bindgen in fmi-sys needs it) via apt when missing
-#   - a Python venv in .venv with the pinned packages of tests/requirements.txt (fmpy, pythonfmu, pytest)
-#   - cargo fmt --check, cargo clippy -D warnings, release build, Rust tests, Python tests
+#   - a Python venv in .venv with the pinned packages of tests/requirements.txt (fmpy, pythonfmu,
+#     libcosimpy, scipy, pytest, numpy)
+#   - cargo fmt --check, cargo clippy -D warnings, cargo doc -D warnings, release build, Rust tests,
+#     Python tests (fmpy, pythonfmu, libcosim)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,7 +12,7 @@ source scripts/prereq.sh
 vbi_prereqs
 
 PY=${PYTHON:-python3}
-if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, pythonfmu, pytest, numpy" 2>/dev/null \
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, pythonfmu, pytest, numpy, scipy, libcosimpy" 2>/dev/null \
    || ! cmp -s tests/requirements.txt .venv/.requirements 2>/dev/null; then
   echo "== creating .venv with tests/requirements.txt"
   rm -rf .venv
@@ -24,9 +26,11 @@ echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy"
 cargo clippy --release --all-targets -- -D warnings
+echo "== cargo doc (warnings denied: a broken doc link fails)"
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace --quiet
 echo "== cargo build --release"
 cargo build --release
 echo "== cargo test --release"
 cargo test --release
-echo "== python tests (fmpy, pythonfmu)"
+echo "== python tests (fmpy, pythonfmu, libcosim)"
 .venv/bin/python -m pytest -q tests/python

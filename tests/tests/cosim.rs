@@ -107,8 +107,13 @@ fn convergence_failure_names_time_iteration_residual_and_writes_no_csv() {
     let (b, t) = vbi_tests::build(tmp.path(), "ec1-1", "3dof", 128);
     let cpl = Coupling { max_iterations: 1, rtol: 1e-14, predictor: vbi_cosim::master::Predictor::Hold, ..Default::default() };
     let sc = scenario(&b, &t, 1e-3, 2.0, cpl, vec![]);
-    let e = format!("{:#}", run(&sc, &RunOptions::default()).unwrap_err());
-    assert!(e.contains("did not converge at t =") && e.contains("iteration 1") && e.contains("residual"), "{e}");
+    match run(&sc, &RunOptions::default()) {
+        Err(vbi_cosim::error::CosimError::NotConverged { t, iteration, residual, variable, .. }) => {
+            assert!((t - 1e-3).abs() < 1e-12 && iteration == 1 && residual > 1.0, "t {t}, iteration {iteration}, residual {residual}");
+            assert!(variable.starts_with("train.contact["), "{variable}");
+        }
+        other => panic!("expected NotConverged, got {:?}", other.map(|r| r.steps)),
+    }
     // the CLI leaves no timeseries.csv behind
     let dir = tmp.path().join("out");
     let toml = format!(

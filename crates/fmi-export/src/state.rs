@@ -2,7 +2,8 @@
 //!
 //! A serialized state is
 //! `magic "VBIFMUST" | u32 layout version | u64 hash of the GUID | u32 life-cycle state | f64 time |
-//!  u64 payload length | payload | u64 FNV-1a checksum of everything before it`.
+//!  f64 start time | u64 payload length | payload | u64 FNV-1a checksum of everything before it`
+//! (written by `abi::snapshot`).
 //! The payload is written by the model with [`StateWriter`] and read back with [`StateReader`];
 //! every read checks the remaining length, so a truncated or corrupt buffer is an error, never a
 //! panic or an out-of-bounds read.

@@ -310,7 +310,7 @@ pub struct ModalNewmark {
     pub h: f64,
     /// Ω (rad/s).
     pub omega: Vec<f64>,
-    /// ν.
+    /// Modal damping ratios (the seed's ν).
     pub zeta: Vec<f64>,
     inv_eff: Vec<f64>,
 }

@@ -206,7 +206,8 @@ impl CsvRow {
         }
         if let Some(last) = t.axles.last() {
             if self.position <= last.offset {
-                let why = format!("{} m overlaps or precedes the previous axle at {} m (positions must increase)", self.position, last.offset);
+                let why =
+                    format!("{} m overlaps or precedes the previous axle at {} m (positions must increase)", self.position, last.offset);
                 return Err(ferr("position_m", why));
             }
         }

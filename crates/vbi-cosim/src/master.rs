@@ -536,7 +536,15 @@ impl Master {
     }
 
     /// IQN-ILS: the next iterate from the secant pairs (relaxation with ω while there are none).
-    fn iqn_update(&mut self, u: &mut [f64], ut: &[f64], scale: &[f64], prev: &mut Option<(Vec<f64>, Vec<f64>)>, step_id: usize, omega: f64) {
+    fn iqn_update(
+        &mut self,
+        u: &mut [f64],
+        ut: &[f64],
+        scale: &[f64],
+        prev: &mut Option<(Vec<f64>, Vec<f64>)>,
+        step_id: usize,
+        omega: f64,
+    ) {
         let n0 = u.len();
         let rr: Vec<f64> = (0..n0).map(|k| ut[k] - u[k]).collect();
         if let Some((pr_, pu)) = prev.take() {

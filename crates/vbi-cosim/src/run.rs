@@ -79,8 +79,11 @@ fn parameters(sc: &Scenario, slaves: &[Slave]) -> Result<Vec<Vec<(u32, f64)>>> {
     Ok(params)
 }
 
-/// The recorded variables: names and (slave, value reference).
-fn recorded(sc: &Scenario, slaves: &[Slave]) -> Result<(Vec<String>, Vec<(usize, u32)>)> {
+/// Recorded variables: `<instance>.<variable>` names and (slave, value reference) each.
+type Recorded = (Vec<String>, Vec<(usize, u32)>);
+
+/// The recorded variables of a scenario.
+fn recorded(sc: &Scenario, slaves: &[Slave]) -> Result<Recorded> {
     let names: Vec<String> = if sc.record.variables.is_empty() {
         let outputs = |s: &Slave| {
             DEFAULT_RECORD

@@ -21,7 +21,7 @@
 //! * [`damping`] — Rayleigh damping from two (frequency, ratio) pairs; modal ratios.
 //! * [`modal`] — the modal bridge model (stations, mode shapes, Ω, ν) and its validated file format.
 //! * [`spec`] — a beam bridge described by data (span, EI, mass, supports, damping, modes).
-//! * [`reference`] — the reference problems shared by commands, tests and benchmarks.
+//! * [`reference`](mod@reference) — the reference problems shared by commands, tests and benchmarks.
 //!
 //! Planned here (issue 11): the 3D frame element, sparse assembly and a sparse shift-invert
 //! Lanczos eigensolver returning the same [`eigen::Modes`].

@@ -1,7 +1,8 @@
 //! The modal bridge model: what the bridge FMU integrates and the monolithic modal solver uses.
 //!
 //! With mass-normalised modes `Φ` (ΦᵀMΦ = I) truncated to N₀ modes, the bridge obeys
-//! `q̈ + 2νΩ q̇ + Ω² q = Φᵀ p` (seed eq. 4.14: `C* = 2νΩ`, `K* = Ω²`). Only the mode shapes **at the
+//! `q̈ + 2νΩ q̇ + Ω² q = Φᵀ p` (seed eq. 4.14: `C* = 2νΩ`, `K* = Ω²`; ν is the seed's symbol for the
+//! modal damping ratios, the field [`ModalModel::zeta`] in code and `damping_ratio` in the file). Only the mode shapes **at the
 //! track** matter for the interaction: a force `F` at abscissa `x` contributes `φⱼ(x) F` to mode j,
 //! and the rail deflection there is `w(x) = Σⱼ φⱼ(x) qⱼ`.
 //!
@@ -55,7 +56,7 @@ pub struct ModalModel {
     pub name: String,
     /// Ω (rad/s).
     pub omega: Vec<f64>,
-    /// ν (damping ratios).
+    /// Modal damping ratios (the seed's ν), one per mode.
     pub zeta: Vec<f64>,
     /// Station abscissae (m), strictly increasing.
     pub stations: Vec<f64>,

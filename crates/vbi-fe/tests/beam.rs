@@ -2,6 +2,7 @@
 use faer::{Col, Mat, Side};
 use vbi_fe::beam::{BeamModel, MassFormulation, PointMass, Support, SupportKind};
 use vbi_fe::eigen;
+use vbi_fe::{FeError, InvalidValue};
 
 fn freqs(b: &BeamModel) -> Vec<f64> {
     let a = b.assemble().unwrap();
@@ -70,23 +71,27 @@ fn supports_springs_and_lumped_mass() {
 
 #[test]
 fn bad_input_names_the_field_and_the_value() {
-    let e = |r: vbi_fe::Result<BeamModel>| r.unwrap_err().to_string();
-    assert!(e(BeamModel::uniform(-1.0, 5, 1e9, 100.0)).contains("span = -1"));
-    assert!(e(BeamModel::uniform(10.0, 0, 1e9, 100.0)).contains("elements = 0"));
-    assert!(e(BeamModel::uniform(10.0, 5, -1e9, 100.0)).contains("EI = -1000000000"));
-    assert!(e(BeamModel::uniform(10.0, 5, 1e9, f64::NAN)).contains("mass_per_length = NaN"));
+    // the error names the field and carries the value given
+    let field = |e: FeError| match e {
+        FeError::Invalid(InvalidValue { field, value, .. }) => format!("{field} = {value}"),
+        other => panic!("expected an invalid value, got {other}"),
+    };
+    assert_eq!(field(BeamModel::uniform(-1.0, 5, 1e9, 100.0).unwrap_err()), "span = -1");
+    assert_eq!(field(BeamModel::uniform(10.0, 0, 1e9, 100.0).unwrap_err()), "elements = 0");
+    assert_eq!(field(BeamModel::uniform(10.0, 5, -1e9, 100.0).unwrap_err()), "EI = -1000000000");
+    assert_eq!(field(BeamModel::uniform(10.0, 5, 1e9, f64::NAN).unwrap_err()), "mass_per_length = NaN");
     let mut b = BeamModel::uniform(10.0, 5, 1e9, 100.0).unwrap();
     b.elements[2].ei = 0.0;
-    assert!(b.assemble().unwrap_err().to_string().contains("elements[2].EI = 0"));
+    assert_eq!(field(b.assemble().unwrap_err()), "elements[2].EI = 0");
     let mut b = BeamModel::uniform(10.0, 5, 1e9, 100.0).unwrap();
     b.supports.push(Support { node: 9, kind: SupportKind::Hinge });
-    assert!(b.assemble().unwrap_err().to_string().contains("supports[0].node = 9"));
+    assert_eq!(field(b.assemble().unwrap_err()), "supports[0].node = 9");
     let mut b = BeamModel::uniform(10.0, 5, 1e9, 100.0).unwrap();
     b.supports.push(Support { node: 0, kind: SupportKind::Spring { kv: -5.0, kr: 0.0 } });
-    assert!(b.assemble().unwrap_err().to_string().contains("supports[0].kv = -5"));
+    assert_eq!(field(b.assemble().unwrap_err()), "supports[0].kv = -5");
     let b = BeamModel::simply_supported(10.0, 5, 1e9, 100.0).unwrap();
-    let e = vbi_fe::modal::ModalModel::from_beam("x", &b, 3, &vbi_fe::modal::ModalDamping::Constant(1.0)).unwrap_err().to_string();
-    assert!(e.contains("damping = 1") && e.contains("[0, 1)"), "{e}");
+    let e = vbi_fe::modal::ModalModel::from_beam("x", &b, 3, &vbi_fe::modal::ModalDamping::Constant(1.0)).unwrap_err();
+    assert_eq!(field(e), "damping = 1");
 }
 
 #[test]

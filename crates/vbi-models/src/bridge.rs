@@ -84,8 +84,11 @@ struct Layout {
 /// output points).
 fn describe(modal: &ModalModel, name: &str, n_ch: usize, max_step: f64) -> (ModelDescription, Layout) {
     let nm = modal.n_modes();
-    let mut d =
-        ModelDescription::new(name, "vbi_bridge", &format!("Modal bridge subsystem '{}': {} modes, {} contact channels", modal.name, nm, n_ch));
+    let mut d = ModelDescription::new(
+        name,
+        "vbi_bridge",
+        &format!("Modal bridge subsystem '{}': {} modes, {} contact channels", modal.name, nm, n_ch),
+    );
     let span = modal.track_range();
     d.default_experiment = (0.0, 10.0, max_step);
     let vr_max_step = d.add(
@@ -104,7 +107,8 @@ fn describe(modal: &ModalModel, name: &str, n_ch: usize, max_step: f64) -> (Mode
         format!("abscissa of contact {i} from the left support (track {:.3}..{:.3} m); off the track = no load", span.0, span.1)
     });
     field0[FZ] = add_field(&mut d, n_ch, FZ, Causality::Input, Some(0.0), "N", |_| "contact force on the rail, positive downward".into());
-    field0[Z] = add_field(&mut d, n_ch, Z, Causality::Output, None, "m", |_| "rail displacement under the contact, positive downward".into());
+    field0[Z] =
+        add_field(&mut d, n_ch, Z, Causality::Output, None, "m", |_| "rail displacement under the contact, positive downward".into());
     field0[VZ] = add_field(&mut d, n_ch, VZ, Causality::Output, None, "m/s", |_| "rail velocity under the contact".into());
     field0[AZ] = add_field(&mut d, n_ch, AZ, Causality::Output, None, "m/s2", |_| "rail acceleration under the contact".into());
     let vr_modes0 = d.variables.len();

@@ -74,11 +74,14 @@ fn describe(train: &Train, veh: &LinearVehicle, name: &str, model: &str) -> (Mod
     let vr_x0 = d.add("x0".into(), Causality::Parameter, Some(0.0), Some("m"), x0);
     let c = &veh.contacts;
     let mut field0 = [0; 5];
-    field0[X] = add_field(&mut d, na, X, Causality::Output, None, "m", |i| format!("abscissa of axle {i} ({:.3} m behind the first)", c[i - 1].offset));
+    field0[X] = add_field(&mut d, na, X, Causality::Output, None, "m", |i| {
+        format!("abscissa of axle {i} ({:.3} m behind the first)", c[i - 1].offset)
+    });
     field0[FZ] = add_field(&mut d, na, FZ, Causality::Output, None, "N", |i| {
         format!("force on the rail, positive downward (static {:.1} kN)", c[i - 1].static_load / 1e3)
     });
-    field0[Z] = add_field(&mut d, na, Z, Causality::Input, Some(0.0), "m", |_| "rail displacement under the axle, positive downward".into());
+    field0[Z] =
+        add_field(&mut d, na, Z, Causality::Input, Some(0.0), "m", |_| "rail displacement under the axle, positive downward".into());
     field0[VZ] = add_field(&mut d, na, VZ, Causality::Input, Some(0.0), "m/s", |_| "rail velocity under the axle".into());
     field0[AZ] = add_field(&mut d, na, AZ, Causality::Input, Some(0.0), "m/s2", |_| "rail acceleration under the axle".into());
     let vr_cars0 = d.variables.len() as u32;

@@ -42,7 +42,9 @@ struct Frame {
 impl Frame {
     fn new(series: &[Series]) -> Self {
         let finite = |v: &&f64| v.is_finite();
-        let range = |vals: &mut dyn Iterator<Item = &f64>| vals.filter(finite).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+        let range = |vals: &mut dyn Iterator<Item = &f64>| {
+            vals.filter(finite).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)))
+        };
         let (mut x0, mut x1) = range(&mut series.iter().flat_map(|s| s.x.iter()));
         let (mut y0, mut y1) = range(&mut series.iter().flat_map(|s| s.y.iter()));
         if !x0.is_finite() {

@@ -15,7 +15,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// A bridge FMU: from a spec file (TOML: [beam] or modal_file), or the default Pontelagoscuro beam.
+    /// A bridge FMU: from a spec file (TOML: `[beam]` or `modal_file`), or the default Pontelagoscuro beam.
     Bridge {
         /// Bridge spec (TOML). Default: the 59.4 m Pontelagoscuro equivalent beam, 10 modes.
         #[arg(long)]

@@ -49,7 +49,7 @@ pub fn main(a: Args) -> Result<()> {
             bar.set_length(n);
         }
         bar.set_position(k);
-        if k % 500 == 0 {
+        if k.is_multiple_of(500) {
             bar.set_message(format!("t = {t:.2} s"));
         }
     };

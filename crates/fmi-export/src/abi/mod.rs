@@ -2,7 +2,7 @@
 //!
 //! Each entry point: (1) turns its raw arguments into references with the small `unsafe fn`
 //! helpers below (each with its own `# Safety` contract; NULL is detected, never dereferenced),
-//! (2) runs a safe body inside `catch_unwind` ([`with`]), (3) maps the outcome to an `fmi2Status`,
+//! (2) runs a safe body inside `catch_unwind` (`with`), (3) maps the outcome to an `fmi2Status`,
 //! logging every error through the importer's logger. The bodies are safe code.
 //!
 //! Files by concern: [`instance`] (the instance, instantiate/free, logging), [`lifecycle`]
