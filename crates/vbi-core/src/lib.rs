@@ -18,6 +18,7 @@
 //!
 //! ## Modules
 //! * [`newmark`] — Newmark-β for `M ü + C u̇ + K u = p(t)` and for uncoupled modal equations.
+//! * [`track`] — track irregularities (rail profiles) that the wheels follow.
 //! * [`train`] — train geometry: EC1 fatigue trains 1–12, HSLM-A1…A10, ETR500Y, user trains.
 //! * [`vehicle`] — vehicle models behind one trait, assembled into one linear system per train.
 //! * [`solve`] — moving-load solvers and the monolithic coupled reference solver (eq. 4.20).
@@ -28,6 +29,7 @@
 pub mod error;
 pub mod newmark;
 pub mod solve;
+pub mod track;
 pub mod train;
 pub mod vehicle;
 

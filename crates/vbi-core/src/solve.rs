@@ -19,6 +19,7 @@
 //! Axle i is at `xᵢ(t) = x₀ + v t − offsetᵢ`; off the bridge its rail is rigid (`yᵢ = 0`).
 use crate::error::{invalid, positive, CoreError, Result};
 use crate::newmark::{Factor, NewmarkParams};
+use crate::track::Profile;
 use crate::vehicle::LinearVehicle;
 use nalgebra::{DMatrix, DVector};
 use vbi_fe::beam::AssembledBeam;
@@ -186,6 +187,23 @@ impl Crossing {
     }
 }
 
+/// What a passage adds to a [`Crossing`]: the track profile and what to record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Passage {
+    /// Rail profile the wheels follow ([`crate::track`]); `Profile::None` reproduces [`monolithic`]
+    /// bit for bit.
+    pub irregularity: Profile,
+    /// Record the bridge DOFs and their accelerations at every step ([`Response::bridge_x`],
+    /// [`Response::bridge_a`]), from which any channel along the bridge can be formed.
+    pub record_bridge: bool,
+}
+
+impl Default for Passage {
+    fn default() -> Self {
+        Self { irregularity: Profile::None, record_bridge: false }
+    }
+}
+
 /// Recorded response.
 #[derive(Debug, Clone, Default)]
 pub struct Response {
@@ -203,6 +221,10 @@ pub struct Response {
     pub ua: Vec<Vec<f64>>,
     /// Final bridge DOFs (modal coordinates or nodal DOFs).
     pub bridge_final: Vec<f64>,
+    /// Bridge DOFs per step (with [`Passage::record_bridge`]).
+    pub bridge_x: Vec<Vec<f64>>,
+    /// Bridge DOF accelerations per step (with [`Passage::record_bridge`]).
+    pub bridge_a: Vec<Vec<f64>>,
 }
 
 impl Response {
@@ -226,10 +248,11 @@ struct Coupled<'a> {
     ys: Vec<Vec<(usize, f64)>>,
     /// Observation vector.
     obs: Vec<(usize, f64)>,
+    passage: &'a Passage,
 }
 
 impl<'a> Coupled<'a> {
-    fn new(bridge: &'a dyn Bridge, veh: &'a LinearVehicle, cr: &'a Crossing, x_obs: f64) -> Self {
+    fn new(bridge: &'a dyn Bridge, veh: &'a LinearVehicle, cr: &'a Crossing, x_obs: f64, passage: &'a Passage) -> Self {
         let (nb, nv) = (bridge.n(), veh.n_dof());
         let n = nb + nv;
         let block = |b: &DMatrix<f64>, v: &DMatrix<f64>| {
@@ -249,6 +272,34 @@ impl<'a> Coupled<'a> {
             k0: block(bridge.k(), &veh.k),
             ys: vec![Vec::new(); veh.contacts.len()],
             obs: bridge.observe(x_obs),
+            passage,
+        }
+    }
+
+    /// The profile at contact i at time t: `(r, v r′, v² r″)` (wheel displacement, velocity and
+    /// acceleration over the rail's).
+    fn profile(&self, i: usize, t: f64) -> (f64, f64, f64) {
+        let v = self.cr.speed;
+        let (r, d, dd) = self.passage.irregularity.eval(self.cr.x0 + v * t - self.veh.contacts[i].offset);
+        (r, v * d, v * v * dd)
+    }
+
+    /// The loads the profile adds (see [`crate::track`]): on the bridge through contact i, and on
+    /// the vehicle DOFs through its springs.
+    fn profile_loads(&self, t: f64, p: &mut DVector<f64>) {
+        for (i, ct) in self.veh.contacts.iter().enumerate() {
+            let (r, vr, ar) = self.profile(i, t);
+            let mut fb = -ct.wheel_mass * ar;
+            for s in &ct.springs {
+                let f = s.k * r + s.c * vr;
+                fb -= f;
+                for &(d, wd) in &s.g {
+                    p[self.nb + d] += wd * f;
+                }
+            }
+            for &(a, wa) in &self.ys[i] {
+                p[a] += wa * fb;
+            }
         }
     }
 
@@ -287,6 +338,9 @@ impl<'a> Coupled<'a> {
                 }
             }
         }
+        if !self.moving_load && !self.passage.irregularity.is_none() {
+            self.profile_loads(t, p);
+        }
     }
 
     /// Record the response at time t.
@@ -296,18 +350,28 @@ impl<'a> Coupled<'a> {
         out.w_obs.push(self.obs.iter().map(|&(i, w)| w * x[i]).sum());
         out.a_obs.push(self.obs.iter().map(|&(i, w)| w * a[i]).sum());
         let (u, ud) = (&x.as_slice()[nb..], &v.as_slice()[nb..]);
+        let rough = !self.passage.irregularity.is_none();
         let f: Vec<f64> = (0..self.ys.len())
             .map(|i| {
                 let y = &self.ys[i];
                 let z: f64 = y.iter().map(|&(j, w)| w * x[j]).sum();
                 let vz: f64 = y.iter().map(|&(j, w)| w * v[j]).sum();
                 let az: f64 = y.iter().map(|&(j, w)| w * a[j]).sum();
-                self.veh.contact_force(i, u, ud, z, vz, az)
+                if rough {
+                    let (r, vr, ar) = self.profile(i, t);
+                    self.veh.contact_force(i, u, ud, z + r, vz + vr, az + ar)
+                } else {
+                    self.veh.contact_force(i, u, ud, z, vz, az)
+                }
             })
             .collect();
         out.force.push(f);
         out.u.push(u.to_vec());
         out.ua.push(a.as_slice()[nb..].to_vec());
+        if self.passage.record_bridge {
+            out.bridge_x.push(x.as_slice()[..nb].to_vec());
+            out.bridge_a.push(a.as_slice()[..nb].to_vec());
+        }
     }
 }
 
@@ -315,8 +379,13 @@ impl<'a> Coupled<'a> {
 /// observation point (m). For pure moving loads the effective matrix is constant and is
 /// factorised once.
 pub fn monolithic(bridge: &dyn Bridge, veh: &LinearVehicle, cr: &Crossing, x_obs: f64) -> Result<Response> {
+    monolithic_passage(bridge, veh, cr, x_obs, &Passage::default())
+}
+
+/// [`monolithic`] with a track profile and optional recording of the bridge DOFs.
+pub fn monolithic_passage(bridge: &dyn Bridge, veh: &LinearVehicle, cr: &Crossing, x_obs: f64, passage: &Passage) -> Result<Response> {
     cr.validate()?;
-    let mut sys = Coupled::new(bridge, veh, cr, x_obs);
+    let mut sys = Coupled::new(bridge, veh, cr, x_obs, passage);
     let n = sys.m0.nrows();
     let (h, beta, gamma) = (cr.dt, cr.newmark.beta, cr.newmark.gamma);
     let const_factor = if sys.moving_load {

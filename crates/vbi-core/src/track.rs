@@ -1,0 +1,213 @@
+//! Track irregularities: a vertical rail profile `r(x)` that the wheels follow on top of the rail's
+//! deflection.
+//!
+//! ## Where it enters (the wheel–rail contact law)
+//! The wheelset under axle i rides on the deflected rail *plus* the profile (positive downward, a
+//! dip is `r > 0`): `z_w,i = zᵢ + r(xᵢ)`, and with `xᵢ = x₀ + v t − offsetᵢ` its velocity and
+//! acceleration are `ż_w,i = vzᵢ + v r′(xᵢ)`, `z̈_w,i = azᵢ + v² r″(xᵢ)`. So everywhere the vehicle
+//! formulation uses `(zᵢ, vzᵢ, azᵢ)` ([`crate::vehicle`]) it uses these wheel values instead:
+//! contact force `Fᵢ = Qᵢ − m_w z̈_w + Σₛ [kₛ(gₛᵀu − z_w) + cₛ(gₛᵀu̇ − ż_w)]`, vehicle load
+//! `Σₛ gₛ(kₛ z_w + cₛ ż_w)`. In the monolithic system the rail terms stay in the matrices and the
+//! profile adds known loads (`vbi_core::solve`). With `r ≡ 0` nothing changes, bit for bit (the
+//! code path is skipped).
+//!
+//! ## Profiles
+//! * [`Profile::Dips`]: periodic dipped rail joints — at `x = first + k·spacing` a dip of depth
+//!   `depth` over a length `width`, shaped `r = depth/2 (1 − cos 2πs/width)` for `0 ≤ s ≤ width`
+//!   (C¹; the curvature jumps at the ends, as at a real joint);
+//! * [`Profile::Dip`]: one such dip;
+//! * [`Profile::Random`]: a stationary random profile synthesised from a one-sided PSD (German
+//!   vertical spectrum, REFERENCE §5): `r(x) = Σₖ √(2 S(Ωₖ) ΔΩ) cos(Ωₖ x + φₖ)` on a grid of
+//!   wavenumbers in `[Ω_min, Ω_max]` with phases from a seeded generator (its variance equals
+//!   `∫ S dΩ` over the band);
+//! * [`Profile::Sum`]: the sum of profiles.
+use crate::error::{invalid, positive, Result};
+
+/// A vertical rail profile (m, positive downward) along the track.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Profile {
+    /// No irregularity.
+    None,
+    /// Periodic dipped joints.
+    Dips {
+        /// Abscissa of the first joint (m).
+        first: f64,
+        /// Joint spacing (m).
+        spacing: f64,
+        /// Dip depth (m, positive = down).
+        depth: f64,
+        /// Length of each dip (m).
+        width: f64,
+    },
+    /// One dip.
+    Dip {
+        /// Where it starts (m).
+        at: f64,
+        /// Depth (m).
+        depth: f64,
+        /// Length (m).
+        width: f64,
+    },
+    /// Random profile: amplitudes and phases of cosines `(Ω, amplitude, phase)`.
+    Random(Vec<(f64, f64, f64)>),
+    /// Sum of profiles.
+    Sum(Vec<Profile>),
+}
+
+/// The German vertical track spectrum (REFERENCE §5), one-sided, in m²/(rad/m):
+/// `S(Ω) = A_v Ω_c² / ((Ω² + Ω_r²)(Ω² + Ω_c²))`; `A_v` = 4.032e-7 (low) or 1.080e-6 (high) m·rad.
+pub fn german_psd(omega: f64, a_v: f64) -> f64 {
+    const OMEGA_C: f64 = 0.8246;
+    const OMEGA_R: f64 = 0.0206;
+    a_v * OMEGA_C * OMEGA_C / ((omega * omega + OMEGA_R * OMEGA_R) * (omega * omega + OMEGA_C * OMEGA_C))
+}
+
+/// A reproducible generator (SplitMix64) for the random phases.
+#[derive(Debug, Clone)]
+pub struct SplitMix(u64);
+
+impl SplitMix {
+    /// Seeded.
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+    /// Next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+impl Profile {
+    /// Periodic dipped joints (checked).
+    pub fn dips(first: f64, spacing: f64, depth: f64, width: f64) -> Result<Self> {
+        positive("irregularity.spacing", spacing)?;
+        positive("irregularity.width", width)?;
+        if width > spacing {
+            return Err(invalid("irregularity.width", width, format!("must not exceed the spacing {spacing} m")));
+        }
+        if !(first.is_finite() && depth.is_finite()) {
+            return Err(invalid("irregularity.depth", depth, "first and depth must be finite"));
+        }
+        Ok(Profile::Dips { first, spacing, depth, width })
+    }
+
+    /// A random profile from the German PSD (`a_v`) over wavelengths `[l_min, l_max]` (m), `n`
+    /// cosines, phases from `seed`.
+    pub fn random_german(a_v: f64, l_min: f64, l_max: f64, n: usize, seed: u64) -> Result<Self> {
+        positive("irregularity.a_v", a_v)?;
+        positive("irregularity.l_min", l_min)?;
+        if l_max.is_nan() || l_max <= l_min || n == 0 {
+            return Err(invalid("irregularity.l_max", l_max, format!("must exceed l_min = {l_min} with n > 0 cosines")));
+        }
+        let (w0, w1) = (2.0 * std::f64::consts::PI / l_max, 2.0 * std::f64::consts::PI / l_min);
+        let dw = (w1 - w0) / n as f64;
+        let mut rng = SplitMix::new(seed);
+        let terms = (0..n)
+            .map(|k| {
+                let w = w0 + (k as f64 + 0.5) * dw;
+                (w, (2.0 * german_psd(w, a_v) * dw).sqrt(), 2.0 * std::f64::consts::PI * rng.uniform())
+            })
+            .collect();
+        Ok(Profile::Random(terms))
+    }
+
+    /// True for the zero profile.
+    pub fn is_none(&self) -> bool {
+        match self {
+            Profile::None => true,
+            Profile::Sum(v) => v.iter().all(Profile::is_none),
+            _ => false,
+        }
+    }
+
+    /// `(r, r′, r″)` at x.
+    pub fn eval(&self, x: f64) -> (f64, f64, f64) {
+        match self {
+            Profile::None => (0.0, 0.0, 0.0),
+            Profile::Dip { at, depth, width } => dip(x - at, *depth, *width),
+            Profile::Dips { first, spacing, depth, width } => {
+                let s = x - first;
+                if s < 0.0 {
+                    return (0.0, 0.0, 0.0);
+                }
+                dip(s - (s / spacing).floor() * spacing, *depth, *width)
+            }
+            Profile::Random(terms) => terms.iter().fold((0.0, 0.0, 0.0), |(r, d, dd), &(w, a, p)| {
+                let (s, c) = (w * x + p).sin_cos();
+                (r + a * c, d - a * w * s, dd - a * w * w * c)
+            }),
+            Profile::Sum(v) => v.iter().fold((0.0, 0.0, 0.0), |acc, p| {
+                let e = p.eval(x);
+                (acc.0 + e.0, acc.1 + e.1, acc.2 + e.2)
+            }),
+        }
+    }
+}
+
+/// One dip `depth/2 (1 − cos 2πs/width)` for `0 ≤ s ≤ width`, and its derivatives.
+fn dip(s: f64, depth: f64, width: f64) -> (f64, f64, f64) {
+    if !(0.0..=width).contains(&s) {
+        return (0.0, 0.0, 0.0);
+    }
+    let k = 2.0 * std::f64::consts::PI / width;
+    let (sn, cs) = (k * s).sin_cos();
+    (0.5 * depth * (1.0 - cs), 0.5 * depth * k * sn, 0.5 * depth * k * k * cs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let profiles = [
+            Profile::dips(1.0, 12.0, 2e-3, 1.2).unwrap(),
+            Profile::random_german(1.08e-6, 1.0, 80.0, 200, 7).unwrap(),
+            Profile::Sum(vec![Profile::Dip { at: 3.0, depth: 1e-3, width: 2.0 }, Profile::None]),
+        ];
+        for p in &profiles {
+            for &x in &[3.3, 13.5, 20.07, 40.9] {
+                let h = 1e-5;
+                let (r, d, dd) = p.eval(x);
+                let (rp, dp, _) = p.eval(x + h);
+                let (rm, dm, _) = p.eval(x - h);
+                assert!((d - (rp - rm) / (2.0 * h)).abs() <= 1e-6 * (1.0 + d.abs()) + 1e-9, "{p:?} r' at {x}");
+                assert!((dd - (dp - dm) / (2.0 * h)).abs() <= 1e-4 * (1.0 + dd.abs()), "{p:?} r'' at {x}");
+                assert!(r.is_finite());
+            }
+        }
+    }
+
+    #[test]
+    fn random_profile_variance_equals_the_integral_of_the_spectrum() {
+        let (a_v, l_min, l_max, n) = (1.08e-6, 1.0, 100.0, 400);
+        let p = Profile::random_german(a_v, l_min, l_max, n, 42).unwrap();
+        // sample variance over a long stretch against ∫ S dΩ over the band (midpoint rule)
+        let m = 200_000;
+        let var: f64 = (0..m).map(|k| p.eval(k as f64 * 0.05).0.powi(2)).sum::<f64>() / m as f64;
+        let (w0, w1) = (2.0 * std::f64::consts::PI / l_max, 2.0 * std::f64::consts::PI / l_min);
+        let dw = (w1 - w0) / n as f64;
+        let integral: f64 = (0..n).map(|k| german_psd(w0 + (k as f64 + 0.5) * dw, a_v) * dw).sum();
+        assert!((var / integral - 1.0).abs() < 0.05, "variance {var:e} vs ∫S {integral:e}");
+        // same seed, same profile
+        assert_eq!(p, Profile::random_german(a_v, l_min, l_max, n, 42).unwrap());
+    }
+
+    #[test]
+    fn dips_repeat_with_the_spacing_and_bad_input_is_rejected() {
+        let p = Profile::dips(0.5, 10.0, 3e-3, 1.0).unwrap();
+        assert!((p.eval(1.0).0 - 3e-3).abs() < 1e-15, "the bottom of the first dip");
+        assert_eq!(p.eval(11.0), p.eval(1.0));
+        assert_eq!(p.eval(0.2), (0.0, 0.0, 0.0));
+        assert!(Profile::dips(0.0, 1.0, 1e-3, 2.0).is_err());
+        assert!(Profile::dips(0.0, -1.0, 1e-3, 0.5).is_err());
+    }
+}

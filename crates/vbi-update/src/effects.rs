@@ -1,0 +1,246 @@
+//! The effects library: each candidate effect the declared model may lack is a parameterised change
+//! of the model ([`Effect`]). Adding a new effect is one new type behind this one trait, and one
+//! line in [`library`].
+//!
+//! Parameters are physical (with units) and bounded; stiffness-like parameters that span decades
+//! are searched in log10. Signatures (REFERENCE §7): added mass lowers every frequency by about the
+//! same ratio and leaves the shapes; a rotational spring at the supports raises the higher modes
+//! less than the first (f₂/f₁ falls from 4 towards 2.76); a soft support makes the shapes
+//! asymmetric and lowers mostly the low modes; a local stiffness loss shifts the modes unevenly, in
+//! a pattern that points at the place; a global stiffness factor scales every frequency by the
+//! same ratio (like mass, with the opposite sign) — mass and stiffness factors are indistinguishable
+//! from frequencies and shapes alone, which the explain loop reports.
+use crate::model::ModelState;
+use vbi_fe::beam::{PointMass, SupportKind};
+
+/// One parameter of an effect.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Param {
+    /// Name.
+    pub name: &'static str,
+    /// Unit of the value the optimiser searches (e.g. "log10(kr·L/EI)").
+    pub unit: &'static str,
+    /// Lower bound.
+    pub lo: f64,
+    /// Upper bound.
+    pub hi: f64,
+}
+
+/// A candidate effect.
+pub trait Effect: Send + Sync {
+    /// Name (unique in the library, e.g. `rotational-spring-left`).
+    fn name(&self) -> String;
+    /// The parameters, in the order `apply` reads them.
+    fn parameters(&self) -> Vec<Param>;
+    /// Change the model.
+    fn apply(&self, p: &[f64], m: &mut ModelState);
+    /// What the effect does, with its values, for the report.
+    fn describe(&self, p: &[f64]) -> String;
+    /// Whether modal data can see it (a track irregularity cannot).
+    fn structural(&self) -> bool {
+        true
+    }
+}
+
+/// Which end of the span.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum End {
+    /// x = 0.
+    Left,
+    /// x = L.
+    Right,
+    /// Both, with one value.
+    Both,
+}
+
+impl End {
+    fn tag(self) -> &'static str {
+        match self {
+            End::Left => "left",
+            End::Right => "right",
+            End::Both => "both",
+        }
+    }
+    fn nodes(self, n_elements: usize) -> Vec<usize> {
+        match self {
+            End::Left => vec![0],
+            End::Right => vec![n_elements],
+            End::Both => vec![0, n_elements],
+        }
+    }
+}
+
+/// Uniform non-structural mass: `m → m (1 + a)`.
+#[derive(Debug, Clone, Copy)]
+pub struct AddedMass;
+
+impl Effect for AddedMass {
+    fn name(&self) -> String {
+        "added-mass".into()
+    }
+    fn parameters(&self) -> Vec<Param> {
+        vec![Param { name: "ratio", unit: "Δm/m", lo: -0.3, hi: 1.5 }]
+    }
+    fn apply(&self, p: &[f64], m: &mut ModelState) {
+        for e in &mut m.beam.elements {
+            e.mass_per_length *= 1.0 + p[0];
+        }
+    }
+    fn describe(&self, p: &[f64]) -> String {
+        format!("uniform added mass {:+.1} % of the structural mass", 100.0 * p[0])
+    }
+}
+
+/// Global bending stiffness factor: `EI → EI (1 + a)`.
+#[derive(Debug, Clone, Copy)]
+pub struct GlobalStiffness;
+
+impl Effect for GlobalStiffness {
+    fn name(&self) -> String {
+        "global-stiffness".into()
+    }
+    fn parameters(&self) -> Vec<Param> {
+        vec![Param { name: "ratio", unit: "ΔEI/EI", lo: -0.5, hi: 0.5 }]
+    }
+    fn apply(&self, p: &[f64], m: &mut ModelState) {
+        for e in &mut m.beam.elements {
+            e.ei *= 1.0 + p[0];
+        }
+    }
+    fn describe(&self, p: &[f64]) -> String {
+        format!("global bending stiffness {:+.1} %", 100.0 * p[0])
+    }
+}
+
+/// A rotational spring at a support (partial fixity), `kr = 10^p · EI/L`.
+#[derive(Debug, Clone, Copy)]
+pub struct RotationalSpring(pub End);
+
+impl Effect for RotationalSpring {
+    fn name(&self) -> String {
+        format!("rotational-spring-{}", self.0.tag())
+    }
+    fn parameters(&self) -> Vec<Param> {
+        vec![Param { name: "log10_kr", unit: "log10(kr·L/EI)", lo: -1.0, hi: 3.0 }]
+    }
+    fn apply(&self, p: &[f64], m: &mut ModelState) {
+        let kr = 10f64.powf(p[0]) * m.ei0 / m.span;
+        spring_at(m, self.0, f64::NAN, kr);
+    }
+    fn describe(&self, p: &[f64]) -> String {
+        format!("rotational spring at the {} support{}, kr = 10^{:.2} EI/L", self.0.tag(), if self.0 == End::Both { "s" } else { "" }, p[0])
+    }
+}
+
+/// A soft (settling) support: a vertical spring `kv = 10^p · EI/L³` instead of a rigid one.
+#[derive(Debug, Clone, Copy)]
+pub struct SoftSupport(pub End);
+
+impl Effect for SoftSupport {
+    fn name(&self) -> String {
+        format!("soft-support-{}", self.0.tag())
+    }
+    fn parameters(&self) -> Vec<Param> {
+        vec![Param { name: "log10_kv", unit: "log10(kv·L³/EI)", lo: 0.5, hi: 4.0 }]
+    }
+    fn apply(&self, p: &[f64], m: &mut ModelState) {
+        let kv = 10f64.powf(p[0]) * m.ei0 / m.span.powi(3);
+        spring_at(m, self.0, kv, f64::NAN);
+    }
+    fn describe(&self, p: &[f64]) -> String {
+        format!("soft {} support, kv = 10^{:.2} EI/L³", self.0.tag(), p[0])
+    }
+}
+
+/// Replace the supports at `end` by springs: `kv` (NaN = keep rigid) and `kr` (added to any).
+fn spring_at(m: &mut ModelState, end: End, kv: f64, kr: f64) {
+    let ne = m.beam.elements.len();
+    for node in end.nodes(ne) {
+        for s in m.beam.supports.iter_mut().filter(|s| s.node == node) {
+            let (kv0, kr0) = match s.kind {
+                SupportKind::Spring { kv, kr } => (kv, kr),
+                SupportKind::Clamped => (f64::INFINITY, f64::INFINITY),
+                _ => (f64::INFINITY, 0.0),
+            };
+            let kv1 = if kv.is_nan() { kv0 } else { kv };
+            let kr1 = if kr.is_nan() { kr0 } else { kr0 + kr };
+            // a rigid direction is a very stiff spring: 1e6 × the beam's own stiffness scale
+            let rigid = 1e6 * m.ei0 / m.span.powi(3);
+            let rigid_r = 1e6 * m.ei0 / m.span;
+            s.kind = SupportKind::Spring { kv: if kv1.is_finite() { kv1 } else { rigid }, kr: if kr1.is_finite() { kr1 } else { rigid_r } };
+        }
+    }
+}
+
+/// Local loss of bending stiffness over a tenth of the span centred at `x/L`.
+#[derive(Debug, Clone, Copy)]
+pub struct LocalStiffnessLoss;
+
+/// Width of the region of [`LocalStiffnessLoss`] as a fraction of the span.
+pub const LOSS_WIDTH: f64 = 0.1;
+
+impl Effect for LocalStiffnessLoss {
+    fn name(&self) -> String {
+        "local-stiffness-loss".into()
+    }
+    fn parameters(&self) -> Vec<Param> {
+        vec![Param { name: "x", unit: "x/L", lo: 0.05, hi: 0.95 }, Param { name: "loss", unit: "ΔEI/EI", lo: 0.0, hi: 0.8 }]
+    }
+    fn apply(&self, p: &[f64], m: &mut ModelState) {
+        let (c, half) = (p[0] * m.span, 0.5 * LOSS_WIDTH * m.span);
+        let mut x = 0.0;
+        for e in &mut m.beam.elements {
+            // the overlap of the element with the region scales its EI (smoothly in x)
+            let (a, b) = (x, x + e.length);
+            let overlap = (b.min(c + half) - a.max(c - half)).max(0.0) / e.length;
+            e.ei *= 1.0 - p[1] * overlap;
+            x = b;
+        }
+    }
+    fn describe(&self, p: &[f64]) -> String {
+        format!("bending stiffness {:.0} % lower over {:.0} % of the span around x = {:.2} L", 100.0 * p[1], 100.0 * LOSS_WIDTH, p[0])
+    }
+}
+
+/// A point mass at `x/L` (a fraction of the structural mass).
+#[derive(Debug, Clone, Copy)]
+pub struct PointMassAt;
+
+impl Effect for PointMassAt {
+    fn name(&self) -> String {
+        "point-mass".into()
+    }
+    fn parameters(&self) -> Vec<Param> {
+        vec![Param { name: "x", unit: "x/L", lo: 0.05, hi: 0.95 }, Param { name: "mass", unit: "M/(m L)", lo: 0.0, hi: 0.5 }]
+    }
+    fn apply(&self, p: &[f64], m: &mut ModelState) {
+        let ne = m.beam.elements.len();
+        let node = ((p[0] * ne as f64).round() as usize).clamp(1, ne - 1);
+        m.beam.point_masses.push(PointMass { node, mass: p[1] * m.m0 * m.span, rotary_inertia: 0.0 });
+    }
+    fn describe(&self, p: &[f64]) -> String {
+        format!("point mass of {:.1} % of the span's mass at x = {:.2} L", 100.0 * p[1], p[0])
+    }
+}
+
+/// The effects the explain loop tries, by default.
+pub fn library() -> Vec<Box<dyn Effect>> {
+    vec![
+        Box::new(AddedMass),
+        Box::new(GlobalStiffness),
+        Box::new(RotationalSpring(End::Both)),
+        Box::new(RotationalSpring(End::Left)),
+        Box::new(RotationalSpring(End::Right)),
+        Box::new(SoftSupport(End::Left)),
+        Box::new(SoftSupport(End::Right)),
+        Box::new(LocalStiffnessLoss),
+        Box::new(PointMassAt),
+    ]
+}
+
+/// An effect of the library by name.
+pub fn by_name(name: &str) -> crate::Result<Box<dyn Effect>> {
+    let lib = library();
+    let known = lib.iter().map(|e| e.name()).collect::<Vec<_>>().join(", ");
+    lib.into_iter().find(|e| e.name() == name).ok_or(crate::UpdateError::UnknownEffect { name: name.into(), known })
+}

@@ -1,0 +1,339 @@
+//! The loop: residual of the declared model → which effects could explain it → fit them → add the
+//! best → refit → repeat until the residual is at the noise level → report.
+//!
+//! ## Choosing, and knowing when not to
+//! Each step fits every remaining candidate effect *together with* the effects already chosen
+//! (all parameters refitted, DE-Q from random starts in the bounds) and scores it by the Bayesian
+//! information criterion `BIC = χ² + k ln ν` (ν residuals, k parameters): an effect must buy more
+//! than `ln ν` of χ² per parameter, so noise is not explained. The best candidate is added if it
+//! lowers the BIC by more than [`MIN_GAIN`]; the loop stops when none does, or when χ² is at the
+//! noise level (`χ² ≤ ν + 2√(2ν)`: a correct model has `E χ² = ν`, standard deviation `√(2ν)`).
+//!
+//! **Non-unique explanations.** Every candidate whose BIC is within [`AMBIGUITY`] of the best
+//! explains the data as well, within the noise. Then the report names them as one non-unique set,
+//! each with its fit, and names the measurement that would tell them apart: over a list of
+//! observables the data do not contain (frequencies of unmeasured modes, shape components at
+//! other points), the one where the candidates' fitted models differ most, in units of its
+//! uncertainty. The model carries the best-scoring member, flagged as not unique.
+//!
+//! **Uncertainty** of a fitted parameter: from the curvature of χ² at the optimum
+//! (covariance ≈ 2 H⁻¹, H the Hessian of χ² by central differences at 1 % of each range).
+use crate::compare::Pair;
+use crate::effects::{Effect, Param};
+use crate::error::Result;
+use crate::measured::ModalData;
+use crate::model::{check, chi2, residuals, static_deflection, Model, DEFAULT_SIGMA_F, DEFAULT_SIGMA_PHI, DEFAULT_SIGMA_STATIC};
+use crate::optimize::{minimize, DeOptions};
+use vbi_fe::spec::BeamSpec;
+
+/// A candidate must lower the BIC by more than this to be added.
+pub const MIN_GAIN: f64 = 2.0;
+
+/// Candidates within this BIC of the best are reported as equally good (about 2σ).
+pub const AMBIGUITY: f64 = 4.0;
+
+/// Settings of [`explain_modes`].
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Seed of the optimiser.
+    pub seed: u64,
+    /// Largest number of effects added.
+    pub max_effects: usize,
+    /// Largest number of DE generations per fit.
+    pub max_generations: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self { seed: 7, max_effects: 3, max_generations: 80 }
+    }
+}
+
+/// One fitted parameter.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct FittedParam {
+    /// The parameter.
+    pub param: Param,
+    /// Value.
+    pub value: f64,
+    /// Standard uncertainty (from the curvature of χ²).
+    pub sigma: f64,
+}
+
+/// A candidate at one step.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Candidate {
+    /// Effect name.
+    pub effect: String,
+    /// χ² with this effect added (all parameters refitted).
+    pub chi2: f64,
+    /// BIC.
+    pub bic: f64,
+    /// Its parameters (the chosen effects' first, then this one's).
+    pub params: Vec<f64>,
+    /// Description with values.
+    pub description: String,
+}
+
+/// One step of the loop.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Step {
+    /// χ² and BIC before the step.
+    pub chi2_before: f64,
+    /// BIC before.
+    pub bic_before: f64,
+    /// Candidates, best first.
+    pub candidates: Vec<Candidate>,
+    /// The effect added (None: the loop stopped).
+    pub added: Option<String>,
+    /// Candidates that explain the data equally well (more than one: not unique).
+    pub equally_good: Vec<String>,
+    /// The measurement that would tell the equally good ones apart.
+    pub discriminating_measurement: Option<String>,
+    /// Why the loop went on or stopped.
+    pub reason: String,
+}
+
+/// The outcome.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Report {
+    /// Residuals ν.
+    pub n_residuals: usize,
+    /// χ² of the declared model.
+    pub chi2_before: f64,
+    /// χ² of the final model.
+    pub chi2_after: f64,
+    /// Mode pairs of the declared model.
+    pub pairs_before: Vec<Pair>,
+    /// Mode pairs of the final model.
+    pub pairs_after: Vec<Pair>,
+    /// Effects found, in order, with fitted values.
+    pub effects: Vec<(String, String, Vec<FittedParam>)>,
+    /// Whether each found effect is a unique explanation.
+    pub unique: Vec<bool>,
+    /// The steps.
+    pub steps: Vec<Step>,
+}
+
+impl Report {
+    /// RMS relative frequency error (%) before and after.
+    pub fn frequency_rms_percent(&self) -> (f64, f64) {
+        let rms = |p: &[Pair]| (p.iter().map(|q| q.f_error * q.f_error).sum::<f64>() / p.len().max(1) as f64).sqrt() * 100.0;
+        (rms(&self.pairs_before), rms(&self.pairs_after))
+    }
+}
+
+fn fit(model: &Model, data: &ModalData, opt: &Options) -> Result<(Vec<f64>, f64)> {
+    let (lo, hi) = model.bounds();
+    if lo.is_empty() {
+        return Ok((vec![], chi2(model, &[], data)));
+    }
+    let de = DeOptions {
+        np: (10 * lo.len()).max(15),
+        quadratic: true,
+        max_generations: opt.max_generations,
+        vtr1: 1e-4,
+        vtr2: 1e-3,
+        seed: opt.seed,
+        ..Default::default()
+    };
+    let r = minimize(|p| chi2(model, p, data), &lo, &hi, &de)?;
+    Ok((r.x, r.value))
+}
+
+/// Standard uncertainties from the curvature of χ² at `p` (see module docs).
+fn uncertainty(model: &Model, p: &[f64], data: &ModalData) -> Vec<f64> {
+    let (lo, hi) = model.bounds();
+    let n = p.len();
+    let h: Vec<f64> = (0..n).map(|j| 0.01 * (hi[j] - lo[j])).collect();
+    let f = |q: &[f64]| chi2(model, q, data);
+    let f0 = f(p);
+    let at = |d: &[(usize, f64)]| {
+        let mut q = p.to_vec();
+        for &(j, s) in d {
+            q[j] += s;
+        }
+        f(&q)
+    };
+    let mut hess = nalgebra::DMatrix::<f64>::zeros(n, n);
+    for a in 0..n {
+        hess[(a, a)] = (at(&[(a, h[a])]) - 2.0 * f0 + at(&[(a, -h[a])])) / (h[a] * h[a]);
+        for b in 0..a {
+            let v = (at(&[(a, h[a]), (b, h[b])]) - at(&[(a, h[a]), (b, -h[b])]) - at(&[(a, -h[a]), (b, h[b])])
+                + at(&[(a, -h[a]), (b, -h[b])]))
+                / (4.0 * h[a] * h[b]);
+            hess[(a, b)] = v;
+            hess[(b, a)] = v;
+        }
+    }
+    match hess.try_inverse() {
+        Some(inv) => (0..n).map(|j| (2.0 * inv[(j, j)]).abs().sqrt()).collect(),
+        None => vec![f64::INFINITY; n],
+    }
+}
+
+/// Observables the data lack, predicted by a model: (label, value, uncertainty).
+fn observables(model: &Model, p: &[f64], data: &ModalData) -> Vec<(String, f64, f64)> {
+    let mut out = Vec::new();
+    let half = 0.5 * model.base.span;
+    if let Ok(w) = model.state(p).and_then(|st| static_deflection(&st, half, 1e5, half)) {
+        out.push(("the static deflection at midspan under 100 kN at midspan (a load test)".to_string(), w, DEFAULT_SIGMA_STATIC * w.abs()));
+    }
+    let Ok(pred) = model.predict(p, data) else { return out };
+    let (shapes, _) = crate::model::measured_shapes(data);
+    let pairs = crate::compare::pair_modes(&data.frequency_hz, &shapes, &pred.frequency_hz, &pred.shapes);
+    let used: Vec<usize> = pairs.iter().map(|q| q.model).collect();
+    for (j, f) in pred.frequency_hz.iter().enumerate().filter(|(j, _)| !used.contains(j)) {
+        out.push((format!("the frequency of the model's mode {} (not measured)", j + 1), *f, DEFAULT_SIGMA_F * f));
+    }
+    let Ok(mm) = model.modal(p, data.n_modes() + 3) else { return out };
+    let mut phi = vec![0.0; mm.n_modes()];
+    for q in &pairs {
+        // the model shape normalised to its value at the measured sensors (as the data would be)
+        let a = &pred.shapes[q.model];
+        let b = &shapes[q.measured];
+        let alpha = a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>() / a.iter().map(|x| x * x).sum::<f64>().max(f64::MIN_POSITIVE);
+        let peak = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for k in 1..20 {
+            let x = k as f64 / 20.0 * model.base.span;
+            mm.shape_at(x, &mut phi);
+            out.push((
+                format!("mode {}'s vertical shape at x = {:.2} m", q.measured + 1, x),
+                alpha * phi[q.model],
+                DEFAULT_SIGMA_PHI * peak,
+            ));
+        }
+    }
+    out
+}
+
+/// The observable that separates the fitted models most (in units of its uncertainty).
+fn discriminator(models: &[(Model, Vec<f64>)], data: &ModalData, names: &[String]) -> Option<String> {
+    let obs: Vec<Vec<(String, f64, f64)>> = models.iter().map(|(m, p)| observables(m, p, data)).collect();
+    let n = obs.iter().map(Vec::len).min()?;
+    let mut best: Option<(f64, String)> = None;
+    for k in 0..n {
+        let label = &obs[0][k].0;
+        if obs.iter().any(|o| &o[k].0 != label) {
+            continue;
+        }
+        let vals: Vec<f64> = obs.iter().map(|o| o[k].1).collect();
+        let sigma = obs[0][k].2.max(f64::MIN_POSITIVE);
+        let spread = vals.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)) - vals.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+        let score = spread / sigma;
+        if best.as_ref().is_none_or(|(s, _)| score > *s) {
+            let values = names.iter().zip(&vals).map(|(nm, v)| format!("{nm}: {v:.4}")).collect::<Vec<_>>().join(", ");
+            best = Some((score, format!("measure {label} ({values}; {score:.1}σ apart)")));
+        }
+    }
+    best.map(|b| b.1)
+}
+
+/// Run the loop on modal data with the effects of `library` (see module docs).
+pub fn explain_modes(data: &ModalData, base: &BeamSpec, library: &[Box<dyn Effect>], opt: &Options) -> Result<Report> {
+    check(data, base)?;
+    let mut chosen: Vec<&dyn Effect> = Vec::new();
+    let declared = Model { base: base.clone(), effects: vec![] };
+    let (r0, pairs_before) = residuals(&declared.predict(&[], data)?, data);
+    let nu = r0.len();
+    let ln = (nu as f64).ln();
+    let chi2_before: f64 = r0.iter().map(|r| r * r).sum();
+    let (mut p_cur, mut chi2_cur) = (Vec::new(), chi2_before);
+    let mut steps = Vec::new();
+    let mut unique = Vec::new();
+    let noise = nu as f64 + 2.0 * (2.0 * nu as f64).sqrt();
+    for _ in 0..opt.max_effects {
+        let bic_cur = chi2_cur + p_cur.len() as f64 * ln;
+        if chi2_cur <= noise {
+            steps.push(stop_step(chi2_cur, bic_cur, "the residual is at the noise level"));
+            break;
+        }
+        let mut cands: Vec<(Candidate, usize)> = Vec::new();
+        for (ci, c) in library.iter().enumerate().filter(|(_, c)| c.structural() && !chosen.iter().any(|e| e.name() == c.name())) {
+            let mut effects = chosen.clone();
+            effects.push(c.as_ref());
+            let m = Model { base: base.clone(), effects };
+            let t0 = std::time::Instant::now();
+            let (p, x2) = fit(&m, data, opt)?;
+            if std::env::var_os("VBI_TRACE").is_some() {
+                eprintln!("    fit {} in {:?}: χ² {x2:.2}", c.name(), t0.elapsed());
+            }
+            let k = m.n_params();
+            let own = &p[p.len() - c.parameters().len()..];
+            cands.push((
+                Candidate { effect: c.name(), chi2: x2, bic: x2 + k as f64 * ln, params: p.clone(), description: c.describe(own) },
+                ci,
+            ));
+        }
+        cands.sort_by(|a, b| a.0.bic.total_cmp(&b.0.bic));
+        let Some((best, bi)) = cands.first().cloned() else { break };
+        if best.bic >= bic_cur - MIN_GAIN {
+            let mut s = stop_step(chi2_cur, bic_cur, "no candidate lowers the information criterion by more than its parameters cost");
+            s.candidates = cands.into_iter().map(|c| c.0).collect();
+            steps.push(s);
+            break;
+        }
+        let equal: Vec<(Candidate, usize)> = cands.iter().filter(|c| c.0.bic <= best.bic + AMBIGUITY).cloned().collect();
+        let names: Vec<String> = equal.iter().map(|c| c.0.effect.clone()).collect();
+        let disc = if equal.len() > 1 {
+            let models: Vec<(Model, Vec<f64>)> = equal
+                .iter()
+                .map(|(c, ci)| {
+                    let mut effects = chosen.clone();
+                    effects.push(library[*ci].as_ref());
+                    (Model { base: base.clone(), effects }, c.params.clone())
+                })
+                .collect();
+            discriminator(&models, data, &names)
+        } else {
+            None
+        };
+        unique.push(equal.len() == 1);
+        chosen.push(library[bi].as_ref());
+        p_cur = best.params.clone();
+        chi2_cur = best.chi2;
+        let reason = if equal.len() > 1 {
+            format!("{} candidates explain the residual equally well: not unique", equal.len())
+        } else {
+            "the best candidate, unique".into()
+        };
+        steps.push(Step {
+            chi2_before: steps_last_chi2(&steps, chi2_before),
+            bic_before: bic_cur,
+            candidates: cands.into_iter().map(|c| c.0).collect(),
+            added: Some(best.effect.clone()),
+            equally_good: names,
+            discriminating_measurement: disc,
+            reason,
+        });
+    }
+    let fin = Model { base: base.clone(), effects: chosen.clone() };
+    let (_, pairs_after) = residuals(&fin.predict(&p_cur, data)?, data);
+    let sig = uncertainty(&fin, &p_cur, data);
+    let mut effects = Vec::new();
+    let mut k = 0;
+    for e in &chosen {
+        let ps = e.parameters();
+        let n = ps.len();
+        let fitted = ps.into_iter().enumerate().map(|(j, param)| FittedParam { param, value: p_cur[k + j], sigma: sig[k + j] }).collect();
+        effects.push((e.name(), e.describe(&p_cur[k..k + n]), fitted));
+        k += n;
+    }
+    Ok(Report { n_residuals: nu, chi2_before, chi2_after: chi2_cur, pairs_before, pairs_after, effects, unique, steps })
+}
+
+fn steps_last_chi2(steps: &[Step], first: f64) -> f64 {
+    steps.last().map(|s| s.candidates.first().map(|c| c.chi2).unwrap_or(s.chi2_before)).unwrap_or(first)
+}
+
+fn stop_step(chi2: f64, bic: f64, reason: &str) -> Step {
+    Step {
+        chi2_before: chi2,
+        bic_before: bic,
+        candidates: vec![],
+        added: None,
+        equally_good: vec![],
+        discriminating_measurement: None,
+        reason: reason.into(),
+    }
+}

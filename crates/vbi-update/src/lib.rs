@@ -1,0 +1,30 @@
+//! # vbi-update: closing the loop with measured data
+//!
+//! Compare a model with measurements, find the residual, trace it to an effect the model lacks,
+//! add that effect, and report the error before and after.
+//!
+//! * [`measured`] — measured modal data (frequencies, damping, shapes at named sensors, with
+//!   optional uncertainties); the shipped Pontelagoscuro measurements.
+//! * [`compare`] — MAC, NMD, one-to-one mode pairing (Hungarian), the seed's objective (eq. 6.18),
+//!   residual spectra.
+//! * [`optimize`] — Differential Evolution (rand/1, best/1, current-to-best/1; binomial crossover;
+//!   projection on the bounds; the seed's VTR stopping rule) and DE-Q (weighted quadratic response
+//!   surface), seeded and deterministic, the population evaluated in parallel.
+//! * [`model`] — the parameterised model: a declared beam bridge with effects applied; residuals.
+//! * [`effects`] — the effects library behind one trait ([`effects::Effect`]).
+//! * [`explain`] — the loop, with the information criterion, the noise level, non-unique sets and
+//!   the measurement that would tell them apart.
+//!
+//! No FMI here: the models are the FE crate's and the core's.
+#![deny(missing_docs)]
+#![allow(clippy::needless_range_loop)]
+
+pub mod compare;
+pub mod effects;
+pub mod error;
+pub mod explain;
+pub mod measured;
+pub mod model;
+pub mod optimize;
+
+pub use error::{Result, UpdateError};
