@@ -31,6 +31,15 @@ enum Cmd {
     /// (3) a Python Gauss–Seidel loop with rollback in fmpy, (4) libcosim over the same FMUs,
     /// (5) the FMUs' per-step cost under a wobbling step size.
     Bench(cmd::bench::Args),
+    /// Close the loop with measured modes: the residual of the declared model, the effects that
+    /// explain it (fitted, ranked, with uncertainty; non-unique sets named), error before and after.
+    Explain(cmd::explain::Args),
+    /// Benchmark of the optimisers on a two-parameter model update: DE, DE-Q and scipy's
+    /// differential_evolution on the same objective, evaluations to the same value, one run.
+    BenchUpdate(cmd::bench_update::Args),
+    /// Evaluate the objective of `bench-update` for parameter vectors read from stdin (for scipy).
+    #[command(hide = true)]
+    Objective,
     /// Natural frequencies of a uniform simply supported beam (FE, no FMI).
     Modes(cmd::modes::Args),
     /// Monolithic reference solution (core, no FMI): a train on the 59.4 m beam, CSV to stdout or a file.
@@ -45,6 +54,9 @@ fn main() {
         Cmd::Ssp(a) => cmd::ssp::main(a),
         Cmd::Study(a) => cmd::study::main(a),
         Cmd::Bench(a) => cmd::bench::main(a),
+        Cmd::Explain(a) => cmd::explain::main(a),
+        Cmd::BenchUpdate(a) => cmd::bench_update::main(a),
+        Cmd::Objective => cmd::bench_update::serve(),
         Cmd::Modes(a) => cmd::modes::main(a),
         Cmd::Mono(a) => cmd::mono::main(a),
     };

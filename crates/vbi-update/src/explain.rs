@@ -33,8 +33,10 @@ pub const MIN_GAIN: f64 = 2.0;
 pub const AMBIGUITY: f64 = 4.0;
 
 /// Settings of [`explain_modes`].
-#[derive(Debug, Clone)]
-pub struct Options {
+#[derive(Clone)]
+pub struct Options<'a> {
+    /// Told what the loop is doing (e.g. to drive a progress display).
+    pub progress: Option<&'a (dyn Fn(&str) + Sync)>,
     /// Seed of the optimiser.
     pub seed: u64,
     /// Largest number of effects added.
@@ -43,9 +45,9 @@ pub struct Options {
     pub max_generations: usize,
 }
 
-impl Default for Options {
+impl Default for Options<'_> {
     fn default() -> Self {
-        Self { seed: 7, max_effects: 3, max_generations: 80 }
+        Self { progress: None, seed: 7, max_effects: 3, max_generations: 80 }
     }
 }
 
@@ -253,11 +255,10 @@ pub fn explain_modes(data: &ModalData, base: &BeamSpec, library: &[Box<dyn Effec
             let mut effects = chosen.clone();
             effects.push(c.as_ref());
             let m = Model { base: base.clone(), effects };
-            let t0 = std::time::Instant::now();
-            let (p, x2) = fit(&m, data, opt)?;
-            if std::env::var_os("VBI_TRACE").is_some() {
-                eprintln!("    fit {} in {:?}: χ² {x2:.2}", c.name(), t0.elapsed());
+            if let Some(pr) = opt.progress {
+                pr(&format!("step {}: fitting {}", steps.len() + 1, c.name()));
             }
+            let (p, x2) = fit(&m, data, opt)?;
             let k = m.n_params();
             let own = &p[p.len() - c.parameters().len()..];
             cands.push((

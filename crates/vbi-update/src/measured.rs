@@ -91,6 +91,25 @@ impl ModalData {
         (idx, v)
     }
 
+    /// The data of some modes only (1-based numbers, in the order given).
+    pub fn select_modes(&self, modes: &[usize]) -> Result<Self> {
+        let n = self.n_modes();
+        if let Some(&m) = modes.iter().find(|&&m| m == 0 || m > n) {
+            return Err(UpdateError::Mode { mode: m, reason: format!("the data have modes 1..={n}") });
+        }
+        let pick = |v: &[f64]| modes.iter().map(|&m| v[m - 1]).collect::<Vec<_>>();
+        Ok(Self {
+            name: self.name.clone(),
+            frequency_hz: pick(&self.frequency_hz),
+            damping_ratio: pick(&self.damping_ratio),
+            frequency_sigma_hz: self.frequency_sigma_hz.as_ref().map(|s| pick(s)),
+            sensors: self.sensors.clone(),
+            shapes: self.shapes.iter().map(|r| pick(r)).collect(),
+            shape_sigma: self.shape_sigma.as_ref().map(|ss| ss.iter().map(|r| pick(r)).collect()),
+            statics: self.statics.clone(),
+        })
+    }
+
     /// Read a file.
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| UpdateError::io(path, e))?;
@@ -129,7 +148,7 @@ impl ModalData {
             }
             let nums = |from: usize, field: &str| -> Result<Vec<f64>> { numbers(&cols[from..], ln, field, file) };
             match cols[0] {
-                "name" => d.name = cols[1..].join(","),
+                "name" => d.name = cols[1..].join(", "),
                 "frequency_hz" => d.frequency_hz = positive_all(nums(1, "frequency_hz")?, ln, "frequency_hz", file)?,
                 "damping_ratio" => d.damping_ratio = nums(1, "damping_ratio")?,
                 "frequency_sigma_hz" => {

@@ -1,5 +1,7 @@
 //! The subcommands, one module each.
 pub mod bench;
+pub mod bench_update;
+pub mod explain;
 pub mod modes;
 pub mod mono;
 pub mod run;

@@ -1,0 +1,146 @@
+//! `vbi explain`: measured modes against a declared beam bridge → the effects that explain the
+//! residual, with the error before and after (vbi-update does the work).
+use anyhow::{ensure, Context, Result};
+use std::path::{Path, PathBuf};
+use vbi_fe::spec::BeamSpec;
+use vbi_report::plot::{svg, Series};
+use vbi_report::write_atomic;
+use vbi_update::explain::{explain_modes, Options, Report};
+use vbi_update::measured::ModalData;
+
+/// Arguments of `vbi explain`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Measured modal data (`*.modes.csv`, docs/measured-data.md); default: the shipped
+    /// Pontelagoscuro measurements (with --modes 2, their vertical mode).
+    measured: Option<PathBuf>,
+    /// The declared model: a TOML file with a `[beam]` table (docs/scenario.md); default: the
+    /// seed's 59.4 m Pontelagoscuro equivalent beam.
+    #[arg(short, long)]
+    model: Option<PathBuf>,
+    /// Use only these measured modes (1-based, comma separated), e.g. those a 2D model can
+    /// represent.
+    #[arg(long, value_delimiter = ',')]
+    modes: Vec<usize>,
+    /// Restrict the candidate effects to these (comma separated names; default: the library).
+    #[arg(long, value_delimiter = ',')]
+    effects: Vec<String>,
+    /// Seed of the optimiser.
+    #[arg(long, default_value_t = 7)]
+    seed: u64,
+    /// Output directory.
+    #[arg(short, long, default_value = "vbi-explain")]
+    out: PathBuf,
+}
+
+#[derive(serde::Deserialize)]
+struct ModelFile {
+    beam: BeamSpec,
+}
+
+fn declared(path: Option<&Path>) -> Result<BeamSpec> {
+    let Some(p) = path else { return Ok(BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() }) };
+    let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+    let m: ModelFile = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+    Ok(m.beam)
+}
+
+/// `vbi explain`.
+pub fn main(a: Args) -> Result<()> {
+    let (mut data, default_modes) = match &a.measured {
+        Some(p) => (ModalData::from_file(p)?, vec![]),
+        None => (vbi_update::measured::pontelagoscuro(), vec![2]),
+    };
+    let modes = if a.modes.is_empty() { default_modes } else { a.modes.clone() };
+    if !modes.is_empty() {
+        data = data.select_modes(&modes)?;
+    }
+    let base = declared(a.model.as_deref())?;
+    let library: Vec<Box<dyn vbi_update::effects::Effect>> = if a.effects.is_empty() {
+        vbi_update::effects::library()
+    } else {
+        a.effects.iter().map(|n| vbi_update::effects::by_name(n)).collect::<Result<_, _>>()?
+    };
+    let bar = indicatif::ProgressBar::new_spinner();
+    let progress = |m: &str| bar.set_message(m.to_string());
+    let r = explain_modes(&data, &base, &library, &Options { progress: Some(&progress), seed: a.seed, ..Default::default() });
+    bar.finish_and_clear();
+    let r = r?;
+    let md = markdown(&data, &r);
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    ensure!(a.out.is_dir(), "{} is not a directory", a.out.display());
+    let json = serde_json::json!({ "measured": data, "declared_model": base, "report": r });
+    write_atomic(&a.out.join("report.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+    write_atomic(&a.out.join("report.md"), md.as_bytes())?;
+    write_atomic(&a.out.join("frequencies.svg"), frequency_plot(&r).as_bytes())?;
+    println!("{md}");
+    eprintln!("report in {}", a.out.display());
+    Ok(())
+}
+
+fn markdown(data: &ModalData, r: &Report) -> String {
+    let mut s = format!("# vbi explain: {}\n\n", data.name);
+    let (b, a) = r.frequency_rms_percent();
+    s += &format!(
+        "χ² {:.1} → {:.1} for ν = {} residuals (the noise level is χ² ≈ ν); RMS frequency error {b:.2} % → {a:.2} %.\n\n",
+        r.chi2_before, r.chi2_after, r.n_residuals
+    );
+    s += "| mode | measured (Hz) | declared (Hz) | error | MAC | updated (Hz) | error | MAC |\n|---|---|---|---|---|---|---|---|\n";
+    for (p0, p1) in r.pairs_before.iter().zip(&r.pairs_after) {
+        s += &format!(
+            "| {} | {:.3} | {:.3} | {:+.2} % | {:.3} | {:.3} | {:+.2} % | {:.3} |\n",
+            p0.measured + 1,
+            p0.f_measured,
+            p0.f_model,
+            100.0 * p0.f_error,
+            p0.mac,
+            p1.f_model,
+            100.0 * p1.f_error,
+            p1.mac
+        );
+    }
+    s += "\n## Effects found\n\n";
+    if r.effects.is_empty() {
+        s += "None: the declared model explains the data within the noise.\n";
+    }
+    for ((name, desc, ps), unique) in r.effects.iter().zip(&r.unique) {
+        let vals = ps
+            .iter()
+            .map(|p| format!("{} = {:.4} ± {:.4} ({})", p.param.name, p.value, p.sigma, p.param.unit))
+            .collect::<Vec<_>>()
+            .join("; ");
+        s += &format!("* **{name}**{}: {desc} — {vals}\n", if *unique { "" } else { " (not unique, see below)" });
+    }
+    s += "\n## Steps\n\n";
+    for (k, st) in r.steps.iter().enumerate() {
+        s += &format!("{}. {}", k + 1, st.reason);
+        if st.equally_good.len() > 1 {
+            s += &format!(" — equally good: {}", st.equally_good.join(", "));
+        }
+        if let Some(d) = &st.discriminating_measurement {
+            s += &format!(" — to tell them apart, {d}");
+        }
+        s += "\n";
+        for c in st.candidates.iter().take(6) {
+            s += &format!("   * {}: χ² {:.1}, BIC {:.1} — {}\n", c.effect, c.chi2, c.bic, c.description);
+        }
+    }
+    s
+}
+
+fn frequency_plot(r: &Report) -> String {
+    let x: Vec<f64> = r.pairs_before.iter().map(|p| (p.measured + 1) as f64).collect();
+    let meas: Vec<f64> = r.pairs_before.iter().map(|p| p.f_measured).collect();
+    let before: Vec<f64> = r.pairs_before.iter().map(|p| p.f_model).collect();
+    let after: Vec<f64> = r.pairs_after.iter().map(|p| p.f_model).collect();
+    svg(
+        "Frequencies: measured, declared model, updated model",
+        "measured mode",
+        "Hz",
+        &[
+            Series { label: "measured", x: &x, y: &meas },
+            Series { label: "declared", x: &x, y: &before },
+            Series { label: "updated", x: &x, y: &after },
+        ],
+    )
+}
