@@ -176,6 +176,32 @@ pub fn spectrum(x: &[f64], dt: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Amplitude of the mean-removed, Hann-windowed signal at the given frequencies (a DFT evaluated
+/// off the bin grid: finer than 1/T where a peak must be located).
+pub fn spectrum_at(x: &[f64], dt: f64, freqs: &[f64]) -> Vec<f64> {
+    let n = x.len();
+    if n < 4 {
+        return vec![0.0; freqs.len()];
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let w: Vec<f64> = (0..n).map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / (n - 1) as f64).cos()).collect();
+    let y: Vec<f64> = x.iter().zip(&w).map(|(v, w)| (v - mean) * w).collect();
+    let norm = 2.0 / w.iter().sum::<f64>();
+    freqs
+        .iter()
+        .map(|f| {
+            let step = 2.0 * std::f64::consts::PI * f * dt;
+            let (mut re, mut im) = (0.0, 0.0);
+            for (k, v) in y.iter().enumerate() {
+                let (s, c) = (step * k as f64).sin_cos();
+                re += v * c;
+                im -= v * s;
+            }
+            norm * (re * re + im * im).sqrt()
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

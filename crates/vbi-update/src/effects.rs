@@ -40,6 +40,18 @@ pub trait Effect: Send + Sync {
     fn structural(&self) -> bool {
         true
     }
+    /// A version narrowed by what the diagnosis found (e.g. the wavelength of a residual fixed in
+    /// wavelength across speeds), or `None` to use this one as it is.
+    fn with_hints(&self, _hints: &Hints) -> Option<Box<dyn Effect>> {
+        None
+    }
+}
+
+/// What the diagnosis of a residual found, for effects to narrow their search.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Hints {
+    /// The wavelength (m) of a residual peak fixed in wavelength across speeds.
+    pub wavelength: Option<f64>,
 }
 
 /// Which end of the span.
@@ -223,6 +235,80 @@ impl Effect for PointMassAt {
     }
 }
 
+/// Width of each dip of [`DippedJoints`] and [`LocalDip`] (m).
+pub const DIP_WIDTH: f64 = 1.5;
+
+/// Periodic dipped rail joints (a track irregularity): spacing, depth and the position of the
+/// first joint as a fraction of the spacing. Invisible to modal data; in passages its signature is
+/// a residual fixed in wavelength (the spacing) across speeds.
+#[derive(Debug, Clone, Copy)]
+pub struct DippedJoints {
+    /// Bounds of the spacing (m).
+    pub spacing: (f64, f64),
+}
+
+impl Default for DippedJoints {
+    fn default() -> Self {
+        Self { spacing: (4.0, 30.0) }
+    }
+}
+
+fn add_profile(m: &mut ModelState, p: vbi_core::track::Profile) {
+    let old = std::mem::replace(&mut m.profile, vbi_core::track::Profile::None);
+    m.profile = match old {
+        vbi_core::track::Profile::None => p,
+        other => vbi_core::track::Profile::Sum(vec![other, p]),
+    };
+}
+
+impl Effect for DippedJoints {
+    fn name(&self) -> String {
+        "dipped-joints".into()
+    }
+    fn parameters(&self) -> Vec<Param> {
+        vec![
+            Param { name: "spacing", unit: "m", lo: self.spacing.0, hi: self.spacing.1 },
+            Param { name: "depth", unit: "m", lo: 0.0, hi: 4e-3 },
+            Param { name: "phase", unit: "first joint / spacing", lo: 0.0, hi: 1.0 },
+        ]
+    }
+    fn apply(&self, p: &[f64], m: &mut ModelState) {
+        add_profile(m, vbi_core::track::Profile::Dips { first: p[2] * p[0], spacing: p[0], depth: p[1], width: DIP_WIDTH });
+    }
+    fn describe(&self, p: &[f64]) -> String {
+        format!("dipped rail joints every {:.2} m, {:.2} mm deep (first at {:.2} m)", p[0], 1e3 * p[1], p[2] * p[0])
+    }
+    fn structural(&self) -> bool {
+        false
+    }
+    fn with_hints(&self, hints: &Hints) -> Option<Box<dyn Effect>> {
+        // λ is the pattern's fundamental or one of its harmonics (spacing/k)
+        hints.wavelength.map(|l| Box::new(DippedJoints { spacing: (0.9 * l, (4.1 * l).min(60.0)) }) as Box<dyn Effect>)
+    }
+}
+
+/// One local dip of the rail (a track irregularity) at `x/L`.
+#[derive(Debug, Clone, Copy)]
+pub struct LocalDip;
+
+impl Effect for LocalDip {
+    fn name(&self) -> String {
+        "local-dip".into()
+    }
+    fn parameters(&self) -> Vec<Param> {
+        vec![Param { name: "x", unit: "x/L", lo: 0.0, hi: 1.0 }, Param { name: "depth", unit: "m", lo: 0.0, hi: 5e-3 }]
+    }
+    fn apply(&self, p: &[f64], m: &mut ModelState) {
+        add_profile(m, vbi_core::track::Profile::Dip { at: p[0] * m.span - 0.5 * DIP_WIDTH, depth: p[1], width: DIP_WIDTH });
+    }
+    fn describe(&self, p: &[f64]) -> String {
+        format!("a local rail dip {:.2} mm deep at x = {:.2} L", 1e3 * p[1], p[0])
+    }
+    fn structural(&self) -> bool {
+        false
+    }
+}
+
 /// The effects the explain loop tries, by default.
 pub fn library() -> Vec<Box<dyn Effect>> {
     vec![
@@ -235,6 +321,8 @@ pub fn library() -> Vec<Box<dyn Effect>> {
         Box::new(SoftSupport(End::Right)),
         Box::new(LocalStiffnessLoss),
         Box::new(PointMassAt),
+        Box::new(DippedJoints::default()),
+        Box::new(LocalDip),
     ]
 }
 

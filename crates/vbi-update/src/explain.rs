@@ -125,10 +125,36 @@ impl Report {
     }
 }
 
-fn fit(model: &Model, data: &ModalData, opt: &Options) -> Result<(Vec<f64>, f64)> {
+/// What the loop fits: a χ² of a model against some data, the effects those data can see, and
+/// the observables they lack (for the measurement that would separate equally good explanations).
+pub trait Target: Sync {
+    /// χ² of the model at p (`+∞` if it cannot be built).
+    fn chi2(&self, model: &Model, p: &[f64]) -> f64;
+    /// Whether these data can see the effect at all.
+    fn accepts(&self, e: &dyn Effect) -> bool;
+    /// Observables the data lack, predicted by a model: (label, value, uncertainty).
+    fn observables(&self, model: &Model, p: &[f64]) -> Vec<(String, f64, f64)>;
+}
+
+/// Measured modes as a [`Target`].
+pub struct ModalTarget<'a>(pub &'a ModalData);
+
+impl Target for ModalTarget<'_> {
+    fn chi2(&self, model: &Model, p: &[f64]) -> f64 {
+        chi2(model, p, self.0)
+    }
+    fn accepts(&self, e: &dyn Effect) -> bool {
+        e.structural()
+    }
+    fn observables(&self, model: &Model, p: &[f64]) -> Vec<(String, f64, f64)> {
+        observables(model, p, self.0)
+    }
+}
+
+fn fit(model: &Model, target: &dyn Target, opt: &Options) -> Result<(Vec<f64>, f64)> {
     let (lo, hi) = model.bounds();
     if lo.is_empty() {
-        return Ok((vec![], chi2(model, &[], data)));
+        return Ok((vec![], target.chi2(model, &[])));
     }
     let de = DeOptions {
         np: (10 * lo.len()).max(15),
@@ -139,16 +165,16 @@ fn fit(model: &Model, data: &ModalData, opt: &Options) -> Result<(Vec<f64>, f64)
         seed: opt.seed,
         ..Default::default()
     };
-    let r = minimize(|p| chi2(model, p, data), &lo, &hi, &de)?;
+    let r = minimize(|p| target.chi2(model, p), &lo, &hi, &de)?;
     Ok((r.x, r.value))
 }
 
 /// Standard uncertainties from the curvature of χ² at `p` (see module docs).
-fn uncertainty(model: &Model, p: &[f64], data: &ModalData) -> Vec<f64> {
+fn uncertainty(model: &Model, p: &[f64], target: &dyn Target) -> Vec<f64> {
     let (lo, hi) = model.bounds();
     let n = p.len();
     let h: Vec<f64> = (0..n).map(|j| 0.01 * (hi[j] - lo[j])).collect();
-    let f = |q: &[f64]| chi2(model, q, data);
+    let f = |q: &[f64]| target.chi2(model, q);
     let f0 = f(p);
     let at = |d: &[(usize, f64)]| {
         let mut q = p.to_vec();
@@ -210,8 +236,8 @@ fn observables(model: &Model, p: &[f64], data: &ModalData) -> Vec<(String, f64, 
 }
 
 /// The observable that separates the fitted models most (in units of its uncertainty).
-fn discriminator(models: &[(Model, Vec<f64>)], data: &ModalData, names: &[String]) -> Option<String> {
-    let obs: Vec<Vec<(String, f64, f64)>> = models.iter().map(|(m, p)| observables(m, p, data)).collect();
+fn discriminator(models: &[(Model, Vec<f64>)], target: &dyn Target, names: &[String]) -> Option<String> {
+    let obs: Vec<Vec<(String, f64, f64)>> = models.iter().map(|(m, p)| target.observables(m, p)).collect();
     let n = obs.iter().map(Vec::len).min()?;
     let mut best: Option<(f64, String)> = None;
     for k in 0..n {
@@ -231,19 +257,37 @@ fn discriminator(models: &[(Model, Vec<f64>)], data: &ModalData, names: &[String
     best.map(|b| b.1)
 }
 
-/// Run the loop on modal data with the effects of `library` (see module docs).
-pub fn explain_modes(data: &ModalData, base: &BeamSpec, library: &[Box<dyn Effect>], opt: &Options) -> Result<Report> {
-    check(data, base)?;
-    let mut chosen: Vec<&dyn Effect> = Vec::new();
-    let declared = Model { base: base.clone(), effects: vec![] };
-    let (r0, pairs_before) = residuals(&declared.predict(&[], data)?, data);
-    let nu = r0.len();
+/// The outcome of [`select`]: which effects of the library, their parameters and uncertainties.
+pub struct Selection {
+    /// χ² of the declared model.
+    pub chi2_before: f64,
+    /// χ² of the final model.
+    pub chi2_after: f64,
+    /// Library indices of the effects added, in order.
+    pub chosen: Vec<usize>,
+    /// Their parameters.
+    pub params: Vec<f64>,
+    /// Their standard uncertainties.
+    pub sigma: Vec<f64>,
+    /// Whether each added effect was a unique explanation.
+    pub unique: Vec<bool>,
+    /// The steps.
+    pub steps: Vec<Step>,
+}
+
+/// The loop itself (see module docs) for any [`Target`] with `nu` residuals.
+pub fn select(target: &dyn Target, nu: usize, base: &BeamSpec, library: &[&dyn Effect], opt: &Options) -> Result<Selection> {
     let ln = (nu as f64).ln();
-    let chi2_before: f64 = r0.iter().map(|r| r * r).sum();
+    let declared = Model { base: base.clone(), effects: vec![] };
+    let chi2_before = target.chi2(&declared, &[]);
+    let mut chosen: Vec<usize> = Vec::new();
     let (mut p_cur, mut chi2_cur) = (Vec::new(), chi2_before);
-    let mut steps = Vec::new();
-    let mut unique = Vec::new();
+    let (mut steps, mut unique) = (Vec::new(), Vec::new());
     let noise = nu as f64 + 2.0 * (2.0 * nu as f64).sqrt();
+    let model_with = |extra: Option<usize>, chosen: &[usize]| Model {
+        base: base.clone(),
+        effects: chosen.iter().chain(extra.iter()).map(|&i| library[i]).collect(),
+    };
     for _ in 0..opt.max_effects {
         let bic_cur = chi2_cur + p_cur.len() as f64 * ln;
         if chi2_cur <= noise {
@@ -251,20 +295,21 @@ pub fn explain_modes(data: &ModalData, base: &BeamSpec, library: &[Box<dyn Effec
             break;
         }
         let mut cands: Vec<(Candidate, usize)> = Vec::new();
-        for (ci, c) in library.iter().enumerate().filter(|(_, c)| c.structural() && !chosen.iter().any(|e| e.name() == c.name())) {
-            let mut effects = chosen.clone();
-            effects.push(c.as_ref());
-            let m = Model { base: base.clone(), effects };
+        for (ci, c) in library.iter().enumerate().filter(|(ci, c)| target.accepts(**c) && !chosen.contains(ci)) {
+            let m = model_with(Some(ci), &chosen);
             if let Some(pr) = opt.progress {
                 pr(&format!("step {}: fitting {}", steps.len() + 1, c.name()));
             }
-            let (p, x2) = fit(&m, data, opt)?;
-            let k = m.n_params();
+            let (p, x2) = fit(&m, target, opt)?;
             let own = &p[p.len() - c.parameters().len()..];
-            cands.push((
-                Candidate { effect: c.name(), chi2: x2, bic: x2 + k as f64 * ln, params: p.clone(), description: c.describe(own) },
-                ci,
-            ));
+            let cand = Candidate {
+                effect: c.name(),
+                chi2: x2,
+                bic: x2 + m.n_params() as f64 * ln,
+                params: p.clone(),
+                description: c.describe(own),
+            };
+            cands.push((cand, ci));
         }
         cands.sort_by(|a, b| a.0.bic.total_cmp(&b.0.bic));
         let Some((best, bi)) = cands.first().cloned() else { break };
@@ -277,20 +322,13 @@ pub fn explain_modes(data: &ModalData, base: &BeamSpec, library: &[Box<dyn Effec
         let equal: Vec<(Candidate, usize)> = cands.iter().filter(|c| c.0.bic <= best.bic + AMBIGUITY).cloned().collect();
         let names: Vec<String> = equal.iter().map(|c| c.0.effect.clone()).collect();
         let disc = if equal.len() > 1 {
-            let models: Vec<(Model, Vec<f64>)> = equal
-                .iter()
-                .map(|(c, ci)| {
-                    let mut effects = chosen.clone();
-                    effects.push(library[*ci].as_ref());
-                    (Model { base: base.clone(), effects }, c.params.clone())
-                })
-                .collect();
-            discriminator(&models, data, &names)
+            let models: Vec<(Model, Vec<f64>)> = equal.iter().map(|(c, ci)| (model_with(Some(*ci), &chosen), c.params.clone())).collect();
+            discriminator(&models, target, &names)
         } else {
             None
         };
         unique.push(equal.len() == 1);
-        chosen.push(library[bi].as_ref());
+        chosen.push(bi);
         p_cur = best.params.clone();
         chi2_cur = best.chi2;
         let reason = if equal.len() > 1 {
@@ -308,19 +346,45 @@ pub fn explain_modes(data: &ModalData, base: &BeamSpec, library: &[Box<dyn Effec
             reason,
         });
     }
-    let fin = Model { base: base.clone(), effects: chosen.clone() };
-    let (_, pairs_after) = residuals(&fin.predict(&p_cur, data)?, data);
-    let sig = uncertainty(&fin, &p_cur, data);
-    let mut effects = Vec::new();
+    let sigma = uncertainty(&model_with(None, &chosen), &p_cur, target);
+    Ok(Selection { chi2_before, chi2_after: chi2_cur, chosen, params: p_cur, sigma, unique, steps })
+}
+
+/// The effects of a selection with their fitted values, for a report.
+pub fn fitted(sel: &Selection, library: &[&dyn Effect]) -> Vec<(String, String, Vec<FittedParam>)> {
+    let mut out = Vec::new();
     let mut k = 0;
-    for e in &chosen {
+    for &i in &sel.chosen {
+        let e = library[i];
         let ps = e.parameters();
         let n = ps.len();
-        let fitted = ps.into_iter().enumerate().map(|(j, param)| FittedParam { param, value: p_cur[k + j], sigma: sig[k + j] }).collect();
-        effects.push((e.name(), e.describe(&p_cur[k..k + n]), fitted));
+        let f =
+            ps.into_iter().enumerate().map(|(j, param)| FittedParam { param, value: sel.params[k + j], sigma: sel.sigma[k + j] }).collect();
+        out.push((e.name(), e.describe(&sel.params[k..k + n]), f));
         k += n;
     }
-    Ok(Report { n_residuals: nu, chi2_before, chi2_after: chi2_cur, pairs_before, pairs_after, effects, unique, steps })
+    out
+}
+
+/// Run the loop on modal data with the effects of `library` (see module docs).
+pub fn explain_modes(data: &ModalData, base: &BeamSpec, library: &[Box<dyn Effect>], opt: &Options) -> Result<Report> {
+    check(data, base)?;
+    let declared = Model { base: base.clone(), effects: vec![] };
+    let (r0, pairs_before) = residuals(&declared.predict(&[], data)?, data);
+    let library: Vec<&dyn Effect> = library.iter().map(|e| e.as_ref()).collect();
+    let sel = select(&ModalTarget(data), r0.len(), base, &library, opt)?;
+    let fin = Model { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
+    let (_, pairs_after) = residuals(&fin.predict(&sel.params, data)?, data);
+    Ok(Report {
+        n_residuals: r0.len(),
+        chi2_before: sel.chi2_before,
+        chi2_after: sel.chi2_after,
+        pairs_before,
+        pairs_after,
+        effects: fitted(&sel, &library),
+        unique: sel.unique,
+        steps: sel.steps,
+    })
 }
 
 fn steps_last_chi2(steps: &[Step], first: f64) -> f64 {

@@ -12,6 +12,8 @@
 //!   surface), seeded and deterministic, the population evaluated in parallel.
 //! * [`model`] — the parameterised model: a declared beam bridge with effects applied; residuals.
 //! * [`effects`] — the effects library behind one trait ([`effects::Effect`]).
+//! * [`passage`] — passage records (sampled channels and a sidecar), their alignment with the
+//!   declared model (arrival time, speed, offsets), simulation, the wavelength signature.
 //! * [`explain`] — the loop, with the information criterion, the noise level, non-unique sets and
 //!   the measurement that would tell them apart.
 //!
@@ -26,5 +28,6 @@ pub mod explain;
 pub mod measured;
 pub mod model;
 pub mod optimize;
+pub mod passage;
 
 pub use error::{Result, UpdateError};

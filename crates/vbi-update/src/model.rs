@@ -37,6 +37,8 @@ pub struct ModelState {
     pub m0: f64,
     /// Span (m).
     pub span: f64,
+    /// Rail profile the wheels follow (track effects; passages only).
+    pub profile: vbi_core::track::Profile,
 }
 
 /// A declared model and the effects added to it, with their parameter values.
@@ -88,7 +90,13 @@ impl<'a> Model<'a> {
 
     /// The model state with the effects applied at `p`.
     pub fn state(&self, p: &[f64]) -> Result<ModelState> {
-        let mut m = ModelState { beam: self.base.beam()?, ei0: self.base.ei, m0: self.base.mass_per_length, span: self.base.span };
+        let mut m = ModelState {
+            beam: self.base.beam()?,
+            ei0: self.base.ei,
+            m0: self.base.mass_per_length,
+            span: self.base.span,
+            profile: vbi_core::track::Profile::None,
+        };
         let mut k = 0;
         for e in &self.effects {
             let n = e.parameters().len();

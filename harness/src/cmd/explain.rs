@@ -11,9 +11,10 @@ use vbi_update::measured::ModalData;
 /// Arguments of `vbi explain`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Measured modal data (`*.modes.csv`, docs/measured-data.md); default: the shipped
-    /// Pontelagoscuro measurements (with --modes 2, their vertical mode).
-    measured: Option<PathBuf>,
+    /// Measured data (docs/measured-data.md): one modal data file (`*.modes.csv`), or one or more
+    /// passage records (their `*.toml` sidecars). Default: the shipped Pontelagoscuro
+    /// measurements (with --modes 2, their vertical mode).
+    measured: Vec<PathBuf>,
     /// The declared model: a TOML file with a `[beam]` table (docs/scenario.md); default: the
     /// seed's 59.4 m Pontelagoscuro equivalent beam.
     #[arg(short, long)]
@@ -45,9 +46,66 @@ fn declared(path: Option<&Path>) -> Result<BeamSpec> {
     Ok(m.beam)
 }
 
+fn library(names: &[String]) -> Result<Vec<Box<dyn vbi_update::effects::Effect>>> {
+    if names.is_empty() {
+        return Ok(vbi_update::effects::library());
+    }
+    Ok(names.iter().map(|n| vbi_update::effects::by_name(n)).collect::<Result<_, _>>()?)
+}
+
+/// Passage records: align, fit, report.
+fn passages(a: &Args) -> Result<()> {
+    let records = a.measured.iter().map(|p| vbi_update::passage::Record::from_file(p)).collect::<Result<Vec<_>, _>>()?;
+    let base = declared(a.model.as_deref())?;
+    let lib = library(&a.effects)?;
+    let bar = indicatif::ProgressBar::new_spinner();
+    let progress = |m: &str| bar.set_message(m.to_string());
+    let r = vbi_update::passage::explain_passages(
+        &records,
+        &base,
+        &lib,
+        &Options { progress: Some(&progress), seed: a.seed, ..Default::default() },
+    );
+    bar.finish_and_clear();
+    let r = r?;
+    let mut md = String::from("# vbi explain: passages\n\n");
+    for ((name, al), (_, fin)) in r.alignments.iter().zip(&r.alignments_final) {
+        md += &format!("* {name}: speed {:.3} m/s, first axle at t = 0: {:.3} m (with the final model {:.3} m)\n", al.speed, al.x0, fin.x0);
+    }
+    md += &format!(
+        "\nχ² {:.1} → {:.1} for ν = {} residuals. Residual fixed in wavelength across speeds: {}.\n\n",
+        r.chi2_before, r.chi2_after, r.n_residuals, r.fixed_in_wavelength
+    );
+    md += "| record | channel | RMS residual, declared | updated |\n|---|---|---|---|\n";
+    for (b, f) in r.rms_before.iter().zip(&r.rms_after) {
+        md += &format!("| {} | {} | {:.3e} | {:.3e} |\n", b.0, b.1, b.2, f.2);
+    }
+    md += "\n## Effects found\n\n";
+    for ((name, desc, ps), unique) in r.effects.iter().zip(&r.unique) {
+        let vals = ps
+            .iter()
+            .map(|p| format!("{} = {:.4} ± {:.4} ({})", p.param.name, p.value, p.sigma, p.param.unit))
+            .collect::<Vec<_>>()
+            .join("; ");
+        md += &format!("* **{name}**{}: {desc} — {vals}\n", if *unique { "" } else { " (not unique)" });
+    }
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    write_atomic(
+        &a.out.join("report.json"),
+        serde_json::to_string_pretty(&serde_json::json!({ "declared_model": base, "report": r }))?.as_bytes(),
+    )?;
+    write_atomic(&a.out.join("report.md"), md.as_bytes())?;
+    println!("{md}");
+    Ok(())
+}
+
 /// `vbi explain`.
 pub fn main(a: Args) -> Result<()> {
-    let (mut data, default_modes) = match &a.measured {
+    if !a.measured.is_empty() && a.measured.iter().all(|p| p.extension().is_some_and(|e| e == "toml")) {
+        return passages(&a);
+    }
+    ensure!(a.measured.len() <= 1, "give one modal data file, or passage sidecars (*.toml)");
+    let (mut data, default_modes) = match a.measured.first() {
         Some(p) => (ModalData::from_file(p)?, vec![]),
         None => (vbi_update::measured::pontelagoscuro(), vec![2]),
     };
@@ -56,11 +114,7 @@ pub fn main(a: Args) -> Result<()> {
         data = data.select_modes(&modes)?;
     }
     let base = declared(a.model.as_deref())?;
-    let library: Vec<Box<dyn vbi_update::effects::Effect>> = if a.effects.is_empty() {
-        vbi_update::effects::library()
-    } else {
-        a.effects.iter().map(|n| vbi_update::effects::by_name(n)).collect::<Result<_, _>>()?
-    };
+    let library = library(&a.effects)?;
     let bar = indicatif::ProgressBar::new_spinner();
     let progress = |m: &str| bar.set_message(m.to_string());
     let r = explain_modes(&data, &base, &library, &Options { progress: Some(&progress), seed: a.seed, ..Default::default() });

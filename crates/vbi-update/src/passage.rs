@@ -1,0 +1,541 @@
+//! Passage records: a train crossing the bridge, sampled channels (displacement, acceleration,
+//! strain) — read, checked, aligned with the declared model, and fitted by the explain loop.
+//!
+//! ## Files (`docs/measured-data.md`)
+//! A CSV (`time,<channel>,…`, one row per sample, uniform sampling) and a TOML sidecar:
+//! ```toml
+//! data = "passage1.csv"            # relative to the sidecar
+//! estimate_speed = false           # true: the speed is only nominal, estimate it (±5 %)
+//! [train]
+//! name = "ec1-9"                   # catalogue name or train CSV file
+//! model = "sprung-mass"            # vehicle model
+//! speed_kmh = 120.0
+//! # x0 = -10.0                     # first axle at t = 0 (m); absent: the arrival is estimated
+//! [[channel]]
+//! name = "w_mid"                   # CSV column
+//! x = 29.7                         # m from the left support
+//! quantity = "displacement"        # displacement (m) | acceleration (m/s²) | strain (-)
+//! unit = "m"
+//! sigma = 2e-5                     # noise (default: 2 % of the channel's peak)
+//! offset = true                    # an unknown constant offset (estimated)
+//! # fibre = 1.2                    # strain: distance of the gauge below the neutral axis (m)
+//! ```
+//!
+//! ## Alignment before effects
+//! Real records give only a nominal speed and no arrival time, and carry offsets. With the
+//! declared model: (1) the response to the train arriving at x = 0 at t = 0 is simulated once;
+//! the arrival time τ is the shift (whole samples, refined by a parabola through the neighbours)
+//! that minimises the residual, each offset channel's offset solved by least squares; (2) with
+//! `estimate_speed`, the speed by a golden-section search in ±5 % of the nominal one, τ found
+//! again at each trial speed; (3) the train's first-axle position at t = 0 is then `x₀ = −v τ`.
+//! Drift is not modelled (offsets only).
+//!
+//! ## Simulation
+//! The model's beam reduced to [`N_MODES`] modes (constant damping ratio of the spec), the train
+//! through the core's monolithic solver (`vbi_core::solve::monolithic_passage`, equal to the
+//! co-simulation to ≤ 1e-6, tests/tests/cosim.rs) at the record's sampling step, with the model's
+//! rail profile. Channels: `w = Σ φⱼ(x) qⱼ`, `a = Σ φⱼ(x) q̈ⱼ`, strain `ε = −e Σ φⱼ″(x) qⱼ` (e below
+//! the neutral axis; sagging curvature w″ < 0 with w downward gives tension at the bottom).
+use crate::compare::spectrum_at;
+use crate::effects::Effect;
+use crate::error::{Result, UpdateError};
+use crate::explain::Target;
+use crate::measured::Direction;
+use crate::model::{Model, ModelState};
+use std::path::{Path, PathBuf};
+use vbi_core::solve::{monolithic_passage, Crossing, ModalBridge, Passage};
+use vbi_core::train::Train;
+use vbi_core::vehicle::VehicleModelKind;
+use vbi_fe::modal::{ModalDamping, ModalModel};
+
+/// Modes of the bridge in a passage simulation.
+pub const N_MODES: usize = 4;
+
+/// Default channel noise when the sidecar gives none (fraction of the channel's peak).
+pub const DEFAULT_SIGMA: f64 = 0.02;
+
+/// What a channel measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Quantity {
+    /// Displacement (m, downward).
+    Displacement,
+    /// Acceleration (m/s², downward).
+    Acceleration,
+    /// Axial strain at a fibre (tension positive).
+    Strain,
+}
+
+fn vertical() -> Direction {
+    Direction::Vertical
+}
+
+/// One channel of a record.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Channel {
+    /// CSV column.
+    pub name: String,
+    /// Position along the track (m).
+    pub x: f64,
+    /// Direction (a 2D model: vertical).
+    #[serde(default = "vertical")]
+    pub direction: Direction,
+    /// Quantity.
+    pub quantity: Quantity,
+    /// Unit (as written; SI expected: m, m/s2, -).
+    pub unit: String,
+    /// Noise standard deviation.
+    pub sigma: Option<f64>,
+    /// An unknown constant offset.
+    #[serde(default)]
+    pub offset: bool,
+    /// Strain gauges: distance below the neutral axis (m).
+    #[serde(default)]
+    pub fibre: f64,
+}
+
+/// The train of a record.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainSpec {
+    /// Catalogue name or CSV file.
+    pub name: String,
+    /// Vehicle model.
+    pub model: VehicleModelKind,
+    /// Speed (km/h), nominal unless `estimate_speed` is false.
+    pub speed_kmh: f64,
+    /// First axle at t = 0 (m); absent: estimated.
+    pub x0: Option<f64>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Sidecar {
+    data: PathBuf,
+    #[serde(default)]
+    estimate_speed: bool,
+    train: TrainSpec,
+    channel: Vec<Channel>,
+}
+
+/// A passage record.
+#[derive(Debug, Clone)]
+pub struct Record {
+    /// Name (the sidecar file).
+    pub name: String,
+    /// Sampling step (s).
+    pub dt: f64,
+    /// Samples per channel.
+    pub values: Vec<Vec<f64>>,
+    /// Channels.
+    pub channels: Vec<Channel>,
+    /// Train as declared.
+    pub train_spec: TrainSpec,
+    /// The train.
+    pub train: Train,
+    /// Estimate the speed.
+    pub estimate_speed: bool,
+}
+
+impl Record {
+    /// Read a sidecar and its CSV.
+    pub fn from_file(sidecar: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(sidecar).map_err(|e| UpdateError::io(sidecar, e))?;
+        let sc: Sidecar = toml::from_str(&text).map_err(|e| UpdateError::file(&sidecar.display().to_string(), 0, "toml", e.to_string()))?;
+        let csv_path = sidecar.parent().unwrap_or(Path::new(".")).join(&sc.data);
+        let csv = std::fs::read_to_string(&csv_path).map_err(|e| UpdateError::io(&csv_path, e))?;
+        let train = if Path::new(&sc.train.name).is_file() {
+            Train::from_file(Path::new(&sc.train.name))?
+        } else {
+            Train::catalogue(&sc.train.name)?
+        };
+        Self::parse(&csv, &csv_path.display().to_string(), sc.channel, sc.train, train, sc.estimate_speed, &sidecar.display().to_string())
+    }
+
+    /// From CSV text and the sidecar's content.
+    pub fn parse(
+        csv: &str,
+        file: &str,
+        channels: Vec<Channel>,
+        train_spec: TrainSpec,
+        train: Train,
+        estimate_speed: bool,
+        name: &str,
+    ) -> Result<Self> {
+        let err = |line: usize, field: &str, reason: String| UpdateError::file(file, line, field, reason);
+        let mut lines = csv.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
+        let (hl, header) = lines.next().ok_or_else(|| err(0, "header", "empty file".into()))?;
+        let cols: Vec<&str> = header.split(',').map(str::trim).collect();
+        if cols.first() != Some(&"time") {
+            return Err(err(hl + 1, "header", "the first column must be 'time'".into()));
+        }
+        let idx: Vec<usize> = channels
+            .iter()
+            .map(|c| {
+                cols.iter()
+                    .position(|h| *h == c.name)
+                    .ok_or_else(|| err(hl + 1, &c.name, "channel declared in the sidecar but not a column".into()))
+            })
+            .collect::<Result<_>>()?;
+        let (mut t, mut values) = (Vec::new(), vec![Vec::new(); channels.len()]);
+        for (i, l) in lines {
+            let v: Vec<&str> = l.split(',').map(str::trim).collect();
+            let num = |k: usize| -> Result<f64> {
+                let s = v.get(k).copied().unwrap_or("");
+                let x: f64 = s.parse().map_err(|_| err(i + 1, cols[k], format!("'{s}' is not a number")))?;
+                if x.is_finite() {
+                    Ok(x)
+                } else {
+                    Err(err(i + 1, cols[k], format!("{x} is not finite")))
+                }
+            };
+            let ti = num(0)?;
+            if let Some(&last) = t.last() {
+                if ti <= last {
+                    return Err(err(i + 1, "time", format!("{ti} does not increase (previous {last})")));
+                }
+            }
+            t.push(ti);
+            for (c, &k) in idx.iter().enumerate() {
+                values[c].push(num(k)?);
+            }
+        }
+        if t.len() < 16 {
+            return Err(err(0, "time", format!("{} samples; at least 16 are needed", t.len())));
+        }
+        let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+        if let Some(k) = (1..t.len()).find(|&k| ((t[k] - t[k - 1]) / dt - 1.0).abs() > 1e-3) {
+            return Err(err(
+                0,
+                "time",
+                format!("sampling is not uniform: step {} s after t = {} (mean {dt} s) — a gap?", t[k] - t[k - 1], t[k - 1]),
+            ));
+        }
+        if !(train_spec.speed_kmh.is_finite() && train_spec.speed_kmh > 0.0) {
+            return Err(err(0, "train.speed_kmh", format!("{} must be > 0", train_spec.speed_kmh)));
+        }
+        Ok(Self { name: name.into(), dt, values, channels, train_spec, train, estimate_speed })
+    }
+}
+
+/// Channel series of a model state for a train at `speed` with the first axle at `x0` (t = 0),
+/// `n` samples at `dt`.
+pub fn simulate(st: &ModelState, damping: f64, rec: &Record, speed: f64, x0: f64, n: usize) -> Result<Vec<Vec<f64>>> {
+    let modal = ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(damping))?;
+    let veh = rec.train_spec.model.model().build(&rec.train, &Default::default())?;
+    let cr = Crossing { speed, x0, dt: rec.dt, t_end: (n - 1) as f64 * rec.dt, newmark: Default::default() };
+    let passage = Passage { irregularity: st.profile.clone(), record_bridge: true };
+    let bridge = ModalBridge::new(modal.clone());
+    let r = monolithic_passage(&bridge, &veh, &cr, 0.5 * st.span, &passage)?;
+    let mut out = Vec::with_capacity(rec.channels.len());
+    let (mut phi, mut pp, mut pm) = (vec![0.0; N_MODES], vec![0.0; N_MODES], vec![0.0; N_MODES]);
+    for c in &rec.channels {
+        if !(0.0..=st.span).contains(&c.x) {
+            return Err(UpdateError::SensorOutside { sensor: c.name.clone(), x: c.x, span: st.span });
+        }
+        let h = st.span / 400.0;
+        let coeff: Vec<f64> = match c.quantity {
+            Quantity::Displacement | Quantity::Acceleration => {
+                modal.shape_at(c.x, &mut phi);
+                phi.clone()
+            }
+            Quantity::Strain => {
+                modal.shape_at(c.x, &mut phi);
+                modal.shape_at((c.x + h).min(st.span), &mut pp);
+                modal.shape_at((c.x - h).max(0.0), &mut pm);
+                (0..N_MODES).map(|j| -c.fibre * (pp[j] - 2.0 * phi[j] + pm[j]) / (h * h)).collect()
+            }
+        };
+        let src = if c.quantity == Quantity::Acceleration { &r.bridge_a } else { &r.bridge_x };
+        out.push(src.iter().take(n).map(|q| q.iter().zip(&coeff).map(|(a, b)| a * b).sum()).collect());
+    }
+    Ok(out)
+}
+
+/// The alignment of a record with the declared model.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Alignment {
+    /// Speed (m/s).
+    pub speed: f64,
+    /// First axle at t = 0 (m).
+    pub x0: f64,
+    /// Arrival at x = 0 (s), when estimated.
+    pub arrival: Option<f64>,
+}
+
+fn sigma_of(rec: &Record, c: usize) -> f64 {
+    rec.channels[c].sigma.unwrap_or_else(|| DEFAULT_SIGMA * rec.values[c].iter().fold(0.0f64, |a, v| a.max(v.abs()))).max(f64::MIN_POSITIVE)
+}
+
+/// χ² of simulated channels against a record, offsets solved where the channel has one; `shift`
+/// delays the simulation by whole samples (zero before).
+fn chi2_shifted(rec: &Record, sim: &[Vec<f64>], shift: usize) -> f64 {
+    let n = rec.values[0].len();
+    let mut total = 0.0;
+    for (c, meas) in rec.values.iter().enumerate() {
+        let s = |k: usize| if k >= shift { sim[c].get(k - shift).copied().unwrap_or(0.0) } else { 0.0 };
+        let off = if rec.channels[c].offset { (0..n).map(|k| meas[k] - s(k)).sum::<f64>() / n as f64 } else { 0.0 };
+        let sg = sigma_of(rec, c);
+        total += (0..n).map(|k| ((meas[k] - s(k) - off) / sg).powi(2)).sum::<f64>();
+    }
+    total
+}
+
+/// Best arrival shift (s) for a simulation of the train arriving at t = 0, and its χ².
+fn best_shift(rec: &Record, sim: &[Vec<f64>]) -> (f64, f64) {
+    let n = rec.values[0].len();
+    let chis: Vec<f64> = (0..n / 2).map(|k| chi2_shifted(rec, sim, k)).collect();
+    let k = (0..chis.len()).fold(0, |b, i| if chis[i] < chis[b] { i } else { b });
+    let frac = if k > 0 && k + 1 < chis.len() {
+        let (a, b, c) = (chis[k - 1], chis[k], chis[k + 1]);
+        let d = a - 2.0 * b + c;
+        if d > 0.0 {
+            0.5 * (a - c) / d
+        } else {
+            0.0
+        }
+    } else {
+        0.0
+    };
+    ((k as f64 + frac) * rec.dt, chis[k])
+}
+
+/// Align a record with the declared model (see module docs).
+pub fn align(base: &Model, rec: &Record) -> Result<Alignment> {
+    align_params(base, &[], rec)
+}
+
+/// Align a record with a model at parameters `p`.
+pub fn align_params(base: &Model, p: &[f64], rec: &Record) -> Result<Alignment> {
+    let st = base.state(p)?;
+    let nominal = rec.train_spec.speed_kmh / 3.6;
+    let n = rec.values[0].len();
+    if let (Some(x0), false) = (rec.train_spec.x0, rec.estimate_speed) {
+        return Ok(Alignment { speed: nominal, x0, arrival: None });
+    }
+    let trial = |v: f64| -> Result<(f64, f64)> {
+        match rec.train_spec.x0 {
+            Some(x0) => {
+                let sim = simulate(&st, base.base.damping.ratio, rec, v, x0, n)?;
+                Ok((-x0 / v, chi2_shifted(rec, &sim, 0)))
+            }
+            None => Ok(best_shift(rec, &simulate(&st, base.base.damping.ratio, rec, v, 0.0, n)?)),
+        }
+    };
+    let speed = if rec.estimate_speed {
+        // golden section on [0.95, 1.05] × nominal
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut a, mut b) = (0.95 * nominal, 1.05 * nominal);
+        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+        let (mut fc, mut fd) = (trial(c)?.1, trial(d)?.1);
+        for _ in 0..12 {
+            if fc < fd {
+                (b, d, fd) = (d, c, fc);
+                c = b - g * (b - a);
+                fc = trial(c)?.1;
+            } else {
+                (a, c, fc) = (c, d, fd);
+                d = a + g * (b - a);
+                fd = trial(d)?.1;
+            }
+        }
+        0.5 * (a + b)
+    } else {
+        nominal
+    };
+    let (tau, _) = trial(speed)?;
+    let x0 = rec.train_spec.x0.unwrap_or(-speed * tau);
+    Ok(Alignment { speed, x0, arrival: rec.train_spec.x0.is_none().then_some(tau) })
+}
+
+/// Aligned records as a [`Target`] of the explain loop.
+pub struct PassageTarget<'a> {
+    /// Records with their alignments.
+    pub records: Vec<(&'a Record, Alignment)>,
+}
+
+impl PassageTarget<'_> {
+    /// Residual channels (measured − model − offset) of a model.
+    pub fn residuals(&self, model: &Model, p: &[f64]) -> Result<Vec<Vec<Vec<f64>>>> {
+        let st = model.state(p)?;
+        self.records
+            .iter()
+            .map(|(rec, al)| {
+                let n = rec.values[0].len();
+                let sim = simulate(&st, model.base.damping.ratio, rec, al.speed, al.x0, n)?;
+                Ok(rec
+                    .values
+                    .iter()
+                    .enumerate()
+                    .map(|(c, meas)| {
+                        let off =
+                            if rec.channels[c].offset { meas.iter().zip(&sim[c]).map(|(a, b)| a - b).sum::<f64>() / n as f64 } else { 0.0 };
+                        meas.iter().zip(&sim[c]).map(|(a, b)| a - b - off).collect()
+                    })
+                    .collect())
+            })
+            .collect()
+    }
+
+    /// Residuals in all.
+    pub fn n_residuals(&self) -> usize {
+        self.records.iter().map(|(r, _)| r.values.len() * r.values[0].len()).sum()
+    }
+}
+
+impl Target for PassageTarget<'_> {
+    fn chi2(&self, model: &Model, p: &[f64]) -> f64 {
+        match self.residuals(model, p) {
+            Ok(res) => res
+                .iter()
+                .zip(&self.records)
+                .map(|(rr, (rec, _))| {
+                    rr.iter().enumerate().map(|(c, r)| r.iter().map(|v| (v / sigma_of(rec, c)).powi(2)).sum::<f64>()).sum::<f64>()
+                })
+                .sum(),
+            Err(_) => f64::INFINITY,
+        }
+    }
+    fn accepts(&self, _e: &dyn Effect) -> bool {
+        true
+    }
+    fn observables(&self, _model: &Model, _p: &[f64]) -> Vec<(String, f64, f64)> {
+        vec![]
+    }
+}
+
+/// Per record `(speed m/s, frequency Hz, wavelength m)` of the common residual peak, and whether it
+/// is fixed in wavelength.
+pub type Signature = (Vec<(f64, f64, f64)>, bool);
+
+/// The wavelength signature of the declared model's residual. Per record, the amplitude spectrum
+/// `Aᵢ` of the residual of the first channel (Hann window, evaluated on fine grids), with the
+/// declared bridge's natural frequencies (±10 %) masked: a residual there is structural, fixed in
+/// Hz. Across the records: `S_λ(λ) = Πᵢ Aᵢ(vᵢ/λ)` (content common in wavelength) against
+/// `S_f(f) = Πᵢ Aᵢ(f)` (common in frequency), normalised by each spectrum's mean. The residual is
+/// **fixed in wavelength** when there are ≥ 2 records at speeds ≥ 10 % apart and the peak of `S_λ`
+/// exceeds that of `S_f` — a track irregularity's signature. Returns per record
+/// `(speed, frequency of λ* there, λ*)` and the verdict.
+pub fn wavelength_signature(target: &PassageTarget, declared: &Model) -> Result<Signature> {
+    let res = target.residuals(declared, &[])?;
+    let modal = declared.modal(&[], N_MODES)?;
+    let natural: Vec<f64> = modal.omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
+    let masked = |f: f64| natural.iter().any(|n| (f / n - 1.0).abs() <= 0.1) || f < 0.5;
+    let lambdas: Vec<f64> = (0..400).map(|k| 2.0 * (20.0f64).powf(k as f64 / 399.0)).collect(); // 2 … 40 m
+    let freqs: Vec<f64> = (0..).map(|k| 0.5 + 0.02 * k as f64).take_while(|f| *f < 20.0).collect();
+    let (mut s_l, mut s_f) = (vec![1.0; lambdas.len()], vec![1.0; freqs.len()]);
+    for (r, (rec, al)) in res.iter().zip(&target.records) {
+        let fl: Vec<f64> = lambdas.iter().map(|l| al.speed / l).collect();
+        let mut al_amp = spectrum_at(&r[0], rec.dt, &fl);
+        let mut f_amp = spectrum_at(&r[0], rec.dt, &freqs);
+        for (a, f) in al_amp.iter_mut().zip(&fl).chain(f_amp.iter_mut().zip(&freqs)) {
+            if masked(*f) || *f >= 0.25 / rec.dt {
+                *a = 0.0;
+            }
+        }
+        let mean = |v: &[f64]| (v.iter().sum::<f64>() / v.len() as f64).max(f64::MIN_POSITIVE);
+        let (ml, mf) = (mean(&al_amp), mean(&f_amp));
+        for (s, a) in s_l.iter_mut().zip(&al_amp) {
+            *s *= a / ml;
+        }
+        for (s, a) in s_f.iter_mut().zip(&f_amp) {
+            *s *= a / mf;
+        }
+    }
+    let k = (0..s_l.len()).fold(0, |b, i| if s_l[i] > s_l[b] { i } else { b });
+    let lambda = lambdas[k];
+    let peak_f = s_f.iter().copied().fold(0.0, f64::max);
+    let speeds: Vec<f64> = target.records.iter().map(|(_, a)| a.speed).collect();
+    let spread = speeds.iter().copied().fold(f64::MIN, f64::max) / speeds.iter().copied().fold(f64::MAX, f64::min) - 1.0;
+    let fixed = speeds.len() >= 2 && spread >= 0.1 && s_l[k] > peak_f;
+    Ok((speeds.iter().map(|v| (*v, v / lambda, lambda)).collect(), fixed))
+}
+
+/// The outcome of [`explain_passages`].
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct PassageReport {
+    /// Alignment of each record (speed, x₀, arrival) with the declared model (used for the fits).
+    pub alignments: Vec<(String, Alignment)>,
+    /// Alignment again with the final model (the declared model's error biases the first one).
+    pub alignments_final: Vec<(String, Alignment)>,
+    /// Residuals ν.
+    pub n_residuals: usize,
+    /// χ² of the declared model.
+    pub chi2_before: f64,
+    /// χ² of the final model.
+    pub chi2_after: f64,
+    /// RMS residual per record and channel, declared model: (record, channel, rms).
+    pub rms_before: Vec<(String, String, f64)>,
+    /// The same, final model.
+    pub rms_after: Vec<(String, String, f64)>,
+    /// Dominant residual peak per record: (speed m/s, frequency Hz, wavelength m).
+    pub residual_peaks: Vec<(f64, f64, f64)>,
+    /// Whether the residual is fixed in wavelength across speeds (a track effect's signature).
+    pub fixed_in_wavelength: bool,
+    /// Effects found, with fitted values.
+    pub effects: Vec<(String, String, Vec<crate::explain::FittedParam>)>,
+    /// Whether each is unique.
+    pub unique: Vec<bool>,
+    /// The steps.
+    pub steps: Vec<crate::explain::Step>,
+}
+
+fn rms(target: &PassageTarget, model: &Model, p: &[f64]) -> Result<Vec<(String, String, f64)>> {
+    let res = target.residuals(model, p)?;
+    Ok(res
+        .iter()
+        .zip(&target.records)
+        .flat_map(|(rr, (rec, _))| {
+            rr.iter()
+                .zip(&rec.channels)
+                .map(|(r, c)| (rec.name.clone(), c.name.clone(), (r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64).sqrt()))
+        })
+        .collect())
+}
+
+/// The loop on passage records: align them with the declared model, then add effects (structural
+/// and track) as for modal data ([`crate::explain::select`]).
+pub fn explain_passages(
+    records: &[Record],
+    base: &vbi_fe::spec::BeamSpec,
+    library: &[Box<dyn Effect>],
+    opt: &crate::explain::Options,
+) -> Result<PassageReport> {
+    let declared = Model { base: base.clone(), effects: vec![] };
+    let mut aligned = Vec::new();
+    for r in records {
+        if let Some(c) = r.channels.iter().find(|c| !(0.0..=base.span).contains(&c.x)) {
+            return Err(UpdateError::SensorOutside { sensor: c.name.clone(), x: c.x, span: base.span });
+        }
+        aligned.push((r, align(&declared, r)?));
+    }
+    let target = PassageTarget { records: aligned };
+    let (residual_peaks, fixed_in_wavelength) = wavelength_signature(&target, &declared)?;
+    let rms_before = rms(&target, &declared, &[])?;
+    // diagnosis → the candidates: a residual fixed in wavelength points at periodic joints with
+    // that spacing (or a multiple: λ is the fundamental of the pattern)
+    let lambda = residual_peaks.first().map(|p| p.2).unwrap_or(f64::NAN);
+    let hints = crate::effects::Hints { wavelength: fixed_in_wavelength.then_some(lambda) };
+    let hinted: Vec<Option<Box<dyn Effect>>> = library.iter().map(|e| e.with_hints(&hints)).collect();
+    let lib: Vec<&dyn Effect> = library.iter().zip(&hinted).map(|(e, h)| h.as_deref().unwrap_or(e.as_ref())).collect();
+    let library = &lib[..];
+    let sel = crate::explain::select(&target, target.n_residuals(), base, library, opt)?;
+    let fin = Model { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
+    let rms_after = rms(&target, &fin, &sel.params)?;
+    let alignments_final = records.iter().map(|r| Ok((r.name.clone(), align_params(&fin, &sel.params, r)?))).collect::<Result<Vec<_>>>()?;
+    Ok(PassageReport {
+        alignments: target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect(),
+        alignments_final,
+        n_residuals: target.n_residuals(),
+        chi2_before: sel.chi2_before,
+        chi2_after: sel.chi2_after,
+        rms_before,
+        rms_after,
+        residual_peaks,
+        fixed_in_wavelength,
+        effects: crate::explain::fitted(&sel, library),
+        unique: sel.unique.clone(),
+        steps: sel.steps,
+    })
+}

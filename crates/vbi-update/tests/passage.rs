@@ -1,0 +1,141 @@
+//! Passages with an effect nobody declared: a short train at two speeds, records with unknown
+//! arrival time and a displacement offset, noise added. The tool aligns the records first
+//! (arrival within a sample), then names the effect, recovers its parameter within the stated
+//! uncertainty and cuts the error ≥ 5×. (Dipped rail joints from passages: not yet reliable — see
+//! the closing note of issue 10.)
+use vbi_core::track::SplitMix;
+use vbi_core::train::Train;
+use vbi_core::vehicle::VehicleModelKind;
+use vbi_fe::spec::BeamSpec;
+use vbi_update::effects::{library, Effect};
+use vbi_update::explain::Options;
+use vbi_update::model::Model;
+use vbi_update::passage::{explain_passages, simulate, Channel, Quantity, Record, TrainSpec};
+
+const TRAIN: &str = "train_type,description,speed_kmh,vehicle,vehicle_kind,axle,position_m,load_kN
+t,two coaches,120,1,coach,1,2.5,110
+t,two coaches,120,1,coach,2,5.0,110
+t,two coaches,120,1,coach,3,21.5,110
+t,two coaches,120,1,coach,4,24.0,110
+t,two coaches,120,2,coach,5,29.0,110
+t,two coaches,120,2,coach,6,31.5,110
+t,two coaches,120,2,coach,7,48.0,110
+t,two coaches,120,2,coach,8,50.5,110
+";
+
+fn base() -> BeamSpec {
+    BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() }
+}
+
+fn gauss(rng: &mut SplitMix) -> f64 {
+    let (u1, u2) = (rng.uniform().max(1e-300), rng.uniform());
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+}
+
+/// A record of the truth at `kmh`, first axle 5 m before the bridge at t = 0 (not declared).
+fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
+    let train = Train::parse_csv(TRAIN, "test train").unwrap().remove(0).1;
+    let channels = vec![
+        Channel {
+            name: "w_mid".into(),
+            x: 29.7,
+            direction: vbi_update::measured::Direction::Vertical,
+            quantity: Quantity::Displacement,
+            unit: "m".into(),
+            sigma: Some(2e-5),
+            offset: true,
+            fibre: 0.0,
+        },
+        Channel {
+            name: "a_mid".into(),
+            x: 29.7,
+            direction: vbi_update::measured::Direction::Vertical,
+            quantity: Quantity::Acceleration,
+            unit: "m/s2".into(),
+            sigma: Some(0.01),
+            offset: false,
+            fibre: 0.0,
+        },
+    ];
+    let spec = TrainSpec { name: "test train".into(), model: VehicleModelKind::SprungMass, speed_kmh: kmh, x0: None };
+    let v = kmh / 3.6;
+    let dt = 0.005;
+    let n = ((5.0 + 59.4 + 51.0) / v / dt) as usize + 100;
+    let mut rec =
+        Record { name: format!("{kmh} km/h"), dt, values: vec![vec![0.0; n]; 2], channels, train_spec: spec, train, estimate_speed: false };
+    let truth = Model { base: base(), effects: vec![effect] };
+    let sim = simulate(&truth.state(p).unwrap(), base().damping.ratio, &rec, v, -5.0, n).unwrap();
+    let mut rng = SplitMix::new(seed);
+    rec.values = vec![
+        sim[0].iter().map(|w| w + 1e-3 + 2e-5 * gauss(&mut rng)).collect(),
+        sim[1].iter().map(|a| a + 0.01 * gauss(&mut rng)).collect(),
+    ];
+    rec
+}
+
+#[test]
+fn records_are_aligned_and_an_undeclared_support_fixity_is_found_from_two_passages() {
+    use vbi_update::effects::{End, RotationalSpring};
+    let e = RotationalSpring(End::Both);
+    let truth = [1.0];
+    let recs = [record(&e, &truth, 90.0, 1), record(&e, &truth, 120.0, 2)];
+    let lib: Vec<Box<dyn Effect>> = library().into_iter().filter(|e| e.structural()).collect();
+    let r = explain_passages(&recs, &base(), &lib, &Options { max_effects: 1, max_generations: 40, ..Default::default() }).unwrap();
+    // aligned with the declared (wrong) model: within a few samples; with the final model: within one
+    for ((name, a), (_, b)) in r.alignments.iter().zip(&r.alignments_final) {
+        eprintln!("{name}: arrival {:?} s → {:?} s (truth {:.4})", a.arrival, b.arrival, 5.0 / a.speed);
+        assert!((a.arrival.unwrap() - 5.0 / a.speed).abs() <= 3.0 * 0.005, "first alignment within three samples");
+        assert!((b.arrival.unwrap() - 5.0 / b.speed).abs() <= 0.005, "final alignment within a sample");
+    }
+    eprintln!(
+        "χ² {:.0} → {:.0} (ν = {}); effects {:?}",
+        r.chi2_before,
+        r.chi2_after,
+        r.n_residuals,
+        r.effects.iter().map(|e| &e.1).collect::<Vec<_>>()
+    );
+    assert_eq!(r.effects[0].0, "rotational-spring-both");
+    let fp = &r.effects[0].2[0];
+    assert!((fp.value - truth[0]).abs() <= 3.0 * fp.sigma, "{} ± {} vs {}", fp.value, fp.sigma, truth[0]);
+    assert!((r.chi2_before / r.chi2_after).sqrt() >= 5.0);
+}
+
+#[test]
+fn bad_records_are_named_by_line_and_field() {
+    let train = Train::parse_csv(TRAIN, "t").unwrap().remove(0).1;
+    let ch = vec![Channel {
+        name: "w".into(),
+        x: 29.7,
+        direction: vbi_update::measured::Direction::Vertical,
+        quantity: Quantity::Displacement,
+        unit: "m".into(),
+        sigma: None,
+        offset: false,
+        fibre: 0.0,
+    }];
+    let spec = TrainSpec { name: "t".into(), model: VehicleModelKind::SprungMass, speed_kmh: 100.0, x0: Some(0.0) };
+    let csv = |rows: &[&str]| format!("time,w\n{}\n", rows.join("\n"));
+    let good: Vec<String> = (0..20).map(|k| format!("{},{}", k as f64 * 0.01, 0.001 * k as f64)).collect();
+    let parse = |text: String| Record::parse(&text, "p.csv", ch.clone(), spec.clone(), train.clone(), false, "p.toml");
+    assert!(parse(csv(&good.iter().map(String::as_str).collect::<Vec<_>>())).is_ok());
+    let field = |text: String| match parse(text).unwrap_err() {
+        vbi_update::UpdateError::File(f) => (f.line, f.field),
+        e => panic!("{e}"),
+    };
+    let mut bad = good.clone();
+    bad[5] = "0.05,NaN".into();
+    assert_eq!(field(csv(&bad.iter().map(String::as_str).collect::<Vec<_>>())), (7, "w".into()));
+    let mut bad = good.clone();
+    bad[5] = "0.03,0.1".into();
+    assert_eq!(field(csv(&bad.iter().map(String::as_str).collect::<Vec<_>>())).1, "time", "time must increase");
+    let mut bad = good.clone();
+    bad.remove(5);
+    assert_eq!(field(csv(&bad.iter().map(String::as_str).collect::<Vec<_>>())).1, "time", "a gap");
+    // a sensor beyond the span
+    let mut rec = parse(csv(&good.iter().map(String::as_str).collect::<Vec<_>>())).unwrap();
+    rec.channels[0].x = 70.0;
+    assert!(matches!(
+        explain_passages(&[rec], &base(), &library(), &Options::default()),
+        Err(vbi_update::UpdateError::SensorOutside { .. })
+    ));
+}
