@@ -7,7 +7,7 @@ use vbi_cosim::run::{run, RunOptions, RunResult};
 use vbi_cosim::scenario::{Connection, FmuEntry, Record, Scenario, Time};
 use vbi_fe::modal::ModalModel;
 
-const L: f64 = 59.4;
+const L: f64 = vbi_fe::reference::PONTELAGOSCURO_SPAN;
 
 fn scenario(bridge: &Path, train: &Path, dt: f64, end: f64, coupling: Coupling, record: Vec<String>) -> Scenario {
     scenario_x0(bridge, train, dt, end, coupling, record, 0.0)

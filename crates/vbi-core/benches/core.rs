@@ -10,9 +10,10 @@ use vbi_fe::beam::BeamModel;
 use vbi_fe::damping::Rayleigh;
 use vbi_fe::eigen;
 use vbi_fe::modal::{ModalDamping, ModalModel};
+use vbi_fe::reference::{PONTELAGOSCURO_MIDSPAN, PONTELAGOSCURO_SPAN};
 
 fn beam() -> BeamModel {
-    BeamModel::simply_supported(59.4, 25, 2e11 * 1.3645, 3790.81).unwrap()
+    vbi_fe::reference::pontelagoscuro().beam().unwrap()
 }
 
 fn bench(c: &mut Criterion) {
@@ -30,10 +31,12 @@ fn bench(c: &mut Criterion) {
     let t = Train::catalogue("ec1-5").unwrap();
     let veh = ThreeDof.build_default(&t);
     let last = veh.contacts.last().unwrap().offset;
-    let cr = Crossing::until_clear(t.speed, 0.0, 1e-3, 59.4, last, 0.0);
+    let cr = Crossing::until_clear(t.speed, 0.0, 1e-3, PONTELAGOSCURO_SPAN, last, 0.0);
     let mut g = c.benchmark_group("monolithic");
     g.sample_size(10);
-    g.bench_function(format!("ec1_5_3dof_crossing_{}_steps", cr.n_steps()), |b| b.iter(|| monolithic(&bridge, &veh, &cr, 29.7).unwrap()));
+    g.bench_function(format!("ec1_5_3dof_crossing_{}_steps", cr.n_steps()), |b| {
+        b.iter(|| monolithic(&bridge, &veh, &cr, PONTELAGOSCURO_MIDSPAN).unwrap())
+    });
     g.finish();
 }
 

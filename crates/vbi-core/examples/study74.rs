@@ -4,13 +4,12 @@
 use vbi_core::solve::{monolithic, Crossing, FeBridge};
 use vbi_core::train::Train;
 use vbi_core::vehicle::{MovingLoad, Suspensions, ThreeDof, VehicleModel};
-use vbi_fe::beam::BeamModel;
 use vbi_fe::damping::Rayleigh;
 use vbi_fe::eigen;
 
 fn main() {
-    let (l, n) = (59.4, 25);
-    let beam = BeamModel::simply_supported(l, n, 2e11 * 1.3645, 3790.81).unwrap().assemble().unwrap();
+    let l = vbi_fe::reference::PONTELAGOSCURO_SPAN;
+    let beam = vbi_fe::reference::pontelagoscuro().beam().unwrap().assemble().unwrap();
     let md = eigen::modes(&beam.k, &beam.m, &[]).unwrap();
     let c = Rayleigh::from_pairs(md.omega[0], 0.02, *md.omega.last().unwrap(), 0.02).unwrap().matrix(&beam.m, &beam.k);
     let bridge = FeBridge::new(beam, &c);

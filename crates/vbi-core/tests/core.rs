@@ -11,7 +11,7 @@ use vbi_fe::damping::Rayleigh;
 use vbi_fe::eigen;
 use vbi_fe::modal::{ModalDamping, ModalModel};
 
-const L: f64 = 59.4;
+const L: f64 = vbi_fe::reference::PONTELAGOSCURO_SPAN;
 const M: f64 = 3790.81;
 const EI: f64 = 2e11 * 1.3645;
 

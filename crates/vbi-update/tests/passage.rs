@@ -38,7 +38,7 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
     let channels = vec![
         Channel {
             name: "w_mid".into(),
-            x: 29.7,
+            x: vbi_fe::reference::PONTELAGOSCURO_MIDSPAN,
             direction: vbi_update::measured::Direction::Vertical,
             quantity: Quantity::Displacement,
             unit: "m".into(),
@@ -48,7 +48,7 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
         },
         Channel {
             name: "a_mid".into(),
-            x: 29.7,
+            x: vbi_fe::reference::PONTELAGOSCURO_MIDSPAN,
             direction: vbi_update::measured::Direction::Vertical,
             quantity: Quantity::Acceleration,
             unit: "m/s2".into(),
@@ -60,7 +60,7 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
     let spec = TrainSpec { name: "test train".into(), model: VehicleModelKind::SprungMass, speed_kmh: kmh, x0: None };
     let v = kmh / 3.6;
     let dt = 0.005;
-    let n = ((5.0 + 59.4 + 51.0) / v / dt) as usize + 100;
+    let n = ((5.0 + vbi_fe::reference::PONTELAGOSCURO_SPAN + 51.0) / v / dt) as usize + 100;
     let mut rec =
         Record { name: format!("{kmh} km/h"), dt, values: vec![vec![0.0; n]; 2], channels, train_spec: spec, train, estimate_speed: false };
     let truth = Model { base: base(), effects: vec![effect] };
@@ -105,7 +105,7 @@ fn bad_records_are_named_by_line_and_field() {
     let train = Train::parse_csv(TRAIN, "t").unwrap().remove(0).1;
     let ch = vec![Channel {
         name: "w".into(),
-        x: 29.7,
+        x: vbi_fe::reference::PONTELAGOSCURO_MIDSPAN,
         direction: vbi_update::measured::Direction::Vertical,
         quantity: Quantity::Displacement,
         unit: "m".into(),
