@@ -326,3 +326,37 @@ fn issue_8_unstable_weak_jacobi_is_stopped_with_a_diverged_error() {
     assert_eq!(r.steps, 14_657);
     assert_eq!(r.rows.last().unwrap()[0], 14.657, "the last sample is at t_end = 14 657·0.001");
 }
+
+/// Issue 10.5: a rail profile in the vehicle FMU's contact law. Strong co-simulation with dipped
+/// joints equals the core's monolithic solution with the same profile to ≤ 1e-6; the profile
+/// changes the response (the test can fail); no profile = today's FMU (the golden test).
+#[test]
+fn issue_10_dipped_joints_in_the_vehicle_fmu_equal_monolithic() {
+    use vbi_core::solve::{monolithic_passage, Passage};
+    use vbi_core::track::Profile;
+    vbi_tests::init_log();
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "vbi-track,1\ndips,3.0,12.0,0.002,1.5\n";
+    let tr = vbi_core::train::Train::catalogue("ec1-9").unwrap();
+    let (b, _) = vbi_tests::build(tmp.path(), "ec1-9", "sprung-mass", 128);
+    let t = tmp.path().join("rough.fmu");
+    vbi_pack::vehicle_fmu_on(&t, &tr, "ec1_9_rough", VehicleModelKind::SprungMass, 1.0, 1e-3, Some(text)).unwrap();
+    let end = 4.0;
+    let sc = scenario(&b, &t, 1e-3, end, Coupling::default(), vec!["bridge.midspan.w".into(), "train.contact[1].Fz".into()]);
+    let r = run(&sc, &RunOptions::default()).unwrap();
+    let modal = ModalModel::parse(&vbi_fe::reference::pontelagoscuro().modal().unwrap().to_text(), "mem").unwrap();
+    let veh = model_by_name("sprung-mass").unwrap().build(&tr, &Suspensions::default()).unwrap();
+    let cr = Crossing { speed: tr.speed, x0: 0.0, dt: 1e-3, t_end: end, newmark: Default::default() };
+    let rough = Passage { irregularity: Profile::parse(text, "t").unwrap(), record_bridge: false };
+    let m = monolithic_passage(&ModalBridge::new(modal.clone()), &veh, &cr, L / 2.0, &rough).unwrap();
+    let smooth = monolithic(&ModalBridge::new(modal), &veh, &cr, L / 2.0).unwrap();
+    let w = r.column("bridge.midspan.w").unwrap();
+    let f = r.column("train.contact[1].Fz").unwrap();
+    let wmax = m.w_obs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let w_err = w.iter().zip(&m.w_obs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / wmax;
+    let f_err = f.iter().zip(&m.force).map(|(a, row)| (a - row[0]).abs()).fold(0.0, f64::max) / tr.axles[0].load;
+    let effect = m.force.iter().zip(&smooth.force).map(|(a, b)| (a[0] - b[0]).abs()).fold(0.0, f64::max) / tr.axles[0].load;
+    eprintln!("dipped joints: FMU vs monolithic w {w_err:.2e}, F {f_err:.2e}; the dips change the force by {effect:.2} of the axle load");
+    assert!(w_err <= 1e-6 && f_err <= 1e-6, "w {w_err:.2e} F {f_err:.2e}");
+    assert!(effect > 0.05, "the profile must matter");
+}

@@ -152,6 +152,76 @@ impl Profile {
     }
 }
 
+impl Profile {
+    /// Parse a profile file:
+    /// ```text
+    /// vbi-track,1
+    /// dips,first_m,spacing_m,depth_m,width_m       # periodic dipped joints
+    /// dip,at_m,depth_m,width_m                     # one dip
+    /// german,a_v,l_min_m,l_max_m,n,seed            # random, German vertical spectrum
+    /// ```
+    /// The profile is the sum of the rows (`#` starts a comment). Errors name file, line, field.
+    pub fn parse(text: &str, file: &str) -> Result<Self> {
+        let err = |line: usize, field: &str, reason: String| {
+            crate::CoreError::from(crate::error::FileError { file: file.into(), line, field: field.into(), reason })
+        };
+        let mut parts = Vec::new();
+        let mut header = false;
+        for (i, raw) in text.lines().enumerate() {
+            let line = raw.split('#').next().unwrap_or("").trim();
+            if line.is_empty() {
+                continue;
+            }
+            let c: Vec<&str> = line.split(',').map(str::trim).collect();
+            if !header {
+                if c[..] != ["vbi-track", "1"] {
+                    return Err(err(i + 1, "format", format!("expected 'vbi-track,1', found '{line}'")));
+                }
+                header = true;
+                continue;
+            }
+            let nums: Vec<f64> = c[1..]
+                .iter()
+                .enumerate()
+                .map(|(j, v)| {
+                    v.parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| err(i + 1, &format!("{}[{}]", c[0], j + 1), format!("'{v}' is not a finite number")))
+                })
+                .collect::<Result<_>>()?;
+            let need =
+                |n: usize| if nums.len() == n { Ok(()) } else { Err(err(i + 1, c[0], format!("{} values, expected {n}", nums.len()))) };
+            let p = match c[0] {
+                "dips" => {
+                    need(4)?;
+                    Profile::dips(nums[0], nums[1], nums[2], nums[3]).map_err(|e| err(i + 1, "dips", e.to_string()))?
+                }
+                "dip" => {
+                    need(3)?;
+                    positive("dip.width", nums[2]).map_err(|e| err(i + 1, "dip", e.to_string()))?;
+                    Profile::Dip { at: nums[0], depth: nums[1], width: nums[2] }
+                }
+                "german" => {
+                    need(5)?;
+                    Profile::random_german(nums[0], nums[1], nums[2], nums[3] as usize, nums[4] as u64)
+                        .map_err(|e| err(i + 1, "german", e.to_string()))?
+                }
+                o => return Err(err(i + 1, "row", format!("unknown profile '{o}' (dips, dip, german)"))),
+            };
+            parts.push(p);
+        }
+        if !header {
+            return Err(err(0, "format", "empty file".into()));
+        }
+        Ok(match parts.len() {
+            0 => Profile::None,
+            1 => parts.remove(0),
+            _ => Profile::Sum(parts),
+        })
+    }
+}
+
 /// One dip `depth/2 (1 − cos 2πs/width)` for `0 ≤ s ≤ width`, and its derivatives.
 fn dip(s: f64, depth: f64, width: f64) -> (f64, f64, f64) {
     if !(0.0..=width).contains(&s) {
@@ -199,6 +269,19 @@ mod tests {
         assert!((var / integral - 1.0).abs() < 0.05, "variance {var:e} vs ∫S {integral:e}");
         // same seed, same profile
         assert_eq!(p, Profile::random_german(a_v, l_min, l_max, n, 42).unwrap());
+    }
+
+    #[test]
+    fn profile_files_parse_and_bad_rows_are_named() {
+        let p = Profile::parse("vbi-track,1\ndips,1.0,12.0,0.002,1.5\ndip,30,0.001,2\n", "t.track").unwrap();
+        assert_eq!(
+            p,
+            Profile::Sum(vec![Profile::dips(1.0, 12.0, 0.002, 1.5).unwrap(), Profile::Dip { at: 30.0, depth: 0.001, width: 2.0 }])
+        );
+        let e = Profile::parse("vbi-track,1\ndips,1.0,12.0,x,1.5\n", "t.track").unwrap_err().to_string();
+        assert!(e.contains("t.track:2") && e.contains("dips[3]"), "{e}");
+        assert!(Profile::parse("vbi-track,1\nbump,1\n", "t").is_err());
+        assert!(Profile::parse("vbi-track,1\ndips,0,1,0.001,2\n", "t").is_err(), "width over spacing");
     }
 
     #[test]

@@ -21,6 +21,7 @@ use crate::last::LastInputs;
 use crate::substep::{substeps, Integrators, DEFAULT_MAX_STEP, MAX_SUBSTEPS, MIN_STEP};
 use fmi_export::{Causality, Model, ModelDescription, StateError, StateReader, StateWriter};
 use vbi_core::newmark::{Newmark, NewmarkParams, State};
+use vbi_core::track::Profile;
 use vbi_core::train::Train;
 use vbi_core::vehicle::{FlatCoupling, LinearVehicle, Suspensions, VehicleModelKind};
 use vbi_fe::FileError;
@@ -58,6 +59,10 @@ pub struct TrainModel {
     p: Vec<f64>,
     zs: Vec<f64>,
     vs: Vec<f64>,
+    /// Rail profile the wheels follow (`vbi_core::track`); `None`: the code path of a smooth rail.
+    profile: Profile,
+    /// Wheel displacement, velocity, acceleration (rail + profile) of the step being computed.
+    wheel: [Vec<f64>; 3],
 }
 
 /// The model description of a train FMU: speed, x0, the contact fields x, Fz, z, vz, az, and the
@@ -129,6 +134,8 @@ impl TrainModel {
             p: vec![0.0; n],
             zs: vec![0.0; na],
             vs: vec![0.0; na],
+            profile: Profile::None,
+            wheel: [vec![0.0; na], vec![0.0; na], vec![0.0; na]],
             veh,
         })
     }
@@ -141,11 +148,39 @@ impl TrainModel {
         }
         let train = trains.remove(0).1;
         let cfg = Config::parse(cfg_text, cfg_file)?;
-        cfg.only(&["name", "model", "suspension_scale", "max_step"])?;
+        cfg.only(&["name", "model", "suspension_scale", "max_step", "irregularity"])?;
         let scale = cfg.num("suspension_scale", 1.0, |x| x > 0.0, "must be > 0")?;
         let h = cfg.num("max_step", DEFAULT_MAX_STEP, |x| x >= MIN_STEP, "must be >= 1e-7 s")?;
         let model: VehicleModelKind = cfg.parse_field("model", VehicleModelKind::ThreeDof)?;
         Self::new(&train, cfg.str("name").unwrap_or("train"), model, scale, h)
+    }
+
+    /// The same model on a rail with a profile (see `docs/interface.md`): the wheels follow
+    /// `rail + r(x)`, `ż + v r′`, `z̈ + v² r″`. With `Profile::None` nothing changes.
+    pub fn with_profile(mut self, profile: Profile) -> Self {
+        if !profile.is_none() {
+            // in the description, so that FMUs on different rails have different GUIDs
+            self.desc.description += &format!("; rail profile {profile:?}");
+        }
+        self.profile = profile;
+        self.dirty = true;
+        self
+    }
+
+    /// The wheels' displacement, velocity and acceleration at time t from the rail's (into
+    /// `self.wheel`).
+    fn wheel_at(&mut self, t: f64, z: &[f64], vz: &[f64], az: Option<&[f64]>) {
+        let v = self.v[self.vr_speed as usize];
+        let x1 = self.v[self.vr_x0 as usize] + v * (t - self.t0);
+        let [zw, vw, aw] = &mut self.wheel;
+        for i in 0..self.offsets.len() {
+            let (r, d, dd) = self.profile.eval(x1 - self.offsets[i]);
+            zw[i] = z[i] + r;
+            vw[i] = vz[i] + v * d;
+            if let Some(az) = az {
+                aw[i] = az[i] + v * v * dd;
+            }
+        }
     }
 
     /// The linear vehicle system.
@@ -175,9 +210,22 @@ impl TrainModel {
         let zin = if self.initialized { self.last.get_from(current) } else { current };
         let (z, rest) = zin.split_at(na);
         let (vz, az) = rest.split_at(na);
-        self.flat.contact_forces(self.st.u.as_slice(), self.st.v.as_slice(), z, vz, az, &mut outs[fr]);
-        for (x, o) in outs[xr].iter_mut().zip(&self.offsets) {
-            *x = x1 - o;
+        if self.profile.is_none() {
+            self.flat.contact_forces(self.st.u.as_slice(), self.st.v.as_slice(), z, vz, az, &mut outs[fr]);
+            for (x, o) in outs[xr].iter_mut().zip(&self.offsets) {
+                *x = x1 - o;
+            }
+        } else {
+            // the wheels ride on rail + profile (the table's borrow ends with the copies)
+            let (z, vz, az) = (z.to_vec(), vz.to_vec(), az.to_vec());
+            self.wheel_at(self.time, &z, &vz, Some(&az));
+            let mut f = vec![0.0; na];
+            let [zw, vw, aw] = &self.wheel;
+            self.flat.contact_forces(self.st.u.as_slice(), self.st.v.as_slice(), zw, vw, aw, &mut f);
+            self.v[fr].copy_from_slice(&f);
+            for (x, o) in self.v[xr].iter_mut().zip(&self.offsets) {
+                *x = x1 - o;
+            }
         }
         for (k, &dof) in self.cars.iter().enumerate() {
             self.v[self.vr_cars0 as usize + 2 * k] = self.st.u[dof];
@@ -193,7 +241,15 @@ impl Model for TrainModel {
     fn instantiate(resources: Option<&std::path::Path>) -> Result<Self> {
         let (t, tf) = config::read(resources, "train.csv")?;
         let (c, cf) = config::read(resources, "vehicle.cfg")?;
-        Self::from_texts(&t, &tf, &c, &cf)
+        let m = Self::from_texts(&t, &tf, &c, &cf)?;
+        // optional: `irregularity,<resource file>` — the rail profile (vbi_core::track format)
+        match Config::parse(&c, &cf)?.str("irregularity") {
+            Some(name) => {
+                let (p, pf) = config::read(resources, name)?;
+                Ok(m.with_profile(Profile::parse(&p, &pf)?))
+            }
+            None => Ok(m),
+        }
     }
 
     fn description(&self) -> &ModelDescription {
@@ -236,7 +292,13 @@ impl Model for TrainModel {
         if n > 0 {
             // ü₀ = M⁻¹ p₀ (u = u̇ = 0: static equilibrium)
             let (z, vz) = (self.field(Z), self.field(VZ));
-            self.flat.rhs(&self.v[z], &self.v[vz], &mut self.p);
+            if self.profile.is_none() {
+                self.flat.rhs(&self.v[z], &self.v[vz], &mut self.p);
+            } else {
+                let (zz, vv) = (self.v[z].to_vec(), self.v[vz].to_vec());
+                self.wheel_at(t0, &zz, &vv, None);
+                self.flat.rhs(&self.wheel[0], &self.wheel[1], &mut self.p);
+            }
             for d in 0..n {
                 self.st.a[d] = self.p[d] / self.veh.m[(d, d)];
             }
@@ -261,8 +323,24 @@ impl Model for TrainModel {
                     return Err(e.into());
                 }
             };
+            let rough = !self.profile.is_none();
             for s in 1..=ns {
-                if s == ns {
+                if rough {
+                    // rail at the sub-step (interpolated from the last inputs), plus the profile
+                    let r = s as f64 / ns as f64;
+                    let na = self.na();
+                    let last = self.last.get(&self.v);
+                    let (zp, vzp) = (&last[..na], &last[na..2 * na]);
+                    for i in 0..na {
+                        let (z, vz) = (self.v[zr.start + i], self.v[vr.start + i]);
+                        self.zs[i] = if s == ns { z } else { zp[i] + r * (z - zp[i]) };
+                        self.vs[i] = if s == ns { vz } else { vzp[i] + r * (vz - vzp[i]) };
+                    }
+                    let (zz, vv) = (std::mem::take(&mut self.zs), std::mem::take(&mut self.vs));
+                    self.wheel_at(t + s as f64 * hs, &zz, &vv, None);
+                    (self.zs, self.vs) = (zz, vv);
+                    self.flat.rhs(&self.wheel[0], &self.wheel[1], &mut self.p);
+                } else if s == ns {
                     self.flat.rhs(&self.v[zr.clone()], &self.v[vr.clone()], &mut self.p);
                 } else {
                     let r = s as f64 / ns as f64;

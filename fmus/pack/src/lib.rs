@@ -158,16 +158,32 @@ pub fn bridge_fmu(out: &Path, modal: &ModalModel, name: &str, channels: usize, m
 
 /// Build a vehicle FMU for a train and a vehicle model.
 pub fn vehicle_fmu(out: &Path, train: &Train, name: &str, model: VehicleModelKind, suspension_scale: f64, max_step: f64) -> Result<()> {
+    vehicle_fmu_on(out, train, name, model, suspension_scale, max_step, None)
+}
+
+/// [`vehicle_fmu`] on a rail with a profile: `profile` is the text of a `vbi-track,1` file
+/// (`vbi_core::track::Profile::parse`), packed as `resources/track.profile`.
+pub fn vehicle_fmu_on(
+    out: &Path,
+    train: &Train,
+    name: &str,
+    model: VehicleModelKind,
+    suspension_scale: f64,
+    max_step: f64,
+    profile: Option<&str>,
+) -> Result<()> {
     let csv = train.to_csv(name);
-    let cfg = format!("name,{name}\nmodel,{model}\nsuspension_scale,{suspension_scale:?}\nmax_step,{max_step:?}\n");
-    let m = TrainModel::from_texts(&csv, "train.csv", &cfg, "vehicle.cfg")?;
+    let mut cfg = format!("name,{name}\nmodel,{model}\nsuspension_scale,{suspension_scale:?}\nmax_step,{max_step:?}\n");
+    let mut m = TrainModel::from_texts(&csv, "train.csv", &cfg, "vehicle.cfg")?;
+    let mut resources = vec![("train.csv".to_string(), csv.into_bytes())];
+    if let Some(text) = profile {
+        m = m.with_profile(vbi_core::track::Profile::parse(text, "track.profile")?);
+        cfg += "irregularity,track.profile\n";
+        resources.push(("track.profile".into(), text.as_bytes().to_vec()));
+    }
+    resources.push(("vehicle.cfg".into(), cfg.into_bytes()));
     let lib = lib_path(TrainModel::MODEL_IDENTIFIER)?;
-    fmi_export::package::write_fmu(
-        out,
-        m.description(),
-        &lib,
-        &[("train.csv".into(), csv.into_bytes()), ("vehicle.cfg".into(), cfg.into_bytes())],
-    )?;
+    fmi_export::package::write_fmu(out, m.description(), &lib, &resources)?;
     Ok(())
 }
 

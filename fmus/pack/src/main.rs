@@ -38,6 +38,10 @@ enum Cmd {
         /// Scale factor on all suspension stiffness and damping.
         #[arg(long, default_value_t = 1.0)]
         suspension_scale: f64,
+        /// A rail profile the wheels follow (a `vbi-track,1` file: dipped joints, a dip, a random
+        /// profile; docs/interface.md).
+        #[arg(long)]
+        irregularity: Option<PathBuf>,
         /// Output .fmu.
         #[arg(short, long)]
         out: Option<PathBuf>,
@@ -71,11 +75,15 @@ fn main() -> Result<()> {
             bridge_fmu(&out, &m, &s.name, channels.unwrap_or(s.channels), s.max_step)?;
             println!("wrote {}", out.display());
         }
-        Cmd::Vehicle { train, model, suspension_scale, out } => {
+        Cmd::Vehicle { train, model, suspension_scale, irregularity, out } => {
+            let profile = match &irregularity {
+                Some(p) => Some(std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?),
+                None => None,
+            };
             let t = train_by_name_or_file(&train)?;
             let name = format!("{}_{}", sanitize(&train), model.name().replace('-', "_"));
             let out = out.unwrap_or_else(|| PathBuf::from(format!("{name}.fmu")));
-            vehicle_fmu(&out, &t, &name, model, suspension_scale, DEFAULT_MAX_STEP)?;
+            vehicle_fmu_on(&out, &t, &name, model, suspension_scale, DEFAULT_MAX_STEP, profile.as_deref())?;
             println!("wrote {}", out.display());
         }
         Cmd::All { out, model } => {
