@@ -151,7 +151,7 @@ impl Target for ModalTarget<'_> {
     }
 }
 
-fn fit(model: &Model, target: &dyn Target, opt: &Options) -> Result<(Vec<f64>, f64)> {
+pub(crate) fn fit(model: &Model, target: &dyn Target, opt: &Options) -> Result<(Vec<f64>, f64)> {
     let (lo, hi) = model.bounds();
     if lo.is_empty() {
         return Ok((vec![], target.chi2(model, &[])));
@@ -170,7 +170,7 @@ fn fit(model: &Model, target: &dyn Target, opt: &Options) -> Result<(Vec<f64>, f
 }
 
 /// Standard uncertainties from the curvature of χ² at `p` (see module docs).
-fn uncertainty(model: &Model, p: &[f64], target: &dyn Target) -> Vec<f64> {
+pub(crate) fn uncertainty(model: &Model, p: &[f64], target: &dyn Target) -> Vec<f64> {
     let (lo, hi) = model.bounds();
     let n = p.len();
     let h: Vec<f64> = (0..n).map(|j| 0.01 * (hi[j] - lo[j])).collect();

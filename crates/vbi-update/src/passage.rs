@@ -18,6 +18,7 @@
 //! unit = "m"
 //! sigma = 2e-5                     # noise (default: 2 % of the channel's peak)
 //! offset = true                    # an unknown constant offset (estimated)
+//! # drift = true                   # an unknown linear drift (offset + slope, estimated)
 //! # fibre = 1.2                    # strain: distance of the gauge below the neutral axis (m)
 //! ```
 //!
@@ -28,7 +29,8 @@
 //! that minimises the residual, each offset channel's offset solved by least squares; (2) with
 //! `estimate_speed`, the speed by a golden-section search in ±5 % of the nominal one, τ found
 //! again at each trial speed; (3) the train's first-axle position at t = 0 is then `x₀ = −v τ`.
-//! Drift is not modelled (offsets only).
+//! Channels with `drift` get an offset and a linear drift; the alignment solves their offset
+//! only (a drift would trade against the arrival time), the fits both.
 //!
 //! ## Simulation
 //! The model's beam reduced to [`N_MODES`] modes (constant damping ratio of the spec), the train
@@ -90,6 +92,9 @@ pub struct Channel {
     /// An unknown constant offset.
     #[serde(default)]
     pub offset: bool,
+    /// An unknown linear drift (with an offset): `a + b t` estimated by least squares.
+    #[serde(default)]
+    pub drift: bool,
     /// Strain gauges: distance below the neutral axis (m).
     #[serde(default)]
     pub fibre: f64,
@@ -268,6 +273,26 @@ fn sigma_of(rec: &Record, c: usize) -> f64 {
     rec.channels[c].sigma.unwrap_or_else(|| DEFAULT_SIGMA * rec.values[c].iter().fold(0.0f64, |a, v| a.max(v.abs()))).max(f64::MIN_POSITIVE)
 }
 
+/// The channel's estimated offset and drift per sample, `(a, b)`, for the differences `d` =
+/// measured − model (least squares; zero where the channel declares neither).
+fn trend(ch: &Channel, d: &[f64]) -> (f64, f64) {
+    let n = d.len() as f64;
+    if ch.drift {
+        let (mk, md) = ((n - 1.0) / 2.0, d.iter().sum::<f64>() / n);
+        let (mut sxy, mut sxx) = (0.0, 0.0);
+        for (k, v) in d.iter().enumerate() {
+            sxy += (k as f64 - mk) * (v - md);
+            sxx += (k as f64 - mk).powi(2);
+        }
+        let b = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+        (md - b * mk, b)
+    } else if ch.offset {
+        (d.iter().sum::<f64>() / n, 0.0)
+    } else {
+        (0.0, 0.0)
+    }
+}
+
 /// χ² of simulated channels against a record, offsets solved where the channel has one; `shift`
 /// delays the simulation by whole samples (zero before).
 fn chi2_shifted(rec: &Record, sim: &[Vec<f64>], shift: usize) -> f64 {
@@ -275,9 +300,12 @@ fn chi2_shifted(rec: &Record, sim: &[Vec<f64>], shift: usize) -> f64 {
     let mut total = 0.0;
     for (c, meas) in rec.values.iter().enumerate() {
         let s = |k: usize| if k >= shift { sim[c].get(k - shift).copied().unwrap_or(0.0) } else { 0.0 };
-        let off = if rec.channels[c].offset { (0..n).map(|k| meas[k] - s(k)).sum::<f64>() / n as f64 } else { 0.0 };
+        let d: Vec<f64> = (0..n).map(|k| meas[k] - s(k)).collect();
+        // the alignment solves offsets only: a drift would trade against the arrival time
+        let ch = &rec.channels[c];
+        let (a, b) = trend(&Channel { drift: false, offset: ch.offset || ch.drift, ..ch.clone() }, &d);
         let sg = sigma_of(rec, c);
-        total += (0..n).map(|k| ((meas[k] - s(k) - off) / sg).powi(2)).sum::<f64>();
+        total += d.iter().enumerate().map(|(k, v)| ((v - a - b * k as f64) / sg).powi(2)).sum::<f64>();
     }
     total
 }
@@ -369,9 +397,9 @@ impl PassageTarget<'_> {
                     .iter()
                     .enumerate()
                     .map(|(c, meas)| {
-                        let off =
-                            if rec.channels[c].offset { meas.iter().zip(&sim[c]).map(|(a, b)| a - b).sum::<f64>() / n as f64 } else { 0.0 };
-                        meas.iter().zip(&sim[c]).map(|(a, b)| a - b - off).collect()
+                        let d: Vec<f64> = meas.iter().zip(&sim[c]).take(n).map(|(a, b)| a - b).collect();
+                        let (a, b) = trend(&rec.channels[c], &d);
+                        d.iter().enumerate().map(|(k, v)| v - a - b * k as f64).collect()
                     })
                     .collect())
             })
@@ -457,7 +485,8 @@ pub fn wavelength_signature(target: &PassageTarget, declared: &Model) -> Result<
 pub struct PassageReport {
     /// Alignment of each record (speed, x₀, arrival) with the declared model (used for the fits).
     pub alignments: Vec<(String, Alignment)>,
-    /// Alignment again with the final model (the declared model's error biases the first one).
+    /// Alignment again with the model found (the declared model's error biases the first one);
+    /// the final parameters are refitted on it.
     pub alignments_final: Vec<(String, Alignment)>,
     /// Residuals ν.
     pub n_residuals: usize,
@@ -511,6 +540,7 @@ pub fn explain_passages(
         aligned.push((r, align(&declared, r)?));
     }
     let target = PassageTarget { records: aligned };
+    let first_alignments: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
     let (residual_peaks, fixed_in_wavelength) = wavelength_signature(&target, &declared)?;
     let rms_before = rms(&target, &declared, &[])?;
     // diagnosis → the candidates: a residual fixed in wavelength points at periodic joints with
@@ -520,12 +550,22 @@ pub fn explain_passages(
     let hinted: Vec<Option<Box<dyn Effect>>> = library.iter().map(|e| e.with_hints(&hints)).collect();
     let lib: Vec<&dyn Effect> = library.iter().zip(&hinted).map(|(e, h)| h.as_deref().unwrap_or(e.as_ref())).collect();
     let library = &lib[..];
-    let sel = crate::explain::select(&target, target.n_residuals(), base, library, opt)?;
+    let mut sel = crate::explain::select(&target, target.n_residuals(), base, library, opt)?;
     let fin = Model { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
-    let rms_after = rms(&target, &fin, &sel.params)?;
+    // the declared model's error biased the first alignment: align again with the model found,
+    // and refit its parameters on that alignment
     let alignments_final = records.iter().map(|r| Ok((r.name.clone(), align_params(&fin, &sel.params, r)?))).collect::<Result<Vec<_>>>()?;
+    let target = PassageTarget { records: records.iter().zip(alignments_final.iter().map(|a| a.1.clone())).collect() };
+    if !sel.chosen.is_empty() {
+        let (p, x2) = crate::explain::fit(&fin, &target, opt)?;
+        if x2 < sel.chi2_after {
+            sel.sigma = crate::explain::uncertainty(&fin, &p, &target);
+            (sel.params, sel.chi2_after) = (p, x2);
+        }
+    }
+    let rms_after = rms(&target, &fin, &sel.params)?;
     Ok(PassageReport {
-        alignments: target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect(),
+        alignments: first_alignments,
         alignments_final,
         n_residuals: target.n_residuals(),
         chi2_before: sel.chi2_before,

@@ -44,6 +44,7 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
             unit: "m".into(),
             sigma: Some(2e-5),
             offset: true,
+            drift: true,
             fibre: 0.0,
         },
         Channel {
@@ -54,6 +55,7 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
             unit: "m/s2".into(),
             sigma: Some(0.01),
             offset: false,
+            drift: false,
             fibre: 0.0,
         },
     ];
@@ -67,6 +69,7 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
     let sim = simulate(&truth.state(p).unwrap(), base().damping.ratio, &rec, v, -5.0, n).unwrap();
     let mut rng = SplitMix::new(seed);
     rec.values = vec![
+        // an offset of 1 mm, not declared (the channel allows for an offset and a drift)
         sim[0].iter().map(|w| w + 1e-3 + 2e-5 * gauss(&mut rng)).collect(),
         sim[1].iter().map(|a| a + 0.01 * gauss(&mut rng)).collect(),
     ];
@@ -111,6 +114,7 @@ fn bad_records_are_named_by_line_and_field() {
         unit: "m".into(),
         sigma: None,
         offset: false,
+        drift: false,
         fibre: 0.0,
     }];
     let spec = TrainSpec { name: "t".into(), model: VehicleModelKind::SprungMass, speed_kmh: 100.0, x0: Some(0.0) };
