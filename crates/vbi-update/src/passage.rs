@@ -26,7 +26,9 @@
 //! Real records give only a nominal speed and no arrival time, and carry offsets. With the
 //! declared model: (1) the response to the train arriving at x = 0 at t = 0 is simulated once;
 //! the arrival time τ is the shift (whole samples, refined by a parabola through the neighbours)
-//! that minimises the residual, each offset channel's offset solved by least squares; (2) with
+//! that minimises the residual seen through a moving average over two periods of the model's
+//! fundamental mode (the quasi-static response, which the train's position decides, rather than
+//! dynamics an undeclared effect may add), each offset channel's offset solved by least squares; (2) with
 //! `estimate_speed`, the speed by a golden-section search in ±5 % of the nominal one, τ found
 //! again at each trial speed; (3) the train's first-axle position at t = 0 is then `x₀ = −v τ`.
 //! Channels with `drift` get an offset and a linear drift; the alignment solves their offset
@@ -295,12 +297,13 @@ fn trend(ch: &Channel, d: &[f64]) -> (f64, f64) {
 
 /// χ² of simulated channels against a record, offsets solved where the channel has one; `shift`
 /// delays the simulation by whole samples (zero before).
-fn chi2_shifted(rec: &Record, sim: &[Vec<f64>], shift: usize) -> f64 {
+fn chi2_shifted(rec: &Record, sim: &[Vec<f64>], shift: usize, window: usize) -> f64 {
     let n = rec.values[0].len();
     let mut total = 0.0;
     for (c, meas) in rec.values.iter().enumerate() {
         let s = |k: usize| if k >= shift { sim[c].get(k - shift).copied().unwrap_or(0.0) } else { 0.0 };
-        let d: Vec<f64> = (0..n).map(|k| meas[k] - s(k)).collect();
+        let d0: Vec<f64> = (0..n).map(|k| meas[k] - s(k)).collect();
+        let d = low_pass(&d0, window);
         // the alignment solves offsets only: a drift would trade against the arrival time
         let ch = &rec.channels[c];
         let (a, b) = trend(&Channel { drift: false, offset: ch.offset || ch.drift, ..ch.clone() }, &d);
@@ -310,10 +313,30 @@ fn chi2_shifted(rec: &Record, sim: &[Vec<f64>], shift: usize) -> f64 {
     total
 }
 
+/// The alignment compares the residual through a moving average over this many periods of the
+/// model's fundamental mode: the quasi-static response of the passage, which the train's position
+/// decides, and not the dynamics an undeclared effect may add (impacts at dips, resonance).
+pub const ALIGN_PERIODS: f64 = 2.0;
+
+/// Centred moving average over `w` samples (shorter at the ends).
+fn low_pass(x: &[f64], w: usize) -> Vec<f64> {
+    let n = x.len();
+    let mut c = vec![0.0; n + 1];
+    for k in 0..n {
+        c[k + 1] = c[k] + x[k];
+    }
+    (0..n)
+        .map(|k| {
+            let (a, b) = (k.saturating_sub(w / 2), (k + w / 2 + 1).min(n));
+            (c[b] - c[a]) / (b - a) as f64
+        })
+        .collect()
+}
+
 /// Best arrival shift (s) for a simulation of the train arriving at t = 0, and its χ².
-fn best_shift(rec: &Record, sim: &[Vec<f64>]) -> (f64, f64) {
+fn best_shift(rec: &Record, sim: &[Vec<f64>], window: usize) -> (f64, f64) {
     let n = rec.values[0].len();
-    let chis: Vec<f64> = (0..n / 2).map(|k| chi2_shifted(rec, sim, k)).collect();
+    let chis: Vec<f64> = (0..n / 2).map(|k| chi2_shifted(rec, sim, k, window)).collect();
     let k = (0..chis.len()).fold(0, |b, i| if chis[i] < chis[b] { i } else { b });
     let frac = if k > 0 && k + 1 < chis.len() {
         let (a, b, c) = (chis[k - 1], chis[k], chis[k + 1]);
@@ -337,6 +360,8 @@ pub fn align(base: &Model, rec: &Record) -> Result<Alignment> {
 /// Align a record with a model at parameters `p`.
 pub fn align_params(base: &Model, p: &[f64], rec: &Record) -> Result<Alignment> {
     let st = base.state(p)?;
+    let f1 = base.modal(p, 1)?.omega[0] / (2.0 * std::f64::consts::PI);
+    let window = (ALIGN_PERIODS / f1 / rec.dt).round().max(1.0) as usize;
     let nominal = rec.train_spec.speed_kmh / 3.6;
     let n = rec.values[0].len();
     if let (Some(x0), false) = (rec.train_spec.x0, rec.estimate_speed) {
@@ -346,9 +371,9 @@ pub fn align_params(base: &Model, p: &[f64], rec: &Record) -> Result<Alignment> 
         match rec.train_spec.x0 {
             Some(x0) => {
                 let sim = simulate(&st, base.base.damping.ratio, rec, v, x0, n)?;
-                Ok((-x0 / v, chi2_shifted(rec, &sim, 0)))
+                Ok((-x0 / v, chi2_shifted(rec, &sim, 0, window)))
             }
-            None => Ok(best_shift(rec, &simulate(&st, base.base.damping.ratio, rec, v, 0.0, n)?)),
+            None => Ok(best_shift(rec, &simulate(&st, base.base.damping.ratio, rec, v, 0.0, n)?, window)),
         }
     };
     let speed = if rec.estimate_speed {
