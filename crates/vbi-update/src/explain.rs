@@ -109,6 +109,10 @@ pub struct Report {
     pub pairs_before: Vec<Pair>,
     /// Mode pairs of the final model.
     pub pairs_after: Vec<Pair>,
+    /// MAC matrix `[measured][model mode]` of the declared model.
+    pub mac_before: Vec<Vec<f64>>,
+    /// MAC matrix of the final model.
+    pub mac_after: Vec<Vec<f64>>,
     /// Effects found, in order, with fitted values.
     pub effects: Vec<(String, String, Vec<FittedParam>)>,
     /// Whether each found effect is a unique explanation.
@@ -370,17 +374,22 @@ pub fn fitted(sel: &Selection, library: &[&dyn Effect]) -> Vec<(String, String, 
 pub fn explain_modes(data: &ModalData, base: &BeamSpec, library: &[Box<dyn Effect>], opt: &Options) -> Result<Report> {
     check(data, base)?;
     let declared = Model { base: base.clone(), effects: vec![] };
-    let (r0, pairs_before) = residuals(&declared.predict(&[], data)?, data);
+    let pred0 = declared.predict(&[], data)?;
+    let (r0, pairs_before) = residuals(&pred0, data);
+    let (meas, _) = crate::model::measured_shapes(data);
     let library: Vec<&dyn Effect> = library.iter().map(|e| e.as_ref()).collect();
     let sel = select(&ModalTarget(data), r0.len(), base, &library, opt)?;
     let fin = Model { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
-    let (_, pairs_after) = residuals(&fin.predict(&sel.params, data)?, data);
+    let pred1 = fin.predict(&sel.params, data)?;
+    let (_, pairs_after) = residuals(&pred1, data);
     Ok(Report {
         n_residuals: r0.len(),
         chi2_before: sel.chi2_before,
         chi2_after: sel.chi2_after,
         pairs_before,
         pairs_after,
+        mac_before: crate::compare::mac_matrix(&meas, &pred0.shapes),
+        mac_after: crate::compare::mac_matrix(&meas, &pred1.shapes),
         effects: fitted(&sel, &library),
         unique: sel.unique,
         steps: sel.steps,

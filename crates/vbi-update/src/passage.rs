@@ -505,6 +505,9 @@ pub fn wavelength_signature(target: &PassageTarget, declared: &Model) -> Result<
     Ok((speeds.iter().map(|v| (*v, v / lambda, lambda)).collect(), fixed))
 }
 
+/// A residual time series of one channel: (record, channel, dt, declared model, final model).
+pub type ResidualSeries = (String, String, f64, Vec<f64>, Vec<f64>);
+
 /// The outcome of [`explain_passages`].
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct PassageReport {
@@ -533,6 +536,9 @@ pub struct PassageReport {
     pub unique: Vec<bool>,
     /// The steps.
     pub steps: Vec<crate::explain::Step>,
+    /// Residual time series per record and channel.
+    #[serde(skip)]
+    pub residual_series: Vec<ResidualSeries>,
 }
 
 fn rms(target: &PassageTarget, model: &Model, p: &[f64]) -> Result<Vec<(String, String, f64)>> {
@@ -589,6 +595,13 @@ pub fn explain_passages(
         }
     }
     let rms_after = rms(&target, &fin, &sel.params)?;
+    let (before, after) = (target.residuals(&declared, &[])?, target.residuals(&fin, &sel.params)?);
+    let mut residual_series = Vec::new();
+    for ((rb, ra), (rec, _)) in before.into_iter().zip(after).zip(&target.records) {
+        for ((b, a), ch) in rb.into_iter().zip(ra).zip(&rec.channels) {
+            residual_series.push((rec.name.clone(), ch.name.clone(), rec.dt, b, a));
+        }
+    }
     Ok(PassageReport {
         alignments: first_alignments,
         alignments_final,
@@ -602,5 +615,6 @@ pub fn explain_passages(
         effects: crate::explain::fitted(&sel, library),
         unique: sel.unique.clone(),
         steps: sel.steps,
+        residual_series,
     })
 }

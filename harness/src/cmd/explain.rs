@@ -90,6 +90,7 @@ fn passages(a: &Args) -> Result<()> {
         md += &format!("* **{name}**{}: {desc} — {vals}\n", if *unique { "" } else { " (not unique)" });
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    residual_plots(&a.out, &r)?;
     write_atomic(
         &a.out.join("report.json"),
         serde_json::to_string_pretty(&serde_json::json!({ "declared_model": base, "report": r }))?.as_bytes(),
@@ -127,8 +128,36 @@ pub fn main(a: Args) -> Result<()> {
     write_atomic(&a.out.join("report.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
     write_atomic(&a.out.join("report.md"), md.as_bytes())?;
     write_atomic(&a.out.join("frequencies.svg"), frequency_plot(&r).as_bytes())?;
+    for (file, title, m) in
+        [("mac_before.svg", "MAC, declared model", &r.mac_before), ("mac_after.svg", "MAC, updated model", &r.mac_after)]
+    {
+        write_atomic(&a.out.join(file), vbi_report::plot::heatmap(title, "model mode", "measured mode", m).as_bytes())?;
+    }
     println!("{md}");
     eprintln!("report in {}", a.out.display());
+    Ok(())
+}
+
+/// Residual time histories and their spectra, declared against updated model, per record and channel.
+fn residual_plots(dir: &Path, r: &vbi_update::passage::PassageReport) -> Result<()> {
+    for (rec, ch, dt, before, after) in &r.residual_series {
+        let t: Vec<f64> = (0..before.len()).map(|k| k as f64 * dt).collect();
+        let stem = vbi_report::file_stem(&format!("{rec}_{ch}")).replace([' ', '/'], "_");
+        let series = [Series { label: "declared model", x: &t, y: before }, Series { label: "updated model", x: &t, y: after }];
+        write_atomic(
+            &dir.join(format!("residual_{stem}.svg")),
+            svg(&format!("Residual, {rec}, {ch}"), "time (s)", "measured − model", &series).as_bytes(),
+        )?;
+        let sb = vbi_update::compare::spectrum(before, *dt);
+        let sa = vbi_update::compare::spectrum(after, *dt);
+        let f: Vec<f64> = sb.iter().map(|p| p.0).collect();
+        let (ab, aa): (Vec<f64>, Vec<f64>) = (sb.iter().map(|p| p.1).collect(), sa.iter().map(|p| p.1).collect());
+        let series = [Series { label: "declared model", x: &f, y: &ab }, Series { label: "updated model", x: &f, y: &aa }];
+        write_atomic(
+            &dir.join(format!("spectrum_{stem}.svg")),
+            svg(&format!("Residual spectrum, {rec}, {ch}"), "frequency (Hz)", "amplitude", &series).as_bytes(),
+        )?;
+    }
     Ok(())
 }
 
@@ -153,6 +182,16 @@ fn markdown(data: &ModalData, r: &Report) -> String {
             p1.mac
         );
     }
+    let mac = |m: &Vec<Vec<f64>>| {
+        let mut t = String::from("| measured \\ model |");
+        t += &(1..=m.first().map_or(0, Vec::len)).map(|j| format!(" {j} |")).collect::<String>();
+        t += &format!("\n|---|{}\n", "---|".repeat(m.first().map_or(0, Vec::len)));
+        for (i, row) in m.iter().enumerate() {
+            t += &format!("| {} |{}\n", i + 1, row.iter().map(|v| format!(" {v:.3} |")).collect::<String>());
+        }
+        t
+    };
+    s += &format!("\nMAC, declared model:\n\n{}\nMAC, updated model:\n\n{}", mac(&r.mac_before), mac(&r.mac_after));
     s += "\n## Effects found\n\n";
     if r.effects.is_empty() {
         s += "None: the declared model explains the data within the noise.\n";
