@@ -453,8 +453,25 @@ impl Target for PassageTarget<'_> {
     fn accepts(&self, _e: &dyn Effect) -> bool {
         true
     }
-    fn observables(&self, _model: &Model, _p: &[f64]) -> Vec<(String, f64, f64)> {
-        vec![]
+    /// What passages do not contain but a modal or a load test would: the model's lowest
+    /// frequencies and its static midspan deflection under 100 kN at midspan.
+    fn observables(&self, model: &Model, p: &[f64]) -> Vec<(String, f64, f64)> {
+        let mut out = Vec::new();
+        if let Ok(mm) = model.modal(p, N_MODES) {
+            for (j, w) in mm.omega.iter().enumerate() {
+                let f = w / (2.0 * std::f64::consts::PI);
+                out.push((format!("the frequency of vertical mode {} (a modal test)", j + 1), f, crate::model::DEFAULT_SIGMA_F * f));
+            }
+        }
+        let half = 0.5 * model.base.span;
+        if let Ok(w) = model.state(p).and_then(|st| crate::model::static_deflection(&st, half, 1e5, half)) {
+            out.push((
+                "the static deflection at midspan under 100 kN at midspan (a load test)".into(),
+                w,
+                crate::model::DEFAULT_SIGMA_STATIC * w.abs(),
+            ));
+        }
+        out
     }
 }
 
