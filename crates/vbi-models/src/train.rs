@@ -159,8 +159,10 @@ impl TrainModel {
     /// `rail + r(x)`, `ż + v r′`, `z̈ + v² r″`. With `Profile::None` nothing changes.
     pub fn with_profile(mut self, profile: Profile) -> Self {
         if !profile.is_none() {
-            // in the description, so that FMUs on different rails have different GUIDs
-            self.desc.description += &format!("; rail profile {profile:?}");
+            // a digest of the profile in the description, so that FMUs on different rails have
+            // different GUIDs (the profile itself may hold thousands of samples)
+            let digest = fmi_export::description::fnv64(format!("{profile:?}").as_bytes(), fmi_export::description::FNV_OFFSET);
+            self.desc.description += &format!("; rail profile {digest:016x}");
         }
         self.profile = profile;
         self.dirty = true;
@@ -180,6 +182,22 @@ impl TrainModel {
             if let Some(az) = az {
                 aw[i] = az[i] + v * v * dd;
             }
+        }
+    }
+
+    /// The rail displacement and velocity at sub-step `s` of `ns` (into `self.zs`, `self.vs`),
+    /// interpolated linearly from the last step's inputs to the current ones; at `s == ns`
+    /// exactly the current inputs.
+    fn rail_at_substep(&mut self, s: usize, ns: usize) {
+        let (zr, vr) = (self.field(Z), self.field(VZ));
+        let r = s as f64 / ns as f64;
+        let na = self.na();
+        let last = self.last.get(&self.v);
+        let (zp, vzp) = (&last[..na], &last[na..2 * na]);
+        for i in 0..na {
+            let (z, vz) = (self.v[zr.start + i], self.v[vr.start + i]);
+            self.zs[i] = if s == ns { z } else { zp[i] + r * (z - zp[i]) };
+            self.vs[i] = if s == ns { vz } else { vzp[i] + r * (vz - vzp[i]) };
         }
     }
 
@@ -311,7 +329,6 @@ impl Model for TrainModel {
     fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
         let n = self.veh.n_dof();
         let (ns, hs) = substeps(h, self.max_step).map_err(|count| ModelError::TooManySubsteps { count, max: MAX_SUBSTEPS as f64 })?;
-        let (zr, vr) = (self.field(Z), self.field(VZ));
         if n > 0 {
             let veh = &self.veh;
             let mut cache = std::mem::take(&mut self.integ);
@@ -325,33 +342,14 @@ impl Model for TrainModel {
             };
             let rough = !self.profile.is_none();
             for s in 1..=ns {
+                self.rail_at_substep(s, ns);
                 if rough {
-                    // rail at the sub-step (interpolated from the last inputs), plus the profile
-                    let r = s as f64 / ns as f64;
-                    let na = self.na();
-                    let last = self.last.get(&self.v);
-                    let (zp, vzp) = (&last[..na], &last[na..2 * na]);
-                    for i in 0..na {
-                        let (z, vz) = (self.v[zr.start + i], self.v[vr.start + i]);
-                        self.zs[i] = if s == ns { z } else { zp[i] + r * (z - zp[i]) };
-                        self.vs[i] = if s == ns { vz } else { vzp[i] + r * (vz - vzp[i]) };
-                    }
+                    // plus the profile under each wheel
                     let (zz, vv) = (std::mem::take(&mut self.zs), std::mem::take(&mut self.vs));
                     self.wheel_at(t + s as f64 * hs, &zz, &vv, None);
                     (self.zs, self.vs) = (zz, vv);
                     self.flat.rhs(&self.wheel[0], &self.wheel[1], &mut self.p);
-                } else if s == ns {
-                    self.flat.rhs(&self.v[zr.clone()], &self.v[vr.clone()], &mut self.p);
                 } else {
-                    let r = s as f64 / ns as f64;
-                    let na = self.na();
-                    let last = self.last.get(&self.v);
-                    let (zp, vzp) = (&last[..na], &last[na..2 * na]);
-                    for i in 0..na {
-                        let (z, vz) = (self.v[zr.start + i], self.v[vr.start + i]);
-                        self.zs[i] = zp[i] + r * (z - zp[i]);
-                        self.vs[i] = vzp[i] + r * (vz - vzp[i]);
-                    }
                     self.flat.rhs(&self.zs, &self.vs, &mut self.p);
                 }
                 integ.step(&mut self.st, &self.p);
