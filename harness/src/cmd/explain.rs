@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use vbi_fe::spec::BeamSpec;
 use vbi_report::plot::{svg, Series};
 use vbi_report::write_atomic;
-use vbi_update::explain::{explain_modes, Options, Report};
+use vbi_update::explain::{explain_modes, FittedParam, Options, Report};
 use vbi_update::measured::ModalData;
 
 /// Arguments of `vbi explain`.
@@ -81,14 +81,7 @@ fn passages(a: &Args) -> Result<()> {
         md += &format!("| {} | {} | {:.3e} | {:.3e} |\n", b.0, b.1, b.2, f.2);
     }
     md += "\n## Effects found\n\n";
-    for ((name, desc, ps), unique) in r.effects.iter().zip(&r.unique) {
-        let vals = ps
-            .iter()
-            .map(|p| format!("{} = {:.4} ± {:.4} ({})", p.param.name, p.value, p.sigma, p.param.unit))
-            .collect::<Vec<_>>()
-            .join("; ");
-        md += &format!("* **{name}**{}: {desc} — {vals}\n", if *unique { "" } else { " (not unique)" });
-    }
+    md += &effects_list(&r.effects, &r.unique, " (not unique)");
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     residual_plots(&a.out, &r)?;
     write_atomic(
@@ -161,6 +154,21 @@ fn residual_plots(dir: &Path, r: &vbi_update::passage::PassageReport) -> Result<
     Ok(())
 }
 
+/// The effects found, one markdown bullet each: name, description and fitted parameters ± σ;
+/// `not_unique` is appended to the name of an effect that another explains equally well.
+fn effects_list(effects: &[(String, String, Vec<FittedParam>)], unique: &[bool], not_unique: &str) -> String {
+    let mut s = String::new();
+    for ((name, desc, ps), unique) in effects.iter().zip(unique) {
+        let vals = ps
+            .iter()
+            .map(|p| format!("{} = {:.4} ± {:.4} ({})", p.param.name, p.value, p.sigma, p.param.unit))
+            .collect::<Vec<_>>()
+            .join("; ");
+        s += &format!("* **{name}**{}: {desc} — {vals}\n", if *unique { "" } else { not_unique });
+    }
+    s
+}
+
 fn markdown(data: &ModalData, r: &Report) -> String {
     let mut s = format!("# vbi explain: {}\n\n", data.name);
     let (b, a) = r.frequency_rms_percent();
@@ -196,14 +204,7 @@ fn markdown(data: &ModalData, r: &Report) -> String {
     if r.effects.is_empty() {
         s += "None: the declared model explains the data within the noise.\n";
     }
-    for ((name, desc, ps), unique) in r.effects.iter().zip(&r.unique) {
-        let vals = ps
-            .iter()
-            .map(|p| format!("{} = {:.4} ± {:.4} ({})", p.param.name, p.value, p.sigma, p.param.unit))
-            .collect::<Vec<_>>()
-            .join("; ");
-        s += &format!("* **{name}**{}: {desc} — {vals}\n", if *unique { "" } else { " (not unique, see below)" });
-    }
+    s += &effects_list(&r.effects, &r.unique, " (not unique, see below)");
     s += "\n## Steps\n\n";
     for (k, st) in r.steps.iter().enumerate() {
         s += &format!("{}. {}", k + 1, st.reason);
