@@ -10,50 +10,43 @@ pub unsafe fn unsupported<M: Model>(c: fmi2Component, call: &str) -> fmi2Status 
     unsafe { with::<M>(c, call, |i| i.error(&format!("{call} is not supported by this FMU"))) }
 }
 
-/// `fmi2GetStatus`: DoStepStatus → OK (steps are synchronous).
-pub unsafe fn get_status<M: Model>(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status {
+/// One status query: writes `value(instance)` to `v` when `k` is the one kind `call` answers.
+unsafe fn status_query<M: Model, T>(
+    c: fmi2Component,
+    call: &str,
+    k: fmi2StatusKind,
+    answered: fmi2StatusKind,
+    v: *mut T,
+    value: impl FnOnce(&Instance<M>) -> T,
+) -> fmi2Status {
     // SAFETY: FMI contract: `v` is NULL (detected) or valid for one write.
     let v = unsafe { out(v) };
     let body = |i: &mut Instance<M>| match v {
-        None => i.error("fmi2GetStatus: NULL value pointer"),
-        Some(v) if k == fmi2StatusKind_fmi2DoStepStatus => {
-            *v = OK;
+        None => i.error(&format!("{call}: NULL value pointer")),
+        Some(v) if k == answered => {
+            *v = value(i);
             OK
         }
-        Some(_) => i.error(&format!("fmi2GetStatus: status kind {k} is not available")),
+        Some(_) => i.error(&format!("{call}: status kind {k} is not available")),
     };
     // SAFETY: FMI contract for `c` (the body is safe code).
-    unsafe { with::<M>(c, "fmi2GetStatus", body) }
+    unsafe { with::<M>(c, call, body) }
+}
+
+/// `fmi2GetStatus`: DoStepStatus → OK (steps are synchronous).
+pub unsafe fn get_status<M: Model>(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status {
+    // SAFETY: FMI contract for `c` and `v`.
+    unsafe { status_query::<M, _>(c, "fmi2GetStatus", k, fmi2StatusKind_fmi2DoStepStatus, v, |_| OK) }
 }
 
 /// `fmi2GetRealStatus`: LastSuccessfulTime.
 pub unsafe fn get_real_status<M: Model>(c: fmi2Component, k: fmi2StatusKind, v: *mut f64) -> fmi2Status {
-    // SAFETY: FMI contract: `v` is NULL (detected) or valid for one write.
-    let v = unsafe { out(v) };
-    let body = |i: &mut Instance<M>| match v {
-        None => i.error("fmi2GetRealStatus: NULL value pointer"),
-        Some(v) if k == fmi2StatusKind_fmi2LastSuccessfulTime => {
-            *v = i.time;
-            OK
-        }
-        Some(_) => i.error(&format!("fmi2GetRealStatus: status kind {k} is not available")),
-    };
-    // SAFETY: FMI contract for `c` (the body is safe code).
-    unsafe { with::<M>(c, "fmi2GetRealStatus", body) }
+    // SAFETY: FMI contract for `c` and `v`.
+    unsafe { status_query::<M, _>(c, "fmi2GetRealStatus", k, fmi2StatusKind_fmi2LastSuccessfulTime, v, |i| i.time) }
 }
 
 /// `fmi2GetBooleanStatus`: Terminated → false (the model never asks to stop).
 pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status {
-    // SAFETY: FMI contract: `v` is NULL (detected) or valid for one write.
-    let v = unsafe { out(v) };
-    let body = |i: &mut Instance<M>| match v {
-        None => i.error("fmi2GetBooleanStatus: NULL value pointer"),
-        Some(v) if k == fmi2StatusKind_fmi2Terminated => {
-            *v = 0;
-            OK
-        }
-        Some(_) => i.error(&format!("fmi2GetBooleanStatus: status kind {k} is not available")),
-    };
-    // SAFETY: FMI contract for `c` (the body is safe code).
-    unsafe { with::<M>(c, "fmi2GetBooleanStatus", body) }
+    // SAFETY: FMI contract for `c` and `v`.
+    unsafe { status_query::<M, _>(c, "fmi2GetBooleanStatus", k, fmi2StatusKind_fmi2Terminated, v, |_| 0) }
 }
