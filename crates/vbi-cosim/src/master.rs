@@ -209,6 +209,8 @@ pub struct Master {
     iqn: Iqn,
     step_count: usize,
     last_omega: Option<f64>,
+    /// Absolute tolerances of the links, in the order of `links`.
+    atol: Vec<f64>,
     /// Tolerances of the back links, in the order of `back`.
     atol_u: Vec<f64>,
     buf: Vec<f64>,
@@ -287,6 +289,7 @@ impl Master {
             atol_u,
             buf: vec![],
             watch: Watch::new(group_of, &atol),
+            atol,
             t0: 0.0,
             h: 0.0,
             k: 0,
@@ -338,7 +341,6 @@ impl Master {
         // Initial exchange in initialization mode, iterated to a fixed point: the start-time outputs
         // can depend on the other side's (e.g. the rail acceleration under a train standing on the
         // bridge depends on the wheel forces, which depend on it through the wheel inertia).
-        let atol: Vec<f64> = self.links.iter().map(|l| self.coupling.atol_for(&l.name)).collect();
         let mut prev = vec![f64::NAN; self.values.len()];
         let passes = self.coupling.max_iterations.max(2);
         let mut converged = false;
@@ -349,7 +351,7 @@ impl Master {
             for d in 0..self.slaves.len() {
                 self.write(d)?;
             }
-            let done = self.values.iter().zip(&prev).zip(&atol).all(|((v, p), a)| (v - p).abs() <= a + self.coupling.rtol * v.abs());
+            let done = self.values.iter().zip(&prev).zip(&self.atol).all(|((v, p), a)| (v - p).abs() <= a + self.coupling.rtol * v.abs());
             prev.copy_from_slice(&self.values);
             if done {
                 converged = true;

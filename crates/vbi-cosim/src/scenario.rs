@@ -183,13 +183,14 @@ impl Scenario {
     }
 
     /// Number of steps to `time.end` on the grid `t_k = start + k·step` (the end counts as reached
-    /// within 1e-9 of a step, so `end = 14.657, step = 0.001` makes 14 657 steps).
+    /// within a relative 1e-9 of the step count, so `end = 14.657, step = 0.001` makes 14 657 steps).
     pub fn steps_to_end(&self) -> Option<u64> {
         self.time.end.map(|e| steps_for(e - self.time.start, self.time.step))
     }
 }
 
-/// Steps of size `h` to cover `span`: the span is reached within 1e-9 of a step.
+/// Steps of size `h` to cover `span`: a span within a relative 1e-9 of a whole number of steps
+/// (`|span/h − n| ≤ 1e-9·max(n, 1)`) is that number; otherwise the next whole number up.
 pub fn steps_for(span: f64, h: f64) -> u64 {
     let x = span / h;
     let r = x.round();
