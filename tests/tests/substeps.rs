@@ -84,24 +84,34 @@ fn bridge_sub_steps_equal_interpolated_steps() {
     assert!(e <= 1e-9, "sub-stepped bridge differs from interpolated steps by {e:.2e}");
 }
 
+/// A train's rail inputs (`z`, `vz`, `az` per axle) and the outputs compared (`Fz` per axle,
+/// the first car's displacement and acceleration).
+fn train_io(m: &TrainModel, na: usize) -> (Vec<u32>, Vec<u32>) {
+    let names = |f: &str| (1..=na).map(|i| format!("contact[{i}].{f}")).collect::<Vec<_>>();
+    let ins = vrs(m, &[names("z"), names("vz"), names("az")].concat());
+    let outs = vrs(m, &[names("Fz"), vec!["car[1].z".into(), "car[1].a".into()]].concat());
+    (ins, outs)
+}
+
+/// A rail wave under `na` axles: z, its rate and its acceleration at time t.
+fn rail_wave(na: usize) -> impl Fn(f64) -> Vec<f64> {
+    move |t| {
+        let ph = |i: usize| 25.0 * t + 0.3 * i as f64;
+        let z = (0..na).map(|i| 2e-3 * ph(i).sin());
+        let vz = (0..na).map(|i| 2e-3 * 25.0 * ph(i).cos());
+        let az = (0..na).map(|i| -2e-3 * 625.0 * ph(i).sin());
+        z.chain(vz).chain(az).collect()
+    }
+}
+
 #[test]
 fn train_sub_steps_equal_interpolated_steps() {
     let t = vbi_core::train::Train::catalogue("ec1-1").unwrap();
     let coarse = TrainModel::new(&t, "t", vbi_core::vehicle::VehicleModelKind::ThreeDof, 1.0, H / N as f64).unwrap();
     let fine = TrainModel::new(&t, "t", vbi_core::vehicle::VehicleModelKind::ThreeDof, 1.0, H / N as f64).unwrap();
     let na = t.axles.len();
-    let names = |f: &str| (1..=na).map(|i| format!("contact[{i}].{f}")).collect::<Vec<_>>();
-    let ins = vrs(&coarse, &[names("z"), names("vz"), names("az")].concat());
-    let outs = vrs(&coarse, &[names("Fz"), vec!["car[1].z".into(), "car[1].a".into()]].concat());
-    // a rail wave under the axles (z, its rate, its acceleration)
-    let input = |t: f64| -> Vec<f64> {
-        let ph = |i: usize| 25.0 * t + 0.3 * i as f64;
-        let z = (0..na).map(|i| 2e-3 * ph(i).sin());
-        let vz = (0..na).map(|i| 2e-3 * 25.0 * ph(i).cos());
-        let az = (0..na).map(|i| -2e-3 * 625.0 * ph(i).sin());
-        z.chain(vz).chain(az).collect()
-    };
-    let e = check(coarse, fine, &ins, &outs, input, 1e5);
+    let (ins, outs) = train_io(&coarse, na);
+    let e = check(coarse, fine, &ins, &outs, rail_wave(na), 1e5);
     assert!(e <= 1e-9, "sub-stepped train differs from interpolated steps by {e:.2e}");
 }
 
@@ -156,17 +166,8 @@ fn issue_8_wobbling_step_sizes_give_the_constant_step_outputs() {
     let t = vbi_core::train::Train::catalogue("ec1-5").unwrap();
     let mk = || TrainModel::new(&t, "t", vbi_core::vehicle::VehicleModelKind::ThreeDof, 1.0, 1e-3).unwrap();
     let na = t.axles.len();
-    let names = |f: &str| (1..=na).map(|i| format!("contact[{i}].{f}")).collect::<Vec<_>>();
     let (a, b) = (mk(), mk());
-    let ins = vrs(&a, &[names("z"), names("vz"), names("az")].concat());
-    let outs = vrs(&a, &[names("Fz"), vec!["car[1].z".into(), "car[1].a".into()]].concat());
-    let input = |t: f64| -> Vec<f64> {
-        let ph = |i: usize| 25.0 * t + 0.3 * i as f64;
-        let z = (0..na).map(|i| 2e-3 * ph(i).sin());
-        let vz = (0..na).map(|i| 2e-3 * 25.0 * ph(i).cos());
-        let az = (0..na).map(|i| -2e-3 * 625.0 * ph(i).sin());
-        z.chain(vz).chain(az).collect()
-    };
-    let e = wobble(a, b, &ins, &outs, input, 1e5);
+    let (ins, outs) = train_io(&a, na);
+    let e = wobble(a, b, &ins, &outs, rail_wave(na), 1e5);
     assert!(e <= 1e-9, "train: wobbling h changes the outputs by {e:.2e}");
 }
