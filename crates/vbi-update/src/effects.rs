@@ -52,6 +52,14 @@ pub trait Effect: Send + Sync {
 pub struct Hints {
     /// The wavelength (m) of a residual peak fixed in wavelength across speeds.
     pub wavelength: Option<f64>,
+    /// The track scan's best periodic joints: spacing and first joint (m).
+    pub joints: Option<(f64, f64)>,
+    /// The track scan's best single dip: where it starts (m).
+    pub dip: Option<f64>,
+    /// The scan's resolution: grid step and length of the scanned stretch (m).
+    pub resolution: Option<(f64, f64)>,
+    /// The span (m), to turn positions into the `x/L` of a parameter.
+    pub span: Option<f64>,
 }
 
 /// Which end of the span.
@@ -245,11 +253,13 @@ pub const DIP_WIDTH: f64 = 1.5;
 pub struct DippedJoints {
     /// Bounds of the spacing (m).
     pub spacing: (f64, f64),
+    /// Bounds of the phase (first joint / spacing).
+    pub phase: (f64, f64),
 }
 
 impl Default for DippedJoints {
     fn default() -> Self {
-        Self { spacing: (4.0, 30.0) }
+        Self { spacing: (4.0, 30.0), phase: (0.0, 1.0) }
     }
 }
 
@@ -269,7 +279,7 @@ impl Effect for DippedJoints {
         vec![
             Param { name: "spacing", unit: "m", lo: self.spacing.0, hi: self.spacing.1 },
             Param { name: "depth", unit: "m", lo: 0.0, hi: 4e-3 },
-            Param { name: "phase", unit: "first joint / spacing", lo: 0.0, hi: 1.0 },
+            Param { name: "phase", unit: "first joint / spacing", lo: self.phase.0, hi: self.phase.1 },
         ]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
@@ -281,31 +291,58 @@ impl Effect for DippedJoints {
     fn structural(&self) -> bool {
         false
     }
+    /// The track scan's joints (within the declared bounds): spacing within two of the scan's
+    /// spacing steps, the first joint within two grid steps; else a residual fixed in
+    /// wavelength: λ is the pattern's fundamental or one of its harmonics (spacing/k).
     fn with_hints(&self, hints: &Hints) -> Option<Box<dyn Effect>> {
-        // λ is the pattern's fundamental or one of its harmonics (spacing/k)
-        hints.wavelength.map(|l| Box::new(DippedJoints { spacing: (0.9 * l, (4.1 * l).min(60.0)) }) as Box<dyn Effect>)
+        if let (Some((s, f)), Some((h, stretch))) = (hints.joints, hints.resolution) {
+            if (self.spacing.0..=self.spacing.1).contains(&s) {
+                let ds = 2.0 * s * h / stretch;
+                let spacing = ((s - ds).max(self.spacing.0), (s + ds).min(self.spacing.1));
+                let phase = (((f - 2.0 * h) / spacing.1).max(0.0), ((f + 2.0 * h) / spacing.0).min(1.0));
+                return Some(Box::new(DippedJoints { spacing, phase }));
+            }
+        }
+        hints.wavelength.map(|l| Box::new(DippedJoints { spacing: (0.9 * l, (4.1 * l).min(60.0)), phase: self.phase }) as Box<dyn Effect>)
     }
 }
 
-/// One local dip of the rail (a track irregularity) at `x/L`.
+/// One local dip of the rail (a track irregularity) centred at `x/L`.
 #[derive(Debug, Clone, Copy)]
-pub struct LocalDip;
+pub struct LocalDip {
+    /// Bounds of its centre (x/L).
+    pub x: (f64, f64),
+}
+
+impl Default for LocalDip {
+    fn default() -> Self {
+        Self { x: (0.0, 1.0) }
+    }
+}
 
 impl Effect for LocalDip {
     fn name(&self) -> String {
         "local-dip".into()
     }
     fn parameters(&self) -> Vec<Param> {
-        vec![Param { name: "x", unit: "x/L", lo: 0.0, hi: 1.0 }, Param { name: "depth", unit: "m", lo: 0.0, hi: 5e-3 }]
+        vec![Param { name: "x", unit: "x/L", lo: self.x.0, hi: self.x.1 }, Param { name: "depth", unit: "m", lo: 0.0, hi: 5e-3 }]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
         add_profile(m, vbi_core::track::Profile::Dip { at: p[0] * m.span - 0.5 * DIP_WIDTH, depth: p[1], width: DIP_WIDTH });
     }
     fn describe(&self, p: &[f64]) -> String {
-        format!("a local rail dip {:.2} mm deep at x = {:.2} L", 1e3 * p[1], p[0])
+        format!("a local rail dip {:.2} mm deep at x = {:.3} L", 1e3 * p[1], p[0])
     }
     fn structural(&self) -> bool {
         false
+    }
+    /// The track scan's single dip: its centre within two grid steps.
+    fn with_hints(&self, hints: &Hints) -> Option<Box<dyn Effect>> {
+        let (at, (h, _)) = (hints.dip?, hints.resolution?);
+        let span = hints.span?;
+        let c = (at + 0.5 * DIP_WIDTH) / span;
+        let x = ((c - 2.0 * h / span).max(self.x.0), (c + 2.0 * h / span).min(self.x.1));
+        (x.0 < x.1).then(|| Box::new(LocalDip { x }) as Box<dyn Effect>)
     }
 }
 
@@ -322,7 +359,7 @@ pub fn library() -> Vec<Box<dyn Effect>> {
         Box::new(LocalStiffnessLoss),
         Box::new(PointMassAt),
         Box::new(DippedJoints::default()),
-        Box::new(LocalDip),
+        Box::new(LocalDip::default()),
     ]
 }
 

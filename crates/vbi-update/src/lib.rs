@@ -14,6 +14,8 @@
 //! * [`effects`] — the effects library behind one trait ([`effects::Effect`]).
 //! * [`passage`] — passage records (sampled channels and a sidecar), their alignment with the
 //!   declared model (arrival time, speed, offsets), simulation, the wavelength signature.
+//! * [`track_scan`] — a global scan of a passage residual for rail dips (single, periodic), linear
+//!   in the profile.
 //! * [`explain`] — the loop, with the information criterion, the noise level, non-unique sets and
 //!   the measurement that would tell them apart.
 //!
@@ -29,5 +31,6 @@ pub mod measured;
 pub mod model;
 pub mod optimize;
 pub mod passage;
+pub mod track_scan;
 
 pub use error::{Result, UpdateError};

@@ -230,18 +230,32 @@ impl Record {
 /// `n` samples at `dt`.
 pub fn simulate(st: &ModelState, damping: f64, rec: &Record, speed: f64, x0: f64, n: usize) -> Result<Vec<Vec<f64>>> {
     let modal = ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(damping))?;
+    simulate_modal(&modal, st.span, &st.profile, rec, speed, x0, n)
+}
+
+/// [`simulate`] on a modal model already reduced from the state's beam (the track scan varies
+/// only the rail profile).
+pub(crate) fn simulate_modal(
+    modal: &ModalModel,
+    span: f64,
+    profile: &vbi_core::track::Profile,
+    rec: &Record,
+    speed: f64,
+    x0: f64,
+    n: usize,
+) -> Result<Vec<Vec<f64>>> {
     let veh = rec.train_spec.model.model().build(&rec.train, &Default::default())?;
     let cr = Crossing { speed, x0, dt: rec.dt, t_end: (n - 1) as f64 * rec.dt, newmark: Default::default() };
-    let passage = Passage { irregularity: st.profile.clone(), record_bridge: true };
+    let passage = Passage { irregularity: profile.clone(), record_bridge: true };
     let bridge = ModalBridge::new(modal.clone());
-    let r = monolithic_passage(&bridge, &veh, &cr, 0.5 * st.span, &passage)?;
+    let r = monolithic_passage(&bridge, &veh, &cr, 0.5 * span, &passage)?;
     let mut out = Vec::with_capacity(rec.channels.len());
     let (mut phi, mut pp, mut pm) = (vec![0.0; N_MODES], vec![0.0; N_MODES], vec![0.0; N_MODES]);
     for c in &rec.channels {
-        if !(0.0..=st.span).contains(&c.x) {
-            return Err(UpdateError::SensorOutside { sensor: c.name.clone(), x: c.x, span: st.span });
+        if !(0.0..=span).contains(&c.x) {
+            return Err(UpdateError::SensorOutside { sensor: c.name.clone(), x: c.x, span: span });
         }
-        let h = st.span / 400.0;
+        let h = span / 400.0;
         let coeff: Vec<f64> = match c.quantity {
             Quantity::Displacement | Quantity::Acceleration => {
                 modal.shape_at(c.x, &mut phi);
@@ -249,7 +263,7 @@ pub fn simulate(st: &ModelState, damping: f64, rec: &Record, speed: f64, x0: f64
             }
             Quantity::Strain => {
                 modal.shape_at(c.x, &mut phi);
-                modal.shape_at((c.x + h).min(st.span), &mut pp);
+                modal.shape_at((c.x + h).min(span), &mut pp);
                 modal.shape_at((c.x - h).max(0.0), &mut pm);
                 (0..N_MODES).map(|j| -c.fibre * (pp[j] - 2.0 * phi[j] + pm[j]) / (h * h)).collect()
             }
@@ -271,13 +285,13 @@ pub struct Alignment {
     pub arrival: Option<f64>,
 }
 
-fn sigma_of(rec: &Record, c: usize) -> f64 {
+pub(crate) fn sigma_of(rec: &Record, c: usize) -> f64 {
     rec.channels[c].sigma.unwrap_or_else(|| DEFAULT_SIGMA * rec.values[c].iter().fold(0.0f64, |a, v| a.max(v.abs()))).max(f64::MIN_POSITIVE)
 }
 
 /// The channel's estimated offset and drift per sample, `(a, b)`, for the differences `d` =
 /// measured − model (least squares; zero where the channel declares neither).
-fn trend(ch: &Channel, d: &[f64]) -> (f64, f64) {
+pub(crate) fn trend(ch: &Channel, d: &[f64]) -> (f64, f64) {
     let n = d.len() as f64;
     if ch.drift {
         let (mk, md) = ((n - 1.0) / 2.0, d.iter().sum::<f64>() / n);
@@ -547,6 +561,8 @@ pub struct PassageReport {
     pub residual_peaks: Vec<(f64, f64, f64)>,
     /// Whether the residual is fixed in wavelength across speeds (a track effect's signature).
     pub fixed_in_wavelength: bool,
+    /// The track scan of the declared model's residual (when the library has track effects).
+    pub track_scan: Option<crate::track_scan::TrackScan>,
     /// Effects found, with fitted values.
     pub effects: Vec<(String, String, Vec<crate::explain::FittedParam>)>,
     /// Whether each is unique.
@@ -594,7 +610,23 @@ pub fn explain_passages(
     // diagnosis → the candidates: a residual fixed in wavelength points at periodic joints with
     // that spacing (or a multiple: λ is the fundamental of the pattern)
     let lambda = residual_peaks.first().map(|p| p.2).unwrap_or(f64::NAN);
-    let hints = crate::effects::Hints { wavelength: fixed_in_wavelength.then_some(lambda) };
+    // where rail dips would explain the residual: a global scan, linear in the profile
+    let track_scan = if library.iter().any(|e| !e.structural()) {
+        if let Some(pr) = opt.progress {
+            pr("scanning the residual for rail dips");
+        }
+        Some(crate::track_scan::scan(&target, &declared)?)
+    } else {
+        None
+    };
+    let ts = track_scan.as_ref();
+    let hints = crate::effects::Hints {
+        wavelength: fixed_in_wavelength.then_some(lambda),
+        joints: ts.and_then(|t| t.joints.as_ref()).and_then(|j| Some((j.spacing?, j.first))),
+        dip: ts.and_then(|t| t.dip.as_ref()).map(|d| d.first),
+        resolution: ts.map(|t| (t.grid, t.stretch)),
+        span: Some(base.span),
+    };
     let hinted: Vec<Option<Box<dyn Effect>>> = library.iter().map(|e| e.with_hints(&hints)).collect();
     let lib: Vec<&dyn Effect> = library.iter().zip(&hinted).map(|(e, h)| h.as_deref().unwrap_or(e.as_ref())).collect();
     let library = &lib[..];
@@ -629,6 +661,7 @@ pub fn explain_passages(
         rms_after,
         residual_peaks,
         fixed_in_wavelength,
+        track_scan,
         effects: crate::explain::fitted(&sel, library),
         unique: sel.unique.clone(),
         steps: sel.steps,

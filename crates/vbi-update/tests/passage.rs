@@ -1,8 +1,8 @@
 //! Passages with an effect nobody declared: a short train at two speeds, records with unknown
 //! arrival time and a displacement offset, noise added. The tool aligns the records first
 //! (arrival within a sample), then names the effect, recovers its parameter within the stated
-//! uncertainty and cuts the error ≥ 5×. (Dipped rail joints from passages: not yet reliable — see
-//! the closing note of issue 10.)
+//! uncertainty and cuts the error ≥ 5×: a support fixity, and dipped rail joints (which only
+//! passages at two speeds can show).
 use vbi_core::track::SplitMix;
 use vbi_core::train::Train;
 use vbi_core::vehicle::VehicleModelKind;
@@ -101,6 +101,60 @@ fn records_are_aligned_and_an_undeclared_support_fixity_is_found_from_two_passag
     let fp = &r.effects[0].2[0];
     assert!((fp.value - truth[0]).abs() <= 3.0 * fp.sigma, "{} ± {} vs {}", fp.value, fp.sigma, truth[0]);
     assert!((r.chi2_before / r.chi2_after).sqrt() >= 5.0);
+}
+
+#[test]
+fn undeclared_dipped_rail_joints_are_found_from_two_passages() {
+    use vbi_update::effects::DippedJoints;
+    let e = DippedJoints::default();
+    // joints every 12 m, 2 mm deep, the first 7.3 m from the left support
+    let truth = [12.0, 2e-3, 7.3 / 12.0];
+    let recs = [record(&e, &truth, 90.0, 3), record(&e, &truth, 120.0, 4)];
+    let t0 = std::time::Instant::now();
+    let r = explain_passages(&recs, &base(), &library(), &Options { max_effects: 2, max_generations: 40, ..Default::default() }).unwrap();
+    eprintln!("{:.1} s; scan {:?}", t0.elapsed().as_secs_f64(), r.track_scan);
+    eprintln!(
+        "χ² {:.0} → {:.0} (ν = {}); effects {:?}; steps {:?}",
+        r.chi2_before,
+        r.chi2_after,
+        r.n_residuals,
+        r.effects,
+        r.steps.iter().map(|s| (&s.added, &s.reason)).collect::<Vec<_>>()
+    );
+    assert_eq!(r.effects.len(), 1, "one effect");
+    assert_eq!(r.effects[0].0, "dipped-joints");
+    assert!(r.unique[0], "unique");
+    let fp = &r.effects[0].2;
+    let first = (fp[2].value * fp[0].value, 7.3);
+    for (k, t) in truth.iter().enumerate() {
+        assert!((fp[k].value - t).abs() <= 3.0 * fp[k].sigma, "{}: {} ± {} vs {}", fp[k].param.name, fp[k].value, fp[k].sigma, t);
+    }
+    assert!((first.0 - first.1).abs() < 0.05, "first joint at {} m", first.0);
+    assert!((r.chi2_before / r.chi2_after).sqrt() >= 5.0);
+}
+
+#[test]
+fn an_undeclared_local_dip_is_found_and_noise_alone_adds_nothing() {
+    use vbi_update::effects::LocalDip;
+    let e = LocalDip::default();
+    // a 3 mm dip centred at 0.37 L
+    let truth = [0.37, 3e-3];
+    let recs = [record(&e, &truth, 90.0, 5), record(&e, &truth, 120.0, 6)];
+    let opt = Options { max_effects: 2, max_generations: 40, ..Default::default() };
+    let r = explain_passages(&recs, &base(), &library(), &opt).unwrap();
+    eprintln!("χ² {:.0} → {:.0} (ν = {}); effects {:?}", r.chi2_before, r.chi2_after, r.n_residuals, r.effects);
+    assert_eq!(r.effects.len(), 1, "one effect");
+    assert_eq!(r.effects[0].0, "local-dip");
+    for (fp, t) in r.effects[0].2.iter().zip(truth) {
+        assert!((fp.value - t).abs() <= 3.0 * fp.sigma, "{}: {} ± {} vs {}", fp.param.name, fp.value, fp.sigma, t);
+    }
+    assert!((r.chi2_before / r.chi2_after).sqrt() >= 5.0);
+    // the negative control: the declared model is the truth; noise and the offsets only
+    let none = vbi_update::effects::AddedMass;
+    let recs = [record(&none, &[0.0], 90.0, 7), record(&none, &[0.0], 120.0, 8)];
+    let r = explain_passages(&recs, &base(), &library(), &opt).unwrap();
+    eprintln!("control: χ² {:.0} → {:.0} (ν = {}); effects {:?}", r.chi2_before, r.chi2_after, r.n_residuals, r.effects);
+    assert!(r.effects.is_empty(), "noise alone adds no effect: {:?}", r.effects);
 }
 
 #[test]

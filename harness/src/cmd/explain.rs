@@ -76,6 +76,22 @@ fn passages(a: &Args) -> Result<()> {
         "\nχ² {:.1} → {:.1} for ν = {} residuals. Residual fixed in wavelength across speeds: {}.\n\n",
         r.chi2_before, r.chi2_after, r.n_residuals, r.fixed_in_wavelength
     );
+    if let Some(ts) = &r.track_scan {
+        let line = |what: &str, f: &Option<vbi_update::track_scan::Found>| match f {
+            Some(f) => format!(
+                "* {what}: {}first at {:.2} m, {:.2} mm deep, explains {:.1} % of the declared χ²\n",
+                f.spacing.map(|s| format!("every {s:.3} m, ")).unwrap_or_default(),
+                f.first,
+                1e3 * f.depth,
+                100.0 * f.chi2_gain / ts.chi2
+            ),
+            None => format!("* {what}: none\n"),
+        };
+        md += &format!("Track scan of the declared residual ({} m grid over {:.1} m):\n\n", ts.grid, ts.stretch);
+        md += &line("best single dip", &ts.dip);
+        md += &line("best periodic joints", &ts.joints);
+        md += "\n";
+    }
     md += "| record | channel | RMS residual, declared | updated |\n|---|---|---|---|\n";
     for (b, f) in r.rms_before.iter().zip(&r.rms_after) {
         md += &format!("| {} | {} | {:.3e} | {:.3e} |\n", b.0, b.1, b.2, f.2);
