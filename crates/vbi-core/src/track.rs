@@ -20,6 +20,13 @@
 //!   vertical spectrum, REFERENCE §5): `r(x) = Σₖ √(2 S(Ωₖ) ΔΩ) cos(Ωₖ x + φₖ)` on a grid of
 //!   wavenumbers in `[Ω_min, Ω_max]` with phases from a seeded generator (its variance equals
 //!   `∫ S dΩ` over the band);
+//! * [`Profile::Sampled`]: a measured profile from a table `(xᵢ, rᵢ)`, interpolated by the cubic
+//!   spline with zero end slopes (clamped): it passes through every sample, r′ and r″ are
+//!   continuous inside the table, and outside it `r` holds the end value — C¹ across the ends, so
+//!   no wheel sees a velocity jump where the table stops (the curvature jumps there, as at a dip's
+//!   edge). The second derivatives `Mᵢ` solve the tridiagonal system
+//!   `hᵢ₋₁Mᵢ₋₁ + 2(hᵢ₋₁+hᵢ)Mᵢ + hᵢMᵢ₊₁ = 6(Δᵢ − Δᵢ₋₁)`, `Δᵢ = (rᵢ₊₁−rᵢ)/hᵢ`, with
+//!   `2h₀M₀ + h₀M₁ = 6Δ₀` and `hₙ₋₁Mₙ₋₁ + 2hₙ₋₁Mₙ = −6Δₙ₋₁` (r′ = 0 at both ends);
 //! * [`Profile::Sum`]: the sum of profiles.
 use crate::error::{invalid, positive, Result};
 
@@ -52,6 +59,16 @@ pub enum Profile {
     Random(Vec<(f64, f64, f64)>),
     /// Sum of profiles.
     Sum(Vec<Profile>),
+    /// A sampled profile: abscissae (strictly increasing), values, and the clamped spline's
+    /// second derivatives ([`Profile::sampled`] builds it).
+    Sampled {
+        /// Abscissae (m).
+        x: Vec<f64>,
+        /// Values (m, positive downward).
+        r: Vec<f64>,
+        /// Second derivatives at the samples (1/m).
+        m: Vec<f64>,
+    },
 }
 
 /// The German vertical track spectrum (REFERENCE §5), one-sided, in m²/(rad/m):
@@ -119,6 +136,48 @@ impl Profile {
         Ok(Profile::Random(terms))
     }
 
+    /// A sampled profile from a table (see module docs): at least 2 samples, `x` strictly
+    /// increasing, all finite.
+    pub fn sampled(x: Vec<f64>, r: Vec<f64>) -> Result<Self> {
+        let n = x.len();
+        if n < 2 || r.len() != n {
+            return Err(invalid("sample", n as f64, format!("{n} abscissae and {} values: at least 2 of each, as many", r.len())));
+        }
+        if let Some(i) = (0..n).find(|&i| !x[i].is_finite() || !r[i].is_finite()) {
+            return Err(invalid("sample", x[i], format!("sample {} is not finite", i + 1)));
+        }
+        if let Some(i) = (1..n).find(|&i| x[i] <= x[i - 1]) {
+            return Err(invalid("sample.x", x[i], format!("sample {}: x must increase (previous {})", i + 1, x[i - 1])));
+        }
+        let h: Vec<f64> = (0..n - 1).map(|i| x[i + 1] - x[i]).collect();
+        let d: Vec<f64> = (0..n - 1).map(|i| (r[i + 1] - r[i]) / h[i]).collect();
+        // tridiagonal (sub a, diag b, super c) · M = rhs, by the Thomas algorithm
+        let (mut a, mut b, mut c, mut rhs) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        b[0] = 2.0 * h[0];
+        c[0] = h[0];
+        rhs[0] = 6.0 * d[0];
+        for i in 1..n - 1 {
+            a[i] = h[i - 1];
+            b[i] = 2.0 * (h[i - 1] + h[i]);
+            c[i] = h[i];
+            rhs[i] = 6.0 * (d[i] - d[i - 1]);
+        }
+        a[n - 1] = h[n - 2];
+        b[n - 1] = 2.0 * h[n - 2];
+        rhs[n - 1] = -6.0 * d[n - 2];
+        for i in 1..n {
+            let w = a[i] / b[i - 1];
+            b[i] -= w * c[i - 1];
+            rhs[i] -= w * rhs[i - 1];
+        }
+        let mut m = vec![0.0; n];
+        m[n - 1] = rhs[n - 1] / b[n - 1];
+        for i in (0..n - 1).rev() {
+            m[i] = (rhs[i] - c[i] * m[i + 1]) / b[i];
+        }
+        Ok(Profile::Sampled { x, r, m })
+    }
+
     /// True for the zero profile.
     pub fn is_none(&self) -> bool {
         match self {
@@ -144,6 +203,21 @@ impl Profile {
                 let (s, c) = (w * x + p).sin_cos();
                 (r + a * c, d - a * w * s, dd - a * w * w * c)
             }),
+            Profile::Sampled { x: xs, r, m } => {
+                let n = xs.len();
+                if x <= xs[0] {
+                    return (r[0], 0.0, 0.0);
+                }
+                if x >= xs[n - 1] {
+                    return (r[n - 1], 0.0, 0.0);
+                }
+                let i = xs.partition_point(|v| *v <= x) - 1;
+                let h = xs[i + 1] - xs[i];
+                let (a, b) = ((xs[i + 1] - x) / h, (x - xs[i]) / h);
+                let val = a * r[i] + b * r[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * h * h / 6.0;
+                let d = (r[i + 1] - r[i]) / h - (3.0 * a * a - 1.0) / 6.0 * h * m[i] + (3.0 * b * b - 1.0) / 6.0 * h * m[i + 1];
+                (val, d, a * m[i] + b * m[i + 1])
+            }
             Profile::Sum(v) => v.iter().fold((0.0, 0.0, 0.0), |acc, p| {
                 let e = p.eval(x);
                 (acc.0 + e.0, acc.1 + e.1, acc.2 + e.2)
@@ -159,14 +233,24 @@ impl Profile {
     /// dips,first_m,spacing_m,depth_m,width_m       # periodic dipped joints
     /// dip,at_m,depth_m,width_m                     # one dip
     /// german,a_v,l_min_m,l_max_m,n,seed            # random, German vertical spectrum
+    /// sample,x_m,r_m                               # a measured profile, one row per sample
     /// ```
-    /// The profile is the sum of the rows (`#` starts a comment). Errors name file, line, field.
+    /// The profile is the sum of the rows (`#` starts a comment); consecutive `sample` rows form
+    /// one sampled profile ([`Profile::Sampled`]). Errors name file, line, field.
     pub fn parse(text: &str, file: &str) -> Result<Self> {
         let err = |line: usize, field: &str, reason: String| {
             crate::CoreError::from(crate::error::FileError { file: file.into(), line, field: field.into(), reason })
         };
         let mut parts = Vec::new();
         let mut header = false;
+        // the open run of `sample` rows: (first line, x, r)
+        let mut run: Option<(usize, Vec<f64>, Vec<f64>)> = None;
+        let close = |run: &mut Option<(usize, Vec<f64>, Vec<f64>)>, parts: &mut Vec<Profile>| -> Result<()> {
+            if let Some((line, x, r)) = run.take() {
+                parts.push(Profile::sampled(x, r).map_err(|e| err(line, "sample", e.to_string()))?);
+            }
+            Ok(())
+        };
         for (i, raw) in text.lines().enumerate() {
             let line = raw.split('#').next().unwrap_or("").trim();
             if line.is_empty() {
@@ -192,6 +276,17 @@ impl Profile {
                 .collect::<Result<_>>()?;
             let need =
                 |n: usize| if nums.len() == n { Ok(()) } else { Err(err(i + 1, c[0], format!("{} values, expected {n}", nums.len()))) };
+            if c[0] == "sample" {
+                need(2)?;
+                let (_, x, r) = run.get_or_insert_with(|| (i + 1, Vec::new(), Vec::new()));
+                if x.last().is_some_and(|&l| nums[0] <= l) {
+                    return Err(err(i + 1, "sample[1]", format!("x = {} must exceed the previous sample's {}", nums[0], x[x.len() - 1])));
+                }
+                x.push(nums[0]);
+                r.push(nums[1]);
+                continue;
+            }
+            close(&mut run, &mut parts)?;
             let p = match c[0] {
                 "dips" => {
                     need(4)?;
@@ -207,10 +302,11 @@ impl Profile {
                     Profile::random_german(nums[0], nums[1], nums[2], nums[3] as usize, nums[4] as u64)
                         .map_err(|e| err(i + 1, "german", e.to_string()))?
                 }
-                o => return Err(err(i + 1, "row", format!("unknown profile '{o}' (dips, dip, german)"))),
+                o => return Err(err(i + 1, "row", format!("unknown profile '{o}' (dips, dip, german, sample)"))),
             };
             parts.push(p);
         }
+        close(&mut run, &mut parts)?;
         if !header {
             return Err(err(0, "format", "empty file".into()));
         }
@@ -282,6 +378,42 @@ mod tests {
         assert!(e.contains("t.track:2") && e.contains("dips[3]"), "{e}");
         assert!(Profile::parse("vbi-track,1\nbump,1\n", "t").is_err());
         assert!(Profile::parse("vbi-track,1\ndips,0,1,0.001,2\n", "t").is_err(), "width over spacing");
+    }
+
+    #[test]
+    fn sampled_profiles_interpolate_the_samples_with_continuous_slope_and_curvature() {
+        // a dip sampled every 0.1 m: the spline passes through the samples, its derivatives
+        // match finite differences inside, and it approaches the analytic dip (h⁴ accuracy)
+        let dip = Profile::Dip { at: 2.0, depth: 2e-3, width: 1.5 };
+        let xs: Vec<f64> = (0..=60).map(|k| k as f64 * 0.1).collect();
+        let p = Profile::sampled(xs.clone(), xs.iter().map(|&x| dip.eval(x).0).collect()).unwrap();
+        for &x in &xs {
+            assert!((p.eval(x).0 - dip.eval(x).0).abs() < 1e-15);
+        }
+        for &x in &[2.13, 2.5, 2.77, 3.31] {
+            let (r, d, dd) = p.eval(x);
+            let (re, de, dde) = dip.eval(x);
+            assert!((r - re).abs() < 1e-3 * 2e-3, "r at {x}");
+            assert!((d - de).abs() < 2e-2 * de.abs().max(1e-3), "r' at {x}: {d} vs {de}");
+            assert!((dd - dde).abs() < 5e-2 * 2e-3 * (2.0 * std::f64::consts::PI / 1.5f64).powi(2), "r'' at {x}: {dd} vs {dde}");
+            let h = 1e-5;
+            let ((rp, dp, _), (rm, dm, _)) = (p.eval(x + h), p.eval(x - h));
+            assert!((d - (rp - rm) / (2.0 * h)).abs() <= 1e-9);
+            assert!((dd - (dp - dm) / (2.0 * h)).abs() <= 1e-4 * (1.0 + dd.abs()));
+        }
+        // slope and curvature continuous across a knot; C¹ into the constant ends
+        let (l, r) = (p.eval(2.5 - 1e-9), p.eval(2.5 + 1e-9));
+        assert!((l.1 - r.1).abs() < 1e-9 && (l.2 - r.2).abs() < 1e-6);
+        let q = Profile::sampled(vec![0.0, 1.0, 2.0], vec![0.0, 1e-3, 0.0]).unwrap();
+        assert!(q.eval(1e-12).1.abs() < 1e-9 && q.eval(2.0 - 1e-12).1.abs() < 1e-9, "zero end slopes");
+        assert_eq!(q.eval(-3.0), (0.0, 0.0, 0.0));
+        // files: consecutive sample rows are one profile; bad samples are named
+        let f = Profile::parse("vbi-track,1\nsample,0,0\nsample,1,0.001\nsample,2,0\ndip,5,0.001,1\n", "s.track").unwrap();
+        assert_eq!(f, Profile::Sum(vec![q, Profile::Dip { at: 5.0, depth: 1e-3, width: 1.0 }]));
+        let e = Profile::parse("vbi-track,1\nsample,0,0\nsample,1,0.001\nsample,1,0\n", "s.track").unwrap_err().to_string();
+        assert!(e.contains("s.track:4") && e.contains("sample[1]"), "{e}");
+        let e = Profile::parse("vbi-track,1\nsample,0,0\n", "s.track").unwrap_err().to_string();
+        assert!(e.contains("s.track:2") && e.contains("sample"), "{e}");
     }
 
     #[test]

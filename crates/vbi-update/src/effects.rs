@@ -40,6 +40,10 @@ pub trait Effect: Send + Sync {
     fn structural(&self) -> bool {
         true
     }
+    /// Whether it is a rail irregularity (the track scan of passage residuals informs it).
+    fn track(&self) -> bool {
+        false
+    }
     /// A version narrowed by what the diagnosis found (e.g. the wavelength of a residual fixed in
     /// wavelength across speeds), or `None` to use this one as it is.
     fn with_hints(&self, _hints: &Hints) -> Option<Box<dyn Effect>> {
@@ -291,6 +295,9 @@ impl Effect for DippedJoints {
     fn structural(&self) -> bool {
         false
     }
+    fn track(&self) -> bool {
+        true
+    }
     /// The track scan's joints (within the declared bounds): spacing within two of the scan's
     /// spacing steps, the first joint within two grid steps; else a residual fixed in
     /// wavelength: λ is the pattern's fundamental or one of its harmonics (spacing/k).
@@ -336,6 +343,9 @@ impl Effect for LocalDip {
     fn structural(&self) -> bool {
         false
     }
+    fn track(&self) -> bool {
+        true
+    }
     /// The track scan's single dip: its centre within two grid steps.
     fn with_hints(&self, hints: &Hints) -> Option<Box<dyn Effect>> {
         let (at, (h, _)) = (hints.dip?, hints.resolution?);
@@ -343,6 +353,57 @@ impl Effect for LocalDip {
         let c = (at + 0.5 * DIP_WIDTH) / span;
         let x = ((c - 2.0 * h / span).max(self.x.0), (c + 2.0 * h / span).min(self.x.1));
         (x.0 < x.1).then(|| Box::new(LocalDip { x }) as Box<dyn Effect>)
+    }
+}
+
+/// The bridge's modal damping ratio differs from the declared one (one ratio for every mode).
+/// Invisible to frequencies and shapes; in passages it sets the resonant build-up and the free
+/// decay after the train has left.
+#[derive(Debug, Clone, Copy)]
+pub struct BridgeDamping;
+
+impl Effect for BridgeDamping {
+    fn name(&self) -> String {
+        "bridge-damping".into()
+    }
+    fn parameters(&self) -> Vec<Param> {
+        vec![Param { name: "ratio", unit: "ζ", lo: 0.001, hi: 0.1 }]
+    }
+    fn apply(&self, p: &[f64], m: &mut ModelState) {
+        m.damping = p[0];
+    }
+    fn describe(&self, p: &[f64]) -> String {
+        format!("modal damping ratio {:.2} % (every mode)", 100.0 * p[0])
+    }
+    fn structural(&self) -> bool {
+        false
+    }
+}
+
+/// The vehicles' suspensions differ from the data: stiffness (primary and secondary) scaled by
+/// `10^a`, damping by `10^b`. Invisible to modal data; in passages it moves the vehicles' bounce
+/// frequencies and so the dynamic part of the contact forces.
+#[derive(Debug, Clone, Copy)]
+pub struct SuspensionScale;
+
+impl Effect for SuspensionScale {
+    fn name(&self) -> String {
+        "suspension-scale".into()
+    }
+    fn parameters(&self) -> Vec<Param> {
+        vec![
+            Param { name: "stiffness", unit: "log10(k/k_data)", lo: -0.7, hi: 0.7 },
+            Param { name: "damping", unit: "log10(c/c_data)", lo: -1.0, hi: 1.0 },
+        ]
+    }
+    fn apply(&self, p: &[f64], m: &mut ModelState) {
+        m.suspension = (m.suspension.0 * 10f64.powf(p[0]), m.suspension.1 * 10f64.powf(p[1]));
+    }
+    fn describe(&self, p: &[f64]) -> String {
+        format!("vehicle suspensions: stiffness × {:.3}, damping × {:.3}", 10f64.powf(p[0]), 10f64.powf(p[1]))
+    }
+    fn structural(&self) -> bool {
+        false
     }
 }
 
@@ -360,6 +421,8 @@ pub fn library() -> Vec<Box<dyn Effect>> {
         Box::new(PointMassAt),
         Box::new(DippedJoints::default()),
         Box::new(LocalDip::default()),
+        Box::new(BridgeDamping),
+        Box::new(SuspensionScale),
     ]
 }
 

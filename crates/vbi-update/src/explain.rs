@@ -138,6 +138,12 @@ pub trait Target: Sync {
     fn accepts(&self, e: &dyn Effect) -> bool;
     /// Observables the data lack, predicted by a model: (label, value, uncertainty).
     fn observables(&self, model: &Model, p: &[f64]) -> Vec<(String, f64, f64)>;
+    /// Read the data again through a better model, when how they are read depends on the model
+    /// (passages: the alignment); `false` when nothing changed. The loop calls it after each
+    /// effect it adds, then refits.
+    fn refine(&mut self, _model: &Model, _p: &[f64]) -> Result<bool> {
+        Ok(false)
+    }
 }
 
 /// Measured modes as a [`Target`].
@@ -280,7 +286,7 @@ pub struct Selection {
 }
 
 /// The loop itself (see module docs) for any [`Target`] with `nu` residuals.
-pub fn select(target: &dyn Target, nu: usize, base: &BeamSpec, library: &[&dyn Effect], opt: &Options) -> Result<Selection> {
+pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&dyn Effect], opt: &Options) -> Result<Selection> {
     let ln = (nu as f64).ln();
     let declared = Model { base: base.clone(), effects: vec![] };
     let chi2_before = target.chi2(&declared, &[]);
@@ -335,6 +341,10 @@ pub fn select(target: &dyn Target, nu: usize, base: &BeamSpec, library: &[&dyn E
         chosen.push(bi);
         p_cur = best.params.clone();
         chi2_cur = best.chi2;
+        // read the data again through the model found (passages: re-align), and refit there
+        if target.refine(&model_with(None, &chosen), &p_cur)? {
+            (p_cur, chi2_cur) = fit(&model_with(None, &chosen), target, opt)?;
+        }
         let reason = if equal.len() > 1 {
             format!("{} candidates explain the residual equally well: not unique", equal.len())
         } else {
@@ -378,7 +388,7 @@ pub fn explain_modes(data: &ModalData, base: &BeamSpec, library: &[Box<dyn Effec
     let (r0, pairs_before) = residuals(&pred0, data);
     let (meas, _) = crate::model::measured_shapes(data);
     let library: Vec<&dyn Effect> = library.iter().map(|e| e.as_ref()).collect();
-    let sel = select(&ModalTarget(data), r0.len(), base, &library, opt)?;
+    let sel = select(&mut ModalTarget(data), r0.len(), base, &library, opt)?;
     let fin = Model { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
     let pred1 = fin.predict(&sel.params, data)?;
     let (_, pairs_after) = residuals(&pred1, data);

@@ -39,6 +39,11 @@ pub struct ModelState {
     pub span: f64,
     /// Rail profile the wheels follow (track effects; passages only).
     pub profile: vbi_core::track::Profile,
+    /// Modal damping ratio of the bridge (passages).
+    pub damping: f64,
+    /// Factors on the vehicles' suspension stiffness and damping, primary and secondary
+    /// (passages).
+    pub suspension: (f64, f64),
 }
 
 /// A declared model and the effects added to it, with their parameter values.
@@ -96,6 +101,8 @@ impl<'a> Model<'a> {
             m0: self.base.mass_per_length,
             span: self.base.span,
             profile: vbi_core::track::Profile::None,
+            damping: self.base.damping.ratio,
+            suspension: (1.0, 1.0),
         };
         let mut k = 0;
         for e in &self.effects {
@@ -109,7 +116,7 @@ impl<'a> Model<'a> {
     /// The modal model (n modes) at `p`.
     pub fn modal(&self, p: &[f64], n_modes: usize) -> Result<ModalModel> {
         let st = self.state(p)?;
-        let damping = ModalDamping::Constant(self.base.damping.ratio);
+        let damping = ModalDamping::Constant(st.damping);
         Ok(ModalModel::from_beam("updated", &st.beam, n_modes, &damping)?)
     }
 

@@ -35,7 +35,9 @@
 //! only (a drift would trade against the arrival time), the fits both.
 //!
 //! ## Simulation
-//! The model's beam reduced to [`N_MODES`] modes (constant damping ratio of the spec), the train
+//! The model's beam reduced to [`N_MODES`] modes (constant damping ratio of the model state: the
+//! spec's, or a damping effect's), the train with the default suspension data scaled by the
+//! state's suspension factors (stiffness, damping)
 //! through the core's monolithic solver (`vbi_core::solve::monolithic_passage`, equal to the
 //! co-simulation to ≤ 1e-6, tests/tests/cosim.rs) at the record's sampling step, with the model's
 //! rail profile. Channels: `w = Σ φⱼ(x) qⱼ`, `a = Σ φⱼ(x) q̈ⱼ`, strain `ε = −e Σ φⱼ″(x) qⱼ` (e below
@@ -228,23 +230,34 @@ impl Record {
 
 /// Channel series of a model state for a train at `speed` with the first axle at `x0` (t = 0),
 /// `n` samples at `dt`.
-pub fn simulate(st: &ModelState, damping: f64, rec: &Record, speed: f64, x0: f64, n: usize) -> Result<Vec<Vec<f64>>> {
-    let modal = ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(damping))?;
-    simulate_modal(&modal, st.span, &st.profile, rec, speed, x0, n)
+pub fn simulate(st: &ModelState, rec: &Record, speed: f64, x0: f64, n: usize) -> Result<Vec<Vec<f64>>> {
+    let modal = ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
+    simulate_modal(&modal, st, &st.profile, rec, speed, x0, n)
 }
 
 /// [`simulate`] on a modal model already reduced from the state's beam (the track scan varies
 /// only the rail profile).
 pub(crate) fn simulate_modal(
     modal: &ModalModel,
-    span: f64,
+    st: &ModelState,
     profile: &vbi_core::track::Profile,
     rec: &Record,
     speed: f64,
     x0: f64,
     n: usize,
 ) -> Result<Vec<Vec<f64>>> {
-    let veh = rec.train_spec.model.model().build(&rec.train, &Default::default())?;
+    let span = st.span;
+    let susp = vbi_core::vehicle::Suspensions::default();
+    let (fk, fc) = st.suspension;
+    let scale = |d: &vbi_core::vehicle::SuspensionData| vbi_core::vehicle::SuspensionData {
+        kp: fk * d.kp,
+        ks: fk * d.ks,
+        cp: fc * d.cp,
+        cs: fc * d.cs,
+        ..*d
+    };
+    let susp = vbi_core::vehicle::Suspensions { locomotive: scale(&susp.locomotive), car: scale(&susp.car) };
+    let veh = rec.train_spec.model.model().build(&rec.train, &susp)?;
     let cr = Crossing { speed, x0, dt: rec.dt, t_end: (n - 1) as f64 * rec.dt, newmark: Default::default() };
     let passage = Passage { irregularity: profile.clone(), record_bridge: true };
     let bridge = ModalBridge::new(modal.clone());
@@ -253,7 +266,7 @@ pub(crate) fn simulate_modal(
     let (mut phi, mut pp, mut pm) = (vec![0.0; N_MODES], vec![0.0; N_MODES], vec![0.0; N_MODES]);
     for c in &rec.channels {
         if !(0.0..=span).contains(&c.x) {
-            return Err(UpdateError::SensorOutside { sensor: c.name.clone(), x: c.x, span: span });
+            return Err(UpdateError::SensorOutside { sensor: c.name.clone(), x: c.x, span });
         }
         let h = span / 400.0;
         let coeff: Vec<f64> = match c.quantity {
@@ -384,10 +397,10 @@ pub fn align_params(base: &Model, p: &[f64], rec: &Record) -> Result<Alignment> 
     let trial = |v: f64| -> Result<(f64, f64)> {
         match rec.train_spec.x0 {
             Some(x0) => {
-                let sim = simulate(&st, base.base.damping.ratio, rec, v, x0, n)?;
+                let sim = simulate(&st, rec, v, x0, n)?;
                 Ok((-x0 / v, chi2_shifted(rec, &sim, 0, window)))
             }
-            None => Ok(best_shift(rec, &simulate(&st, base.base.damping.ratio, rec, v, 0.0, n)?, window)),
+            None => Ok(best_shift(rec, &simulate(&st, rec, v, 0.0, n)?, window)),
         }
     };
     let speed = if rec.estimate_speed {
@@ -430,7 +443,7 @@ impl PassageTarget<'_> {
             .iter()
             .map(|(rec, al)| {
                 let n = rec.values[0].len();
-                let sim = simulate(&st, model.base.damping.ratio, rec, al.speed, al.x0, n)?;
+                let sim = simulate(&st, rec, al.speed, al.x0, n)?;
                 Ok(rec
                     .values
                     .iter()
@@ -466,6 +479,17 @@ impl Target for PassageTarget<'_> {
     }
     fn accepts(&self, _e: &dyn Effect) -> bool {
         true
+    }
+    /// Align the records again with the model found: the declared model's error biased the
+    /// first alignment.
+    fn refine(&mut self, model: &Model, p: &[f64]) -> Result<bool> {
+        let mut changed = false;
+        for (rec, al) in &mut self.records {
+            let new = align_params(model, p, rec)?;
+            changed |= new != *al;
+            *al = new;
+        }
+        Ok(changed)
     }
     /// What passages do not contain but a modal or a load test would: the model's lowest
     /// frequencies and its static midspan deflection under 100 kN at midspan.
@@ -544,8 +568,8 @@ pub type ResidualSeries = (String, String, f64, Vec<f64>, Vec<f64>);
 pub struct PassageReport {
     /// Alignment of each record (speed, x₀, arrival) with the declared model (used for the fits).
     pub alignments: Vec<(String, Alignment)>,
-    /// Alignment again with the model found (the declared model's error biases the first one);
-    /// the final parameters are refitted on it.
+    /// Alignment again with the model found after each effect added (the declared model's error
+    /// biases the first one); the parameters are refitted on it.
     pub alignments_final: Vec<(String, Alignment)>,
     /// Residuals ν.
     pub n_residuals: usize,
@@ -611,7 +635,7 @@ pub fn explain_passages(
     // that spacing (or a multiple: λ is the fundamental of the pattern)
     let lambda = residual_peaks.first().map(|p| p.2).unwrap_or(f64::NAN);
     // where rail dips would explain the residual: a global scan, linear in the profile
-    let track_scan = if library.iter().any(|e| !e.structural()) {
+    let track_scan = if library.iter().any(|e| e.track()) {
         if let Some(pr) = opt.progress {
             pr("scanning the residual for rail dips");
         }
@@ -630,19 +654,12 @@ pub fn explain_passages(
     let hinted: Vec<Option<Box<dyn Effect>>> = library.iter().map(|e| e.with_hints(&hints)).collect();
     let lib: Vec<&dyn Effect> = library.iter().zip(&hinted).map(|(e, h)| h.as_deref().unwrap_or(e.as_ref())).collect();
     let library = &lib[..];
-    let mut sel = crate::explain::select(&target, target.n_residuals(), base, library, opt)?;
+    // the loop re-aligns the records after each effect it adds (PassageTarget::refine) and refits
+    let mut target = target;
+    let nu = target.n_residuals();
+    let sel = crate::explain::select(&mut target, nu, base, library, opt)?;
     let fin = Model { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
-    // the declared model's error biased the first alignment: align again with the model found,
-    // and refit its parameters on that alignment
-    let alignments_final = records.iter().map(|r| Ok((r.name.clone(), align_params(&fin, &sel.params, r)?))).collect::<Result<Vec<_>>>()?;
-    let target = PassageTarget { records: records.iter().zip(alignments_final.iter().map(|a| a.1.clone())).collect() };
-    if !sel.chosen.is_empty() {
-        let (p, x2) = crate::explain::fit(&fin, &target, opt)?;
-        if x2 < sel.chi2_after {
-            sel.sigma = crate::explain::uncertainty(&fin, &p, &target);
-            (sel.params, sel.chi2_after) = (p, x2);
-        }
-    }
+    let alignments_final: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
     let rms_after = rms(&target, &fin, &sel.params)?;
     let (before, after) = (target.residuals(&declared, &[])?, target.residuals(&fin, &sel.params)?);
     let mut residual_series = Vec::new();

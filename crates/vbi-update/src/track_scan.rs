@@ -28,7 +28,7 @@
 //! (`h = 0.1 m` against a 1.5 m dip: ≲ 0.5 % of the response), which is why the loop refits.
 use crate::effects::DIP_WIDTH;
 use crate::error::Result;
-use crate::model::Model;
+use crate::model::{Model, ModelState};
 use crate::passage::{sigma_of, simulate_modal, trend, PassageTarget, N_MODES};
 use rayon::prelude::*;
 use vbi_core::track::Profile;
@@ -87,11 +87,11 @@ fn reach(target: &PassageTarget) -> f64 {
 }
 
 /// Weighted, trend-projected channels of all records, concatenated, for a rail profile.
-fn response(target: &PassageTarget, modal: &ModalModel, span: f64, profile: &Profile) -> Result<Vec<f64>> {
+fn response(target: &PassageTarget, modal: &ModalModel, st: &ModelState, profile: &Profile) -> Result<Vec<f64>> {
     let mut out = Vec::new();
     for (rec, al) in &target.records {
         let n = rec.values[0].len();
-        let sim = simulate_modal(modal, span, profile, rec, al.speed, al.x0, n)?;
+        let sim = simulate_modal(modal, st, profile, rec, al.speed, al.x0, n)?;
         for (c, s) in sim.iter().enumerate() {
             let (a, b) = trend(&rec.channels[c], s);
             let sg = sigma_of(rec, c);
@@ -108,8 +108,8 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// Scan the declared model's residual for rail dips (see module docs).
 pub fn scan(target: &PassageTarget, declared: &Model) -> Result<TrackScan> {
     let st = declared.state(&[])?;
-    let modal = ModalModel::from_beam("scan", &st.beam, N_MODES, &ModalDamping::Constant(declared.base.damping.ratio))?;
-    let base = response(target, &modal, st.span, &st.profile)?;
+    let modal = ModalModel::from_beam("scan", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
+    let base = response(target, &modal, &st, &st.profile)?;
     // the declared residual, weighted, in the same layout
     let mut r = Vec::with_capacity(base.len());
     for (rr, (rec, _)) in target.residuals(declared, &[])?.iter().zip(&target.records) {
@@ -130,7 +130,7 @@ pub fn scan(target: &PassageTarget, declared: &Model) -> Result<TrackScan> {
     };
     let g: Vec<Vec<f64>> = (0..k_n)
         .into_par_iter()
-        .map(|k| Ok(response(target, &modal, st.span, &with_dip(k))?.iter().zip(&base).map(|(a, b)| (a - b) / UNIT).collect()))
+        .map(|k| Ok(response(target, &modal, &st, &with_dip(k))?.iter().zip(&base).map(|(a, b)| (a - b) / UNIT).collect()))
         .collect::<Result<_>>()?;
     let c: Vec<f64> = g.iter().map(|gk| dot(gk, &r)).collect();
     let gram: Vec<Vec<f64>> = (0..k_n).into_par_iter().map(|i| (0..k_n).map(|j| dot(&g[i], &g[j])).collect()).collect();
@@ -156,7 +156,9 @@ pub fn scan(target: &PassageTarget, declared: &Model) -> Result<TrackScan> {
         (a, b) => a.or(b),
     };
     let dip = (0..k_n)
-        .filter_map(|k| score(&[(k, 1.0)]).map(|(d, gain)| Found { spacing: None, first: x_lo + k as f64 * GRID, depth: d, chi2_gain: gain }))
+        .filter_map(|k| {
+            score(&[(k, 1.0)]).map(|(d, gain)| Found { spacing: None, first: x_lo + k as f64 * GRID, depth: d, chi2_gain: gain })
+        })
         .fold(None, |a, b| best(a, Some(b)));
     let stretch = x_hi - x_lo;
     let mut spacings = vec![SPACINGS.0];

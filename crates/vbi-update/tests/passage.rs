@@ -66,7 +66,7 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
     let mut rec =
         Record { name: format!("{kmh} km/h"), dt, values: vec![vec![0.0; n]; 2], channels, train_spec: spec, train, estimate_speed: false };
     let truth = Model { base: base(), effects: vec![effect] };
-    let sim = simulate(&truth.state(p).unwrap(), base().damping.ratio, &rec, v, -5.0, n).unwrap();
+    let sim = simulate(&truth.state(p).unwrap(), &rec, v, -5.0, n).unwrap();
     let mut rng = SplitMix::new(seed);
     rec.values = vec![
         // an offset of 1 mm, not declared (the channel allows for an offset and a drift)
@@ -155,6 +155,26 @@ fn an_undeclared_local_dip_is_found_and_noise_alone_adds_nothing() {
     let r = explain_passages(&recs, &base(), &library(), &opt).unwrap();
     eprintln!("control: χ² {:.0} → {:.0} (ν = {}); effects {:?}", r.chi2_before, r.chi2_after, r.n_residuals, r.effects);
     assert!(r.effects.is_empty(), "noise alone adds no effect: {:?}", r.effects);
+}
+
+#[test]
+fn undeclared_bridge_damping_is_found_from_two_passages() {
+    use vbi_update::effects::BridgeDamping;
+    let opt = Options { max_effects: 2, max_generations: 40, ..Default::default() };
+    // declared 2 %, truth 3.5 %
+    let truth = [0.035];
+    let recs = [record(&BridgeDamping, &truth, 90.0, 9), record(&BridgeDamping, &truth, 120.0, 10)];
+    let r = explain_passages(&recs, &base(), &library(), &opt).unwrap();
+    eprintln!("damping: χ² {:.0} → {:.0} (ν = {}); effects {:?}", r.chi2_before, r.chi2_after, r.n_residuals, r.effects);
+    assert_eq!(r.effects.len(), 1, "one effect");
+    assert_eq!(r.effects[0].0, "bridge-damping");
+    let fp = &r.effects[0].2[0];
+    assert!((fp.value - truth[0]).abs() <= 3.0 * fp.sigma, "{} ± {} vs {}", fp.value, fp.sigma, truth[0]);
+    // the declared model's error is only ~2× the noise here: its excess over the noise (χ² − ν,
+    // at least the noise level's spread 2√(2ν)) is what an effect can cut
+    let nu = r.n_residuals as f64;
+    let excess = |x2: f64| (x2 - nu).max(2.0 * (2.0 * nu).sqrt());
+    assert!((excess(r.chi2_before) / excess(r.chi2_after)).sqrt() >= 5.0);
 }
 
 #[test]
