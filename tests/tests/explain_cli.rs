@@ -30,7 +30,7 @@ fn explain_reads_passage_files_and_writes_its_report() {
     let placeholder: String = (0..n).map(|k| format!("{},0\n", k as f64 * 0.005)).collect();
     std::fs::write(dir.join("p.csv"), format!("time,w\n{placeholder}")).unwrap();
     let rec = Record::from_file(&dir.join("p.toml")).unwrap();
-    let w = simulate(&truth.state(&[1.0]).unwrap(), base.damping.ratio, &rec, 100.0 / 3.6, -4.0, n).unwrap();
+    let w = simulate(&truth.state(&[1.0]).unwrap(), &rec, 100.0 / 3.6, -4.0, n).unwrap();
     let rows: String = w[0].iter().enumerate().map(|(k, v)| format!("{},{}\n", k as f64 * 0.005, v + 5e-4)).collect();
     std::fs::write(dir.join("p.csv"), format!("time,w\n{rows}")).unwrap();
     let out = Command::new(vbi_tests::vbi_exe())
