@@ -1,0 +1,137 @@
+//! Palmgren–Miner damage, traffic mixes and the remaining fatigue life.
+//!
+//! * Damage of one passage: `D = Σᵢ nᵢ / Nᵢ` over its counted cycles (Miner; `Nᵢ = ∞` → 0).
+//! * A traffic mix runs train `k` `n_k` times a day: `D_day = Σ_k n_k D_k`, `D_year = 365 D_day`.
+//! * Over a service life of `T` years `D_T = T D_year`; the seed assumes the same traffic for the
+//!   past (65 years since construction) and the future.
+//! * Remaining fatigue life (seed eq. 9.6, second of that number): `RFL = (1 − D_past)/D_year`
+//!   years; `0` when `D_past ≥ 1`; `∞` when `D_year = 0`.
+use crate::error::{FatigueError, Result};
+use crate::rainflow::Cycle;
+use crate::sn::SnCurve;
+
+/// Miner's damage of a set of cycles on a curve, stresses shifted by a constant `dead` stress
+/// (MPa) for the stress ratio (the ranges do not change).
+pub fn miner(cycles: &[Cycle], curve: &dyn SnCurve, dead: f64) -> f64 {
+    cycles
+        .iter()
+        .map(|c| {
+            let n = curve.cycles_to_failure(c.range, dead + c.min(), dead + c.max());
+            if n.is_finite() {
+                c.count / n
+            } else {
+                0.0
+            }
+        })
+        .sum()
+}
+
+/// A traffic mix: trains and how many times each runs a day.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrafficMix {
+    /// Name.
+    pub name: String,
+    /// `(train, trains per day)`.
+    pub trains: Vec<(String, f64)>,
+}
+
+impl TrafficMix {
+    /// A checked mix: every count finite and ≥ 0.
+    pub fn new(name: &str, trains: Vec<(String, f64)>) -> Result<Self> {
+        if let Some((t, n)) = trains.iter().find(|(_, n)| !(n.is_finite() && *n >= 0.0)) {
+            return Err(FatigueError::NegativeCount { mix: name.into(), train: t.clone(), count: *n });
+        }
+        Ok(Self { name: name.into(), trains })
+    }
+
+    /// EN 1991-2 Table D.1, the standard mix: EC1 types 1–8 at 12, 12, 5, 5, 7, 12, 8, 6 a day.
+    pub fn standard() -> Self {
+        let n = [12.0, 12.0, 5.0, 5.0, 7.0, 12.0, 8.0, 6.0];
+        Self { name: "standard (EN 1991-2 Table D.1)".into(), trains: n.iter().enumerate().map(|(k, n)| (format!("ec1-{}", k + 1), *n)).collect() }
+    }
+
+    /// EN 1991-2 Table D.2, the heavy mix with 25 t axles: types 5, 6, 11, 12 at 6, 13, 16, 16 a
+    /// day (as REFERENCE §3 gives it, marked there as not verified against the standard).
+    pub fn heavy() -> Self {
+        let t = [(5, 6.0), (6, 13.0), (11, 16.0), (12, 16.0)];
+        Self { name: "heavy, 25 t axles (EN 1991-2 Table D.2)".into(), trains: t.iter().map(|(k, n)| (format!("ec1-{k}"), *n)).collect() }
+    }
+
+    /// Trains per day in all.
+    pub fn per_day(&self) -> f64 {
+        self.trains.iter().map(|t| t.1).sum()
+    }
+
+    /// Damage per day from each train's damage per passage.
+    pub fn damage_per_day(&self, per_passage: &[(String, f64)]) -> Result<f64> {
+        self.trains
+            .iter()
+            .map(|(t, n)| match per_passage.iter().find(|(name, _)| name == t) {
+                Some((_, d)) => Ok(n * d),
+                None => Err(FatigueError::UnknownTrain {
+                    mix: self.name.clone(),
+                    train: t.clone(),
+                    known: per_passage.iter().map(|p| p.0.as_str()).collect::<Vec<_>>().join(", "),
+                }),
+            })
+            .sum()
+    }
+}
+
+/// Damage over the years and the remaining life of one point.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Life {
+    /// Damage per year.
+    pub per_year: f64,
+    /// Damage over the service life.
+    pub service: f64,
+    /// Damage over the past years.
+    pub past: f64,
+    /// Remaining fatigue life (years); `f64::INFINITY` when nothing damages.
+    pub remaining_years: f64,
+}
+
+/// Days in a year of traffic.
+pub const DAYS_PER_YEAR: f64 = 365.0;
+
+/// Life from the damage per day: service and past years (the seed: 100 and 65).
+pub fn life(per_day: f64, service_years: f64, past_years: f64) -> Life {
+    let per_year = DAYS_PER_YEAR * per_day;
+    let past = past_years * per_year;
+    let remaining_years = if past >= 1.0 {
+        0.0
+    } else if per_year > 0.0 {
+        (1.0 - past) / per_year
+    } else {
+        f64::INFINITY
+    };
+    Life { per_year, service: service_years * per_year, past, remaining_years }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rainflow::{count, Residue};
+    use crate::sn::{Ec3, Factors};
+
+    #[test]
+    fn miner_life_and_bad_mixes() {
+        // 10⁶ cycles of 71 MPa on category 71: D = 0.5
+        let c = vec![Cycle { range: 71.0, mean: 0.0, count: 1e6, start: 0, end: 1 }];
+        let ec3 = Ec3::category(71.0, Factors::default()).unwrap();
+        assert!((miner(&c, &ec3, 0.0) - 0.5).abs() < 1e-12);
+        // below the cut-off: nothing
+        let small = count("s", &[0.0, 20.0, 0.0, 20.0, 0.0], Residue::Half).unwrap();
+        assert_eq!(miner(&small, &ec3, 0.0), 0.0);
+        let l = life(1e-5, 100.0, 65.0);
+        assert!((l.per_year - 3.65e-3).abs() < 1e-15 && (l.service - 0.365).abs() < 1e-12);
+        assert!((l.remaining_years - (1.0 - 65.0 * 3.65e-3) / 3.65e-3).abs() < 1e-9);
+        assert_eq!(life(1.0, 100.0, 65.0).remaining_years, 0.0);
+        assert_eq!(life(0.0, 100.0, 65.0).remaining_years, f64::INFINITY);
+        let m = TrafficMix::standard();
+        assert_eq!(m.per_day(), 67.0);
+        assert!(matches!(TrafficMix::new("mine", vec![("ec1-1".into(), -2.0)]), Err(FatigueError::NegativeCount { .. })));
+        let e = m.damage_per_day(&[("ec1-1".into(), 1e-6)]).unwrap_err();
+        assert!(e.to_string().contains("unknown train 'ec1-2'"), "{e}");
+    }
+}

@@ -1,0 +1,56 @@
+//! Typed errors of the fatigue crate.
+
+/// What can go wrong.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum FatigueError {
+    /// A stress history with a value that is not finite.
+    #[error("stress history '{history}': sample {index} is {value} (not finite)")]
+    NotFinite {
+        /// Which history.
+        history: String,
+        /// Sample index (0-based).
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// An S-N detail category EN 1993-1-9 does not have.
+    #[error("detail category {0} does not exist in EN 1993-1-9 (known: {known})", known = crate::sn::CATEGORIES.map(|c| c.to_string()).join(", "))]
+    UnknownCategory(f64),
+    /// A parameter out of its range.
+    #[error("{name} = {value}: {reason}")]
+    Invalid {
+        /// Parameter.
+        name: String,
+        /// Value.
+        value: f64,
+        /// Why.
+        reason: String,
+    },
+    /// A traffic mix entry with a negative or non-finite count.
+    #[error("traffic mix '{mix}': train '{train}' runs {count} times a day (must be finite and ≥ 0)")]
+    NegativeCount {
+        /// The mix.
+        mix: String,
+        /// The train.
+        train: String,
+        /// The count.
+        count: f64,
+    },
+    /// A traffic mix naming a train nobody has a damage for.
+    #[error("traffic mix '{mix}': unknown train '{train}' (known: {known})")]
+    UnknownTrain {
+        /// The mix.
+        mix: String,
+        /// The train.
+        train: String,
+        /// The trains known.
+        known: String,
+    },
+}
+
+/// Result with [`FatigueError`].
+pub type Result<T> = std::result::Result<T, FatigueError>;
+
+pub(crate) fn invalid(name: &str, value: f64, reason: &str) -> FatigueError {
+    FatigueError::Invalid { name: name.into(), value, reason: reason.into() }
+}

@@ -1,0 +1,234 @@
+//! S-N curves: EN 1993-1-9's direct-stress detail categories and the riveted stress-ratio curve of
+//! the seed (§9.4, eqs. 9.6–9.8), with the partial factors γ_Ff (on the stress ranges) and γ_Mf
+//! (on the strength).
+//!
+//! ## EN 1993-1-9, direct stress (Fig. 7.1)
+//! With `Δσ_C' = Δσ_C/γ_Mf` and `Δσ' = γ_Ff Δσ`:
+//! * `Δσ_D = (2/5)^{1/3} Δσ_C'` (constant-amplitude fatigue limit at 5·10⁶),
+//!   `Δσ_L = (5/100)^{1/5} Δσ_D` (cut-off at 10⁸);
+//! * `N = 2·10⁶ (Δσ_C'/Δσ')³` for `Δσ' ≥ Δσ_D`; `N = 5·10⁶ (Δσ_D/Δσ')⁵` for
+//!   `Δσ_L ≤ Δσ' < Δσ_D`; `N = ∞` (no damage) below `Δσ_L`.
+//!
+//! The slope-5 branch is the standard's for variable-amplitude histories (which every train
+//! passage is). Category 71: Δσ_D = 52.31 MPa, Δσ_L = 28.73 MPa.
+//!
+//! ## Riveted details, stress-ratio corrected (seed eqs. 9.6–9.8, after Georgiev)
+//! `Δσ_C(R) = f(R) Δσ_C,0`, `f(R) = (1 − R)/(1 − 0.6R)` for `R > 0`, `(1 − R)/(1 − 0.4R)` for
+//! `−1 ≤ R ≤ 0`; a single slope of 5: `N = 2·10⁶ (f(R) Δσ_C,0' / Δσ')⁵` above the cut-off
+//! `Δσ_FL(R) = f(R) Δσ_C,0' (2·10⁶/N_L)^{1/5}`, `N = ∞` at or below it.
+//!
+//! The seed gives neither `Δσ_C,0` nor the cut-off. Our choices (both parameters of
+//! [`Riveted`]):
+//! * `Δσ_C,0 = 71 MPa`: the category the riveted-bridge literature proposes for riveted members
+//!   and connections of old bridges when no detail-specific data exist — the JRC–ECCS
+//!   recommendations for the assessment of existing steel structures (Kühn et al., EUR 23252,
+//!   2008) give category 71 with a single slope m = 5 (cited from memory: no copy was at hand to
+//!   check the clause), taken here as the R = 0 value of the curve;
+//! * `N_L = 10⁸`: the cut-off at the same number of cycles as EN 1993-1-9's `Δσ_L`, so that the
+//!   two curves ignore cycles on the same footing (for R = 0 it sits at 32.6 MPa).
+//!
+//! ## R outside [−1, 1) (our convention)
+//! `R = σ_min/σ_max` of each cycle, the stresses including a constant (dead-load) stress when
+//! one is given. `f(R)` is only defined for `−1 ≤ R < 1`:
+//! * `σ_max > 0`, `R < −1` (compression-dominated, some tension): `R = −1`, i.e. the strength of a
+//!   fully reversed cycle. `f` keeps rising beyond −1 (to 2.5 as R → −∞), so this is the
+//!   conservative choice;
+//! * `σ_max ≤ 0` (a wholly compressive cycle, R ≥ 1 or undefined): also `R = −1`. Cracks at rivet
+//!   holes also grow under compression-only cycles (residual tension around the hole); counting
+//!   them at the fully-reversed strength rather than ignoring them is again conservative;
+//! * `0 < R < 1`: the formula; `R → 1` is a vanishing range.
+use crate::error::{invalid, FatigueError, Result};
+
+/// The direct-stress detail categories of EN 1993-1-9 (Δσ_C in MPa).
+pub const CATEGORIES: [f64; 14] = [160.0, 140.0, 125.0, 112.0, 100.0, 90.0, 80.0, 71.0, 63.0, 56.0, 50.0, 45.0, 40.0, 36.0];
+
+/// Partial factors.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Factors {
+    /// γ_Ff on the stress ranges.
+    pub gamma_ff: f64,
+    /// γ_Mf on the strength.
+    pub gamma_mf: f64,
+}
+
+impl Default for Factors {
+    /// 1.0 and 1.0 (the seed's assessment).
+    fn default() -> Self {
+        Self { gamma_ff: 1.0, gamma_mf: 1.0 }
+    }
+}
+
+impl Factors {
+    fn check(&self) -> Result<()> {
+        for (n, v) in [("gamma_ff", self.gamma_ff), ("gamma_mf", self.gamma_mf)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(n, v, "a partial factor must be > 0"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// An S-N curve: cycles to failure of a cycle.
+pub trait SnCurve: Send + Sync {
+    /// Cycles to failure of a cycle of `range` (MPa) between `min` and `max` (MPa); `∞` below the
+    /// cut-off.
+    fn cycles_to_failure(&self, range: f64, min: f64, max: f64) -> f64;
+    /// A label for reports.
+    fn label(&self) -> String;
+}
+
+/// EN 1993-1-9 direct stress curve of a detail category.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Ec3 {
+    /// Δσ_C (MPa).
+    pub delta_c: f64,
+    /// Partial factors.
+    pub factors: Factors,
+}
+
+impl Ec3 {
+    /// Detail category `delta_c` (one of [`CATEGORIES`]).
+    pub fn category(delta_c: f64, factors: Factors) -> Result<Self> {
+        if !CATEGORIES.contains(&delta_c) {
+            return Err(FatigueError::UnknownCategory(delta_c));
+        }
+        factors.check()?;
+        Ok(Self { delta_c, factors })
+    }
+    /// Δσ_C/γ_Mf.
+    pub fn delta_c_design(&self) -> f64 {
+        self.delta_c / self.factors.gamma_mf
+    }
+    /// Δσ_D (MPa), design value.
+    pub fn delta_d(&self) -> f64 {
+        (0.4f64).cbrt() * self.delta_c_design()
+    }
+    /// Δσ_L (MPa), design value.
+    pub fn delta_l(&self) -> f64 {
+        (0.05f64).powf(0.2) * self.delta_d()
+    }
+}
+
+impl SnCurve for Ec3 {
+    fn cycles_to_failure(&self, range: f64, _min: f64, _max: f64) -> f64 {
+        let s = self.factors.gamma_ff * range;
+        let (d, l) = (self.delta_d(), self.delta_l());
+        if s >= d {
+            2e6 * (self.delta_c_design() / s).powi(3)
+        } else if s >= l {
+            5e6 * (d / s).powi(5)
+        } else {
+            f64::INFINITY
+        }
+    }
+    fn label(&self) -> String {
+        format!("EN 1993-1-9 category {}", self.delta_c)
+    }
+}
+
+/// The riveted-detail curve with the stress-ratio correction (see module docs).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Riveted {
+    /// Δσ_C,0 (MPa) at R = 0.
+    pub delta_c0: f64,
+    /// Cycles at the cut-off.
+    pub n_cutoff: f64,
+    /// Partial factors.
+    pub factors: Factors,
+}
+
+impl Default for Riveted {
+    fn default() -> Self {
+        Self { delta_c0: 71.0, n_cutoff: 1e8, factors: Factors::default() }
+    }
+}
+
+impl Riveted {
+    /// A curve with checked parameters.
+    pub fn new(delta_c0: f64, n_cutoff: f64, factors: Factors) -> Result<Self> {
+        if !(delta_c0.is_finite() && delta_c0 > 0.0) {
+            return Err(invalid("delta_c0", delta_c0, "must be > 0 MPa"));
+        }
+        if !(n_cutoff.is_finite() && n_cutoff >= 2e6) {
+            return Err(invalid("n_cutoff", n_cutoff, "must be ≥ 2·10⁶ cycles"));
+        }
+        factors.check()?;
+        Ok(Self { delta_c0, n_cutoff, factors })
+    }
+
+    /// The stress ratio of a cycle with our convention outside [−1, 1) (module docs).
+    pub fn ratio(min: f64, max: f64) -> f64 {
+        if max <= 0.0 {
+            return -1.0;
+        }
+        (min / max).max(-1.0)
+    }
+
+    /// The correction f(R) (eq. 9.7) for −1 ≤ R < 1.
+    pub fn f(r: f64) -> f64 {
+        if r > 0.0 {
+            (1.0 - r) / (1.0 - 0.6 * r)
+        } else {
+            (1.0 - r) / (1.0 - 0.4 * r)
+        }
+    }
+}
+
+impl SnCurve for Riveted {
+    fn cycles_to_failure(&self, range: f64, min: f64, max: f64) -> f64 {
+        let s = self.factors.gamma_ff * range;
+        let c = Self::f(Self::ratio(min, max)) * self.delta_c0 / self.factors.gamma_mf;
+        let cutoff = c * (2e6 / self.n_cutoff).powf(0.2);
+        if s <= cutoff || s <= 0.0 {
+            f64::INFINITY
+        } else {
+            2e6 * (c / s).powi(5)
+        }
+    }
+    fn label(&self) -> String {
+        format!("riveted, Δσ_C,0 = {} MPa, f(R), m = 5", self.delta_c0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn category_71_limits_continuity_and_the_cut_off() {
+        let c = Ec3::category(71.0, Factors::default()).unwrap();
+        assert!((c.delta_d() - 52.31).abs() < 0.005, "{}", c.delta_d());
+        assert!((c.delta_l() - 28.73).abs() < 0.005, "{}", c.delta_l());
+        assert!((c.cycles_to_failure(71.0, 0.0, 71.0) / 2e6 - 1.0).abs() < 1e-12);
+        // continuity at Δσ_D (both branches give 5·10⁶) and at Δσ_L (10⁸)
+        let d = c.delta_d();
+        assert!((c.cycles_to_failure(d * (1.0 + 1e-12), 0.0, 0.0) / 5e6 - 1.0).abs() < 1e-9);
+        assert!((c.cycles_to_failure(d * (1.0 - 1e-12), 0.0, 0.0) / 5e6 - 1.0).abs() < 1e-9);
+        assert!((c.cycles_to_failure(c.delta_l(), 0.0, 0.0) / 1e8 - 1.0).abs() < 1e-9);
+        assert_eq!(c.cycles_to_failure(c.delta_l() * 0.999, 0.0, 0.0), f64::INFINITY);
+        assert!(matches!(Ec3::category(70.0, Factors::default()), Err(FatigueError::UnknownCategory(_))));
+        // γ_Ff = γ_Mf = 1.35 ⇔ ranges × 1.35² against the unfactored curve
+        let g = Ec3::category(71.0, Factors { gamma_ff: 1.35, gamma_mf: 1.35 }).unwrap();
+        assert!((g.cycles_to_failure(40.0, 0.0, 0.0) / c.cycles_to_failure(40.0 * 1.35 * 1.35, 0.0, 0.0) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn riveted_curve_follows_the_stress_ratio() {
+        let r = Riveted::default();
+        assert_eq!(Riveted::f(0.0), 1.0);
+        assert!((Riveted::f(-1.0) - 2.0 / 1.4).abs() < 1e-15);
+        assert!((Riveted::f(0.5) - 0.5 / 0.7).abs() < 1e-15);
+        // R = 0: 71 MPa at 2·10⁶
+        assert!((r.cycles_to_failure(71.0, 0.0, 71.0) / 2e6 - 1.0).abs() < 1e-12);
+        // the conventions outside [−1, 1)
+        assert_eq!(Riveted::ratio(-30.0, 10.0), -1.0);
+        assert_eq!(Riveted::ratio(-30.0, -10.0), -1.0);
+        assert_eq!(Riveted::ratio(5.0, 10.0), 0.5);
+        // cut-off at 10⁸ cycles
+        let cut = 71.0 * (2e6f64 / 1e8).powf(0.2);
+        assert_eq!(r.cycles_to_failure(cut, 0.0, cut), f64::INFINITY);
+        assert!((r.cycles_to_failure(cut * 1.000001, 0.0, cut * 1.000001) / 1e8 - 1.0).abs() < 1e-4);
+        assert!(Riveted::new(-1.0, 1e8, Factors::default()).is_err());
+    }
+}
