@@ -2,7 +2,7 @@
 # Installs what the tests need and runs every test. This is the README's test command; .ci/run calls it.
 #   - libclang-dev (bindgen in fmi-sys needs it) via apt when missing
 #   - a Python venv in .venv with the pinned packages of tests/requirements.txt (fmpy, pythonfmu,
-#     libcosimpy, scipy, pytest, numpy)
+#     libcosimpy, scipy, rainflow, pytest, numpy)
 #   - cargo fmt --check, cargo clippy -D warnings, cargo doc -D warnings, release build, Rust tests,
 #     Python tests (fmpy, pythonfmu, libcosim)
 set -euo pipefail
@@ -12,7 +12,7 @@ source scripts/prereq.sh
 vbi_prereqs
 
 PY=${PYTHON:-python3}
-if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, pythonfmu, pytest, numpy, scipy, libcosimpy" 2>/dev/null \
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, pythonfmu, pytest, numpy, scipy, libcosimpy, rainflow" 2>/dev/null \
    || ! cmp -s tests/requirements.txt .venv/.requirements 2>/dev/null; then
   echo "== creating .venv with tests/requirements.txt"
   rm -rf .venv

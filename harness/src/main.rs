@@ -42,6 +42,8 @@ enum Cmd {
     Objective,
     /// Natural frequencies of a uniform simply supported beam (FE, no FMI).
     Modes(cmd::modes::Args),
+    /// Rainflow-count stress histories (ASTM E1049-85; one CSV column per history).
+    Rainflow(cmd::rainflow::Args),
     /// Monolithic reference solution (core, no FMI): a train on the 59.4 m beam, CSV to stdout or a file.
     Mono(cmd::mono::Args),
 }
@@ -59,6 +61,7 @@ fn main() {
         Cmd::Objective => cmd::bench_update::serve(),
         Cmd::Modes(a) => cmd::modes::main(a),
         Cmd::Mono(a) => cmd::mono::main(a),
+        Cmd::Rainflow(a) => cmd::rainflow::main(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

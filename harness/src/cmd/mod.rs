@@ -4,6 +4,7 @@ pub mod bench_update;
 pub mod explain;
 pub mod modes;
 pub mod mono;
+pub mod rainflow;
 pub mod run;
 pub mod ssp;
 pub mod study;
