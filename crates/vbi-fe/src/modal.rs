@@ -105,6 +105,34 @@ impl ModalModel {
         self.fill(shape::locate(&self.stations, x), out)
     }
 
+    /// Curvature φⱼ″(x) of every mode into `out` (Hermite models only: the cubic in the element
+    /// that holds x, the mean of both sides at an interior station); `false` (and zeros) when x is
+    /// off the track or the model has no slopes.
+    pub fn curvature_at(&self, x: f64, out: &mut [f64]) -> bool {
+        let n = self.n_modes();
+        out[..n].iter_mut().for_each(|v| *v = 0.0);
+        let Some(s) = &self.slope else { return false };
+        let Some((e, xi, l)) = shape::locate(&self.stations, x) else { return false };
+        let mut add = |e: usize, xi: f64, w: f64| {
+            let l = self.stations[e + 1] - self.stations[e];
+            let h = shape::hermite_dxx(xi, l);
+            for j in 0..n {
+                out[j] += w * (h[0] * self.phi[e][j] + h[1] * s[e][j] + h[2] * self.phi[e + 1][j] + h[3] * s[e + 1][j]);
+            }
+        };
+        let tol = 1e-9 * l;
+        if xi * l < tol && e > 0 {
+            add(e - 1, 1.0, 0.5);
+            add(e, 0.0, 0.5);
+        } else if (1.0 - xi) * l < tol && e + 2 < self.stations.len() {
+            add(e, 1.0, 0.5);
+            add(e + 1, 0.0, 0.5);
+        } else {
+            add(e, xi, 1.0);
+        }
+        true
+    }
+
     /// [`Self::shape_at`] with a guess of the track element (updated): O(1) for a point that
     /// moved little since the last call. The same result as `shape_at` whatever the guess.
     pub fn shape_at_near(&self, x: f64, hint: &mut usize, out: &mut [f64]) -> bool {
@@ -437,5 +465,22 @@ mod tests {
             assert!((v[0] - s).abs() < 2e-3 * amp, "x={x}: {} vs {s}", v[0]);
         }
         assert!(!m.shape_at(-0.5, &mut v) && v[0] == 0.0);
+    }
+
+    #[test]
+    fn curvature_of_the_first_mode_is_minus_k_squared_times_the_shape() {
+        // φ = A sin(πx/L) → φ″ = −(π/L)² φ; the cubic elements' curvature error is O(h²), at
+        // the nodes (π h/L)²/12 = 2.06e-3 for 20 elements (measured: 2.05e-3; 5e-4 inside)
+        let l = 20.0;
+        let b = BeamModel::simply_supported(l, 20, 1e10, 3000.0).unwrap();
+        let m = ModalModel::from_beam("t", &b, 1, &ModalDamping::Constant(0.01)).unwrap();
+        let (mut v, mut c) = ([0.0], [0.0]);
+        let k2 = (std::f64::consts::PI / l).powi(2);
+        for x in [10.0, 5.0, 7.3] {
+            m.shape_at(x, &mut v);
+            assert!(m.curvature_at(x, &mut c));
+            assert!((c[0] + k2 * v[0]).abs() < 1.5 * 2.06e-3 * k2 * v[0].abs(), "x={x}: {} vs {}", c[0], -k2 * v[0]);
+        }
+        assert!(!m.curvature_at(25.0, &mut c) && c[0] == 0.0);
     }
 }

@@ -30,6 +30,11 @@ pub fn hermite_dx(xi: f64, l: f64) -> [f64; 4] {
     [(-6.0 * xi + 6.0 * x2) / l, 1.0 - 4.0 * xi + 3.0 * x2, (6.0 * xi - 6.0 * x2) / l, -2.0 * xi + 3.0 * x2]
 }
 
+/// Second derivative d²/dx² of the Hermite functions (curvature, linear in an element).
+pub fn hermite_dxx(xi: f64, l: f64) -> [f64; 4] {
+    [(-6.0 + 12.0 * xi) / (l * l), (-4.0 + 6.0 * xi) / l, (6.0 - 12.0 * xi) / (l * l), (-2.0 + 6.0 * xi) / l]
+}
+
 /// Equivalent nodal loads `[V_A, M_A, V_B, M_B]` of a force `p` at distance `a` from the left node
 /// of an element of length `l`.
 pub fn nodal_loads(p: f64, a: f64, l: f64) -> [f64; 4] {
