@@ -3,11 +3,16 @@
 # fmi-sys), builds everything in release mode, and runs the built-in default scenario
 # (EC1 fatigue train type 1 with 3-DOF cars crossing the 59.4 m Pontelagoscuro equivalent beam,
 # bridge and train as FMI 2.0 FMUs coupled by the strong co-simulation master).
-# Extra arguments go to `vbi run` (e.g. a scenario file, or -o DIR).
+# Then the fatigue assessment of the midspan chords under the standard traffic mix (`vbi assess`,
+# 2D equivalent beam). Extra arguments go to `vbi run` instead (e.g. a scenario file, or -o DIR).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/prereq.sh
 vbi_prereqs
 cargo build --release
-if [ "$#" -eq 0 ]; then set -- -o vbi-out; fi
+if [ "$#" -eq 0 ]; then
+  target/release/vbi run -o vbi-out
+  # the question the tool exists for (2D chain until the 3D truss lands): fatigue life left
+  exec target/release/vbi assess -o vbi-out/assess
+fi
 exec target/release/vbi run "$@"

@@ -42,6 +42,9 @@ enum Cmd {
     Objective,
     /// Natural frequencies of a uniform simply supported beam (FE, no FMI).
     Modes(cmd::modes::Args),
+    /// Fatigue damage and remaining life of the midspan chords under a traffic mix, on the 2D
+    /// equivalent beam (co-simulated passages, rainflow, Miner, EC3 and the riveted curve).
+    Assess(cmd::assess::Args),
     /// Rainflow-count stress histories (ASTM E1049-85; one CSV column per history).
     Rainflow(cmd::rainflow::Args),
     /// Monolithic reference solution (core, no FMI): a train on the 59.4 m beam, CSV to stdout or a file.
@@ -62,6 +65,7 @@ fn main() {
         Cmd::Modes(a) => cmd::modes::main(a),
         Cmd::Mono(a) => cmd::mono::main(a),
         Cmd::Rainflow(a) => cmd::rainflow::main(a),
+        Cmd::Assess(a) => cmd::assess::main(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

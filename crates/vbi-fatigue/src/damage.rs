@@ -47,7 +47,10 @@ impl TrafficMix {
     /// EN 1991-2 Table D.1, the standard mix: EC1 types 1–8 at 12, 12, 5, 5, 7, 12, 8, 6 a day.
     pub fn standard() -> Self {
         let n = [12.0, 12.0, 5.0, 5.0, 7.0, 12.0, 8.0, 6.0];
-        Self { name: "standard (EN 1991-2 Table D.1)".into(), trains: n.iter().enumerate().map(|(k, n)| (format!("ec1-{}", k + 1), *n)).collect() }
+        Self {
+            name: "standard (EN 1991-2 Table D.1)".into(),
+            trains: n.iter().enumerate().map(|(k, n)| (format!("ec1-{}", k + 1), *n)).collect(),
+        }
     }
 
     /// EN 1991-2 Table D.2, the heavy mix with 25 t axles: types 5, 6, 11, 12 at 6, 13, 16, 16 a
