@@ -59,6 +59,9 @@ pub struct Args {
     step: f64,
 }
 
+/// A train's stress histories: (train, time, stress in MPa per point).
+type Histories = Vec<(String, Vec<f64>, Vec<Vec<f64>>)>;
+
 /// One point's result.
 #[derive(serde::Serialize)]
 struct PointResult {
@@ -96,7 +99,7 @@ pub fn main(a: Args) -> Result<()> {
     vbi_pack::bridge_fmu(&bridge, &modal, "pontelagoscuro_2d", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
     let bar = indicatif::ProgressBar::new(mix.trains.len() as u64);
     // per train: stress history (MPa) per point
-    let mut histories: Vec<(String, Vec<f64>, Vec<Vec<f64>>)> = Vec::new();
+    let mut histories: Histories = Vec::new();
     for (name, _) in &mix.trains {
         bar.set_message(name.clone());
         let train = Train::catalogue(name)?;
@@ -129,13 +132,7 @@ pub fn main(a: Args) -> Result<()> {
     report(&a, &mix, &results, &histories, &points.map(|p| p.0))
 }
 
-fn report(
-    a: &Args,
-    mix: &TrafficMix,
-    results: &[PointResult],
-    histories: &[(String, Vec<f64>, Vec<Vec<f64>>)],
-    points: &[&str],
-) -> Result<()> {
+fn report(a: &Args, mix: &TrafficMix, results: &[PointResult], histories: &Histories, points: &[&str]) -> Result<()> {
     let out = &a.out;
     let mut md = format!(
         "# Fatigue assessment (2D equivalent beam)\n\nBridge: the Pontelagoscuro side span as its 2D equivalent beam (59.40 m, 10 modes); \

@@ -50,7 +50,7 @@ pub fn main(a: Args) -> Result<()> {
     let text = std::fs::read_to_string(&a.input).with_context(|| format!("reading {file}"))?;
     let mut json = serde_json::Map::new();
     for (name, x) in columns(&text, &file)? {
-        let cycles = count(&name, &x, residue).with_context(|| format!("{file}"))?;
+        let cycles = count(&name, &x, residue).with_context(|| file.clone())?;
         if a.out.is_none() {
             println!("# {name}: {} cycles (range, mean, count)", cycles.len());
             for c in &cycles {
