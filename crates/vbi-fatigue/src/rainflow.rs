@@ -42,6 +42,18 @@ pub enum Residue {
     Repeated,
 }
 
+impl std::str::FromStr for Residue {
+    type Err = String;
+    /// `half` or `repeated` (command-line spelling).
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "half" => Ok(Residue::Half),
+            "repeated" => Ok(Residue::Repeated),
+            o => Err(format!("residue '{o}': expected 'half' or 'repeated'")),
+        }
+    }
+}
+
 /// One counted cycle.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Cycle {

@@ -47,7 +47,7 @@ pub struct Args {
     category: f64,
     /// Residue of the rainflow count: half or repeated.
     #[arg(long, default_value = "half")]
-    residue: String,
+    residue: Residue,
     /// Service life (years).
     #[arg(long, default_value_t = 100.0)]
     service_years: f64,
@@ -77,11 +77,6 @@ pub fn main(a: Args) -> Result<()> {
         "standard" => TrafficMix::standard(),
         "heavy" => TrafficMix::heavy(),
         o => bail!("--mix {o}: expected 'standard' or 'heavy'"),
-    };
-    let residue = match a.residue.as_str() {
-        "half" => Residue::Half,
-        "repeated" => Residue::Repeated,
-        o => bail!("--residue {o}: expected 'half' or 'repeated'"),
     };
     let ec3 = Ec3::category(a.category, Factors::default())?;
     let riveted = Riveted::default();
@@ -122,7 +117,7 @@ pub fn main(a: Args) -> Result<()> {
         for curve in curves {
             let mut per = Vec::new();
             for (train, _, sig) in &histories {
-                let cycles = count(&format!("{train} at the {pname}"), &sig[p], residue)?;
+                let cycles = count(&format!("{train} at the {pname}"), &sig[p], a.residue)?;
                 per.push((train.clone(), miner(&cycles, curve, 0.0)));
             }
             let l = life(mix.damage_per_day(&per)?, a.service_years, a.past_years);
@@ -136,7 +131,7 @@ fn report(a: &Args, mix: &TrafficMix, results: &[PointResult], histories: &Histo
     let out = &a.out;
     let mut md = format!(
         "# Fatigue assessment (2D equivalent beam)\n\nBridge: the Pontelagoscuro side span as its 2D equivalent beam (59.40 m, 10 modes); \
-         traffic: {} ({} trains a day); vehicles: {:?}; rainflow residue: {}; service life {} years, {} years past.\n\n\
+         traffic: {} ({} trains a day); vehicles: {:?}; rainflow residue: {:?}; service life {} years, {} years past.\n\n\
          | point | curve | damage {} y | damage {} y | remaining life (years) |\n|---|---|---|---|---|\n",
         mix.name,
         mix.per_day(),

@@ -11,7 +11,7 @@ pub struct Args {
     input: PathBuf,
     /// The residue: half cycles (ASTM) or the block repeated.
     #[arg(long, default_value = "half")]
-    residue: String,
+    residue: Residue,
     /// Write the cycles as JSON here (`{history: [[range, mean, count, start, end], …]}`);
     /// default: a range/count table per history on stdout.
     #[arg(short, long)]
@@ -41,16 +41,11 @@ fn columns(text: &str, file: &str) -> Result<Vec<(String, Vec<f64>)>> {
 
 /// `vbi rainflow`.
 pub fn main(a: Args) -> Result<()> {
-    let residue = match a.residue.as_str() {
-        "half" => Residue::Half,
-        "repeated" => Residue::Repeated,
-        o => bail!("--residue {o}: expected 'half' or 'repeated'"),
-    };
     let file = a.input.display().to_string();
     let text = std::fs::read_to_string(&a.input).with_context(|| format!("reading {file}"))?;
     let mut json = serde_json::Map::new();
     for (name, x) in columns(&text, &file)? {
-        let cycles = count(&name, &x, residue).with_context(|| file.clone())?;
+        let cycles = count(&name, &x, a.residue).with_context(|| file.clone())?;
         if a.out.is_none() {
             println!("# {name}: {} cycles (range, mean, count)", cycles.len());
             for c in &cycles {
