@@ -1,0 +1,227 @@
+//! Meshing (member division), DOF numbering, sparse assembly of K and M, supports by elimination.
+//!
+//! Every node has six DOFs (ux, uy, uz, rx, ry, rz) in global axes; DOFs fixed by supports are
+//! removed, springs add to the diagonal of K, point masses to the diagonal of M. K and M are stored
+//! as full symmetric compressed-column matrices (faer sparse) over the free DOFs.
+use crate::element::{self, Props, M12};
+use crate::error::{FrameError, Result};
+use crate::model::{dist, FrameModel, MassKind};
+use faer::sparse::{SparseColMat, Triplet};
+
+/// One finite element of the mesh.
+#[derive(Debug, Clone)]
+pub struct Element {
+    /// The member it belongs to.
+    pub member: usize,
+    /// Position within the member (0 at node i).
+    pub sub: usize,
+    /// Mesh node indices.
+    pub nodes: [usize; 2],
+    /// Rotation (rows = local axes).
+    pub rot: [[f64; 3]; 3],
+    /// Properties.
+    pub props: Props,
+    /// Length (m).
+    pub l: f64,
+}
+
+/// The meshed structure with its DOF map.
+#[derive(Debug, Clone)]
+pub struct Mesh {
+    /// Node coordinates (model nodes first, then the division nodes).
+    pub coords: Vec<[f64; 3]>,
+    /// Node names (`<member>@k` for division nodes).
+    pub names: Vec<String>,
+    /// Elements.
+    pub elements: Vec<Element>,
+    /// Elements of each member, from node i to node j.
+    pub member_elements: Vec<Vec<usize>>,
+    /// Global DOF (6·node + d) → free DOF index.
+    pub free_of: Vec<Option<usize>>,
+    /// Free DOF index → global DOF.
+    pub global_of: Vec<usize>,
+}
+
+impl Mesh {
+    /// Number of free DOFs.
+    pub fn n_free(&self) -> usize {
+        self.global_of.len()
+    }
+
+    /// Free DOF of (node, d), if not fixed.
+    pub fn dof(&self, node: usize, d: usize) -> Option<usize> {
+        self.free_of[6 * node + d]
+    }
+
+    /// Global displacement vector (6 per node, fixed DOFs zero) from a free-DOF vector.
+    pub fn expand(&self, free: &[f64]) -> Vec<f64> {
+        let mut g = vec![0.0; self.free_of.len()];
+        for (i, &gi) in self.global_of.iter().enumerate() {
+            g[gi] = free[i];
+        }
+        g
+    }
+}
+
+/// The assembled system.
+#[derive(Debug, Clone)]
+pub struct System {
+    /// Mesh and DOF map.
+    pub mesh: Mesh,
+    /// Stiffness over the free DOFs.
+    pub k: SparseColMat<usize, f64>,
+    /// Mass over the free DOFs.
+    pub m: SparseColMat<usize, f64>,
+}
+
+/// Mesh a model: divide members, compute element rotations and properties.
+pub fn mesh(model: &FrameModel) -> Result<Mesh> {
+    let mut coords: Vec<[f64; 3]> = model.nodes.iter().map(|n| n.x).collect();
+    let mut names: Vec<String> = model.nodes.iter().map(|n| n.name.clone()).collect();
+    let mut elements = Vec::new();
+    let mut member_elements = Vec::with_capacity(model.members.len());
+    for (mi, mb) in model.members.iter().enumerate() {
+        let (a, b) = (model.nodes[mb.nodes[0]].x, model.nodes[mb.nodes[1]].x);
+        let rot = element::rotation(a, b, mb.reference).ok_or_else(|| FrameError::Member {
+            file: model.file.clone(),
+            member: mb.name.clone(),
+            reason: format!("orientation reference {:?} is parallel to the member (line {})", mb.reference.unwrap_or([0.0, 0.0, 1.0]), mb.line),
+        })?;
+        let l = dist(a, b) / mb.divide as f64;
+        let sec = &model.sections[mb.section];
+        let g = &model.groups[mb.group];
+        let mat = &model.materials[g.material];
+        let props = Props::new(sec, mat.e, mat.g, g.density, g.added_mass, model.theory, l);
+        let mut chain = vec![mb.nodes[0]];
+        for k in 1..mb.divide {
+            let t = k as f64 / mb.divide as f64;
+            coords.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])]);
+            names.push(format!("{}@{k}", mb.name));
+            chain.push(coords.len() - 1);
+        }
+        chain.push(mb.nodes[1]);
+        let mut list = Vec::with_capacity(mb.divide);
+        for s in 0..mb.divide {
+            list.push(elements.len());
+            elements.push(Element { member: mi, sub: s, nodes: [chain[s], chain[s + 1]], rot, props, l });
+        }
+        member_elements.push(list);
+    }
+    let n = coords.len();
+    let mut fixed = vec![false; 6 * n];
+    for s in &model.supports {
+        for d in 0..6 {
+            fixed[6 * s.node + d] |= s.fixed[d];
+        }
+    }
+    let mut free_of = vec![None; 6 * n];
+    let mut global_of = Vec::new();
+    for (g, f) in fixed.iter().enumerate() {
+        if !f {
+            free_of[g] = Some(global_of.len());
+            global_of.push(g);
+        }
+    }
+    Ok(Mesh { coords, names, elements, member_elements, free_of, global_of })
+}
+
+fn scatter(t: &mut Vec<Triplet<usize, usize, f64>>, mesh: &Mesh, e: &Element, a: &M12) {
+    let mut map = [None; 12];
+    for (k, slot) in map.iter_mut().enumerate() {
+        *slot = mesh.free_of[6 * e.nodes[k / 6] + k % 6];
+    }
+    for i in 0..12 {
+        let Some(fi) = map[i] else { continue };
+        for j in 0..12 {
+            let Some(fj) = map[j] else { continue };
+            if a[i][j] != 0.0 {
+                t.push(Triplet::new(fi, fj, a[i][j]));
+            }
+        }
+    }
+}
+
+/// Mesh and assemble (see module docs).
+pub fn assemble(model: &FrameModel) -> Result<System> {
+    let mesh = mesh(model)?;
+    let n = mesh.n_free();
+    if n == 0 {
+        return Err(FrameError::Singular { file: model.file.clone(), reason: "every DOF is fixed".into() });
+    }
+    let mut tk = Vec::with_capacity(mesh.elements.len() * 80);
+    let mut tm = Vec::with_capacity(mesh.elements.len() * 60);
+    for e in &mesh.elements {
+        let kl = element::local_stiffness(&e.props, e.l);
+        scatter(&mut tk, &mesh, e, &element::to_global(&kl, &e.rot));
+        let ml = match model.mass_kind {
+            MassKind::Consistent => element::local_consistent_mass(&e.props, e.l),
+            MassKind::Lumped => element::local_lumped_mass(&e.props, e.l),
+        };
+        scatter(&mut tm, &mesh, e, &element::to_global(&ml, &e.rot));
+    }
+    for s in &model.springs {
+        if let Some(f) = mesh.dof(s.node, s.dof) {
+            tk.push(Triplet::new(f, f, s.k));
+        }
+    }
+    for p in &model.masses {
+        for d in 0..3 {
+            if let Some(f) = mesh.dof(p.node, d) {
+                tm.push(Triplet::new(f, f, p.m));
+            }
+            if let Some(f) = mesh.dof(p.node, 3 + d) {
+                if p.inertia[d] > 0.0 {
+                    tm.push(Triplet::new(f, f, p.inertia[d]));
+                }
+            }
+        }
+    }
+    let build = |t: &[Triplet<usize, usize, f64>], what: &str| {
+        SparseColMat::try_new_from_triplets(n, n, t).map_err(|e| FrameError::LinearAlgebra { what: format!("assembly of {what}"), reason: format!("{e:?}") })
+    };
+    let k = build(&tk, "K")?;
+    let m = build(&tm, "M")?;
+    Ok(System { mesh, k, m })
+}
+
+/// y = A x for a compressed-column matrix.
+pub fn matvec(a: &SparseColMat<usize, f64>, x: &[f64], y: &mut [f64]) {
+    y.iter_mut().for_each(|v| *v = 0.0);
+    let (cp, ri, v) = (a.symbolic().col_ptr(), a.symbolic().row_idx(), a.val());
+    for j in 0..a.ncols() {
+        let xj = x[j];
+        if xj == 0.0 {
+            continue;
+        }
+        for p in cp[j]..cp[j + 1] {
+            y[ri[p]] += v[p] * xj;
+        }
+    }
+}
+
+/// `A + s B` for two compressed-column matrices of equal shape.
+pub fn add_scaled(a: &SparseColMat<usize, f64>, b: &SparseColMat<usize, f64>, s: f64) -> Result<SparseColMat<usize, f64>> {
+    let n = a.ncols();
+    let mut t = Vec::with_capacity(a.val().len() + b.val().len());
+    for (mat, f) in [(a, 1.0), (b, s)] {
+        let (cp, ri, v) = (mat.symbolic().col_ptr(), mat.symbolic().row_idx(), mat.val());
+        for j in 0..n {
+            for p in cp[j]..cp[j + 1] {
+                t.push(Triplet::new(ri[p], j, f * v[p]));
+            }
+        }
+    }
+    SparseColMat::try_new_from_triplets(a.nrows(), n, &t).map_err(|e| FrameError::LinearAlgebra { what: "K − σM".into(), reason: format!("{e:?}") })
+}
+
+/// Dense copy (for checks on small models).
+pub fn to_dense(a: &SparseColMat<usize, f64>) -> faer::Mat<f64> {
+    let mut d = faer::Mat::zeros(a.nrows(), a.ncols());
+    let (cp, ri, v) = (a.symbolic().col_ptr(), a.symbolic().row_idx(), a.val());
+    for j in 0..a.ncols() {
+        for p in cp[j]..cp[j + 1] {
+            d[(ri[p], j)] += v[p];
+        }
+    }
+    d
+}

@@ -1,0 +1,236 @@
+//! Lowest modes of a large sparse `K φ = ω² M φ`: shift-invert Lanczos with full
+//! re-orthogonalisation in the M-inner product.
+//!
+//! With a shift σ below the lowest eigenvalue, `A = K − σM` is symmetric positive definite (K
+//! positive semi-definite, M positive definite) and is factorised once by faer's sparse Cholesky (with
+//! its fill-reducing ordering). The operator `Op = A⁻¹M` is self-adjoint in ⟨x, y⟩_M = xᵀMy and has
+//! eigenvalues θ = 1/(λ − σ): the lowest λ become the largest, well-separated θ, which Lanczos finds
+//! first. Each step costs one pair of triangular solves and one product with M. Every Lanczos vector
+//! is re-orthogonalised twice against all earlier ones (classical Gram–Schmidt, "twice is enough"),
+//! so the basis stays M-orthonormal to rounding and no spurious copies appear. After every few steps
+//! the tridiagonal T is diagonalised; a Ritz pair (θ, Qs) is converged when its residual estimate
+//! `β_m |s_m| ≤ tol·θ` (the exact residual norm of Op in the M-norm). The Ritz vectors are
+//! M-normalised, so the result is mass-normalised like [`vbi_fe::eigen::modes`], with the same sign
+//! convention (largest-magnitude candidate component positive).
+//!
+//! No implicit restart: the basis simply grows until the wanted pairs converge (for the lowest tens
+//! of modes of a structure, a basis of 3–6× the number of modes). A lucky breakdown (β ≈ 0, an
+//! invariant subspace) continues with a fresh random vector M-orthogonal to the basis.
+use crate::assemble::{add_scaled, matvec};
+use crate::error::{FrameError, Result};
+use faer::linalg::solvers::Solve;
+use faer::sparse::SparseColMat;
+use faer::{Mat, Side};
+
+/// Options of [`lowest_modes`].
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Number of modes wanted.
+    pub n_modes: usize,
+    /// Shift σ in (rad/s)²; must lie below the lowest eigenvalue.
+    pub shift: f64,
+    /// Relative residual tolerance.
+    pub tol: f64,
+    /// Largest basis allowed.
+    pub max_basis: usize,
+}
+
+impl Options {
+    /// `n` modes, σ = −(2π·0.1 Hz)², tol 1e-12, basis up to max(20n, 200).
+    pub fn new(n: usize) -> Self {
+        let w = 2.0 * std::f64::consts::PI * 0.1;
+        Options { n_modes: n, shift: -w * w, tol: 1e-12, max_basis: (20 * n).max(200) }
+    }
+}
+
+/// Result of [`lowest_modes`].
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// ω (rad/s), non-decreasing.
+    pub omega: Vec<f64>,
+    /// Eigenvalues λ = ω² (may be ≤ 0 for a singular K).
+    pub lambda: Vec<f64>,
+    /// Mode shapes (n × n_modes), mass-normalised.
+    pub shapes: Mat<f64>,
+    /// Lanczos steps taken.
+    pub steps: usize,
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// A small deterministic generator for the start vector (reproducible runs).
+fn start_vector(n: usize, seed: u64) -> Vec<f64> {
+    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    (0..n)
+        .map(|_| {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        })
+        .collect()
+}
+
+/// Lowest `opts.n_modes` eigenpairs of `K φ = λ M φ` (see module docs). `sign_dofs` are the DOFs
+/// considered for the sign convention (empty = all).
+pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, opts: &Options, sign_dofs: &[usize]) -> Result<Solution> {
+    let n = k.nrows();
+    let nev = opts.n_modes.min(n);
+    if nev == 0 || k.ncols() != n || m.nrows() != n || m.ncols() != n {
+        return Err(FrameError::Invalid { field: "n_modes".into(), value: opts.n_modes.to_string(), reason: format!("need ≥ 1 mode of a square system (n = {n})") });
+    }
+    let a = add_scaled(k, m, -opts.shift)?;
+    let llt = a.sp_cholesky(Side::Lower).map_err(|e| FrameError::LinearAlgebra {
+        what: "sparse Cholesky of K − σM".into(),
+        reason: format!("{e:?}: K − σM is not positive definite — the shift σ = {} lies above an eigenvalue, or M is singular", opts.shift),
+    })?;
+    let max_basis = opts.max_basis.min(n);
+    let mut q: Vec<Vec<f64>> = Vec::new();
+    let mut mq: Vec<Vec<f64>> = Vec::new();
+    let mut alpha: Vec<f64> = Vec::new();
+    let mut beta: Vec<f64> = Vec::new();
+    let mut w = start_vector(n, 1);
+    let mut mw = vec![0.0; n];
+    let mut seed = 1;
+    let mut rhs = Mat::<f64>::zeros(n, 1);
+    loop {
+        // M-orthogonalise w against the basis (twice), then normalise
+        for _ in 0..2 {
+            for (qi, mqi) in q.iter().zip(&mq) {
+                let c = dot(mqi, &w);
+                w.iter_mut().zip(qi).for_each(|(x, y)| *x -= c * y);
+            }
+        }
+        matvec(m, &w, &mut mw);
+        let b = dot(&w, &mw).max(0.0).sqrt();
+        let scale = q.last().map_or(1.0, |_| alpha.iter().fold(0.0f64, |s, a| s.max(a.abs())));
+        if !b.is_finite() {
+            return Err(FrameError::LinearAlgebra { what: "Lanczos".into(), reason: "a non-finite vector (check K and M)".into() });
+        }
+        if !q.is_empty() && b <= 1e-10 * scale {
+            // invariant subspace: continue with a fresh vector, decoupled in T
+            seed += 1;
+            w = start_vector(n, seed);
+            beta.push(0.0);
+            if q.len() >= max_basis {
+                break;
+            }
+            // re-run the orthogonalisation with the new vector (beta already recorded)
+            for _ in 0..2 {
+                for (qi, mqi) in q.iter().zip(&mq) {
+                    let c = dot(mqi, &w);
+                    w.iter_mut().zip(qi).for_each(|(x, y)| *x -= c * y);
+                }
+            }
+            matvec(m, &w, &mut mw);
+            let b2 = dot(&w, &mw).sqrt();
+            w.iter_mut().for_each(|x| *x /= b2);
+            mw.iter_mut().for_each(|x| *x /= b2);
+        } else {
+            if !q.is_empty() {
+                beta.push(b);
+            }
+            w.iter_mut().for_each(|x| *x /= b);
+            mw.iter_mut().for_each(|x| *x /= b);
+        }
+        q.push(std::mem::take(&mut w));
+        mq.push(std::mem::take(&mut mw));
+        let j = q.len() - 1;
+        // w = Op q_j = A⁻¹ M q_j
+        for i in 0..n {
+            rhs[(i, 0)] = mq[j][i];
+        }
+        llt.solve_in_place(rhs.as_mut());
+        w = (0..n).map(|i| rhs[(i, 0)]).collect();
+        mw = vec![0.0; n];
+        let aj = dot(&mq[j], &w);
+        alpha.push(aj);
+        let mlen = q.len();
+        let check = mlen >= nev && (mlen % 5 == 0 || mlen == max_basis);
+        if check || mlen == max_basis {
+            // residual estimate needs β_m: compute w's M-norm after orthogonalisation
+            let mut wt = w.clone();
+            for _ in 0..2 {
+                for (qi, mqi) in q.iter().zip(&mq) {
+                    let c = dot(mqi, &wt);
+                    wt.iter_mut().zip(qi).for_each(|(x, y)| *x -= c * y);
+                }
+            }
+            let mut mwt = vec![0.0; n];
+            matvec(m, &wt, &mut mwt);
+            let bm = dot(&wt, &mwt).max(0.0).sqrt();
+            let (theta, s) = tridiag_eigen(&alpha, &beta)?;
+            // largest θ first
+            let mut idx: Vec<usize> = (0..mlen).collect();
+            idx.sort_by(|&x, &y| theta[y].partial_cmp(&theta[x]).unwrap_or(std::cmp::Ordering::Equal));
+            let ok = idx[..nev].iter().all(|&i| bm * s[(mlen - 1, i)].abs() <= opts.tol * theta[i].abs());
+            if ok || mlen == max_basis {
+                if !ok {
+                    return Err(FrameError::LinearAlgebra {
+                        what: "shift-invert Lanczos".into(),
+                        reason: format!("{nev} modes not converged within a basis of {mlen} (raise the basis or move the shift)"),
+                    });
+                }
+                return Ok(finish(&q, m, &theta, &s, &idx[..nev], opts.shift, mlen, sign_dofs));
+            }
+        }
+    }
+    Err(FrameError::LinearAlgebra { what: "shift-invert Lanczos".into(), reason: "basis exhausted".into() })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn finish(q: &[Vec<f64>], m: &SparseColMat<usize, f64>, theta: &[f64], s: &Mat<f64>, idx: &[usize], shift: f64, steps: usize, sign_dofs: &[usize]) -> Solution {
+    let n = q[0].len();
+    let mut pairs: Vec<(f64, Vec<f64>)> = idx
+        .iter()
+        .map(|&i| {
+            let lam = shift + 1.0 / theta[i];
+            let mut x = vec![0.0; n];
+            for (r, qr) in q.iter().enumerate() {
+                let c = s[(r, i)];
+                x.iter_mut().zip(qr).for_each(|(a, b)| *a += c * b);
+            }
+            (lam, x)
+        })
+        .collect();
+    pairs.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
+    let mut shapes = Mat::zeros(n, pairs.len());
+    let mut mx = vec![0.0; n];
+    let mut lambda = Vec::new();
+    for (c, (lam, x)) in pairs.iter().enumerate() {
+        matvec(m, x, &mut mx);
+        let nrm = dot(x, &mx).sqrt();
+        let cand: Box<dyn Iterator<Item = usize>> = if sign_dofs.is_empty() { Box::new(0..n) } else { Box::new(sign_dofs.iter().copied()) };
+        let mut best = 0.0f64;
+        for i in cand {
+            if x[i].abs() > best.abs() * (1.0 + 1e-12) {
+                best = x[i];
+            }
+        }
+        let sg = if best < 0.0 { -1.0 } else { 1.0 };
+        for i in 0..n {
+            shapes[(i, c)] = sg * x[i] / nrm;
+        }
+        lambda.push(*lam);
+    }
+    Solution { omega: lambda.iter().map(|l| l.max(0.0).sqrt()).collect(), lambda, shapes, steps }
+}
+
+/// Eigen-decomposition of the symmetric tridiagonal (α on the diagonal, β off it).
+fn tridiag_eigen(alpha: &[f64], beta: &[f64]) -> Result<(Vec<f64>, Mat<f64>)> {
+    let m = alpha.len();
+    let t = Mat::from_fn(m, m, |i, j| {
+        if i == j {
+            alpha[i]
+        } else if i + 1 == j {
+            beta[i]
+        } else if j + 1 == i {
+            beta[j]
+        } else {
+            0.0
+        }
+    });
+    let e = t.self_adjoint_eigen(Side::Lower).map_err(|e| FrameError::LinearAlgebra { what: "tridiagonal eigen".into(), reason: format!("{e:?}") })?;
+    let s = e.S();
+    Ok(((0..m).map(|i| s[i]).collect(), e.U().to_owned()))
+}

@@ -1,0 +1,715 @@
+//! The bridge description file (`*.frame`): a 3D frame structure described by data.
+//!
+//! Nothing specific to any bridge lives in code: nodes, members, sections, element groups (each with
+//! its own density, the calibration parameters), supports, springs, point masses, rails, sensors and
+//! fatigue check members are all lines of this file. Error messages name the file, the line and the
+//! field; structural errors (a dangling node, a member of zero length) name the node or member.
+//!
+//! ## Format (text, `#` starts a comment, fields separated by commas)
+//! ```text
+//! vbi-frame,1
+//! name,<text>
+//! element,euler-bernoulli            # or timoshenko (shear deformation, needs shear areas)
+//! mass_matrix,consistent             # or lumped (HRZ diagonal scaling)
+//! material,<name>,E=<Pa>,nu=<->,rho=<kg/m3>
+//! section,<name>,box,b=,h=,tf=,tw=   # closed box of plates (b wide along local y, h deep along local z)
+//! section,<name>,ishape,b=,h=,tf=,tw=  # double T, flanges normal to local z
+//! section,<name>,generic,A=,Iy=,Iz=,J=[,Asy=,Asz=][,ymax=,zmax=]
+//! group,<name>,material=<m>[,density=<kg/m3>][,added_mass=<kg/m>]
+//! node,<name>,x,y,z                  # m; x along the track, y lateral, z up
+//! member,<name>,<node i>,<node j>,section=<s>,group=<g>[,ref=x|y|z|a:b:c][,divide=<n>]
+//! support,<node>,hinge|roller-x|roller-y|fixed|dofs=ux;uy;uz;rx;ry;rz
+//! spring,<node>,dof=<ux..rz>,k=<N/m or N m/rad>
+//! mass,<node>,m=<kg>[,Ixx=,Iyy=,Izz=]
+//! rail,<name>,y=<m>,z=<m>            # the nodes on this line (after division) carry a rail
+//! sensor,<name>,<node>,<+x|-x|+y|-y|+z|-z>
+//! check,<name>,member=<m>[,points=<n>]   # a member whose stresses are recovered (fatigue)
+//! ```
+//! * Section local axes: local x runs from node i to node j; local z is the component of the
+//!   reference vector `ref` normal to the member (default: global z, or global x for a member parallel
+//!   to z); local y = z × x. `Iy` resists bending in the local x–z plane, `Iz` in the x–y plane.
+//! * `box`: A = bh − (b−2t_w)(h−2t_f); I_y = [bh³ − (b−2t_w)(h−2t_f)³]/12 (and alike for I_z);
+//!   J by Bredt, 4A_m²/∮ds/t with the mid-line rectangle (b−t_w)×(h−t_f); shear areas 2h t_w (z) and
+//!   2b t_f (y); fibre points at the four corners.
+//! * `ishape`: A = 2bt_f + (h−2t_f)t_w; I_y = [bh³ − (b−t_w)(h−2t_f)³]/12; I_z = [2t_f b³ + (h−2t_f)t_w³]/12;
+//!   J = [2bt_f³ + (h−2t_f)t_w³]/3 (open thin-walled); shear areas h t_w (z) and 5/6·2bt_f (y);
+//!   fibre points at the four flange tips.
+//! * `generic`: properties as given; fibre points (±ymax, ±zmax) when given, else none.
+//! * A group's `density` overrides its material's ρ for the members of the group (the calibration
+//!   varies it); `added_mass` is non-structural mass per metre spread over the group's members
+//!   (translational only).
+//! * `divide=n` splits a member into n elements with n−1 new nodes named `<member>@1..`.
+use crate::error::{file_err, FrameError, Result};
+use std::collections::HashMap;
+
+/// Beam theory of the elements.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Theory {
+    /// Euler–Bernoulli (no shear deformation).
+    EulerBernoulli,
+    /// Timoshenko (shear deformation through the shear areas).
+    Timoshenko,
+}
+
+/// Mass matrix kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MassKind {
+    /// Consistent (cubic Hermite bending, linear axial and torsion).
+    Consistent,
+    /// Lumped: HRZ diagonal scaling of the consistent matrix.
+    Lumped,
+}
+
+/// An isotropic elastic material.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Material {
+    /// Name.
+    pub name: String,
+    /// Young's modulus (Pa).
+    pub e: f64,
+    /// Shear modulus (Pa), E/2(1+ν).
+    pub g: f64,
+    /// Density (kg/m³).
+    pub rho: f64,
+}
+
+/// A cross-section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Section {
+    /// Name.
+    pub name: String,
+    /// Area (m²).
+    pub a: f64,
+    /// Second moment about local y (m⁴): bending in the local x–z plane.
+    pub iy: f64,
+    /// Second moment about local z (m⁴): bending in the local x–y plane.
+    pub iz: f64,
+    /// Torsion constant (m⁴).
+    pub j: f64,
+    /// Shear area for shear along local y (m²), if known.
+    pub asy: Option<f64>,
+    /// Shear area for shear along local z (m²), if known.
+    pub asz: Option<f64>,
+    /// Fibre points (local y, local z) where normal stresses are recovered.
+    pub fibres: Vec<(f64, f64)>,
+}
+
+/// An element group: members sharing a material and a (calibratable) density.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    /// Name.
+    pub name: String,
+    /// Material index.
+    pub material: usize,
+    /// Density used for the group's members (kg/m³).
+    pub density: f64,
+    /// Non-structural mass per metre of member (kg/m).
+    pub added_mass: f64,
+}
+
+/// A node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Node {
+    /// Name.
+    pub name: String,
+    /// Coordinates (m).
+    pub x: [f64; 3],
+}
+
+/// A member between two nodes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Member {
+    /// Name.
+    pub name: String,
+    /// End nodes (indices into [`FrameModel::nodes`]).
+    pub nodes: [usize; 2],
+    /// Section index.
+    pub section: usize,
+    /// Group index.
+    pub group: usize,
+    /// Orientation reference vector (global), if given.
+    pub reference: Option<[f64; 3]>,
+    /// Number of elements.
+    pub divide: usize,
+    /// Line in the file.
+    pub line: usize,
+}
+
+/// A support: which of the node's six DOFs (ux, uy, uz, rx, ry, rz) are fixed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Support {
+    /// Node index.
+    pub node: usize,
+    /// Fixed DOFs.
+    pub fixed: [bool; 6],
+}
+
+/// A grounded spring on one DOF.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spring {
+    /// Node index.
+    pub node: usize,
+    /// DOF 0..6 (ux, uy, uz, rx, ry, rz).
+    pub dof: usize,
+    /// Stiffness.
+    pub k: f64,
+}
+
+/// A point mass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointMass {
+    /// Node index.
+    pub node: usize,
+    /// Mass (kg).
+    pub m: f64,
+    /// Rotary inertias about global x, y, z (kg m²).
+    pub inertia: [f64; 3],
+}
+
+/// A rail line: the nodes at (y, z) carry the rail.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rail {
+    /// Name.
+    pub name: String,
+    /// Lateral position (m).
+    pub y: f64,
+    /// Height (m).
+    pub z: f64,
+}
+
+/// A sensor: one translational direction at a node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sensor {
+    /// Name (e.g. `B2a(z)`).
+    pub name: String,
+    /// Node index.
+    pub node: usize,
+    /// Global direction 0..3.
+    pub dir: usize,
+    /// +1 or −1.
+    pub sign: f64,
+}
+
+/// A fatigue check member.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Check {
+    /// Name.
+    pub name: String,
+    /// Member index.
+    pub member: usize,
+    /// Number of stations along the member (≥ 2, ends included).
+    pub points: usize,
+}
+
+/// DOF names in node order.
+pub const DOF_NAMES: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
+
+/// A 3D frame model (see module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameModel {
+    /// The file it came from (for messages).
+    pub file: String,
+    /// Name.
+    pub name: String,
+    /// Beam theory.
+    pub theory: Theory,
+    /// Mass matrix kind.
+    pub mass_kind: MassKind,
+    /// Materials.
+    pub materials: Vec<Material>,
+    /// Sections.
+    pub sections: Vec<Section>,
+    /// Groups.
+    pub groups: Vec<Group>,
+    /// Nodes.
+    pub nodes: Vec<Node>,
+    /// Members.
+    pub members: Vec<Member>,
+    /// Supports.
+    pub supports: Vec<Support>,
+    /// Springs.
+    pub springs: Vec<Spring>,
+    /// Point masses.
+    pub masses: Vec<PointMass>,
+    /// Rails.
+    pub rails: Vec<Rail>,
+    /// Sensors.
+    pub sensors: Vec<Sensor>,
+    /// Fatigue check members.
+    pub checks: Vec<Check>,
+}
+
+struct Fields<'a> {
+    file: &'a str,
+    line: usize,
+    kv: Vec<(&'a str, &'a str)>,
+    used: Vec<bool>,
+}
+
+impl<'a> Fields<'a> {
+    fn new(file: &'a str, line: usize, items: &[&'a str]) -> Result<Self> {
+        let mut kv = Vec::new();
+        for it in items {
+            let Some((k, v)) = it.split_once('=') else {
+                return Err(file_err(file, line, it, "expected key=value"));
+            };
+            let (k, v) = (k.trim(), v.trim());
+            if kv.iter().any(|(kk, _)| *kk == k) {
+                return Err(file_err(file, line, k, "given twice"));
+            }
+            kv.push((k, v));
+        }
+        let used = vec![false; kv.len()];
+        Ok(Fields { file, line, kv, used })
+    }
+    fn get(&mut self, key: &str) -> Option<&'a str> {
+        let i = self.kv.iter().position(|(k, _)| *k == key)?;
+        self.used[i] = true;
+        Some(self.kv[i].1)
+    }
+    fn num(&mut self, key: &str) -> Result<Option<f64>> {
+        match self.get(key) {
+            None => Ok(None),
+            Some(v) => {
+                let x: f64 = v.parse().map_err(|_| file_err(self.file, self.line, key, format!("'{v}' is not a number")))?;
+                if !x.is_finite() {
+                    return Err(file_err(self.file, self.line, key, format!("{v} is not finite")));
+                }
+                Ok(Some(x))
+            }
+        }
+    }
+    fn req_num(&mut self, key: &str) -> Result<f64> {
+        self.num(key)?.ok_or_else(|| file_err(self.file, self.line, key, "missing"))
+    }
+    fn positive(&mut self, key: &str) -> Result<f64> {
+        let x = self.req_num(key)?;
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(file_err(self.file, self.line, key, format!("{x} must be > 0")))
+        }
+    }
+    fn opt_positive(&mut self, key: &str) -> Result<Option<f64>> {
+        match self.num(key)? {
+            Some(x) if x <= 0.0 => Err(file_err(self.file, self.line, key, format!("{x} must be > 0"))),
+            o => Ok(o),
+        }
+    }
+    fn finish(&self) -> Result<()> {
+        for (i, (k, _)) in self.kv.iter().enumerate() {
+            if !self.used[i] {
+                return Err(file_err(self.file, self.line, k, "unknown field"));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn section_from(name: &str, kind: &str, f: &mut Fields) -> Result<Section> {
+    let (file, line) = (f.file, f.line);
+    let s = match kind {
+        "box" | "ishape" => {
+            let b = f.positive("b")?;
+            let h = f.positive("h")?;
+            let tf = f.positive("tf")?;
+            let tw = f.positive("tw")?;
+            let hollow = kind == "box";
+            if (hollow && (2.0 * tw >= b || 2.0 * tf >= h)) || (!hollow && (tw >= b || 2.0 * tf >= h)) {
+                return Err(file_err(file, line, "tf", "plate thicknesses leave no section (t too large for b, h)"));
+            }
+            let fibres = vec![(b / 2.0, h / 2.0), (-b / 2.0, h / 2.0), (-b / 2.0, -h / 2.0), (b / 2.0, -h / 2.0)];
+            if hollow {
+                let (bi, hi) = (b - 2.0 * tw, h - 2.0 * tf);
+                let am = (b - tw) * (h - tf);
+                let circ = 2.0 * (b - tw) / tf + 2.0 * (h - tf) / tw;
+                Section {
+                    name: name.into(),
+                    a: b * h - bi * hi,
+                    iy: (b * h.powi(3) - bi * hi.powi(3)) / 12.0,
+                    iz: (h * b.powi(3) - hi * bi.powi(3)) / 12.0,
+                    j: 4.0 * am * am / circ,
+                    asy: Some(2.0 * b * tf),
+                    asz: Some(2.0 * h * tw),
+                    fibres,
+                }
+            } else {
+                let hw = h - 2.0 * tf;
+                Section {
+                    name: name.into(),
+                    a: 2.0 * b * tf + hw * tw,
+                    iy: (b * h.powi(3) - (b - tw) * hw.powi(3)) / 12.0,
+                    iz: (2.0 * tf * b.powi(3) + hw * tw.powi(3)) / 12.0,
+                    j: (2.0 * b * tf.powi(3) + hw * tw.powi(3)) / 3.0,
+                    asy: Some(5.0 / 6.0 * 2.0 * b * tf),
+                    asz: Some(h * tw),
+                    fibres,
+                }
+            }
+        }
+        "generic" => {
+            let a = f.positive("A")?;
+            let iy = f.positive("Iy")?;
+            let iz = f.positive("Iz")?;
+            let j = f.positive("J")?;
+            let asy = f.opt_positive("Asy")?;
+            let asz = f.opt_positive("Asz")?;
+            let ym = f.opt_positive("ymax")?;
+            let zm = f.opt_positive("zmax")?;
+            let fibres = match (ym, zm) {
+                (Some(y), Some(z)) => vec![(y, z), (-y, z), (-y, -z), (y, -z)],
+                (None, None) => vec![],
+                _ => return Err(file_err(file, line, "ymax", "give both ymax and zmax or neither")),
+            };
+            Section { name: name.into(), a, iy, iz, j, asy, asz, fibres }
+        }
+        other => return Err(file_err(file, line, "kind", format!("unknown section kind '{other}' (box, ishape, generic)"))),
+    };
+    Ok(s)
+}
+
+fn dof_index(s: &str) -> Option<usize> {
+    DOF_NAMES.iter().position(|d| *d == s)
+}
+
+impl FrameModel {
+    /// Read a description file from disk.
+    pub fn load(path: &std::path::Path) -> Result<Self> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| file_err(&file, 0, "file", format!("cannot read: {e}")))?;
+        Self::parse(&text, &file)
+    }
+
+    /// Parse and validate a description (see module docs). `file` names it in messages.
+    pub fn parse(text: &str, file: &str) -> Result<Self> {
+        let mut m = FrameModel {
+            file: file.into(),
+            name: String::new(),
+            theory: Theory::EulerBernoulli,
+            mass_kind: MassKind::Consistent,
+            materials: vec![],
+            sections: vec![],
+            groups: vec![],
+            nodes: vec![],
+            members: vec![],
+            supports: vec![],
+            springs: vec![],
+            masses: vec![],
+            rails: vec![],
+            sensors: vec![],
+            checks: vec![],
+        };
+        let mut node_ix: HashMap<String, usize> = HashMap::new();
+        let mut member_ix: HashMap<String, usize> = HashMap::new();
+        let mut seen_header = false;
+        let mut node_line = Vec::new();
+        for (ln0, raw) in text.lines().enumerate() {
+            let ln = ln0 + 1;
+            let body = raw.split('#').next().unwrap_or("").trim();
+            if body.is_empty() {
+                continue;
+            }
+            let items: Vec<&str> = body.split(',').map(str::trim).collect();
+            let key = items[0];
+            if !seen_header {
+                if key != "vbi-frame" || items.get(1) != Some(&"1") {
+                    return Err(file_err(file, ln, "header", "the first line must be 'vbi-frame,1'"));
+                }
+                seen_header = true;
+                continue;
+            }
+            let need = |n: usize, what: &str| -> Result<()> {
+                if items.len() < n {
+                    Err(file_err(file, ln, key, format!("expected {what}")))
+                } else {
+                    Ok(())
+                }
+            };
+            let node_of = |name: &str, field: &str| -> Result<usize> {
+                node_ix.get(name).copied().ok_or_else(|| file_err(file, ln, field, format!("unknown node '{name}'")))
+            };
+            match key {
+                "name" => {
+                    need(2, "name,<text>")?;
+                    m.name = items[1..].join(",");
+                }
+                "element" => {
+                    need(2, "element,euler-bernoulli|timoshenko")?;
+                    m.theory = match items[1] {
+                        "euler-bernoulli" => Theory::EulerBernoulli,
+                        "timoshenko" => Theory::Timoshenko,
+                        o => return Err(file_err(file, ln, "element", format!("unknown theory '{o}'"))),
+                    };
+                }
+                "mass_matrix" => {
+                    need(2, "mass_matrix,consistent|lumped")?;
+                    m.mass_kind = match items[1] {
+                        "consistent" => MassKind::Consistent,
+                        "lumped" => MassKind::Lumped,
+                        o => return Err(file_err(file, ln, "mass_matrix", format!("unknown kind '{o}'"))),
+                    };
+                }
+                "material" => {
+                    need(2, "material,<name>,E=,nu=,rho=")?;
+                    let mut f = Fields::new(file, ln, &items[2..])?;
+                    let e = f.positive("E")?;
+                    let nu = f.req_num("nu")?;
+                    if !(-1.0..0.5).contains(&nu) || nu <= -1.0 {
+                        return Err(file_err(file, ln, "nu", format!("{nu} must be in (-1, 0.5)")));
+                    }
+                    let rho = f.positive("rho")?;
+                    f.finish()?;
+                    if m.materials.iter().any(|x| x.name == items[1]) {
+                        return Err(file_err(file, ln, "name", format!("material '{}' defined twice", items[1])));
+                    }
+                    m.materials.push(Material { name: items[1].into(), e, g: e / (2.0 * (1.0 + nu)), rho });
+                }
+                "section" => {
+                    need(3, "section,<name>,<kind>,...")?;
+                    let mut f = Fields::new(file, ln, &items[3..])?;
+                    let s = section_from(items[1], items[2], &mut f)?;
+                    f.finish()?;
+                    if m.sections.iter().any(|x| x.name == items[1]) {
+                        return Err(file_err(file, ln, "name", format!("section '{}' defined twice", items[1])));
+                    }
+                    m.sections.push(s);
+                }
+                "group" => {
+                    need(2, "group,<name>,material=...")?;
+                    let mut f = Fields::new(file, ln, &items[2..])?;
+                    let mat = f.get("material").ok_or_else(|| file_err(file, ln, "material", "missing"))?;
+                    let mi = m
+                        .materials
+                        .iter()
+                        .position(|x| x.name == mat)
+                        .ok_or_else(|| file_err(file, ln, "material", format!("unknown material '{mat}'")))?;
+                    let density = f.opt_positive("density")?.unwrap_or(m.materials[mi].rho);
+                    let added = f.num("added_mass")?.unwrap_or(0.0);
+                    if added < 0.0 {
+                        return Err(file_err(file, ln, "added_mass", format!("{added} must be >= 0")));
+                    }
+                    f.finish()?;
+                    if m.groups.iter().any(|x| x.name == items[1]) {
+                        return Err(file_err(file, ln, "name", format!("group '{}' defined twice", items[1])));
+                    }
+                    m.groups.push(Group { name: items[1].into(), material: mi, density, added_mass: added });
+                }
+                "node" => {
+                    need(5, "node,<name>,x,y,z")?;
+                    let mut x = [0.0; 3];
+                    for (k, c) in ["x", "y", "z"].iter().enumerate() {
+                        let v = items[2 + k];
+                        x[k] = v.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| file_err(file, ln, c, format!("'{v}' is not a number")))?;
+                    }
+                    if items.len() > 5 {
+                        return Err(file_err(file, ln, "node", "too many fields (node,<name>,x,y,z)"));
+                    }
+                    if node_ix.insert(items[1].into(), m.nodes.len()).is_some() {
+                        return Err(file_err(file, ln, "name", format!("node '{}' defined twice", items[1])));
+                    }
+                    m.nodes.push(Node { name: items[1].into(), x });
+                    node_line.push(ln);
+                }
+                "member" => {
+                    need(4, "member,<name>,<node i>,<node j>,section=,group=")?;
+                    let a = node_of(items[2], "node i")?;
+                    let b = node_of(items[3], "node j")?;
+                    let mut f = Fields::new(file, ln, &items[4..])?;
+                    let sec = f.get("section").ok_or_else(|| file_err(file, ln, "section", "missing"))?;
+                    let si = m.sections.iter().position(|x| x.name == sec).ok_or_else(|| file_err(file, ln, "section", format!("unknown section '{sec}'")))?;
+                    let grp = f.get("group").ok_or_else(|| file_err(file, ln, "group", "missing"))?;
+                    let gi = m.groups.iter().position(|x| x.name == grp).ok_or_else(|| file_err(file, ln, "group", format!("unknown group '{grp}'")))?;
+                    let reference = match f.get("ref") {
+                        None => None,
+                        Some("x") => Some([1.0, 0.0, 0.0]),
+                        Some("y") => Some([0.0, 1.0, 0.0]),
+                        Some("z") => Some([0.0, 0.0, 1.0]),
+                        Some(v) => {
+                            let c: Vec<f64> = v.split(':').filter_map(|s| s.trim().parse().ok()).collect();
+                            if c.len() != 3 || c.iter().any(|x| !x.is_finite()) || c.iter().all(|x| *x == 0.0) {
+                                return Err(file_err(file, ln, "ref", format!("'{v}' is not x, y, z or a:b:c")));
+                            }
+                            Some([c[0], c[1], c[2]])
+                        }
+                    };
+                    let divide = match f.get("divide") {
+                        None => 1,
+                        Some(v) => v.parse::<usize>().ok().filter(|n| *n >= 1 && *n <= 100_000).ok_or_else(|| file_err(file, ln, "divide", format!("'{v}' must be an integer >= 1")))?,
+                    };
+                    f.finish()?;
+                    if a == b {
+                        return Err(FrameError::Member { file: file.into(), member: items[1].into(), reason: format!("both ends are node '{}' (zero length)", items[2]) });
+                    }
+                    if member_ix.insert(items[1].into(), m.members.len()).is_some() {
+                        return Err(file_err(file, ln, "name", format!("member '{}' defined twice", items[1])));
+                    }
+                    m.members.push(Member { name: items[1].into(), nodes: [a, b], section: si, group: gi, reference, divide, line: ln });
+                }
+                "support" => {
+                    need(3, "support,<node>,hinge|roller-x|roller-y|fixed|dofs=...")?;
+                    let n = node_of(items[1], "node")?;
+                    let fixed = match items[2] {
+                        "hinge" => [true, true, true, false, false, false],
+                        "roller-x" => [false, true, true, false, false, false],
+                        "roller-y" => [true, false, true, false, false, false],
+                        "fixed" => [true; 6],
+                        s if s.starts_with("dofs=") => {
+                            let mut fx = [false; 6];
+                            for d in s["dofs=".len()..].split(';') {
+                                let i = dof_index(d.trim()).ok_or_else(|| file_err(file, ln, "dofs", format!("unknown dof '{d}' (ux uy uz rx ry rz)")))?;
+                                fx[i] = true;
+                            }
+                            fx
+                        }
+                        o => return Err(file_err(file, ln, "kind", format!("unknown support '{o}'"))),
+                    };
+                    if items.len() > 3 {
+                        return Err(file_err(file, ln, "support", "too many fields"));
+                    }
+                    m.supports.push(Support { node: n, fixed });
+                }
+                "spring" => {
+                    need(4, "spring,<node>,dof=,k=")?;
+                    let n = node_of(items[1], "node")?;
+                    let mut f = Fields::new(file, ln, &items[2..])?;
+                    let d = f.get("dof").ok_or_else(|| file_err(file, ln, "dof", "missing"))?;
+                    let dof = dof_index(d).ok_or_else(|| file_err(file, ln, "dof", format!("unknown dof '{d}'")))?;
+                    let k = f.positive("k")?;
+                    f.finish()?;
+                    m.springs.push(Spring { node: n, dof, k });
+                }
+                "mass" => {
+                    need(3, "mass,<node>,m=")?;
+                    let n = node_of(items[1], "node")?;
+                    let mut f = Fields::new(file, ln, &items[2..])?;
+                    let mm = f.positive("m")?;
+                    let mut inertia = [0.0; 3];
+                    for (k, key) in ["Ixx", "Iyy", "Izz"].iter().enumerate() {
+                        inertia[k] = f.num(key)?.unwrap_or(0.0);
+                        if inertia[k] < 0.0 {
+                            return Err(file_err(file, ln, key, "must be >= 0"));
+                        }
+                    }
+                    f.finish()?;
+                    m.masses.push(PointMass { node: n, m: mm, inertia });
+                }
+                "rail" => {
+                    need(4, "rail,<name>,y=,z=")?;
+                    let mut f = Fields::new(file, ln, &items[2..])?;
+                    let y = f.req_num("y")?;
+                    let z = f.req_num("z")?;
+                    f.finish()?;
+                    m.rails.push(Rail { name: items[1].into(), y, z });
+                }
+                "sensor" => {
+                    need(4, "sensor,<name>,<node>,<+x|-x|+y|-y|+z|-z>")?;
+                    let n = node_of(items[2], "node")?;
+                    let (sign, dir) = match items[3] {
+                        "+x" => (1.0, 0),
+                        "-x" => (-1.0, 0),
+                        "+y" => (1.0, 1),
+                        "-y" => (-1.0, 1),
+                        "+z" => (1.0, 2),
+                        "-z" => (-1.0, 2),
+                        o => return Err(file_err(file, ln, "direction", format!("'{o}' is not one of +x -x +y -y +z -z"))),
+                    };
+                    m.sensors.push(Sensor { name: items[1].into(), node: n, dir, sign });
+                }
+                "check" => {
+                    need(3, "check,<name>,member=[,points=]")?;
+                    let mut f = Fields::new(file, ln, &items[2..])?;
+                    let mem = f.get("member").ok_or_else(|| file_err(file, ln, "member", "missing"))?;
+                    let mi = *member_ix.get(mem).ok_or_else(|| file_err(file, ln, "member", format!("unknown member '{mem}'")))?;
+                    let points = match f.get("points") {
+                        None => 5,
+                        Some(v) => v.parse::<usize>().ok().filter(|n| *n >= 2).ok_or_else(|| file_err(file, ln, "points", format!("'{v}' must be an integer >= 2")))?,
+                    };
+                    f.finish()?;
+                    m.checks.push(Check { name: items[1].into(), member: mi, points });
+                }
+                other => return Err(file_err(file, ln, "keyword", format!("unknown line kind '{other}'"))),
+            }
+        }
+        if !seen_header {
+            return Err(file_err(file, 0, "header", "empty file (expected 'vbi-frame,1')"));
+        }
+        m.validate(&node_line)?;
+        Ok(m)
+    }
+
+    fn validate(&self, node_line: &[usize]) -> Result<()> {
+        let file = &self.file;
+        if self.members.is_empty() {
+            return Err(file_err(file, 0, "member", "no members"));
+        }
+        let mut used = vec![false; self.nodes.len()];
+        for mb in &self.members {
+            used[mb.nodes[0]] = true;
+            used[mb.nodes[1]] = true;
+            let (a, b) = (self.nodes[mb.nodes[0]].x, self.nodes[mb.nodes[1]].x);
+            let l = dist(a, b);
+            if l < 1e-9 {
+                return Err(FrameError::Member {
+                    file: file.clone(),
+                    member: mb.name.clone(),
+                    reason: format!("zero length (nodes '{}' and '{}' coincide)", self.nodes[mb.nodes[0]].name, self.nodes[mb.nodes[1]].name),
+                });
+            }
+            if self.theory == Theory::Timoshenko {
+                let s = &self.sections[mb.section];
+                if s.asy.is_none() || s.asz.is_none() {
+                    return Err(FrameError::Member {
+                        file: file.clone(),
+                        member: mb.name.clone(),
+                        reason: format!("Timoshenko elements need shear areas; section '{}' has no Asy/Asz", s.name),
+                    });
+                }
+            }
+        }
+        for (i, u) in used.iter().enumerate() {
+            if !u {
+                return Err(FrameError::Node {
+                    file: file.clone(),
+                    node: self.nodes[i].name.clone(),
+                    reason: format!("dangling: no member connects it (line {})", node_line[i]),
+                });
+            }
+        }
+        if self.supports.is_empty() && self.springs.is_empty() {
+            return Err(FrameError::Singular { file: file.clone(), reason: "no supports and no springs".into() });
+        }
+        Ok(())
+    }
+
+    /// Index of a group by name.
+    pub fn group(&self, name: &str) -> Option<usize> {
+        self.groups.iter().position(|g| g.name == name)
+    }
+
+    /// Index of a node by name.
+    pub fn node(&self, name: &str) -> Option<usize> {
+        self.nodes.iter().position(|g| g.name == name)
+    }
+
+    /// Total structural + non-structural mass (kg) of the members, plus point masses.
+    pub fn total_mass(&self) -> f64 {
+        let mut t: f64 = self.masses.iter().map(|p| p.m).sum();
+        for mb in &self.members {
+            let g = &self.groups[mb.group];
+            let l = dist(self.nodes[mb.nodes[0]].x, self.nodes[mb.nodes[1]].x);
+            t += (g.density * self.sections[mb.section].a + g.added_mass) * l;
+        }
+        t
+    }
+
+    /// Multiply every member's division count by `factor` (mesh refinement).
+    pub fn refine(&mut self, factor: usize) {
+        for mb in &mut self.members {
+            mb.divide *= factor.max(1);
+        }
+    }
+}
+
+pub(crate) fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}

@@ -1,0 +1,390 @@
+//! Modal analysis of a frame model and what is derived from the modes: classification, sensor
+//! shapes, the modal bridge model for the co-simulation, and member stress modes.
+//!
+//! ## Axes and signs
+//! Model axes: x along the track, y lateral, z **up**. The co-simulation's vertical convention is
+//! **downward positive** (`vbi-fe`), so exported vertical shapes are `−u_z`.
+//!
+//! ## Classification
+//! At every cross-section (nodes grouped by x to 1 mm) the mode's nodal translations are fitted in
+//! least squares by a rigid section motion — lateral v, vertical w and rotation θ about the x axis
+//! through the section's node centroid: u_y = v − θ(z − z_c), u_z = w + θ(y − y_c). The shares
+//! Σn·v², Σn·w² and Σθ²·Σr² over the sections (n nodes, r distances to the centroid) name the mode
+//! lateral, vertical or torsional by the largest share; the shares are reported.
+//!
+//! ## The modal bridge model (2D contract)
+//! Stations are the x of the nodes on the two rails (they must match rail to rail); the vertical
+//! shape is the mean of the two rails, `φ(x) = −(u_z,left + u_z,right)/2`: exact for the
+//! contact force of a vehicle centred on the track, which splits half to each rail. Linear
+//! interpolation between stations. Output points: sensors (their own direction and sign) and
+//! anything the caller adds.
+//!
+//! ## Stress modes
+//! The normal stress at a fibre point of a member is linear in the nodal displacements
+//! ([`crate::element::normal_stress`]); evaluated on each mass-normalised mode it gives the stress
+//! mode σⱼ, and `σ(t) = Σⱼ σⱼ qⱼ(t)` (MPa per unit modal coordinate, reported in Pa).
+use crate::assemble::{assemble, Mesh, System};
+use crate::element;
+use crate::error::{FrameError, Result};
+use crate::lanczos;
+use crate::model::FrameModel;
+use faer::Mat;
+
+/// A modal analysis of a frame model.
+#[derive(Debug, Clone)]
+pub struct FrameModes {
+    /// ω (rad/s).
+    pub omega: Vec<f64>,
+    /// Shapes over the free DOFs (n_free × n_modes), mass-normalised.
+    pub shapes: Mat<f64>,
+    /// Lanczos steps (0 for the dense solver).
+    pub steps: usize,
+}
+
+impl FrameModes {
+    /// Frequencies (Hz).
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        self.omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect()
+    }
+    /// Number of modes.
+    pub fn len(&self) -> usize {
+        self.omega.len()
+    }
+    /// True if no modes.
+    pub fn is_empty(&self) -> bool {
+        self.omega.is_empty()
+    }
+}
+
+/// Mode type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModeKind {
+    /// Dominantly lateral.
+    Lateral,
+    /// Dominantly vertical.
+    Vertical,
+    /// Dominantly torsional.
+    Torsional,
+}
+
+impl std::fmt::Display for ModeKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ModeKind::Lateral => "lateral",
+            ModeKind::Vertical => "vertical",
+            ModeKind::Torsional => "torsional",
+        })
+    }
+}
+
+/// Classification of one mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Classification {
+    /// Kind by the largest share.
+    pub kind: ModeKind,
+    /// Shares (lateral, vertical, torsional), summing to 1.
+    pub shares: [f64; 3],
+}
+
+/// A stress recovery point of a check member.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StressPoint {
+    /// `<check>.<station>.<fibre>` (station 0..points−1 from node i, fibre 0..).
+    pub name: String,
+    /// The check's name.
+    pub check: String,
+    /// ξ along the member (0 at node i).
+    pub xi: f64,
+    /// Fibre (local y, local z) in m.
+    pub fibre: (f64, f64),
+    /// Stress per unit modal coordinate for each mode (Pa).
+    pub sigma: Vec<f64>,
+}
+
+/// A model with its assembled system.
+#[derive(Debug, Clone)]
+pub struct Frame {
+    /// The description.
+    pub model: FrameModel,
+    /// K, M and the mesh.
+    pub system: System,
+}
+
+impl Frame {
+    /// Mesh and assemble.
+    pub fn new(model: FrameModel) -> Result<Self> {
+        let system = assemble(&model)?;
+        Ok(Frame { model, system })
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &Mesh {
+        &self.system.mesh
+    }
+
+    fn translational_dofs(&self) -> Vec<usize> {
+        let m = self.mesh();
+        m.global_of.iter().enumerate().filter(|(_, g)| *g % 6 < 3).map(|(i, _)| i).collect()
+    }
+
+    /// The lowest `n` modes by shift-invert Lanczos; a singular structure (a mode below 1 mHz) is
+    /// an error naming the node that moves most in it.
+    pub fn modes(&self, n: usize) -> Result<FrameModes> {
+        let opts = lanczos::Options::new(n);
+        let s = lanczos::lowest_modes(&self.system.k, &self.system.m, &opts, &self.translational_dofs())?;
+        let md = FrameModes { omega: s.omega, shapes: s.shapes, steps: s.steps };
+        self.check_singular(&md)?;
+        Ok(md)
+    }
+
+    /// All modes by the dense solver (for checks on small models).
+    pub fn dense_modes(&self, n: usize) -> Result<FrameModes> {
+        let k = crate::assemble::to_dense(&self.system.k);
+        let m = crate::assemble::to_dense(&self.system.m);
+        let md = vbi_fe::eigen::modes(&k, &m, &self.translational_dofs())?.truncate(n);
+        let md = FrameModes { omega: md.omega, shapes: md.shapes, steps: 0 };
+        self.check_singular(&md)?;
+        Ok(md)
+    }
+
+    fn check_singular(&self, md: &FrameModes) -> Result<()> {
+        if md.is_empty() {
+            return Ok(());
+        }
+        let f1 = md.omega[0] / (2.0 * std::f64::consts::PI);
+        if f1 < 1e-3 {
+            let mesh = self.mesh();
+            let (mut best, mut at) = (0.0, 0);
+            for (i, &g) in mesh.global_of.iter().enumerate() {
+                if g % 6 < 3 && md.shapes[(i, 0)].abs() > best {
+                    best = md.shapes[(i, 0)].abs();
+                    at = g / 6;
+                }
+            }
+            return Err(FrameError::Singular {
+                file: self.model.file.clone(),
+                reason: format!("the lowest mode has f = {f1:.2e} Hz (a rigid-body motion); node '{}' moves most in it — add or fix supports", mesh.names[at]),
+            });
+        }
+        Ok(())
+    }
+
+    /// Static displacements (global vector, six per mesh node, fixed DOFs zero) under nodal loads
+    /// `(node, dof 0..6, value)`; a singular K is an error.
+    pub fn static_displacements(&self, loads: &[(usize, usize, f64)]) -> Result<Vec<f64>> {
+        use faer::linalg::solvers::Solve;
+        let mesh = self.mesh();
+        let n = mesh.n_free();
+        let mut rhs = Mat::<f64>::zeros(n, 1);
+        for &(node, d, v) in loads {
+            if let Some(f) = mesh.dof(node, d) {
+                rhs[(f, 0)] += v;
+            }
+        }
+        let llt = self.system.k.sp_cholesky(faer::Side::Lower).map_err(|e| FrameError::Singular {
+            file: self.model.file.clone(),
+            reason: format!("K is not positive definite ({e:?})"),
+        })?;
+        llt.solve_in_place(rhs.as_mut());
+        let free: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
+        if free.iter().any(|v| !v.is_finite()) {
+            return Err(FrameError::Singular { file: self.model.file.clone(), reason: "static solution not finite".into() });
+        }
+        Ok(mesh.expand(&free))
+    }
+
+    /// Translation (global direction `dir`) of mesh node `node` in mode `j`.
+    pub fn displacement(&self, md: &FrameModes, j: usize, node: usize, dir: usize) -> f64 {
+        self.mesh().dof(node, dir).map_or(0.0, |f| md.shapes[(f, j)])
+    }
+
+    /// The six global DOFs of a node in mode j.
+    fn node_dofs(&self, md: &FrameModes, j: usize, node: usize) -> [f64; 6] {
+        let mut d = [0.0; 6];
+        for (k, v) in d.iter_mut().enumerate() {
+            *v = self.mesh().dof(node, k).map_or(0.0, |f| md.shapes[(f, j)]);
+        }
+        d
+    }
+
+    /// Classify each mode (see module docs).
+    pub fn classify(&self, md: &FrameModes) -> Vec<Classification> {
+        let mesh = self.mesh();
+        let mut stations: std::collections::BTreeMap<i64, Vec<usize>> = std::collections::BTreeMap::new();
+        for (i, c) in mesh.coords.iter().enumerate() {
+            stations.entry((c[0] * 1000.0).round() as i64).or_default().push(i);
+        }
+        (0..md.len())
+            .map(|j| {
+                let mut e = [0.0f64; 3];
+                for nodes in stations.values() {
+                    let nn = nodes.len() as f64;
+                    let yc = nodes.iter().map(|&i| mesh.coords[i][1]).sum::<f64>() / nn;
+                    let zc = nodes.iter().map(|&i| mesh.coords[i][2]).sum::<f64>() / nn;
+                    // normal equations for (v, w, θ)
+                    let mut a = [[0.0f64; 3]; 3];
+                    let mut b = [0.0f64; 3];
+                    for &i in nodes {
+                        let (dy, dz) = (mesh.coords[i][1] - yc, mesh.coords[i][2] - zc);
+                        let uy = self.displacement(md, j, i, 1);
+                        let uz = self.displacement(md, j, i, 2);
+                        // rows: uy = v − θ dz ; uz = w + θ dy
+                        for (row, val) in [([1.0, 0.0, -dz], uy), ([0.0, 1.0, dy], uz)] {
+                            for r in 0..3 {
+                                b[r] += row[r] * val;
+                                for c in 0..3 {
+                                    a[r][c] += row[r] * row[c];
+                                }
+                            }
+                        }
+                    }
+                    let r2: f64 = nodes.iter().map(|&i| (mesh.coords[i][1] - yc).powi(2) + (mesh.coords[i][2] - zc).powi(2)).sum();
+                    let sol = solve3(a, b).unwrap_or([b[0] / nn, b[1] / nn, 0.0]);
+                    e[0] += nn * sol[0] * sol[0];
+                    e[1] += nn * sol[1] * sol[1];
+                    e[2] += r2 * sol[2] * sol[2];
+                }
+                let t = (e[0] + e[1] + e[2]).max(1e-300);
+                let shares = [e[0] / t, e[1] / t, e[2] / t];
+                let k = (0..3).max_by(|&a, &b| shares[a].total_cmp(&shares[b])).unwrap_or(0);
+                let kind = [ModeKind::Lateral, ModeKind::Vertical, ModeKind::Torsional][k];
+                Classification { kind, shares }
+            })
+            .collect()
+    }
+
+    /// Sensor rows: `out[sensor][mode]` (signed, as the sensor reads).
+    pub fn sensor_shapes(&self, md: &FrameModes) -> Vec<Vec<f64>> {
+        self.model.sensors.iter().map(|s| (0..md.len()).map(|j| s.sign * self.displacement(md, j, s.node, s.dir)).collect()).collect()
+    }
+
+    /// Mesh nodes on each rail, sorted by x: `rails[r] = [(x, node)]`.
+    pub fn rail_nodes(&self) -> Vec<Vec<(f64, usize)>> {
+        let mesh = self.mesh();
+        self.model
+            .rails
+            .iter()
+            .map(|r| {
+                let mut v: Vec<(f64, usize)> = mesh
+                    .coords
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, c)| (c[1] - r.y).abs() < 1e-6 && (c[2] - r.z).abs() < 1e-6)
+                    .map(|(i, c)| (c[0], i))
+                    .collect();
+                v.sort_by(|a, b| a.0.total_cmp(&b.0));
+                v.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-9);
+                v
+            })
+            .collect()
+    }
+
+    /// The stress points of every check member with their stress modes (see module docs).
+    pub fn stress_points(&self, md: &FrameModes) -> Vec<StressPoint> {
+        let mesh = self.mesh();
+        let mut out = Vec::new();
+        for ch in &self.model.checks {
+            let mb = &self.model.members[ch.member];
+            let sec = &self.model.sections[mb.section];
+            let fibres: Vec<(f64, f64)> = if sec.fibres.is_empty() { vec![(0.0, 0.0)] } else { sec.fibres.clone() };
+            for st in 0..ch.points {
+                let xi = st as f64 / (ch.points - 1) as f64;
+                let ne = mb.divide;
+                let ei = ((xi * ne as f64).floor() as usize).min(ne - 1);
+                let xe = xi * ne as f64 - ei as f64;
+                let el = &mesh.elements[mesh.member_elements[ch.member][ei]];
+                let kl = element::local_stiffness(&el.props, el.l);
+                for (fi, &(y, z)) in fibres.iter().enumerate() {
+                    let sigma = (0..md.len())
+                        .map(|j| {
+                            let (a, b) = (self.node_dofs(md, j, el.nodes[0]), self.node_dofs(md, j, el.nodes[1]));
+                            let mut d = [0.0; 12];
+                            d[..6].copy_from_slice(&a);
+                            d[6..].copy_from_slice(&b);
+                            let dl = element::to_local(&d, &el.rot);
+                            let mut f = [0.0; 12];
+                            for r in 0..12 {
+                                f[r] = (0..12).map(|c| kl[r][c] * dl[c]).sum();
+                            }
+                            element::normal_stress(&f, sec, xe, y, z)
+                        })
+                        .collect();
+                    out.push(StressPoint { name: format!("{}.{st}.{fi}", ch.name), check: ch.name.clone(), xi, fibre: (y, z), sigma });
+                }
+            }
+        }
+        out
+    }
+
+    /// The modal bridge model of the 2D contract (see module docs), with the given damping ratios
+    /// (one per mode) and optional frequency override (e.g. measured frequencies, Hz).
+    pub fn modal_model(&self, md: &FrameModes, zeta: &[f64], freq_hz: Option<&[f64]>) -> Result<vbi_fe::modal::ModalModel> {
+        let rails = self.rail_nodes();
+        let file = &self.model.file;
+        if rails.len() != 2 {
+            return Err(FrameError::Invalid { field: "rail".into(), value: rails.len().to_string(), reason: format!("{file}: the modal export needs exactly two rail lines") });
+        }
+        if rails[0].len() < 2 || rails[0].len() != rails[1].len() || rails[0].iter().zip(&rails[1]).any(|(a, b)| (a.0 - b.0).abs() > 1e-6) {
+            return Err(FrameError::Invalid {
+                field: "rail".into(),
+                value: format!("{} / {} nodes", rails[0].len(), rails[1].len()),
+                reason: format!("{file}: the two rails need nodes at the same x (at least two)"),
+            });
+        }
+        let n = md.len();
+        if zeta.len() != n || freq_hz.is_some_and(|f| f.len() != n) {
+            return Err(FrameError::Invalid { field: "damping".into(), value: zeta.len().to_string(), reason: format!("one ratio (and frequency) per mode ({n})") });
+        }
+        let x0 = rails[0][0].0;
+        let stations: Vec<f64> = rails[0].iter().map(|(x, _)| x - x0).collect();
+        let phi: Vec<Vec<f64>> = rails[0]
+            .iter()
+            .zip(&rails[1])
+            .map(|(l, r)| (0..n).map(|j| -0.5 * (self.displacement(md, j, l.1, 2) + self.displacement(md, j, r.1, 2))).collect())
+            .collect();
+        let omega = match freq_hz {
+            Some(f) => f.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect(),
+            None => md.omega.clone(),
+        };
+        let points = self
+            .model
+            .sensors
+            .iter()
+            .zip(self.sensor_shapes(md))
+            .map(|(s, phi)| vbi_fe::modal::OutputPoint { name: s.name.clone(), phi })
+            .collect();
+        let mm = vbi_fe::modal::ModalModel { name: self.model.name.clone(), omega, zeta: zeta.to_vec(), stations, phi, slope: None, points };
+        mm.validate(file)?;
+        Ok(mm)
+    }
+}
+
+fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
+    let det = |m: [[f64; 3]; 3]| m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    let d = det(a);
+    let scale = a.iter().flatten().fold(0.0f64, |s, v| s.max(v.abs())).powi(3);
+    if d.abs() <= 1e-12 * scale {
+        return None;
+    }
+    let mut x = [0.0; 3];
+    for (c, xc) in x.iter_mut().enumerate() {
+        let mut m = a;
+        for r in 0..3 {
+            m[r][c] = b[r];
+        }
+        *xc = det(m) / d;
+    }
+    Some(x)
+}
+
+/// MAC between two vectors.
+pub fn mac(a: &[f64], b: &[f64]) -> f64 {
+    let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+    let aa: f64 = a.iter().map(|x| x * x).sum();
+    let bb: f64 = b.iter().map(|x| x * x).sum();
+    if aa == 0.0 || bb == 0.0 {
+        0.0
+    } else {
+        ab * ab / (aa * bb)
+    }
+}

@@ -1,0 +1,239 @@
+//! The 3D frame element against closed forms: cantilever and simply supported beams in both planes,
+//! torsion and axial modes, a Timoshenko beam, a portal frame against slope-deflection, rigid-body
+//! motions free of force, sparse Lanczos against the dense solver, bad input.
+use std::f64::consts::PI;
+use vbi_frame::{Frame, FrameError, FrameModel};
+
+const E: f64 = 2.0e11;
+const NU: f64 = 0.25;
+const RHO: f64 = 7850.0;
+// a generic section with distinct inertias so the two bending planes separate
+const A: f64 = 0.01;
+const IY: f64 = 4.0e-4;
+const IZ: f64 = 1.0e-4;
+const J: f64 = 2.0e-4;
+// simply supported runs: the Timoshenko element with the Euler–Bernoulli consistent mass converges as
+// O((nπh/L)²): 2.2e-5 at n = 2 with 48 elements, a quarter of that with 96
+const NE: usize = 96;
+
+fn beam(l: f64, n: usize, supports: &str, extra: &str) -> String {
+    let mut s = format!(
+        "vbi-frame,1\nname,test beam\n{extra}\nmaterial,steel,E={E},nu={NU},rho={RHO}\nsection,s,generic,A={A},Iy={IY},Iz={IZ},J={J},Asy=0.004,Asz=0.005\ngroup,g,material=steel\n"
+    );
+    s += "node,a,0,0,0\n";
+    s += &format!("node,b,{l},0,0\n");
+    s += &format!("member,m,a,b,section=s,group=g,divide={n}\n");
+    s += supports;
+    s
+}
+
+fn frame(text: &str) -> Frame {
+    Frame::new(FrameModel::parse(text, "test.frame").unwrap()).unwrap()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// Frequencies of the lowest `n` modes whose classification by DOF family is `dir` (1 = lateral y,
+/// 2 = vertical z, 3 = torsion, 0 = axial): the family with the largest share of the mode.
+fn family_freqs(fr: &Frame, md: &vbi_frame::FrameModes, fam: usize) -> Vec<f64> {
+    let mesh = fr.mesh();
+    let f = md.frequencies_hz();
+    (0..md.len())
+        .filter(|&j| {
+            let mut e = [0.0; 4];
+            for (i, &g) in mesh.global_of.iter().enumerate() {
+                let d = g % 6;
+                let k = match d {
+                    0 => 0,
+                    1 => 1,
+                    2 => 2,
+                    3 => 3,
+                    _ => continue,
+                };
+                e[k] += md.shapes[(i, j)].powi(2) * if k == 3 { 1e4 } else { 1.0 };
+            }
+            (0..4).max_by(|&a, &b| e[a].total_cmp(&e[b])).unwrap() == fam
+        })
+        .map(|j| f[j])
+        .collect()
+}
+
+#[test]
+fn cantilever_in_both_planes_torsion_and_axial() {
+    let l = 10.0;
+    // 40 elements: the cubic element's frequency error for mode 1 is ~(h/L)^4 ≈ 4e-7
+    let fr = frame(&beam(l, 40, "support,a,fixed\n", ""));
+    let md = fr.modes(12).unwrap();
+    let mu = RHO * A;
+    let beta = [1.875104068711961, 4.694091132974175];
+    let g = E / (2.0 * (1.0 + NU));
+    for (fam, i) in [(1usize, IZ), (2, IY)] {
+        let got = family_freqs(&fr, &md, fam);
+        for (n, b) in beta.iter().enumerate() {
+            let exact = b * b / (2.0 * PI * l * l) * (E * i / mu).sqrt();
+            assert!(rel(got[n], exact) < 2e-5, "plane {fam} mode {n}: {} vs {exact}", got[n]);
+        }
+    }
+    // torsion: f = (2n−1)/(4L) √(GJ/ρI_p); the consistent linear element's error is (πh/2L)²/12 ≈ 1.3e-4 for mode 1
+    let ip = IY + IZ;
+    let tor = family_freqs(&fr, &md, 3);
+    let exact = 1.0 / (4.0 * l) * (g * J / (RHO * ip)).sqrt();
+    assert!(rel(tor[0], exact) < 3e-4, "torsion {} vs {exact}", tor[0]);
+    // axial: f = 1/(4L) √(E/ρ) = 126 Hz, beyond the 12 lowest modes: check with more modes
+    let md = fr.modes(30).unwrap();
+    let ax = family_freqs(&fr, &md, 0);
+    let exact = 1.0 / (4.0 * l) * (E / RHO).sqrt();
+    assert!(rel(ax[0], exact) < 3e-4, "axial {} vs {exact}", ax[0]);
+}
+
+#[test]
+fn simply_supported_euler_bernoulli_and_timoshenko() {
+    let l = 12.0;
+    let sup = "support,a,dofs=ux;uy;uz;rx\nsupport,b,dofs=uy;uz;rx\n";
+    let mu = RHO * A;
+    let g = E / (2.0 * (1.0 + NU));
+    for (extra, timo) in [("", false), ("element,timoshenko", true)] {
+        let fr = frame(&beam(l, NE, sup, extra));
+        let md = fr.modes(8).unwrap();
+        for (fam, i, asx) in [(1usize, IZ, 0.004), (2, IY, 0.005)] {
+            let got = family_freqs(&fr, &md, fam);
+            for n in 1..=2 {
+                let k = n as f64 * PI / l;
+                let mut w2 = E * i * k.powi(4) / mu;
+                if timo {
+                    // bending and shear compliance in series (no rotary inertia in the mass)
+                    w2 /= 1.0 + E * i * k * k / (g * asx);
+                }
+                let exact = w2.sqrt() / (2.0 * PI);
+                assert!(rel(got[n - 1], exact) < 2e-5, "timoshenko={timo} plane {fam} n={n}: {} vs {exact}", got[n - 1]);
+            }
+        }
+    }
+}
+
+#[test]
+fn portal_frame_sway_stiffness_matches_slope_deflection() {
+    // fixed bases, rigid joints; columns h, beam b; large A so axial strain is negligible: its share of the sway is ~ I/(A h²) ≈ 6e-8
+    let (h, b, ic, ib) = (4.0, 6.0, 1e-4, 3e-4);
+    let text = format!(
+        "vbi-frame,1\nmaterial,steel,E={E},nu={NU},rho={RHO}\nsection,c,generic,A=100.0,Iy={ic},Iz={ic},J=1e-4\nsection,bm,generic,A=100.0,Iy={ib},Iz={ib},J=1e-4\ngroup,g,material=steel\n\
+         node,1,0,0,0\nnode,2,0,0,{h}\nnode,3,{b},0,{h}\nnode,4,{b},0,0\n\
+         member,c1,1,2,section=c,group=g\nmember,bb,2,3,section=bm,group=g\nmember,c2,4,3,section=c,group=g\n\
+         support,1,fixed\nsupport,4,fixed\n"
+    );
+    let fr = frame(&text);
+    let hforce = 1000.0;
+    let u = fr.static_displacements(&[(1, 0, hforce)]).unwrap();
+    let sway = 0.5 * (u[6] + u[12]);
+    let (c, g) = (E * ic / h, E * ib / b);
+    let k = c / (h * h) * (24.0 - 72.0 * c / (4.0 * c + 6.0 * g));
+    assert!(rel(hforce / sway, k) < 1e-5, "portal stiffness {} vs {k}", hforce / sway);
+}
+
+#[test]
+fn rigid_body_motions_produce_no_force() {
+    // a skew space frame held by one spring: K u_rigid is zero except at the spring
+    let text = format!(
+        "vbi-frame,1\nelement,timoshenko\nmaterial,steel,E={E},nu={NU},rho={RHO}\nsection,s,box,b=0.3,h=0.5,tf=0.02,tw=0.015\ngroup,g,material=steel\n\
+         node,1,0,0,0\nnode,2,3,1,0.5\nnode,3,4,-2,3\nnode,4,1,1,4\n\
+         member,a,1,2,section=s,group=g,divide=2\nmember,b,2,3,section=s,group=g\nmember,c,3,4,section=s,group=g,ref=1:1:0\nmember,d,4,1,section=s,group=g,divide=3\n\
+         spring,1,dof=ux,k=1e6\n"
+    );
+    let fr = frame(&text);
+    let mesh = fr.mesh();
+    let n = mesh.n_free();
+    let kd = vbi_frame::assemble::to_dense(&fr.system.k);
+    let scale = (0..n).map(|i| kd[(i, i)]).fold(0.0f64, f64::max);
+    // translation along (1, 2, 3) and rotation about the axis (0.3, −1, 0.5) through (1, 2, −1)
+    let t = [1.0, 2.0, 3.0];
+    let w = [0.3, -1.0, 0.5];
+    let p0 = [1.0, 2.0, -1.0];
+    for motion in 0..2 {
+        let mut u = vec![0.0; n];
+        for (node, c) in mesh.coords.iter().enumerate() {
+            let r = [c[0] - p0[0], c[1] - p0[1], c[2] - p0[2]];
+            let (tr, rot) = if motion == 0 {
+                (t, [0.0; 3])
+            } else {
+                ([w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2], w[0] * r[1] - w[1] * r[0]], w)
+            };
+            for d in 0..6 {
+                if let Some(f) = mesh.dof(node, d) {
+                    u[f] = if d < 3 { tr[d] } else { rot[d - 3] };
+                }
+            }
+        }
+        let spring = mesh.dof(0, 0).unwrap();
+        for i in 0..n {
+            let f: f64 = (0..n).map(|j| kd[(i, j)] * u[j]).sum();
+            let f = if i == spring { f - 1e6 * u[i] } else { f };
+            assert!(f.abs() < 1e-9 * scale, "motion {motion}: force {f} at free dof {i}");
+        }
+    }
+    // K and M symmetric
+    let md = vbi_frame::assemble::to_dense(&fr.system.m);
+    for i in 0..n {
+        for j in 0..n {
+            assert!((kd[(i, j)] - kd[(j, i)]).abs() <= 1e-9 * scale);
+            assert!((md[(i, j)] - md[(j, i)]).abs() <= 1e-12 * md[(i, i)].abs().max(1.0));
+        }
+    }
+}
+
+#[test]
+fn lanczos_equals_the_dense_solver_with_both_mass_matrices() {
+    for mass in ["consistent", "lumped"] {
+        let text = format!(
+            "vbi-frame,1\nmass_matrix,{mass}\nmaterial,steel,E={E},nu={NU},rho={RHO}\nsection,s,box,b=0.3,h=0.5,tf=0.02,tw=0.015\ngroup,g,material=steel,added_mass=150\n\
+             node,1,0,0,0\nnode,2,8,0,0\nnode,3,8,3,0\nnode,4,0,3,0\nnode,5,4,1.5,3\n\
+             member,a,1,2,section=s,group=g,divide=6\nmember,b,2,3,section=s,group=g,divide=3\nmember,c,3,4,section=s,group=g,divide=6\nmember,d,4,1,section=s,group=g,divide=3\n\
+             member,e,1,5,section=s,group=g,divide=4\nmember,f,2,5,section=s,group=g,divide=4\nmember,g,3,5,section=s,group=g,divide=4\nmember,h,4,5,section=s,group=g,divide=4\n\
+             support,1,hinge\nsupport,2,roller-x\nsupport,3,dofs=uz\nsupport,4,dofs=uz\nmass,5,m=500,Ixx=10\n"
+        );
+        let fr = frame(&text);
+        let sp = fr.modes(10).unwrap();
+        let de = fr.dense_modes(10).unwrap();
+        for j in 0..10 {
+            assert!(rel(sp.omega[j], de.omega[j]) < 1e-8, "{mass} mode {j}: {} vs {}", sp.omega[j], de.omega[j]);
+            let a: Vec<f64> = (0..sp.shapes.nrows()).map(|i| sp.shapes[(i, j)]).collect();
+            let b: Vec<f64> = (0..de.shapes.nrows()).map(|i| de.shapes[(i, j)]).collect();
+            let m = vbi_frame::modes::mac(&a, &b);
+            assert!(m > 0.9999, "{mass} mode {j}: MAC {m}");
+        }
+    }
+}
+
+fn err(text: &str) -> FrameError {
+    match FrameModel::parse(text, "bad.frame").and_then(Frame::new) {
+        Ok(fr) => fr.modes(3).err().expect("bad input accepted"),
+        Err(e) => e,
+    }
+}
+
+const HEAD: &str = "vbi-frame,1\nmaterial,steel,E=2e11,nu=0.25,rho=7850\nsection,s,generic,A=0.01,Iy=1e-4,Iz=1e-4,J=1e-4\ngroup,g,material=steel\n";
+
+#[test]
+fn bad_input_is_rejected_naming_the_node_member_or_field() {
+    let e = err(&format!("{HEAD}node,a,0,0,0\nnode,b,5,0,0\nnode,lost,2,2,2\nmember,m,a,b,section=s,group=g\nsupport,a,fixed\n"));
+    assert!(matches!(&e, FrameError::Node { node, .. } if node == "lost"), "{e}");
+    assert!(e.to_string().contains("dangling"), "{e}");
+
+    let e = err(&format!("{HEAD}node,a,0,0,0\nnode,b,0,0,0\nmember,short,a,b,section=s,group=g\nsupport,a,fixed\n"));
+    assert!(matches!(&e, FrameError::Member { member, .. } if member == "short"), "{e}");
+    assert!(e.to_string().contains("zero length"), "{e}");
+
+    // a beam on one hinge: free to spin about the hinge
+    let e = err(&format!("{HEAD}node,a,0,0,0\nnode,b,5,0,0\nmember,m,a,b,section=s,group=g,divide=4\nsupport,a,hinge\n"));
+    assert!(matches!(e, FrameError::Singular { .. }), "{e}");
+    assert!(e.to_string().contains("node"), "{e}");
+
+    let e = err("vbi-frame,1\nmaterial,steel,E=2e11,nu=0.25,rho=7850\nsection,s,generic,A=0.01,Iy=-1e-4,Iz=1e-4,J=1e-4\n");
+    let s = e.to_string();
+    assert!(s.contains("bad.frame:3") && s.contains("Iy"), "{s}");
+    let e = err("vbi-frame,1\nmaterial,steel,E=2e11,nu=0.25,rho=7850\nsection,s,box,b=0.3,h=0,tf=0.01,tw=0.01\n");
+    assert!(e.to_string().contains("bad.frame:3") && e.to_string().contains("'h'"), "{e}");
+    let e = err(&format!("{HEAD}node,a,0,0,0\nnode,b,5,0,0\nmember,m,a,c,section=s,group=g\n"));
+    assert!(e.to_string().contains("bad.frame:7") && e.to_string().contains("unknown node 'c'"), "{e}");
+}
