@@ -40,6 +40,9 @@ enum Cmd {
     /// Evaluate the objective of `bench-update` for parameter vectors read from stdin (for scipy).
     #[command(hide = true)]
     Objective,
+    /// The 3D frame model (default: the Pontelagoscuro side span): lowest modes (sparse Lanczos),
+    /// classification, comparison with the measured modes, modal model and Matrix Market export.
+    Frame(cmd::frame::Args),
     /// Natural frequencies of a uniform simply supported beam (FE, no FMI).
     Modes(cmd::modes::Args),
     /// Fatigue damage and remaining life of the midspan chords under a traffic mix, on the 2D
@@ -63,6 +66,7 @@ fn main() {
         Cmd::BenchUpdate(a) => cmd::bench_update::main(a),
         Cmd::Objective => cmd::bench_update::serve(),
         Cmd::Modes(a) => cmd::modes::main(a),
+        Cmd::Frame(a) => cmd::frame::main(a),
         Cmd::Mono(a) => cmd::mono::main(a),
         Cmd::Rainflow(a) => cmd::rainflow::main(a),
         Cmd::Assess(a) => cmd::assess::main(a),

@@ -91,7 +91,7 @@ pub fn mesh(model: &FrameModel) -> Result<Mesh> {
         let sec = &model.sections[mb.section];
         let g = &model.groups[mb.group];
         let mat = &model.materials[g.material];
-        let props = Props::new(sec, mat.e, mat.g, g.density, g.added_mass, model.theory, l);
+        let props = Props::new(sec, mat.e * g.stiffness, mat.g * g.stiffness, g.density, g.added_mass, model.theory, l);
         let mut chain = vec![mb.nodes[0]];
         for k in 1..mb.divide {
             let t = k as f64 / mb.divide as f64;
@@ -224,4 +224,24 @@ pub fn to_dense(a: &SparseColMat<usize, f64>) -> faer::Mat<f64> {
         }
     }
     d
+}
+
+/// Write a symmetric matrix (its lower triangle) in Matrix Market coordinate format, readable by
+/// `scipy.io.mmread`.
+pub fn write_matrix_market(path: &std::path::Path, a: &SparseColMat<usize, f64>) -> Result<()> {
+    use std::io::Write;
+    let io = |e: std::io::Error| crate::error::file_err(&path.display().to_string(), 0, "file", e.to_string());
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
+    let (cp, ri, v) = (a.symbolic().col_ptr(), a.symbolic().row_idx(), a.val());
+    let nnz: usize = (0..a.ncols()).map(|j| (cp[j]..cp[j + 1]).filter(|&q| ri[q] >= j).count()).sum();
+    writeln!(w, "%%MatrixMarket matrix coordinate real symmetric").map_err(io)?;
+    writeln!(w, "{} {} {nnz}", a.nrows(), a.ncols()).map_err(io)?;
+    for j in 0..a.ncols() {
+        for q in cp[j]..cp[j + 1] {
+            if ri[q] >= j {
+                writeln!(w, "{} {} {:.17e}", ri[q] + 1, j + 1, v[q]).map_err(io)?;
+            }
+        }
+    }
+    w.flush().map_err(io)
 }

@@ -15,7 +15,7 @@
 //! section,<name>,box,b=,h=,tf=,tw=   # closed box of plates (b wide along local y, h deep along local z)
 //! section,<name>,ishape,b=,h=,tf=,tw=  # double T, flanges normal to local z
 //! section,<name>,generic,A=,Iy=,Iz=,J=[,Asy=,Asz=][,ymax=,zmax=]
-//! group,<name>,material=<m>[,density=<kg/m3>][,added_mass=<kg/m>]
+//! group,<name>,material=<m>[,density=<kg/m3>][,added_mass=<kg/m>][,stiffness=<factor>]
 //! node,<name>,x,y,z                  # m; x along the track, y lateral, z up
 //! member,<name>,<node i>,<node j>,section=<s>,group=<g>[,ref=x|y|z|a:b:c][,divide=<n>]
 //! support,<node>,hinge|roller-x|roller-y|fixed|dofs=ux;uy;uz;rx;ry;rz
@@ -37,7 +37,7 @@
 //! * `generic`: properties as given; fibre points (±ymax, ±zmax) when given, else none.
 //! * A group's `density` overrides its material's ρ for the members of the group (the calibration
 //!   varies it); `added_mass` is non-structural mass per metre spread over the group's members
-//!   (translational only).
+//!   (translational only); `stiffness` multiplies the material's E and G for the group's members.
 //! * `divide=n` splits a member into n elements with n−1 new nodes named `<member>@1..`.
 use crate::error::{file_err, FrameError, Result};
 use std::collections::HashMap;
@@ -105,6 +105,9 @@ pub struct Group {
     pub density: f64,
     /// Non-structural mass per metre of member (kg/m).
     pub added_mass: f64,
+    /// Factor on the material's E and G for the group's members (effective stiffness, e.g. of
+    /// riveted connections); 1 by default.
+    pub stiffness: f64,
 }
 
 /// A node.
@@ -431,7 +434,7 @@ impl FrameModel {
             match key {
                 "name" => {
                     need(2, "name,<text>")?;
-                    m.name = items[1..].join(",");
+                    m.name = items[1..].join(", ");
                 }
                 "element" => {
                     need(2, "element,euler-bernoulli|timoshenko")?;
@@ -488,11 +491,12 @@ impl FrameModel {
                     if added < 0.0 {
                         return Err(file_err(file, ln, "added_mass", format!("{added} must be >= 0")));
                     }
+                    let stiffness = f.opt_positive("stiffness")?.unwrap_or(1.0);
                     f.finish()?;
                     if m.groups.iter().any(|x| x.name == items[1]) {
                         return Err(file_err(file, ln, "name", format!("group '{}' defined twice", items[1])));
                     }
-                    m.groups.push(Group { name: items[1].into(), material: mi, density, added_mass: added });
+                    m.groups.push(Group { name: items[1].into(), material: mi, density, added_mass: added, stiffness });
                 }
                 "node" => {
                     need(5, "node,<name>,x,y,z")?;
@@ -712,4 +716,94 @@ impl FrameModel {
 
 pub(crate) fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// The built-in Pontelagoscuro side span (`data/pontelagoscuro.frame`, see that file's header).
+pub fn pontelagoscuro() -> FrameModel {
+    FrameModel::parse(include_str!("../data/pontelagoscuro.frame"), "vbi-frame/data/pontelagoscuro.frame").expect("the built-in model is valid")
+}
+
+impl FrameModel {
+    /// Replace the supports of the nodes at the `x_end` end by the given kind (for support studies):
+    /// every supported node whose x is within 1 mm of `x_end` gets `fixed`.
+    pub fn set_supports_at(&mut self, x_end: f64, fixed: [bool; 6]) {
+        for s in &mut self.supports {
+            if (self.nodes[s.node].x[0] - x_end).abs() < 1e-3 {
+                s.fixed = fixed;
+            }
+        }
+    }
+
+    /// Set a group's density (kg/m³).
+    pub fn set_density(&mut self, group: usize, density: f64) {
+        self.groups[group].density = density;
+    }
+}
+
+impl FrameModel {
+    /// The model as a description file (sections written as `generic` with their computed
+    /// properties and fibre extremes; parsing it back gives the same model).
+    pub fn to_text(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::from("vbi-frame,1\n");
+        let _ = writeln!(s, "name,{}", self.name);
+        let _ = writeln!(s, "element,{}", if self.theory == Theory::Timoshenko { "timoshenko" } else { "euler-bernoulli" });
+        let _ = writeln!(s, "mass_matrix,{}", if self.mass_kind == MassKind::Lumped { "lumped" } else { "consistent" });
+        for m in &self.materials {
+            let nu = m.e / (2.0 * m.g) - 1.0;
+            let _ = writeln!(s, "material,{},E={:e},nu={},rho={}", m.name, m.e, nu, m.rho);
+        }
+        for x in &self.sections {
+            let _ = write!(s, "section,{},generic,A={:e},Iy={:e},Iz={:e},J={:e}", x.name, x.a, x.iy, x.iz, x.j);
+            if let Some(v) = x.asy {
+                let _ = write!(s, ",Asy={v:e}");
+            }
+            if let Some(v) = x.asz {
+                let _ = write!(s, ",Asz={v:e}");
+            }
+            if let Some(&(y, z)) = x.fibres.first() {
+                let _ = write!(s, ",ymax={},zmax={}", y.abs(), z.abs());
+            }
+            s.push('\n');
+        }
+        for g in &self.groups {
+            let _ = writeln!(s, "group,{},material={},density={},added_mass={},stiffness={}", g.name, self.materials[g.material].name, g.density, g.added_mass, g.stiffness);
+        }
+        for n in &self.nodes {
+            let _ = writeln!(s, "node,{},{},{},{}", n.name, n.x[0], n.x[1], n.x[2]);
+        }
+        for m in &self.members {
+            let _ = write!(s, "member,{},{},{},section={},group={}", m.name, self.nodes[m.nodes[0]].name, self.nodes[m.nodes[1]].name, self.sections[m.section].name, self.groups[m.group].name);
+            if let Some(r) = m.reference {
+                let _ = write!(s, ",ref={}:{}:{}", r[0], r[1], r[2]);
+            }
+            if m.divide > 1 {
+                let _ = write!(s, ",divide={}", m.divide);
+            }
+            s.push('\n');
+        }
+        for sp in &self.supports {
+            let d: Vec<&str> = (0..6).filter(|&i| sp.fixed[i]).map(|i| DOF_NAMES[i]).collect();
+            if !d.is_empty() {
+                let _ = writeln!(s, "support,{},dofs={}", self.nodes[sp.node].name, d.join(";"));
+            }
+        }
+        for sp in &self.springs {
+            let _ = writeln!(s, "spring,{},dof={},k={:e}", self.nodes[sp.node].name, DOF_NAMES[sp.dof], sp.k);
+        }
+        for p in &self.masses {
+            let _ = writeln!(s, "mass,{},m={},Ixx={},Iyy={},Izz={}", self.nodes[p.node].name, p.m, p.inertia[0], p.inertia[1], p.inertia[2]);
+        }
+        for r in &self.rails {
+            let _ = writeln!(s, "rail,{},y={},z={}", r.name, r.y, r.z);
+        }
+        for x in &self.sensors {
+            let d = ["x", "y", "z"][x.dir];
+            let _ = writeln!(s, "sensor,{},{},{}{d}", x.name, self.nodes[x.node].name, if x.sign < 0.0 { "-" } else { "+" });
+        }
+        for c in &self.checks {
+            let _ = writeln!(s, "check,{},member={},points={}", c.name, self.members[c.member].name, c.points);
+        }
+        s
+    }
 }

@@ -7,10 +7,11 @@
 //!
 //! ## Classification
 //! At every cross-section (nodes grouped by x to 1 mm) the mode's nodal translations are fitted in
-//! least squares by a rigid section motion — lateral v, vertical w and rotation θ about the x axis
-//! through the section's node centroid: u_y = v − θ(z − z_c), u_z = w + θ(y − y_c). The shares
-//! Σn·v², Σn·w² and Σθ²·Σr² over the sections (n nodes, r distances to the centroid) name the mode
-//! lateral, vertical or torsional by the largest share; the shares are reported.
+//! mass-weighted least squares (node masses from the diagonal of M) by a rigid section motion —
+//! lateral v, vertical w and rotation θ about the x axis through the section's centre of mass:
+//! u_y = v − θ(z − z_c), u_z = w + θ(y − y_c). The kinetic-energy shares of that motion,
+//! Σ m_s v², Σ m_s w² and Σ J_s θ² (m_s the section's mass, J_s its polar moment about the centre),
+//! name the mode lateral, vertical or torsional by the largest share; the shares are reported.
 //!
 //! ## The modal bridge model (2D contract)
 //! Stations are the x of the nodes on the two rails (they must match rail to rail); the vertical
@@ -137,12 +138,54 @@ impl Frame {
         Ok(md)
     }
 
-    /// All modes by the dense solver (for checks on small models).
+    /// The lowest `n` modes by a dense solver (for checks on small models): the same shifted
+    /// inverse problem as Lanczos, `(K − σM)⁻¹M φ = θ φ`, reduced with the dense Cholesky factor
+    /// `K − σM = LLᵀ` to the standard symmetric `L⁻¹ M L⁻ᵀ y = θ y` and solved completely by faer's
+    /// dense self-adjoint eigensolver; `λ = σ + 1/θ`, `φ = L⁻ᵀ y` M-normalised. (Reducing with the
+    /// Cholesky factor of M instead, as `vbi_fe::eigen` does for beams, loses the lowest modes of a
+    /// frame whose stiffness-to-mass ratios span 10¹³: the absolute error ε·λ_max swamps λ₁.)
     pub fn dense_modes(&self, n: usize) -> Result<FrameModes> {
         let k = crate::assemble::to_dense(&self.system.k);
         let m = crate::assemble::to_dense(&self.system.m);
-        let md = vbi_fe::eigen::modes(&k, &m, &self.translational_dofs())?.truncate(n);
-        let md = FrameModes { omega: md.omega, shapes: md.shapes, steps: 0 };
+        let sigma = lanczos::Options::new(n).shift;
+        let a = &k - &m * faer::Scale(sigma);
+        let la = |e: String| FrameError::LinearAlgebra { what: "dense check".into(), reason: e };
+        let llt = a.llt(faer::Side::Lower).map_err(|e| la(format!("Cholesky of K − σM: {e:?}")))?;
+        let l = llt.L();
+        let mut x = m.clone();
+        l.solve_lower_triangular_in_place(x.as_mut());
+        let mut b = x.transpose().to_owned();
+        l.solve_lower_triangular_in_place(b.as_mut());
+        let nn = b.nrows();
+        let b = Mat::from_fn(nn, nn, |i, j| 0.5 * (b[(i, j)] + b[(j, i)]));
+        let evd = b.self_adjoint_eigen(faer::Side::Lower).map_err(|e| la(format!("{e:?}")))?;
+        let s = evd.S();
+        let mut y = evd.U().to_owned();
+        l.transpose().solve_upper_triangular_in_place(y.as_mut());
+        let n = n.min(nn);
+        // largest θ = lowest λ; eigenvalues come in non-decreasing order
+        let cand = self.translational_dofs();
+        let mut omega = Vec::with_capacity(n);
+        let mut shapes = Mat::zeros(nn, n);
+        for c in 0..n {
+            let src = nn - 1 - c;
+            let lam = sigma + 1.0 / s[src];
+            omega.push(lam.max(0.0).sqrt());
+            let v = y.col(src).to_owned();
+            let mv = &m * &v;
+            let nrm = (0..nn).map(|i| v[i] * mv[i]).sum::<f64>().sqrt();
+            let mut best = 0.0f64;
+            for &i in &cand {
+                if v[i].abs() > best.abs() * (1.0 + 1e-12) {
+                    best = v[i];
+                }
+            }
+            let sg = if best < 0.0 { -1.0 } else { 1.0 };
+            for i in 0..nn {
+                shapes[(i, c)] = sg * v[i] / nrm;
+            }
+        }
+        let md = FrameModes { omega, shapes, steps: 0 };
         self.check_singular(&md)?;
         Ok(md)
     }
@@ -207,9 +250,32 @@ impl Frame {
         d
     }
 
+    /// Translational mass of each mesh node: the mean M diagonal over its free translations.
+    fn node_masses(&self) -> Vec<f64> {
+        let mesh = self.mesh();
+        let (cp, ri, v) = (self.system.m.symbolic().col_ptr(), self.system.m.symbolic().row_idx(), self.system.m.val());
+        (0..mesh.coords.len())
+            .map(|node| {
+                let (mut s, mut c) = (0.0, 0);
+                for d in 0..3 {
+                    if let Some(f) = mesh.dof(node, d) {
+                        s += (cp[f]..cp[f + 1]).filter(|&q| ri[q] == f).map(|q| v[q]).sum::<f64>();
+                        c += 1;
+                    }
+                }
+                if c > 0 {
+                    s / c as f64
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
     /// Classify each mode (see module docs).
     pub fn classify(&self, md: &FrameModes) -> Vec<Classification> {
         let mesh = self.mesh();
+        let mass = self.node_masses();
         let mut stations: std::collections::BTreeMap<i64, Vec<usize>> = std::collections::BTreeMap::new();
         for (i, c) in mesh.coords.iter().enumerate() {
             stations.entry((c[0] * 1000.0).round() as i64).or_default().push(i);
@@ -218,10 +284,13 @@ impl Frame {
             .map(|j| {
                 let mut e = [0.0f64; 3];
                 for nodes in stations.values() {
-                    let nn = nodes.len() as f64;
-                    let yc = nodes.iter().map(|&i| mesh.coords[i][1]).sum::<f64>() / nn;
-                    let zc = nodes.iter().map(|&i| mesh.coords[i][2]).sum::<f64>() / nn;
-                    // normal equations for (v, w, θ)
+                    let ms: f64 = nodes.iter().map(|&i| mass[i]).sum();
+                    if ms <= 0.0 {
+                        continue;
+                    }
+                    let yc = nodes.iter().map(|&i| mass[i] * mesh.coords[i][1]).sum::<f64>() / ms;
+                    let zc = nodes.iter().map(|&i| mass[i] * mesh.coords[i][2]).sum::<f64>() / ms;
+                    // mass-weighted normal equations for (v, w, θ)
                     let mut a = [[0.0f64; 3]; 3];
                     let mut b = [0.0f64; 3];
                     for &i in nodes {
@@ -231,18 +300,18 @@ impl Frame {
                         // rows: uy = v − θ dz ; uz = w + θ dy
                         for (row, val) in [([1.0, 0.0, -dz], uy), ([0.0, 1.0, dy], uz)] {
                             for r in 0..3 {
-                                b[r] += row[r] * val;
+                                b[r] += mass[i] * row[r] * val;
                                 for c in 0..3 {
-                                    a[r][c] += row[r] * row[c];
+                                    a[r][c] += mass[i] * row[r] * row[c];
                                 }
                             }
                         }
                     }
-                    let r2: f64 = nodes.iter().map(|&i| (mesh.coords[i][1] - yc).powi(2) + (mesh.coords[i][2] - zc).powi(2)).sum();
-                    let sol = solve3(a, b).unwrap_or([b[0] / nn, b[1] / nn, 0.0]);
-                    e[0] += nn * sol[0] * sol[0];
-                    e[1] += nn * sol[1] * sol[1];
-                    e[2] += r2 * sol[2] * sol[2];
+                    let jp: f64 = nodes.iter().map(|&i| mass[i] * ((mesh.coords[i][1] - yc).powi(2) + (mesh.coords[i][2] - zc).powi(2))).sum();
+                    let sol = solve3(a, b).unwrap_or([b[0] / ms, b[1] / ms, 0.0]);
+                    e[0] += ms * sol[0] * sol[0];
+                    e[1] += ms * sol[1] * sol[1];
+                    e[2] += jp * sol[2] * sol[2];
                 }
                 let t = (e[0] + e[1] + e[2]).max(1e-300);
                 let shares = [e[0] / t, e[1] / t, e[2] / t];

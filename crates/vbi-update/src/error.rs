@@ -24,6 +24,9 @@ pub enum UpdateError {
     /// From the core.
     #[error(transparent)]
     Core(#[from] vbi_core::CoreError),
+    /// A 3D frame model failed.
+    #[error(transparent)]
+    Frame(#[from] vbi_frame::FrameError),
     /// From the optimiser (bounds).
     #[error(transparent)]
     Optimizer(#[from] crate::optimize::DeError),

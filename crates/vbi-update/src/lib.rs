@@ -27,6 +27,7 @@ pub mod compare;
 pub mod effects;
 pub mod error;
 pub mod explain;
+pub mod frame;
 pub mod measured;
 pub mod model;
 pub mod optimize;

@@ -32,6 +32,12 @@ pub struct Args {
     /// Output directory.
     #[arg(short, long, default_value = "vbi-explain")]
     out: PathBuf,
+    /// Calibrate a 3D frame model (a `*.frame` file, or without a value the built-in
+    /// Pontelagoscuro side span) against the measured modes: the seed's two-density update, then
+    /// the loop (far support, added deck mass). Writes report.md, calibration.json and
+    /// calibrated.frame.
+    #[arg(long, num_args = 0..=1, default_missing_value = "builtin")]
+    frame: Option<String>,
 }
 
 #[derive(serde::Deserialize)]
@@ -111,6 +117,9 @@ fn passages(a: &Args) -> Result<()> {
 
 /// `vbi explain`.
 pub fn main(a: Args) -> Result<()> {
+    if let Some(f) = &a.frame {
+        return frame(&a, f);
+    }
     if !a.measured.is_empty() && a.measured.iter().all(|p| p.extension().is_some_and(|e| e == "toml")) {
         return passages(&a);
     }
@@ -253,4 +262,46 @@ fn frequency_plot(r: &Report) -> String {
             Series { label: "updated", x: &x, y: &after },
         ],
     )
+}
+
+/// `vbi explain --frame`: the 3D calibration (see `vbi_update::frame`).
+fn frame(a: &Args, file: &str) -> Result<()> {
+    use std::fmt::Write;
+    let base = if file == "builtin" { vbi_frame::model::pontelagoscuro() } else { vbi_frame::FrameModel::load(Path::new(file))? };
+    let data = match a.measured.first() {
+        Some(p) => ModalData::from_file(p)?,
+        None => vbi_update::measured::pontelagoscuro(),
+    };
+    let t0 = std::time::Instant::now();
+    let rep = vbi_update::frame::calibrate(&base, &data, &vbi_update::frame::Setup::pontelagoscuro())?;
+    let secs = t0.elapsed().as_secs_f64();
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let mut md = String::new();
+    let _ = writeln!(md, "# 3D calibration of {} against {}\n", base.name, data.name);
+    let _ = writeln!(md, "ν = {} residuals (σ_f = 0.5 %, σ_φ = 2 % of each mode's peak), {secs:.1} s.\n", rep.nu);
+    let _ = writeln!(md, "| model | parameters | χ² | BIC | evaluations | f errors (%) | MAC |\n|---|---|---|---|---|---|---|");
+    let row = |f: &vbi_update::frame::FrameFit| {
+        let p: Vec<String> = f.variant.params.iter().zip(&f.values).map(|(p, v)| format!("{} = {}", p.label(), if v.abs() >= 100.0 { format!("{v:.0}") } else { format!("{v:.3}") })).collect();
+        let e: Vec<String> = f.pairs.iter().map(|p| format!("{:+.2}", 100.0 * p.f_error)).collect();
+        let m: Vec<String> = f.pairs.iter().map(|p| format!("{:.3}", p.mac)).collect();
+        format!("| {} | {} | {:.1} | {:.1} | {} | {} | {} |", f.variant.name, if p.is_empty() { "—".into() } else { p.join(", ") }, f.chi2, f.bic, f.evaluations, e.join(" / "), m.join(" / "))
+    };
+    let _ = writeln!(md, "{}", row(&rep.initial));
+    let _ = writeln!(md, "{}", row(&rep.seed_update));
+    for c in &rep.candidates {
+        let _ = writeln!(md, "{}", row(c));
+    }
+    let _ = writeln!(md, "| seed (Tables 6.1–6.2) | density(lower) = 14378, density(upper) = 11224 | | | | +1.07 / −5.68 / +2.37 / +1.04 | 0.959 / 0.959 / 0.736 / 0.881 |\n");
+    let _ = writeln!(md, "Kept: **{}** (a candidate must lower the BIC by more than {} below the two-density update).\n", rep.chosen.variant.name, vbi_update::explain::MIN_GAIN);
+    let _ = writeln!(md, "Paired modes of the kept model:\n\n| measured | f measured (Hz) | model mode | f model (Hz) | error (%) | MAC |\n|---|---|---|---|---|---|");
+    for p in &rep.chosen.pairs {
+        let _ = writeln!(md, "| {} | {:.3} | {} | {:.3} | {:+.2} | {:.3} |", p.measured + 1, p.f_measured, p.model + 1, p.f_model, 100.0 * p.f_error, p.mac);
+    }
+    std::fs::write(a.out.join("report.md"), &md)?;
+    std::fs::write(a.out.join("calibration.json"), serde_json::to_string_pretty(&rep)?)?;
+    let cal = vbi_update::frame::apply(&base, &rep.chosen.variant, &rep.chosen.values)?;
+    std::fs::write(a.out.join("calibrated.frame"), format!("# calibrated by `vbi explain --frame` ({})\n{}", rep.chosen.variant.name, cal.to_text()))?;
+    print!("{md}");
+    println!("wrote {}/report.md, calibration.json, calibrated.frame", a.out.display());
+    Ok(())
 }

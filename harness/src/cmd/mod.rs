@@ -3,6 +3,7 @@ pub mod assess;
 pub mod bench;
 pub mod bench_update;
 pub mod explain;
+pub mod frame;
 pub mod modes;
 pub mod mono;
 pub mod rainflow;
