@@ -52,7 +52,7 @@ pub struct Solution {
     pub lambda: Vec<f64>,
     /// Mode shapes (n × n_modes), mass-normalised.
     pub shapes: Mat<f64>,
-    /// Lanczos steps taken.
+    /// Lanczos steps taken (all runs).
     pub steps: usize,
 }
 
@@ -73,6 +73,12 @@ fn start_vector(n: usize, seed: u64) -> Vec<f64> {
 
 /// Lowest `opts.n_modes` eigenpairs of `K φ = λ M φ` (see module docs). `sign_dofs` are the DOFs
 /// considered for the sign convention (empty = all).
+///
+/// **Repeated eigenvalues.** A single-vector Krylov space holds one vector per eigenspace, so one
+/// Lanczos run finds one copy of a repeated eigenvalue (symmetric structures have them: identical
+/// bracing bars). The pairs found are therefore *locked* and a new run is started from a fresh
+/// random vector M-orthogonal to them; its pairs are merged, and runs repeat until one adds nothing
+/// below the highest wanted eigenvalue (at most 16 runs).
 pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, opts: &Options, sign_dofs: &[usize]) -> Result<Solution> {
     let n = k.nrows();
     let nev = opts.n_modes.min(n);
@@ -84,48 +90,76 @@ pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, 
         what: "sparse Cholesky of K − σM".into(),
         reason: format!("{e:?}: K − σM is not positive definite — the shift σ = {} lies above an eigenvalue, or M is singular", opts.shift),
     })?;
-    let max_basis = opts.max_basis.min(n);
+    // locked pairs: (λ, x, M x), x M-normalised
+    let mut locked: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut steps = 0;
+    for run in 0..16u64 {
+        let want = nev.min(n - locked.len());
+        if want == 0 {
+            break;
+        }
+        let (found, st) = one_run(m, &llt, &locked, want, opts, run + 1)?;
+        steps += st;
+        let lam_max = if locked.len() >= nev { locked[nev - 1].0 } else { f64::INFINITY };
+        let gain = found.iter().filter(|p| p.0 < lam_max * (1.0 - 1e-10)).count();
+        let mut all: Vec<(f64, Vec<f64>, Vec<f64>)> = locked.into_iter().chain(found).collect();
+        all.sort_by(|x, y| x.0.total_cmp(&y.0));
+        all.truncate(nev);
+        locked = all;
+        if run > 0 && gain == 0 {
+            break;
+        }
+    }
+    Ok(finish(locked, steps, sign_dofs))
+}
+
+type Pair = (f64, Vec<f64>, Vec<f64>);
+
+/// One Lanczos run in the M-orthogonal complement of `locked`; returns `want` converged pairs.
+fn one_run(m: &SparseColMat<usize, f64>, llt: &faer::sparse::linalg::solvers::Llt<usize, f64>, locked: &[Pair], want: usize, opts: &Options, seed: u64) -> Result<(Vec<Pair>, usize)> {
+    let n = m.nrows();
+    let max_basis = opts.max_basis.min(n - locked.len());
     let mut q: Vec<Vec<f64>> = Vec::new();
     let mut mq: Vec<Vec<f64>> = Vec::new();
     let mut alpha: Vec<f64> = Vec::new();
     let mut beta: Vec<f64> = Vec::new();
-    let mut w = start_vector(n, 1);
+    let mut w = start_vector(n, seed);
     let mut mw = vec![0.0; n];
-    let mut seed = 1;
+    let mut seed = seed * 1000;
     let mut rhs = Mat::<f64>::zeros(n, 1);
-    loop {
-        // M-orthogonalise w against the basis (twice), then normalise
+    let orth = |w: &mut Vec<f64>, q: &[Vec<f64>], mq: &[Vec<f64>]| {
         for _ in 0..2 {
-            for (qi, mqi) in q.iter().zip(&mq) {
-                let c = dot(mqi, &w);
-                w.iter_mut().zip(qi).for_each(|(x, y)| *x -= c * y);
+            for (_, x, mx) in locked {
+                let c = dot(mx, w);
+                w.iter_mut().zip(x).for_each(|(a, b)| *a -= c * b);
+            }
+            for (qi, mqi) in q.iter().zip(mq) {
+                let c = dot(mqi, w);
+                w.iter_mut().zip(qi).for_each(|(a, b)| *a -= c * b);
             }
         }
+    };
+    loop {
+        orth(&mut w, &q, &mq);
         matvec(m, &w, &mut mw);
         let b = dot(&w, &mw).max(0.0).sqrt();
-        let scale = q.last().map_or(1.0, |_| alpha.iter().fold(0.0f64, |s, a| s.max(a.abs())));
         if !b.is_finite() {
             return Err(FrameError::LinearAlgebra { what: "Lanczos".into(), reason: "a non-finite vector (check K and M)".into() });
         }
+        let scale = alpha.iter().fold(0.0f64, |s, a| s.max(a.abs()));
         if !q.is_empty() && b <= 1e-10 * scale {
             // invariant subspace: continue with a fresh vector, decoupled in T
-            seed += 1;
-            w = start_vector(n, seed);
-            beta.push(0.0);
             if q.len() >= max_basis {
                 break;
             }
-            // re-run the orthogonalisation with the new vector (beta already recorded)
-            for _ in 0..2 {
-                for (qi, mqi) in q.iter().zip(&mq) {
-                    let c = dot(mqi, &w);
-                    w.iter_mut().zip(qi).for_each(|(x, y)| *x -= c * y);
-                }
-            }
+            seed += 1;
+            w = start_vector(n, seed);
+            orth(&mut w, &q, &mq);
             matvec(m, &w, &mut mw);
             let b2 = dot(&w, &mw).sqrt();
             w.iter_mut().for_each(|x| *x /= b2);
             mw.iter_mut().for_each(|x| *x /= b2);
+            beta.push(0.0);
         } else {
             if !q.is_empty() {
                 beta.push(b);
@@ -143,63 +177,56 @@ pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, 
         llt.solve_in_place(rhs.as_mut());
         w = (0..n).map(|i| rhs[(i, 0)]).collect();
         mw = vec![0.0; n];
-        let aj = dot(&mq[j], &w);
-        alpha.push(aj);
+        alpha.push(dot(&mq[j], &w));
         let mlen = q.len();
-        let check = mlen >= nev && (mlen % 5 == 0 || mlen == max_basis);
-        if check || mlen == max_basis {
-            // residual estimate needs β_m: compute w's M-norm after orthogonalisation
+        if (mlen >= want && mlen % 5 == 0) || mlen == max_basis {
+            // β_m: the M-norm of the next (orthogonalised) vector
             let mut wt = w.clone();
-            for _ in 0..2 {
-                for (qi, mqi) in q.iter().zip(&mq) {
-                    let c = dot(mqi, &wt);
-                    wt.iter_mut().zip(qi).for_each(|(x, y)| *x -= c * y);
-                }
-            }
+            orth(&mut wt, &q, &mq);
             let mut mwt = vec![0.0; n];
             matvec(m, &wt, &mut mwt);
             let bm = dot(&wt, &mwt).max(0.0).sqrt();
             let (theta, s) = tridiag_eigen(&alpha, &beta)?;
-            // largest θ first
             let mut idx: Vec<usize> = (0..mlen).collect();
-            idx.sort_by(|&x, &y| theta[y].partial_cmp(&theta[x]).unwrap_or(std::cmp::Ordering::Equal));
-            let ok = idx[..nev].iter().all(|&i| bm * s[(mlen - 1, i)].abs() <= opts.tol * theta[i].abs());
+            idx.sort_by(|&x, &y| theta[y].total_cmp(&theta[x]));
+            let take = want.min(mlen);
+            let ok = idx[..take].iter().all(|&i| bm * s[(mlen - 1, i)].abs() <= opts.tol * theta[i].abs());
             if ok || mlen == max_basis {
                 if !ok {
                     return Err(FrameError::LinearAlgebra {
                         what: "shift-invert Lanczos".into(),
-                        reason: format!("{nev} modes not converged within a basis of {mlen} (raise the basis or move the shift)"),
+                        reason: format!("{want} modes not converged within a basis of {mlen} (raise the basis or move the shift)"),
                     });
                 }
-                return Ok(finish(&q, m, &theta, &s, &idx[..nev], opts.shift, mlen, sign_dofs));
+                let pairs = idx[..take]
+                    .iter()
+                    .map(|&i| {
+                        let lam = opts.shift + 1.0 / theta[i];
+                        let mut x = vec![0.0; n];
+                        for (r, qr) in q.iter().enumerate() {
+                            let c = s[(r, i)];
+                            x.iter_mut().zip(qr).for_each(|(a, b)| *a += c * b);
+                        }
+                        let mut mx = vec![0.0; n];
+                        matvec(m, &x, &mut mx);
+                        let nrm = dot(&x, &mx).sqrt();
+                        x.iter_mut().for_each(|v| *v /= nrm);
+                        mx.iter_mut().for_each(|v| *v /= nrm);
+                        (lam, x, mx)
+                    })
+                    .collect();
+                return Ok((pairs, mlen));
             }
         }
     }
     Err(FrameError::LinearAlgebra { what: "shift-invert Lanczos".into(), reason: "basis exhausted".into() })
 }
 
-#[allow(clippy::too_many_arguments)]
-fn finish(q: &[Vec<f64>], m: &SparseColMat<usize, f64>, theta: &[f64], s: &Mat<f64>, idx: &[usize], shift: f64, steps: usize, sign_dofs: &[usize]) -> Solution {
-    let n = q[0].len();
-    let mut pairs: Vec<(f64, Vec<f64>)> = idx
-        .iter()
-        .map(|&i| {
-            let lam = shift + 1.0 / theta[i];
-            let mut x = vec![0.0; n];
-            for (r, qr) in q.iter().enumerate() {
-                let c = s[(r, i)];
-                x.iter_mut().zip(qr).for_each(|(a, b)| *a += c * b);
-            }
-            (lam, x)
-        })
-        .collect();
-    pairs.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
+fn finish(pairs: Vec<Pair>, steps: usize, sign_dofs: &[usize]) -> Solution {
+    let n = pairs.first().map_or(0, |p| p.1.len());
     let mut shapes = Mat::zeros(n, pairs.len());
-    let mut mx = vec![0.0; n];
     let mut lambda = Vec::new();
-    for (c, (lam, x)) in pairs.iter().enumerate() {
-        matvec(m, x, &mut mx);
-        let nrm = dot(x, &mx).sqrt();
+    for (c, (lam, x, _)) in pairs.iter().enumerate() {
         let cand: Box<dyn Iterator<Item = usize>> = if sign_dofs.is_empty() { Box::new(0..n) } else { Box::new(sign_dofs.iter().copied()) };
         let mut best = 0.0f64;
         for i in cand {
@@ -209,7 +236,7 @@ fn finish(q: &[Vec<f64>], m: &SparseColMat<usize, f64>, theta: &[f64], s: &Mat<f
         }
         let sg = if best < 0.0 { -1.0 } else { 1.0 };
         for i in 0..n {
-            shapes[(i, c)] = sg * x[i] / nrm;
+            shapes[(i, c)] = sg * x[i];
         }
         lambda.push(*lam);
     }

@@ -17,6 +17,7 @@ pub mod error;
 pub mod lanczos;
 pub mod model;
 pub mod modes;
+pub mod stress;
 
 pub use error::{FrameError, Result};
 pub use model::FrameModel;

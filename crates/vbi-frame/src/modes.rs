@@ -94,6 +94,8 @@ pub struct StressPoint {
     pub name: String,
     /// The check's name.
     pub check: String,
+    /// Index of the check in the model.
+    pub check_index: usize,
     /// ξ along the member (0 at node i).
     pub xi: f64,
     /// Fibre (local y, local z) in m.
@@ -241,15 +243,6 @@ impl Frame {
         self.mesh().dof(node, dir).map_or(0.0, |f| md.shapes[(f, j)])
     }
 
-    /// The six global DOFs of a node in mode j.
-    fn node_dofs(&self, md: &FrameModes, j: usize, node: usize) -> [f64; 6] {
-        let mut d = [0.0; 6];
-        for (k, v) in d.iter_mut().enumerate() {
-            *v = self.mesh().dof(node, k).map_or(0.0, |f| md.shapes[(f, j)]);
-        }
-        d
-    }
-
     /// Translational mass of each mesh node: the mean M diagonal over its free translations.
     fn node_masses(&self) -> Vec<f64> {
         let mesh = self.mesh();
@@ -350,39 +343,53 @@ impl Frame {
 
     /// The stress points of every check member with their stress modes (see module docs).
     pub fn stress_points(&self, md: &FrameModes) -> Vec<StressPoint> {
-        let mesh = self.mesh();
         let mut out = Vec::new();
-        for ch in &self.model.checks {
+        for (ci, ch) in self.model.checks.iter().enumerate() {
             let mb = &self.model.members[ch.member];
             let sec = &self.model.sections[mb.section];
-            let fibres: Vec<(f64, f64)> = if sec.fibres.is_empty() { vec![(0.0, 0.0)] } else { sec.fibres.clone() };
+            let nf = sec.fibres.len().max(1);
             for st in 0..ch.points {
                 let xi = st as f64 / (ch.points - 1) as f64;
-                let ne = mb.divide;
-                let ei = ((xi * ne as f64).floor() as usize).min(ne - 1);
-                let xe = xi * ne as f64 - ei as f64;
-                let el = &mesh.elements[mesh.member_elements[ch.member][ei]];
-                let kl = element::local_stiffness(&el.props, el.l);
-                for (fi, &(y, z)) in fibres.iter().enumerate() {
-                    let sigma = (0..md.len())
-                        .map(|j| {
-                            let (a, b) = (self.node_dofs(md, j, el.nodes[0]), self.node_dofs(md, j, el.nodes[1]));
-                            let mut d = [0.0; 12];
-                            d[..6].copy_from_slice(&a);
-                            d[6..].copy_from_slice(&b);
-                            let dl = element::to_local(&d, &el.rot);
-                            let mut f = [0.0; 12];
-                            for r in 0..12 {
-                                f[r] = (0..12).map(|c| kl[r][c] * dl[c]).sum();
-                            }
-                            element::normal_stress(&f, sec, xe, y, z)
-                        })
-                        .collect();
-                    out.push(StressPoint { name: format!("{}.{st}.{fi}", ch.name), check: ch.name.clone(), xi, fibre: (y, z), sigma });
+                for fi in 0..nf {
+                    let fibre = sec.fibres.get(fi).copied().unwrap_or((0.0, 0.0));
+                    out.push(StressPoint { name: format!("{}.{st}.{fi}", ch.name), check: ch.name.clone(), check_index: ci, xi, fibre, sigma: Vec::with_capacity(md.len()) });
                 }
             }
         }
+        let mesh = self.mesh();
+        let mut u = vec![0.0; mesh.coords.len() * 6];
+        for j in 0..md.len() {
+            for (g, slot) in u.iter_mut().enumerate() {
+                *slot = mesh.free_of[g].map_or(0.0, |f| md.shapes[(f, j)]);
+            }
+            for p in out.iter_mut() {
+                let s = self.stress_at(p, &u);
+                p.sigma.push(s);
+            }
+        }
         out
+    }
+
+    /// Normal stress (Pa) at a stress point for a global displacement vector (six per mesh node).
+    pub fn stress_at(&self, p: &StressPoint, u: &[f64]) -> f64 {
+        let mesh = self.mesh();
+        let ch = &self.model.checks[p.check_index];
+        let mb = &self.model.members[ch.member];
+        let sec = &self.model.sections[mb.section];
+        let ne = mb.divide;
+        let ei = ((p.xi * ne as f64).floor() as usize).min(ne - 1);
+        let xe = p.xi * ne as f64 - ei as f64;
+        let el = &mesh.elements[mesh.member_elements[ch.member][ei]];
+        let mut d = [0.0; 12];
+        d[..6].copy_from_slice(&u[6 * el.nodes[0]..6 * el.nodes[0] + 6]);
+        d[6..].copy_from_slice(&u[6 * el.nodes[1]..6 * el.nodes[1] + 6]);
+        let dl = element::to_local(&d, &el.rot);
+        let kl = element::local_stiffness(&el.props, el.l);
+        let mut f = [0.0; 12];
+        for r in 0..12 {
+            f[r] = (0..12).map(|c| kl[r][c] * dl[c]).sum();
+        }
+        element::normal_stress(&f, sec, xe, p.fibre.0, p.fibre.1)
     }
 
     /// The modal bridge model of the 2D contract (see module docs), with the given damping ratios

@@ -1,0 +1,185 @@
+//! Member stresses under moving loads: modal superposition with the static (mode-acceleration)
+//! correction, and a direct FE time integration to check it.
+//!
+//! **Mode acceleration.** With N retained mass-normalised modes, the displacement of the full
+//! model under loads f(t) is u = K⁻¹f − Σⱼ φⱼ φⱼᵀf/ωⱼ² + Σⱼ φⱼ qⱼ (exact when all modes are kept,
+//! and the first two terms cancel); the truncated modes then contribute their *static* response,
+//! which is what local members (stringers, floor beams) feel under a passing axle. For a stress
+//! point with stress modes σⱼ and static influence line S(x) (stress under a unit downward load at
+//! the track centre at x), and axles at x_a with downward forces F_a:
+//! `σ(t) = Σ_a [S(x_a) − Σⱼ σⱼ φⱼ(x_a)/ωⱼ²] F_a(t) + Σⱼ σⱼ qⱼ(t)`, with φⱼ(x) the exported track shape
+//! (mean of the two rails, downward). A force between two rail stations is split linearly to them
+//! (seed eq. 8.6), so S and φ are interpolated linearly.
+//!
+//! **Direct FE.** `M ü + C u̇ + K u = f(t)` over all free DOFs with Rayleigh damping C = a₀M + a₁K,
+//! Newmark average acceleration (γ = ½, β = ¼, unconditionally stable, no numerical damping); the
+//! effective matrix `K + (2/Δt)C + (4/Δt²)M` is factorised once (sparse Cholesky).
+use crate::assemble::matvec;
+use crate::error::{FrameError, Result};
+use crate::modes::{Frame, FrameModes, StressPoint};
+use faer::linalg::solvers::Solve;
+use faer::Mat;
+
+/// Stress recovery for a set of points (see module docs).
+#[derive(Debug, Clone)]
+pub struct StressModel {
+    /// The points, with their stress modes.
+    pub points: Vec<StressPoint>,
+    /// Track stations (m, from the first rail node).
+    pub stations: Vec<f64>,
+    /// `correction[point][station]` = S(x) − Σⱼ σⱼ φⱼ(x)/ωⱼ² (Pa/N).
+    pub correction: Vec<Vec<f64>>,
+    /// `influence[point][station]` = S(x) (Pa/N).
+    pub influence: Vec<Vec<f64>>,
+}
+
+/// The nodal loads of a downward force `f` at track abscissa `x` (from the first rail node): half
+/// to each rail, split linearly between the neighbouring stations. Off the track: none.
+pub fn track_loads(rails: &[Vec<(f64, usize)>], x: f64, f: f64, out: &mut Vec<(usize, usize, f64)>) {
+    let r0 = &rails[0];
+    let x0 = r0[0].0;
+    let xa = x + x0;
+    if xa < r0[0].0 || xa > r0[r0.len() - 1].0 {
+        return;
+    }
+    let i = r0.partition_point(|s| s.0 <= xa).clamp(1, r0.len() - 1) - 1;
+    let t = ((xa - r0[i].0) / (r0[i + 1].0 - r0[i].0)).clamp(0.0, 1.0);
+    for rail in rails {
+        out.push((rail[i].1, 2, -0.5 * f * (1.0 - t)));
+        out.push((rail[i + 1].1, 2, -0.5 * f * t));
+    }
+}
+
+fn interp(st: &[f64], v: &[f64], x: f64) -> f64 {
+    if x < st[0] || x > st[st.len() - 1] {
+        return 0.0;
+    }
+    let i = st.partition_point(|s| *s <= x).clamp(1, st.len() - 1) - 1;
+    let t = (x - st[i]) / (st[i + 1] - st[i]);
+    v[i] * (1.0 - t) + v[i + 1] * t
+}
+
+impl StressModel {
+    /// Build for the frame's check members with the given modes (see module docs).
+    pub fn new(frame: &Frame, md: &FrameModes) -> Result<Self> {
+        let points = frame.stress_points(md);
+        let rails = frame.rail_nodes();
+        if rails.len() != 2 || rails[0].len() != rails[1].len() || rails[0].len() < 2 {
+            return Err(FrameError::Invalid { field: "rail".into(), value: rails.len().to_string(), reason: "stress recovery needs two rails with matching stations".into() });
+        }
+        let x0 = rails[0][0].0;
+        let stations: Vec<f64> = rails[0].iter().map(|s| s.0 - x0).collect();
+        let mesh = frame.mesh();
+        let llt = frame.system.k.sp_cholesky(faer::Side::Lower).map_err(|e| FrameError::Singular { file: frame.model.file.clone(), reason: format!("K not positive definite ({e:?})") })?;
+        let n = mesh.n_free();
+        let ns = stations.len();
+        let mut influence = vec![vec![0.0; ns]; points.len()];
+        let mut rhs = Mat::<f64>::zeros(n, ns);
+        for (s, (l, r)) in rails[0].iter().zip(&rails[1]).enumerate() {
+            for node in [l.1, r.1] {
+                if let Some(f) = mesh.dof(node, 2) {
+                    rhs[(f, s)] -= 0.5;
+                }
+            }
+        }
+        llt.solve_in_place(rhs.as_mut());
+        for s in 0..ns {
+            let free: Vec<f64> = (0..n).map(|i| rhs[(i, s)]).collect();
+            let u = mesh.expand(&free);
+            for (p, pt) in points.iter().enumerate() {
+                influence[p][s] = frame.stress_at(pt, &u);
+            }
+        }
+        // φⱼ at the stations (downward, mean of the rails)
+        let phi: Vec<Vec<f64>> = rails[0]
+            .iter()
+            .zip(&rails[1])
+            .map(|(l, r)| (0..md.len()).map(|j| -0.5 * (frame.displacement(md, j, l.1, 2) + frame.displacement(md, j, r.1, 2))).collect())
+            .collect();
+        let correction = points
+            .iter()
+            .enumerate()
+            .map(|(p, pt)| (0..ns).map(|s| influence[p][s] - (0..md.len()).map(|j| pt.sigma[j] * phi[s][j] / md.omega[j].powi(2)).sum::<f64>()).collect())
+            .collect();
+        Ok(StressModel { points, stations, correction, influence })
+    }
+
+    /// σ (Pa) at point `p` for modal coordinates `q` and axles `(x, F downward)`.
+    pub fn stress(&self, p: usize, q: &[f64], axles: &[(f64, f64)]) -> f64 {
+        let pt = &self.points[p];
+        let modal: f64 = pt.sigma.iter().zip(q).map(|(s, q)| s * q).sum();
+        let stat: f64 = axles.iter().map(|&(x, f)| interp(&self.stations, &self.correction[p], x) * f).sum();
+        modal + stat
+    }
+
+    /// σ (Pa) at point `p` by modal superposition alone (no static correction).
+    pub fn stress_modal_only(&self, p: usize, q: &[f64]) -> f64 {
+        self.points[p].sigma.iter().zip(q).map(|(s, q)| s * q).sum()
+    }
+}
+
+/// Direct FE time integration (see module docs). `loads(k)` gives the nodal loads at time k·Δt
+/// (node, dof, value); `record(k, u)` receives the global displacement vector (six per mesh node)
+/// after each step k = 0..=n_steps (k = 0: at rest, u = 0).
+pub fn direct_response(frame: &Frame, dt: f64, n_steps: usize, a0: f64, a1: f64, mut loads: impl FnMut(usize) -> Vec<(usize, usize, f64)>, mut record: impl FnMut(usize, &[f64])) -> Result<()> {
+    let mesh = frame.mesh();
+    let n = mesh.n_free();
+    let (k, m) = (&frame.system.k, &frame.system.m);
+    // K_eff = K + (2/Δt)(a0 M + a1 K) + (4/Δt²) M = (1 + 2a1/Δt) K + (2a0/Δt + 4/Δt²) M
+    let keff = crate::assemble::add_scaled(&crate::assemble::add_scaled(k, k, 2.0 * a1 / dt)?, m, 2.0 * a0 / dt + 4.0 / (dt * dt))?;
+    let llt = keff.sp_cholesky(faer::Side::Lower).map_err(|e| FrameError::LinearAlgebra { what: "direct Newmark".into(), reason: format!("{e:?}") })?;
+    let force = |k: usize, loads: &mut dyn FnMut(usize) -> Vec<(usize, usize, f64)>| {
+        let mut f = vec![0.0; n];
+        for (node, d, v) in loads(k) {
+            if let Some(i) = mesh.dof(node, d) {
+                f[i] += v;
+            }
+        }
+        f
+    };
+    let mut u = vec![0.0; n];
+    let mut v = vec![0.0; n];
+    // initial acceleration from M a = f₀ (at rest): solve with M via K_eff is not possible; start
+    // from rest with the load applied from step 1 on a system at rest (f₀ = 0 is required).
+    let f0 = force(0, &mut loads);
+    if f0.iter().any(|x| *x != 0.0) {
+        return Err(FrameError::Invalid { field: "loads(0)".into(), value: "non-zero".into(), reason: "the direct integration starts at rest with no load on the bridge".into() });
+    }
+    let mut a = vec![0.0; n];
+    record(0, &mesh.expand(&u));
+    let mut tmp = vec![0.0; n];
+    let mut rhs = Mat::<f64>::zeros(n, 1);
+    for step in 1..=n_steps {
+        let f = force(step, &mut loads);
+        // predictor terms: M (4/Δt² u + 4/Δt v + a) + C (2/Δt u + v)
+        let pm: Vec<f64> = (0..n).map(|i| 4.0 / (dt * dt) * u[i] + 4.0 / dt * v[i] + a[i]).collect();
+        let pc: Vec<f64> = (0..n).map(|i| 2.0 / dt * u[i] + v[i]).collect();
+        matvec(m, &pm, &mut tmp);
+        for i in 0..n {
+            rhs[(i, 0)] = f[i] + tmp[i];
+        }
+        // C pc = a0 M pc + a1 K pc
+        matvec(m, &pc, &mut tmp);
+        for i in 0..n {
+            rhs[(i, 0)] += a0 * tmp[i];
+        }
+        matvec(k, &pc, &mut tmp);
+        for i in 0..n {
+            rhs[(i, 0)] += a1 * tmp[i];
+        }
+        llt.solve_in_place(rhs.as_mut());
+        for i in 0..n {
+            let un = rhs[(i, 0)];
+            let vn = 2.0 / dt * (un - u[i]) - v[i];
+            let an = 4.0 / (dt * dt) * (un - u[i]) - 4.0 / dt * v[i] - a[i];
+            u[i] = un;
+            v[i] = vn;
+            a[i] = an;
+        }
+        if u.iter().any(|x| !x.is_finite()) {
+            return Err(FrameError::LinearAlgebra { what: "direct Newmark".into(), reason: format!("non-finite displacement at step {step}") });
+        }
+        record(step, &mesh.expand(&u));
+    }
+    Ok(())
+}
