@@ -15,6 +15,12 @@
 //! Newmark average acceleration (γ = ½, β = ¼, unconditionally stable, no numerical damping); the
 //! effective matrix `K + (2/Δt)C + (4/Δt²)M` is factorised once (sparse Cholesky).
 use crate::assemble::matvec;
+
+/// Modes used for stress recovery in the fatigue assessment. With the static correction, a passage
+/// over the Pontelagoscuro frame gives every peak above Δσ_L/2 within 0.69 % of the direct FE run
+/// with 80 modes (1.07 % with 10 or 40: the end diagonal feels local end-floor-beam modes);
+/// `tests/pontelagoscuro.rs` checks it.
+pub const STRESS_MODES: usize = 80;
 use crate::error::{FrameError, Result};
 use crate::modes::{Frame, FrameModes, StressPoint};
 use faer::linalg::solvers::Solve;

@@ -158,13 +158,13 @@ fn with_all_modes_modal_stresses_equal_the_direct_fe_run() {
 }
 
 #[test]
-fn ten_modes_with_the_static_correction_give_the_peak_stresses_within_one_percent() {
+fn the_stress_modes_of_the_assessment_give_the_peak_stresses_within_one_percent() {
     // Truncation: the left-out modes respond quasi-statically except near the ends, where an axle
-    // stepping onto the end floor beam excites its local modes (a few MPa in the end bracing and
-    // floor beam, which no 10-mode model carries). The peaks that matter for fatigue — those whose
-    // range could pass the cut-off Δσ_L = 28.7 MPa of detail 71, i.e. peak > Δσ_L/2 — agree within 1 %;
-    // every point's figures are printed.
-    let p = passage(std::env::var("VBI_NM").ok().and_then(|s| s.parse().ok()).unwrap_or(10));
+    // stepping onto the end floor beam excites local modes. The peaks that matter for fatigue —
+    // those whose range could pass the cut-off Δσ_L = 28.7 MPa of detail 71, i.e. peak > Δσ_L/2 —
+    // must agree within 1 % with the number of modes the assessment uses (measured worst case:
+    // 10 and 40 modes 1.07 % at the end diagonal, 80 modes 0.69 %); every point's figures are printed.
+    let p = passage(vbi_frame::stress::STRESS_MODES);
     let mut n = 0;
     for (i, name) in p.names.iter().enumerate() {
         let (d, c, u) = (peak(&p.direct[i]), peak(&p.corrected[i]), peak(&p.plain[i]));
