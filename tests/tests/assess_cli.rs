@@ -9,7 +9,7 @@ fn vbi() -> Command {
 #[test]
 fn assess_sums_the_passages_over_the_mix_and_the_years() {
     let dir = tempfile::tempdir().unwrap();
-    let out = vbi().args(["assess", "--mix", "heavy", "-o"]).arg(dir.path()).output().unwrap();
+    let out = vbi().args(["assess", "--bridge", "2d", "--mix", "heavy", "-o"]).arg(dir.path()).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("results.json")).unwrap()).unwrap();
     let mix: Vec<(String, f64)> = serde_json::from_value(r["mix"]["trains"].clone()).unwrap();
@@ -25,10 +25,33 @@ fn assess_sums_the_passages_over_the_mix_and_the_years() {
         let expect = if past >= 1.0 { 0.0 } else { (1.0 - past) / (365.0 * day) };
         assert!((rfl - expect).abs() <= 1e-9 * expect.max(1.0), "{p}");
     }
-    for f in ["report.md", "stresses.json", "stress_midspan_lower_chord.svg"] {
+    for f in ["report.md", "report.html", "stresses.json", "stress_lower_chord.svg"] {
         assert!(dir.path().join(f).is_file(), "{f}");
     }
     let bad = vbi().args(["assess", "--category", "70", "-o"]).arg(dir.path().join("x")).output().unwrap();
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("detail category 70 does not exist"));
+}
+
+#[test]
+fn the_3d_assessment_reports_every_check_member_and_its_direct_fe_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = vbi().args(["assess", "--mix", "heavy", "-o"]).arg(dir.path()).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("results.json")).unwrap()).unwrap();
+    let results = r["results"].as_array().unwrap();
+    let members: std::collections::BTreeSet<&str> = results.iter().map(|p| p["member"].as_str().unwrap()).collect();
+    let expect = ["diagonal_1", "diagonal_2", "floor_beam", "lower_bracing", "lower_chord", "stringer", "upper_bracing", "upper_chord"];
+    assert_eq!(members.into_iter().collect::<Vec<_>>(), expect, "the check members of the model file");
+    // five stations × four fibre points × two curves per member
+    assert_eq!(results.len(), 8 * 5 * 4 * 2);
+    let check = r["direct_check"].as_str().expect("direct FE check reported");
+    assert!(check.contains("Direct FE check") && check.contains("points whose peak exceeds"), "{check}");
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    for m in expect {
+        assert!(md.contains(&format!("| {m} |")), "{m} missing from the report");
+    }
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(html.contains("<svg") && html.contains("<table>"));
+    assert!(!html.contains("<script") && !html.contains("src=") && !html.contains("href="), "the report must be self-contained");
 }

@@ -85,7 +85,11 @@ pub fn mesh(model: &FrameModel) -> Result<Mesh> {
         let rot = element::rotation(a, b, mb.reference).ok_or_else(|| FrameError::Member {
             file: model.file.clone(),
             member: mb.name.clone(),
-            reason: format!("orientation reference {:?} is parallel to the member (line {})", mb.reference.unwrap_or([0.0, 0.0, 1.0]), mb.line),
+            reason: format!(
+                "orientation reference {:?} is parallel to the member (line {})",
+                mb.reference.unwrap_or([0.0, 0.0, 1.0]),
+                mb.line
+            ),
         })?;
         let l = dist(a, b) / mb.divide as f64;
         let sec = &model.sections[mb.section];
@@ -177,7 +181,8 @@ pub fn assemble(model: &FrameModel) -> Result<System> {
         }
     }
     let build = |t: &[Triplet<usize, usize, f64>], what: &str| {
-        SparseColMat::try_new_from_triplets(n, n, t).map_err(|e| FrameError::LinearAlgebra { what: format!("assembly of {what}"), reason: format!("{e:?}") })
+        SparseColMat::try_new_from_triplets(n, n, t)
+            .map_err(|e| FrameError::LinearAlgebra { what: format!("assembly of {what}"), reason: format!("{e:?}") })
     };
     let k = build(&tk, "K")?;
     let m = build(&tm, "M")?;
@@ -211,7 +216,8 @@ pub fn add_scaled(a: &SparseColMat<usize, f64>, b: &SparseColMat<usize, f64>, s:
             }
         }
     }
-    SparseColMat::try_new_from_triplets(a.nrows(), n, &t).map_err(|e| FrameError::LinearAlgebra { what: "K − σM".into(), reason: format!("{e:?}") })
+    SparseColMat::try_new_from_triplets(a.nrows(), n, &t)
+        .map_err(|e| FrameError::LinearAlgebra { what: "K − σM".into(), reason: format!("{e:?}") })
 }
 
 /// Dense copy (for checks on small models).

@@ -63,10 +63,9 @@ impl Props {
     pub fn new(sec: &Section, e: f64, g: f64, rho: f64, added: f64, theory: Theory, l: f64) -> Self {
         let (phi_y, phi_z) = match theory {
             Theory::EulerBernoulli => (0.0, 0.0),
-            Theory::Timoshenko => (
-                sec.asy.map_or(0.0, |a| 12.0 * e * sec.iz / (g * a * l * l)),
-                sec.asz.map_or(0.0, |a| 12.0 * e * sec.iy / (g * a * l * l)),
-            ),
+            Theory::Timoshenko => {
+                (sec.asy.map_or(0.0, |a| 12.0 * e * sec.iz / (g * a * l * l)), sec.asz.map_or(0.0, |a| 12.0 * e * sec.iy / (g * a * l * l)))
+            }
         };
         Props { e, g, a: sec.a, iy: sec.iy, iz: sec.iz, j: sec.j, phi_y, phi_z, mu: rho * sec.a + added, mu_polar: rho * (sec.iy + sec.iz) }
     }
@@ -125,7 +124,9 @@ pub fn local_consistent_mass(p: &Props, l: f64) -> M12 {
     let mut m = [[0.0; 12]; 12];
     let ma = p.mu * l / 6.0;
     let mt = p.mu_polar * l / 6.0;
-    for (i, j, v) in [(0, 0, 2.0 * ma), (0, 6, ma), (6, 0, ma), (6, 6, 2.0 * ma), (3, 3, 2.0 * mt), (3, 9, mt), (9, 3, mt), (9, 9, 2.0 * mt)] {
+    for (i, j, v) in
+        [(0, 0, 2.0 * ma), (0, 6, ma), (6, 0, ma), (6, 6, 2.0 * ma), (3, 3, 2.0 * mt), (3, 9, mt), (9, 3, mt), (9, 9, 2.0 * mt)]
+    {
         m[i][j] += v;
     }
     bending_mass(&mut m, [1, 5, 7, 11], p.mu, l, 1.0);

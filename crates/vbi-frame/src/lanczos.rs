@@ -83,7 +83,11 @@ pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, 
     let n = k.nrows();
     let nev = opts.n_modes.min(n);
     if nev == 0 || k.ncols() != n || m.nrows() != n || m.ncols() != n {
-        return Err(FrameError::Invalid { field: "n_modes".into(), value: opts.n_modes.to_string(), reason: format!("need ≥ 1 mode of a square system (n = {n})") });
+        return Err(FrameError::Invalid {
+            field: "n_modes".into(),
+            value: opts.n_modes.to_string(),
+            reason: format!("need ≥ 1 mode of a square system (n = {n})"),
+        });
     }
     let a = add_scaled(k, m, -opts.shift)?;
     let llt = a.sp_cholesky(Side::Lower).map_err(|e| FrameError::LinearAlgebra {
@@ -116,7 +120,14 @@ pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, 
 type Pair = (f64, Vec<f64>, Vec<f64>);
 
 /// One Lanczos run in the M-orthogonal complement of `locked`; returns `want` converged pairs.
-fn one_run(m: &SparseColMat<usize, f64>, llt: &faer::sparse::linalg::solvers::Llt<usize, f64>, locked: &[Pair], want: usize, opts: &Options, seed: u64) -> Result<(Vec<Pair>, usize)> {
+fn one_run(
+    m: &SparseColMat<usize, f64>,
+    llt: &faer::sparse::linalg::solvers::Llt<usize, f64>,
+    locked: &[Pair],
+    want: usize,
+    opts: &Options,
+    seed: u64,
+) -> Result<(Vec<Pair>, usize)> {
     let n = m.nrows();
     let max_basis = opts.max_basis.min(n - locked.len());
     let mut q: Vec<Vec<f64>> = Vec::new();
@@ -179,7 +190,7 @@ fn one_run(m: &SparseColMat<usize, f64>, llt: &faer::sparse::linalg::solvers::Ll
         mw = vec![0.0; n];
         alpha.push(dot(&mq[j], &w));
         let mlen = q.len();
-        if (mlen >= want && mlen % 5 == 0) || mlen == max_basis {
+        if (mlen >= want && mlen.is_multiple_of(5)) || mlen == max_basis {
             // β_m: the M-norm of the next (orthogonalised) vector
             let mut wt = w.clone();
             orth(&mut wt, &q, &mq);
@@ -257,7 +268,9 @@ fn tridiag_eigen(alpha: &[f64], beta: &[f64]) -> Result<(Vec<f64>, Mat<f64>)> {
             0.0
         }
     });
-    let e = t.self_adjoint_eigen(Side::Lower).map_err(|e| FrameError::LinearAlgebra { what: "tridiagonal eigen".into(), reason: format!("{e:?}") })?;
+    let e = t
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|e| FrameError::LinearAlgebra { what: "tridiagonal eigen".into(), reason: format!("{e:?}") })?;
     let s = e.S();
     Ok(((0..m).map(|i| s[i]).collect(), e.U().to_owned()))
 }

@@ -318,7 +318,8 @@ fn section_from(name: &str, kind: &str, f: &mut Fields) -> Result<Section> {
             let tf = f.positive("tf")?;
             let tw = f.positive("tw")?;
             let hollow = kind == "box";
-            if (hollow && (2.0 * tw >= b || 2.0 * tf >= h)) || (!hollow && (tw >= b || 2.0 * tf >= h)) {
+            let web_too_thick = if hollow { 2.0 * tw >= b } else { tw >= b };
+            if 2.0 * tf >= h || web_too_thick {
                 return Err(file_err(file, line, "tf", "plate thicknesses leave no section (t too large for b, h)"));
             }
             let fibres = vec![(b / 2.0, h / 2.0), (-b / 2.0, h / 2.0), (-b / 2.0, -h / 2.0), (b / 2.0, -h / 2.0)];
@@ -503,7 +504,11 @@ impl FrameModel {
                     let mut x = [0.0; 3];
                     for (k, c) in ["x", "y", "z"].iter().enumerate() {
                         let v = items[2 + k];
-                        x[k] = v.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| file_err(file, ln, c, format!("'{v}' is not a number")))?;
+                        x[k] = v
+                            .parse()
+                            .ok()
+                            .filter(|v: &f64| v.is_finite())
+                            .ok_or_else(|| file_err(file, ln, c, format!("'{v}' is not a number")))?;
                     }
                     if items.len() > 5 {
                         return Err(file_err(file, ln, "node", "too many fields (node,<name>,x,y,z)"));
@@ -520,9 +525,17 @@ impl FrameModel {
                     let b = node_of(items[3], "node j")?;
                     let mut f = Fields::new(file, ln, &items[4..])?;
                     let sec = f.get("section").ok_or_else(|| file_err(file, ln, "section", "missing"))?;
-                    let si = m.sections.iter().position(|x| x.name == sec).ok_or_else(|| file_err(file, ln, "section", format!("unknown section '{sec}'")))?;
+                    let si = m
+                        .sections
+                        .iter()
+                        .position(|x| x.name == sec)
+                        .ok_or_else(|| file_err(file, ln, "section", format!("unknown section '{sec}'")))?;
                     let grp = f.get("group").ok_or_else(|| file_err(file, ln, "group", "missing"))?;
-                    let gi = m.groups.iter().position(|x| x.name == grp).ok_or_else(|| file_err(file, ln, "group", format!("unknown group '{grp}'")))?;
+                    let gi = m
+                        .groups
+                        .iter()
+                        .position(|x| x.name == grp)
+                        .ok_or_else(|| file_err(file, ln, "group", format!("unknown group '{grp}'")))?;
                     let reference = match f.get("ref") {
                         None => None,
                         Some("x") => Some([1.0, 0.0, 0.0]),
@@ -538,11 +551,19 @@ impl FrameModel {
                     };
                     let divide = match f.get("divide") {
                         None => 1,
-                        Some(v) => v.parse::<usize>().ok().filter(|n| *n >= 1 && *n <= 100_000).ok_or_else(|| file_err(file, ln, "divide", format!("'{v}' must be an integer >= 1")))?,
+                        Some(v) => v
+                            .parse::<usize>()
+                            .ok()
+                            .filter(|n| *n >= 1 && *n <= 100_000)
+                            .ok_or_else(|| file_err(file, ln, "divide", format!("'{v}' must be an integer >= 1")))?,
                     };
                     f.finish()?;
                     if a == b {
-                        return Err(FrameError::Member { file: file.into(), member: items[1].into(), reason: format!("both ends are node '{}' (zero length)", items[2]) });
+                        return Err(FrameError::Member {
+                            file: file.into(),
+                            member: items[1].into(),
+                            reason: format!("both ends are node '{}' (zero length)", items[2]),
+                        });
                     }
                     if member_ix.insert(items[1].into(), m.members.len()).is_some() {
                         return Err(file_err(file, ln, "name", format!("member '{}' defined twice", items[1])));
@@ -560,7 +581,8 @@ impl FrameModel {
                         s if s.starts_with("dofs=") => {
                             let mut fx = [false; 6];
                             for d in s["dofs=".len()..].split(';') {
-                                let i = dof_index(d.trim()).ok_or_else(|| file_err(file, ln, "dofs", format!("unknown dof '{d}' (ux uy uz rx ry rz)")))?;
+                                let i = dof_index(d.trim())
+                                    .ok_or_else(|| file_err(file, ln, "dofs", format!("unknown dof '{d}' (ux uy uz rx ry rz)")))?;
                                 fx[i] = true;
                             }
                             fx
@@ -626,7 +648,11 @@ impl FrameModel {
                     let mi = *member_ix.get(mem).ok_or_else(|| file_err(file, ln, "member", format!("unknown member '{mem}'")))?;
                     let points = match f.get("points") {
                         None => 5,
-                        Some(v) => v.parse::<usize>().ok().filter(|n| *n >= 2).ok_or_else(|| file_err(file, ln, "points", format!("'{v}' must be an integer >= 2")))?,
+                        Some(v) => v
+                            .parse::<usize>()
+                            .ok()
+                            .filter(|n| *n >= 2)
+                            .ok_or_else(|| file_err(file, ln, "points", format!("'{v}' must be an integer >= 2")))?,
                     };
                     f.finish()?;
                     m.checks.push(Check { name: items[1].into(), member: mi, points });
@@ -656,7 +682,10 @@ impl FrameModel {
                 return Err(FrameError::Member {
                     file: file.clone(),
                     member: mb.name.clone(),
-                    reason: format!("zero length (nodes '{}' and '{}' coincide)", self.nodes[mb.nodes[0]].name, self.nodes[mb.nodes[1]].name),
+                    reason: format!(
+                        "zero length (nodes '{}' and '{}' coincide)",
+                        self.nodes[mb.nodes[0]].name, self.nodes[mb.nodes[1]].name
+                    ),
                 });
             }
             if self.theory == Theory::Timoshenko {
@@ -720,7 +749,8 @@ pub(crate) fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
 
 /// The built-in Pontelagoscuro side span (`data/pontelagoscuro.frame`, see that file's header).
 pub fn pontelagoscuro() -> FrameModel {
-    FrameModel::parse(include_str!("../data/pontelagoscuro.frame"), "vbi-frame/data/pontelagoscuro.frame").expect("the built-in model is valid")
+    FrameModel::parse(include_str!("../data/pontelagoscuro.frame"), "vbi-frame/data/pontelagoscuro.frame")
+        .expect("the built-in model is valid")
 }
 
 impl FrameModel {
@@ -767,13 +797,21 @@ impl FrameModel {
             s.push('\n');
         }
         for g in &self.groups {
-            let _ = writeln!(s, "group,{},material={},density={},added_mass={},stiffness={}", g.name, self.materials[g.material].name, g.density, g.added_mass, g.stiffness);
+            let _ = writeln!(
+                s,
+                "group,{},material={},density={},added_mass={},stiffness={}",
+                g.name, self.materials[g.material].name, g.density, g.added_mass, g.stiffness
+            );
         }
         for n in &self.nodes {
             let _ = writeln!(s, "node,{},{},{},{}", n.name, n.x[0], n.x[1], n.x[2]);
         }
         for m in &self.members {
-            let _ = write!(s, "member,{},{},{},section={},group={}", m.name, self.nodes[m.nodes[0]].name, self.nodes[m.nodes[1]].name, self.sections[m.section].name, self.groups[m.group].name);
+            let _ = write!(
+                s,
+                "member,{},{},{},section={},group={}",
+                m.name, self.nodes[m.nodes[0]].name, self.nodes[m.nodes[1]].name, self.sections[m.section].name, self.groups[m.group].name
+            );
             if let Some(r) = m.reference {
                 let _ = write!(s, ",ref={}:{}:{}", r[0], r[1], r[2]);
             }
@@ -792,7 +830,8 @@ impl FrameModel {
             let _ = writeln!(s, "spring,{},dof={},k={:e}", self.nodes[sp.node].name, DOF_NAMES[sp.dof], sp.k);
         }
         for p in &self.masses {
-            let _ = writeln!(s, "mass,{},m={},Ixx={},Iyy={},Izz={}", self.nodes[p.node].name, p.m, p.inertia[0], p.inertia[1], p.inertia[2]);
+            let _ =
+                writeln!(s, "mass,{},m={},Ixx={},Iyy={},Izz={}", self.nodes[p.node].name, p.m, p.inertia[0], p.inertia[1], p.inertia[2]);
         }
         for r in &self.rails {
             let _ = writeln!(s, "rail,{},y={},z={}", r.name, r.y, r.z);
@@ -806,4 +845,12 @@ impl FrameModel {
         }
         s
     }
+}
+
+/// The Pontelagoscuro side span as calibrated against the measured modes by `vbi explain --frame`
+/// (`data/pontelagoscuro.calibrated.frame`, written by that command; `vbi-update`'s tests re-run the
+/// calibration and compare).
+pub fn pontelagoscuro_calibrated() -> FrameModel {
+    FrameModel::parse(include_str!("../data/pontelagoscuro.calibrated.frame"), "vbi-frame/data/pontelagoscuro.calibrated.frame")
+        .expect("the built-in model is valid")
 }

@@ -208,7 +208,10 @@ impl Frame {
             }
             return Err(FrameError::Singular {
                 file: self.model.file.clone(),
-                reason: format!("the lowest mode has f = {f1:.2e} Hz (a rigid-body motion); node '{}' moves most in it — add or fix supports", mesh.names[at]),
+                reason: format!(
+                    "the lowest mode has f = {f1:.2e} Hz (a rigid-body motion); node '{}' moves most in it — add or fix supports",
+                    mesh.names[at]
+                ),
             });
         }
         Ok(())
@@ -226,10 +229,11 @@ impl Frame {
                 rhs[(f, 0)] += v;
             }
         }
-        let llt = self.system.k.sp_cholesky(faer::Side::Lower).map_err(|e| FrameError::Singular {
-            file: self.model.file.clone(),
-            reason: format!("K is not positive definite ({e:?})"),
-        })?;
+        let llt = self
+            .system
+            .k
+            .sp_cholesky(faer::Side::Lower)
+            .map_err(|e| FrameError::Singular { file: self.model.file.clone(), reason: format!("K is not positive definite ({e:?})") })?;
         llt.solve_in_place(rhs.as_mut());
         let free: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
         if free.iter().any(|v| !v.is_finite()) {
@@ -300,7 +304,8 @@ impl Frame {
                             }
                         }
                     }
-                    let jp: f64 = nodes.iter().map(|&i| mass[i] * ((mesh.coords[i][1] - yc).powi(2) + (mesh.coords[i][2] - zc).powi(2))).sum();
+                    let jp: f64 =
+                        nodes.iter().map(|&i| mass[i] * ((mesh.coords[i][1] - yc).powi(2) + (mesh.coords[i][2] - zc).powi(2))).sum();
                     let sol = solve3(a, b).unwrap_or([b[0] / ms, b[1] / ms, 0.0]);
                     e[0] += ms * sol[0] * sol[0];
                     e[1] += ms * sol[1] * sol[1];
@@ -352,7 +357,14 @@ impl Frame {
                 let xi = st as f64 / (ch.points - 1) as f64;
                 for fi in 0..nf {
                     let fibre = sec.fibres.get(fi).copied().unwrap_or((0.0, 0.0));
-                    out.push(StressPoint { name: format!("{}.{st}.{fi}", ch.name), check: ch.name.clone(), check_index: ci, xi, fibre, sigma: Vec::with_capacity(md.len()) });
+                    out.push(StressPoint {
+                        name: format!("{}.{st}.{fi}", ch.name),
+                        check: ch.name.clone(),
+                        check_index: ci,
+                        xi,
+                        fibre,
+                        sigma: Vec::with_capacity(md.len()),
+                    });
                 }
             }
         }
@@ -398,7 +410,11 @@ impl Frame {
         let rails = self.rail_nodes();
         let file = &self.model.file;
         if rails.len() != 2 {
-            return Err(FrameError::Invalid { field: "rail".into(), value: rails.len().to_string(), reason: format!("{file}: the modal export needs exactly two rail lines") });
+            return Err(FrameError::Invalid {
+                field: "rail".into(),
+                value: rails.len().to_string(),
+                reason: format!("{file}: the modal export needs exactly two rail lines"),
+            });
         }
         if rails[0].len() < 2 || rails[0].len() != rails[1].len() || rails[0].iter().zip(&rails[1]).any(|(a, b)| (a.0 - b.0).abs() > 1e-6) {
             return Err(FrameError::Invalid {
@@ -409,7 +425,11 @@ impl Frame {
         }
         let n = md.len();
         if zeta.len() != n || freq_hz.is_some_and(|f| f.len() != n) {
-            return Err(FrameError::Invalid { field: "damping".into(), value: zeta.len().to_string(), reason: format!("one ratio (and frequency) per mode ({n})") });
+            return Err(FrameError::Invalid {
+                field: "damping".into(),
+                value: zeta.len().to_string(),
+                reason: format!("one ratio (and frequency) per mode ({n})"),
+            });
         }
         let x0 = rails[0][0].0;
         let stations: Vec<f64> = rails[0].iter().map(|(x, _)| x - x0).collect();
@@ -429,14 +449,18 @@ impl Frame {
             .zip(self.sensor_shapes(md))
             .map(|(s, phi)| vbi_fe::modal::OutputPoint { name: s.name.clone(), phi })
             .collect();
-        let mm = vbi_fe::modal::ModalModel { name: self.model.name.clone(), omega, zeta: zeta.to_vec(), stations, phi, slope: None, points };
+        let mm =
+            vbi_fe::modal::ModalModel { name: self.model.name.clone(), omega, zeta: zeta.to_vec(), stations, phi, slope: None, points };
         mm.validate(file)?;
         Ok(mm)
     }
 }
 
 fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
-    let det = |m: [[f64; 3]; 3]| m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    let det = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
     let d = det(a);
     let scale = a.iter().flatten().fold(0.0f64, |s, v| s.max(v.abs())).powi(3);
     if d.abs() <= 1e-12 * scale {

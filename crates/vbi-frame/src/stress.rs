@@ -71,12 +71,20 @@ impl StressModel {
         let points = frame.stress_points(md);
         let rails = frame.rail_nodes();
         if rails.len() != 2 || rails[0].len() != rails[1].len() || rails[0].len() < 2 {
-            return Err(FrameError::Invalid { field: "rail".into(), value: rails.len().to_string(), reason: "stress recovery needs two rails with matching stations".into() });
+            return Err(FrameError::Invalid {
+                field: "rail".into(),
+                value: rails.len().to_string(),
+                reason: "stress recovery needs two rails with matching stations".into(),
+            });
         }
         let x0 = rails[0][0].0;
         let stations: Vec<f64> = rails[0].iter().map(|s| s.0 - x0).collect();
         let mesh = frame.mesh();
-        let llt = frame.system.k.sp_cholesky(faer::Side::Lower).map_err(|e| FrameError::Singular { file: frame.model.file.clone(), reason: format!("K not positive definite ({e:?})") })?;
+        let llt = frame
+            .system
+            .k
+            .sp_cholesky(faer::Side::Lower)
+            .map_err(|e| FrameError::Singular { file: frame.model.file.clone(), reason: format!("K not positive definite ({e:?})") })?;
         let n = mesh.n_free();
         let ns = stations.len();
         let mut influence = vec![vec![0.0; ns]; points.len()];
@@ -105,7 +113,11 @@ impl StressModel {
         let correction = points
             .iter()
             .enumerate()
-            .map(|(p, pt)| (0..ns).map(|s| influence[p][s] - (0..md.len()).map(|j| pt.sigma[j] * phi[s][j] / md.omega[j].powi(2)).sum::<f64>()).collect())
+            .map(|(p, pt)| {
+                (0..ns)
+                    .map(|s| influence[p][s] - (0..md.len()).map(|j| pt.sigma[j] * phi[s][j] / md.omega[j].powi(2)).sum::<f64>())
+                    .collect()
+            })
             .collect();
         Ok(StressModel { points, stations, correction, influence })
     }
@@ -126,14 +138,25 @@ impl StressModel {
 
 /// Direct FE time integration (see module docs). `loads(k)` gives the nodal loads at time k·Δt
 /// (node, dof, value); `record(k, u)` receives the global displacement vector (six per mesh node)
-/// after each step k = 0..=n_steps (k = 0: at rest, u = 0).
-pub fn direct_response(frame: &Frame, dt: f64, n_steps: usize, a0: f64, a1: f64, mut loads: impl FnMut(usize) -> Vec<(usize, usize, f64)>, mut record: impl FnMut(usize, &[f64])) -> Result<()> {
+/// after each step k = 0..=n_steps (k = 0: at rest, u = 0, with the acceleration of the first
+/// loads, M a₀ = f₀).
+pub fn direct_response(
+    frame: &Frame,
+    dt: f64,
+    n_steps: usize,
+    a0: f64,
+    a1: f64,
+    mut loads: impl FnMut(usize) -> Vec<(usize, usize, f64)>,
+    mut record: impl FnMut(usize, &[f64]),
+) -> Result<()> {
     let mesh = frame.mesh();
     let n = mesh.n_free();
     let (k, m) = (&frame.system.k, &frame.system.m);
     // K_eff = K + (2/Δt)(a0 M + a1 K) + (4/Δt²) M = (1 + 2a1/Δt) K + (2a0/Δt + 4/Δt²) M
     let keff = crate::assemble::add_scaled(&crate::assemble::add_scaled(k, k, 2.0 * a1 / dt)?, m, 2.0 * a0 / dt + 4.0 / (dt * dt))?;
-    let llt = keff.sp_cholesky(faer::Side::Lower).map_err(|e| FrameError::LinearAlgebra { what: "direct Newmark".into(), reason: format!("{e:?}") })?;
+    let llt = keff
+        .sp_cholesky(faer::Side::Lower)
+        .map_err(|e| FrameError::LinearAlgebra { what: "direct Newmark".into(), reason: format!("{e:?}") })?;
     let force = |k: usize, loads: &mut dyn FnMut(usize) -> Vec<(usize, usize, f64)>| {
         let mut f = vec![0.0; n];
         for (node, d, v) in loads(k) {
@@ -145,13 +168,22 @@ pub fn direct_response(frame: &Frame, dt: f64, n_steps: usize, a0: f64, a1: f64,
     };
     let mut u = vec![0.0; n];
     let mut v = vec![0.0; n];
-    // initial acceleration from M a = f₀ (at rest): solve with M via K_eff is not possible; start
-    // from rest with the load applied from step 1 on a system at rest (f₀ = 0 is required).
+    // at rest (u = v = 0) under the first loads: the initial acceleration solves M a₀ = f₀
     let f0 = force(0, &mut loads);
-    if f0.iter().any(|x| *x != 0.0) {
-        return Err(FrameError::Invalid { field: "loads(0)".into(), value: "non-zero".into(), reason: "the direct integration starts at rest with no load on the bridge".into() });
-    }
     let mut a = vec![0.0; n];
+    if f0.iter().any(|x| *x != 0.0) {
+        let lm = m
+            .sp_cholesky(faer::Side::Lower)
+            .map_err(|e| FrameError::LinearAlgebra { what: "Cholesky of M".into(), reason: format!("{e:?}") })?;
+        let mut r = Mat::<f64>::zeros(n, 1);
+        for i in 0..n {
+            r[(i, 0)] = f0[i];
+        }
+        lm.solve_in_place(r.as_mut());
+        for i in 0..n {
+            a[i] = r[(i, 0)];
+        }
+    }
     record(0, &mesh.expand(&u));
     let mut tmp = vec![0.0; n];
     let mut rhs = Mat::<f64>::zeros(n, 1);
@@ -183,7 +215,10 @@ pub fn direct_response(frame: &Frame, dt: f64, n_steps: usize, a0: f64, a1: f64,
             a[i] = an;
         }
         if u.iter().any(|x| !x.is_finite()) {
-            return Err(FrameError::LinearAlgebra { what: "direct Newmark".into(), reason: format!("non-finite displacement at step {step}") });
+            return Err(FrameError::LinearAlgebra {
+                what: "direct Newmark".into(),
+                reason: format!("non-finite displacement at step {step}"),
+            });
         }
         record(step, &mesh.expand(&u));
     }

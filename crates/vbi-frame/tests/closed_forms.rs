@@ -207,12 +207,13 @@ fn lanczos_equals_the_dense_solver_with_both_mass_matrices() {
 
 fn err(text: &str) -> FrameError {
     match FrameModel::parse(text, "bad.frame").and_then(Frame::new) {
-        Ok(fr) => fr.modes(3).err().expect("bad input accepted"),
+        Ok(fr) => fr.modes(3).expect_err("bad input accepted"),
         Err(e) => e,
     }
 }
 
-const HEAD: &str = "vbi-frame,1\nmaterial,steel,E=2e11,nu=0.25,rho=7850\nsection,s,generic,A=0.01,Iy=1e-4,Iz=1e-4,J=1e-4\ngroup,g,material=steel\n";
+const HEAD: &str =
+    "vbi-frame,1\nmaterial,steel,E=2e11,nu=0.25,rho=7850\nsection,s,generic,A=0.01,Iy=1e-4,Iz=1e-4,J=1e-4\ngroup,g,material=steel\n";
 
 #[test]
 fn bad_input_is_rejected_naming_the_node_member_or_field() {

@@ -98,7 +98,9 @@ fn passage(nm: usize) -> Passage {
     let axles = [0.0, -2.5, -15.0, -17.5];
     let (speed, force, dt) = (40.0, 2.0e5, 2e-3);
     let n_steps = ((59.4 + 17.5) / speed / dt) as usize + 200;
-    let pos = |k: usize| -> Vec<(f64, f64)> { axles.iter().map(|d| (d + speed * (k as f64 * dt - dt), force)).filter(|(x, _)| *x >= 0.0 && *x <= 59.4).collect() };
+    let pos = |k: usize| -> Vec<(f64, f64)> {
+        axles.iter().map(|d| (d + speed * (k as f64 * dt - dt), force)).filter(|(x, _)| *x >= 0.0 && *x <= 59.4).collect()
+    };
     let rails = fr.rail_nodes();
     let mut direct = vec![vec![0.0; n_steps + 1]; sm.points.len()];
     direct_response(
@@ -168,7 +170,12 @@ fn the_stress_modes_of_the_assessment_give_the_peak_stresses_within_one_percent(
     let mut n = 0;
     for (i, name) in p.names.iter().enumerate() {
         let (d, c, u) = (peak(&p.direct[i]), peak(&p.corrected[i]), peak(&p.plain[i]));
-        println!("{name}: direct peak {:.2} MPa, modal + static correction {:+.2} %, modal only {:+.2} %", d / 1e6, 100.0 * (c - d) / d, 100.0 * (u - d) / d);
+        println!(
+            "{name}: direct peak {:.2} MPa, modal + static correction {:+.2} %, modal only {:+.2} %",
+            d / 1e6,
+            100.0 * (c - d) / d,
+            100.0 * (u - d) / d
+        );
         if d > 28.73e6 / 2.0 {
             n += 1;
             assert!((c - d).abs() <= 0.01 * d, "{name}: peak {:.3} vs direct {:.3} MPa", c / 1e6, d / 1e6);

@@ -125,7 +125,13 @@ pub fn apply(base: &FrameModel, v: &Variant, x: &[f64]) -> Result<FrameModel> {
     for (p, &val) in v.params.iter().zip(x) {
         let (FrameParam::Density { groups, .. } | FrameParam::AddedMass { groups, .. } | FrameParam::Stiffness { groups, .. }) = p;
         for group in groups {
-            let g = m.group(group).ok_or_else(|| UpdateError::Invalid(vbi_fe::InvalidValue { field: "group".into(), value: group.clone(), reason: format!("no group '{group}' in {}", base.file) }))?;
+            let g = m.group(group).ok_or_else(|| {
+                UpdateError::Invalid(vbi_fe::InvalidValue {
+                    field: "group".into(),
+                    value: group.clone(),
+                    reason: format!("no group '{group}' in {}", base.file),
+                })
+            })?;
             match p {
                 FrameParam::Density { .. } => m.groups[g].density = val,
                 FrameParam::AddedMass { .. } => m.groups[g].added_mass = val,
@@ -150,7 +156,11 @@ pub fn predict(model: &FrameModel, data: &ModalData, n_modes: usize) -> Result<(
         .iter()
         .map(|s| {
             fr.model.sensors.iter().position(|x| x.name == s.name).ok_or_else(|| {
-                UpdateError::Invalid(vbi_fe::InvalidValue { field: "sensor".into(), value: s.name.clone(), reason: format!("the model {} has no sensor of this name", model.file) })
+                UpdateError::Invalid(vbi_fe::InvalidValue {
+                    field: "sensor".into(),
+                    value: s.name.clone(),
+                    reason: format!("the model {} has no sensor of this name", model.file),
+                })
             })
         })
         .collect::<Result<_>>()?;
@@ -258,7 +268,8 @@ pub fn calibrate(base: &FrameModel, data: &ModalData, s: &Setup) -> Result<Frame
             FrameParam::Density { groups: s.upper.0.clone(), lo: lo(s.upper.1), hi: s.upper.2 },
         ]
     };
-    let seed_update = fit(base, &Variant { name: "two densities (seed)".into(), far_hinge: false, params: dens(false) }, data, n_modes, 1, gens)?;
+    let seed_update =
+        fit(base, &Variant { name: "two densities (seed)".into(), far_hinge: false, params: dens(false) }, data, n_modes, 1, gens)?;
     let mass = FrameParam::AddedMass { groups: s.track.0.clone(), lo: 0.0, hi: s.track.1 };
     let stiff = FrameParam::Stiffness { groups: s.stiffness.0.clone(), lo: s.stiffness.1, hi: s.stiffness.2 };
     let with = |extra: &[&FrameParam]| {

@@ -1,11 +1,19 @@
-//! `vbi assess`: fatigue damage and remaining life under a traffic mix — on the **2D** equivalent
-//! beam for now (the 3D truss model of issue 11 is not built yet).
+//! `vbi assess`: fatigue damage and remaining life under a traffic mix.
 //!
-//! For every train of the mix: its vehicle FMU and the bridge FMU are co-simulated by the master
-//! (strong coupling), the modal coordinates recorded; the stress at each point is recovered by
-//! modal superposition, `M(x, t) = −EI Σⱼ φⱼ″(x) qⱼ(t)` (sagging positive); rainflow-counted;
+//! For every train of the mix (in parallel): its vehicle FMU and the bridge FMU are co-simulated by
+//! the master (strong coupling), the modal coordinates and the axles' positions and contact forces
+//! recorded; the stress at each point is recovered by modal superposition; rainflow-counted;
 //! Miner's damage on EN 1993-1-9 (category 71 by default) and on the riveted stress-ratio curve;
 //! summed over the mix per day, year, service life and the past; remaining life.
+//!
+//! **3D (default)**: the calibrated Pontelagoscuro frame (`vbi_frame::model::pontelagoscuro_calibrated`,
+//! or `--frame FILE`) reduced to [`vbi_frame::stress::STRESS_MODES`] modes with Rayleigh damping (1 %
+//! at modes 1 and 10), exported as the bridge FMU's modal model (vertical, track centre); stresses at
+//! the fibre points of the model's check members (five stations each) by stress modes plus the
+//! static correction (`vbi_frame::stress`). The heaviest-damage passage is re-run by direct FE
+//! integration of the whole frame under the recorded contact forces, and the peaks compared.
+//!
+//! **2D (`--bridge 2d`)**: the equivalent beam, `M(x, t) = −EI Σⱼ φⱼ″(x) qⱼ(t)` (sagging positive).
 //!
 //! **Points of the 2D chain**: the midspan lower and upper chords. In a truss whose chords carry
 //! the bending, the equivalent beam's `EI = E · 2 girders · A_c h²/2`, so the chord stress is
@@ -57,6 +65,70 @@ pub struct Args {
     /// Communication step (s).
     #[arg(long, default_value_t = 1e-3)]
     step: f64,
+    /// Bridge model: 3d (the calibrated frame) or 2d (the equivalent beam).
+    #[arg(long, default_value = "3d")]
+    bridge: String,
+    /// Frame description for --bridge 3d (default: the calibrated Pontelagoscuro side span).
+    #[arg(long)]
+    frame: Option<PathBuf>,
+    /// Modes of the 3D bridge.
+    #[arg(long, default_value_t = vbi_frame::stress::STRESS_MODES)]
+    modes: usize,
+    /// Skip the direct FE check of the 3D stresses.
+    #[arg(long)]
+    no_direct_check: bool,
+}
+
+/// How stresses come out of a passage: the 2D beam or the 3D frame.
+enum Chain {
+    Beam { ei: f64, w: f64, curv: Vec<f64> },
+    Frame { frame: Box<vbi_frame::Frame>, stress: vbi_frame::stress::StressModel, a0: f64, a1: f64 },
+}
+
+/// One passage's record: time, modal coordinates `q[mode][k]`, axles `x[axle][k]`, `fz[axle][k]`.
+struct Record {
+    t: Vec<f64>,
+    q: Vec<Vec<f64>>,
+    x: Vec<Vec<f64>>,
+    fz: Vec<Vec<f64>>,
+}
+
+impl Chain {
+    fn points(&self) -> Vec<(String, String)> {
+        match self {
+            Chain::Beam { .. } => {
+                vec![("midspan lower chord".into(), "lower chord".into()), ("midspan upper chord".into(), "upper chord".into())]
+            }
+            Chain::Frame { stress, .. } => stress.points.iter().map(|p| (p.name.clone(), p.check.clone())).collect(),
+        }
+    }
+
+    /// Stress histories (MPa) of every point.
+    fn stresses(&self, r: &Record) -> Vec<Vec<f64>> {
+        let n = r.t.len();
+        match self {
+            Chain::Beam { ei, w, curv } => {
+                let m: Vec<f64> = (0..n).map(|k| -ei * (0..r.q.len()).map(|j| curv[j] * r.q[j][k]).sum::<f64>()).collect();
+                [1.0, -1.0].iter().map(|s| m.iter().map(|m| s * m / w / 1e6).collect()).collect()
+            }
+            Chain::Frame { stress, .. } => {
+                let mut q = vec![0.0; r.q.len()];
+                let mut axles = Vec::with_capacity(r.x.len());
+                let mut out = vec![Vec::with_capacity(n); stress.points.len()];
+                for k in 0..n {
+                    for (j, qj) in q.iter_mut().enumerate() {
+                        *qj = r.q[j][k];
+                    }
+                    axles.clear();
+                    axles.extend(r.x.iter().zip(&r.fz).map(|(x, f)| (x[k], f[k])));
+                    for (p, o) in out.iter_mut().enumerate() {
+                        o.push(stress.stress(p, &q, &axles) / 1e6);
+                    }
+                }
+                out
+            }
+        }
+    }
 }
 
 /// A train's stress histories: (train, time, stress in MPa per point).
@@ -66,6 +138,7 @@ type Histories = Vec<(String, Vec<f64>, Vec<Vec<f64>>)>;
 #[derive(serde::Serialize)]
 struct PointResult {
     point: String,
+    member: String,
     curve: String,
     per_passage: Vec<(String, f64)>,
     life: Life,
@@ -81,100 +154,320 @@ pub fn main(a: Args) -> Result<()> {
     let ec3 = Ec3::category(a.category, Factors::default())?;
     let riveted = Riveted::default();
     let curves: [&dyn SnCurve; 2] = [&ec3, &riveted];
-    let spec = pontelagoscuro();
-    let modal = spec.modal()?;
-    let half = 0.5 * spec.span;
-    let w = 2.0 * spec.ei / (E_STEEL * TRUSS_HEIGHT);
-    let mut curv = vec![0.0; modal.n_modes()];
-    modal.curvature_at(half, &mut curv);
-    let points = [("midspan lower chord", 1.0), ("midspan upper chord", -1.0)];
     let fdir = a.out.join("fmus");
     std::fs::create_dir_all(&fdir).with_context(|| format!("creating {}", fdir.display()))?;
     let bridge = fdir.join("bridge.fmu");
-    vbi_pack::bridge_fmu(&bridge, &modal, "pontelagoscuro_2d", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
+    let (chain, modal, title) = match a.bridge.as_str() {
+        "2d" => {
+            let spec = pontelagoscuro();
+            let modal = spec.modal()?;
+            let mut curv = vec![0.0; modal.n_modes()];
+            modal.curvature_at(0.5 * spec.span, &mut curv);
+            let w = 2.0 * spec.ei / (E_STEEL * TRUSS_HEIGHT);
+            (Chain::Beam { ei: spec.ei, w, curv }, modal, "2D equivalent beam (59.40 m, 10 modes)".to_string())
+        }
+        "3d" => {
+            let model = match &a.frame {
+                Some(p) => vbi_frame::FrameModel::load(p)?,
+                None => vbi_frame::model::pontelagoscuro_calibrated(),
+            };
+            let frame = vbi_frame::Frame::new(model)?;
+            let md = frame.modes(a.modes)?;
+            let r10 = md.omega.len().min(10) - 1;
+            let (w1, w2) = (md.omega[0], md.omega[r10]);
+            let a1 = 2.0 * 0.01 / (w1 + w2);
+            let a0 = a1 * w1 * w2;
+            let zeta: Vec<f64> = md.omega.iter().map(|w| (a0 / (2.0 * w) + a1 * w / 2.0).min(0.99)).collect();
+            let modal = frame.modal_model(&md, &zeta, None)?;
+            let stress = vbi_frame::stress::StressModel::new(&frame, &md)?;
+            let title = format!("{} ({} modes, {} free DOFs)", frame.model.name, md.len(), frame.mesh().n_free());
+            (Chain::Frame { frame: Box::new(frame), stress, a0, a1 }, modal, title)
+        }
+        o => bail!("--bridge {o}: expected 3d or 2d"),
+    };
+    vbi_pack::bridge_fmu(&bridge, &modal, "pontelagoscuro", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
+    let points = chain.points();
     let bar = indicatif::ProgressBar::new(mix.trains.len() as u64);
-    // per train: stress history (MPa) per point
-    let mut histories: Histories = Vec::new();
-    for (name, _) in &mix.trains {
-        bar.set_message(name.clone());
-        let train = Train::catalogue(name)?;
-        let fmu = fdir.join(format!("{}.fmu", name.replace('-', "_")));
-        vbi_pack::vehicle_fmu(&fmu, &train, &name.replace('-', "_"), a.model, 1.0, vbi_pack::DEFAULT_MAX_STEP)?;
-        let time = Time { start: 0.0, step: a.step, end: None, free_vibration: 3.0 };
-        let mut sc = Scenario::bridge_and_train(&bridge, &fmu, Default::default(), time);
-        sc.record.variables = (1..=modal.n_modes()).map(|j| format!("bridge.mode[{j}].q")).collect();
-        let r = run(&sc, &RunOptions { progress: None }).with_context(|| format!("co-simulating {name}"))?;
-        let q: Vec<Vec<f64>> = sc.record.variables.iter().map(|v| r.column(v).unwrap_or_default()).collect();
-        let t = r.column("time").unwrap_or_default();
-        let moment: Vec<f64> = (0..t.len()).map(|k| -spec.ei * (0..q.len()).map(|j| curv[j] * q[j][k]).sum::<f64>()).collect();
-        let sig = points.iter().map(|(_, s)| moment.iter().map(|m| s * m / w / 1e6).collect()).collect();
-        histories.push((name.clone(), t, sig));
-        bar.inc(1);
-    }
+    bar.set_message("co-simulating the trains of the mix");
+    let n_modes = modal.n_modes();
+    let passages: Vec<Result<(String, Record)>> = {
+        use rayon::prelude::*;
+        mix.trains
+            .par_iter()
+            .map(|(name, _)| {
+                let train = Train::catalogue(name)?;
+                let fmu = fdir.join(format!("{}.fmu", name.replace('-', "_")));
+                vbi_pack::vehicle_fmu(&fmu, &train, &name.replace('-', "_"), a.model, 1.0, vbi_pack::DEFAULT_MAX_STEP)?;
+                let time = Time { start: 0.0, step: a.step, end: None, free_vibration: 3.0 };
+                let mut sc = Scenario::bridge_and_train(&bridge, &fmu, Default::default(), time);
+                let na = train.axles.len();
+                sc.record.variables = (1..=n_modes).map(|j| format!("bridge.mode[{j}].q")).collect();
+                sc.record.variables.extend((1..=na).map(|i| format!("train.contact[{i}].x")));
+                sc.record.variables.extend((1..=na).map(|i| format!("train.contact[{i}].Fz")));
+                let r = run(&sc, &RunOptions { progress: None }).with_context(|| format!("co-simulating {name}"))?;
+                let col = |v: &str| r.column(v).with_context(|| format!("{name}: no column {v}"));
+                let rec = Record {
+                    t: col("time")?,
+                    q: (1..=n_modes).map(|j| col(&format!("bridge.mode[{j}].q"))).collect::<Result<_>>()?,
+                    x: (1..=na).map(|i| col(&format!("train.contact[{i}].x"))).collect::<Result<_>>()?,
+                    fz: (1..=na).map(|i| col(&format!("train.contact[{i}].Fz"))).collect::<Result<_>>()?,
+                };
+                bar.inc(1);
+                Ok((name.clone(), rec))
+            })
+            .collect()
+    };
     bar.finish_and_clear();
+    let mut records = Vec::new();
+    for p in passages {
+        records.push(p?);
+    }
+    let histories: Histories = records.iter().map(|(name, rec)| (name.clone(), rec.t.clone(), chain.stresses(rec))).collect();
     let mut results = Vec::new();
-    for (p, (pname, _)) in points.iter().enumerate() {
+    for (p, (pname, member)) in points.iter().enumerate() {
         for curve in curves {
             let mut per = Vec::new();
             for (train, _, sig) in &histories {
-                let cycles = count(&format!("{train} at the {pname}"), &sig[p], a.residue)?;
+                let cycles = count(&format!("{train} at {pname}"), &sig[p], a.residue)?;
                 per.push((train.clone(), miner(&cycles, curve, 0.0)));
             }
             let l = life(mix.damage_per_day(&per)?, a.service_years, a.past_years);
-            results.push(PointResult { point: pname.to_string(), curve: curve.label(), per_passage: per, life: l });
+            results.push(PointResult { point: pname.clone(), member: member.clone(), curve: curve.label(), per_passage: per, life: l });
         }
     }
-    report(&a, &mix, &results, &histories, &points.map(|p| p.0))
+    let check = match &chain {
+        Chain::Frame { frame, stress, a0, a1 } if !a.no_direct_check => {
+            Some(direct_check(frame, stress, *a0, *a1, &records, &histories, &results)?)
+        }
+        _ => None,
+    };
+    report(&a, &mix, &title, &results, &histories, &points, check.as_deref())
 }
 
-fn report(a: &Args, mix: &TrafficMix, results: &[PointResult], histories: &Histories, points: &[&str]) -> Result<()> {
+/// Re-run the passage that damages most by direct FE integration of the whole frame under its
+/// recorded contact forces (split to the rail nodes as in the modal model) and compare the peak
+/// stresses of the points whose peak exceeds Δσ_L/2 of the category (those that can damage).
+fn direct_check(
+    frame: &vbi_frame::Frame,
+    sm: &vbi_frame::stress::StressModel,
+    a0: f64,
+    a1: f64,
+    records: &[(String, Record)],
+    histories: &Histories,
+    results: &[PointResult],
+) -> Result<String> {
+    let worst = results.iter().max_by(|x, y| x.life.service.total_cmp(&y.life.service)).context("no results")?;
+    let (ti, _) = worst.per_passage.iter().enumerate().max_by(|x, y| x.1 .1.total_cmp(&y.1 .1)).context("no passages")?;
+    let (name, rec) = &records[ti];
+    let dt = rec.t[1] - rec.t[0];
+    let n = rec.t.len() - 1;
+    let rails = frame.rail_nodes();
+    let x_end = sm.stations[sm.stations.len() - 1];
+    let mut direct = vec![vec![0.0; n + 1]; sm.points.len()];
+    let t0 = std::time::Instant::now();
+    vbi_frame::stress::direct_response(
+        frame,
+        dt,
+        n,
+        a0,
+        a1,
+        |k| {
+            let mut l = Vec::new();
+            for (x, f) in rec.x.iter().zip(&rec.fz) {
+                if x[k] >= 0.0 && x[k] <= x_end {
+                    vbi_frame::stress::track_loads(&rails, x[k], f[k], &mut l);
+                }
+            }
+            l
+        },
+        |k, u| {
+            for (p, pt) in sm.points.iter().enumerate() {
+                direct[p][k] = frame.stress_at(pt, u) / 1e6;
+            }
+        },
+    )?;
+    let secs = t0.elapsed().as_secs_f64();
+    let modal = &histories[ti].2;
+    let mut worst_err = (0.0f64, String::new());
+    let mut n_cmp = 0;
+    for (p, pt) in sm.points.iter().enumerate() {
+        let pk = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let (d, m) = (pk(&direct[p]), pk(&modal[p]));
+        if d > 28.73 / 2.0 {
+            n_cmp += 1;
+            let e = (m - d).abs() / d;
+            if e > worst_err.0 {
+                worst_err = (e, pt.name.clone());
+            }
+        }
+    }
+    Ok(format!(
+        "Direct FE check ({name}, the passage that damages most; {} steps of the whole frame in {secs:.1} s): over the {n_cmp} points whose peak exceeds Δσ_L/2, the modal peak stresses differ from the direct ones by at most {:.2} % ({}).",
+        n + 1,
+        100.0 * worst_err.0,
+        worst_err.1
+    ))
+}
+
+/// The seed's Table 10.1 (EC3 D100, D65, RFL; riveted D100, D65, RFL) for a check member, when it has one.
+fn seed_row(member: &str) -> Option<[f64; 6]> {
+    Some(match member {
+        "upper chord" | "upper_chord" => [0.043, 0.027, 2.28e3, 0.013, 0.0081, 9.75e3],
+        "lower chord" | "lower_chord" => [0.012, 0.008, 8.43e3, 0.0064, 0.0041, 1.55e4],
+        "stringer" => [22.4, 14.7, 0.0, 10.6, 6.75, 0.0],
+        "floor_beam" => [1.94, 1.26, 0.0, 0.603, 0.386, 102.0],
+        m if m.starts_with("diagonal") || m.ends_with("bracing") => [0.009, 0.006, 1.16e4, 0.0, 0.0, f64::INFINITY],
+        _ => return None,
+    })
+}
+
+fn fmt_life(y: f64) -> String {
+    if y.is_infinite() {
+        "∞".into()
+    } else {
+        format!("{y:.3e}")
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn report(
+    a: &Args,
+    mix: &TrafficMix,
+    title: &str,
+    results: &[PointResult],
+    histories: &Histories,
+    points: &[(String, String)],
+    check: Option<&str>,
+) -> Result<()> {
     let out = &a.out;
+    let curves: Vec<String> = {
+        let mut c: Vec<String> = results.iter().map(|r| r.curve.clone()).collect();
+        c.dedup();
+        c.truncate(2);
+        c
+    };
+    let members: Vec<String> = {
+        let mut m: Vec<String> = Vec::new();
+        for (_, mb) in points {
+            if !m.contains(mb) {
+                m.push(mb.clone());
+            }
+        }
+        m
+    };
+    // per member and curve: the point with the largest service-life damage
+    let worst = |member: &str, curve: &str| {
+        results.iter().filter(|r| r.member == member && r.curve == curve).max_by(|x, y| x.life.service.total_cmp(&y.life.service))
+    };
     let mut md = format!(
-        "# Fatigue assessment (2D equivalent beam)\n\nBridge: the Pontelagoscuro side span as its 2D equivalent beam (59.40 m, 10 modes); \
-         traffic: {} ({} trains a day); vehicles: {:?}; rainflow residue: {:?}; service life {} years, {} years past.\n\n\
-         | point | curve | damage {} y | damage {} y | remaining life (years) |\n|---|---|---|---|---|\n",
+        "# Fatigue assessment\n\nBridge: {title}; traffic: {} ({} trains a day); vehicles: {:?}; rainflow residue: {:?}; \
+         service life {} years, {} years past. Per member the point (station.fibre) that damages most.\n\n",
         mix.name,
         mix.per_day(),
         a.model,
         a.residue,
         a.service_years,
-        a.past_years,
-        a.service_years,
         a.past_years
     );
-    for r in results {
-        md += &format!("| {} | {} | {:.4e} | {:.4e} | {:.4e} |\n", r.point, r.curve, r.life.service, r.life.past, r.life.remaining_years);
+    md += &format!("| member | worst point | {c0} D{s} | D{p} | RFL (y) | {c1} D{s} | D{p} | RFL (y) | seed EC3 D100 / D65 / RFL | seed riveted D100 / D65 / RFL |\n|---|---|---|---|---|---|---|---|---|---|\n", c0 = curves[0], c1 = curves.get(1).cloned().unwrap_or_default(), s = a.service_years, p = a.past_years);
+    for m in &members {
+        let (Some(e), r) = (worst(m, &curves[0]), curves.get(1).and_then(|c| worst(m, c))) else { continue };
+        let cell = |r: Option<&PointResult>| {
+            r.map_or("| — | — | — ".to_string(), |r| {
+                format!("| {:.3e} | {:.3e} | {} ", r.life.service, r.life.past, fmt_life(r.life.remaining_years))
+            })
+        };
+        let seed = seed_row(m).map_or("| — | — ".into(), |v| {
+            format!("| {} / {} / {} | {} / {} / {} ", v[0], v[1], fmt_life(v[2]), v[3], v[4], fmt_life(v[5]))
+        });
+        md += &format!("| {m} | {} {}{}{}|\n", e.point, cell(Some(e)), cell(r), seed);
     }
-    md += "\nDamage per passage:\n\n| point | curve |";
+    if let Some(c) = check {
+        md += &format!("\n{c}\n");
+    }
+    md += "\nDamage per passage at each member's worst point (first curve):\n\n| member |";
     for (t, _) in &mix.trains {
         md += &format!(" {t} |");
     }
-    md += "\n|---|---|";
+    md += "\n|---|";
     md += &"---|".repeat(mix.trains.len());
     md += "\n";
-    for r in results {
-        md += &format!("| {} | {} |", r.point, r.curve);
-        for (_, d) in &r.per_passage {
-            md += &format!(" {d:.3e} |");
+    for m in &members {
+        if let Some(r) = worst(m, &curves[0]) {
+            md += &format!("| {m} |");
+            for (_, d) in &r.per_passage {
+                md += &format!(" {d:.3e} |");
+            }
+            md += "\n";
         }
-        md += "\n";
     }
-    md += "\nStress histories: `stress_<point>.svg`; every history in `stresses.json`.\n";
-    for (p, name) in points.iter().enumerate() {
+    md += "\nStress histories at each member's worst point: `stress_<member>.svg`; every point's history in `stresses.json`, every point's damage in `results.json`.\n";
+    let mut svgs = Vec::new();
+    for m in &members {
+        let Some(r) = worst(m, &curves[0]) else { continue };
+        let Some(p) = points.iter().position(|(n, _)| *n == r.point) else { continue };
         let series: Vec<Series> = histories.iter().map(|(t, time, sig)| Series { label: t, x: time, y: &sig[p] }).collect();
-        let plot = svg(&format!("stress at the {name}"), "time (s)", "MPa", &series);
-        write_atomic(&out.join(format!("stress_{}.svg", name.replace(' ', "_"))), plot.as_bytes())?;
+        let plot = svg(&format!("stress at {} ({m})", r.point), "time (s)", "MPa", &series);
+        write_atomic(&out.join(format!("stress_{}.svg", m.replace(' ', "_"))), plot.as_bytes())?;
+        svgs.push((m.clone(), plot));
     }
     let hist: Vec<serde_json::Value> = histories
         .iter()
-        .map(|(t, time, sig)| serde_json::json!({ "train": t, "time": time, "stress_mpa": points.iter().zip(sig).map(|(p, s)| (p.to_string(), s.clone())).collect::<std::collections::BTreeMap<_, _>>() }))
+        .map(|(t, time, sig)| serde_json::json!({ "train": t, "time": time, "stress_mpa": points.iter().zip(sig).map(|(p, s)| (p.0.clone(), s.clone())).collect::<std::collections::BTreeMap<_, _>>() }))
         .collect();
     write_atomic(&out.join("stresses.json"), serde_json::to_string(&hist)?.as_bytes())?;
     write_atomic(
         &out.join("results.json"),
-        serde_json::to_string_pretty(&serde_json::json!({ "mix": mix, "results": results }))?.as_bytes(),
+        serde_json::to_string_pretty(&serde_json::json!({ "mix": mix, "bridge": title, "results": results, "direct_check": check }))?
+            .as_bytes(),
     )?;
     write_atomic(&out.join("report.md"), md.as_bytes())?;
+    write_atomic(&out.join("report.html"), html(&md, &svgs).as_bytes())?;
     println!("{md}");
     Ok(())
+}
+
+/// A self-contained HTML page from the report's Markdown (headings, paragraphs, tables) with the
+/// plots inline (SVG, no network).
+fn html(md: &str, svgs: &[(String, String)]) -> String {
+    let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+    let mut h = String::from("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Fatigue assessment</title><style>body{font-family:sans-serif;max-width:1200px;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:2px 6px;text-align:right}</style></head><body>\n");
+    let mut in_table = false;
+    for line in md.lines() {
+        if let Some(t) = line.strip_prefix("# ") {
+            h += &format!("<h1>{}</h1>\n", esc(t));
+        } else if line.starts_with('|') {
+            if line.starts_with("|---") {
+                continue;
+            }
+            if !in_table {
+                h += "<table>\n";
+                in_table = true;
+            }
+            let cells: Vec<&str> = line.trim_matches('|').split('|').collect();
+            h += "<tr>";
+            for c in cells {
+                h += &format!("<td>{}</td>", esc(c.trim()));
+            }
+            h += "</tr>\n";
+        } else {
+            if in_table {
+                h += "</table>\n";
+                in_table = false;
+            }
+            if !line.trim().is_empty() {
+                h += &format!("<p>{}</p>\n", esc(line));
+            }
+        }
+    }
+    if in_table {
+        h += "</table>\n";
+    }
+    for (m, s) in svgs {
+        h += &format!("<h2>{}</h2>\n", esc(m));
+        h += s.trim_start_matches(|c| c != '<').split_once("<svg").map(|(_, r)| format!("<svg{r}")).as_deref().unwrap_or(s);
+        h += "\n";
+    }
+    h += "</body></html>\n";
+    h
 }

@@ -281,10 +281,25 @@ fn frame(a: &Args, file: &str) -> Result<()> {
     let _ = writeln!(md, "ν = {} residuals (σ_f = 0.5 %, σ_φ = 2 % of each mode's peak), {secs:.1} s.\n", rep.nu);
     let _ = writeln!(md, "| model | parameters | χ² | BIC | evaluations | f errors (%) | MAC |\n|---|---|---|---|---|---|---|");
     let row = |f: &vbi_update::frame::FrameFit| {
-        let p: Vec<String> = f.variant.params.iter().zip(&f.values).map(|(p, v)| format!("{} = {}", p.label(), if v.abs() >= 100.0 { format!("{v:.0}") } else { format!("{v:.3}") })).collect();
+        let p: Vec<String> = f
+            .variant
+            .params
+            .iter()
+            .zip(&f.values)
+            .map(|(p, v)| format!("{} = {}", p.label(), if v.abs() >= 100.0 { format!("{v:.0}") } else { format!("{v:.3}") }))
+            .collect();
         let e: Vec<String> = f.pairs.iter().map(|p| format!("{:+.2}", 100.0 * p.f_error)).collect();
         let m: Vec<String> = f.pairs.iter().map(|p| format!("{:.3}", p.mac)).collect();
-        format!("| {} | {} | {:.1} | {:.1} | {} | {} | {} |", f.variant.name, if p.is_empty() { "—".into() } else { p.join(", ") }, f.chi2, f.bic, f.evaluations, e.join(" / "), m.join(" / "))
+        format!(
+            "| {} | {} | {:.1} | {:.1} | {} | {} | {} |",
+            f.variant.name,
+            if p.is_empty() { "—".into() } else { p.join(", ") },
+            f.chi2,
+            f.bic,
+            f.evaluations,
+            e.join(" / "),
+            m.join(" / ")
+        )
     };
     let _ = writeln!(md, "{}", row(&rep.initial));
     let _ = writeln!(md, "{}", row(&rep.seed_update));
@@ -292,15 +307,32 @@ fn frame(a: &Args, file: &str) -> Result<()> {
         let _ = writeln!(md, "{}", row(c));
     }
     let _ = writeln!(md, "| seed (Tables 6.1–6.2) | density(lower) = 14378, density(upper) = 11224 | | | | +1.07 / −5.68 / +2.37 / +1.04 | 0.959 / 0.959 / 0.736 / 0.881 |\n");
-    let _ = writeln!(md, "Kept: **{}** (a candidate must lower the BIC by more than {} below the two-density update).\n", rep.chosen.variant.name, vbi_update::explain::MIN_GAIN);
+    let _ = writeln!(
+        md,
+        "Kept: **{}** (a candidate must lower the BIC by more than {} below the two-density update).\n",
+        rep.chosen.variant.name,
+        vbi_update::explain::MIN_GAIN
+    );
     let _ = writeln!(md, "Paired modes of the kept model:\n\n| measured | f measured (Hz) | model mode | f model (Hz) | error (%) | MAC |\n|---|---|---|---|---|---|");
     for p in &rep.chosen.pairs {
-        let _ = writeln!(md, "| {} | {:.3} | {} | {:.3} | {:+.2} | {:.3} |", p.measured + 1, p.f_measured, p.model + 1, p.f_model, 100.0 * p.f_error, p.mac);
+        let _ = writeln!(
+            md,
+            "| {} | {:.3} | {} | {:.3} | {:+.2} | {:.3} |",
+            p.measured + 1,
+            p.f_measured,
+            p.model + 1,
+            p.f_model,
+            100.0 * p.f_error,
+            p.mac
+        );
     }
     std::fs::write(a.out.join("report.md"), &md)?;
     std::fs::write(a.out.join("calibration.json"), serde_json::to_string_pretty(&rep)?)?;
     let cal = vbi_update::frame::apply(&base, &rep.chosen.variant, &rep.chosen.values)?;
-    std::fs::write(a.out.join("calibrated.frame"), format!("# calibrated by `vbi explain --frame` ({})\n{}", rep.chosen.variant.name, cal.to_text()))?;
+    std::fs::write(
+        a.out.join("calibrated.frame"),
+        format!("# calibrated by `vbi explain --frame` ({})\n{}", rep.chosen.variant.name, cal.to_text()),
+    )?;
     print!("{md}");
     println!("wrote {}/report.md, calibration.json, calibrated.frame", a.out.display());
     Ok(())

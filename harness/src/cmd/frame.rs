@@ -66,7 +66,8 @@ pub fn load(a: &Args) -> Result<FrameModel> {
     for d in &a.density {
         let (g, v) = d.split_once('=').with_context(|| format!("--density '{d}': expected group=value"))?;
         let gi = m.group(g).with_context(|| format!("--density: no group '{g}' in the model"))?;
-        let v: f64 = v.parse().ok().filter(|v: &f64| v.is_finite() && *v > 0.0).with_context(|| format!("--density '{d}': value must be > 0"))?;
+        let v: f64 =
+            v.parse().ok().filter(|v: &f64| v.is_finite() && *v > 0.0).with_context(|| format!("--density '{d}': value must be > 0"))?;
         m.set_density(gi, v);
     }
     Ok(m)
@@ -79,7 +80,14 @@ pub fn main(a: Args) -> Result<()> {
     let fr = Frame::new(m)?;
     let t_asm = t0.elapsed().as_secs_f64();
     let n = fr.mesh().n_free();
-    println!("# {}: {} nodes, {} elements, {} free DOFs, mass {:.1} t", fr.model.name, fr.mesh().coords.len(), fr.mesh().elements.len(), n, fr.model.total_mass() / 1000.0);
+    println!(
+        "# {}: {} nodes, {} elements, {} free DOFs, mass {:.1} t",
+        fr.model.name,
+        fr.mesh().coords.len(),
+        fr.mesh().elements.len(),
+        n,
+        fr.model.total_mass() / 1000.0
+    );
     if let Some(dir) = &a.matrix_market {
         std::fs::create_dir_all(dir)?;
         vbi_frame::assemble::write_matrix_market(&dir.join("K.mtx"), &fr.system.k)?;
@@ -138,7 +146,16 @@ pub fn compare_measured(fr: &Frame, md: &vbi_frame::FrameModes) -> Result<()> {
     let cls = fr.classify(md);
     println!("measured_mode,f_measured_hz,model_mode,f_model_hz,kind,error_percent,mac");
     for p in &pairs {
-        println!("{},{:.3},{},{:.3},{},{:+.2},{:.3}", p.measured + 1, p.f_measured, p.model + 1, p.f_model, cls[p.model].kind, 100.0 * p.f_error, p.mac);
+        println!(
+            "{},{:.3},{},{:.3},{},{:+.2},{:.3}",
+            p.measured + 1,
+            p.f_measured,
+            p.model + 1,
+            p.f_model,
+            cls[p.model].kind,
+            100.0 * p.f_error,
+            p.mac
+        );
     }
     Ok(())
 }
