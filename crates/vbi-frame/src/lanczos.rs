@@ -33,13 +33,16 @@ pub struct Options {
     pub tol: f64,
     /// Largest basis allowed.
     pub max_basis: usize,
+    /// Largest number of Lanczos runs (≥ 2 checks for repeated eigenvalues; 1 trusts the first run,
+    /// which finds one copy of a repeated eigenvalue only).
+    pub max_runs: usize,
 }
 
 impl Options {
-    /// `n` modes, σ = −(2π·0.1 Hz)², tol 1e-12, basis up to max(20n, 200).
+    /// `n` modes, σ = −(2π·0.1 Hz)², tol 1e-12, basis up to max(20n, 200), up to 16 runs.
     pub fn new(n: usize) -> Self {
         let w = 2.0 * std::f64::consts::PI * 0.1;
-        Options { n_modes: n, shift: -w * w, tol: 1e-12, max_basis: (20 * n).max(200) }
+        Options { n_modes: n, shift: -w * w, tol: 1e-12, max_basis: (20 * n).max(200), max_runs: 16 }
     }
 }
 
@@ -97,7 +100,7 @@ pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, 
     // locked pairs: (λ, x, M x), x M-normalised
     let mut locked: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
     let mut steps = 0;
-    for run in 0..16u64 {
+    for run in 0..opts.max_runs.max(1) as u64 {
         let want = nev.min(n - locked.len());
         if want == 0 {
             break;

@@ -133,7 +133,13 @@ impl Frame {
     /// The lowest `n` modes by shift-invert Lanczos; a singular structure (a mode below 1 mHz) is
     /// an error naming the node that moves most in it.
     pub fn modes(&self, n: usize) -> Result<FrameModes> {
-        let opts = lanczos::Options::new(n);
+        self.modes_with(&lanczos::Options::new(n))
+    }
+
+    /// [`Frame::modes`] with explicit solver options (e.g. a single run, `max_runs = 1`, where only
+    /// well-separated global modes matter and speed does, as in a calibration loop).
+    pub fn modes_with(&self, opts: &lanczos::Options) -> Result<FrameModes> {
+        let opts = opts.clone();
         let s = lanczos::lowest_modes(&self.system.k, &self.system.m, &opts, &self.translational_dofs())?;
         let md = FrameModes { omega: s.omega, shapes: s.shapes, steps: s.steps };
         self.check_singular(&md)?;

@@ -149,7 +149,9 @@ pub fn apply(base: &FrameModel, v: &Variant, x: &[f64]) -> Result<FrameModel> {
 /// Model modes at the data's sensors: (frequencies Hz, `shapes[mode][sensor]` in data order).
 pub fn predict(model: &FrameModel, data: &ModalData, n_modes: usize) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
     let fr = Frame::new(model.clone())?;
-    let md = fr.modes(n_modes)?;
+    // one Lanczos run: the measured modes are global and well separated (a repeated eigenvalue
+    // among them would need the checking runs of `Frame::modes`)
+    let md = fr.modes_with(&vbi_frame::lanczos::Options { max_runs: 1, ..vbi_frame::lanczos::Options::new(n_modes) })?;
     let rows = fr.sensor_shapes(&md);
     let idx: Vec<usize> = data
         .sensors
@@ -248,7 +250,7 @@ impl Setup {
             track: (vec!["stringer".into()], 3000.0),
             stiffness: (vec!["bracing".into()], 0.25, 4.0),
             material_density: 7850.0,
-            n_modes: 8,
+            n_modes: 6,
             max_generations: 60,
         }
     }

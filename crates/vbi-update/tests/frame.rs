@@ -1,0 +1,82 @@
+//! The 3D calibration: an effect the declared frame model lacks (track mass, softer bracing) is
+//! found in synthetic measurements and its size recovered; the shipped calibrated model is what the
+//! calibration of the real measurements gives.
+use vbi_update::frame::{apply, calibrate, predict, Setup, Variant};
+use vbi_update::measured::{pontelagoscuro, ModalData};
+
+fn stiffness_of(m: &vbi_frame::FrameModel, g: &str) -> f64 {
+    m.groups[m.group(g).unwrap()].stiffness
+}
+
+#[test]
+fn undeclared_track_mass_and_soft_bracing_are_found_in_synthetic_modes() {
+    // "measurements" of a bridge that carries 420 kg/m of track on each stringer and whose bracing
+    // has 0.55 of the steel's stiffness — neither declared in the model — with small noise
+    let base = vbi_frame::model::pontelagoscuro();
+    let mut truth = base.clone();
+    let s = truth.group("stringer").unwrap();
+    truth.groups[s].added_mass = 420.0;
+    let b = truth.group("bracing").unwrap();
+    truth.groups[b].stiffness = 0.55;
+    let real = pontelagoscuro();
+    let (f, shapes) = predict(&truth, &real, 6).unwrap();
+    let pairs = vbi_update::frame::residuals(&f, &shapes, &real).1;
+    let mut data: ModalData = real.clone();
+    for p in &pairs {
+        // deterministic noise: ±0.2 % on frequencies, ±1 % of the peak on shapes
+        let sgn = if p.measured % 2 == 0 { 1.0 } else { -1.0 };
+        data.frequency_hz[p.measured] = f[p.model] * (1.0 + 0.002 * sgn);
+        let peak = shapes[p.model].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (si, row) in data.shapes.iter_mut().enumerate() {
+            let n = 0.01 * peak * if (si + p.measured) % 3 == 0 { 1.0 } else { -0.5 };
+            row[p.measured] = shapes[p.model][si] + n;
+        }
+    }
+    let rep = calibrate(&base, &data, &Setup { max_generations: 40, ..Setup::pontelagoscuro() }).unwrap();
+    println!(
+        "chosen: {} {:?} chi2 {:.1} (two densities: {:.1})",
+        rep.chosen.variant.name, rep.chosen.values, rep.chosen.chi2, rep.seed_update.chi2
+    );
+    assert_eq!(rep.chosen.variant.name, "track mass + bracing stiffness");
+    // at the noise level (ν = 48 residuals), where the declared model's two densities are not
+    assert!(rep.chosen.chi2 < 48.0 + 3.0 * (96.0f64).sqrt(), "χ² {}", rep.chosen.chi2);
+    assert!(rep.seed_update.chi2 > 10.0 * rep.chosen.chi2);
+    // a heavier deck (density of the lower groups) and track mass on the stringers both add mass
+    // near deck level: modal data cannot tell them apart, so what is identified is the mass added
+    // to the bridge, and the bracing stiffness
+    let found = apply(&base, &rep.chosen.variant, &rep.chosen.values).unwrap();
+    let (m_found, m_true, m_base) = (found.total_mass(), truth.total_mass(), base.total_mass());
+    assert!(
+        ((m_found - m_base) / (m_true - m_base) - 1.0).abs() < 0.1,
+        "added mass {:.0} kg vs {:.0} kg",
+        m_found - m_base,
+        m_true - m_base
+    );
+    let v = &rep.chosen.values;
+    assert!((v[3] - 0.55).abs() < 0.1 * 0.55, "bracing stiffness {}", v[3]);
+}
+
+#[test]
+fn the_shipped_calibrated_model_is_the_calibration_of_the_measurements() {
+    let base = vbi_frame::model::pontelagoscuro();
+    let rep = calibrate(&base, &pontelagoscuro(), &Setup::pontelagoscuro()).unwrap();
+    let mine = apply(&base, &rep.chosen.variant, &rep.chosen.values).unwrap();
+    let shipped = vbi_frame::model::pontelagoscuro_calibrated();
+    for g in &shipped.groups {
+        let k = mine.group(&g.name).unwrap();
+        let m = &mine.groups[k];
+        // DE's stopping rule agrees to 1e-3 of the value; allow a few times that
+        assert!((m.density - g.density).abs() <= 5e-3 * g.density, "{}: density {} vs shipped {}", g.name, m.density, g.density);
+        assert!(
+            (m.added_mass - g.added_mass).abs() <= 5e-3 * g.added_mass.max(100.0),
+            "{}: added mass {} vs {}",
+            g.name,
+            m.added_mass,
+            g.added_mass
+        );
+        assert!((stiffness_of(&mine, &g.name) - g.stiffness).abs() <= 5e-3 * g.stiffness, "{}: stiffness", g.name);
+    }
+    // and it improves on the model as built
+    assert!(rep.chosen.chi2 < 0.5 * rep.initial.chi2);
+    let _ = Variant { name: String::new(), far_hinge: false, params: vec![] };
+}
