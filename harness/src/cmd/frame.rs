@@ -115,7 +115,8 @@ pub fn main(a: Args) -> Result<()> {
         }
         println!("# dense check: largest relative frequency difference {worst_f:.2e}, smallest MAC {worst_mac:.10}");
     }
-    if a.model.is_none() && !fr.model.sensors.is_empty() {
+    let data = vbi_update::measured::pontelagoscuro();
+    if data.sensors.iter().all(|s| fr.model.sensors.iter().any(|x| x.name == s.name)) {
         compare_measured(&fr, &md)?;
     }
     if let Some(p) = &a.export {
