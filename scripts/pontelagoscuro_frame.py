@@ -23,7 +23,8 @@ w("""# Pontelagoscuro side span (Bologna-Padova line over the Po), seed ch. 5: 5
 # every bottom node, struts at every top node (end struts + end posts form the portals), two stringers
 # at y = ±0.75 m continuous over the floor beams (their 133 nodes per rail carry the track: 11 elements
 # of 0.45 m per 4.95 m bay, as the seed's 133 node pairs), X bracing in the bottom and the top plane in
-# every 9.90 m panel (the two bars of an X are not connected at their crossing).
+# every 9.90 m panel (the two bars of an X riveted together at their crossing; in the bottom plane
+# the crossing is the middle of a floor beam, which the bracing joins there).
 # Simplifications: every joint rigid (riveted gussets); stringers at the floor-beam axis level (their
 # real eccentricity ~0.5 m above is neglected); no non-structural mass (track, sleepers, walkways,
 # gussets), as the seed's initial FE model (Table 5.4) - the calibration adds it.
@@ -78,9 +79,18 @@ for g in "ab":
             n = 2 * k + j
             sec = "diag_end" if n in (0, NP - 1) else "diag"
             w(f"member,D{g}{n},{a},{b},section={sec},group=web")
+# the X bracing bars are riveted together where they cross (mid-panel, y = 0): nodes XL/XU; in the
+# bottom plane that point is the middle of the floor beam at x = (2k+1)·4.95 m, which the bracing joins
+for k in range(NP // 2):
+    w(f"node,XU{k},{(2*k+1)*dx:.3f},0.000,{H:.3f}")
 for i in range(NP + 1):
     w(f"member,FBa{i},La{i},Sl{i},section=floor,group=lower")
-    w(f"member,FBc{i},Sl{i},Sr{i},section=floor,group=lower")
+    if i % 2 == 1:
+        w(f"node,XL{i//2},{i*dx:.3f},0.000,0.000")
+        w(f"member,FBc{i},Sl{i},XL{i//2},section=floor,group=lower")
+        w(f"member,FBd{i},XL{i//2},Sr{i},section=floor,group=lower")
+    else:
+        w(f"member,FBc{i},Sl{i},Sr{i},section=floor,group=lower")
     w(f"member,FBb{i},Sr{i},Lb{i},section=floor,group=lower")
     w(f"member,ST{i},Ua{i},Ub{i},section=strut,group=upper")
 for r in "lr":
@@ -88,10 +98,11 @@ for r in "lr":
         w(f"member,SG{r}{i},S{r}{i},S{r}{i+1},section=stringer,group=stringer,divide=11")
 for k in range(NP // 2):
     a, b = 2 * k, 2 * k + 2
-    w(f"member,LBa{k},La{a},Lb{b},section=brace,group=bracing")
-    w(f"member,LBb{k},Lb{a},La{b},section=brace,group=bracing")
-    w(f"member,UBa{k},Ua{a},Ub{b},section=brace,group=bracing")
-    w(f"member,UBb{k},Ub{a},Ua{b},section=brace,group=bracing")
+    for pl, P in (("L", "L"), ("U", "U")):
+        w(f"member,{pl}Ba{k},{P}a{a},X{pl}{k},section=brace,group=bracing")
+        w(f"member,{pl}Bc{k},X{pl}{k},{P}b{b},section=brace,group=bracing")
+        w(f"member,{pl}Bb{k},{P}b{a},X{pl}{k},section=brace,group=bracing")
+        w(f"member,{pl}Bd{k},X{pl}{k},{P}a{b},section=brace,group=bracing")
 w("# supports: fixed hinge at x = 0, roller (free along x) at x = 59.40 m (seed 5.1); the seed's FE model")
 w("# had hinges at both ends - `vbi frame --supports hinge-hinge` and the calibration try both")
 w("support,La0,hinge")

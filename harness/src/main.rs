@@ -37,6 +37,9 @@ enum Cmd {
     /// Benchmark of the optimisers on a two-parameter model update: DE, DE-Q and scipy's
     /// differential_evolution on the same objective, evaluations to the same value, one run.
     BenchUpdate(cmd::bench_update::Args),
+    /// Benchmark of the eigensolver: the frame's lowest modes (base and refined to ≥ 80 000 DOFs)
+    /// by our shift-invert Lanczos and by scipy's eigsh on the same matrices, time and memory.
+    BenchEigen(cmd::bench_eigen::Args),
     /// Evaluate the objective of `bench-update` for parameter vectors read from stdin (for scipy).
     #[command(hide = true)]
     Objective,
@@ -64,6 +67,7 @@ fn main() {
         Cmd::Bench(a) => cmd::bench::main(a),
         Cmd::Explain(a) => cmd::explain::main(a),
         Cmd::BenchUpdate(a) => cmd::bench_update::main(a),
+        Cmd::BenchEigen(a) => cmd::bench_eigen::main(a),
         Cmd::Objective => cmd::bench_update::serve(),
         Cmd::Modes(a) => cmd::modes::main(a),
         Cmd::Frame(a) => cmd::frame::main(a),

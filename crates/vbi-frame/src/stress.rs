@@ -16,10 +16,10 @@
 //! effective matrix `K + (2/Δt)C + (4/Δt²)M` is factorised once (sparse Cholesky).
 use crate::assemble::matvec;
 
-/// Modes used for stress recovery in the fatigue assessment. With the static correction, a passage
-/// over the Pontelagoscuro frame gives every peak above Δσ_L/2 within 0.69 % of the direct FE run
-/// with 80 modes (1.07 % with 10 or 40: the end diagonal feels local end-floor-beam modes);
-/// `tests/pontelagoscuro.rs` checks it.
+/// Modes used for stress recovery in the fatigue assessment. With the static correction, a 4-axle
+/// passage over the Pontelagoscuro frame gives every peak above Δσ_L/2 within 0.91 % of the direct
+/// FE run with 80 modes (1.09 % with 10, 1.01 % with 40: the end diagonal feels local modes of the
+/// end floor beam); `tests/pontelagoscuro.rs` checks it.
 pub const STRESS_MODES: usize = 80;
 use crate::error::{FrameError, Result};
 use crate::modes::{Frame, FrameModes, StressPoint};

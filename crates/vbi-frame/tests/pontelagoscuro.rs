@@ -165,7 +165,8 @@ fn the_stress_modes_of_the_assessment_give_the_peak_stresses_within_one_percent(
     // stepping onto the end floor beam excites local modes. The peaks that matter for fatigue —
     // those whose range could pass the cut-off Δσ_L = 28.7 MPa of detail 71, i.e. peak > Δσ_L/2 —
     // must agree within 1 % with the number of modes the assessment uses (measured worst case:
-    // 10 and 40 modes 1.07 % at the end diagonal, 80 modes 0.69 %); every point's figures are printed.
+    // 10 modes 1.09 %, 40 modes 1.01 % at the end diagonal, 80 modes 0.91 %); every point's figures
+    // are printed.
     let p = passage(vbi_frame::stress::STRESS_MODES);
     let mut n = 0;
     for (i, name) in p.names.iter().enumerate() {

@@ -42,6 +42,10 @@ pub struct Args {
     /// Write K and M (free DOFs) as Matrix Market files `K.mtx`, `M.mtx` into this directory.
     #[arg(long)]
     pub matrix_market: Option<PathBuf>,
+    /// Only solve, and print one JSON line (seconds of the eigen-solution, peak RSS, frequencies):
+    /// what `vbi bench-eigen` reads.
+    #[arg(long)]
+    pub solve_only: bool,
 }
 
 /// Load the model and apply the options that change it.
@@ -97,6 +101,20 @@ pub fn main(a: Args) -> Result<()> {
     let t1 = std::time::Instant::now();
     let md = fr.modes(a.modes)?;
     let t_eig = t1.elapsed().as_secs_f64();
+    if a.solve_only {
+        let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+        let hwm: f64 = status
+            .lines()
+            .find(|l| l.starts_with("VmHWM:"))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0.0);
+        println!(
+            "{}",
+            serde_json::json!({ "seconds": t_eig, "peak_rss_kib": hwm, "n": n, "frequencies_hz": md.frequencies_hz(), "steps": md.steps })
+        );
+        return Ok(());
+    }
     println!("# assembly {t_asm:.3} s, Lanczos {t_eig:.3} s ({} steps)", md.steps);
     let cls = fr.classify(&md);
     println!("mode,frequency_hz,kind,lateral,vertical,torsional");

@@ -1,6 +1,7 @@
 //! The subcommands, one module each.
 pub mod assess;
 pub mod bench;
+pub mod bench_eigen;
 pub mod bench_update;
 pub mod explain;
 pub mod frame;
