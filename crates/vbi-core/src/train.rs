@@ -235,6 +235,7 @@ impl Train {
         let mut v: Vec<String> = (1..=12).map(|i| format!("ec1-{i}")).collect();
         v.extend((1..=10).map(|i| format!("hslm-a{i}")));
         v.push("etr500y".into());
+        v.extend(["train-a", "train-b", "train-c", "train-d"].map(String::from));
         v
     }
 
@@ -256,7 +257,21 @@ impl Train {
         if n == "etr500y" {
             return Ok(etr500y());
         }
-        Err(unknown(name))
+        // the seed's trains A–D (ch. 8–9; its figures of A, C, D are lost): each the EC1 type the
+        // seed's traffic grouping puts first under it, at the speed its crossing times suggest
+        let abcd = |base: &str, kmh: f64| -> Result<Self> {
+            let mut t = Self::catalogue(base)?;
+            t.name = n.clone();
+            t.speed = kmh / 3.6;
+            Ok(t)
+        };
+        match n.as_str() {
+            "train-a" => abcd("ec1-2", 160.0),
+            "train-b" => abcd("etr500y", 250.0),
+            "train-c" => abcd("ec1-5", 80.0),
+            "train-d" => abcd("ec1-7", 120.0),
+            _ => Err(unknown(name)),
+        }
     }
 
     /// Load a user train file (first train in it).
@@ -397,7 +412,7 @@ impl Train {
 }
 
 fn unknown(name: &str) -> CoreError {
-    CoreError::Unknown { kind: "train".into(), name: name.into(), known: "ec1-1..ec1-12, hslm-a1..hslm-a10, etr500y".into() }
+    CoreError::Unknown { kind: "train".into(), name: name.into(), known: "ec1-1..ec1-12, hslm-a1..hslm-a10, etr500y, train-a..train-d".into() }
 }
 
 /// HSLM-A`k` (k = 1..10), see module docs.

@@ -60,6 +60,61 @@ impl TrafficMix {
         Self { name: "heavy, 25 t axles (EN 1991-2 Table D.2)".into(), trains: t.iter().map(|(k, n)| (format!("ec1-{k}"), *n)).collect() }
     }
 
+    /// The seed's grouping (ch. 9) of the standard mix into its trains A–D: A ← types 1, 2
+    /// (24 a day), B ← 3, 4 (10), C ← 5, 6 (19), D ← 7, 8 (14); the trains are `train-a` … `train-d`
+    /// of `vbi_core::train` (EC1 type 2 at 160 km/h, the ETR500Y at 250 km/h, type 5 at 80 km/h,
+    /// type 7 at 120 km/h).
+    pub fn seed_abcd() -> Self {
+        let t = [("train-a", 24.0), ("train-b", 10.0), ("train-c", 19.0), ("train-d", 14.0)];
+        Self { name: "the seed's trains A-D (standard mix grouped)".into(), trains: t.iter().map(|(k, n)| (k.to_string(), *n)).collect() }
+    }
+
+    /// A mix file (`vbi-mix,1`; `name,<text>`; one `train,<name>,<trains per day>` row per train;
+    /// `#` comments). Errors name the file, the line and the field; a negative or non-finite count
+    /// and a train given twice are refused (whether a train exists is the caller's to check).
+    pub fn parse(text: &str, file: &str) -> Result<Self> {
+        let err = |line: usize, field: &str, reason: String| FatigueError::File { file: file.into(), line, field: field.into(), reason };
+        let mut name = file.to_string();
+        let mut trains: Vec<(String, f64)> = Vec::new();
+        let mut header = false;
+        for (i, raw) in text.lines().enumerate() {
+            let ln = i + 1;
+            let body = raw.split('#').next().unwrap_or("").trim();
+            if body.is_empty() {
+                continue;
+            }
+            let f: Vec<&str> = body.split(',').map(str::trim).collect();
+            if !header {
+                if f != ["vbi-mix", "1"] {
+                    return Err(err(ln, "header", "the first line must be 'vbi-mix,1'".into()));
+                }
+                header = true;
+                continue;
+            }
+            match f[0] {
+                "name" => name = f[1..].join(", "),
+                "train" => {
+                    if f.len() != 3 {
+                        return Err(err(ln, "train", "expected train,<name>,<trains per day>".into()));
+                    }
+                    let n: f64 = f[2].parse().map_err(|_| err(ln, "per_day", format!("'{}' is not a number", f[2])))?;
+                    if !(n.is_finite() && n >= 0.0) {
+                        return Err(err(ln, "per_day", format!("{n} trains a day of '{}' (must be finite and >= 0)", f[1])));
+                    }
+                    if trains.iter().any(|(t, _)| t == f[1]) {
+                        return Err(err(ln, "name", format!("train '{}' given twice", f[1])));
+                    }
+                    trains.push((f[1].to_string(), n));
+                }
+                o => return Err(err(ln, "keyword", format!("unknown row '{o}' (name, train)"))),
+            }
+        }
+        if trains.is_empty() {
+            return Err(err(0, "train", "no trains".into()));
+        }
+        Self::new(&name, trains)
+    }
+
     /// Trains per day in all.
     pub fn per_day(&self) -> f64 {
         self.trains.iter().map(|t| t.1).sum()

@@ -3,6 +3,18 @@
 /// What can go wrong.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum FatigueError {
+    /// A data file (traffic mix) is malformed.
+    #[error("{file}:{line}: field '{field}': {reason}")]
+    File {
+        /// The file.
+        file: String,
+        /// 1-based line (0: the whole file).
+        line: usize,
+        /// Field.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A stress history with a value that is not finite.
     #[error("stress history '{history}': sample {index} is {value} (not finite)")]
     NotFinite {

@@ -20,7 +20,7 @@
 //! `σ = ±M/(2 h A_c) = ±M E h/(2 EI)`: the section modulus `W = 2 EI/(E h)` follows from the
 //! equivalent beam itself (h = 7.50 m between chord axes, E = 200 GPa, seed Table 5.3), with
 //! no chord area to assume. Stresses from the trains only (no dead load), as the seed's.
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, ensure, Context, Result};
 use std::path::PathBuf;
 use vbi_core::train::Train;
 use vbi_core::vehicle::VehicleModelKind;
@@ -44,7 +44,8 @@ pub struct Args {
     /// Output directory.
     #[arg(short, long, default_value = "vbi-assess")]
     out: PathBuf,
-    /// Traffic mix: standard (EN 1991-2 Table D.1) or heavy (Table D.2).
+    /// Traffic mix: standard (EN 1991-2 Table D.1), heavy (Table D.2), abcd (the seed's trains
+    /// A–D: the standard mix grouped, 24/10/19/14 a day) or a mix file (`vbi-mix,1`, docs/fatigue.md).
     #[arg(long, default_value = "standard")]
     mix: String,
     /// Vehicle model.
@@ -149,8 +150,18 @@ pub fn main(a: Args) -> Result<()> {
     let mix = match a.mix.as_str() {
         "standard" => TrafficMix::standard(),
         "heavy" => TrafficMix::heavy(),
-        o => bail!("--mix {o}: expected 'standard' or 'heavy'"),
+        "abcd" => TrafficMix::seed_abcd(),
+        path => {
+            let p = std::path::Path::new(path);
+            ensure!(p.is_file(), "--mix {path}: not standard, heavy, abcd or a mix file");
+            let text = std::fs::read_to_string(p).with_context(|| format!("reading {path}"))?;
+            TrafficMix::parse(&text, path)?
+        }
     };
+    // every train must exist before anything runs
+    for (t, _) in &mix.trains {
+        Train::catalogue(t).with_context(|| format!("traffic mix '{}'", mix.name))?;
+    }
     let ec3 = Ec3::category(a.category, Factors::default())?;
     let riveted = Riveted::default();
     let curves: [&dyn SnCurve; 2] = [&ec3, &riveted];
