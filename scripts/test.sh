@@ -12,7 +12,7 @@ source scripts/prereq.sh
 vbi_prereqs
 
 PY=${PYTHON:-python3}
-if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, pythonfmu, pytest, numpy, scipy, libcosimpy, rainflow" 2>/dev/null \
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, pythonfmu, pytest, numpy, scipy, libcosimpy, rainflow, fatpack" 2>/dev/null \
    || ! cmp -s tests/requirements.txt .venv/.requirements 2>/dev/null; then
   echo "== creating .venv with tests/requirements.txt"
   rm -rf .venv

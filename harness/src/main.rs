@@ -40,6 +40,8 @@ enum Cmd {
     /// Benchmark of the eigensolver: the frame's lowest modes (base and refined to ≥ 80 000 DOFs)
     /// by our shift-invert Lanczos and by scipy's eigsh on the same matrices, time and memory.
     BenchEigen(cmd::bench_eigen::Args),
+    /// Benchmark of rainflow counting: 10⁷ samples by vbi-fatigue, PyPI rainflow and fatpack.
+    BenchRainflow(cmd::bench_rainflow::Args),
     /// Evaluate the objective of `bench-update` for parameter vectors read from stdin (for scipy).
     #[command(hide = true)]
     Objective,
@@ -68,6 +70,7 @@ fn main() {
         Cmd::Explain(a) => cmd::explain::main(a),
         Cmd::BenchUpdate(a) => cmd::bench_update::main(a),
         Cmd::BenchEigen(a) => cmd::bench_eigen::main(a),
+        Cmd::BenchRainflow(a) => cmd::bench_rainflow::main(a),
         Cmd::Objective => cmd::bench_update::serve(),
         Cmd::Modes(a) => cmd::modes::main(a),
         Cmd::Frame(a) => cmd::frame::main(a),

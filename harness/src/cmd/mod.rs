@@ -2,6 +2,7 @@
 pub mod assess;
 pub mod bench;
 pub mod bench_eigen;
+pub mod bench_rainflow;
 pub mod bench_update;
 pub mod explain;
 pub mod frame;
