@@ -54,4 +54,32 @@ fn the_3d_assessment_reports_every_check_member_and_its_direct_fe_check() {
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
     assert!(html.contains("<svg") && html.contains("<table>"));
     assert!(!html.contains("<script") && !html.contains("src=") && !html.contains("href="), "the report must be self-contained");
+    for f in ["damage_ec3.svg", "damage_riveted.svg", "rainflow_stringer.svg", "stress_stringer.svg"] {
+        assert!(dir.path().join(f).is_file(), "{f}");
+    }
+    // a restarted run reuses the cached passages and gives the same numbers
+    let cached: Vec<_> = std::fs::read_dir(dir.path().join("cache")).unwrap().map(|e| e.unwrap().path()).collect();
+    assert_eq!(cached.len(), 4, "one cached record per train of the mix: {cached:?}");
+    let before = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
+    let stamp: Vec<_> = cached.iter().map(|p| std::fs::metadata(p).unwrap().modified().unwrap()).collect();
+    let again = vbi().args(["assess", "--mix", "heavy", "-o"]).arg(dir.path()).output().unwrap();
+    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+    assert_eq!(std::fs::read_to_string(dir.path().join("results.json")).unwrap(), before);
+    let stamp2: Vec<_> = cached.iter().map(|p| std::fs::metadata(p).unwrap().modified().unwrap()).collect();
+    assert_eq!(stamp, stamp2, "the cache was reused, not rewritten");
+}
+
+#[test]
+fn a_mix_file_with_an_unknown_train_or_a_negative_count_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.mix");
+    std::fs::write(&m, "vbi-mix,1\ntrain,ec1-5,2\ntrain,ec1-77,1\n").unwrap();
+    let out = vbi().args(["assess", "--mix"]).arg(&m).arg("-o").arg(dir.path().join("o")).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown train 'ec1-77'"), "{}", String::from_utf8_lossy(&out.stderr));
+    std::fs::write(&m, "vbi-mix,1\ntrain,ec1-5,-2\n").unwrap();
+    let out = vbi().args(["assess", "--mix"]).arg(&m).arg("-o").arg(dir.path().join("o")).output().unwrap();
+    assert!(!out.status.success());
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("m.mix:2") && e.contains("per_day"), "{e}");
 }

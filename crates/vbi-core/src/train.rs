@@ -412,7 +412,11 @@ impl Train {
 }
 
 fn unknown(name: &str) -> CoreError {
-    CoreError::Unknown { kind: "train".into(), name: name.into(), known: "ec1-1..ec1-12, hslm-a1..hslm-a10, etr500y, train-a..train-d".into() }
+    CoreError::Unknown {
+        kind: "train".into(),
+        name: name.into(),
+        known: "ec1-1..ec1-12, hslm-a1..hslm-a10, etr500y, train-a..train-d".into(),
+    }
 }
 
 /// HSLM-A`k` (k = 1..10), see module docs.

@@ -130,6 +130,42 @@ impl StressModel {
         modal + stat
     }
 
+    /// σ(t) (Pa) of every point for a whole record: modal coordinates `q[mode][k]`, axle positions
+    /// `x[axle][k]` and downward forces `f[axle][k]` — the same as [`StressModel::stress`] per
+    /// sample, with each axle's station and weight found once per sample for all points.
+    pub fn histories(&self, q: &[Vec<f64>], x: &[Vec<f64>], f: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let n = q.first().map_or(0, |c| c.len());
+        let nm = q.len().min(self.points.first().map_or(0, |p| p.sigma.len()));
+        let st = &self.stations;
+        let mut out = vec![Vec::with_capacity(n); self.points.len()];
+        let mut active: Vec<(usize, f64, f64)> = Vec::new();
+        let mut qk = vec![0.0; nm];
+        for k in 0..n {
+            for (j, v) in qk.iter_mut().enumerate() {
+                *v = q[j][k];
+            }
+            active.clear();
+            for (xa, fa) in x.iter().zip(f) {
+                let xv = xa[k];
+                if xv < st[0] || xv > st[st.len() - 1] {
+                    continue;
+                }
+                let i = st.partition_point(|s| *s <= xv).clamp(1, st.len() - 1) - 1;
+                active.push((i, (xv - st[i]) / (st[i + 1] - st[i]), fa[k]));
+            }
+            for (p, o) in out.iter_mut().enumerate() {
+                let sig = &self.points[p].sigma;
+                let c = &self.correction[p];
+                let mut s: f64 = (0..nm).map(|j| sig[j] * qk[j]).sum();
+                for &(i, t, fa) in &active {
+                    s += (c[i] * (1.0 - t) + c[i + 1] * t) * fa;
+                }
+                o.push(s);
+            }
+        }
+        out
+    }
+
     /// σ (Pa) at point `p` by modal superposition alone (no static correction).
     pub fn stress_modal_only(&self, p: usize, q: &[f64]) -> f64 {
         self.points[p].sigma.iter().zip(q).map(|(s, q)| s * q).sum()

@@ -6,6 +6,7 @@
 //! the physics: a fatigue report draws its SVGs with this crate as the co-simulation does.
 #![deny(missing_docs)]
 
+pub mod charts;
 pub mod plot;
 pub mod table;
 

@@ -30,7 +30,6 @@ use vbi_fatigue::damage::{life, miner, Life, TrafficMix};
 use vbi_fatigue::rainflow::{count, Residue};
 use vbi_fatigue::sn::{Ec3, Factors, Riveted, SnCurve};
 use vbi_fe::reference::pontelagoscuro;
-use vbi_report::plot::{svg, Series};
 use vbi_report::write_atomic;
 
 /// Height between the chord axes of the Pontelagoscuro trusses (m, seed §5.1).
@@ -78,6 +77,22 @@ pub struct Args {
     /// Skip the direct FE check of the 3D stresses.
     #[arg(long)]
     no_direct_check: bool,
+    /// Do not reuse or write cached passages (`<out>/cache/`: each passage's record, keyed by a
+    /// hash of the bridge's modal model, the train, the vehicle model, the step and the version).
+    #[arg(long)]
+    no_cache: bool,
+}
+
+/// FNV-1a 64 over the parts (stable across runs and toolchains).
+fn cache_key(parts: &[&[u8]]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for p in parts {
+        for &b in p.iter().chain(&[0xffu8]) {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    h
 }
 
 /// How stresses come out of a passage: the 2D beam or the 3D frame.
@@ -92,6 +107,44 @@ struct Record {
     q: Vec<Vec<f64>>,
     x: Vec<Vec<f64>>,
     fz: Vec<Vec<f64>>,
+}
+
+impl Record {
+    /// Raw little-endian layout: magic, n_rows, n_modes, n_axles (u64), then t, q, x, fz as f64.
+    fn save(&self, path: &std::path::Path) -> Result<()> {
+        let mut b = Vec::with_capacity(32 + 8 * self.t.len() * (1 + self.q.len() + 2 * self.x.len()));
+        for v in [0x5642_4952_4543_0001u64, self.t.len() as u64, self.q.len() as u64, self.x.len() as u64] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        for col in std::iter::once(&self.t).chain(&self.q).chain(&self.x).chain(&self.fz) {
+            for v in col {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        write_atomic(path, &b)?;
+        Ok(())
+    }
+
+    /// A cached record, or `None` when absent, truncated or of another layout (then it is re-run).
+    fn load(path: &std::path::Path) -> Option<Record> {
+        let b = std::fs::read(path).ok()?;
+        let u = |k: usize| b.get(8 * k..8 * k + 8).map(|s| u64::from_le_bytes(s.try_into().unwrap_or([0; 8])));
+        if u(0)? != 0x5642_4952_4543_0001 {
+            return None;
+        }
+        let (n, nq, na) = (u(1)? as usize, u(2)? as usize, u(3)? as usize);
+        if b.len() != 32 + 8 * n * (1 + nq + 2 * na) {
+            return None;
+        }
+        let mut cols = b[32..]
+            .chunks_exact(8 * n)
+            .map(|c| c.chunks_exact(8).map(|v| f64::from_le_bytes(v.try_into().unwrap_or([0; 8]))).collect::<Vec<f64>>());
+        let t = cols.next()?;
+        let q = (0..nq).map(|_| cols.next()).collect::<Option<Vec<_>>>()?;
+        let x = (0..na).map(|_| cols.next()).collect::<Option<Vec<_>>>()?;
+        let fz = (0..na).map(|_| cols.next()).collect::<Option<Vec<_>>>()?;
+        Some(Record { t, q, x, fz })
+    }
 }
 
 impl Chain {
@@ -113,20 +166,7 @@ impl Chain {
                 [1.0, -1.0].iter().map(|s| m.iter().map(|m| s * m / w / 1e6).collect()).collect()
             }
             Chain::Frame { stress, .. } => {
-                let mut q = vec![0.0; r.q.len()];
-                let mut axles = Vec::with_capacity(r.x.len());
-                let mut out = vec![Vec::with_capacity(n); stress.points.len()];
-                for k in 0..n {
-                    for (j, qj) in q.iter_mut().enumerate() {
-                        *qj = r.q[j][k];
-                    }
-                    axles.clear();
-                    axles.extend(r.x.iter().zip(&r.fz).map(|(x, f)| (x[k], f[k])));
-                    for (p, o) in out.iter_mut().enumerate() {
-                        o.push(stress.stress(p, &q, &axles) / 1e6);
-                    }
-                }
-                out
+                stress.histories(&r.q, &r.x, &r.fz).into_iter().map(|h| h.into_iter().map(|v| v / 1e6).collect()).collect()
             }
         }
     }
@@ -165,6 +205,11 @@ pub fn main(a: Args) -> Result<()> {
     let ec3 = Ec3::category(a.category, Factors::default())?;
     let riveted = Riveted::default();
     let curves: [&dyn SnCurve; 2] = [&ec3, &riveted];
+    let clock = std::time::Instant::now();
+    let mut timing: Vec<(String, f64)> = Vec::new();
+    let mut lap = |what: &str| {
+        timing.push((what.to_string(), clock.elapsed().as_secs_f64()));
+    };
     let fdir = a.out.join("fmus");
     std::fs::create_dir_all(&fdir).with_context(|| format!("creating {}", fdir.display()))?;
     let bridge = fdir.join("bridge.fmu");
@@ -197,9 +242,17 @@ pub fn main(a: Args) -> Result<()> {
         o => bail!("--bridge {o}: expected 3d or 2d"),
     };
     vbi_pack::bridge_fmu(&bridge, &modal, "pontelagoscuro", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
+    lap("bridge model, modes, stress modes, bridge FMU");
     let points = chain.points();
     let bar = indicatif::ProgressBar::new(mix.trains.len() as u64);
-    bar.set_message("co-simulating the trains of the mix");
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} passages {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let cache_dir = if a.no_cache { None } else { Some(a.out.join("cache")) };
+    if let Some(d) = &cache_dir {
+        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+    }
     let n_modes = modal.n_modes();
     let passages: Vec<Result<(String, Record)>> = {
         use rayon::prelude::*;
@@ -207,6 +260,15 @@ pub fn main(a: Args) -> Result<()> {
             .par_iter()
             .map(|(name, _)| {
                 let train = Train::catalogue(name)?;
+                let key = cache_key(&[
+                    modal.to_text().as_bytes(),
+                    format!("{train:?}|{:?}|{}|{}", a.model, a.step, env!("CARGO_PKG_VERSION")).as_bytes(),
+                ]);
+                let cached = cache_dir.as_ref().map(|d| d.join(format!("{name}-{key:016x}.bin")));
+                if let Some(rec) = cached.as_ref().and_then(|f| Record::load(f)) {
+                    bar.inc(1);
+                    return Ok((name.clone(), rec));
+                }
                 let fmu = fdir.join(format!("{}.fmu", name.replace('-', "_")));
                 vbi_pack::vehicle_fmu(&fmu, &train, &name.replace('-', "_"), a.model, 1.0, vbi_pack::DEFAULT_MAX_STEP)?;
                 let time = Time { start: 0.0, step: a.step, end: None, free_vibration: 3.0 };
@@ -223,6 +285,9 @@ pub fn main(a: Args) -> Result<()> {
                     x: (1..=na).map(|i| col(&format!("train.contact[{i}].x"))).collect::<Result<_>>()?,
                     fz: (1..=na).map(|i| col(&format!("train.contact[{i}].Fz"))).collect::<Result<_>>()?,
                 };
+                if let Some(f) = &cached {
+                    rec.save(f)?;
+                }
                 bar.inc(1);
                 Ok((name.clone(), rec))
             })
@@ -233,7 +298,12 @@ pub fn main(a: Args) -> Result<()> {
     for p in passages {
         records.push(p?);
     }
-    let histories: Histories = records.iter().map(|(name, rec)| (name.clone(), rec.t.clone(), chain.stresses(rec))).collect();
+    lap("passages (co-simulation or cache)");
+    let histories: Histories = {
+        use rayon::prelude::*;
+        records.par_iter().map(|(name, rec)| (name.clone(), rec.t.clone(), chain.stresses(rec))).collect()
+    };
+    lap("stress recovery");
     let mut results = Vec::new();
     for (p, (pname, member)) in points.iter().enumerate() {
         for curve in curves {
@@ -246,13 +316,27 @@ pub fn main(a: Args) -> Result<()> {
             results.push(PointResult { point: pname.clone(), member: member.clone(), curve: curve.label(), per_passage: per, life: l });
         }
     }
+    lap("rainflow and damage");
     let check = match &chain {
         Chain::Frame { frame, stress, a0, a1 } if !a.no_direct_check => {
             Some(direct_check(frame, stress, *a0, *a1, &records, &histories, &results)?)
         }
         _ => None,
     };
-    report(&a, &mix, &title, &results, &histories, &points, check.as_deref())
+    lap("direct FE check");
+    report(&a, &mix, &title, &results, &histories, &points, check.as_deref())?;
+    lap("report and plots");
+    let mut prev = 0.0;
+    let parts: Vec<String> = timing
+        .iter()
+        .map(|(w, t)| {
+            let s = format!("{w} {:.2} s", t - prev);
+            prev = *t;
+            s
+        })
+        .collect();
+    println!("timing: {} (total {prev:.2} s)", parts.join(", "));
+    Ok(())
 }
 
 /// Re-run the passage that damages most by direct FE integration of the whole frame under its
@@ -412,19 +496,63 @@ fn report(
             md += "\n";
         }
     }
-    md += "\nStress histories at each member's worst point: `stress_<member>.svg`; every point's history in `stresses.json`, every point's damage in `results.json`.\n";
+    md += "\nPlots: damage per member (`damage_ec3.svg`, `damage_riveted.svg`), stress histories and rainflow histograms (cycles a day) at each member's worst point (`stress_<member>.svg`, `rainflow_<member>.svg`); the worst points' histories in `stresses.json`, every point's damage per passage in `results.json`; all of it in `report.html`.\n";
     let mut svgs = Vec::new();
+    let ec3 = Ec3::category(a.category, Factors::default())?;
+    let per_day: std::collections::BTreeMap<&str, f64> = mix.trains.iter().map(|(t, n)| (t.as_str(), *n)).collect();
     for m in &members {
         let Some(r) = worst(m, &curves[0]) else { continue };
         let Some(p) = points.iter().position(|(n, _)| *n == r.point) else { continue };
-        let series: Vec<Series> = histories.iter().map(|(t, time, sig)| Series { label: t, x: time, y: &sig[p] }).collect();
-        let plot = svg(&format!("stress at {} ({m})", r.point), "time (s)", "MPa", &series);
+        let series: Vec<(&str, &[f64], &[f64])> =
+            histories.iter().map(|(t, time, sig)| (t.as_str(), time.as_slice(), sig[p].as_slice())).collect();
+        let plot = vbi_report::charts::lines(&format!("stress at {} ({m})", r.point), "time (s)", "stress (MPa)", &series);
         write_atomic(&out.join(format!("stress_{}.svg", m.replace(' ', "_"))), plot.as_bytes())?;
-        svgs.push((m.clone(), plot));
+        svgs.push((format!("{m}: stress histories at {}", r.point), plot));
+        // cycles a day at the worst point, all trains of the mix
+        let mut cycles = Vec::new();
+        for (t, _, sig) in histories {
+            let w = per_day.get(t.as_str()).copied().unwrap_or(0.0);
+            for mut c in count(&format!("{t} at {}", r.point), &sig[p], a.residue)? {
+                c.count *= w;
+                cycles.push(c);
+            }
+        }
+        let (upper, counts) = vbi_fatigue::rainflow::histogram(&cycles, 30);
+        let edges: Vec<f64> = std::iter::once(0.0).chain(upper.iter().copied()).collect();
+        let h = vbi_report::charts::histogram(
+            &format!("rainflow ranges a day at {} ({m})", r.point),
+            "stress range (MPa)",
+            "cycles a day",
+            &edges,
+            &counts,
+            Some((ec3.delta_l(), "cut-off Δσ_L")),
+        );
+        write_atomic(&out.join(format!("rainflow_{}.svg", m.replace(' ', "_"))), h.as_bytes())?;
+        svgs.push((format!("{m}: rainflow histogram at {}", r.point), h));
+    }
+    for c in &curves {
+        let labels: Vec<String> = members.iter().filter(|m| worst(m, c).is_some()).cloned().collect();
+        let values: Vec<f64> = labels.iter().map(|m| worst(m, c).map_or(0.0, |r| r.life.service)).collect();
+        let b =
+            vbi_report::charts::bars(&format!("damage in {} years, {c}", a.service_years), "Miner damage (log)", &labels, &values, true);
+        let file = if c == &curves[0] { "damage_ec3.svg" } else { "damage_riveted.svg" };
+        write_atomic(&out.join(file), b.as_bytes())?;
+        svgs.insert(0, (format!("damage in {} years per member ({c})", a.service_years), b));
+    }
+    // the histories of each member's worst points (both curves), per train
+    let mut keep: Vec<usize> = Vec::new();
+    for m in &members {
+        for c in &curves {
+            if let Some(p) = worst(m, c).and_then(|r| points.iter().position(|(n, _)| *n == r.point)) {
+                if !keep.contains(&p) {
+                    keep.push(p);
+                }
+            }
+        }
     }
     let hist: Vec<serde_json::Value> = histories
         .iter()
-        .map(|(t, time, sig)| serde_json::json!({ "train": t, "time": time, "stress_mpa": points.iter().zip(sig).map(|(p, s)| (p.0.clone(), s.clone())).collect::<std::collections::BTreeMap<_, _>>() }))
+        .map(|(t, time, sig)| serde_json::json!({ "train": t, "time": time, "stress_mpa": keep.iter().map(|&p| (points[p].0.clone(), sig[p].clone())).collect::<std::collections::BTreeMap<_, _>>() }))
         .collect();
     write_atomic(&out.join("stresses.json"), serde_json::to_string(&hist)?.as_bytes())?;
     write_atomic(

@@ -38,7 +38,11 @@ pub fn signal(n: usize) -> Vec<f64> {
 
 /// `vbi bench-rainflow`.
 pub fn main(a: Args) -> Result<()> {
-    ensure!(a.python.is_file(), "{} not found: run scripts/test.sh first (it creates .venv with rainflow and fatpack), or pass --python", a.python.display());
+    ensure!(
+        a.python.is_file(),
+        "{} not found: run scripts/test.sh first (it creates .venv with rainflow and fatpack), or pass --python",
+        a.python.display()
+    );
     let x = signal(a.samples);
     let dir = tempfile::tempdir()?;
     let f = dir.path().join("signal.f64");

@@ -1,0 +1,172 @@
+//! Charts through `plotters` (SVG backend, text as SVG `<text>`: no fonts, no network): histograms,
+//! bar charts and multi-series line plots, each returned as one self-contained SVG string.
+use plotters::prelude::*;
+
+const COLORS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+fn finite_range(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for x in v.filter(|x| x.is_finite()) {
+        lo = lo.min(x);
+        hi = hi.max(x);
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    if hi - lo < 1e-12 * (1.0 + lo.abs()) {
+        return (lo - 0.5, hi + 0.5);
+    }
+    (lo, hi)
+}
+
+/// A histogram: bars of `counts` over the bins `edges` (len = counts + 1); `threshold` draws a
+/// vertical marker (e.g. a cut-off limit) with its label.
+pub fn histogram(title: &str, xlabel: &str, ylabel: &str, edges: &[f64], counts: &[f64], threshold: Option<(f64, &str)>) -> String {
+    let mut s = String::new();
+    'draw: {
+        let root = SVGBackend::with_string(&mut s, (720, 400)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let (x0, x1) = (edges.first().copied().unwrap_or(0.0), edges.last().copied().unwrap_or(1.0).max(threshold.map_or(0.0, |t| t.0)));
+        let ymax = counts.iter().copied().fold(0.0f64, f64::max).max(1e-12) * 1.1;
+        let Ok(mut ch) = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1 * 1.02 + 1e-12, 0.0..ymax)
+        else {
+            break 'draw;
+        };
+        let _ = ch.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw();
+        let _ = ch
+            .draw_series(edges.windows(2).zip(counts).map(|(e, c)| Rectangle::new([(e[0], 0.0), (e[1], *c)], COLORS[0].mix(0.7).filled())));
+        if let Some((t, label)) = threshold {
+            let _ = ch
+                .draw_series(LineSeries::new([(t, 0.0), (t, ymax)], COLORS[3].stroke_width(2)))
+                .map(|l| l.label(label).legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], COLORS[3])));
+            let _ = ch.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw();
+        }
+        let _ = root.present();
+    }
+    s
+}
+
+/// A bar chart of labelled values (log scale when `log` and every value > 0).
+pub fn bars(title: &str, ylabel: &str, labels: &[String], values: &[f64], log: bool) -> String {
+    let mut s = String::new();
+    'draw: {
+        let root = SVGBackend::with_string(&mut s, (720, 420)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let n = labels.len().max(1);
+        let pos: Vec<f64> = values.iter().copied().filter(|v| *v > 0.0 && v.is_finite()).collect();
+        let draw_log = log && !pos.is_empty();
+        let fmt_label = |x: &f64| {
+            let i = x.floor() as usize;
+            if *x - x.floor() > 0.3 && *x - x.floor() < 0.7 {
+                labels.get(i).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        };
+        if draw_log {
+            let (lo, hi) = finite_range(pos.iter().copied());
+            let Ok(mut ch) = ChartBuilder::on(&root)
+                .caption(title, ("sans-serif", 18))
+                .margin(10)
+                .x_label_area_size(60)
+                .y_label_area_size(70)
+                .build_cartesian_2d(0.0..n as f64, (lo / 3.0..hi * 3.0).log_scale())
+            else {
+                break 'draw;
+            };
+            let _ = ch.configure_mesh().disable_x_mesh().x_labels(2 * n + 1).x_label_formatter(&fmt_label).y_desc(ylabel).draw();
+            let _ =
+                ch.draw_series(
+                    values.iter().enumerate().filter(|(_, v)| **v > 0.0).map(|(i, v)| {
+                        Rectangle::new([(i as f64 + 0.15, lo / 3.0), (i as f64 + 0.85, *v)], COLORS[i % COLORS.len()].filled())
+                    }),
+                );
+        } else {
+            let (_, hi) = finite_range(values.iter().copied().chain([0.0]));
+            let Ok(mut ch) = ChartBuilder::on(&root)
+                .caption(title, ("sans-serif", 18))
+                .margin(10)
+                .x_label_area_size(60)
+                .y_label_area_size(70)
+                .build_cartesian_2d(0.0..n as f64, 0.0..hi * 1.1 + 1e-300)
+            else {
+                break 'draw;
+            };
+            let _ = ch.configure_mesh().disable_x_mesh().x_labels(2 * n + 1).x_label_formatter(&fmt_label).y_desc(ylabel).draw();
+            let _ = ch.draw_series(
+                values
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| Rectangle::new([(i as f64 + 0.15, 0.0), (i as f64 + 0.85, *v)], COLORS[i % COLORS.len()].filled())),
+            );
+        }
+        let _ = root.present();
+    }
+    s
+}
+
+/// Several (x, y) series on one plot, with a legend; long series are thinned to ≤ 4000 points
+/// keeping each bucket's extremes (peaks stay visible).
+pub fn lines(title: &str, xlabel: &str, ylabel: &str, series: &[(&str, &[f64], &[f64])]) -> String {
+    let mut s = String::new();
+    'draw: {
+        let root = SVGBackend::with_string(&mut s, (900, 420)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let (x0, x1) = finite_range(series.iter().flat_map(|(_, x, _)| x.iter().copied()));
+        let (y0, y1) = finite_range(series.iter().flat_map(|(_, _, y)| y.iter().copied()));
+        let pad = 0.05 * (y1 - y0);
+        let Ok(mut ch) = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0 - pad..y1 + pad)
+        else {
+            break 'draw;
+        };
+        let _ = ch.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw();
+        for (k, (label, x, y)) in series.iter().enumerate() {
+            let c = COLORS[k % COLORS.len()];
+            let n = x.len().min(y.len());
+            let bucket = (n / 2000).max(1);
+            let mut pts = Vec::with_capacity(2 * n / bucket + 2);
+            for b in (0..n).step_by(bucket) {
+                let e = (b + bucket).min(n);
+                let (mut imin, mut imax) = (b, b);
+                for i in b..e {
+                    if y[i] < y[imin] {
+                        imin = i;
+                    }
+                    if y[i] > y[imax] {
+                        imax = i;
+                    }
+                }
+                let (a, bb) = if imin < imax { (imin, imax) } else { (imax, imin) };
+                pts.push((x[a], y[a]));
+                if bb != a {
+                    pts.push((x[bb], y[bb]));
+                }
+            }
+            let _ = ch
+                .draw_series(LineSeries::new(pts, c.stroke_width(1)))
+                .map(|l| l.label(*label).legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c)));
+        }
+        let _ = ch.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw();
+        let _ = root.present();
+    }
+    s
+}
