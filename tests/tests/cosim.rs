@@ -360,3 +360,35 @@ fn issue_10_dipped_joints_in_the_vehicle_fmu_equal_monolithic() {
     assert!(w_err <= 1e-6 && f_err <= 1e-6, "w {w_err:.2e} F {f_err:.2e}");
     assert!(effect > 0.05, "the profile must matter");
 }
+
+#[test]
+fn a_vehicle_fmu_built_from_a_vehicle_data_file_equals_the_monolithic_solution_with_that_data() {
+    // freight train EC1 type 7 with its wagons' primary suspension doubled and heavier bogies: the
+    // data travel in the FMU (resources/vehicles.toml) and the response changes accordingly
+    vbi_tests::init_log();
+    let tmp = tempfile::tempdir().unwrap();
+    let (b, _) = vbi_tests::build(tmp.path(), "ec1-7", "3dof", 128);
+    let tr = vbi_pack::train_by_name_or_file("ec1-7").unwrap();
+    let mut data = Suspensions::default();
+    data.wagon.kp *= 2.0;
+    data.wagon.bogie_mass = 3000.0;
+    let t = tmp.path().join("t7_data.fmu");
+    vbi_pack::vehicle_fmu_with(&t, &tr, "ec1_7_data", VehicleModelKind::ThreeDof, Some(&data), 1.0, vbi_pack::DEFAULT_MAX_STEP, None)
+        .unwrap();
+    let (dt, end) = (1e-3, 2.0);
+    let r: RunResult =
+        run(&scenario_x0(&b, &t, dt, end, Coupling::default(), vec!["bridge.midspan.w".into()], 0.0), &RunOptions::default()).unwrap();
+    let modal = ModalModel::parse(&vbi_fe::reference::pontelagoscuro().modal().unwrap().to_text(), "mem").unwrap();
+    let cr = Crossing { speed: tr.speed, x0: 0.0, dt, t_end: end, newmark: Default::default() };
+    let with =
+        monolithic(&ModalBridge::new(modal.clone()), &model_by_name("3dof").unwrap().build(&tr, &data).unwrap(), &cr, L / 2.0).unwrap();
+    let without =
+        monolithic(&ModalBridge::new(modal), &model_by_name("3dof").unwrap().build(&tr, &Suspensions::default()).unwrap(), &cr, L / 2.0)
+            .unwrap();
+    let w = r.column("bridge.midspan.w").unwrap();
+    let peak = with.w_obs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let err = w.iter().zip(&with.w_obs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / peak;
+    let change = with.w_obs.iter().zip(&without.w_obs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / peak;
+    assert!(err <= 1e-6, "FMU with the data file vs monolithic with the same data: {err:.2e}");
+    assert!(change > 100.0 * err, "the data change the response ({change:.2e}), beyond the coupling error");
+}

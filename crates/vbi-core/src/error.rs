@@ -45,3 +45,8 @@ pub enum CoreError {
 
 /// Result alias of the core.
 pub type Result<T> = std::result::Result<T, CoreError>;
+
+/// A file error (file, line, field) as a [`CoreError`].
+pub fn file_error(file: &str, line: usize, field: &str, reason: impl Into<String>) -> CoreError {
+    CoreError::from(vbi_fe::FileError { file: file.into(), line, field: field.into(), reason: reason.into() })
+}

@@ -35,15 +35,17 @@
 //!
 //! Body mass: when the train gives it (ETR500Y) it is used; otherwise it is the vehicle's share of
 //! `ΣQ/g` less its bogies and wheelsets, so that the static axle loads and the masses agree.
-//! Suspension data (seed Table 7.2, per axle / per bogie): locomotive data for locomotives and for
-//! every freight wagon, passenger-car data for coaches.
+//! Suspension data (seed Table 7.2, per axle / per bogie) per vehicle kind from [`Suspensions`]:
+//! by default the ETR500Y locomotive and car data and a typical freight wagon; a vehicle data file
+//! gives others.
 use crate::error::{invalid, Result};
 use crate::train::{Train, VehicleRole};
 use crate::G;
 use nalgebra::DMatrix;
 
 /// Suspension and mass data of one vehicle class (seed Table 7.2: per axle / per bogie).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SuspensionData {
     /// Bogie mass M₁ (kg).
     pub bogie_mass: f64,
@@ -83,6 +85,25 @@ impl SuspensionData {
         pitch_gyration_sq: 1_821_521.0 / 34_231.0,
     };
 
+    /// A typical four-axle freight wagon on two Y25 bogies (22.5 t axles): the bogie frame with
+    /// its bolster ≈ 2.0 t, a wheelset ≈ 1.35 t; primary springs (two nests per axle, laden
+    /// stage) ≈ 1.2 MN/m each, so 2.4 MN/m per axle, damped by Lenoir friction dampers taken as an
+    /// equivalent linear 30 kN·s/m per axle; no secondary suspension — the body rests on the
+    /// centre bowl and side bearers, taken as a stiff 50 MN/m per bogie with 100 kN·s/m; body
+    /// pitch radius of gyration² = L²/12 for a 16 m body. Values of the order given for Y25
+    /// bogies in S. Iwnicki (ed.), *Handbook of Railway Vehicle Dynamics*, CRC 2006 (freight
+    /// bogie chapter) and UIC leaflet 510-2 (wheelsets) — cited from memory, not checked against
+    /// the sources: a documented typical set, not measured data.
+    pub const FREIGHT_WAGON: Self = Self {
+        bogie_mass: 2000.0,
+        wheel_mass: 1350.0,
+        kp: 2_400_000.0,
+        cp: 30_000.0,
+        ks: 50_000_000.0,
+        cs: 100_000.0,
+        pitch_gyration_sq: 16.0 * 16.0 / 12.0,
+    };
+
     /// Scale stiffness and damping (the seed's "doubled suspension" case uses 2).
     pub fn scaled(mut self, factor: f64) -> Self {
         self.kp *= factor;
@@ -108,34 +129,121 @@ impl SuspensionData {
     }
 }
 
-/// Suspension data for a whole train, by vehicle role.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Suspension and mass data for a whole train, by vehicle kind: the **vehicle data file**
+/// (`vbi-fmu vehicle --vehicles V.toml`, `vbi assess --vehicles V.toml`), TOML:
+///
+/// ```toml
+/// [locomotive]            # locomotives
+/// bogie_mass = 3896.0     # kg, one bogie frame (M₁)
+/// wheel_mass = 2059.0     # kg, one wheelset (M_W, unsprung)
+/// kp = 1792200.0          # N/m, primary vertical stiffness per axle (K_V)
+/// cp = 15250.0            # N·s/m, primary vertical damping per axle (C_V)
+/// ks = 472060.0           # N/m, secondary vertical stiffness per bogie (K_VV)
+/// cs = 36250.0            # N·s/m, secondary vertical damping per bogie (C_VV)
+/// pitch_gyration_sq = 29.35   # m², body pitch radius of gyration squared (2dof model)
+/// [car]                   # passenger cars (same fields)
+/// [wagon]                 # freight wagons (same fields)
+/// ```
+/// Every table and every field is required; unknown fields are refused; masses and gyration must
+/// be > 0, stiffness and damping ≥ 0. The built-in default ([`Suspensions::default`]) is the
+/// ETR500Y locomotive and car of seed Table 7.2 and the typical freight wagon
+/// [`SuspensionData::FREIGHT_WAGON`]; [`Suspensions::seed`] is the seed's own rule (§7.3: the
+/// locomotive's data for freight wagons too), used by the chapter-7 study.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Suspensions {
-    /// For locomotives and freight wagons.
+    /// For locomotives.
     pub locomotive: SuspensionData,
     /// For passenger cars.
     pub car: SuspensionData,
+    /// For freight wagons.
+    pub wagon: SuspensionData,
 }
 
 impl Default for Suspensions {
     fn default() -> Self {
-        Self { locomotive: SuspensionData::ETR500Y_LOCOMOTIVE, car: SuspensionData::ETR500Y_CAR }
+        Self { locomotive: SuspensionData::ETR500Y_LOCOMOTIVE, car: SuspensionData::ETR500Y_CAR, wagon: SuspensionData::FREIGHT_WAGON }
     }
 }
 
 impl Suspensions {
-    /// Data for a role (seed §7.3 rule).
+    /// The seed's rule (§7.3): ETR500Y locomotive data for locomotives and freight wagons, car
+    /// data for passenger cars.
+    pub fn seed() -> Self {
+        Self { locomotive: SuspensionData::ETR500Y_LOCOMOTIVE, car: SuspensionData::ETR500Y_CAR, wagon: SuspensionData::ETR500Y_LOCOMOTIVE }
+    }
+
+    /// Data for a role.
     pub fn for_role(&self, r: VehicleRole) -> &SuspensionData {
         match r {
-            VehicleRole::Locomotive | VehicleRole::FreightWagon => &self.locomotive,
+            VehicleRole::Locomotive => &self.locomotive,
+            VehicleRole::FreightWagon => &self.wagon,
             VehicleRole::PassengerCar => &self.car,
         }
     }
 
-    /// Both scaled (stiffness and damping).
+    /// All scaled (stiffness and damping).
     pub fn scaled(&self, f: f64) -> Self {
-        Self { locomotive: self.locomotive.scaled(f), car: self.car.scaled(f) }
+        Self { locomotive: self.locomotive.scaled(f), car: self.car.scaled(f), wagon: self.wagon.scaled(f) }
     }
+
+    /// Parse and validate a vehicle data file (see the type's docs); errors name the file, the
+    /// line and the field.
+    pub fn parse(text: &str, file: &str) -> Result<Self> {
+        let s: Suspensions = toml::from_str(text).map_err(|e| {
+            let line = e.span().map_or(0, |sp| text[..sp.start.min(text.len())].lines().count().max(1));
+            crate::error::file_error(file, line, "toml", e.message().to_string())
+        })?;
+        for (kind, d) in [("locomotive", &s.locomotive), ("car", &s.car), ("wagon", &s.wagon)] {
+            for (f, v, strict) in [
+                ("bogie_mass", d.bogie_mass, true),
+                ("wheel_mass", d.wheel_mass, true),
+                ("kp", d.kp, false),
+                ("cp", d.cp, false),
+                ("ks", d.ks, false),
+                ("cs", d.cs, false),
+                ("pitch_gyration_sq", d.pitch_gyration_sq, true),
+            ] {
+                let ok = v.is_finite() && if strict { v > 0.0 } else { v >= 0.0 };
+                if !ok {
+                    let line = line_of(text, kind, f);
+                    return Err(crate::error::file_error(
+                        file,
+                        line,
+                        &format!("{kind}.{f}"),
+                        format!("{v} must be {}", if strict { "> 0" } else { ">= 0" }),
+                    ));
+                }
+            }
+        }
+        Ok(s)
+    }
+
+    /// Read a vehicle data file.
+    pub fn load(path: &std::path::Path) -> Result<Self> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| crate::error::file_error(&file, 0, "file", e.to_string()))?;
+        Self::parse(&text, &file)
+    }
+
+    /// The data as a vehicle data file (parses back to the same values).
+    pub fn to_text(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+}
+
+/// The line of `key` inside table `[table]` (0 when not found).
+fn line_of(text: &str, table: &str, key: &str) -> usize {
+    let mut inside = false;
+    for (i, l) in text.lines().enumerate() {
+        let t = l.trim();
+        if t.starts_with('[') {
+            inside = t.trim_start_matches('[').trim_end_matches(']').trim() == table;
+        } else if inside && t.split('=').next().map(str::trim) == Some(key) {
+            return i + 1;
+        }
+    }
+    0
 }
 
 /// A spring from a vehicle point `gᵀu` to a contact's wheelset.

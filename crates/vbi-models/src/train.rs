@@ -103,13 +103,18 @@ fn describe(train: &Train, veh: &LinearVehicle, name: &str, model: &str) -> (Mod
 }
 
 impl TrainModel {
-    /// From a train, a vehicle model name and a suspension scale factor.
+    /// From a train, a vehicle model name and a suspension scale factor (built-in vehicle data).
     pub fn new(train: &Train, name: &str, model: VehicleModelKind, scale: f64, max_step: f64) -> Result<Self> {
+        Self::with_data(train, name, model, &Suspensions::default(), scale, max_step)
+    }
+
+    /// From a train, a vehicle model, vehicle data per kind and a suspension scale factor.
+    pub fn with_data(train: &Train, name: &str, model: VehicleModelKind, data: &Suspensions, scale: f64, max_step: f64) -> Result<Self> {
         if !(scale.is_finite() && scale > 0.0) {
             return Err(ModelError::Parameter { name: "suspension_scale", value: scale, rule: "must be > 0" });
         }
         let m = model.model();
-        let veh = m.build(train, &Suspensions::default().scaled(scale))?;
+        let veh = m.build(train, &data.scaled(scale))?;
         let na = veh.contacts.len();
         let (d, vr_speed, vr_x0, field0, vr_cars0, cars) = describe(train, &veh, name, m.name());
         let n = veh.n_dof();
@@ -140,19 +145,41 @@ impl TrainModel {
         })
     }
 
-    /// From resource texts (the same parsing the binary does at instantiation).
+    /// From resource texts (the same parsing the binary does at instantiation), with the built-in
+    /// vehicle data.
     pub fn from_texts(train_text: &str, train_file: &str, cfg_text: &str, cfg_file: &str) -> Result<Self> {
+        Self::from_texts_with(train_text, train_file, cfg_text, cfg_file, None)
+    }
+
+    /// [`TrainModel::from_texts`] with a vehicle data file's text and name (`vbi_core::vehicle::Suspensions`).
+    pub fn from_texts_with(
+        train_text: &str,
+        train_file: &str,
+        cfg_text: &str,
+        cfg_file: &str,
+        vehicles: Option<(&str, &str)>,
+    ) -> Result<Self> {
         let mut trains = Train::parse_csv(train_text, train_file)?;
         if trains.is_empty() {
             return Err(FileError { file: train_file.into(), line: 0, field: "-".into(), reason: "no axles".into() }.into());
         }
         let train = trains.remove(0).1;
         let cfg = Config::parse(cfg_text, cfg_file)?;
-        cfg.only(&["name", "model", "suspension_scale", "max_step", "irregularity"])?;
+        cfg.only(&["name", "model", "suspension_scale", "max_step", "irregularity", "vehicles"])?;
         let scale = cfg.num("suspension_scale", 1.0, |x| x > 0.0, "must be > 0")?;
         let h = cfg.num("max_step", DEFAULT_MAX_STEP, |x| x >= MIN_STEP, "must be >= 1e-7 s")?;
         let model: VehicleModelKind = cfg.parse_field("model", VehicleModelKind::ThreeDof)?;
-        Self::new(&train, cfg.str("name").unwrap_or("train"), model, scale, h)
+        let data = match vehicles {
+            Some((text, file)) => Suspensions::parse(text, file)?,
+            None => Suspensions::default(),
+        };
+        let mut m = Self::with_data(&train, cfg.str("name").unwrap_or("train"), model, &data, scale, h)?;
+        if vehicles.is_some() {
+            // FMUs with other vehicle data get other GUIDs
+            let digest = fmi_export::description::fnv64(format!("{data:?}").as_bytes(), fmi_export::description::FNV_OFFSET);
+            m.desc.description += &format!("; vehicle data {digest:016x}");
+        }
+        Ok(m)
     }
 
     /// The same model on a rail with a profile (see `docs/interface.md`): the wheels follow
@@ -259,7 +286,12 @@ impl Model for TrainModel {
     fn instantiate(resources: Option<&std::path::Path>) -> Result<Self> {
         let (t, tf) = config::read(resources, "train.csv")?;
         let (c, cf) = config::read(resources, "vehicle.cfg")?;
-        let m = Self::from_texts(&t, &tf, &c, &cf)?;
+        // optional: `vehicles,<resource file>` — vehicle data per kind (vbi_core::vehicle::Suspensions)
+        let veh = match Config::parse(&c, &cf)?.str("vehicles") {
+            Some(name) => Some(config::read(resources, name)?),
+            None => None,
+        };
+        let m = Self::from_texts_with(&t, &tf, &c, &cf, veh.as_ref().map(|(a, b)| (a.as_str(), b.as_str())))?;
         // optional: `irregularity,<resource file>` — the rail profile (vbi_core::track format)
         match Config::parse(&c, &cf)?.str("irregularity") {
             Some(name) => {

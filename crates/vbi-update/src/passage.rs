@@ -256,7 +256,7 @@ pub(crate) fn simulate_modal(
         cs: fc * d.cs,
         ..*d
     };
-    let susp = vbi_core::vehicle::Suspensions { locomotive: scale(&susp.locomotive), car: scale(&susp.car) };
+    let susp = vbi_core::vehicle::Suspensions { locomotive: scale(&susp.locomotive), car: scale(&susp.car), wagon: scale(&susp.wagon) };
     let veh = rec.train_spec.model.model().build(&rec.train, &susp)?;
     let cr = Crossing { speed, x0, dt: rec.dt, t_end: (n - 1) as f64 * rec.dt, newmark: Default::default() };
     let passage = Passage { irregularity: profile.clone(), record_bridge: true };

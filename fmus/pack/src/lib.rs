@@ -172,10 +172,33 @@ pub fn vehicle_fmu_on(
     max_step: f64,
     profile: Option<&str>,
 ) -> Result<()> {
+    vehicle_fmu_with(out, train, name, model, None, suspension_scale, max_step, profile)
+}
+
+/// [`vehicle_fmu_on`] with vehicle data per kind (`vbi_core::vehicle::Suspensions`; `None`: the
+/// built-in data), packed as `resources/vehicles.toml`.
+#[allow(clippy::too_many_arguments)]
+pub fn vehicle_fmu_with(
+    out: &Path,
+    train: &Train,
+    name: &str,
+    model: VehicleModelKind,
+    data: Option<&vbi_core::vehicle::Suspensions>,
+    suspension_scale: f64,
+    max_step: f64,
+    profile: Option<&str>,
+) -> Result<()> {
     let csv = train.to_csv(name);
     let mut cfg = format!("name,{name}\nmodel,{model}\nsuspension_scale,{suspension_scale:?}\nmax_step,{max_step:?}\n");
-    let mut m = TrainModel::from_texts(&csv, "train.csv", &cfg, "vehicle.cfg")?;
+    let vtext = data.map(|d| d.to_text());
+    if vtext.is_some() {
+        cfg += "vehicles,vehicles.toml\n";
+    }
+    let mut m = TrainModel::from_texts_with(&csv, "train.csv", &cfg, "vehicle.cfg", vtext.as_deref().map(|t| (t, "vehicles.toml")))?;
     let mut resources = vec![("train.csv".to_string(), csv.into_bytes())];
+    if let Some(t) = vtext {
+        resources.push(("vehicles.toml".into(), t.into_bytes()));
+    }
     if let Some(text) = profile {
         m = m.with_profile(vbi_core::track::Profile::parse(text, "track.profile")?);
         cfg += "irregularity,track.profile\n";

@@ -27,7 +27,8 @@ enum Cmd {
         #[arg(long)]
         channels: Option<usize>,
     },
-    /// A vehicle FMU: a catalogue train (ec1-1..ec1-12, hslm-a1..a10, etr500y) or a train CSV file.
+    /// A vehicle FMU: a catalogue train (ec1-1..ec1-12, hslm-a1..a10, etr500y, train-a..train-d)
+    /// or a train CSV file.
     Vehicle {
         /// Train name or file.
         #[arg(long, default_value = "ec1-1")]
@@ -42,6 +43,10 @@ enum Cmd {
         /// profile; docs/interface.md).
         #[arg(long)]
         irregularity: Option<PathBuf>,
+        /// Vehicle data per kind (locomotive, car, wagon: masses, suspension stiffness and
+        /// damping; TOML, `vbi_core::vehicle::Suspensions`); default: ETR500Y and a typical wagon.
+        #[arg(long)]
+        vehicles: Option<PathBuf>,
         /// Output .fmu.
         #[arg(short, long)]
         out: Option<PathBuf>,
@@ -75,7 +80,7 @@ fn main() -> Result<()> {
             bridge_fmu(&out, &m, &s.name, channels.unwrap_or(s.channels), s.max_step)?;
             println!("wrote {}", out.display());
         }
-        Cmd::Vehicle { train, model, suspension_scale, irregularity, out } => {
+        Cmd::Vehicle { train, model, suspension_scale, irregularity, vehicles, out } => {
             let profile = match &irregularity {
                 Some(p) => Some(std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?),
                 None => None,
@@ -83,7 +88,11 @@ fn main() -> Result<()> {
             let t = train_by_name_or_file(&train)?;
             let name = format!("{}_{}", sanitize(&train), model.name().replace('-', "_"));
             let out = out.unwrap_or_else(|| PathBuf::from(format!("{name}.fmu")));
-            vehicle_fmu_on(&out, &t, &name, model, suspension_scale, DEFAULT_MAX_STEP, profile.as_deref())?;
+            let data = match &vehicles {
+                Some(p) => Some(vbi_core::vehicle::Suspensions::load(p)?),
+                None => None,
+            };
+            vbi_pack::vehicle_fmu_with(&out, &t, &name, model, data.as_ref(), suspension_scale, DEFAULT_MAX_STEP, profile.as_deref())?;
             println!("wrote {}", out.display());
         }
         Cmd::All { out, model } => {

@@ -77,6 +77,10 @@ pub struct Args {
     /// Skip the direct FE check of the 3D stresses.
     #[arg(long)]
     no_direct_check: bool,
+    /// Vehicle data per kind (TOML, `vbi_core::vehicle::Suspensions`; default: ETR500Y
+    /// locomotive and car, a typical freight wagon).
+    #[arg(long)]
+    vehicles: Option<PathBuf>,
     /// Do not reuse or write cached passages (`<out>/cache/`: each passage's record, keyed by a
     /// hash of the bridge's modal model, the train, the vehicle model, the step and the version).
     #[arg(long)]
@@ -244,6 +248,10 @@ pub fn main(a: Args) -> Result<()> {
     vbi_pack::bridge_fmu(&bridge, &modal, "pontelagoscuro", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
     lap("bridge model, modes, stress modes, bridge FMU");
     let points = chain.points();
+    let vehicles = match &a.vehicles {
+        Some(p) => vbi_core::vehicle::Suspensions::load(p)?,
+        None => vbi_core::vehicle::Suspensions::default(),
+    };
     let bar = indicatif::ProgressBar::new(mix.trains.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} passages {elapsed}")
@@ -270,7 +278,16 @@ pub fn main(a: Args) -> Result<()> {
                     return Ok((name.clone(), rec));
                 }
                 let fmu = fdir.join(format!("{}.fmu", name.replace('-', "_")));
-                vbi_pack::vehicle_fmu(&fmu, &train, &name.replace('-', "_"), a.model, 1.0, vbi_pack::DEFAULT_MAX_STEP)?;
+                vbi_pack::vehicle_fmu_with(
+                    &fmu,
+                    &train,
+                    &name.replace('-', "_"),
+                    a.model,
+                    Some(&vehicles),
+                    1.0,
+                    vbi_pack::DEFAULT_MAX_STEP,
+                    None,
+                )?;
                 let time = Time { start: 0.0, step: a.step, end: None, free_vibration: 3.0 };
                 let mut sc = Scenario::bridge_and_train(&bridge, &fmu, Default::default(), time);
                 let na = train.axles.len();

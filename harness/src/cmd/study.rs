@@ -121,7 +121,18 @@ pub fn run_study(dir: &Path, dt: f64) -> Result<Vec<Row>> {
         let ml_path: PathBuf = fdir.join(format!("{tag}_ml.fmu"));
         let vbi_path: PathBuf = fdir.join(format!("{tag}_3dof.fmu"));
         vehicle_fmu(&ml_path, &t, &format!("{}_ml", c.train.replace('-', "_")), VehicleModelKind::MovingLoad, 1.0, DEFAULT_MAX_STEP)?;
-        vehicle_fmu(&vbi_path, &t, &format!("{}_3dof", c.train.replace('-', "_")), VehicleModelKind::ThreeDof, c.scale, DEFAULT_MAX_STEP)?;
+        // the seed's rule for the suspension data (§7.3: the locomotive's for freight wagons too)
+        let seed = vbi_core::vehicle::Suspensions::seed();
+        vbi_pack::vehicle_fmu_with(
+            &vbi_path,
+            &t,
+            &format!("{}_3dof", c.train.replace('-', "_")),
+            VehicleModelKind::ThreeDof,
+            Some(&seed),
+            c.scale,
+            DEFAULT_MAX_STEP,
+            None,
+        )?;
         let bridge = if c.long_bridge { &long } else { &short };
         let ml: RunResult = run(&scenario(bridge, &ml_path, speed, dt), &RunOptions::default())?;
         let vbi: RunResult = run(&scenario(bridge, &vbi_path, speed, dt), &RunOptions::default())?;
