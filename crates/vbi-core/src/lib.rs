@@ -32,6 +32,7 @@ pub mod solve;
 pub mod track;
 pub mod train;
 pub mod vehicle;
+pub mod vehicle3d;
 
 pub use error::{CoreError, Result};
 
