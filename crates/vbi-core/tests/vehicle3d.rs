@@ -1,4 +1,5 @@
 //! The 27-DOF car: symmetric positive semi-definite K and C, five rigid-body modes with the wheels
+#![allow(clippy::needless_range_loop)]
 //! free, static equilibrium, bounce / pitch / roll frequencies against their exact reduced
 //! systems, and no lateral motion on a straight, centred run.
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
