@@ -1,7 +1,7 @@
 //! The 27-DOF car: symmetric positive semi-definite K and C, five rigid-body modes with the wheels
-#![allow(clippy::needless_range_loop)]
 //! free, static equilibrium, bounce / pitch / roll frequencies against their exact reduced
 //! systems, and no lateral motion on a straight, centred run.
+#![allow(clippy::needless_range_loop)]
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use vbi_core::vehicle3d::{Car3d, Car3dData, Car3dGeometry, N_BODY, N_DOF};
 
