@@ -53,6 +53,9 @@ enum Cmd {
     /// Fatigue damage and remaining life of the midspan chords under a traffic mix, on the 2D
     /// equivalent beam (co-simulated passages, rainflow, Miner, EC3 and the riveted curve).
     Assess(cmd::assess::Args),
+    /// The seed's analyses A–D (ch. 8): trains A–D over the calibrated 3D frame, midspan and car
+    /// body response beside the seed's values, the step's effect, time against the 2D crossing.
+    Abcd(cmd::abcd::Args),
     /// Rainflow-count stress histories (ASTM E1049-85; one CSV column per history).
     Rainflow(cmd::rainflow::Args),
     /// Monolithic reference solution (core, no FMI): a train on the 59.4 m beam, CSV to stdout or a file.
@@ -77,6 +80,7 @@ fn main() {
         Cmd::Mono(a) => cmd::mono::main(a),
         Cmd::Rainflow(a) => cmd::rainflow::main(a),
         Cmd::Assess(a) => cmd::assess::main(a),
+        Cmd::Abcd(a) => cmd::abcd::main(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

@@ -18,7 +18,7 @@
 //! shape is the mean of the two rails, `φ(x) = −(u_z,left + u_z,right)/2`: exact for the
 //! contact force of a vehicle centred on the track, which splits half to each rail. Linear
 //! interpolation between stations. Output points: sensors (their own direction and sign) and
-//! anything the caller adds.
+//! `midspan` (the track centre at mid-length, vertical downward, as the beams' output point).
 //!
 //! ## Stress modes
 //! The normal stress at a fibre point of a member is linear in the nodal displacements
@@ -448,13 +448,21 @@ impl Frame {
             Some(f) => f.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect(),
             None => md.omega.clone(),
         };
-        let points = self
+        let mut points: Vec<vbi_fe::modal::OutputPoint> = self
             .model
             .sensors
             .iter()
             .zip(self.sensor_shapes(md))
             .map(|(s, phi)| vbi_fe::modal::OutputPoint { name: s.name.clone(), phi })
             .collect();
+        // `midspan`: the track centre at mid-length, vertical (downward), as the beams' point
+        let mid = 0.5 * (stations[0] + stations[stations.len() - 1]);
+        let i = stations.partition_point(|s| *s <= mid).clamp(1, stations.len() - 1) - 1;
+        let t = (mid - stations[i]) / (stations[i + 1] - stations[i]);
+        points.push(vbi_fe::modal::OutputPoint {
+            name: "midspan".into(),
+            phi: (0..n).map(|j| phi[i][j] * (1.0 - t) + phi[i + 1][j] * t).collect(),
+        });
         let mm =
             vbi_fe::modal::ModalModel { name: self.model.name.clone(), omega, zeta: zeta.to_vec(), stations, phi, slope: None, points };
         mm.validate(file)?;

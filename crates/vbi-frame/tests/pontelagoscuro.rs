@@ -50,7 +50,7 @@ fn export_and_round_trip() {
     assert!(mm.phi[66][1].abs() > 10.0 * mm.phi[0][1].abs().max(1e-12));
     let text = mm.to_text();
     let back = vbi_fe::modal::ModalModel::parse(&text, "export").unwrap();
-    assert_eq!(back.points.len(), 11, "the 11 measured channels");
+    assert_eq!(back.points.len(), 12, "the 11 measured channels and the midspan");
 }
 
 /// Newmark (average acceleration) for the uncoupled modal equations, the same scheme as the direct

@@ -1,4 +1,5 @@
 //! The subcommands, one module each.
+pub mod abcd;
 pub mod assess;
 pub mod bench;
 pub mod bench_eigen;
