@@ -39,6 +39,10 @@ pub struct Args {
     /// Modal damping ratio of the exported modes.
     #[arg(long, default_value_t = 0.01)]
     pub damping: f64,
+    /// In the exported model, give the modes paired with the measured ones (by MAC) the measured
+    /// frequencies and damping ratios (seed eqs. 8.3–8.4: K* = Ω², C* = 2νΩ from Table 5.1).
+    #[arg(long)]
+    pub measured: bool,
     /// Write K and M (free DOFs) as Matrix Market files `K.mtx`, `M.mtx` into this directory.
     #[arg(long)]
     pub matrix_market: Option<PathBuf>,
@@ -138,16 +142,30 @@ pub fn main(a: Args) -> Result<()> {
         compare_measured(&fr, &md)?;
     }
     if let Some(p) = &a.export {
-        let zeta = vec![a.damping; md.len()];
-        let mm = fr.modal_model(&md, &zeta, None)?;
+        let mut zeta = vec![a.damping; md.len()];
+        let mut freq = md.frequencies_hz();
+        if a.measured {
+            for pr in pairs(&fr, &md)? {
+                freq[pr.model] = pr.f_measured;
+                zeta[pr.model] = data.damping_ratio[pr.measured];
+                println!(
+                    "# mode {} takes the measured {:.3} Hz and {:.2} % of measured mode {}",
+                    pr.model + 1,
+                    pr.f_measured,
+                    100.0 * zeta[pr.model],
+                    pr.measured + 1
+                );
+            }
+        }
+        let mm = fr.modal_model(&md, &zeta, Some(&freq))?;
         std::fs::write(p, mm.to_text()).with_context(|| format!("writing {}", p.display()))?;
         println!("# wrote the modal bridge model {} ({} stations, {} modes)", p.display(), mm.stations.len(), mm.n_modes());
     }
     Ok(())
 }
 
-/// Pair the model's modes with the measured ones at the sensors of the same names and print them.
-pub fn compare_measured(fr: &Frame, md: &vbi_frame::FrameModes) -> Result<()> {
+/// The model's modes paired (by MAC) with the shipped measured ones at the sensors of the same names.
+pub fn pairs(fr: &Frame, md: &vbi_frame::FrameModes) -> Result<Vec<vbi_update::compare::Pair>> {
     let data = vbi_update::measured::pontelagoscuro();
     let shapes = fr.sensor_shapes(md);
     let mut phi_meas = vec![vec![]; data.n_modes()];
@@ -161,7 +179,12 @@ pub fn compare_measured(fr: &Frame, md: &vbi_frame::FrameModes) -> Result<()> {
             row.push(shapes[k][j]);
         }
     }
-    let pairs = vbi_update::compare::pair_modes(&data.frequency_hz, &phi_meas, &md.frequencies_hz(), &phi_model);
+    Ok(vbi_update::compare::pair_modes(&data.frequency_hz, &phi_meas, &md.frequencies_hz(), &phi_model))
+}
+
+/// Pair the model's modes with the measured ones at the sensors of the same names and print them.
+pub fn compare_measured(fr: &Frame, md: &vbi_frame::FrameModes) -> Result<()> {
+    let pairs = pairs(fr, md)?;
     let cls = fr.classify(md);
     println!("measured_mode,f_measured_hz,model_mode,f_model_hz,kind,error_percent,mac");
     for p in &pairs {
