@@ -376,7 +376,6 @@ fn direct_check(
     let rails = frame.rail_nodes();
     let x_end = sm.stations[sm.stations.len() - 1];
     let mut direct = vec![vec![0.0; n + 1]; sm.points.len()];
-    let t0 = std::time::Instant::now();
     vbi_frame::stress::direct_response(
         frame,
         dt,
@@ -398,7 +397,6 @@ fn direct_check(
             }
         },
     )?;
-    let secs = t0.elapsed().as_secs_f64();
     let modal = &histories[ti].2;
     let mut worst_err = (0.0f64, String::new());
     let mut n_cmp = 0;
@@ -414,7 +412,7 @@ fn direct_check(
         }
     }
     Ok(format!(
-        "Direct FE check ({name}, the passage that damages most; {} steps of the whole frame in {secs:.1} s): over the {n_cmp} points whose peak exceeds Δσ_L/2, the modal peak stresses differ from the direct ones by at most {:.2} % ({}).",
+        "Direct FE check ({name}, the passage that damages most; {} steps of the whole frame): over the {n_cmp} points whose peak exceeds Δσ_L/2, the modal peak stresses differ from the direct ones by at most {:.2} % ({}).",
         n + 1,
         100.0 * worst_err.0,
         worst_err.1
