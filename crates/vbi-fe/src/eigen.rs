@@ -48,6 +48,18 @@ impl Modes {
     }
 }
 
+/// Modal assurance criterion `(aᵀb)² / ((aᵀa)(bᵀb))` of two shape vectors (0 if either is zero).
+pub fn mac(a: &[f64], b: &[f64]) -> f64 {
+    let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+    let aa: f64 = a.iter().map(|x| x * x).sum();
+    let bb: f64 = b.iter().map(|x| x * x).sum();
+    if aa == 0.0 || bb == 0.0 {
+        0.0
+    } else {
+        ab * ab / (aa * bb)
+    }
+}
+
 /// Solve `K φ = ω² M φ` for all modes (see module docs). `sign_dofs` lists the DOFs considered for
 /// the sign convention (e.g. the translational ones); empty means all.
 pub fn modes(k: &Mat<f64>, m: &Mat<f64>, sign_dofs: &[usize]) -> Result<Modes> {

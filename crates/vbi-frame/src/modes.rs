@@ -491,14 +491,4 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
     Some(x)
 }
 
-/// MAC between two vectors.
-pub fn mac(a: &[f64], b: &[f64]) -> f64 {
-    let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
-    let aa: f64 = a.iter().map(|x| x * x).sum();
-    let bb: f64 = b.iter().map(|x| x * x).sum();
-    if aa == 0.0 || bb == 0.0 {
-        0.0
-    } else {
-        ab * ab / (aa * bb)
-    }
-}
+pub use vbi_fe::eigen::mac;

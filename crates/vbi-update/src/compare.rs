@@ -9,16 +9,7 @@
 //! * objective (eq. 6.18): `H = Σᵢ [w₁ ((fᵢ,num − fᵢ,exp)/fᵢ,exp)² + w₂ NMDᵢ²]` over the paired modes.
 
 /// MAC of two shape vectors (0 if either is zero).
-pub fn mac(a: &[f64], b: &[f64]) -> f64 {
-    let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
-    let aa: f64 = a.iter().map(|x| x * x).sum();
-    let bb: f64 = b.iter().map(|x| x * x).sum();
-    if aa == 0.0 || bb == 0.0 {
-        0.0
-    } else {
-        ab * ab / (aa * bb)
-    }
-}
+pub use vbi_fe::eigen::mac;
 
 /// NMD from a MAC value (∞ for MAC = 0).
 pub fn nmd(mac: f64) -> f64 {
