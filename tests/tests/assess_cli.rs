@@ -54,6 +54,12 @@ fn the_3d_assessment_reports_every_check_member_and_its_direct_fe_check() {
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
     assert!(html.contains("<svg") && html.contains("<table>"));
     assert!(!html.contains("<script") && !html.contains("src=") && !html.contains("href="), "the report must be self-contained");
+    // the CSV carries the same numbers as the JSON
+    let csv = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
+    assert_eq!(csv.lines().count(), results.len() + 1);
+    let first = csv.lines().nth(1).unwrap();
+    let service: f64 = first.split(',').nth(3).unwrap().parse().unwrap();
+    assert!((service - results[0]["life"]["service"].as_f64().unwrap()).abs() <= 1e-12 * service.abs().max(1e-300), "{first}");
     for f in ["damage_ec3.svg", "damage_riveted.svg", "rainflow_stringer.svg", "stress_stringer.svg"] {
         assert!(dir.path().join(f).is_file(), "{f}");
     }

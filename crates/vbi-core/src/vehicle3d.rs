@@ -142,6 +142,7 @@ impl Car3dData {
 
 /// Geometry of one car (m; heights as z, down positive, so points above the rail are negative).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Car3dGeometry {
     /// Half the distance between the bogie centres (l_c).
     pub half_bogie_spacing: f64,
@@ -245,6 +246,11 @@ impl Car3d {
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(invalid(f, v, "must be finite and > 0"));
+            }
+        }
+        for (f, v) in [("z_axle", g.z_axle), ("z_bogie", g.z_bogie), ("z_secondary", g.z_secondary), ("z_body", g.z_body)] {
+            if !v.is_finite() {
+                return Err(invalid(f, v, "must be finite"));
             }
         }
         let n = N_DOF;

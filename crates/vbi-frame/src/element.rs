@@ -152,8 +152,9 @@ pub fn local_lumped_mass(p: &Props, l: f64) -> M12 {
         m[i][i] = if st > 0.0 { c[i][i] * p.mu_polar * l / st } else { 0.0 };
     }
     // bending rotations: same scale as the matching translations (HRZ)
-    let sv = total / (c[1][1] + c[7][7]);
-    let sw = total / (c[2][2] + c[8][8]);
+    let (dv, dw) = (c[1][1] + c[7][7], c[2][2] + c[8][8]);
+    let sv = if dv > 0.0 { total / dv } else { 0.0 };
+    let sw = if dw > 0.0 { total / dw } else { 0.0 };
     for i in [5, 11] {
         m[i][i] = c[i][i] * sv;
     }

@@ -81,7 +81,7 @@ fn start_vector(n: usize, seed: u64) -> Vec<f64> {
 /// Lanczos run finds one copy of a repeated eigenvalue (symmetric structures have them: identical
 /// bracing bars). The pairs found are therefore *locked* and a new run is started from a fresh
 /// random vector M-orthogonal to them; its pairs are merged, and runs repeat until one adds nothing
-/// below the highest wanted eigenvalue (at most 16 runs).
+/// below the highest wanted eigenvalue (at most `opts.max_runs` runs).
 pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, opts: &Options, sign_dofs: &[usize]) -> Result<Solution> {
     let n = k.nrows();
     let nev = opts.n_modes.min(n);
@@ -116,6 +116,12 @@ pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, 
         if run > 0 && gain == 0 {
             break;
         }
+    }
+    if locked.len() < nev {
+        return Err(FrameError::LinearAlgebra {
+            what: "shift-invert Lanczos".into(),
+            reason: format!("{} of {nev} modes found (raise the basis)", locked.len()),
+        });
     }
     Ok(finish(locked, steps, sign_dofs))
 }

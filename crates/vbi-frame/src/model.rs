@@ -542,7 +542,7 @@ impl FrameModel {
                         Some("y") => Some([0.0, 1.0, 0.0]),
                         Some("z") => Some([0.0, 0.0, 1.0]),
                         Some(v) => {
-                            let c: Vec<f64> = v.split(':').filter_map(|s| s.trim().parse().ok()).collect();
+                            let c: Vec<f64> = v.split(':').map(|s| s.trim().parse().unwrap_or(f64::NAN)).collect();
                             if c.len() != 3 || c.iter().any(|x| !x.is_finite()) || c.iter().all(|x| *x == 0.0) {
                                 return Err(file_err(file, ln, "ref", format!("'{v}' is not x, y, z or a:b:c")));
                             }
@@ -555,7 +555,7 @@ impl FrameModel {
                             .parse::<usize>()
                             .ok()
                             .filter(|n| *n >= 1 && *n <= 100_000)
-                            .ok_or_else(|| file_err(file, ln, "divide", format!("'{v}' must be an integer >= 1")))?,
+                            .ok_or_else(|| file_err(file, ln, "divide", format!("'{v}' must be an integer from 1 to 100000")))?,
                     };
                     f.finish()?;
                     if a == b {
@@ -639,6 +639,9 @@ impl FrameModel {
                         "-z" => (-1.0, 2),
                         o => return Err(file_err(file, ln, "direction", format!("'{o}' is not one of +x -x +y -y +z -z"))),
                     };
+                    if items.len() > 4 {
+                        return Err(file_err(file, ln, "sensor", "too many fields (sensor,<name>,<node>,<direction>)"));
+                    }
                     m.sensors.push(Sensor { name: items[1].into(), node: n, dir, sign });
                 }
                 "check" => {
@@ -655,6 +658,13 @@ impl FrameModel {
                             .ok_or_else(|| file_err(file, ln, "points", format!("'{v}' must be an integer >= 2")))?,
                     };
                     f.finish()?;
+                    if points > 1000 {
+                        return Err(file_err(file, ln, "points", format!("{points} stations: at most 1000")));
+                    }
+                    let sec = &m.sections[m.members[mi].section];
+                    if sec.fibres.is_empty() {
+                        return Err(file_err(file, ln, "member", format!("section '{}' of member '{mem}' has no fibre points (give ymax and zmax): its bending stresses could not be recovered", sec.name)));
+                    }
                     m.checks.push(Check { name: items[1].into(), member: mi, points });
                 }
                 other => return Err(file_err(file, ln, "keyword", format!("unknown line kind '{other}'"))),
@@ -694,7 +704,7 @@ impl FrameModel {
                     return Err(FrameError::Member {
                         file: file.clone(),
                         member: mb.name.clone(),
-                        reason: format!("Timoshenko elements need shear areas; section '{}' has no Asy/Asz", s.name),
+                        reason: format!("Timoshenko elements need shear areas; section '{}' has no Asy/Asz (line {})", s.name, mb.line),
                     });
                 }
             }
@@ -764,9 +774,15 @@ impl FrameModel {
         }
     }
 
-    /// Set a group's density (kg/m³).
-    pub fn set_density(&mut self, group: usize, density: f64) {
-        self.groups[group].density = density;
+    /// Set a group's density (kg/m³); a non-positive or non-finite value is ignored and
+    /// reported as `false`.
+    pub fn set_density(&mut self, group: usize, density: f64) -> bool {
+        if density.is_finite() && density > 0.0 {
+            self.groups[group].density = density;
+            true
+        } else {
+            false
+        }
     }
 }
 

@@ -23,7 +23,7 @@
 //! ## Stress modes
 //! The normal stress at a fibre point of a member is linear in the nodal displacements
 //! ([`crate::element::normal_stress`]); evaluated on each mass-normalised mode it gives the stress
-//! mode σⱼ, and `σ(t) = Σⱼ σⱼ qⱼ(t)` (MPa per unit modal coordinate, reported in Pa).
+//! mode σⱼ (Pa per unit modal coordinate), and `σ(t) = Σⱼ σⱼ qⱼ(t)`.
 use crate::assemble::{assemble, Mesh, System};
 use crate::element;
 use crate::error::{FrameError, Result};
@@ -350,6 +350,56 @@ impl Frame {
                 v
             })
             .collect()
+    }
+
+    /// The two rails' nodes, checked for the track model: exactly two rail lines, at least two
+    /// nodes each, at the same x on both, strictly increasing (no two nodes at one x).
+    pub fn checked_rails(&self) -> Result<Vec<Vec<(f64, usize)>>> {
+        let file = &self.model.file;
+        let mesh = self.mesh();
+        let rails: Vec<Vec<(f64, usize)>> = self
+            .model
+            .rails
+            .iter()
+            .map(|r| {
+                let mut v: Vec<(f64, usize)> = mesh
+                    .coords
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, c)| (c[1] - r.y).abs() < 1e-6 && (c[2] - r.z).abs() < 1e-6)
+                    .map(|(i, c)| (c[0], i))
+                    .collect();
+                v.sort_by(|a, b| a.0.total_cmp(&b.0));
+                v
+            })
+            .collect();
+        if rails.len() != 2 {
+            return Err(FrameError::Invalid {
+                field: "rail".into(),
+                value: rails.len().to_string(),
+                reason: format!("{file}: the track model needs exactly two rail lines"),
+            });
+        }
+        for (r, nodes) in rails.iter().enumerate() {
+            if let Some(w) = nodes.windows(2).find(|w| w[1].0 - w[0].0 < 1e-9) {
+                return Err(FrameError::Node {
+                    file: file.clone(),
+                    node: mesh.names[w[1].1].clone(),
+                    reason: format!(
+                        "a second node of rail '{}' at x = {} (node '{}')",
+                        self.model.rails[r].name, w[1].0, mesh.names[w[0].1]
+                    ),
+                });
+            }
+        }
+        if rails[0].len() < 2 || rails[0].len() != rails[1].len() || rails[0].iter().zip(&rails[1]).any(|(a, b)| (a.0 - b.0).abs() > 1e-6) {
+            return Err(FrameError::Invalid {
+                field: "rail".into(),
+                value: format!("{} / {} nodes", rails[0].len(), rails[1].len()),
+                reason: format!("{file}: the two rails need nodes at the same x (at least two)"),
+            });
+        }
+        Ok(rails)
     }
 
     /// The stress points of every check member with their stress modes (see module docs).

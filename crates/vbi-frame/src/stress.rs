@@ -133,9 +133,16 @@ impl StressModel {
     /// σ(t) (Pa) of every point for a whole record: modal coordinates `q[mode][k]`, axle positions
     /// `x[axle][k]` and downward forces `f[axle][k]` — the same as [`StressModel::stress`] per
     /// sample, with each axle's station and weight found once per sample for all points.
-    pub fn histories(&self, q: &[Vec<f64>], x: &[Vec<f64>], f: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    pub fn histories(&self, q: &[Vec<f64>], x: &[Vec<f64>], f: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
         let n = q.first().map_or(0, |c| c.len());
-        let nm = q.len().min(self.points.first().map_or(0, |p| p.sigma.len()));
+        let nm = self.points.first().map_or(0, |p| p.sigma.len());
+        if q.len() != nm || x.len() != f.len() || q.iter().chain(x).chain(f).any(|c| c.len() != n) {
+            return Err(FrameError::Invalid {
+                field: "record".into(),
+                value: format!("{} modal coordinates, {} positions, {} forces", q.len(), x.len(), f.len()),
+                reason: format!("needs one modal coordinate per stress mode ({nm}), as many forces as positions, all of one length"),
+            });
+        }
         let st = &self.stations;
         let mut out = vec![Vec::with_capacity(n); self.points.len()];
         let mut active: Vec<(usize, f64, f64)> = Vec::new();
@@ -163,7 +170,7 @@ impl StressModel {
                 o.push(s);
             }
         }
-        out
+        Ok(out)
     }
 
     /// σ (Pa) at point `p` by modal superposition alone (no static correction).

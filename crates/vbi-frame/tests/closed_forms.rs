@@ -235,6 +235,11 @@ fn bad_input_is_rejected_naming_the_node_member_or_field() {
     assert!(s.contains("bad.frame:3") && s.contains("Iy"), "{s}");
     let e = err("vbi-frame,1\nmaterial,steel,E=2e11,nu=0.25,rho=7850\nsection,s,box,b=0.3,h=0,tf=0.01,tw=0.01\n");
     assert!(e.to_string().contains("bad.frame:3") && e.to_string().contains("'h'"), "{e}");
+    // a fatigue check on a section without fibre points: its bending could not be recovered
+    let e = err(&format!("{HEAD}node,a,0,0,0\nnode,b,5,0,0\nmember,m,a,b,section=s,group=g\nsupport,a,fixed\ncheck,c,member=m\n"));
+    assert!(e.to_string().contains("bad.frame:9") && e.to_string().contains("no fibre points"), "{e}");
+    let e = err(&format!("{HEAD}node,a,0,0,0\nnode,b,5,0,0\nmember,m,a,b,section=s,group=g,ref=1:x:0\n"));
+    assert!(e.to_string().contains("bad.frame:7") && e.to_string().contains("'ref'"), "{e}");
     let e = err(&format!("{HEAD}node,a,0,0,0\nnode,b,5,0,0\nmember,m,a,c,section=s,group=g\n"));
     assert!(e.to_string().contains("bad.frame:7") && e.to_string().contains("unknown node 'c'"), "{e}");
 }

@@ -9,7 +9,7 @@
 //! **3D (default)**: the calibrated Pontelagoscuro frame (`vbi_frame::model::pontelagoscuro_calibrated`,
 //! or `--frame FILE`) reduced to [`vbi_frame::stress::STRESS_MODES`] modes with Rayleigh damping (1 %
 //! at modes 1 and 10), exported as the bridge FMU's modal model (vertical, track centre); stresses at
-//! the fibre points of the model's check members (five stations each) by stress modes plus the
+//! the fibre points of the model's check members (at their stations, five by default) by stress modes plus the
 //! static correction (`vbi_frame::stress`). The heaviest-damage passage is re-run by direct FE
 //! integration of the whole frame under the recorded contact forces, and the peaks compared.
 //!
@@ -130,14 +130,18 @@ impl Record {
     }
 
     /// A cached record, or `None` when absent, truncated or of another layout (then it is re-run).
-    fn load(path: &std::path::Path) -> Option<Record> {
+    fn load(path: &std::path::Path, n_modes: usize, n_axles: usize) -> Option<Record> {
         let b = std::fs::read(path).ok()?;
         let u = |k: usize| b.get(8 * k..8 * k + 8).map(|s| u64::from_le_bytes(s.try_into().unwrap_or([0; 8])));
         if u(0)? != 0x5642_4952_4543_0001 {
             return None;
         }
-        let (n, nq, na) = (u(1)? as usize, u(2)? as usize, u(3)? as usize);
-        if b.len() != 32 + 8 * n * (1 + nq + 2 * na) {
+        let (n, nq, na) = (usize::try_from(u(1)?).ok()?, usize::try_from(u(2)?).ok()?, usize::try_from(u(3)?).ok()?);
+        if n < 2 || nq != n_modes || na != n_axles {
+            return None;
+        }
+        let len = (1 + nq + 2 * na).checked_mul(n)?.checked_mul(8)?.checked_add(32)?;
+        if b.len() != len {
             return None;
         }
         let mut cols = b[32..]
@@ -162,15 +166,15 @@ impl Chain {
     }
 
     /// Stress histories (MPa) of every point.
-    fn stresses(&self, r: &Record) -> Vec<Vec<f64>> {
+    fn stresses(&self, r: &Record) -> Result<Vec<Vec<f64>>> {
         let n = r.t.len();
         match self {
             Chain::Beam { ei, w, curv } => {
                 let m: Vec<f64> = (0..n).map(|k| -ei * (0..r.q.len()).map(|j| curv[j] * r.q[j][k]).sum::<f64>()).collect();
-                [1.0, -1.0].iter().map(|s| m.iter().map(|m| s * m / w / 1e6).collect()).collect()
+                Ok([1.0, -1.0].iter().map(|s| m.iter().map(|m| s * m / w / 1e6).collect()).collect())
             }
             Chain::Frame { stress, .. } => {
-                stress.histories(&r.q, &r.x, &r.fz).into_iter().map(|h| h.into_iter().map(|v| v / 1e6).collect()).collect()
+                Ok(stress.histories(&r.q, &r.x, &r.fz)?.into_iter().map(|h| h.into_iter().map(|v| v / 1e6).collect()).collect())
             }
         }
     }
@@ -240,6 +244,11 @@ pub fn main(a: Args) -> Result<()> {
             let zeta: Vec<f64> = md.omega.iter().map(|w| (a0 / (2.0 * w) + a1 * w / 2.0).min(0.99)).collect();
             let modal = frame.modal_model(&md, &zeta, None)?;
             let stress = vbi_frame::stress::StressModel::new(&frame, &md)?;
+            ensure!(
+                !stress.points.is_empty(),
+                "{}: the model has no check members (`check,<name>,member=...` lines): nothing to assess",
+                frame.model.file
+            );
             let title = format!("{} ({} modes, {} free DOFs)", frame.model.name, md.len(), frame.mesh().n_free());
             (Chain::Frame { frame: Box::new(frame), stress, a0, a1 }, modal, title)
         }
@@ -258,6 +267,8 @@ pub fn main(a: Args) -> Result<()> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let cache_dir = if a.no_cache { None } else { Some(a.out.join("cache")) };
+    // the build itself is part of the key: another binary (other physics) never reuses a record
+    let build = std::env::current_exe().ok().and_then(|p| std::fs::read(p).ok()).map_or(0, |b| cache_key(&[&b]));
     if let Some(d) = &cache_dir {
         std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
     }
@@ -270,10 +281,10 @@ pub fn main(a: Args) -> Result<()> {
                 let train = Train::catalogue(name)?;
                 let key = cache_key(&[
                     modal.to_text().as_bytes(),
-                    format!("{train:?}|{:?}|{}|{}", a.model, a.step, env!("CARGO_PKG_VERSION")).as_bytes(),
+                    format!("{train:?}|{:?}|{vehicles:?}|{}|{}|{build:016x}", a.model, a.step, env!("CARGO_PKG_VERSION")).as_bytes(),
                 ]);
                 let cached = cache_dir.as_ref().map(|d| d.join(format!("{name}-{key:016x}.bin")));
-                if let Some(rec) = cached.as_ref().and_then(|f| Record::load(f)) {
+                if let Some(rec) = cached.as_ref().and_then(|f| Record::load(f, n_modes, train.axles.len())) {
                     bar.inc(1);
                     return Ok((name.clone(), rec));
                 }
@@ -318,7 +329,7 @@ pub fn main(a: Args) -> Result<()> {
     lap("passages (co-simulation or cache)");
     let histories: Histories = {
         use rayon::prelude::*;
-        records.par_iter().map(|(name, rec)| (name.clone(), rec.t.clone(), chain.stresses(rec))).collect()
+        records.par_iter().map(|(name, rec)| Ok((name.clone(), rec.t.clone(), chain.stresses(rec)?))).collect::<Result<_>>()?
     };
     lap("stress recovery");
     let mut results = Vec::new();
@@ -336,7 +347,7 @@ pub fn main(a: Args) -> Result<()> {
     lap("rainflow and damage");
     let check = match &chain {
         Chain::Frame { frame, stress, a0, a1 } if !a.no_direct_check => {
-            Some(direct_check(frame, stress, *a0, *a1, &records, &histories, &results)?)
+            Some(direct_check(frame, stress, *a0, *a1, &records, &histories, &results, ec3.delta_l())?)
         }
         _ => None,
     };
@@ -359,6 +370,7 @@ pub fn main(a: Args) -> Result<()> {
 /// Re-run the passage that damages most by direct FE integration of the whole frame under its
 /// recorded contact forces (split to the rail nodes as in the modal model) and compare the peak
 /// stresses of the points whose peak exceeds Δσ_L/2 of the category (those that can damage).
+#[allow(clippy::too_many_arguments)]
 fn direct_check(
     frame: &vbi_frame::Frame,
     sm: &vbi_frame::stress::StressModel,
@@ -367,10 +379,12 @@ fn direct_check(
     records: &[(String, Record)],
     histories: &Histories,
     results: &[PointResult],
+    delta_l: f64,
 ) -> Result<String> {
     let worst = results.iter().max_by(|x, y| x.life.service.total_cmp(&y.life.service)).context("no results")?;
     let (ti, _) = worst.per_passage.iter().enumerate().max_by(|x, y| x.1 .1.total_cmp(&y.1 .1)).context("no passages")?;
     let (name, rec) = &records[ti];
+    anyhow::ensure!(rec.t.len() >= 2, "{name}: the record has fewer than two samples");
     let dt = rec.t[1] - rec.t[0];
     let n = rec.t.len() - 1;
     let rails = frame.rail_nodes();
@@ -403,7 +417,7 @@ fn direct_check(
     for (p, pt) in sm.points.iter().enumerate() {
         let pk = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let (d, m) = (pk(&direct[p]), pk(&modal[p]));
-        if d > 28.73 / 2.0 {
+        if d > delta_l / 2.0 {
             n_cmp += 1;
             let e = (m - d).abs() / d;
             if e > worst_err.0 {
@@ -511,7 +525,7 @@ fn report(
             md += "\n";
         }
     }
-    md += "\nPlots: damage per member (`damage_ec3.svg`, `damage_riveted.svg`), stress histories and rainflow histograms (cycles a day) at each member's worst point (`stress_<member>.svg`, `rainflow_<member>.svg`); the worst points' histories in `stresses.json`, every point's damage per passage in `results.json`; all of it in `report.html`.\n";
+    md += "\nPlots: damage per member (`damage_ec3.svg`, `damage_riveted.svg`), stress histories and rainflow histograms (cycles a day) at each member's worst point (`stress_<member>.svg`, `rainflow_<member>.svg`); the worst points' histories in `stresses.json`, every point's damage per passage in `results.json` and `results.csv`; all of it in `report.html`.\n";
     let mut svgs = Vec::new();
     let ec3 = Ec3::category(a.category, Factors::default())?;
     let per_day: std::collections::BTreeMap<&str, f64> = mix.trains.iter().map(|(t, n)| (t.as_str(), *n)).collect();
@@ -575,6 +589,28 @@ fn report(
         serde_json::to_string_pretty(&serde_json::json!({ "mix": mix, "bridge": title, "results": results, "direct_check": check }))?
             .as_bytes(),
     )?;
+    // the same numbers as a table: one row per point and curve
+    let mut csv = String::from("point,member,curve,damage_service,damage_past,remaining_years");
+    for (t, _) in &mix.trains {
+        csv += &format!(",damage_per_passage_{t}");
+    }
+    csv.push('\n');
+    for r in results {
+        csv += &format!(
+            "{},{},\"{}\",{:e},{:e},{}",
+            r.point,
+            r.member,
+            r.curve,
+            r.life.service,
+            r.life.past,
+            if r.life.remaining_years.is_infinite() { "inf".to_string() } else { format!("{:e}", r.life.remaining_years) }
+        );
+        for (_, d) in &r.per_passage {
+            csv += &format!(",{d:e}");
+        }
+        csv.push('\n');
+    }
+    write_atomic(&out.join("results.csv"), csv.as_bytes())?;
     write_atomic(&out.join("report.md"), md.as_bytes())?;
     write_atomic(&out.join("report.html"), html(&md, &svgs).as_bytes())?;
     println!("{md}");
