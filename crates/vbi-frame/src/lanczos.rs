@@ -79,7 +79,7 @@ fn start_vector(n: usize, seed: u64) -> Vec<f64> {
 ///
 /// **Repeated eigenvalues.** A single-vector Krylov space holds one vector per eigenspace, so one
 /// Lanczos run finds one copy of a repeated eigenvalue (symmetric structures have them: identical
-/// bracing bars). The pairs found are therefore *locked* and a new run is started from a fresh
+/// stringer bays). The pairs found are therefore *locked* and a new run is started from a fresh
 /// random vector M-orthogonal to them; its pairs are merged, and runs repeat until one adds nothing
 /// below the highest wanted eigenvalue (at most `opts.max_runs` runs).
 pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, opts: &Options, sign_dofs: &[usize]) -> Result<Solution> {

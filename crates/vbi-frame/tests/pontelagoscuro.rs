@@ -6,7 +6,7 @@ use vbi_frame::{model, Frame, FrameModel};
 
 #[test]
 fn lanczos_equals_dense_on_the_base_model() {
-    // 40 modes reach past the cluster of ~24 local bending modes of the (identical) bracing bars
+    // 40 modes reach past the cluster of ~24 local torsion modes of the (identical) stringer bays
     // near 11.25 Hz, some of them repeated eigenvalues: a Lanczos that found one copy only fails here
     let nm = 40;
     let fr = Frame::new(model::pontelagoscuro()).unwrap();
