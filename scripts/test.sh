@@ -2,7 +2,7 @@
 # Installs what the tests need and runs every test. This is the README's test command; .ci/run calls it.
 #   - libclang-dev (bindgen in fmi-sys needs it) via apt when missing
 #   - a Python venv in .venv with the pinned packages of tests/requirements.txt (fmpy, pythonfmu,
-#     libcosimpy, scipy, rainflow, pytest, numpy)
+#     libcosimpy, scipy, rainflow, fatpack, pytest, numpy)
 #   - cargo fmt --check, cargo clippy -D warnings, cargo doc -D warnings, release build, Rust tests,
 #     Python tests (fmpy, pythonfmu, libcosim)
 set -euo pipefail
