@@ -693,8 +693,8 @@ impl FrameModel {
                     file: file.clone(),
                     member: mb.name.clone(),
                     reason: format!(
-                        "zero length (nodes '{}' and '{}' coincide)",
-                        self.nodes[mb.nodes[0]].name, self.nodes[mb.nodes[1]].name
+                        "zero length (nodes '{}' and '{}' coincide; line {})",
+                        self.nodes[mb.nodes[0]].name, self.nodes[mb.nodes[1]].name, mb.line
                     ),
                 });
             }

@@ -331,27 +331,6 @@ impl Frame {
         self.model.sensors.iter().map(|s| (0..md.len()).map(|j| s.sign * self.displacement(md, j, s.node, s.dir)).collect()).collect()
     }
 
-    /// Mesh nodes on each rail, sorted by x: `rails[r] = [(x, node)]`.
-    pub fn rail_nodes(&self) -> Vec<Vec<(f64, usize)>> {
-        let mesh = self.mesh();
-        self.model
-            .rails
-            .iter()
-            .map(|r| {
-                let mut v: Vec<(f64, usize)> = mesh
-                    .coords
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, c)| (c[1] - r.y).abs() < 1e-6 && (c[2] - r.z).abs() < 1e-6)
-                    .map(|(i, c)| (c[0], i))
-                    .collect();
-                v.sort_by(|a, b| a.0.total_cmp(&b.0));
-                v.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-9);
-                v
-            })
-            .collect()
-    }
-
     /// The two rails' nodes, checked for the track model: exactly two rail lines, at least two
     /// nodes each, at the same x on both, strictly increasing (no two nodes at one x).
     pub fn checked_rails(&self) -> Result<Vec<Vec<(f64, usize)>>> {
@@ -463,22 +442,7 @@ impl Frame {
     /// The modal bridge model of the 2D contract (see module docs), with the given damping ratios
     /// (one per mode) and optional frequency override (e.g. measured frequencies, Hz).
     pub fn modal_model(&self, md: &FrameModes, zeta: &[f64], freq_hz: Option<&[f64]>) -> Result<vbi_fe::modal::ModalModel> {
-        let rails = self.rail_nodes();
-        let file = &self.model.file;
-        if rails.len() != 2 {
-            return Err(FrameError::Invalid {
-                field: "rail".into(),
-                value: rails.len().to_string(),
-                reason: format!("{file}: the modal export needs exactly two rail lines"),
-            });
-        }
-        if rails[0].len() < 2 || rails[0].len() != rails[1].len() || rails[0].iter().zip(&rails[1]).any(|(a, b)| (a.0 - b.0).abs() > 1e-6) {
-            return Err(FrameError::Invalid {
-                field: "rail".into(),
-                value: format!("{} / {} nodes", rails[0].len(), rails[1].len()),
-                reason: format!("{file}: the two rails need nodes at the same x (at least two)"),
-            });
-        }
+        let rails = self.checked_rails()?;
         let n = md.len();
         if zeta.len() != n || freq_hz.is_some_and(|f| f.len() != n) {
             return Err(FrameError::Invalid {
@@ -515,7 +479,7 @@ impl Frame {
         });
         let mm =
             vbi_fe::modal::ModalModel { name: self.model.name.clone(), omega, zeta: zeta.to_vec(), stations, phi, slope: None, points };
-        mm.validate(file)?;
+        mm.validate(&self.model.file)?;
         Ok(mm)
     }
 }

@@ -69,14 +69,7 @@ impl StressModel {
     /// Build for the frame's check members with the given modes (see module docs).
     pub fn new(frame: &Frame, md: &FrameModes) -> Result<Self> {
         let points = frame.stress_points(md);
-        let rails = frame.rail_nodes();
-        if rails.len() != 2 || rails[0].len() != rails[1].len() || rails[0].len() < 2 {
-            return Err(FrameError::Invalid {
-                field: "rail".into(),
-                value: rails.len().to_string(),
-                reason: "stress recovery needs two rails with matching stations".into(),
-            });
-        }
+        let rails = frame.checked_rails()?;
         let x0 = rails[0][0].0;
         let stations: Vec<f64> = rails[0].iter().map(|s| s.0 - x0).collect();
         let mesh = frame.mesh();

@@ -243,3 +243,19 @@ fn bad_input_is_rejected_naming_the_node_member_or_field() {
     let e = err(&format!("{HEAD}node,a,0,0,0\nnode,b,5,0,0\nmember,m,a,c,section=s,group=g\n"));
     assert!(e.to_string().contains("bad.frame:7") && e.to_string().contains("unknown node 'c'"), "{e}");
 }
+
+#[test]
+fn rails_that_do_not_match_are_refused_for_the_track_model() {
+    // two stringers as rails, divided differently: their nodes are not at the same x
+    let text = format!(
+        "{HEAD}node,a,0,0.75,0\nnode,b,10,0.75,0\nnode,c,0,-0.75,0\nnode,d,10,-0.75,0\n\
+         member,l,a,b,section=s,group=g,divide=4\nmember,r,c,d,section=s,group=g,divide=5\nmember,x0,a,c,section=s,group=g\nmember,x1,b,d,section=s,group=g\n\
+         support,a,hinge\nsupport,c,hinge\nsupport,b,roller-x\nsupport,d,roller-x\nrail,left,y=0.75,z=0\nrail,right,y=-0.75,z=0\n"
+    );
+    let fr = Frame::new(FrameModel::parse(&text, "rails.frame").unwrap()).unwrap();
+    let e = fr.checked_rails().unwrap_err().to_string();
+    assert!(e.contains("rails.frame") && e.contains("same x"), "{e}");
+    let md = fr.modes(2).unwrap();
+    assert!(fr.modal_model(&md, &[0.01, 0.01], None).is_err());
+    assert!(vbi_frame::stress::StressModel::new(&fr, &md).is_err());
+}

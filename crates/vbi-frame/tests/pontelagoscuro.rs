@@ -101,7 +101,7 @@ fn passage(nm: usize) -> Passage {
     let pos = |k: usize| -> Vec<(f64, f64)> {
         axles.iter().map(|d| (d + speed * (k as f64 * dt - dt), force)).filter(|(x, _)| *x >= 0.0 && *x <= 59.4).collect()
     };
-    let rails = fr.rail_nodes();
+    let rails = fr.checked_rails().unwrap();
     let mut direct = vec![vec![0.0; n_steps + 1]; sm.points.len()];
     direct_response(
         &fr,

@@ -387,7 +387,7 @@ fn direct_check(
     anyhow::ensure!(rec.t.len() >= 2, "{name}: the record has fewer than two samples");
     let dt = rec.t[1] - rec.t[0];
     let n = rec.t.len() - 1;
-    let rails = frame.rail_nodes();
+    let rails = frame.checked_rails()?;
     let x_end = sm.stations[sm.stations.len() - 1];
     let mut direct = vec![vec![0.0; n + 1]; sm.points.len()];
     vbi_frame::stress::direct_response(
