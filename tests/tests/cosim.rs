@@ -392,3 +392,38 @@ fn a_vehicle_fmu_built_from_a_vehicle_data_file_equals_the_monolithic_solution_w
     assert!(err <= 1e-6, "FMU with the data file vs monolithic with the same data: {err:.2e}");
     assert!(change > 100.0 * err, "the data change the response ({change:.2e}), beyond the coupling error");
 }
+
+#[test]
+fn strong_coupling_on_the_3d_frame_equals_the_monolithic_solution_on_its_modal_model() {
+    // the calibrated Pontelagoscuro frame, 20 modes, as the bridge FMU; EC1 type 2 with 3-DOF cars
+    vbi_tests::init_log();
+    let tmp = tempfile::tempdir().unwrap();
+    let fr = vbi_frame::Frame::new(vbi_frame::model::pontelagoscuro_calibrated()).unwrap();
+    let md = fr.modes(20).unwrap();
+    let modal = fr.modal_model(&md, &[0.01; 20], None).unwrap();
+    let b = tmp.path().join("b3d.fmu");
+    vbi_pack::bridge_fmu(&b, &modal, "frame3d", 128, vbi_pack::DEFAULT_MAX_STEP).unwrap();
+    let tr = vbi_pack::train_by_name_or_file("ec1-2").unwrap();
+    let t = tmp.path().join("t2.fmu");
+    vbi_pack::vehicle_fmu(&t, &tr, "ec1_2_3dof", VehicleModelKind::ThreeDof, 1.0, vbi_pack::DEFAULT_MAX_STEP).unwrap();
+    let (dt, end) = (1e-3, 2.0);
+    let r: RunResult = run(
+        &scenario_x0(&b, &t, dt, end, Coupling::default(), vec!["bridge.midspan.w".into(), "train.contact[1].Fz".into()], 0.0),
+        &RunOptions::default(),
+    )
+    .unwrap();
+    // the monolithic reference with the very modal model inside the FMU (its text, read back)
+    let modal = ModalModel::parse(&modal.to_text(), "mem").unwrap();
+    let veh = model_by_name("3dof").unwrap().build(&tr, &Suspensions::default()).unwrap();
+    let cr = Crossing { speed: tr.speed, x0: 0.0, dt, t_end: end, newmark: Default::default() };
+    let m = monolithic(&ModalBridge::new(modal), &veh, &cr, 29.7).unwrap();
+    let w = r.column("bridge.midspan.w").unwrap();
+    let wmax = m.w_obs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let w_err = w.iter().zip(&m.w_obs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / wmax;
+    let f = r.column("train.contact[1].Fz").unwrap();
+    let q = tr.axles[0].load;
+    let f_err = f.iter().zip(&m.force).map(|(a, row)| (a - row[0]).abs()).fold(0.0, f64::max) / q;
+    eprintln!("3D frame: midspan rel err {w_err:.2e}, force rel err {f_err:.2e}");
+    assert!(wmax > 1e-3, "the train deflects the frame ({wmax} m)");
+    assert!(w_err <= 1e-6 && f_err <= 1e-6, "w {w_err:.2e} F {f_err:.2e}");
+}
