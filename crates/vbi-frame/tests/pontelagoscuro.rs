@@ -91,10 +91,9 @@ fn passage(nm: usize) -> Passage {
     let nm = md.len();
     let sm = StressModel::new(&fr, &md).unwrap();
     let ref10 = fr.modes(10).unwrap();
-    let (w1, w2) = (ref10.omega[0], ref10.omega[9]);
-    let a1 = 2.0 * 0.01 / (w1 + w2);
-    let a0 = a1 * w1 * w2;
-    let zeta: Vec<f64> = md.omega.iter().map(|w| a0 / (2.0 * w) + a1 * w / 2.0).collect();
+    let r = vbi_fe::damping::Rayleigh::from_pairs(ref10.omega[0], 0.01, ref10.omega[9], 0.01).unwrap();
+    let (a0, a1) = (r.a0, r.a1);
+    let zeta: Vec<f64> = md.omega.iter().map(|w| r.ratio(*w)).collect();
     let axles = [0.0, -2.5, -15.0, -17.5];
     let (speed, force, dt) = (40.0, 2.0e5, 2e-3);
     let n_steps = ((59.4 + 17.5) / speed / dt) as usize + 200;

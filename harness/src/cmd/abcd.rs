@@ -72,10 +72,7 @@ pub fn main(a: Args) -> Result<()> {
     std::fs::create_dir_all(&fdir)?;
     let frame = vbi_frame::Frame::new(vbi_frame::model::pontelagoscuro_calibrated())?;
     let md = frame.modes(a.modes)?;
-    let r10 = md.len().min(10) - 1;
-    let a1 = 2.0 * 0.01 / (md.omega[0] + md.omega[r10]);
-    let a0 = a1 * md.omega[0] * md.omega[r10];
-    let zeta: Vec<f64> = md.omega.iter().map(|w| (a0 / (2.0 * w) + a1 * w / 2.0).min(0.99)).collect();
+    let (_, zeta) = super::frame_rayleigh(&md)?;
     let modal = frame.modal_model(&md, &zeta, None)?;
     let b3 = fdir.join("bridge3d.fmu");
     vbi_pack::bridge_fmu(&b3, &modal, "pontelagoscuro_3d", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;

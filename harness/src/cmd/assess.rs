@@ -237,11 +237,8 @@ pub fn main(a: Args) -> Result<()> {
             };
             let frame = vbi_frame::Frame::new(model)?;
             let md = frame.modes(a.modes)?;
-            let r10 = md.omega.len().min(10) - 1;
-            let (w1, w2) = (md.omega[0], md.omega[r10]);
-            let a1 = 2.0 * 0.01 / (w1 + w2);
-            let a0 = a1 * w1 * w2;
-            let zeta: Vec<f64> = md.omega.iter().map(|w| (a0 / (2.0 * w) + a1 * w / 2.0).min(0.99)).collect();
+            let (rayleigh, zeta) = super::frame_rayleigh(&md)?;
+            let (a0, a1) = (rayleigh.a0, rayleigh.a1);
             let modal = frame.modal_model(&md, &zeta, None)?;
             let stress = vbi_frame::stress::StressModel::new(&frame, &md)?;
             ensure!(
