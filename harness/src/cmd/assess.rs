@@ -331,12 +331,12 @@ pub fn main(a: Args) -> Result<()> {
     lap("stress recovery");
     let mut results = Vec::new();
     for (p, (pname, member)) in points.iter().enumerate() {
+        // each history counted once, summed on every curve
+        let cycles: Vec<_> =
+            histories.iter().map(|(train, _, sig)| count(&format!("{train} at {pname}"), &sig[p], a.residue)).collect::<Result<_, _>>()?;
         for curve in curves {
-            let mut per = Vec::new();
-            for (train, _, sig) in &histories {
-                let cycles = count(&format!("{train} at {pname}"), &sig[p], a.residue)?;
-                per.push((train.clone(), miner(&cycles, curve, 0.0)));
-            }
+            let per: Vec<(String, f64)> =
+                histories.iter().zip(&cycles).map(|((train, _, _), c)| (train.clone(), miner(c, curve, 0.0))).collect();
             let l = life(mix.damage_per_day(&per)?, a.service_years, a.past_years);
             results.push(PointResult { point: pname.clone(), member: member.clone(), curve: curve.label(), per_passage: per, life: l });
         }
