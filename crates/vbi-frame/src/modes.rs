@@ -381,6 +381,19 @@ impl Frame {
         Ok(rails)
     }
 
+    /// The track model of the 2D contract from checked rails: stations (m from the first rail
+    /// node) and `phi[station][mode]`, the mean of the two rails' vertical displacement, downward.
+    pub fn track_shapes(&self, md: &FrameModes, rails: &[Vec<(f64, usize)>]) -> (Vec<f64>, Vec<Vec<f64>>) {
+        let x0 = rails[0][0].0;
+        let stations = rails[0].iter().map(|(x, _)| x - x0).collect();
+        let phi = rails[0]
+            .iter()
+            .zip(&rails[1])
+            .map(|(l, r)| (0..md.len()).map(|j| -0.5 * (self.displacement(md, j, l.1, 2) + self.displacement(md, j, r.1, 2))).collect())
+            .collect();
+        (stations, phi)
+    }
+
     /// The stress points of every check member with their stress modes (see module docs).
     pub fn stress_points(&self, md: &FrameModes) -> Vec<StressPoint> {
         let mut out = Vec::new();
@@ -451,13 +464,7 @@ impl Frame {
                 reason: format!("one ratio (and frequency) per mode ({n})"),
             });
         }
-        let x0 = rails[0][0].0;
-        let stations: Vec<f64> = rails[0].iter().map(|(x, _)| x - x0).collect();
-        let phi: Vec<Vec<f64>> = rails[0]
-            .iter()
-            .zip(&rails[1])
-            .map(|(l, r)| (0..n).map(|j| -0.5 * (self.displacement(md, j, l.1, 2) + self.displacement(md, j, r.1, 2))).collect())
-            .collect();
+        let (stations, phi) = self.track_shapes(md, &rails);
         let omega = match freq_hz {
             Some(f) => f.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect(),
             None => md.omega.clone(),

@@ -70,8 +70,8 @@ impl StressModel {
     pub fn new(frame: &Frame, md: &FrameModes) -> Result<Self> {
         let points = frame.stress_points(md);
         let rails = frame.checked_rails()?;
-        let x0 = rails[0][0].0;
-        let stations: Vec<f64> = rails[0].iter().map(|s| s.0 - x0).collect();
+        // φⱼ at the stations (downward, mean of the rails), as in the exported modal model
+        let (stations, phi) = frame.track_shapes(md, &rails);
         let mesh = frame.mesh();
         let llt = frame
             .system
@@ -97,12 +97,6 @@ impl StressModel {
                 influence[p][s] = frame.stress_at(pt, &u);
             }
         }
-        // φⱼ at the stations (downward, mean of the rails)
-        let phi: Vec<Vec<f64>> = rails[0]
-            .iter()
-            .zip(&rails[1])
-            .map(|(l, r)| (0..md.len()).map(|j| -0.5 * (frame.displacement(md, j, l.1, 2) + frame.displacement(md, j, r.1, 2))).collect())
-            .collect();
         let correction = points
             .iter()
             .enumerate()
