@@ -146,13 +146,10 @@ pub fn apply(base: &FrameModel, v: &Variant, x: &[f64]) -> Result<FrameModel> {
     Ok(m)
 }
 
-/// Model modes at the data's sensors: (frequencies Hz, `shapes[mode][sensor]` in data order).
-pub fn predict(model: &FrameModel, data: &ModalData, n_modes: usize) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
-    let fr = Frame::new(model.clone())?;
-    // one Lanczos run: the measured modes are global and well separated (a repeated eigenvalue
-    // among them would need the checking runs of `Frame::modes`)
-    let md = fr.modes_with(&vbi_frame::lanczos::Options { max_runs: 1, ..vbi_frame::lanczos::Options::new(n_modes) })?;
-    let rows = fr.sensor_shapes(&md);
+/// The shapes of computed modes at the data's sensors (`[mode][sensor]`, in the data's order),
+/// matched by sensor name; a data sensor the model lacks is an error naming it.
+pub fn shapes_at_data(fr: &Frame, md: &vbi_frame::FrameModes, data: &ModalData) -> Result<Vec<Vec<f64>>> {
+    let rows = fr.sensor_shapes(md);
     let idx: Vec<usize> = data
         .sensors
         .iter()
@@ -161,12 +158,27 @@ pub fn predict(model: &FrameModel, data: &ModalData, n_modes: usize) -> Result<(
                 UpdateError::Invalid(vbi_fe::InvalidValue {
                     field: "sensor".into(),
                     value: s.name.clone(),
-                    reason: format!("the model {} has no sensor of this name", model.file),
+                    reason: format!("the model {} has no sensor of this name", fr.model.file),
                 })
             })
         })
         .collect::<Result<_>>()?;
-    let shapes = (0..md.len()).map(|j| idx.iter().map(|&k| rows[k][j]).collect()).collect();
+    Ok((0..md.len()).map(|j| idx.iter().map(|&k| rows[k][j]).collect()).collect())
+}
+
+/// Computed modes paired with the measured ones by MAC at the data's sensors (see module docs).
+pub fn pair_with_data(fr: &Frame, md: &vbi_frame::FrameModes, data: &ModalData) -> Result<Vec<Pair>> {
+    let shapes = shapes_at_data(fr, md, data)?;
+    Ok(residuals(&md.frequencies_hz(), &shapes, data).1)
+}
+
+/// Model modes at the data's sensors: (frequencies Hz, `shapes[mode][sensor]` in data order).
+pub fn predict(model: &FrameModel, data: &ModalData, n_modes: usize) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    let fr = Frame::new(model.clone())?;
+    // one Lanczos run: the measured modes are global and well separated (a repeated eigenvalue
+    // among them would need the checking runs of `Frame::modes`)
+    let md = fr.modes_with(&vbi_frame::lanczos::Options { max_runs: 1, ..vbi_frame::lanczos::Options::new(n_modes) })?;
+    let shapes = shapes_at_data(&fr, &md, data)?;
     Ok((md.frequencies_hz(), shapes))
 }
 

@@ -166,20 +166,7 @@ pub fn main(a: Args) -> Result<()> {
 
 /// The model's modes paired (by MAC) with the shipped measured ones at the sensors of the same names.
 pub fn pairs(fr: &Frame, md: &vbi_frame::FrameModes) -> Result<Vec<vbi_update::compare::Pair>> {
-    let data = vbi_update::measured::pontelagoscuro();
-    let shapes = fr.sensor_shapes(md);
-    let mut phi_meas = vec![vec![]; data.n_modes()];
-    let mut phi_model = vec![vec![]; md.len()];
-    for (si, s) in data.sensors.iter().enumerate() {
-        let k = fr.model.sensors.iter().position(|x| x.name == s.name).with_context(|| format!("model has no sensor '{}'", s.name))?;
-        for (i, row) in phi_meas.iter_mut().enumerate() {
-            row.push(data.shapes[si][i]);
-        }
-        for (j, row) in phi_model.iter_mut().enumerate() {
-            row.push(shapes[k][j]);
-        }
-    }
-    Ok(vbi_update::compare::pair_modes(&data.frequency_hz, &phi_meas, &md.frequencies_hz(), &phi_model))
+    Ok(vbi_update::frame::pair_with_data(fr, md, &vbi_update::measured::pontelagoscuro())?)
 }
 
 /// Pair the model's modes with the measured ones at the sensors of the same names and print them.
