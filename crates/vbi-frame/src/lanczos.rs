@@ -242,19 +242,33 @@ fn one_run(
     Err(FrameError::LinearAlgebra { what: "shift-invert Lanczos".into(), reason: "basis exhausted".into() })
 }
 
+/// The sign convention of every mode solver here: ±1 making the largest-magnitude component
+/// among `dofs` (all when empty) positive — the first such component on ties to 1e-12.
+pub fn sign(x: &[f64], dofs: &[usize]) -> f64 {
+    let mut best = 0.0f64;
+    let mut look = |i: usize| {
+        if x[i].abs() > best.abs() * (1.0 + 1e-12) {
+            best = x[i];
+        }
+    };
+    if dofs.is_empty() {
+        (0..x.len()).for_each(&mut look);
+    } else {
+        dofs.iter().for_each(|&i| look(i));
+    }
+    if best < 0.0 {
+        -1.0
+    } else {
+        1.0
+    }
+}
+
 fn finish(pairs: Vec<Pair>, steps: usize, sign_dofs: &[usize]) -> Solution {
     let n = pairs.first().map_or(0, |p| p.1.len());
     let mut shapes = Mat::zeros(n, pairs.len());
     let mut lambda = Vec::new();
     for (c, (lam, x, _)) in pairs.iter().enumerate() {
-        let cand: Box<dyn Iterator<Item = usize>> = if sign_dofs.is_empty() { Box::new(0..n) } else { Box::new(sign_dofs.iter().copied()) };
-        let mut best = 0.0f64;
-        for i in cand {
-            if x[i].abs() > best.abs() * (1.0 + 1e-12) {
-                best = x[i];
-            }
-        }
-        let sg = if best < 0.0 { -1.0 } else { 1.0 };
+        let sg = sign(x, sign_dofs);
         for i in 0..n {
             shapes[(i, c)] = sg * x[i];
         }

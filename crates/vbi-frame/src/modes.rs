@@ -182,13 +182,8 @@ impl Frame {
             let v = y.col(src).to_owned();
             let mv = &m * &v;
             let nrm = (0..nn).map(|i| v[i] * mv[i]).sum::<f64>().sqrt();
-            let mut best = 0.0f64;
-            for &i in &cand {
-                if v[i].abs() > best.abs() * (1.0 + 1e-12) {
-                    best = v[i];
-                }
-            }
-            let sg = if best < 0.0 { -1.0 } else { 1.0 };
+            let vv: Vec<f64> = (0..nn).map(|i| v[i]).collect();
+            let sg = lanczos::sign(&vv, &cand);
             for i in 0..nn {
                 shapes[(i, c)] = sg * v[i] / nrm;
             }
