@@ -56,13 +56,14 @@ pub fn track_loads(rails: &[Vec<(f64, usize)>], x: f64, f: f64, out: &mut Vec<(u
     }
 }
 
-fn interp(st: &[f64], v: &[f64], x: f64) -> f64 {
+/// Station interval and weight of abscissa `x`: `(i, t)` with x between stations i and i+1, or
+/// `None` off the track (the linear split of seed eq. 8.6).
+fn locate(st: &[f64], x: f64) -> Option<(usize, f64)> {
     if x < st[0] || x > st[st.len() - 1] {
-        return 0.0;
+        return None;
     }
     let i = st.partition_point(|s| *s <= x).clamp(1, st.len() - 1) - 1;
-    let t = (x - st[i]) / (st[i + 1] - st[i]);
-    v[i] * (1.0 - t) + v[i + 1] * t
+    Some((i, (x - st[i]) / (st[i + 1] - st[i])))
 }
 
 impl StressModel {
@@ -113,7 +114,9 @@ impl StressModel {
     pub fn stress(&self, p: usize, q: &[f64], axles: &[(f64, f64)]) -> f64 {
         let pt = &self.points[p];
         let modal: f64 = pt.sigma.iter().zip(q).map(|(s, q)| s * q).sum();
-        let stat: f64 = axles.iter().map(|&(x, f)| interp(&self.stations, &self.correction[p], x) * f).sum();
+        let c = &self.correction[p];
+        let stat: f64 =
+            axles.iter().filter_map(|&(x, f)| locate(&self.stations, x).map(|(i, t)| (c[i] * (1.0 - t) + c[i + 1] * t) * f)).sum();
         modal + stat
     }
 
@@ -140,12 +143,9 @@ impl StressModel {
             }
             active.clear();
             for (xa, fa) in x.iter().zip(f) {
-                let xv = xa[k];
-                if xv < st[0] || xv > st[st.len() - 1] {
-                    continue;
+                if let Some((i, t)) = locate(st, xa[k]) {
+                    active.push((i, t, fa[k]));
                 }
-                let i = st.partition_point(|s| *s <= xv).clamp(1, st.len() - 1) - 1;
-                active.push((i, (xv - st[i]) / (st[i + 1] - st[i]), fa[k]));
             }
             for (p, o) in out.iter_mut().enumerate() {
                 let sig = &self.points[p].sigma;
