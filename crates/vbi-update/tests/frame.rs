@@ -1,7 +1,7 @@
 //! The 3D calibration: an effect the declared frame model lacks (track mass, softer bracing) is
 //! found in synthetic measurements and its size recovered; the shipped calibrated model is what the
 //! calibration of the real measurements gives.
-use vbi_update::frame::{apply, calibrate, predict, Setup, Variant};
+use vbi_update::frame::{apply, calibrate, predict, Setup};
 use vbi_update::measured::{pontelagoscuro, ModalData};
 
 fn stiffness_of(m: &vbi_frame::FrameModel, g: &str) -> f64 {
@@ -78,5 +78,4 @@ fn the_shipped_calibrated_model_is_the_calibration_of_the_measurements() {
     }
     // and it improves on the model as built
     assert!(rep.chosen.chi2 < 0.5 * rep.initial.chi2);
-    let _ = Variant { name: String::new(), far_hinge: false, params: vec![] };
 }
