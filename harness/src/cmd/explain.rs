@@ -34,8 +34,9 @@ pub struct Args {
     out: PathBuf,
     /// Calibrate a 3D frame model (a `*.frame` file, or without a value the built-in
     /// Pontelagoscuro side span) against the measured modes: the seed's two-density update, then
-    /// the loop (far support, added deck mass). Writes report.md, calibration.json and
-    /// calibrated.frame.
+    /// the loop (far support, track mass, bracing stiffness). The model needs the groups `lower`,
+    /// `stringer`, `upper`, `bracing` and the measured sensors' names. Writes report.md,
+    /// calibration.json and calibrated.frame.
     #[arg(long, num_args = 0..=1, default_missing_value = "builtin")]
     frame: Option<String>,
 }
@@ -326,13 +327,11 @@ fn frame(a: &Args, file: &str) -> Result<()> {
             p.mac
         );
     }
-    std::fs::write(a.out.join("report.md"), &md)?;
-    std::fs::write(a.out.join("calibration.json"), serde_json::to_string_pretty(&rep)?)?;
+    write_atomic(&a.out.join("report.md"), md.as_bytes())?;
+    write_atomic(&a.out.join("calibration.json"), serde_json::to_string_pretty(&rep)?.as_bytes())?;
     let cal = vbi_update::frame::apply(&base, &rep.chosen.variant, &rep.chosen.values)?;
-    std::fs::write(
-        a.out.join("calibrated.frame"),
-        format!("# calibrated by `vbi explain --frame` ({})\n{}", rep.chosen.variant.name, cal.to_text()),
-    )?;
+    let text = format!("# calibrated by `vbi explain --frame` ({})\n{}", rep.chosen.variant.name, cal.to_text());
+    write_atomic(&a.out.join("calibrated.frame"), text.as_bytes())?;
     print!("{md}");
     println!("wrote {}/report.md, calibration.json, calibrated.frame", a.out.display());
     Ok(())

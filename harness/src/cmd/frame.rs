@@ -158,7 +158,7 @@ pub fn main(a: Args) -> Result<()> {
             }
         }
         let mm = fr.modal_model(&md, &zeta, Some(&freq))?;
-        std::fs::write(p, mm.to_text()).with_context(|| format!("writing {}", p.display()))?;
+        vbi_report::write_atomic(p, mm.to_text().as_bytes()).with_context(|| format!("writing {}", p.display()))?;
         println!("# wrote the modal bridge model {} ({} stations, {} modes)", p.display(), mm.stations.len(), mm.n_modes());
     }
     Ok(())
