@@ -347,7 +347,7 @@ fn issue_10_dipped_joints_in_the_vehicle_fmu_equal_monolithic() {
     let modal = ModalModel::parse(&vbi_fe::reference::pontelagoscuro().modal().unwrap().to_text(), "mem").unwrap();
     let veh = model_by_name("sprung-mass").unwrap().build(&tr, &Suspensions::default()).unwrap();
     let cr = Crossing { speed: tr.speed, x0: 0.0, dt: 1e-3, t_end: end, newmark: Default::default() };
-    let rough = Passage { irregularity: Profile::parse(text, "t").unwrap(), record_bridge: false };
+    let rough = Passage { irregularity: Profile::parse(text, "t").unwrap(), ..Passage::default() };
     let m = monolithic_passage(&ModalBridge::new(modal.clone()), &veh, &cr, L / 2.0, &rough).unwrap();
     let smooth = monolithic(&ModalBridge::new(modal), &veh, &cr, L / 2.0).unwrap();
     let w = r.column("bridge.midspan.w").unwrap();

@@ -17,6 +17,14 @@
 //! exactly these equations, which makes this the yardstick for the master.
 //!
 //! Axle i is at `xᵢ(t) = x₀ + v t − offsetᵢ`; off the bridge its rail is rigid (`yᵢ = 0`).
+//!
+//! ## Spatial vehicles
+//! With rail components (vertical, lateral, roll: [`LinearVehicle::components`] = 3) each
+//! component c has its own load vector `y_c(x)` ([`Bridge::y_component`]; the modal model's lateral
+//! and roll rows), a spring's rail end is `ỹₛ = Σ_c r_c y_c` (its rail weights r), the wheelset's
+//! inertia adds `Σ_c m_c y_c y_cᵀ` with (m_w, m_w, I_w), and the same blocks as above follow with
+//! ỹₛ in place of yᵢ — still symmetric. A bridge without lateral rows gives `y₁ = y₂ = 0`: the
+//! vehicle runs on a laterally rigid track.
 use crate::error::{invalid, positive, CoreError, Result};
 use crate::newmark::{Factor, NewmarkParams};
 use crate::track::Profile;
@@ -39,6 +47,15 @@ pub trait Bridge {
     fn y(&self, x: f64, out: &mut Vec<(usize, f64)>);
     /// Span endpoints (m).
     fn range(&self) -> (f64, f64);
+    /// Load vector of component `c` (0 vertical = [`Bridge::y`], 1 lateral force, 2 roll moment) at
+    /// x; the default has no lateral or roll freedom (empty).
+    fn y_component(&self, x: f64, c: usize, out: &mut Vec<(usize, f64)>) {
+        if c == 0 {
+            self.y(x, out)
+        } else {
+            out.clear()
+        }
+    }
     /// Load vector at the observation point (m): used for the recorded deflection.
     fn observe(&self, x: f64) -> Vec<(usize, f64)> {
         let mut v = Vec::new();
@@ -145,6 +162,13 @@ impl Bridge for ModalBridge {
     fn range(&self) -> (f64, f64) {
         self.model.track_range()
     }
+    fn y_component(&self, x: f64, c: usize, out: &mut Vec<(usize, f64)>) {
+        out.clear();
+        let mut b = self.buf.borrow_mut();
+        if self.model.component_at(x, c, &mut b) {
+            out.extend(b.iter().copied().enumerate());
+        }
+    }
 }
 
 /// Crossing parameters.
@@ -196,11 +220,14 @@ pub struct Passage {
     /// Record the bridge DOFs and their accelerations at every step ([`Response::bridge_x`],
     /// [`Response::bridge_a`]), from which any channel along the bridge can be formed.
     pub record_bridge: bool,
+    /// Initial bridge displacement (its DOFs: modal coordinates for a modal bridge), at rest;
+    /// empty = from rest at zero (e.g. the seed's 0.6 × mode 1 start of §8).
+    pub initial_bridge: Vec<f64>,
 }
 
 impl Default for Passage {
     fn default() -> Self {
-        Self { irregularity: Profile::None, record_bridge: false }
+        Self { irregularity: Profile::None, record_bridge: false, initial_bridge: vec![] }
     }
 }
 
@@ -215,6 +242,10 @@ pub struct Response {
     pub a_obs: Vec<f64>,
     /// Contact force of every axle per step (N), `force[step][axle]`.
     pub force: Vec<Vec<f64>>,
+    /// Spatial vehicles: lateral contact force (N, on the rail, positive right) per step and axle.
+    pub lateral_force: Vec<Vec<f64>>,
+    /// Spatial vehicles: roll moment on the rail (N m, about +x) per step and axle.
+    pub roll_moment: Vec<Vec<f64>>,
     /// Vehicle DOF displacements per step.
     pub u: Vec<Vec<f64>>,
     /// Vehicle DOF accelerations per step.
@@ -246,6 +277,8 @@ struct Coupled<'a> {
     k0: DMatrix<f64>,
     /// Load vectors y(xᵢ) of the contacts at the current time.
     ys: Vec<Vec<(usize, f64)>>,
+    /// Spatial vehicles: the lateral and roll load vectors of the contacts.
+    ys_lat: Vec<[Vec<(usize, f64)>; 2]>,
     /// Observation vector.
     obs: Vec<(usize, f64)>,
     passage: &'a Passage,
@@ -271,6 +304,7 @@ impl<'a> Coupled<'a> {
             c0: block(bridge.c(), &veh.c),
             k0: block(bridge.k(), &veh.k),
             ys: vec![Vec::new(); veh.contacts.len()],
+            ys_lat: vec![[Vec::new(), Vec::new()]; if veh.components > 1 { veh.contacts.len() } else { 0 }],
             obs: bridge.observe(x_obs),
             passage,
         }
@@ -303,8 +337,85 @@ impl<'a> Coupled<'a> {
         }
     }
 
+    /// A spring's rail end ỹₛ = Σ_c r_c y_c(xᵢ) (spatial vehicles), dense over the bridge DOFs.
+    fn spring_vector(&self, i: usize, s: &crate::vehicle::ContactSpring) -> Vec<(usize, f64)> {
+        let mut d = vec![0.0; self.nb];
+        for (c, r) in s.rail.iter().enumerate().filter(|(_, r)| **r != 0.0) {
+            let y = if c == 0 { &self.ys[i] } else { &self.ys_lat[i][c - 1] };
+            for &(a, w) in y {
+                d[a] += r * w;
+            }
+        }
+        d.into_iter().enumerate().filter(|(_, w)| *w != 0.0).collect()
+    }
+
+    /// [`Self::assemble`] for a spatial vehicle (module docs).
+    fn assemble_spatial(&mut self, t: f64, mm: &mut DMatrix<f64>, cc: &mut DMatrix<f64>, kk: &mut DMatrix<f64>, p: &mut DVector<f64>) {
+        p.fill(0.0);
+        let nb = self.nb;
+        for (i, ct) in self.veh.contacts.iter().enumerate() {
+            let x = self.cr.x0 + self.cr.speed * t - ct.offset;
+            self.bridge.y(x, &mut self.ys[i]);
+            for c in 1..3 {
+                self.bridge.y_component(x, c, &mut self.ys_lat[i][c - 1]);
+            }
+            for &(a, wa) in &self.ys[i] {
+                p[a] += wa * ct.static_load;
+            }
+            for (c, m) in [ct.wheel_mass, ct.wheel_mass, ct.roll_inertia].into_iter().enumerate() {
+                let y = if c == 0 { &self.ys[i] } else { &self.ys_lat[i][c - 1] };
+                for &(a, wa) in y {
+                    for &(b, wb) in y {
+                        mm[(a, b)] += m * wa * wb;
+                    }
+                }
+            }
+            for s in &ct.springs {
+                let y = self.spring_vector(i, s);
+                for &(a, wa) in &y {
+                    for &(b, wb) in &y {
+                        cc[(a, b)] += s.c * wa * wb;
+                        kk[(a, b)] += s.k * wa * wb;
+                    }
+                    for &(d, wd) in &s.g {
+                        let (ia, id) = (a, nb + d);
+                        cc[(ia, id)] -= s.c * wa * wd;
+                        cc[(id, ia)] -= s.c * wa * wd;
+                        kk[(ia, id)] -= s.k * wa * wd;
+                        kk[(id, ia)] -= s.k * wa * wd;
+                    }
+                }
+            }
+        }
+        if !self.passage.irregularity.is_none() {
+            // the vertical profile r under each wheel: ỹₛ-weighted like the rail's own motion
+            for (i, ct) in self.veh.contacts.iter().enumerate() {
+                let (r, vr, ar) = self.profile(i, t);
+                let mut fb = [-ct.wheel_mass * ar, 0.0, 0.0];
+                for s in &ct.springs {
+                    let f = s.k * s.rail[0] * r + s.c * s.rail[0] * vr;
+                    for c in 0..3 {
+                        fb[c] -= s.rail[c] * f;
+                    }
+                    for &(d, wd) in &s.g {
+                        p[self.nb + d] += wd * f;
+                    }
+                }
+                for (c, f) in fb.iter().enumerate() {
+                    let y = if c == 0 { &self.ys[i] } else { &self.ys_lat[i][c - 1] };
+                    for &(a, wa) in y {
+                        p[a] += wa * f;
+                    }
+                }
+            }
+        }
+    }
+
     /// Add the time-varying contact terms at time t to `mm`, `cc`, `kk` and set the load `p`.
     fn assemble(&mut self, t: f64, mm: &mut DMatrix<f64>, cc: &mut DMatrix<f64>, kk: &mut DMatrix<f64>, p: &mut DVector<f64>) {
+        if self.veh.components > 1 {
+            return self.assemble_spatial(t, mm, cc, kk, p);
+        }
         p.fill(0.0);
         let nb = self.nb;
         for (i, ct) in self.veh.contacts.iter().enumerate() {
@@ -351,21 +462,44 @@ impl<'a> Coupled<'a> {
         out.a_obs.push(self.obs.iter().map(|&(i, w)| w * a[i]).sum());
         let (u, ud) = (&x.as_slice()[nb..], &v.as_slice()[nb..]);
         let rough = !self.passage.irregularity.is_none();
-        let f: Vec<f64> = (0..self.ys.len())
-            .map(|i| {
-                let y = &self.ys[i];
-                let z: f64 = y.iter().map(|&(j, w)| w * x[j]).sum();
-                let vz: f64 = y.iter().map(|&(j, w)| w * v[j]).sum();
-                let az: f64 = y.iter().map(|&(j, w)| w * a[j]).sum();
+        if self.veh.components > 1 {
+            let dot = |y: &[(usize, f64)], s: &DVector<f64>| y.iter().map(|&(j, w)| w * s[j]).sum::<f64>();
+            let (mut fz, mut fy, mut mx) = (vec![], vec![], vec![]);
+            for i in 0..self.ys.len() {
+                let comps = [&self.ys[i], &self.ys_lat[i][0], &self.ys_lat[i][1]];
+                let mut w = comps.map(|y| dot(y, x));
+                let mut wd = comps.map(|y| dot(y, v));
+                let mut wa = comps.map(|y| dot(y, a));
                 if rough {
                     let (r, vr, ar) = self.profile(i, t);
-                    self.veh.contact_force(i, u, ud, z + r, vz + vr, az + ar)
-                } else {
-                    self.veh.contact_force(i, u, ud, z, vz, az)
+                    (w[0], wd[0], wa[0]) = (w[0] + r, wd[0] + vr, wa[0] + ar);
                 }
-            })
-            .collect();
-        out.force.push(f);
+                let f = self.veh.rail_forces(i, u, ud, w, wd, wa);
+                fz.push(f[0]);
+                fy.push(f[1]);
+                mx.push(f[2]);
+            }
+            out.force.push(fz);
+            out.lateral_force.push(fy);
+            out.roll_moment.push(mx);
+        }
+        if self.veh.components == 1 {
+            let f: Vec<f64> = (0..self.ys.len())
+                .map(|i| {
+                    let y = &self.ys[i];
+                    let z: f64 = y.iter().map(|&(j, w)| w * x[j]).sum();
+                    let vz: f64 = y.iter().map(|&(j, w)| w * v[j]).sum();
+                    let az: f64 = y.iter().map(|&(j, w)| w * a[j]).sum();
+                    if rough {
+                        let (r, vr, ar) = self.profile(i, t);
+                        self.veh.contact_force(i, u, ud, z + r, vz + vr, az + ar)
+                    } else {
+                        self.veh.contact_force(i, u, ud, z, vz, az)
+                    }
+                })
+                .collect();
+            out.force.push(f);
+        }
         out.u.push(u.to_vec());
         out.ua.push(a.as_slice()[nb..].to_vec());
         if self.passage.record_bridge {
@@ -397,8 +531,15 @@ pub fn monolithic_passage(bridge: &dyn Bridge, veh: &LinearVehicle, cr: &Crossin
     let mut p = DVector::zeros(n);
     sys.assemble(0.0, &mut mm, &mut cc, &mut kk, &mut p);
     let mut x = DVector::<f64>::zeros(n);
+    if !passage.initial_bridge.is_empty() {
+        if passage.initial_bridge.len() != sys.nb || passage.initial_bridge.iter().any(|q| !q.is_finite()) {
+            return Err(invalid("initial_bridge", passage.initial_bridge.len(), format!("needs {} finite values", sys.nb)));
+        }
+        x.as_mut_slice()[..sys.nb].copy_from_slice(&passage.initial_bridge);
+    }
     let mut v = DVector::<f64>::zeros(n);
-    let mut a = p.clone();
+    // M a₀ = p₀ − K x₀ (at rest)
+    let mut a = &p - &kk * &x;
     Factor::new(mm.clone(), "initial mass matrix")?.solve_mut(&mut a);
     let mut out = Response::default();
     sys.record(0.0, &x, &v, &a, &mut out);

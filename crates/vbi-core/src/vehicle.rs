@@ -59,8 +59,12 @@ pub struct SuspensionData {
     pub ks: f64,
     /// Secondary vertical damping C_VV per bogie (N·s/m).
     pub cs: f64,
-    /// Body pitch radius of gyration squared (m²), used by [`TwoDof`].
+    /// Body pitch radius of gyration squared (m²), used by [`TwoDof`] and the spatial model.
     pub pitch_gyration_sq: f64,
+    /// What the spatial (27-DOF) model needs besides (`[<kind>.lateral]` in a vehicle data file;
+    /// absent: that kind cannot be modelled in 3D).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lateral: Option<crate::vehicle3d::LateralData>,
 }
 
 impl SuspensionData {
@@ -73,6 +77,7 @@ impl SuspensionData {
         ks: 472_060.0,
         cs: 36_250.0,
         pitch_gyration_sq: 1_643_086.0 / 55_976.0,
+        lateral: Some(crate::vehicle3d::LateralData::ETR500Y_LOCOMOTIVE),
     };
     /// ETR500Y passenger car.
     pub const ETR500Y_CAR: Self = Self {
@@ -83,6 +88,7 @@ impl SuspensionData {
         ks: 180_554.0,
         cs: 16_250.0,
         pitch_gyration_sq: 1_821_521.0 / 34_231.0,
+        lateral: Some(crate::vehicle3d::LateralData::ETR500Y_CAR),
     };
 
     /// A typical four-axle freight wagon on two Y25 bogies (22.5 t axles): the bogie frame with
@@ -102,6 +108,7 @@ impl SuspensionData {
         ks: 50_000_000.0,
         cs: 100_000.0,
         pitch_gyration_sq: 16.0 * 16.0 / 12.0,
+        lateral: Some(crate::vehicle3d::LateralData::FREIGHT_WAGON),
     };
 
     /// Scale stiffness and damping (the seed's "doubled suspension" case uses 2).
@@ -110,6 +117,12 @@ impl SuspensionData {
         self.cp *= factor;
         self.ks *= factor;
         self.cs *= factor;
+        if let Some(l) = &mut self.lateral {
+            l.kpy *= factor;
+            l.cpy *= factor;
+            l.ksy *= factor;
+            l.csy *= factor;
+        }
         self
     }
 
@@ -124,6 +137,11 @@ impl SuspensionData {
             ("pitch_gyration_sq", self.pitch_gyration_sq),
         ] {
             crate::error::non_negative(&format!("{what}.{f}"), v)?;
+        }
+        if let Some(l) = &self.lateral {
+            if let Some((f, v, rule)) = l.first_invalid() {
+                return Err(invalid(format!("{what}.lateral.{f}"), v, rule));
+            }
         }
         Ok(())
     }
@@ -215,6 +233,11 @@ impl Suspensions {
                     ));
                 }
             }
+            if let Some((f, v, rule)) = d.lateral.as_ref().and_then(|l| l.first_invalid()) {
+                let key = f.split('[').next().unwrap_or(&f);
+                let line = line_of(text, &format!("{kind}.lateral"), key);
+                return Err(crate::error::file_error(file, line, &format!("{kind}.lateral.{f}"), format!("{v} {rule}")));
+            }
         }
         Ok(s)
     }
@@ -246,7 +269,15 @@ fn line_of(text: &str, table: &str, key: &str) -> usize {
     0
 }
 
+/// Rail weights of a vertical spring: the wheelset point moves with the rail's vertical
+/// displacement only.
+pub const VERTICAL: [f64; 3] = [1.0, 0.0, 0.0];
+
 /// A spring from a vehicle point `gᵀu` to a contact's wheelset.
+///
+/// The wheelset point is `rᵀw`, w = (z, y, φ) of the rail under the axle (vertical, lateral,
+/// roll; `rail` = r). The planar models use [`VERTICAL`]; the spatial one
+/// ([`crate::vehicle3d`]) e.g. (1, 0, ±d) for a vertical spring at ±d from the centreline.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactSpring {
     /// Point as sparse combination of DOFs.
@@ -255,6 +286,15 @@ pub struct ContactSpring {
     pub k: f64,
     /// Damping (N·s/m).
     pub c: f64,
+    /// Weights of the rail's vertical, lateral and roll motion at the spring's wheelset end.
+    pub rail: [f64; 3],
+}
+
+impl ContactSpring {
+    /// A vertical spring (the planar models).
+    pub fn vertical(g: Vec<(usize, f64)>, k: f64, c: f64) -> Self {
+        Self { g, k, c, rail: VERTICAL }
+    }
 }
 
 /// One wheel–rail contact (one axle).
@@ -266,8 +306,17 @@ pub struct Contact {
     pub static_load: f64,
     /// Wheelset (unsprung) mass (kg).
     pub wheel_mass: f64,
+    /// Wheelset roll inertia (kg m²; zero in the planar models).
+    pub roll_inertia: f64,
     /// Suspension springs acting on this wheelset.
     pub springs: Vec<ContactSpring>,
+}
+
+impl Contact {
+    /// A contact of a planar model (no roll inertia, no springs yet).
+    pub fn vertical(offset: f64, static_load: f64, wheel_mass: f64) -> Self {
+        Self { offset, static_load, wheel_mass, roll_inertia: 0.0, springs: vec![] }
+    }
 }
 
 /// The assembled linear vehicle system of a whole train (see module docs).
@@ -287,6 +336,12 @@ pub struct LinearVehicle {
     pub contacts: Vec<Contact>,
     /// For each vehicle, the DOF of its body bounce (if the model has one).
     pub body_dofs: Vec<Option<usize>>,
+    /// Rail components per contact: 1 (vertical: the planar models) or 3 (vertical, lateral,
+    /// roll: the spatial model). Rail values and forces are laid out component by component:
+    /// `w[c·n_axles + i]`, forces (F_z, F_y, M_x) likewise.
+    pub components: usize,
+    /// For each vehicle, the DOF of its body's lateral motion (spatial model; empty otherwise).
+    pub body_lateral: Vec<Option<usize>>,
 }
 
 impl LinearVehicle {
@@ -300,12 +355,12 @@ impl LinearVehicle {
             k: DMatrix::from_element(1, 1, k),
             dof_names: vec!["mass".into()],
             contacts: vec![Contact {
-                offset: 0.0,
-                static_load: (ms + mw) * G,
-                wheel_mass: mw,
-                springs: vec![ContactSpring { g: vec![(0, 1.0)], k, c }],
+                springs: vec![ContactSpring::vertical(vec![(0, 1.0)], k, c)],
+                ..Contact::vertical(0.0, (ms + mw) * G, mw)
             }],
             body_dofs: vec![Some(0)],
+            components: 1,
+            body_lateral: vec![],
         }
     }
 
@@ -319,17 +374,52 @@ impl LinearVehicle {
         self.n_dof() == 0 && self.contacts.iter().all(|c| c.wheel_mass == 0.0 && c.springs.is_empty())
     }
 
-    /// Right-hand side `Σ gₛ (kₛ zᵢ + cₛ vzᵢ)` into `p`.
+    /// The rail's motion at a spring's wheelset end, `rᵀwᵢ` (w laid out by component).
+    fn rail_point(&self, s: &ContactSpring, i: usize, w: &[f64]) -> f64 {
+        if self.components == 1 {
+            return w[i];
+        }
+        let na = self.contacts.len();
+        (0..self.components).map(|c| s.rail[c] * w[c * na + i]).sum()
+    }
+
+    /// Right-hand side `Σ gₛ (kₛ rₛᵀwᵢ + cₛ rₛᵀẇᵢ)` into `p` (planar: `Σ gₛ (kₛ zᵢ + cₛ vzᵢ)`); `z`,
+    /// `vz` hold every component, laid out as in [`LinearVehicle::components`].
     pub fn rhs(&self, z: &[f64], vz: &[f64], p: &mut [f64]) {
         p.iter_mut().for_each(|v| *v = 0.0);
         for (i, c) in self.contacts.iter().enumerate() {
             for s in &c.springs {
-                let f = s.k * z[i] + s.c * vz[i];
+                let f = s.k * self.rail_point(s, i, z) + s.c * self.rail_point(s, i, vz);
                 for &(d, w) in &s.g {
                     p[d] += w * f;
                 }
             }
         }
+    }
+
+    /// Forces of contact i on the rail, (F_z, F_y, M_x) (z down, y right, roll about +x), for the
+    /// rail's motion w = (z, y, φ), ẇ, ẅ under the axle:
+    /// `F = Q e_z − M_w ẅ + Σₛ rₛ [kₛ (gₛᵀu − rₛᵀw) + cₛ (gₛᵀu̇ − rₛᵀẇ)]`, M_w = diag(m_w, m_w, I_w)
+    /// (what the springs pull the wheelset by, less its inertia, plus its weight). For a planar
+    /// model F_z is [`LinearVehicle::contact_force`] and F_y = M_x = 0.
+    pub fn rail_forces(&self, i: usize, u: &[f64], ud: &[f64], w: [f64; 3], wd: [f64; 3], wa: [f64; 3]) -> [f64; 3] {
+        let c = &self.contacts[i];
+        let mass = [c.wheel_mass, c.wheel_mass, c.roll_inertia];
+        let mut f = [c.static_load - mass[0] * wa[0], -mass[1] * wa[1], -mass[2] * wa[2]];
+        for s in &c.springs {
+            let (mut gu, mut gv) = (0.0, 0.0);
+            for &(d, x) in &s.g {
+                gu += x * u[d];
+                gv += x * ud[d];
+            }
+            let e = (0..3).map(|k| s.rail[k] * w[k]).sum::<f64>();
+            let ed = (0..3).map(|k| s.rail[k] * wd[k]).sum::<f64>();
+            let t = s.k * (gu - e) + s.c * (gv - ed);
+            for k in 0..3 {
+                f[k] += s.rail[k] * t;
+            }
+        }
+        f
     }
 
     /// Contact force on the rail of contact i (see module docs).
@@ -376,12 +466,21 @@ impl LinearVehicle {
 /// flat list of entries `(i, d, kₛwₑ, cₛwₑ)` serves both (the matrices `G_k`, `G_c` and their
 /// transposes). Equal to [`LinearVehicle::rhs`] and [`LinearVehicle::contact_force`] up to the
 /// order of the floating-point sums.
+///
+/// With rail components (the spatial model: vertical, lateral, roll per axle) the same holds per
+/// *channel* `ch = c·n_axles + i`: each entry is split over the components its spring's rail
+/// weights touch, `(ch, d, kₛwₑr_c, cₛwₑr_c)`, and `Σₛ kₛ` becomes the per-axle block
+/// `K_ww,i = Σₛ kₛ rₛrₛᵀ` (likewise C_ww); the wheelset's inertia is diag(m_w, m_w, I_w).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FlatCoupling {
+    /// Rail components (1 or 3).
+    nc: usize,
     static_load: Vec<f64>,
     wheel_mass: Vec<f64>,
+    /// Per axle, the nc × nc blocks Σ k r rᵀ and Σ c r rᵀ (row-major).
     k_sum: Vec<f64>,
     c_sum: Vec<f64>,
+    /// The channel of each entry.
     e_contact: Vec<usize>,
     e_dof: Vec<usize>,
     e_k: Vec<f64>,
@@ -391,32 +490,76 @@ pub struct FlatCoupling {
 impl FlatCoupling {
     /// Flatten the contacts of `v`.
     pub fn new(v: &LinearVehicle) -> Self {
+        let (nc, na) = (v.components, v.contacts.len());
+        if nc == 1 {
+            let mut f = FlatCoupling {
+                nc,
+                static_load: v.contacts.iter().map(|c| c.static_load).collect(),
+                wheel_mass: v.contacts.iter().map(|c| c.wheel_mass).collect(),
+                k_sum: v.contacts.iter().map(|c| c.springs.iter().map(|s| s.k).sum()).collect(),
+                c_sum: v.contacts.iter().map(|c| c.springs.iter().map(|s| s.c).sum()).collect(),
+                e_contact: Vec::new(),
+                e_dof: Vec::new(),
+                e_k: Vec::new(),
+                e_c: Vec::new(),
+            };
+            for (i, c) in v.contacts.iter().enumerate() {
+                for s in &c.springs {
+                    for &(d, w) in &s.g {
+                        f.e_contact.push(i);
+                        f.e_dof.push(d);
+                        f.e_k.push(s.k * w);
+                        f.e_c.push(s.c * w);
+                    }
+                }
+            }
+            return f;
+        }
         let mut f = FlatCoupling {
-            static_load: v.contacts.iter().map(|c| c.static_load).collect(),
-            wheel_mass: v.contacts.iter().map(|c| c.wheel_mass).collect(),
-            k_sum: v.contacts.iter().map(|c| c.springs.iter().map(|s| s.k).sum()).collect(),
-            c_sum: v.contacts.iter().map(|c| c.springs.iter().map(|s| s.c).sum()).collect(),
+            nc,
+            static_load: vec![0.0; nc * na],
+            wheel_mass: vec![0.0; nc * na],
+            k_sum: vec![0.0; nc * nc * na],
+            c_sum: vec![0.0; nc * nc * na],
             e_contact: Vec::new(),
             e_dof: Vec::new(),
             e_k: Vec::new(),
             e_c: Vec::new(),
         };
         for (i, c) in v.contacts.iter().enumerate() {
+            f.static_load[i] = c.static_load;
+            let mass = [c.wheel_mass, c.wheel_mass, c.roll_inertia];
+            for a in 0..nc {
+                f.wheel_mass[a * na + i] = mass[a];
+            }
             for s in &c.springs {
+                for a in 0..nc {
+                    for b in 0..nc {
+                        f.k_sum[(i * nc + a) * nc + b] += s.k * s.rail[a] * s.rail[b];
+                        f.c_sum[(i * nc + a) * nc + b] += s.c * s.rail[a] * s.rail[b];
+                    }
+                }
                 for &(d, w) in &s.g {
-                    f.e_contact.push(i);
-                    f.e_dof.push(d);
-                    f.e_k.push(s.k * w);
-                    f.e_c.push(s.c * w);
+                    for a in (0..nc).filter(|&a| s.rail[a] != 0.0) {
+                        f.e_contact.push(a * na + i);
+                        f.e_dof.push(d);
+                        f.e_k.push(s.k * w * s.rail[a]);
+                        f.e_c.push(s.c * w * s.rail[a]);
+                    }
                 }
             }
         }
         f
     }
 
-    /// Number of contacts.
+    /// Number of contacts (axles).
     pub fn n_contacts(&self) -> usize {
-        self.static_load.len()
+        self.static_load.len() / self.nc
+    }
+
+    /// Rail components per contact (1 or 3).
+    pub fn components(&self) -> usize {
+        self.nc
     }
 
     /// [`LinearVehicle::rhs`]: `p = G_kᵀ z + G_cᵀ vz`.
@@ -428,13 +571,37 @@ impl FlatCoupling {
         }
     }
 
-    /// Every contact force ([`LinearVehicle::contact_force`]) into `f`.
+    /// Every contact force ([`LinearVehicle::contact_force`]; with components
+    /// [`LinearVehicle::rail_forces`], by channel) into `f`.
     pub fn contact_forces(&self, u: &[f64], ud: &[f64], z: &[f64], vz: &[f64], az: &[f64], f: &mut [f64]) {
+        if self.nc > 1 {
+            return self.rail_forces(u, ud, z, vz, az, f);
+        }
         let n = f.len();
         let (q, mw, ks, cs) = (&self.static_load[..n], &self.wheel_mass[..n], &self.k_sum[..n], &self.c_sum[..n]);
         let (z, vz, az) = (&z[..n], &vz[..n], &az[..n]);
         for i in 0..n {
             f[i] = q[i] - mw[i] * az[i] - ks[i] * z[i] - cs[i] * vz[i];
+        }
+        for e in 0..self.e_dof.len() {
+            let d = self.e_dof[e];
+            f[self.e_contact[e]] += self.e_k[e] * u[d] + self.e_c[e] * ud[d];
+        }
+    }
+
+    fn rail_forces(&self, u: &[f64], ud: &[f64], w: &[f64], wd: &[f64], wa: &[f64], f: &mut [f64]) {
+        let (nc, na) = (self.nc, self.n_contacts());
+        for i in 0..na {
+            for a in 0..nc {
+                let ch = a * na + i;
+                let blk = &self.k_sum[(i * nc + a) * nc..(i * nc + a + 1) * nc];
+                let cblk = &self.c_sum[(i * nc + a) * nc..(i * nc + a + 1) * nc];
+                let mut x = self.static_load[ch] - self.wheel_mass[ch] * wa[ch];
+                for b in 0..nc {
+                    x -= blk[b] * w[b * na + i] + cblk[b] * wd[b * na + i];
+                }
+                f[ch] = x;
+            }
         }
         for e in 0..self.e_dof.len() {
             let d = self.e_dof[e];
@@ -451,8 +618,8 @@ pub trait VehicleModel {
     fn build(&self, train: &Train, susp: &Suspensions) -> Result<LinearVehicle>;
 }
 
-/// The vehicle models by name (`moving-load`, `sprung-mass`, `2dof`, `3dof`), as used in files,
-/// scenario tables and on the command line.
+/// The vehicle models by name (`moving-load`, `sprung-mass`, `2dof`, `3dof`, `27dof`), as used in
+/// files, scenario tables and on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum VehicleModelKind {
@@ -472,11 +639,15 @@ pub enum VehicleModelKind {
     #[serde(rename = "3dof")]
     #[cfg_attr(feature = "clap", value(name = "3dof"))]
     ThreeDof,
+    /// [`crate::vehicle3d::Spatial`]: the 27-DOF car in 3D (lateral, roll and yaw too).
+    #[serde(rename = "27dof", alias = "3d")]
+    #[cfg_attr(feature = "clap", value(name = "27dof", alias = "3d"))]
+    Spatial,
 }
 
 impl VehicleModelKind {
     /// Every kind, in order of growing detail.
-    pub const ALL: [Self; 4] = [Self::MovingLoad, Self::SprungMass, Self::TwoDof, Self::ThreeDof];
+    pub const ALL: [Self; 5] = [Self::MovingLoad, Self::SprungMass, Self::TwoDof, Self::ThreeDof, Self::Spatial];
 
     /// The name used in files and on the command line.
     pub fn name(self) -> &'static str {
@@ -485,6 +656,7 @@ impl VehicleModelKind {
             Self::SprungMass => "sprung-mass",
             Self::TwoDof => "2dof",
             Self::ThreeDof => "3dof",
+            Self::Spatial => "27dof",
         }
     }
 
@@ -495,6 +667,7 @@ impl VehicleModelKind {
             Self::SprungMass => Box::new(SprungMass),
             Self::TwoDof => Box::new(TwoDof),
             Self::ThreeDof => Box::new(ThreeDof),
+            Self::Spatial => Box::new(crate::vehicle3d::Spatial),
         }
     }
 }
@@ -513,6 +686,7 @@ impl std::str::FromStr for VehicleModelKind {
             "sprung-mass" | "1dof" => Ok(Self::SprungMass),
             "2dof" => Ok(Self::TwoDof),
             "3dof" => Ok(Self::ThreeDof),
+            "27dof" | "3d" => Ok(Self::Spatial),
             _ => Err(crate::CoreError::Unknown {
                 kind: "vehicle model".into(),
                 name: name.into(),
@@ -541,32 +715,27 @@ pub struct TwoDof;
 pub struct ThreeDof;
 
 /// An internal spring–damper: the relative displacement `Σ wᵢ u_dofᵢ`, stiffness, damping.
-type InternalSpring = (Vec<(usize, f64)>, f64, f64);
+pub(crate) type InternalSpring = (Vec<(usize, f64)>, f64, f64);
 
-struct Builder {
-    mass: Vec<f64>,
-    names: Vec<String>,
-    k: Vec<InternalSpring>,
-    contacts: Vec<Contact>,
+pub(crate) struct Builder {
+    pub(crate) mass: Vec<f64>,
+    pub(crate) names: Vec<String>,
+    pub(crate) k: Vec<InternalSpring>,
+    pub(crate) contacts: Vec<Contact>,
 }
 
 impl Builder {
-    fn new(train: &Train, wheel_mass: impl Fn(usize) -> f64) -> Self {
+    pub(crate) fn new(train: &Train, wheel_mass: impl Fn(usize) -> f64) -> Self {
         let first = train.axles[0].offset;
-        let contacts = train
-            .axles
-            .iter()
-            .enumerate()
-            .map(|(i, a)| Contact { offset: a.offset - first, static_load: a.load, wheel_mass: wheel_mass(i), springs: vec![] })
-            .collect();
+        let contacts = train.axles.iter().enumerate().map(|(i, a)| Contact::vertical(a.offset - first, a.load, wheel_mass(i))).collect();
         Self { mass: vec![], names: vec![], k: vec![], contacts }
     }
-    fn dof(&mut self, m: f64, name: String) -> usize {
+    pub(crate) fn dof(&mut self, m: f64, name: String) -> usize {
         self.mass.push(m);
         self.names.push(name);
         self.mass.len() - 1
     }
-    fn finish(self, model: &str, body_dofs: Vec<Option<usize>>) -> Result<LinearVehicle> {
+    pub(crate) fn finish(self, model: &str, body_dofs: Vec<Option<usize>>) -> Result<LinearVehicle> {
         let n = self.mass.len();
         for (i, m) in self.mass.iter().enumerate() {
             if !(m.is_finite() && *m > 0.0) {
@@ -605,20 +774,23 @@ impl Builder {
             dof_names: self.names,
             contacts: self.contacts,
             body_dofs,
+            components: 1,
+            body_lateral: vec![],
         })
     }
 }
 
-fn validate(train: &Train, susp: &Suspensions) -> Result<()> {
+pub(crate) fn validate(train: &Train, susp: &Suspensions) -> Result<()> {
     if train.axles.is_empty() {
         return Err(invalid("train.axles", 0, "a train needs at least one axle"));
     }
     susp.locomotive.validate("suspension.locomotive")?;
-    susp.car.validate("suspension.car")
+    susp.car.validate("suspension.car")?;
+    susp.wagon.validate("suspension.wagon")
 }
 
 /// Body masses per vehicle (see module docs).
-fn body_masses(train: &Train, susp: &Suspensions) -> Vec<f64> {
+pub(crate) fn body_masses(train: &Train, susp: &Suspensions) -> Vec<f64> {
     let mut m = train.vehicle_static_mass();
     for b in train.bogies() {
         for &v in &b.vehicles {
@@ -684,7 +856,7 @@ impl VehicleModel for SprungMass {
         let sp = axle_series(train, susp);
         for (i, a) in train.axles.iter().enumerate() {
             let d = b.dof(a.load / G - wm[i], format!("axle[{}].mass", i + 1));
-            b.contacts[i].springs.push(ContactSpring { g: vec![(d, 1.0)], k: sp[i].0, c: sp[i].1 });
+            b.contacts[i].springs.push(ContactSpring::vertical(vec![(d, 1.0)], sp[i].0, sp[i].1));
         }
         b.finish(self.name(), vec![None; train.vehicles.len()])
     }
@@ -718,7 +890,7 @@ impl VehicleModel for TwoDof {
             // centre moves z + a·θ.
             for &i in &ax {
                 let a = train.axles[i].offset - xc;
-                b.contacts[i].springs.push(ContactSpring { g: vec![(zb, 1.0), (pb, a)], k: sp[i].0, c: sp[i].1 });
+                b.contacts[i].springs.push(ContactSpring::vertical(vec![(zb, 1.0), (pb, a)], sp[i].0, sp[i].1));
             }
         }
         b.finish(self.name(), bodies)
@@ -741,13 +913,13 @@ impl VehicleModel for ThreeDof {
             let s = *susp.for_role(train.vehicles[v0].role);
             if bg.is_lone_wheelset() {
                 let i = bg.axles[0];
-                b.contacts[i].springs.push(ContactSpring { g: vec![(bodies[v0], 1.0)], k: s.kp, c: s.cp });
+                b.contacts[i].springs.push(ContactSpring::vertical(vec![(bodies[v0], 1.0)], s.kp, s.cp));
                 continue;
             }
             count[v0] += 1;
             let d = b.dof(s.bogie_mass, format!("car[{}].bogie[{}]", v0 + 1, count[v0]));
             for &i in &bg.axles {
-                b.contacts[i].springs.push(ContactSpring { g: vec![(d, 1.0)], k: s.kp, c: s.cp });
+                b.contacts[i].springs.push(ContactSpring::vertical(vec![(d, 1.0)], s.kp, s.cp));
             }
             let share = 1.0 / bg.vehicles.len() as f64;
             for &v in &bg.vehicles {

@@ -45,8 +45,269 @@
 //! the rail, body centre of gravity 1.60 m (locomotive) and 1.80 m (car) above the rail, primary
 //! springs ±1.00 m and secondary ±1.00 m from the centreline; bogie-centre and axle spacings from
 //! the train's axle positions.
+//!
+//! ## A whole train ([`Spatial`], the `27dof` vehicle model)
+//! [`Spatial`] builds the same energy for any train from the vehicle data per kind
+//! ([`crate::vehicle::Suspensions`]: the planar fields plus [`LateralData`]): every vehicle a body
+//! with 5 DOFs, every bogie 5 DOFs (any number of axles), every axle a wheelset on the rail.
+//! Per side, stiffness and damping are half the per-axle / per-bogie values of the planar data
+//! (Table 8.1 = half of Table 7.2), so that the vertical plane is the planar data exactly. A lone
+//! wheelset (two-axle wagon) hangs from its body by the primary stage; an articulation bogie
+//! carries two bodies, each through half its secondary stage. Bogie centres are the mean of their
+//! axles, a body's centre the mean of the centres of the bogies (or lone wheelsets) it rests on.
+//! The result is a [`LinearVehicle`] with three rail components per axle: its wheelsets follow
+//! the rail's (z, y, φ), each spring's wheelset end given by its rail weights
+//! ([`crate::vehicle::ContactSpring::rail`]: (0, 1, 0) for a lateral spring at axle height,
+//! (1, 0, ±d₁) for a vertical one at ±d₁), so that the contact forces are those of
+//! [`Car3d::rail_forces`] (tested equal for the ETR500Y car).
 use crate::error::{invalid, Result};
+use crate::train::Train;
+use crate::vehicle::{body_masses, validate, Builder, ContactSpring, LinearVehicle, Suspensions, VehicleModel};
 use nalgebra::DMatrix;
+
+/// The spatial data of one vehicle kind, beside its planar [`crate::vehicle::SuspensionData`]
+/// (`[<kind>.lateral]` in a vehicle data file). Stiffness and damping per axle (primary) and per
+/// bogie (secondary), both sides together, like the planar data; heights above the rail.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LateralData {
+    /// Body roll radius of gyration squared, I_x/M (m²).
+    pub roll_gyration_sq: f64,
+    /// Body yaw radius of gyration squared, I_z/M (m²).
+    pub yaw_gyration_sq: f64,
+    /// Bogie frame inertias about x, y, z (roll, pitch, yaw; kg m²).
+    pub bogie_inertia: [f64; 3],
+    /// Wheelset roll inertia (kg m²).
+    pub wheel_roll_inertia: f64,
+    /// Primary lateral stiffness per axle (N/m).
+    pub kpy: f64,
+    /// Primary lateral damping per axle (N·s/m).
+    pub cpy: f64,
+    /// Secondary lateral stiffness per bogie (N/m).
+    pub ksy: f64,
+    /// Secondary lateral damping per bogie (N·s/m).
+    pub csy: f64,
+    /// Lateral half spacing of the primary springs (m).
+    pub primary_half_gauge: f64,
+    /// Lateral half spacing of the secondary springs (m).
+    pub secondary_half_gauge: f64,
+    /// Height of the axles (wheel radius) above the rail (m).
+    pub axle_height: f64,
+    /// Height of a bogie's centre of gravity above the rail (m).
+    pub bogie_height: f64,
+    /// Height of the secondary springs above the rail (m).
+    pub secondary_height: f64,
+    /// Height of the body's centre of gravity above the rail (m).
+    pub body_height: f64,
+}
+
+impl LateralData {
+    /// ETR500Y locomotive: [`Car3dData::ETR500Y_LOCOMOTIVE`] and [`Car3dGeometry::etr500y`]
+    /// (per side values doubled).
+    pub const ETR500Y_LOCOMOTIVE: Self = Self {
+        roll_gyration_sq: 53_366.0 / 55_976.0,
+        yaw_gyration_sq: 1_630_520.0 / 55_976.0,
+        bogie_inertia: [3115.0, 2504.0 * 3896.0 / 2760.0, 8107.0],
+        wheel_roll_inertia: 1164.0,
+        kpy: 2.0 * 82_821.0,
+        cpy: 0.0,
+        ksy: 2.0 * 73_035.0,
+        csy: 2.0 * 4625.0,
+        primary_half_gauge: 1.0,
+        secondary_half_gauge: 1.0,
+        axle_height: 0.45,
+        bogie_height: 0.60,
+        secondary_height: 0.90,
+        body_height: 1.60,
+    };
+    /// ETR500Y passenger car: [`Car3dData::ETR500Y_CAR`] and [`Car3dGeometry::etr500y`].
+    pub const ETR500Y_CAR: Self = Self {
+        roll_gyration_sq: 54_642.0 / 34_231.0,
+        yaw_gyration_sq: 1_760_619.0 / 34_231.0,
+        bogie_inertia: [2304.0, 2504.0, 4071.0],
+        wheel_roll_inertia: 753.0,
+        kpy: 2.0 * 82_821.0 * 404_370.0 / 896_100.0,
+        cpy: 0.0,
+        ksy: 2.0 * 32_054.0,
+        csy: 2.0 * 5000.0,
+        primary_half_gauge: 1.0,
+        secondary_half_gauge: 1.0,
+        axle_height: 0.45,
+        bogie_height: 0.60,
+        secondary_height: 0.90,
+        body_height: 1.80,
+    };
+    /// A typical four-axle freight wagon on Y25 bogies (with
+    /// [`crate::vehicle::SuspensionData::FREIGHT_WAGON`]): primary lateral stiffness of the axle
+    /// guidance ≈ 1 MN/m per axle box, so 2 MN/m per axle, with an equivalent linear 20 kN·s/m of
+    /// the friction damping; the centre bowl and side bearers as a stiff lateral 20 MN/m per
+    /// bogie with 50 kN·s/m; body 2.9 m wide and 3 m high: roll gyration² (2.9² + 3²)/12 = 1.45
+    /// m², yaw gyration² = 16²/12 m²; bogie frame inertias (roll, pitch, yaw) 1000, 1500, 2000
+    /// kg m², wheelset roll inertia 700 kg m²; springs 1.0 m (primary) and 0.9 m (side bearers)
+    /// from the centreline, axle 0.46 m, bogie 0.55 m, centre bowl 0.90 m and the laden body's
+    /// centre of gravity 1.80 m above the rail. Orders of magnitude for Y25 bogies (Iwnicki, ed.,
+    /// *Handbook of Railway Vehicle Dynamics*, CRC 2006), cited from memory and not checked: a
+    /// typical set, not measured data.
+    pub const FREIGHT_WAGON: Self = Self {
+        roll_gyration_sq: (2.9 * 2.9 + 3.0 * 3.0) / 12.0,
+        yaw_gyration_sq: 16.0 * 16.0 / 12.0,
+        bogie_inertia: [1000.0, 1500.0, 2000.0],
+        wheel_roll_inertia: 700.0,
+        kpy: 2_000_000.0,
+        cpy: 20_000.0,
+        ksy: 20_000_000.0,
+        csy: 50_000.0,
+        primary_half_gauge: 1.0,
+        secondary_half_gauge: 0.9,
+        axle_height: 0.46,
+        bogie_height: 0.55,
+        secondary_height: 0.90,
+        body_height: 1.80,
+    };
+
+    /// The first field out of its range: (name, value, rule).
+    pub fn first_invalid(&self) -> Option<(String, f64, &'static str)> {
+        let mut pos = vec![
+            ("roll_gyration_sq".to_string(), self.roll_gyration_sq),
+            ("yaw_gyration_sq".into(), self.yaw_gyration_sq),
+            ("wheel_roll_inertia".into(), self.wheel_roll_inertia),
+            ("primary_half_gauge".into(), self.primary_half_gauge),
+            ("secondary_half_gauge".into(), self.secondary_half_gauge),
+            ("axle_height".into(), self.axle_height),
+        ];
+        for (k, v) in self.bogie_inertia.iter().enumerate() {
+            pos.push((format!("bogie_inertia[{k}]"), *v));
+        }
+        if let Some((f, v)) = pos.into_iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+            return Some((f, v, "must be > 0"));
+        }
+        let nonneg = [
+            ("kpy", self.kpy),
+            ("cpy", self.cpy),
+            ("ksy", self.ksy),
+            ("csy", self.csy),
+            ("bogie_height", self.bogie_height),
+            ("secondary_height", self.secondary_height),
+            ("body_height", self.body_height),
+        ];
+        nonneg.into_iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)).map(|(f, v)| (f.to_string(), v, "must be >= 0"))
+    }
+}
+
+/// The 27-DOF model for a whole train (see module docs).
+#[derive(Debug, Clone, Copy)]
+pub struct Spatial;
+
+/// `a·p + b·q` of two sparse rows.
+fn combine(p: &[(usize, f64)], q: &[(usize, f64)], b: f64) -> Vec<(usize, f64)> {
+    let mut out: Vec<(usize, f64)> = p.to_vec();
+    for &(i, w) in q {
+        match out.iter_mut().find(|(j, _)| *j == i) {
+            Some(e) => e.1 += b * w,
+            None => out.push((i, b * w)),
+        }
+    }
+    out
+}
+
+impl VehicleModel for Spatial {
+    fn name(&self) -> &'static str {
+        "27dof"
+    }
+
+    fn build(&self, train: &Train, susp: &Suspensions) -> Result<LinearVehicle> {
+        validate(train, susp)?;
+        let kind = |v: usize| {
+            let role = train.vehicles[v].role;
+            let d = susp.for_role(role);
+            d.lateral.map(|l| (*d, l)).ok_or_else(|| -> crate::CoreError {
+                invalid(
+                    format!("vehicle data of {:?} (vehicle {} of '{}')", role, v + 1, train.name),
+                    "no lateral table",
+                    "the 27dof model needs [<kind>.lateral] in the vehicle data",
+                )
+            })
+        };
+        let wm: Vec<f64> = train.axles.iter().map(|a| susp.for_role(train.vehicles[a.vehicle].role).wheel_mass).collect();
+        let mut b = Builder::new(train, |i| wm[i]);
+        let body_m = body_masses(train, susp);
+        let bogies = train.bogies();
+        let offsets: Vec<f64> = b.contacts.iter().map(|c| c.offset).collect();
+        let offset = |i: usize| offsets[i];
+        let centre = |axles: &[usize]| axles.iter().map(|&i| offset(i)).sum::<f64>() / axles.len() as f64;
+        let nv = train.vehicles.len();
+        let mut xc = vec![(0.0, 0usize); nv];
+        for bg in &bogies {
+            let c = centre(&bg.axles);
+            for &v in &bg.vehicles {
+                xc[v].0 += c;
+                xc[v].1 += 1;
+            }
+        }
+        let xc: Vec<f64> = xc.iter().map(|(s, n)| s / (*n).max(1) as f64).collect();
+        let mut bodies = Vec::with_capacity(nv);
+        for (v, m) in body_m.iter().enumerate() {
+            let (d, l) = kind(v)?;
+            let o = b.mass.len();
+            let inertia = [*m, *m, m * l.roll_gyration_sq, m * d.pitch_gyration_sq, m * l.yaw_gyration_sq];
+            for (j, x) in inertia.iter().enumerate() {
+                b.dof(*x, format!("car[{}].body.{}", v + 1, BODY_DOFS[j]));
+            }
+            bodies.push(o);
+        }
+        let mut count = vec![0usize; nv];
+        for bg in &bogies {
+            let v0 = bg.vehicles[0];
+            let (d, l) = kind(v0)?;
+            let (z_axle, z_bogie, z_sec) = (-l.axle_height, -l.bogie_height, -l.secondary_height);
+            // the frame the primary springs hang from: a bogie, or the body for a lone wheelset
+            let (frame, c_frame, z_frame) = if bg.is_lone_wheelset() {
+                (bodies[v0], xc[v0], -kind(v0)?.1.body_height)
+            } else {
+                count[v0] += 1;
+                let o = b.mass.len();
+                let inertia = [d.bogie_mass, d.bogie_mass, l.bogie_inertia[0], l.bogie_inertia[1], l.bogie_inertia[2]];
+                for (j, x) in inertia.iter().enumerate() {
+                    b.dof(*x, format!("car[{}].bogie[{}].{}", v0 + 1, count[v0], BODY_DOFS[j]));
+                }
+                (o, centre(&bg.axles), z_bogie)
+            };
+            for &i in &bg.axles {
+                let a = c_frame - offset(i);
+                for s in [-1.0, 1.0] {
+                    let pb = body_point(frame, a, s * l.primary_half_gauge, z_axle - z_frame);
+                    let [lat, vert] = pb;
+                    b.contacts[i].springs.push(ContactSpring { g: lat, k: 0.5 * l.kpy, c: 0.5 * l.cpy, rail: [0.0, 1.0, 0.0] });
+                    b.contacts[i].springs.push(ContactSpring {
+                        g: vert,
+                        k: 0.5 * d.kp,
+                        c: 0.5 * d.cp,
+                        rail: [1.0, 0.0, s * l.primary_half_gauge],
+                    });
+                }
+                b.contacts[i].roll_inertia = l.wheel_roll_inertia;
+            }
+            if bg.is_lone_wheelset() {
+                continue;
+            }
+            let share = 1.0 / bg.vehicles.len() as f64;
+            for &v in &bg.vehicles {
+                let z_body = -kind(v)?.1.body_height;
+                let a = xc[v] - c_frame;
+                for s in [-1.0, 1.0] {
+                    let pb = body_point(frame, 0.0, s * l.secondary_half_gauge, z_sec - z_bogie);
+                    let pc = body_point(bodies[v], a, s * l.secondary_half_gauge, z_sec - z_body);
+                    b.k.push((combine(&pb[0], &pc[0], -1.0), 0.5 * l.ksy * share, 0.5 * l.csy * share));
+                    b.k.push((combine(&pb[1], &pc[1], -1.0), 0.5 * d.ks * share, 0.5 * d.cs * share));
+                }
+            }
+        }
+        let mut veh = b.finish(self.name(), bodies.iter().map(|o| Some(o + 1)).collect())?;
+        veh.components = 3;
+        veh.body_lateral = bodies.into_iter().map(Some).collect();
+        Ok(veh)
+    }
+}
 
 /// Masses, inertias and suspension of one 27-DOF car (per side values, as seed Table 8.1).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -54,8 +54,10 @@ fn single_load(p: f64) -> LinearVehicle {
         c: DMatrix::zeros(0, 0),
         k: DMatrix::zeros(0, 0),
         dof_names: vec![],
-        contacts: vec![Contact { offset: 0.0, static_load: p, wheel_mass: 0.0, springs: vec![] }],
+        contacts: vec![Contact::vertical(0.0, p, 0.0)],
         body_dofs: vec![],
+        components: 1,
+        body_lateral: vec![],
     }
 }
 
@@ -132,8 +134,10 @@ fn sprung(k: f64, c: f64, ms: f64, mw: f64, q: f64) -> LinearVehicle {
         c: DMatrix::from_element(1, 1, c),
         k: DMatrix::from_element(1, 1, k),
         dof_names: vec!["mass".into()],
-        contacts: vec![Contact { offset: 0.0, static_load: q, wheel_mass: mw, springs: vec![ContactSpring { g: vec![(0, 1.0)], k, c }] }],
+        contacts: vec![Contact { springs: vec![ContactSpring::vertical(vec![(0, 1.0)], k, c)], ..Contact::vertical(0.0, q, mw) }],
         body_dofs: vec![Some(0)],
+        components: 1,
+        body_lateral: vec![],
     }
 }
 
@@ -170,7 +174,7 @@ fn soft_suspension_is_a_moving_load_stiff_one_a_moving_mass() {
     let d = ml.w_obs.iter().zip(&soft.w_obs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(d < 1e-9 * ml.max_w(), "soft suspension differs from moving load by {d}");
     // moving mass: the whole mass as wheel (unsprung) mass
-    let mm = LinearVehicle { contacts: vec![Contact { offset: 0.0, static_load: q, wheel_mass: ms, springs: vec![] }], ..single_load(q) };
+    let mm = LinearVehicle { contacts: vec![Contact::vertical(0.0, q, ms)], ..single_load(q) };
     // The mass parked at midspan (v → 0) and loaded suddenly. A moving stiff suspension follows the
     // rail's path and so carries the convective accelerations 2vφ'q̇ + v²φ''q that the wheel
     // kinematics of seed §4.4 (and ours) neglect; parked, the two limits coincide exactly.

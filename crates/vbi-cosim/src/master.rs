@@ -106,6 +106,15 @@ impl Default for Coupling {
         atol.insert(".z".into(), 1e-13);
         atol.insert(".vz".into(), 1e-11);
         atol.insert(".az".into(), 1e-9);
+        // the 3D contract: lateral force and roll moment, lateral motion and roll
+        atol.insert(".Fy".into(), 1e-3);
+        atol.insert(".Mx".into(), 1e-3);
+        atol.insert(".y".into(), 1e-13);
+        atol.insert(".vy".into(), 1e-11);
+        atol.insert(".ay".into(), 1e-9);
+        atol.insert(".rx".into(), 1e-13);
+        atol.insert(".vrx".into(), 1e-11);
+        atol.insert(".arx".into(), 1e-9);
         Self {
             scheme: Scheme::Strong,
             relaxation: Relaxation::Aitken,

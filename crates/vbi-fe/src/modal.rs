@@ -23,8 +23,20 @@
 //!                                        # the slopes are required with hermite, absent with linear
 //! point,<name>,phi1..phiN          # output points (optional, names unique): FMU outputs
 //!                                  # <name>.w, <name>.v, <name>.a
+//! lateral,x,psi1..psiN             # optional (a 3D bridge): the track's lateral displacement
+//! roll,x,chi1..chiN                # and roll per station, one row each per station, in the
+//!                                  # stations' order and at their x
 //! ```
 //! Mode shapes are in m/√kg (mass-normalised). Every error names the file, the line and the field.
+//!
+//! ## Lateral and roll (3D bridges)
+//! A model reduced from a 3D FE model may also give, per station, the lateral displacement ψⱼ of
+//! the track centre (m/√kg, **positive to the right** looking in +x; with x forward and z down
+//! this is the right-handed frame of the vehicles) and the roll χⱼ of the track's cross-section
+//! (rad/√kg, positive about +x, so that the right rail goes down: χ = (w_right − w_left)/gauge).
+//! Both are interpolated linearly between stations. By virtual work a lateral force F_y and a roll
+//! moment M_x at x add `ψⱼ(x) F_y + χⱼ(x) M_x` to mode j; lateral and roll rows come together or
+//! not at all ([`ModalModel::lateral`]).
 use crate::beam::BeamModel;
 use crate::damping::Rayleigh;
 use crate::eigen;
@@ -66,7 +78,21 @@ pub struct ModalModel {
     pub slope: Option<Vec<Vec<f64>>>,
     /// Output points.
     pub points: Vec<OutputPoint>,
+    /// Lateral and roll shapes at the stations (3D bridges; see module docs).
+    pub lateral: Option<Lateral>,
 }
+
+/// Lateral displacement and roll of the track at the stations (see module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Lateral {
+    /// ψ at stations: `y[station][mode]` (m/√kg, positive to the right).
+    pub y: Vec<Vec<f64>>,
+    /// χ at stations: `roll[station][mode]` (rad/√kg, positive about +x).
+    pub roll: Vec<Vec<f64>>,
+}
+
+/// Number of track components of a model with lateral rows: vertical, lateral, roll.
+pub const COMPONENTS_3D: usize = 3;
 
 /// How the modal damping ratios of a beam-derived model are set.
 #[derive(Debug, Clone, PartialEq)]
@@ -139,6 +165,54 @@ impl ModalModel {
         self.fill(shape::locate_near(&self.stations, x, hint), out)
     }
 
+    /// Number of track components: 1 (vertical) or 3 (vertical, lateral, roll).
+    pub fn components(&self) -> usize {
+        if self.lateral.is_some() {
+            COMPONENTS_3D
+        } else {
+            1
+        }
+    }
+
+    /// The shapes of every component at x: `out[c·N + j]` for component c (0 vertical, 1 lateral,
+    /// 2 roll; only 0 without lateral rows) and mode j; false (and zeros) off the track.
+    pub fn shapes_at_near(&self, x: f64, hint: &mut usize, out: &mut [f64]) -> bool {
+        let n = self.n_modes();
+        let at = shape::locate_near(&self.stations, x, hint);
+        let on = self.fill(at, &mut out[..n]);
+        if let Some(lat) = &self.lateral {
+            for (c, rows) in [&lat.y, &lat.roll].into_iter().enumerate() {
+                let o = &mut out[(c + 1) * n..(c + 2) * n];
+                match at {
+                    None => o.iter_mut().for_each(|v| *v = 0.0),
+                    Some((e, xi, _)) => {
+                        for j in 0..n {
+                            o[j] = (1.0 - xi) * rows[e][j] + xi * rows[e + 1][j];
+                        }
+                    }
+                }
+            }
+        }
+        on
+    }
+
+    /// Shape of component `c` (0 vertical, 1 lateral, 2 roll) at x; false (and zeros) off the
+    /// track or for a component the model does not have.
+    pub fn component_at(&self, x: f64, c: usize, out: &mut [f64]) -> bool {
+        let n = self.n_modes();
+        if c == 0 {
+            return self.shape_at(x, out);
+        }
+        if c >= self.components() {
+            out[..n].iter_mut().for_each(|v| *v = 0.0);
+            return false;
+        }
+        let mut all = vec![0.0; COMPONENTS_3D * n];
+        let on = self.shapes_at_near(x, &mut 0, &mut all);
+        out[..n].copy_from_slice(&all[c * n..(c + 1) * n]);
+        on
+    }
+
     fn fill(&self, at: Option<(usize, f64, f64)>, out: &mut [f64]) -> bool {
         let n = self.n_modes();
         match at {
@@ -195,6 +269,19 @@ impl ModalModel {
                 return Err(err("station", format!("x must increase strictly ({} then {})", w[0], w[1])));
             }
         }
+        if let Some(lat) = &self.lateral {
+            for (key, rows) in [("lateral", &lat.y), ("roll", &lat.roll)] {
+                if rows.len() != self.stations.len() || rows.iter().any(|r| r.len() != n) {
+                    return Err(err(
+                        key,
+                        format!("{} rows for {} stations; each needs one value per mode", rows.len(), self.stations.len()),
+                    ));
+                }
+                if rows.iter().flatten().any(|v| !v.is_finite()) {
+                    return Err(err(key, "values must be finite".into()));
+                }
+            }
+        }
         Ok(())
     }
 
@@ -236,8 +323,16 @@ impl ModalModel {
             phi.push(wv);
             slope.push(tv);
         }
-        let mut m =
-            ModalModel { name: name.into(), omega: modes.omega.clone(), zeta, stations: nodes, phi, slope: Some(slope), points: vec![] };
+        let mut m = ModalModel {
+            name: name.into(),
+            omega: modes.omega.clone(),
+            zeta,
+            stations: nodes,
+            phi,
+            slope: Some(slope),
+            points: vec![],
+            lateral: None,
+        };
         let mut mid = vec![0.0; n_modes];
         let (a, b) = m.track_range();
         m.shape_at(0.5 * (a + b), &mut mid);
@@ -266,6 +361,15 @@ impl ModalModel {
         }
         for p in &self.points {
             let _ = writeln!(s, "point,{},{}", p.name, join(&p.phi));
+        }
+        if let Some(lat) = &self.lateral {
+            for (key, rows) in [("lateral", &lat.y), ("roll", &lat.roll)] {
+                for (x, r) in self.stations.iter().zip(rows) {
+                    let mut row = vec![*x];
+                    row.extend(r);
+                    let _ = writeln!(s, "{key},{}", join(&row));
+                }
+            }
         }
         s
     }
@@ -309,6 +413,9 @@ struct Parser<'a> {
     phi: Vec<Vec<f64>>,
     slope: Vec<Vec<f64>>,
     points: Vec<OutputPoint>,
+    /// Lateral and roll rows: (line, x, values).
+    lateral: Vec<(usize, f64, Vec<f64>)>,
+    roll: Vec<(usize, f64, Vec<f64>)>,
 }
 
 impl Parser<'_> {
@@ -358,6 +465,19 @@ impl Parser<'_> {
             }
             "station" => self.station(ln, cols)?,
             "point" => self.point(ln, cols)?,
+            "lateral" | "roll" => {
+                let n = self.n_modes(ln, cols[0])?;
+                if cols.len() != 2 + n {
+                    return Err(self.err(ln, cols[0], format!("{} values, expected {} (x, {n} shapes)", cols.len() - 1, n + 1)));
+                }
+                let x = self.num(ln, &format!("{}.x", cols[0]), cols[1])?;
+                let v = self.nums(ln, cols[0], &cols[2..])?;
+                if cols[0] == "lateral" {
+                    self.lateral.push((ln, x, v));
+                } else {
+                    self.roll.push((ln, x, v));
+                }
+            }
             other => return Err(self.err(ln, "row", format!("unknown row kind '{other}'"))),
         }
         Ok(())
@@ -409,9 +529,44 @@ impl Parser<'_> {
         Ok(())
     }
 
+    /// The lateral and roll rows as [`Lateral`]: one per station, at its x, in order.
+    fn lateral(&self) -> Result<Option<Lateral>> {
+        if self.lateral.is_empty() && self.roll.is_empty() {
+            return Ok(None);
+        }
+        let mut out = Vec::new();
+        for (key, rows) in [("lateral", &self.lateral), ("roll", &self.roll)] {
+            for (k, (ln, x, _)) in rows.iter().enumerate() {
+                let Some(xs) = self.stations.get(k) else {
+                    return Err(self.err(*ln, key, format!("more {key} rows than the {} stations", self.stations.len())));
+                };
+                if (x - xs).abs() > 1e-9 * xs.abs().max(1.0) {
+                    return Err(self.err(*ln, &format!("{key}.x"), format!("{x} is not the x of station {} ({xs})", k + 1)));
+                }
+            }
+            if rows.len() != self.stations.len() {
+                let ln = rows.last().map_or(0, |r| r.0);
+                return Err(self.err(
+                    ln,
+                    key,
+                    format!(
+                        "{} {key} rows for {} stations (lateral and roll come together, one per station)",
+                        rows.len(),
+                        self.stations.len()
+                    ),
+                ));
+            }
+            out.push(rows.iter().map(|r| r.2.clone()).collect::<Vec<_>>());
+        }
+        let roll = out.pop().expect("two");
+        let y = out.pop().expect("two");
+        Ok(Some(Lateral { y, roll }))
+    }
+
     fn finish(self) -> Result<ModalModel> {
         let freq = self.freq.clone().ok_or_else(|| self.err(0, "frequency_hz", "missing".into()))?;
         let zeta = self.zeta.clone().ok_or_else(|| self.err(0, "damping_ratio", "missing".into()))?;
+        let lateral = self.lateral()?;
         let m = ModalModel {
             name: self.name.unwrap_or_else(|| String::from("modal model")),
             omega: freq.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect(),
@@ -420,6 +575,7 @@ impl Parser<'_> {
             phi: self.phi,
             slope: if self.interp == Some(Interpolation::Hermite) { Some(self.slope) } else { None },
             points: self.points,
+            lateral,
         };
         m.validate(self.file)?;
         Ok(m)
@@ -449,6 +605,41 @@ mod tests {
         let bad = "vbi-modal,1\ninterpolation,linear\nfrequency_hz,abc\n";
         assert!(ModalModel::parse(bad, "b").unwrap_err().to_string().contains("b:3"));
         assert!(ModalModel::parse("", "b").is_err());
+    }
+
+    fn with_lateral() -> ModalModel {
+        let text = "vbi-modal,1\ninterpolation,linear\nfrequency_hz,2.0,3.0\ndamping_ratio,0.01,0.02\n\
+                    station,0,0,0\nstation,10,1e-3,2e-3\nstation,20,0,0\n\
+                    lateral,0,0,0\nlateral,10,4e-3,-1e-3\nlateral,20,0,0\nroll,0,0,0\nroll,10,1e-4,5e-4\nroll,20,0,0\n";
+        ModalModel::parse(text, "l.modal.csv").unwrap()
+    }
+
+    #[test]
+    fn lateral_rows_round_trip_and_interpolate_linearly() {
+        let m = with_lateral();
+        assert_eq!(m.components(), 3);
+        assert_eq!(ModalModel::parse(&m.to_text(), "mem").unwrap(), m);
+        let mut out = [0.0; 6];
+        assert!(m.shapes_at_near(5.0, &mut 0, &mut out));
+        let want = [0.5e-3, 1e-3, 2e-3, -0.5e-3, 0.5e-4, 2.5e-4];
+        for (a, b) in out.iter().zip(want) {
+            assert!((a - b).abs() < 1e-18, "{out:?}");
+        }
+        let mut one = [0.0; 2];
+        assert!(m.component_at(15.0, 2, &mut one));
+        assert!((one[0] - 0.5e-4).abs() < 1e-18 && (one[1] - 2.5e-4).abs() < 1e-18);
+        assert!(!m.shapes_at_near(25.0, &mut 0, &mut out) && out.iter().all(|v| *v == 0.0));
+    }
+
+    #[test]
+    fn lateral_rows_must_match_the_stations() {
+        let base = "vbi-modal,1\ninterpolation,linear\nfrequency_hz,2.0\ndamping_ratio,0.01\nstation,0,0\nstation,10,1e-3\n";
+        let e = ModalModel::parse(&format!("{base}lateral,0,0\nlateral,9,1\nroll,0,0\nroll,10,0\n"), "f").unwrap_err().to_string();
+        assert!(e.contains("f:8") && e.contains("lateral.x"), "{e}");
+        let e = ModalModel::parse(&format!("{base}lateral,0,0\nlateral,10,1\n"), "f").unwrap_err().to_string();
+        assert!(e.contains("roll") && e.contains("0 roll rows for 2 stations"), "{e}");
+        let e = ModalModel::parse(&format!("{base}lateral,0,0,1\n"), "f").unwrap_err().to_string();
+        assert!(e.contains("f:7") && e.contains("lateral"), "{e}");
     }
 
     #[test]

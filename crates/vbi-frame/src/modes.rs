@@ -479,8 +479,51 @@ impl Frame {
             name: "midspan".into(),
             phi: (0..n).map(|j| phi[i][j] * (1.0 - t) + phi[i + 1][j] * t).collect(),
         });
-        let mm =
-            vbi_fe::modal::ModalModel { name: self.model.name.clone(), omega, zeta: zeta.to_vec(), stations, phi, slope: None, points };
+        let mm = vbi_fe::modal::ModalModel {
+            name: self.model.name.clone(),
+            omega,
+            zeta: zeta.to_vec(),
+            stations,
+            phi,
+            slope: None,
+            points,
+            lateral: None,
+        };
+        mm.validate(&self.model.file)?;
+        Ok(mm)
+    }
+
+    /// The lateral and roll track shapes at the rail node pairs (see `vbi_fe::modal`): lateral =
+    /// the mean of the two rails' lateral displacement, positive to the right looking in +x
+    /// (the vehicles' y; the frame's y points left: ψ = −mean δy), roll = the cross-section's
+    /// rotation about +x from the rails' vertical displacements, χ = (δz_a − δz_b)/(y_a − y_b)
+    /// (the same axis in the frame's x-y-z-up axes and the vehicles' x-y-right-z-down ones).
+    pub fn lateral_shapes(&self, md: &FrameModes, rails: &[Vec<(f64, usize)>]) -> vbi_fe::modal::Lateral {
+        let mesh = self.mesh();
+        let (mut y, mut roll) = (Vec::new(), Vec::new());
+        for (a, b) in rails[0].iter().zip(&rails[1]) {
+            let dy = mesh.coords[a.1][1] - mesh.coords[b.1][1];
+            y.push((0..md.len()).map(|j| -0.5 * (self.displacement(md, j, a.1, 1) + self.displacement(md, j, b.1, 1))).collect());
+            roll.push((0..md.len()).map(|j| (self.displacement(md, j, a.1, 2) - self.displacement(md, j, b.1, 2)) / dy).collect());
+        }
+        vbi_fe::modal::Lateral { y, roll }
+    }
+
+    /// [`Self::modal_model`] with the lateral and roll rows of a 3D track ([`Self::lateral_shapes`])
+    /// and two more output points at mid-length: `midspan_y` (lateral displacement of the track
+    /// centre, positive to the right) and `midspan_roll` (roll, rad).
+    pub fn modal_model_3d(&self, md: &FrameModes, zeta: &[f64], freq_hz: Option<&[f64]>) -> Result<vbi_fe::modal::ModalModel> {
+        let mut mm = self.modal_model(md, zeta, freq_hz)?;
+        let rails = self.checked_rails()?;
+        let lat = self.lateral_shapes(md, &rails);
+        let (a, b) = mm.track_range();
+        mm.lateral = Some(lat);
+        let n = mm.n_modes();
+        let mut all = vec![0.0; vbi_fe::modal::COMPONENTS_3D * n];
+        mm.shapes_at_near(0.5 * (a + b), &mut 0, &mut all);
+        for (c, name) in [(1, "midspan_y"), (2, "midspan_roll")] {
+            mm.points.push(vbi_fe::modal::OutputPoint { name: name.into(), phi: all[c * n..(c + 1) * n].to_vec() });
+        }
         mm.validate(&self.model.file)?;
         Ok(mm)
     }

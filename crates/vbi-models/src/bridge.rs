@@ -12,11 +12,20 @@
 //! that each field is one contiguous block of value references: the model reads and writes
 //! whole slices of its variable table.
 //!
+//! **3D track.** When the modal model has lateral and roll rows (`vbi_fe::modal::Lateral`), each
+//! channel also takes `contact[i].Fy` (lateral force on the rail, positive right) and
+//! `contact[i].Mx` (roll moment about +x) and gives `.y/.vy/.ay` (lateral motion of the track
+//! centre) and `.rx/.vrx/.arx` (roll): the modal force is `Σᵢ φ(xᵢ)Fzᵢ + ψ(xᵢ)Fyᵢ + χ(xᵢ)Mxᵢ`.
+//! A vehicle that leaves Fy, Mx unconnected (every planar vehicle) loads it as a 2D bridge.
+//!
+//! **Initial condition.** Parameters `mode[j].q0` (default 0): the modal displacement at the
+//! start time, from rest (e.g. the seed's 0.6 × mode 1 start of §8).
+//!
 //! Resources: `bridge.modal.csv` (see `vbi_fe::modal`), `bridge.cfg` (`name`, `channels`,
 //! `max_step`).
 use crate::common::{read_header, read_range, write_header};
 use crate::config::{self, Config};
-use crate::contact::{add_field, AZ, FZ, VZ, X, Z};
+use crate::contact::{add_field, FORCE, FORCE_TEXT, FORCE_UNIT, MOTION, MOTION_TEXT, MOTION_UNIT, N_FIELDS, X, Z};
 use crate::error::{ModelError, Result};
 use crate::last::LastInputs;
 use crate::substep::{substeps, Integrators, DEFAULT_MAX_STEP, MAX_SUBSTEPS, MIN_STEP};
@@ -39,11 +48,14 @@ pub struct BridgeModel {
     desc: ModelDescription,
     modal: ModalModel,
     n_ch: usize,
+    /// Rail components: 1 (vertical) or 3 (vertical, lateral, roll).
+    nc: usize,
     vr_max_step: usize,
-    /// First value reference of each contact field: x, Fz, z, vz, az.
-    field0: [usize; 5],
+    /// First value reference of each contact field (`contact::X` …; unused fields 0).
+    field0: [usize; N_FIELDS],
     vr_modes0: usize,
     vr_points0: usize,
+    vr_q0: usize,
     q: Vec<f64>,
     qd: Vec<f64>,
     qdd: Vec<f64>,
@@ -74,9 +86,10 @@ pub struct BridgeModel {
 /// Where the variables of a bridge description start (value references).
 struct Layout {
     vr_max_step: usize,
-    field0: [usize; 5],
+    field0: [usize; N_FIELDS],
     vr_modes0: usize,
     vr_points0: usize,
+    vr_q0: usize,
 }
 
 /// The model description of a bridge with `n_ch` contact channels (variables in value-reference
@@ -102,15 +115,22 @@ fn describe(modal: &ModalModel, name: &str, n_ch: usize, max_step: f64) -> (Mode
     d.add("track.x_begin".into(), Causality::CalculatedParameter, None, Some("m"), first);
     let last = "last station of the track model: contacts beyond it carry no load";
     d.add("track.x_end".into(), Causality::CalculatedParameter, None, Some("m"), last);
-    let mut field0 = [0; 5];
+    let mut field0 = [0; N_FIELDS];
     field0[X] = add_field(&mut d, n_ch, X, Causality::Input, Some(X_OFF), "m", |i| {
         format!("abscissa of contact {i} from the left support (track {:.3}..{:.3} m); off the track = no load", span.0, span.1)
     });
-    field0[FZ] = add_field(&mut d, n_ch, FZ, Causality::Input, Some(0.0), "N", |_| "contact force on the rail, positive downward".into());
-    field0[Z] =
-        add_field(&mut d, n_ch, Z, Causality::Output, None, "m", |_| "rail displacement under the contact, positive downward".into());
-    field0[VZ] = add_field(&mut d, n_ch, VZ, Causality::Output, None, "m/s", |_| "rail velocity under the contact".into());
-    field0[AZ] = add_field(&mut d, n_ch, AZ, Causality::Output, None, "m/s2", |_| "rail acceleration under the contact".into());
+    let nc = modal.components();
+    for c in 0..nc {
+        field0[FORCE[c]] = add_field(&mut d, n_ch, FORCE[c], Causality::Input, Some(0.0), FORCE_UNIT[c], |_| FORCE_TEXT[c].into());
+    }
+    for c in 0..nc {
+        for (k, what) in ["displacement", "velocity", "acceleration"].iter().enumerate() {
+            let f = MOTION[c][k];
+            field0[f] = add_field(&mut d, n_ch, f, Causality::Output, None, MOTION_UNIT[c][k], |_| {
+                format!("{}: {what} under the contact", MOTION_TEXT[c])
+            });
+        }
+    }
     let vr_modes0 = d.variables.len();
     for j in 1..=nm {
         let f = modal.omega[j - 1] / (2.0 * std::f64::consts::PI);
@@ -123,7 +143,17 @@ fn describe(modal: &ModalModel, name: &str, n_ch: usize, max_step: f64) -> (Mode
         d.add(format!("{}.v", p.name), Causality::Output, None, Some("m/s"), "velocity");
         d.add(format!("{}.a", p.name), Causality::Output, None, Some("m/s2"), "acceleration");
     }
-    (d, Layout { vr_max_step, field0, vr_modes0, vr_points0 })
+    let vr_q0 = d.variables.len();
+    for j in 1..=nm {
+        d.add(
+            format!("mode[{j}].q0"),
+            Causality::Parameter,
+            Some(0.0),
+            Some("m.kg0.5"),
+            "modal displacement at the start time (from rest)",
+        );
+    }
+    (d, Layout { vr_max_step, field0, vr_modes0, vr_points0, vr_q0 })
 }
 
 impl BridgeModel {
@@ -133,32 +163,35 @@ impl BridgeModel {
             return Err(ModelError::Parameter { name: "channels", value: n_ch as f64, rule: "must be at least 1" });
         }
         let nm = modal.n_modes();
+        let nc = modal.components();
         let (d, layout) = describe(&modal, name, n_ch, max_step);
-        let Layout { vr_max_step, field0, vr_modes0, vr_points0 } = layout;
+        let Layout { vr_max_step, field0, vr_modes0, vr_points0, vr_q0 } = layout;
         Ok(Self {
             v: d.start_values(),
             desc: d,
             n_ch,
+            nc,
             vr_max_step,
             field0,
             vr_modes0,
             vr_points0,
+            vr_q0,
             q: vec![0.0; nm],
             qd: vec![0.0; nm],
             qdd: vec![0.0; nm],
-            last: LastInputs::new(field0[X]..field0[FZ] + n_ch),
+            last: LastInputs::new(field0[X]..field0[X] + (1 + nc) * n_ch),
             dirty: true,
             initialized: false,
             integ: Integrators::default(),
-            phi: vec![0.0; nm],
+            phi: vec![0.0; nc * nm],
             force: vec![0.0; nm],
-            cache: vec![0.0; nm * n_ch],
+            cache: vec![0.0; nc * nm * n_ch],
             cache_x: vec![f64::NAN; n_ch],
             on_track: vec![false; n_ch],
             active: Vec::with_capacity(n_ch),
             element: vec![0; n_ch],
             xs: vec![X_OFF; n_ch],
-            fs: vec![0.0; n_ch],
+            fs: vec![0.0; nc * n_ch],
             modal,
         }
         .with_outputs())
@@ -189,6 +222,11 @@ impl BridgeModel {
         self.n_ch
     }
 
+    /// Rail components of the contacts: 1 (vertical) or 3 (vertical, lateral, roll).
+    pub fn components(&self) -> usize {
+        self.nc
+    }
+
     /// Value reference of `contact[i].<field>` (i from 1; field 0..5 = x, Fz, z, vz, az).
     pub fn contact_vr(&self, i: usize, field: usize) -> u32 {
         (self.field0[field] + i - 1) as u32
@@ -201,7 +239,7 @@ impl BridgeModel {
     /// Shapes at `x`, re-evaluated only where x changed since the last call; `active` = the
     /// channels on the track.
     fn refresh_cache(&mut self, prev: bool) {
-        let nm = self.q.len();
+        let nm = self.q.len() * self.nc;
         let (x0, x1) = self.modal.track_range();
         let xr = self.field(X);
         let x = if prev { &self.last.get(&self.v)[..self.n_ch] } else { &self.v[xr] };
@@ -213,7 +251,7 @@ impl BridgeModel {
                 continue;
             }
             if self.cache_x[i].to_bits() != xi.to_bits() {
-                self.modal.shape_at_near(xi, &mut self.element[i], &mut self.cache[i * nm..(i + 1) * nm]);
+                self.modal.shapes_at_near(xi, &mut self.element[i], &mut self.cache[i * nm..(i + 1) * nm]);
                 self.cache_x[i] = xi;
             }
             self.active.push(i);
@@ -223,15 +261,17 @@ impl BridgeModel {
     /// Modal force Σ φ(xᵢ) fᵢ over the channels on the track, φ from the cache (refreshed at the
     /// x the forces act at).
     fn modal_force_cached(&mut self, prev: bool) {
-        let nm = self.q.len();
+        let (nm, nc) = (self.q.len(), self.nc);
         self.force.iter_mut().for_each(|v| *v = 0.0);
-        let f0 = self.field0[FZ];
-        for &i in &self.active {
-            let fi = if prev { self.last.get(&self.v)[self.n_ch + i] } else { self.v[f0 + i] };
-            if fi != 0.0 {
-                let phi = &self.cache[i * nm..(i + 1) * nm];
-                for j in 0..nm {
-                    self.force[j] += phi[j] * fi;
+        for c in 0..nc {
+            let f0 = self.field0[FORCE[c]];
+            for &i in &self.active {
+                let fi = if prev { self.last.get(&self.v)[(1 + c) * self.n_ch + i] } else { self.v[f0 + i] };
+                if fi != 0.0 {
+                    let phi = &self.cache[(i * nc + c) * nm..(i * nc + c + 1) * nm];
+                    for j in 0..nm {
+                        self.force[j] += phi[j] * fi;
+                    }
                 }
             }
         }
@@ -239,13 +279,19 @@ impl BridgeModel {
 
     /// Modal force at the sub-step inputs (xs, fs), shapes evaluated there.
     fn modal_force_substep(&mut self) {
-        let nm = self.q.len();
+        let (nm, nc, n_ch) = (self.q.len(), self.nc, self.n_ch);
         self.force.iter_mut().for_each(|v| *v = 0.0);
-        for i in 0..self.n_ch {
-            let f = self.fs[i];
-            if f != 0.0 && self.modal.shape_at_near(self.xs[i], &mut self.element[i], &mut self.phi) {
-                for j in 0..nm {
-                    self.force[j] += self.phi[j] * f;
+        for i in 0..n_ch {
+            if (0..nc).all(|c| self.fs[c * n_ch + i] == 0.0) {
+                continue;
+            }
+            if self.modal.shapes_at_near(self.xs[i], &mut self.element[i], &mut self.phi) {
+                for c in 0..nc {
+                    let f = self.fs[c * n_ch + i];
+                    let phi = &self.phi[c * nm..(c + 1) * nm];
+                    for j in 0..nm {
+                        self.force[j] += phi[j] * f;
+                    }
                 }
             }
         }
@@ -255,20 +301,24 @@ impl BridgeModel {
     /// refer to): zero off the track.
     fn compute_outputs(&mut self) {
         self.dirty = false;
-        let nm = self.q.len();
-        let (z0, v0, a0) = (self.field0[Z], self.field0[VZ], self.field0[AZ]);
-        self.v[z0..a0 + self.n_ch].iter_mut().for_each(|x| *x = 0.0);
-        for &i in &self.active {
-            let phi = &self.cache[i * nm..(i + 1) * nm];
-            let (mut z, mut v, mut a) = (0.0, 0.0, 0.0);
-            for j in 0..nm {
-                z += phi[j] * self.q[j];
-                v += phi[j] * self.qd[j];
-                a += phi[j] * self.qdd[j];
+        let (nm, nc) = (self.q.len(), self.nc);
+        // the motion fields are one block from contact[1].z on
+        let z0 = self.field0[Z];
+        self.v[z0..z0 + 3 * nc * self.n_ch].iter_mut().for_each(|x| *x = 0.0);
+        for c in 0..nc {
+            let [f0, f1, f2] = MOTION[c].map(|f| self.field0[f]);
+            for &i in &self.active {
+                let phi = &self.cache[(i * nc + c) * nm..(i * nc + c + 1) * nm];
+                let (mut z, mut v, mut a) = (0.0, 0.0, 0.0);
+                for j in 0..nm {
+                    z += phi[j] * self.q[j];
+                    v += phi[j] * self.qd[j];
+                    a += phi[j] * self.qdd[j];
+                }
+                self.v[f0 + i] = z;
+                self.v[f1 + i] = v;
+                self.v[f2 + i] = a;
             }
-            self.v[z0 + i] = z;
-            self.v[v0 + i] = v;
-            self.v[a0 + i] = a;
         }
         let m0 = self.vr_modes0;
         self.v[m0..m0 + nm].copy_from_slice(&self.q);
@@ -290,8 +340,14 @@ impl BridgeModel {
     fn update_outputs(&mut self) {
         self.refresh_cache(self.initialized);
         if !self.initialized {
+            // at the start time, from rest at q₀: q̈ = Φᵀ F − Ω² q₀
             self.modal_force_cached(false);
-            self.qdd.copy_from_slice(&self.force);
+            let q0 = self.vr_q0;
+            for j in 0..self.q.len() {
+                self.q[j] = self.v[q0 + j];
+                self.qd[j] = 0.0;
+                self.qdd[j] = self.force[j] - self.modal.omega[j] * self.modal.omega[j] * self.q[j];
+            }
         }
         self.compute_outputs();
     }
@@ -333,8 +389,6 @@ impl Model for BridgeModel {
     }
 
     fn exit_initialization_mode(&mut self, _t0: f64) -> Result<()> {
-        self.q.iter_mut().for_each(|v| *v = 0.0);
-        self.qd.iter_mut().for_each(|v| *v = 0.0);
         self.initialized = false;
         self.update_outputs(); // q̈ at the start time from the current inputs
         self.last.step_done();
@@ -355,15 +409,21 @@ impl Model for BridgeModel {
                 return Err(e.into());
             }
         };
-        let (xr, fr) = (self.field(X), self.field(FZ));
+        let (xr, n_ch) = (self.field(X), self.n_ch);
         for s in 1..n {
             let r = s as f64 / n as f64;
             let last = self.last.get(&self.v);
-            let (x_prev, f_prev) = last.split_at(self.n_ch);
-            for i in 0..self.n_ch {
-                let (x, f) = (self.v[xr.start + i], self.v[fr.start + i]);
+            let (x_prev, f_prev) = last.split_at(n_ch);
+            for i in 0..n_ch {
+                let x = self.v[xr.start + i];
                 self.xs[i] = x_prev[i] + r * (x - x_prev[i]);
-                self.fs[i] = f_prev[i] + r * (f - f_prev[i]);
+            }
+            for c in 0..self.nc {
+                let f0 = self.field0[FORCE[c]];
+                for i in 0..n_ch {
+                    let (f, fp) = (self.v[f0 + i], f_prev[c * n_ch + i]);
+                    self.fs[c * n_ch + i] = fp + r * (f - fp);
+                }
             }
             self.modal_force_substep();
             integ.step(&mut self.q, &mut self.qd, &mut self.qdd, &self.force);
@@ -393,8 +453,11 @@ impl Model for BridgeModel {
     fn save_state(&self, w: &mut StateWriter) {
         write_header(w, STATE_VERSION, self.initialized);
         w.f64(self.v[self.vr_max_step]);
-        for v in [&self.q, &self.qd, &self.qdd, &self.v[self.field(X)], &self.v[self.field(FZ)]] {
+        for v in [&self.q, &self.qd, &self.qdd, &self.v[self.field(X)]] {
             w.f64s(v);
+        }
+        for c in 0..self.nc {
+            w.f64s(&self.v[self.field(FORCE[c])]);
         }
         self.last.save(w);
     }
@@ -410,17 +473,23 @@ impl Model for BridgeModel {
         // validate the whole payload before touching the instance
         let start = r.clone();
         let (nm, nc) = (self.q.len(), self.n_ch);
-        for n in [nm, nm, nm, nc, nc] {
+        for n in [nm, nm, nm, nc] {
             r.check_f64s(n)?;
+        }
+        for _ in 0..self.nc {
+            r.check_f64s(nc)?;
         }
         self.last.check(r)?;
         let mut r2 = start;
-        let (x, f) = (self.field(X), self.field(FZ));
+        let x = self.field(X);
         r2.f64s_into(&mut self.q)?;
         r2.f64s_into(&mut self.qd)?;
         r2.f64s_into(&mut self.qdd)?;
         r2.f64s_into(&mut self.v[x])?;
-        r2.f64s_into(&mut self.v[f])?;
+        for c in 0..self.nc {
+            let f = self.field(FORCE[c]);
+            r2.f64s_into(&mut self.v[f])?;
+        }
         self.last.restore(&mut r2)?;
         self.v[self.vr_max_step] = ms;
         self.initialized = initialized;

@@ -11,11 +11,18 @@
 //! Variables are grouped by field (every `contact[i].x`, then every `.Fz`, `.z`, `.vz`, `.az`):
 //! each field is one contiguous block of value references.
 //!
+//! **Spatial vehicles** (`27dof`, `vbi_core::vehicle3d`): each axle also gives `contact[i].Fy`
+//! (lateral force on the rail, positive right) and `.Mx` (roll moment about +x) and takes the
+//! rail's `.y/.vy/.ay` and `.rx/.vrx/.arx`; the fields are ordered x, Fz, Fy, Mx, z, y, rx, vz,
+//! vy, vrx, az, ay, arx, so that every rail displacement, velocity and acceleration is one block.
+//! Unconnected lateral inputs stay 0: a laterally rigid track. Cars also give `car[k].y`,
+//! `car[k].ay` (body lateral displacement and acceleration).
+//!
 //! Resources: `train.csv` (the train file format of `vbi_core::train`), `vehicle.cfg` (`name`,
-//! `model` = moving-load | sprung-mass | 2dof | 3dof, `suspension_scale`, `max_step`).
+//! `model` = moving-load | sprung-mass | 2dof | 3dof | 27dof, `suspension_scale`, `max_step`).
 use crate::common::{read_header, read_range, write_header};
 use crate::config::{self, Config};
-use crate::contact::{add_field, AZ, FZ, VZ, X, Z};
+use crate::contact::{add_field, FORCE, FORCE_TEXT, FORCE_UNIT, MOTION, MOTION_TEXT, MOTION_UNIT, N_FIELDS, X, Z};
 use crate::error::{ModelError, Result};
 use crate::last::LastInputs;
 use crate::substep::{substeps, Integrators, DEFAULT_MAX_STEP, MAX_SUBSTEPS, MIN_STEP};
@@ -43,9 +50,12 @@ pub struct TrainModel {
     time: f64,
     vr_speed: u32,
     vr_x0: u32,
-    field0: [usize; 5],
+    /// Rail components per axle (1, or 3 for a spatial vehicle).
+    nc: usize,
+    field0: [usize; N_FIELDS],
     vr_cars0: u32,
-    cars: Vec<usize>,
+    /// Per car with a body: its bounce DOF and (spatial) its lateral DOF.
+    cars: Vec<(usize, Option<usize>)>,
     /// The variable table.
     v: Vec<f64>,
     /// Rail inputs (z, vz, az) of the last completed step (the outputs refer to them).
@@ -68,7 +78,9 @@ pub struct TrainModel {
 /// The model description of a train FMU: speed, x0, the contact fields x, Fz, z, vz, az, and the
 /// car body outputs. Returns it with the value references where the blocks start and the body
 /// DOFs of the cars that have one.
-fn describe(train: &Train, veh: &LinearVehicle, name: &str, model: &str) -> (ModelDescription, u32, u32, [usize; 5], u32, Vec<usize>) {
+type Described = (ModelDescription, u32, u32, [usize; N_FIELDS], u32, Vec<(usize, Option<usize>)>);
+
+fn describe(train: &Train, veh: &LinearVehicle, name: &str, model: &str) -> Described {
     let na = veh.contacts.len();
     let text = format!("Train '{}' ({} axles, {} vehicles) as {} model, {} DOFs", train.name, na, train.vehicles.len(), model, veh.n_dof());
     let mut d = ModelDescription::new(name, "vbi_vehicle", &text);
@@ -78,25 +90,42 @@ fn describe(train: &Train, veh: &LinearVehicle, name: &str, model: &str) -> (Mod
     let x0 = "abscissa of the first axle at the start time (negative = before the bridge)";
     let vr_x0 = d.add("x0".into(), Causality::Parameter, Some(0.0), Some("m"), x0);
     let c = &veh.contacts;
-    let mut field0 = [0; 5];
+    let nc = veh.components;
+    let mut field0 = [0; N_FIELDS];
     field0[X] = add_field(&mut d, na, X, Causality::Output, None, "m", |i| {
         format!("abscissa of axle {i} ({:.3} m behind the first)", c[i - 1].offset)
     });
-    field0[FZ] = add_field(&mut d, na, FZ, Causality::Output, None, "N", |i| {
-        format!("force on the rail, positive downward (static {:.1} kN)", c[i - 1].static_load / 1e3)
-    });
-    field0[Z] =
-        add_field(&mut d, na, Z, Causality::Input, Some(0.0), "m", |_| "rail displacement under the axle, positive downward".into());
-    field0[VZ] = add_field(&mut d, na, VZ, Causality::Input, Some(0.0), "m/s", |_| "rail velocity under the axle".into());
-    field0[AZ] = add_field(&mut d, na, AZ, Causality::Input, Some(0.0), "m/s2", |_| "rail acceleration under the axle".into());
+    for k in 0..nc {
+        field0[FORCE[k]] = add_field(&mut d, na, FORCE[k], Causality::Output, None, FORCE_UNIT[k], |i| {
+            if k == 0 {
+                format!("force on the rail, positive downward (static {:.1} kN)", c[i - 1].static_load / 1e3)
+            } else {
+                FORCE_TEXT[k].into()
+            }
+        });
+    }
+    // displacements of every component, then velocities, then accelerations
+    for (m, what) in ["displacement", "velocity", "acceleration"].iter().enumerate() {
+        for k in 0..nc {
+            let f = MOTION[k][m];
+            field0[f] = add_field(&mut d, na, f, Causality::Input, Some(0.0), MOTION_UNIT[k][m], |_| {
+                format!("{}: {what} under the axle", MOTION_TEXT[k])
+            });
+        }
+    }
     let vr_cars0 = d.variables.len() as u32;
     let mut cars = Vec::new();
     for (v, b) in veh.body_dofs.iter().enumerate() {
         if let Some(dof) = b {
-            cars.push(*dof);
+            let lateral = veh.body_lateral.get(v).copied().flatten();
+            cars.push((*dof, lateral));
             let bounce = "body bounce from static equilibrium, positive downward";
             d.add(format!("car[{}].z", v + 1), Causality::Output, None, Some("m"), bounce);
             d.add(format!("car[{}].a", v + 1), Causality::Output, None, Some("m/s2"), "body vertical acceleration");
+            if lateral.is_some() {
+                d.add(format!("car[{}].y", v + 1), Causality::Output, None, Some("m"), "body lateral displacement, positive right");
+                d.add(format!("car[{}].ay", v + 1), Causality::Output, None, Some("m/s2"), "body lateral acceleration");
+            }
         }
     }
     (d, vr_speed, vr_x0, field0, vr_cars0, cars)
@@ -116,6 +145,7 @@ impl TrainModel {
         let m = model.model();
         let veh = m.build(train, &data.scaled(scale))?;
         let na = veh.contacts.len();
+        let nc = veh.components;
         let (d, vr_speed, vr_x0, field0, vr_cars0, cars) = describe(train, &veh, name, m.name());
         let n = veh.n_dof();
         Ok(Self {
@@ -128,19 +158,20 @@ impl TrainModel {
             time: 0.0,
             vr_speed,
             vr_x0,
+            nc,
             field0,
             vr_cars0,
             cars,
-            last: LastInputs::new(field0[Z]..field0[AZ] + na),
+            last: LastInputs::new(field0[Z]..field0[Z] + 3 * nc * na),
             st: State::zeros(n),
             integ: Integrators::default(),
             dirty: true,
             initialized: false,
             p: vec![0.0; n],
-            zs: vec![0.0; na],
-            vs: vec![0.0; na],
+            zs: vec![0.0; nc * na],
+            vs: vec![0.0; nc * na],
             profile: Profile::None,
-            wheel: [vec![0.0; na], vec![0.0; na], vec![0.0; na]],
+            wheel: [vec![0.0; nc * na], vec![0.0; nc * na], vec![0.0; nc * na]],
             veh,
         })
     }
@@ -197,11 +228,16 @@ impl TrainModel {
     }
 
     /// The wheels' displacement, velocity and acceleration at time t from the rail's (into
-    /// `self.wheel`).
+    /// `self.wheel`; the profile is vertical, the other components are the rail's).
     fn wheel_at(&mut self, t: f64, z: &[f64], vz: &[f64], az: Option<&[f64]>) {
         let v = self.v[self.vr_speed as usize];
         let x1 = self.v[self.vr_x0 as usize] + v * (t - self.t0);
         let [zw, vw, aw] = &mut self.wheel;
+        zw.copy_from_slice(z);
+        vw.copy_from_slice(vz);
+        if let Some(az) = az {
+            aw.copy_from_slice(az);
+        }
         for i in 0..self.offsets.len() {
             let (r, d, dd) = self.profile.eval(x1 - self.offsets[i]);
             zw[i] = z[i] + r;
@@ -216,13 +252,13 @@ impl TrainModel {
     /// interpolated linearly from the last step's inputs to the current ones; at `s == ns`
     /// exactly the current inputs.
     fn rail_at_substep(&mut self, s: usize, ns: usize) {
-        let (zr, vr) = (self.field(Z), self.field(VZ));
+        let na = self.nc * self.na();
+        let (z0, v0) = (self.field0[Z], self.field0[Z] + na);
         let r = s as f64 / ns as f64;
-        let na = self.na();
         let last = self.last.get(&self.v);
         let (zp, vzp) = (&last[..na], &last[na..2 * na]);
         for i in 0..na {
-            let (z, vz) = (self.v[zr.start + i], self.v[vr.start + i]);
+            let (z, vz) = (self.v[z0 + i], self.v[v0 + i]);
             self.zs[i] = if s == ns { z } else { zp[i] + r * (z - zp[i]) };
             self.vs[i] = if s == ns { vz } else { vzp[i] + r * (vz - vzp[i]) };
         }
@@ -245,9 +281,9 @@ impl TrainModel {
     /// from inputs already set for the next step. Before initialization ends, from the current inputs.
     fn update_outputs(&mut self) {
         self.dirty = false;
-        let na = self.na();
+        let na = self.nc * self.na();
         let x1 = self.v[self.vr_x0 as usize] + self.v[self.vr_speed as usize] * (self.time - self.t0);
-        let (xr, fr) = (self.field(X), self.field(FZ));
+        let (xr, fr) = (self.field(X), self.field0[FORCE[0]]..self.field0[FORCE[0]] + na);
         // the outputs x, Fz lie before the inputs z, vz, az in the table
         let (outs, ins) = self.v.split_at_mut(self.field0[Z]);
         let current = &ins[..3 * na];
@@ -272,9 +308,16 @@ impl TrainModel {
                 *x = x1 - o;
             }
         }
-        for (k, &dof) in self.cars.iter().enumerate() {
-            self.v[self.vr_cars0 as usize + 2 * k] = self.st.u[dof];
-            self.v[self.vr_cars0 as usize + 2 * k + 1] = self.st.a[dof];
+        let mut o = self.vr_cars0 as usize;
+        for &(dof, lateral) in &self.cars {
+            self.v[o] = self.st.u[dof];
+            self.v[o + 1] = self.st.a[dof];
+            o += 2;
+            if let Some(l) = lateral {
+                self.v[o] = self.st.u[l];
+                self.v[o + 1] = self.st.a[l];
+                o += 2;
+            }
         }
     }
 }
@@ -341,7 +384,8 @@ impl Model for TrainModel {
         self.last.step_done();
         if n > 0 {
             // ü₀ = M⁻¹ p₀ (u = u̇ = 0: static equilibrium)
-            let (z, vz) = (self.field(Z), self.field(VZ));
+            let w = self.nc * self.na();
+            let (z, vz) = (self.field0[Z]..self.field0[Z] + w, self.field0[Z] + w..self.field0[Z] + 2 * w);
             if self.profile.is_none() {
                 self.flat.rhs(&self.v[z], &self.v[vz], &mut self.p);
             } else {
@@ -414,8 +458,10 @@ impl Model for TrainModel {
         for v in [self.st.u.as_slice(), self.st.v.as_slice(), self.st.a.as_slice()] {
             w.f64s(v);
         }
-        for f in [Z, VZ, AZ] {
-            w.f64s(&self.v[self.field(f)]);
+        let nw = self.nc * self.na();
+        for k in 0..3 {
+            let at = self.field0[Z] + k * nw;
+            w.f64s(&self.v[at..at + nw]);
         }
         self.last.save(w);
     }
@@ -432,7 +478,7 @@ impl Model for TrainModel {
             );
         }
         // validate the whole payload before touching the instance
-        let (n, na) = (self.veh.n_dof(), self.na());
+        let (n, na) = (self.veh.n_dof(), self.nc * self.na());
         let start = r.clone();
         for k in [n, n, n, na, na, na] {
             r.check_f64s(k)?;
@@ -442,9 +488,9 @@ impl Model for TrainModel {
         for v in [self.st.u.as_mut_slice(), self.st.v.as_mut_slice(), self.st.a.as_mut_slice()] {
             r2.f64s_into(v)?;
         }
-        for f in [Z, VZ, AZ] {
-            let range = self.field(f);
-            r2.f64s_into(&mut self.v[range])?;
+        for k in 0..3 {
+            let at = self.field0[Z] + k * na;
+            r2.f64s_into(&mut self.v[at..at + na])?;
         }
         self.last.restore(&mut r2)?;
         if ms != self.max_step {

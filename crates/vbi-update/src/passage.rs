@@ -259,7 +259,7 @@ pub(crate) fn simulate_modal(
     let susp = vbi_core::vehicle::Suspensions { locomotive: scale(&susp.locomotive), car: scale(&susp.car), wagon: scale(&susp.wagon) };
     let veh = rec.train_spec.model.model().build(&rec.train, &susp)?;
     let cr = Crossing { speed, x0, dt: rec.dt, t_end: (n - 1) as f64 * rec.dt, newmark: Default::default() };
-    let passage = Passage { irregularity: profile.clone(), record_bridge: true };
+    let passage = Passage { irregularity: profile.clone(), record_bridge: true, ..Passage::default() };
     let bridge = ModalBridge::new(modal.clone());
     let r = monolithic_passage(&bridge, &veh, &cr, 0.5 * span, &passage)?;
     let mut out = Vec::with_capacity(rec.channels.len());
