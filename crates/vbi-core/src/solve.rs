@@ -22,7 +22,8 @@
 //! With rail components (vertical, lateral, roll: [`LinearVehicle::components`] = 3) each
 //! component c has its own load vector `y_c(x)` ([`Bridge::y_component`]; the modal model's lateral
 //! and roll rows), a spring's rail end is `ỹₛ = Σ_c r_c y_c` (its rail weights r), the wheelset's
-//! inertia adds `Σ_c m_c y_c y_cᵀ` with (m_w, m_w, I_w), and the same blocks as above follow with
+//! inertia adds `Σ_cd M_cd y_c y_dᵀ` with M its inertia in the track's coordinates
+//! (`Contact::rail_mass`), and the same blocks as above follow with
 //! ỹₛ in place of yᵢ — still symmetric. A bridge without lateral rows gives `y₁ = y₂ = 0`: the
 //! vehicle runs on a laterally rigid track.
 use crate::error::{invalid, positive, CoreError, Result};
@@ -362,11 +363,15 @@ impl<'a> Coupled<'a> {
             for &(a, wa) in &self.ys[i] {
                 p[a] += wa * ct.static_load;
             }
-            for (c, m) in [ct.wheel_mass, ct.wheel_mass, ct.roll_inertia].into_iter().enumerate() {
-                let y = if c == 0 { &self.ys[i] } else { &self.ys_lat[i][c - 1] };
-                for &(a, wa) in y {
-                    for &(b, wb) in y {
-                        mm[(a, b)] += m * wa * wb;
+            let mw = ct.rail_mass();
+            for (c, row) in mw.iter().enumerate() {
+                for (d, m) in row.iter().enumerate().filter(|(_, m)| **m != 0.0) {
+                    let yc = if c == 0 { &self.ys[i] } else { &self.ys_lat[i][c - 1] };
+                    let yd = if d == 0 { &self.ys[i] } else { &self.ys_lat[i][d - 1] };
+                    for &(a, wa) in yc {
+                        for &(b, wb) in yd {
+                            mm[(a, b)] += m * wa * wb;
+                        }
                     }
                 }
             }

@@ -306,8 +306,11 @@ pub struct Contact {
     pub static_load: f64,
     /// Wheelset (unsprung) mass (kg).
     pub wheel_mass: f64,
-    /// Wheelset roll inertia (kg m²; zero in the planar models).
+    /// Wheelset roll inertia about its centre (kg m²; zero in the planar models).
     pub roll_inertia: f64,
+    /// Height H of the wheelset's centre above the rail (m; zero in the planar models): with the
+    /// track's motion (z, y, φ) at rail level the centre moves laterally by `y + Hφ`.
+    pub axle_height: f64,
     /// Suspension springs acting on this wheelset.
     pub springs: Vec<ContactSpring>,
 }
@@ -315,7 +318,14 @@ pub struct Contact {
 impl Contact {
     /// A contact of a planar model (no roll inertia, no springs yet).
     pub fn vertical(offset: f64, static_load: f64, wheel_mass: f64) -> Self {
-        Self { offset, static_load, wheel_mass, roll_inertia: 0.0, springs: vec![] }
+        Self { offset, static_load, wheel_mass, roll_inertia: 0.0, axle_height: 0.0, springs: vec![] }
+    }
+
+    /// The wheelset's inertia in the track's (z, y, φ): `Tᵀ diag(m, m, I) T` with T the map to
+    /// its centre's (z, y + Hφ, φ), i.e. `[[m, 0, 0], [0, m, mH], [0, mH, I + mH²]]`.
+    pub fn rail_mass(&self) -> [[f64; 3]; 3] {
+        let (m, h) = (self.wheel_mass, self.axle_height);
+        [[m, 0.0, 0.0], [0.0, m, m * h], [0.0, m * h, self.roll_inertia + m * h * h]]
     }
 }
 
@@ -400,12 +410,18 @@ impl LinearVehicle {
     /// Forces of contact i on the rail, (F_z, F_y, M_x) (z down, y right, roll about +x), for the
     /// rail's motion w = (z, y, φ), ẇ, ẅ under the axle:
     /// `F = Q e_z − M_w ẅ + Σₛ rₛ [kₛ (gₛᵀu − rₛᵀw) + cₛ (gₛᵀu̇ − rₛᵀẇ)]`, M_w = diag(m_w, m_w, I_w)
-    /// (what the springs pull the wheelset by, less its inertia, plus its weight). For a planar
-    /// model F_z is [`LinearVehicle::contact_force`] and F_y = M_x = 0.
+    /// (what the springs pull the wheelset by, less its inertia, plus its weight), M_w the
+    /// wheelset's inertia in the track's coordinates ([`Contact::rail_mass`]). For a planar model
+    /// F_z is [`LinearVehicle::contact_force`] and F_y = M_x = 0.
     pub fn rail_forces(&self, i: usize, u: &[f64], ud: &[f64], w: [f64; 3], wd: [f64; 3], wa: [f64; 3]) -> [f64; 3] {
         let c = &self.contacts[i];
-        let mass = [c.wheel_mass, c.wheel_mass, c.roll_inertia];
-        let mut f = [c.static_load - mass[0] * wa[0], -mass[1] * wa[1], -mass[2] * wa[2]];
+        let mass = c.rail_mass();
+        let mut f = [c.static_load, 0.0, 0.0];
+        for a in 0..3 {
+            for b in 0..3 {
+                f[a] -= mass[a][b] * wa[b];
+            }
+        }
         for s in &c.springs {
             let (mut gu, mut gv) = (0.0, 0.0);
             for &(d, x) in &s.g {
@@ -476,6 +492,8 @@ pub struct FlatCoupling {
     /// Rail components (1 or 3).
     nc: usize,
     static_load: Vec<f64>,
+    /// Planar: per contact m_w; with components: per axle the nc × nc block of
+    /// [`Contact::rail_mass`] (row-major).
     wheel_mass: Vec<f64>,
     /// Per axle, the nc × nc blocks Σ k r rᵀ and Σ c r rᵀ (row-major).
     k_sum: Vec<f64>,
@@ -518,7 +536,7 @@ impl FlatCoupling {
         let mut f = FlatCoupling {
             nc,
             static_load: vec![0.0; nc * na],
-            wheel_mass: vec![0.0; nc * na],
+            wheel_mass: vec![0.0; nc * nc * na],
             k_sum: vec![0.0; nc * nc * na],
             c_sum: vec![0.0; nc * nc * na],
             e_contact: Vec::new(),
@@ -528,9 +546,11 @@ impl FlatCoupling {
         };
         for (i, c) in v.contacts.iter().enumerate() {
             f.static_load[i] = c.static_load;
-            let mass = [c.wheel_mass, c.wheel_mass, c.roll_inertia];
+            let mass = c.rail_mass();
             for a in 0..nc {
-                f.wheel_mass[a * na + i] = mass[a];
+                for b in 0..nc {
+                    f.wheel_mass[(i * nc + a) * nc + b] = mass[a][b];
+                }
             }
             for s in &c.springs {
                 for a in 0..nc {
@@ -596,9 +616,10 @@ impl FlatCoupling {
                 let ch = a * na + i;
                 let blk = &self.k_sum[(i * nc + a) * nc..(i * nc + a + 1) * nc];
                 let cblk = &self.c_sum[(i * nc + a) * nc..(i * nc + a + 1) * nc];
-                let mut x = self.static_load[ch] - self.wheel_mass[ch] * wa[ch];
+                let mblk = &self.wheel_mass[(i * nc + a) * nc..(i * nc + a + 1) * nc];
+                let mut x = self.static_load[ch];
                 for b in 0..nc {
-                    x -= blk[b] * w[b * na + i] + cblk[b] * wd[b * na + i];
+                    x -= mblk[b] * wa[b * na + i] + blk[b] * w[b * na + i] + cblk[b] * wd[b * na + i];
                 }
                 f[ch] = x;
             }

@@ -56,10 +56,13 @@
 //! carries two bodies, each through half its secondary stage. Bogie centres are the mean of their
 //! axles, a body's centre the mean of the centres of the bogies (or lone wheelsets) it rests on.
 //! The result is a [`LinearVehicle`] with three rail components per axle: its wheelsets follow
-//! the rail's (z, y, φ), each spring's wheelset end given by its rail weights
-//! ([`crate::vehicle::ContactSpring::rail`]: (0, 1, 0) for a lateral spring at axle height,
-//! (1, 0, ±d₁) for a vertical one at ±d₁), so that the contact forces are those of
-//! [`Car3d::rail_forces`] (tested equal for the ETR500Y car).
+//! the track's (z, y, φ) at rail level (the contract's; the wheelset's centre, H above the rail,
+//! then moves laterally by y + Hφ), each spring's wheelset end given by its rail weights
+//! ([`crate::vehicle::ContactSpring::rail`]: (0, 1, H) for a lateral spring at the axle centre,
+//! (1, 0, ±d₁) for a vertical one at ±d₁) and the wheelset's inertia transformed likewise
+//! ([`crate::vehicle::Contact::rail_mass`]). The contact forces are then those of
+//! [`Car3d::rail_forces`] moved from the axle centre to rail level (same F_y, F_z;
+//! M_x = M + H·F_y; tested for the ETR500Y car).
 use crate::error::{invalid, Result};
 use crate::train::Train;
 use crate::vehicle::{body_masses, validate, Builder, ContactSpring, LinearVehicle, Suspensions, VehicleModel};
@@ -277,7 +280,8 @@ impl VehicleModel for Spatial {
                 for s in [-1.0, 1.0] {
                     let pb = body_point(frame, a, s * l.primary_half_gauge, z_axle - z_frame);
                     let [lat, vert] = pb;
-                    b.contacts[i].springs.push(ContactSpring { g: lat, k: 0.5 * l.kpy, c: 0.5 * l.cpy, rail: [0.0, 1.0, 0.0] });
+                    // at the axle centre, H above the rail: it moves laterally by y + Hφ
+                    b.contacts[i].springs.push(ContactSpring { g: lat, k: 0.5 * l.kpy, c: 0.5 * l.cpy, rail: [0.0, 1.0, l.axle_height] });
                     b.contacts[i].springs.push(ContactSpring {
                         g: vert,
                         k: 0.5 * d.kp,
@@ -286,6 +290,7 @@ impl VehicleModel for Spatial {
                     });
                 }
                 b.contacts[i].roll_inertia = l.wheel_roll_inertia;
+                b.contacts[i].axle_height = l.axle_height;
             }
             if bg.is_lone_wheelset() {
                 continue;

@@ -261,3 +261,135 @@ fn bad_data_are_refused_by_name() {
     let d = Car3dData { secondary_lateral: (f64::NAN, 0.0), ..Car3dData::ETR500Y_CAR };
     assert!(Car3d::new(&d, &g).unwrap_err().to_string().contains("secondary_lateral.k"));
 }
+
+mod train_model {
+    //! The 27dof vehicle model of a whole train ([`vbi_core::vehicle3d::Spatial`]).
+    use super::*;
+    use vbi_core::train::{Train, VehicleRole};
+    use vbi_core::vehicle::{LinearVehicle, Suspensions, VehicleModel};
+    use vbi_core::vehicle3d::Spatial;
+
+    fn dof(v: &LinearVehicle, name: &str) -> usize {
+        v.dof_names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no DOF {name}"))
+    }
+
+    #[test]
+    fn an_etr500y_car_of_the_train_equals_the_single_car_assembly() {
+        // independent code paths: the train builder (rail weights, any bogie layout) and Car3d
+        // (one 27 × 27 energy matrix, then partitioned)
+        let t = Train::catalogue("etr500y").unwrap();
+        let v = Spatial.build(&t, &Suspensions::default()).unwrap();
+        let k = (0..t.vehicles.len()).find(|&k| t.vehicles[k].role == VehicleRole::PassengerCar).unwrap();
+        let ax = t.vehicle_axles(k);
+        assert_eq!(ax.len(), 4);
+        let off: Vec<f64> = ax.iter().map(|&i| v.contacts[i].offset).collect();
+        let (c1, c2) = (0.5 * (off[0] + off[1]), 0.5 * (off[2] + off[3]));
+        let car = Car3d::new(&Car3dData::ETR500Y_CAR, &Car3dGeometry::etr500y(0.5 * (c2 - c1), 0.5 * (off[1] - off[0]), false)).unwrap();
+        let mut idx = Vec::new();
+        for body in ["body".to_string(), "bogie[1]".into(), "bogie[2]".into()] {
+            for d in vbi_core::vehicle3d::BODY_DOFS {
+                idx.push(dof(&v, &format!("car[{}].{body}.{d}", k + 1)));
+            }
+        }
+        let (m, c, kk) = car.body_block();
+        let rel = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-12 * scale;
+        let (ks, cs) = (kk.amax(), c.amax());
+        for a in 0..N_BODY {
+            assert!(rel(v.m[(idx[a], idx[a])], m[(a, a)], m[(a, a)]), "M {a}: {} vs {}", v.m[(idx[a], idx[a])], m[(a, a)]);
+            for b in 0..N_BODY {
+                assert!(rel(v.k[(idx[a], idx[b])], kk[(a, b)], ks), "K {a},{b}: {} vs {}", v.k[(idx[a], idx[b])], kk[(a, b)]);
+                assert!(rel(v.c[(idx[a], idx[b])], c[(a, b)], cs), "C {a},{b}");
+            }
+            // no coupling to the other vehicles
+            for j in (0..v.n_dof()).filter(|j| !idx.contains(j)) {
+                assert_eq!(v.k[(idx[a], j)], 0.0);
+            }
+        }
+        // contact forces for an arbitrary state (less the static loads, which come from the train)
+        let n = v.n_dof();
+        let mut u = vec![0.0; n];
+        let mut ud = vec![0.0; n];
+        let (mut u15, mut ud15) = (vec![0.0; N_BODY], vec![0.0; N_BODY]);
+        for a in 0..N_BODY {
+            u15[a] = 1e-3 * ((a * 7 % 11) as f64 - 5.0);
+            ud15[a] = 1e-2 * ((a * 5 % 13) as f64 - 6.0);
+            u[idx[a]] = u15[a];
+            ud[idx[a]] = ud15[a];
+        }
+        let (mut w12, mut wd12, mut wa12) = (vec![0.0; 12], vec![0.0; 12], vec![0.0; 12]);
+        for r in 0..12 {
+            w12[r] = 1e-3 * ((r * 3 % 7) as f64 - 3.0);
+            wd12[r] = 1e-2 * ((r * 5 % 9) as f64 - 4.0);
+            wa12[r] = 0.1 * ((r * 2 % 5) as f64 - 2.0);
+        }
+        // the track's (z, y, φ) at rail level; Car3d's wheelset (y, z, φ) is at the axle centre,
+        // H = 0.45 m above: y_c = y + Hφ, and its roll moment moves down by H·F_y
+        let h = 0.45;
+        let track = |s: &[f64], w: usize| [s[3 * w], s[3 * w + 1], s[3 * w + 2]];
+        let to_car = |s: &[f64]| -> Vec<f64> { (0..4).flat_map(|w| [s[3 * w + 1] + h * s[3 * w + 2], s[3 * w], s[3 * w + 2]]).collect() };
+        let fc = car.rail_forces(&u15, &ud15, &to_car(&w12), &to_car(&wd12), &to_car(&wa12));
+        for (w, &i) in ax.iter().enumerate() {
+            let f = v.rail_forces(i, &u, &ud, track(&w12, w), track(&wd12, w), track(&wa12, w));
+            let want = [fc[3 * w + 1], fc[3 * w], fc[3 * w + 2] + h * fc[3 * w]];
+            let (fq, wq) = (f[0] - v.contacts[i].static_load, want[0] - car.static_load[w]);
+            let scale = fc.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+            for (a, b) in [(fq, wq), (f[1], want[1]), (f[2], want[2])] {
+                assert!((a - b).abs() <= 1e-10 * scale, "wheelset {w}: {f:?} vs {want:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn every_catalogue_train_builds_symmetric_grounded_and_in_static_equilibrium() {
+        for name in Train::catalogue_names() {
+            let t = Train::catalogue(&name).unwrap();
+            let v = Spatial.build(&t, &Suspensions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(v.components, 3);
+            for (what, a) in [("K", &v.k), ("C", &v.c)] {
+                let top = a.amax();
+                assert!((a - a.transpose()).amax() <= 1e-12 * top, "{name}: {what} symmetric");
+                // PSD: A + 1e-9·max·I has a Cholesky factor (no eigenvalue below −1e-9·max)
+                let shifted = a + DMatrix::identity(a.nrows(), a.nrows()) * (1e-9 * top);
+                assert!(shifted.cholesky().is_some(), "{name}: {what} PSD");
+            }
+            // on the rail every body DOF is held (lateral, roll and yaw too): K positive definite
+            assert!(v.k.clone().cholesky().is_some(), "{name}: K not positive definite on the rail");
+            // vertical plane (z, pitch) and lateral plane (y, roll, yaw) decouple for a symmetric car
+            let vert: Vec<bool> = v.dof_names.iter().map(|n| n.ends_with(".z") || n.ends_with(".pitch")).collect();
+            let top = v.k.amax();
+            for i in 0..v.n_dof() {
+                for j in 0..v.n_dof() {
+                    if vert[i] != vert[j] {
+                        assert!(v.k[(i, j)].abs() <= 1e-12 * top, "{name}: {} – {}", v.dof_names[i], v.dof_names[j]);
+                    }
+                }
+            }
+            // at rest on a straight rigid rail: the static axle loads, no lateral force or moment
+            let z = vec![0.0; v.n_dof()];
+            for i in 0..v.contacts.len() {
+                let f = v.rail_forces(i, &z, &z, [0.0; 3], [0.0; 3], [0.0; 3]);
+                assert_eq!(f, [t.axles[i].load, 0.0, 0.0], "{name} axle {i}");
+            }
+            // mass balance: bodies + bogies + wheelsets = ΣQ/g (when the train does not give its
+            // body masses, as the ETR500Y does)
+            if t.body_mass.is_some() {
+                continue;
+            }
+            let bodies: f64 = (0..v.n_dof()).filter(|&d| v.dof_names[d].ends_with(".z")).map(|d| v.m[(d, d)]).sum();
+            let total = bodies + v.contacts.iter().map(|c| c.wheel_mass).sum::<f64>();
+            assert!((total - t.total_load() / vbi_core::G).abs() < 1e-9 * total, "{name}: {total}");
+        }
+    }
+
+    #[test]
+    fn a_kind_without_lateral_data_is_refused_by_name() {
+        let t = Train::catalogue("ec1-5").unwrap();
+        let mut d = Suspensions::default();
+        d.wagon.lateral = None;
+        let e = Spatial.build(&t, &d).unwrap_err().to_string();
+        assert!(e.contains("FreightWagon") && e.contains("lateral"), "{e}");
+        let text = Suspensions::default().to_text().replacen("kpy = 2000000.0", "kpy = -1.0", 1);
+        let e = Suspensions::parse(&text, "v.toml").unwrap_err().to_string();
+        assert!(e.contains("v.toml:") && e.contains("wagon.lateral.kpy"), "{e}");
+    }
+}

@@ -36,6 +36,10 @@ pub struct Args {
     /// Write the modal bridge model (2D contract: vertical at the track centre) to this file.
     #[arg(long)]
     pub export: Option<PathBuf>,
+    /// Export the 3D track: lateral and roll rows too (the bridge FMU then takes contact[i].Fy,
+    /// .Mx and gives .y, .rx; points midspan_y, midspan_roll).
+    #[arg(long, requires = "export")]
+    pub lateral: bool,
     /// Modal damping ratio of the exported modes.
     #[arg(long, default_value_t = 0.01)]
     pub damping: f64,
@@ -157,7 +161,7 @@ pub fn main(a: Args) -> Result<()> {
                 );
             }
         }
-        let mm = fr.modal_model(&md, &zeta, Some(&freq))?;
+        let mm = if a.lateral { fr.modal_model_3d(&md, &zeta, Some(&freq))? } else { fr.modal_model(&md, &zeta, Some(&freq))? };
         vbi_report::write_atomic(p, mm.to_text().as_bytes()).with_context(|| format!("writing {}", p.display()))?;
         println!("# wrote the modal bridge model {} ({} stations, {} modes)", p.display(), mm.stations.len(), mm.n_modes());
     }
