@@ -43,27 +43,31 @@ pub struct RealVariable {
     pub description: String,
 }
 
-/// A unit with its SI base exponents (kg, m, s), when integer exponents can express it.
+/// A unit with its SI base exponents (kg, m, s, rad), when integer exponents can express it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Unit {
     /// Name.
     pub name: &'static str,
-    /// Exponents of kg, m, s for `<BaseUnit>`; `None`: declared by name only.
-    pub base: Option<(i32, i32, i32)>,
+    /// Exponents of kg, m, s, rad for `<BaseUnit>`; `None`: declared by name only.
+    pub base: Option<(i32, i32, i32, i32)>,
 }
 
 /// Units known to the export layer.
 pub const UNITS: &[Unit] = &[
-    Unit { name: "m", base: Some((0, 1, 0)) },
-    Unit { name: "m/s", base: Some((0, 1, -1)) },
-    Unit { name: "m/s2", base: Some((0, 1, -2)) },
-    Unit { name: "N", base: Some((1, 1, -2)) },
-    Unit { name: "s", base: Some((0, 0, 1)) },
-    Unit { name: "kg", base: Some((1, 0, 0)) },
+    Unit { name: "m", base: Some((0, 1, 0, 0)) },
+    Unit { name: "m/s", base: Some((0, 1, -1, 0)) },
+    Unit { name: "m/s2", base: Some((0, 1, -2, 0)) },
+    Unit { name: "N", base: Some((1, 1, -2, 0)) },
+    Unit { name: "N.m", base: Some((1, 2, -2, 0)) },
+    Unit { name: "rad", base: Some((0, 0, 0, 1)) },
+    Unit { name: "rad/s", base: Some((0, 0, -1, 1)) },
+    Unit { name: "rad/s2", base: Some((0, 0, -2, 1)) },
+    Unit { name: "s", base: Some((0, 0, 1, 0)) },
+    Unit { name: "kg", base: Some((1, 0, 0, 0)) },
     // modal coordinates of mass-normalised modes: m·kg^½. FMI 2.0 BaseUnit exponents are
     // integers, so this unit cannot be expressed by one; it is declared by name only.
     Unit { name: "m.kg0.5", base: None },
-    Unit { name: "1", base: Some((0, 0, 0)) },
+    Unit { name: "1", base: Some((0, 0, 0, 0)) },
 ];
 
 /// Log categories declared and used.
@@ -201,9 +205,12 @@ impl ModelDescription {
         w.start("UnitDefinitions", &[]);
         for u in used {
             w.start("Unit", &[("name", u.name)]);
-            if let Some((kg, m, s)) = u.base {
-                let exps: Vec<(&str, String)> =
-                    [("kg", kg), ("m", m), ("s", s)].into_iter().filter(|(_, x)| *x != 0).map(|(k, x)| (k, x.to_string())).collect();
+            if let Some((kg, m, s, rad)) = u.base {
+                let exps: Vec<(&str, String)> = [("kg", kg), ("m", m), ("s", s), ("rad", rad)]
+                    .into_iter()
+                    .filter(|(_, x)| *x != 0)
+                    .map(|(k, x)| (k, x.to_string()))
+                    .collect();
                 let attrs: Vec<(&str, &str)> = exps.iter().map(|(k, x)| (*k, x.as_str())).collect();
                 w.empty("BaseUnit", &attrs);
             }

@@ -158,11 +158,27 @@ impl SuspensionData {
 /// cp = 15250.0            # N·s/m, primary vertical damping per axle (C_V)
 /// ks = 472060.0           # N/m, secondary vertical stiffness per bogie (K_VV)
 /// cs = 36250.0            # N·s/m, secondary vertical damping per bogie (C_VV)
-/// pitch_gyration_sq = 29.35   # m², body pitch radius of gyration squared (2dof model)
+/// pitch_gyration_sq = 29.35   # m², body pitch radius of gyration squared (2dof, 27dof)
+/// [locomotive.lateral]    # optional: what the 27dof model needs besides
+/// roll_gyration_sq = 0.953    # m², body I_x/M
+/// yaw_gyration_sq = 29.13     # m², body I_z/M
+/// bogie_inertia = [3115.0, 3534.6, 8107.0]   # kg m², bogie roll, pitch, yaw
+/// wheel_roll_inertia = 1164.0 # kg m²
+/// kpy = 165642.0          # N/m, primary lateral stiffness per axle (both sides)
+/// cpy = 0.0               # N·s/m, primary lateral damping per axle
+/// ksy = 146070.0          # N/m, secondary lateral stiffness per bogie
+/// csy = 9250.0            # N·s/m, secondary lateral damping per bogie
+/// primary_half_gauge = 1.0     # m, lateral half spacing of the primary springs
+/// secondary_half_gauge = 1.0   # m, of the secondary springs
+/// axle_height = 0.45      # m above the rail (wheel radius); bogie_height, secondary_height,
+/// bogie_height = 0.6      # body_height: centres of gravity and secondary springs above the rail
+/// secondary_height = 0.9
+/// body_height = 1.6
 /// [car]                   # passenger cars (same fields)
 /// [wagon]                 # freight wagons (same fields)
 /// ```
-/// Every table and every field is required; unknown fields are refused; masses and gyration must
+/// Every table and every field is required, except the `lateral` tables (a kind without one
+/// cannot be modelled with `27dof`); unknown fields are refused; masses and gyration must
 /// be > 0, stiffness and damping ≥ 0. The built-in default ([`Suspensions::default`]) is the
 /// ETR500Y locomotive and car of seed Table 7.2 and the typical freight wagon
 /// [`SuspensionData::FREIGHT_WAGON`]; [`Suspensions::seed`] is the seed's own rule (§7.3: the

@@ -71,7 +71,12 @@ fn crossing(bridge: &Path, fmu: &Path, step: f64, car: usize, lateral: bool, bri
     sc.record.variables =
         vec!["bridge.midspan.w".into(), "bridge.midspan.a".into(), format!("train.car[{car}].z"), format!("train.car[{car}].a")];
     if lateral {
-        sc.record.variables.extend(["bridge.midspan_y.w".into(), "bridge.midspan_y.a".into(), format!("train.car[{car}].y"), format!("train.car[{car}].ay")]);
+        sc.record.variables.extend([
+            "bridge.midspan_y.w".into(),
+            "bridge.midspan_y.a".into(),
+            format!("train.car[{car}].y"),
+            format!("train.car[{car}].ay"),
+        ]);
     }
     let t0 = std::time::Instant::now();
     let r = run(&sc, &RunOptions { progress: None })?;
@@ -173,20 +178,22 @@ pub fn main(a: Args) -> Result<()> {
             let (y_max, ay_max, trend) =
                 if lateral { (amax(&r3.y), amax(&r3.ay), lateral_trend(&r3.t, &r3.y)) } else { (f64::NAN, f64::NAN, f64::NAN) };
             let car_ay = if lateral { amax(&r3.car_ay) } else { f64::NAN };
+            let opt = |x: f64, d: usize| if x.is_finite() { format!("{x:.d$}") } else { "—".into() };
+            let car_y = if lateral { r3.car_y } else { f64::NAN };
             md_out += &format!(
-                "| {} | {:.0} | {h} | {:.2} | {} | {:.3} | {:.3} | {:.3} | {:.2} | {car} | {:.2} | {:.3} | {:.3} | {:.3} | {:.2} | {:.3} | {:.3} | {:.2} |\n",
+                "| {} | {:.0} | {h} | {:.2} | {} | {:.3} | {} | {} | {} | {car} | {:.2} | {:.3} | {} | {} | {:.2} | {:.3} | {:.3} | {:.2} |\n",
                 name,
                 train.speed * 3.6,
                 1e3 * r3.w_max,
                 SEED_MM[k],
                 r3.a_max,
-                1e3 * y_max,
-                ay_max,
-                trend,
+                opt(1e3 * y_max, 3),
+                opt(ay_max, 3),
+                opt(trend, 2),
                 1e3 * r3.car_z,
                 r3.car_a,
-                1e3 * r3.car_y,
-                car_ay,
+                opt(1e3 * car_y, 3),
+                opt(car_ay, 3),
                 r3.iters,
                 r3.secs,
                 r2.secs,
@@ -196,7 +203,7 @@ pub fn main(a: Args) -> Result<()> {
             json.push(serde_json::json!({"train": name, "step": h, "midspan_w_max_m": r3.w_max, "midspan_a_max": r3.a_max,
                 "midspan_y_max_m": num(y_max), "midspan_ay_max": num(ay_max), "lateral_end_over_start": num(trend),
                 "midspan_y_start_m": num(r3.y.first().copied().unwrap_or(f64::NAN)),
-                "car": car, "car_z_max_m": r3.car_z, "car_a_max": r3.car_a, "car_y_max_m": num(if lateral { r3.car_y } else { f64::NAN }),
+                "car": car, "car_z_max_m": r3.car_z, "car_a_max": r3.car_a, "car_y_max_m": num(car_y),
                 "car_ay_max": num(car_ay), "iterations_per_step": r3.iters, "seconds_3d": r3.secs, "seconds_2d": r2.secs, "w_max_2d_m": r2.w_max}));
             if h == reference {
                 let x: Vec<f64> = r3.t.iter().map(|t| t * train.speed).collect();
