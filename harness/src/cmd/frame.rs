@@ -36,8 +36,8 @@ pub struct Args {
     /// Write the modal bridge model (2D contract: vertical at the track centre) to this file.
     #[arg(long)]
     pub export: Option<PathBuf>,
-    /// Export the 3D track: lateral and roll rows too (the bridge FMU then takes contact[i].Fy,
-    /// .Mx and gives .y, .rx; points midspan_y, midspan_roll).
+    /// Export the 3D track: lateral and roll rows too (the bridge FMU then takes `contact[i].Fy`,
+    /// `.Mx` and gives `.y`, `.rx`; points `midspan_y`, `midspan_roll`).
     #[arg(long, requires = "export")]
     pub lateral: bool,
     /// Modal damping ratio of the exported modes.
