@@ -204,7 +204,7 @@ pub fn main(a: Args) -> Result<()> {
                 "midspan_y_max_m": num(y_max), "midspan_ay_max": num(ay_max), "lateral_end_over_start": num(trend),
                 "midspan_y_start_m": num(r3.y.first().copied().unwrap_or(f64::NAN)),
                 "car": car, "car_z_max_m": r3.car_z, "car_a_max": r3.car_a, "car_y_max_m": num(car_y),
-                "car_ay_max": num(car_ay), "iterations_per_step": r3.iters, "seconds_3d": r3.secs, "seconds_2d": r2.secs, "w_max_2d_m": r2.w_max}));
+                "car_ay_max": num(car_ay), "iterations_per_step": r3.iters, "iterations_per_step_2d": r2.iters, "seconds_3d": r3.secs, "seconds_2d": r2.secs, "w_max_2d_m": r2.w_max}));
             if h == reference {
                 let x: Vec<f64> = r3.t.iter().map(|t| t * train.speed).collect();
                 series.push((name.to_string(), x.clone(), r3.w.iter().map(|w| 1e3 * w).collect()));
