@@ -382,6 +382,40 @@ mod train_model {
     }
 
     #[test]
+    fn the_flat_coupling_of_the_fmu_equals_the_nested_form_of_the_monolithic_solver() {
+        // FlatCoupling (the vehicle FMU's inner loop, by channel) against LinearVehicle::rhs and
+        // ::rail_forces (the monolithic solver's), for arbitrary states, on a train with lone
+        // wheelsets and articulation bogies too
+        for name in ["etr500y", "ec1-4", "ec1-6", "ec1-5"] {
+            let t = Train::catalogue(name).unwrap();
+            let v = Spatial.build(&t, &Suspensions::default()).unwrap();
+            let f = vbi_core::vehicle::FlatCoupling::new(&v);
+            let (n, na) = (v.n_dof(), v.contacts.len());
+            assert_eq!((f.components(), f.n_contacts()), (3, na));
+            let val = |k: usize, a: usize, b: usize, s: f64| s * ((k * a % b) as f64 - (b / 2) as f64);
+            let w: Vec<f64> = (0..3 * na).map(|k| val(k, 7, 11, 1e-3)).collect();
+            let wd: Vec<f64> = (0..3 * na).map(|k| val(k, 5, 13, 1e-2)).collect();
+            let wa: Vec<f64> = (0..3 * na).map(|k| val(k, 3, 7, 0.1)).collect();
+            let u: Vec<f64> = (0..n).map(|d| val(d, 3, 17, 1e-3)).collect();
+            let ud: Vec<f64> = (0..n).map(|d| val(d, 11, 19, 1e-2)).collect();
+            let (mut p1, mut p2) = (vec![0.0; n], vec![0.0; n]);
+            v.rhs(&w, &wd, &mut p1);
+            f.rhs(&w, &wd, &mut p2);
+            let scale = p1.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+            assert!(p1.iter().zip(&p2).all(|(a, b)| (a - b).abs() <= 1e-13 * scale), "{name}: rhs");
+            let mut fl = vec![0.0; 3 * na];
+            f.contact_forces(&u, &ud, &w, &wd, &wa, &mut fl);
+            for i in 0..na {
+                let at = |s: &[f64]| [s[i], s[na + i], s[2 * na + i]];
+                let want = v.rail_forces(i, &u, &ud, at(&w), at(&wd), at(&wa));
+                for c in 0..3 {
+                    assert!((fl[c * na + i] - want[c]).abs() <= 1e-12 * t.axles[i].load, "{name} axle {i} component {c}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn a_kind_without_lateral_data_is_refused_by_name() {
         let t = Train::catalogue("ec1-5").unwrap();
         let mut d = Suspensions::default();
