@@ -338,12 +338,20 @@ impl<'a> Coupled<'a> {
         }
     }
 
+    /// The load vector of component c (0 vertical, 1 lateral, 2 roll) of contact i.
+    fn component(&self, i: usize, c: usize) -> &[(usize, f64)] {
+        if c == 0 {
+            &self.ys[i]
+        } else {
+            &self.ys_lat[i][c - 1]
+        }
+    }
+
     /// A spring's rail end ỹₛ = Σ_c r_c y_c(xᵢ) (spatial vehicles), dense over the bridge DOFs.
     fn spring_vector(&self, i: usize, s: &crate::vehicle::ContactSpring) -> Vec<(usize, f64)> {
         let mut d = vec![0.0; self.nb];
         for (c, r) in s.rail.iter().enumerate().filter(|(_, r)| **r != 0.0) {
-            let y = if c == 0 { &self.ys[i] } else { &self.ys_lat[i][c - 1] };
-            for &(a, w) in y {
+            for &(a, w) in self.component(i, c) {
                 d[a] += r * w;
             }
         }
@@ -366,30 +374,15 @@ impl<'a> Coupled<'a> {
             let mw = ct.rail_mass();
             for (c, row) in mw.iter().enumerate() {
                 for (d, m) in row.iter().enumerate().filter(|(_, m)| **m != 0.0) {
-                    let yc = if c == 0 { &self.ys[i] } else { &self.ys_lat[i][c - 1] };
-                    let yd = if d == 0 { &self.ys[i] } else { &self.ys_lat[i][d - 1] };
-                    for &(a, wa) in yc {
-                        for &(b, wb) in yd {
+                    for &(a, wa) in self.component(i, c) {
+                        for &(b, wb) in self.component(i, d) {
                             mm[(a, b)] += m * wa * wb;
                         }
                     }
                 }
             }
             for s in &ct.springs {
-                let y = self.spring_vector(i, s);
-                for &(a, wa) in &y {
-                    for &(b, wb) in &y {
-                        cc[(a, b)] += s.c * wa * wb;
-                        kk[(a, b)] += s.k * wa * wb;
-                    }
-                    for &(d, wd) in &s.g {
-                        let (ia, id) = (a, nb + d);
-                        cc[(ia, id)] -= s.c * wa * wd;
-                        cc[(id, ia)] -= s.c * wa * wd;
-                        kk[(ia, id)] -= s.k * wa * wd;
-                        kk[(id, ia)] -= s.k * wa * wd;
-                    }
-                }
+                stamp_spring(nb, &self.spring_vector(i, s), s, cc, kk);
             }
         }
         if !self.passage.irregularity.is_none() {
@@ -407,8 +400,7 @@ impl<'a> Coupled<'a> {
                     }
                 }
                 for (c, f) in fb.iter().enumerate() {
-                    let y = if c == 0 { &self.ys[i] } else { &self.ys_lat[i][c - 1] };
-                    for &(a, wa) in y {
+                    for &(a, wa) in self.component(i, c) {
                         p[a] += wa * f;
                     }
                 }
@@ -439,19 +431,7 @@ impl<'a> Coupled<'a> {
                 }
             }
             for s in &ct.springs {
-                for &(a, wa) in y {
-                    for &(b, wb) in y {
-                        cc[(a, b)] += s.c * wa * wb;
-                        kk[(a, b)] += s.k * wa * wb;
-                    }
-                    for &(d, wd) in &s.g {
-                        let (ia, id) = (a, nb + d);
-                        cc[(ia, id)] -= s.c * wa * wd;
-                        cc[(id, ia)] -= s.c * wa * wd;
-                        kk[(ia, id)] -= s.k * wa * wd;
-                        kk[(id, ia)] -= s.k * wa * wd;
-                    }
-                }
+                stamp_spring(nb, y, s, cc, kk);
             }
         }
         if !self.moving_load && !self.passage.irregularity.is_none() {
@@ -471,7 +451,7 @@ impl<'a> Coupled<'a> {
             let dot = |y: &[(usize, f64)], s: &DVector<f64>| y.iter().map(|&(j, w)| w * s[j]).sum::<f64>();
             let (mut fz, mut fy, mut mx) = (vec![], vec![], vec![]);
             for i in 0..self.ys.len() {
-                let comps = [&self.ys[i], &self.ys_lat[i][0], &self.ys_lat[i][1]];
+                let comps = [0, 1, 2].map(|c| self.component(i, c));
                 let mut w = comps.map(|y| dot(y, x));
                 let mut wd = comps.map(|y| dot(y, v));
                 let mut wa = comps.map(|y| dot(y, a));
@@ -510,6 +490,24 @@ impl<'a> Coupled<'a> {
         if self.passage.record_bridge {
             out.bridge_x.push(x.as_slice()[..nb].to_vec());
             out.bridge_a.push(a.as_slice()[..nb].to_vec());
+        }
+    }
+}
+
+/// Add a contact spring's blocks to C and K: `c yyᵀ` and `−c y gᵀ` (and its transpose) for its
+/// rail end's load vector y (bridge DOFs) and its vehicle point g (DOFs from `nb` on); K likewise.
+fn stamp_spring(nb: usize, y: &[(usize, f64)], s: &crate::vehicle::ContactSpring, cc: &mut DMatrix<f64>, kk: &mut DMatrix<f64>) {
+    for &(a, wa) in y {
+        for &(b, wb) in y {
+            cc[(a, b)] += s.c * wa * wb;
+            kk[(a, b)] += s.k * wa * wb;
+        }
+        for &(d, wd) in &s.g {
+            let (ia, id) = (a, nb + d);
+            cc[(ia, id)] -= s.c * wa * wd;
+            cc[(id, ia)] -= s.c * wa * wd;
+            kk[(ia, id)] -= s.k * wa * wd;
+            kk[(id, ia)] -= s.k * wa * wd;
         }
     }
 }

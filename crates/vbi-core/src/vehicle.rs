@@ -826,6 +826,11 @@ pub(crate) fn validate(train: &Train, susp: &Suspensions) -> Result<()> {
     susp.wagon.validate("suspension.wagon")
 }
 
+/// The wheelset mass of every axle, by its vehicle's kind.
+pub(crate) fn wheel_masses(train: &Train, susp: &Suspensions) -> Vec<f64> {
+    train.axles.iter().map(|a| susp.for_role(train.vehicles[a.vehicle].role).wheel_mass).collect()
+}
+
 /// Body masses per vehicle (see module docs).
 pub(crate) fn body_masses(train: &Train, susp: &Suspensions) -> Vec<f64> {
     let mut m = train.vehicle_static_mass();
@@ -888,7 +893,7 @@ impl VehicleModel for SprungMass {
     }
     fn build(&self, train: &Train, susp: &Suspensions) -> Result<LinearVehicle> {
         validate(train, susp)?;
-        let wm: Vec<f64> = train.axles.iter().map(|a| susp.for_role(train.vehicles[a.vehicle].role).wheel_mass).collect();
+        let wm = wheel_masses(train, susp);
         let mut b = Builder::new(train, |i| wm[i]);
         let sp = axle_series(train, susp);
         for (i, a) in train.axles.iter().enumerate() {
@@ -905,7 +910,7 @@ impl VehicleModel for TwoDof {
     }
     fn build(&self, train: &Train, susp: &Suspensions) -> Result<LinearVehicle> {
         validate(train, susp)?;
-        let wm: Vec<f64> = train.axles.iter().map(|a| susp.for_role(train.vehicles[a.vehicle].role).wheel_mass).collect();
+        let wm = wheel_masses(train, susp);
         let mut b = Builder::new(train, |i| wm[i]);
         let sp = axle_series(train, susp);
         let mut bodies = Vec::new();
@@ -940,7 +945,7 @@ impl VehicleModel for ThreeDof {
     }
     fn build(&self, train: &Train, susp: &Suspensions) -> Result<LinearVehicle> {
         validate(train, susp)?;
-        let wm: Vec<f64> = train.axles.iter().map(|a| susp.for_role(train.vehicles[a.vehicle].role).wheel_mass).collect();
+        let wm = wheel_masses(train, susp);
         let mut b = Builder::new(train, |i| wm[i]);
         let body_m = body_masses(train, susp);
         let bodies: Vec<usize> = (0..train.vehicles.len()).map(|v| b.dof(body_m[v], format!("car[{}].body", v + 1))).collect();

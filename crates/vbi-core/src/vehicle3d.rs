@@ -65,7 +65,7 @@
 //! M_x = M + H·F_y; tested for the ETR500Y car).
 use crate::error::{invalid, Result};
 use crate::train::Train;
-use crate::vehicle::{body_masses, validate, Builder, ContactSpring, LinearVehicle, Suspensions, VehicleModel};
+use crate::vehicle::{body_masses, validate, wheel_masses, Builder, ContactSpring, LinearVehicle, Suspensions, VehicleModel};
 use nalgebra::DMatrix;
 
 /// The spatial data of one vehicle kind, beside its planar [`crate::vehicle::SuspensionData`]
@@ -231,7 +231,7 @@ impl VehicleModel for Spatial {
                 )
             })
         };
-        let wm: Vec<f64> = train.axles.iter().map(|a| susp.for_role(train.vehicles[a.vehicle].role).wheel_mass).collect();
+        let wm = wheel_masses(train, susp);
         let mut b = Builder::new(train, |i| wm[i]);
         let body_m = body_masses(train, susp);
         let bogies = train.bogies();

@@ -100,21 +100,26 @@ pub struct Coupling {
 
 impl Default for Coupling {
     fn default() -> Self {
-        let mut atol = std::collections::BTreeMap::new();
-        atol.insert(".Fz".into(), 1e-3);
-        atol.insert(".x".into(), 1e-9);
-        atol.insert(".z".into(), 1e-13);
-        atol.insert(".vz".into(), 1e-11);
-        atol.insert(".az".into(), 1e-9);
-        // the 3D contract: lateral force and roll moment, lateral motion and roll
-        atol.insert(".Fy".into(), 1e-3);
-        atol.insert(".Mx".into(), 1e-3);
-        atol.insert(".y".into(), 1e-13);
-        atol.insert(".vy".into(), 1e-11);
-        atol.insert(".ay".into(), 1e-9);
-        atol.insert(".rx".into(), 1e-13);
-        atol.insert(".vrx".into(), 1e-11);
-        atol.insert(".arx".into(), 1e-9);
+        // by suffix; the 3D contract's lateral force, roll moment, lateral motion and roll
+        // take their vertical counterparts' values
+        let atol = [
+            (".Fz", 1e-3),
+            (".x", 1e-9),
+            (".z", 1e-13),
+            (".vz", 1e-11),
+            (".az", 1e-9),
+            (".Fy", 1e-3),
+            (".Mx", 1e-3),
+            (".y", 1e-13),
+            (".vy", 1e-11),
+            (".ay", 1e-9),
+            (".rx", 1e-13),
+            (".vrx", 1e-11),
+            (".arx", 1e-9),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
         Self {
             scheme: Scheme::Strong,
             relaxation: Relaxation::Aitken,

@@ -182,15 +182,7 @@ impl ModalModel {
         let on = self.fill(at, &mut out[..n]);
         if let Some(lat) = &self.lateral {
             for (c, rows) in [&lat.y, &lat.roll].into_iter().enumerate() {
-                let o = &mut out[(c + 1) * n..(c + 2) * n];
-                match at {
-                    None => o.iter_mut().for_each(|v| *v = 0.0),
-                    Some((e, xi, _)) => {
-                        for j in 0..n {
-                            o[j] = (1.0 - xi) * rows[e][j] + xi * rows[e + 1][j];
-                        }
-                    }
-                }
+                lerp_rows(rows, at, &mut out[(c + 1) * n..(c + 2) * n]);
             }
         }
         on
@@ -203,14 +195,13 @@ impl ModalModel {
         if c == 0 {
             return self.shape_at(x, out);
         }
-        if c >= self.components() {
+        let Some(lat) = self.lateral.as_ref().filter(|_| c < COMPONENTS_3D) else {
             out[..n].iter_mut().for_each(|v| *v = 0.0);
             return false;
-        }
-        let mut all = vec![0.0; COMPONENTS_3D * n];
-        let on = self.shapes_at_near(x, &mut 0, &mut all);
-        out[..n].copy_from_slice(&all[c * n..(c + 1) * n]);
-        on
+        };
+        let at = shape::locate(&self.stations, x);
+        lerp_rows(if c == 1 { &lat.y } else { &lat.roll }, at, &mut out[..n]);
+        at.is_some()
     }
 
     fn fill(&self, at: Option<(usize, f64, f64)>, out: &mut [f64]) -> bool {
@@ -398,6 +389,18 @@ impl ModalModel {
             return Err(p.err(0, "format", "empty file".into()));
         }
         p.finish()
+    }
+}
+
+/// Rows `rows[station][mode]` interpolated linearly in the element `at` (zeros off the track).
+fn lerp_rows(rows: &[Vec<f64>], at: Option<(usize, f64, f64)>, out: &mut [f64]) {
+    match at {
+        None => out.iter_mut().for_each(|v| *v = 0.0),
+        Some((e, xi, _)) => {
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = (1.0 - xi) * rows[e][j] + xi * rows[e + 1][j];
+            }
+        }
     }
 }
 

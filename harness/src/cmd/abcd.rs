@@ -226,10 +226,9 @@ pub fn main(a: Args) -> Result<()> {
     let plot =
         vbi_report::charts::lines("midspan vertical displacement (track centre)", "distance run by the first axle (m)", "w (mm, down)", &s);
     write_atomic(&a.out.join("midspan_w.svg"), plot.as_bytes())?;
-    let view = |v: &[(String, Vec<f64>, Vec<f64>)]| -> Vec<(String, Vec<f64>, Vec<f64>)> { v.to_vec() };
     for (file, title, ylabel, data) in [
-        ("midspan_y.svg", "midspan lateral displacement (track centre)", "y (mm, right)", view(&series_y)),
-        ("car_a.svg", "car body accelerations", "a (m/s²)", view(&series_car)),
+        ("midspan_y.svg", "midspan lateral displacement (track centre)", "y (mm, right)", &series_y),
+        ("car_a.svg", "car body accelerations", "a (m/s²)", &series_car),
     ] {
         if data.is_empty() {
             continue;
