@@ -340,7 +340,13 @@ fn issue_10_dipped_joints_in_the_vehicle_fmu_equal_monolithic() {
     let tr = vbi_core::train::Train::catalogue("ec1-9").unwrap();
     let (b, _) = vbi_tests::build(tmp.path(), "ec1-9", "sprung-mass", 128);
     let t = tmp.path().join("rough.fmu");
-    vbi_pack::vehicle_fmu_on(&t, &tr, "ec1_9_rough", VehicleModelKind::SprungMass, 1.0, 1e-3, Some(text)).unwrap();
+    let o = vbi_pack::VehicleOptions {
+        model: VehicleModelKind::SprungMass,
+        max_step: 1e-3,
+        profile: Some((text, "rough.profile")),
+        ..Default::default()
+    };
+    vbi_pack::vehicle_fmu_with(&t, &tr, "ec1_9_rough", &o).unwrap();
     let end = 4.0;
     let sc = scenario(&b, &t, 1e-3, end, Coupling::default(), vec!["bridge.midspan.w".into(), "train.contact[1].Fz".into()]);
     let r = run(&sc, &RunOptions::default()).unwrap();
@@ -373,8 +379,7 @@ fn a_vehicle_fmu_built_from_a_vehicle_data_file_equals_the_monolithic_solution_w
     data.wagon.kp *= 2.0;
     data.wagon.bogie_mass = 3000.0;
     let t = tmp.path().join("t7_data.fmu");
-    vbi_pack::vehicle_fmu_with(&t, &tr, "ec1_7_data", VehicleModelKind::ThreeDof, Some(&data), 1.0, vbi_pack::DEFAULT_MAX_STEP, None)
-        .unwrap();
+    vbi_pack::vehicle_fmu_with(&t, &tr, "ec1_7_data", &vbi_pack::VehicleOptions { data: Some(&data), ..Default::default() }).unwrap();
     let (dt, end) = (1e-3, 2.0);
     let r: RunResult =
         run(&scenario_x0(&b, &t, dt, end, Coupling::default(), vec!["bridge.midspan.w".into()], 0.0), &RunOptions::default()).unwrap();

@@ -102,6 +102,12 @@ impl SplitMix {
     }
 }
 
+/// The most cosines of a random profile: with `n` cosines over `[l_min, l_max]` the profile
+/// repeats every `n·l_min·l_max/(l_max − l_min)` m, so 10⁵ cosines at `l_min` = 1 m make a
+/// profile that does not repeat over 100 km of track, beyond any passage; each costs one cosine
+/// per axle and time step.
+pub const MAX_COSINES: usize = 100_000;
+
 impl Profile {
     /// Periodic dipped joints (checked).
     pub fn dips(first: f64, spacing: f64, depth: f64, width: f64) -> Result<Self> {
@@ -117,12 +123,15 @@ impl Profile {
     }
 
     /// A random profile from the German PSD (`a_v`) over wavelengths `[l_min, l_max]` (m), `n`
-    /// cosines, phases from `seed`.
+    /// cosines (1 to [`MAX_COSINES`]), phases from `seed`.
     pub fn random_german(a_v: f64, l_min: f64, l_max: f64, n: usize, seed: u64) -> Result<Self> {
         positive("irregularity.a_v", a_v)?;
         positive("irregularity.l_min", l_min)?;
-        if l_max.is_nan() || l_max <= l_min || n == 0 {
-            return Err(invalid("irregularity.l_max", l_max, format!("must exceed l_min = {l_min} with n > 0 cosines")));
+        if l_max.is_nan() || l_max <= l_min {
+            return Err(invalid("irregularity.l_max", l_max, format!("must exceed l_min = {l_min}")));
+        }
+        if n == 0 || n > MAX_COSINES {
+            return Err(invalid("irregularity.n", n as f64, format!("must be 1 to {MAX_COSINES} cosines")));
         }
         let (w0, w1) = (2.0 * std::f64::consts::PI / l_max, 2.0 * std::f64::consts::PI / l_min);
         let dw = (w1 - w0) / n as f64;
@@ -299,8 +308,27 @@ impl Profile {
                 }
                 "german" => {
                     need(5)?;
-                    Profile::random_german(nums[0], nums[1], nums[2], nums[3] as usize, nums[4] as u64)
-                        .map_err(|e| err(i + 1, "german", e.to_string()))?
+                    let whole = |k: usize, name: &str, max: f64| -> Result<u64> {
+                        let v = nums[k];
+                        if v.fract() != 0.0 || v < 0.0 || v > max {
+                            return Err(err(
+                                i + 1,
+                                &format!("german[{}] ({name})", k + 1),
+                                format!("{v} must be a whole number from 0 to {max:e}"),
+                            ));
+                        }
+                        Ok(v as u64)
+                    };
+                    let (n, seed) = (whole(3, "n", MAX_COSINES as f64)?, whole(4, "seed", 2f64.powi(53))?);
+                    Profile::random_german(nums[0], nums[1], nums[2], n as usize, seed).map_err(|e| {
+                        let k = match &e {
+                            crate::CoreError::Invalid(v) if v.field.ends_with("a_v") => "german[1] (a_v)",
+                            crate::CoreError::Invalid(v) if v.field.ends_with("l_min") => "german[2] (l_min)",
+                            crate::CoreError::Invalid(v) if v.field.ends_with("l_max") => "german[3] (l_max)",
+                            _ => "german[4] (n)",
+                        };
+                        err(i + 1, k, e.to_string())
+                    })?
                 }
                 o => return Err(err(i + 1, "row", format!("unknown profile '{o}' (dips, dip, german, sample)"))),
             };

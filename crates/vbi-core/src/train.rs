@@ -277,11 +277,11 @@ impl Train {
     /// Load a user train file (first train in it).
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| CoreError::from(FileError { file: file.clone(), line: 0, field: "-".into(), reason: e.to_string() }))?;
+        let text = vbi_io::read_text(path, vbi_io::MAX_TEXT_BYTES)
+            .map_err(|e| CoreError::from(FileError { file: file.clone(), line: 0, field: "file".into(), reason: e.to_string() }))?;
         let mut all = Self::parse_csv(&text, &file)?;
         if all.is_empty() {
-            return Err(CoreError::from(FileError { file, line: 0, field: "-".into(), reason: "no axles".into() }));
+            return Err(CoreError::from(FileError { file, line: 1, field: "axles".into(), reason: "no axles".into() }));
         }
         Ok(all.remove(0).1)
     }

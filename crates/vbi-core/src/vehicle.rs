@@ -261,7 +261,8 @@ impl Suspensions {
     /// Read a vehicle data file.
     pub fn load(path: &std::path::Path) -> Result<Self> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| crate::error::file_error(&file, 0, "file", e.to_string()))?;
+        let text =
+            vbi_io::read_text(path, vbi_io::MAX_TEXT_BYTES).map_err(|e| crate::error::file_error(&file, 0, "file", e.to_string()))?;
         Self::parse(&text, &file)
     }
 

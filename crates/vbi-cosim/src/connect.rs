@@ -22,6 +22,10 @@ use fmi::fmi2::schema::Causality;
 
 /// One side of a connection: instance index, and the variable names it stands for (one per channel
 /// of a range), or the field-less block form.
+/// The most channels one range may name: a train has at most a few hundred axles (a 750 m
+/// freight train: 200 axles), a bridge FMU as many contact channels.
+pub const MAX_CHANNELS: usize = 10_000;
+
 struct Side {
     inst: usize,
     /// `prefix`, the channel numbers, `rest` (empty for a block).
@@ -48,6 +52,10 @@ fn parse_side(text: &str, what: &str, slaves: &[impl Vars]) -> Result<Side> {
             if a > b {
                 return Err(CosimError::invalid(what, text, format!("range {a}..{b} runs backwards")));
             }
+            // checked before the channel list exists: `[1..99999999999]` asks for nothing
+            vbi_io::Budget::new("channels", MAX_CHANNELS as f64)
+                .check((b - a) as f64 + 1.0, 0.0)
+                .map_err(|e| CosimError::invalid(what, text, format!("range {a}..{b}: {e}")))?;
             return Ok(Side { inst: i, prefix: var[..open].into(), channels: Some((a..=b).collect()), rest: var[close + 1..].into() });
         }
     }

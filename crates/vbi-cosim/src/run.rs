@@ -3,6 +3,14 @@
 //! The end is `time.end` on the grid `t_k = start + k·step`, or — without `time.end` — the step at
 //! which every `contact[i].x` output is beyond the bridge's `track.x_end`, plus `free_vibration`
 //! seconds. Writing the results (CSV, JSON, plots) is the caller's business.
+//!
+//! **Budget.** A run records one row of every recorded variable per step, so its memory and time
+//! are `steps × (1 + variables) × 8 B` and `steps × (cost of a step)`. Both are checked before the
+//! loop grows without bound: with `time.end`, the step count is known at once; without it, the
+//! steps the train needs to clear the track are predicted after the first step from the slowest
+//! contact's speed (`(x_end − x) / v / h`), so a train at 0.001 km/h or a step of 1e-12 s is
+//! refused at once with what it would cost ([`RunOptions::max_steps`], default
+//! [`DEFAULT_MAX_STEPS`]: 1e7 steps, 2.8 h of a passage at 1 ms).
 use crate::error::{CosimError, Result};
 use crate::fmu::{Slave, Vars};
 use crate::master::{Master, Scheme};
@@ -45,10 +53,28 @@ impl RunResult {
 pub type Progress<'a> = &'a dyn Fn(u64, Option<u64>, f64);
 
 /// Run options.
-#[derive(Default)]
 pub struct RunOptions<'a> {
     /// Called after every step (e.g. to drive a progress bar).
     pub progress: Option<Progress<'a>>,
+    /// The most communication steps a run may take (see the module docs).
+    pub max_steps: u64,
+}
+
+impl Default for RunOptions<'_> {
+    fn default() -> Self {
+        RunOptions { progress: None, max_steps: DEFAULT_MAX_STEPS }
+    }
+}
+
+/// The default step budget of a run: 10⁷ steps (a passage lasts a minute: 6·10⁴ steps at 1 ms).
+pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
+
+/// The budget of a run of `steps` steps recording `columns` values each.
+fn check_steps(steps: f64, columns: usize, max_steps: u64, why: &str) -> Result<()> {
+    let b = vbi_io::Budget::new("time steps", max_steps as f64).raised_by("--max-steps");
+    b.check_times(steps, &[("recorded values", columns as f64)], 8.0)
+        .map(|_| ())
+        .map_err(|e| CosimError::invalid("time", why, e.to_string()))
 }
 
 /// Without `time.end`, the run stops at most this long after the start (s).
@@ -151,6 +177,17 @@ impl ClearTest {
         Ok(Self { x_end: v[0], contacts, buf: Vec::new() })
     }
 
+    /// The contacts' positions, smallest first.
+    fn min_x(&mut self, m: &mut Master) -> Result<f64> {
+        let mut lo = f64::INFINITY;
+        for (s, vrs) in &self.contacts {
+            self.buf.resize(vrs.len(), 0.0);
+            m.get(*s, vrs, &mut self.buf)?;
+            lo = self.buf.iter().fold(lo, |a, &b| a.min(b));
+        }
+        Ok(lo)
+    }
+
     /// Every contact is beyond the end of the track.
     fn clear(&mut self, m: &mut Master) -> Result<bool> {
         for (s, vrs) in &self.contacts {
@@ -189,7 +226,15 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
     let mut stop_at: Option<u64> = sc.steps_to_end();
     let mut clear = if stop_at.is_none() { Some(ClearTest::new(&mut m)?) } else { None };
     let h = sc.time.step;
-    let max_steps = steps_for(T_MAX, h);
+    let max_steps = steps_for(T_MAX, h).min(opt.max_steps.saturating_add(1));
+    if let Some(n) = stop_at {
+        let why = format!("end = {} s, step = {h} s", sc.time.end.unwrap_or(0.0));
+        check_steps(n as f64, rec.len() + 1, opt.max_steps, &why)?;
+    }
+    let mut x_start = match clear.as_mut() {
+        Some(c) => Some(c.min_x(&mut m)?),
+        None => None,
+    };
     let mut columns = vec!["time".to_string()];
     columns.extend(names.iter().cloned());
     let (mut rows, mut iterations, mut residuals) = (Vec::new(), Vec::new(), Vec::new());
@@ -197,12 +242,24 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
     let t_loop = std::time::Instant::now();
     while stop_at.is_none_or(|n| m.steps() < n) {
         if m.steps() >= max_steps {
+            if max_steps > opt.max_steps {
+                check_steps(max_steps as f64, rec.len() + 1, opt.max_steps, "the train has not left the bridge")?;
+            }
             return Err(CosimError::NeverClear { t_max: T_MAX });
         }
         let st = m.step()?;
         iterations.push(st.iterations);
         residuals.push(st.residual);
         sample(&mut m, &rec, &mut rows)?;
+        if let (Some(c), Some(x0)) = (clear.as_mut(), x_start.take()) {
+            // after the first step: how long the slowest contact needs to clear the track
+            let x1 = c.min_x(&mut m)?;
+            let v = (x1 - x0) / h;
+            let need = (c.x_end - x1) / v / h + steps_for(sc.time.free_vibration, h) as f64;
+            let need = if v > 0.0 { need.max(0.0) } else { f64::INFINITY };
+            let why = format!("the slowest contact moves at {v:.3e} m/s, {:.3} m before track.x_end; step = {h} s", c.x_end - x1);
+            check_steps(need, rec.len() + 1, opt.max_steps, &why)?;
+        }
         if let Some(c) = clear.as_mut().filter(|_| stop_at.is_none()) {
             if c.clear(&mut m)? {
                 stop_at = Some(m.steps() + steps_for(sc.time.free_vibration, h));

@@ -135,7 +135,8 @@ impl Scenario {
 
     /// Read and validate; FMU paths become relative to the file.
     pub fn from_file(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| CosimError::io(path, e))?;
+        let text = vbi_io::read_text(path, vbi_io::MAX_TEXT_BYTES)
+            .map_err(|e| CosimError::ScenarioFile { path: path.into(), message: e.to_string() })?;
         let mut s: Scenario = toml::from_str(&text).map_err(|e| CosimError::ScenarioFile { path: path.into(), message: e.to_string() })?;
         let base = path.parent().unwrap_or(Path::new("."));
         for f in &mut s.fmu {

@@ -35,10 +35,14 @@ pub struct TrafficMix {
     pub trains: Vec<(String, f64)>,
 }
 
+/// The most trains of one type a day: a double-track line at capacity runs a train every two
+/// minutes each way (1 440 a day); 10⁴ is beyond any railway.
+pub const MAX_PER_DAY: f64 = 1e4;
+
 impl TrafficMix {
-    /// A checked mix: every count finite and ≥ 0.
+    /// A checked mix: every count finite, ≥ 0 and at most [`MAX_PER_DAY`].
     pub fn new(name: &str, trains: Vec<(String, f64)>) -> Result<Self> {
-        if let Some((t, n)) = trains.iter().find(|(_, n)| !(n.is_finite() && *n >= 0.0)) {
+        if let Some((t, n)) = trains.iter().find(|(_, n)| !(n.is_finite() && (0.0..=MAX_PER_DAY).contains(n))) {
             return Err(FatigueError::NegativeCount { mix: name.into(), train: t.clone(), count: *n });
         }
         Ok(Self { name: name.into(), trains })
@@ -73,9 +77,17 @@ impl TrafficMix {
     /// `#` comments). Errors name the file, the line and the field; a negative or non-finite count
     /// and a train given twice are refused (whether a train exists is the caller's to check).
     pub fn parse(text: &str, file: &str) -> Result<Self> {
+        Self::parse_with(text, file, |_| Ok(()))
+    }
+
+    /// [`TrafficMix::parse`], each train checked by `known` on its line (`Err(why)`: an unknown
+    /// train, named by file, line and field). Names are compared without case: `EC1-5` and
+    /// `ec1-5` are the same train, given twice.
+    pub fn parse_with(text: &str, file: &str, known: impl Fn(&str) -> std::result::Result<(), String>) -> Result<Self> {
         let err = |line: usize, field: &str, reason: String| FatigueError::File { file: file.into(), line, field: field.into(), reason };
         let mut name = file.to_string();
         let mut trains: Vec<(String, f64)> = Vec::new();
+        let mut lines: Vec<usize> = Vec::new();
         let mut header = false;
         for (i, raw) in text.lines().enumerate() {
             let ln = i + 1;
@@ -91,26 +103,37 @@ impl TrafficMix {
                 header = true;
                 continue;
             }
-            match f[0] {
-                "name" => name = f[1..].join(", "),
+            match f.first().copied().unwrap_or("") {
+                "name" => name = f.get(1..).unwrap_or_default().join(", "),
                 "train" => {
                     if f.len() != 3 {
                         return Err(err(ln, "train", "expected train,<name>,<trains per day>".into()));
                     }
-                    let n: f64 = f[2].parse().map_err(|_| err(ln, "per_day", format!("'{}' is not a number", f[2])))?;
-                    if !(n.is_finite() && n >= 0.0) {
-                        return Err(err(ln, "per_day", format!("{n} trains a day of '{}' (must be finite and >= 0)", f[1])));
+                    let (t, count) = (f[1], f[2]);
+                    let n: f64 = count.parse().map_err(|_| err(ln, "per_day", format!("'{count}' is not a number")))?;
+                    if !(n.is_finite() && (0.0..=MAX_PER_DAY).contains(&n)) {
+                        return Err(err(
+                            ln,
+                            "per_day",
+                            format!("{n} trains a day of '{t}' (must be finite, >= 0 and at most {MAX_PER_DAY:e})"),
+                        ));
                     }
-                    if trains.iter().any(|(t, _)| t == f[1]) {
-                        return Err(err(ln, "name", format!("train '{}' given twice", f[1])));
+                    if let Some(k) = trains.iter().position(|(p, _)| p.eq_ignore_ascii_case(t)) {
+                        let first = lines.get(k).copied().unwrap_or(0);
+                        return Err(err(ln, "name", format!("train '{t}' given twice (first on line {first})")));
                     }
-                    trains.push((f[1].to_string(), n));
+                    known(t).map_err(|why| err(ln, "name", why))?;
+                    trains.push((t.to_string(), n));
+                    lines.push(ln);
                 }
                 o => return Err(err(ln, "keyword", format!("unknown row '{o}' (name, train)"))),
             }
         }
+        if !header {
+            return Err(err(1, "header", "empty file: the first line must be 'vbi-mix,1'".into()));
+        }
         if trains.is_empty() {
-            return Err(err(0, "train", "no trains".into()));
+            return Err(err(0, "train", "no train rows".into()));
         }
         Self::new(&name, trains)
     }
@@ -152,8 +175,14 @@ pub struct Life {
 /// Days in a year of traffic.
 pub const DAYS_PER_YEAR: f64 = 365.0;
 
-/// Life from the damage per day: service and past years (the seed: 100 and 65).
-pub fn life(per_day: f64, service_years: f64, past_years: f64) -> Life {
+/// Life from the damage per day: service and past years (the seed: 100 and 65). Each must be
+/// finite and ≥ 0 (a NaN would be written into every result).
+pub fn life(per_day: f64, service_years: f64, past_years: f64) -> Result<Life> {
+    for (name, v) in [("damage per day", per_day), ("service years", service_years), ("past years", past_years)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(FatigueError::Invalid { name: name.into(), value: v, reason: "must be finite and >= 0".into() });
+        }
+    }
     let per_year = DAYS_PER_YEAR * per_day;
     let past = past_years * per_year;
     let remaining_years = if past >= 1.0 {
@@ -163,7 +192,7 @@ pub fn life(per_day: f64, service_years: f64, past_years: f64) -> Life {
     } else {
         f64::INFINITY
     };
-    Life { per_year, service: service_years * per_year, past, remaining_years }
+    Ok(Life { per_year, service: service_years * per_year, past, remaining_years })
 }
 
 #[cfg(test)]
@@ -181,15 +210,42 @@ mod tests {
         // below the cut-off: nothing
         let small = count("s", &[0.0, 20.0, 0.0, 20.0, 0.0], Residue::Half).unwrap();
         assert_eq!(miner(&small, &ec3, 0.0), 0.0);
-        let l = life(1e-5, 100.0, 65.0);
+        let l = life(1e-5, 100.0, 65.0).unwrap();
         assert!((l.per_year - 3.65e-3).abs() < 1e-15 && (l.service - 0.365).abs() < 1e-12);
         assert!((l.remaining_years - (1.0 - 65.0 * 3.65e-3) / 3.65e-3).abs() < 1e-9);
-        assert_eq!(life(1.0, 100.0, 65.0).remaining_years, 0.0);
-        assert_eq!(life(0.0, 100.0, 65.0).remaining_years, f64::INFINITY);
+        assert_eq!(life(1.0, 100.0, 65.0).unwrap().remaining_years, 0.0);
+        assert_eq!(life(0.0, 100.0, 65.0).unwrap().remaining_years, f64::INFINITY);
+        for (d, s, p) in [(f64::NAN, 100.0, 65.0), (1e-5, f64::NAN, 65.0), (1e-5, 100.0, -1.0), (1e-5, f64::INFINITY, 0.0)] {
+            assert!(matches!(life(d, s, p), Err(FatigueError::Invalid { .. })), "{d} {s} {p}");
+        }
         let m = TrafficMix::standard();
         assert_eq!(m.per_day(), 67.0);
         assert!(matches!(TrafficMix::new("mine", vec![("ec1-1".into(), -2.0)]), Err(FatigueError::NegativeCount { .. })));
         let e = m.damage_per_day(&[("ec1-1".into(), 1e-6)]).unwrap_err();
         assert!(e.to_string().contains("unknown train 'ec1-2'"), "{e}");
+        assert!(matches!(TrafficMix::new("mine", vec![("ec1-1".into(), 1e308)]), Err(FatigueError::NegativeCount { .. })));
+    }
+
+    #[test]
+    fn mix_files_name_the_line_of_a_repeated_unknown_or_absurd_train() {
+        let e = |t: &str| {
+            TrafficMix::parse_with(t, "m.mix", |n| {
+                if n.starts_with("ec1") || n.starts_with("EC1") {
+                    Ok(())
+                } else {
+                    Err(format!("unknown train '{n}'"))
+                }
+            })
+            .unwrap_err()
+            .to_string()
+        };
+        assert_eq!(e("vbi-mix,1\ntrain,ec1-5,3\ntrain,EC1-5,2\n"), "m.mix:3: field 'name': train 'EC1-5' given twice (first on line 2)");
+        assert_eq!(e("vbi-mix,1\n\ntrain,tgv,3\n"), "m.mix:3: field 'name': unknown train 'tgv'");
+        assert_eq!(
+            e("vbi-mix,1\ntrain,ec1-1,1e308\n"),
+            "m.mix:2: field 'per_day': 1e308 trains a day of 'ec1-1' (must be finite, >= 0 and at most 1e4)"
+        );
+        assert_eq!(e(""), "m.mix:1: field 'header': empty file: the first line must be 'vbi-mix,1'");
+        assert_eq!(e("vbi-mix,1\ntrain\n"), "m.mix:2: field 'train': expected train,<name>,<trains per day>");
     }
 }

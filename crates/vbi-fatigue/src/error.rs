@@ -16,12 +16,14 @@ pub enum FatigueError {
         reason: String,
     },
     /// A stress history with a value that is not finite.
-    #[error("stress history '{history}': sample {index} is {value} (not finite)")]
+    #[error("stress history '{history}': sample {} of {len} is {value} (not finite)", index + 1)]
     NotFinite {
         /// Which history.
         history: String,
-        /// Sample index (0-based).
+        /// Sample index (0-based; the message counts from 1, as lines do).
         index: usize,
+        /// Samples in the history.
+        len: usize,
         /// The value.
         value: f64,
     },
@@ -39,7 +41,7 @@ pub enum FatigueError {
         reason: String,
     },
     /// A traffic mix entry with a negative or non-finite count.
-    #[error("traffic mix '{mix}': train '{train}' runs {count} times a day (must be finite and ≥ 0)")]
+    #[error("traffic mix '{mix}': train '{train}' runs {count} times a day (must be finite, ≥ 0 and at most 1e4)")]
     NegativeCount {
         /// The mix.
         mix: String,

@@ -14,6 +14,7 @@
 
 pub mod damage;
 pub mod error;
+pub mod histories;
 pub mod rainflow;
 pub mod sn;
 

@@ -83,7 +83,7 @@ impl Cycle {
 /// Check a history: every sample finite.
 pub fn check(name: &str, x: &[f64]) -> Result<()> {
     match x.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(FatigueError::NotFinite { history: name.into(), index, value: x[index] }),
+        Some(index) => Err(FatigueError::NotFinite { history: name.into(), index, len: x.len(), value: x[index] }),
         None => Ok(()),
     }
 }
@@ -155,6 +155,10 @@ pub fn count(name: &str, x: &[f64], residue: Residue) -> Result<Vec<Cycle>> {
             out.clear();
             // the block as a closed loop, opened at its largest value: every cycle closes
             let rev = reversals(x);
+            // fewer than two reversals (an empty, one-sample or constant history): no range at all
+            if rev.len() < 2 {
+                return Ok(out);
+            }
             let k = (0..rev.len()).fold(0, |b, i| if rev[i].1 > rev[b].1 { i } else { b });
             let looped: Vec<(usize, f64)> = rev[k..].iter().chain(&rev[..=k]).copied().collect();
             let values: Vec<f64> = looped.iter().map(|p| p.1).collect();
@@ -258,8 +262,21 @@ mod tests {
     }
 
     #[test]
+    fn degenerate_histories_have_no_cycles_under_either_residue() {
+        for x in [&[][..], &[1.0], &[2.0, 2.0], &[3.0, 3.0, 3.0]] {
+            for r in [Residue::Half, Residue::Repeated] {
+                assert!(count("h", x, r).unwrap().is_empty(), "{x:?} {r:?}");
+            }
+        }
+        let two = count("h", &[0.0, 5.0], Residue::Repeated).unwrap();
+        // one closed loop of range 5: a full cycle (as two halves or one whole)
+        assert!(two.iter().all(|c| c.range == 5.0), "{two:?}");
+        assert_eq!(two.iter().map(|c| c.count).sum::<f64>(), 1.0);
+    }
+
+    #[test]
     fn nan_is_refused_by_name_and_index() {
         let e = count("chord", &[0.0, 1.0, f64::NAN], Residue::Half).unwrap_err();
-        assert_eq!(e.to_string(), "stress history 'chord': sample 2 is NaN (not finite)");
+        assert_eq!(e.to_string(), "stress history 'chord': sample 3 of 3 is NaN (not finite)");
     }
 }

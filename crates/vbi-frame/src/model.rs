@@ -380,7 +380,7 @@ impl FrameModel {
     /// Read a description file from disk.
     pub fn load(path: &std::path::Path) -> Result<Self> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| file_err(&file, 0, "file", format!("cannot read: {e}")))?;
+        let text = vbi_io::read_text(path, vbi_io::MAX_TEXT_BYTES).map_err(|e| file_err(&file, 0, "file", format!("cannot read: {e}")))?;
         Self::parse(&text, &file)
     }
 

@@ -82,6 +82,7 @@ pub fn read(dir: Option<&std::path::Path>, name: &str) -> Result<(String, String
         reason: format!("no resource location given; this FMU needs resources/{name}"),
     })?;
     let p = dir.join(name);
-    let s = std::fs::read_to_string(&p).map_err(|e| ModelError::Resource { name: p.display().to_string(), reason: e.to_string() })?;
+    let s = vbi_io::read_text(&p, vbi_io::MAX_TEXT_BYTES)
+        .map_err(|e| ModelError::Resource { name: p.display().to_string(), reason: e.to_string() })?;
     Ok((s, p.display().to_string()))
 }

@@ -1,9 +1,19 @@
 //! # vbi-report: what every command writes
 //!
 //! Plots ([`plot`]: SVG line plots without font or system dependencies), CSV tables ([`table`])
-//! and files written atomically ([`write_atomic`]: to `<path>.part`, then renamed, so that after
-//! a failure no output is left looking complete). Nothing here knows of FMI, of the master or of
-//! the physics: a fatigue report draws its SVGs with this crate as the co-simulation does.
+//! and files written atomically ([`write_atomic`]: to a temporary name unique to the process and
+//! the call, then renamed, so that after a failure no output is left looking complete and two runs
+//! writing the same file never write into each other's temporary). Nothing here knows of FMI, of
+//! the master or of the physics: a fatigue report draws its SVGs with this crate as the
+//! co-simulation does.
+//!
+//! **Outputs a run owns.** A command that writes into a directory first *claims* it
+//! ([`claim_output_dir`]): the files the previous claim recorded in the directory's manifest
+//! (`.vbi-outputs`, one relative path a line) are removed, and every file written under the
+//! directory from then on is recorded there. So a run never leaves an earlier run's plots beside
+//! its own results looking current, and it never deletes a file it did not write (a user's notes
+//! in the same directory stay). Claim only after every input has been validated: a run refused
+//! on its inputs then leaves the directory as it was.
 #![deny(missing_docs)]
 
 pub mod charts;
@@ -23,9 +33,73 @@ pub struct WriteError {
     pub source: std::io::Error,
 }
 
-/// Write a file atomically: to `<path>.part` (synced), then rename over `path`.
+/// The manifest of the files a claimed directory's run wrote.
+pub const MANIFEST: &str = ".vbi-outputs";
+
+/// The directories claimed by this process: (canonical path, its manifest).
+static CLAIMED: std::sync::Mutex<Vec<(PathBuf, std::fs::File)>> = std::sync::Mutex::new(Vec::new());
+
+/// A path in a manifest that stays inside its directory (relative, no `..`).
+fn contained(rel: &Path) -> bool {
+    rel.components().all(|c| matches!(c, std::path::Component::Normal(_)))
+}
+
+/// Claim `dir` for this run (see the crate docs): create it, remove the files the previous
+/// run's manifest lists, and record every file written under it from now on.
+pub fn claim_output_dir(dir: &Path) -> Result<(), WriteError> {
+    let err = |p: &Path| {
+        let p = p.to_path_buf();
+        move |source| WriteError { path: p, source }
+    };
+    std::fs::create_dir_all(dir).map_err(err(dir))?;
+    let canon = dir.canonicalize().map_err(err(dir))?;
+    let manifest = canon.join(MANIFEST);
+    if let Ok(text) = std::fs::read_to_string(&manifest) {
+        for rel in text.lines().map(Path::new).filter(|r| contained(r)) {
+            let _ = std::fs::remove_file(canon.join(rel));
+        }
+    }
+    let f = std::fs::File::create(&manifest).map_err(err(&manifest))?;
+    let mut claimed = CLAIMED.lock().unwrap_or_else(|p| p.into_inner());
+    claimed.retain(|(d, _)| d != &canon);
+    claimed.push((canon, f));
+    Ok(())
+}
+
+/// Record `path` (just written) in the manifest of the claimed directory that holds it, if any.
+/// Outputs written by other means (an FMU packager) are recorded with this too.
+pub fn record_output(path: &Path) {
+    let Some(abs) = path.parent().and_then(|p| p.canonicalize().ok()).and_then(|p| Some(p.join(path.file_name()?))) else {
+        return;
+    };
+    let mut claimed = CLAIMED.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some((dir, f)) = claimed.iter_mut().filter(|(d, _)| abs.starts_with(d)).max_by_key(|(d, _)| d.as_os_str().len()) {
+        if let Ok(rel) = abs.strip_prefix(&*dir) {
+            let _ = writeln!(f, "{}", rel.display());
+        }
+    }
+}
+
+/// A temporary name beside `path`, unique to this process and call.
+fn temporary(path: &Path) -> PathBuf {
+    static N: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}.{n}.part", std::process::id()))
+}
+
+/// Write a file atomically: to a unique temporary name beside it (synced), then rename over
+/// `path`; recorded in the manifest of a claimed directory ([`claim_output_dir`]).
 pub fn write_atomic(path: &Path, data: &[u8]) -> Result<(), WriteError> {
-    let tmp = path.with_extension("part");
+    write_unowned(path, data)?;
+    record_output(path);
+    Ok(())
+}
+
+/// [`write_atomic`] without recording the file as a run's output: for what outlives the run
+/// that wrote it (a shared cache, even when it sits inside a claimed directory).
+pub fn write_unowned(path: &Path, data: &[u8]) -> Result<(), WriteError> {
+    let tmp = temporary(path);
     let err = |p: &Path| {
         let p = p.to_path_buf();
         move |source| WriteError { path: p, source }
@@ -35,10 +109,74 @@ pub fn write_atomic(path: &Path, data: &[u8]) -> Result<(), WriteError> {
         f.write_all(data).map_err(err(&tmp))?;
         f.sync_all().map_err(err(&tmp))?;
     }
-    std::fs::rename(&tmp, path).map_err(err(path))
+    if let Err(e) = std::fs::rename(&tmp, path) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(err(path)(e));
+    }
+    Ok(())
 }
 
 /// A file name from a variable name (`bridge.contact[1].Fz` → `bridge_contact_1__Fz`).
 pub fn file_stem(name: &str) -> String {
     name.replace(['[', ']'], "_").replace('.', "_")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("vbi-report-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+
+    #[test]
+    fn a_claim_removes_what_the_previous_run_wrote_and_nothing_else() {
+        let d = scratch("claim");
+        claim_output_dir(&d).unwrap();
+        std::fs::create_dir_all(d.join("plots")).unwrap();
+        write_atomic(&d.join("old.svg"), b"old").unwrap();
+        write_atomic(&d.join("plots/old2.svg"), b"old").unwrap();
+        write_atomic(&d.join("kept.csv"), b"v1").unwrap();
+        std::fs::write(d.join("notes.txt"), b"the user's").unwrap();
+        // the next run writes kept.csv again, not the plots
+        claim_output_dir(&d).unwrap();
+        write_atomic(&d.join("kept.csv"), b"v2").unwrap();
+        assert!(!d.join("old.svg").exists() && !d.join("plots/old2.svg").exists());
+        assert_eq!(std::fs::read(d.join("kept.csv")).unwrap(), b"v2");
+        assert_eq!(std::fs::read(d.join("notes.txt")).unwrap(), b"the user's", "a file the run did not write stays");
+        let manifest = std::fs::read_to_string(d.join(MANIFEST)).unwrap();
+        assert_eq!(manifest.lines().collect::<Vec<_>>(), ["kept.csv"]);
+        // a manifest entry that leaves the directory is never followed
+        std::fs::write(d.join(MANIFEST), "../outside.txt\n/etc/passwd\n").unwrap();
+        let outside = d.parent().unwrap().join("outside.txt");
+        std::fs::write(&outside, b"x").unwrap();
+        claim_output_dir(&d).unwrap();
+        assert!(outside.exists());
+        let _ = std::fs::remove_file(outside);
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn concurrent_writers_of_one_file_never_collide() {
+        let d = scratch("race");
+        std::fs::create_dir_all(&d).unwrap();
+        let p = d.join("x.bin");
+        std::thread::scope(|s| {
+            for k in 0..8u8 {
+                let p = &p;
+                s.spawn(move || {
+                    for _ in 0..50 {
+                        write_atomic(p, &[k; 4096]).unwrap();
+                    }
+                });
+            }
+        });
+        let b = std::fs::read(&p).unwrap();
+        assert!(b.len() == 4096 && b.iter().all(|&x| x == b[0]), "one writer's whole file");
+        let left: Vec<_> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(left.len(), 1, "no temporary left: {left:?}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
 }

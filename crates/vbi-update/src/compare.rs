@@ -25,18 +25,35 @@ pub fn mac_matrix(measured: &[Vec<f64>], model: &[Vec<f64>]) -> Vec<Vec<f64>> {
     measured.iter().map(|a| model.iter().map(|b| mac(a, b)).collect()).collect()
 }
 
-/// Minimum-cost assignment of rows to distinct columns (Hungarian algorithm, O(n²m)); `cost` is
-/// `n × m` with `n ≤ m`. Returns the column of each row.
-pub fn assign(cost: &[Vec<f64>]) -> Vec<usize> {
+/// Minimum-cost assignment of rows to distinct columns (Hungarian algorithm); `cost` is `n × m`
+/// (a short row counts its missing entries as unassignable). Returns the column of each row;
+/// with more rows than columns (more measured modes than model modes), `m` rows get one and the
+/// others `None`.
+pub fn assign(cost: &[Vec<f64>]) -> Vec<Option<usize>> {
     let n = cost.len();
-    if n == 0 {
-        return vec![];
+    let m = cost.iter().map(Vec::len).max().unwrap_or(0);
+    if n == 0 || m == 0 {
+        return vec![None; n];
     }
-    let m = cost[0].len();
-    assert!(n <= m, "assign: more rows ({n}) than columns ({m})");
     // non-finite costs (a degenerate shape) as a very large finite cost: the search must end
     let big = 1e30;
-    let cost: Vec<Vec<f64>> = cost.iter().map(|r| r.iter().map(|&c| if c.is_finite() { c.min(big) } else { big }).collect()).collect();
+    let at = |i: usize, j: usize| cost[i].get(j).copied().filter(|c| c.is_finite()).map_or(big, |c| c.min(big));
+    if n <= m {
+        let c: Vec<Vec<f64>> = (0..n).map(|i| (0..m).map(|j| at(i, j)).collect()).collect();
+        return hungarian(&c).into_iter().map(Some).collect();
+    }
+    // more rows than columns: assign the columns to rows, then read it back
+    let t: Vec<Vec<f64>> = (0..m).map(|j| (0..n).map(|i| at(i, j)).collect()).collect();
+    let mut out = vec![None; n];
+    for (j, i) in hungarian(&t).into_iter().enumerate() {
+        out[i] = Some(j);
+    }
+    out
+}
+
+/// The Hungarian algorithm (O(n²m)) on a finite rectangular `n × m` cost with `n ≤ m`.
+fn hungarian(cost: &[Vec<f64>]) -> Vec<usize> {
+    let (n, m) = (cost.len(), cost[0].len());
     // potentials u (rows), v (columns); p[j] = row matched to column j (1-based, 0 = none)
     let inf = f64::INFINITY;
     let (mut u, mut v) = (vec![0.0; n + 1], vec![0.0; m + 1]);
@@ -125,6 +142,7 @@ pub fn pair_modes(f_meas: &[f64], phi_meas: &[Vec<f64>], f_model: &[f64], phi_mo
     assign(&cost)
         .into_iter()
         .enumerate()
+        .filter_map(|(i, j)| Some((i, j?)))
         .map(|(i, j)| Pair {
             measured: i,
             model: j,
@@ -212,9 +230,14 @@ mod tests {
     fn hungarian_finds_the_best_assignment() {
         let cost = vec![vec![4.0, 1.0, 3.0], vec![2.0, 0.0, 5.0], vec![3.0, 2.0, 2.0]];
         // optimum: 0→1 (1), 1→0 (2), 2→2 (2) = 5
-        assert_eq!(assign(&cost), vec![1, 0, 2]);
+        assert_eq!(assign(&cost), vec![Some(1), Some(0), Some(2)]);
         // rectangular: two rows, three columns
-        assert_eq!(assign(&[vec![9.0, 1.0, 8.0], vec![1.0, 0.5, 9.0]]), vec![1, 0]);
+        assert_eq!(assign(&[vec![9.0, 1.0, 8.0], vec![1.0, 0.5, 9.0]]), vec![Some(1), Some(0)]);
+        // more rows than columns (more measured modes than model modes), ragged and empty input
+        assert_eq!(assign(&[vec![9.0, 1.0], vec![1.0, 0.5], vec![0.0, 0.1]]), vec![None, Some(1), Some(0)]);
+        assert_eq!(assign(&[vec![1.0], vec![]]), vec![Some(0), None]);
+        assert_eq!(assign(&[vec![], vec![]]), vec![None, None]);
+        assert_eq!(assign(&[vec![f64::NAN, 1.0]]), vec![Some(1)]);
     }
 
     #[test]

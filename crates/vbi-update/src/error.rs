@@ -18,6 +18,12 @@ pub enum UpdateError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A file that is not a regular file, too large, or unreadable.
+    #[error(transparent)]
+    Read(#[from] vbi_io::ReadError),
+    /// A request beyond a budget (samples, steps, grid points).
+    #[error(transparent)]
+    Budget(#[from] vbi_io::BudgetError),
     /// From the FE crate.
     #[error(transparent)]
     Fe(#[from] vbi_fe::FeError),

@@ -149,6 +149,17 @@ pub fn apply(base: &FrameModel, v: &Variant, x: &[f64]) -> Result<FrameModel> {
 /// The shapes of computed modes at the data's sensors (`[mode][sensor]`, in the data's order),
 /// matched by sensor name; a data sensor the model lacks is an error naming it.
 pub fn shapes_at_data(fr: &Frame, md: &vbi_frame::FrameModes, data: &ModalData) -> Result<Vec<Vec<f64>>> {
+    if md.len() < data.n_modes() {
+        return Err(UpdateError::Mode {
+            mode: md.len() + 1,
+            reason: format!(
+                "the model has {} modes and the data {}: each measured mode needs a model mode to pair with (compute at least {})",
+                md.len(),
+                data.n_modes(),
+                data.n_modes()
+            ),
+        });
+    }
     let rows = fr.sensor_shapes(md);
     let idx: Vec<usize> = data
         .sensors

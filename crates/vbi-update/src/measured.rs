@@ -112,7 +112,7 @@ impl ModalData {
 
     /// Read a file.
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| UpdateError::io(path, e))?;
+        let text = vbi_io::read_text(path, vbi_io::MAX_TEXT_BYTES)?;
         Self::parse(&text, &path.display().to_string())
     }
 
@@ -130,6 +130,9 @@ impl ModalData {
             statics: vec![],
         };
         let mut header = false;
+        // the rows that may appear once, and where they did
+        const ONCE: [&str; 4] = ["name", "frequency_hz", "damping_ratio", "frequency_sigma_hz"];
+        let mut once: Vec<(&str, usize)> = vec![];
         let mut sigma_rows: Vec<(usize, String, Vec<f64>)> = vec![];
         let mut shape_rows: Vec<(usize, String, Vec<f64>)> = vec![];
         for (i, raw) in text.lines().enumerate() {
@@ -146,7 +149,13 @@ impl ModalData {
                 header = true;
                 continue;
             }
-            let nums = |from: usize, field: &str| -> Result<Vec<f64>> { numbers(&cols[from..], ln, field, file) };
+            let nums = |from: usize, field: &str| -> Result<Vec<f64>> { numbers(cols.get(from..).unwrap_or_default(), ln, field, file) };
+            if ONCE.contains(&cols[0]) {
+                if let Some((_, first)) = once.iter().find(|(k, _)| *k == cols[0]) {
+                    return Err(err(ln, cols[0], format!("given twice (first on line {first})")));
+                }
+                once.push((cols[0], ln));
+            }
             match cols[0] {
                 "name" => d.name = cols[1..].join(", "),
                 "frequency_hz" => d.frequency_hz = positive_all(nums(1, "frequency_hz")?, ln, "frequency_hz", file)?,
@@ -177,8 +186,18 @@ impl ModalData {
                     }
                     d.statics.push(StaticTest { x_load: v[0], load: v[1], x: v[2], deflection: v[3], sigma: v.get(4).copied() });
                 }
-                "shape" => shape_rows.push((ln, cols.get(1).unwrap_or(&"").to_string(), nums(2, "shape")?)),
-                "shape_sigma" => sigma_rows.push((ln, cols.get(1).unwrap_or(&"").to_string(), nums(2, "shape_sigma")?)),
+                "shape" | "shape_sigma" => {
+                    let kind = cols[0];
+                    let Some(name) = cols.get(1).filter(|n| !n.is_empty()) else {
+                        return Err(err(ln, kind, format!("expected {kind},<point>,<one value per mode>, found no point name")));
+                    };
+                    let v = nums(2, kind)?;
+                    let rows = if kind == "shape" { &mut shape_rows } else { &mut sigma_rows };
+                    if let Some((first, _, _)) = rows.iter().find(|(_, n, _)| n == name) {
+                        return Err(err(ln, kind, format!("a second {kind} row for point '{name}' (the first is on line {first})")));
+                    }
+                    rows.push((ln, name.to_string(), v));
+                }
                 o => return Err(err(ln, "row", format!("unknown row kind '{o}'"))),
             }
         }

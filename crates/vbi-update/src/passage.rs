@@ -150,10 +150,10 @@ pub struct Record {
 impl Record {
     /// Read a sidecar and its CSV.
     pub fn from_file(sidecar: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(sidecar).map_err(|e| UpdateError::io(sidecar, e))?;
+        let text = vbi_io::read_text(sidecar, vbi_io::MAX_TEXT_BYTES)?;
         let sc: Sidecar = toml::from_str(&text).map_err(|e| UpdateError::file(&sidecar.display().to_string(), 0, "toml", e.to_string()))?;
         let csv_path = sidecar.parent().unwrap_or(Path::new(".")).join(&sc.data);
-        let csv = std::fs::read_to_string(&csv_path).map_err(|e| UpdateError::io(&csv_path, e))?;
+        let csv = vbi_io::read_text(&csv_path, vbi_io::MAX_TEXT_BYTES)?;
         let train = if Path::new(&sc.train.name).is_file() {
             Train::from_file(Path::new(&sc.train.name))?
         } else {

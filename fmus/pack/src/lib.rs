@@ -115,7 +115,7 @@ impl BridgeSpec {
     /// Read a spec file.
     pub fn from_file(path: &Path) -> Result<Self> {
         let spec_err = |message: String| PackError::Spec { path: path.into(), message };
-        let text = std::fs::read_to_string(path).map_err(|e| spec_err(e.to_string()))?;
+        let text = vbi_io::read_text(path, vbi_io::MAX_TEXT_BYTES).map_err(|e| spec_err(e.to_string()))?;
         let mut s: Self = toml::from_str(&text).map_err(|e| spec_err(e.to_string()))?;
         if let Some(m) = &s.modal_file {
             if m.is_relative() {
@@ -130,7 +130,8 @@ impl BridgeSpec {
         match (&self.beam, &self.modal_file) {
             (Some(b), None) => Ok(b.modal()?),
             (None, Some(f)) => {
-                let text = std::fs::read_to_string(f).map_err(|e| PackError::Spec { path: f.clone(), message: e.to_string() })?;
+                let text = vbi_io::read_text(f, vbi_io::MAX_TEXT_BYTES)
+                    .map_err(|e| PackError::Spec { path: f.clone(), message: e.to_string() })?;
                 Ok(ModalModel::parse(&text, &f.display().to_string())?)
             }
             _ => Err(PackError::Spec {
@@ -158,36 +159,34 @@ pub fn bridge_fmu(out: &Path, modal: &ModalModel, name: &str, channels: usize, m
 
 /// Build a vehicle FMU for a train and a vehicle model.
 pub fn vehicle_fmu(out: &Path, train: &Train, name: &str, model: VehicleModelKind, suspension_scale: f64, max_step: f64) -> Result<()> {
-    vehicle_fmu_on(out, train, name, model, suspension_scale, max_step, None)
+    vehicle_fmu_with(out, train, name, &VehicleOptions { model, suspension_scale, max_step, ..VehicleOptions::default() })
 }
 
-/// [`vehicle_fmu`] on a rail with a profile: `profile` is the text of a `vbi-track,1` file
-/// (`vbi_core::track::Profile::parse`), packed as `resources/track.profile`.
-pub fn vehicle_fmu_on(
-    out: &Path,
-    train: &Train,
-    name: &str,
-    model: VehicleModelKind,
-    suspension_scale: f64,
-    max_step: f64,
-    profile: Option<&str>,
-) -> Result<()> {
-    vehicle_fmu_with(out, train, name, model, None, suspension_scale, max_step, profile)
+/// What a vehicle FMU is built with besides its train and name.
+#[derive(Debug, Clone, Copy)]
+pub struct VehicleOptions<'a> {
+    /// The vehicle model of every vehicle.
+    pub model: VehicleModelKind,
+    /// Vehicle data per kind (`None`: the built-in data), packed as `resources/vehicles.toml`.
+    pub data: Option<&'a vbi_core::vehicle::Suspensions>,
+    /// Factor on every suspension stiffness and damping.
+    pub suspension_scale: f64,
+    /// Largest internal step (s).
+    pub max_step: f64,
+    /// A rail profile: the text of a `vbi-track,1` file (`vbi_core::track::Profile::parse`) and
+    /// the name of the file it came from (errors name it), packed as `resources/track.profile`.
+    pub profile: Option<(&'a str, &'a str)>,
 }
 
-/// [`vehicle_fmu_on`] with vehicle data per kind (`vbi_core::vehicle::Suspensions`; `None`: the
-/// built-in data), packed as `resources/vehicles.toml`.
-#[allow(clippy::too_many_arguments)]
-pub fn vehicle_fmu_with(
-    out: &Path,
-    train: &Train,
-    name: &str,
-    model: VehicleModelKind,
-    data: Option<&vbi_core::vehicle::Suspensions>,
-    suspension_scale: f64,
-    max_step: f64,
-    profile: Option<&str>,
-) -> Result<()> {
+impl Default for VehicleOptions<'_> {
+    fn default() -> Self {
+        VehicleOptions { model: VehicleModelKind::ThreeDof, data: None, suspension_scale: 1.0, max_step: DEFAULT_MAX_STEP, profile: None }
+    }
+}
+
+/// [`vehicle_fmu`] with all the options.
+pub fn vehicle_fmu_with(out: &Path, train: &Train, name: &str, o: &VehicleOptions) -> Result<()> {
+    let VehicleOptions { model, data, suspension_scale, max_step, profile } = *o;
     let csv = train.to_csv(name);
     let mut cfg = format!("name,{name}\nmodel,{model}\nsuspension_scale,{suspension_scale:?}\nmax_step,{max_step:?}\n");
     let vtext = data.map(|d| d.to_text());
@@ -199,8 +198,8 @@ pub fn vehicle_fmu_with(
     if let Some(t) = vtext {
         resources.push(("vehicles.toml".into(), t.into_bytes()));
     }
-    if let Some(text) = profile {
-        m = m.with_profile(vbi_core::track::Profile::parse(text, "track.profile")?);
+    if let Some((text, file)) = profile {
+        m = m.with_profile(vbi_core::track::Profile::parse(text, file)?);
         cfg += "irregularity,track.profile\n";
         resources.push(("track.profile".into(), text.as_bytes().to_vec()));
     }

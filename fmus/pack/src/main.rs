@@ -82,7 +82,7 @@ fn main() -> Result<()> {
         }
         Cmd::Vehicle { train, model, suspension_scale, irregularity, vehicles, out } => {
             let profile = match &irregularity {
-                Some(p) => Some(std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?),
+                Some(p) => Some(vbi_io::read_text(p, vbi_io::MAX_TEXT_BYTES)?),
                 None => None,
             };
             let t = train_by_name_or_file(&train)?;
@@ -92,7 +92,15 @@ fn main() -> Result<()> {
                 Some(p) => Some(vbi_core::vehicle::Suspensions::load(p)?),
                 None => None,
             };
-            vbi_pack::vehicle_fmu_with(&out, &t, &name, model, data.as_ref(), suspension_scale, DEFAULT_MAX_STEP, profile.as_deref())?;
+            let file = irregularity.as_ref().map(|p| p.display().to_string()).unwrap_or_default();
+            let o = vbi_pack::VehicleOptions {
+                model,
+                data: data.as_ref(),
+                suspension_scale,
+                max_step: DEFAULT_MAX_STEP,
+                profile: profile.as_deref().map(|t| (t, file.as_str())),
+            };
+            vbi_pack::vehicle_fmu_with(&out, &t, &name, &o)?;
             println!("wrote {}", out.display());
         }
         Cmd::All { out, model } => {

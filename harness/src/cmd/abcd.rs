@@ -79,7 +79,7 @@ fn crossing(bridge: &Path, fmu: &Path, step: f64, car: usize, lateral: bool, bri
         ]);
     }
     let t0 = std::time::Instant::now();
-    let r = run(&sc, &RunOptions { progress: None })?;
+    let r = run(&sc, &RunOptions::default())?;
     let secs = t0.elapsed().as_secs_f64();
     let col = |v: &str| r.column(v).with_context(|| format!("no column {v}"));
     let w = col("bridge.midspan.w")?;

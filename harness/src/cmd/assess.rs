@@ -30,6 +30,7 @@ use vbi_fatigue::damage::{life, miner, Life, TrafficMix};
 use vbi_fatigue::rainflow::{count, Residue};
 use vbi_fatigue::sn::{Ec3, Factors, Riveted, SnCurve};
 use vbi_fe::reference::pontelagoscuro;
+use vbi_io::cache::fnv1a64;
 use vbi_report::write_atomic;
 
 /// Height between the chord axes of the Pontelagoscuro trusses (m, seed §5.1).
@@ -81,22 +82,15 @@ pub struct Args {
     /// locomotive and car, a typical freight wagon).
     #[arg(long)]
     vehicles: Option<PathBuf>,
-    /// Do not reuse or write cached passages (`<out>/cache/`: each passage's record, keyed by a
-    /// hash of the bridge's modal model, the train, the vehicle model, the step and the version).
+    /// Do not reuse or write cached passages.
     #[arg(long)]
     no_cache: bool,
-}
-
-/// FNV-1a 64 over the parts (stable across runs and toolchains).
-fn cache_key(parts: &[&[u8]]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for p in parts {
-        for &b in p.iter().chain(&[0xffu8]) {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-    h
+    /// The passage cache, shared by runs (safely, also concurrently): each passage's record
+    /// carries its whole key (bridge modal model, train, vehicle model and data, step, build) and
+    /// a checksum, and is recomputed when it does not verify. Default: `$XDG_CACHE_HOME/vbi/passages`
+    /// (`~/.cache/vbi/passages`).
+    #[arg(long, value_name = "DIR")]
+    cache: Option<PathBuf>,
 }
 
 /// How stresses come out of a passage: the 2D beam or the 3D frame.
@@ -114,45 +108,46 @@ struct Record {
 }
 
 impl Record {
-    /// Raw little-endian layout: magic, n_rows, n_modes, n_axles (u64), then t, q, x, fz as f64.
-    fn save(&self, path: &std::path::Path) -> Result<()> {
-        let mut b = Vec::with_capacity(32 + 8 * self.t.len() * (1 + self.q.len() + 2 * self.x.len()));
-        for v in [0x5642_4952_4543_0001u64, self.t.len() as u64, self.q.len() as u64, self.x.len() as u64] {
-            b.extend_from_slice(&v.to_le_bytes());
-        }
-        for col in std::iter::once(&self.t).chain(&self.q).chain(&self.x).chain(&self.fz) {
-            for v in col {
-                b.extend_from_slice(&v.to_le_bytes());
-            }
-        }
-        write_atomic(path, &b)?;
+    /// The columns of the cache record: t, q, x, fz.
+    fn columns(&self) -> Vec<Vec<f64>> {
+        std::iter::once(&self.t).chain(&self.q).chain(&self.x).chain(&self.fz).cloned().collect()
+    }
+
+    /// Store in the cache (`vbi_io::cache`: the whole key and a checksum in the record).
+    fn save(&self, path: &std::path::Path, key: &str) -> Result<()> {
+        vbi_report::write_unowned(path, &vbi_io::cache::encode(key, &self.columns()))?;
         Ok(())
     }
 
-    /// A cached record, or `None` when absent, truncated or of another layout (then it is re-run).
-    fn load(path: &std::path::Path, n_modes: usize, n_axles: usize) -> Option<Record> {
-        let b = std::fs::read(path).ok()?;
-        let u = |k: usize| b.get(8 * k..8 * k + 8).map(|s| u64::from_le_bytes(s.try_into().unwrap_or([0; 8])));
-        if u(0)? != 0x5642_4952_4543_0001 {
-            return None;
-        }
-        let (n, nq, na) = (usize::try_from(u(1)?).ok()?, usize::try_from(u(2)?).ok()?, usize::try_from(u(3)?).ok()?);
-        if n < 2 || nq != n_modes || na != n_axles {
-            return None;
-        }
-        let len = (1 + nq + 2 * na).checked_mul(n)?.checked_mul(8)?.checked_add(32)?;
-        if b.len() != len {
-            return None;
-        }
-        let mut cols = b[32..]
-            .chunks_exact(8 * n)
-            .map(|c| c.chunks_exact(8).map(|v| f64::from_le_bytes(v.try_into().unwrap_or([0; 8]))).collect::<Vec<f64>>());
-        let t = cols.next()?;
-        let q = (0..nq).map(|_| cols.next()).collect::<Option<Vec<_>>>()?;
-        let x = (0..na).map(|_| cols.next()).collect::<Option<Vec<_>>>()?;
-        let fz = (0..na).map(|_| cols.next()).collect::<Option<Vec<_>>>()?;
-        Some(Record { t, q, x, fz })
+    /// A cached record made under `key`: `Ok(None)` when absent, `Err(why)` when present but not
+    /// usable (corrupt, of other inputs, of another shape): the caller recomputes it.
+    fn load(path: &std::path::Path, key: &str, n_modes: usize, n_axles: usize) -> Result<Option<Record>, String> {
+        let b = match vbi_io::read_bytes(path, u64::MAX) {
+            Ok(b) => b,
+            Err(vbi_io::ReadError::Io { .. }) if !path.exists() => return Ok(None),
+            Err(e) => return Err(e.to_string()),
+        };
+        let mut cols = vbi_io::cache::decode(&b, key, 1 + n_modes + 2 * n_axles).map_err(|e| e.to_string())?.into_iter();
+        let mut take = |n: usize| cols.by_ref().take(n).collect::<Vec<_>>();
+        let t = take(1).pop().unwrap_or_default();
+        Ok(Some(Record { t, q: take(n_modes), x: take(n_axles), fz: take(n_axles) }))
     }
+}
+
+/// The cache directory: `--cache`, else `$XDG_CACHE_HOME/vbi/passages`, else
+/// `$HOME/.cache/vbi/passages`, else `<out>/cache`.
+fn cache_dir(a: &Args) -> Option<PathBuf> {
+    if a.no_cache {
+        return None;
+    }
+    let env = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty()).map(PathBuf::from);
+    Some(
+        a.cache
+            .clone()
+            .or_else(|| env("XDG_CACHE_HOME").map(|d| d.join("vbi/passages")))
+            .or_else(|| env("HOME").map(|d| d.join(".cache/vbi/passages")))
+            .unwrap_or_else(|| a.out.join("cache")),
+    )
 }
 
 impl Chain {
@@ -201,15 +196,25 @@ pub fn main(a: Args) -> Result<()> {
         "abcd" => TrafficMix::seed_abcd(),
         path => {
             let p = std::path::Path::new(path);
-            ensure!(p.is_file(), "--mix {path}: not standard, heavy, abcd or a mix file");
-            let text = std::fs::read_to_string(p).with_context(|| format!("reading {path}"))?;
-            TrafficMix::parse(&text, path)?
+            ensure!(p.exists(), "--mix {path}: not standard, heavy, abcd or a mix file");
+            let text = vbi_io::read_text(p, vbi_io::MAX_TEXT_BYTES)?;
+            // every train must exist before anything runs: an unknown one is named on its line
+            TrafficMix::parse_with(&text, path, |t| Train::catalogue(t).map(|_| ()).map_err(|e| e.to_string()))?
         }
     };
-    // every train must exist before anything runs
     for (t, _) in &mix.trains {
         Train::catalogue(t).with_context(|| format!("traffic mix '{}'", mix.name))?;
     }
+    // every input is checked before anything is written (a refused run leaves no output)
+    for (name, v) in [("--service-years", a.service_years), ("--past-years", a.past_years)] {
+        ensure!(v.is_finite() && v >= 0.0, "{name} {v}: must be a finite number of years >= 0");
+    }
+    ensure!(a.step.is_finite() && a.step > 0.0 && a.step <= 0.1, "--step {}: must be a time step in (0, 0.1] s", a.step);
+    ensure!(a.modes >= 1, "--modes {}: at least one mode", a.modes);
+    let vehicles = match &a.vehicles {
+        Some(p) => vbi_core::vehicle::Suspensions::load(p)?,
+        None => vbi_core::vehicle::Suspensions::default(),
+    };
     let ec3 = Ec3::category(a.category, Factors::default())?;
     let riveted = Riveted::default();
     let curves: [&dyn SnCurve; 2] = [&ec3, &riveted];
@@ -218,9 +223,6 @@ pub fn main(a: Args) -> Result<()> {
     let mut lap = |what: &str| {
         timing.push((what.to_string(), clock.elapsed().as_secs_f64()));
     };
-    let fdir = a.out.join("fmus");
-    std::fs::create_dir_all(&fdir).with_context(|| format!("creating {}", fdir.display()))?;
-    let bridge = fdir.join("bridge.fmu");
     let (chain, modal, title) = match a.bridge.as_str() {
         "2d" => {
             let spec = pontelagoscuro();
@@ -251,24 +253,28 @@ pub fn main(a: Args) -> Result<()> {
         }
         o => bail!("--bridge {o}: expected 3d or 2d"),
     };
+    // the inputs hold: from here on the run owns its outputs (an earlier run's are removed)
+    vbi_report::claim_output_dir(&a.out)?;
+    let fdir = a.out.join("fmus");
+    std::fs::create_dir_all(&fdir).with_context(|| format!("creating {}", fdir.display()))?;
+    let bridge = fdir.join("bridge.fmu");
     vbi_pack::bridge_fmu(&bridge, &modal, "pontelagoscuro", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
     lap("bridge model, modes, stress modes, bridge FMU");
+    vbi_report::record_output(&bridge);
     let points = chain.points();
-    let vehicles = match &a.vehicles {
-        Some(p) => vbi_core::vehicle::Suspensions::load(p)?,
-        None => vbi_core::vehicle::Suspensions::default(),
-    };
     let bar = indicatif::ProgressBar::new(mix.trains.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} passages {elapsed}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let cache_dir = if a.no_cache { None } else { Some(a.out.join("cache")) };
+    let cache_dir = cache_dir(&a);
     // the build itself is part of the key: another binary (other physics) never reuses a record
-    let build = std::env::current_exe().ok().and_then(|p| std::fs::read(p).ok()).map_or(0, |b| cache_key(&[&b]));
+    let build = std::env::current_exe().ok().and_then(|p| std::fs::read(p).ok()).map_or(0, |b| fnv1a64(&[&b]));
     if let Some(d) = &cache_dir {
-        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+        std::fs::create_dir_all(d).with_context(|| format!("creating the passage cache {}", d.display()))?;
     }
+    let modal_text = modal.to_text();
+    let modal_hash = format!("{:016x}{:016x}", fnv1a64(&[modal_text.as_bytes()]), fnv1a64(&[b"2", modal_text.as_bytes()]));
     let n_modes = modal.n_modes();
     let passages: Vec<Result<(String, Record)>> = {
         use rayon::prelude::*;
@@ -276,33 +282,36 @@ pub fn main(a: Args) -> Result<()> {
             .par_iter()
             .map(|(name, _)| {
                 let train = Train::catalogue(name)?;
-                let key = cache_key(&[
-                    modal.to_text().as_bytes(),
-                    format!("{train:?}|{:?}|{vehicles:?}|{}|{}|{build:016x}", a.model, a.step, env!("CARGO_PKG_VERSION")).as_bytes(),
-                ]);
-                let cached = cache_dir.as_ref().map(|d| d.join(format!("{name}-{key:016x}.bin")));
-                if let Some(rec) = cached.as_ref().and_then(|f| Record::load(f, n_modes, train.axles.len())) {
-                    bar.inc(1);
-                    return Ok((name.clone(), rec));
+                // the whole key, stored in the record; its hash names the file
+                let key = format!(
+                    "vbi passage|modal {modal_hash} ({} modes)|train {name} {train:?}|model {:?}|vehicles {vehicles:?}|step {:?}|vbi {} build {build:016x}",
+                    n_modes,
+                    a.model,
+                    a.step,
+                    env!("CARGO_PKG_VERSION")
+                );
+                let cached = cache_dir.as_ref().map(|d| d.join(format!("{name}-{:016x}.bin", fnv1a64(&[key.as_bytes()]))));
+                if let Some(f) = &cached {
+                    match Record::load(f, &key, n_modes, train.axles.len()) {
+                        Ok(Some(rec)) => {
+                            bar.inc(1);
+                            return Ok((name.clone(), rec));
+                        }
+                        Ok(None) => {}
+                        Err(why) => bar.suspend(|| eprintln!("warning: cached passage {}: {why}; recomputing it", f.display())),
+                    }
                 }
                 let fmu = fdir.join(format!("{}.fmu", name.replace('-', "_")));
-                vbi_pack::vehicle_fmu_with(
-                    &fmu,
-                    &train,
-                    &name.replace('-', "_"),
-                    a.model,
-                    Some(&vehicles),
-                    1.0,
-                    vbi_pack::DEFAULT_MAX_STEP,
-                    None,
-                )?;
+                let o = vbi_pack::VehicleOptions { model: a.model, data: Some(&vehicles), ..Default::default() };
+                vbi_pack::vehicle_fmu_with(&fmu, &train, &name.replace('-', "_"), &o)?;
+                vbi_report::record_output(&fmu);
                 let time = Time { start: 0.0, step: a.step, end: None, free_vibration: 3.0 };
                 let mut sc = Scenario::bridge_and_train(&bridge, &fmu, Default::default(), time);
                 let na = train.axles.len();
                 sc.record.variables = (1..=n_modes).map(|j| format!("bridge.mode[{j}].q")).collect();
                 sc.record.variables.extend((1..=na).map(|i| format!("train.contact[{i}].x")));
                 sc.record.variables.extend((1..=na).map(|i| format!("train.contact[{i}].Fz")));
-                let r = run(&sc, &RunOptions { progress: None }).with_context(|| format!("co-simulating {name}"))?;
+                let r = run(&sc, &RunOptions::default()).with_context(|| format!("co-simulating {name}"))?;
                 let col = |v: &str| r.column(v).with_context(|| format!("{name}: no column {v}"));
                 let rec = Record {
                     t: col("time")?,
@@ -311,7 +320,7 @@ pub fn main(a: Args) -> Result<()> {
                     fz: (1..=na).map(|i| col(&format!("train.contact[{i}].Fz"))).collect::<Result<_>>()?,
                 };
                 if let Some(f) = &cached {
-                    rec.save(f)?;
+                    rec.save(f, &key)?;
                 }
                 bar.inc(1);
                 Ok((name.clone(), rec))
@@ -337,7 +346,7 @@ pub fn main(a: Args) -> Result<()> {
         for curve in curves {
             let per: Vec<(String, f64)> =
                 histories.iter().zip(&cycles).map(|((train, _, _), c)| (train.clone(), miner(c, curve, 0.0))).collect();
-            let l = life(mix.damage_per_day(&per)?, a.service_years, a.past_years);
+            let l = life(mix.damage_per_day(&per)?, a.service_years, a.past_years)?;
             results.push(PointResult { point: pname.clone(), member: member.clone(), curve: curve.label(), per_passage: per, life: l });
         }
     }

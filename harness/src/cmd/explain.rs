@@ -48,7 +48,7 @@ struct ModelFile {
 
 fn declared(path: Option<&Path>) -> Result<BeamSpec> {
     let Some(p) = path else { return Ok(BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() }) };
-    let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+    let text = vbi_io::read_text(p, vbi_io::MAX_TEXT_BYTES)?;
     let m: ModelFile = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
     Ok(m.beam)
 }

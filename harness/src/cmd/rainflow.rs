@@ -1,6 +1,7 @@
 //! `vbi rainflow`: rainflow-count the stress histories of a CSV file (one column per history).
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use std::path::PathBuf;
+use vbi_fatigue::histories::parse_csv;
 use vbi_fatigue::rainflow::{count, Residue};
 
 /// Arguments of `vbi rainflow`.
@@ -18,34 +19,18 @@ pub struct Args {
     out: Option<PathBuf>,
 }
 
-/// Read ragged columns; errors name file, line and column.
-fn columns(text: &str, file: &str) -> Result<Vec<(String, Vec<f64>)>> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
-    let Some((_, header)) = lines.next() else { bail!("{file}: empty file") };
-    let mut cols: Vec<(String, Vec<f64>, bool)> = header.split(',').map(|h| (h.trim().to_string(), Vec::new(), false)).collect();
-    for (i, l) in lines {
-        let cells: Vec<&str> = l.split(',').map(str::trim).collect();
-        if cells.len() > cols.len() {
-            bail!("{file}:{}: {} cells for {} columns", i + 1, cells.len(), cols.len());
-        }
-        for (k, (name, v, ended)) in cols.iter_mut().enumerate() {
-            match cells.get(k).copied().unwrap_or("") {
-                "" => *ended = true,
-                s if *ended => bail!("{file}:{}: column '{name}': '{s}' after an empty cell", i + 1),
-                s => v.push(s.parse().with_context(|| format!("{file}:{}: column '{name}': '{s}' is not a number", i + 1))?),
-            }
-        }
-    }
-    Ok(cols.into_iter().map(|(n, v, _)| (n, v)).collect())
-}
-
 /// `vbi rainflow`.
 pub fn main(a: Args) -> Result<()> {
     let file = a.input.display().to_string();
-    let text = std::fs::read_to_string(&a.input).with_context(|| format!("reading {file}"))?;
-    let mut json = serde_json::Map::new();
-    for (name, x) in columns(&text, &file)? {
+    let text = vbi_io::read_text(&a.input, vbi_io::MAX_TEXT_BYTES)?;
+    // every history counted before anything is printed or written: a bad column leaves no output
+    let mut counted = Vec::new();
+    for (name, x) in parse_csv(&text, &file)? {
         let cycles = count(&name, &x, a.residue).with_context(|| file.clone())?;
+        counted.push((name, cycles));
+    }
+    let mut json = serde_json::Map::new();
+    for (name, cycles) in counted {
         if a.out.is_none() {
             println!("# {name}: {} cycles (range, mean, count)", cycles.len());
             for c in &cycles {

@@ -14,6 +14,10 @@ pub struct Args {
     /// Output directory.
     #[arg(short, long, default_value = "vbi-out")]
     out: PathBuf,
+    /// The most communication steps the run may take (each records one row of every recorded
+    /// variable): a request beyond it is refused before it runs, with what it would cost.
+    #[arg(long, default_value_t = vbi_cosim::run::DEFAULT_MAX_STEPS)]
+    max_steps: u64,
 }
 
 /// The built-in scenario with its FMUs built into `out/fmus`, and its `scenario.toml` written.
@@ -38,7 +42,10 @@ fn built_in(out: &Path) -> Result<Scenario> {
 pub fn main(a: Args) -> Result<()> {
     let sc = match &a.scenario {
         Some(p) => Scenario::from_file(p)?,
-        None => built_in(&a.out)?,
+        None => {
+            vbi_report::claim_output_dir(&a.out)?;
+            built_in(&a.out)?
+        }
     };
     let bar = indicatif::ProgressBar::new_spinner();
     if let Ok(style) = indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps {msg}") {
@@ -53,9 +60,13 @@ pub fn main(a: Args) -> Result<()> {
             bar.set_message(format!("t = {t:.2} s"));
         }
     };
-    let r = run(&sc, &RunOptions { progress: Some(&progress) });
+    let r = run(&sc, &RunOptions { progress: Some(&progress), max_steps: a.max_steps });
     bar.finish_and_clear();
     let r = r?;
+    if a.scenario.is_some() {
+        // the run succeeded: its outputs replace an earlier run's (a failed run left them as they were)
+        vbi_report::claim_output_dir(&a.out)?;
+    }
     write_outputs(&a.out, &sc, &r)?;
     let n = r.iterations.len().max(1) as f64;
     eprintln!(

@@ -123,16 +123,14 @@ pub fn run_study(dir: &Path, dt: f64) -> Result<Vec<Row>> {
         vehicle_fmu(&ml_path, &t, &format!("{}_ml", c.train.replace('-', "_")), VehicleModelKind::MovingLoad, 1.0, DEFAULT_MAX_STEP)?;
         // the seed's rule for the suspension data (§7.3: the locomotive's for freight wagons too)
         let seed = vbi_core::vehicle::Suspensions::seed();
-        vbi_pack::vehicle_fmu_with(
-            &vbi_path,
-            &t,
-            &format!("{}_3dof", c.train.replace('-', "_")),
-            VehicleModelKind::ThreeDof,
-            Some(&seed),
-            c.scale,
-            DEFAULT_MAX_STEP,
-            None,
-        )?;
+        let o = vbi_pack::VehicleOptions {
+            model: VehicleModelKind::ThreeDof,
+            data: Some(&seed),
+            suspension_scale: c.scale,
+            max_step: DEFAULT_MAX_STEP,
+            profile: None,
+        };
+        vbi_pack::vehicle_fmu_with(&vbi_path, &t, &format!("{}_3dof", c.train.replace('-', "_")), &o)?;
         let bridge = if c.long_bridge { &long } else { &short };
         let ml: RunResult = run(&scenario(bridge, &ml_path, speed, dt), &RunOptions::default())?;
         let vbi: RunResult = run(&scenario(bridge, &vbi_path, speed, dt), &RunOptions::default())?;
