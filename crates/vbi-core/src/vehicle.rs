@@ -224,10 +224,8 @@ impl Suspensions {
     /// Parse and validate a vehicle data file (see the type's docs); errors name the file, the
     /// line and the field.
     pub fn parse(text: &str, file: &str) -> Result<Self> {
-        let s: Suspensions = toml::from_str(text).map_err(|e| {
-            let line = e.span().map_or(0, |sp| text[..sp.start.min(text.len())].lines().count().max(1));
-            crate::error::file_error(file, line, "toml", e.message().to_string())
-        })?;
+        let s: Suspensions =
+            vbi_io::parse_toml(text).map_err(|(line, field, msg)| crate::error::file_error(file, line, &field, msg))?;
         for (kind, d) in [("locomotive", &s.locomotive), ("car", &s.car), ("wagon", &s.wagon)] {
             for (f, v, strict) in [
                 ("bogie_mass", d.bogie_mass, true),

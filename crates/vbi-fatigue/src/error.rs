@@ -4,7 +4,7 @@
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum FatigueError {
     /// A data file (traffic mix) is malformed.
-    #[error("{file}:{line}: field '{field}': {reason}")]
+    #[error("{file}{}: field '{field}': {reason}", if *line > 0 { format!(":{line}") } else { String::new() })]
     File {
         /// The file.
         file: String,

@@ -15,9 +15,11 @@ pub struct InvalidValue {
     pub reason: String,
 }
 
-/// A data file that could not be parsed or failed validation.
+/// A data file that could not be parsed or failed validation. Shown as `file:line: field 'f':
+/// reason`, or `file: field 'f': reason` when the whole file is concerned (line 0: a row that is
+/// missing, two rows that disagree).
 #[derive(Debug, Error, Clone, PartialEq)]
-#[error("{file}:{line}: field '{field}': {reason}")]
+#[error("{file}{}: field '{field}': {reason}", if *line > 0 { format!(":{line}") } else { String::new() })]
 pub struct FileError {
     /// The file (path or built-in name).
     pub file: String,

@@ -44,6 +44,14 @@ pub enum FrameError {
         /// Why.
         reason: String,
     },
+    /// A mesh beyond the DOF budget (checked before anything is allocated).
+    #[error("{file}: {source}")]
+    Budget {
+        /// The model file.
+        file: String,
+        /// What the mesh would cost.
+        source: vbi_io::BudgetError,
+    },
     /// A parameter of a call is out of range.
     #[error("invalid {field} = {value}: {reason}")]
     Invalid {

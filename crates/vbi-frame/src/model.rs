@@ -674,7 +674,22 @@ impl FrameModel {
             return Err(file_err(file, 0, "header", "empty file (expected 'vbi-frame,1')"));
         }
         m.validate(&node_line)?;
+        m.check_budget()?;
         Ok(m)
+    }
+
+    /// The nodes of the mesh: the model's plus `divide − 1` per member.
+    pub fn mesh_nodes(&self) -> f64 {
+        self.nodes.len() as f64 + self.members.iter().map(|m| m.divide as f64 - 1.0).sum::<f64>()
+    }
+
+    /// The mesh within [`MAX_DOFS`] (checked before anything is meshed or allocated; a
+    /// sparse frame costs about 1 kB a DOF in assembly, factorisation and Lanczos vectors).
+    pub fn check_budget(&self) -> Result<()> {
+        vbi_io::Budget::new("DOFs", MAX_DOFS as f64)
+            .check(6.0 * self.mesh_nodes(), 1000.0)
+            .map(|_| ())
+            .map_err(|source| FrameError::Budget { file: self.file.clone(), source })
     }
 
     fn validate(&self, node_line: &[usize]) -> Result<()> {
@@ -745,13 +760,24 @@ impl FrameModel {
         t
     }
 
-    /// Multiply every member's division count by `factor` (mesh refinement).
-    pub fn refine(&mut self, factor: usize) {
+    /// Multiply every member's division count by `factor` (mesh refinement), within the DOF
+    /// budget (nothing changes when the refined mesh would exceed it).
+    pub fn refine(&mut self, factor: usize) -> Result<()> {
+        let f = factor.max(1) as f64;
+        let refined = self.nodes.len() as f64 + self.members.iter().map(|m| m.divide as f64 * f - 1.0).sum::<f64>();
+        vbi_io::Budget::new("DOFs", MAX_DOFS as f64)
+            .check(6.0 * refined, 1000.0)
+            .map_err(|source| FrameError::Budget { file: format!("{} refined {factor} times", self.file), source })?;
         for mb in &mut self.members {
             mb.divide *= factor.max(1);
         }
+        Ok(())
     }
 }
+
+/// The most DOFs of a frame mesh: 2·10⁶, twenty times the finest mesh the project runs (86 210
+/// DOFs, the eigensolver benchmark) and about 2 GB of memory.
+pub const MAX_DOFS: usize = 2_000_000;
 
 pub(crate) fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()

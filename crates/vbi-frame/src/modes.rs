@@ -116,6 +116,7 @@ pub struct Frame {
 impl Frame {
     /// Mesh and assemble.
     pub fn new(model: FrameModel) -> Result<Self> {
+        model.check_budget()?;
         let system = assemble(&model)?;
         Ok(Frame { model, system })
     }

@@ -14,13 +14,18 @@
 //! [[channel]]
 //! name = "w_mid"                   # CSV column
 //! x = 29.7                         # m from the left support
-//! quantity = "displacement"        # displacement (m) | acceleration (m/s²) | strain (-)
-//! unit = "m"
-//! sigma = 2e-5                     # noise (default: 2 % of the channel's peak)
+//! quantity = "displacement"        # displacement | acceleration | strain
+//! unit = "m"                       # displacement: m, mm, µm (um); acceleration: m/s2 (m/s²), g;
+//!                                  # strain: - (or strain), µε (ue, microstrain)
+//! sigma = 2e-5                     # noise, in the channel's unit, > 0 (default: 2 % of the peak)
 //! offset = true                    # an unknown constant offset (estimated)
 //! # drift = true                   # an unknown linear drift (offset + slope, estimated)
 //! # fibre = 1.2                    # strain: distance of the gauge below the neutral axis (m)
 //! ```
+//!
+//! Values (and `sigma`) are converted to SI on reading (`g` = 9.806 65 m/s²); any other unit is
+//! refused, as are a `sigma` that is not a positive number and a direction other than vertical
+//! (the passage model is the 2D beam). Errors name the sidecar, the line and the field.
 //!
 //! ## Alignment before effects
 //! Real records give only a nominal speed and no arrival time, and carry offsets. With the
@@ -148,18 +153,42 @@ pub struct Record {
 }
 
 impl Record {
-    /// Read a sidecar and its CSV.
+    /// Read a sidecar and its CSV (paths in the sidecar are relative to it).
     pub fn from_file(sidecar: &Path) -> Result<Self> {
+        let name = sidecar.display().to_string();
         let text = vbi_io::read_text(sidecar, vbi_io::MAX_TEXT_BYTES)?;
-        let sc: Sidecar = toml::from_str(&text).map_err(|e| UpdateError::file(&sidecar.display().to_string(), 0, "toml", e.to_string()))?;
-        let csv_path = sidecar.parent().unwrap_or(Path::new(".")).join(&sc.data);
+        let mut sc: Sidecar = vbi_io::parse_toml(&text).map_err(|(line, field, msg)| UpdateError::file(&name, line, &field, msg))?;
+        let base = sidecar.parent().unwrap_or(Path::new("."));
+        for (k, c) in sc.channel.iter_mut().enumerate() {
+            let line = |key: &str| channel_line(&text, k, key);
+            let fail = |key: &str, reason: String| UpdateError::file(&name, line(key), &format!("channel[{}].{key}", k + 1), reason);
+            if c.direction != Direction::Vertical {
+                return Err(fail("direction", format!("'{}': the passage model is the 2D beam, vertical only", direction_name(c.direction))));
+            }
+            let scale = unit_scale(c.quantity, &c.unit).map_err(|why| fail("unit", why))?;
+            if let Some(s) = c.sigma {
+                if !(s.is_finite() && s > 0.0) {
+                    return Err(fail("sigma", format!("{s}: the noise must be a positive number (in {})", c.unit)));
+                }
+                c.sigma = Some(s * scale);
+            }
+            if !c.x.is_finite() {
+                return Err(fail("x", format!("{} is not a position", c.x)));
+            }
+        }
+        let csv_path = base.join(&sc.data);
         let csv = vbi_io::read_text(&csv_path, vbi_io::MAX_TEXT_BYTES)?;
-        let train = if Path::new(&sc.train.name).is_file() {
-            Train::from_file(Path::new(&sc.train.name))?
-        } else {
-            Train::catalogue(&sc.train.name)?
-        };
-        Self::parse(&csv, &csv_path.display().to_string(), sc.channel, sc.train, train, sc.estimate_speed, &sidecar.display().to_string())
+        let train_file = base.join(&sc.train.name);
+        let train = if train_file.is_file() { Train::from_file(&train_file)? } else { Train::catalogue(&sc.train.name)? };
+        let scales: Vec<f64> = sc.channel.iter().map(|c| unit_scale(c.quantity, &c.unit).unwrap_or(1.0)).collect();
+        let mut r = Self::parse(&csv, &csv_path.display().to_string(), sc.channel, sc.train, train, sc.estimate_speed, &name)?;
+        for (v, s) in r.values.iter_mut().zip(scales) {
+            v.iter_mut().for_each(|x| *x *= s);
+        }
+        for c in &mut r.channels {
+            c.unit = si_unit(c.quantity).into();
+        }
+        Ok(r)
     }
 
     /// From CSV text and the sidecar's content.
@@ -188,6 +217,8 @@ impl Record {
             })
             .collect::<Result<_>>()?;
         let (mut t, mut values) = (Vec::new(), vec![Vec::new(); channels.len()]);
+        // the line of each sample (errors found after reading name it)
+        let mut rows: Vec<usize> = Vec::new();
         for (i, l) in lines {
             let v: Vec<&str> = l.split(',').map(str::trim).collect();
             let num = |k: usize| -> Result<f64> {
@@ -206,26 +237,109 @@ impl Record {
                 }
             }
             t.push(ti);
+            rows.push(i + 1);
             for (c, &k) in idx.iter().enumerate() {
                 values[c].push(num(k)?);
             }
         }
         if t.len() < 16 {
-            return Err(err(0, "time", format!("{} samples; at least 16 are needed", t.len())));
+            return Err(err(hl + 1, "time", format!("{} samples; at least 16 are needed", t.len())));
         }
-        let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
-        if let Some(k) = (1..t.len()).find(|&k| ((t[k] - t[k - 1]) / dt - 1.0).abs() > 1e-3) {
+        // the sampling step is the median step (a gap does not shift it, as it shifts the mean);
+        // every step must be within 0.1 % of it, and a step that is not is reported where it is
+        let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+        steps.sort_by(f64::total_cmp);
+        let step = steps[steps.len() / 2];
+        if let Some(k) = (1..t.len()).find(|&k| ((t[k] - t[k - 1]) / step - 1.0).abs() > 1e-3) {
             return Err(err(
-                0,
+                rows[k],
                 "time",
-                format!("sampling is not uniform: step {} s after t = {} (mean {dt} s) — a gap?", t[k] - t[k - 1], t[k - 1]),
+                format!(
+                    "sampling is not uniform: {} s from t = {} to t = {} where the record's step is {step} s ({:.1} steps: a gap or a jitter)",
+                    t[k] - t[k - 1],
+                    t[k - 1],
+                    t[k],
+                    (t[k] - t[k - 1]) / step
+                ),
             ));
         }
-        if !(train_spec.speed_kmh.is_finite() && train_spec.speed_kmh > 0.0) {
-            return Err(err(0, "train.speed_kmh", format!("{} must be > 0", train_spec.speed_kmh)));
+        let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+        if !(train_spec.speed_kmh.is_finite() && train_spec.speed_kmh >= 1.0 && train_spec.speed_kmh <= 1000.0) {
+            return Err(UpdateError::file(name, 0, "train.speed_kmh", format!("{} km/h: a train crosses at 1 to 1000 km/h", train_spec.speed_kmh)));
         }
         Ok(Self { name: name.into(), dt, values, channels, train_spec, train, estimate_speed })
     }
+}
+
+/// The factor from a channel's unit to SI (m, m/s², strain), or why the unit is refused.
+pub fn unit_scale(q: Quantity, unit: &str) -> std::result::Result<f64, String> {
+    let u = unit.trim();
+    let s = match (q, u) {
+        (Quantity::Displacement, "m") => 1.0,
+        (Quantity::Displacement, "mm") => 1e-3,
+        (Quantity::Displacement, "µm" | "um" | "μm") => 1e-6,
+        (Quantity::Acceleration, "m/s2" | "m/s²" | "m/s^2") => 1.0,
+        (Quantity::Acceleration, "g") => 9.806_65,
+        (Quantity::Strain, "-" | "" | "strain" | "m/m") => 1.0,
+        (Quantity::Strain, "µε" | "με" | "ue" | "microstrain") => 1e-6,
+        _ => {
+            let known = match q {
+                Quantity::Displacement => "m, mm, µm",
+                Quantity::Acceleration => "m/s2, g",
+                Quantity::Strain => "-, µε",
+            };
+            return Err(format!("'{u}' is not a unit of {} the format knows ({known})", si_name(q)));
+        }
+    };
+    Ok(s)
+}
+
+fn si_unit(q: Quantity) -> &'static str {
+    match q {
+        Quantity::Displacement => "m",
+        Quantity::Acceleration => "m/s2",
+        Quantity::Strain => "-",
+    }
+}
+
+fn si_name(q: Quantity) -> &'static str {
+    match q {
+        Quantity::Displacement => "displacement",
+        Quantity::Acceleration => "acceleration",
+        Quantity::Strain => "strain",
+    }
+}
+
+fn direction_name(d: Direction) -> &'static str {
+    match d {
+        Direction::Vertical => "vertical",
+        Direction::Lateral => "lateral",
+        Direction::Longitudinal => "longitudinal",
+    }
+}
+
+/// The line of `key` in the `k`-th `[[channel]]` table of a sidecar (that table's header line
+/// when the key is not written there; 1 when there is no such table).
+fn channel_line(text: &str, k: usize, key: &str) -> usize {
+    let mut seen = 0usize;
+    let mut header = 0usize;
+    for (i, l) in text.lines().enumerate() {
+        let t = l.trim();
+        if t.starts_with('[') {
+            if header > 0 {
+                break;
+            }
+            if t.replace(' ', "") == "[[channel]]" {
+                seen += 1;
+                if seen == k + 1 {
+                    header = i + 1;
+                }
+            }
+        } else if header > 0 && t.split('=').next().map(str::trim) == Some(key) {
+            return i + 1;
+        }
+    }
+    header.max(1)
 }
 
 /// Channel series of a model state for a train at `speed` with the first axle at `x0` (t = 0),
@@ -623,7 +737,13 @@ pub fn explain_passages(
     let mut aligned = Vec::new();
     for r in records {
         if let Some(c) = r.channels.iter().find(|c| !(0.0..=base.span).contains(&c.x)) {
-            return Err(UpdateError::SensorOutside { sensor: c.name.clone(), x: c.x, span: base.span });
+            let k = r.channels.iter().position(|d| d.name == c.name).unwrap_or(0);
+            return Err(UpdateError::file(
+                &r.name,
+                0,
+                &format!("channel[{}].x", k + 1),
+                format!("channel '{}' at x = {} m is outside the bridge [0, {}] m", c.name, c.x, base.span),
+            ));
         }
         aligned.push((r, align(&declared, r)?));
     }

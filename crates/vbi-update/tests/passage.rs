@@ -208,12 +208,13 @@ fn bad_records_are_named_by_line_and_field() {
     assert_eq!(field(csv(&bad.iter().map(String::as_str).collect::<Vec<_>>())).1, "time", "time must increase");
     let mut bad = good.clone();
     bad.remove(5);
-    assert_eq!(field(csv(&bad.iter().map(String::as_str).collect::<Vec<_>>())).1, "time", "a gap");
-    // a sensor beyond the span
+    // the gap is named where it is: between t = 0.04 (line 6) and t = 0.06 (line 7)
+    assert_eq!(field(csv(&bad.iter().map(String::as_str).collect::<Vec<_>>())), (7, "time".into()), "a gap");
+    let msg = parse(csv(&bad.iter().map(String::as_str).collect::<Vec<_>>())).unwrap_err().to_string();
+    assert!(msg.contains("from t = 0.04 to t = 0.06") && msg.contains("2.0 steps"), "{msg}");
+    // a sensor beyond the span, named by its record and channel
     let mut rec = parse(csv(&good.iter().map(String::as_str).collect::<Vec<_>>())).unwrap();
     rec.channels[0].x = 70.0;
-    assert!(matches!(
-        explain_passages(&[rec], &base(), &library(), &Options::default()),
-        Err(vbi_update::UpdateError::SensorOutside { .. })
-    ));
+    let e = explain_passages(&[rec], &base(), &library(), &Options::default()).unwrap_err().to_string();
+    assert!(e.starts_with("p.toml") && e.contains("channel[1].x") && e.contains("'w' at x = 70 m is outside the bridge"), "{e}");
 }

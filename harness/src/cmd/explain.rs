@@ -49,7 +49,8 @@ struct ModelFile {
 fn declared(path: Option<&Path>) -> Result<BeamSpec> {
     let Some(p) = path else { return Ok(BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() }) };
     let text = vbi_io::read_text(p, vbi_io::MAX_TEXT_BYTES)?;
-    let m: ModelFile = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+    let m: ModelFile =
+        vbi_io::parse_toml(&text).map_err(|(line, field, msg)| anyhow::anyhow!("{}:{line}: field '{field}': {msg}", p.display()))?;
     Ok(m.beam)
 }
 

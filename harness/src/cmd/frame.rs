@@ -68,7 +68,7 @@ pub fn load(a: &Args) -> Result<FrameModel> {
     if a.lumped {
         m.mass_kind = model::MassKind::Lumped;
     }
-    m.refine(a.refine);
+    m.refine(a.refine)?;
     let xmax = m.nodes.iter().map(|n| n.x[0]).fold(f64::NEG_INFINITY, f64::max);
     match a.far_support.as_str() {
         "roller" => {}
