@@ -6,6 +6,8 @@ use std::ffi::CString;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+pub mod fuzz;
+
 static LOG: Mutex<Vec<(String, String)>> = Mutex::new(Vec::new());
 
 struct Capture;

@@ -163,12 +163,12 @@ pub enum CosimError {
         /// Why it is wrong.
         reason: String,
     },
-    /// A scenario file cannot be read or parsed.
-    #[error("{path}: {message}")]
+    /// A scenario file cannot be read, parsed or validated.
+    #[error("{message}")]
     ScenarioFile {
         /// The file.
         path: PathBuf,
-        /// Parser message (with line and column).
+        /// The whole message: `file:line: field 'f': reason` (`vbi_io::located`).
         message: String,
     },
     /// A file system operation failed.

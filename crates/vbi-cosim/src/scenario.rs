@@ -135,16 +135,26 @@ impl Scenario {
 
     /// Read and validate; FMU paths become relative to the file.
     pub fn from_file(path: &Path) -> Result<Self> {
+        let name = path.display().to_string();
+        let fail = |line: usize, field: &str, reason: &str| CosimError::ScenarioFile {
+            path: path.into(),
+            message: vbi_io::located(&name, line, field, reason),
+        };
         let text = vbi_io::read_text(path, vbi_io::MAX_TEXT_BYTES)
             .map_err(|e| CosimError::ScenarioFile { path: path.into(), message: e.to_string() })?;
-        let mut s: Scenario = toml::from_str(&text).map_err(|e| CosimError::ScenarioFile { path: path.into(), message: e.to_string() })?;
+        let mut s: Scenario = vbi_io::parse_toml(&text).map_err(|(line, field, msg)| fail(line, &field, &msg))?;
         let base = path.parent().unwrap_or(Path::new("."));
         for f in &mut s.fmu {
             if f.path.is_relative() {
                 f.path = base.join(&f.path);
             }
         }
-        s.validate().map_err(|e| CosimError::ScenarioFile { path: path.into(), message: e.to_string() })?;
+        s.validate().map_err(|e| match e {
+            CosimError::Invalid { field, value, reason } => {
+                fail(vbi_io::toml_key_line(&text, &field), &field, &format!("{value}: {reason}"))
+            }
+            e => fail(0, "scenario", &e.to_string()),
+        })?;
         Ok(s)
     }
 

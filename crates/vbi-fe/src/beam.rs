@@ -99,14 +99,18 @@ pub struct BeamModel {
     pub mass: MassFormulation,
 }
 
+/// The most elements of a 2D beam: its matrices are dense (the eigensolver's work grows as n³);
+/// 2 000 elements are 4 000 DOFs, 128 MB a matrix, while the beams of the project need 20–100.
+pub const MAX_ELEMENTS: usize = 2_000;
+
 impl BeamModel {
     /// A uniform beam of `n` equal elements, without supports.
     pub fn uniform(span: f64, n: usize, ei: f64, mass_per_length: f64) -> Result<Self> {
         positive("span", span)?;
         positive("EI", ei)?;
         positive("mass_per_length", mass_per_length)?;
-        if n == 0 {
-            return Err(invalid("elements", n, "must be at least 1"));
+        if n == 0 || n > MAX_ELEMENTS {
+            return Err(invalid("elements", n, format!("must be 1 to {MAX_ELEMENTS} (the dense eigensolver's matrices grow as (2n)²)")));
         }
         let e = Element { length: span / n as f64, ei, mass_per_length };
         Ok(Self { elements: vec![e; n], supports: vec![], point_masses: vec![], mass: MassFormulation::Consistent })

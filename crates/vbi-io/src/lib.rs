@@ -227,6 +227,66 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, (usiz
     })
 }
 
+/// A located message: `file:line: field 'f': reason` (`file: field 'f': reason` for line 0, a
+/// fault of the whole file) — the form of every file error of the project.
+pub fn located(file: &str, line: usize, field: &str, reason: &str) -> String {
+    if line > 0 {
+        format!("{file}:{line}: field '{field}': {reason}")
+    } else {
+        format!("{file}: field '{field}': {reason}")
+    }
+}
+
+/// The line of a dotted key (`time.end`, `fmu[1].name`, `beam.span`) in TOML text: the line of
+/// the key inside its table (`[time]`, the second `[[fmu]]`, …), else that table's header line,
+/// else 0. Good enough for the flat files of the project (no inline tables spanning lines).
+pub fn toml_key_line(text: &str, dotted: &str) -> usize {
+    let parts: Vec<&str> = dotted.split('.').collect();
+    let Some((key, tables)) = parts.split_last() else { return 0 };
+    let key = key.split('[').next().unwrap_or(key);
+    // the wanted table: names joined, with the array index of the last `name[i]` part (0-based)
+    let mut want = String::new();
+    let mut index = 0usize;
+    for t in tables {
+        let (name, i) = match t.split_once('[') {
+            Some((n, rest)) => (n, rest.trim_end_matches(']').parse().unwrap_or(0)),
+            None => (*t, 0),
+        };
+        if !want.is_empty() {
+            want.push('.');
+        }
+        want.push_str(name);
+        index = i;
+    }
+    let (mut current, mut seen, mut header) = (String::new(), 0usize, 0usize);
+    let mut in_wanted = want.is_empty();
+    for (i, l) in text.lines().enumerate() {
+        let t = l.split('#').next().unwrap_or("").trim();
+        if let Some(h) = t.strip_prefix("[[").and_then(|r| r.strip_suffix("]]")) {
+            current = h.trim().to_string();
+            if current == want {
+                in_wanted = seen == index;
+                seen += 1;
+                if in_wanted {
+                    header = i + 1;
+                }
+            } else {
+                in_wanted = false;
+            }
+        } else if let Some(h) = t.strip_prefix('[').and_then(|r| r.strip_suffix(']')) {
+            current = h.trim().to_string();
+            in_wanted = current == want;
+            if in_wanted {
+                header = i + 1;
+            }
+        } else if in_wanted && t.split('=').next().map(|k| k.trim().trim_matches('"')) == Some(key) {
+            return i + 1;
+        }
+    }
+    let _ = current;
+    header
+}
+
 /// The key at the error's position (the text before `=` on that line), else "toml".
 fn field_of(text: &str, e: &toml::de::Error) -> String {
     let Some(s) = e.span() else { return "toml".into() };
@@ -291,6 +351,20 @@ mod tests {
         assert!(b.check(-1.0, 0.0).is_err());
         assert!(b.check(f64::INFINITY, 8.0).unwrap_err().to_string().contains("unbounded"));
         assert_eq!(Budget::new("channels", 10.0).check(11.0, 0.0).unwrap_err().to_string(), "11 channels; the limit is 10 channels");
+    }
+
+    #[test]
+    fn dotted_keys_are_found_in_their_tables() {
+        let t = "[[fmu]]\nname = \"a\"\n[[fmu]]\nname = \"b\"\n[time]\nstep = 0.001\nend = 10\n[beam]\nspan = 3\n";
+        assert_eq!(toml_key_line(t, "fmu[0].name"), 2);
+        assert_eq!(toml_key_line(t, "fmu[1].name"), 4);
+        assert_eq!(toml_key_line(t, "time.end"), 7);
+        assert_eq!(toml_key_line(t, "time.start"), 5, "absent key: its table's header");
+        assert_eq!(toml_key_line(t, "beam.span"), 9);
+        assert_eq!(toml_key_line(t, "coupling.rtol"), 0);
+        assert_eq!(toml_key_line("span = 1\n", "span"), 1);
+        assert_eq!(located("f", 0, "x", "bad"), "f: field 'x': bad");
+        assert_eq!(located("f", 3, "x", "bad"), "f:3: field 'x': bad");
     }
 
     #[test]

@@ -163,7 +163,10 @@ impl Record {
             let line = |key: &str| channel_line(&text, k, key);
             let fail = |key: &str, reason: String| UpdateError::file(&name, line(key), &format!("channel[{}].{key}", k + 1), reason);
             if c.direction != Direction::Vertical {
-                return Err(fail("direction", format!("'{}': the passage model is the 2D beam, vertical only", direction_name(c.direction))));
+                return Err(fail(
+                    "direction",
+                    format!("'{}': the passage model is the 2D beam, vertical only", direction_name(c.direction)),
+                ));
             }
             let scale = unit_scale(c.quantity, &c.unit).map_err(|why| fail("unit", why))?;
             if let Some(s) = c.sigma {
@@ -177,9 +180,21 @@ impl Record {
             }
         }
         let csv_path = base.join(&sc.data);
-        let csv = vbi_io::read_text(&csv_path, vbi_io::MAX_TEXT_BYTES)?;
+        let csv = vbi_io::read_text(&csv_path, vbi_io::MAX_TEXT_BYTES)
+            .map_err(|e| UpdateError::file(&name, vbi_io::toml_key_line(&text, "data"), "data", e.to_string()))?;
         let train_file = base.join(&sc.train.name);
-        let train = if train_file.is_file() { Train::from_file(&train_file)? } else { Train::catalogue(&sc.train.name)? };
+        let train = if train_file.is_file() {
+            Train::from_file(&train_file)?
+        } else {
+            Train::catalogue(&sc.train.name).map_err(|e| {
+                UpdateError::file(
+                    &name,
+                    vbi_io::toml_key_line(&text, "train.name"),
+                    "train.name",
+                    format!("{e} (nor a train file beside the sidecar)"),
+                )
+            })?
+        };
         let scales: Vec<f64> = sc.channel.iter().map(|c| unit_scale(c.quantity, &c.unit).unwrap_or(1.0)).collect();
         let mut r = Self::parse(&csv, &csv_path.display().to_string(), sc.channel, sc.train, train, sc.estimate_speed, &name)?;
         for (v, s) in r.values.iter_mut().zip(scales) {
@@ -265,7 +280,12 @@ impl Record {
         }
         let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
         if !(train_spec.speed_kmh.is_finite() && train_spec.speed_kmh >= 1.0 && train_spec.speed_kmh <= 1000.0) {
-            return Err(UpdateError::file(name, 0, "train.speed_kmh", format!("{} km/h: a train crosses at 1 to 1000 km/h", train_spec.speed_kmh)));
+            return Err(UpdateError::file(
+                name,
+                0,
+                "train.speed_kmh",
+                format!("{} km/h: a train crosses at 1 to 1000 km/h", train_spec.speed_kmh),
+            ));
         }
         Ok(Self { name: name.into(), dt, values, channels, train_spec, train, estimate_speed })
     }

@@ -111,16 +111,48 @@ fn default_max_step() -> f64 {
     DEFAULT_MAX_STEP
 }
 
+/// The most contact channels of a bridge FMU (one per axle; a long freight train has 200).
+pub const MAX_CONTACT_CHANNELS: usize = 10_000;
+
 impl BridgeSpec {
     /// Read a spec file.
     pub fn from_file(path: &Path) -> Result<Self> {
-        let spec_err = |message: String| PackError::Spec { path: path.into(), message };
-        let text = vbi_io::read_text(path, vbi_io::MAX_TEXT_BYTES).map_err(|e| spec_err(e.to_string()))?;
-        let mut s: Self = toml::from_str(&text).map_err(|e| spec_err(e.to_string()))?;
+        let name = path.display().to_string();
+        let fail = |line: usize, field: &str, reason: &str| PackError::Spec {
+            path: path.into(),
+            message: vbi_io::located(&name, line, field, reason),
+        };
+        let text =
+            vbi_io::read_text(path, vbi_io::MAX_TEXT_BYTES).map_err(|e| PackError::Spec { path: path.into(), message: e.to_string() })?;
+        let mut s: Self = vbi_io::parse_toml(&text).map_err(|(line, field, msg)| fail(line, &field, &msg))?;
         if let Some(m) = &s.modal_file {
             if m.is_relative() {
                 s.modal_file = Some(path.parent().unwrap_or(Path::new(".")).join(m));
             }
+        }
+        if s.channels == 0 || s.channels > MAX_CONTACT_CHANNELS {
+            return Err(fail(
+                vbi_io::toml_key_line(&text, "channels"),
+                "channels",
+                &format!("{}: must be 1 to {MAX_CONTACT_CHANNELS}", s.channels),
+            ));
+        }
+        if !(s.max_step.is_finite() && s.max_step > 0.0) {
+            return Err(fail(vbi_io::toml_key_line(&text, "max_step"), "max_step", &format!("{}: must be > 0", s.max_step)));
+        }
+        match (&s.beam, &s.modal_file) {
+            (Some(b), None) => {
+                // the beam is checked where it is written: its modes are computed once here
+                b.modal().map_err(|e| {
+                    let field = match &e {
+                        vbi_fe::FeError::Invalid(v) => format!("beam.{}", v.field.to_lowercase()),
+                        _ => "beam".into(),
+                    };
+                    fail(vbi_io::toml_key_line(&text, &field), &field, &e.to_string())
+                })?;
+            }
+            (None, Some(_)) => {}
+            _ => return Err(fail(0, "beam", "a bridge spec needs exactly one of [beam] or modal_file")),
         }
         Ok(s)
     }
