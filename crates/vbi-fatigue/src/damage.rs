@@ -83,6 +83,7 @@ impl TrafficMix {
     /// [`TrafficMix::parse`], each train checked by `known` on its line (`Err(why)`: an unknown
     /// train, named by file, line and field). Names are compared without case: `EC1-5` and
     /// `ec1-5` are the same train, given twice.
+    #[deny(clippy::indexing_slicing)]
     pub fn parse_with(text: &str, file: &str, known: impl Fn(&str) -> std::result::Result<(), String>) -> Result<Self> {
         let err = |line: usize, field: &str, reason: String| FatigueError::File { file: file.into(), line, field: field.into(), reason };
         let mut name = file.to_string();
@@ -106,16 +107,15 @@ impl TrafficMix {
             match f.first().copied().unwrap_or("") {
                 "name" => name = f.get(1..).unwrap_or_default().join(", "),
                 "train" => {
-                    if f.len() != 3 {
+                    let [_, t, count] = f[..] else {
                         return Err(err(ln, "train", "expected train,<name>,<trains per day>".into()));
-                    }
-                    let (t, count) = (f[1], f[2]);
+                    };
                     let n: f64 = count.parse().map_err(|_| err(ln, "per_day", format!("'{count}' is not a number")))?;
                     if !(n.is_finite() && (0.0..=MAX_PER_DAY).contains(&n)) {
                         return Err(err(
                             ln,
                             "per_day",
-                            format!("{n} trains a day of '{t}' (must be finite, >= 0 and at most {MAX_PER_DAY:e})"),
+                            format!("{count} trains a day of '{t}' (must be finite, >= 0 and at most {MAX_PER_DAY:e})"),
                         ));
                     }
                     if let Some(k) = trains.iter().position(|(p, _)| p.eq_ignore_ascii_case(t)) {

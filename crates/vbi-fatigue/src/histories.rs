@@ -58,6 +58,7 @@ pub fn parse_csv(text: &str, file: &str) -> Result<Vec<(String, Vec<f64>)>> {
 }
 
 #[cfg(test)]
+#[allow(clippy::indexing_slicing)]
 mod tests {
     use super::*;
 

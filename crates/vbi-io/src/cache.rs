@@ -124,7 +124,7 @@ pub fn decode(b: &[u8], key: &str, want: usize) -> Result<Vec<Vec<f64>>, Miss> {
     if columns != want as u64 || rows < 2 {
         return Err(Miss::Shape { columns, rows, want });
     }
-    let payload = &b[at.min(b.len())..];
+    let payload = b.get(at..).unwrap_or_default();
     let need = columns.checked_mul(rows).and_then(|n| n.checked_mul(8));
     if need != Some(payload.len() as u64) {
         return Err(Miss::Length { have: b.len(), need: need.map_or(u64::MAX, |n| n + at as u64) });
@@ -145,6 +145,7 @@ pub fn decode(b: &[u8], key: &str, want: usize) -> Result<Vec<Vec<f64>>, Miss> {
 }
 
 #[cfg(test)]
+#[allow(clippy::indexing_slicing)]
 mod tests {
     use super::*;
 

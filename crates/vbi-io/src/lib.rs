@@ -18,6 +18,7 @@
 //! The limits are set by the physics of the tool's problems, with a wide margin: a railway bridge
 //! has at most a few hundred spans of a few metres of mesh; a train at most a few hundred axles; a
 //! passage lasts minutes. A request beyond them is far more likely a typo than a model.
+#![deny(clippy::indexing_slicing)]
 pub mod cache;
 
 use std::io::Read;
@@ -198,10 +199,11 @@ pub fn bytes(b: f64) -> String {
         v /= 1000.0;
         u += 1;
     }
+    let unit = units.get(u).copied().unwrap_or("B");
     if u + 1 == units.len() && v >= 1000.0 {
-        format!("{v:.1e} {}", units[u])
+        format!("{v:.1e} {unit}")
     } else {
-        format!("{v:.0} {}", units[u])
+        format!("{v:.0} {unit}")
     }
 }
 
@@ -306,6 +308,7 @@ fn field_of(text: &str, e: &toml::de::Error) -> String {
 }
 
 #[cfg(test)]
+#[allow(clippy::indexing_slicing)]
 mod tests {
     use super::*;
 

@@ -117,6 +117,7 @@ impl ModalData {
     }
 
     /// Parse the text format.
+    #[deny(clippy::indexing_slicing)]
     pub fn parse(text: &str, file: &str) -> Result<Self> {
         let err = |line: usize, field: &str, reason: String| UpdateError::file(file, line, field, reason);
         let mut d = ModalData {
@@ -150,44 +151,47 @@ impl ModalData {
                 continue;
             }
             let nums = |from: usize, field: &str| -> Result<Vec<f64>> { numbers(cols.get(from..).unwrap_or_default(), ln, field, file) };
-            if ONCE.contains(&cols[0]) {
-                if let Some((_, first)) = once.iter().find(|(k, _)| *k == cols[0]) {
-                    return Err(err(ln, cols[0], format!("given twice (first on line {first})")));
+            let kind = cols.first().copied().unwrap_or("");
+            if ONCE.contains(&kind) {
+                if let Some((_, first)) = once.iter().find(|(k, _)| *k == kind) {
+                    return Err(err(ln, kind, format!("given twice (first on line {first})")));
                 }
-                once.push((cols[0], ln));
+                once.push((kind, ln));
             }
-            match cols[0] {
-                "name" => d.name = cols[1..].join(", "),
+            match kind {
+                "name" => d.name = cols.get(1..).unwrap_or_default().join(", "),
                 "frequency_hz" => d.frequency_hz = positive_all(nums(1, "frequency_hz")?, ln, "frequency_hz", file)?,
                 "damping_ratio" => d.damping_ratio = nums(1, "damping_ratio")?,
                 "frequency_sigma_hz" => {
                     d.frequency_sigma_hz = Some(positive_all(nums(1, "frequency_sigma_hz")?, ln, "frequency_sigma_hz", file)?)
                 }
                 "point" => {
-                    if cols.len() != 5 {
+                    let [_, name, x, y, dir] = cols[..] else {
                         return Err(err(ln, "point", format!("{} fields, expected point,<name>,x,y,direction", cols.len())));
-                    }
-                    let xy = numbers(&cols[2..4], ln, "point", file)?;
-                    let direction = match cols[4] {
+                    };
+                    let xy = numbers(&[x, y], ln, "point", file)?;
+                    let (x, y) = (xy.first().copied().unwrap_or(0.0), xy.get(1).copied().unwrap_or(0.0));
+                    let direction = match dir {
                         "vertical" => Direction::Vertical,
                         "lateral" => Direction::Lateral,
                         "longitudinal" => Direction::Longitudinal,
                         o => return Err(err(ln, "point.direction", format!("'{o}' is not vertical, lateral or longitudinal"))),
                     };
-                    if d.sensors.iter().any(|s| s.name == cols[1]) {
-                        return Err(err(ln, "point.name", format!("duplicate point '{}'", cols[1])));
+                    if d.sensors.iter().any(|s| s.name == name) {
+                        return Err(err(ln, "point.name", format!("duplicate point '{name}'")));
                     }
-                    d.sensors.push(Sensor { name: cols[1].into(), x: xy[0], y: xy[1], direction });
+                    d.sensors.push(Sensor { name: name.into(), x, y, direction });
                 }
                 "static" => {
                     let v = nums(1, "static")?;
-                    if !(v.len() == 4 || v.len() == 5) {
-                        return Err(err(ln, "static", format!("{} values, expected x_load,load_N,x,deflection_m[,sigma_m]", v.len())));
-                    }
-                    d.statics.push(StaticTest { x_load: v[0], load: v[1], x: v[2], deflection: v[3], sigma: v.get(4).copied() });
+                    let (&[x_load, load, x, deflection], sigma) = match v[..] {
+                        [a, b, c, e] => (&[a, b, c, e], None),
+                        [a, b, c, e, s] => (&[a, b, c, e], Some(s)),
+                        _ => return Err(err(ln, "static", format!("{} values, expected x_load,load_N,x,deflection_m[,sigma_m]", v.len()))),
+                    };
+                    d.statics.push(StaticTest { x_load, load, x, deflection, sigma });
                 }
                 "shape" | "shape_sigma" => {
-                    let kind = cols[0];
                     let Some(name) = cols.get(1).filter(|n| !n.is_empty()) else {
                         return Err(err(ln, kind, format!("expected {kind},<point>,<one value per mode>, found no point name")));
                     };
