@@ -9,7 +9,7 @@ fn vbi() -> Command {
 #[test]
 fn assess_sums_the_passages_over_the_mix_and_the_years() {
     let dir = tempfile::tempdir().unwrap();
-    let out = vbi().args(["assess", "--bridge", "2d", "--mix", "heavy", "-o"]).arg(dir.path()).output().unwrap();
+    let out = vbi().args(["assess", "--bridge", "2d", "--mix", "heavy", "--no-cache", "-o"]).arg(dir.path()).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("results.json")).unwrap()).unwrap();
     let mix: Vec<(String, f64)> = serde_json::from_value(r["mix"]["trains"].clone()).unwrap();
@@ -36,7 +36,7 @@ fn assess_sums_the_passages_over_the_mix_and_the_years() {
 #[test]
 fn the_3d_assessment_reports_every_check_member_and_its_direct_fe_check() {
     let dir = tempfile::tempdir().unwrap();
-    let out = vbi().args(["assess", "--mix", "heavy", "-o"]).arg(dir.path()).output().unwrap();
+    let out = vbi().args(["assess", "--mix", "heavy", "-o"]).arg(dir.path()).arg("--cache").arg(dir.path().join("cache")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("results.json")).unwrap()).unwrap();
     let results = r["results"].as_array().unwrap();
@@ -68,7 +68,7 @@ fn the_3d_assessment_reports_every_check_member_and_its_direct_fe_check() {
     assert_eq!(cached.len(), 4, "one cached record per train of the mix: {cached:?}");
     let before = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
     let stamp: Vec<_> = cached.iter().map(|p| std::fs::metadata(p).unwrap().modified().unwrap()).collect();
-    let again = vbi().args(["assess", "--mix", "heavy", "-o"]).arg(dir.path()).output().unwrap();
+    let again = vbi().args(["assess", "--mix", "heavy", "-o"]).arg(dir.path()).arg("--cache").arg(dir.path().join("cache")).output().unwrap();
     assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
     assert_eq!(std::fs::read_to_string(dir.path().join("results.json")).unwrap(), before);
     let stamp2: Vec<_> = cached.iter().map(|p| std::fs::metadata(p).unwrap().modified().unwrap()).collect();
@@ -88,4 +88,105 @@ fn a_mix_file_with_an_unknown_train_or_a_negative_count_is_refused() {
     assert!(!out.status.success());
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(e.contains("m.mix:2") && e.contains("per_day"), "{e}");
+}
+
+/// `vbi assess` on the 2D beam and the heavy mix, into `out`, with the passage cache `cache`.
+fn assess_2d(out: &std::path::Path, cache: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    vbi().args(["assess", "--bridge", "2d", "--mix", "heavy", "-o"]).arg(out).arg("--cache").arg(cache).args(extra).output().unwrap()
+}
+
+#[test]
+fn a_refused_run_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad_vehicles = dir.path().join("v.toml");
+    std::fs::write(&bad_vehicles, "[locomotive]\nbogie_mass = -1\n").unwrap();
+    let v = bad_vehicles.display().to_string();
+    for (case, args) in [
+        ("a frame that is not there", vec!["--frame", "/nonexistent/x.frame"]),
+        ("bad vehicle data", vec!["--vehicles", v.as_str()]),
+        ("a NaN step", vec!["--step", "nan"]),
+        ("NaN service years", vec!["--service-years", "nan"]),
+        ("negative past years", vec!["--past-years", "-1"]),
+        ("a device as the mix", vec!["--mix", "/dev/zero"]),
+    ] {
+        let out_dir = dir.path().join("out");
+        let out = vbi().arg("assess").args(&args).arg("-o").arg(&out_dir).arg("--cache").arg(dir.path().join("cache")).output().unwrap();
+        assert!(!out.status.success(), "{case}");
+        assert!(!out_dir.exists(), "{case}: the refused run created {}", out_dir.display());
+        assert!(!dir.path().join("cache").exists(), "{case}: the refused run created the cache");
+    }
+}
+
+#[test]
+fn a_corrupt_or_foreign_cache_record_is_recomputed_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, cache) = (dir.path().join("out"), dir.path().join("cache"));
+    let first = assess_2d(&out, &cache, &[]);
+    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    let results = std::fs::read_to_string(out.join("results.json")).unwrap();
+    let mut records: Vec<_> = std::fs::read_dir(&cache).unwrap().map(|e| e.unwrap().path()).collect();
+    records.sort();
+    assert_eq!(records.len(), 4);
+    // a flipped bit, a record cut short, another train's record under this one's name, a NaN
+    let mut b = std::fs::read(&records[0]).unwrap();
+    let k = b.len() - 100;
+    b[k] ^= 0x10;
+    std::fs::write(&records[0], &b).unwrap();
+    let b = std::fs::read(&records[1]).unwrap();
+    std::fs::write(&records[1], &b[..b.len() - 8 * 50]).unwrap();
+    std::fs::copy(&records[3], &records[2]).unwrap();
+    let good3 = std::fs::read(&records[3]).unwrap();
+    let again = assess_2d(&out, &cache, &[]);
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(again.status.success(), "{err}");
+    for (r, why) in [(&records[0], "checksum"), (&records[1], "bytes where its header needs"), (&records[2], "key is of other inputs")] {
+        let name = r.display().to_string();
+        assert!(err.lines().any(|l| l.contains(&name) && l.contains(why) && l.contains("recomputing")), "{why}: {err}");
+    }
+    assert_eq!(std::fs::read_to_string(out.join("results.json")).unwrap(), results, "the same results after recomputing");
+    assert_eq!(std::fs::read(&records[3]).unwrap(), good3, "a good record is left alone");
+    // the recomputed records verify: a third run reads all four without a warning
+    let third = assess_2d(&out, &cache, &[]);
+    assert!(third.status.success() && !String::from_utf8_lossy(&third.stderr).contains("warning"), "{}", String::from_utf8_lossy(&third.stderr));
+}
+
+#[test]
+fn concurrent_runs_share_one_cache_and_one_output_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, cache) = (dir.path().join("out"), dir.path().join("cache"));
+    let run = || {
+        vbi()
+            .args(["assess", "--bridge", "2d", "--mix", "heavy", "-o"])
+            .arg(&out)
+            .arg("--cache")
+            .arg(&cache)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (run(), run());
+    for p in [a, b] {
+        let o = p.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let left: Vec<String> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(!left.iter().any(|f| f.ends_with(".part")), "no temporary left: {left:?}");
+    assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 4);
+}
+
+#[test]
+fn a_new_run_removes_what_the_previous_run_wrote_and_only_that() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, cache) = (dir.path().join("out"), dir.path().join("cache"));
+    assert!(assess_2d(&out, &cache, &["--no-cache"]).status.success());
+    assert!(out.join("fmus/ec1_11.fmu").is_file());
+    std::fs::write(out.join("my-notes.txt"), "kept").unwrap();
+    let m = dir.path().join("one.mix");
+    std::fs::write(&m, "vbi-mix,1\ntrain,ec1-5,3\n").unwrap();
+    let second = vbi().args(["assess", "--bridge", "2d", "--no-cache", "--mix"]).arg(&m).arg("-o").arg(&out).output().unwrap();
+    assert!(second.status.success(), "{}", String::from_utf8_lossy(&second.stderr));
+    assert!(!out.join("fmus/ec1_11.fmu").exists(), "the first run's FMU of a train the second run does not have");
+    assert!(out.join("fmus/ec1_5.fmu").is_file() && out.join("results.json").is_file());
+    assert_eq!(std::fs::read_to_string(out.join("my-notes.txt")).unwrap(), "kept");
 }

@@ -13,7 +13,10 @@
 //! directory from then on is recorded there. So a run never leaves an earlier run's plots beside
 //! its own results looking current, and it never deletes a file it did not write (a user's notes
 //! in the same directory stay). Claim only after every input has been validated: a run refused
-//! on its inputs then leaves the directory as it was.
+//! on its inputs then leaves the directory as it was. A claim holds an exclusive lock on the
+//! directory (`.vbi-outputs.lock`, `flock`) until the process ends: a second run into the same
+//! directory waits for the first (saying so) instead of removing its files under it; runs into
+//! different directories, sharing a cache, run side by side.
 #![deny(missing_docs)]
 
 pub mod charts;
@@ -36,8 +39,11 @@ pub struct WriteError {
 /// The manifest of the files a claimed directory's run wrote.
 pub const MANIFEST: &str = ".vbi-outputs";
 
-/// The directories claimed by this process: (canonical path, its manifest).
-static CLAIMED: std::sync::Mutex<Vec<(PathBuf, std::fs::File)>> = std::sync::Mutex::new(Vec::new());
+/// The lock file of a claimed directory.
+pub const LOCK: &str = ".vbi-outputs.lock";
+
+/// The directories claimed by this process: (canonical path, its manifest, its lock).
+static CLAIMED: std::sync::Mutex<Vec<(PathBuf, std::fs::File, std::fs::File)>> = std::sync::Mutex::new(Vec::new());
 
 /// A path in a manifest that stays inside its directory (relative, no `..`).
 fn contained(rel: &Path) -> bool {
@@ -53,6 +59,20 @@ pub fn claim_output_dir(dir: &Path) -> Result<(), WriteError> {
     };
     std::fs::create_dir_all(dir).map_err(err(dir))?;
     let canon = dir.canonicalize().map_err(err(dir))?;
+    let mut claimed = CLAIMED.lock().unwrap_or_else(|p| p.into_inner());
+    let lock_path = canon.join(LOCK);
+    let lock = match claimed.iter().position(|(d, _, _)| d == &canon) {
+        // claimed again by this process: the lock is already held
+        Some(k) => claimed.remove(k).2,
+        None => {
+            let f = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&lock_path).map_err(err(&lock_path))?;
+            if f.try_lock().is_err() {
+                eprintln!("waiting for another run writing into {} to finish", dir.display());
+                f.lock().map_err(err(&lock_path))?;
+            }
+            f
+        }
+    };
     let manifest = canon.join(MANIFEST);
     if let Ok(text) = std::fs::read_to_string(&manifest) {
         for rel in text.lines().map(Path::new).filter(|r| contained(r)) {
@@ -60,9 +80,7 @@ pub fn claim_output_dir(dir: &Path) -> Result<(), WriteError> {
         }
     }
     let f = std::fs::File::create(&manifest).map_err(err(&manifest))?;
-    let mut claimed = CLAIMED.lock().unwrap_or_else(|p| p.into_inner());
-    claimed.retain(|(d, _)| d != &canon);
-    claimed.push((canon, f));
+    claimed.push((canon, f, lock));
     Ok(())
 }
 
@@ -73,7 +91,7 @@ pub fn record_output(path: &Path) {
         return;
     };
     let mut claimed = CLAIMED.lock().unwrap_or_else(|p| p.into_inner());
-    if let Some((dir, f)) = claimed.iter_mut().filter(|(d, _)| abs.starts_with(d)).max_by_key(|(d, _)| d.as_os_str().len()) {
+    if let Some((dir, f, _)) = claimed.iter_mut().filter(|(d, _, _)| abs.starts_with(d)).max_by_key(|(d, _, _)| d.as_os_str().len()) {
         if let Ok(rel) = abs.strip_prefix(&*dir) {
             let _ = writeln!(f, "{}", rel.display());
         }
