@@ -68,7 +68,8 @@ fn the_3d_assessment_reports_every_check_member_and_its_direct_fe_check() {
     assert_eq!(cached.len(), 4, "one cached record per train of the mix: {cached:?}");
     let before = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
     let stamp: Vec<_> = cached.iter().map(|p| std::fs::metadata(p).unwrap().modified().unwrap()).collect();
-    let again = vbi().args(["assess", "--mix", "heavy", "-o"]).arg(dir.path()).arg("--cache").arg(dir.path().join("cache")).output().unwrap();
+    let again =
+        vbi().args(["assess", "--mix", "heavy", "-o"]).arg(dir.path()).arg("--cache").arg(dir.path().join("cache")).output().unwrap();
     assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
     assert_eq!(std::fs::read_to_string(dir.path().join("results.json")).unwrap(), before);
     let stamp2: Vec<_> = cached.iter().map(|p| std::fs::metadata(p).unwrap().modified().unwrap()).collect();
@@ -147,7 +148,11 @@ fn a_corrupt_or_foreign_cache_record_is_recomputed_with_a_warning() {
     assert_eq!(std::fs::read(&records[3]).unwrap(), good3, "a good record is left alone");
     // the recomputed records verify: a third run reads all four without a warning
     let third = assess_2d(&out, &cache, &[]);
-    assert!(third.status.success() && !String::from_utf8_lossy(&third.stderr).contains("warning"), "{}", String::from_utf8_lossy(&third.stderr));
+    assert!(
+        third.status.success() && !String::from_utf8_lossy(&third.stderr).contains("warning"),
+        "{}",
+        String::from_utf8_lossy(&third.stderr)
+    );
 }
 
 #[test]

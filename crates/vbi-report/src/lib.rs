@@ -50,8 +50,9 @@ fn contained(rel: &Path) -> bool {
     rel.components().all(|c| matches!(c, std::path::Component::Normal(_)))
 }
 
-/// Claim `dir` for this run (see the crate docs): create it, remove the files the previous
-/// run's manifest lists, and record every file written under it from now on.
+/// Claim `dir` for this run (see the crate docs): create it, wait for its lock, remove the files
+/// the previous run's manifest lists, and record every file written under it from now on. A
+/// second claim of the same directory by the same process changes nothing.
 pub fn claim_output_dir(dir: &Path) -> Result<(), WriteError> {
     let err = |p: &Path| {
         let p = p.to_path_buf();
@@ -61,18 +62,15 @@ pub fn claim_output_dir(dir: &Path) -> Result<(), WriteError> {
     let canon = dir.canonicalize().map_err(err(dir))?;
     let mut claimed = CLAIMED.lock().unwrap_or_else(|p| p.into_inner());
     let lock_path = canon.join(LOCK);
-    let lock = match claimed.iter().position(|(d, _, _)| d == &canon) {
-        // claimed again by this process: the lock is already held
-        Some(k) => claimed.remove(k).2,
-        None => {
-            let f = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&lock_path).map_err(err(&lock_path))?;
-            if f.try_lock().is_err() {
-                eprintln!("waiting for another run writing into {} to finish", dir.display());
-                f.lock().map_err(err(&lock_path))?;
-            }
-            f
-        }
-    };
+    if claimed.iter().any(|(d, _, _)| d == &canon) {
+        // claimed already by this run: what it wrote since stays
+        return Ok(());
+    }
+    let lock = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&lock_path).map_err(err(&lock_path))?;
+    if lock.try_lock().is_err() {
+        eprintln!("waiting for another run writing into {} to finish", dir.display());
+        lock.lock().map_err(err(&lock_path))?;
+    }
     let manifest = canon.join(MANIFEST);
     if let Ok(text) = std::fs::read_to_string(&manifest) {
         for rel in text.lines().map(Path::new).filter(|r| contained(r)) {
@@ -82,6 +80,13 @@ pub fn claim_output_dir(dir: &Path) -> Result<(), WriteError> {
     let f = std::fs::File::create(&manifest).map_err(err(&manifest))?;
     claimed.push((canon, f, lock));
     Ok(())
+}
+
+/// End this process's claim of `dir` (its lock is released; a later claim starts a new run).
+/// A command-line run need not call it: the claim ends with the process.
+pub fn release_output_dir(dir: &Path) {
+    let Ok(canon) = dir.canonicalize() else { return };
+    CLAIMED.lock().unwrap_or_else(|p| p.into_inner()).retain(|(d, _, _)| d != &canon);
 }
 
 /// Record `path` (just written) in the manifest of the claimed directory that holds it, if any.
@@ -159,6 +164,7 @@ mod tests {
         write_atomic(&d.join("kept.csv"), b"v1").unwrap();
         std::fs::write(d.join("notes.txt"), b"the user's").unwrap();
         // the next run writes kept.csv again, not the plots
+        release_output_dir(&d);
         claim_output_dir(&d).unwrap();
         write_atomic(&d.join("kept.csv"), b"v2").unwrap();
         assert!(!d.join("old.svg").exists() && !d.join("plots/old2.svg").exists());
@@ -166,10 +172,14 @@ mod tests {
         assert_eq!(std::fs::read(d.join("notes.txt")).unwrap(), b"the user's", "a file the run did not write stays");
         let manifest = std::fs::read_to_string(d.join(MANIFEST)).unwrap();
         assert_eq!(manifest.lines().collect::<Vec<_>>(), ["kept.csv"]);
+        // claimed again by the same run: nothing is removed
+        claim_output_dir(&d).unwrap();
+        assert!(d.join("kept.csv").exists());
         // a manifest entry that leaves the directory is never followed
         std::fs::write(d.join(MANIFEST), "../outside.txt\n/etc/passwd\n").unwrap();
         let outside = d.parent().unwrap().join("outside.txt");
         std::fs::write(&outside, b"x").unwrap();
+        release_output_dir(&d);
         claim_output_dir(&d).unwrap();
         assert!(outside.exists());
         let _ = std::fs::remove_file(outside);

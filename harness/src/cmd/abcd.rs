@@ -115,7 +115,7 @@ fn lateral_trend(t: &[f64], y: &[f64]) -> f64 {
 
 /// `vbi abcd`.
 pub fn main(a: Args) -> Result<()> {
-    std::fs::create_dir_all(&a.out)?;
+    vbi_report::claim_output_dir(&a.out)?;
     let fdir = a.out.join("fmus");
     std::fs::create_dir_all(&fdir)?;
     let frame = vbi_frame::Frame::new(vbi_frame::model::pontelagoscuro_calibrated())?;

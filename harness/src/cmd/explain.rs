@@ -1,6 +1,6 @@
 //! `vbi explain`: measured modes against a declared beam bridge → the effects that explain the
 //! residual, with the error before and after (vbi-update does the work).
-use anyhow::{ensure, Context, Result};
+use anyhow::{ensure, Result};
 use std::path::{Path, PathBuf};
 use vbi_fe::spec::BeamSpec;
 use vbi_report::plot::{svg, Series};
@@ -106,7 +106,7 @@ fn passages(a: &Args) -> Result<()> {
     }
     md += "\n## Effects found\n\n";
     md += &effects_list(&r.effects, &r.unique, " (not unique)");
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    vbi_report::claim_output_dir(&a.out)?;
     residual_plots(&a.out, &r)?;
     write_atomic(
         &a.out.join("report.json"),
@@ -142,7 +142,7 @@ pub fn main(a: Args) -> Result<()> {
     bar.finish_and_clear();
     let r = r?;
     let md = markdown(&data, &r);
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    vbi_report::claim_output_dir(&a.out)?;
     ensure!(a.out.is_dir(), "{} is not a directory", a.out.display());
     let json = serde_json::json!({ "measured": data, "declared_model": base, "report": r });
     write_atomic(&a.out.join("report.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
@@ -277,7 +277,7 @@ fn frame(a: &Args, file: &str) -> Result<()> {
     let t0 = std::time::Instant::now();
     let rep = vbi_update::frame::calibrate(&base, &data, &vbi_update::frame::Setup::pontelagoscuro())?;
     let secs = t0.elapsed().as_secs_f64();
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    vbi_report::claim_output_dir(&a.out)?;
     let mut md = String::new();
     let _ = writeln!(md, "# 3D calibration of {} against {}\n", base.name, data.name);
     let _ = writeln!(md, "ν = {} residuals (σ_f = 0.5 %, σ_φ = 2 % of each mode's peak), {secs:.1} s.\n", rep.nu);

@@ -63,10 +63,6 @@ pub fn main(a: Args) -> Result<()> {
     let r = run(&sc, &RunOptions { progress: Some(&progress), max_steps: a.max_steps });
     bar.finish_and_clear();
     let r = r?;
-    if a.scenario.is_some() {
-        // the run succeeded: its outputs replace an earlier run's (a failed run left them as they were)
-        vbi_report::claim_output_dir(&a.out)?;
-    }
     write_outputs(&a.out, &sc, &r)?;
     let n = r.iterations.len().max(1) as f64;
     eprintln!(
@@ -88,7 +84,7 @@ pub fn main(a: Args) -> Result<()> {
 
 /// Write timeseries.csv, summary.json and plots into `dir` (each file atomically).
 pub fn write_outputs(dir: &Path, sc: &Scenario, r: &RunResult) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    vbi_report::claim_output_dir(dir)?;
     let table = Table { columns: r.columns.clone(), rows: r.rows.clone() };
     let csv = table.to_csv(",master.iterations,master.residual", |k| {
         let (it, res) = if k == 0 { (0, 0.0) } else { (r.iterations[k - 1], r.residuals[k - 1]) };

@@ -33,7 +33,7 @@ pub struct Args {
 pub fn main(a: Args) -> Result<()> {
     match a.name {
         Study::MlVsVbi => {
-            std::fs::create_dir_all(&a.out)?;
+            vbi_report::claim_output_dir(&a.out)?;
             let rows = run_study(&a.out, a.dt)?;
             let t = table(&rows);
             vbi_report::write_atomic(&a.out.join("table.md"), t.as_bytes())?;
