@@ -187,8 +187,12 @@ impl Slave {
 
     /// DoStep.
     pub fn step(&mut self, t: f64, h: f64, final_step: bool) -> Result<()> {
-        let r = self.inst.do_step(t, h, final_step);
-        self.check(&format!("fmi2DoStep(t = {t}, h = {h})"), r)
+        // the call's description is formatted only when it failed (a float format per step and
+        // iteration was 5 % of the master's instructions)
+        match self.inst.do_step(t, h, final_step) {
+            Ok(_) => Ok(()),
+            r => self.check(&format!("fmi2DoStep(t = {t}, h = {h})"), r),
+        }
     }
 
     /// Save the state (fmi2GetFMUstate, overwriting the previous snapshot in place).
