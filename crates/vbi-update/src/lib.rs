@@ -32,6 +32,7 @@ pub mod measured;
 pub mod model;
 pub mod optimize;
 pub mod passage;
+pub mod stepper;
 pub mod track_scan;
 
 pub use error::{Result, UpdateError};

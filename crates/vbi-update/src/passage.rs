@@ -235,18 +235,8 @@ pub fn simulate(st: &ModelState, rec: &Record, speed: f64, x0: f64, n: usize) ->
     simulate_modal(&modal, st, &st.profile, rec, speed, x0, n)
 }
 
-/// [`simulate`] on a modal model already reduced from the state's beam (the track scan varies
-/// only the rail profile).
-pub(crate) fn simulate_modal(
-    modal: &ModalModel,
-    st: &ModelState,
-    profile: &vbi_core::track::Profile,
-    rec: &Record,
-    speed: f64,
-    x0: f64,
-    n: usize,
-) -> Result<Vec<Vec<f64>>> {
-    let span = st.span;
+/// The train of a record as a linear vehicle, the suspensions scaled by the state's factors.
+pub(crate) fn vehicle(st: &ModelState, rec: &Record) -> Result<vbi_core::vehicle::LinearVehicle> {
     let susp = vbi_core::vehicle::Suspensions::default();
     let (fk, fc) = st.suspension;
     let scale = |d: &vbi_core::vehicle::SuspensionData| vbi_core::vehicle::SuspensionData {
@@ -257,34 +247,119 @@ pub(crate) fn simulate_modal(
         ..*d
     };
     let susp = vbi_core::vehicle::Suspensions { locomotive: scale(&susp.locomotive), car: scale(&susp.car), wagon: scale(&susp.wagon) };
-    let veh = rec.train_spec.model.model().build(&rec.train, &susp)?;
+    Ok(rec.train_spec.model.model().build(&rec.train, &susp)?)
+}
+
+/// Per channel of a record, its modal coefficients and whether it reads accelerations (else
+/// displacements): `w = Σ φⱼ qⱼ`, `a = Σ φⱼ q̈ⱼ`, `ε = −e Σ φⱼ″ qⱼ` (see module docs).
+pub(crate) fn channel_coefficients(modal: &ModalModel, span: f64, rec: &Record) -> Result<Vec<(Vec<f64>, bool)>> {
+    let nm = modal.n_modes();
+    let (mut phi, mut pp, mut pm) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
+    rec.channels
+        .iter()
+        .map(|c| {
+            if !(0.0..=span).contains(&c.x) {
+                return Err(UpdateError::SensorOutside { sensor: c.name.clone(), x: c.x, span });
+            }
+            let h = span / 400.0;
+            let coeff: Vec<f64> = match c.quantity {
+                Quantity::Displacement | Quantity::Acceleration => {
+                    modal.shape_at(c.x, &mut phi);
+                    phi.clone()
+                }
+                Quantity::Strain => {
+                    modal.shape_at(c.x, &mut phi);
+                    modal.shape_at((c.x + h).min(span), &mut pp);
+                    modal.shape_at((c.x - h).max(0.0), &mut pm);
+                    (0..nm).map(|j| -c.fibre * (pp[j] - 2.0 * phi[j] + pm[j]) / (h * h)).collect()
+                }
+            };
+            Ok((coeff, c.quantity == Quantity::Acceleration))
+        })
+        .collect()
+}
+
+/// [`simulate`] on a modal model already reduced from the state's beam (the track scan varies
+/// only the rail profile). Planar vehicles with DOFs go through [`crate::stepper`] (the same
+/// equations and scheme as the core's monolithic solver, by block elimination); the others, and
+/// any case the stepper refuses, through the core's solver ([`simulate_modal_reference`]).
+pub(crate) fn simulate_modal(
+    modal: &ModalModel,
+    st: &ModelState,
+    profile: &vbi_core::track::Profile,
+    rec: &Record,
+    speed: f64,
+    x0: f64,
+    n: usize,
+) -> Result<Vec<Vec<f64>>> {
+    let coeff = channel_coefficients(modal, st.span, rec)?;
+    let veh = vehicle(st, rec)?;
+    let valid = speed.is_finite() && speed > 0.0 && rec.dt.is_finite() && rec.dt > 0.0 && x0.is_finite() && n >= 2;
+    if valid {
+        if let Ok(Some(planar)) = crate::stepper::Planar::new(modal, &veh, rec.dt) {
+            let mut out = vec![vec![0.0; n]; coeff.len()];
+            let rough = !profile.is_none();
+            let ran = planar.run(
+                1,
+                n,
+                speed,
+                x0,
+                true,
+                |_t, xs, loads| {
+                    if rough {
+                        for (i, &x) in xs.iter().enumerate() {
+                            let (r, d, dd) = profile.eval(x);
+                            loads.push(crate::stepper::ProfileLoad { col: 0, contact: i, r: (r, speed * d, speed * speed * dd) });
+                        }
+                    }
+                },
+                |step, _, q, qa| {
+                    for (o, (c, acc)) in out.iter_mut().zip(&coeff) {
+                        let src = if *acc { qa } else { q };
+                        o[step] = src.iter().zip(c).map(|(a, b)| a * b).sum();
+                    }
+                },
+            );
+            if ran.is_ok() && out.iter().flatten().all(|v| v.is_finite()) {
+                return Ok(out);
+            }
+        }
+    }
+    simulate_modal_reference(modal, st, profile, rec, speed, x0, n)
+}
+
+/// [`simulate_modal`] through the core's monolithic solver (`vbi_core::solve::monolithic_passage`),
+/// one Cholesky factorisation of the whole coupled matrix per step: the yardstick of the stepper.
+#[doc(hidden)]
+pub fn simulate_modal_reference(
+    modal: &ModalModel,
+    st: &ModelState,
+    profile: &vbi_core::track::Profile,
+    rec: &Record,
+    speed: f64,
+    x0: f64,
+    n: usize,
+) -> Result<Vec<Vec<f64>>> {
+    let coeff = channel_coefficients(modal, st.span, rec)?;
+    let veh = vehicle(st, rec)?;
     let cr = Crossing { speed, x0, dt: rec.dt, t_end: (n - 1) as f64 * rec.dt, newmark: Default::default() };
     let passage = Passage { irregularity: profile.clone(), record_bridge: true, ..Passage::default() };
     let bridge = ModalBridge::new(modal.clone());
-    let r = monolithic_passage(&bridge, &veh, &cr, 0.5 * span, &passage)?;
-    let mut out = Vec::with_capacity(rec.channels.len());
-    let (mut phi, mut pp, mut pm) = (vec![0.0; N_MODES], vec![0.0; N_MODES], vec![0.0; N_MODES]);
-    for c in &rec.channels {
-        if !(0.0..=span).contains(&c.x) {
-            return Err(UpdateError::SensorOutside { sensor: c.name.clone(), x: c.x, span });
-        }
-        let h = span / 400.0;
-        let coeff: Vec<f64> = match c.quantity {
-            Quantity::Displacement | Quantity::Acceleration => {
-                modal.shape_at(c.x, &mut phi);
-                phi.clone()
-            }
-            Quantity::Strain => {
-                modal.shape_at(c.x, &mut phi);
-                modal.shape_at((c.x + h).min(span), &mut pp);
-                modal.shape_at((c.x - h).max(0.0), &mut pm);
-                (0..N_MODES).map(|j| -c.fibre * (pp[j] - 2.0 * phi[j] + pm[j]) / (h * h)).collect()
-            }
-        };
-        let src = if c.quantity == Quantity::Acceleration { &r.bridge_a } else { &r.bridge_x };
-        out.push(src.iter().take(n).map(|q| q.iter().zip(&coeff).map(|(a, b)| a * b).sum()).collect());
-    }
-    Ok(out)
+    let r = monolithic_passage(&bridge, &veh, &cr, 0.5 * st.span, &passage)?;
+    Ok(coeff
+        .iter()
+        .map(|(c, acc)| {
+            let src = if *acc { &r.bridge_a } else { &r.bridge_x };
+            src.iter().take(n).map(|q| q.iter().zip(c).map(|(a, b)| a * b).sum()).collect()
+        })
+        .collect())
+}
+
+/// [`simulate`] through the core's solver ([`simulate_modal_reference`]).
+#[doc(hidden)]
+pub fn simulate_reference(st: &ModelState, rec: &Record, speed: f64, x0: f64, n: usize) -> Result<Vec<Vec<f64>>> {
+    let modal = ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
+    simulate_modal_reference(&modal, st, &st.profile, rec, speed, x0, n)
 }
 
 /// The alignment of a record with the declared model.

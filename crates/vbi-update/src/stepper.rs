@@ -1,0 +1,404 @@
+//! # The planar coupled passage, stepped with many right-hand sides
+//!
+//! The same equations and the same Newmark scheme (β, γ of [`NewmarkParams::default`], matrices at
+//! the end of each step, `M a₀ = p₀` at rest) as the core's monolithic solver
+//! (`vbi_core::solve::monolithic_passage`) for a modal bridge and a planar vehicle (one rail
+//! component, some DOFs), solved by block elimination instead of a Cholesky factorisation of the
+//! whole `(n_b + n_v)²` matrix every step — and for `K` load cases (columns) at once.
+//!
+//! ## Block elimination
+//! With `h` the step, the effective matrix `A = M + γh C + βh² K` splits into the bridge's modes
+//! (`b`) and the vehicle DOFs (`v`):
+//! * `A_vv = M_v + γh C_v + βh² K_v` is **constant** (the contact springs' `kₛ gₛgₛᵀ` are in the
+//!   vehicle's own K and C): factorised once per simulation, its inverse kept (sparse: zero
+//!   blocks stay exactly zero);
+//! * `A_bv = −Σᵢ yᵢ eᵢᵀ` with the constant `eᵢ = Σₛ (γh cₛ + βh² kₛ) gₛ` of contact i, `yᵢ` its
+//!   mode shapes at the wheel (zero off the bridge);
+//! * `A_bb = D_b + Σᵢ αᵢ yᵢyᵢᵀ`, `D_b = diag(1 + 2γhζⱼΩⱼ + βh²Ωⱼ²)`, `αᵢ = m_w,i + Σₛ (γh cₛ +
+//!   βh² kₛ)`.
+//!
+//! So the Schur complement is `S = D_b + Y W Yᵀ` with the constant `W = diag α − E A_vv⁻¹ Eᵀ`
+//! (contacts × contacts): per step only an `n_b × n_b` matrix (4 × 4) is formed and factorised,
+//! and `a_b = S⁻¹ (r_b + Y E A_vv⁻¹ r_v)`, `a_v = A_vv⁻¹ r_v + A_vv⁻¹ Eᵀ Yᵀ a_b`. This is exact
+//! algebra: it differs from the factorisation of the whole matrix by round-off only (the tests
+//! compare it with the core's solver to 1e-10 of the response's peak,
+//! `crates/vbi-update/tests/stepper.rs`).
+//!
+//! ## Many right-hand sides
+//! The matrices depend on the train's position only, not on the loads, so `K` load cases share
+//! every `S` and `A_vv⁻¹`: the state is `n × K`. Two kinds of columns need no work:
+//! * a column that has had no load yet is exactly zero (the system starts at rest) — the track
+//!   scan's dips are met by the leading axle in the order of their position, so the live columns
+//!   are a prefix;
+//! * once every axle has left the bridge the vehicles no longer act on it: the bridge's modes are
+//!   stepped alone (their matrices are diagonal), the vehicles not at all (only bridge channels
+//!   are recorded).
+use crate::error::Result;
+use nalgebra::DMatrix;
+use vbi_core::newmark::NewmarkParams;
+use vbi_core::vehicle::LinearVehicle;
+use vbi_fe::modal::ModalModel;
+
+/// A sparse matrix by rows: `rows[i] = [(j, value)]`.
+type Sparse = Vec<Vec<(usize, f64)>>;
+
+fn sparse(m: &DMatrix<f64>) -> Sparse {
+    (0..m.nrows()).map(|i| (0..m.ncols()).filter(|&j| m[(i, j)] != 0.0).map(|j| (j, m[(i, j)])).collect()).collect()
+}
+
+/// A load on one column at one step, through contact `contact`: the rail profile under the wheel,
+/// `(r, v r′, v² r″)` (see `vbi_core::track`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ProfileLoad {
+    /// Column.
+    pub col: usize,
+    /// Contact.
+    pub contact: usize,
+    /// `(r, v r′, v² r″)`.
+    pub r: (f64, f64, f64),
+}
+
+/// The coupled planar system, prepared for stepping (see module docs).
+pub(crate) struct Planar<'a> {
+    modal: &'a ModalModel,
+    veh: &'a LinearVehicle,
+    h: f64,
+    nm: NewmarkParams,
+    nb: usize,
+    nv: usize,
+    /// `D_b` and the bridge's modal damping and stiffness.
+    d_b: Vec<f64>,
+    c_b: Vec<f64>,
+    k_b: Vec<f64>,
+    c_v: Sparse,
+    k_v: Sparse,
+    /// `A_vv⁻¹`, sparse.
+    a_vv_inv: Sparse,
+    /// `M_v⁻¹` (for the initial acceleration), sparse.
+    m_v_inv: Sparse,
+    /// `eᵢ`, sparse over the vehicle DOFs.
+    e: Sparse,
+    /// `A_vv⁻¹ eᵢ`, sparse.
+    b: Sparse,
+    /// `W` (contacts × contacts).
+    w: DMatrix<f64>,
+}
+
+/// Cholesky factor of a small SPD matrix in place (lower triangle, row-major), `false` if not SPD.
+fn cholesky(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    true
+}
+
+fn cholesky_solve(l: &[f64], n: usize, x: &mut [f64]) {
+    for i in 0..n {
+        let mut s = x[i];
+        for k in 0..i {
+            s -= l[i * n + k] * x[k];
+        }
+        x[i] = s / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = x[i];
+        for k in i + 1..n {
+            s -= l[k * n + i] * x[k];
+        }
+        x[i] = s / l[i * n + i];
+    }
+}
+
+fn inverse(m: DMatrix<f64>, what: &str) -> Result<DMatrix<f64>> {
+    let n = m.nrows();
+    let ch = nalgebra::Cholesky::new(m)
+        .ok_or_else(|| vbi_core::CoreError::LinearAlgebra { what: what.into(), reason: "not positive definite".into() })?;
+    Ok(ch.solve(&DMatrix::identity(n, n)))
+}
+
+impl<'a> Planar<'a> {
+    /// `None` when the vehicle is not planar with DOFs (moving loads, spatial vehicles: the core's
+    /// solver handles them).
+    pub fn new(modal: &'a ModalModel, veh: &'a LinearVehicle, h: f64) -> Result<Option<Self>> {
+        if veh.components != 1 || veh.is_moving_load() || veh.n_dof() == 0 || modal.lateral.is_some() {
+            return Ok(None);
+        }
+        let nm = NewmarkParams::default();
+        let (g, b) = (nm.gamma * h, nm.beta * h * h);
+        let (nb, nv, na) = (modal.n_modes(), veh.n_dof(), veh.contacts.len());
+        let c_b: Vec<f64> = (0..nb).map(|j| 2.0 * modal.zeta[j] * modal.omega[j]).collect();
+        let k_b: Vec<f64> = modal.omega.iter().map(|w| w * w).collect();
+        let d_b = (0..nb).map(|j| 1.0 + g * c_b[j] + b * k_b[j]).collect();
+        let a_vv = &veh.m + &veh.c * g + &veh.k * b;
+        let a_vv_inv = inverse(a_vv, "vehicle block of the effective matrix")?;
+        let m_v_inv = inverse(veh.m.clone(), "vehicle mass matrix")?;
+        let mut e_dense = DMatrix::<f64>::zeros(na, nv);
+        let mut alpha = vec![0.0; na];
+        for (i, ct) in veh.contacts.iter().enumerate() {
+            alpha[i] = ct.wheel_mass;
+            for s in &ct.springs {
+                let f = g * s.c + b * s.k;
+                alpha[i] += f;
+                for &(d, wd) in &s.g {
+                    e_dense[(i, d)] += f * wd;
+                }
+            }
+        }
+        let b_dense = &a_vv_inv * e_dense.transpose(); // nv × na
+        let mut w = -(&e_dense * &b_dense);
+        for i in 0..na {
+            w[(i, i)] += alpha[i];
+        }
+        Ok(Some(Self {
+            modal,
+            veh,
+            h,
+            nm,
+            nb,
+            nv,
+            d_b,
+            c_b,
+            k_b,
+            c_v: sparse(&veh.c),
+            k_v: sparse(&veh.k),
+            a_vv_inv: sparse(&a_vv_inv),
+            m_v_inv: sparse(&m_v_inv),
+            e: sparse(&e_dense),
+            b: sparse(&b_dense.transpose()),
+            w,
+        }))
+    }
+
+    /// Step `cols` load cases over `n` samples (`n − 1` steps of `h`), the first axle at
+    /// `x0 + speed·t`. `statics`: column 0 carries the axles' static loads. `profile(t, xs, out)`
+    /// pushes the profile loads at time t (contact positions `xs`). `record(step, col, q, q̈)` is
+    /// called with the bridge's modal coordinates of every column that is not identically zero
+    /// (the others are zero at that step).
+    #[allow(clippy::too_many_arguments)]
+    pub fn run(
+        &self,
+        cols: usize,
+        n: usize,
+        speed: f64,
+        x0: f64,
+        statics: bool,
+        mut profile: impl FnMut(f64, &[f64], &mut Vec<ProfileLoad>),
+        mut record: impl FnMut(usize, usize, &[f64], &[f64]),
+    ) -> Result<()> {
+        let (nb, nv) = (self.nb, self.nv);
+        let nn = nb + nv;
+        let na = self.veh.contacts.len();
+        let h = self.h;
+        let (beta, gamma) = (self.nm.beta, self.nm.gamma);
+        let x_end = self.modal.track_range().1;
+        let (mut x, mut v, mut a) = (vec![0.0; nn * cols], vec![0.0; nn * cols], vec![0.0; nn * cols]);
+        let mut p = vec![0.0; nn * cols];
+        let mut y = vec![0.0; na * nb];
+        let mut on: Vec<usize> = Vec::with_capacity(na);
+        let mut xs = vec![0.0; na];
+        let mut loads: Vec<ProfileLoad> = Vec::new();
+        let mut live = 0usize;
+        let mut s_mat = vec![0.0; nb * nb];
+        let mut yw = vec![0.0; na * nb];
+        let (mut xp, mut vp) = (vec![0.0; nn], vec![0.0; nn]);
+        let (mut rb, mut rv, mut u) = (vec![0.0; nb], vec![0.0; nv], vec![0.0; nv]);
+        let (mut zi, mut vzi, mut eu, mut ya) = (vec![0.0; na], vec![0.0; na], vec![0.0; na], vec![0.0; na]);
+        let mut departed = false;
+        for step in 0..n {
+            let t = step as f64 * h;
+            // the contacts on the bridge and their shapes
+            on.clear();
+            for (i, ct) in self.veh.contacts.iter().enumerate() {
+                xs[i] = x0 + speed * t - ct.offset;
+                if self.modal.shape_at(xs[i], &mut y[i * nb..(i + 1) * nb]) {
+                    on.push(i);
+                }
+            }
+            if !departed && xs.iter().all(|&xi| xi > x_end) {
+                departed = true;
+            }
+            if departed {
+                // the bridge alone: p = 0, diagonal matrices
+                for k in 0..live {
+                    let o = k * nn;
+                    for j in 0..nb {
+                        let xpj = x[o + j] + h * v[o + j] + h * h * (0.5 - beta) * a[o + j];
+                        let vpj = v[o + j] + h * (1.0 - gamma) * a[o + j];
+                        let aj = -(self.c_b[j] * vpj + self.k_b[j] * xpj) / self.d_b[j];
+                        a[o + j] = aj;
+                        x[o + j] = xpj + beta * h * h * aj;
+                        v[o + j] = vpj + gamma * h * aj;
+                    }
+                    record(step, k, &x[o..o + nb], &a[o..o + nb]);
+                }
+                continue;
+            }
+            // the loads
+            loads.clear();
+            profile(t, &xs, &mut loads);
+            let mut new_live = live;
+            if statics && !on.is_empty() {
+                new_live = new_live.max(1);
+            }
+            for l in &loads {
+                if l.r != (0.0, 0.0, 0.0) {
+                    new_live = new_live.max(l.col + 1);
+                }
+            }
+            p[..new_live * nn].iter_mut().for_each(|q| *q = 0.0);
+            if statics {
+                for &i in &on {
+                    let q = self.veh.contacts[i].static_load;
+                    for j in 0..nb {
+                        p[j] += y[i * nb + j] * q;
+                    }
+                }
+            }
+            for l in &loads {
+                if l.r == (0.0, 0.0, 0.0) {
+                    continue;
+                }
+                let ct = &self.veh.contacts[l.contact];
+                let (r, vr, ar) = l.r;
+                let o = l.col * nn;
+                let mut fb = -ct.wheel_mass * ar;
+                for s in &ct.springs {
+                    let f = s.k * r + s.c * vr;
+                    fb -= f;
+                    for &(d, wd) in &s.g {
+                        p[o + nb + d] += wd * f;
+                    }
+                }
+                if on.contains(&l.contact) {
+                    for j in 0..nb {
+                        p[o + j] += y[l.contact * nb + j] * fb;
+                    }
+                }
+            }
+            // S = D_b + Y W Yᵀ over the contacts on the bridge (at t = 0: the mass matrix's block)
+            s_mat.iter_mut().for_each(|q| *q = 0.0);
+            for j in 0..nb {
+                s_mat[j * nb + j] = if step == 0 { 1.0 } else { self.d_b[j] };
+            }
+            if step == 0 {
+                for &i in &on {
+                    let m = self.veh.contacts[i].wheel_mass;
+                    for r in 0..nb {
+                        for c in 0..nb {
+                            s_mat[r * nb + c] += m * y[i * nb + r] * y[i * nb + c];
+                        }
+                    }
+                }
+            } else {
+                // yw[i] = Σ_l W_il y_l
+                for &i in &on {
+                    for j in 0..nb {
+                        yw[i * nb + j] = on.iter().map(|&l| self.w[(i, l)] * y[l * nb + j]).sum();
+                    }
+                }
+                for &i in &on {
+                    for r in 0..nb {
+                        for c in 0..nb {
+                            s_mat[r * nb + c] += y[i * nb + r] * yw[i * nb + c];
+                        }
+                    }
+                }
+            }
+            if !cholesky(&mut s_mat, nb) {
+                return Err(vbi_core::CoreError::LinearAlgebra {
+                    what: format!("bridge block of the effective matrix at t = {t}"),
+                    reason: "not positive definite".into(),
+                }
+                .into());
+            }
+            live = new_live;
+            for k in 0..live {
+                let o = k * nn;
+                if step == 0 {
+                    // M a₀ = p₀ (at rest)
+                    rb.copy_from_slice(&p[o..o + nb]);
+                    cholesky_solve(&s_mat, nb, &mut rb);
+                    a[o..o + nb].copy_from_slice(&rb);
+                    for d in 0..nv {
+                        a[o + nb + d] = self.m_v_inv[d].iter().map(|&(e, w)| w * p[o + nb + e]).sum();
+                    }
+                    record(step, k, &x[o..o + nb], &a[o..o + nb]);
+                    continue;
+                }
+                for d in 0..nn {
+                    xp[d] = x[o + d] + h * v[o + d] + h * h * (0.5 - beta) * a[o + d];
+                    vp[d] = v[o + d] + h * (1.0 - gamma) * a[o + d];
+                }
+                // r = p − C vp − K xp
+                for j in 0..nb {
+                    rb[j] = p[o + j] - self.c_b[j] * vp[j] - self.k_b[j] * xp[j];
+                }
+                for d in 0..nv {
+                    let cv: f64 = self.c_v[d].iter().map(|&(e, w)| w * vp[nb + e]).sum();
+                    let kv: f64 = self.k_v[d].iter().map(|&(e, w)| w * xp[nb + e]).sum();
+                    rv[d] = p[o + nb + d] - cv - kv;
+                }
+                for &i in &on {
+                    let yi = &y[i * nb..(i + 1) * nb];
+                    zi[i] = yi.iter().zip(&xp[..nb]).map(|(a, b)| a * b).sum();
+                    vzi[i] = yi.iter().zip(&vp[..nb]).map(|(a, b)| a * b).sum();
+                    let mut xi = 0.0;
+                    for s in &self.veh.contacts[i].springs {
+                        let (mut gx, mut gv) = (0.0, 0.0);
+                        for &(d, wd) in &s.g {
+                            gx += wd * xp[nb + d];
+                            gv += wd * vp[nb + d];
+                            rv[d] += wd * (s.c * vzi[i] + s.k * zi[i]);
+                        }
+                        xi += s.c * (vzi[i] - gv) + s.k * (zi[i] - gx);
+                    }
+                    for j in 0..nb {
+                        rb[j] -= yi[j] * xi;
+                    }
+                }
+                // u = A_vv⁻¹ r_v; S a_b = r_b + Y E u; a_v = u + B Yᵀ a_b
+                for d in 0..nv {
+                    u[d] = self.a_vv_inv[d].iter().map(|&(e, w)| w * rv[e]).sum();
+                }
+                for &i in &on {
+                    eu[i] = self.e[i].iter().map(|&(d, w)| w * u[d]).sum();
+                    for j in 0..nb {
+                        rb[j] += y[i * nb + j] * eu[i];
+                    }
+                }
+                cholesky_solve(&s_mat, nb, &mut rb);
+                for &i in &on {
+                    ya[i] = y[i * nb..(i + 1) * nb].iter().zip(&rb).map(|(a, b)| a * b).sum();
+                }
+                for &i in &on {
+                    for &(d, w) in &self.b[i] {
+                        u[d] += w * ya[i];
+                    }
+                }
+                a[o..o + nb].copy_from_slice(&rb);
+                a[o + nb..o + nn].copy_from_slice(&u);
+                for d in 0..nn {
+                    x[o + d] = xp[d] + beta * h * h * a[o + d];
+                    v[o + d] = vp[d] + gamma * h * a[o + d];
+                }
+                record(step, k, &x[o..o + nb], &a[o..o + nb]);
+            }
+        }
+        Ok(())
+    }
+}
