@@ -144,6 +144,21 @@ pub trait Target: Sync {
     fn refine(&mut self, _model: &Model, _p: &[f64]) -> Result<bool> {
         Ok(false)
     }
+    /// χ² evaluations so far, where the target counts them (for timings; 0 otherwise).
+    fn evaluations(&self) -> usize {
+        0
+    }
+}
+
+/// Wall time of one stage of a run: (what, seconds, χ² evaluations).
+pub type Timing = (String, f64, usize);
+
+/// Time `f` as the stage `what` of `timings`, with the target's evaluations during it.
+fn timed<T>(timings: &mut Vec<Timing>, what: String, target: &dyn Target, f: impl FnOnce() -> T) -> T {
+    let (t0, e0) = (std::time::Instant::now(), target.evaluations());
+    let r = f();
+    timings.push((what, t0.elapsed().as_secs_f64(), target.evaluations() - e0));
+    r
 }
 
 /// Measured modes as a [`Target`].
@@ -283,6 +298,8 @@ pub struct Selection {
     pub unique: Vec<bool>,
     /// The steps.
     pub steps: Vec<Step>,
+    /// Wall time of each fit, re-alignment and the uncertainties.
+    pub timings: Vec<Timing>,
 }
 
 /// The loop itself (see module docs) for any [`Target`] with `nu` residuals.
@@ -293,6 +310,7 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
     let mut chosen: Vec<usize> = Vec::new();
     let (mut p_cur, mut chi2_cur) = (Vec::new(), chi2_before);
     let (mut steps, mut unique) = (Vec::new(), Vec::new());
+    let mut timings = Vec::new();
     let noise = nu as f64 + 2.0 * (2.0 * nu as f64).sqrt();
     let model_with = |extra: Option<usize>, chosen: &[usize]| Model {
         base: base.clone(),
@@ -310,7 +328,7 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
             if let Some(pr) = opt.progress {
                 pr(&format!("step {}: fitting {}", steps.len() + 1, c.name()));
             }
-            let (p, x2) = fit(&m, target, opt)?;
+            let (p, x2) = timed(&mut timings, format!("step {}: fit {}", steps.len() + 1, c.name()), &*target, || fit(&m, &*target, opt))?;
             let own = &p[p.len() - c.parameters().len()..];
             let cand = Candidate {
                 effect: c.name(),
@@ -342,9 +360,11 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
         p_cur = best.params.clone();
         chi2_cur = best.chi2;
         // read the data again through the model found (passages: re-align), and refit there
+        let (t0, e0) = (std::time::Instant::now(), target.evaluations());
         if target.refine(&model_with(None, &chosen), &p_cur)? {
             (p_cur, chi2_cur) = fit(&model_with(None, &chosen), target, opt)?;
         }
+        timings.push((format!("step {}: re-read the data, refit", steps.len() + 1), t0.elapsed().as_secs_f64(), target.evaluations() - e0));
         let reason = if equal.len() > 1 {
             format!("{} candidates explain the residual equally well: not unique", equal.len())
         } else {
@@ -360,8 +380,8 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
             reason,
         });
     }
-    let sigma = uncertainty(&model_with(None, &chosen), &p_cur, target);
-    Ok(Selection { chi2_before, chi2_after: chi2_cur, chosen, params: p_cur, sigma, unique, steps })
+    let sigma = timed(&mut timings, "uncertainties".into(), &*target, || uncertainty(&model_with(None, &chosen), &p_cur, &*target));
+    Ok(Selection { chi2_before, chi2_after: chi2_cur, chosen, params: p_cur, sigma, unique, steps, timings })
 }
 
 /// The effects of a selection with their fitted values, for a report.

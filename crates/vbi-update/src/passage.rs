@@ -508,17 +508,42 @@ pub fn align_params(base: &Model, p: &[f64], rec: &Record) -> Result<Alignment> 
 pub struct PassageTarget<'a> {
     /// Records with their alignments.
     pub records: Vec<(&'a Record, Alignment)>,
+    /// The declared model's beam and its modal reduction: an effect that leaves the beam alone
+    /// (track, damping, suspensions) needs no eigenmodes per evaluation.
+    declared: Option<(vbi_fe::beam::BeamModel, ModalModel)>,
+    evaluations: std::sync::atomic::AtomicUsize,
 }
 
-impl PassageTarget<'_> {
+impl<'a> PassageTarget<'a> {
+    /// Records with their alignments, the declared model's modes computed once.
+    pub fn new(records: Vec<(&'a Record, Alignment)>, declared: &Model) -> Result<Self> {
+        let st = declared.state(&[])?;
+        let modal = ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
+        Ok(Self { records, declared: Some((st.beam, modal)), evaluations: Default::default() })
+    }
+
+    /// The state's modal model: the declared one's shapes and frequencies when the beam is the
+    /// declared beam (the damping ratio set to the state's), else a new reduction.
+    pub(crate) fn modal(&self, st: &ModelState) -> Result<ModalModel> {
+        match &self.declared {
+            Some((beam, modal)) if *beam == st.beam && vbi_fe::error::damping_ratio("damping", st.damping).is_ok() => {
+                let mut m = modal.clone();
+                m.zeta.iter_mut().for_each(|z| *z = st.damping);
+                Ok(m)
+            }
+            _ => Ok(ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?),
+        }
+    }
+
     /// Residual channels (measured − model − offset) of a model.
     pub fn residuals(&self, model: &Model, p: &[f64]) -> Result<Vec<Vec<Vec<f64>>>> {
         let st = model.state(p)?;
+        let modal = self.modal(&st)?;
         self.records
             .iter()
             .map(|(rec, al)| {
                 let n = rec.values[0].len();
-                let sim = simulate(&st, rec, al.speed, al.x0, n)?;
+                let sim = simulate_modal(&modal, &st, &st.profile, rec, al.speed, al.x0, n)?;
                 Ok(rec
                     .values
                     .iter()
@@ -541,6 +566,7 @@ impl PassageTarget<'_> {
 
 impl Target for PassageTarget<'_> {
     fn chi2(&self, model: &Model, p: &[f64]) -> f64 {
+        self.evaluations.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         match self.residuals(model, p) {
             Ok(res) => res
                 .iter()
@@ -554,6 +580,9 @@ impl Target for PassageTarget<'_> {
     }
     fn accepts(&self, _e: &dyn Effect) -> bool {
         true
+    }
+    fn evaluations(&self) -> usize {
+        self.evaluations.load(std::sync::atomic::Ordering::Relaxed)
     }
     /// Align the records again with the model found: the declared model's error biased the
     /// first alignment.
@@ -668,6 +697,8 @@ pub struct PassageReport {
     pub unique: Vec<bool>,
     /// The steps.
     pub steps: Vec<crate::explain::Step>,
+    /// Wall time of each stage: (what, seconds, χ² evaluations).
+    pub timings: Vec<crate::explain::Timing>,
     /// Residual time series per record and channel.
     #[serde(skip)]
     pub residual_series: Vec<ResidualSeries>,
@@ -695,6 +726,8 @@ pub fn explain_passages(
     opt: &crate::explain::Options,
 ) -> Result<PassageReport> {
     let declared = Model { base: base.clone(), effects: vec![] };
+    let mut timings: Vec<crate::explain::Timing> = Vec::new();
+    let clock = std::time::Instant::now();
     let mut aligned = Vec::new();
     for r in records {
         if let Some(c) = r.channels.iter().find(|c| !(0.0..=base.span).contains(&c.x)) {
@@ -702,7 +735,9 @@ pub fn explain_passages(
         }
         aligned.push((r, align(&declared, r)?));
     }
-    let target = PassageTarget { records: aligned };
+    let target = PassageTarget::new(aligned, &declared)?;
+    timings.push(("alignment with the declared model".into(), clock.elapsed().as_secs_f64(), 0));
+    let clock = std::time::Instant::now();
     let first_alignments: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
     let (residual_peaks, fixed_in_wavelength) = wavelength_signature(&target, &declared)?;
     let rms_before = rms(&target, &declared, &[])?;
@@ -710,11 +745,15 @@ pub fn explain_passages(
     // that spacing (or a multiple: λ is the fundamental of the pattern)
     let lambda = residual_peaks.first().map(|p| p.2).unwrap_or(f64::NAN);
     // where rail dips would explain the residual: a global scan, linear in the profile
+    timings.push(("wavelength signature, residual RMS".into(), clock.elapsed().as_secs_f64(), 0));
     let track_scan = if library.iter().any(|e| e.track()) {
         if let Some(pr) = opt.progress {
             pr("scanning the residual for rail dips");
         }
-        Some(crate::track_scan::scan(&target, &declared)?)
+        let clock = std::time::Instant::now();
+        let s = crate::track_scan::scan(&target, &declared)?;
+        timings.push(("track scan".into(), clock.elapsed().as_secs_f64(), 0));
+        Some(s)
     } else {
         None
     };
@@ -732,7 +771,9 @@ pub fn explain_passages(
     // the loop re-aligns the records after each effect it adds (PassageTarget::refine) and refits
     let mut target = target;
     let nu = target.n_residuals();
-    let sel = crate::explain::select(&mut target, nu, base, library, opt)?;
+    let mut sel = crate::explain::select(&mut target, nu, base, library, opt)?;
+    timings.append(&mut sel.timings);
+    let clock = std::time::Instant::now();
     let fin = Model { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
     let alignments_final: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
     let rms_after = rms(&target, &fin, &sel.params)?;
@@ -743,6 +784,7 @@ pub fn explain_passages(
             residual_series.push((rec.name.clone(), ch.name.clone(), rec.dt, b, a));
         }
     }
+    timings.push(("final residuals".into(), clock.elapsed().as_secs_f64(), 0));
     Ok(PassageReport {
         alignments: first_alignments,
         alignments_final,
@@ -757,6 +799,7 @@ pub fn explain_passages(
         effects: crate::explain::fitted(&sel, library),
         unique: sel.unique.clone(),
         steps: sel.steps,
+        timings,
         residual_series,
     })
 }

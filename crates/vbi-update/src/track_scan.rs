@@ -29,7 +29,7 @@
 use crate::effects::DIP_WIDTH;
 use crate::error::Result;
 use crate::model::{Model, ModelState};
-use crate::passage::{sigma_of, simulate_modal, trend, PassageTarget, N_MODES};
+use crate::passage::{channel_coefficients, sigma_of, simulate_modal_reference, trend, vehicle, Alignment, PassageTarget, Record, N_MODES};
 use rayon::prelude::*;
 use vbi_core::track::Profile;
 use vbi_fe::modal::{ModalDamping, ModalModel};
@@ -86,57 +86,155 @@ fn reach(target: &PassageTarget) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Weighted, trend-projected channels of all records, concatenated, for a rail profile.
-fn response(target: &PassageTarget, modal: &ModalModel, st: &ModelState, profile: &Profile) -> Result<Vec<f64>> {
-    let mut out = Vec::new();
-    for (rec, al) in &target.records {
-        let n = rec.values[0].len();
-        let sim = simulate_modal(modal, st, profile, rec, al.speed, al.x0, n)?;
-        for (c, s) in sim.iter().enumerate() {
-            let (a, b) = trend(&rec.channels[c], s);
-            let sg = sigma_of(rec, c);
-            out.extend(s.iter().enumerate().map(|(k, v)| (v - a - b * k as f64) / sg));
-        }
+/// A unit dip starting at `x`.
+fn unit_dip(x: f64) -> Profile {
+    Profile::Dip { at: x, depth: UNIT, width: DIP_WIDTH }
+}
+
+/// Each channel of a record's simulated series (laid out channel after channel) projected like
+/// the residual (offset and drift removed) and weighted by 1/σ, in place.
+fn project(rec: &Record, g: &mut [f64]) {
+    let n = rec.values[0].len();
+    for (c, s) in g.chunks_mut(n).enumerate() {
+        let (a, b) = trend(&rec.channels[c], s);
+        let sg = sigma_of(rec, c);
+        s.iter_mut().enumerate().for_each(|(k, v)| *v = (*v - a - b * k as f64) / sg);
     }
-    Ok(out)
+}
+
+/// The responses `g(x)` of a record to unit-depth dips starting at `xs` (ascending), divided by
+/// the depth: column-major, one column of `channels × samples` per dip, projected and weighted.
+/// One time-stepping pass with a column per dip ([`crate::stepper`]), the columns split in chunks
+/// over the threads; vehicles the stepper does not take are simulated once per dip.
+pub(crate) fn dip_responses(rec: &Record, al: &Alignment, modal: &ModalModel, st: &ModelState, xs: &[f64]) -> Result<Vec<f64>> {
+    let n = rec.values[0].len();
+    let rows = n * rec.channels.len();
+    let veh = vehicle(st, rec)?;
+    let coeff = channel_coefficients(modal, st.span, rec)?;
+    let Some(planar) = crate::stepper::Planar::new(modal, &veh, rec.dt)? else {
+        return dip_responses_per_point(rec, al, modal, st, xs);
+    };
+    let (v, x0) = (al.speed, al.x0);
+    let chunk = xs.len().div_ceil(4 * rayon::current_num_threads()).max(1);
+    let parts: Vec<Vec<f64>> = xs
+        .par_chunks(chunk)
+        .map(|part| {
+            let mut g = vec![0.0; rows * part.len()];
+            planar.run(
+                part.len(),
+                n,
+                v,
+                x0,
+                false,
+                |_t, pos, loads| {
+                    for (i, &x) in pos.iter().enumerate() {
+                        let lo = part.partition_point(|&s| s < x - DIP_WIDTH - GRID);
+                        let hi = part.partition_point(|&s| s <= x + GRID);
+                        for (j, &s) in part.iter().enumerate().take(hi).skip(lo) {
+                            let (r, d, dd) = unit_dip(s).eval(x);
+                            loads.push(crate::stepper::ProfileLoad { col: j, contact: i, r: (r, v * d, v * v * dd) });
+                        }
+                    }
+                },
+                |step, col, q, qa| {
+                    for (c, (cf, acc)) in coeff.iter().enumerate() {
+                        let src = if *acc { qa } else { q };
+                        g[col * rows + c * n + step] = src.iter().zip(cf).map(|(a, b)| a * b).sum();
+                    }
+                },
+            )?;
+            for col in g.chunks_mut(rows) {
+                project(rec, col);
+                col.iter_mut().for_each(|x| *x /= UNIT);
+            }
+            Ok(g)
+        })
+        .collect::<Result<_>>()?;
+    if parts.iter().flatten().any(|x| !x.is_finite()) {
+        return dip_responses_per_point(rec, al, modal, st, xs);
+    }
+    Ok(parts.concat())
+}
+
+/// [`dip_responses`] the old way: two simulations per dip through the core's solver, with and
+/// without the dip on the state's rail profile, differenced (the yardstick of the block pass).
+#[doc(hidden)]
+pub fn dip_responses_per_point(rec: &Record, al: &Alignment, modal: &ModalModel, st: &ModelState, xs: &[f64]) -> Result<Vec<f64>> {
+    let n = rec.values[0].len();
+    let response = |profile: &Profile| -> Result<Vec<f64>> {
+        let mut g = simulate_modal_reference(modal, st, profile, rec, al.speed, al.x0, n)?.concat();
+        project(rec, &mut g);
+        Ok(g)
+    };
+    let base = response(&st.profile)?;
+    let cols: Vec<Vec<f64>> = xs
+        .par_iter()
+        .map(|&x| {
+            let with = match &st.profile {
+                Profile::None => unit_dip(x),
+                other => Profile::Sum(vec![other.clone(), unit_dip(x)]),
+            };
+            Ok(response(&with)?.iter().zip(&base).map(|(a, b)| (a - b) / UNIT).collect())
+        })
+        .collect::<Result<_>>()?;
+    Ok(cols.concat())
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
+/// How the scan tabulates the dip responses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// One time-stepping pass per record with a column per grid point.
+    Block,
+    /// Two simulations per grid point and record through the core's solver (the old way).
+    PerPoint,
+}
+
 /// Scan the declared model's residual for rail dips (see module docs).
 pub fn scan(target: &PassageTarget, declared: &Model) -> Result<TrackScan> {
+    scan_with(target, declared, Method::Block)
+}
+
+/// [`scan`] with the responses tabulated by `method`.
+pub fn scan_with(target: &PassageTarget, declared: &Model, method: Method) -> Result<TrackScan> {
     let st = declared.state(&[])?;
     let modal = ModalModel::from_beam("scan", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
-    let base = response(target, &modal, &st, &st.profile)?;
-    // the declared residual, weighted, in the same layout
-    let mut r = Vec::with_capacity(base.len());
-    for (rr, (rec, _)) in target.residuals(declared, &[])?.iter().zip(&target.records) {
-        for (c, ch) in rr.iter().enumerate() {
-            let sg = sigma_of(rec, c);
-            r.extend(ch.iter().map(|v| v / sg));
-        }
-    }
     let x_lo = -0.5 * DIP_WIDTH;
     let x_hi = st.span + reach(target);
     let k_n = ((x_hi - x_lo) / GRID).floor() as usize + 1;
-    let with_dip = |k: usize| -> Profile {
-        let dip = Profile::Dip { at: x_lo + k as f64 * GRID, depth: UNIT, width: DIP_WIDTH };
-        match &st.profile {
-            Profile::None => dip,
-            other => Profile::Sum(vec![other.clone(), dip]),
+    let xs: Vec<f64> = (0..k_n).map(|k| x_lo + k as f64 * GRID).collect();
+    // c_k = ⟨g_k, r⟩ and G = gᵀg, summed over the records
+    let mut c = vec![0.0; k_n];
+    let mut gram = vec![0.0; k_n * k_n];
+    let mut chi2 = 0.0;
+    for (rr, (rec, al)) in target.residuals(declared, &[])?.iter().zip(&target.records) {
+        let mut r = Vec::new();
+        for (ci, ch) in rr.iter().enumerate() {
+            let sg = sigma_of(rec, ci);
+            r.extend(ch.iter().map(|v| v / sg));
         }
-    };
-    let g: Vec<Vec<f64>> = (0..k_n)
-        .into_par_iter()
-        .map(|k| Ok(response(target, &modal, &st, &with_dip(k))?.iter().zip(&base).map(|(a, b)| (a - b) / UNIT).collect()))
-        .collect::<Result<_>>()?;
-    let c: Vec<f64> = g.iter().map(|gk| dot(gk, &r)).collect();
-    let gram: Vec<Vec<f64>> = (0..k_n).into_par_iter().map(|i| (0..k_n).map(|j| dot(&g[i], &g[j])).collect()).collect();
+        chi2 += dot(&r, &r);
+        let g = match method {
+            Method::Block => dip_responses(rec, al, &modal, &st, &xs)?,
+            Method::PerPoint => dip_responses_per_point(rec, al, &modal, &st, &xs)?,
+        };
+        let rows = r.len();
+        c.par_iter_mut().zip(g.par_chunks(rows)).for_each(|(ck, gk)| *ck += dot(gk, &r));
+        let gm = faer::MatRef::from_column_major_slice(&g, rows, k_n);
+        let block = k_n.div_ceil(4 * rayon::current_num_threads()).max(1);
+        gram.par_chunks_mut(k_n * block).enumerate().for_each(|(b, out)| {
+            let cols = out.len() / k_n;
+            let dst = faer::MatMut::from_column_major_slice_mut(out, k_n, cols);
+            faer::linalg::matmul::matmul(dst, faer::Accum::Add, gm.transpose(), gm.subcols(b * block, cols), 1.0, faer::Par::Seq);
+        });
+    }
+    let gram = |i: usize, j: usize| gram[j * k_n + i];
     let score = |u: &[(usize, f64)]| -> Option<(f64, f64)> {
         let b: f64 = u.iter().map(|(k, w)| w * c[*k]).sum();
-        let a: f64 = u.iter().map(|(i, wi)| u.iter().map(|(j, wj)| wi * wj * gram[*i][*j]).sum::<f64>()).sum();
+        let a: f64 = u.iter().map(|(i, wi)| u.iter().map(|(j, wj)| wi * wj * gram(*i, *j)).sum::<f64>()).sum();
         (b > 0.0 && a > 0.0).then(|| (b / a, b * b / a))
     };
     // a dip starting at x, as grid weights
@@ -182,5 +280,5 @@ pub fn scan(target: &PassageTarget, declared: &Model) -> Result<TrackScan> {
             found
         })
         .reduce(|| None, best);
-    Ok(TrackScan { grid: GRID, stretch, chi2: dot(&r, &r), dip, joints })
+    Ok(TrackScan { grid: GRID, stretch, chi2, dip, joints })
 }
