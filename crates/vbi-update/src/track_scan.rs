@@ -7,8 +7,8 @@
 //!
 //! 1. tabulates `g` on a grid `x_k = −w/2 + k h` ([`GRID`]) over the stretch where a wheel can be
 //!    while an axle of its vehicle is on the bridge (`[−w/2, L + reach]`, `reach` the longest
-//!    axle base of one vehicle in the train), one simulation per grid point and record, each
-//!    projected like the residual (the channel's offset and drift removed) and weighted by 1/σ;
+//!    axle base of one vehicle in the train), each projected like the residual (the channel's
+//!    offset and drift removed) and weighted by 1/σ;
 //! 2. forms `c_k = ⟨g_k, r⟩` with the declared model's weighted residual `r`, and the Gram matrix
 //!    `G_kl = ⟨g_k, g_l⟩`;
 //! 3. for a dip pattern with grid weights `u` (each dip interpolated linearly between its two grid
@@ -26,6 +26,21 @@
 //!
 //! The interpolation between grid points is exact on the grid and second-order between
 //! (`h = 0.1 m` against a 1.5 m dip: ≲ 0.5 % of the response), which is why the loop refits.
+//!
+//! ## One pass for all grid points
+//! `g_k` is the response of the coupled system, from rest, to the loads of the dip at `x_k` alone
+//! (linearity: the response with the dip less the one without it). The system's matrices depend on
+//! the train's position only, so every `g_k` of a record comes out of **one** time-stepping pass
+//! with a column per grid point ([`crate::stepper`]: one small factorisation per step for all
+//! columns; a column is zero until the leading axle meets its dip, and once the train has left
+//! the bridge only the bridge's modes are stepped). `c` is a matrix–vector and `G` a
+//! matrix–matrix product over the records. This is the computation of the old path — two
+//! simulations per grid point and record through the core's solver, differenced
+//! ([`Method::PerPoint`], kept as the yardstick): the two agree to round-off. The per-point
+//! difference loses about `log10(static/dip response) ≈ 2` of the 16 digits; the block pass
+//! does not difference, and its elimination differs from the core's Cholesky by ≈ 1e-14 of
+//! the peak (`crates/vbi-update/tests/stepper.rs` holds them to 1e-10 of each column's peak, and
+//! the scan's patterns, depths and gains to 1e-9).
 use crate::effects::DIP_WIDTH;
 use crate::error::Result;
 use crate::model::{Model, ModelState};
@@ -106,7 +121,7 @@ fn project(rec: &Record, g: &mut [f64]) {
 /// the depth: column-major, one column of `channels × samples` per dip, projected and weighted.
 /// One time-stepping pass with a column per dip ([`crate::stepper`]), the columns split in chunks
 /// over the threads; vehicles the stepper does not take are simulated once per dip.
-pub(crate) fn dip_responses(rec: &Record, al: &Alignment, modal: &ModalModel, st: &ModelState, xs: &[f64]) -> Result<Vec<f64>> {
+pub fn dip_responses(rec: &Record, al: &Alignment, modal: &ModalModel, st: &ModelState, xs: &[f64]) -> Result<Vec<f64>> {
     let n = rec.values[0].len();
     let rows = n * rec.channels.len();
     let veh = vehicle(st, rec)?;

@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 use vbi_update::compare::{objective, pair_modes};
 use vbi_update::effects::{AddedMass, End, RotationalSpring};
+use vbi_fe::spec::BeamSpec;
 use vbi_update::measured::{Direction, ModalData, Sensor};
 use vbi_update::model::{measured_shapes, Model};
 use vbi_update::optimize::{minimize, DeOptions};
@@ -27,6 +28,17 @@ pub struct Args {
     /// Seeds (the median is reported).
     #[arg(long, default_value_t = 5)]
     seeds: u64,
+    /// Instead: `vbi explain` on two passage records with the whole effects library (a six-car
+    /// train, four channels at 200 Hz), the time of every stage, and the old path (one simulation
+    /// per scan grid point, the core's solver per evaluation) measured beside it.
+    #[arg(long)]
+    passages: bool,
+    /// Length of each passage record (s), with `--passages`.
+    #[arg(long, default_value_t = 30.0)]
+    duration: f64,
+    /// Skip the old path's scan (it takes minutes), with `--passages`.
+    #[arg(long)]
+    no_old_scan: bool,
 }
 
 /// The truth's modes (4) at seven vertical sensors, noise-free.
@@ -85,6 +97,9 @@ pub fn serve() -> Result<()> {
 
 /// `vbi bench-update`.
 pub fn main(a: Args) -> Result<()> {
+    if a.passages {
+        return passages(&a);
+    }
     ensure!(
         a.python.is_file(),
         "{} not found: run scripts/test.sh first (it creates .venv with scipy), or pass --python",
@@ -141,6 +156,156 @@ pub fn main(a: Args) -> Result<()> {
         t += &format!("| {label} | {n} | {w:.3} | {v:.2e} | {:.2} |\n", *n as f64 / de);
     }
     t += "\nscipy's wall time includes the pipe to `vbi objective` for each evaluation.\n";
+    println!("{t}");
+    Ok(())
+}
+
+fn gauss(rng: &mut vbi_core::track::SplitMix) -> f64 {
+    let (u1, u2) = (rng.uniform().max(1e-300), rng.uniform());
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+}
+
+/// Two records of a truth with dipped rail joints (every 12 m, 2 mm deep, the first 7.3 m from the
+/// left support) under ec1-9 (six vehicles, 24 axles, sprung masses) at 90 and 120 km/h, the first
+/// axle 40 m before the bridge at t = 0 (not declared), four channels with noise.
+fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
+    use vbi_update::passage::{simulate, Channel, Quantity, Record, TrainSpec};
+    let e = vbi_update::effects::DippedJoints::default();
+    let truth = Model { base: BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() }, effects: vec![&e] };
+    let st = truth.state(&[12.0, 2e-3, 7.3 / 12.0])?;
+    let mid = vbi_fe::reference::PONTELAGOSCURO_MIDSPAN;
+    let ch = |name: &str, x: f64, quantity: Quantity, sigma: f64, offset: bool, drift: bool| Channel {
+        name: name.into(),
+        x,
+        direction: Direction::Vertical,
+        quantity,
+        unit: "SI".into(),
+        sigma: Some(sigma),
+        offset,
+        drift,
+        fibre: 1.2,
+    };
+    let channels = vec![
+        ch("w_mid", mid, Quantity::Displacement, 2e-5, true, true),
+        ch("a_mid", mid, Quantity::Acceleration, 0.01, false, false),
+        ch("w_quarter", 0.5 * mid, Quantity::Displacement, 2e-5, true, false),
+        ch("strain_mid", mid, Quantity::Strain, 2e-7, true, false),
+    ];
+    let dt = 0.005;
+    let n = (duration / dt).round() as usize;
+    let train = vbi_core::train::Train::catalogue("ec1-9")?;
+    let mut rng = vbi_core::track::SplitMix::new(11);
+    let mut out = Vec::new();
+    for kmh in [90.0, 120.0] {
+        let spec = TrainSpec { name: "ec1-9".into(), model: vbi_core::vehicle::VehicleModelKind::SprungMass, speed_kmh: kmh, x0: None };
+        let mut rec = Record {
+            name: format!("ec1-9 at {kmh} km/h"),
+            dt,
+            values: vec![vec![0.0; n]; channels.len()],
+            channels: channels.clone(),
+            train_spec: spec,
+            train: train.clone(),
+            estimate_speed: false,
+        };
+        let sim = simulate(&st, &rec, kmh / 3.6, -40.0, n)?;
+        rec.values = sim
+            .iter()
+            .zip(&channels)
+            .map(|(s, c)| s.iter().map(|v| v + if c.offset { 1e-3 * c.sigma.unwrap() / 2e-5 } else { 0.0 } + c.sigma.unwrap() * gauss(&mut rng)).collect())
+            .collect();
+        out.push(rec);
+    }
+    Ok(out)
+}
+
+/// `vbi bench-update --passages` (see [`Args::passages`]).
+fn passages(a: &Args) -> Result<()> {
+    use vbi_update::explain::Target;
+    use vbi_update::passage::{align, explain_passages, simulate_reference, PassageTarget};
+    let base = BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() };
+    let records = passage_records(a.duration)?;
+    let lib = vbi_update::effects::library();
+    let threads = rayon::current_num_threads();
+    let samples: usize = records.iter().map(|r| r.values[0].len()).sum();
+    println!(
+        "Two passages (ec1-9, 24 axles, sprung masses, at 90 and 120 km/h; four channels at 200 Hz, {} s each: {samples} samples per channel in all), the whole effects library ({} effects), {threads} threads\n",
+        a.duration,
+        lib.len()
+    );
+    let t0 = Instant::now();
+    let r = explain_passages(&records, &base, &lib, &vbi_update::explain::Options::default())?;
+    let total = t0.elapsed().as_secs_f64();
+    // the old path beside it: the core's solver per evaluation, one simulation per scan point
+    let declared = Model { base: base.clone(), effects: vec![] };
+    let aligned = records.iter().map(|rec| Ok((rec, align(&declared, rec)?))).collect::<Result<Vec<_>>>()?;
+    let target = PassageTarget::new(aligned, &declared)?;
+    let spring = vbi_update::effects::RotationalSpring(End::Both);
+    let structural = Model { base: base.clone(), effects: vec![&spring] };
+    let per_eval = |old: bool, m: &Model, p: &[f64]| -> Result<f64> {
+        let reps = 4;
+        let t0 = Instant::now();
+        for _ in 0..reps {
+            if old {
+                let st = m.state(p)?;
+                for (rec, al) in &target.records {
+                    simulate_reference(&st, rec, al.speed, al.x0, rec.values[0].len())?;
+                }
+            } else {
+                std::hint::black_box(target.chi2(m, p));
+            }
+        }
+        Ok(t0.elapsed().as_secs_f64() / reps as f64)
+    };
+    let (old_d, new_d) = (per_eval(true, &declared, &[])?, per_eval(false, &declared, &[])?);
+    let (old_s, new_s) = (per_eval(true, &structural, &[1.0])?, per_eval(false, &structural, &[1.0])?);
+    let mut t = String::from("| stage | new: wall (s) | χ² evaluations | old: wall (s) |\n|---|---|---|---|\n");
+    let mut old_total = 0.0;
+    let mut scan_equal = None;
+    for (what, secs, evals) in &r.timings {
+        let old = if what == "track scan" {
+            if a.no_old_scan {
+                None
+            } else {
+                let t0 = Instant::now();
+                let old_scan = vbi_update::track_scan::scan_with(&target, &declared, vbi_update::track_scan::Method::PerPoint)?;
+                scan_equal = Some((old_scan, r.track_scan.clone()));
+                Some((t0.elapsed().as_secs_f64(), "measured"))
+            }
+        } else if *evals > 0 {
+            // the old path reduced the beam to modes in every evaluation, whatever the effect
+            Some((*evals as f64 * old_d, "evaluations × old time per evaluation"))
+        } else {
+            Some((*secs, "as new"))
+        };
+        if let Some((o, _)) = old {
+            old_total += o;
+        }
+        t += &format!(
+            "| {what} | {secs:.2} | {evals} | {} |\n",
+            old.map(|(o, how)| format!("{o:.1} ({how})")).unwrap_or_else(|| "—".into())
+        );
+    }
+    t += &format!("| **total** | **{total:.1}** | {} | {old_total:.0} |\n", r.timings.iter().map(|x| x.2).sum::<usize>());
+    t += &format!(
+        "\nOne χ² evaluation (both records): declared model {:.1} ms new, {:.1} ms old (core solver, modes reduced per evaluation); with a rotational spring {:.1} ms new, {:.1} ms old.\n",
+        1e3 * new_d,
+        1e3 * old_d,
+        1e3 * new_s,
+        1e3 * old_s
+    );
+    t += &format!(
+        "\nFound: {}; χ² {:.0} → {:.0} (ν = {}).\n",
+        r.effects.iter().map(|(n, d, _)| format!("{n} ({d})")).collect::<Vec<_>>().join(", "),
+        r.chi2_before,
+        r.chi2_after,
+        r.n_residuals
+    );
+    if let Some((old, new)) = scan_equal {
+        let f = |s: &Option<vbi_update::track_scan::TrackScan>| {
+            s.as_ref().map(|s| format!("dip {:?}; joints {:?}", s.dip, s.joints)).unwrap_or_default()
+        };
+        t += &format!("\nScan, block pass: {}\nScan, one simulation per point: {}\n", f(&new), f(&Some(old)));
+    }
     println!("{t}");
     Ok(())
 }
