@@ -205,7 +205,8 @@ impl<'a> Planar<'a> {
         let na = self.veh.contacts.len();
         let h = self.h;
         let (beta, gamma) = (self.nm.beta, self.nm.gamma);
-        let x_end = self.modal.track_range().1;
+        let (x_start, x_end) = self.modal.track_range();
+        let (mut is_on, mut hint) = (vec![false; na], vec![0usize; na]);
         let (mut x, mut v, mut a) = (vec![0.0; nn * cols], vec![0.0; nn * cols], vec![0.0; nn * cols]);
         let mut p = vec![0.0; nn * cols];
         let mut y = vec![0.0; na * nb];
@@ -225,8 +226,13 @@ impl<'a> Planar<'a> {
             on.clear();
             for (i, ct) in self.veh.contacts.iter().enumerate() {
                 xs[i] = x0 + speed * t - ct.offset;
-                if self.modal.shape_at(xs[i], &mut y[i * nb..(i + 1) * nb]) {
+                let yi = &mut y[i * nb..(i + 1) * nb];
+                // off the track the shapes are zero (what `shape_at` gives there, without the search)
+                is_on[i] = (x_start..=x_end).contains(&xs[i]) && self.modal.shape_at_near(xs[i], &mut hint[i], yi);
+                if is_on[i] {
                     on.push(i);
+                } else {
+                    yi.iter_mut().for_each(|q| *q = 0.0);
                 }
             }
             if !departed && xs.iter().all(|&xi| xi > x_end) {
@@ -284,7 +290,7 @@ impl<'a> Planar<'a> {
                         p[o + nb + d] += wd * f;
                     }
                 }
-                if on.contains(&l.contact) {
+                if is_on[l.contact] {
                     for j in 0..nb {
                         p[o + j] += y[l.contact * nb + j] * fb;
                     }

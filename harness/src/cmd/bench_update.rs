@@ -232,9 +232,6 @@ fn passages(a: &Args) -> Result<()> {
         a.duration,
         lib.len()
     );
-    let t0 = Instant::now();
-    let r = explain_passages(&records, &base, &lib, &vbi_update::explain::Options::default())?;
-    let total = t0.elapsed().as_secs_f64();
     // the old path beside it: the core's solver per evaluation, one simulation per scan point
     let declared = Model { base: base.clone(), effects: vec![] };
     let aligned = records.iter().map(|rec| Ok((rec, align(&declared, rec)?))).collect::<Result<Vec<_>>>()?;
@@ -258,6 +255,18 @@ fn passages(a: &Args) -> Result<()> {
     };
     let (old_d, new_d) = (per_eval(true, &declared, &[])?, per_eval(false, &declared, &[])?);
     let (old_s, new_s) = (per_eval(true, &structural, &[1.0])?, per_eval(false, &structural, &[1.0])?);
+    eprintln!(
+        "one χ² evaluation (both records): declared model {:.1} ms new, {:.1} ms old; rotational spring {:.1} ms new, {:.1} ms old",
+        1e3 * new_d,
+        1e3 * old_d,
+        1e3 * new_s,
+        1e3 * old_s
+    );
+    let clock = Instant::now();
+    let progress = |m: &str| eprintln!("[{:7.1} s] {m}", clock.elapsed().as_secs_f64());
+    let t0 = Instant::now();
+    let r = explain_passages(&records, &base, &lib, &vbi_update::explain::Options { progress: Some(&progress), ..Default::default() })?;
+    let total = t0.elapsed().as_secs_f64();
     let mut t = String::from("| stage | new: wall (s) | χ² evaluations | old: wall (s) |\n|---|---|---|---|\n");
     let mut old_total = 0.0;
     let mut scan_equal = None;
