@@ -14,6 +14,8 @@
 //! * [`effects`] — the effects library behind one trait ([`effects::Effect`]).
 //! * [`passage`] — passage records (sampled channels and a sidecar), their alignment with the
 //!   declared model (arrival time, speed, offsets), simulation, the wavelength signature.
+//! * [`stepper`] — the planar coupled passage stepped by block elimination, for many load cases
+//!   at once (the scan's grid points), equal to the core's monolithic solver to round-off.
 //! * [`track_scan`] — a global scan of a passage residual for rail dips (single, periodic), linear
 //!   in the profile.
 //! * [`explain`] — the loop, with the information criterion, the noise level, non-unique sets and

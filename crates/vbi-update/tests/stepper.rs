@@ -72,12 +72,21 @@ fn the_stepper_equals_the_core_monolithic_solver_for_planar_vehicles_profiles_an
                 let fast = simulate(&st, &rec, 100.0 / 3.6, -3.0, n).unwrap();
                 let t1 = std::time::Instant::now();
                 let slow = simulate_reference(&st, &rec, 100.0 / 3.6, -3.0, n).unwrap();
-                eprintln!("{kind:?} {} axles: stepper {:.4} s, core {:.4} s", train.axles.len(), (t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64());
+                eprintln!(
+                    "{kind:?} {} axles: stepper {:.4} s, core {:.4} s",
+                    train.axles.len(),
+                    (t1 - t0).as_secs_f64(),
+                    t1.elapsed().as_secs_f64()
+                );
                 for (c, (f, s)) in fast.iter().zip(&slow).enumerate() {
                     let peak = s.iter().fold(0.0f64, |m, v| m.max(v.abs()));
                     let err = f.iter().zip(s).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
                     assert!(peak > 0.0);
-                    assert!(err <= 1e-10 * peak, "{kind:?}, {} axles, {prof:?}, channel {c}: error {err:e} of peak {peak:e}", train.axles.len());
+                    assert!(
+                        err <= 1e-10 * peak,
+                        "{kind:?}, {} axles, {prof:?}, channel {c}: error {err:e} of peak {peak:e}",
+                        train.axles.len()
+                    );
                 }
                 cases += 1;
             }
@@ -105,12 +114,19 @@ fn the_block_scan_pass_equals_one_simulation_per_grid_point() {
     let base = BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() };
     let declared = Model { base, effects: vec![] };
     let st = declared.state(&[]).unwrap();
-    let modal = vbi_fe::modal::ModalModel::from_beam("t", &st.beam, vbi_update::passage::N_MODES, &vbi_fe::modal::ModalDamping::Constant(st.damping)).unwrap();
+    let modal = vbi_fe::modal::ModalModel::from_beam(
+        "t",
+        &st.beam,
+        vbi_update::passage::N_MODES,
+        &vbi_fe::modal::ModalDamping::Constant(st.damping),
+    )
+    .unwrap();
     let two = Train::parse_csv(TRAIN, "t").unwrap().remove(0).1;
     for kind in [VehicleModelKind::SprungMass, VehicleModelKind::ThreeDof] {
         let rec = record(kind, two.clone(), 1000);
         let al = Alignment { speed: 90.0 / 3.6, x0: -5.0, arrival: None };
-        let (block, point) = (dip_responses(&rec, &al, &modal, &st, &xs).unwrap(), dip_responses_per_point(&rec, &al, &modal, &st, &xs).unwrap());
+        let (block, point) =
+            (dip_responses(&rec, &al, &modal, &st, &xs).unwrap(), dip_responses_per_point(&rec, &al, &modal, &st, &xs).unwrap());
         let rows = 1000 * rec.channels.len();
         assert_eq!((block.len(), point.len()), (rows * xs.len(), rows * xs.len()));
         let e = worst(&block, &point);

@@ -9,9 +9,9 @@ use anyhow::{ensure, Context, Result};
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
 use std::time::Instant;
+use vbi_fe::spec::BeamSpec;
 use vbi_update::compare::{objective, pair_modes};
 use vbi_update::effects::{AddedMass, End, RotationalSpring};
-use vbi_fe::spec::BeamSpec;
 use vbi_update::measured::{Direction, ModalData, Sensor};
 use vbi_update::model::{measured_shapes, Model};
 use vbi_update::optimize::{minimize, DeOptions};
@@ -211,7 +211,11 @@ fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
         rec.values = sim
             .iter()
             .zip(&channels)
-            .map(|(s, c)| s.iter().map(|v| v + if c.offset { 1e-3 * c.sigma.unwrap() / 2e-5 } else { 0.0 } + c.sigma.unwrap() * gauss(&mut rng)).collect())
+            .map(|(s, c)| {
+                s.iter()
+                    .map(|v| v + if c.offset { 1e-3 * c.sigma.unwrap() / 2e-5 } else { 0.0 } + c.sigma.unwrap() * gauss(&mut rng))
+                    .collect()
+            })
             .collect();
         out.push(rec);
     }
