@@ -369,18 +369,8 @@ pub fn simulate(st: &ModelState, rec: &Record, speed: f64, x0: f64, n: usize) ->
     simulate_modal(&modal, st, &st.profile, rec, speed, x0, n)
 }
 
-/// [`simulate`] on a modal model already reduced from the state's beam (the track scan varies
-/// only the rail profile).
-pub(crate) fn simulate_modal(
-    modal: &ModalModel,
-    st: &ModelState,
-    profile: &vbi_core::track::Profile,
-    rec: &Record,
-    speed: f64,
-    x0: f64,
-    n: usize,
-) -> Result<Vec<Vec<f64>>> {
-    let span = st.span;
+/// The train of a record as a linear vehicle, the suspensions scaled by the state's factors.
+pub(crate) fn vehicle(st: &ModelState, rec: &Record) -> Result<vbi_core::vehicle::LinearVehicle> {
     let susp = vbi_core::vehicle::Suspensions::default();
     let (fk, fc) = st.suspension;
     let scale = |d: &vbi_core::vehicle::SuspensionData| vbi_core::vehicle::SuspensionData {
@@ -391,34 +381,119 @@ pub(crate) fn simulate_modal(
         ..*d
     };
     let susp = vbi_core::vehicle::Suspensions { locomotive: scale(&susp.locomotive), car: scale(&susp.car), wagon: scale(&susp.wagon) };
-    let veh = rec.train_spec.model.model().build(&rec.train, &susp)?;
+    Ok(rec.train_spec.model.model().build(&rec.train, &susp)?)
+}
+
+/// Per channel of a record, its modal coefficients and whether it reads accelerations (else
+/// displacements): `w = Σ φⱼ qⱼ`, `a = Σ φⱼ q̈ⱼ`, `ε = −e Σ φⱼ″ qⱼ` (see module docs).
+pub(crate) fn channel_coefficients(modal: &ModalModel, span: f64, rec: &Record) -> Result<Vec<(Vec<f64>, bool)>> {
+    let nm = modal.n_modes();
+    let (mut phi, mut pp, mut pm) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
+    rec.channels
+        .iter()
+        .map(|c| {
+            if !(0.0..=span).contains(&c.x) {
+                return Err(UpdateError::SensorOutside { sensor: c.name.clone(), x: c.x, span });
+            }
+            let h = span / 400.0;
+            let coeff: Vec<f64> = match c.quantity {
+                Quantity::Displacement | Quantity::Acceleration => {
+                    modal.shape_at(c.x, &mut phi);
+                    phi.clone()
+                }
+                Quantity::Strain => {
+                    modal.shape_at(c.x, &mut phi);
+                    modal.shape_at((c.x + h).min(span), &mut pp);
+                    modal.shape_at((c.x - h).max(0.0), &mut pm);
+                    (0..nm).map(|j| -c.fibre * (pp[j] - 2.0 * phi[j] + pm[j]) / (h * h)).collect()
+                }
+            };
+            Ok((coeff, c.quantity == Quantity::Acceleration))
+        })
+        .collect()
+}
+
+/// [`simulate`] on a modal model already reduced from the state's beam (the track scan varies
+/// only the rail profile). Planar vehicles with DOFs go through [`crate::stepper`] (the same
+/// equations and scheme as the core's monolithic solver, by block elimination); the others, and
+/// any case the stepper refuses, through the core's solver ([`simulate_modal_reference`]).
+pub(crate) fn simulate_modal(
+    modal: &ModalModel,
+    st: &ModelState,
+    profile: &vbi_core::track::Profile,
+    rec: &Record,
+    speed: f64,
+    x0: f64,
+    n: usize,
+) -> Result<Vec<Vec<f64>>> {
+    let coeff = channel_coefficients(modal, st.span, rec)?;
+    let veh = vehicle(st, rec)?;
+    let valid = speed.is_finite() && speed > 0.0 && rec.dt.is_finite() && rec.dt > 0.0 && x0.is_finite() && n >= 2;
+    if valid {
+        if let Ok(Some(planar)) = crate::stepper::Planar::new(modal, &veh, rec.dt) {
+            let mut out = vec![vec![0.0; n]; coeff.len()];
+            let rough = !profile.is_none();
+            let ran = planar.run(
+                1,
+                n,
+                speed,
+                x0,
+                true,
+                |_t, xs, loads| {
+                    if rough {
+                        for (i, &x) in xs.iter().enumerate() {
+                            let (r, d, dd) = profile.eval(x);
+                            loads.push(crate::stepper::ProfileLoad { col: 0, contact: i, r: (r, speed * d, speed * speed * dd) });
+                        }
+                    }
+                },
+                |step, _, q, qa| {
+                    for (o, (c, acc)) in out.iter_mut().zip(&coeff) {
+                        let src = if *acc { qa } else { q };
+                        o[step] = src.iter().zip(c).map(|(a, b)| a * b).sum();
+                    }
+                },
+            );
+            if ran.is_ok() && out.iter().flatten().all(|v| v.is_finite()) {
+                return Ok(out);
+            }
+        }
+    }
+    simulate_modal_reference(modal, st, profile, rec, speed, x0, n)
+}
+
+/// [`simulate_modal`] through the core's monolithic solver (`vbi_core::solve::monolithic_passage`),
+/// one Cholesky factorisation of the whole coupled matrix per step: the yardstick of the stepper.
+#[doc(hidden)]
+pub fn simulate_modal_reference(
+    modal: &ModalModel,
+    st: &ModelState,
+    profile: &vbi_core::track::Profile,
+    rec: &Record,
+    speed: f64,
+    x0: f64,
+    n: usize,
+) -> Result<Vec<Vec<f64>>> {
+    let coeff = channel_coefficients(modal, st.span, rec)?;
+    let veh = vehicle(st, rec)?;
     let cr = Crossing { speed, x0, dt: rec.dt, t_end: (n - 1) as f64 * rec.dt, newmark: Default::default() };
     let passage = Passage { irregularity: profile.clone(), record_bridge: true, ..Passage::default() };
     let bridge = ModalBridge::new(modal.clone());
-    let r = monolithic_passage(&bridge, &veh, &cr, 0.5 * span, &passage)?;
-    let mut out = Vec::with_capacity(rec.channels.len());
-    let (mut phi, mut pp, mut pm) = (vec![0.0; N_MODES], vec![0.0; N_MODES], vec![0.0; N_MODES]);
-    for c in &rec.channels {
-        if !(0.0..=span).contains(&c.x) {
-            return Err(UpdateError::SensorOutside { sensor: c.name.clone(), x: c.x, span });
-        }
-        let h = span / 400.0;
-        let coeff: Vec<f64> = match c.quantity {
-            Quantity::Displacement | Quantity::Acceleration => {
-                modal.shape_at(c.x, &mut phi);
-                phi.clone()
-            }
-            Quantity::Strain => {
-                modal.shape_at(c.x, &mut phi);
-                modal.shape_at((c.x + h).min(span), &mut pp);
-                modal.shape_at((c.x - h).max(0.0), &mut pm);
-                (0..N_MODES).map(|j| -c.fibre * (pp[j] - 2.0 * phi[j] + pm[j]) / (h * h)).collect()
-            }
-        };
-        let src = if c.quantity == Quantity::Acceleration { &r.bridge_a } else { &r.bridge_x };
-        out.push(src.iter().take(n).map(|q| q.iter().zip(&coeff).map(|(a, b)| a * b).sum()).collect());
-    }
-    Ok(out)
+    let r = monolithic_passage(&bridge, &veh, &cr, 0.5 * st.span, &passage)?;
+    Ok(coeff
+        .iter()
+        .map(|(c, acc)| {
+            let src = if *acc { &r.bridge_a } else { &r.bridge_x };
+            src.iter().take(n).map(|q| q.iter().zip(c).map(|(a, b)| a * b).sum()).collect()
+        })
+        .collect())
+}
+
+/// [`simulate`] through the core's solver ([`simulate_modal_reference`]).
+#[doc(hidden)]
+pub fn simulate_reference(st: &ModelState, rec: &Record, speed: f64, x0: f64, n: usize) -> Result<Vec<Vec<f64>>> {
+    let modal = ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
+    simulate_modal_reference(&modal, st, &st.profile, rec, speed, x0, n)
 }
 
 /// The alignment of a record with the declared model.
@@ -567,17 +642,42 @@ pub fn align_params(base: &Model, p: &[f64], rec: &Record) -> Result<Alignment> 
 pub struct PassageTarget<'a> {
     /// Records with their alignments.
     pub records: Vec<(&'a Record, Alignment)>,
+    /// The declared model's beam and its modal reduction: an effect that leaves the beam alone
+    /// (track, damping, suspensions) needs no eigenmodes per evaluation.
+    declared: Option<(vbi_fe::beam::BeamModel, ModalModel)>,
+    evaluations: std::sync::atomic::AtomicUsize,
 }
 
-impl PassageTarget<'_> {
+impl<'a> PassageTarget<'a> {
+    /// Records with their alignments, the declared model's modes computed once.
+    pub fn new(records: Vec<(&'a Record, Alignment)>, declared: &Model) -> Result<Self> {
+        let st = declared.state(&[])?;
+        let modal = ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
+        Ok(Self { records, declared: Some((st.beam, modal)), evaluations: Default::default() })
+    }
+
+    /// The state's modal model: the declared one's shapes and frequencies when the beam is the
+    /// declared beam (the damping ratio set to the state's), else a new reduction.
+    pub(crate) fn modal(&self, st: &ModelState) -> Result<ModalModel> {
+        match &self.declared {
+            Some((beam, modal)) if *beam == st.beam && vbi_fe::error::damping_ratio("damping", st.damping).is_ok() => {
+                let mut m = modal.clone();
+                m.zeta.iter_mut().for_each(|z| *z = st.damping);
+                Ok(m)
+            }
+            _ => Ok(ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?),
+        }
+    }
+
     /// Residual channels (measured − model − offset) of a model.
     pub fn residuals(&self, model: &Model, p: &[f64]) -> Result<Vec<Vec<Vec<f64>>>> {
         let st = model.state(p)?;
+        let modal = self.modal(&st)?;
         self.records
             .iter()
             .map(|(rec, al)| {
                 let n = rec.values[0].len();
-                let sim = simulate(&st, rec, al.speed, al.x0, n)?;
+                let sim = simulate_modal(&modal, &st, &st.profile, rec, al.speed, al.x0, n)?;
                 Ok(rec
                     .values
                     .iter()
@@ -600,6 +700,7 @@ impl PassageTarget<'_> {
 
 impl Target for PassageTarget<'_> {
     fn chi2(&self, model: &Model, p: &[f64]) -> f64 {
+        self.evaluations.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         match self.residuals(model, p) {
             Ok(res) => res
                 .iter()
@@ -613,6 +714,9 @@ impl Target for PassageTarget<'_> {
     }
     fn accepts(&self, _e: &dyn Effect) -> bool {
         true
+    }
+    fn evaluations(&self) -> usize {
+        self.evaluations.load(std::sync::atomic::Ordering::Relaxed)
     }
     /// Align the records again with the model found: the declared model's error biased the
     /// first alignment.
@@ -727,6 +831,8 @@ pub struct PassageReport {
     pub unique: Vec<bool>,
     /// The steps.
     pub steps: Vec<crate::explain::Step>,
+    /// Wall time of each stage: (what, seconds, χ² evaluations).
+    pub timings: Vec<crate::explain::Timing>,
     /// Residual time series per record and channel.
     #[serde(skip)]
     pub residual_series: Vec<ResidualSeries>,
@@ -754,6 +860,8 @@ pub fn explain_passages(
     opt: &crate::explain::Options,
 ) -> Result<PassageReport> {
     let declared = Model { base: base.clone(), effects: vec![] };
+    let mut timings: Vec<crate::explain::Timing> = Vec::new();
+    let clock = std::time::Instant::now();
     let mut aligned = Vec::new();
     for r in records {
         if let Some(c) = r.channels.iter().find(|c| !(0.0..=base.span).contains(&c.x)) {
@@ -767,7 +875,9 @@ pub fn explain_passages(
         }
         aligned.push((r, align(&declared, r)?));
     }
-    let target = PassageTarget { records: aligned };
+    let target = PassageTarget::new(aligned, &declared)?;
+    timings.push(("alignment with the declared model".into(), clock.elapsed().as_secs_f64(), 0));
+    let clock = std::time::Instant::now();
     let first_alignments: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
     let (residual_peaks, fixed_in_wavelength) = wavelength_signature(&target, &declared)?;
     let rms_before = rms(&target, &declared, &[])?;
@@ -775,11 +885,15 @@ pub fn explain_passages(
     // that spacing (or a multiple: λ is the fundamental of the pattern)
     let lambda = residual_peaks.first().map(|p| p.2).unwrap_or(f64::NAN);
     // where rail dips would explain the residual: a global scan, linear in the profile
+    timings.push(("wavelength signature, residual RMS".into(), clock.elapsed().as_secs_f64(), 0));
     let track_scan = if library.iter().any(|e| e.track()) {
         if let Some(pr) = opt.progress {
             pr("scanning the residual for rail dips");
         }
-        Some(crate::track_scan::scan(&target, &declared)?)
+        let clock = std::time::Instant::now();
+        let s = crate::track_scan::scan(&target, &declared)?;
+        timings.push(("track scan".into(), clock.elapsed().as_secs_f64(), 0));
+        Some(s)
     } else {
         None
     };
@@ -797,7 +911,9 @@ pub fn explain_passages(
     // the loop re-aligns the records after each effect it adds (PassageTarget::refine) and refits
     let mut target = target;
     let nu = target.n_residuals();
-    let sel = crate::explain::select(&mut target, nu, base, library, opt)?;
+    let mut sel = crate::explain::select(&mut target, nu, base, library, opt)?;
+    timings.append(&mut sel.timings);
+    let clock = std::time::Instant::now();
     let fin = Model { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
     let alignments_final: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
     let rms_after = rms(&target, &fin, &sel.params)?;
@@ -808,6 +924,7 @@ pub fn explain_passages(
             residual_series.push((rec.name.clone(), ch.name.clone(), rec.dt, b, a));
         }
     }
+    timings.push(("final residuals".into(), clock.elapsed().as_secs_f64(), 0));
     Ok(PassageReport {
         alignments: first_alignments,
         alignments_final,
@@ -822,6 +939,7 @@ pub fn explain_passages(
         effects: crate::explain::fitted(&sel, library),
         unique: sel.unique.clone(),
         steps: sel.steps,
+        timings,
         residual_series,
     })
 }
