@@ -140,3 +140,45 @@ fn a_rainflow_file_with_a_bad_column_prints_nothing() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stdout).contains("# one: 0 cycles"));
 }
+
+/// A run of the bridge and an EC1 type 9 train with the given time settings and train speed.
+fn budget_run(end: Option<f64>, step: f64, speed: Option<f64>) -> Result<vbi_cosim::run::RunResult, String> {
+    use vbi_cosim::scenario::{Scenario, Time};
+    let dir = tempfile::tempdir().unwrap();
+    let (b, t) = vbi_tests::build(dir.path(), "ec1-9", "sprung-mass", 48);
+    let p = speed.map(|v| ("speed".to_string(), v)).into_iter().collect();
+    let sc = Scenario::bridge_and_train(&b, &t, p, Time { start: 0.0, step, end, free_vibration: 0.0 });
+    vbi_cosim::run::run(&sc, &vbi_cosim::run::RunOptions::default()).map_err(|e| e.to_string())
+}
+
+#[test]
+fn a_run_beyond_its_step_budget_is_refused_at_once_with_its_cost() {
+    for (end, step, speed, why) in [
+        (Some(1e9), 1e-3, None, "end = 1000000000 s"),
+        (Some(10.0), 1e-12, None, "step = 0.000000000001 s"),
+        (None, 1e-3, Some(0.001 / 3.6), "the slowest contact moves at 2.778e-4 m/s"),
+    ] {
+        let t0 = Instant::now();
+        let e = budget_run(end, step, speed).unwrap_err();
+        assert!(
+            e.contains(why) && e.contains("time steps × ") && e.contains("the limit is 1.0e7 time steps; pass --max-steps to raise it"),
+            "{e}"
+        );
+        assert!(t0.elapsed().as_secs_f64() < 20.0, "{why}: refused before it ran ({:.1} s)", t0.elapsed().as_secs_f64());
+    }
+    assert!(budget_run(Some(0.05), 1e-3, None).is_ok());
+}
+
+#[test]
+fn a_channel_range_beyond_the_budget_is_refused_before_it_is_listed() {
+    use vbi_cosim::scenario::{Connection, Scenario, Time};
+    let dir = tempfile::tempdir().unwrap();
+    let (b, t) = vbi_tests::build(dir.path(), "ec1-9", "sprung-mass", 48);
+    let mut sc =
+        Scenario::bridge_and_train(&b, &t, Default::default(), Time { start: 0.0, step: 1e-3, end: Some(0.01), free_vibration: 0.0 });
+    sc.connection = vec![Connection { from: "train.contact[1..99999999999]".into(), to: "bridge.contact[1..99999999999]".into() }];
+    let t0 = Instant::now();
+    let e = vbi_cosim::run::run(&sc, &vbi_cosim::run::RunOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("range 1..99999999999") && e.contains("the limit is 10000 channels"), "{e}");
+    assert!(t0.elapsed().as_secs_f64() < 10.0);
+}
