@@ -211,8 +211,12 @@ pub struct Master {
     /// The back links (source at or after destination in the order): the strong scheme's unknowns
     /// `u`, ordered by destination slave, then link order.
     back: Vec<usize>,
-    /// Per link: its position in `back`, if it is a back link.
-    back_pos: Vec<Option<usize>>,
+    /// The positions of `back` in the link vector (gathered and scattered as one slice when
+    /// contiguous, as they are for two FMUs connected in order).
+    back_at: Positions,
+    /// Per slave: the positions of its inputs and of its outputs in the link vector.
+    into_at: Vec<Positions>,
+    from_at: Vec<Positions>,
     /// The last (up to three) converged values of `u`, oldest first (the predictor's data).
     history: Vec<Vec<f64>>,
     // iteration work vectors (over `back`)
@@ -260,10 +264,9 @@ impl Master {
         let atol: Vec<f64> = links.iter().map(|l| coupling.atol_for(&l.name)).collect();
         let nl = links.len();
         let back: Vec<usize> = into.iter().flat_map(|(_, idx)| idx.iter().copied().filter(|&li| links[li].src >= links[li].dst)).collect();
-        let mut back_pos = vec![None; nl];
-        for (k, &li) in back.iter().enumerate() {
-            back_pos[li] = Some(k);
-        }
+        let back_at = Positions::new(back.clone());
+        let into_at = into.iter().map(|(_, idx)| Positions::new(idx.clone())).collect();
+        let from_at = from.iter().map(|(_, idx)| Positions::new(idx.clone())).collect();
         let atol_u: Vec<f64> = back.iter().map(|&li| atol[li]).collect();
         let nu = back.len();
         // divergence groups: (source instance, field)
@@ -291,7 +294,9 @@ impl Master {
             values: vec![0.0; nl],
             cur: vec![0.0; nl],
             back,
-            back_pos,
+            back_at,
+            into_at,
+            from_at,
             history: vec![],
             w_u: vec![0.0; nu],
             w_ut: vec![0.0; nu],
@@ -606,25 +611,32 @@ impl Master {
                 s.restore()?;
             }
         }
+        // the iterate u in the link vector first: a back link's destination steps before its
+        // source, so every slave reads u there and the newest outputs of the slaves before it
+        // elsewhere; inputs and outputs move as slices where their links are contiguous
+        self.back_at.scatter(u, &mut self.cur);
         let mut buf = std::mem::take(&mut self.buf);
         for s in 0..self.slaves.len() {
-            buf.clear();
-            buf.extend(self.into[s].1.iter().map(|&li| match self.back_pos[li] {
-                Some(k) => u[k],
-                None => self.cur[li],
-            }));
-            self.slaves[s].set(&self.into[s].0, &buf)?;
+            match self.into_at[s].slice(&self.cur) {
+                Some(v) => self.slaves[s].set(&self.into[s].0, v)?,
+                None => {
+                    buf.resize(self.into[s].0.len(), 0.0);
+                    self.into_at[s].gather(&self.cur, &mut buf);
+                    self.slaves[s].set(&self.into[s].0, &buf)?;
+                }
+            }
             self.slaves[s].step(t, h, false)?;
-            buf.resize(self.from[s].0.len(), 0.0);
-            self.slaves[s].get(&self.from[s].0, &mut buf, t + h)?;
-            for (k, &li) in self.from[s].1.iter().enumerate() {
-                self.cur[li] = buf[k];
+            match self.from_at[s].slice_mut(&mut self.cur) {
+                Some(v) => self.slaves[s].get(&self.from[s].0, v, t + h)?,
+                None => {
+                    buf.resize(self.from[s].0.len(), 0.0);
+                    self.slaves[s].get(&self.from[s].0, &mut buf, t + h)?;
+                    self.from_at[s].scatter(&buf, &mut self.cur);
+                }
             }
         }
         self.buf = buf;
-        for (x, &li) in ut.iter_mut().zip(&self.back) {
-            *x = self.cur[li];
-        }
+        self.back_at.gather(&self.cur, ut);
         // branch-free (vectorises); a zero tolerance with a zero difference gives 0/0, sorted out below
         let rtol = self.coupling.rtol;
         for (((rk, &a), &b), &tol) in r.iter_mut().zip(ut.iter()).zip(u).zip(&self.atol_u) {
@@ -662,6 +674,55 @@ impl Master {
             s.terminate()?;
         }
         Ok(())
+    }
+}
+
+/// Positions in a vector of link values: contiguous (`start..start + n`, moved as one slice) or
+/// scattered.
+#[derive(Debug, Clone)]
+struct Positions {
+    idx: Vec<usize>,
+    start: Option<usize>,
+}
+
+impl Positions {
+    fn new(idx: Vec<usize>) -> Self {
+        let contiguous = idx.windows(2).all(|w| w[1] == w[0] + 1);
+        let start = if contiguous { Some(idx.first().copied().unwrap_or(0)) } else { None };
+        Positions { idx, start }
+    }
+
+    /// The values at the positions, as a slice of `v` when they are contiguous.
+    fn slice<'a>(&self, v: &'a [f64]) -> Option<&'a [f64]> {
+        self.start.map(|s| &v[s..s + self.idx.len()])
+    }
+
+    fn slice_mut<'a>(&self, v: &'a mut [f64]) -> Option<&'a mut [f64]> {
+        self.start.map(|s| &mut v[s..s + self.idx.len()])
+    }
+
+    /// `dst[k] = src[idx[k]]`.
+    fn gather(&self, src: &[f64], dst: &mut [f64]) {
+        match self.slice(src) {
+            Some(s) => dst.copy_from_slice(s),
+            None => {
+                for (d, &i) in dst.iter_mut().zip(&self.idx) {
+                    *d = src[i];
+                }
+            }
+        }
+    }
+
+    /// `dst[idx[k]] = src[k]`.
+    fn scatter(&self, src: &[f64], dst: &mut [f64]) {
+        match self.slice_mut(dst) {
+            Some(d) => d.copy_from_slice(src),
+            None => {
+                for (&v, &i) in src.iter().zip(&self.idx) {
+                    dst[i] = v;
+                }
+            }
+        }
     }
 }
 
