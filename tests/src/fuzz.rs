@@ -47,22 +47,13 @@ pub const VALUES: &[&str] = &[
     "[",
 ];
 
-/// SplitMix64: a small, well-distributed deterministic stream.
-pub struct Rng(u64);
+/// The deterministic stream of the mutations: the core's SplitMix64 with a bounded draw.
+pub struct Rng(vbi_core::track::SplitMix);
 
 impl Rng {
     /// A stream from a seed.
     pub fn new(seed: u64) -> Self {
-        Rng(seed)
-    }
-
-    /// The next 64 bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+        Rng(vbi_core::track::SplitMix::new(seed))
     }
 
     /// A number in `0..n` (0 when n = 0).
@@ -70,7 +61,7 @@ impl Rng {
         if n == 0 {
             0
         } else {
-            (self.next_u64() % n as u64) as usize
+            (self.0.next_u64() % n as u64) as usize
         }
     }
 }

@@ -3,7 +3,7 @@
 //! A cached result (a passage's columns of samples) is only as good as the proof that it belongs
 //! to the inputs at hand and arrived whole. A record therefore carries its **whole key** (the
 //! text of every input that determines it, not just a hash in the file name) and a **checksum of
-//! its payload**; [`load`] refuses, with the reason, a record whose key differs (another train of
+//! its payload**; [`decode`] refuses, with the reason, a record whose key differs (another train of
 //! the same axle count, another model), whose layout or length is not the expected one (a
 //! shortened file, self-consistent or not), whose checksum fails (flipped bits) or that holds a
 //! value that is not finite. The caller recomputes what does not verify and overwrites it.

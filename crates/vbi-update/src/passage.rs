@@ -195,18 +195,11 @@ impl Record {
                 )
             })?
         };
-        let scales: Vec<f64> = sc.channel.iter().map(|c| unit_scale(c.quantity, &c.unit).unwrap_or(1.0)).collect();
-        let mut r = Self::parse(&csv, &csv_path.display().to_string(), sc.channel, sc.train, train, sc.estimate_speed, &name)?;
-        for (v, s) in r.values.iter_mut().zip(scales) {
-            v.iter_mut().for_each(|x| *x *= s);
-        }
-        for c in &mut r.channels {
-            c.unit = si_unit(c.quantity).into();
-        }
-        Ok(r)
+        Self::parse(&csv, &csv_path.display().to_string(), sc.channel, sc.train, train, sc.estimate_speed, &name)
     }
 
-    /// From CSV text and the sidecar's content.
+    /// From CSV text and the sidecar's content: the values are converted to SI by each channel's
+    /// unit (`sigma` is taken as given, in SI: `from_file` converts it).
     pub fn parse(
         csv: &str,
         file: &str,
@@ -286,6 +279,13 @@ impl Record {
                 "train.speed_kmh",
                 format!("{} km/h: a train crosses at 1 to 1000 km/h", train_spec.speed_kmh),
             ));
+        }
+        // the values in SI (each channel's unit checked; `from_file` has named a bad one's line)
+        let mut channels = channels;
+        for (k, (c, v)) in channels.iter_mut().zip(values.iter_mut()).enumerate() {
+            let s = unit_scale(c.quantity, &c.unit).map_err(|why| UpdateError::file(name, 0, &format!("channel[{}].unit", k + 1), why))?;
+            v.iter_mut().for_each(|x| *x *= s);
+            c.unit = si_unit(c.quantity).into();
         }
         Ok(Self { name: name.into(), dt, values, channels, train_spec, train, estimate_speed })
     }

@@ -49,6 +49,11 @@ use rayon::prelude::*;
 use vbi_core::track::Profile;
 use vbi_fe::modal::{ModalDamping, ModalModel};
 
+/// The most response values the scan holds for one record (grid points × samples × channels):
+/// 5·10⁸, 4 GB — a 60 m bridge (700 grid points) with four channels at 200 Hz for two minutes
+/// needs 7·10⁷.
+pub const MAX_SCAN_VALUES: usize = 500_000_000;
+
 /// Grid step of the scan (m).
 pub const GRID: f64 = 0.1;
 
@@ -232,6 +237,10 @@ pub fn scan_with(target: &PassageTarget, declared: &Model, method: Method) -> Re
             r.extend(ch.iter().map(|v| v / sg));
         }
         chi2 += dot(&r, &r);
+        // the responses of every grid point are held at once: grid points × samples × channels
+        let values = k_n as f64 * rec.values.first().map_or(0, Vec::len) as f64 * rec.channels.len() as f64;
+        vbi_io::Budget::new("response values of the track scan (grid points × samples × channels)", MAX_SCAN_VALUES as f64)
+            .check(values, 8.0)?;
         let g = match method {
             Method::Block => dip_responses(rec, al, &modal, &st, &xs)?,
             Method::PerPoint => dip_responses_per_point(rec, al, &modal, &st, &xs)?,
