@@ -209,7 +209,7 @@ pub fn run(files: &[&str], seeds: &[&str], cases: usize, seed: u64, read: impl F
             Some(t) => t.clone(),
             None => {
                 // one to three mutations of a seed
-                let mut t = seeds[rng.below(seeds.len())].to_string();
+                let mut t = seeds.get(rng.below(seeds.len())).map_or(String::new(), |s| s.to_string());
                 for _ in 0..1 + rng.below(3) {
                     t = mutate(&t, &mut rng);
                 }

@@ -19,7 +19,8 @@ fn check(reader: &str, r: Report) {
     let mut kinds: Vec<String> = Vec::new();
     for (what, input) in &r.failures {
         let head: String = what.chars().take(90).collect();
-        if !kinds.iter().any(|k| k.starts_with(&head[..head.len().min(40)])) {
+        let prefix: String = head.chars().take(40).collect();
+        if !kinds.iter().any(|k| k.starts_with(&prefix)) {
             kinds.push(head.clone());
             println!("  {what}\n  <<<{}>>>", input.chars().take(600).collect::<String>());
         }

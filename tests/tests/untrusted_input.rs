@@ -167,6 +167,10 @@ fn a_run_beyond_its_step_budget_is_refused_at_once_with_its_cost() {
         assert!(t0.elapsed().as_secs_f64() < 20.0, "{why}: refused before it ran ({:.1} s)", t0.elapsed().as_secs_f64());
     }
     assert!(budget_run(Some(0.05), 1e-3, None).is_ok());
+    // a train that does not move: our vehicle FMU refuses the speed itself (a third-party one
+    // that accepts it gets "time.end is needed: … never leaves the bridge" from the run)
+    let e = budget_run(None, 1e-3, Some(0.0)).unwrap_err();
+    assert!(e.contains("fmi2SetReal (parameters) failed"), "{e}");
 }
 
 #[test]

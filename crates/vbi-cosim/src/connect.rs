@@ -20,12 +20,12 @@ use crate::master::Link;
 use crate::scenario::Scenario;
 use fmi::fmi2::schema::Causality;
 
-/// One side of a connection: instance index, and the variable names it stands for (one per channel
-/// of a range), or the field-less block form.
 /// The most channels one range may name: a train has at most a few hundred axles (a 750 m
 /// freight train: 200 axles), a bridge FMU as many contact channels.
 pub const MAX_CHANNELS: usize = 10_000;
 
+/// One side of a connection: instance index, and the variable names it stands for (one per channel
+/// of a range), or the field-less block form.
 struct Side {
     inst: usize,
     /// `prefix`, the channel numbers, `rest` (empty for a block).

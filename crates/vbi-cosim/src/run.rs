@@ -226,7 +226,9 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
     let mut stop_at: Option<u64> = sc.steps_to_end();
     let mut clear = if stop_at.is_none() { Some(ClearTest::new(&mut m)?) } else { None };
     let h = sc.time.step;
-    let max_steps = steps_for(T_MAX, h).min(opt.max_steps.saturating_add(1));
+    // without time.end the run ends when the train is clear, at most T_MAX after the start; with
+    // it, at the end (the budget was checked against it)
+    let max_steps = if stop_at.is_some() { u64::MAX } else { steps_for(T_MAX, h).min(opt.max_steps.saturating_add(1)) };
     if let Some(n) = stop_at {
         let why = format!("end = {} s, step = {h} s", sc.time.end.unwrap_or(0.0));
         check_steps(n as f64, rec.len() + 1, opt.max_steps, &why)?;
@@ -256,7 +258,14 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
             let x1 = c.min_x(&mut m)?;
             let v = (x1 - x0) / h;
             let need = (c.x_end - x1) / v / h + steps_for(sc.time.free_vibration, h) as f64;
-            let need = if v > 0.0 { need.max(0.0) } else { f64::INFINITY };
+            if (v.is_nan() || v <= 0.0) && x1 <= c.x_end {
+                return Err(CosimError::invalid(
+                    "time.end",
+                    "(none)",
+                    format!("is needed: the slowest contact moves at {v:.3e} m/s, so the train never leaves the bridge"),
+                ));
+            }
+            let need = need.max(0.0);
             let why = format!("the slowest contact moves at {v:.3e} m/s, {:.3} m before track.x_end; step = {h} s", c.x_end - x1);
             check_steps(need, rec.len() + 1, opt.max_steps, &why)?;
         }

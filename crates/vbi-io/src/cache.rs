@@ -127,7 +127,7 @@ pub fn decode(b: &[u8], key: &str, want: usize) -> Result<Vec<Vec<f64>>, Miss> {
     let payload = b.get(at..).unwrap_or_default();
     let need = columns.checked_mul(rows).and_then(|n| n.checked_mul(8));
     if need != Some(payload.len() as u64) {
-        return Err(Miss::Length { have: b.len(), need: need.map_or(u64::MAX, |n| n + at as u64) });
+        return Err(Miss::Length { have: b.len(), need: need.map_or(u64::MAX, |n| n.saturating_add(at as u64)) });
     }
     if fnv1a64(&[payload]) != sum {
         return Err(Miss::Checksum);

@@ -97,7 +97,13 @@ pub fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
     if meta.len() > limit {
         return Err(ReadError::TooLarge { path: name, size: meta.len(), limit });
     }
-    let f = std::fs::File::open(path).map_err(io)?;
+    // non-blocking: should the path have been swapped for a FIFO since, open() returns at once
+    // (and the check below refuses it); on a regular file the flag changes nothing
+    let f = {
+        use std::os::unix::fs::OpenOptionsExt;
+        const O_NONBLOCK: i32 = 0o4000; // Linux
+        std::fs::OpenOptions::new().read(true).custom_flags(O_NONBLOCK).open(path).map_err(io)?
+    };
     // the opened file is checked again (the path may have been swapped in between)
     let meta = f.metadata().map_err(io)?;
     if !meta.file_type().is_file() {

@@ -9,10 +9,11 @@
 //!
 //! **Outputs a run owns.** A command that writes into a directory first *claims* it
 //! ([`claim_output_dir`]): the files the previous claim recorded in the directory's manifest
-//! (`.vbi-outputs`, one relative path a line) are removed, and every file written under the
-//! directory from then on is recorded there. So a run never leaves an earlier run's plots beside
-//! its own results looking current, and it never deletes a file it did not write (a user's notes
-//! in the same directory stay). Claim only after every input has been validated: a run refused
+//! (`.vbi-outputs`: size, modification time and relative path, a line each) are removed if they
+//! are still as that run wrote them, and every file written under the directory from then on is
+//! recorded there. So a run never leaves an earlier run's plots beside
+//! its own results looking current, and it never deletes a file it did not write or that was
+//! changed since (a user's notes, an edited scenario.toml stay). Claim only after every input has been validated: a run refused
 //! on its inputs then leaves the directory as it was. A claim holds an exclusive lock on the
 //! directory (`.vbi-outputs.lock`, `flock`) until the process ends: a second run into the same
 //! directory waits for the first (saying so) instead of removing its files under it; runs into
@@ -45,6 +46,14 @@ pub const LOCK: &str = ".vbi-outputs.lock";
 /// The directories claimed by this process: (canonical path, its manifest, its lock).
 static CLAIMED: std::sync::Mutex<Vec<(PathBuf, std::fs::File, std::fs::File)>> = std::sync::Mutex::new(Vec::new());
 
+/// Size and modification time (ns since the epoch) of a regular file: what the manifest
+/// remembers of a file a run wrote.
+fn fingerprint(p: &Path) -> Option<(u64, u128)> {
+    let m = std::fs::symlink_metadata(p).ok().filter(|m| m.file_type().is_file())?;
+    let t = m.modified().ok()?.duration_since(std::time::UNIX_EPOCH).ok()?.as_nanos();
+    Some((m.len(), t))
+}
+
 /// A path in a manifest that stays inside its directory (relative, no `..`).
 fn contained(rel: &Path) -> bool {
     rel.components().all(|c| matches!(c, std::path::Component::Normal(_)))
@@ -54,6 +63,13 @@ fn contained(rel: &Path) -> bool {
 /// the previous run's manifest lists, and record every file written under it from now on. A
 /// second claim of the same directory by the same process changes nothing.
 pub fn claim_output_dir(dir: &Path) -> Result<(), WriteError> {
+    claim_output_dir_keeping(dir, &[])
+}
+
+/// [`claim_output_dir`] that never removes `inputs` (the files the run reads: a scenario an
+/// earlier run wrote there, its FMUs), even where an earlier run's manifest lists them.
+pub fn claim_output_dir_keeping(dir: &Path, inputs: &[&Path]) -> Result<(), WriteError> {
+    let keep: Vec<PathBuf> = inputs.iter().filter_map(|p| p.canonicalize().ok()).collect();
     let err = |p: &Path| {
         let p = p.to_path_buf();
         move |source| WriteError { path: p, source }
@@ -73,8 +89,16 @@ pub fn claim_output_dir(dir: &Path) -> Result<(), WriteError> {
     }
     let manifest = canon.join(MANIFEST);
     if let Ok(text) = std::fs::read_to_string(&manifest) {
-        for rel in text.lines().map(Path::new).filter(|r| contained(r)) {
-            let _ = std::fs::remove_file(canon.join(rel));
+        for line in text.lines() {
+            // `<size> <mtime ns> <path>`: a file changed since the run wrote it (edited, replaced,
+            // now someone's input) is not the run's any more and stays
+            let mut parts = line.splitn(3, ' ');
+            let (Some(size), Some(mtime), Some(rel)) = (parts.next(), parts.next(), parts.next()) else { continue };
+            let (rel, p) = (Path::new(rel), canon.join(rel));
+            let input = p.canonicalize().is_ok_and(|c| keep.contains(&c));
+            if contained(rel) && !input && fingerprint(&p).is_some_and(|(s, m)| s.to_string() == size && m.to_string() == mtime) {
+                let _ = std::fs::remove_file(p);
+            }
         }
     }
     let f = std::fs::File::create(&manifest).map_err(err(&manifest))?;
@@ -97,8 +121,8 @@ pub fn record_output(path: &Path) {
     };
     let mut claimed = CLAIMED.lock().unwrap_or_else(|p| p.into_inner());
     if let Some((dir, f, _)) = claimed.iter_mut().filter(|(d, _, _)| abs.starts_with(d)).max_by_key(|(d, _, _)| d.as_os_str().len()) {
-        if let Ok(rel) = abs.strip_prefix(&*dir) {
-            let _ = writeln!(f, "{}", rel.display());
+        if let (Ok(rel), Some((size, mtime))) = (abs.strip_prefix(&*dir), fingerprint(&abs)) {
+            let _ = writeln!(f, "{size} {mtime} {}", rel.display());
         }
     }
 }
@@ -171,14 +195,21 @@ mod tests {
         assert_eq!(std::fs::read(d.join("kept.csv")).unwrap(), b"v2");
         assert_eq!(std::fs::read(d.join("notes.txt")).unwrap(), b"the user's", "a file the run did not write stays");
         let manifest = std::fs::read_to_string(d.join(MANIFEST)).unwrap();
-        assert_eq!(manifest.lines().collect::<Vec<_>>(), ["kept.csv"]);
+        assert_eq!(manifest.lines().map(|l| l.splitn(3, ' ').nth(2).unwrap()).collect::<Vec<_>>(), ["kept.csv"]);
         // claimed again by the same run: nothing is removed
         claim_output_dir(&d).unwrap();
         assert!(d.join("kept.csv").exists());
         // a manifest entry that leaves the directory is never followed
-        std::fs::write(d.join(MANIFEST), "../outside.txt\n/etc/passwd\n").unwrap();
+        // a file the run wrote and the user then edited is the user's
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        std::fs::write(d.join("kept.csv"), b"edited by hand").unwrap();
+        release_output_dir(&d);
+        claim_output_dir(&d).unwrap();
+        assert_eq!(std::fs::read(d.join("kept.csv")).unwrap(), b"edited by hand");
         let outside = d.parent().unwrap().join("outside.txt");
         std::fs::write(&outside, b"x").unwrap();
+        let (s, m) = fingerprint(&outside).unwrap();
+        std::fs::write(d.join(MANIFEST), format!("{s} {m} ../outside.txt\n{s} {m} {}\n", outside.display())).unwrap();
         release_output_dir(&d);
         claim_output_dir(&d).unwrap();
         assert!(outside.exists());

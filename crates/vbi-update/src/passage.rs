@@ -94,7 +94,8 @@ pub struct Channel {
     pub direction: Direction,
     /// Quantity.
     pub quantity: Quantity,
-    /// Unit (as written; SI expected: m, m/s2, -).
+    /// Unit: as written in the sidecar (see the module docs for those known); SI (m, m/s2, -)
+    /// once the record is read, its values converted.
     pub unit: String,
     /// Noise standard deviation.
     pub sigma: Option<f64>,
@@ -285,6 +286,10 @@ impl Record {
         for (k, (c, v)) in channels.iter_mut().zip(values.iter_mut()).enumerate() {
             let s = unit_scale(c.quantity, &c.unit).map_err(|why| UpdateError::file(name, 0, &format!("channel[{}].unit", k + 1), why))?;
             v.iter_mut().for_each(|x| *x *= s);
+            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                let line = rows.get(i).copied().unwrap_or(0);
+                return Err(UpdateError::file(file, line, &c.name, format!("not finite in SI ({} {} × {s})", v[i] / s, c.unit)));
+            }
             c.unit = si_unit(c.quantity).into();
         }
         Ok(Self { name: name.into(), dt, values, channels, train_spec, train, estimate_speed })

@@ -224,7 +224,11 @@ pub fn scan_with(target: &PassageTarget, declared: &Model, method: Method) -> Re
     let modal = ModalModel::from_beam("scan", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
     let x_lo = -0.5 * DIP_WIDTH;
     let x_hi = st.span + reach(target);
-    let k_n = ((x_hi - x_lo) / GRID).floor() as usize + 1;
+    // the grid and its Gram matrix (k² values) within the budget before anything is allocated
+    let k_f = ((x_hi - x_lo) / GRID).floor() + 1.0;
+    let budget = vbi_io::Budget::new("values of the track scan's Gram matrix (grid points²)", MAX_SCAN_VALUES as f64);
+    budget.check(k_f * k_f, 8.0)?;
+    let k_n = k_f as usize;
     let xs: Vec<f64> = (0..k_n).map(|k| x_lo + k as f64 * GRID).collect();
     // c_k = ⟨g_k, r⟩ and G = gᵀg, summed over the records
     let mut c = vec![0.0; k_n];

@@ -122,7 +122,9 @@ impl Record {
     /// A cached record made under `key`: `Ok(None)` when absent, `Err(why)` when present but not
     /// usable (corrupt, of other inputs, of another shape): the caller recomputes it.
     fn load(path: &std::path::Path, key: &str, n_modes: usize, n_axles: usize) -> Result<Option<Record>, String> {
-        let b = match vbi_io::read_bytes(path, u64::MAX) {
+        // a record of up to 10⁶ samples of every column (17 minutes at 1 ms) with its header
+        let cols = (1 + n_modes + 2 * n_axles) as u64;
+        let b = match vbi_io::read_bytes(path, 64 + key.len() as u64 + 8 * cols * 1_000_000) {
             Ok(b) => b,
             Err(vbi_io::ReadError::Io { .. }) if !path.exists() => return Ok(None),
             Err(e) => return Err(e.to_string()),

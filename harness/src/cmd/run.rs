@@ -63,7 +63,7 @@ pub fn main(a: Args) -> Result<()> {
     let r = run(&sc, &RunOptions { progress: Some(&progress), max_steps: a.max_steps });
     bar.finish_and_clear();
     let r = r?;
-    write_outputs(&a.out, &sc, &r)?;
+    write_outputs(&a.out, &sc, &r, a.scenario.as_deref())?;
     let n = r.iterations.len().max(1) as f64;
     eprintln!(
         "{} steps in {:.2} s wall, {:.2} iterations/step (max {}); outputs in {}",
@@ -83,8 +83,11 @@ pub fn main(a: Args) -> Result<()> {
 }
 
 /// Write timeseries.csv, summary.json and plots into `dir` (each file atomically).
-pub fn write_outputs(dir: &Path, sc: &Scenario, r: &RunResult) -> Result<()> {
-    vbi_report::claim_output_dir(dir)?;
+pub fn write_outputs(dir: &Path, sc: &Scenario, r: &RunResult, scenario_file: Option<&Path>) -> Result<()> {
+    // the scenario and its FMUs are inputs, even where an earlier run wrote them into `dir`
+    let mut inputs: Vec<&Path> = sc.fmu.iter().map(|f| f.path.as_path()).collect();
+    inputs.extend(scenario_file);
+    vbi_report::claim_output_dir_keeping(dir, &inputs)?;
     let table = Table { columns: r.columns.clone(), rows: r.rows.clone() };
     let csv = table.to_csv(",master.iterations,master.residual", |k| {
         let (it, res) = if k == 0 { (0, 0.0) } else { (r.iterations[k - 1], r.residuals[k - 1]) };
