@@ -252,38 +252,35 @@ pub fn toml_key_line(text: &str, dotted: &str) -> usize {
     let parts: Vec<&str> = dotted.split('.').collect();
     let Some((key, tables)) = parts.split_last() else { return 0 };
     let key = key.split('[').next().unwrap_or(key);
-    // the wanted table: names joined, with the array index of the last `name[i]` part (0-based)
-    let mut want = String::new();
-    let mut index = 0usize;
+    // the wanted table's name without indices (`fmu.parameters`), and the array of tables an
+    // index selects (`fmu`, instance 1) — sub-tables belong to the last instance above them
+    let (mut want, mut array): (Vec<&str>, Option<(String, usize)>) = (Vec::new(), None);
     for t in tables {
         let (name, i) = match t.split_once('[') {
-            Some((n, rest)) => (n, rest.trim_end_matches(']').parse().unwrap_or(0)),
-            None => (*t, 0),
+            Some((n, rest)) => (n, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (*t, None),
         };
-        if !want.is_empty() {
-            want.push('.');
+        want.push(name);
+        if let Some(i) = i {
+            array = Some((want.join("."), i));
         }
-        want.push_str(name);
-        index = i;
     }
-    let (mut current, mut seen, mut header) = (String::new(), 0usize, 0usize);
-    let mut in_wanted = want.is_empty();
+    let want = want.join(".");
+    let mut instance: Option<usize> = None;
+    let (mut in_wanted, mut header) = (want.is_empty(), 0usize);
     for (i, l) in text.lines().enumerate() {
         let t = l.split('#').next().unwrap_or("").trim();
-        if let Some(h) = t.strip_prefix("[[").and_then(|r| r.strip_suffix("]]")) {
-            current = h.trim().to_string();
-            if current == want {
-                in_wanted = seen == index;
-                seen += 1;
-                if in_wanted {
-                    header = i + 1;
-                }
-            } else {
-                in_wanted = false;
+        let table = if let Some(h) = t.strip_prefix("[[").and_then(|r| r.strip_suffix("]]")) {
+            let h = h.trim();
+            if array.as_ref().is_some_and(|(a, _)| a == h) {
+                instance = Some(instance.map_or(0, |k| k + 1));
             }
-        } else if let Some(h) = t.strip_prefix('[').and_then(|r| r.strip_suffix(']')) {
-            current = h.trim().to_string();
-            in_wanted = current == want;
+            Some(h)
+        } else {
+            t.strip_prefix('[').and_then(|r| r.strip_suffix(']')).map(str::trim)
+        };
+        if let Some(h) = table {
+            in_wanted = h == want && array.as_ref().is_none_or(|(_, k)| instance == Some(*k));
             if in_wanted {
                 header = i + 1;
             }
@@ -291,7 +288,6 @@ pub fn toml_key_line(text: &str, dotted: &str) -> usize {
             return i + 1;
         }
     }
-    let _ = current;
     header
 }
 
@@ -372,6 +368,9 @@ mod tests {
         assert_eq!(toml_key_line(t, "beam.span"), 9);
         assert_eq!(toml_key_line(t, "coupling.rtol"), 0);
         assert_eq!(toml_key_line("span = 1\n", "span"), 1);
+        let two = "[[fmu]]\nname = \"a\"\n[fmu.parameters]\nspeed = 1\n[[fmu]]\nname = \"b\"\n[fmu.parameters]\nspeed = nan\n";
+        assert_eq!(toml_key_line(two, "fmu[1].parameters.speed"), 8);
+        assert_eq!(toml_key_line(two, "fmu[0].parameters.speed"), 4);
         assert_eq!(located("f", 0, "x", "bad"), "f: field 'x': bad");
         assert_eq!(located("f", 3, "x", "bad"), "f:3: field 'x': bad");
     }
