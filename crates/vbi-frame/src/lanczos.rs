@@ -92,6 +92,11 @@ pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, 
             reason: format!("need ≥ 1 mode of a square system (n = {n})"),
         });
     }
+    // the locked vectors and the Krylov basis are dense n-vectors, a few per mode: checked
+    // before the first is allocated (`--modes 1000000` on a fine mesh asks for tens of GB)
+    vbi_io::Budget::new("mode-vector values (modes × DOFs × 3)", 5e8)
+        .check(3.0 * nev as f64 * n as f64, 8.0)
+        .map_err(|e| FrameError::Invalid { field: "n_modes".into(), value: opts.n_modes.to_string(), reason: e.to_string() })?;
     let a = add_scaled(k, m, -opts.shift)?;
     let llt = a.sp_cholesky(Side::Lower).map_err(|e| FrameError::LinearAlgebra {
         what: "sparse Cholesky of K − σM".into(),
