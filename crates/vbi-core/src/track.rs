@@ -246,6 +246,7 @@ impl Profile {
     /// ```
     /// The profile is the sum of the rows (`#` starts a comment); consecutive `sample` rows form
     /// one sampled profile ([`Profile::Sampled`]). Errors name file, line, field.
+    #[deny(clippy::indexing_slicing)]
     pub fn parse(text: &str, file: &str) -> Result<Self> {
         let err = |line: usize, field: &str, reason: String| {
             crate::CoreError::from(crate::error::FileError { file: file.into(), line, field: field.into(), reason })
@@ -267,49 +268,48 @@ impl Profile {
             }
             let c: Vec<&str> = line.split(',').map(str::trim).collect();
             if !header {
-                if c[..] != ["vbi-track", "1"] {
+                if c != ["vbi-track", "1"] {
                     return Err(err(i + 1, "format", format!("expected 'vbi-track,1', found '{line}'")));
                 }
                 header = true;
                 continue;
             }
-            let nums: Vec<f64> = c[1..]
+            let (kind, rest) = c.split_first().map_or(("", &[][..]), |(k, r)| (*k, r));
+            let nums: Vec<f64> = rest
                 .iter()
                 .enumerate()
                 .map(|(j, v)| {
                     v.parse::<f64>()
                         .ok()
                         .filter(|x| x.is_finite())
-                        .ok_or_else(|| err(i + 1, &format!("{}[{}]", c[0], j + 1), format!("'{v}' is not a finite number")))
+                        .ok_or_else(|| err(i + 1, &format!("{kind}[{}]", j + 1), format!("'{v}' is not a finite number")))
                 })
                 .collect::<Result<_>>()?;
-            let need =
-                |n: usize| if nums.len() == n { Ok(()) } else { Err(err(i + 1, c[0], format!("{} values, expected {n}", nums.len()))) };
-            if c[0] == "sample" {
-                need(2)?;
+            let count = |n: usize| err(i + 1, kind, format!("{} values, expected {n}", nums.len()));
+            if kind == "sample" {
+                let [xi, ri] = nums[..] else { return Err(count(2)) };
                 let (_, x, r) = run.get_or_insert_with(|| (i + 1, Vec::new(), Vec::new()));
-                if x.last().is_some_and(|&l| nums[0] <= l) {
-                    return Err(err(i + 1, "sample[1]", format!("x = {} must exceed the previous sample's {}", nums[0], x[x.len() - 1])));
+                if let Some(&last) = x.last().filter(|&&l| xi <= l) {
+                    return Err(err(i + 1, "sample[1]", format!("x = {xi} must exceed the previous sample's {last}")));
                 }
-                x.push(nums[0]);
-                r.push(nums[1]);
+                x.push(xi);
+                r.push(ri);
                 continue;
             }
             close(&mut run, &mut parts)?;
-            let p = match c[0] {
+            let p = match kind {
                 "dips" => {
-                    need(4)?;
-                    Profile::dips(nums[0], nums[1], nums[2], nums[3]).map_err(|e| err(i + 1, "dips", e.to_string()))?
+                    let [first, spacing, depth, width] = nums[..] else { return Err(count(4)) };
+                    Profile::dips(first, spacing, depth, width).map_err(|e| err(i + 1, "dips", e.to_string()))?
                 }
                 "dip" => {
-                    need(3)?;
-                    positive("dip.width", nums[2]).map_err(|e| err(i + 1, "dip", e.to_string()))?;
-                    Profile::Dip { at: nums[0], depth: nums[1], width: nums[2] }
+                    let [at, depth, width] = nums[..] else { return Err(count(3)) };
+                    positive("dip.width", width).map_err(|e| err(i + 1, "dip", e.to_string()))?;
+                    Profile::Dip { at, depth, width }
                 }
                 "german" => {
-                    need(5)?;
-                    let whole = |k: usize, name: &str, max: f64| -> Result<u64> {
-                        let v = nums[k];
+                    let [a_v, l_min, l_max, n, seed] = nums[..] else { return Err(count(5)) };
+                    let whole = |k: usize, name: &str, v: f64, max: f64| -> Result<u64> {
                         if v.fract() != 0.0 || v < 0.0 || v > max {
                             return Err(err(
                                 i + 1,
@@ -319,8 +319,8 @@ impl Profile {
                         }
                         Ok(v as u64)
                     };
-                    let (n, seed) = (whole(3, "n", MAX_COSINES as f64)?, whole(4, "seed", 2f64.powi(53))?);
-                    Profile::random_german(nums[0], nums[1], nums[2], n as usize, seed).map_err(|e| {
+                    let (n, seed) = (whole(3, "n", n, MAX_COSINES as f64)?, whole(4, "seed", seed, 2f64.powi(53))?);
+                    Profile::random_german(a_v, l_min, l_max, n as usize, seed).map_err(|e| {
                         let k = match &e {
                             crate::CoreError::Invalid(v) if v.field.ends_with("a_v") => "german[1] (a_v)",
                             crate::CoreError::Invalid(v) if v.field.ends_with("l_min") => "german[2] (l_min)",
