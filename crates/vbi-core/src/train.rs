@@ -15,7 +15,7 @@
 //! ## User train files
 //! CSV with the header `train_type,description,speed_kmh,vehicle,vehicle_kind,axle,position_m,load_kN`
 //! (the same layout as the EC1 data), one row per axle, axles in running order. `position_m` is the
-//! distance from the train's front buffer, strictly increasing; `load_kN ≥ 0`; `speed_kmh > 0`;
+//! distance from the train's front buffer, strictly increasing, at most 5 000 m; `load_kN ≥ 0`; `0 < speed_kmh ≤ 1000`;
 //! `vehicle` is an integer that groups axles into vehicles (non-decreasing); `vehicle_kind` is free
 //! text that selects the suspension data (see [`VehicleRole::from_kind`]). Errors name the file, the
 //! line and the field.
@@ -143,6 +143,14 @@ struct CsvRow {
     body_mass: Option<f64>,
 }
 
+/// The longest train (m): the longest freight trains run are 3–4 km; beyond this an axle
+/// position is a typo (and would ask the track scan and the runs for a bridge's worth of work per
+/// metre).
+pub const MAX_TRAIN_LENGTH: f64 = 5000.0;
+
+/// The fastest train (km/h): the rail speed record is 574.8 km/h.
+pub const MAX_SPEED_KMH: f64 = 1000.0;
+
 impl CsvRow {
     fn parse(rec: &csv::StringRecord, idx: &[usize], body_col: Option<usize>, file: &str) -> Result<Self> {
         let line = rec.position().map(|p| p.line() as usize).unwrap_or(0);
@@ -157,11 +165,14 @@ impl CsvRow {
             Ok(v)
         };
         let speed_kmh = num(2)?;
-        if speed_kmh <= 0.0 {
-            return Err(ferr("speed_kmh", format!("{speed_kmh} must be > 0")));
+        if !(speed_kmh > 0.0 && speed_kmh <= MAX_SPEED_KMH) {
+            return Err(ferr("speed_kmh", format!("{speed_kmh} must be > 0 and at most {MAX_SPEED_KMH} km/h")));
         }
         let vehicle: i64 = get(3).parse().map_err(|_| ferr("vehicle", format!("'{}' is not an integer", get(3))))?;
         let (position, load_kn) = (num(6)?, num(7)?);
+        if !(0.0..=MAX_TRAIN_LENGTH).contains(&position) {
+            return Err(ferr("position_m", format!("{position} m: an axle lies 0 to {MAX_TRAIN_LENGTH} m behind the train's front")));
+        }
         if load_kn < 0.0 {
             return Err(ferr("load_kN", format!("{load_kn} is negative")));
         }
