@@ -66,6 +66,10 @@ pub struct Args {
     /// Communication step (s).
     #[arg(long, default_value_t = 1e-3)]
     step: f64,
+    /// The most communication steps of one passage (a request beyond it is refused before it
+    /// runs, with what it would cost).
+    #[arg(long, default_value_t = vbi_cosim::run::DEFAULT_MAX_STEPS)]
+    max_steps: u64,
     /// Bridge model: 3d (the calibrated frame) or 2d (the equivalent beam).
     #[arg(long, default_value = "3d")]
     bridge: String,
@@ -313,7 +317,8 @@ pub fn main(a: Args) -> Result<()> {
                 sc.record.variables = (1..=n_modes).map(|j| format!("bridge.mode[{j}].q")).collect();
                 sc.record.variables.extend((1..=na).map(|i| format!("train.contact[{i}].x")));
                 sc.record.variables.extend((1..=na).map(|i| format!("train.contact[{i}].Fz")));
-                let r = run(&sc, &RunOptions::default()).with_context(|| format!("co-simulating {name}"))?;
+                let r = run(&sc, &RunOptions { max_steps: a.max_steps, ..RunOptions::default() })
+                    .with_context(|| format!("co-simulating {name}"))?;
                 let col = |v: &str| r.column(v).with_context(|| format!("{name}: no column {v}"));
                 let rec = Record {
                     t: col("time")?,
