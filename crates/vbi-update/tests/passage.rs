@@ -12,16 +12,8 @@ use vbi_update::explain::Options;
 use vbi_update::model::Model;
 use vbi_update::passage::{explain_passages, simulate, Channel, Quantity, Record, TrainSpec};
 
-const TRAIN: &str = "train_type,description,speed_kmh,vehicle,vehicle_kind,axle,position_m,load_kN
-t,two coaches,120,1,coach,1,2.5,110
-t,two coaches,120,1,coach,2,5.0,110
-t,two coaches,120,1,coach,3,21.5,110
-t,two coaches,120,1,coach,4,24.0,110
-t,two coaches,120,2,coach,5,29.0,110
-t,two coaches,120,2,coach,6,31.5,110
-t,two coaches,120,2,coach,7,48.0,110
-t,two coaches,120,2,coach,8,50.5,110
-";
+/// A two-coach train (eight axles, 110 kN), shared by the passage tests.
+const TRAIN: &str = include_str!("data/two_coaches.csv");
 
 fn base() -> BeamSpec {
     BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() }
