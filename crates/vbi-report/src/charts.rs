@@ -13,9 +13,19 @@ const COLORS: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
+/// The largest magnitude drawn: the axes scale ranges by small factors and compute ticks over
+/// them, which for values near `f64::MAX` overflows to ∞ (plotters' tick search then never ends:
+/// a mix of 1e308 trains a day hung the report). Larger values are left out of the range.
+const DRAWABLE: f64 = 1e150;
+
+/// Whether a value can be drawn (finite, below [`DRAWABLE`]).
+fn drawable(x: f64) -> bool {
+    x.is_finite() && x.abs() < DRAWABLE
+}
+
 fn finite_range(v: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for x in v.filter(|x| x.is_finite()) {
+    for x in v.filter(|x| drawable(*x)) {
         lo = lo.min(x);
         hi = hi.max(x);
     }
@@ -35,8 +45,8 @@ pub fn histogram(title: &str, xlabel: &str, ylabel: &str, edges: &[f64], counts:
     'draw: {
         let root = SVGBackend::with_string(&mut s, (720, 400)).into_drawing_area();
         let _ = root.fill(&WHITE);
-        let (x0, x1) = (edges.first().copied().unwrap_or(0.0), edges.last().copied().unwrap_or(1.0).max(threshold.map_or(0.0, |t| t.0)));
-        let ymax = counts.iter().copied().fold(0.0f64, f64::max).max(1e-12) * 1.1;
+        let (x0, x1) = finite_range(edges.iter().copied().chain(threshold.map(|t| t.0)));
+        let ymax = counts.iter().copied().filter(|c| drawable(*c)).fold(0.0f64, f64::max).max(1e-12) * 1.1;
         let Ok(mut ch) = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
             .margin(10)
@@ -169,4 +179,34 @@ pub fn lines(title: &str, xlabel: &str, ylabel: &str, series: &[(&str, &[f64], &
         let _ = root.present();
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `f` finishes within a few seconds (a hung axis computation fails the test, not CI).
+    fn finishes(f: impl FnOnce() -> String + Send + 'static) -> String {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = tx.send(f());
+        });
+        rx.recv_timeout(std::time::Duration::from_secs(20)).expect("the chart was drawn in time")
+    }
+
+    #[test]
+    fn huge_and_non_finite_values_do_not_hang_the_axes() {
+        let huge = [1e308, f64::MAX, 3.0, f64::NAN, f64::INFINITY];
+        let s = finishes(move || bars("b", "D", &["a", "b", "c", "d", "e"].map(String::from), &huge, true));
+        assert!(s.contains("<svg"));
+        let s = finishes(move || bars("b", "D", &["a", "b", "c", "d", "e"].map(String::from), &huge, false));
+        assert!(s.contains("<svg"));
+        let s = finishes(|| histogram("h", "x", "n", &[0.0, 1e308, f64::MAX], &[1e308, 2.0], Some((1e308, "cut"))));
+        assert!(s.contains("<svg"));
+        let s = finishes(|| {
+            let (x, y) = (vec![0.0, 1.0, 2.0], vec![1e308, f64::NAN, -f64::MAX]);
+            lines("l", "t", "y", &[("s", &x, &y)])
+        });
+        assert!(s.contains("<svg"));
+    }
 }
