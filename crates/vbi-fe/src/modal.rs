@@ -421,6 +421,7 @@ struct Parser<'a> {
     roll: Vec<(usize, f64, Vec<f64>)>,
 }
 
+#[deny(clippy::indexing_slicing)]
 impl Parser<'_> {
     fn err(&self, line: usize, field: &str, reason: String) -> FeError {
         FeError::from(FileError { file: self.file.into(), line, field: field.into(), reason })
@@ -440,17 +441,18 @@ impl Parser<'_> {
     }
 
     fn row(&mut self, ln: usize, cols: &[&str]) -> Result<()> {
-        match cols[0] {
-            "name" => self.name = Some(cols[1..].join(",")),
+        let (kind, rest) = cols.split_first().map_or(("", &[][..]), |(k, r)| (*k, r));
+        match kind {
+            "name" => self.name = Some(rest.join(",")),
             "interpolation" => {
-                self.interp = Some(match cols.get(1).copied() {
+                self.interp = Some(match rest.first().copied() {
                     Some("hermite") => Interpolation::Hermite,
                     Some("linear") => Interpolation::Linear,
                     other => return Err(self.err(ln, "interpolation", format!("'{}' is not 'hermite' or 'linear'", other.unwrap_or("")))),
                 })
             }
             "frequency_hz" => {
-                let v = self.nums(ln, "frequency_hz", &cols[1..])?;
+                let v = self.nums(ln, "frequency_hz", rest)?;
                 if let Some((j, f)) = v.iter().enumerate().find(|(_, f)| **f <= 0.0) {
                     return Err(self.err(ln, &format!("frequency_hz[{}]", j + 1), format!("{f} must be > 0")));
                 }
@@ -460,22 +462,22 @@ impl Parser<'_> {
                 self.freq = Some(v);
             }
             "damping_ratio" => {
-                let v = self.nums(ln, "damping_ratio", &cols[1..])?;
+                let v = self.nums(ln, "damping_ratio", rest)?;
                 if let Some((j, z)) = v.iter().enumerate().find(|(_, z)| !(0.0..1.0).contains(*z)) {
                     return Err(self.err(ln, &format!("damping_ratio[{}]", j + 1), format!("{z} must be in [0, 1)")));
                 }
                 self.zeta = Some(v);
             }
-            "station" => self.station(ln, cols)?,
-            "point" => self.point(ln, cols)?,
+            "station" => self.station(ln, rest)?,
+            "point" => self.point(ln, rest)?,
             "lateral" | "roll" => {
-                let n = self.n_modes(ln, cols[0])?;
-                if cols.len() != 2 + n {
-                    return Err(self.err(ln, cols[0], format!("{} values, expected {} (x, {n} shapes)", cols.len() - 1, n + 1)));
-                }
-                let x = self.num(ln, &format!("{}.x", cols[0]), cols[1])?;
-                let v = self.nums(ln, cols[0], &cols[2..])?;
-                if cols[0] == "lateral" {
+                let n = self.n_modes(ln, kind)?;
+                let Some((x, shapes)) = rest.split_first().filter(|_| rest.len() == 1 + n) else {
+                    return Err(self.err(ln, kind, format!("{} values, expected {} (x, {n} shapes)", rest.len(), n + 1)));
+                };
+                let x = self.num(ln, &format!("{kind}.x"), x)?;
+                let v = self.nums(ln, kind, shapes)?;
+                if kind == "lateral" {
                     self.lateral.push((ln, x, v));
                 } else {
                     self.roll.push((ln, x, v));
@@ -490,44 +492,47 @@ impl Parser<'_> {
         self.freq.as_ref().map(|f| f.len()).ok_or_else(|| self.err(ln, key, "frequency_hz must come before stations and points".into()))
     }
 
-    fn station(&mut self, ln: usize, cols: &[&str]) -> Result<()> {
+    /// A station row's values (after the row kind): x, the shapes, with Hermite the slopes.
+    fn station(&mut self, ln: usize, rest: &[&str]) -> Result<()> {
         let n = self.n_modes(ln, "station")?;
         let it = self.interp.ok_or_else(|| self.err(ln, "interpolation", "interpolation must be given before stations".into()))?;
         let hermite = it == Interpolation::Hermite;
         let need = 1 + if hermite { 2 * n } else { n };
-        if cols.len() - 1 != need {
+        let parts = rest.split_first().filter(|_| rest.len() == need).and_then(|(x, v)| Some((x, v.split_at_checked(n)?)));
+        let Some((x, (shapes, slopes))) = parts else {
             let slopes = if hermite { format!(", {n} slopes") } else { String::new() };
-            return Err(self.err(ln, "station", format!("{} values, expected {need} (x, {n} shapes{slopes})", cols.len() - 1)));
-        }
-        let x = self.num(ln, "station.x", cols[1])?;
+            return Err(self.err(ln, "station", format!("{} values, expected {need} (x, {n} shapes{slopes})", rest.len())));
+        };
+        let x = self.num(ln, "station.x", x)?;
         if let Some(last) = self.stations.last() {
             if x <= *last {
                 return Err(self.err(ln, "station.x", format!("{x} does not increase (previous station at {last})")));
             }
         }
         self.stations.push(x);
-        let phi = self.nums(ln, "phi", &cols[2..2 + n])?;
+        let phi = self.nums(ln, "phi", shapes)?;
         self.phi.push(phi);
         if hermite {
-            let slope = self.nums(ln, "dphi", &cols[2 + n..])?;
+            let slope = self.nums(ln, "dphi", slopes)?;
             self.slope.push(slope);
         }
         Ok(())
     }
 
-    fn point(&mut self, ln: usize, cols: &[&str]) -> Result<()> {
+    /// A point row's values (after the row kind): its name and one shape value per mode.
+    fn point(&mut self, ln: usize, rest: &[&str]) -> Result<()> {
         let n = self.n_modes(ln, "point")?;
-        if cols.len() != 2 + n {
-            return Err(self.err(ln, "point", format!("{} columns, expected name and {n} shape values", cols.len() - 1)));
-        }
-        let pname = cols[1].to_string();
+        let Some((pname, shapes)) = rest.split_first().filter(|_| rest.len() == 1 + n) else {
+            return Err(self.err(ln, "point", format!("{} columns, expected name and {n} shape values", rest.len())));
+        };
+        let pname = pname.to_string();
         if pname.is_empty() || !pname.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
             return Err(self.err(ln, "point.name", format!("'{pname}' must be non-empty ASCII letters, digits or '_'")));
         }
         if self.points.iter().any(|p| p.name == pname) {
             return Err(self.err(ln, "point.name", format!("duplicate point '{pname}'")));
         }
-        let phi = self.nums(ln, "point.phi", &cols[2..])?;
+        let phi = self.nums(ln, "point.phi", shapes)?;
         self.points.push(OutputPoint { name: pname, phi });
         Ok(())
     }
