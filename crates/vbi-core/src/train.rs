@@ -152,15 +152,16 @@ pub const MAX_TRAIN_LENGTH: f64 = 5000.0;
 pub const MAX_SPEED_KMH: f64 = 1000.0;
 
 impl CsvRow {
+    #[deny(clippy::indexing_slicing)]
     fn parse(rec: &csv::StringRecord, idx: &[usize], body_col: Option<usize>, file: &str) -> Result<Self> {
         let line = rec.position().map(|p| p.line() as usize).unwrap_or(0);
         let ferr = |field: &str, reason: String| file_error(file, line, field, reason);
-        let get = |k: usize| rec.get(idx[k]).unwrap_or("");
+        let get = |k: usize| idx.get(k).and_then(|&i| rec.get(i)).unwrap_or("");
         let num = |k: usize| -> Result<f64> {
-            let s = get(k);
-            let v: f64 = s.parse().map_err(|_| ferr(CSV_COLUMNS[k], format!("'{s}' is not a number")))?;
+            let (s, column) = (get(k), CSV_COLUMNS.get(k).copied().unwrap_or("column"));
+            let v: f64 = s.parse().map_err(|_| ferr(column, format!("'{s}' is not a number")))?;
             if !v.is_finite() {
-                return Err(ferr(CSV_COLUMNS[k], format!("{v} is not finite")));
+                return Err(ferr(column, format!("{v} is not finite")));
             }
             Ok(v)
         };
@@ -298,6 +299,7 @@ impl Train {
     }
 
     /// Parse the CSV layout (see module docs) into (train_type, Train) pairs, in file order.
+    #[deny(clippy::indexing_slicing)]
     pub fn parse_csv(text: &str, file: &str) -> Result<Vec<(String, Train)>> {
         let ferr = |line: usize, field: &str, reason: String| file_error(file, line, field, reason);
         let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).trim(csv::Trim::All).from_reader(text.as_bytes());

@@ -223,6 +223,7 @@ impl Suspensions {
 
     /// Parse and validate a vehicle data file (see the type's docs); errors name the file, the
     /// line and the field.
+    #[deny(clippy::indexing_slicing)]
     pub fn parse(text: &str, file: &str) -> Result<Self> {
         let s: Suspensions = vbi_io::parse_toml(text).map_err(|(line, field, msg)| crate::error::file_error(file, line, &field, msg))?;
         for (kind, d) in [("locomotive", &s.locomotive), ("car", &s.car), ("wagon", &s.wagon)] {
