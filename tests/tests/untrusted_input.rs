@@ -154,14 +154,17 @@ fn budget_run(end: Option<f64>, step: f64, speed: Option<f64>) -> Result<vbi_cos
 #[test]
 fn a_run_beyond_its_step_budget_is_refused_at_once_with_its_cost() {
     for (end, step, speed, why) in [
-        (Some(1e9), 1e-3, None, "end = 1000000000 s"),
-        (Some(10.0), 1e-12, None, "step = 0.000000000001 s"),
+        (Some(1e9), 1e-3, None, "time.end = 1000000000 s at time.step = 0.001 s"),
+        (Some(10.0), 1e-12, None, "time.step = 0.000000000001 s"),
         (None, 1e-3, Some(0.001 / 3.6), "the slowest contact moves at 2.778e-4 m/s"),
     ] {
         let t0 = Instant::now();
         let e = budget_run(end, step, speed).unwrap_err();
         assert!(
-            e.contains(why) && e.contains("time steps × ") && e.contains("the limit is 1.0e7 time steps; pass --max-steps to raise it"),
+            e.starts_with("the run would be too long (")
+                && e.contains(why)
+                && e.contains("time steps × ")
+                && e.contains("the limit is 1.0e7 time steps; pass --max-steps to raise it"),
             "{e}"
         );
         assert!(t0.elapsed().as_secs_f64() < 20.0, "{why}: refused before it ran ({:.1} s)", t0.elapsed().as_secs_f64());

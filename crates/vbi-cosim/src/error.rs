@@ -179,6 +179,14 @@ pub enum CosimError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A run beyond its step budget, refused before it runs: why it is that long, what it costs.
+    #[error("the run would be too long ({why}): {budget}")]
+    TooLong {
+        /// What makes it long, with the scenario's fields (`time.end = … s at time.step = … s`).
+        why: String,
+        /// The request, its cost and the limit.
+        budget: vbi_io::BudgetError,
+    },
     /// The train never left the bridge.
     #[error("the train has not left the bridge after {t_max} s; give time.end")]
     NeverClear {

@@ -74,7 +74,7 @@ fn check_steps(steps: f64, columns: usize, max_steps: u64, why: &str) -> Result<
     let b = vbi_io::Budget::new("time steps", max_steps as f64).raised_by("--max-steps");
     b.check_times(steps, &[("recorded values", columns as f64)], 8.0)
         .map(|_| ())
-        .map_err(|e| CosimError::invalid("time", why, e.to_string()))
+        .map_err(|budget| CosimError::TooLong { why: why.into(), budget })
 }
 
 /// Without `time.end`, the run stops at most this long after the start (s).
@@ -230,7 +230,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
     // it, at the end (the budget was checked against it)
     let max_steps = if stop_at.is_some() { u64::MAX } else { steps_for(T_MAX, h).min(opt.max_steps.saturating_add(1)) };
     if let Some(n) = stop_at {
-        let why = format!("end = {} s, step = {h} s", sc.time.end.unwrap_or(0.0));
+        let why = format!("time.end = {} s at time.step = {h} s", sc.time.end.unwrap_or(0.0));
         check_steps(n as f64, rec.len() + 1, opt.max_steps, &why)?;
     }
     let mut x_start = match clear.as_mut() {
@@ -266,7 +266,10 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
                 ));
             }
             let need = need.max(0.0);
-            let why = format!("the slowest contact moves at {v:.3e} m/s, {:.3} m before track.x_end; step = {h} s", c.x_end - x1);
+            let why = format!(
+                "the slowest contact moves at {v:.3e} m/s and is {:.1} m before the end of the track, at time.step = {h} s",
+                c.x_end - x1
+            );
             check_steps(need, rec.len() + 1, opt.max_steps, &why)?;
         }
         if let Some(c) = clear.as_mut().filter(|_| stop_at.is_none()) {

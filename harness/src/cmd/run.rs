@@ -62,7 +62,10 @@ pub fn main(a: Args) -> Result<()> {
     };
     let r = run(&sc, &RunOptions { progress: Some(&progress), max_steps: a.max_steps });
     bar.finish_and_clear();
-    let r = r?;
+    let r = r.with_context(|| match &a.scenario {
+        Some(p) => format!("running {}", p.display()),
+        None => "running the built-in scenario".into(),
+    })?;
     write_outputs(&a.out, &sc, &r, a.scenario.as_deref())?;
     let n = r.iterations.len().max(1) as f64;
     eprintln!(
