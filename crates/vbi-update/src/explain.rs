@@ -2,12 +2,25 @@
 //! best → refit → repeat until the residual is at the noise level → report.
 //!
 //! ## Choosing, and knowing when not to
-//! Each step fits every remaining candidate effect *together with* the effects already chosen
-//! (all parameters refitted, DE-Q from random starts in the bounds) and scores it by the Bayesian
-//! information criterion `BIC = χ² + k ln ν` (ν residuals, k parameters): an effect must buy more
+//! Each step fits every remaining candidate effect beside the effects already chosen and scores
+//! it by the Bayesian information criterion `BIC = χ² + k ln ν` (ν residuals, k parameters): an effect must buy more
 //! than `ln ν` of χ² per parameter, so noise is not explained. The best candidate is added if it
 //! lowers the BIC by more than [`MIN_GAIN`]; the loop stops when none does, or when χ² is at the
 //! noise level (`χ² ≤ ν + 2√(2ν)`: a correct model has `E χ² = ν`, standard deviation `√(2ν)`).
+//!
+//! **Screening, then a joint refit.** The first step fits each candidate by DE-Q from random
+//! starts in its bounds. Later steps first *screen*: the new effect's parameters by DE-Q with the
+//! chosen effects' parameters held at their fitted values (a search of 1–3 dimensions instead of
+//! up to 9; its χ² is an upper bound of the joint one). Then the best [`JOINT_REFITS`] candidates
+//! have every parameter freed and refined from the screened point (Nelder–Mead,
+//! [`crate::optimize::polish`]); if the best of them is added, so has any other whose screened BIC
+//! comes within [`AMBIGUITY`] of it, so that the choice and the "equally good" set are made on
+//! joint values only. An effect that improves
+//! the fit only by moving the chosen ones a long way (compensation, not explanation) is not
+//! promoted by screening; one that does so near the chosen values is found by the refit. After an
+//! effect is added and the data are read again (passages: re-aligned), the parameters are refined
+//! from where they were, not searched again from scratch. Each candidate says whether its χ² is
+//! joint ([`Candidate::joint`]).
 //!
 //! **Non-unique explanations.** Every candidate whose BIC is within [`AMBIGUITY`] of the best
 //! explains the data as well, within the noise. Then the report names them as one non-unique set,
@@ -23,7 +36,8 @@ use crate::effects::{Effect, Param};
 use crate::error::Result;
 use crate::measured::ModalData;
 use crate::model::{check, chi2, residuals, static_deflection, Model, DEFAULT_SIGMA_F, DEFAULT_SIGMA_PHI, DEFAULT_SIGMA_STATIC};
-use crate::optimize::{minimize, DeOptions};
+use crate::optimize::{minimize, polish, DeOptions, PolishOptions};
+use rayon::prelude::*;
 use vbi_fe::spec::BeamSpec;
 
 /// A candidate must lower the BIC by more than this to be added.
@@ -31,6 +45,9 @@ pub const MIN_GAIN: f64 = 2.0;
 
 /// Candidates within this BIC of the best are reported as equally good (about 2σ).
 pub const AMBIGUITY: f64 = 4.0;
+
+/// After screening, the best this many candidates have every parameter refitted.
+pub const JOINT_REFITS: usize = 3;
 
 /// Settings of [`explain_modes`].
 #[derive(Clone)]
@@ -67,7 +84,8 @@ pub struct FittedParam {
 pub struct Candidate {
     /// Effect name.
     pub effect: String,
-    /// χ² with this effect added (all parameters refitted).
+    /// χ² with this effect added (all parameters refitted when `joint`; otherwise the effects
+    /// already chosen held at their values, an upper bound of the joint χ²).
     pub chi2: f64,
     /// BIC.
     pub bic: f64,
@@ -75,6 +93,8 @@ pub struct Candidate {
     pub params: Vec<f64>,
     /// Description with values.
     pub description: String,
+    /// Whether every parameter was refitted (see [`Candidate::chi2`]).
+    pub joint: bool,
 }
 
 /// One step of the loop.
@@ -192,6 +212,50 @@ pub(crate) fn fit(model: &Model, target: &dyn Target, opt: &Options) -> Result<(
     };
     let r = minimize(|p| target.chi2(model, p), &lo, &hi, &de)?;
     Ok((r.x, r.value))
+}
+
+/// Fit the last effect of `model` with the parameters of the ones before it held at `held`
+/// (all of them when `held` is empty): DE-Q over the new parameters only.
+fn fit_held(model: &Model, target: &dyn Target, opt: &Options, held: &[f64]) -> Result<(Vec<f64>, f64)> {
+    if held.is_empty() {
+        return fit(model, target, opt);
+    }
+    let (lo, hi) = model.bounds();
+    let k = held.len().min(lo.len());
+    let (lo, hi) = (&lo[k..], &hi[k..]);
+    let with = |q: &[f64]| -> Vec<f64> { held.iter().chain(q).copied().collect() };
+    if lo.is_empty() {
+        return Ok((held.to_vec(), target.chi2(model, held)));
+    }
+    let de = DeOptions {
+        np: (10 * lo.len()).max(15),
+        quadratic: true,
+        max_generations: opt.max_generations,
+        vtr1: 1e-4,
+        vtr2: 1e-3,
+        seed: opt.seed,
+        ..Default::default()
+    };
+    let r = minimize(|q| target.chi2(model, &with(q)), lo, hi, &de)?;
+    Ok((with(&r.x), r.value))
+}
+
+/// Free every parameter of `model` from `start` and refine (Nelder–Mead, [`polish`]): never worse
+/// than `start`.
+fn refit(model: &Model, target: &dyn Target, start: &[f64]) -> Result<(Vec<f64>, f64)> {
+    let (lo, hi) = model.bounds();
+    if lo.is_empty() {
+        return Ok((vec![], target.chi2(model, &[])));
+    }
+    let o = PolishOptions { vtr1: 1e-5, vtr2: 1e-3, max_evaluations: 60 * (lo.len() + 1), ..Default::default() };
+    let r = polish(|p| target.chi2(model, p), start, &lo, &hi, &o)?;
+    Ok((r.x, r.value))
+}
+
+/// A fitted candidate, scored.
+fn candidate(c: &dyn Effect, m: &Model, p: Vec<f64>, x2: f64, ln: f64, joint: bool) -> Candidate {
+    let own = &p[p.len().saturating_sub(c.parameters().len())..];
+    Candidate { effect: c.name(), chi2: x2, bic: x2 + m.n_params() as f64 * ln, description: c.describe(own), params: p, joint }
 }
 
 /// Standard uncertainties from the curvature of χ² at `p` (see module docs).
@@ -323,21 +387,53 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
             break;
         }
         let mut cands: Vec<(Candidate, usize)> = Vec::new();
+        let held = if chosen.is_empty() { "" } else { ", the chosen held" };
         for (ci, c) in library.iter().enumerate().filter(|(ci, c)| target.accepts(**c) && !chosen.contains(ci)) {
             let m = model_with(Some(ci), &chosen);
             if let Some(pr) = opt.progress {
-                pr(&format!("step {}: fitting {}", steps.len() + 1, c.name()));
+                pr(&format!("step {}: fitting {}{held}", steps.len() + 1, c.name()));
             }
-            let (p, x2) = timed(&mut timings, format!("step {}: fit {}", steps.len() + 1, c.name()), &*target, || fit(&m, &*target, opt))?;
-            let own = &p[p.len() - c.parameters().len()..];
-            let cand = Candidate {
-                effect: c.name(),
-                chi2: x2,
-                bic: x2 + m.n_params() as f64 * ln,
-                params: p.clone(),
-                description: c.describe(own),
-            };
-            cands.push((cand, ci));
+            let what = format!("step {}: fit {}{held}", steps.len() + 1, c.name());
+            let (p, x2) = timed(&mut timings, what, &*target, || fit_held(&m, &*target, opt, &p_cur))?;
+            cands.push((candidate(*c, &m, p, x2, ln, chosen.is_empty()), ci));
+        }
+        if !chosen.is_empty() {
+            // the screened χ² is an upper bound of the joint one: free every parameter of the
+            // best few, and of any other that comes within AMBIGUITY of the best joint fit
+            let (t0, e0) = (std::time::Instant::now(), target.evaluations());
+            let mut names = Vec::new();
+            loop {
+                cands.sort_by(|a, b| a.0.bic.total_cmp(&b.0.bic));
+                let best_joint = cands.iter().filter(|c| c.0.joint).map(|c| c.0.bic).fold(f64::INFINITY, f64::min);
+                // the rest matter only when the best is added (they may be equally good)
+                let adds = best_joint < bic_cur - MIN_GAIN;
+                let todo: Vec<usize> = (0..cands.len())
+                    .filter(|&k| !cands[k].0.joint && (k < JOINT_REFITS || (adds && cands[k].0.bic <= best_joint + AMBIGUITY)))
+                    .collect();
+                if todo.is_empty() {
+                    break;
+                }
+                if let Some(pr) = opt.progress {
+                    let list: Vec<&str> = todo.iter().map(|&k| cands[k].0.effect.as_str()).collect();
+                    pr(&format!("step {}: every parameter refitted for {}", steps.len() + 1, list.join(", ")));
+                }
+                let shared: &dyn Target = &*target;
+                let refits: Vec<Result<(Vec<f64>, f64)>> = todo
+                    .par_iter()
+                    .map(|&k| refit(&model_with(Some(cands[k].1), &chosen), shared, &cands[k].0.params))
+                    .collect();
+                for (&k, r) in todo.iter().zip(refits) {
+                    let (p, x2) = r?;
+                    let ci = cands[k].1;
+                    names.push(cands[k].0.effect.clone());
+                    cands[k].0 = candidate(library[ci], &model_with(Some(ci), &chosen), p, x2, ln, true);
+                }
+            }
+            timings.push((
+                format!("step {}: every parameter refitted ({})", steps.len() + 1, names.join(", ")),
+                t0.elapsed().as_secs_f64(),
+                target.evaluations() - e0,
+            ));
         }
         cands.sort_by(|a, b| a.0.bic.total_cmp(&b.0.bic));
         let Some((best, bi)) = cands.first().cloned() else { break };
@@ -362,7 +458,7 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
         // read the data again through the model found (passages: re-align), and refit there
         let (t0, e0) = (std::time::Instant::now(), target.evaluations());
         if target.refine(&model_with(None, &chosen), &p_cur)? {
-            (p_cur, chi2_cur) = fit(&model_with(None, &chosen), target, opt)?;
+            (p_cur, chi2_cur) = refit(&model_with(None, &chosen), &*target, &p_cur)?;
         }
         timings.push((format!("step {}: re-read the data, refit", steps.len() + 1), t0.elapsed().as_secs_f64(), target.evaluations() - e0));
         let reason = if equal.len() > 1 {

@@ -31,6 +31,16 @@
 //! normal equations are then well conditioned). If `Q` is positive definite (Cholesky succeeds,
 //! "convex", Fig. 6.6a) the mutant is the stationary point `x* = −Q⁻¹L`, projected on the box;
 //! otherwise the DE mutation is used. Crossover and selection are DE's.
+//!
+//! ## Polishing from a known point (Nelder–Mead)
+//! [`polish`] refines a point that is already near a minimum (a fit with some parameters held,
+//! then all of them freed): the Nelder–Mead simplex in coordinates scaled to the box
+//! (`u = (x − lo)/(hi − lo)`), the first simplex the point and `D` vertices a step of
+//! [`PolishOptions::step`] along each axis (towards the box's interior), reflection 1, expansion 2,
+//! contraction ½, shrink ½, every vertex projected on the box. It stops when the simplex's values
+//! agree within `VTR₁` relative (as DE) and its vertices within `VTR₂` of the box width, or after
+//! `max_evaluations`. Only improvements are accepted, so the result is never worse than the start:
+//! a local refinement, not a global search (that is DE's job).
 use rayon::prelude::*;
 use vbi_core::track::SplitMix;
 
@@ -182,6 +192,104 @@ where
     }
     let b = argmin(&val);
     Ok(DeResult { x: pop[b].clone(), value: val[b], evaluations, generations, converged, population: pop.into_iter().zip(val).collect() })
+}
+
+/// Settings of [`polish`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolishOptions {
+    /// First simplex step, as a fraction of the box width.
+    pub step: f64,
+    /// Relative agreement of the simplex's values (as DE's VTR₁).
+    pub vtr1: f64,
+    /// Agreement of its vertices, as a fraction of the box width (as DE's VTR₂).
+    pub vtr2: f64,
+    /// Absolute slack on the value agreement.
+    pub f_atol: f64,
+    /// Largest number of objective evaluations.
+    pub max_evaluations: usize,
+}
+
+impl Default for PolishOptions {
+    fn default() -> Self {
+        Self { step: 0.05, vtr1: 1e-4, vtr2: 1e-3, f_atol: 1e-12, max_evaluations: 400 }
+    }
+}
+
+/// Refine `x0` (inside `[lo, hi]`) by the Nelder–Mead simplex (see module docs). Non-finite values
+/// count as +∞. The result's `population` is the final simplex, best first.
+pub fn polish<G>(g: G, x0: &[f64], lo: &[f64], hi: &[f64], opt: &PolishOptions) -> Result<DeResult, DeError>
+where
+    G: Fn(&[f64]) -> f64,
+{
+    for (index, (&l, &h)) in lo.iter().zip(hi).enumerate() {
+        if !(l.is_finite() && h.is_finite() && l <= h) {
+            return Err(DeError::Bounds { index, lo: l, hi: h });
+        }
+    }
+    let d = lo.len();
+    let w: Vec<f64> = (0..d).map(|j| hi[j] - lo[j]).collect();
+    let to_x = |u: &[f64]| -> Vec<f64> { (0..d).map(|j| lo[j] + u[j].clamp(0.0, 1.0) * w[j]).collect() };
+    let evaluations = std::cell::Cell::new(0usize);
+    let eval = |u: &[f64]| {
+        evaluations.set(evaluations.get() + 1);
+        let v = g(&to_x(u));
+        if v.is_finite() {
+            v
+        } else {
+            f64::INFINITY
+        }
+    };
+    let u0: Vec<f64> = (0..d).map(|j| if w[j] > 0.0 { ((x0[j] - lo[j]) / w[j]).clamp(0.0, 1.0) } else { 0.0 }).collect();
+    let f0 = eval(&u0);
+    let mut simplex: Vec<(Vec<f64>, f64)> = vec![(u0.clone(), f0)];
+    for j in 0..d {
+        let mut u = u0.clone();
+        u[j] = if u[j] + opt.step <= 1.0 { u[j] + opt.step } else { u[j] - opt.step };
+        let v = eval(&u);
+        simplex.push((u, v));
+    }
+    let clamp = |u: Vec<f64>| -> Vec<f64> { u.into_iter().map(|v| v.clamp(0.0, 1.0)).collect() };
+    let mut converged = d == 0;
+    let mut generations = 0;
+    while !converged && evaluations.get() < opt.max_evaluations {
+        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let (best, worst) = (simplex[0].1, simplex[d].1);
+        let size = simplex.iter().skip(1).flat_map(|(u, _)| u.iter().zip(&simplex[0].0).map(|(a, b)| (a - b).abs())).fold(0.0, f64::max);
+        if worst - best <= opt.vtr1 * best.abs() + opt.f_atol && size <= opt.vtr2 {
+            converged = true;
+            break;
+        }
+        generations += 1;
+        let centroid: Vec<f64> = (0..d).map(|j| simplex[..d].iter().map(|(u, _)| u[j]).sum::<f64>() / d as f64).collect();
+        let along = |t: f64| -> Vec<f64> { clamp((0..d).map(|j| centroid[j] + t * (simplex[d].0[j] - centroid[j])).collect()) };
+        let r = along(-1.0);
+        let fr = eval(&r);
+        if fr < best {
+            let e = along(-2.0);
+            let fe = eval(&e);
+            simplex[d] = if fe < fr { (e, fe) } else { (r, fr) };
+        } else if fr < simplex[d - 1].1 {
+            simplex[d] = (r, fr);
+        } else {
+            // contract outside (towards the reflection) or inside (towards the worst vertex)
+            let c = along(if fr < worst { -0.5 } else { 0.5 });
+            let fc = eval(&c);
+            if fc < worst.min(fr) {
+                simplex[d] = (c, fc);
+            } else {
+                let b = simplex[0].0.clone();
+                for k in 1..=d {
+                    let u: Vec<f64> = (0..d).map(|j| b[j] + 0.5 * (simplex[k].0[j] - b[j])).collect();
+                    let v = eval(&u);
+                    simplex[k] = (u, v);
+                }
+            }
+        }
+    }
+    simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let population: Vec<(Vec<f64>, f64)> = simplex.iter().map(|(u, v)| (to_x(u), *v)).collect();
+    let (x, value) = population[0].clone();
+    Ok(DeResult { x, value, evaluations: evaluations.get(), generations, converged, population })
 }
 
 fn argmin(v: &[f64]) -> usize {

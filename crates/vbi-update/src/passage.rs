@@ -678,8 +678,10 @@ impl<'a> PassageTarget<'a> {
     pub fn residuals(&self, model: &Model, p: &[f64]) -> Result<Vec<Vec<Vec<f64>>>> {
         let st = model.state(p)?;
         let modal = self.modal(&st)?;
+        // records are independent: one thread each (the order of the result is theirs)
+        use rayon::prelude::*;
         self.records
-            .iter()
+            .par_iter()
             .map(|(rec, al)| {
                 let n = rec.values[0].len();
                 let sim = simulate_modal(&modal, &st, &st.profile, rec, al.speed, al.x0, n)?;

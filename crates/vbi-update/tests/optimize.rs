@@ -79,3 +79,26 @@ fn same_seed_same_result_and_bad_bounds_are_refused() {
     let r = minimize(|x| if x[0] > 0.0 { f64::NAN } else { sphere(x) }, &[-1.0; 2], &[1.0; 2], &o).unwrap();
     assert!(r.value < 1e-6 && r.x[0] <= 0.0);
 }
+
+#[test]
+fn polish_refines_a_nearby_point_to_the_minimum_and_never_returns_worse() {
+    use vbi_update::optimize::{polish, PolishOptions};
+    // a skewed quadratic with its minimum at (1, -2, 0.5), started 10 % of the box away
+    let q = |x: &[f64]| (x[0] - 1.0).powi(2) + 10.0 * (x[1] + 2.0 + 0.5 * (x[0] - 1.0)).powi(2) + 3.0 * (x[2] - 0.5).powi(2);
+    let o = PolishOptions { vtr1: 0.0, f_atol: 1e-14, vtr2: 1e-7, max_evaluations: 5000, ..Default::default() };
+    let r = polish(q, &[2.0, -1.0, 1.5], &[-5.0; 3], &[5.0; 3], &o).unwrap();
+    assert!(r.converged && r.value <= 1e-10, "{r:?}");
+    assert!((r.x[0] - 1.0).abs() < 1e-4 && (r.x[1] + 2.0).abs() < 1e-4 && (r.x[2] - 0.5).abs() < 1e-4, "{r:?}");
+    // Rosenbrock from (-1, 1): the valley followed to (1, 1)
+    let r = polish(rosenbrock, &[-1.0, 1.0], &[-2.0; 2], &[2.0; 2], &o).unwrap();
+    assert!(r.value <= 1e-8, "{r:?}");
+    // a minimum outside the box: the answer is on the bound, inside it, and no worse than the start
+    let r = polish(sphere, &[3.0, 4.0], &[2.0, 2.0], &[5.0, 5.0], &o).unwrap();
+    assert!((r.x[0] - 2.0).abs() < 1e-6 && (r.x[1] - 2.0).abs() < 1e-6, "{r:?}");
+    // a start at a local minimum of Rastrigin stays there: polish is local, never worse
+    let start = [1.0, 0.0];
+    let r = polish(rastrigin, &start, &[-5.12; 2], &[5.12; 2], &PolishOptions { step: 0.01, ..o.clone() }).unwrap();
+    assert!(r.value <= rastrigin(&start) && r.value > 0.5, "{r:?}");
+    // bad bounds are refused, as by DE
+    assert!(matches!(polish(sphere, &[0.0], &[1.0], &[0.0], &o), Err(DeError::Bounds { index: 0, .. })));
+}
