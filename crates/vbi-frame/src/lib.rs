@@ -5,13 +5,15 @@
 //! sparse ([`assemble`]), and reduced to its lowest modes by shift-invert Lanczos on faer's sparse
 //! Cholesky ([`lanczos`]). From the modes ([`modes`]): classification (lateral / vertical /
 //! torsional), sensor shapes for comparison with measured modes, the modal bridge model file of the
-//! co-simulation (`vbi-fe`'s `ModalModel`) and member stress modes for fatigue.
+//! co-simulation (`vbi-fe`'s `ModalModel`, for either track contract, with the chains' damping:
+//! [`damping`]) and member stress modes for fatigue.
 //!
 //! Axes: x along the track, y lateral, z up; SI units. Nothing here knows of FMI or vehicles.
 #![deny(missing_docs)]
 #![allow(clippy::needless_range_loop)]
 
 pub mod assemble;
+pub mod damping;
 pub mod element;
 pub mod error;
 pub mod lanczos;

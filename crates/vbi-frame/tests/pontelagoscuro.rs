@@ -91,7 +91,8 @@ fn passage(nm: usize) -> Passage {
     let nm = md.len();
     let sm = StressModel::new(&fr, &md).unwrap();
     let ref10 = fr.modes(10).unwrap();
-    let r = vbi_fe::damping::Rayleigh::from_pairs(ref10.omega[0], 0.01, ref10.omega[9], 0.01).unwrap();
+    // the chains' damping (1 % at modes 1 and 10), from the modal set both runs share
+    let (r, _) = vbi_frame::damping::rayleigh(&ref10).unwrap();
     let (a0, a1) = (r.a0, r.a1);
     let zeta: Vec<f64> = md.omega.iter().map(|w| r.ratio(*w)).collect();
     let axles = [0.0, -2.5, -15.0, -17.5];

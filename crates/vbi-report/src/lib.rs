@@ -21,6 +21,7 @@
 #![deny(missing_docs)]
 
 pub mod charts;
+pub mod html;
 pub mod plot;
 pub mod table;
 

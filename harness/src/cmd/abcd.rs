@@ -120,9 +120,10 @@ pub fn main(a: Args) -> Result<()> {
     std::fs::create_dir_all(&fdir)?;
     let frame = vbi_frame::Frame::new(vbi_frame::model::pontelagoscuro_calibrated())?;
     let md = frame.modes(a.modes)?;
-    let (_, zeta) = super::frame_rayleigh(&md)?;
+    let (_, zeta) = vbi_frame::damping::rayleigh(&md)?;
     let lateral = a.vehicle == VehicleModelKind::Spatial;
-    let modal = if lateral { frame.modal_model_3d(&md, &zeta, None)? } else { frame.modal_model(&md, &zeta, None)? };
+    let contract = if lateral { vbi_frame::damping::Contract::Spatial } else { vbi_frame::damping::Contract::Vertical };
+    let modal = frame.modal_model_for(contract, &md, &zeta, None)?;
     let mut bridge_p = BTreeMap::new();
     let mut initial = String::from("at rest");
     if lateral {

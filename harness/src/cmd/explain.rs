@@ -243,7 +243,8 @@ fn markdown(data: &ModalData, r: &Report) -> String {
         }
         s += "\n";
         for c in st.candidates.iter().take(6) {
-            s += &format!("   * {}: χ² {:.1}, BIC {:.1} — {}\n", c.effect, c.chi2, c.bic, c.description);
+            let held = if c.joint { "" } else { " (screened: the chosen effects held; an upper bound)" };
+            s += &format!("   * {}: χ² {:.1}, BIC {:.1}{held} — {}\n", c.effect, c.chi2, c.bic, c.description);
         }
     }
     s

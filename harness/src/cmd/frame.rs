@@ -161,7 +161,8 @@ pub fn main(a: Args) -> Result<()> {
                 );
             }
         }
-        let mm = if a.lateral { fr.modal_model_3d(&md, &zeta, Some(&freq))? } else { fr.modal_model(&md, &zeta, Some(&freq))? };
+        let contract = if a.lateral { vbi_frame::damping::Contract::Spatial } else { vbi_frame::damping::Contract::Vertical };
+        let mm = fr.modal_model_for(contract, &md, &zeta, Some(&freq))?;
         vbi_report::write_atomic(p, mm.to_text().as_bytes()).with_context(|| format!("writing {}", p.display()))?;
         println!("# wrote the modal bridge model {} ({} stations, {} modes)", p.display(), mm.stations.len(), mm.n_modes());
     }

@@ -31,14 +31,3 @@ pub fn default_scenario(dir: &Path) -> anyhow::Result<Scenario> {
     let time = Time { start: 0.0, step: 1e-3, end: None, free_vibration: 3.0 };
     Ok(Scenario::bridge_and_train(Path::new("bridge.fmu"), Path::new("ec1_1_3dof.fmu"), Default::default(), time))
 }
-
-/// The 3D chains' damping: Rayleigh with 1 % at the first and the tenth (or last) mode of the
-/// frame (`vbi_fe::damping::Rayleigh`), and the modal ratios it gives each mode, capped at 0.99
-/// for the modal model file (a ratio must be below 1; only modes far above the band reach it).
-pub fn frame_rayleigh(md: &vbi_frame::FrameModes) -> anyhow::Result<(vbi_fe::damping::Rayleigh, Vec<f64>)> {
-    anyhow::ensure!(md.len() >= 2, "Rayleigh damping needs at least two modes");
-    let r10 = md.len().min(10) - 1;
-    let r = vbi_fe::damping::Rayleigh::from_pairs(md.omega[0], 0.01, md.omega[r10], 0.01)?;
-    let zeta = md.omega.iter().map(|w| r.ratio(*w).min(0.99)).collect();
-    Ok((r, zeta))
-}

@@ -1,0 +1,133 @@
+//! Stage 1: the bridge — its modal model (what the bridge FMU is driven by) and how stresses come
+//! out of a passage.
+//!
+//! **3D** ([`BridgeInput::Frame`]): the frame reduced to `n` modes with the chains' Rayleigh
+//! damping (`vbi_frame::damping`), exported as the vertical-contract modal model (track centre);
+//! stresses at the fibre points of the model's check members (at their stations) by stress modes
+//! plus the static correction (`vbi_frame::stress`).
+//!
+//! **2D** ([`BridgeInput::Beam`]): the seed's equivalent beam (`vbi_fe::reference::pontelagoscuro`),
+//! `M(x, t) = −EI Σⱼ φⱼ″(x) qⱼ(t)` (sagging positive) at midspan. In a truss whose chords carry
+//! the bending, the equivalent beam's `EI = E · 2 girders · A_c h²/2`, so the chord stress is
+//! `σ = ±M/(2 h A_c) = ±M E h/(2 EI)`: the section modulus `W = 2 EI/(E h)` follows from the
+//! equivalent beam itself (h = [`TRUSS_HEIGHT`] between chord axes, E = [`E_STEEL`], seed
+//! Table 5.3), with no chord area to assume. Stresses from the trains only (no dead load), as the
+//! seed's.
+use crate::error::{AssessError, Result};
+use crate::passage::Passage;
+use vbi_fe::modal::ModalModel;
+use vbi_io::cache::fnv1a64;
+
+/// Height between the chord axes of the Pontelagoscuro trusses (m, seed §5.1).
+pub const TRUSS_HEIGHT: f64 = 7.5;
+/// Steel's Young's modulus (Pa, seed Table 5.3).
+pub const E_STEEL: f64 = 200e9;
+
+/// Which bridge model to assess.
+pub enum BridgeInput {
+    /// The seed's 2D equivalent beam of the Pontelagoscuro span (10 modes).
+    Beam,
+    /// A frame description (e.g. `vbi_frame::model::pontelagoscuro_calibrated`) and its modes.
+    Frame {
+        /// The frame.
+        model: Box<vbi_frame::FrameModel>,
+        /// Modes of the modal model.
+        modes: usize,
+    },
+}
+
+/// How stresses come out of a passage (see module docs).
+pub enum StressChain {
+    /// The equivalent beam: `EI`, the section modulus `W`, and `φⱼ″` at midspan.
+    Beam {
+        /// Bending stiffness (N m²).
+        ei: f64,
+        /// Section modulus (m³).
+        w: f64,
+        /// Mode curvatures at midspan (1/m²).
+        curv: Vec<f64>,
+    },
+    /// The frame, its stress modes, and its Rayleigh damping (for the direct FE check).
+    Frame {
+        /// The frame.
+        frame: Box<vbi_frame::Frame>,
+        /// Stress modes at the check points.
+        stress: vbi_frame::stress::StressModel,
+        /// Rayleigh `a₀` (1/s).
+        a0: f64,
+        /// Rayleigh `a₁` (s).
+        a1: f64,
+    },
+}
+
+/// The bridge, ready for passages.
+pub struct Bridge {
+    /// A title for reports.
+    pub title: String,
+    /// The modal model the bridge FMU is driven by.
+    pub modal: ModalModel,
+    /// How stresses come out of a passage.
+    pub chain: StressChain,
+}
+
+impl Bridge {
+    /// Build the bridge (see module docs).
+    pub fn new(input: BridgeInput) -> Result<Self> {
+        match input {
+            BridgeInput::Beam => {
+                let spec = vbi_fe::reference::pontelagoscuro();
+                let modal = spec.modal()?;
+                let mut curv = vec![0.0; modal.n_modes()];
+                modal.curvature_at(0.5 * spec.span, &mut curv);
+                let w = 2.0 * spec.ei / (E_STEEL * TRUSS_HEIGHT);
+                Ok(Self { title: "2D equivalent beam (59.40 m, 10 modes)".into(), modal, chain: StressChain::Beam { ei: spec.ei, w, curv } })
+            }
+            BridgeInput::Frame { model, modes } => {
+                if modes < 1 {
+                    return Err(AssessError::Option { option: "--modes", value: modes.to_string(), reason: "at least one mode" });
+                }
+                let frame = vbi_frame::Frame::new(*model)?;
+                let md = frame.modes(modes)?;
+                let (rayleigh, zeta) = vbi_frame::damping::rayleigh(&md)?;
+                let modal = frame.modal_model_for(vbi_frame::damping::Contract::Vertical, &md, &zeta, None)?;
+                let stress = vbi_frame::stress::StressModel::new(&frame, &md)?;
+                if stress.points.is_empty() {
+                    return Err(AssessError::NoCheckPoints { file: frame.model.file.clone() });
+                }
+                let title = format!("{} ({} modes, {} free DOFs)", frame.model.name, md.len(), frame.mesh().n_free());
+                let chain = StressChain::Frame { frame: Box::new(frame), stress, a0: rayleigh.a0, a1: rayleigh.a1 };
+                Ok(Self { title, modal, chain })
+            }
+        }
+    }
+
+    /// The check points: (point, member).
+    pub fn points(&self) -> Vec<(String, String)> {
+        match &self.chain {
+            StressChain::Beam { .. } => {
+                vec![("midspan lower chord".into(), "lower chord".into()), ("midspan upper chord".into(), "upper chord".into())]
+            }
+            StressChain::Frame { stress, .. } => stress.points.iter().map(|p| (p.name.clone(), p.check.clone())).collect(),
+        }
+    }
+
+    /// The identity of the modal model in a passage's key: two FNV-1a 64 hashes of its text.
+    pub fn modal_hash(&self) -> String {
+        let text = self.modal.to_text();
+        format!("{:016x}{:016x}", fnv1a64(&[text.as_bytes()]), fnv1a64(&[b"2", text.as_bytes()]))
+    }
+
+    /// Stage 3: the stress histories (MPa) of every point over a passage.
+    pub fn stresses(&self, r: &Passage) -> Result<Vec<Vec<f64>>> {
+        let n = r.t.len();
+        match &self.chain {
+            StressChain::Beam { ei, w, curv } => {
+                let m: Vec<f64> = (0..n).map(|k| -ei * (0..r.q.len()).map(|j| curv[j] * r.q[j][k]).sum::<f64>()).collect();
+                Ok([1.0, -1.0].iter().map(|s| m.iter().map(|m| s * m / w / 1e6).collect()).collect())
+            }
+            StressChain::Frame { stress, .. } => {
+                Ok(stress.histories(&r.q, &r.x, &r.fz)?.into_iter().map(|h| h.into_iter().map(|v| v / 1e6).collect()).collect())
+            }
+        }
+    }
+}

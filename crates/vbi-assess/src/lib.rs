@@ -1,0 +1,253 @@
+//! # vbi-assess: the fatigue assessment as a library
+//!
+//! How much fatigue life a steel railway bridge has left under a traffic mix, in stages, each a
+//! function with typed inputs and results:
+//!
+//! 1. **the bridge** ([`bridge`]): the modal model the bridge FMU is driven by, and how stresses
+//!    come out of a passage (the 3D frame's stress modes with the static correction, or the 2D
+//!    equivalent beam's chord stresses);
+//! 2. **passages** ([`passage`]): one train crossing, co-simulated by the master with the bridge
+//!    FMU and the train's vehicle FMU — independent work items, each a function of its inputs
+//!    only, cached by them ([`cache`], a documented, versioned, verified format);
+//! 3. **stress histories** at every check point ([`bridge::Bridge::stresses`]);
+//! 4. **cycles, damage, life** ([`damage`]): rainflow, Miner's rule on each S-N curve (EN 1993-1-9
+//!    category, the riveted stress-ratio curve), the mix, the years;
+//! 5. **the direct FE check** of the 3D stresses ([`check`]);
+//! 6. **the report** ([`report`]): Markdown, HTML with the plots inline, JSON and CSV.
+//!
+//! [`assess`] runs them all, passages in parallel (rayon). Nothing here speaks FMI: the FMUs are
+//! built by `vbi-pack` and run by `vbi-cosim`'s master, like any importer would run them.
+#![deny(missing_docs)]
+
+pub mod bridge;
+pub mod cache;
+pub mod check;
+pub mod damage;
+pub mod error;
+pub mod passage;
+pub mod report;
+
+pub use bridge::{Bridge, BridgeInput, StressChain};
+pub use cache::PassageCache;
+pub use check::DirectCheck;
+pub use damage::{PointResult, StressHistories, Years};
+pub use error::{AssessError, Result};
+pub use passage::{Passage, PassageSpec};
+
+use std::path::Path;
+use vbi_core::train::Train;
+use vbi_core::vehicle::{Suspensions, VehicleModelKind};
+use vbi_fatigue::damage::TrafficMix;
+use vbi_fatigue::rainflow::Residue;
+use vbi_fatigue::sn::{Ec3, Factors, Riveted, SnCurve};
+
+/// The options of an assessment (the command line's defaults in [`Default`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// Vehicle model of every train.
+    pub model: VehicleModelKind,
+    /// EN 1993-1-9 detail category (MPa).
+    pub category: f64,
+    /// Residue of the rainflow count.
+    pub residue: Residue,
+    /// Service life and years so far.
+    pub years: Years,
+    /// Communication step (s).
+    pub step: f64,
+    /// The most communication steps of one passage.
+    pub max_steps: u64,
+    /// Run the direct FE check of the 3D stresses.
+    pub direct_check: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            model: VehicleModelKind::ThreeDof,
+            category: 71.0,
+            residue: Residue::Half,
+            years: Years { service: 100.0, past: 65.0 },
+            step: 1e-3,
+            max_steps: vbi_cosim::run::DEFAULT_MAX_STEPS,
+            direct_check: true,
+        }
+    }
+}
+
+impl Options {
+    /// Refuse what cannot be assessed, before anything runs.
+    pub fn check(&self) -> Result<()> {
+        for (option, v) in [("--service-years", self.years.service), ("--past-years", self.years.past)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(AssessError::Option { option, value: v.to_string(), reason: "must be a finite number of years >= 0" });
+            }
+        }
+        if !(self.step.is_finite() && self.step > 0.0 && self.step <= 0.1) {
+            return Err(AssessError::Option { option: "--step", value: self.step.to_string(), reason: "must be a time step in (0, 0.1] s" });
+        }
+        self.ec3()?;
+        Ok(())
+    }
+
+    /// The EN 1993-1-9 curve of the category.
+    pub fn ec3(&self) -> Result<Ec3> {
+        Ok(Ec3::category(self.category, Factors::default())?)
+    }
+}
+
+/// Told what the assessment is doing (a progress display, warnings).
+pub trait Observer: Sync {
+    /// A passage is done (computed or read from the cache).
+    fn passage_done(&self) {}
+    /// Something the user should know that does not stop the run (a cache record recomputed).
+    fn warning(&self, _message: &str) {}
+}
+
+/// An observer that ignores everything.
+impl Observer for () {}
+
+/// Where an assessment writes what it builds, and what it reuses.
+pub struct Workspace<'a> {
+    /// The FMUs (the bridge's and each train's).
+    pub fmu_dir: &'a Path,
+    /// The passage cache, if any.
+    pub cache: Option<&'a PassageCache>,
+}
+
+/// The outcome of [`assess`].
+pub struct Assessment {
+    /// The bridge's title.
+    pub title: String,
+    /// The mix.
+    pub mix: TrafficMix,
+    /// The options.
+    pub options: Options,
+    /// The check points: (point, member).
+    pub points: Vec<(String, String)>,
+    /// Every passage's stress histories, in the mix's order.
+    pub histories: Vec<StressHistories>,
+    /// Every point's result on each curve (EN 1993-1-9, then riveted).
+    pub results: Vec<PointResult>,
+    /// The direct FE check (3D, when asked for).
+    pub check: Option<DirectCheck>,
+    /// Wall time of each stage (what, seconds).
+    pub timing: Vec<(String, f64)>,
+}
+
+/// A traffic mix by name — `standard` (EN 1991-2 Table D.1), `heavy` (Table D.2), `abcd` (the
+/// seed's trains A–D) — or from a mix file (`vbi-mix,1`), every train of it checked against the
+/// catalogue and an unknown one named on its line.
+pub fn mix(name_or_file: &str) -> Result<TrafficMix> {
+    Ok(match name_or_file {
+        "standard" => TrafficMix::standard(),
+        "heavy" => TrafficMix::heavy(),
+        "abcd" => TrafficMix::seed_abcd(),
+        path => {
+            let p = Path::new(path);
+            if !p.exists() {
+                return Err(AssessError::Option { option: "--mix", value: path.into(), reason: "not standard, heavy, abcd or a mix file" });
+            }
+            let text = vbi_io::read_text(p, vbi_io::MAX_TEXT_BYTES)?;
+            TrafficMix::parse_with(&text, path, |t| Train::catalogue(t).map(|_| ()).map_err(|e| e.to_string()))?
+        }
+    })
+}
+
+/// The trains of a mix, every one checked against the catalogue.
+pub fn trains(mix: &TrafficMix) -> Result<Vec<Train>> {
+    mix.trains.iter().map(|(t, _)| Train::catalogue(t).map_err(|source| AssessError::UnknownTrain { mix: mix.name.clone(), source })).collect()
+}
+
+/// Run every stage (see crate docs) on a bridge already built ([`Bridge::new`]).
+pub fn assess(
+    bridge: &Bridge,
+    mix: &TrafficMix,
+    vehicles: &Suspensions,
+    opt: &Options,
+    ws: &Workspace,
+    observer: &dyn Observer,
+) -> Result<Assessment> {
+    opt.check()?;
+    let trains = trains(mix)?;
+    let (ec3, riveted) = (opt.ec3()?, Riveted::default());
+    let curves: [&dyn SnCurve; 2] = [&ec3, &riveted];
+    let mut timing = Vec::new();
+    let clock = std::time::Instant::now();
+    let mut lap = |what: &str| timing.push((what.to_string(), clock.elapsed().as_secs_f64()));
+    std::fs::create_dir_all(ws.fmu_dir).map_err(|source| AssessError::Directory { path: ws.fmu_dir.to_path_buf(), source })?;
+    let bridge_fmu = ws.fmu_dir.join("bridge.fmu");
+    vbi_pack::bridge_fmu(&bridge_fmu, &bridge.modal, "pontelagoscuro", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
+    vbi_report::record_output(&bridge_fmu);
+    lap("bridge FMU");
+    let specs: Vec<PassageSpec> = mix
+        .trains
+        .iter()
+        .zip(trains)
+        .map(|((name, _), train)| PassageSpec {
+            name: name.clone(),
+            train,
+            model: opt.model,
+            vehicles: *vehicles,
+            step: opt.step,
+            max_steps: opt.max_steps,
+        })
+        .collect();
+    let passages = run_passages(bridge, &bridge_fmu, &specs, ws, observer)?;
+    lap("passages (co-simulation or cache)");
+    let histories: Vec<StressHistories> = {
+        use rayon::prelude::*;
+        specs
+            .par_iter()
+            .zip(&passages)
+            .map(|(s, p)| Ok(StressHistories { train: s.name.clone(), time: p.t.clone(), stress: bridge.stresses(p)? }))
+            .collect::<Result<_>>()?
+    };
+    lap("stress recovery");
+    let points = bridge.points();
+    let results = damage::damage(&points, &histories, &curves, mix, opt.residue, opt.years)?;
+    lap("rainflow and damage");
+    let check = match &bridge.chain {
+        StressChain::Frame { frame, stress, a0, a1 } if opt.direct_check => {
+            let chain = check::FrameChain { frame, stress, rayleigh: (*a0, *a1) };
+            Some(check::direct_check(&chain, &passages, &histories, &results, ec3.delta_l())?)
+        }
+        _ => None,
+    };
+    lap("direct FE check");
+    Ok(Assessment { title: bridge.title.clone(), mix: mix.clone(), options: opt.clone(), points, histories, results, check, timing })
+}
+
+/// Every passage of `specs`, in parallel, from the cache where a record verifies (and into it
+/// where one is computed).
+pub fn run_passages(
+    bridge: &Bridge,
+    bridge_fmu: &Path,
+    specs: &[PassageSpec],
+    ws: &Workspace,
+    observer: &dyn Observer,
+) -> Result<Vec<Passage>> {
+    use rayon::prelude::*;
+    let (hash, n_modes) = (bridge.modal_hash(), bridge.modal.n_modes());
+    specs
+        .par_iter()
+        .map(|s| {
+            let key = ws.cache.map(|c| s.key(&hash, n_modes, c.build));
+            if let (Some(c), Some(key)) = (ws.cache, &key) {
+                match c.load(&s.name, key, n_modes, s.train.axles.len()) {
+                    Ok(Some(p)) => {
+                        observer.passage_done();
+                        return Ok(p);
+                    }
+                    Ok(None) => {}
+                    Err(why) => observer.warning(&format!("cached passage {}: {why}; recomputing it", c.file(&s.name, key).display())),
+                }
+            }
+            let p = passage::simulate(bridge_fmu, n_modes, s, ws.fmu_dir)?;
+            if let (Some(c), Some(key)) = (ws.cache, &key) {
+                c.save(&s.name, key, &p)?;
+            }
+            observer.passage_done();
+            Ok(p)
+        })
+        .collect()
+}

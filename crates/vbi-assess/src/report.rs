@@ -1,0 +1,216 @@
+//! Stage 6: the report of an assessment, into a directory: `report.md` and `report.html` (the
+//! plots inline, `vbi_report::html`), `results.json` and `results.csv` (every point's damage per
+//! passage), `stresses.json` (the histories of each member's worst points), and the plots as SVG
+//! (damage per member per curve; stress histories and rainflow histograms, cycles a day, at each
+//! member's worst point). An infinite remaining life is written `inf` in the CSV and `null` in
+//! the JSON (JSON has no infinity).
+use crate::damage::PointResult;
+use crate::error::Result;
+use crate::Assessment;
+use std::collections::BTreeMap;
+use std::path::Path;
+use vbi_fatigue::rainflow::count;
+use vbi_report::write_atomic;
+
+/// The seed's Table 10.1 (EC3 D100, D65, RFL; riveted D100, D65, RFL) for a check member, when it has one.
+pub fn seed_row(member: &str) -> Option<[f64; 6]> {
+    Some(match member {
+        "upper chord" | "upper_chord" => [0.043, 0.027, 2.28e3, 0.013, 0.0081, 9.75e3],
+        "lower chord" | "lower_chord" => [0.012, 0.008, 8.43e3, 0.0064, 0.0041, 1.55e4],
+        "stringer" => [22.4, 14.7, 0.0, 10.6, 6.75, 0.0],
+        "floor_beam" => [1.94, 1.26, 0.0, 0.603, 0.386, 102.0],
+        m if m.starts_with("diagonal") || m.ends_with("bracing") => [0.009, 0.006, 1.16e4, 0.0, 0.0, f64::INFINITY],
+        _ => return None,
+    })
+}
+
+fn fmt_life(y: f64) -> String {
+    if y.is_infinite() {
+        "∞".into()
+    } else {
+        format!("{y:.3e}")
+    }
+}
+
+/// What the report reads of an assessment: the curves, the members, each member's worst point.
+struct View<'a> {
+    a: &'a Assessment,
+    curves: Vec<String>,
+    members: Vec<String>,
+}
+
+impl<'a> View<'a> {
+    fn new(a: &'a Assessment) -> Self {
+        let mut curves: Vec<String> = a.results.iter().map(|r| r.curve.clone()).collect();
+        curves.dedup();
+        curves.truncate(2);
+        let mut members: Vec<String> = Vec::new();
+        for (_, mb) in &a.points {
+            if !members.contains(mb) {
+                members.push(mb.clone());
+            }
+        }
+        Self { a, curves, members }
+    }
+
+    /// The point of `member` with the largest service-life damage on `curve`.
+    fn worst(&self, member: &str, curve: &str) -> Option<&'a PointResult> {
+        self.a.results.iter().filter(|r| r.member == member && r.curve == curve).max_by(|x, y| x.life.service.total_cmp(&y.life.service))
+    }
+
+    fn point_index(&self, point: &str) -> Option<usize> {
+        self.a.points.iter().position(|(n, _)| n == point)
+    }
+}
+
+/// Write the report into `out` (see module docs); returns the Markdown.
+pub fn write(a: &Assessment, out: &Path) -> Result<String> {
+    let v = View::new(a);
+    let md = markdown(&v);
+    let mut svgs = member_plots(&v, out)?;
+    for plot in damage_plots(&v, out)? {
+        svgs.insert(0, plot);
+    }
+    write_atomic(&out.join("stresses.json"), serde_json::to_string(&worst_histories(&v))?.as_bytes())?;
+    let check = a.check.as_ref().map(ToString::to_string);
+    let json = serde_json::json!({ "mix": a.mix, "bridge": a.title, "results": a.results, "direct_check": check });
+    write_atomic(&out.join("results.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+    write_atomic(&out.join("results.csv"), csv(a).as_bytes())?;
+    write_atomic(&out.join("report.md"), md.as_bytes())?;
+    write_atomic(&out.join("report.html"), vbi_report::html::page("Fatigue assessment", &md, &svgs).as_bytes())?;
+    Ok(md)
+}
+
+fn markdown(v: &View) -> String {
+    let (a, o) = (v.a, &v.a.options);
+    let (s, p) = (o.years.service, o.years.past);
+    let mut md = format!(
+        "# Fatigue assessment\n\nBridge: {}; traffic: {} ({} trains a day); vehicles: {:?}; rainflow residue: {:?}; \
+         service life {s} years, {p} years past. Per member the point (station.fibre) that damages most.\n\n",
+        a.title,
+        a.mix.name,
+        a.mix.per_day(),
+        o.model,
+        o.residue,
+    );
+    md += &format!("| member | worst point | {c0} D{s} | D{p} | RFL (y) | {c1} D{s} | D{p} | RFL (y) | seed EC3 D100 / D65 / RFL | seed riveted D100 / D65 / RFL |\n|---|---|---|---|---|---|---|---|---|---|\n", c0 = v.curves[0], c1 = v.curves.get(1).cloned().unwrap_or_default());
+    for m in &v.members {
+        let (Some(e), r) = (v.worst(m, &v.curves[0]), v.curves.get(1).and_then(|c| v.worst(m, c))) else { continue };
+        let cell = |r: Option<&PointResult>| {
+            r.map_or("| — | — | — ".to_string(), |r| {
+                format!("| {:.3e} | {:.3e} | {} ", r.life.service, r.life.past, fmt_life(r.life.remaining_years))
+            })
+        };
+        let seed = seed_row(m).map_or("| — | — ".into(), |v| {
+            format!("| {} / {} / {} | {} / {} / {} ", v[0], v[1], fmt_life(v[2]), v[3], v[4], fmt_life(v[5]))
+        });
+        md += &format!("| {m} | {} {}{}{}|\n", e.point, cell(Some(e)), cell(r), seed);
+    }
+    if let Some(c) = &a.check {
+        md += &format!("\n{c}\n");
+    }
+    md += "\nDamage per passage at each member's worst point (first curve):\n\n| member |";
+    for (t, _) in &a.mix.trains {
+        md += &format!(" {t} |");
+    }
+    md += "\n|---|";
+    md += &"---|".repeat(a.mix.trains.len());
+    md += "\n";
+    for m in &v.members {
+        if let Some(r) = v.worst(m, &v.curves[0]) {
+            md += &format!("| {m} |");
+            for (_, d) in &r.per_passage {
+                md += &format!(" {d:.3e} |");
+            }
+            md += "\n";
+        }
+    }
+    md += "\nPlots: damage per member (`damage_ec3.svg`, `damage_riveted.svg`), stress histories and rainflow histograms (cycles a day) at each member's worst point (`stress_<member>.svg`, `rainflow_<member>.svg`); the worst points' histories in `stresses.json`, every point's damage per passage in `results.json` and `results.csv`; all of it in `report.html`.\n";
+    md
+}
+
+/// Per member: the stress histories and the rainflow histogram (cycles a day) at its worst point.
+fn member_plots(v: &View, out: &Path) -> Result<Vec<(String, String)>> {
+    let a = v.a;
+    let delta_l = a.options.ec3()?.delta_l();
+    let per_day: BTreeMap<&str, f64> = a.mix.trains.iter().map(|(t, n)| (t.as_str(), *n)).collect();
+    let mut svgs = Vec::new();
+    for m in &v.members {
+        let Some(r) = v.worst(m, &v.curves[0]) else { continue };
+        let Some(p) = v.point_index(&r.point) else { continue };
+        let series: Vec<(&str, &[f64], &[f64])> =
+            a.histories.iter().map(|h| (h.train.as_str(), h.time.as_slice(), h.stress[p].as_slice())).collect();
+        let plot = vbi_report::charts::lines(&format!("stress at {} ({m})", r.point), "time (s)", "stress (MPa)", &series);
+        write_atomic(&out.join(format!("stress_{}.svg", m.replace(' ', "_"))), plot.as_bytes())?;
+        svgs.push((format!("{m}: stress histories at {}", r.point), plot));
+        let mut cycles = Vec::new();
+        for h in &a.histories {
+            let w = per_day.get(h.train.as_str()).copied().unwrap_or(0.0);
+            for mut c in count(&format!("{} at {}", h.train, r.point), &h.stress[p], a.options.residue)? {
+                c.count *= w;
+                cycles.push(c);
+            }
+        }
+        let (upper, counts) = vbi_fatigue::rainflow::histogram(&cycles, 30);
+        let edges: Vec<f64> = std::iter::once(0.0).chain(upper.iter().copied()).collect();
+        let title = format!("rainflow ranges a day at {} ({m})", r.point);
+        let h = vbi_report::charts::histogram(&title, "stress range (MPa)", "cycles a day", &edges, &counts, Some((delta_l, "cut-off Δσ_L")));
+        write_atomic(&out.join(format!("rainflow_{}.svg", m.replace(' ', "_"))), h.as_bytes())?;
+        svgs.push((format!("{m}: rainflow histogram at {}", r.point), h));
+    }
+    Ok(svgs)
+}
+
+/// Damage per member, one plot per curve (the last curve's first in the page, as before).
+fn damage_plots(v: &View, out: &Path) -> Result<Vec<(String, String)>> {
+    let years = v.a.options.years.service;
+    let mut plots = Vec::new();
+    for c in &v.curves {
+        let labels: Vec<String> = v.members.iter().filter(|m| v.worst(m, c).is_some()).cloned().collect();
+        let values: Vec<f64> = labels.iter().map(|m| v.worst(m, c).map_or(0.0, |r| r.life.service)).collect();
+        let b = vbi_report::charts::bars(&format!("damage in {years} years, {c}"), "Miner damage (log)", &labels, &values, true);
+        let file = if c == &v.curves[0] { "damage_ec3.svg" } else { "damage_riveted.svg" };
+        write_atomic(&out.join(file), b.as_bytes())?;
+        plots.push((format!("damage in {years} years per member ({c})"), b));
+    }
+    Ok(plots)
+}
+
+/// The histories of each member's worst points (every curve), per train.
+fn worst_histories(v: &View) -> Vec<serde_json::Value> {
+    let mut keep: Vec<usize> = Vec::new();
+    for m in &v.members {
+        for c in &v.curves {
+            if let Some(p) = v.worst(m, c).and_then(|r| v.point_index(&r.point)) {
+                if !keep.contains(&p) {
+                    keep.push(p);
+                }
+            }
+        }
+    }
+    v.a.histories
+        .iter()
+        .map(|h| {
+            let stress: BTreeMap<String, Vec<f64>> = keep.iter().map(|&p| (v.a.points[p].0.clone(), h.stress[p].clone())).collect();
+            serde_json::json!({ "train": h.train, "time": h.time, "stress_mpa": stress })
+        })
+        .collect()
+}
+
+/// One row per point and curve.
+fn csv(a: &Assessment) -> String {
+    let mut csv = String::from("point,member,curve,damage_service,damage_past,remaining_years");
+    for (t, _) in &a.mix.trains {
+        csv += &format!(",damage_per_passage_{t}");
+    }
+    csv.push('\n');
+    for r in &a.results {
+        let rfl = if r.life.remaining_years.is_infinite() { "inf".to_string() } else { format!("{:e}", r.life.remaining_years) };
+        csv += &format!("{},{},\"{}\",{:e},{:e},{rfl}", r.point, r.member, r.curve, r.life.service, r.life.past);
+        for (_, d) in &r.per_passage {
+            csv += &format!(",{d:e}");
+        }
+        csv.push('\n');
+    }
+    csv
+}
