@@ -1,4 +1,4 @@
-//! Issue 9: the restructuring changed no result. The default scenario's `timeseries.csv` and the
+//! Restructurings change no result. The default scenario's `timeseries.csv` and the
 //! chapter-7 study table are compared with golden files written by the build before the
 //! restructuring (`tests/golden/`, reviewable by eye: every 100th row of the time series, and the
 //! table).
@@ -48,4 +48,42 @@ fn study_table_equals_the_golden_file() {
     let got = std::fs::read_to_string(tmp.path().join("out/table.md")).unwrap();
     let want = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/study_ml_vs_vbi.md")).unwrap();
     assert_eq!(got, want);
+}
+
+/// `results.csv` of `vbi assess` against the one written by the build before the assessment
+/// became a library (commit b8f67d6): text columns equal, numbers within 1e-12 of each column's
+/// peak (the same allowance as above; on the machine that wrote them the files were identical).
+fn assess_equals_the_golden_file(args: &[&str], golden: &str) {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut all = vec!["assess", "--no-cache", "-o", "out"];
+    all.extend_from_slice(args);
+    vbi(&all, tmp.path());
+    let got = std::fs::read_to_string(tmp.path().join("out/results.csv")).unwrap();
+    let want = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("golden").join(golden)).unwrap();
+    let rows = |t: &str| -> Vec<Vec<String>> { t.lines().map(|l| l.split(',').map(str::to_string).collect()).collect() };
+    let (got, want) = (rows(&got), rows(&want));
+    assert_eq!(got.len(), want.len(), "rows");
+    assert_eq!(got[0], want[0], "header");
+    for k in 0..want[0].len() {
+        let num = |r: &[String]| r[k].parse::<f64>().ok();
+        let peak = want[1..].iter().filter_map(|r| num(r)).filter(|v| v.is_finite()).map(f64::abs).fold(0.0, f64::max);
+        for (g, w) in got[1..].iter().zip(&want[1..]) {
+            match (num(g), num(w)) {
+                (Some(a), Some(b)) if a.is_finite() && b.is_finite() => {
+                    assert!((a - b).abs() <= 1e-12 * peak, "{} at {}: {a:e} against {b:e}", want[0][k], w[0])
+                }
+                _ => assert_eq!(g[k], w[k], "{} at {}", want[0][k], w[0]),
+            }
+        }
+    }
+}
+
+#[test]
+fn assessment_on_the_2d_beam_equals_the_golden_file() {
+    assess_equals_the_golden_file(&["--bridge", "2d", "--mix", "heavy"], "assess_2d_heavy_results.csv");
+}
+
+#[test]
+fn assessment_on_the_3d_frame_equals_the_golden_file() {
+    assess_equals_the_golden_file(&["--mix", "heavy", "--no-direct-check"], "assess_3d_heavy_results.csv");
 }
