@@ -45,13 +45,18 @@ enum Cmd {
     /// Evaluate the objective of `bench-update` for parameter vectors read from stdin (for scipy).
     #[command(hide = true)]
     Objective,
+    /// Print the identity of the sources this binary was built from (`build/source_id.rs`; the
+    /// tests refuse a stale binary with it).
+    #[command(hide = true)]
+    SourceId,
     /// The 3D frame model (default: the Pontelagoscuro side span): lowest modes (sparse Lanczos),
     /// classification, comparison with the measured modes, modal model and Matrix Market export.
     Frame(cmd::frame::Args),
     /// Natural frequencies of a uniform simply supported beam (FE, no FMI).
     Modes(cmd::modes::Args),
-    /// Fatigue damage and remaining life of the midspan chords under a traffic mix, on the 2D
-    /// equivalent beam (co-simulated passages, rainflow, Miner, EC3 and the riveted curve).
+    /// Fatigue damage and remaining life under a traffic mix: co-simulated passages over the
+    /// calibrated 3D frame (stresses at its check members) or the 2D equivalent beam (the midspan
+    /// chords), rainflow, Miner on EN 1993-1-9 and the riveted curve, the report.
     Assess(cmd::assess::Args),
     /// The seed's analyses A–D (ch. 8): trains A–D over the calibrated 3D frame, midspan and car
     /// body response beside the seed's values, the step's effect, time against the 2D crossing.
@@ -75,6 +80,10 @@ fn main() {
         Cmd::BenchEigen(a) => cmd::bench_eigen::main(a),
         Cmd::BenchRainflow(a) => cmd::bench_rainflow::main(a),
         Cmd::Objective => cmd::bench_update::serve(),
+        Cmd::SourceId => {
+            println!("{}", env!("VBI_SOURCE_ID"));
+            Ok(())
+        }
         Cmd::Modes(a) => cmd::modes::main(a),
         Cmd::Frame(a) => cmd::frame::main(a),
         Cmd::Mono(a) => cmd::mono::main(a),

@@ -115,13 +115,23 @@ impl Raw {
 
 /// The `vbi` binary of this build (next to the test executable's directory).
 pub fn vbi_exe() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let dir = exe.parent().unwrap();
-    for d in [dir, dir.parent().unwrap()] {
-        let p = d.join("vbi");
-        if p.is_file() {
-            return p;
-        }
-    }
-    panic!("vbi binary not found near {}; run cargo build first", exe.display());
+    static EXE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    EXE.get_or_init(|| {
+        let exe = std::env::current_exe().unwrap();
+        let dir = exe.parent().unwrap();
+        let Some(p) = [dir, dir.parent().unwrap()].iter().map(|d| d.join("vbi")).find(|p| p.is_file()) else {
+            panic!("vbi binary not found near {}; run cargo build first", exe.display());
+        };
+        // cargo does not rebuild the binary for these tests: refuse one built from other sources
+        let out = std::process::Command::new(&p).arg("source-id").output().unwrap();
+        let id = String::from_utf8_lossy(&out.stdout).trim().to_string();
+        assert_eq!(
+            id,
+            env!("VBI_SOURCE_ID"),
+            "{} was built from other sources than these tests: a stale build; run cargo build --release (or cargo build) first",
+            p.display()
+        );
+        p
+    })
+    .clone()
 }

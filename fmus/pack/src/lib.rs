@@ -6,7 +6,10 @@
 //!
 //! The shared libraries (`libvbi_bridge.so`, `libvbi_vehicle.so`) are the workspace's cdylibs; they
 //! are looked up in `$VBI_FMU_LIB_DIR`, next to the running executable, and in its parent
-//! directory (test binaries live in `target/<profile>/deps`).
+//! directory (test binaries live in `target/<profile>/deps`). A library found there is used only
+//! if it was built from the same sources as this program (`vbi_models::SOURCE_MARKER`): cargo
+//! does not rebuild a cdylib that nothing being built depends on, so after an edit
+//! `cargo test -p …` would otherwise pack the old physics.
 #![deny(missing_docs)]
 
 use fmi_export::Model;
@@ -32,6 +35,16 @@ pub enum PackError {
         file: String,
         /// The directories searched.
         dirs: String,
+    },
+    /// The library was built from other sources than this program (a stale build).
+    #[error("{path} was built from other sources (id {found}) than this program (id {expected}): a stale build; rebuild the workspace (cargo build --release) or point VBI_FMU_LIB_DIR at matching libraries")]
+    StaleLibrary {
+        /// The library.
+        path: PathBuf,
+        /// Its source id (`none`: it carries none).
+        found: String,
+        /// This program's.
+        expected: String,
     },
     /// A bridge spec file cannot be read or parsed.
     #[error("{path}: {message}")]
@@ -76,10 +89,30 @@ pub fn lib_path(model_identifier: &str) -> Result<PathBuf> {
     for d in &dirs {
         let p = d.join(&file);
         if p.is_file() {
+            check_sources(&p)?;
             return Ok(p);
         }
     }
     Err(PackError::LibraryNotFound { file, dirs: format!("{dirs:?}") })
+}
+
+/// Refuse a library built from other sources than this program (`vbi_models::SOURCE_MARKER`):
+/// packing it would ship another build's physics under this one's model description.
+fn check_sources(lib: &Path) -> Result<()> {
+    let prefix = &vbi_models::SOURCE_MARKER[..15];
+    let bytes = std::fs::read(lib).map_err(|e| PackError::Spec { path: lib.to_path_buf(), message: e.to_string() })?;
+    let found = bytes
+        .windows(vbi_models::SOURCE_MARKER_LEN)
+        .find(|w| w.starts_with(prefix))
+        .map(|w| String::from_utf8_lossy(&w[15..]).into_owned());
+    if found.as_deref() == Some(vbi_models::FMU_SOURCE_ID) {
+        return Ok(());
+    }
+    Err(PackError::StaleLibrary {
+        path: lib.to_path_buf(),
+        found: found.unwrap_or_else(|| "none".into()),
+        expected: vbi_models::FMU_SOURCE_ID.into(),
+    })
 }
 
 /// A bridge description file (`*.bridge.toml`): either a beam or a modal model file.
@@ -248,5 +281,32 @@ pub fn train_by_name_or_file(s: &str) -> Result<Train> {
         Ok(Train::from_file(p)?)
     } else {
         Ok(Train::catalogue(s)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_library_of_other_sources_or_of_none_is_refused_as_stale() {
+        let dir = std::env::temp_dir().join(format!("vbi-pack-stale-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let lib = dir.join("libx.so");
+        let with = |marker: &[u8]| {
+            let mut b = b"\x7fELF some code ".to_vec();
+            b.extend_from_slice(marker);
+            b.extend_from_slice(b" more code");
+            std::fs::write(&lib, b).unwrap();
+            check_sources(&lib)
+        };
+        assert!(with(&vbi_models::SOURCE_MARKER).is_ok(), "this build's marker");
+        let mut other = vbi_models::SOURCE_MARKER;
+        other[20] = if other[20] == b'0' { b'1' } else { b'0' };
+        let e = with(&other).unwrap_err();
+        assert!(matches!(&e, PackError::StaleLibrary { found, .. } if found.as_bytes() == &other[15..]), "{e}");
+        assert!(e.to_string().contains("stale build"), "{e}");
+        assert!(matches!(with(b"no marker at all").unwrap_err(), PackError::StaleLibrary { found, .. } if found == "none"));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
