@@ -28,8 +28,13 @@ pub enum FatigueError {
         value: f64,
     },
     /// An S-N detail category EN 1993-1-9 does not have.
-    #[error("detail category {0} does not exist in EN 1993-1-9 (known: {known})", known = crate::sn::CATEGORIES.map(|c| c.to_string()).join(", "))]
-    UnknownCategory(f64),
+    #[error("detail category {value} does not exist in EN 1993-1-9 (known: {known})")]
+    UnknownCategory {
+        /// The category asked for (MPa).
+        value: f64,
+        /// The categories that exist.
+        known: String,
+    },
     /// A parameter out of its range.
     #[error("{name} = {value}: {reason}")]
     Invalid {

@@ -91,7 +91,7 @@ impl Ec3 {
     /// Detail category `delta_c` (one of [`CATEGORIES`]).
     pub fn category(delta_c: f64, factors: Factors) -> Result<Self> {
         if !CATEGORIES.contains(&delta_c) {
-            return Err(FatigueError::UnknownCategory(delta_c));
+            return Err(FatigueError::UnknownCategory { value: delta_c, known: CATEGORIES.map(|c| c.to_string()).join(", ") });
         }
         factors.check()?;
         Ok(Self { delta_c, factors })
@@ -207,7 +207,7 @@ mod tests {
         assert!((c.cycles_to_failure(d * (1.0 - 1e-12), 0.0, 0.0) / 5e6 - 1.0).abs() < 1e-9);
         assert!((c.cycles_to_failure(c.delta_l(), 0.0, 0.0) / 1e8 - 1.0).abs() < 1e-9);
         assert_eq!(c.cycles_to_failure(c.delta_l() * 0.999, 0.0, 0.0), f64::INFINITY);
-        assert!(matches!(Ec3::category(70.0, Factors::default()), Err(FatigueError::UnknownCategory(_))));
+        assert!(matches!(Ec3::category(70.0, Factors::default()), Err(FatigueError::UnknownCategory { .. })));
         // γ_Ff = γ_Mf = 1.35 ⇔ ranges × 1.35² against the unfactored curve
         let g = Ec3::category(71.0, Factors { gamma_ff: 1.35, gamma_mf: 1.35 }).unwrap();
         assert!((g.cycles_to_failure(40.0, 0.0, 0.0) / c.cycles_to_failure(40.0 * 1.35 * 1.35, 0.0, 0.0) - 1.0).abs() < 1e-12);

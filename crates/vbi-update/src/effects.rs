@@ -10,7 +10,7 @@
 //! a pattern that points at the place; a global stiffness factor scales every frequency by the
 //! same ratio (like mass, with the opposite sign) — mass and stiffness factors are indistinguishable
 //! from frequencies and shapes alone, which the explain loop reports.
-use crate::model::ModelState;
+use crate::state::ModelState;
 use vbi_fe::beam::{PointMass, SupportKind};
 
 /// One parameter of an effect.

@@ -34,6 +34,8 @@ pub mod measured;
 pub mod model;
 pub mod optimize;
 pub mod passage;
+pub mod passage_loop;
+pub mod state;
 pub mod stepper;
 pub mod track_scan;
 

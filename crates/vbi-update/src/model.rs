@@ -15,7 +15,6 @@ use crate::compare::{pair_modes, Pair};
 use crate::effects::Effect;
 use crate::error::{Result, UpdateError};
 use crate::measured::{Direction, ModalData};
-use vbi_fe::beam::BeamModel;
 use vbi_fe::modal::{ModalDamping, ModalModel};
 use vbi_fe::spec::BeamSpec;
 
@@ -26,25 +25,7 @@ pub const DEFAULT_SIGMA_PHI: f64 = 0.02;
 /// Extra model modes computed beyond the measured ones (for the pairing).
 const EXTRA_MODES: usize = 3;
 
-/// What effects change: the FE beam and the declared reference values they scale.
-#[derive(Debug, Clone)]
-pub struct ModelState {
-    /// The FE beam.
-    pub beam: BeamModel,
-    /// Declared EI (N·m²).
-    pub ei0: f64,
-    /// Declared mass per length (kg/m).
-    pub m0: f64,
-    /// Span (m).
-    pub span: f64,
-    /// Rail profile the wheels follow (track effects; passages only).
-    pub profile: vbi_core::track::Profile,
-    /// Modal damping ratio of the bridge (passages).
-    pub damping: f64,
-    /// Factors on the vehicles' suspension stiffness and damping, primary and secondary
-    /// (passages).
-    pub suspension: (f64, f64),
-}
+pub use crate::state::ModelState;
 
 /// A declared model and the effects added to it, with their parameter values.
 pub struct Model<'a> {

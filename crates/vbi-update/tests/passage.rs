@@ -10,7 +10,8 @@ use vbi_fe::spec::BeamSpec;
 use vbi_update::effects::{library, Effect};
 use vbi_update::explain::Options;
 use vbi_update::model::Model;
-use vbi_update::passage::{explain_passages, simulate, Channel, Quantity, Record, TrainSpec};
+use vbi_update::passage::{simulate, Channel, Quantity, Record, TrainSpec};
+use vbi_update::passage_loop::explain_passages;
 
 /// A two-coach train (eight axles, 110 kN), shared by the passage tests.
 const TRAIN: &str = include_str!("data/two_coaches.csv");

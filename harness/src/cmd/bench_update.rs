@@ -225,7 +225,8 @@ fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
 /// `vbi bench-update --passages` (see [`Args::passages`]).
 fn passages(a: &Args) -> Result<()> {
     use vbi_update::explain::Target;
-    use vbi_update::passage::{align, explain_passages, simulate_reference, PassageTarget};
+    use vbi_update::passage::{align, simulate_reference, PassageTarget};
+    use vbi_update::passage_loop::explain_passages;
     let base = BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() };
     let records = passage_records(a.duration)?;
     let lib = vbi_update::effects::library();

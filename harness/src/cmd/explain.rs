@@ -68,7 +68,7 @@ fn passages(a: &Args) -> Result<()> {
     let lib = library(&a.effects)?;
     let bar = indicatif::ProgressBar::new_spinner();
     let progress = |m: &str| bar.set_message(m.to_string());
-    let r = vbi_update::passage::explain_passages(
+    let r = vbi_update::passage_loop::explain_passages(
         &records,
         &base,
         &lib,
@@ -159,7 +159,7 @@ pub fn main(a: Args) -> Result<()> {
 }
 
 /// Residual time histories and their spectra, declared against updated model, per record and channel.
-fn residual_plots(dir: &Path, r: &vbi_update::passage::PassageReport) -> Result<()> {
+fn residual_plots(dir: &Path, r: &vbi_update::passage_loop::PassageReport) -> Result<()> {
     for (rec, ch, dt, before, after) in &r.residual_series {
         let t: Vec<f64> = (0..before.len()).map(|k| k as f64 * dt).collect();
         let stem = vbi_report::file_stem(&format!("{rec}_{ch}")).replace([' ', '/'], "_");

@@ -1,5 +1,5 @@
 //! The instance behind an `fmi2Component`: creation, destruction, logging.
-use super::values::RunCache;
+use super::runs::RunCache;
 use super::{cstr, slice, with, Life, ERROR, OK};
 use crate::description::{fnv64, Causality, FNV_OFFSET};
 use crate::sys::*;

@@ -33,6 +33,7 @@
 
 pub mod instance;
 pub mod lifecycle;
+pub mod runs;
 pub mod snapshot;
 pub mod status;
 pub mod values;
