@@ -80,7 +80,11 @@ impl Bridge {
                 let mut curv = vec![0.0; modal.n_modes()];
                 modal.curvature_at(0.5 * spec.span, &mut curv);
                 let w = 2.0 * spec.ei / (E_STEEL * TRUSS_HEIGHT);
-                Ok(Self { title: "2D equivalent beam (59.40 m, 10 modes)".into(), modal, chain: StressChain::Beam { ei: spec.ei, w, curv } })
+                Ok(Self {
+                    title: "2D equivalent beam (59.40 m, 10 modes)".into(),
+                    modal,
+                    chain: StressChain::Beam { ei: spec.ei, w, curv },
+                })
             }
             BridgeInput::Frame { model, modes } => {
                 if modes < 1 {

@@ -56,8 +56,7 @@ pub fn direct_check(
 ) -> Result<DirectCheck> {
     let (frame, sm) = (chain.frame, chain.stress);
     let worst = results.iter().max_by(|x, y| x.life.service.total_cmp(&y.life.service)).ok_or(AssessError::Empty("no results"))?;
-    let (ti, _) =
-        worst.per_passage.iter().enumerate().max_by(|x, y| x.1 .1.total_cmp(&y.1 .1)).ok_or(AssessError::Empty("no passages"))?;
+    let (ti, _) = worst.per_passage.iter().enumerate().max_by(|x, y| x.1 .1.total_cmp(&y.1 .1)).ok_or(AssessError::Empty("no passages"))?;
     let (rec, name) = (&passages[ti], &histories[ti].train);
     if rec.t.len() < 2 {
         return Err(AssessError::ShortRecord { train: name.clone() });

@@ -83,7 +83,11 @@ impl Options {
             }
         }
         if !(self.step.is_finite() && self.step > 0.0 && self.step <= 0.1) {
-            return Err(AssessError::Option { option: "--step", value: self.step.to_string(), reason: "must be a time step in (0, 0.1] s" });
+            return Err(AssessError::Option {
+                option: "--step",
+                value: self.step.to_string(),
+                reason: "must be a time step in (0, 0.1] s",
+            });
         }
         self.ec3()?;
         Ok(())
@@ -155,7 +159,10 @@ pub fn mix(name_or_file: &str) -> Result<TrafficMix> {
 
 /// The trains of a mix, every one checked against the catalogue.
 pub fn trains(mix: &TrafficMix) -> Result<Vec<Train>> {
-    mix.trains.iter().map(|(t, _)| Train::catalogue(t).map_err(|source| AssessError::UnknownTrain { mix: mix.name.clone(), source })).collect()
+    mix.trains
+        .iter()
+        .map(|(t, _)| Train::catalogue(t).map_err(|source| AssessError::UnknownTrain { mix: mix.name.clone(), source }))
+        .collect()
 }
 
 /// Run every stage (see crate docs) on a bridge already built ([`Bridge::new`]).

@@ -154,7 +154,8 @@ fn member_plots(v: &View, out: &Path) -> Result<Vec<(String, String)>> {
         let (upper, counts) = vbi_fatigue::rainflow::histogram(&cycles, 30);
         let edges: Vec<f64> = std::iter::once(0.0).chain(upper.iter().copied()).collect();
         let title = format!("rainflow ranges a day at {} ({m})", r.point);
-        let h = vbi_report::charts::histogram(&title, "stress range (MPa)", "cycles a day", &edges, &counts, Some((delta_l, "cut-off Δσ_L")));
+        let h =
+            vbi_report::charts::histogram(&title, "stress range (MPa)", "cycles a day", &edges, &counts, Some((delta_l, "cut-off Δσ_L")));
         write_atomic(&out.join(format!("rainflow_{}.svg", m.replace(' ', "_"))), h.as_bytes())?;
         svgs.push((format!("{m}: rainflow histogram at {}", r.point), h));
     }

@@ -57,7 +57,8 @@ fn damage_is_miners_sum_over_the_mix_on_the_closed_form_curve() {
         v.push(0.0);
         v
     };
-    let h = |train: &str, s: Vec<f64>| StressHistories { train: train.into(), time: (0..s.len()).map(|k| k as f64).collect(), stress: vec![s] };
+    let h =
+        |train: &str, s: Vec<f64>| StressHistories { train: train.into(), time: (0..s.len()).map(|k| k as f64).collect(), stress: vec![s] };
     let histories = vec![h("a", wave(10, 50.0)), h("b", wave(4, 30.0))];
     let mix = TrafficMix { name: "test".into(), trains: vec![("a".into(), 3.0), ("b".into(), 5.0)] };
     let ec3 = Ec3::category(71.0, Factors::default()).unwrap();

@@ -29,6 +29,7 @@
 pub mod error;
 pub mod newmark;
 pub mod solve;
+pub mod test_models;
 pub mod track;
 pub mod train;
 pub mod vehicle;

@@ -3,7 +3,7 @@
 //! systems, and no lateral motion on a straight, centred run.
 #![allow(clippy::needless_range_loop)]
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
-use vbi_core::vehicle3d::{Car3d, Car3dData, Car3dGeometry, N_BODY, N_DOF};
+use vbi_core::test_models::{Car3d, Car3dData, Car3dGeometry, N_BODY, N_DOF};
 
 fn car() -> (Car3d, Car3dData, Car3dGeometry) {
     let d = Car3dData::ETR500Y_CAR;

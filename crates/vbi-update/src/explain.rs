@@ -418,10 +418,8 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
                     pr(&format!("step {}: every parameter refitted for {}", steps.len() + 1, list.join(", ")));
                 }
                 let shared: &dyn Target = &*target;
-                let refits: Vec<Result<(Vec<f64>, f64)>> = todo
-                    .par_iter()
-                    .map(|&k| refit(&model_with(Some(cands[k].1), &chosen), shared, &cands[k].0.params))
-                    .collect();
+                let refits: Vec<Result<(Vec<f64>, f64)>> =
+                    todo.par_iter().map(|&k| refit(&model_with(Some(cands[k].1), &chosen), shared, &cands[k].0.params)).collect();
                 for (&k, r) in todo.iter().zip(refits) {
                     let (p, x2) = r?;
                     let ci = cands[k].1;

@@ -3,9 +3,9 @@
 //! was found, run the explain loop (`crate::explain::select`) on the passages as its target, and
 //! report the residuals before and after. The method is documented in `crate::passage` (records,
 //! alignment, simulation) and `crate::explain` (the choice of effects).
+use crate::compare::spectrum_at;
 use crate::effects::Effect;
 use crate::error::{Result, UpdateError};
-use crate::compare::spectrum_at;
 use crate::model::Model;
 use crate::passage::{align, Alignment, PassageTarget, Record, N_MODES};
 

@@ -109,7 +109,8 @@ pub fn main(a: Args) -> Result<()> {
     let built = clock.elapsed().as_secs_f64();
     // the inputs hold: from here on the run owns its outputs (an earlier run's are removed)
     vbi_report::claim_output_dir(&a.out)?;
-    let cache_dir = if a.no_cache { None } else { Some(a.cache.clone().or_else(PassageCache::default_dir).unwrap_or_else(|| a.out.join("cache"))) };
+    let cache_dir =
+        if a.no_cache { None } else { Some(a.cache.clone().or_else(PassageCache::default_dir).unwrap_or_else(|| a.out.join("cache"))) };
     let cache = cache_dir.as_deref().map(PassageCache::open).transpose()?;
     let fmu_dir = a.out.join("fmus");
     let bar = indicatif::ProgressBar::new(mix.trains.len() as u64);
