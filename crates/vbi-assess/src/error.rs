@@ -21,7 +21,7 @@ pub enum AssessError {
         mix: String,
         /// Why.
         #[source]
-        source: vbi_core::CoreError,
+        source: Box<vbi_core::CoreError>,
     },
     /// The frame has no check members.
     #[error("{file}: the model has no check members (`check,<name>,member=...` lines): nothing to assess")]
@@ -36,7 +36,7 @@ pub enum AssessError {
         train: String,
         /// Why.
         #[source]
-        source: vbi_cosim::CosimError,
+        source: Box<vbi_cosim::CosimError>,
     },
     /// A recorded variable is missing from a passage's result.
     #[error("{train}: no column {column}")]

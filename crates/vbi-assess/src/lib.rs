@@ -161,7 +161,7 @@ pub fn mix(name_or_file: &str) -> Result<TrafficMix> {
 pub fn trains(mix: &TrafficMix) -> Result<Vec<Train>> {
     mix.trains
         .iter()
-        .map(|(t, _)| Train::catalogue(t).map_err(|source| AssessError::UnknownTrain { mix: mix.name.clone(), source }))
+        .map(|(t, _)| Train::catalogue(t).map_err(|source| AssessError::UnknownTrain { mix: mix.name.clone(), source: Box::new(source) }))
         .collect()
 }
 
