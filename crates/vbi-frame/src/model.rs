@@ -386,27 +386,8 @@ impl FrameModel {
 
     /// Parse and validate a description (see module docs). `file` names it in messages.
     pub fn parse(text: &str, file: &str) -> Result<Self> {
-        let mut m = FrameModel {
-            file: file.into(),
-            name: String::new(),
-            theory: Theory::EulerBernoulli,
-            mass_kind: MassKind::Consistent,
-            materials: vec![],
-            sections: vec![],
-            groups: vec![],
-            nodes: vec![],
-            members: vec![],
-            supports: vec![],
-            springs: vec![],
-            masses: vec![],
-            rails: vec![],
-            sensors: vec![],
-            checks: vec![],
-        };
-        let mut node_ix: HashMap<String, usize> = HashMap::new();
-        let mut member_ix: HashMap<String, usize> = HashMap::new();
+        let mut p = Parser::new(file);
         let mut seen_header = false;
-        let mut node_line = Vec::new();
         for (ln0, raw) in text.lines().enumerate() {
             let ln = ln0 + 1;
             let body = raw.split('#').next().unwrap_or("").trim();
@@ -414,265 +395,19 @@ impl FrameModel {
                 continue;
             }
             let items: Vec<&str> = body.split(',').map(str::trim).collect();
-            let key = items[0];
             if !seen_header {
-                if key != "vbi-frame" || items.get(1) != Some(&"1") {
+                if items[0] != "vbi-frame" || items.get(1) != Some(&"1") {
                     return Err(file_err(file, ln, "header", "the first line must be 'vbi-frame,1'"));
                 }
                 seen_header = true;
                 continue;
             }
-            let need = |n: usize, what: &str| -> Result<()> {
-                if items.len() < n {
-                    Err(file_err(file, ln, key, format!("expected {what}")))
-                } else {
-                    Ok(())
-                }
-            };
-            let node_of = |name: &str, field: &str| -> Result<usize> {
-                node_ix.get(name).copied().ok_or_else(|| file_err(file, ln, field, format!("unknown node '{name}'")))
-            };
-            match key {
-                "name" => {
-                    need(2, "name,<text>")?;
-                    m.name = items[1..].join(", ");
-                }
-                "element" => {
-                    need(2, "element,euler-bernoulli|timoshenko")?;
-                    m.theory = match items[1] {
-                        "euler-bernoulli" => Theory::EulerBernoulli,
-                        "timoshenko" => Theory::Timoshenko,
-                        o => return Err(file_err(file, ln, "element", format!("unknown theory '{o}'"))),
-                    };
-                }
-                "mass_matrix" => {
-                    need(2, "mass_matrix,consistent|lumped")?;
-                    m.mass_kind = match items[1] {
-                        "consistent" => MassKind::Consistent,
-                        "lumped" => MassKind::Lumped,
-                        o => return Err(file_err(file, ln, "mass_matrix", format!("unknown kind '{o}'"))),
-                    };
-                }
-                "material" => {
-                    need(2, "material,<name>,E=,nu=,rho=")?;
-                    let mut f = Fields::new(file, ln, &items[2..])?;
-                    let e = f.positive("E")?;
-                    let nu = f.req_num("nu")?;
-                    if !(-1.0..0.5).contains(&nu) || nu <= -1.0 {
-                        return Err(file_err(file, ln, "nu", format!("{nu} must be in (-1, 0.5)")));
-                    }
-                    let rho = f.positive("rho")?;
-                    f.finish()?;
-                    if m.materials.iter().any(|x| x.name == items[1]) {
-                        return Err(file_err(file, ln, "name", format!("material '{}' defined twice", items[1])));
-                    }
-                    m.materials.push(Material { name: items[1].into(), e, g: e / (2.0 * (1.0 + nu)), rho });
-                }
-                "section" => {
-                    need(3, "section,<name>,<kind>,...")?;
-                    let mut f = Fields::new(file, ln, &items[3..])?;
-                    let s = section_from(items[1], items[2], &mut f)?;
-                    f.finish()?;
-                    if m.sections.iter().any(|x| x.name == items[1]) {
-                        return Err(file_err(file, ln, "name", format!("section '{}' defined twice", items[1])));
-                    }
-                    m.sections.push(s);
-                }
-                "group" => {
-                    need(2, "group,<name>,material=...")?;
-                    let mut f = Fields::new(file, ln, &items[2..])?;
-                    let mat = f.get("material").ok_or_else(|| file_err(file, ln, "material", "missing"))?;
-                    let mi = m
-                        .materials
-                        .iter()
-                        .position(|x| x.name == mat)
-                        .ok_or_else(|| file_err(file, ln, "material", format!("unknown material '{mat}'")))?;
-                    let density = f.opt_positive("density")?.unwrap_or(m.materials[mi].rho);
-                    let added = f.num("added_mass")?.unwrap_or(0.0);
-                    if added < 0.0 {
-                        return Err(file_err(file, ln, "added_mass", format!("{added} must be >= 0")));
-                    }
-                    let stiffness = f.opt_positive("stiffness")?.unwrap_or(1.0);
-                    f.finish()?;
-                    if m.groups.iter().any(|x| x.name == items[1]) {
-                        return Err(file_err(file, ln, "name", format!("group '{}' defined twice", items[1])));
-                    }
-                    m.groups.push(Group { name: items[1].into(), material: mi, density, added_mass: added, stiffness });
-                }
-                "node" => {
-                    need(5, "node,<name>,x,y,z")?;
-                    let mut x = [0.0; 3];
-                    for (k, c) in ["x", "y", "z"].iter().enumerate() {
-                        let v = items[2 + k];
-                        x[k] = v
-                            .parse()
-                            .ok()
-                            .filter(|v: &f64| v.is_finite())
-                            .ok_or_else(|| file_err(file, ln, c, format!("'{v}' is not a number")))?;
-                    }
-                    if items.len() > 5 {
-                        return Err(file_err(file, ln, "node", "too many fields (node,<name>,x,y,z)"));
-                    }
-                    if node_ix.insert(items[1].into(), m.nodes.len()).is_some() {
-                        return Err(file_err(file, ln, "name", format!("node '{}' defined twice", items[1])));
-                    }
-                    m.nodes.push(Node { name: items[1].into(), x });
-                    node_line.push(ln);
-                }
-                "member" => {
-                    need(4, "member,<name>,<node i>,<node j>,section=,group=")?;
-                    let a = node_of(items[2], "node i")?;
-                    let b = node_of(items[3], "node j")?;
-                    let mut f = Fields::new(file, ln, &items[4..])?;
-                    let sec = f.get("section").ok_or_else(|| file_err(file, ln, "section", "missing"))?;
-                    let si = m
-                        .sections
-                        .iter()
-                        .position(|x| x.name == sec)
-                        .ok_or_else(|| file_err(file, ln, "section", format!("unknown section '{sec}'")))?;
-                    let grp = f.get("group").ok_or_else(|| file_err(file, ln, "group", "missing"))?;
-                    let gi = m
-                        .groups
-                        .iter()
-                        .position(|x| x.name == grp)
-                        .ok_or_else(|| file_err(file, ln, "group", format!("unknown group '{grp}'")))?;
-                    let reference = match f.get("ref") {
-                        None => None,
-                        Some("x") => Some([1.0, 0.0, 0.0]),
-                        Some("y") => Some([0.0, 1.0, 0.0]),
-                        Some("z") => Some([0.0, 0.0, 1.0]),
-                        Some(v) => {
-                            let c: Vec<f64> = v.split(':').map(|s| s.trim().parse().unwrap_or(f64::NAN)).collect();
-                            if c.len() != 3 || c.iter().any(|x| !x.is_finite()) || c.iter().all(|x| *x == 0.0) {
-                                return Err(file_err(file, ln, "ref", format!("'{v}' is not x, y, z or a:b:c")));
-                            }
-                            Some([c[0], c[1], c[2]])
-                        }
-                    };
-                    let divide = match f.get("divide") {
-                        None => 1,
-                        Some(v) => v
-                            .parse::<usize>()
-                            .ok()
-                            .filter(|n| *n >= 1 && *n <= 100_000)
-                            .ok_or_else(|| file_err(file, ln, "divide", format!("'{v}' must be an integer from 1 to 100000")))?,
-                    };
-                    f.finish()?;
-                    if a == b {
-                        return Err(FrameError::Member {
-                            file: file.into(),
-                            member: items[1].into(),
-                            reason: format!("both ends are node '{}' (zero length)", items[2]),
-                        });
-                    }
-                    if member_ix.insert(items[1].into(), m.members.len()).is_some() {
-                        return Err(file_err(file, ln, "name", format!("member '{}' defined twice", items[1])));
-                    }
-                    m.members.push(Member { name: items[1].into(), nodes: [a, b], section: si, group: gi, reference, divide, line: ln });
-                }
-                "support" => {
-                    need(3, "support,<node>,hinge|roller-x|roller-y|fixed|dofs=...")?;
-                    let n = node_of(items[1], "node")?;
-                    let fixed = match items[2] {
-                        "hinge" => [true, true, true, false, false, false],
-                        "roller-x" => [false, true, true, false, false, false],
-                        "roller-y" => [true, false, true, false, false, false],
-                        "fixed" => [true; 6],
-                        s if s.starts_with("dofs=") => {
-                            let mut fx = [false; 6];
-                            for d in s["dofs=".len()..].split(';') {
-                                let i = dof_index(d.trim())
-                                    .ok_or_else(|| file_err(file, ln, "dofs", format!("unknown dof '{d}' (ux uy uz rx ry rz)")))?;
-                                fx[i] = true;
-                            }
-                            fx
-                        }
-                        o => return Err(file_err(file, ln, "kind", format!("unknown support '{o}'"))),
-                    };
-                    if items.len() > 3 {
-                        return Err(file_err(file, ln, "support", "too many fields"));
-                    }
-                    m.supports.push(Support { node: n, fixed });
-                }
-                "spring" => {
-                    need(4, "spring,<node>,dof=,k=")?;
-                    let n = node_of(items[1], "node")?;
-                    let mut f = Fields::new(file, ln, &items[2..])?;
-                    let d = f.get("dof").ok_or_else(|| file_err(file, ln, "dof", "missing"))?;
-                    let dof = dof_index(d).ok_or_else(|| file_err(file, ln, "dof", format!("unknown dof '{d}'")))?;
-                    let k = f.positive("k")?;
-                    f.finish()?;
-                    m.springs.push(Spring { node: n, dof, k });
-                }
-                "mass" => {
-                    need(3, "mass,<node>,m=")?;
-                    let n = node_of(items[1], "node")?;
-                    let mut f = Fields::new(file, ln, &items[2..])?;
-                    let mm = f.positive("m")?;
-                    let mut inertia = [0.0; 3];
-                    for (k, key) in ["Ixx", "Iyy", "Izz"].iter().enumerate() {
-                        inertia[k] = f.num(key)?.unwrap_or(0.0);
-                        if inertia[k] < 0.0 {
-                            return Err(file_err(file, ln, key, "must be >= 0"));
-                        }
-                    }
-                    f.finish()?;
-                    m.masses.push(PointMass { node: n, m: mm, inertia });
-                }
-                "rail" => {
-                    need(4, "rail,<name>,y=,z=")?;
-                    let mut f = Fields::new(file, ln, &items[2..])?;
-                    let y = f.req_num("y")?;
-                    let z = f.req_num("z")?;
-                    f.finish()?;
-                    m.rails.push(Rail { name: items[1].into(), y, z });
-                }
-                "sensor" => {
-                    need(4, "sensor,<name>,<node>,<+x|-x|+y|-y|+z|-z>")?;
-                    let n = node_of(items[2], "node")?;
-                    let (sign, dir) = match items[3] {
-                        "+x" => (1.0, 0),
-                        "-x" => (-1.0, 0),
-                        "+y" => (1.0, 1),
-                        "-y" => (-1.0, 1),
-                        "+z" => (1.0, 2),
-                        "-z" => (-1.0, 2),
-                        o => return Err(file_err(file, ln, "direction", format!("'{o}' is not one of +x -x +y -y +z -z"))),
-                    };
-                    if items.len() > 4 {
-                        return Err(file_err(file, ln, "sensor", "too many fields (sensor,<name>,<node>,<direction>)"));
-                    }
-                    m.sensors.push(Sensor { name: items[1].into(), node: n, dir, sign });
-                }
-                "check" => {
-                    need(3, "check,<name>,member=[,points=]")?;
-                    let mut f = Fields::new(file, ln, &items[2..])?;
-                    let mem = f.get("member").ok_or_else(|| file_err(file, ln, "member", "missing"))?;
-                    let mi = *member_ix.get(mem).ok_or_else(|| file_err(file, ln, "member", format!("unknown member '{mem}'")))?;
-                    let points = match f.get("points") {
-                        None => 5,
-                        Some(v) => v
-                            .parse::<usize>()
-                            .ok()
-                            .filter(|n| *n >= 2)
-                            .ok_or_else(|| file_err(file, ln, "points", format!("'{v}' must be an integer >= 2")))?,
-                    };
-                    f.finish()?;
-                    if points > 1000 {
-                        return Err(file_err(file, ln, "points", format!("{points} stations: at most 1000")));
-                    }
-                    let sec = &m.sections[m.members[mi].section];
-                    if sec.fibres.is_empty() {
-                        return Err(file_err(file, ln, "member", format!("section '{}' of member '{mem}' has no fibre points (give ymax and zmax): its bending stresses could not be recovered", sec.name)));
-                    }
-                    m.checks.push(Check { name: items[1].into(), member: mi, points });
-                }
-                other => return Err(file_err(file, ln, "keyword", format!("unknown line kind '{other}'"))),
-            }
+            p.line(ln, &items)?;
         }
         if !seen_header {
             return Err(file_err(file, 0, "header", "empty file (expected 'vbi-frame,1')"));
         }
+        let Parser { m, node_line, .. } = p;
         m.validate(&node_line)?;
         m.check_budget()?;
         Ok(m)
@@ -895,4 +630,351 @@ impl FrameModel {
 pub fn pontelagoscuro_calibrated() -> FrameModel {
     FrameModel::parse(include_str!("../data/pontelagoscuro.calibrated.frame"), "vbi-frame/data/pontelagoscuro.calibrated.frame")
         .expect("the built-in model is valid")
+}
+
+/// The state of [`FrameModel::parse`]: the model so far and the names seen, one method per kind
+/// of line.
+struct Parser<'f> {
+    file: &'f str,
+    m: FrameModel,
+    node_ix: HashMap<String, usize>,
+    member_ix: HashMap<String, usize>,
+    node_line: Vec<usize>,
+}
+
+/// One line of a description: its number and its comma-separated items (the kind first).
+struct Line<'a, 'b> {
+    ln: usize,
+    items: &'b [&'a str],
+}
+
+impl<'a> Line<'a, '_> {
+    fn key(&self) -> &'a str {
+        self.items[0]
+    }
+    /// At least `n` items, else an error naming the expected form.
+    fn need(&self, file: &str, n: usize, what: &str) -> Result<()> {
+        if self.items.len() < n {
+            Err(file_err(file, self.ln, self.key(), format!("expected {what}")))
+        } else {
+            Ok(())
+        }
+    }
+}
+
+impl<'f> Parser<'f> {
+    fn new(file: &'f str) -> Self {
+        let m = FrameModel {
+            file: file.into(),
+            name: String::new(),
+            theory: Theory::EulerBernoulli,
+            mass_kind: MassKind::Consistent,
+            materials: vec![],
+            sections: vec![],
+            groups: vec![],
+            nodes: vec![],
+            members: vec![],
+            supports: vec![],
+            springs: vec![],
+            masses: vec![],
+            rails: vec![],
+            sensors: vec![],
+            checks: vec![],
+        };
+        Self { file, m, node_ix: HashMap::new(), member_ix: HashMap::new(), node_line: Vec::new() }
+    }
+
+    fn err(&self, ln: usize, field: &str, reason: impl Into<String>) -> FrameError {
+        file_err(self.file, ln, field, reason)
+    }
+
+    fn node_of(&self, ln: usize, name: &str, field: &str) -> Result<usize> {
+        self.node_ix.get(name).copied().ok_or_else(|| self.err(ln, field, format!("unknown node '{name}'")))
+    }
+
+    /// One line after the header.
+    fn line(&mut self, ln: usize, items: &[&str]) -> Result<()> {
+        let l = Line { ln, items };
+        match l.key() {
+            "name" => {
+                l.need(self.file, 2, "name,<text>")?;
+                self.m.name = items[1..].join(", ");
+            }
+            "element" => {
+                l.need(self.file, 2, "element,euler-bernoulli|timoshenko")?;
+                self.m.theory = match items[1] {
+                    "euler-bernoulli" => Theory::EulerBernoulli,
+                    "timoshenko" => Theory::Timoshenko,
+                    o => return Err(self.err(ln, "element", format!("unknown theory '{o}'"))),
+                };
+            }
+            "mass_matrix" => {
+                l.need(self.file, 2, "mass_matrix,consistent|lumped")?;
+                self.m.mass_kind = match items[1] {
+                    "consistent" => MassKind::Consistent,
+                    "lumped" => MassKind::Lumped,
+                    o => return Err(self.err(ln, "mass_matrix", format!("unknown kind '{o}'"))),
+                };
+            }
+            "material" => self.material(&l)?,
+            "section" => self.section(&l)?,
+            "group" => self.group(&l)?,
+            "node" => self.node(&l)?,
+            "member" => self.member(&l)?,
+            "support" => self.support(&l)?,
+            "spring" => self.spring(&l)?,
+            "mass" => self.mass(&l)?,
+            "rail" => self.rail(&l)?,
+            "sensor" => self.sensor(&l)?,
+            "check" => self.check(&l)?,
+            other => return Err(self.err(ln, "keyword", format!("unknown line kind '{other}'"))),
+        }
+        Ok(())
+    }
+
+    fn material(&mut self, l: &Line) -> Result<()> {
+        let (file, ln, items) = (self.file, l.ln, l.items);
+        l.need(file, 2, "material,<name>,E=,nu=,rho=")?;
+        let mut f = Fields::new(file, ln, &items[2..])?;
+        let e = f.positive("E")?;
+        let nu = f.req_num("nu")?;
+        if !(-1.0..0.5).contains(&nu) || nu <= -1.0 {
+            return Err(self.err(ln, "nu", format!("{nu} must be in (-1, 0.5)")));
+        }
+        let rho = f.positive("rho")?;
+        f.finish()?;
+        if self.m.materials.iter().any(|x| x.name == items[1]) {
+            return Err(self.err(ln, "name", format!("material '{}' defined twice", items[1])));
+        }
+        self.m.materials.push(Material { name: items[1].into(), e, g: e / (2.0 * (1.0 + nu)), rho });
+        Ok(())
+    }
+
+    fn section(&mut self, l: &Line) -> Result<()> {
+        let (file, ln, items) = (self.file, l.ln, l.items);
+        l.need(file, 3, "section,<name>,<kind>,...")?;
+        let mut f = Fields::new(file, ln, &items[3..])?;
+        let s = section_from(items[1], items[2], &mut f)?;
+        f.finish()?;
+        if self.m.sections.iter().any(|x| x.name == items[1]) {
+            return Err(self.err(ln, "name", format!("section '{}' defined twice", items[1])));
+        }
+        self.m.sections.push(s);
+        Ok(())
+    }
+
+    fn group(&mut self, l: &Line) -> Result<()> {
+        let (file, ln, items) = (self.file, l.ln, l.items);
+        l.need(file, 2, "group,<name>,material=...")?;
+        let mut f = Fields::new(file, ln, &items[2..])?;
+        let mat = f.get("material").ok_or_else(|| self.err(ln, "material", "missing"))?;
+        let mi = self
+            .m
+            .materials
+            .iter()
+            .position(|x| x.name == mat)
+            .ok_or_else(|| self.err(ln, "material", format!("unknown material '{mat}'")))?;
+        let density = f.opt_positive("density")?.unwrap_or(self.m.materials[mi].rho);
+        let added = f.num("added_mass")?.unwrap_or(0.0);
+        if added < 0.0 {
+            return Err(self.err(ln, "added_mass", format!("{added} must be >= 0")));
+        }
+        let stiffness = f.opt_positive("stiffness")?.unwrap_or(1.0);
+        f.finish()?;
+        if self.m.groups.iter().any(|x| x.name == items[1]) {
+            return Err(self.err(ln, "name", format!("group '{}' defined twice", items[1])));
+        }
+        self.m.groups.push(Group { name: items[1].into(), material: mi, density, added_mass: added, stiffness });
+        Ok(())
+    }
+
+    fn node(&mut self, l: &Line) -> Result<()> {
+        let (ln, items) = (l.ln, l.items);
+        l.need(self.file, 5, "node,<name>,x,y,z")?;
+        let mut x = [0.0; 3];
+        for (k, c) in ["x", "y", "z"].iter().enumerate() {
+            let v = items[2 + k];
+            x[k] = v.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| self.err(ln, c, format!("'{v}' is not a number")))?;
+        }
+        if items.len() > 5 {
+            return Err(self.err(ln, "node", "too many fields (node,<name>,x,y,z)"));
+        }
+        if self.node_ix.insert(items[1].into(), self.m.nodes.len()).is_some() {
+            return Err(self.err(ln, "name", format!("node '{}' defined twice", items[1])));
+        }
+        self.m.nodes.push(Node { name: items[1].into(), x });
+        self.node_line.push(ln);
+        Ok(())
+    }
+
+    fn member(&mut self, l: &Line) -> Result<()> {
+        let (file, ln, items) = (self.file, l.ln, l.items);
+        l.need(file, 4, "member,<name>,<node i>,<node j>,section=,group=")?;
+        let a = self.node_of(ln, items[2], "node i")?;
+        let b = self.node_of(ln, items[3], "node j")?;
+        let mut f = Fields::new(file, ln, &items[4..])?;
+        let sec = f.get("section").ok_or_else(|| self.err(ln, "section", "missing"))?;
+        let si = self
+            .m
+            .sections
+            .iter()
+            .position(|x| x.name == sec)
+            .ok_or_else(|| self.err(ln, "section", format!("unknown section '{sec}'")))?;
+        let grp = f.get("group").ok_or_else(|| self.err(ln, "group", "missing"))?;
+        let gi =
+            self.m.groups.iter().position(|x| x.name == grp).ok_or_else(|| self.err(ln, "group", format!("unknown group '{grp}'")))?;
+        let reference = reference_vector(file, ln, f.get("ref"))?;
+        let divide = match f.get("divide") {
+            None => 1,
+            Some(v) => v
+                .parse::<usize>()
+                .ok()
+                .filter(|n| *n >= 1 && *n <= 100_000)
+                .ok_or_else(|| self.err(ln, "divide", format!("'{v}' must be an integer from 1 to 100000")))?,
+        };
+        f.finish()?;
+        if a == b {
+            return Err(FrameError::Member {
+                file: file.into(),
+                member: items[1].into(),
+                reason: format!("both ends are node '{}' (zero length)", items[2]),
+            });
+        }
+        if self.member_ix.insert(items[1].into(), self.m.members.len()).is_some() {
+            return Err(self.err(ln, "name", format!("member '{}' defined twice", items[1])));
+        }
+        self.m.members.push(Member { name: items[1].into(), nodes: [a, b], section: si, group: gi, reference, divide, line: ln });
+        Ok(())
+    }
+
+    fn support(&mut self, l: &Line) -> Result<()> {
+        let (ln, items) = (l.ln, l.items);
+        l.need(self.file, 3, "support,<node>,hinge|roller-x|roller-y|fixed|dofs=...")?;
+        let n = self.node_of(ln, items[1], "node")?;
+        let fixed = match items[2] {
+            "hinge" => [true, true, true, false, false, false],
+            "roller-x" => [false, true, true, false, false, false],
+            "roller-y" => [true, false, true, false, false, false],
+            "fixed" => [true; 6],
+            s if s.starts_with("dofs=") => {
+                let mut fx = [false; 6];
+                for d in s["dofs=".len()..].split(';') {
+                    let i = dof_index(d.trim()).ok_or_else(|| self.err(ln, "dofs", format!("unknown dof '{d}' (ux uy uz rx ry rz)")))?;
+                    fx[i] = true;
+                }
+                fx
+            }
+            o => return Err(self.err(ln, "kind", format!("unknown support '{o}'"))),
+        };
+        if items.len() > 3 {
+            return Err(self.err(ln, "support", "too many fields"));
+        }
+        self.m.supports.push(Support { node: n, fixed });
+        Ok(())
+    }
+
+    fn spring(&mut self, l: &Line) -> Result<()> {
+        let (file, ln, items) = (self.file, l.ln, l.items);
+        l.need(file, 4, "spring,<node>,dof=,k=")?;
+        let n = self.node_of(ln, items[1], "node")?;
+        let mut f = Fields::new(file, ln, &items[2..])?;
+        let d = f.get("dof").ok_or_else(|| self.err(ln, "dof", "missing"))?;
+        let dof = dof_index(d).ok_or_else(|| self.err(ln, "dof", format!("unknown dof '{d}'")))?;
+        let k = f.positive("k")?;
+        f.finish()?;
+        self.m.springs.push(Spring { node: n, dof, k });
+        Ok(())
+    }
+
+    fn mass(&mut self, l: &Line) -> Result<()> {
+        let (file, ln, items) = (self.file, l.ln, l.items);
+        l.need(file, 3, "mass,<node>,m=")?;
+        let n = self.node_of(ln, items[1], "node")?;
+        let mut f = Fields::new(file, ln, &items[2..])?;
+        let mm = f.positive("m")?;
+        let mut inertia = [0.0; 3];
+        for (k, key) in ["Ixx", "Iyy", "Izz"].iter().enumerate() {
+            inertia[k] = f.num(key)?.unwrap_or(0.0);
+            if inertia[k] < 0.0 {
+                return Err(self.err(ln, key, "must be >= 0"));
+            }
+        }
+        f.finish()?;
+        self.m.masses.push(PointMass { node: n, m: mm, inertia });
+        Ok(())
+    }
+
+    fn rail(&mut self, l: &Line) -> Result<()> {
+        let (file, ln, items) = (self.file, l.ln, l.items);
+        l.need(file, 4, "rail,<name>,y=,z=")?;
+        let mut f = Fields::new(file, ln, &items[2..])?;
+        let y = f.req_num("y")?;
+        let z = f.req_num("z")?;
+        f.finish()?;
+        self.m.rails.push(Rail { name: items[1].into(), y, z });
+        Ok(())
+    }
+
+    fn sensor(&mut self, l: &Line) -> Result<()> {
+        let (ln, items) = (l.ln, l.items);
+        l.need(self.file, 4, "sensor,<name>,<node>,<+x|-x|+y|-y|+z|-z>")?;
+        let n = self.node_of(ln, items[2], "node")?;
+        let (sign, dir) = match items[3] {
+            "+x" => (1.0, 0),
+            "-x" => (-1.0, 0),
+            "+y" => (1.0, 1),
+            "-y" => (-1.0, 1),
+            "+z" => (1.0, 2),
+            "-z" => (-1.0, 2),
+            o => return Err(self.err(ln, "direction", format!("'{o}' is not one of +x -x +y -y +z -z"))),
+        };
+        if items.len() > 4 {
+            return Err(self.err(ln, "sensor", "too many fields (sensor,<name>,<node>,<direction>)"));
+        }
+        self.m.sensors.push(Sensor { name: items[1].into(), node: n, dir, sign });
+        Ok(())
+    }
+
+    fn check(&mut self, l: &Line) -> Result<()> {
+        let (file, ln, items) = (self.file, l.ln, l.items);
+        l.need(file, 3, "check,<name>,member=[,points=]")?;
+        let mut f = Fields::new(file, ln, &items[2..])?;
+        let mem = f.get("member").ok_or_else(|| self.err(ln, "member", "missing"))?;
+        let mi = *self.member_ix.get(mem).ok_or_else(|| self.err(ln, "member", format!("unknown member '{mem}'")))?;
+        let points = match f.get("points") {
+            None => 5,
+            Some(v) => v
+                .parse::<usize>()
+                .ok()
+                .filter(|n| *n >= 2)
+                .ok_or_else(|| self.err(ln, "points", format!("'{v}' must be an integer >= 2")))?,
+        };
+        f.finish()?;
+        if points > 1000 {
+            return Err(self.err(ln, "points", format!("{points} stations: at most 1000")));
+        }
+        let sec = &self.m.sections[self.m.members[mi].section];
+        if sec.fibres.is_empty() {
+            return Err(self.err(ln, "member", format!("section '{}' of member '{mem}' has no fibre points (give ymax and zmax): its bending stresses could not be recovered", sec.name)));
+        }
+        self.m.checks.push(Check { name: items[1].into(), member: mi, points });
+        Ok(())
+    }
+}
+
+/// A member's `ref=` orientation vector: x, y, z or a:b:c (not zero).
+fn reference_vector(file: &str, ln: usize, v: Option<&str>) -> Result<Option<[f64; 3]>> {
+    Ok(match v {
+        None => None,
+        Some("x") => Some([1.0, 0.0, 0.0]),
+        Some("y") => Some([0.0, 1.0, 0.0]),
+        Some("z") => Some([0.0, 0.0, 1.0]),
+        Some(v) => {
+            let c: Vec<f64> = v.split(':').map(|s| s.trim().parse().unwrap_or(f64::NAN)).collect();
+            if c.len() != 3 || c.iter().any(|x| !x.is_finite()) || c.iter().all(|x| *x == 0.0) {
+                return Err(file_err(file, ln, "ref", format!("'{v}' is not x, y, z or a:b:c")));
+            }
+            Some([c[0], c[1], c[2]])
+        }
+    })
 }
