@@ -200,211 +200,298 @@ impl<'a> Planar<'a> {
         mut profile: impl FnMut(f64, &[f64], &mut Vec<ProfileLoad>),
         mut record: impl FnMut(usize, usize, &[f64], &[f64]),
     ) -> Result<()> {
-        let (nb, nv) = (self.nb, self.nv);
-        let nn = nb + nv;
-        let na = self.veh.contacts.len();
-        let h = self.h;
-        let (beta, gamma) = (self.nm.beta, self.nm.gamma);
-        let (x_start, x_end) = self.modal.track_range();
-        let (mut is_on, mut hint) = (vec![false; na], vec![0usize; na]);
-        let (mut x, mut v, mut a) = (vec![0.0; nn * cols], vec![0.0; nn * cols], vec![0.0; nn * cols]);
-        let mut p = vec![0.0; nn * cols];
-        let mut y = vec![0.0; na * nb];
-        let mut on: Vec<usize> = Vec::with_capacity(na);
-        let mut xs = vec![0.0; na];
-        let mut loads: Vec<ProfileLoad> = Vec::new();
-        let mut live = 0usize;
-        let mut s_mat = vec![0.0; nb * nb];
-        let mut yw = vec![0.0; na * nb];
-        let (mut xp, mut vp) = (vec![0.0; nn], vec![0.0; nn]);
-        let (mut rb, mut rv, mut u) = (vec![0.0; nb], vec![0.0; nv], vec![0.0; nv]);
-        let (mut zi, mut vzi, mut eu, mut ya) = (vec![0.0; na], vec![0.0; na], vec![0.0; na], vec![0.0; na]);
+        let mut w = Work::new(self, cols);
         let mut departed = false;
         for step in 0..n {
-            let t = step as f64 * h;
-            // the contacts on the bridge and their shapes
-            on.clear();
-            for (i, ct) in self.veh.contacts.iter().enumerate() {
-                xs[i] = x0 + speed * t - ct.offset;
-                let yi = &mut y[i * nb..(i + 1) * nb];
-                // off the track the shapes are zero (what `shape_at` gives there, without the search)
-                is_on[i] = (x_start..=x_end).contains(&xs[i]) && self.modal.shape_at_near(xs[i], &mut hint[i], yi);
-                if is_on[i] {
-                    on.push(i);
-                } else {
-                    yi.iter_mut().for_each(|q| *q = 0.0);
-                }
-            }
-            if !departed && xs.iter().all(|&xi| xi > x_end) {
-                departed = true;
-            }
+            let t = step as f64 * self.h;
+            w.contacts(self, x0 + speed * t);
+            let x_end = self.modal.track_range().1;
+            departed = departed || w.xs.iter().all(|&xi| xi > x_end);
             if departed {
                 // the bridge alone: p = 0, diagonal matrices
-                for k in 0..live {
-                    let o = k * nn;
-                    for j in 0..nb {
-                        let xpj = x[o + j] + h * v[o + j] + h * h * (0.5 - beta) * a[o + j];
-                        let vpj = v[o + j] + h * (1.0 - gamma) * a[o + j];
-                        let aj = -(self.c_b[j] * vpj + self.k_b[j] * xpj) / self.d_b[j];
-                        a[o + j] = aj;
-                        x[o + j] = xpj + beta * h * h * aj;
-                        v[o + j] = vpj + gamma * h * aj;
-                    }
-                    record(step, k, &x[o..o + nb], &a[o..o + nb]);
+                for k in 0..w.live {
+                    w.free_bridge(self, k);
+                    let o = k * w.nn;
+                    record(step, k, &w.x[o..o + self.nb], &w.a[o..o + self.nb]);
                 }
                 continue;
             }
-            // the loads
-            loads.clear();
-            profile(t, &xs, &mut loads);
-            let mut new_live = live;
-            if statics && !on.is_empty() {
-                new_live = new_live.max(1);
-            }
-            for l in &loads {
-                if l.r != (0.0, 0.0, 0.0) {
-                    new_live = new_live.max(l.col + 1);
-                }
-            }
-            p[..new_live * nn].iter_mut().for_each(|q| *q = 0.0);
-            if statics {
-                for &i in &on {
-                    let q = self.veh.contacts[i].static_load;
-                    for j in 0..nb {
-                        p[j] += y[i * nb + j] * q;
-                    }
-                }
-            }
-            for l in &loads {
-                if l.r == (0.0, 0.0, 0.0) {
-                    continue;
-                }
-                let ct = &self.veh.contacts[l.contact];
-                let (r, vr, ar) = l.r;
-                let o = l.col * nn;
-                let mut fb = -ct.wheel_mass * ar;
-                for s in &ct.springs {
-                    let f = s.k * r + s.c * vr;
-                    fb -= f;
-                    for &(d, wd) in &s.g {
-                        p[o + nb + d] += wd * f;
-                    }
-                }
-                if is_on[l.contact] {
-                    for j in 0..nb {
-                        p[o + j] += y[l.contact * nb + j] * fb;
-                    }
-                }
-            }
-            // S = D_b + Y W Yᵀ over the contacts on the bridge (at t = 0: the mass matrix's block)
-            s_mat.iter_mut().for_each(|q| *q = 0.0);
-            for j in 0..nb {
-                s_mat[j * nb + j] = if step == 0 { 1.0 } else { self.d_b[j] };
-            }
-            if step == 0 {
-                for &i in &on {
-                    let m = self.veh.contacts[i].wheel_mass;
-                    for r in 0..nb {
-                        for c in 0..nb {
-                            s_mat[r * nb + c] += m * y[i * nb + r] * y[i * nb + c];
-                        }
-                    }
-                }
-            } else {
-                // yw[i] = Σ_l W_il y_l
-                for &i in &on {
-                    for j in 0..nb {
-                        yw[i * nb + j] = on.iter().map(|&l| self.w[(i, l)] * y[l * nb + j]).sum();
-                    }
-                }
-                for &i in &on {
-                    for r in 0..nb {
-                        for c in 0..nb {
-                            s_mat[r * nb + c] += y[i * nb + r] * yw[i * nb + c];
-                        }
-                    }
-                }
-            }
-            if !cholesky(&mut s_mat, nb) {
-                return Err(vbi_core::CoreError::LinearAlgebra {
-                    what: format!("bridge block of the effective matrix at t = {t}"),
-                    reason: "not positive definite".into(),
-                }
-                .into());
-            }
-            live = new_live;
-            for k in 0..live {
-                let o = k * nn;
+            w.loads.clear();
+            profile(t, &w.xs, &mut w.loads);
+            w.live = w.assemble_loads(self, statics);
+            w.bridge_block(self, step == 0, t)?;
+            for k in 0..w.live {
                 if step == 0 {
-                    // M a₀ = p₀ (at rest)
-                    rb.copy_from_slice(&p[o..o + nb]);
-                    cholesky_solve(&s_mat, nb, &mut rb);
-                    a[o..o + nb].copy_from_slice(&rb);
-                    for d in 0..nv {
-                        a[o + nb + d] = self.m_v_inv[d].iter().map(|&(e, w)| w * p[o + nb + e]).sum();
-                    }
-                    record(step, k, &x[o..o + nb], &a[o..o + nb]);
-                    continue;
+                    w.initial_acceleration(self, k);
+                } else {
+                    w.step_column(self, k);
                 }
-                for d in 0..nn {
-                    xp[d] = x[o + d] + h * v[o + d] + h * h * (0.5 - beta) * a[o + d];
-                    vp[d] = v[o + d] + h * (1.0 - gamma) * a[o + d];
-                }
-                // r = p − C vp − K xp
-                for j in 0..nb {
-                    rb[j] = p[o + j] - self.c_b[j] * vp[j] - self.k_b[j] * xp[j];
-                }
-                for d in 0..nv {
-                    let cv: f64 = self.c_v[d].iter().map(|&(e, w)| w * vp[nb + e]).sum();
-                    let kv: f64 = self.k_v[d].iter().map(|&(e, w)| w * xp[nb + e]).sum();
-                    rv[d] = p[o + nb + d] - cv - kv;
-                }
-                for &i in &on {
-                    let yi = &y[i * nb..(i + 1) * nb];
-                    zi[i] = yi.iter().zip(&xp[..nb]).map(|(a, b)| a * b).sum();
-                    vzi[i] = yi.iter().zip(&vp[..nb]).map(|(a, b)| a * b).sum();
-                    let mut xi = 0.0;
-                    for s in &self.veh.contacts[i].springs {
-                        let (mut gx, mut gv) = (0.0, 0.0);
-                        for &(d, wd) in &s.g {
-                            gx += wd * xp[nb + d];
-                            gv += wd * vp[nb + d];
-                            rv[d] += wd * (s.c * vzi[i] + s.k * zi[i]);
-                        }
-                        xi += s.c * (vzi[i] - gv) + s.k * (zi[i] - gx);
-                    }
-                    for j in 0..nb {
-                        rb[j] -= yi[j] * xi;
-                    }
-                }
-                // u = A_vv⁻¹ r_v; S a_b = r_b + Y E u; a_v = u + B Yᵀ a_b
-                for d in 0..nv {
-                    u[d] = self.a_vv_inv[d].iter().map(|&(e, w)| w * rv[e]).sum();
-                }
-                for &i in &on {
-                    eu[i] = self.e[i].iter().map(|&(d, w)| w * u[d]).sum();
-                    for j in 0..nb {
-                        rb[j] += y[i * nb + j] * eu[i];
-                    }
-                }
-                cholesky_solve(&s_mat, nb, &mut rb);
-                for &i in &on {
-                    ya[i] = y[i * nb..(i + 1) * nb].iter().zip(&rb).map(|(a, b)| a * b).sum();
-                }
-                for &i in &on {
-                    for &(d, w) in &self.b[i] {
-                        u[d] += w * ya[i];
-                    }
-                }
-                a[o..o + nb].copy_from_slice(&rb);
-                a[o + nb..o + nn].copy_from_slice(&u);
-                for d in 0..nn {
-                    x[o + d] = xp[d] + beta * h * h * a[o + d];
-                    v[o + d] = vp[d] + gamma * h * a[o + d];
-                }
-                record(step, k, &x[o..o + nb], &a[o..o + nb]);
+                let o = k * w.nn;
+                record(step, k, &w.x[o..o + self.nb], &w.a[o..o + self.nb]);
             }
         }
         Ok(())
+    }
+}
+
+/// The buffers of [`Planar::run`]: the state of every load case (`x`, `v`, `a`, `p`, `nn` per
+/// column), the contacts' shapes at this step (`y`, `na × nb`) and the factorised bridge block.
+struct Work {
+    nn: usize,
+    live: usize,
+    is_on: Vec<bool>,
+    hint: Vec<usize>,
+    x: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    p: Vec<f64>,
+    y: Vec<f64>,
+    on: Vec<usize>,
+    xs: Vec<f64>,
+    loads: Vec<ProfileLoad>,
+    s_mat: Vec<f64>,
+    yw: Vec<f64>,
+    xp: Vec<f64>,
+    vp: Vec<f64>,
+    rb: Vec<f64>,
+    rv: Vec<f64>,
+    u: Vec<f64>,
+    zi: Vec<f64>,
+    vzi: Vec<f64>,
+    eu: Vec<f64>,
+    ya: Vec<f64>,
+}
+
+impl Work {
+    fn new(s: &Planar, cols: usize) -> Self {
+        let (nb, nv) = (s.nb, s.nv);
+        let nn = nb + nv;
+        let na = s.veh.contacts.len();
+        Self {
+            nn,
+            live: 0,
+            is_on: vec![false; na],
+            hint: vec![0; na],
+            x: vec![0.0; nn * cols],
+            v: vec![0.0; nn * cols],
+            a: vec![0.0; nn * cols],
+            p: vec![0.0; nn * cols],
+            y: vec![0.0; na * nb],
+            on: Vec::with_capacity(na),
+            xs: vec![0.0; na],
+            loads: Vec::new(),
+            s_mat: vec![0.0; nb * nb],
+            yw: vec![0.0; na * nb],
+            xp: vec![0.0; nn],
+            vp: vec![0.0; nn],
+            rb: vec![0.0; nb],
+            rv: vec![0.0; nv],
+            u: vec![0.0; nv],
+            zi: vec![0.0; na],
+            vzi: vec![0.0; na],
+            eu: vec![0.0; na],
+            ya: vec![0.0; na],
+        }
+    }
+
+    /// The contacts on the bridge (`on`) and their shapes (`y`), the first axle at `x_first`.
+    fn contacts(&mut self, s: &Planar, x_first: f64) {
+        let nb = s.nb;
+        let (x_start, x_end) = s.modal.track_range();
+        self.on.clear();
+        for (i, ct) in s.veh.contacts.iter().enumerate() {
+            self.xs[i] = x_first - ct.offset;
+            let yi = &mut self.y[i * nb..(i + 1) * nb];
+            // off the track the shapes are zero (what `shape_at` gives there, without the search)
+            self.is_on[i] = (x_start..=x_end).contains(&self.xs[i]) && s.modal.shape_at_near(self.xs[i], &mut self.hint[i], yi);
+            if self.is_on[i] {
+                self.on.push(i);
+            } else {
+                yi.iter_mut().for_each(|q| *q = 0.0);
+            }
+        }
+    }
+
+    /// One step of the free bridge, column `k` (after the train has left).
+    fn free_bridge(&mut self, s: &Planar, k: usize) {
+        let (h, beta, gamma) = (s.h, s.nm.beta, s.nm.gamma);
+        let o = k * self.nn;
+        for j in 0..s.nb {
+            let xpj = self.x[o + j] + h * self.v[o + j] + h * h * (0.5 - beta) * self.a[o + j];
+            let vpj = self.v[o + j] + h * (1.0 - gamma) * self.a[o + j];
+            let aj = -(s.c_b[j] * vpj + s.k_b[j] * xpj) / s.d_b[j];
+            self.a[o + j] = aj;
+            self.x[o + j] = xpj + beta * h * h * aj;
+            self.v[o + j] = vpj + gamma * h * aj;
+        }
+    }
+
+    /// The load vectors `p` of every column this step (static loads in column 0, the profile
+    /// loads in theirs); returns how many columns are live from now on.
+    fn assemble_loads(&mut self, s: &Planar, statics: bool) -> usize {
+        let (nb, nn) = (s.nb, self.nn);
+        let mut new_live = self.live;
+        if statics && !self.on.is_empty() {
+            new_live = new_live.max(1);
+        }
+        for l in &self.loads {
+            if l.r != (0.0, 0.0, 0.0) {
+                new_live = new_live.max(l.col + 1);
+            }
+        }
+        self.p[..new_live * nn].iter_mut().for_each(|q| *q = 0.0);
+        if statics {
+            for &i in &self.on {
+                let q = s.veh.contacts[i].static_load;
+                for j in 0..nb {
+                    self.p[j] += self.y[i * nb + j] * q;
+                }
+            }
+        }
+        for l in &self.loads {
+            if l.r == (0.0, 0.0, 0.0) {
+                continue;
+            }
+            let ct = &s.veh.contacts[l.contact];
+            let (r, vr, ar) = l.r;
+            let o = l.col * nn;
+            let mut fb = -ct.wheel_mass * ar;
+            for sp in &ct.springs {
+                let f = sp.k * r + sp.c * vr;
+                fb -= f;
+                for &(d, wd) in &sp.g {
+                    self.p[o + nb + d] += wd * f;
+                }
+            }
+            if self.is_on[l.contact] {
+                for j in 0..nb {
+                    self.p[o + j] += self.y[l.contact * nb + j] * fb;
+                }
+            }
+        }
+        new_live
+    }
+
+    /// `S = D_b + Y W Yᵀ` over the contacts on the bridge (at t = 0 the mass matrix's block),
+    /// factorised.
+    fn bridge_block(&mut self, s: &Planar, first: bool, t: f64) -> Result<()> {
+        let nb = s.nb;
+        let (y, sm) = (&self.y, &mut self.s_mat);
+        sm.iter_mut().for_each(|q| *q = 0.0);
+        for j in 0..nb {
+            sm[j * nb + j] = if first { 1.0 } else { s.d_b[j] };
+        }
+        if first {
+            for &i in &self.on {
+                let m = s.veh.contacts[i].wheel_mass;
+                for r in 0..nb {
+                    for c in 0..nb {
+                        sm[r * nb + c] += m * y[i * nb + r] * y[i * nb + c];
+                    }
+                }
+            }
+        } else {
+            // yw[i] = Σ_l W_il y_l
+            for &i in &self.on {
+                for j in 0..nb {
+                    self.yw[i * nb + j] = self.on.iter().map(|&l| s.w[(i, l)] * y[l * nb + j]).sum();
+                }
+            }
+            for &i in &self.on {
+                for r in 0..nb {
+                    for c in 0..nb {
+                        sm[r * nb + c] += y[i * nb + r] * self.yw[i * nb + c];
+                    }
+                }
+            }
+        }
+        if !cholesky(sm, nb) {
+            return Err(vbi_core::CoreError::LinearAlgebra {
+                what: format!("bridge block of the effective matrix at t = {t}"),
+                reason: "not positive definite".into(),
+            }
+            .into());
+        }
+        Ok(())
+    }
+
+    /// `M a₀ = p₀` for column `k` (at rest).
+    fn initial_acceleration(&mut self, s: &Planar, k: usize) {
+        let (nb, o) = (s.nb, k * self.nn);
+        self.rb.copy_from_slice(&self.p[o..o + nb]);
+        cholesky_solve(&self.s_mat, nb, &mut self.rb);
+        self.a[o..o + nb].copy_from_slice(&self.rb);
+        for d in 0..s.nv {
+            self.a[o + nb + d] = s.m_v_inv[d].iter().map(|&(e, w)| w * self.p[o + nb + e]).sum();
+        }
+    }
+
+    /// One Newmark step of column `k` by block elimination (see module docs).
+    fn step_column(&mut self, s: &Planar, k: usize) {
+        let (nb, nv, nn) = (s.nb, s.nv, self.nn);
+        let (h, beta, gamma) = (s.h, s.nm.beta, s.nm.gamma);
+        let o = k * nn;
+        for d in 0..nn {
+            self.xp[d] = self.x[o + d] + h * self.v[o + d] + h * h * (0.5 - beta) * self.a[o + d];
+            self.vp[d] = self.v[o + d] + h * (1.0 - gamma) * self.a[o + d];
+        }
+        self.residual(s, o);
+        // u = A_vv⁻¹ r_v; S a_b = r_b + Y E u; a_v = u + B Yᵀ a_b
+        for d in 0..nv {
+            self.u[d] = s.a_vv_inv[d].iter().map(|&(e, w)| w * self.rv[e]).sum();
+        }
+        for &i in &self.on {
+            self.eu[i] = s.e[i].iter().map(|&(d, w)| w * self.u[d]).sum();
+            for j in 0..nb {
+                self.rb[j] += self.y[i * nb + j] * self.eu[i];
+            }
+        }
+        cholesky_solve(&self.s_mat, nb, &mut self.rb);
+        for &i in &self.on {
+            self.ya[i] = self.y[i * nb..(i + 1) * nb].iter().zip(&self.rb).map(|(a, b)| a * b).sum();
+        }
+        for &i in &self.on {
+            for &(d, w) in &s.b[i] {
+                self.u[d] += w * self.ya[i];
+            }
+        }
+        self.a[o..o + nb].copy_from_slice(&self.rb);
+        self.a[o + nb..o + nn].copy_from_slice(&self.u);
+        for d in 0..nn {
+            self.x[o + d] = self.xp[d] + beta * h * h * self.a[o + d];
+            self.v[o + d] = self.vp[d] + gamma * h * self.a[o + d];
+        }
+    }
+
+    /// `r = p − C vp − K xp` of the column at offset `o`, the contact springs included.
+    fn residual(&mut self, s: &Planar, o: usize) {
+        let nb = s.nb;
+        let (xp, vp) = (&self.xp, &self.vp);
+        for j in 0..nb {
+            self.rb[j] = self.p[o + j] - s.c_b[j] * vp[j] - s.k_b[j] * xp[j];
+        }
+        for d in 0..s.nv {
+            let cv: f64 = s.c_v[d].iter().map(|&(e, w)| w * vp[nb + e]).sum();
+            let kv: f64 = s.k_v[d].iter().map(|&(e, w)| w * xp[nb + e]).sum();
+            self.rv[d] = self.p[o + nb + d] - cv - kv;
+        }
+        for &i in &self.on {
+            let yi = &self.y[i * nb..(i + 1) * nb];
+            self.zi[i] = yi.iter().zip(&xp[..nb]).map(|(a, b)| a * b).sum();
+            self.vzi[i] = yi.iter().zip(&vp[..nb]).map(|(a, b)| a * b).sum();
+            let mut xi = 0.0;
+            for sp in &s.veh.contacts[i].springs {
+                let (mut gx, mut gv) = (0.0, 0.0);
+                for &(d, wd) in &sp.g {
+                    gx += wd * xp[nb + d];
+                    gv += wd * vp[nb + d];
+                    self.rv[d] += wd * (sp.c * self.vzi[i] + sp.k * self.zi[i]);
+                }
+                xi += sp.c * (self.vzi[i] - gv) + sp.k * (self.zi[i] - gx);
+            }
+            for j in 0..nb {
+                self.rb[j] -= yi[j] * xi;
+            }
+        }
     }
 }
