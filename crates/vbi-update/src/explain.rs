@@ -366,6 +366,80 @@ pub struct Selection {
     pub timings: Vec<Timing>,
 }
 
+/// What one step of [`select`] fits against: the base, the library, the effects chosen so far and
+/// their parameters.
+struct StepContext<'a, 'e> {
+    base: &'a BeamSpec,
+    library: &'a [&'e dyn Effect],
+    ln: f64,
+    chosen: &'a [usize],
+    p_cur: &'a [f64],
+    step: usize,
+}
+
+impl<'e> StepContext<'_, 'e> {
+    fn model(&self, extra: usize) -> Model<'e> {
+        Model { base: self.base.clone(), effects: self.chosen.iter().chain([&extra]).map(|&i| self.library[i]).collect() }
+    }
+}
+
+/// Each remaining candidate fitted beside the chosen ones, their parameters held (see module docs).
+fn screen(ctx: &StepContext, target: &dyn Target, opt: &Options, timings: &mut Vec<Timing>) -> Result<Vec<(Candidate, usize)>> {
+    let mut cands = Vec::new();
+    let held = if ctx.chosen.is_empty() { "" } else { ", the chosen held" };
+    for (ci, c) in ctx.library.iter().enumerate().filter(|(ci, c)| target.accepts(**c) && !ctx.chosen.contains(ci)) {
+        let m = ctx.model(ci);
+        if let Some(pr) = opt.progress {
+            pr(&format!("step {}: fitting {}{held}", ctx.step, c.name()));
+        }
+        let what = format!("step {}: fit {}{held}", ctx.step, c.name());
+        let (p, x2) = timed(timings, what, target, || fit_held(&m, target, opt, ctx.p_cur))?;
+        cands.push((candidate(*c, &m, p, x2, ctx.ln, ctx.chosen.is_empty()), ci));
+    }
+    Ok(cands)
+}
+
+/// The screened χ² is an upper bound of the joint one: free every parameter of the best few, and
+/// of any other that comes within AMBIGUITY of the best joint fit when that one is added.
+fn joint_refits(
+    ctx: &StepContext,
+    target: &dyn Target,
+    opt: &Options,
+    bic_cur: f64,
+    cands: &mut [(Candidate, usize)],
+    timings: &mut Vec<Timing>,
+) -> Result<()> {
+    let (t0, e0) = (std::time::Instant::now(), target.evaluations());
+    let mut names = Vec::new();
+    loop {
+        cands.sort_by(|a, b| a.0.bic.total_cmp(&b.0.bic));
+        let best_joint = cands.iter().filter(|c| c.0.joint).map(|c| c.0.bic).fold(f64::INFINITY, f64::min);
+        // the rest matter only when the best is added (they may be equally good)
+        let adds = best_joint < bic_cur - MIN_GAIN;
+        let todo: Vec<usize> = (0..cands.len())
+            .filter(|&k| !cands[k].0.joint && (k < JOINT_REFITS || (adds && cands[k].0.bic <= best_joint + AMBIGUITY)))
+            .collect();
+        if todo.is_empty() {
+            break;
+        }
+        if let Some(pr) = opt.progress {
+            let list: Vec<&str> = todo.iter().map(|&k| cands[k].0.effect.as_str()).collect();
+            pr(&format!("step {}: every parameter refitted for {}", ctx.step, list.join(", ")));
+        }
+        let refits: Vec<Result<(Vec<f64>, f64)>> =
+            todo.par_iter().map(|&k| refit(&ctx.model(cands[k].1), target, &cands[k].0.params)).collect();
+        for (&k, r) in todo.iter().zip(refits) {
+            let (p, x2) = r?;
+            let ci = cands[k].1;
+            names.push(cands[k].0.effect.clone());
+            cands[k].0 = candidate(ctx.library[ci], &ctx.model(ci), p, x2, ctx.ln, true);
+        }
+    }
+    let what = format!("step {}: every parameter refitted ({})", ctx.step, names.join(", "));
+    timings.push((what, t0.elapsed().as_secs_f64(), target.evaluations() - e0));
+    Ok(())
+}
+
 /// The loop itself (see module docs) for any [`Target`] with `nu` residuals.
 pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&dyn Effect], opt: &Options) -> Result<Selection> {
     let ln = (nu as f64).ln();
@@ -386,52 +460,10 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
             steps.push(stop_step(chi2_cur, bic_cur, "the residual is at the noise level"));
             break;
         }
-        let mut cands: Vec<(Candidate, usize)> = Vec::new();
-        let held = if chosen.is_empty() { "" } else { ", the chosen held" };
-        for (ci, c) in library.iter().enumerate().filter(|(ci, c)| target.accepts(**c) && !chosen.contains(ci)) {
-            let m = model_with(Some(ci), &chosen);
-            if let Some(pr) = opt.progress {
-                pr(&format!("step {}: fitting {}{held}", steps.len() + 1, c.name()));
-            }
-            let what = format!("step {}: fit {}{held}", steps.len() + 1, c.name());
-            let (p, x2) = timed(&mut timings, what, &*target, || fit_held(&m, &*target, opt, &p_cur))?;
-            cands.push((candidate(*c, &m, p, x2, ln, chosen.is_empty()), ci));
-        }
+        let ctx = StepContext { base, library, ln, chosen: &chosen, p_cur: &p_cur, step: steps.len() + 1 };
+        let mut cands = screen(&ctx, &*target, opt, &mut timings)?;
         if !chosen.is_empty() {
-            // the screened χ² is an upper bound of the joint one: free every parameter of the
-            // best few, and of any other that comes within AMBIGUITY of the best joint fit
-            let (t0, e0) = (std::time::Instant::now(), target.evaluations());
-            let mut names = Vec::new();
-            loop {
-                cands.sort_by(|a, b| a.0.bic.total_cmp(&b.0.bic));
-                let best_joint = cands.iter().filter(|c| c.0.joint).map(|c| c.0.bic).fold(f64::INFINITY, f64::min);
-                // the rest matter only when the best is added (they may be equally good)
-                let adds = best_joint < bic_cur - MIN_GAIN;
-                let todo: Vec<usize> = (0..cands.len())
-                    .filter(|&k| !cands[k].0.joint && (k < JOINT_REFITS || (adds && cands[k].0.bic <= best_joint + AMBIGUITY)))
-                    .collect();
-                if todo.is_empty() {
-                    break;
-                }
-                if let Some(pr) = opt.progress {
-                    let list: Vec<&str> = todo.iter().map(|&k| cands[k].0.effect.as_str()).collect();
-                    pr(&format!("step {}: every parameter refitted for {}", steps.len() + 1, list.join(", ")));
-                }
-                let shared: &dyn Target = &*target;
-                let refits: Vec<Result<(Vec<f64>, f64)>> =
-                    todo.par_iter().map(|&k| refit(&model_with(Some(cands[k].1), &chosen), shared, &cands[k].0.params)).collect();
-                for (&k, r) in todo.iter().zip(refits) {
-                    let (p, x2) = r?;
-                    let ci = cands[k].1;
-                    names.push(cands[k].0.effect.clone());
-                    cands[k].0 = candidate(library[ci], &model_with(Some(ci), &chosen), p, x2, ln, true);
-                }
-            }
-            timings.push((
-                format!("step {}: every parameter refitted ({})", steps.len() + 1, names.join(", ")),
-                t0.elapsed().as_secs_f64(),
-                target.evaluations() - e0,
-            ));
+            joint_refits(&ctx, &*target, opt, bic_cur, &mut cands, &mut timings)?;
         }
         cands.sort_by(|a, b| a.0.bic.total_cmp(&b.0.bic));
         let Some((best, bi)) = cands.first().cloned() else { break };
