@@ -152,18 +152,7 @@ fn one_run(
     let mut mw = vec![0.0; n];
     let mut seed = seed * 1000;
     let mut rhs = Mat::<f64>::zeros(n, 1);
-    let orth = |w: &mut Vec<f64>, q: &[Vec<f64>], mq: &[Vec<f64>]| {
-        for _ in 0..2 {
-            for (_, x, mx) in locked {
-                let c = dot(mx, w);
-                w.iter_mut().zip(x).for_each(|(a, b)| *a -= c * b);
-            }
-            for (qi, mqi) in q.iter().zip(mq) {
-                let c = dot(mqi, w);
-                w.iter_mut().zip(qi).for_each(|(a, b)| *a -= c * b);
-            }
-        }
-    };
+    let orth = |w: &mut Vec<f64>, q: &[Vec<f64>], mq: &[Vec<f64>]| orthogonalise(w, locked, q, mq);
     loop {
         orth(&mut w, &q, &mq);
         matvec(m, &w, &mut mw);
@@ -211,40 +200,75 @@ fn one_run(
             let mut mwt = vec![0.0; n];
             matvec(m, &wt, &mut mwt);
             let bm = dot(&wt, &mwt).max(0.0).sqrt();
-            let (theta, s) = tridiag_eigen(&alpha, &beta)?;
-            let mut idx: Vec<usize> = (0..mlen).collect();
-            idx.sort_by(|&x, &y| theta[y].total_cmp(&theta[x]));
-            let take = want.min(mlen);
-            let ok = idx[..take].iter().all(|&i| bm * s[(mlen - 1, i)].abs() <= opts.tol * theta[i].abs());
-            if ok || mlen == max_basis {
-                if !ok {
-                    return Err(FrameError::LinearAlgebra {
-                        what: "shift-invert Lanczos".into(),
-                        reason: format!("{want} modes not converged within a basis of {mlen} (raise the basis or move the shift)"),
-                    });
-                }
-                let pairs = idx[..take]
-                    .iter()
-                    .map(|&i| {
-                        let lam = opts.shift + 1.0 / theta[i];
-                        let mut x = vec![0.0; n];
-                        for (r, qr) in q.iter().enumerate() {
-                            let c = s[(r, i)];
-                            x.iter_mut().zip(qr).for_each(|(a, b)| *a += c * b);
-                        }
-                        let mut mx = vec![0.0; n];
-                        matvec(m, &x, &mut mx);
-                        let nrm = dot(&x, &mx).sqrt();
-                        x.iter_mut().for_each(|v| *v /= nrm);
-                        mx.iter_mut().for_each(|v| *v /= nrm);
-                        (lam, x, mx)
-                    })
-                    .collect();
+            if let Some(pairs) = converged(m, &q, &alpha, &beta, bm, want, mlen == max_basis, opts)? {
                 return Ok((pairs, mlen));
             }
         }
     }
     Err(FrameError::LinearAlgebra { what: "shift-invert Lanczos".into(), reason: "basis exhausted".into() })
+}
+
+/// Twice (classical Gram–Schmidt, repeated): `w` M-orthogonal to the locked vectors and the basis.
+fn orthogonalise(w: &mut [f64], locked: &[Pair], q: &[Vec<f64>], mq: &[Vec<f64>]) {
+    for _ in 0..2 {
+        for (_, x, mx) in locked {
+            let c = dot(mx, w);
+            w.iter_mut().zip(x).for_each(|(a, b)| *a -= c * b);
+        }
+        for (qi, mqi) in q.iter().zip(mq) {
+            let c = dot(mqi, w);
+            w.iter_mut().zip(qi).for_each(|(a, b)| *a -= c * b);
+        }
+    }
+}
+
+/// The `want` largest Ritz pairs of the basis `q` if all have converged (residual
+/// `β_m |s_{m,i}| ≤ tol |θᵢ|`), mass-normalised; `None` to go on; an error when the basis is full
+/// (`last`) and they have not.
+#[allow(clippy::too_many_arguments)]
+fn converged(
+    m: &SparseColMat<usize, f64>,
+    q: &[Vec<f64>],
+    alpha: &[f64],
+    beta: &[f64],
+    bm: f64,
+    want: usize,
+    last: bool,
+    opts: &Options,
+) -> Result<Option<Vec<Pair>>> {
+    let (n, mlen) = (m.nrows(), q.len());
+    let (theta, s) = tridiag_eigen(alpha, beta)?;
+    let mut idx: Vec<usize> = (0..mlen).collect();
+    idx.sort_by(|&x, &y| theta[y].total_cmp(&theta[x]));
+    let take = want.min(mlen);
+    let ok = idx[..take].iter().all(|&i| bm * s[(mlen - 1, i)].abs() <= opts.tol * theta[i].abs());
+    if !ok {
+        if last {
+            return Err(FrameError::LinearAlgebra {
+                what: "shift-invert Lanczos".into(),
+                reason: format!("{want} modes not converged within a basis of {mlen} (raise the basis or move the shift)"),
+            });
+        }
+        return Ok(None);
+    }
+    let pairs = idx[..take]
+        .iter()
+        .map(|&i| {
+            let lam = opts.shift + 1.0 / theta[i];
+            let mut x = vec![0.0; n];
+            for (r, qr) in q.iter().enumerate() {
+                let c = s[(r, i)];
+                x.iter_mut().zip(qr).for_each(|(a, b)| *a += c * b);
+            }
+            let mut mx = vec![0.0; n];
+            matvec(m, &x, &mut mx);
+            let nrm = dot(&x, &mx).sqrt();
+            x.iter_mut().for_each(|v| *v /= nrm);
+            mx.iter_mut().for_each(|v| *v /= nrm);
+            (lam, x, mx)
+        })
+        .collect();
+    Ok(Some(pairs))
 }
 
 /// The sign convention of every mode solver here: ±1 making the largest-magnitude component
