@@ -248,9 +248,7 @@ impl Profile {
     /// one sampled profile ([`Profile::Sampled`]). Errors name file, line, field.
     #[deny(clippy::indexing_slicing)]
     pub fn parse(text: &str, file: &str) -> Result<Self> {
-        let err = |line: usize, field: &str, reason: String| {
-            crate::CoreError::from(crate::error::FileError { file: file.into(), line, field: field.into(), reason })
-        };
+        let err = |line: usize, field: &str, reason: String| row_err(file, line, field, reason);
         let mut parts = Vec::new();
         let mut header = false;
         // the open run of `sample` rows: (first line, x, r)
@@ -297,41 +295,7 @@ impl Profile {
                 continue;
             }
             close(&mut run, &mut parts)?;
-            let p = match kind {
-                "dips" => {
-                    let [first, spacing, depth, width] = nums[..] else { return Err(count(4)) };
-                    Profile::dips(first, spacing, depth, width).map_err(|e| err(i + 1, "dips", e.to_string()))?
-                }
-                "dip" => {
-                    let [at, depth, width] = nums[..] else { return Err(count(3)) };
-                    positive("dip.width", width).map_err(|e| err(i + 1, "dip", e.to_string()))?;
-                    Profile::Dip { at, depth, width }
-                }
-                "german" => {
-                    let [a_v, l_min, l_max, n, seed] = nums[..] else { return Err(count(5)) };
-                    let whole = |k: usize, name: &str, v: f64, max: f64| -> Result<u64> {
-                        if v.fract() != 0.0 || v < 0.0 || v > max {
-                            return Err(err(
-                                i + 1,
-                                &format!("german[{}] ({name})", k + 1),
-                                format!("{v} must be a whole number from 0 to {max:e}"),
-                            ));
-                        }
-                        Ok(v as u64)
-                    };
-                    let (n, seed) = (whole(3, "n", n, MAX_COSINES as f64)?, whole(4, "seed", seed, 2f64.powi(53))?);
-                    Profile::random_german(a_v, l_min, l_max, n as usize, seed).map_err(|e| {
-                        let k = match &e {
-                            crate::CoreError::Invalid(v) if v.field.ends_with("a_v") => "german[1] (a_v)",
-                            crate::CoreError::Invalid(v) if v.field.ends_with("l_min") => "german[2] (l_min)",
-                            crate::CoreError::Invalid(v) if v.field.ends_with("l_max") => "german[3] (l_max)",
-                            _ => "german[4] (n)",
-                        };
-                        err(i + 1, k, e.to_string())
-                    })?
-                }
-                o => return Err(err(i + 1, "row", format!("unknown profile '{o}' (dips, dip, german, sample)"))),
-            };
+            let p = profile_row(file, i + 1, kind, &nums)?;
             parts.push(p);
         }
         close(&mut run, &mut parts)?;
@@ -344,6 +308,49 @@ impl Profile {
             _ => Profile::Sum(parts),
         })
     }
+}
+
+/// An error on `field` of line `line` of a profile file.
+fn row_err(file: &str, line: usize, field: &str, reason: String) -> crate::CoreError {
+    crate::CoreError::from(crate::error::FileError { file: file.into(), line, field: field.into(), reason })
+}
+
+/// A `dips`, `dip` or `german` row of a profile file (see [`Profile::parse`]).
+#[deny(clippy::indexing_slicing)]
+fn profile_row(file: &str, line: usize, kind: &str, nums: &[f64]) -> Result<Profile> {
+    let err = |field: &str, reason: String| row_err(file, line, field, reason);
+    let count = |n: usize| err(kind, format!("{} values, expected {n}", nums.len()));
+    Ok(match kind {
+        "dips" => {
+            let [first, spacing, depth, width] = nums[..] else { return Err(count(4)) };
+            Profile::dips(first, spacing, depth, width).map_err(|e| err("dips", e.to_string()))?
+        }
+        "dip" => {
+            let [at, depth, width] = nums[..] else { return Err(count(3)) };
+            positive("dip.width", width).map_err(|e| err("dip", e.to_string()))?;
+            Profile::Dip { at, depth, width }
+        }
+        "german" => {
+            let [a_v, l_min, l_max, n, seed] = nums[..] else { return Err(count(5)) };
+            let whole = |k: usize, name: &str, v: f64, max: f64| -> Result<u64> {
+                if v.fract() != 0.0 || v < 0.0 || v > max {
+                    return Err(err(&format!("german[{}] ({name})", k + 1), format!("{v} must be a whole number from 0 to {max:e}")));
+                }
+                Ok(v as u64)
+            };
+            let (n, seed) = (whole(3, "n", n, MAX_COSINES as f64)?, whole(4, "seed", seed, 2f64.powi(53))?);
+            Profile::random_german(a_v, l_min, l_max, n as usize, seed).map_err(|e| {
+                let k = match &e {
+                    crate::CoreError::Invalid(v) if v.field.ends_with("a_v") => "german[1] (a_v)",
+                    crate::CoreError::Invalid(v) if v.field.ends_with("l_min") => "german[2] (l_min)",
+                    crate::CoreError::Invalid(v) if v.field.ends_with("l_max") => "german[3] (l_max)",
+                    _ => "german[4] (n)",
+                };
+                err(k, e.to_string())
+            })?
+        }
+        o => return Err(err("row", format!("unknown profile '{o}' (dips, dip, german, sample)"))),
+    })
 }
 
 /// One dip `depth/2 (1 − cos 2πs/width)` for `0 ≤ s ≤ width`, and its derivatives.
