@@ -222,25 +222,13 @@ fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
     Ok(out)
 }
 
-/// `vbi bench-update --passages` (see [`Args::passages`]).
-fn passages(a: &Args) -> Result<()> {
+/// One χ² evaluation of both records by the new path and the old one (the core's solver, the
+/// beam reduced to modes per evaluation), for the declared model and with a rotational spring:
+/// (old declared, new declared, old spring, new spring), seconds.
+fn eval_times(target: &vbi_update::passage::PassageTarget, base: &BeamSpec) -> Result<(f64, f64, f64, f64)> {
     use vbi_update::explain::Target;
-    use vbi_update::passage::{align, simulate_reference, PassageTarget};
-    use vbi_update::passage_loop::explain_passages;
-    let base = BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() };
-    let records = passage_records(a.duration)?;
-    let lib = vbi_update::effects::library();
-    let threads = rayon::current_num_threads();
-    let samples: usize = records.iter().map(|r| r.values[0].len()).sum();
-    println!(
-        "Two passages (ec1-9, 24 axles, sprung masses, at 90 and 120 km/h; four channels at 200 Hz, {} s each: {samples} samples per channel in all), the whole effects library ({} effects), {threads} threads\n",
-        a.duration,
-        lib.len()
-    );
-    // the old path beside it: the core's solver per evaluation, one simulation per scan point
+    use vbi_update::passage::simulate_reference;
     let declared = Model { base: base.clone(), effects: vec![] };
-    let aligned = records.iter().map(|rec| Ok((rec, align(&declared, rec)?))).collect::<Result<Vec<_>>>()?;
-    let target = PassageTarget::new(aligned, &declared)?;
     let spring = vbi_update::effects::RotationalSpring(End::Both);
     let structural = Model { base: base.clone(), effects: vec![&spring] };
     let per_eval = |old: bool, m: &Model, p: &[f64]| -> Result<f64> {
@@ -258,20 +246,22 @@ fn passages(a: &Args) -> Result<()> {
         }
         Ok(t0.elapsed().as_secs_f64() / reps as f64)
     };
-    let (old_d, new_d) = (per_eval(true, &declared, &[])?, per_eval(false, &declared, &[])?);
-    let (old_s, new_s) = (per_eval(true, &structural, &[1.0])?, per_eval(false, &structural, &[1.0])?);
-    eprintln!(
-        "one χ² evaluation (both records): declared model {:.1} ms new, {:.1} ms old; rotational spring {:.1} ms new, {:.1} ms old",
-        1e3 * new_d,
-        1e3 * old_d,
-        1e3 * new_s,
-        1e3 * old_s
-    );
-    let clock = Instant::now();
-    let progress = |m: &str| eprintln!("[{:7.1} s] {m}", clock.elapsed().as_secs_f64());
-    let t0 = Instant::now();
-    let r = explain_passages(&records, &base, &lib, &vbi_update::explain::Options { progress: Some(&progress), ..Default::default() })?;
-    let total = t0.elapsed().as_secs_f64();
+    Ok((per_eval(true, &declared, &[])?, per_eval(false, &declared, &[])?, per_eval(true, &structural, &[1.0])?, per_eval(false, &structural, &[1.0])?))
+}
+
+/// The old scan's findings and the new one's, when both ran.
+type ScanPair = Option<(vbi_update::track_scan::TrackScan, Option<vbi_update::track_scan::TrackScan>)>;
+
+/// The table of stages, the old path beside each (the scan measured unless `--no-old-scan`, the
+/// fits as evaluations × the old time per evaluation), and both scans' findings.
+fn stage_table(
+    r: &vbi_update::passage_loop::PassageReport,
+    a: &Args,
+    target: &vbi_update::passage::PassageTarget,
+    declared: &Model,
+    total: f64,
+    old_d: f64,
+) -> Result<(String, ScanPair)> {
     let mut t = String::from("| stage | new: wall (s) | χ² evaluations | old: wall (s) |\n|---|---|---|---|\n");
     let mut old_total = 0.0;
     let mut scan_equal = None;
@@ -300,6 +290,42 @@ fn passages(a: &Args) -> Result<()> {
         );
     }
     t += &format!("| **total** | **{total:.1}** | {} | {old_total:.0} |\n", r.timings.iter().map(|x| x.2).sum::<usize>());
+    Ok((t, scan_equal))
+}
+
+/// `vbi bench-update --passages` (see [`Args::passages`]).
+fn passages(a: &Args) -> Result<()> {
+    use vbi_update::passage::{align, PassageTarget};
+    use vbi_update::passage_loop::explain_passages;
+    let base = BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() };
+    let records = passage_records(a.duration)?;
+    let lib = vbi_update::effects::library();
+    let threads = rayon::current_num_threads();
+    let samples: usize = records.iter().map(|r| r.values[0].len()).sum();
+    println!(
+        "Two passages (ec1-9, 24 axles, sprung masses, at 90 and 120 km/h; four channels at 200 Hz, {} s each: {samples} samples per channel in all), the whole effects library ({} effects), {threads} threads\n",
+        a.duration,
+        lib.len()
+    );
+    // the old path beside it: the core's solver per evaluation, one simulation per scan point
+    let declared = Model { base: base.clone(), effects: vec![] };
+    let aligned = records.iter().map(|rec| Ok((rec, align(&declared, rec)?))).collect::<Result<Vec<_>>>()?;
+    let target = PassageTarget::new(aligned, &declared)?;
+    let evals = eval_times(&target, &base)?;
+    let (old_d, new_d, old_s, new_s) = evals;
+    eprintln!(
+        "one χ² evaluation (both records): declared model {:.1} ms new, {:.1} ms old; rotational spring {:.1} ms new, {:.1} ms old",
+        1e3 * new_d,
+        1e3 * old_d,
+        1e3 * new_s,
+        1e3 * old_s
+    );
+    let clock = Instant::now();
+    let progress = |m: &str| eprintln!("[{:7.1} s] {m}", clock.elapsed().as_secs_f64());
+    let t0 = Instant::now();
+    let r = explain_passages(&records, &base, &lib, &vbi_update::explain::Options { progress: Some(&progress), ..Default::default() })?;
+    let total = t0.elapsed().as_secs_f64();
+    let (mut t, scan_equal) = stage_table(&r, a, &target, &declared, total, old_d)?;
     t += &format!(
         "\nOne χ² evaluation (both records): declared model {:.1} ms new, {:.1} ms old (core solver, modes reduced per evaluation); with a rotational spring {:.1} ms new, {:.1} ms old.\n",
         1e3 * new_d,
