@@ -67,13 +67,31 @@ use crate::error::{invalid, Result};
 use crate::train::Train;
 use crate::vehicle::contact::ContactSpring;
 pub use crate::vehicle::data::LateralData;
-use crate::vehicle::data::Suspensions;
+use crate::vehicle::data::{SuspensionData, Suspensions};
 use crate::vehicle::linear::LinearVehicle;
 use crate::vehicle::model::{body_masses, validate, wheel_masses, Builder, VehicleModel};
 
 /// The 27-DOF model for a whole train (see module docs).
 #[derive(Debug, Clone, Copy)]
 pub struct Spatial;
+
+/// The primary springs of the axles `axles` (lateral at the axle centre, vertical at ±d₁), hung
+/// from `frame` = (first DOF, centre x, height z) of a bogie or, for a lone wheelset, its body.
+fn primary_springs(b: &mut Builder, axles: &[usize], frame: (usize, f64, f64), d: SuspensionData, l: LateralData, offsets: &[f64]) {
+    let (o, c_frame, z_frame) = frame;
+    let z_axle = -l.axle_height;
+    for &i in axles {
+        let a = c_frame - offsets[i];
+        for s in [-1.0, 1.0] {
+            let [lat, vert] = body_point(o, a, s * l.primary_half_gauge, z_axle - z_frame);
+            // at the axle centre, H above the rail: it moves laterally by y + Hφ
+            b.contacts[i].springs.push(ContactSpring { g: lat, k: 0.5 * l.kpy, c: 0.5 * l.cpy, rail: [0.0, 1.0, l.axle_height] });
+            b.contacts[i].springs.push(ContactSpring { g: vert, k: 0.5 * d.kp, c: 0.5 * d.cp, rail: [1.0, 0.0, s * l.primary_half_gauge] });
+        }
+        b.contacts[i].roll_inertia = l.wheel_roll_inertia;
+        b.contacts[i].axle_height = l.axle_height;
+    }
+}
 
 /// `a·p + b·q` of two sparse rows.
 fn combine(p: &[(usize, f64)], q: &[(usize, f64)], b: f64) -> Vec<(usize, f64)> {
@@ -110,8 +128,7 @@ impl VehicleModel for Spatial {
         let body_m = body_masses(train, susp);
         let bogies = train.bogies();
         let offsets: Vec<f64> = b.contacts.iter().map(|c| c.offset).collect();
-        let offset = |i: usize| offsets[i];
-        let centre = |axles: &[usize]| axles.iter().map(|&i| offset(i)).sum::<f64>() / axles.len() as f64;
+        let centre = |axles: &[usize]| axles.iter().map(|&i| offsets[i]).sum::<f64>() / axles.len() as f64;
         let nv = train.vehicles.len();
         let mut xc = vec![(0.0, 0usize); nv];
         for bg in &bogies {
@@ -121,6 +138,7 @@ impl VehicleModel for Spatial {
                 xc[v].1 += 1;
             }
         }
+        // a body's centre: the mean of its bogies' (or lone wheelsets')
         let xc: Vec<f64> = xc.iter().map(|(s, n)| s / (*n).max(1) as f64).collect();
         let mut bodies = Vec::with_capacity(nv);
         for (v, m) in body_m.iter().enumerate() {
@@ -136,7 +154,7 @@ impl VehicleModel for Spatial {
         for bg in &bogies {
             let v0 = bg.vehicles[0];
             let (d, l) = kind(v0)?;
-            let (z_axle, z_bogie, z_sec) = (-l.axle_height, -l.bogie_height, -l.secondary_height);
+            let (z_bogie, z_sec) = (-l.bogie_height, -l.secondary_height);
             // the frame the primary springs hang from: a bogie, or the body for a lone wheelset
             let (frame, c_frame, z_frame) = if bg.is_lone_wheelset() {
                 (bodies[v0], xc[v0], -kind(v0)?.1.body_height)
@@ -149,23 +167,7 @@ impl VehicleModel for Spatial {
                 }
                 (o, centre(&bg.axles), z_bogie)
             };
-            for &i in &bg.axles {
-                let a = c_frame - offset(i);
-                for s in [-1.0, 1.0] {
-                    let pb = body_point(frame, a, s * l.primary_half_gauge, z_axle - z_frame);
-                    let [lat, vert] = pb;
-                    // at the axle centre, H above the rail: it moves laterally by y + Hφ
-                    b.contacts[i].springs.push(ContactSpring { g: lat, k: 0.5 * l.kpy, c: 0.5 * l.cpy, rail: [0.0, 1.0, l.axle_height] });
-                    b.contacts[i].springs.push(ContactSpring {
-                        g: vert,
-                        k: 0.5 * d.kp,
-                        c: 0.5 * d.cp,
-                        rail: [1.0, 0.0, s * l.primary_half_gauge],
-                    });
-                }
-                b.contacts[i].roll_inertia = l.wheel_roll_inertia;
-                b.contacts[i].axle_height = l.axle_height;
-            }
+            primary_springs(&mut b, &bg.axles, (frame, c_frame, z_frame), d, l, &offsets);
             if bg.is_lone_wheelset() {
                 continue;
             }
