@@ -253,24 +253,7 @@ impl Record {
         if t.len() < 16 {
             return Err(err(hl + 1, "time", format!("{} samples; at least 16 are needed", t.len())));
         }
-        // the sampling step is the median step (a gap does not shift it, as it shifts the mean);
-        // every step must be within 0.1 % of it, and a step that is not is reported where it is
-        let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-        steps.sort_by(f64::total_cmp);
-        let step = steps[steps.len() / 2];
-        if let Some(k) = (1..t.len()).find(|&k| ((t[k] - t[k - 1]) / step - 1.0).abs() > 1e-3) {
-            return Err(err(
-                rows[k],
-                "time",
-                format!(
-                    "sampling is not uniform: {} s from t = {} to t = {} where the record's step is {step} s ({:.1} steps: a gap or a jitter)",
-                    t[k] - t[k - 1],
-                    t[k - 1],
-                    t[k],
-                    (t[k] - t[k - 1]) / step
-                ),
-            ));
-        }
+        uniform_sampling(file, &t, &rows)?;
         let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
         if !(train_spec.speed_kmh.is_finite() && train_spec.speed_kmh >= 1.0 && train_spec.speed_kmh <= 1000.0) {
             return Err(UpdateError::file(
@@ -293,6 +276,30 @@ impl Record {
         }
         Ok(Self { name: name.into(), dt, values, channels, train_spec, train, estimate_speed })
     }
+}
+
+/// The sampling step is the median step (a gap does not shift it, as it shifts the mean); every
+/// step must be within 0.1 % of it, and a step that is not is reported where it is (`rows`: the
+/// line of each sample).
+fn uniform_sampling(file: &str, t: &[f64], rows: &[usize]) -> Result<()> {
+    let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    let step = steps[steps.len() / 2];
+    if let Some(k) = (1..t.len()).find(|&k| ((t[k] - t[k - 1]) / step - 1.0).abs() > 1e-3) {
+        return Err(UpdateError::file(
+            file,
+            rows[k],
+            "time",
+            format!(
+                "sampling is not uniform: {} s from t = {} to t = {} where the record's step is {step} s ({:.1} steps: a gap or a jitter)",
+                t[k] - t[k - 1],
+                t[k - 1],
+                t[k],
+                (t[k] - t[k - 1]) / step
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The factor from a channel's unit to SI (m, m/s², strain), or why the unit is refused.

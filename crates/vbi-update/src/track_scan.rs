@@ -213,6 +213,49 @@ pub enum Method {
     PerPoint,
 }
 
+/// `c_k = ⟨g_k, r⟩` and `G = gᵀg` (column-major, k × k) of the unit-dip responses `g_k` at the
+/// grid points `xs` against the declared model's residual `r` (both in units of σ), summed over
+/// the records; and `χ² = rᵀr`.
+fn normal_equations(
+    target: &PassageTarget,
+    declared: &Model,
+    method: Method,
+    modal: &ModalModel,
+    st: &crate::model::ModelState,
+    xs: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>, f64)> {
+    let k_n = xs.len();
+    let mut c = vec![0.0; k_n];
+    let mut gram = vec![0.0; k_n * k_n];
+    let mut chi2 = 0.0;
+    for (rr, (rec, al)) in target.residuals(declared, &[])?.iter().zip(&target.records) {
+        let mut r = Vec::new();
+        for (ci, ch) in rr.iter().enumerate() {
+            let sg = sigma_of(rec, ci);
+            r.extend(ch.iter().map(|v| v / sg));
+        }
+        chi2 += dot(&r, &r);
+        // the responses of every grid point are held at once: grid points × samples × channels
+        let values = k_n as f64 * rec.values.first().map_or(0, Vec::len) as f64 * rec.channels.len() as f64;
+        vbi_io::Budget::new("response values of the track scan (grid points × samples × channels)", MAX_SCAN_VALUES as f64)
+            .check(values, 8.0)?;
+        let g = match method {
+            Method::Block => dip_responses(rec, al, modal, st, xs)?,
+            Method::PerPoint => dip_responses_per_point(rec, al, modal, st, xs)?,
+        };
+        let rows = r.len();
+        c.par_iter_mut().zip(g.par_chunks(rows)).for_each(|(ck, gk)| *ck += dot(gk, &r));
+        let gm = faer::MatRef::from_column_major_slice(&g, rows, k_n);
+        let block = k_n.div_ceil(4 * rayon::current_num_threads()).max(1);
+        gram.par_chunks_mut(k_n * block).enumerate().for_each(|(b, out)| {
+            let cols = out.len() / k_n;
+            let dst = faer::MatMut::from_column_major_slice_mut(out, k_n, cols);
+            faer::linalg::matmul::matmul(dst, faer::Accum::Add, gm.transpose(), gm.subcols(b * block, cols), 1.0, faer::Par::Seq);
+        });
+    }
+    Ok((c, gram, chi2))
+}
+
 /// Scan the declared model's residual for rail dips (see module docs).
 pub fn scan(target: &PassageTarget, declared: &Model) -> Result<TrackScan> {
     scan_with(target, declared, Method::Block)
@@ -230,35 +273,7 @@ pub fn scan_with(target: &PassageTarget, declared: &Model, method: Method) -> Re
     budget.check(k_f * k_f, 8.0)?;
     let k_n = k_f as usize;
     let xs: Vec<f64> = (0..k_n).map(|k| x_lo + k as f64 * GRID).collect();
-    // c_k = ⟨g_k, r⟩ and G = gᵀg, summed over the records
-    let mut c = vec![0.0; k_n];
-    let mut gram = vec![0.0; k_n * k_n];
-    let mut chi2 = 0.0;
-    for (rr, (rec, al)) in target.residuals(declared, &[])?.iter().zip(&target.records) {
-        let mut r = Vec::new();
-        for (ci, ch) in rr.iter().enumerate() {
-            let sg = sigma_of(rec, ci);
-            r.extend(ch.iter().map(|v| v / sg));
-        }
-        chi2 += dot(&r, &r);
-        // the responses of every grid point are held at once: grid points × samples × channels
-        let values = k_n as f64 * rec.values.first().map_or(0, Vec::len) as f64 * rec.channels.len() as f64;
-        vbi_io::Budget::new("response values of the track scan (grid points × samples × channels)", MAX_SCAN_VALUES as f64)
-            .check(values, 8.0)?;
-        let g = match method {
-            Method::Block => dip_responses(rec, al, &modal, &st, &xs)?,
-            Method::PerPoint => dip_responses_per_point(rec, al, &modal, &st, &xs)?,
-        };
-        let rows = r.len();
-        c.par_iter_mut().zip(g.par_chunks(rows)).for_each(|(ck, gk)| *ck += dot(gk, &r));
-        let gm = faer::MatRef::from_column_major_slice(&g, rows, k_n);
-        let block = k_n.div_ceil(4 * rayon::current_num_threads()).max(1);
-        gram.par_chunks_mut(k_n * block).enumerate().for_each(|(b, out)| {
-            let cols = out.len() / k_n;
-            let dst = faer::MatMut::from_column_major_slice_mut(out, k_n, cols);
-            faer::linalg::matmul::matmul(dst, faer::Accum::Add, gm.transpose(), gm.subcols(b * block, cols), 1.0, faer::Par::Seq);
-        });
-    }
+    let (c, gram, chi2) = normal_equations(target, declared, method, &modal, &st, &xs)?;
     let gram = |i: usize, j: usize| gram[j * k_n + i];
     let score = |u: &[(usize, f64)]| -> Option<(f64, f64)> {
         let b: f64 = u.iter().map(|(k, w)| w * c[*k]).sum();
