@@ -9,6 +9,36 @@ use crate::error::{Result, UpdateError};
 use crate::model::Model;
 use crate::passage::{align, Alignment, PassageTarget, Record, N_MODES};
 
+/// Every record checked against the bridge and aligned with the declared model.
+fn aligned<'a>(records: &'a [Record], base: &vbi_fe::spec::BeamSpec, declared: &Model) -> Result<PassageTarget<'a>> {
+    let mut aligned = Vec::new();
+    for r in records {
+        if let Some(c) = r.channels.iter().find(|c| !(0.0..=base.span).contains(&c.x)) {
+            let k = r.channels.iter().position(|d| d.name == c.name).unwrap_or(0);
+            return Err(UpdateError::file(
+                &r.name,
+                0,
+                &format!("channel[{}].x", k + 1),
+                format!("channel '{}' at x = {} m is outside the bridge [0, {}] m", c.name, c.x, base.span),
+            ));
+        }
+        aligned.push((r, align(declared, r)?));
+    }
+    PassageTarget::new(aligned, declared)
+}
+
+/// The residual series of every channel before and after: (record, channel, dt, before, after).
+fn series(target: &PassageTarget, declared: &Model, fin: &Model, p: &[f64]) -> Result<Vec<ResidualSeries>> {
+    let (before, after) = (target.residuals(declared, &[])?, target.residuals(fin, p)?);
+    let mut residual_series = Vec::new();
+    for ((rb, ra), (rec, _)) in before.into_iter().zip(after).zip(&target.records) {
+        for ((b, a), ch) in rb.into_iter().zip(ra).zip(&rec.channels) {
+            residual_series.push((rec.name.clone(), ch.name.clone(), rec.dt, b, a));
+        }
+    }
+    Ok(residual_series)
+}
+
 /// Per record `(speed m/s, frequency Hz, wavelength m)` of the common residual peak, and whether it
 /// is fixed in wavelength.
 pub type Signature = (Vec<(f64, f64, f64)>, bool);
@@ -120,20 +150,7 @@ pub fn explain_passages(
     let declared = Model { base: base.clone(), effects: vec![] };
     let mut timings: Vec<crate::explain::Timing> = Vec::new();
     let clock = std::time::Instant::now();
-    let mut aligned = Vec::new();
-    for r in records {
-        if let Some(c) = r.channels.iter().find(|c| !(0.0..=base.span).contains(&c.x)) {
-            let k = r.channels.iter().position(|d| d.name == c.name).unwrap_or(0);
-            return Err(UpdateError::file(
-                &r.name,
-                0,
-                &format!("channel[{}].x", k + 1),
-                format!("channel '{}' at x = {} m is outside the bridge [0, {}] m", c.name, c.x, base.span),
-            ));
-        }
-        aligned.push((r, align(&declared, r)?));
-    }
-    let target = PassageTarget::new(aligned, &declared)?;
+    let target = aligned(records, base, &declared)?;
     timings.push(("alignment with the declared model".into(), clock.elapsed().as_secs_f64(), 0));
     let clock = std::time::Instant::now();
     let first_alignments: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
@@ -175,13 +192,7 @@ pub fn explain_passages(
     let fin = Model { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
     let alignments_final: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
     let rms_after = rms(&target, &fin, &sel.params)?;
-    let (before, after) = (target.residuals(&declared, &[])?, target.residuals(&fin, &sel.params)?);
-    let mut residual_series = Vec::new();
-    for ((rb, ra), (rec, _)) in before.into_iter().zip(after).zip(&target.records) {
-        for ((b, a), ch) in rb.into_iter().zip(ra).zip(&rec.channels) {
-            residual_series.push((rec.name.clone(), ch.name.clone(), rec.dt, b, a));
-        }
-    }
+    let residual_series = series(&target, &declared, &fin, &sel.params)?;
     timings.push(("final residuals".into(), clock.elapsed().as_secs_f64(), 0));
     Ok(PassageReport {
         alignments: first_alignments,
