@@ -78,6 +78,38 @@ pub struct StaticTest {
     pub sigma: Option<f64>,
 }
 
+/// A `point,<name>,x,y,direction` row.
+#[deny(clippy::indexing_slicing)]
+fn point_row(cols: &[&str], ln: usize, file: &str) -> Result<Sensor> {
+    let err = |field: &str, reason: String| UpdateError::file(file, ln, field, reason);
+    let [_, name, x, y, dir] = cols[..] else {
+        return Err(err("point", format!("{} fields, expected point,<name>,x,y,direction", cols.len())));
+    };
+    let xy = numbers(&[x, y], ln, "point", file)?;
+    let (x, y) = (xy.first().copied().unwrap_or(0.0), xy.get(1).copied().unwrap_or(0.0));
+    let direction = match dir {
+        "vertical" => Direction::Vertical,
+        "lateral" => Direction::Lateral,
+        "longitudinal" => Direction::Longitudinal,
+        o => return Err(err("point.direction", format!("'{o}' is not vertical, lateral or longitudinal"))),
+    };
+    Ok(Sensor { name: name.into(), x, y, direction })
+}
+
+/// A `static,x_load,load_N,x,deflection_m[,sigma_m]` row's values.
+#[deny(clippy::indexing_slicing)]
+fn static_row(v: Vec<f64>, ln: usize, file: &str) -> Result<StaticTest> {
+    let (&[x_load, load, x, deflection], sigma) = match v[..] {
+        [a, b, c, e] => (&[a, b, c, e], None),
+        [a, b, c, e, s] => (&[a, b, c, e], Some(s)),
+        _ => {
+            let why = format!("{} values, expected x_load,load_N,x,deflection_m[,sigma_m]", v.len());
+            return Err(UpdateError::file(file, ln, "static", why));
+        }
+    };
+    Ok(StaticTest { x_load, load, x, deflection, sigma })
+}
+
 impl ModalData {
     /// Number of modes.
     pub fn n_modes(&self) -> usize {
@@ -166,31 +198,13 @@ impl ModalData {
                     d.frequency_sigma_hz = Some(positive_all(nums(1, "frequency_sigma_hz")?, ln, "frequency_sigma_hz", file)?)
                 }
                 "point" => {
-                    let [_, name, x, y, dir] = cols[..] else {
-                        return Err(err(ln, "point", format!("{} fields, expected point,<name>,x,y,direction", cols.len())));
-                    };
-                    let xy = numbers(&[x, y], ln, "point", file)?;
-                    let (x, y) = (xy.first().copied().unwrap_or(0.0), xy.get(1).copied().unwrap_or(0.0));
-                    let direction = match dir {
-                        "vertical" => Direction::Vertical,
-                        "lateral" => Direction::Lateral,
-                        "longitudinal" => Direction::Longitudinal,
-                        o => return Err(err(ln, "point.direction", format!("'{o}' is not vertical, lateral or longitudinal"))),
-                    };
-                    if d.sensors.iter().any(|s| s.name == name) {
-                        return Err(err(ln, "point.name", format!("duplicate point '{name}'")));
+                    let sensor = point_row(&cols, ln, file)?;
+                    if d.sensors.iter().any(|s| s.name == sensor.name) {
+                        return Err(err(ln, "point.name", format!("duplicate point '{}'", sensor.name)));
                     }
-                    d.sensors.push(Sensor { name: name.into(), x, y, direction });
+                    d.sensors.push(sensor);
                 }
-                "static" => {
-                    let v = nums(1, "static")?;
-                    let (&[x_load, load, x, deflection], sigma) = match v[..] {
-                        [a, b, c, e] => (&[a, b, c, e], None),
-                        [a, b, c, e, s] => (&[a, b, c, e], Some(s)),
-                        _ => return Err(err(ln, "static", format!("{} values, expected x_load,load_N,x,deflection_m[,sigma_m]", v.len()))),
-                    };
-                    d.statics.push(StaticTest { x_load, load, x, deflection, sigma });
-                }
+                "static" => d.statics.push(static_row(nums(1, "static")?, ln, file)?),
                 "shape" | "shape_sigma" => {
                     let Some(name) = cols.get(1).filter(|n| !n.is_empty()) else {
                         return Err(err(ln, kind, format!("expected {kind},<point>,<one value per mode>, found no point name")));
