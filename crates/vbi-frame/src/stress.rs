@@ -166,6 +166,28 @@ impl StressModel {
     }
 }
 
+/// The initial acceleration at rest: `M a₀ = f₀` (zero when nothing loads the frame).
+fn initial_acceleration(frame: &Frame, f0: &[f64]) -> Result<Vec<f64>> {
+    let n = f0.len();
+    let mut a = vec![0.0; n];
+    if f0.iter().any(|x| *x != 0.0) {
+        let lm = frame
+            .system
+            .m
+            .sp_cholesky(faer::Side::Lower)
+            .map_err(|e| FrameError::LinearAlgebra { what: "Cholesky of M".into(), reason: format!("{e:?}") })?;
+        let mut r = Mat::<f64>::zeros(n, 1);
+        for i in 0..n {
+            r[(i, 0)] = f0[i];
+        }
+        lm.solve_in_place(r.as_mut());
+        for i in 0..n {
+            a[i] = r[(i, 0)];
+        }
+    }
+    Ok(a)
+}
+
 /// Direct FE time integration (see module docs). `loads(k)` gives the nodal loads at time k·Δt
 /// (node, dof, value); `record(k, u)` receives the global displacement vector (six per mesh node)
 /// after each step k = 0..=n_steps (k = 0: at rest, u = 0, with the acceleration of the first
@@ -200,20 +222,7 @@ pub fn direct_response(
     let mut v = vec![0.0; n];
     // at rest (u = v = 0) under the first loads: the initial acceleration solves M a₀ = f₀
     let f0 = force(0, &mut loads);
-    let mut a = vec![0.0; n];
-    if f0.iter().any(|x| *x != 0.0) {
-        let lm = m
-            .sp_cholesky(faer::Side::Lower)
-            .map_err(|e| FrameError::LinearAlgebra { what: "Cholesky of M".into(), reason: format!("{e:?}") })?;
-        let mut r = Mat::<f64>::zeros(n, 1);
-        for i in 0..n {
-            r[(i, 0)] = f0[i];
-        }
-        lm.solve_in_place(r.as_mut());
-        for i in 0..n {
-            a[i] = r[(i, 0)];
-        }
-    }
+    let mut a = initial_acceleration(frame, &f0)?;
     record(0, &mesh.expand(&u));
     let mut tmp = vec![0.0; n];
     let mut rhs = Mat::<f64>::zeros(n, 1);
