@@ -271,7 +271,7 @@ fn stage_table(
                 None
             } else {
                 let t0 = Instant::now();
-                let old_scan = vbi_update::track_scan::scan_with(&target, &declared, vbi_update::track_scan::Method::PerPoint)?;
+                let old_scan = vbi_update::track_scan::scan_with(target, declared, vbi_update::track_scan::Method::PerPoint)?;
                 scan_equal = Some((old_scan, r.track_scan.clone()));
                 Some((t0.elapsed().as_secs_f64(), "measured"))
             }

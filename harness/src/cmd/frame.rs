@@ -85,6 +85,32 @@ pub fn load(a: &Args) -> Result<FrameModel> {
     Ok(m)
 }
 
+/// `--export`: the modal bridge model of the frame (measured frequencies and damping with
+/// `--measured`), for the bridge FMU.
+fn export(a: &Args, fr: &Frame, md: &vbi_frame::FrameModes, p: &std::path::Path) -> Result<()> {
+    let data = vbi_update::measured::pontelagoscuro();
+    let mut zeta = vec![a.damping; md.len()];
+    let mut freq = md.frequencies_hz();
+    if a.measured {
+        for pr in pairs(fr, md)? {
+            freq[pr.model] = pr.f_measured;
+            zeta[pr.model] = data.damping_ratio[pr.measured];
+            println!(
+                "# mode {} takes the measured {:.3} Hz and {:.2} % of measured mode {}",
+                pr.model + 1,
+                pr.f_measured,
+                100.0 * zeta[pr.model],
+                pr.measured + 1
+            );
+        }
+    }
+    let contract = if a.lateral { vbi_frame::damping::Contract::Spatial } else { vbi_frame::damping::Contract::Vertical };
+    let mm = fr.modal_model_for(contract, md, &zeta, Some(&freq))?;
+    vbi_report::write_atomic(p, mm.to_text().as_bytes()).with_context(|| format!("writing {}", p.display()))?;
+    println!("# wrote the modal bridge model {} ({} stations, {} modes)", p.display(), mm.stations.len(), mm.n_modes());
+    Ok(())
+}
+
 /// `vbi frame`.
 pub fn main(a: Args) -> Result<()> {
     let m = load(&a)?;
@@ -146,25 +172,7 @@ pub fn main(a: Args) -> Result<()> {
         compare_measured(&fr, &md)?;
     }
     if let Some(p) = &a.export {
-        let mut zeta = vec![a.damping; md.len()];
-        let mut freq = md.frequencies_hz();
-        if a.measured {
-            for pr in pairs(&fr, &md)? {
-                freq[pr.model] = pr.f_measured;
-                zeta[pr.model] = data.damping_ratio[pr.measured];
-                println!(
-                    "# mode {} takes the measured {:.3} Hz and {:.2} % of measured mode {}",
-                    pr.model + 1,
-                    pr.f_measured,
-                    100.0 * zeta[pr.model],
-                    pr.measured + 1
-                );
-            }
-        }
-        let contract = if a.lateral { vbi_frame::damping::Contract::Spatial } else { vbi_frame::damping::Contract::Vertical };
-        let mm = fr.modal_model_for(contract, &md, &zeta, Some(&freq))?;
-        vbi_report::write_atomic(p, mm.to_text().as_bytes()).with_context(|| format!("writing {}", p.display()))?;
-        println!("# wrote the modal bridge model {} ({} stations, {} modes)", p.display(), mm.stations.len(), mm.n_modes());
+        export(&a, &fr, &md, p)?;
     }
     Ok(())
 }
