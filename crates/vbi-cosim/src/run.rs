@@ -212,6 +212,24 @@ fn sample(m: &mut Master, rec: &[(usize, u32)], rows: &mut Vec<Vec<f64>>) -> Res
     Ok(())
 }
 
+/// After the first step: how long the slowest contact (at `x0` before it) needs to clear the
+/// track, plus the free vibration, checked against the budget before the run goes on.
+fn predicted_steps(c: &mut ClearTest, m: &mut Master, x0: f64, sc: &Scenario, columns: usize, max_steps: u64) -> Result<()> {
+    let h = sc.time.step;
+    let x1 = c.min_x(m)?;
+    let v = (x1 - x0) / h;
+    let need = (c.x_end - x1) / v / h + steps_for(sc.time.free_vibration, h) as f64;
+    if (v.is_nan() || v <= 0.0) && x1 <= c.x_end {
+        return Err(CosimError::invalid(
+            "time.end",
+            "(none)",
+            format!("is needed: the slowest contact moves at {v:.3e} m/s, so the train never leaves the bridge"),
+        ));
+    }
+    let why = format!("the slowest contact moves at {v:.3e} m/s and is {:.1} m before the end of the track, at time.step = {h} s", c.x_end - x1);
+    check_steps(need.max(0.0), columns, max_steps, &why)
+}
+
 /// Run a scenario.
 pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
     sc.validate()?;
@@ -254,23 +272,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunResult> {
         residuals.push(st.residual);
         sample(&mut m, &rec, &mut rows)?;
         if let (Some(c), Some(x0)) = (clear.as_mut(), x_start.take()) {
-            // after the first step: how long the slowest contact needs to clear the track
-            let x1 = c.min_x(&mut m)?;
-            let v = (x1 - x0) / h;
-            let need = (c.x_end - x1) / v / h + steps_for(sc.time.free_vibration, h) as f64;
-            if (v.is_nan() || v <= 0.0) && x1 <= c.x_end {
-                return Err(CosimError::invalid(
-                    "time.end",
-                    "(none)",
-                    format!("is needed: the slowest contact moves at {v:.3e} m/s, so the train never leaves the bridge"),
-                ));
-            }
-            let need = need.max(0.0);
-            let why = format!(
-                "the slowest contact moves at {v:.3e} m/s and is {:.1} m before the end of the track, at time.step = {h} s",
-                c.x_end - x1
-            );
-            check_steps(need, rec.len() + 1, opt.max_steps, &why)?;
+            predicted_steps(c, &mut m, x0, sc, rec.len() + 1, opt.max_steps)?;
         }
         if let Some(c) = clear.as_mut().filter(|_| stop_at.is_none()) {
             if c.clear(&mut m)? {
