@@ -84,6 +84,28 @@ fn split_fields(line: &str) -> Vec<(usize, usize)> {
     out
 }
 
+/// A field of one line dropped, repeated or replaced by a hostile value.
+fn mutate_field(lines: &[&str], rng: &mut Rng) -> String {
+    let mut v: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+    let join = |v: Vec<String>| v.join("\n") + "\n";
+    if v.is_empty() {
+        return VALUES[rng.below(VALUES.len())].to_string();
+    }
+    let k = rng.below(v.len());
+    let f = split_fields(&v[k]);
+    if f.is_empty() {
+        return join(v);
+    }
+    let (a, b) = f[rng.below(f.len())];
+    let line = v[k].clone();
+    v[k] = match rng.below(4) {
+        0 => format!("{}{}", &line[..a], &line[b..]),
+        1 => format!("{}{},{}", &line[..b], "", &line[a..]),
+        _ => format!("{}{}{}", &line[..a], VALUES[rng.below(VALUES.len())], &line[b..]),
+    };
+    join(v)
+}
+
 /// One mutation of `text`.
 pub fn mutate(text: &str, rng: &mut Rng) -> String {
     let lines: Vec<&str> = text.lines().collect();
@@ -126,26 +148,7 @@ pub fn mutate(text: &str, rng: &mut Rng) -> String {
         }
         4 => join(owned().into_iter().take(rng.below(4)).collect()),
         5 => format!("{text}{text}"),
-        6..=9 => {
-            // a field: dropped, repeated or replaced
-            let mut v = owned();
-            if n == 0 {
-                return VALUES[rng.below(VALUES.len())].to_string();
-            }
-            let k = rng.below(n);
-            let f = split_fields(&v[k]);
-            if f.is_empty() {
-                return join(v);
-            }
-            let (a, b) = f[rng.below(f.len())];
-            let line = v[k].clone();
-            v[k] = match rng.below(4) {
-                0 => format!("{}{}", &line[..a], &line[b..]),
-                1 => format!("{}{},{}", &line[..b], "", &line[a..]),
-                _ => format!("{}{}{}", &line[..a], VALUES[rng.below(VALUES.len())], &line[b..]),
-            };
-            join(v)
-        }
+        6..=9 => mutate_field(&lines, rng),
         10 => {
             let mut b = text.as_bytes().to_vec();
             if !b.is_empty() {
