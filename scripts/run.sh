@@ -12,7 +12,7 @@ vbi_prereqs
 cargo build --release
 if [ "$#" -eq 0 ]; then
   target/release/vbi run -o vbi-out
-  # the question the tool exists for (2D chain until the 3D truss lands): fatigue life left
+  # the question the tool exists for: fatigue life left, on the calibrated 3D frame
   exec target/release/vbi assess -o vbi-out/assess
 fi
 exec target/release/vbi run "$@"

@@ -4,7 +4,7 @@ coupling is stable its results equal `vbi run` with `scheme = "weak-jacobi"` (th
 every FMU steps t_k → t_{k+1} on the others' outputs at t_k) to 1e-9 of the peak.
 
 libcosim keeps time in integer nanoseconds, so the h it passes to fmi2DoStep wobbles in its last
-bits; the FMUs must treat that as one step size (issue 8.2)."""
+bits; the FMUs must treat that as one step size."""
 import csv
 import zipfile
 

@@ -221,7 +221,7 @@ fn three(bridge: &Path, front: &Path, rear: &Path, na: usize, nb: usize, end: f6
 }
 
 #[test]
-fn issue_8_bridge_and_two_train_fmus_strongly_coupled_equal_monolithic() {
+fn a_bridge_and_two_train_fmus_strongly_coupled_equal_monolithic() {
     vbi_tests::init_log();
     let tmp = tempfile::tempdir().unwrap();
     let (b, f, r, na, nb) = halves(tmp.path());
@@ -250,7 +250,7 @@ fn issue_8_bridge_and_two_train_fmus_strongly_coupled_equal_monolithic() {
 }
 
 #[test]
-fn issue_8_bad_connections_are_typed_errors() {
+fn bad_connections_are_typed_errors() {
     use vbi_cosim::error::CosimError;
     vbi_tests::init_log();
     let tmp = tempfile::tempdir().unwrap();
@@ -302,7 +302,7 @@ fn issue_8_bad_connections_are_typed_errors() {
 }
 
 #[test]
-fn issue_8_unstable_weak_jacobi_is_stopped_with_a_diverged_error() {
+fn an_unstable_weak_jacobi_run_is_stopped_with_a_diverged_error() {
     use vbi_cosim::error::CosimError;
     vbi_tests::init_log();
     let tmp = tempfile::tempdir().unwrap();
@@ -327,11 +327,11 @@ fn issue_8_unstable_weak_jacobi_is_stopped_with_a_diverged_error() {
     assert_eq!(r.rows.last().unwrap()[0], 14.657, "the last sample is at t_end = 14 657·0.001");
 }
 
-/// Issue 10.5: a rail profile in the vehicle FMU's contact law. Strong co-simulation with dipped
+/// A rail profile in the vehicle FMU's contact law. Strong co-simulation with dipped
 /// joints equals the core's monolithic solution with the same profile to ≤ 1e-6; the profile
 /// changes the response (the test can fail); no profile = today's FMU (the golden test).
 #[test]
-fn issue_10_dipped_joints_in_the_vehicle_fmu_equal_monolithic() {
+fn dipped_joints_in_the_vehicle_fmu_equal_monolithic() {
     use vbi_core::solve::{monolithic_passage, Passage};
     use vbi_core::track::Profile;
     vbi_tests::init_log();

@@ -4,7 +4,7 @@
 //! table).
 //!
 //! On the machine that wrote them the outputs were bit-identical (checked with `cmp` on the full
-//! files, see the closing note of issue 9). Here the comparison allows 1e-12 of each column's
+//! files). Here the comparison allows 1e-12 of each column's
 //! peak: faer selects SIMD kernels at run time, so a CPU with other vector units may sum in another
 //! order (rounding at 1e-16 relative, amplified by the eigensolve and 8 700 time steps to well below
 //! 1e-12). The study table is compared as text (two decimals).

@@ -115,7 +115,7 @@ fn train_sub_steps_equal_interpolated_steps() {
     assert!(e <= 1e-9, "sub-stepped train differs from interpolated steps by {e:.2e}");
 }
 
-/// Issue 8.2: importers that keep time as integers (libcosim) or take `h = t_{k+1} − t_k` pass
+/// Importers that keep time as integers (libcosim) or take `h = t_{k+1} − t_k` pass
 /// `h = Δt·(1 ± 1e-13)`. Drive two instances with the same inputs on the grid t_k = k·Δt, one with
 /// the constant Δt, one with such a wobbling h (including steps a hair above `max_step`): every
 /// output agrees to 1e-9 of its peak (values below `floor` count as `floor`), i.e. the wobble is
@@ -147,7 +147,7 @@ fn wobble<M: Model>(mut a: M, mut b: M, ins: &[u32], outs: &[u32], input: impl F
 }
 
 #[test]
-fn issue_8_wobbling_step_sizes_give_the_constant_step_outputs() {
+fn wobbling_step_sizes_give_the_constant_step_outputs() {
     let modal = vbi_fe::reference::pontelagoscuro().modal().unwrap();
     let n = 8;
     let mk = || BridgeModel::new(modal.clone(), "b", n, 1e-3).unwrap();

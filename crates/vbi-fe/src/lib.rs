@@ -23,8 +23,8 @@
 //! * [`spec`] — a beam bridge described by data (span, EI, mass, supports, damping, modes).
 //! * [`reference`](mod@reference) — the reference problems shared by commands, tests and benchmarks.
 //!
-//! Planned here (issue 11): the 3D frame element, sparse assembly and a sparse shift-invert
-//! Lanczos eigensolver returning the same [`eigen::Modes`].
+//! The 3D frame (its elements, sparse assembly and the shift-invert Lanczos eigensolver) is the
+//! `vbi-frame` crate, which builds on this one.
 #![deny(missing_docs)]
 // index loops mirror the equations in the docs
 #![allow(clippy::needless_range_loop)]

@@ -1,4 +1,4 @@
-//! The loop on data with effects nobody declared (issue 10): truth models built here with an
+//! The loop on data with effects nobody declared: truth models built here with an
 //! effect, measurement noise added; the tool is told none of it. It must name the right effect,
 //! recover its parameter within its stated uncertainty, cut the error at least 5×, add nothing to
 //! noise-only data, and report a non-unique set (with the measurement that separates it) where the

@@ -10,7 +10,7 @@
 //!    case is unstable at 1 ms; so is this master's weak Jacobi, which stops with an error);
 //! 5. the FMUs' per-step cost (set inputs, fmi2DoStep, get outputs, through the C ABI) with a
 //!    constant step and with a step that wobbles in its last bits, `h = Δt·(1 ± 1e-13)`, as
-//!    masters that keep integer time pass it (issue 8.2; target ≤ 1.5×).
+//!    masters that keep integer time pass it (target ≤ 1.5×).
 use anyhow::{ensure, Context, Result};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
