@@ -60,7 +60,7 @@ const FMU_SOURCES: &[&str] = &[
     "crates/vbi-fe",
     "crates/vbi-core",
     "crates/vbi-models",
-    "crates/fmi-export",
+    "crates/vbi-fmi-export",
     "fmus/bridge",
     "fmus/vehicle",
 ];

@@ -3,8 +3,8 @@
 //! get (in place) and set the FMU state — through the C ABI, against the same sequence on the
 //! model called directly in Rust (the model functions the export layer calls for these lists).
 use criterion::{criterion_group, criterion_main, Criterion};
-use fmi_export::{Model, StateReader, StateWriter};
 use std::ptr::null_mut;
+use vbi_fmi_export::{ExportedModel, StateReader, StateWriter};
 use vbi_models::bridge::BridgeModel;
 use vbi_tests::*;
 

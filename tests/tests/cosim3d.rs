@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use vbi_core::solve::{monolithic, monolithic_passage, Crossing, ModalBridge, Passage};
 use vbi_core::train::Train;
-use vbi_core::vehicle::{Contact, ContactSpring, LinearVehicle, Suspensions, VehicleModel, VehicleModelKind};
+use vbi_core::vehicle::{Contact, ContactSpring, LinearVehicle, Suspensions, VehicleBuilder, VehicleModelKind};
 use vbi_core::vehicle3d::Spatial;
 use vbi_cosim::master::Coupling;
 use vbi_cosim::run::{run, RunOptions, RunResult};

@@ -2,7 +2,7 @@
 //! inputs interpolated linearly (the contract, `docs/interface.md`), for both models; and a state
 //! taken after new inputs were set (the last step's inputs then differ from the current ones)
 //! replays the step bit for bit.
-use fmi_export::{Model, StateReader, StateWriter};
+use vbi_fmi_export::{ExportedModel, StateReader, StateWriter};
 use vbi_models::bridge::BridgeModel;
 use vbi_models::train::TrainModel;
 
@@ -10,15 +10,15 @@ const N: usize = 5; // sub-steps per communication step
 const H: f64 = 5e-3; // communication step
 
 /// Values by name.
-fn vrs(m: &impl Model, names: &[String]) -> Vec<u32> {
+fn vrs(m: &impl ExportedModel, names: &[String]) -> Vec<u32> {
     names.iter().map(|n| m.description().vr_of(n).unwrap_or_else(|| panic!("no variable {n}"))).collect()
 }
 
-fn get(m: &mut impl Model, vr: &[u32]) -> Vec<f64> {
+fn get(m: &mut impl ExportedModel, vr: &[u32]) -> Vec<f64> {
     vr.iter().map(|&r| m.get_real(r)).collect()
 }
 
-fn set(m: &mut impl Model, vr: &[u32], v: &[f64]) {
+fn set(m: &mut impl ExportedModel, vr: &[u32], v: &[f64]) {
     for (&r, &x) in vr.iter().zip(v) {
         m.set_real(r, x).unwrap();
     }
@@ -27,7 +27,7 @@ fn set(m: &mut impl Model, vr: &[u32], v: &[f64]) {
 /// Drive `coarse` (max_step = H/N, steps of H) and `fine` (steps of H/N, inputs interpolated by
 /// this test) with the same inputs; compare `outs` after every coarse step (relative to `scale`).
 /// In the middle, replay one coarse step from a state taken after its inputs were set.
-fn check<M: Model>(mut coarse: M, mut fine: M, ins: &[u32], outs: &[u32], input: impl Fn(f64) -> Vec<f64>, scale: f64) -> f64 {
+fn check<M: ExportedModel>(mut coarse: M, mut fine: M, ins: &[u32], outs: &[u32], input: impl Fn(f64) -> Vec<f64>, scale: f64) -> f64 {
     for m in [&mut coarse, &mut fine] {
         set(m, ins, &input(0.0));
         m.exit_initialization_mode(0.0).unwrap();
@@ -121,7 +121,7 @@ fn train_sub_steps_equal_interpolated_steps() {
 /// output agrees to 1e-9 of its peak (values below `floor` count as `floor`), i.e. the wobble is
 /// not a new step size and is not split into two sub-steps. (The reused integrator's step differs
 /// by δ ≈ 1e-13: the phase drifts by δ·ω·t ≈ 1e-13·1400·0.4 ≈ 6e-11 in the highest mode.)
-fn wobble<M: Model>(mut a: M, mut b: M, ins: &[u32], outs: &[u32], input: impl Fn(f64) -> Vec<f64>, floor: f64) -> f64 {
+fn wobble<M: ExportedModel>(mut a: M, mut b: M, ins: &[u32], outs: &[u32], input: impl Fn(f64) -> Vec<f64>, floor: f64) -> f64 {
     const DT: f64 = 1e-3;
     for m in [&mut a, &mut b] {
         set(m, ins, &input(0.0));

@@ -3,7 +3,7 @@
 //! types 1, 2, 3, 5, 7, 9, 10 as moving loads and as 3-DOF cars.
 use vbi_core::solve::{monolithic, Crossing, FeBridge};
 use vbi_core::train::Train;
-use vbi_core::vehicle::{MovingLoad, Suspensions, ThreeDof, VehicleModel};
+use vbi_core::vehicle::{MovingLoad, Suspensions, ThreeDof, VehicleBuilder};
 use vbi_fe::damping::Rayleigh;
 use vbi_fe::eigen;
 

@@ -69,7 +69,7 @@ use crate::vehicle::contact::ContactSpring;
 pub use crate::vehicle::data::LateralData;
 use crate::vehicle::data::{SuspensionData, Suspensions};
 use crate::vehicle::linear::LinearVehicle;
-use crate::vehicle::model::{body_masses, validate, wheel_masses, Builder, VehicleModel};
+use crate::vehicle::model::{body_masses, validate, wheel_masses, Builder, VehicleBuilder};
 
 /// The 27-DOF model for a whole train (see module docs).
 #[derive(Debug, Clone, Copy)]
@@ -105,7 +105,7 @@ fn combine(p: &[(usize, f64)], q: &[(usize, f64)], b: f64) -> Vec<(usize, f64)> 
     out
 }
 
-impl VehicleModel for Spatial {
+impl VehicleBuilder for Spatial {
     fn name(&self) -> &'static str {
         "27dof"
     }

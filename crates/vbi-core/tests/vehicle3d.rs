@@ -266,7 +266,7 @@ mod train_model {
     //! The 27dof vehicle model of a whole train ([`vbi_core::vehicle3d::Spatial`]).
     use super::*;
     use vbi_core::train::{Train, VehicleRole};
-    use vbi_core::vehicle::{LinearVehicle, Suspensions, VehicleModel};
+    use vbi_core::vehicle::{LinearVehicle, Suspensions, VehicleBuilder};
     use vbi_core::vehicle3d::Spatial;
 
     fn dof(v: &LinearVehicle, name: &str) -> usize {

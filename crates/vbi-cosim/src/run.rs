@@ -226,7 +226,8 @@ fn predicted_steps(c: &mut ClearTest, m: &mut Master, x0: f64, sc: &Scenario, co
             format!("is needed: the slowest contact moves at {v:.3e} m/s, so the train never leaves the bridge"),
         ));
     }
-    let why = format!("the slowest contact moves at {v:.3e} m/s and is {:.1} m before the end of the track, at time.step = {h} s", c.x_end - x1);
+    let why =
+        format!("the slowest contact moves at {v:.3e} m/s and is {:.1} m before the end of the track, at time.step = {h} s", c.x_end - x1);
     check_steps(need.max(0.0), columns, max_steps, &why)
 }
 

@@ -821,8 +821,7 @@ impl<'f> Parser<'f> {
             .position(|x| x.name == sec)
             .ok_or_else(|| self.err(ln, "section", format!("unknown section '{sec}'")))?;
         let grp = f.get("group").ok_or_else(|| self.err(ln, "group", "missing"))?;
-        let gi =
-            self.m.groups.iter().position(|x| x.name == grp).ok_or_else(|| self.err(ln, "group", format!("unknown group '{grp}'")))?;
+        let gi = self.m.groups.iter().position(|x| x.name == grp).ok_or_else(|| self.err(ln, "group", format!("unknown group '{grp}'")))?;
         let reference = reference_vector(file, ln, f.get("ref"))?;
         let divide = match f.get("divide") {
             None => 1,
@@ -955,7 +954,14 @@ impl<'f> Parser<'f> {
         }
         let sec = &self.m.sections[self.m.members[mi].section];
         if sec.fibres.is_empty() {
-            return Err(self.err(ln, "member", format!("section '{}' of member '{mem}' has no fibre points (give ymax and zmax): its bending stresses could not be recovered", sec.name)));
+            return Err(self.err(
+                ln,
+                "member",
+                format!(
+                    "section '{}' of member '{mem}' has no fibre points (give ymax and zmax): its bending stresses could not be recovered",
+                    sec.name
+                ),
+            ));
         }
         self.m.checks.push(Check { name: items[1].into(), member: mi, points });
         Ok(())

@@ -29,9 +29,9 @@ use crate::contact::{add_field, FORCE, FORCE_TEXT, FORCE_UNIT, MOTION, MOTION_TE
 use crate::error::{ModelError, Result};
 use crate::last::LastInputs;
 use crate::substep::{substeps, Integrators, DEFAULT_MAX_STEP, MAX_SUBSTEPS, MIN_STEP};
-use fmi_export::{Causality, Model, ModelDescription, StateError, StateReader, StateWriter};
 use vbi_core::newmark::{ModalNewmark, NewmarkParams};
 use vbi_fe::modal::ModalModel;
+use vbi_fmi_export::{Causality, ExportedModel, ModelDescription, StateError, StateReader, StateWriter};
 
 /// Default number of contact channels (≥ 96 axles of EC1 type 5).
 pub const DEFAULT_CHANNELS: usize = 128;
@@ -353,7 +353,7 @@ impl BridgeModel {
     }
 }
 
-impl Model for BridgeModel {
+impl ExportedModel for BridgeModel {
     const MODEL_IDENTIFIER: &'static str = "vbi_bridge";
     type Error = ModelError;
 
@@ -444,7 +444,7 @@ impl Model for BridgeModel {
         }
         // the computed outputs are one block: contact z, vz, az, modes, points
         let outs = &self.v[self.field0[Z]..];
-        if fmi_export::abi::all_finite(outs) {
+        if vbi_fmi_export::abi::all_finite(outs) {
             return None;
         }
         outs.iter().position(|v| !v.is_finite()).map(|k| (self.field0[Z] + k) as u32)

@@ -1,6 +1,6 @@
 //! What the bridge and the train model share besides sub-stepping ([`crate::substep`]): the
 //! header of their state payloads and reading a run of the variable table.
-use fmi_export::{StateError, StateReader, StateWriter};
+use vbi_fmi_export::{StateError, StateReader, StateWriter};
 
 /// Write the payload header: layout version and the initialized flag.
 pub(crate) fn write_header(w: &mut StateWriter, version: u32, initialized: bool) {

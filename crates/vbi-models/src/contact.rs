@@ -1,7 +1,7 @@
 //! The contact variables of the interface contract (`docs/interface.md`): `contact[i].x`, `.Fz`,
 //! `.z`, `.vz`, `.az`, declared field by field so that each field is one block of consecutive
 //! value references.
-use fmi_export::{Causality, ModelDescription};
+use vbi_fmi_export::{Causality, ModelDescription};
 
 /// Field index: abscissa.
 pub(crate) const X: usize = 0;

@@ -1,8 +1,8 @@
 //! The models' error type: what the FMUs report through the importer's logger, and what the
 //! packager and the tests can match on.
-use fmi_export::StateError;
 use vbi_core::CoreError;
 use vbi_fe::{FeError, FileError};
+use vbi_fmi_export::StateError;
 
 /// Errors of the bridge and train models.
 #[derive(Debug, thiserror::Error)]

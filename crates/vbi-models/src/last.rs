@@ -5,8 +5,8 @@
 //! *are* the current ones, and a master reads the outputs before it sets the next inputs: so the
 //! block is copied away only when an input is about to change, and a state snapshot taken right
 //! after a step stores it once.
-use fmi_export::{StateError, StateReader, StateWriter};
 use std::ops::Range;
+use vbi_fmi_export::{StateError, StateReader, StateWriter};
 
 /// The last step's values of one contiguous block of inputs in a model's variable table.
 #[derive(Debug, Clone)]

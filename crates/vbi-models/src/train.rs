@@ -26,12 +26,12 @@ use crate::contact::{add_field, FORCE, FORCE_TEXT, FORCE_UNIT, MOTION, MOTION_TE
 use crate::error::{ModelError, Result};
 use crate::last::LastInputs;
 use crate::substep::{substeps, Integrators, DEFAULT_MAX_STEP, MAX_SUBSTEPS, MIN_STEP};
-use fmi_export::{Causality, Model, ModelDescription, StateError, StateReader, StateWriter};
 use vbi_core::newmark::{Newmark, NewmarkParams, State};
 use vbi_core::track::Profile;
 use vbi_core::train::Train;
 use vbi_core::vehicle::{FlatCoupling, LinearVehicle, Suspensions, VehicleModelKind};
 use vbi_fe::FileError;
+use vbi_fmi_export::{Causality, ExportedModel, ModelDescription, StateError, StateReader, StateWriter};
 
 const STATE_VERSION: u32 = 4;
 /// The train model.
@@ -207,7 +207,7 @@ impl TrainModel {
         let mut m = Self::with_data(&train, cfg.str("name").unwrap_or("train"), model, &data, scale, h)?;
         if vehicles.is_some() {
             // FMUs with other vehicle data get other GUIDs
-            let digest = fmi_export::description::fnv64(format!("{data:?}").as_bytes(), fmi_export::description::FNV_OFFSET);
+            let digest = vbi_fmi_export::description::fnv64(format!("{data:?}").as_bytes(), vbi_fmi_export::description::FNV_OFFSET);
             m.desc.description += &format!("; vehicle data {digest:016x}");
         }
         Ok(m)
@@ -219,7 +219,7 @@ impl TrainModel {
         if !profile.is_none() {
             // a digest of the profile in the description, so that FMUs on different rails have
             // different GUIDs (the profile itself may hold thousands of samples)
-            let digest = fmi_export::description::fnv64(format!("{profile:?}").as_bytes(), fmi_export::description::FNV_OFFSET);
+            let digest = vbi_fmi_export::description::fnv64(format!("{profile:?}").as_bytes(), vbi_fmi_export::description::FNV_OFFSET);
             self.desc.description += &format!("; rail profile {digest:016x}");
         }
         self.profile = profile;
@@ -322,7 +322,7 @@ impl TrainModel {
     }
 }
 
-impl Model for TrainModel {
+impl ExportedModel for TrainModel {
     const MODEL_IDENTIFIER: &'static str = "vbi_vehicle";
     type Error = ModelError;
 
@@ -444,7 +444,7 @@ impl Model for TrainModel {
         }
         // the computed outputs: contact x and Fz (one block), car z and a (the last block)
         let (a, b, c) = (self.field0[X], self.field0[Z], self.vr_cars0 as usize);
-        if fmi_export::abi::all_finite(&self.v[a..b]) && fmi_export::abi::all_finite(&self.v[c..]) {
+        if vbi_fmi_export::abi::all_finite(&self.v[a..b]) && vbi_fmi_export::abi::all_finite(&self.v[c..]) {
             return None;
         }
         (a..b).chain(c..self.v.len()).find(|&k| !self.v[k].is_finite()).map(|k| k as u32)

@@ -12,13 +12,13 @@
 //! `cargo test -p …` would otherwise pack the old physics.
 #![deny(missing_docs)]
 
-use fmi_export::Model;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use vbi_core::train::Train;
 use vbi_core::vehicle::VehicleModelKind;
 use vbi_fe::modal::ModalModel;
 pub use vbi_fe::spec::BeamSpec;
+use vbi_fmi_export::ExportedModel;
 use vbi_models::bridge::BridgeModel;
 pub use vbi_models::bridge::DEFAULT_CHANNELS;
 pub use vbi_models::substep::DEFAULT_MAX_STEP;
@@ -65,7 +65,7 @@ pub enum PackError {
     Core(#[from] vbi_core::CoreError),
     /// Writing the archive failed.
     #[error(transparent)]
-    Package(#[from] fmi_export::package::PackageError),
+    Package(#[from] vbi_fmi_export::package::PackageError),
 }
 
 /// Result alias of the packager.
@@ -213,7 +213,7 @@ pub fn bridge_fmu(out: &Path, modal: &ModalModel, name: &str, channels: usize, m
     let cfg = format!("name,{name}\nchannels,{channels}\nmax_step,{max_step:?}\n");
     let m = BridgeModel::from_texts(&modal_text, "bridge.modal.csv", &cfg, "bridge.cfg")?;
     let lib = lib_path(BridgeModel::MODEL_IDENTIFIER)?;
-    fmi_export::package::write_fmu(
+    vbi_fmi_export::package::write_fmu(
         out,
         m.description(),
         &lib,
@@ -270,7 +270,7 @@ pub fn vehicle_fmu_with(out: &Path, train: &Train, name: &str, o: &VehicleOption
     }
     resources.push(("vehicle.cfg".into(), cfg.into_bytes()));
     let lib = lib_path(TrainModel::MODEL_IDENTIFIER)?;
-    fmi_export::package::write_fmu(out, m.description(), &lib, &resources)?;
+    vbi_fmi_export::package::write_fmu(out, m.description(), &lib, &resources)?;
     Ok(())
 }
 

@@ -246,7 +246,12 @@ fn eval_times(target: &vbi_update::passage::PassageTarget, base: &BeamSpec) -> R
         }
         Ok(t0.elapsed().as_secs_f64() / reps as f64)
     };
-    Ok((per_eval(true, &declared, &[])?, per_eval(false, &declared, &[])?, per_eval(true, &structural, &[1.0])?, per_eval(false, &structural, &[1.0])?))
+    Ok((
+        per_eval(true, &declared, &[])?,
+        per_eval(false, &declared, &[])?,
+        per_eval(true, &structural, &[1.0])?,
+        per_eval(false, &structural, &[1.0])?,
+    ))
 }
 
 /// The old scan's findings and the new one's, when both ran.

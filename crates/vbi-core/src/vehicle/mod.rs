@@ -1,4 +1,4 @@
-//! Vehicle models: every model is a builder ([`VehicleModel`]) of one [`LinearVehicle`] per train.
+//! Vehicle models: every model is a builder ([`VehicleBuilder`]) of one [`LinearVehicle`] per train.
 //!
 //! ## Formulation (common to all models)
 //! * Vertical, positive **downward**; displacements `u` of the vehicle DOFs (bodies, bogies) are
@@ -42,7 +42,7 @@
 //! ## Where things are
 //! [`data`] (vehicle data per kind, files), [`contact`] (springs to the wheelsets), [`linear`]
 //! ([`LinearVehicle`]), [`coupling`] (the FMU's [`FlatCoupling`]), [`model`] (the
-//! [`VehicleModel`] trait and the shared builder), [`planar`] (the four planar models); the
+//! [`VehicleBuilder`] trait and the shared builder), [`planar`] (the four planar models); the
 //! 27-DOF one is `crate::vehicle3d`.
 pub mod contact;
 pub mod coupling;
@@ -55,7 +55,7 @@ pub use contact::{Contact, ContactSpring, VERTICAL};
 pub use coupling::FlatCoupling;
 pub use data::{LateralData, SuspensionData, Suspensions};
 pub use linear::LinearVehicle;
-pub use model::{BuildDefault, VehicleModel};
+pub use model::{BuildDefault, VehicleBuilder};
 pub use planar::{MovingLoad, SprungMass, ThreeDof, TwoDof};
 
 use crate::error::Result;
@@ -103,7 +103,7 @@ impl VehicleModelKind {
     }
 
     /// The model.
-    pub fn model(self) -> Box<dyn VehicleModel> {
+    pub fn model(self) -> Box<dyn VehicleBuilder> {
         match self {
             Self::MovingLoad => Box::new(MovingLoad),
             Self::SprungMass => Box::new(SprungMass),
@@ -139,7 +139,7 @@ impl std::str::FromStr for VehicleModelKind {
 }
 
 /// The model by name (see [`VehicleModelKind`]).
-pub fn model_by_name(name: &str) -> Result<Box<dyn VehicleModel>> {
+pub fn model_by_name(name: &str) -> Result<Box<dyn VehicleBuilder>> {
     Ok(name.parse::<VehicleModelKind>()?.model())
 }
 
@@ -162,7 +162,7 @@ mod tests {
         // same terms, summed in another order: equal to round-off (relative to the largest term)
         for name in Train::catalogue_names() {
             let t = Train::catalogue(&name).unwrap();
-            for m in [&MovingLoad as &dyn VehicleModel, &SprungMass, &TwoDof, &ThreeDof] {
+            for m in [&MovingLoad as &dyn VehicleBuilder, &SprungMass, &TwoDof, &ThreeDof] {
                 let v = m.build(&t, &Suspensions::default()).unwrap();
                 let f = FlatCoupling::new(&v);
                 let (n, na) = (v.n_dof(), v.contacts.len());
@@ -214,7 +214,7 @@ mod tests {
     fn matrices_symmetric_psd_and_rigid_body_modes() {
         for name in Train::catalogue_names() {
             let t = Train::catalogue(&name).unwrap();
-            for model in [&ThreeDof as &dyn VehicleModel, &TwoDof, &SprungMass] {
+            for model in [&ThreeDof as &dyn VehicleBuilder, &TwoDof, &SprungMass] {
                 let v = model.build(&t, &Suspensions::default()).unwrap_or_else(|e| panic!("{name}/{}: {e}", model.name()));
                 sym_psd(&v.k);
                 sym_psd(&v.c);

@@ -1,4 +1,4 @@
-//! What a vehicle model is ([`VehicleModel`]: a train and its data to a [`LinearVehicle`]) and
+//! What a vehicle model builds ([`VehicleBuilder`]: a train and its data to a [`LinearVehicle`]) and
 //! the builder the models share (masses, internal springs, contacts).
 use super::contact::Contact;
 use super::data::Suspensions;
@@ -8,7 +8,7 @@ use crate::train::Train;
 use nalgebra::DMatrix;
 
 /// A vehicle model: turns a train (geometry, loads) and suspension data into a [`LinearVehicle`].
-pub trait VehicleModel {
+pub trait VehicleBuilder {
     /// Short name (`moving-load`, `sprung-mass`, `2dof`, `3dof`).
     fn name(&self) -> &'static str;
     /// Build the linear system for a whole train.
@@ -132,7 +132,7 @@ pub trait BuildDefault {
     fn build_default(&self, train: &Train) -> LinearVehicle;
 }
 
-impl<T: VehicleModel> BuildDefault for T {
+impl<T: VehicleBuilder> BuildDefault for T {
     fn build_default(&self, train: &Train) -> LinearVehicle {
         self.build(train, &Suspensions::default()).expect("catalogue train builds")
     }

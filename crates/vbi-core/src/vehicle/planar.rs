@@ -3,7 +3,7 @@
 use super::contact::ContactSpring;
 use super::data::Suspensions;
 use super::linear::LinearVehicle;
-use super::model::{body_masses, series, validate, wheel_masses, Builder, VehicleModel};
+use super::model::{body_masses, series, validate, wheel_masses, Builder, VehicleBuilder};
 use crate::error::Result;
 use crate::train::Train;
 use crate::G;
@@ -21,7 +21,7 @@ pub struct TwoDof;
 #[derive(Debug, Clone, Copy)]
 pub struct ThreeDof;
 
-impl VehicleModel for MovingLoad {
+impl VehicleBuilder for MovingLoad {
     fn name(&self) -> &'static str {
         "moving-load"
     }
@@ -46,7 +46,7 @@ fn axle_series(train: &Train, susp: &Suspensions) -> Vec<(f64, f64)> {
     out
 }
 
-impl VehicleModel for SprungMass {
+impl VehicleBuilder for SprungMass {
     fn name(&self) -> &'static str {
         "sprung-mass"
     }
@@ -63,7 +63,7 @@ impl VehicleModel for SprungMass {
     }
 }
 
-impl VehicleModel for TwoDof {
+impl VehicleBuilder for TwoDof {
     fn name(&self) -> &'static str {
         "2dof"
     }
@@ -98,7 +98,7 @@ impl VehicleModel for TwoDof {
     }
 }
 
-impl VehicleModel for ThreeDof {
+impl VehicleBuilder for ThreeDof {
     fn name(&self) -> &'static str {
         "3dof"
     }

@@ -5,7 +5,7 @@ use super::runs::Run;
 use super::{slice, slice_mut, with, Life, OK};
 use crate::description::Causality;
 use crate::sys::*;
-use crate::Model;
+use crate::ExportedModel;
 
 /// True if no value is NaN or ±Inf. `x − x` is 0 for a finite x and NaN otherwise, and NaN
 /// survives any sum: eight independent sums over the slice vectorise, with no early exit. The one
@@ -27,7 +27,7 @@ pub fn all_finite(v: &[f64]) -> bool {
 }
 
 /// `fmi2GetReal`.
-pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut f64) -> fmi2Status {
+pub unsafe fn get_real<M: ExportedModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut f64) -> fmi2Status {
     // SAFETY: FMI contract: `vr` and `v` are NULL (detected) or valid for n elements.
     let (vrs, out) = unsafe { (slice(vr, n), slice_mut(v, n)) };
     let body = |i: &mut Instance<M>| {
@@ -43,7 +43,7 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
     unsafe { with::<M>(c, "fmi2GetReal", body) }
 }
 
-fn get_real_body<M: Model>(i: &mut Instance<M>, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
+fn get_real_body<M: ExportedModel>(i: &mut Instance<M>, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
     if vrs.is_empty() {
         return OK;
     }
@@ -70,7 +70,7 @@ fn get_real_body<M: Model>(i: &mut Instance<M>, vrs: &[u32], out: &mut [f64]) ->
 }
 
 /// `fmi2SetReal`.
-pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const f64) -> fmi2Status {
+pub unsafe fn set_real<M: ExportedModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const f64) -> fmi2Status {
     // SAFETY: FMI contract: `vr` and `v` are NULL (detected) or valid for n elements.
     let (vrs, vals) = unsafe { (slice(vr, n), slice(v, n)) };
     let body = |i: &mut Instance<M>| {
@@ -86,7 +86,7 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
     unsafe { with::<M>(c, "fmi2SetReal", body) }
 }
 
-fn set_real_body<M: Model>(i: &mut Instance<M>, vrs: &[u32], vals: &[f64]) -> fmi2Status {
+fn set_real_body<M: ExportedModel>(i: &mut Instance<M>, vrs: &[u32], vals: &[f64]) -> fmi2Status {
     if vrs.is_empty() {
         return OK;
     }
@@ -108,7 +108,7 @@ fn set_real_body<M: Model>(i: &mut Instance<M>, vrs: &[u32], vals: &[f64]) -> fm
 
 /// Check a SetReal call before anything is applied: causality, finiteness, and the model's own
 /// parameter checks.
-fn validate_set<M: Model>(i: &Instance<M>, runs: &[Run], vrs: &[u32], vals: &[f64]) -> Result<(), fmi2Status> {
+fn validate_set<M: ExportedModel>(i: &Instance<M>, runs: &[Run], vrs: &[u32], vals: &[f64]) -> Result<(), fmi2Status> {
     // fast path: runs of finite inputs (what a master sends in every iteration)
     let input = |run: &Run| i.kinds.get(run.first as usize) == Some(&Some(Causality::Input));
     if runs.iter().all(|run| input(run) && all_finite(&vals[run.at..run.at + run.len])) {
@@ -143,7 +143,7 @@ fn validate_set<M: Model>(i: &Instance<M>, runs: &[Run], vrs: &[u32], vals: &[f6
 }
 
 /// Get/Set Integer/Boolean/String: this layer exposes only real variables.
-pub unsafe fn no_variables_of_type<M: Model>(
+pub unsafe fn no_variables_of_type<M: ExportedModel>(
     c: fmi2Component,
     _vr: *const fmi2ValueReference,
     n: usize,

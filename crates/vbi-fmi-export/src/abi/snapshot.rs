@@ -5,7 +5,7 @@ use super::{out, slice, with, Life, OK};
 use crate::description::{fnv64, FNV_OFFSET};
 use crate::state::{StateError, StateReader, StateWriter};
 use crate::sys::*;
-use crate::Model;
+use crate::ExportedModel;
 
 const SNAPSHOT_MAGIC: u64 = 0x5642_4946_4d55_5354; // "VBIFMUST"
 
@@ -33,7 +33,7 @@ unsafe fn snapshot_mut<'a>(s: fmi2FMUstate) -> Option<&'a mut Snapshot> {
     (p.magic == SNAPSHOT_MAGIC).then_some(p)
 }
 
-fn take_snapshot<M: Model>(i: &Instance<M>, into: Option<Vec<u8>>) -> Snapshot {
+fn take_snapshot<M: ExportedModel>(i: &Instance<M>, into: Option<Vec<u8>>) -> Snapshot {
     let mut w = StateWriter { buf: into.unwrap_or_default() };
     w.buf.clear();
     i.model.save_state(&mut w);
@@ -41,7 +41,7 @@ fn take_snapshot<M: Model>(i: &Instance<M>, into: Option<Vec<u8>>) -> Snapshot {
 }
 
 /// `fmi2GetFMUstate`: a new snapshot, or overwrite `*s` in place when it is one of ours.
-pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn get_fmu_state<M: ExportedModel>(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: FMI contract: `s` NULL (detected) or valid for one read/write; `*s` NULL or a state
     // of ours (foreign detected).
     let handle = unsafe { out(s) };
@@ -68,7 +68,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, s: *mut fmi2FMUstate) ->
 }
 
 /// `fmi2SetFMUstate`.
-pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
+pub unsafe fn set_fmu_state<M: ExportedModel>(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
     // SAFETY: FMI contract for the state handle (NULL and foreign detected).
     let snap = unsafe { snapshot_mut(s) };
     let body = |i: &mut Instance<M>| {
@@ -78,7 +78,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, s: fmi2FMUstate) -> fmi2
         if snap.guid_hash != i.guid_hash {
             return i.error("fmi2SetFMUstate: the state belongs to an FMU with another GUID");
         }
-        // Model::restore_state validates before it changes anything
+        // ExportedModel::restore_state validates before it changes anything
         let mut r = StateReader::trusted(&snap.payload);
         i.outputs_verified = false;
         match i.model.restore_state(&mut r) {
@@ -97,7 +97,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, s: fmi2FMUstate) -> fmi2
 }
 
 /// `fmi2FreeFMUstate`.
-pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn free_fmu_state<M: ExportedModel>(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: FMI contract: `s` NULL (detected) or valid for one read/write.
     let handle = unsafe { out(s) };
     let body = |i: &mut Instance<M>| {
@@ -138,7 +138,7 @@ fn serialized(guid_hash: u64, snap: &Snapshot) -> Vec<u8> {
 }
 
 /// `fmi2SerializedFMUstateSize`.
-pub unsafe fn serialized_size<M: Model>(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe fn serialized_size<M: ExportedModel>(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status {
     // SAFETY: FMI contract for the handle and the out-pointer (NULL and foreign detected).
     let (snap, size) = unsafe { (snapshot_mut(s), out(size)) };
     let body = |i: &mut Instance<M>| match (snap, size) {
@@ -153,7 +153,7 @@ pub unsafe fn serialized_size<M: Model>(c: fmi2Component, s: fmi2FMUstate, size:
 }
 
 /// `fmi2SerializeFMUstate`.
-pub unsafe fn serialize<M: Model>(c: fmi2Component, s: fmi2FMUstate, b: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe fn serialize<M: ExportedModel>(c: fmi2Component, s: fmi2FMUstate, b: *mut fmi2Byte, size: usize) -> fmi2Status {
     // SAFETY: FMI contract: the handle is ours (detected otherwise), `b` NULL (detected) or valid
     // for `size` bytes.
     let (snap, buf) = unsafe { (snapshot_mut(s), super::slice_mut(b as *mut u8, size)) };
@@ -227,7 +227,7 @@ fn parse_serialized(data: &[u8], guid_hash: u64) -> Result<Snapshot, Deserialize
 
 /// `fmi2DeSerializeFMUstate`: validates magic, version, GUID, length and checksum, and that the
 /// model accepts the payload, before handing out a state.
-pub unsafe fn deserialize<M: Model>(c: fmi2Component, b: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn deserialize<M: ExportedModel>(c: fmi2Component, b: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: FMI contract: `b` NULL (detected) or valid for `size` bytes; `s` NULL (detected) or
     // valid for one write.
     let (data, handle) = unsafe { (slice(b as *const u8, size).filter(|_| !b.is_null()), out(s)) };

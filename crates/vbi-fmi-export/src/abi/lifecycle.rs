@@ -2,10 +2,10 @@
 use super::instance::Instance;
 use super::{with, Life, OK};
 use crate::sys::*;
-use crate::Model;
+use crate::ExportedModel;
 
 /// `fmi2SetupExperiment`.
-pub unsafe fn setup_experiment<M: Model>(
+pub unsafe fn setup_experiment<M: ExportedModel>(
     c: fmi2Component,
     _tol_def: fmi2Boolean,
     _tol: f64,
@@ -29,7 +29,7 @@ pub unsafe fn setup_experiment<M: Model>(
 }
 
 /// `fmi2EnterInitializationMode`.
-pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn enter_initialization_mode<M: ExportedModel>(c: fmi2Component) -> fmi2Status {
     let body = |i: &mut Instance<M>| {
         if let Err(s) = i.require("fmi2EnterInitializationMode", &[Life::Instantiated]) {
             return s;
@@ -43,7 +43,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
 }
 
 /// `fmi2ExitInitializationMode`.
-pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn exit_initialization_mode<M: ExportedModel>(c: fmi2Component) -> fmi2Status {
     let body = |i: &mut Instance<M>| {
         if let Err(s) = i.require("fmi2ExitInitializationMode", &[Life::Initialization]) {
             return s;
@@ -64,7 +64,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
 }
 
 /// `fmi2Terminate`.
-pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn terminate<M: ExportedModel>(c: fmi2Component) -> fmi2Status {
     let body = |i: &mut Instance<M>| {
         if let Err(s) = i.require("fmi2Terminate", &[Life::StepComplete, Life::StepFailed]) {
             return s;
@@ -77,7 +77,7 @@ pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
 }
 
 /// `fmi2Reset`.
-pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn reset<M: ExportedModel>(c: fmi2Component) -> fmi2Status {
     let body = |i: &mut Instance<M>| {
         i.model.reset();
         i.outputs_verified = false;
@@ -91,7 +91,7 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
 }
 
 /// `fmi2DoStep`.
-pub unsafe fn do_step<M: Model>(c: fmi2Component, t: f64, h: f64, _no_prior: fmi2Boolean) -> fmi2Status {
+pub unsafe fn do_step<M: ExportedModel>(c: fmi2Component, t: f64, h: f64, _no_prior: fmi2Boolean) -> fmi2Status {
     let body = |i: &mut Instance<M>| {
         if let Err(s) = i.require("fmi2DoStep", &[Life::StepComplete]) {
             return s;

@@ -3,14 +3,14 @@ use super::runs::RunCache;
 use super::{cstr, slice, with, Life, ERROR, OK};
 use crate::description::{fnv64, Causality, FNV_OFFSET};
 use crate::sys::*;
-use crate::Model;
+use crate::ExportedModel;
 use std::ffi::{c_char, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub(crate) const INSTANCE_MAGIC: u64 = 0x5642_4946_4d55_494e; // "VBIFMUIN"
 
 /// One instance: the model and what the layer keeps about it.
-pub(crate) struct Instance<M: Model> {
+pub(crate) struct Instance<M: ExportedModel> {
     pub(crate) magic: u64,
     name: CString,
     pub(crate) guid_hash: u64,
@@ -43,7 +43,7 @@ fn log_to(callbacks: &fmi2CallbackFunctions, name: &CString, status: fmi2Status,
     }
 }
 
-impl<M: Model> Instance<M> {
+impl<M: ExportedModel> Instance<M> {
     pub(crate) fn log(&self, status: fmi2Status, category: &str, msg: &str) {
         if status == OK && !self.logging_on {
             return;
@@ -109,7 +109,7 @@ struct InstantiateArgs<'a> {
 }
 
 /// `fmi2Instantiate`.
-pub unsafe fn instantiate<M: Model>(
+pub unsafe fn instantiate<M: ExportedModel>(
     name: fmi2String,
     kind: fmi2Type,
     guid: fmi2String,
@@ -136,7 +136,7 @@ pub unsafe fn instantiate<M: Model>(
     catch_unwind(AssertUnwindSafe(|| new_instance::<M>(&args))).unwrap_or(std::ptr::null_mut())
 }
 
-fn new_instance<M: Model>(a: &InstantiateArgs) -> fmi2Component {
+fn new_instance<M: ExportedModel>(a: &InstantiateArgs) -> fmi2Component {
     let cname = CString::new(a.name.unwrap_or("")).unwrap_or_default();
     let log = |msg: &str| log_to(&a.callbacks, &cname, ERROR, "logStatusError", msg);
     let Some(_) = a.name else {
@@ -193,7 +193,7 @@ fn new_instance<M: Model>(a: &InstantiateArgs) -> fmi2Component {
 }
 
 /// `fmi2FreeInstance`.
-pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+pub unsafe fn free_instance<M: ExportedModel>(c: fmi2Component) {
     // SAFETY: FMI contract (a live instance of ours, or NULL/foreign: detected).
     let Some(inst) = (unsafe { super::instance_mut::<M>(c) }) else {
         return;
@@ -205,7 +205,7 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
 }
 
 /// `fmi2SetDebugLogging`.
-pub unsafe fn set_debug_logging<M: Model>(c: fmi2Component, on: fmi2Boolean, n: usize, cat: *const fmi2String) -> fmi2Status {
+pub unsafe fn set_debug_logging<M: ExportedModel>(c: fmi2Component, on: fmi2Boolean, n: usize, cat: *const fmi2String) -> fmi2Status {
     // SAFETY: FMI contract: `cat` holds n pointers to NUL-terminated strings (NULL detected).
     let cats: Option<Vec<String>> = unsafe { slice(cat, n) }.map(|ptrs| {
         // SAFETY: as above, each pointer is NULL or a NUL-terminated string.

@@ -45,7 +45,7 @@ pub use status::{get_boolean_status, get_real_status, get_status, unsupported};
 pub use values::{all_finite, get_real, no_variables_of_type, set_real};
 
 use crate::sys::*;
-use crate::Model;
+use crate::ExportedModel;
 use instance::{Instance, INSTANCE_MAGIC};
 use std::ffi::CStr;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -90,7 +90,7 @@ impl Life {
 /// `c` is NULL or a pointer returned by [`instantiate`] for the model type `M` that has not been
 /// freed, and no other reference to that instance is alive (FMI forbids concurrent calls on one
 /// instance).
-unsafe fn instance_mut<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
+unsafe fn instance_mut<'a, M: ExportedModel>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
     if c.is_null() {
         return None;
     }
@@ -105,7 +105,7 @@ unsafe fn instance_mut<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instanc
 ///
 /// # Safety
 /// As [`instance_mut`].
-unsafe fn with<M: Model>(c: fmi2Component, call: &str, f: impl FnOnce(&mut Instance<M>) -> fmi2Status) -> fmi2Status {
+unsafe fn with<M: ExportedModel>(c: fmi2Component, call: &str, f: impl FnOnce(&mut Instance<M>) -> fmi2Status) -> fmi2Status {
     // SAFETY: forwarded contract.
     let Some(inst) = (unsafe { instance_mut::<M>(c) }) else {
         return ERROR;

@@ -1,6 +1,6 @@
-//! # fmi-export: a Rust co-simulation model behind the complete FMI 2.0 C ABI
+//! # vbi-fmi-export: a Rust co-simulation model behind the complete FMI 2.0 C ABI
 //!
-//! This crate knows nothing about beams or trains. A model implements [`Model`] (parameters,
+//! This crate knows nothing about beams or trains. A model implements [`ExportedModel`] (parameters,
 //! inputs, outputs as real variables described by a [`ModelDescription`]; `do_step`; state save
 //! and restore); [`export_fmi2!`] then emits all 44 `fmi2*` symbols of a cdylib, each forwarding
 //! to a generic function in [`abi`]. All `unsafe` code of the project lives in this crate.
@@ -44,7 +44,7 @@ pub use fmi_sys::fmi2 as sys;
 ///
 /// The export layer calls these only in legal states and with validated arguments: `vr` exists
 /// and has the causality the call allows, values are finite, `h > 0`, `t` is the current time.
-pub trait Model: Sized + Clone + 'static {
+pub trait ExportedModel: Sized + Clone + 'static {
     /// The model identifier: name of the shared library in `binaries/linux64/`.
     const MODEL_IDENTIFIER: &'static str;
 
@@ -58,7 +58,7 @@ pub trait Model: Sized + Clone + 'static {
     /// The description of this instance (built from its resources, so it can depend on them).
     fn description(&self) -> &ModelDescription;
 
-    /// Model-specific check of a **parameter** value before any value of the same `fmi2SetReal`
+    /// ExportedModel-specific check of a **parameter** value before any value of the same `fmi2SetReal`
     /// call is applied (so that a rejected call changes nothing). The layer has already checked
     /// causality and finiteness; inputs need only be finite.
     fn check_real(&self, _vr: u32, _value: f64) -> Result<(), Self::Error> {
@@ -115,8 +115,8 @@ pub trait Model: Sized + Clone + 'static {
     fn reset(&mut self);
 }
 
-/// Emit the 44 `fmi2*` C symbols for a [`Model`] type. Use once in a cdylib crate:
-/// `fmi_export::export_fmi2!(my_crate::MyModel);`
+/// Emit the 44 `fmi2*` C symbols for a [`ExportedModel`] type. Use once in a cdylib crate:
+/// `vbi_fmi_export::export_fmi2!(my_crate::MyModel);`
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
@@ -303,15 +303,15 @@ macro_rules! export_fmi2 {
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2EnterEventMode (Model Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2EnterEventMode (ExportedModel Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, _e: *mut fmi2EventInfo) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2NewDiscreteStates (Model Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2NewDiscreteStates (ExportedModel Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2EnterContinuousTimeMode (Model Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2EnterContinuousTimeMode (ExportedModel Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
@@ -320,31 +320,31 @@ macro_rules! export_fmi2 {
                 _e: *mut fmi2Boolean,
                 _t: *mut fmi2Boolean,
             ) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2CompletedIntegratorStep (Model Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2CompletedIntegratorStep (ExportedModel Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _t: fmi2Real) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2SetTime (Model Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2SetTime (ExportedModel Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, _x: *const fmi2Real, _n: usize) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2SetContinuousStates (Model Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2SetContinuousStates (ExportedModel Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2GetDerivatives (Model Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2GetDerivatives (ExportedModel Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetEventIndicators(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2GetEventIndicators (Model Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2GetEventIndicators (ExportedModel Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2GetContinuousStates (Model Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2GetContinuousStates (ExportedModel Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2GetNominalsOfContinuousStates (Model Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2GetNominalsOfContinuousStates (ExportedModel Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
