@@ -6,6 +6,9 @@
 //! * eigenvalues sorted in non-decreasing order, returned as `ω = √max(λ, 0)` (rad/s);
 //! * modes **mass-normalised**: `ΦᵀMΦ = I` to rounding (the `y` are orthonormal);
 //! * sign fixed so that the largest-magnitude translational component of each mode is positive
+//!
+//! [`Modes`] is the one modes type of the project: this dense solver (beams) and the frame's
+//! shift-invert Lanczos (`vbi-frame`) both return it.
 //!   (makes results reproducible across solvers).
 //!
 //! `M` must be symmetric positive definite (consistent or HRZ-lumped masses are); `K` symmetric.
@@ -21,6 +24,8 @@ pub struct Modes {
     pub omega: Vec<f64>,
     /// Mode shapes as columns (n_dof × n_modes), mass-normalised.
     pub shapes: Mat<f64>,
+    /// Steps of the iterative solver that found them (Lanczos, `vbi-frame`); 0 for the dense one.
+    pub steps: usize,
 }
 
 impl Modes {
@@ -110,7 +115,7 @@ pub fn modes(k: &Mat<f64>, m: &Mat<f64>, sign_dofs: &[usize]) -> Result<Modes> {
             shapes[(i, j)] = if sign < 0.0 { -col[i] } else { col[i] };
         }
     }
-    Ok(Modes { omega, shapes })
+    Ok(Modes { omega, shapes, steps: 0 })
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@
 //! force and one displacement per axle: [`Frame::modal_model`]) or the 3D one (also lateral force
 //! and roll moment: [`Frame::modal_model_3d`]); [`Contract`] names the choice so that every
 //! command makes it in one place.
-use crate::{Frame, FrameError, FrameModes, Result};
+use crate::{Frame, FrameError, Modes, Result};
 use vbi_fe::damping::Rayleigh;
 
 /// The damping ratio at the two anchor modes.
@@ -23,7 +23,7 @@ pub const RAYLEIGH_SECOND_MODE: usize = 10;
 pub const MAX_MODAL_RATIO: f64 = 0.99;
 
 /// The 3D chains' damping (see module docs): the Rayleigh coefficients and each mode's ratio.
-pub fn rayleigh(md: &FrameModes) -> Result<(Rayleigh, Vec<f64>)> {
+pub fn rayleigh(md: &Modes) -> Result<(Rayleigh, Vec<f64>)> {
     if md.len() < 2 {
         return Err(FrameError::Invalid {
             field: "modes".into(),
@@ -51,7 +51,7 @@ impl Frame {
     pub fn modal_model_for(
         &self,
         contract: Contract,
-        md: &FrameModes,
+        md: &Modes,
         zeta: &[f64],
         freq_hz: Option<&[f64]>,
     ) -> Result<vbi_fe::modal::ModalModel> {
@@ -66,8 +66,8 @@ impl Frame {
 mod tests {
     use super::*;
 
-    fn modes(omega: &[f64]) -> FrameModes {
-        FrameModes { omega: omega.to_vec(), shapes: faer::Mat::zeros(1, omega.len()), steps: 0 }
+    fn modes(omega: &[f64]) -> Modes {
+        Modes { omega: omega.to_vec(), shapes: faer::Mat::zeros(1, omega.len()), steps: 0 }
     }
 
     #[test]

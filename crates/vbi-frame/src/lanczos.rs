@@ -21,6 +21,7 @@ use crate::error::{FrameError, Result};
 use faer::linalg::solvers::Solve;
 use faer::sparse::SparseColMat;
 use faer::{Mat, Side};
+use vbi_fe::eigen::Modes;
 
 /// Options of [`lowest_modes`].
 #[derive(Debug, Clone)]
@@ -46,19 +47,6 @@ impl Options {
     }
 }
 
-/// Result of [`lowest_modes`].
-#[derive(Debug, Clone)]
-pub struct Solution {
-    /// ω (rad/s), non-decreasing.
-    pub omega: Vec<f64>,
-    /// Eigenvalues λ = ω² (may be ≤ 0 for a singular K).
-    pub lambda: Vec<f64>,
-    /// Mode shapes (n × n_modes), mass-normalised.
-    pub shapes: Mat<f64>,
-    /// Lanczos steps taken (all runs).
-    pub steps: usize,
-}
-
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
@@ -82,7 +70,7 @@ fn start_vector(n: usize, seed: u64) -> Vec<f64> {
 /// stringer bays). The pairs found are therefore *locked* and a new run is started from a fresh
 /// random vector M-orthogonal to them; its pairs are merged, and runs repeat until one adds nothing
 /// below the highest wanted eigenvalue (at most `opts.max_runs` runs).
-pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, opts: &Options, sign_dofs: &[usize]) -> Result<Solution> {
+pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, opts: &Options, sign_dofs: &[usize]) -> Result<Modes> {
     let n = k.nrows();
     let nev = opts.n_modes.min(n);
     if nev == 0 || k.ncols() != n || m.nrows() != n || m.ncols() != n {
@@ -292,7 +280,7 @@ pub fn sign(x: &[f64], dofs: &[usize]) -> f64 {
     }
 }
 
-fn finish(pairs: Vec<Pair>, steps: usize, sign_dofs: &[usize]) -> Solution {
+fn finish(pairs: Vec<Pair>, steps: usize, sign_dofs: &[usize]) -> Modes {
     let n = pairs.first().map_or(0, |p| p.1.len());
     let mut shapes = Mat::zeros(n, pairs.len());
     let mut lambda = Vec::new();
@@ -303,7 +291,8 @@ fn finish(pairs: Vec<Pair>, steps: usize, sign_dofs: &[usize]) -> Solution {
         }
         lambda.push(*lam);
     }
-    Solution { omega: lambda.iter().map(|l| l.max(0.0).sqrt()).collect(), lambda, shapes, steps }
+    // λ ≤ 0 (a singular K: rigid-body modes) is ω = 0
+    Modes { omega: lambda.iter().map(|l| l.max(0.0).sqrt()).collect(), shapes, steps }
 }
 
 /// Eigen-decomposition of the symmetric tridiagonal (α on the diagonal, β off it).

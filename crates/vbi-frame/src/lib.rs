@@ -23,4 +23,4 @@ pub mod stress;
 
 pub use error::{FrameError, Result};
 pub use model::FrameModel;
-pub use modes::{Frame, FrameModes};
+pub use modes::{Frame, Modes};

@@ -30,32 +30,7 @@ use crate::error::{FrameError, Result};
 use crate::lanczos;
 use crate::model::FrameModel;
 use faer::Mat;
-
-/// A modal analysis of a frame model.
-#[derive(Debug, Clone)]
-pub struct FrameModes {
-    /// ω (rad/s).
-    pub omega: Vec<f64>,
-    /// Shapes over the free DOFs (n_free × n_modes), mass-normalised.
-    pub shapes: Mat<f64>,
-    /// Lanczos steps (0 for the dense solver).
-    pub steps: usize,
-}
-
-impl FrameModes {
-    /// Frequencies (Hz).
-    pub fn frequencies_hz(&self) -> Vec<f64> {
-        self.omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect()
-    }
-    /// Number of modes.
-    pub fn len(&self) -> usize {
-        self.omega.len()
-    }
-    /// True if no modes.
-    pub fn is_empty(&self) -> bool {
-        self.omega.is_empty()
-    }
-}
+pub use vbi_fe::eigen::Modes;
 
 /// Mode type.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -133,16 +108,15 @@ impl Frame {
 
     /// The lowest `n` modes by shift-invert Lanczos; a singular structure (a mode below 1 mHz) is
     /// an error naming the node that moves most in it.
-    pub fn modes(&self, n: usize) -> Result<FrameModes> {
+    pub fn modes(&self, n: usize) -> Result<Modes> {
         self.modes_with(&lanczos::Options::new(n))
     }
 
     /// [`Frame::modes`] with explicit solver options (e.g. a single run, `max_runs = 1`, where only
     /// well-separated global modes matter and speed does, as in a calibration loop).
-    pub fn modes_with(&self, opts: &lanczos::Options) -> Result<FrameModes> {
+    pub fn modes_with(&self, opts: &lanczos::Options) -> Result<Modes> {
         let opts = opts.clone();
-        let s = lanczos::lowest_modes(&self.system.k, &self.system.m, &opts, &self.translational_dofs())?;
-        let md = FrameModes { omega: s.omega, shapes: s.shapes, steps: s.steps };
+        let md = lanczos::lowest_modes(&self.system.k, &self.system.m, &opts, &self.translational_dofs())?;
         self.check_singular(&md)?;
         Ok(md)
     }
@@ -153,7 +127,7 @@ impl Frame {
     /// dense self-adjoint eigensolver; `λ = σ + 1/θ`, `φ = L⁻ᵀ y` M-normalised. (Reducing with the
     /// Cholesky factor of M instead, as `vbi_fe::eigen` does for beams, loses the lowest modes of a
     /// frame whose stiffness-to-mass ratios span 10¹³: the absolute error ε·λ_max swamps λ₁.)
-    pub fn dense_modes(&self, n: usize) -> Result<FrameModes> {
+    pub fn dense_modes(&self, n: usize) -> Result<Modes> {
         let k = crate::assemble::to_dense(&self.system.k);
         let m = crate::assemble::to_dense(&self.system.m);
         let sigma = lanczos::Options::new(n).shift;
@@ -189,12 +163,12 @@ impl Frame {
                 shapes[(i, c)] = sg * v[i] / nrm;
             }
         }
-        let md = FrameModes { omega, shapes, steps: 0 };
+        let md = Modes { omega, shapes, steps: 0 };
         self.check_singular(&md)?;
         Ok(md)
     }
 
-    fn check_singular(&self, md: &FrameModes) -> Result<()> {
+    fn check_singular(&self, md: &Modes) -> Result<()> {
         if md.is_empty() {
             return Ok(());
         }
@@ -245,7 +219,7 @@ impl Frame {
     }
 
     /// Translation (global direction `dir`) of mesh node `node` in mode `j`.
-    pub fn displacement(&self, md: &FrameModes, j: usize, node: usize, dir: usize) -> f64 {
+    pub fn displacement(&self, md: &Modes, j: usize, node: usize, dir: usize) -> f64 {
         self.mesh().dof(node, dir).map_or(0.0, |f| md.shapes[(f, j)])
     }
 
@@ -272,7 +246,7 @@ impl Frame {
     }
 
     /// Classify each mode (see module docs).
-    pub fn classify(&self, md: &FrameModes) -> Vec<Classification> {
+    pub fn classify(&self, md: &Modes) -> Vec<Classification> {
         let mesh = self.mesh();
         let mass = self.node_masses();
         let mut stations: std::collections::BTreeMap<i64, Vec<usize>> = std::collections::BTreeMap::new();
@@ -323,7 +297,7 @@ impl Frame {
     }
 
     /// Sensor rows: `out[sensor][mode]` (signed, as the sensor reads).
-    pub fn sensor_shapes(&self, md: &FrameModes) -> Vec<Vec<f64>> {
+    pub fn sensor_shapes(&self, md: &Modes) -> Vec<Vec<f64>> {
         self.model.sensors.iter().map(|s| (0..md.len()).map(|j| s.sign * self.displacement(md, j, s.node, s.dir)).collect()).collect()
     }
 
@@ -379,7 +353,7 @@ impl Frame {
 
     /// The track model of the 2D contract from checked rails: stations (m from the first rail
     /// node) and `phi[station][mode]`, the mean of the two rails' vertical displacement, downward.
-    pub fn track_shapes(&self, md: &FrameModes, rails: &[Vec<(f64, usize)>]) -> (Vec<f64>, Vec<Vec<f64>>) {
+    pub fn track_shapes(&self, md: &Modes, rails: &[Vec<(f64, usize)>]) -> (Vec<f64>, Vec<Vec<f64>>) {
         let x0 = rails[0][0].0;
         let stations = rails[0].iter().map(|(x, _)| x - x0).collect();
         let phi = rails[0]
@@ -391,7 +365,7 @@ impl Frame {
     }
 
     /// The stress points of every check member with their stress modes (see module docs).
-    pub fn stress_points(&self, md: &FrameModes) -> Vec<StressPoint> {
+    pub fn stress_points(&self, md: &Modes) -> Vec<StressPoint> {
         let mut out = Vec::new();
         for (ci, ch) in self.model.checks.iter().enumerate() {
             let mb = &self.model.members[ch.member];
@@ -450,7 +424,7 @@ impl Frame {
 
     /// The modal bridge model of the 2D contract (see module docs), with the given damping ratios
     /// (one per mode) and optional frequency override (e.g. measured frequencies, Hz).
-    pub fn modal_model(&self, md: &FrameModes, zeta: &[f64], freq_hz: Option<&[f64]>) -> Result<vbi_fe::modal::ModalModel> {
+    pub fn modal_model(&self, md: &Modes, zeta: &[f64], freq_hz: Option<&[f64]>) -> Result<vbi_fe::modal::ModalModel> {
         let rails = self.checked_rails()?;
         let n = md.len();
         if zeta.len() != n || freq_hz.is_some_and(|f| f.len() != n) {
@@ -499,7 +473,7 @@ impl Frame {
     /// (the vehicles' y; the frame's y points left: ψ = −mean δy), roll = the cross-section's
     /// rotation about +x from the rails' vertical displacements, χ = (δz_a − δz_b)/(y_a − y_b)
     /// (the same axis in the frame's x-y-z-up axes and the vehicles' x-y-right-z-down ones).
-    pub fn lateral_shapes(&self, md: &FrameModes, rails: &[Vec<(f64, usize)>]) -> vbi_fe::modal::Lateral {
+    pub fn lateral_shapes(&self, md: &Modes, rails: &[Vec<(f64, usize)>]) -> vbi_fe::modal::Lateral {
         let mesh = self.mesh();
         let (mut y, mut roll) = (Vec::new(), Vec::new());
         for (a, b) in rails[0].iter().zip(&rails[1]) {
@@ -513,7 +487,7 @@ impl Frame {
     /// [`Self::modal_model`] with the lateral and roll rows of a 3D track ([`Self::lateral_shapes`])
     /// and two more output points at mid-length: `midspan_y` (lateral displacement of the track
     /// centre, positive to the right) and `midspan_roll` (roll, rad).
-    pub fn modal_model_3d(&self, md: &FrameModes, zeta: &[f64], freq_hz: Option<&[f64]>) -> Result<vbi_fe::modal::ModalModel> {
+    pub fn modal_model_3d(&self, md: &Modes, zeta: &[f64], freq_hz: Option<&[f64]>) -> Result<vbi_fe::modal::ModalModel> {
         let mut mm = self.modal_model(md, zeta, freq_hz)?;
         let rails = self.checked_rails()?;
         let lat = self.lateral_shapes(md, &rails);

@@ -22,7 +22,7 @@ use crate::assemble::matvec;
 /// end floor beam); `tests/pontelagoscuro.rs` checks it.
 pub const STRESS_MODES: usize = 80;
 use crate::error::{FrameError, Result};
-use crate::modes::{Frame, FrameModes, StressPoint};
+use crate::modes::{Frame, Modes, StressPoint};
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 
@@ -68,7 +68,7 @@ fn locate(st: &[f64], x: f64) -> Option<(usize, f64)> {
 
 impl StressModel {
     /// Build for the frame's check members with the given modes (see module docs).
-    pub fn new(frame: &Frame, md: &FrameModes) -> Result<Self> {
+    pub fn new(frame: &Frame, md: &Modes) -> Result<Self> {
         let points = frame.stress_points(md);
         let rails = frame.checked_rails()?;
         // φⱼ at the stations (downward, mean of the rails), as in the exported modal model

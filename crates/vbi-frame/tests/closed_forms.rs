@@ -37,7 +37,7 @@ fn rel(a: f64, b: f64) -> f64 {
 
 /// Frequencies of the lowest `n` modes whose classification by DOF family is `dir` (1 = lateral y,
 /// 2 = vertical z, 3 = torsion, 0 = axial): the family with the largest share of the mode.
-fn family_freqs(fr: &Frame, md: &vbi_frame::FrameModes, fam: usize) -> Vec<f64> {
+fn family_freqs(fr: &Frame, md: &vbi_frame::Modes, fam: usize) -> Vec<f64> {
     let mesh = fr.mesh();
     let f = md.frequencies_hz();
     (0..md.len())

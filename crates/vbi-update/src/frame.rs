@@ -148,7 +148,7 @@ pub fn apply(base: &FrameModel, v: &Variant, x: &[f64]) -> Result<FrameModel> {
 
 /// The shapes of computed modes at the data's sensors (`[mode][sensor]`, in the data's order),
 /// matched by sensor name; a data sensor the model lacks is an error naming it.
-pub fn shapes_at_data(fr: &Frame, md: &vbi_frame::FrameModes, data: &ModalData) -> Result<Vec<Vec<f64>>> {
+pub fn shapes_at_data(fr: &Frame, md: &vbi_frame::Modes, data: &ModalData) -> Result<Vec<Vec<f64>>> {
     if md.len() < data.n_modes() {
         return Err(UpdateError::Mode {
             mode: md.len() + 1,
@@ -178,7 +178,7 @@ pub fn shapes_at_data(fr: &Frame, md: &vbi_frame::FrameModes, data: &ModalData) 
 }
 
 /// Computed modes paired with the measured ones by MAC at the data's sensors (see module docs).
-pub fn pair_with_data(fr: &Frame, md: &vbi_frame::FrameModes, data: &ModalData) -> Result<Vec<Pair>> {
+pub fn pair_with_data(fr: &Frame, md: &vbi_frame::Modes, data: &ModalData) -> Result<Vec<Pair>> {
     let shapes = shapes_at_data(fr, md, data)?;
     Ok(residuals(&md.frequencies_hz(), &shapes, data).1)
 }

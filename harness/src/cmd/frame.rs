@@ -87,7 +87,7 @@ pub fn load(a: &Args) -> Result<FrameModel> {
 
 /// `--export`: the modal bridge model of the frame (measured frequencies and damping with
 /// `--measured`), for the bridge FMU.
-fn export(a: &Args, fr: &Frame, md: &vbi_frame::FrameModes, p: &std::path::Path) -> Result<()> {
+fn export(a: &Args, fr: &Frame, md: &vbi_frame::Modes, p: &std::path::Path) -> Result<()> {
     let data = vbi_update::measured::pontelagoscuro();
     let mut zeta = vec![a.damping; md.len()];
     let mut freq = md.frequencies_hz();
@@ -178,12 +178,12 @@ pub fn main(a: Args) -> Result<()> {
 }
 
 /// The model's modes paired (by MAC) with the shipped measured ones at the sensors of the same names.
-pub fn pairs(fr: &Frame, md: &vbi_frame::FrameModes) -> Result<Vec<vbi_update::compare::Pair>> {
+pub fn pairs(fr: &Frame, md: &vbi_frame::Modes) -> Result<Vec<vbi_update::compare::Pair>> {
     Ok(vbi_update::frame::pair_with_data(fr, md, &vbi_update::measured::pontelagoscuro())?)
 }
 
 /// Pair the model's modes with the measured ones at the sensors of the same names and print them.
-pub fn compare_measured(fr: &Frame, md: &vbi_frame::FrameModes) -> Result<()> {
+pub fn compare_measured(fr: &Frame, md: &vbi_frame::Modes) -> Result<()> {
     let pairs = pairs(fr, md)?;
     let cls = fr.classify(md);
     println!("measured_mode,f_measured_hz,model_mode,f_model_hz,kind,error_percent,mac");
