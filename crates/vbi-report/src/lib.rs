@@ -1,6 +1,7 @@
 //! # vbi-report: what every command writes
 //!
-//! Plots ([`plot`]: SVG line plots without font or system dependencies), CSV tables ([`table`])
+//! Charts ([`charts`]: line plots, histograms, bar charts; [`heatmap`]: MAC matrices), all SVG
+//! without font or system dependencies, CSV tables ([`table`])
 //! and files written atomically ([`write_atomic`]: to a temporary name unique to the process and
 //! the call, then renamed, so that after a failure no output is left looking complete and two runs
 //! writing the same file never write into each other's temporary). Nothing here knows of FMI, of
@@ -21,8 +22,8 @@
 #![deny(missing_docs)]
 
 pub mod charts;
+pub mod heatmap;
 pub mod html;
-pub mod plot;
 pub mod table;
 
 use std::io::Write;

@@ -3,7 +3,7 @@
 use anyhow::{ensure, Result};
 use std::path::{Path, PathBuf};
 use vbi_fe::spec::BeamSpec;
-use vbi_report::plot::{svg, Series};
+use vbi_report::charts::lines;
 use vbi_report::write_atomic;
 use vbi_update::explain::{explain_modes, FittedParam, Options, Report};
 use vbi_update::measured::ModalData;
@@ -151,7 +151,7 @@ pub fn main(a: Args) -> Result<()> {
     for (file, title, m) in
         [("mac_before.svg", "MAC, declared model", &r.mac_before), ("mac_after.svg", "MAC, updated model", &r.mac_after)]
     {
-        write_atomic(&a.out.join(file), vbi_report::plot::heatmap(title, "model mode", "measured mode", m).as_bytes())?;
+        write_atomic(&a.out.join(file), vbi_report::heatmap::heatmap(title, "model mode", "measured mode", m).as_bytes())?;
     }
     println!("{md}");
     eprintln!("report in {}", a.out.display());
@@ -163,19 +163,19 @@ fn residual_plots(dir: &Path, r: &vbi_update::passage_loop::PassageReport) -> Re
     for (rec, ch, dt, before, after) in &r.residual_series {
         let t: Vec<f64> = (0..before.len()).map(|k| k as f64 * dt).collect();
         let stem = vbi_report::file_stem(&format!("{rec}_{ch}")).replace([' ', '/'], "_");
-        let series = [Series { label: "declared model", x: &t, y: before }, Series { label: "updated model", x: &t, y: after }];
+        let series: [(&str, &[f64], &[f64]); 2] = [("declared model", &t, before), ("updated model", &t, after)];
         write_atomic(
             &dir.join(format!("residual_{stem}.svg")),
-            svg(&format!("Residual, {rec}, {ch}"), "time (s)", "measured − model", &series).as_bytes(),
+            lines(&format!("Residual, {rec}, {ch}"), "time (s)", "measured − model", &series).as_bytes(),
         )?;
         let sb = vbi_update::compare::spectrum(before, *dt);
         let sa = vbi_update::compare::spectrum(after, *dt);
         let f: Vec<f64> = sb.iter().map(|p| p.0).collect();
         let (ab, aa): (Vec<f64>, Vec<f64>) = (sb.iter().map(|p| p.1).collect(), sa.iter().map(|p| p.1).collect());
-        let series = [Series { label: "declared model", x: &f, y: &ab }, Series { label: "updated model", x: &f, y: &aa }];
+        let series: [(&str, &[f64], &[f64]); 2] = [("declared model", &f, &ab), ("updated model", &f, &aa)];
         write_atomic(
             &dir.join(format!("spectrum_{stem}.svg")),
-            svg(&format!("Residual spectrum, {rec}, {ch}"), "frequency (Hz)", "amplitude", &series).as_bytes(),
+            lines(&format!("Residual spectrum, {rec}, {ch}"), "frequency (Hz)", "amplitude", &series).as_bytes(),
         )?;
     }
     Ok(())
@@ -255,15 +255,11 @@ fn frequency_plot(r: &Report) -> String {
     let meas: Vec<f64> = r.pairs_before.iter().map(|p| p.f_measured).collect();
     let before: Vec<f64> = r.pairs_before.iter().map(|p| p.f_model).collect();
     let after: Vec<f64> = r.pairs_after.iter().map(|p| p.f_model).collect();
-    svg(
+    lines(
         "Frequencies: measured, declared model, updated model",
         "measured mode",
         "Hz",
-        &[
-            Series { label: "measured", x: &x, y: &meas },
-            Series { label: "declared", x: &x, y: &before },
-            Series { label: "updated", x: &x, y: &after },
-        ],
+        &[("measured", &x, &meas), ("declared", &x, &before), ("updated", &x, &after)],
     )
 }
 

@@ -3,7 +3,7 @@ use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 use vbi_cosim::run::{run, RunOptions, RunResult};
 use vbi_cosim::scenario::Scenario;
-use vbi_report::plot::{svg, Series};
+use vbi_report::charts::lines;
 use vbi_report::{file_stem, table::Table, write_atomic};
 
 /// Arguments of `vbi run`.
@@ -102,11 +102,11 @@ pub fn write_outputs(dir: &Path, sc: &Scenario, r: &RunResult, scenario_file: Op
     for (k, name) in r.columns.iter().enumerate().skip(1) {
         let (scale, unit) = unit_of(name);
         let ys: Vec<f64> = table.column(k).iter().map(|v| v * scale).collect();
-        let plot = svg(name, "time (s)", unit, &[Series { label: name, x: &t, y: &ys }]);
+        let plot = lines(name, "time (s)", unit, &[(name, &t, &ys)]);
         write_atomic(&dir.join(format!("{}.svg", file_stem(name))), plot.as_bytes())?;
     }
     let it: Vec<f64> = r.iterations.iter().map(|v| *v as f64).collect();
-    let plot = svg("iterations per step", "time (s)", "iterations", &[Series { label: "iterations", x: &t[1..], y: &it }]);
+    let plot = lines("iterations per step", "time (s)", "iterations", &[("iterations", &t[1..], &it)]);
     write_atomic(&dir.join("iterations.svg"), plot.as_bytes())?;
     Ok(())
 }

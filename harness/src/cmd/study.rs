@@ -6,7 +6,7 @@ use vbi_cosim::run::{run, RunOptions, RunResult};
 use vbi_cosim::scenario::{Record, Scenario, Time};
 use vbi_fe::reference::{beam_34m, pontelagoscuro};
 use vbi_pack::{bridge_fmu, train_by_name_or_file, vehicle_fmu, DEFAULT_CHANNELS, DEFAULT_MAX_STEP};
-use vbi_report::plot::{svg, Series};
+use vbi_report::charts::lines;
 
 /// Which study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -142,11 +142,11 @@ pub fn run_study(dir: &Path, dt: f64) -> Result<Vec<Row>> {
         let vmax = wv.iter().copied().fold(f64::MIN, f64::max) * 1e3;
         let to_mm = |v: &[f64]| v.iter().map(|x| x * 1e3).collect::<Vec<_>>();
         let (a, b) = (to_mm(&wm), to_mm(&wv));
-        let plot = svg(
+        let plot = lines(
             &format!("Midspan displacement, {} ({:.0} km/h)", c.label, speed * 3.6),
             "time (s)",
             "mm (downward)",
-            &[Series { label: "moving loads", x: &tm, y: &a }, Series { label: "3-DOF VBI", x: &tv, y: &b }],
+            &[("moving loads", &tm, &a), ("3-DOF VBI", &tv, &b)],
         );
         vbi_report::write_atomic(&dir.join(format!("{tag}.svg")), plot.as_bytes())?;
         let im = vbi.iterations.iter().sum::<usize>() as f64 / vbi.iterations.len().max(1) as f64;
