@@ -51,15 +51,22 @@ fn study_table_equals_the_golden_file() {
 }
 
 /// `results.csv` of `vbi assess` against the one written by the build before the assessment
-/// became a library (commit b8f67d6): text columns equal, numbers within 1e-12 of each column's
-/// peak (the same allowance as above; on the machine that wrote them the files were identical).
-fn assess_equals_the_golden_file(args: &[&str], golden: &str) {
+/// became a library (commit b8f67d6): text columns equal, every number within 1e-9 of itself
+/// (summation orders that differ between CPUs move a damage by ~1e-13 relative, amplified by the
+/// eigensolve and the S-N slope of 5 well below that) or 1e-15 of its column's peak (a zero); on
+/// the machine that wrote them the files were identical. With `report`, `report.md` too, as text.
+fn assess_equals_the_golden_file(args: &[&str], golden: &str, report: Option<&str>) {
     let tmp = tempfile::tempdir().unwrap();
     let mut all = vec!["assess", "--no-cache", "-o", "out"];
     all.extend_from_slice(args);
     vbi(&all, tmp.path());
     let got = std::fs::read_to_string(tmp.path().join("out/results.csv")).unwrap();
     let want = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("golden").join(golden)).unwrap();
+    if let Some(r) = report {
+        let got = std::fs::read_to_string(tmp.path().join("out/report.md")).unwrap();
+        let want = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("golden").join(r)).unwrap();
+        assert_eq!(got, want, "report.md");
+    }
     let rows = |t: &str| -> Vec<Vec<String>> { t.lines().map(|l| l.split(',').map(str::to_string).collect()).collect() };
     let (got, want) = (rows(&got), rows(&want));
     assert_eq!(got.len(), want.len(), "rows");
@@ -70,7 +77,7 @@ fn assess_equals_the_golden_file(args: &[&str], golden: &str) {
         for (g, w) in got[1..].iter().zip(&want[1..]) {
             match (num(g), num(w)) {
                 (Some(a), Some(b)) if a.is_finite() && b.is_finite() => {
-                    assert!((a - b).abs() <= 1e-12 * peak, "{} at {}: {a:e} against {b:e}", want[0][k], w[0])
+                    assert!((a - b).abs() <= 1e-9 * b.abs() + 1e-15 * peak, "{} at {}: {a:e} against {b:e}", want[0][k], w[0])
                 }
                 _ => assert_eq!(g[k], w[k], "{} at {}", want[0][k], w[0]),
             }
@@ -80,10 +87,10 @@ fn assess_equals_the_golden_file(args: &[&str], golden: &str) {
 
 #[test]
 fn assessment_on_the_2d_beam_equals_the_golden_file() {
-    assess_equals_the_golden_file(&["--bridge", "2d", "--mix", "heavy"], "assess_2d_heavy_results.csv");
+    assess_equals_the_golden_file(&["--bridge", "2d", "--mix", "heavy"], "assess_2d_heavy_results.csv", Some("assess_2d_heavy_report.md"));
 }
 
 #[test]
 fn assessment_on_the_3d_frame_equals_the_golden_file() {
-    assess_equals_the_golden_file(&["--mix", "heavy", "--no-direct-check"], "assess_3d_heavy_results.csv");
+    assess_equals_the_golden_file(&["--mix", "heavy", "--no-direct-check"], "assess_3d_heavy_results.csv", None);
 }

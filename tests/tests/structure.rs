@@ -71,7 +71,12 @@ fn paths(code: &str, module: &[String]) -> Vec<Vec<String>> {
         let (base, skip) = if rest.starts_with("crate::") && (i == 0 || !ident(bytes[i - 1])) {
             (vec![], 7)
         } else if rest.starts_with("super::") && (i == 0 || !ident(bytes[i - 1])) {
-            (module[..module.len().saturating_sub(1)].to_vec(), 7)
+            // `super::super::…` climbs once per `super`
+            let mut up = 1;
+            while bytes.get(i + 7 * up..).is_some_and(|r| r.iter().take(7).collect::<String>() == "super::") {
+                up += 1;
+            }
+            (module[..module.len().saturating_sub(up)].to_vec(), 7 * up)
         } else {
             i += 1;
             continue;
@@ -159,7 +164,13 @@ fn no_import_loop_inside_a_crate() {
 #[test]
 fn no_function_longer_than_the_limit() {
     let mut long = Vec::new();
-    for src in source_dirs().into_iter().chain([root().join("tests/tests")]) {
+    // every crate's sources, its tests, benches and examples, and the end-to-end tests
+    let extra = source_dirs()
+        .iter()
+        .filter_map(|d| d.parent())
+        .flat_map(|c| ["tests", "benches", "examples"].map(|x| c.join(x)))
+        .collect::<Vec<_>>();
+    for src in source_dirs().into_iter().chain(extra).filter(|d| d.is_dir()) {
         let mut files = Vec::new();
         rust_files(&src, &mut files);
         for f in files {
@@ -167,9 +178,21 @@ fn no_function_longer_than_the_limit() {
             let lines: Vec<&str> = text.lines().collect();
             for (i, l) in lines.iter().enumerate() {
                 let t = l.trim_start();
-                let is_fn = ["fn ", "pub fn ", "pub(crate) fn ", "const fn ", "pub const fn ", "unsafe fn ", "pub unsafe fn "]
-                    .iter()
-                    .any(|p| t.starts_with(p));
+                // qualifiers before `fn`: pub, pub(…), const, async, unsafe, extern "C"
+                let mut q = t;
+                loop {
+                    let before = q;
+                    for p in ["pub ", "const ", "async ", "unsafe ", "extern \"C\" "] {
+                        q = q.strip_prefix(p).unwrap_or(q);
+                    }
+                    if q.starts_with("pub(") {
+                        q = q.split_once(") ").map_or(q, |(_, r)| r);
+                    }
+                    if q == before {
+                        break;
+                    }
+                }
+                let is_fn = q.starts_with("fn ");
                 if !is_fn || t.ends_with(';') || (t.contains('{') && t.ends_with('}')) {
                     continue;
                 }

@@ -87,8 +87,9 @@ impl Bridge {
                 })
             }
             BridgeInput::Frame { model, modes } => {
-                if modes < 1 {
-                    return Err(AssessError::Option { option: "--modes", value: modes.to_string(), reason: "at least one mode" });
+                if modes < 2 {
+                    let reason = "at least two modes (the Rayleigh damping is anchored at two)";
+                    return Err(AssessError::Option { option: "--modes", value: modes.to_string(), reason });
                 }
                 let frame = vbi_frame::Frame::new(*model)?;
                 let md = frame.modes(modes)?;

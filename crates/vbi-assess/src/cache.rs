@@ -6,8 +6,8 @@
 //! hash of the passage's whole key ([`crate::passage::PassageSpec::key`], 16 hex digits). The key
 //! names everything the passage is a function of: the bridge's modal model (two hashes of its
 //! text and its number of modes), the train (every axle), the vehicle model and its data, the
-//! communication step, the version and the build of the program (a hash of the running
-//! executable: another build may have other physics). The file is a `vbi_io::cache` record: magic
+//! communication step, the version and the sources of the build ([`this_build`]: another build may
+//! have other physics). The file is a `vbi_io::cache` record: magic
 //! `VBICACHE`, format version, the key itself, `1 + n_modes + 2 n_axles` columns of equal length
 //! (time; the modal coordinates; the axles' positions; their contact forces; little-endian f64)
 //! and an FNV-1a 64 checksum of the payload.
@@ -35,9 +35,9 @@ pub struct PassageCache {
 }
 
 impl PassageCache {
-    /// A cache in `dir` (created), keyed by the running executable's build.
+    /// A cache in `dir` (created), keyed by this build's sources ([`this_build`]).
     pub fn open(dir: &Path) -> Result<Self> {
-        std::fs::create_dir_all(dir).map_err(|source| AssessError::Directory { path: dir.to_path_buf(), source })?;
+        std::fs::create_dir_all(dir).map_err(|cause| AssessError::Directory { path: dir.to_path_buf(), cause })?;
         Ok(Self { dir: dir.to_path_buf(), build: this_build() })
     }
 
@@ -74,7 +74,10 @@ impl PassageCache {
     }
 }
 
-/// The running executable's identity (FNV-1a 64 of its bytes; 0 if it cannot be read).
+/// The identity of the sources this library was built from (`build/source_id.rs` over every
+/// crate a passage can depend on: the master, the FMU models and their export layer, the
+/// packager, this crate). A program linking it — the `vbi` binary, a Python module — keys its
+/// passages by the physics it was built with, not by the executable that happens to run it.
 pub fn this_build() -> u64 {
-    std::env::current_exe().ok().and_then(|p| std::fs::read(p).ok()).map_or(0, |b| fnv1a64(&[&b]))
+    u64::from_str_radix(env!("VBI_ASSESS_SOURCE_ID"), 16).unwrap_or(0)
 }

@@ -1,4 +1,4 @@
-//! Stages 4–6: cycles, damage and life at every check point.
+//! Stage 4: cycles, damage and life at every check point.
 //!
 //! Each point's history of each passage is rainflow-counted once (`vbi_fatigue::rainflow`) and the
 //! cycles summed by Miner's rule on every S-N curve (no dead load: the trains' stresses only);

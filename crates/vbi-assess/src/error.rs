@@ -15,13 +15,12 @@ pub enum AssessError {
         reason: &'static str,
     },
     /// A train of the mix is not in the catalogue.
-    #[error("traffic mix '{mix}': {source}")]
+    #[error("traffic mix '{mix}': {cause}")]
     UnknownTrain {
         /// The mix.
         mix: String,
-        /// Why.
-        #[source]
-        source: Box<vbi_core::CoreError>,
+        /// Why (in the message; not a `source`, so that a chain printer does not repeat it).
+        cause: Box<vbi_core::CoreError>,
     },
     /// The frame has no check members.
     #[error("{file}: the model has no check members (`check,<name>,member=...` lines): nothing to assess")]
@@ -30,13 +29,12 @@ pub enum AssessError {
         file: String,
     },
     /// A passage's co-simulation failed.
-    #[error("co-simulating {train}: {source}")]
+    #[error("co-simulating {train}: {cause}")]
     Passage {
         /// The train.
         train: String,
-        /// Why.
-        #[source]
-        source: Box<vbi_cosim::CosimError>,
+        /// Why (in the message).
+        cause: Box<vbi_cosim::CosimError>,
     },
     /// A recorded variable is missing from a passage's result.
     #[error("{train}: no column {column}")]
@@ -56,13 +54,12 @@ pub enum AssessError {
     #[error("nothing to assess: {0}")]
     Empty(&'static str),
     /// A directory could not be created.
-    #[error("creating {path}: {source}")]
+    #[error("creating {path}: {cause}")]
     Directory {
         /// The directory.
         path: PathBuf,
-        /// Why.
-        #[source]
-        source: std::io::Error,
+        /// Why (in the message).
+        cause: std::io::Error,
     },
     /// From the frame crate.
     #[error(transparent)]

@@ -161,7 +161,7 @@ pub fn mix(name_or_file: &str) -> Result<TrafficMix> {
 pub fn trains(mix: &TrafficMix) -> Result<Vec<Train>> {
     mix.trains
         .iter()
-        .map(|(t, _)| Train::catalogue(t).map_err(|source| AssessError::UnknownTrain { mix: mix.name.clone(), source: Box::new(source) }))
+        .map(|(t, _)| Train::catalogue(t).map_err(|source| AssessError::UnknownTrain { mix: mix.name.clone(), cause: Box::new(source) }))
         .collect()
 }
 
@@ -181,7 +181,7 @@ pub fn assess(
     let mut timing = Vec::new();
     let clock = std::time::Instant::now();
     let mut lap = |what: &str| timing.push((what.to_string(), clock.elapsed().as_secs_f64()));
-    std::fs::create_dir_all(ws.fmu_dir).map_err(|source| AssessError::Directory { path: ws.fmu_dir.to_path_buf(), source })?;
+    std::fs::create_dir_all(ws.fmu_dir).map_err(|cause| AssessError::Directory { path: ws.fmu_dir.to_path_buf(), cause })?;
     let bridge_fmu = ws.fmu_dir.join("bridge.fmu");
     vbi_pack::bridge_fmu(&bridge_fmu, &bridge.modal, "pontelagoscuro", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
     vbi_report::record_output(&bridge_fmu);

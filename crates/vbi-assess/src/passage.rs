@@ -98,7 +98,7 @@ pub fn simulate(bridge_fmu: &Path, n_modes: usize, spec: &PassageSpec, fmu_dir: 
     let fz = |i: usize| format!("train.contact[{i}].Fz");
     sc.record.variables = (1..=n_modes).map(q).chain((1..=na).map(x)).chain((1..=na).map(fz)).collect();
     let r = run(&sc, &RunOptions { max_steps: spec.max_steps, ..RunOptions::default() })
-        .map_err(|source| AssessError::Passage { train: spec.name.clone(), source: Box::new(source) })?;
+        .map_err(|source| AssessError::Passage { train: spec.name.clone(), cause: Box::new(source) })?;
     let col = |v: String| r.column(&v).ok_or_else(|| AssessError::MissingColumn { train: spec.name.clone(), column: v });
     Ok(Passage {
         t: col("time".into())?,

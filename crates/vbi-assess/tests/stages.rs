@@ -42,8 +42,8 @@ fn a_frame_without_check_members_is_refused_by_name() {
     model.checks.clear();
     let e = Bridge::new(BridgeInput::Frame { model: Box::new(model), modes: 20 }).err().unwrap();
     assert!(matches!(e, AssessError::NoCheckPoints { .. }), "{e}");
-    let e = Bridge::new(BridgeInput::Frame { model: Box::new(vbi_frame::model::pontelagoscuro_calibrated()), modes: 0 }).err().unwrap();
-    assert!(e.to_string().starts_with("--modes 0"), "{e}");
+    let e = Bridge::new(BridgeInput::Frame { model: Box::new(vbi_frame::model::pontelagoscuro_calibrated()), modes: 1 }).err().unwrap();
+    assert!(e.to_string().starts_with("--modes 1: at least two modes"), "{e}");
 }
 
 #[test]

@@ -6,14 +6,12 @@
 //! * eigenvalues sorted in non-decreasing order, returned as `ω = √max(λ, 0)` (rad/s);
 //! * modes **mass-normalised**: `ΦᵀMΦ = I` to rounding (the `y` are orthonormal);
 //! * sign fixed so that the largest-magnitude translational component of each mode is positive
-//!
-//! [`Modes`] is the one modes type of the project: this dense solver (beams) and the frame's
-//! shift-invert Lanczos (`vbi-frame`) both return it.
 //!   (makes results reproducible across solvers).
 //!
 //! `M` must be symmetric positive definite (consistent or HRZ-lumped masses are); `K` symmetric.
-//! Dense is right for the beam models here (≤ a few hundred DOFs). A sparse shift-invert Lanczos
-//! would slot in behind the same [`Modes`] result for large 3D models.
+//! Dense is right for the beam models here (≤ a few hundred DOFs). [`Modes`] is the one modes
+//! type of the project: this dense solver and the frame's sparse shift-invert Lanczos
+//! (`vbi-frame`) both return it.
 use crate::error::{FeError, Result};
 use faer::{Mat, Side};
 

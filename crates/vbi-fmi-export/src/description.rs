@@ -149,7 +149,7 @@ impl ModelDescription {
     fn xml_with_guid(&self, guid: &str) -> String {
         let mut w = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
         w.ev(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
-        let tool = concat!("vbi vbi-fmi-export ", env!("CARGO_PKG_VERSION"));
+        let tool = concat!("vbi-fmi-export ", env!("CARGO_PKG_VERSION"));
         w.start(
             "fmiModelDescription",
             &[

@@ -58,7 +58,7 @@ pub trait ExportedModel: Sized + Clone + 'static {
     /// The description of this instance (built from its resources, so it can depend on them).
     fn description(&self) -> &ModelDescription;
 
-    /// ExportedModel-specific check of a **parameter** value before any value of the same `fmi2SetReal`
+    /// Model-specific check of a **parameter** value before any value of the same `fmi2SetReal`
     /// call is applied (so that a rejected call changes nothing). The layer has already checked
     /// causality and finiteness; inputs need only be finite.
     fn check_real(&self, _vr: u32, _value: f64) -> Result<(), Self::Error> {
@@ -115,7 +115,7 @@ pub trait ExportedModel: Sized + Clone + 'static {
     fn reset(&mut self);
 }
 
-/// Emit the 44 `fmi2*` C symbols for a [`ExportedModel`] type. Use once in a cdylib crate:
+/// Emit the 44 `fmi2*` C symbols for an [`ExportedModel`] type. Use once in a cdylib crate:
 /// `vbi_fmi_export::export_fmi2!(my_crate::MyModel);`
 #[macro_export]
 macro_rules! export_fmi2 {
@@ -303,15 +303,15 @@ macro_rules! export_fmi2 {
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2EnterEventMode (ExportedModel Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2EnterEventMode (Model Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, _e: *mut fmi2EventInfo) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2NewDiscreteStates (ExportedModel Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2NewDiscreteStates (Model Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2EnterContinuousTimeMode (ExportedModel Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2EnterContinuousTimeMode (Model Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
@@ -320,31 +320,31 @@ macro_rules! export_fmi2 {
                 _e: *mut fmi2Boolean,
                 _t: *mut fmi2Boolean,
             ) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2CompletedIntegratorStep (ExportedModel Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2CompletedIntegratorStep (Model Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _t: fmi2Real) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2SetTime (ExportedModel Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2SetTime (Model Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, _x: *const fmi2Real, _n: usize) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2SetContinuousStates (ExportedModel Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2SetContinuousStates (Model Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2GetDerivatives (ExportedModel Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2GetDerivatives (Model Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetEventIndicators(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2GetEventIndicators (ExportedModel Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2GetEventIndicators (Model Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2GetContinuousStates (ExportedModel Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2GetContinuousStates (Model Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, _x: *mut fmi2Real, _n: usize) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, "fmi2GetNominalsOfContinuousStates (ExportedModel Exchange)") }
+                unsafe { abi::unsupported::<M>(c, "fmi2GetNominalsOfContinuousStates (Model Exchange)") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetRealInputDerivatives(

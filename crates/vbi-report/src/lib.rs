@@ -1,7 +1,8 @@
 //! # vbi-report: what every command writes
 //!
 //! Charts ([`charts`]: line plots, histograms, bar charts; [`heatmap`]: MAC matrices), all SVG
-//! without font or system dependencies, CSV tables ([`table`])
+//! without font or system dependencies, CSV tables ([`table`]), Markdown to a self-contained HTML
+//! page ([`html`])
 //! and files written atomically ([`write_atomic`]: to a temporary name unique to the process and
 //! the call, then renamed, so that after a failure no output is left looking complete and two runs
 //! writing the same file never write into each other's temporary). Nothing here knows of FMI, of

@@ -435,8 +435,10 @@ fn joint_refits(
             cands[k].0 = candidate(ctx.library[ci], &ctx.model(ci), p, x2, ctx.ln, true);
         }
     }
-    let what = format!("step {}: every parameter refitted ({})", ctx.step, names.join(", "));
-    timings.push((what, t0.elapsed().as_secs_f64(), target.evaluations() - e0));
+    if !names.is_empty() {
+        let what = format!("step {}: every parameter refitted ({})", ctx.step, names.join(", "));
+        timings.push((what, t0.elapsed().as_secs_f64(), target.evaluations() - e0));
+    }
     Ok(())
 }
 

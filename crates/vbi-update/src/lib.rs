@@ -9,11 +9,14 @@
 //!   residual spectra.
 //! * [`optimize`] — Differential Evolution (rand/1, best/1, current-to-best/1; binomial crossover;
 //!   projection on the bounds; the seed's VTR stopping rule) and DE-Q (weighted quadratic response
-//!   surface), seeded and deterministic, the population evaluated in parallel.
-//! * [`model`] — the parameterised model: a declared beam bridge with effects applied; residuals.
+//!   surface), seeded and deterministic, the population evaluated in parallel; the Nelder–Mead
+//!   polish of a known point (`optimize::polish`).
+//! * [`model`] — the parameterised model: a declared beam bridge with effects applied; residuals
+//!   ([`state`]: what an effect changes).
 //! * [`effects`] — the effects library behind one trait ([`effects::Effect`]).
 //! * [`passage`] — passage records (sampled channels and a sidecar), their alignment with the
-//!   declared model (arrival time, speed, offsets), simulation, the wavelength signature.
+//!   declared model (arrival time, speed, offsets), simulation; [`passage_loop`] — the loop on
+//!   passages (alignment of all records, the wavelength signature, the scan, the selection).
 //! * [`stepper`] — the planar coupled passage stepped by block elimination, for many load cases
 //!   at once (the scan's grid points), equal to the core's monolithic solver to round-off.
 //! * [`track_scan`] — a global scan of a passage residual for rail dips (single, periodic), linear

@@ -244,7 +244,10 @@ where
     let mut simplex: Vec<(Vec<f64>, f64)> = vec![(u0.clone(), f0)];
     for j in 0..d {
         let mut u = u0.clone();
-        u[j] = if u[j] + opt.step <= 1.0 { u[j] + opt.step } else { u[j] - opt.step };
+        // a coordinate of zero width is fixed: its vertex stays on the point
+        if w[j] > 0.0 {
+            u[j] = if u[j] + opt.step <= 1.0 { u[j] + opt.step } else { u[j] - opt.step };
+        }
         let v = eval(&u);
         simplex.push((u, v));
     }

@@ -36,6 +36,14 @@ pub enum PackError {
         /// The directories searched.
         dirs: String,
     },
+    /// The library was found but cannot be read.
+    #[error("{path}: cannot be read: {message}")]
+    LibraryUnreadable {
+        /// The library.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
     /// The library was built from other sources than this program (a stale build).
     #[error("{path} was built from other sources (id {found}) than this program (id {expected}): a stale build; rebuild the workspace (cargo build --release) or point VBI_FMU_LIB_DIR at matching libraries")]
     StaleLibrary {
@@ -100,7 +108,7 @@ pub fn lib_path(model_identifier: &str) -> Result<PathBuf> {
 /// packing it would ship another build's physics under this one's model description.
 fn check_sources(lib: &Path) -> Result<()> {
     let prefix = &vbi_models::SOURCE_MARKER[..15];
-    let bytes = std::fs::read(lib).map_err(|e| PackError::Spec { path: lib.to_path_buf(), message: e.to_string() })?;
+    let bytes = std::fs::read(lib).map_err(|e| PackError::LibraryUnreadable { path: lib.to_path_buf(), message: e.to_string() })?;
     let found = bytes
         .windows(vbi_models::SOURCE_MARKER_LEN)
         .find(|w| w.starts_with(prefix))

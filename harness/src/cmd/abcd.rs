@@ -148,7 +148,7 @@ fn bridges(a: &Args, fdir: &Path, lateral: bool) -> Result<Bridges> {
     vbi_pack::bridge_fmu(&b3, &modal, "pontelagoscuro_3d", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
     let beam = vbi_fe::reference::pontelagoscuro().modal()?;
     vbi_pack::bridge_fmu(&b2, &beam, "pontelagoscuro_2d", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
-    Ok(Bridges { b3, b2, params, initial, title: format!("{} ({} modes", frame.model.name, md.len()) })
+    Ok(Bridges { b3, b2, params, initial, title: format!("{} ({} modes, Rayleigh 1 % at modes 1 and 10)", frame.model.name, md.len()) })
 }
 
 /// The time series of the plots: (label, x, y) per plot.
@@ -223,7 +223,7 @@ pub fn main(a: Args) -> Result<()> {
     let br = bridges(&a, &fdir, lateral)?;
     let track = if lateral { "vertical, lateral and roll of the track (3D contract)" } else { "vertical at the track centre" };
     let mut md_out = format!(
-        "# Analyses A–D (seed ch. 8) on the calibrated 3D frame\n\nBridge: {}, Rayleigh 1 % at modes 1 and 10), \
+        "# Analyses A–D (seed ch. 8) on the calibrated 3D frame\n\nBridge: {}, \
          {track}, starting {}; vehicles: {} ({}). Maxima over the crossing and 2 s after; y positive to the \
          right; 'lat. end/start' = lateral amplitude in the last second over the first. The seed: vertical 15 / 11 / 40 / 28 mm, \
          midspan accelerations 0.3–0.4 m/s² in both directions for A and B, the initial lateral oscillation dies out \

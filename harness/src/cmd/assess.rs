@@ -1,7 +1,7 @@
 //! `vbi assess`: fatigue damage and remaining life under a traffic mix — the options parsed into
 //! the library's inputs (`vbi_assess`, where the method is documented), its stages run, the
 //! report written.
-use anyhow::{bail, ensure, Result};
+use anyhow::{bail, Result};
 use std::path::PathBuf;
 use vbi_assess::{Bridge, BridgeInput, Options, PassageCache, Workspace, Years};
 use vbi_core::vehicle::VehicleModelKind;
@@ -88,7 +88,6 @@ pub fn main(a: Args) -> Result<()> {
     let (model, step, max_steps, direct_check) = (a.model, a.step, a.max_steps, !a.no_direct_check);
     let opt = Options { model, category: a.category, residue: a.residue, years, step, max_steps, direct_check };
     opt.check()?;
-    ensure!(a.modes >= 1, "--modes {}: at least one mode", a.modes);
     let vehicles = match &a.vehicles {
         Some(p) => vbi_core::vehicle::Suspensions::load(p)?,
         None => vbi_core::vehicle::Suspensions::default(),
@@ -106,12 +105,14 @@ pub fn main(a: Args) -> Result<()> {
         o => bail!("--bridge {o}: expected 3d or 2d"),
     };
     let bridge = Bridge::new(input)?;
-    let built = clock.elapsed().as_secs_f64();
+    let mut stages = vec![("bridge model, modes, stress modes".to_string(), clock.elapsed().as_secs_f64())];
     // the inputs hold: from here on the run owns its outputs (an earlier run's are removed)
+    let t0 = std::time::Instant::now();
     vbi_report::claim_output_dir(&a.out)?;
     let cache_dir =
         if a.no_cache { None } else { Some(a.cache.clone().or_else(PassageCache::default_dir).unwrap_or_else(|| a.out.join("cache"))) };
     let cache = cache_dir.as_deref().map(PassageCache::open).transpose()?;
+    stages.push(("outputs claimed, cache opened".into(), t0.elapsed().as_secs_f64()));
     let fmu_dir = a.out.join("fmus");
     let bar = indicatif::ProgressBar::new(mix.trains.len() as u64);
     bar.set_style(
@@ -119,21 +120,20 @@ pub fn main(a: Args) -> Result<()> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let progress = Progress(bar);
-    let r = vbi_assess::assess(&bridge, &mix, &vehicles, &opt, &Workspace { fmu_dir: &fmu_dir, cache: cache.as_ref() }, &progress)?;
+    let r = vbi_assess::assess(&bridge, &mix, &vehicles, &opt, &Workspace { fmu_dir: &fmu_dir, cache: cache.as_ref() }, &progress);
     progress.0.finish_and_clear();
-    let md = vbi_assess::report::write(&r, &a.out)?;
-    println!("{md}");
+    let r = r?;
+    // the library's stages, from its cumulative clock
     let mut prev = 0.0;
-    let stages = std::iter::once(("bridge model, modes, stress modes".to_string(), built))
-        .chain(r.timing.iter().map(|(w, t)| (w.clone(), built + t)))
-        .chain(std::iter::once(("report and plots".to_string(), clock.elapsed().as_secs_f64())));
-    let parts: Vec<String> = stages
-        .map(|(w, t)| {
-            let s = format!("{w} {:.2} s", t - prev);
-            prev = t;
-            s
-        })
-        .collect();
-    println!("timing: {} (total {prev:.2} s)", parts.join(", "));
+    for (w, t) in &r.timing {
+        stages.push((w.clone(), t - prev));
+        prev = *t;
+    }
+    let t0 = std::time::Instant::now();
+    let md = vbi_assess::report::write(&r, &a.out)?;
+    stages.push(("report and plots".into(), t0.elapsed().as_secs_f64()));
+    println!("{md}");
+    let parts: Vec<String> = stages.iter().map(|(w, s)| format!("{w} {s:.2} s")).collect();
+    println!("timing: {} (total {:.2} s)", parts.join(", "), clock.elapsed().as_secs_f64());
     Ok(())
 }
