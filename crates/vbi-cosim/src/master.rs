@@ -764,6 +764,42 @@ fn aitken_sums(r: &[f64], p: &[f64]) -> (f64, f64) {
     (num.iter().sum(), den.iter().sum())
 }
 
+/// `α = argmin ‖V α + r‖` for the columns `v` of V (newest first) by a QR factorisation of V:
+/// modified Gram–Schmidt, each column orthogonalised twice against the earlier ones (orthogonal
+/// to rounding for the ≤ 60 columns here), then `R α = −Qᵀr` by back substitution. `Err(j)` when
+/// column j is (nearly) a combination of the newer ones, `|R_jj| ≤ 1e-10 ‖V‖_F`: the caller drops
+/// it (QR filtering) and solves again.
+fn least_squares(v: &[&[f64]], r: &[f64]) -> Result<Vec<f64>, usize> {
+    let m = v.len();
+    let norm = v.iter().flat_map(|c| c.iter()).map(|x| x * x).sum::<f64>().sqrt();
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let mut q: Vec<Vec<f64>> = Vec::with_capacity(m);
+    let mut rm = vec![vec![0.0; m]; m];
+    for (j, col) in v.iter().enumerate() {
+        let mut w = col.to_vec();
+        for _ in 0..2 {
+            for (i, qi) in q.iter().enumerate() {
+                let c = dot(qi, &w);
+                rm[i][j] += c;
+                w.iter_mut().zip(qi).for_each(|(a, b)| *a -= c * b);
+            }
+        }
+        let d = dot(&w, &w).sqrt();
+        if !(d > 1e-10 * norm) {
+            return Err(j);
+        }
+        rm[j][j] = d;
+        w.iter_mut().for_each(|x| *x /= d);
+        q.push(w);
+    }
+    let mut alpha: Vec<f64> = q.iter().map(|qi| -dot(qi, r)).collect();
+    for j in (0..m).rev() {
+        let s: f64 = (j + 1..m).map(|k| rm[j][k] * alpha[k]).sum();
+        alpha[j] = (alpha[j] - s) / rm[j][j];
+    }
+    Ok(alpha)
+}
+
 /// Secant pairs of IQN-ILS: columns of ΔR (scaled residual differences) and ΔX̃ (output
 /// differences), newest first, tagged with the step that produced them.
 #[derive(Debug, Default)]
@@ -792,16 +828,14 @@ impl Iqn {
                 return None;
             }
             let n = r.len();
-            let v = nalgebra::DMatrix::from_fn(n, m, |i, j| self.cols[j].0[i]);
-            let qr = v.clone().qr();
-            let rmat = qr.r();
-            let norm = v.norm();
-            if let Some(bad) = (0..m).find(|&j| rmat[(j, j)].abs() <= 1e-10 * norm) {
-                self.cols.remove(bad);
-                continue;
-            }
-            let qtr = qr.q().transpose() * nalgebra::DVector::from_column_slice(r);
-            let alpha = rmat.solve_upper_triangular(&(-qtr))?;
+            let v: Vec<&[f64]> = self.cols.iter().map(|c| c.0.as_slice()).collect();
+            let alpha = match least_squares(&v, r) {
+                Ok(a) => a,
+                Err(bad) => {
+                    self.cols.remove(bad);
+                    continue;
+                }
+            };
             let mut dx = vec![0.0; n];
             for j in 0..m {
                 for (i, d) in dx.iter_mut().enumerate() {
@@ -810,5 +844,28 @@ impl Iqn {
             }
             return Some(dx);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::least_squares;
+
+    #[test]
+    fn least_squares_meets_the_normal_equations_and_drops_a_dependent_column() {
+        // V (5 × 3) and r: the residual V α + r must be orthogonal to every column of V
+        let v: [Vec<f64>; 3] = [vec![1.0, 2.0, 0.5, -1.0, 3.0], vec![0.0, 1.0, -2.0, 4.0, 1.0], vec![2.0, -1.0, 1.0, 0.0, 0.5]];
+        let r = [0.3, -1.2, 2.0, 0.7, -0.4];
+        let cols: Vec<&[f64]> = v.iter().map(Vec::as_slice).collect();
+        let a = least_squares(&cols, &r).unwrap();
+        let res: Vec<f64> = (0..5).map(|i| r[i] + (0..3).map(|j| v[j][i] * a[j]).sum::<f64>()).collect();
+        for c in &v {
+            let d: f64 = c.iter().zip(&res).map(|(x, y)| x * y).sum();
+            assert!(d.abs() < 1e-12, "Vᵀ(Vα + r) = {d}");
+        }
+        // a column that is a combination of the newer ones is reported by its index
+        let dep: Vec<f64> = (0..5).map(|i| 2.0 * v[0][i] - v[1][i]).collect();
+        let cols: Vec<&[f64]> = vec![&v[0], &v[1], &dep];
+        assert_eq!(least_squares(&cols, &r), Err(2));
     }
 }
