@@ -785,7 +785,7 @@ fn least_squares(v: &[&[f64]], r: &[f64]) -> Result<Vec<f64>, usize> {
             }
         }
         let d = dot(&w, &w).sqrt();
-        if !(d > 1e-10 * norm) {
+        if d.is_nan() || d <= 1e-10 * norm {
             return Err(j);
         }
         rm[j][j] = d;
