@@ -82,6 +82,14 @@ fn all_crates(root: &std::path::Path) -> Vec<String> {
     out
 }
 
+/// [`source_id`] over every crate of [`all_crates`] but `except`.
+#[allow(dead_code)]
+fn workspace_source_id(root: &std::path::Path, except: &[&str]) -> u64 {
+    let crates = all_crates(root);
+    let crates: Vec<&str> = crates.iter().map(String::as_str).filter(|c| !except.contains(c)).collect();
+    source_id(root, &crates)
+}
+
 /// What the FMU libraries are built from.
 #[allow(dead_code)]
 const FMU_SOURCES: &[&str] =

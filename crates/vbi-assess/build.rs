@@ -3,7 +3,5 @@ include!("../../build/source_id.rs");
 fn main() {
     // every crate a passage's result can depend on (the master, the FMUs, the packager, this one)
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let crates = all_crates(&root);
-    let crates: Vec<&str> = crates.iter().map(String::as_str).filter(|c| *c != "harness").collect();
-    println!("cargo:rustc-env=VBI_ASSESS_SOURCE_ID={:016x}", source_id(&root, &crates));
+    println!("cargo:rustc-env=VBI_ASSESS_SOURCE_ID={:016x}", workspace_source_id(&root, &["harness"]));
 }

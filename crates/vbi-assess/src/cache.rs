@@ -68,8 +68,7 @@ impl PassageCache {
 
     /// Store a passage under `key`.
     pub fn save(&self, train: &str, key: &str, p: &Passage) -> Result<()> {
-        let cols: Vec<Vec<f64>> = p.columns().into_iter().map(<[f64]>::to_vec).collect();
-        vbi_report::write_unowned(&self.file(train, key), &vbi_io::cache::encode(key, &cols))?;
+        vbi_report::write_unowned(&self.file(train, key), &vbi_io::cache::encode(key, &p.columns()))?;
         Ok(())
     }
 }

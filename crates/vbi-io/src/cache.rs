@@ -79,11 +79,11 @@ pub enum Miss {
 }
 
 /// The bytes of a record of `columns` (all of one length) under `key`.
-pub fn encode(key: &str, columns: &[Vec<f64>]) -> Vec<u8> {
-    let rows = columns.first().map_or(0, Vec::len);
+pub fn encode<C: AsRef<[f64]>>(key: &str, columns: &[C]) -> Vec<u8> {
+    let rows = columns.first().map_or(0, |c| c.as_ref().len());
     let mut payload = Vec::with_capacity(8 * rows * columns.len());
     for c in columns {
-        for v in c {
+        for v in c.as_ref() {
             payload.extend_from_slice(&v.to_le_bytes());
         }
     }

@@ -196,30 +196,9 @@ impl Target for ModalTarget<'_> {
     }
 }
 
-pub(crate) fn fit(model: &Model, target: &dyn Target, opt: &Options) -> Result<(Vec<f64>, f64)> {
-    let (lo, hi) = model.bounds();
-    if lo.is_empty() {
-        return Ok((vec![], target.chi2(model, &[])));
-    }
-    let de = DeOptions {
-        np: (10 * lo.len()).max(15),
-        quadratic: true,
-        max_generations: opt.max_generations,
-        vtr1: 1e-4,
-        vtr2: 1e-3,
-        seed: opt.seed,
-        ..Default::default()
-    };
-    let r = minimize(|p| target.chi2(model, p), &lo, &hi, &de)?;
-    Ok((r.x, r.value))
-}
-
 /// Fit the last effect of `model` with the parameters of the ones before it held at `held`
 /// (all of them when `held` is empty): DE-Q over the new parameters only.
 fn fit_held(model: &Model, target: &dyn Target, opt: &Options, held: &[f64]) -> Result<(Vec<f64>, f64)> {
-    if held.is_empty() {
-        return fit(model, target, opt);
-    }
     let (lo, hi) = model.bounds();
     let k = held.len().min(lo.len());
     let (lo, hi) = (&lo[k..], &hi[k..]);
