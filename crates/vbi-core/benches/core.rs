@@ -3,7 +3,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DMatrix, DVector};
 use vbi_core::newmark::{Newmark, NewmarkParams};
-use vbi_core::solve::{monolithic, to_nalgebra, Crossing, ModalBridge};
+use vbi_core::solve::{monolithic, Crossing, ModalBridge};
 use vbi_core::train::Train;
 use vbi_core::vehicle::{BuildDefault, ThreeDof};
 use vbi_fe::beam::BeamModel;
@@ -16,12 +16,17 @@ fn beam() -> BeamModel {
     vbi_fe::reference::pontelagoscuro().beam().unwrap()
 }
 
+/// The beam's faer matrices as nalgebra ones, once, for the vehicle-side integrator.
+fn dense(a: faer::MatRef<'_, f64>) -> DMatrix<f64> {
+    DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)])
+}
+
 fn bench(c: &mut Criterion) {
     let a = beam().assemble().unwrap();
     let md = eigen::modes(&a.k, &a.m, &[]).unwrap();
     let cm: DMatrix<f64> =
-        to_nalgebra(Rayleigh::from_pairs(md.omega[0], 0.02, *md.omega.last().unwrap(), 0.02).unwrap().matrix(&a.m, &a.k).as_ref());
-    let mut nm = Newmark::new(to_nalgebra(a.m.as_ref()), cm, to_nalgebra(a.k.as_ref()), 1e-3, NewmarkParams::default()).unwrap();
+        dense(Rayleigh::from_pairs(md.omega[0], 0.02, *md.omega.last().unwrap(), 0.02).unwrap().matrix(&a.m, &a.k).as_ref());
+    let mut nm = Newmark::new(dense(a.m.as_ref()), cm, dense(a.k.as_ref()), 1e-3, NewmarkParams::default()).unwrap();
     let p = DVector::from_element(a.n_dof(), 1.0);
     let mut s = nm.initial(DVector::zeros(a.n_dof()), DVector::zeros(a.n_dof()), &p);
     c.bench_function("newmark_step_25_elements", |b| b.iter(|| nm.step(&mut s, p.as_slice())));

@@ -27,10 +27,11 @@
 //! ỹₛ in place of yᵢ — still symmetric. A bridge without lateral rows gives `y₁ = y₂ = 0`: the
 //! vehicle runs on a laterally rigid track.
 use crate::error::{invalid, positive, CoreError, Result};
-use crate::newmark::{Factor, NewmarkParams};
+use crate::newmark::NewmarkParams;
 use crate::track::Profile;
 use crate::vehicle::LinearVehicle;
-use nalgebra::{DMatrix, DVector};
+use faer::linalg::solvers::Solve;
+use faer::{Col, Mat, MatRef, Side};
 use vbi_fe::beam::AssembledBeam;
 use vbi_fe::modal::ModalModel;
 
@@ -39,11 +40,11 @@ pub trait Bridge {
     /// Number of DOFs.
     fn n(&self) -> usize;
     /// Mass matrix.
-    fn m(&self) -> &DMatrix<f64>;
+    fn m(&self) -> MatRef<'_, f64>;
     /// Damping matrix.
-    fn c(&self) -> &DMatrix<f64>;
+    fn c(&self) -> MatRef<'_, f64>;
     /// Stiffness matrix.
-    fn k(&self) -> &DMatrix<f64>;
+    fn k(&self) -> MatRef<'_, f64>;
     /// Load vector of a unit downward force at x (sparse; empty off the bridge).
     fn y(&self, x: f64, out: &mut Vec<(usize, f64)>);
     /// Span endpoints (m).
@@ -70,29 +71,13 @@ pub trait Bridge {
 pub struct FeBridge {
     /// Assembled beam (its faer matrices, and the load vectors).
     pub beam: AssembledBeam,
-    m: DMatrix<f64>,
-    k: DMatrix<f64>,
-    c: DMatrix<f64>,
-}
-
-/// A dense faer matrix as an nalgebra one (both column-major: one slice copy per column).
-pub fn to_nalgebra(a: faer::MatRef<'_, f64>) -> DMatrix<f64> {
-    let mut out = DMatrix::zeros(a.nrows(), a.ncols());
-    for j in 0..a.ncols() {
-        let col = a.col(j);
-        let dst = out.column_mut(j);
-        for (d, s) in dst.into_iter().zip(col.iter()) {
-            *d = *s;
-        }
-    }
-    out
+    c: Mat<f64>,
 }
 
 impl FeBridge {
     /// The beam with damping matrix `c` (e.g. Rayleigh, [`vbi_fe::damping::Rayleigh::matrix`]).
-    pub fn new(beam: AssembledBeam, c: &faer::Mat<f64>) -> Self {
-        let (m, k, c) = (to_nalgebra(beam.m.as_ref()), to_nalgebra(beam.k.as_ref()), to_nalgebra(c.as_ref()));
-        Self { beam, m, k, c }
+    pub fn new(beam: AssembledBeam, c: &Mat<f64>) -> Self {
+        Self { beam, c: c.clone() }
     }
 }
 
@@ -100,14 +85,14 @@ impl Bridge for FeBridge {
     fn n(&self) -> usize {
         self.beam.n_dof()
     }
-    fn m(&self) -> &DMatrix<f64> {
-        &self.m
+    fn m(&self) -> MatRef<'_, f64> {
+        self.beam.m.as_ref()
     }
-    fn c(&self) -> &DMatrix<f64> {
-        &self.c
+    fn c(&self) -> MatRef<'_, f64> {
+        self.c.as_ref()
     }
-    fn k(&self) -> &DMatrix<f64> {
-        &self.k
+    fn k(&self) -> MatRef<'_, f64> {
+        self.beam.k.as_ref()
     }
     fn y(&self, x: f64, out: &mut Vec<(usize, f64)>) {
         out.clear();
@@ -123,9 +108,9 @@ impl Bridge for FeBridge {
 pub struct ModalBridge {
     /// Model.
     pub model: ModalModel,
-    m: DMatrix<f64>,
-    c: DMatrix<f64>,
-    k: DMatrix<f64>,
+    m: Mat<f64>,
+    c: Mat<f64>,
+    k: Mat<f64>,
     buf: std::cell::RefCell<Vec<f64>>,
 }
 
@@ -133,9 +118,9 @@ impl ModalBridge {
     /// Wrap a modal model.
     pub fn new(model: ModalModel) -> Self {
         let n = model.n_modes();
-        let m = DMatrix::identity(n, n);
-        let c = DMatrix::from_fn(n, n, |i, j| if i == j { 2.0 * model.zeta[i] * model.omega[i] } else { 0.0 });
-        let k = DMatrix::from_fn(n, n, |i, j| if i == j { model.omega[i].powi(2) } else { 0.0 });
+        let m = Mat::identity(n, n);
+        let c = Mat::from_fn(n, n, |i, j| if i == j { 2.0 * model.zeta[i] * model.omega[i] } else { 0.0 });
+        let k = Mat::from_fn(n, n, |i, j| if i == j { model.omega[i].powi(2) } else { 0.0 });
         Self { buf: std::cell::RefCell::new(vec![0.0; n]), model, m, c, k }
     }
 }
@@ -144,14 +129,14 @@ impl Bridge for ModalBridge {
     fn n(&self) -> usize {
         self.model.n_modes()
     }
-    fn m(&self) -> &DMatrix<f64> {
-        &self.m
+    fn m(&self) -> MatRef<'_, f64> {
+        self.m.as_ref()
     }
-    fn c(&self) -> &DMatrix<f64> {
-        &self.c
+    fn c(&self) -> MatRef<'_, f64> {
+        self.c.as_ref()
     }
-    fn k(&self) -> &DMatrix<f64> {
-        &self.k
+    fn k(&self) -> MatRef<'_, f64> {
+        self.k.as_ref()
     }
     fn y(&self, x: f64, out: &mut Vec<(usize, f64)>) {
         out.clear();
@@ -273,9 +258,9 @@ struct Coupled<'a> {
     cr: &'a Crossing,
     nb: usize,
     moving_load: bool,
-    m0: DMatrix<f64>,
-    c0: DMatrix<f64>,
-    k0: DMatrix<f64>,
+    m0: Mat<f64>,
+    c0: Mat<f64>,
+    k0: Mat<f64>,
     /// Load vectors y(xᵢ) of the contacts at the current time.
     ys: Vec<Vec<(usize, f64)>>,
     /// Spatial vehicles: the lateral and roll load vectors of the contacts.
@@ -289,10 +274,15 @@ impl<'a> Coupled<'a> {
     fn new(bridge: &'a dyn Bridge, veh: &'a LinearVehicle, cr: &'a Crossing, x_obs: f64, passage: &'a Passage) -> Self {
         let (nb, nv) = (bridge.n(), veh.n_dof());
         let n = nb + nv;
-        let block = |b: &DMatrix<f64>, v: &DMatrix<f64>| {
-            let mut m = DMatrix::zeros(n, n);
-            m.view_mut((0, 0), (nb, nb)).copy_from(b);
-            m.view_mut((nb, nb), (nv, nv)).copy_from(v);
+        // the vehicle's (nalgebra) matrices are copied once, into the coupled faer system
+        let block = |b: MatRef<'_, f64>, v: &nalgebra::DMatrix<f64>| {
+            let mut m = Mat::zeros(n, n);
+            m.submatrix_mut(0, 0, nb, nb).copy_from(b);
+            for j in 0..nv {
+                for i in 0..nv {
+                    m[(nb + i, nb + j)] = v[(i, j)];
+                }
+            }
             m
         };
         Self {
@@ -321,7 +311,7 @@ impl<'a> Coupled<'a> {
 
     /// The loads the profile adds (see [`crate::track`]): on the bridge through contact i, and on
     /// the vehicle DOFs through its springs.
-    fn profile_loads(&self, t: f64, p: &mut DVector<f64>) {
+    fn profile_loads(&self, t: f64, p: &mut Col<f64>) {
         for (i, ct) in self.veh.contacts.iter().enumerate() {
             let (r, vr, ar) = self.profile(i, t);
             let mut fb = -ct.wheel_mass * ar;
@@ -359,7 +349,7 @@ impl<'a> Coupled<'a> {
     }
 
     /// [`Self::assemble`] for a spatial vehicle (module docs).
-    fn assemble_spatial(&mut self, t: f64, mm: &mut DMatrix<f64>, cc: &mut DMatrix<f64>, kk: &mut DMatrix<f64>, p: &mut DVector<f64>) {
+    fn assemble_spatial(&mut self, t: f64, mm: &mut Mat<f64>, cc: &mut Mat<f64>, kk: &mut Mat<f64>, p: &mut Col<f64>) {
         p.fill(0.0);
         let nb = self.nb;
         for (i, ct) in self.veh.contacts.iter().enumerate() {
@@ -409,7 +399,7 @@ impl<'a> Coupled<'a> {
     }
 
     /// Add the time-varying contact terms at time t to `mm`, `cc`, `kk` and set the load `p`.
-    fn assemble(&mut self, t: f64, mm: &mut DMatrix<f64>, cc: &mut DMatrix<f64>, kk: &mut DMatrix<f64>, p: &mut DVector<f64>) {
+    fn assemble(&mut self, t: f64, mm: &mut Mat<f64>, cc: &mut Mat<f64>, kk: &mut Mat<f64>, p: &mut Col<f64>) {
         if self.veh.components > 1 {
             return self.assemble_spatial(t, mm, cc, kk, p);
         }
@@ -440,15 +430,15 @@ impl<'a> Coupled<'a> {
     }
 
     /// Record the response at time t.
-    fn record(&self, t: f64, x: &DVector<f64>, v: &DVector<f64>, a: &DVector<f64>, out: &mut Response) {
+    fn record(&self, t: f64, x: &Col<f64>, v: &Col<f64>, a: &Col<f64>, out: &mut Response) {
         let nb = self.nb;
         out.time.push(t);
         out.w_obs.push(self.obs.iter().map(|&(i, w)| w * x[i]).sum());
         out.a_obs.push(self.obs.iter().map(|&(i, w)| w * a[i]).sum());
-        let (u, ud) = (&x.as_slice()[nb..], &v.as_slice()[nb..]);
+        let (u, ud) = (&slice(x)[nb..], &slice(v)[nb..]);
         let rough = !self.passage.irregularity.is_none();
         if self.veh.components > 1 {
-            let dot = |y: &[(usize, f64)], s: &DVector<f64>| y.iter().map(|&(j, w)| w * s[j]).sum::<f64>();
+            let dot = |y: &[(usize, f64)], s: &Col<f64>| y.iter().map(|&(j, w)| w * s[j]).sum::<f64>();
             let (mut fz, mut fy, mut mx) = (vec![], vec![], vec![]);
             for i in 0..self.ys.len() {
                 let comps = [0, 1, 2].map(|c| self.component(i, c));
@@ -486,17 +476,17 @@ impl<'a> Coupled<'a> {
             out.force.push(f);
         }
         out.u.push(u.to_vec());
-        out.ua.push(a.as_slice()[nb..].to_vec());
+        out.ua.push(slice(a)[nb..].to_vec());
         if self.passage.record_bridge {
-            out.bridge_x.push(x.as_slice()[..nb].to_vec());
-            out.bridge_a.push(a.as_slice()[..nb].to_vec());
+            out.bridge_x.push(slice(x)[..nb].to_vec());
+            out.bridge_a.push(slice(a)[..nb].to_vec());
         }
     }
 }
 
 /// Add a contact spring's blocks to C and K: `c yyᵀ` and `−c y gᵀ` (and its transpose) for its
 /// rail end's load vector y (bridge DOFs) and its vehicle point g (DOFs from `nb` on); K likewise.
-fn stamp_spring(nb: usize, y: &[(usize, f64)], s: &crate::vehicle::ContactSpring, cc: &mut DMatrix<f64>, kk: &mut DMatrix<f64>) {
+fn stamp_spring(nb: usize, y: &[(usize, f64)], s: &crate::vehicle::ContactSpring, cc: &mut Mat<f64>, kk: &mut Mat<f64>) {
     for &(a, wa) in y {
         for &(b, wb) in y {
             cc[(a, b)] += s.c * wa * wb;
@@ -519,31 +509,75 @@ pub fn monolithic(bridge: &dyn Bridge, veh: &LinearVehicle, cr: &Crossing, x_obs
     monolithic_passage(bridge, veh, cr, x_obs, &Passage::default())
 }
 
+/// An owned faer column as a slice (owned columns are contiguous).
+fn slice(c: &Col<f64>) -> &[f64] {
+    c.try_as_col_major().expect("an owned column is contiguous").as_slice()
+}
+
+/// A factorised dense matrix: Cholesky when it is SPD (the coupled system always is, module
+/// docs), LU with partial pivoting otherwise.
+enum Dense {
+    Llt(faer::linalg::solvers::Llt<f64>),
+    Lu(faer::linalg::solvers::PartialPivLu<f64>),
+}
+
+impl Dense {
+    fn new(a: MatRef<'_, f64>, what: &str) -> Result<Self> {
+        if let Ok(l) = a.llt(Side::Lower) {
+            return Ok(Dense::Llt(l));
+        }
+        let lu = a.partial_piv_lu();
+        // a zero pivot shows as a non-finite solution: test on a vector of ones
+        let mut probe = Col::<f64>::from_fn(a.nrows(), |_| 1.0);
+        lu.solve_in_place(probe.as_mut());
+        if probe.iter().all(|v| v.is_finite()) {
+            Ok(Dense::Lu(lu))
+        } else {
+            Err(CoreError::LinearAlgebra { what: what.into(), reason: "singular matrix".into() })
+        }
+    }
+
+    fn solve_in_place(&self, b: &mut Col<f64>) {
+        match self {
+            Dense::Llt(l) => l.solve_in_place(b.as_mut()),
+            Dense::Lu(l) => l.solve_in_place(b.as_mut()),
+        }
+    }
+}
+
+/// `M + γh C + βh² K`.
+fn effective(m: &Mat<f64>, c: &Mat<f64>, k: &Mat<f64>, gh: f64, bh2: f64) -> Mat<f64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)] + gh * c[(i, j)] + bh2 * k[(i, j)])
+}
+
 /// [`monolithic`] with a track profile and optional recording of the bridge DOFs.
 pub fn monolithic_passage(bridge: &dyn Bridge, veh: &LinearVehicle, cr: &Crossing, x_obs: f64, passage: &Passage) -> Result<Response> {
     cr.validate()?;
     let mut sys = Coupled::new(bridge, veh, cr, x_obs, passage);
     let n = sys.m0.nrows();
     let (h, beta, gamma) = (cr.dt, cr.newmark.beta, cr.newmark.gamma);
+    let (gh, bh2) = (gamma * h, beta * h * h);
     let const_factor = if sys.moving_load {
-        Some(Factor::new(&sys.m0 + &sys.c0 * (gamma * h) + &sys.k0 * (beta * h * h), "moving-load effective matrix")?)
+        Some(Dense::new(effective(&sys.m0, &sys.c0, &sys.k0, gh, bh2).as_ref(), "moving-load effective matrix")?)
     } else {
         None
     };
     let (mut mm, mut cc, mut kk) = (sys.m0.clone(), sys.c0.clone(), sys.k0.clone());
-    let mut p = DVector::zeros(n);
+    let mut p = Col::<f64>::zeros(n);
     sys.assemble(0.0, &mut mm, &mut cc, &mut kk, &mut p);
-    let mut x = DVector::<f64>::zeros(n);
+    let mut x = Col::<f64>::zeros(n);
     if !passage.initial_bridge.is_empty() {
         if passage.initial_bridge.len() != sys.nb || passage.initial_bridge.iter().any(|q| !q.is_finite()) {
             return Err(invalid("initial_bridge", passage.initial_bridge.len(), format!("needs {} finite values", sys.nb)));
         }
-        x.as_mut_slice()[..sys.nb].copy_from_slice(&passage.initial_bridge);
+        for (i, q) in passage.initial_bridge.iter().enumerate() {
+            x[i] = *q;
+        }
     }
-    let mut v = DVector::<f64>::zeros(n);
+    let mut v = Col::<f64>::zeros(n);
     // M a₀ = p₀ − K x₀ (at rest)
     let mut a = &p - &kk * &x;
-    Factor::new(mm.clone(), "initial mass matrix")?.solve_mut(&mut a);
+    Dense::new(mm.as_ref(), "initial mass matrix")?.solve_in_place(&mut a);
     let mut out = Response::default();
     sys.record(0.0, &x, &v, &a, &mut out);
     for s in 1..=cr.n_steps() {
@@ -556,17 +590,17 @@ pub fn monolithic_passage(bridge: &dyn Bridge, veh: &LinearVehicle, cr: &Crossin
         sys.assemble(t, &mut mm, &mut cc, &mut kk, &mut p);
         let mut rhs = &p - &cc * &vp - &kk * &xp;
         match &const_factor {
-            Some(f) => f.solve_mut(&mut rhs),
-            None => Factor::new(&mm + &cc * (gamma * h) + &kk * (beta * h * h), "monolithic effective matrix")?.solve_mut(&mut rhs),
+            Some(f) => f.solve_in_place(&mut rhs),
+            None => Dense::new(effective(&mm, &cc, &kk, gh, bh2).as_ref(), "monolithic effective matrix")?.solve_in_place(&mut rhs),
         }
         a = rhs;
-        x = xp + &a * (beta * h * h);
-        v = vp + &a * (gamma * h);
-        if !x[0].is_finite() || x.iter().any(|q| !q.is_finite()) {
+        x = xp + &a * bh2;
+        v = vp + &a * gh;
+        if x.iter().any(|q| !q.is_finite()) {
             return Err(CoreError::NonFinite { what: "monolithic state".into(), time: t });
         }
         sys.record(t, &x, &v, &a, &mut out);
     }
-    out.bridge_final = x.as_slice()[..sys.nb].to_vec();
+    out.bridge_final = slice(&x)[..sys.nb].to_vec();
     Ok(out)
 }

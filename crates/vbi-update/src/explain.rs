@@ -251,7 +251,7 @@ pub(crate) fn uncertainty(model: &Model, p: &[f64], target: &dyn Target) -> Vec<
         }
         f(&q)
     };
-    let mut hess = nalgebra::DMatrix::<f64>::zeros(n, n);
+    let mut hess = faer::Mat::<f64>::zeros(n, n);
     for a in 0..n {
         hess[(a, a)] = (at(&[(a, h[a])]) - 2.0 * f0 + at(&[(a, -h[a])])) / (h[a] * h[a]);
         for b in 0..a {
@@ -262,10 +262,14 @@ pub(crate) fn uncertainty(model: &Model, p: &[f64], target: &dyn Target) -> Vec<
             hess[(b, a)] = v;
         }
     }
-    match hess.try_inverse() {
-        Some(inv) => (0..n).map(|j| (2.0 * inv[(j, j)]).abs().sqrt()).collect(),
-        None => vec![f64::INFINITY; n],
+    // the diagonal of H⁻¹ (LU: the curvature need not be positive away from the optimum); a
+    // singular H shows as non-finite entries: every parameter then is unbounded
+    let mut inv = faer::Mat::<f64>::identity(n, n);
+    faer::linalg::solvers::Solve::solve_in_place(&hess.partial_piv_lu(), inv.as_mut());
+    if (0..n).any(|j| !inv[(j, j)].is_finite()) {
+        return vec![f64::INFINITY; n];
     }
+    (0..n).map(|j| (2.0 * inv[(j, j)]).abs().sqrt()).collect()
 }
 
 /// Observables the data lack, predicted by a model: (label, value, uncertainty).

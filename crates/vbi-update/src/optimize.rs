@@ -395,8 +395,8 @@ fn response_surface_minimum(sample: &[usize], pop: &[Vec<f64>], val: &[f64], lo:
     let mut sorted = gs.clone();
     sorted.sort_by(f64::total_cmp);
     let scale = g_best.max(sorted[sorted.len() / 2] - g_best).max(1e-300);
-    let mut ztwz = nalgebra::DMatrix::<f64>::zeros(nc, nc);
-    let mut ztwh = nalgebra::DVector::<f64>::zeros(nc);
+    let mut ztwz = faer::Mat::<f64>::zeros(nc, nc);
+    let mut ztwh = faer::Col::<f64>::zeros(nc);
     for (&k, &gk) in sample.iter().zip(&gs) {
         let z = row(&y(&pop[k]));
         let w = (-(gk - g_best) / scale).exp();
@@ -407,10 +407,12 @@ fn response_surface_minimum(sample: &[usize], pop: &[Vec<f64>], val: &[f64], lo:
             }
         }
     }
-    let beta = ztwz.lu().solve(&ztwh)?;
+    // the normal equations are SPD when the sample spans the quadratic's terms; otherwise no fit
+    let mut beta = ztwh;
+    faer::linalg::solvers::Solve::solve_in_place(&ztwz.llt(faer::Side::Lower).ok()?, beta.as_mut());
     // H = β₀ + Lᵀy + Σ_{a≤b} β_ab y_a y_b  →  ½ yᵀQy with Q_aa = 2β_aa, Q_ab = β_ab
-    let l = nalgebra::DVector::from_fn(d, |a, _| beta[1 + a]);
-    let mut q = nalgebra::DMatrix::<f64>::zeros(d, d);
+    let mut ystar = faer::Col::<f64>::from_fn(d, |a| -beta[1 + a]);
+    let mut q = faer::Mat::<f64>::zeros(d, d);
     let mut k = 1 + d;
     for a in 0..d {
         for b in a..d {
@@ -423,8 +425,8 @@ fn response_surface_minimum(sample: &[usize], pop: &[Vec<f64>], val: &[f64], lo:
             k += 1;
         }
     }
-    let chol = q.cholesky()?;
-    let ystar = chol.solve(&(-l));
+    // Q y* = −L, a minimum only when Q is positive definite
+    faer::linalg::solvers::Solve::solve_in_place(&q.llt(faer::Side::Lower).ok()?, ystar.as_mut());
     let x: Vec<f64> = (0..d).map(|j| c[j] + s[j] * ystar[j]).collect();
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
