@@ -2,7 +2,7 @@
 //! a rotational spring at the supports, unknown arrival), and the shipped modal data.
 use std::process::Command;
 use vbi_update::effects::{Effect, End, RotationalSpring};
-use vbi_update::model::Model;
+use vbi_update::model::BeamWithEffects;
 use vbi_update::passage::{simulate, Record};
 
 const TRAIN: &str = "train_type,description,speed_kmh,vehicle,vehicle_kind,axle,position_m,load_kN
@@ -25,7 +25,7 @@ fn explain_reads_passage_files_and_writes_its_report() {
     // the truth's record (first axle 4 m before the bridge at t = 0), written to p.csv
     let base = vbi_fe::spec::BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() };
     let e = RotationalSpring(End::Both);
-    let truth = Model { base: base.clone(), effects: vec![&e as &dyn Effect] };
+    let truth = BeamWithEffects { base: base.clone(), effects: vec![&e as &dyn Effect] };
     let n = 900;
     let placeholder: String = (0..n).map(|k| format!("{},0\n", k as f64 * 0.005)).collect();
     std::fs::write(dir.join("p.csv"), format!("time,w\n{placeholder}")).unwrap();

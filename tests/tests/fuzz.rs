@@ -47,7 +47,7 @@ fn frame_files() {
                  group,g,material=steel\nnode,a,0,0,0\nnode,b,10,0,0\nmember,m,a,b,section=s,group=g,divide=4\n\
                  support,a,hinge\nsupport,b,roller-x\n";
     fuzz("frame", "x.frame", &[a, small], CI_CASES / 3, |t| {
-        vbi_frame::FrameModel::parse(t, "x.frame").map(|_| ()).map_err(|e| e.to_string())
+        vbi_frame::FrameSpec::parse(t, "x.frame").map(|_| ()).map_err(|e| e.to_string())
     });
 }
 

@@ -42,7 +42,7 @@ fn a_frame_beyond_the_dof_budget_is_refused_before_meshing() {
         })
         .collect();
     let t0 = Instant::now();
-    let e = vbi_frame::FrameModel::parse(&huge, "big.frame").unwrap_err().to_string();
+    let e = vbi_frame::FrameSpec::parse(&huge, "big.frame").unwrap_err().to_string();
     assert!(e.starts_with("big.frame: ") && e.contains("DOFs") && e.contains("the limit is 2.0e6 DOFs") && e.contains("GB"), "{e}");
     assert!(t0.elapsed().as_secs_f64() < 2.0);
     let mut m = vbi_frame::model::pontelagoscuro_calibrated();

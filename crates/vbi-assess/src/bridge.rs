@@ -30,7 +30,7 @@ pub enum BridgeInput {
     /// A frame description (e.g. `vbi_frame::model::pontelagoscuro_calibrated`) and its modes.
     Frame {
         /// The frame.
-        model: Box<vbi_frame::FrameModel>,
+        model: Box<vbi_frame::FrameSpec>,
         /// Modes of the modal model.
         modes: usize,
     },
@@ -52,7 +52,7 @@ pub enum StressChain {
         /// The frame.
         frame: Box<vbi_frame::Frame>,
         /// Stress modes at the check points.
-        stress: vbi_frame::stress::StressModel,
+        stress: vbi_frame::stress::StressRecovery,
         /// Rayleigh `a₀` (1/s).
         a0: f64,
         /// Rayleigh `a₁` (s).
@@ -95,7 +95,7 @@ impl Bridge {
                 let md = frame.modes(modes)?;
                 let (rayleigh, zeta) = vbi_frame::damping::rayleigh(&md)?;
                 let modal = frame.modal_model_for(vbi_frame::damping::Contract::Vertical, &md, &zeta, None)?;
-                let stress = vbi_frame::stress::StressModel::new(&frame, &md)?;
+                let stress = vbi_frame::stress::StressRecovery::new(&frame, &md)?;
                 if stress.points.is_empty() {
                     return Err(AssessError::NoCheckPoints { file: frame.model.file.clone() });
                 }

@@ -41,7 +41,7 @@ pub struct FrameChain<'a> {
     /// The frame.
     pub frame: &'a vbi_frame::Frame,
     /// Its stress modes.
-    pub stress: &'a vbi_frame::stress::StressModel,
+    pub stress: &'a vbi_frame::stress::StressRecovery,
     /// Rayleigh a₀, a₁.
     pub rayleigh: (f64, f64),
 }

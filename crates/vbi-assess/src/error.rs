@@ -50,6 +50,12 @@ pub enum AssessError {
         /// The train.
         train: String,
     },
+    /// Something a stage needs is not in the model.
+    #[error("missing {what}")]
+    Missing {
+        /// What.
+        what: String,
+    },
     /// Nothing to assess (an empty mix, no points).
     #[error("nothing to assess: {0}")]
     Empty(&'static str),

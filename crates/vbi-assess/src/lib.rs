@@ -19,6 +19,7 @@
 //! built by `vbi-pack` and run by `vbi-cosim`'s master, like any importer would run them.
 #![deny(missing_docs)]
 
+pub mod abcd;
 pub mod bridge;
 pub mod cache;
 pub mod check;

@@ -172,3 +172,30 @@ fn a_real_passage_through_the_master_is_cached_verified_and_refused_when_corrupt
     std::fs::copy(cache.file(&s.name, &key), cache.file(&s.name, &other)).unwrap();
     assert!(cache.load(&s.name, &other, n_modes, na).is_err(), "the key inside the record is checked");
 }
+
+#[test]
+fn the_abcd_options_are_refused_before_anything_runs() {
+    use vbi_assess::abcd::AbcdOptions;
+    assert!(AbcdOptions::default().check().is_ok());
+    for bad in [
+        AbcdOptions { steps: vec![], ..Default::default() },
+        AbcdOptions { steps: vec![0.01, 0.0], ..Default::default() },
+        AbcdOptions { steps: vec![f64::NAN], ..Default::default() },
+        AbcdOptions { initial_mode1: f64::INFINITY, ..Default::default() },
+        AbcdOptions { modes: 0, ..Default::default() },
+    ] {
+        let e = vbi_assess::abcd::run(&bad, std::path::Path::new("/nonexistent/never-created")).unwrap_err();
+        assert!(matches!(e, vbi_assess::AssessError::Option { .. }), "{e}");
+    }
+}
+
+#[test]
+fn the_lateral_trend_of_an_exponential_decay_is_its_decay_over_all_but_one_second() {
+    // y = e^{−λt} on [0, T]: the first second's largest |y| is 1 (t = 0), the last second's is
+    // e^{−λ(T−1)} (t = T − 1)
+    let (lambda, t_end, h) = (0.7, 5.0, 0.01);
+    let t: Vec<f64> = (0..=500).map(|i| i as f64 * h).collect();
+    let y: Vec<f64> = t.iter().map(|t| (-lambda * t).exp()).collect();
+    let r = vbi_assess::abcd::lateral_trend(&t, &y);
+    assert!((r - (-lambda * (t_end - 1.0)).exp()).abs() < 1e-12, "{r}");
+}

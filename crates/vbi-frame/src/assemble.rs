@@ -5,7 +5,7 @@
 //! as full symmetric compressed-column matrices (faer sparse) over the free DOFs.
 use crate::element::{self, Props, M12};
 use crate::error::{FrameError, Result};
-use crate::model::{dist, FrameModel, MassKind};
+use crate::model::{dist, FrameSpec, MassKind};
 use faer::sparse::{SparseColMat, Triplet};
 
 /// One finite element of the mesh.
@@ -75,7 +75,7 @@ pub struct System {
 }
 
 /// Mesh a model: divide members, compute element rotations and properties.
-pub fn mesh(model: &FrameModel) -> Result<Mesh> {
+pub fn mesh(model: &FrameSpec) -> Result<Mesh> {
     let mut coords: Vec<[f64; 3]> = model.nodes.iter().map(|n| n.x).collect();
     let mut names: Vec<String> = model.nodes.iter().map(|n| n.name.clone()).collect();
     let mut elements = Vec::new();
@@ -146,7 +146,7 @@ fn scatter(t: &mut Vec<Triplet<usize, usize, f64>>, mesh: &Mesh, e: &Element, a:
 }
 
 /// Mesh and assemble (see module docs).
-pub fn assemble(model: &FrameModel) -> Result<System> {
+pub fn assemble(model: &FrameSpec) -> Result<System> {
     let mesh = mesh(model)?;
     let n = mesh.n_free();
     if n == 0 {

@@ -22,5 +22,5 @@ pub mod modes;
 pub mod stress;
 
 pub use error::{FrameError, Result};
-pub use model::FrameModel;
+pub use model::FrameSpec;
 pub use modes::{Frame, Modes};

@@ -124,7 +124,7 @@ pub struct Node {
 pub struct Member {
     /// Name.
     pub name: String,
-    /// End nodes (indices into [`FrameModel::nodes`]).
+    /// End nodes (indices into [`FrameSpec::nodes`]).
     pub nodes: [usize; 2],
     /// Section index.
     pub section: usize,
@@ -209,7 +209,7 @@ pub const DOF_NAMES: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
 
 /// A 3D frame model (see module docs).
 #[derive(Debug, Clone, PartialEq)]
-pub struct FrameModel {
+pub struct FrameSpec {
     /// The file it came from (for messages).
     pub file: String,
     /// Name.
@@ -376,7 +376,7 @@ fn dof_index(s: &str) -> Option<usize> {
     DOF_NAMES.iter().position(|d| *d == s)
 }
 
-impl FrameModel {
+impl FrameSpec {
     /// Read a description file from disk.
     pub fn load(path: &std::path::Path) -> Result<Self> {
         let file = path.display().to_string();
@@ -519,12 +519,12 @@ pub(crate) fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
 }
 
 /// The built-in Pontelagoscuro side span (`data/pontelagoscuro.frame`, see that file's header).
-pub fn pontelagoscuro() -> FrameModel {
-    FrameModel::parse(include_str!("../data/pontelagoscuro.frame"), "vbi-frame/data/pontelagoscuro.frame")
+pub fn pontelagoscuro() -> FrameSpec {
+    FrameSpec::parse(include_str!("../data/pontelagoscuro.frame"), "vbi-frame/data/pontelagoscuro.frame")
         .expect("the built-in model is valid")
 }
 
-impl FrameModel {
+impl FrameSpec {
     /// Replace the supports of the nodes at the `x_end` end by the given kind (for support studies):
     /// every supported node whose x is within 1 mm of `x_end` gets `fixed`.
     pub fn set_supports_at(&mut self, x_end: f64, fixed: [bool; 6]) {
@@ -547,7 +547,7 @@ impl FrameModel {
     }
 }
 
-impl FrameModel {
+impl FrameSpec {
     /// The model as a description file (sections written as `generic` with their computed
     /// properties and fibre extremes; parsing it back gives the same model).
     pub fn to_text(&self) -> String {
@@ -627,16 +627,16 @@ impl FrameModel {
 /// The Pontelagoscuro side span as calibrated against the measured modes by `vbi explain --frame`
 /// (`data/pontelagoscuro.calibrated.frame`, written by that command; `vbi-update`'s tests re-run the
 /// calibration and compare).
-pub fn pontelagoscuro_calibrated() -> FrameModel {
-    FrameModel::parse(include_str!("../data/pontelagoscuro.calibrated.frame"), "vbi-frame/data/pontelagoscuro.calibrated.frame")
+pub fn pontelagoscuro_calibrated() -> FrameSpec {
+    FrameSpec::parse(include_str!("../data/pontelagoscuro.calibrated.frame"), "vbi-frame/data/pontelagoscuro.calibrated.frame")
         .expect("the built-in model is valid")
 }
 
-/// The state of [`FrameModel::parse`]: the model so far and the names seen, one method per kind
+/// The state of [`FrameSpec::parse`]: the model so far and the names seen, one method per kind
 /// of line.
 struct Parser<'f> {
     file: &'f str,
-    m: FrameModel,
+    m: FrameSpec,
     node_ix: HashMap<String, usize>,
     member_ix: HashMap<String, usize>,
     node_line: Vec<usize>,
@@ -664,7 +664,7 @@ impl<'a> Line<'a, '_> {
 
 impl<'f> Parser<'f> {
     fn new(file: &'f str) -> Self {
-        let m = FrameModel {
+        let m = FrameSpec {
             file: file.into(),
             name: String::new(),
             theory: Theory::EulerBernoulli,

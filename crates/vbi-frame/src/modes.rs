@@ -28,7 +28,7 @@ use crate::assemble::{assemble, Mesh, System};
 use crate::element;
 use crate::error::{FrameError, Result};
 use crate::lanczos;
-use crate::model::FrameModel;
+use crate::model::FrameSpec;
 use faer::Mat;
 pub use vbi_fe::eigen::Modes;
 
@@ -83,14 +83,14 @@ pub struct StressPoint {
 #[derive(Debug, Clone)]
 pub struct Frame {
     /// The description.
-    pub model: FrameModel,
+    pub model: FrameSpec,
     /// K, M and the mesh.
     pub system: System,
 }
 
 impl Frame {
     /// Mesh and assemble.
-    pub fn new(model: FrameModel) -> Result<Self> {
+    pub fn new(model: FrameSpec) -> Result<Self> {
         model.check_budget()?;
         let system = assemble(&model)?;
         Ok(Frame { model, system })

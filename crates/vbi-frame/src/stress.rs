@@ -28,7 +28,7 @@ use faer::Mat;
 
 /// Stress recovery for a set of points (see module docs).
 #[derive(Debug, Clone)]
-pub struct StressModel {
+pub struct StressRecovery {
     /// The points, with their stress modes.
     pub points: Vec<StressPoint>,
     /// Track stations (m, from the first rail node).
@@ -66,7 +66,7 @@ fn locate(st: &[f64], x: f64) -> Option<(usize, f64)> {
     Some((i, (x - st[i]) / (st[i + 1] - st[i])))
 }
 
-impl StressModel {
+impl StressRecovery {
     /// Build for the frame's check members with the given modes (see module docs).
     pub fn new(frame: &Frame, md: &Modes) -> Result<Self> {
         let points = frame.stress_points(md);
@@ -107,7 +107,7 @@ impl StressModel {
                     .collect()
             })
             .collect();
-        Ok(StressModel { points, stations, correction, influence })
+        Ok(StressRecovery { points, stations, correction, influence })
     }
 
     /// σ (Pa) at point `p` for modal coordinates `q` and axles `(x, F downward)`.
@@ -121,7 +121,7 @@ impl StressModel {
     }
 
     /// σ(t) (Pa) of every point for a whole record: modal coordinates `q[mode][k]`, axle positions
-    /// `x[axle][k]` and downward forces `f[axle][k]` — the same as [`StressModel::stress`] per
+    /// `x[axle][k]` and downward forces `f[axle][k]` — the same as [`StressRecovery::stress`] per
     /// sample, with each axle's station and weight found once per sample for all points.
     pub fn histories(&self, q: &[Vec<f64>], x: &[Vec<f64>], f: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
         let n = q.first().map_or(0, |c| c.len());

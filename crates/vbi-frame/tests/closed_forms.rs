@@ -2,7 +2,7 @@
 //! torsion and axial modes, a Timoshenko beam, a portal frame against slope-deflection, rigid-body
 //! motions free of force, sparse Lanczos against the dense solver, bad input.
 use std::f64::consts::PI;
-use vbi_frame::{Frame, FrameError, FrameModel};
+use vbi_frame::{Frame, FrameError, FrameSpec};
 
 const E: f64 = 2.0e11;
 const NU: f64 = 0.25;
@@ -28,7 +28,7 @@ fn beam(l: f64, n: usize, supports: &str, extra: &str) -> String {
 }
 
 fn frame(text: &str) -> Frame {
-    Frame::new(FrameModel::parse(text, "test.frame").unwrap()).unwrap()
+    Frame::new(FrameSpec::parse(text, "test.frame").unwrap()).unwrap()
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -206,7 +206,7 @@ fn lanczos_equals_the_dense_solver_with_both_mass_matrices() {
 }
 
 fn err(text: &str) -> FrameError {
-    match FrameModel::parse(text, "bad.frame").and_then(Frame::new) {
+    match FrameSpec::parse(text, "bad.frame").and_then(Frame::new) {
         Ok(fr) => fr.modes(3).expect_err("bad input accepted"),
         Err(e) => e,
     }
@@ -252,10 +252,10 @@ fn rails_that_do_not_match_are_refused_for_the_track_model() {
          member,l,a,b,section=s,group=g,divide=4\nmember,r,c,d,section=s,group=g,divide=5\nmember,x0,a,c,section=s,group=g\nmember,x1,b,d,section=s,group=g\n\
          support,a,hinge\nsupport,c,hinge\nsupport,b,roller-x\nsupport,d,roller-x\nrail,left,y=0.75,z=0\nrail,right,y=-0.75,z=0\n"
     );
-    let fr = Frame::new(FrameModel::parse(&text, "rails.frame").unwrap()).unwrap();
+    let fr = Frame::new(FrameSpec::parse(&text, "rails.frame").unwrap()).unwrap();
     let e = fr.checked_rails().unwrap_err().to_string();
     assert!(e.contains("rails.frame") && e.contains("same x"), "{e}");
     let md = fr.modes(2).unwrap();
     assert!(fr.modal_model(&md, &[0.01, 0.01], None).is_err());
-    assert!(vbi_frame::stress::StressModel::new(&fr, &md).is_err());
+    assert!(vbi_frame::stress::StressRecovery::new(&fr, &md).is_err());
 }

@@ -1,8 +1,8 @@
 //! The built-in Pontelagoscuro frame: sparse = dense, the mode sequence, the modal export, the
 //! description round trip, and member stresses by modal superposition (with the static correction)
 //! against a direct FE time integration of the same passage.
-use vbi_frame::stress::{direct_response, track_loads, StressModel};
-use vbi_frame::{model, Frame, FrameModel};
+use vbi_frame::stress::{direct_response, track_loads, StressRecovery};
+use vbi_frame::{model, Frame, FrameSpec};
 
 #[test]
 fn lanczos_equals_dense_on_the_base_model() {
@@ -37,7 +37,7 @@ fn the_first_modes_are_lateral_vertical_torsional_lateral_as_measured() {
 #[test]
 fn export_and_round_trip() {
     let base = model::pontelagoscuro();
-    let again = FrameModel::parse(&base.to_text(), "round-trip").unwrap();
+    let again = FrameSpec::parse(&base.to_text(), "round-trip").unwrap();
     let (a, b) = (Frame::new(base).unwrap(), Frame::new(again).unwrap());
     let (ma, mb) = (a.modes(4).unwrap(), b.modes(4).unwrap());
     for j in 0..4 {
@@ -89,7 +89,7 @@ fn passage(nm: usize) -> Passage {
     let fr = Frame::new(model::pontelagoscuro()).unwrap();
     let md = if nm >= fr.mesh().n_free() { fr.dense_modes(nm).unwrap() } else { fr.modes(nm).unwrap() };
     let nm = md.len();
-    let sm = StressModel::new(&fr, &md).unwrap();
+    let sm = StressRecovery::new(&fr, &md).unwrap();
     let ref10 = fr.modes(10).unwrap();
     // the chains' damping (1 % at modes 1 and 10), from the modal set both runs share
     let (r, _) = vbi_frame::damping::rayleigh(&ref10).unwrap();

@@ -35,7 +35,7 @@ use crate::compare::Pair;
 use crate::effects::{Effect, Param};
 use crate::error::Result;
 use crate::measured::ModalData;
-use crate::model::{check, chi2, residuals, static_deflection, Model, DEFAULT_SIGMA_F, DEFAULT_SIGMA_PHI, DEFAULT_SIGMA_STATIC};
+use crate::model::{check, chi2, residuals, static_deflection, BeamWithEffects, DEFAULT_SIGMA_F, DEFAULT_SIGMA_PHI, DEFAULT_SIGMA_STATIC};
 use crate::optimize::{minimize, polish, DeOptions, PolishOptions};
 use rayon::prelude::*;
 use vbi_fe::spec::BeamSpec;
@@ -153,15 +153,15 @@ impl Report {
 /// the observables they lack (for the measurement that would separate equally good explanations).
 pub trait Target: Sync {
     /// χ² of the model at p (`+∞` if it cannot be built).
-    fn chi2(&self, model: &Model, p: &[f64]) -> f64;
+    fn chi2(&self, model: &BeamWithEffects, p: &[f64]) -> f64;
     /// Whether these data can see the effect at all.
     fn accepts(&self, e: &dyn Effect) -> bool;
     /// Observables the data lack, predicted by a model: (label, value, uncertainty).
-    fn observables(&self, model: &Model, p: &[f64]) -> Vec<(String, f64, f64)>;
+    fn observables(&self, model: &BeamWithEffects, p: &[f64]) -> Vec<(String, f64, f64)>;
     /// Read the data again through a better model, when how they are read depends on the model
     /// (passages: the alignment); `false` when nothing changed. The loop calls it after each
     /// effect it adds, then refits.
-    fn refine(&mut self, _model: &Model, _p: &[f64]) -> Result<bool> {
+    fn refine(&mut self, _model: &BeamWithEffects, _p: &[f64]) -> Result<bool> {
         Ok(false)
     }
     /// χ² evaluations so far, where the target counts them (for timings; 0 otherwise).
@@ -185,20 +185,20 @@ fn timed<T>(timings: &mut Vec<Timing>, what: String, target: &dyn Target, f: imp
 pub struct ModalTarget<'a>(pub &'a ModalData);
 
 impl Target for ModalTarget<'_> {
-    fn chi2(&self, model: &Model, p: &[f64]) -> f64 {
+    fn chi2(&self, model: &BeamWithEffects, p: &[f64]) -> f64 {
         chi2(model, p, self.0)
     }
     fn accepts(&self, e: &dyn Effect) -> bool {
         e.structural()
     }
-    fn observables(&self, model: &Model, p: &[f64]) -> Vec<(String, f64, f64)> {
+    fn observables(&self, model: &BeamWithEffects, p: &[f64]) -> Vec<(String, f64, f64)> {
         observables(model, p, self.0)
     }
 }
 
 /// Fit the last effect of `model` with the parameters of the ones before it held at `held`
 /// (all of them when `held` is empty): DE-Q over the new parameters only.
-fn fit_held(model: &Model, target: &dyn Target, opt: &Options, held: &[f64]) -> Result<(Vec<f64>, f64)> {
+fn fit_held(model: &BeamWithEffects, target: &dyn Target, opt: &Options, held: &[f64]) -> Result<(Vec<f64>, f64)> {
     let (lo, hi) = model.bounds();
     let k = held.len().min(lo.len());
     let (lo, hi) = (&lo[k..], &hi[k..]);
@@ -221,7 +221,7 @@ fn fit_held(model: &Model, target: &dyn Target, opt: &Options, held: &[f64]) -> 
 
 /// Free every parameter of `model` from `start` and refine (Nelder–Mead, [`polish`]): never worse
 /// than `start`.
-fn refit(model: &Model, target: &dyn Target, start: &[f64]) -> Result<(Vec<f64>, f64)> {
+fn refit(model: &BeamWithEffects, target: &dyn Target, start: &[f64]) -> Result<(Vec<f64>, f64)> {
     let (lo, hi) = model.bounds();
     if lo.is_empty() {
         return Ok((vec![], target.chi2(model, &[])));
@@ -232,13 +232,13 @@ fn refit(model: &Model, target: &dyn Target, start: &[f64]) -> Result<(Vec<f64>,
 }
 
 /// A fitted candidate, scored.
-fn candidate(c: &dyn Effect, m: &Model, p: Vec<f64>, x2: f64, ln: f64, joint: bool) -> Candidate {
+fn candidate(c: &dyn Effect, m: &BeamWithEffects, p: Vec<f64>, x2: f64, ln: f64, joint: bool) -> Candidate {
     let own = &p[p.len().saturating_sub(c.parameters().len())..];
     Candidate { effect: c.name(), chi2: x2, bic: x2 + m.n_params() as f64 * ln, description: c.describe(own), params: p, joint }
 }
 
 /// Standard uncertainties from the curvature of χ² at `p` (see module docs).
-pub(crate) fn uncertainty(model: &Model, p: &[f64], target: &dyn Target) -> Vec<f64> {
+pub(crate) fn uncertainty(model: &BeamWithEffects, p: &[f64], target: &dyn Target) -> Vec<f64> {
     let (lo, hi) = model.bounds();
     let n = p.len();
     let h: Vec<f64> = (0..n).map(|j| 0.01 * (hi[j] - lo[j])).collect();
@@ -273,7 +273,7 @@ pub(crate) fn uncertainty(model: &Model, p: &[f64], target: &dyn Target) -> Vec<
 }
 
 /// Observables the data lack, predicted by a model: (label, value, uncertainty).
-fn observables(model: &Model, p: &[f64], data: &ModalData) -> Vec<(String, f64, f64)> {
+fn observables(model: &BeamWithEffects, p: &[f64], data: &ModalData) -> Vec<(String, f64, f64)> {
     let mut out = Vec::new();
     let half = 0.5 * model.base.span;
     if let Ok(w) = model.state(p).and_then(|st| static_deflection(&st, half, 1e5, half)) {
@@ -308,7 +308,7 @@ fn observables(model: &Model, p: &[f64], data: &ModalData) -> Vec<(String, f64, 
 }
 
 /// The observable that separates the fitted models most (in units of its uncertainty).
-fn discriminator(models: &[(Model, Vec<f64>)], target: &dyn Target, names: &[String]) -> Option<String> {
+fn discriminator(models: &[(BeamWithEffects, Vec<f64>)], target: &dyn Target, names: &[String]) -> Option<String> {
     let obs: Vec<Vec<(String, f64, f64)>> = models.iter().map(|(m, p)| target.observables(m, p)).collect();
     let n = obs.iter().map(Vec::len).min()?;
     let mut best: Option<(f64, String)> = None;
@@ -361,8 +361,8 @@ struct StepContext<'a, 'e> {
 }
 
 impl<'e> StepContext<'_, 'e> {
-    fn model(&self, extra: usize) -> Model<'e> {
-        Model { base: self.base.clone(), effects: self.chosen.iter().chain([&extra]).map(|&i| self.library[i]).collect() }
+    fn model(&self, extra: usize) -> BeamWithEffects<'e> {
+        BeamWithEffects { base: self.base.clone(), effects: self.chosen.iter().chain([&extra]).map(|&i| self.library[i]).collect() }
     }
 }
 
@@ -428,14 +428,14 @@ fn joint_refits(
 /// The loop itself (see module docs) for any [`Target`] with `nu` residuals.
 pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&dyn Effect], opt: &Options) -> Result<Selection> {
     let ln = (nu as f64).ln();
-    let declared = Model { base: base.clone(), effects: vec![] };
+    let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
     let chi2_before = target.chi2(&declared, &[]);
     let mut chosen: Vec<usize> = Vec::new();
     let (mut p_cur, mut chi2_cur) = (Vec::new(), chi2_before);
     let (mut steps, mut unique) = (Vec::new(), Vec::new());
     let mut timings = Vec::new();
     let noise = nu as f64 + 2.0 * (2.0 * nu as f64).sqrt();
-    let model_with = |extra: Option<usize>, chosen: &[usize]| Model {
+    let model_with = |extra: Option<usize>, chosen: &[usize]| BeamWithEffects {
         base: base.clone(),
         effects: chosen.iter().chain(extra.iter()).map(|&i| library[i]).collect(),
     };
@@ -461,7 +461,8 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
         let equal: Vec<(Candidate, usize)> = cands.iter().filter(|c| c.0.bic <= best.bic + AMBIGUITY).cloned().collect();
         let names: Vec<String> = equal.iter().map(|c| c.0.effect.clone()).collect();
         let disc = if equal.len() > 1 {
-            let models: Vec<(Model, Vec<f64>)> = equal.iter().map(|(c, ci)| (model_with(Some(*ci), &chosen), c.params.clone())).collect();
+            let models: Vec<(BeamWithEffects, Vec<f64>)> =
+                equal.iter().map(|(c, ci)| (model_with(Some(*ci), &chosen), c.params.clone())).collect();
             discriminator(&models, target, &names)
         } else {
             None
@@ -514,13 +515,13 @@ pub fn fitted(sel: &Selection, library: &[&dyn Effect]) -> Vec<(String, String, 
 /// Run the loop on modal data with the effects of `library` (see module docs).
 pub fn explain_modes(data: &ModalData, base: &BeamSpec, library: &[Box<dyn Effect>], opt: &Options) -> Result<Report> {
     check(data, base)?;
-    let declared = Model { base: base.clone(), effects: vec![] };
+    let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
     let pred0 = declared.predict(&[], data)?;
     let (r0, pairs_before) = residuals(&pred0, data);
     let (meas, _) = crate::model::measured_shapes(data);
     let library: Vec<&dyn Effect> = library.iter().map(|e| e.as_ref()).collect();
     let sel = select(&mut ModalTarget(data), r0.len(), base, &library, opt)?;
-    let fin = Model { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
+    let fin = BeamWithEffects { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
     let pred1 = fin.predict(&sel.params, data)?;
     let (_, pairs_after) = residuals(&pred1, data);
     Ok(Report {

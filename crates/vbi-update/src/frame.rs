@@ -26,7 +26,7 @@ use crate::error::{Result, UpdateError};
 use crate::measured::ModalData;
 use crate::model::{DEFAULT_SIGMA_F, DEFAULT_SIGMA_PHI};
 use crate::optimize::{minimize, DeOptions};
-use vbi_frame::{Frame, FrameModel};
+use vbi_frame::{Frame, FrameSpec};
 
 /// A parameter of the 3D update.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -120,7 +120,7 @@ pub struct FrameReport {
 }
 
 /// Apply a variant with parameter values to a copy of the base model.
-pub fn apply(base: &FrameModel, v: &Variant, x: &[f64]) -> Result<FrameModel> {
+pub fn apply(base: &FrameSpec, v: &Variant, x: &[f64]) -> Result<FrameSpec> {
     let mut m = base.clone();
     for (p, &val) in v.params.iter().zip(x) {
         let (FrameParam::Density { groups, .. } | FrameParam::AddedMass { groups, .. } | FrameParam::Stiffness { groups, .. }) = p;
@@ -184,7 +184,7 @@ pub fn pair_with_data(fr: &Frame, md: &vbi_frame::Modes, data: &ModalData) -> Re
 }
 
 /// Model modes at the data's sensors: (frequencies Hz, `shapes[mode][sensor]` in data order).
-pub fn predict(model: &FrameModel, data: &ModalData, n_modes: usize) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+pub fn predict(model: &FrameSpec, data: &ModalData, n_modes: usize) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
     let fr = Frame::new(model.clone())?;
     // one Lanczos run: the measured modes are global and well separated (a repeated eigenvalue
     // among them would need the checking runs of `Frame::modes`)
@@ -220,7 +220,7 @@ pub fn n_residuals(data: &ModalData) -> usize {
     data.n_modes() * (1 + data.sensors.len())
 }
 
-fn evaluate(base: &FrameModel, v: &Variant, x: &[f64], data: &ModalData, n_modes: usize) -> Result<(f64, Vec<Pair>)> {
+fn evaluate(base: &FrameSpec, v: &Variant, x: &[f64], data: &ModalData, n_modes: usize) -> Result<(f64, Vec<Pair>)> {
     let m = apply(base, v, x)?;
     let (f, s) = predict(&m, data, n_modes)?;
     let (r, pairs) = residuals(&f, &s, data);
@@ -228,7 +228,7 @@ fn evaluate(base: &FrameModel, v: &Variant, x: &[f64], data: &ModalData, n_modes
 }
 
 /// Fit one variant by DE (NP = 15); a variant without parameters is evaluated once.
-pub fn fit(base: &FrameModel, v: &Variant, data: &ModalData, n_modes: usize, seed: u64, max_generations: usize) -> Result<FrameFit> {
+pub fn fit(base: &FrameSpec, v: &Variant, data: &ModalData, n_modes: usize, seed: u64, max_generations: usize) -> Result<FrameFit> {
     let nu = n_residuals(data) as f64;
     let (x, evaluations) = if v.params.is_empty() {
         (vec![], 1)
@@ -282,7 +282,7 @@ impl Setup {
 /// The seed's two-density update, then the loop over the stage-2 candidates (see module docs).
 /// Stage 2 relaxes the densities' lower bounds to the material's: the seed's raised densities stand
 /// in for missing non-structural mass, which stage 2 may model as such.
-pub fn calibrate(base: &FrameModel, data: &ModalData, s: &Setup) -> Result<FrameReport> {
+pub fn calibrate(base: &FrameSpec, data: &ModalData, s: &Setup) -> Result<FrameReport> {
     let nu = n_residuals(data);
     let (n_modes, gens) = (s.n_modes, s.max_generations);
     let initial = fit(base, &Variant { name: "as built (file)".into(), far_hinge: false, params: vec![] }, data, n_modes, 1, gens)?;

@@ -28,7 +28,7 @@ const EXTRA_MODES: usize = 3;
 pub use crate::state::ModelState;
 
 /// A declared model and the effects added to it, with their parameter values.
-pub struct Model<'a> {
+pub struct BeamWithEffects<'a> {
     /// The declared bridge.
     pub base: BeamSpec,
     /// The effects, each with its slice of the parameter vector.
@@ -62,7 +62,7 @@ pub fn static_deflection(st: &ModelState, x_load: f64, load: f64, x: f64) -> Res
     Ok(asm.load_vector(x).iter().map(|&(i, w)| w * u[(i, 0)]).sum())
 }
 
-impl<'a> Model<'a> {
+impl<'a> BeamWithEffects<'a> {
     /// Number of parameters of all effects.
     pub fn n_params(&self) -> usize {
         self.effects.iter().map(|e| e.parameters().len()).sum()
@@ -186,7 +186,7 @@ pub fn residuals(pred: &Prediction, data: &ModalData) -> (Vec<f64>, Vec<Pair>) {
 }
 
 /// χ² of a model at `p` against the data (`+∞` if the model cannot be built).
-pub fn chi2(model: &Model, p: &[f64], data: &ModalData) -> f64 {
+pub fn chi2(model: &BeamWithEffects, p: &[f64], data: &ModalData) -> f64 {
     match model.predict(p, data) {
         Ok(pred) => residuals(&pred, data).0.iter().map(|r| r * r).sum(),
         Err(_) => f64::INFINITY,

@@ -51,7 +51,7 @@ use crate::effects::Effect;
 use crate::error::{Result, UpdateError};
 use crate::explain::Target;
 use crate::measured::Direction;
-use crate::model::{Model, ModelState};
+use crate::model::{BeamWithEffects, ModelState};
 use std::path::{Path, PathBuf};
 use vbi_core::solve::{monolithic_passage, Crossing, ModalBridge, Passage};
 use vbi_core::train::Train;
@@ -600,12 +600,12 @@ fn best_shift(rec: &Record, sim: &[Vec<f64>], window: usize) -> (f64, f64) {
 }
 
 /// Align a record with the declared model (see module docs).
-pub fn align(base: &Model, rec: &Record) -> Result<Alignment> {
+pub fn align(base: &BeamWithEffects, rec: &Record) -> Result<Alignment> {
     align_params(base, &[], rec)
 }
 
 /// Align a record with a model at parameters `p`.
-pub fn align_params(base: &Model, p: &[f64], rec: &Record) -> Result<Alignment> {
+pub fn align_params(base: &BeamWithEffects, p: &[f64], rec: &Record) -> Result<Alignment> {
     let st = base.state(p)?;
     let f1 = base.modal(p, 1)?.omega[0] / (2.0 * std::f64::consts::PI);
     let window = (ALIGN_PERIODS / f1 / rec.dt).round().max(1.0) as usize;
@@ -661,7 +661,7 @@ pub struct PassageTarget<'a> {
 
 impl<'a> PassageTarget<'a> {
     /// Records with their alignments, the declared model's modes computed once.
-    pub fn new(records: Vec<(&'a Record, Alignment)>, declared: &Model) -> Result<Self> {
+    pub fn new(records: Vec<(&'a Record, Alignment)>, declared: &BeamWithEffects) -> Result<Self> {
         let st = declared.state(&[])?;
         let modal = ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
         Ok(Self { records, declared: Some((st.beam, modal)), evaluations: Default::default() })
@@ -681,7 +681,7 @@ impl<'a> PassageTarget<'a> {
     }
 
     /// Residual channels (measured − model − offset) of a model.
-    pub fn residuals(&self, model: &Model, p: &[f64]) -> Result<Vec<Vec<Vec<f64>>>> {
+    pub fn residuals(&self, model: &BeamWithEffects, p: &[f64]) -> Result<Vec<Vec<Vec<f64>>>> {
         let st = model.state(p)?;
         let modal = self.modal(&st)?;
         // records are independent: one thread each (the order of the result is theirs)
@@ -712,7 +712,7 @@ impl<'a> PassageTarget<'a> {
 }
 
 impl Target for PassageTarget<'_> {
-    fn chi2(&self, model: &Model, p: &[f64]) -> f64 {
+    fn chi2(&self, model: &BeamWithEffects, p: &[f64]) -> f64 {
         self.evaluations.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         match self.residuals(model, p) {
             Ok(res) => res
@@ -733,7 +733,7 @@ impl Target for PassageTarget<'_> {
     }
     /// Align the records again with the model found: the declared model's error biased the
     /// first alignment.
-    fn refine(&mut self, model: &Model, p: &[f64]) -> Result<bool> {
+    fn refine(&mut self, model: &BeamWithEffects, p: &[f64]) -> Result<bool> {
         let mut changed = false;
         for (rec, al) in &mut self.records {
             let new = align_params(model, p, rec)?;
@@ -744,7 +744,7 @@ impl Target for PassageTarget<'_> {
     }
     /// What passages do not contain but a modal or a load test would: the model's lowest
     /// frequencies and its static midspan deflection under 100 kN at midspan.
-    fn observables(&self, model: &Model, p: &[f64]) -> Vec<(String, f64, f64)> {
+    fn observables(&self, model: &BeamWithEffects, p: &[f64]) -> Vec<(String, f64, f64)> {
         let mut out = Vec::new();
         if let Ok(mm) = model.modal(p, N_MODES) {
             for (j, w) in mm.omega.iter().enumerate() {

@@ -6,11 +6,11 @@
 use crate::compare::spectrum_at;
 use crate::effects::Effect;
 use crate::error::{Result, UpdateError};
-use crate::model::Model;
+use crate::model::BeamWithEffects;
 use crate::passage::{align, Alignment, PassageTarget, Record, N_MODES};
 
 /// Every record checked against the bridge and aligned with the declared model.
-fn aligned<'a>(records: &'a [Record], base: &vbi_fe::spec::BeamSpec, declared: &Model) -> Result<PassageTarget<'a>> {
+fn aligned<'a>(records: &'a [Record], base: &vbi_fe::spec::BeamSpec, declared: &BeamWithEffects) -> Result<PassageTarget<'a>> {
     let mut aligned = Vec::new();
     for r in records {
         if let Some(c) = r.channels.iter().find(|c| !(0.0..=base.span).contains(&c.x)) {
@@ -28,7 +28,7 @@ fn aligned<'a>(records: &'a [Record], base: &vbi_fe::spec::BeamSpec, declared: &
 }
 
 /// The residual series of every channel before and after: (record, channel, dt, before, after).
-fn series(target: &PassageTarget, declared: &Model, fin: &Model, p: &[f64]) -> Result<Vec<ResidualSeries>> {
+fn series(target: &PassageTarget, declared: &BeamWithEffects, fin: &BeamWithEffects, p: &[f64]) -> Result<Vec<ResidualSeries>> {
     let (before, after) = (target.residuals(declared, &[])?, target.residuals(fin, p)?);
     let mut residual_series = Vec::new();
     for ((rb, ra), (rec, _)) in before.into_iter().zip(after).zip(&target.records) {
@@ -51,7 +51,7 @@ pub type Signature = (Vec<(f64, f64, f64)>, bool);
 /// **fixed in wavelength** when there are ≥ 2 records at speeds ≥ 10 % apart and the peak of `S_λ`
 /// exceeds that of `S_f` — a track irregularity's signature. Returns per record
 /// `(speed, frequency of λ* there, λ*)` and the verdict.
-pub fn wavelength_signature(target: &PassageTarget, declared: &Model) -> Result<Signature> {
+pub fn wavelength_signature(target: &PassageTarget, declared: &BeamWithEffects) -> Result<Signature> {
     let res = target.residuals(declared, &[])?;
     let modal = declared.modal(&[], N_MODES)?;
     let natural: Vec<f64> = modal.omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
@@ -126,7 +126,7 @@ pub struct PassageReport {
     pub residual_series: Vec<ResidualSeries>,
 }
 
-fn rms(target: &PassageTarget, model: &Model, p: &[f64]) -> Result<Vec<(String, String, f64)>> {
+fn rms(target: &PassageTarget, model: &BeamWithEffects, p: &[f64]) -> Result<Vec<(String, String, f64)>> {
     let res = target.residuals(model, p)?;
     Ok(res
         .iter()
@@ -147,7 +147,7 @@ pub fn explain_passages(
     library: &[Box<dyn Effect>],
     opt: &crate::explain::Options,
 ) -> Result<PassageReport> {
-    let declared = Model { base: base.clone(), effects: vec![] };
+    let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
     let mut timings: Vec<crate::explain::Timing> = Vec::new();
     let clock = std::time::Instant::now();
     let target = aligned(records, base, &declared)?;
@@ -189,7 +189,7 @@ pub fn explain_passages(
     let mut sel = crate::explain::select(&mut target, nu, base, library, opt)?;
     timings.append(&mut sel.timings);
     let clock = std::time::Instant::now();
-    let fin = Model { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
+    let fin = BeamWithEffects { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
     let alignments_final: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
     let rms_after = rms(&target, &fin, &sel.params)?;
     let residual_series = series(&target, &declared, &fin, &sel.params)?;

@@ -43,7 +43,7 @@
 //! the scan's patterns, depths and gains to 1e-9).
 use crate::effects::DIP_WIDTH;
 use crate::error::Result;
-use crate::model::{Model, ModelState};
+use crate::model::{BeamWithEffects, ModelState};
 use crate::passage::{channel_coefficients, sigma_of, simulate_modal_reference, trend, vehicle, Alignment, PassageTarget, Record, N_MODES};
 use rayon::prelude::*;
 use vbi_core::track::Profile;
@@ -218,7 +218,7 @@ pub enum Method {
 /// the records; and `χ² = rᵀr`.
 fn normal_equations(
     target: &PassageTarget,
-    declared: &Model,
+    declared: &BeamWithEffects,
     method: Method,
     modal: &ModalModel,
     st: &crate::model::ModelState,
@@ -257,12 +257,12 @@ fn normal_equations(
 }
 
 /// Scan the declared model's residual for rail dips (see module docs).
-pub fn scan(target: &PassageTarget, declared: &Model) -> Result<TrackScan> {
+pub fn scan(target: &PassageTarget, declared: &BeamWithEffects) -> Result<TrackScan> {
     scan_with(target, declared, Method::Block)
 }
 
 /// [`scan`] with the responses tabulated by `method`.
-pub fn scan_with(target: &PassageTarget, declared: &Model, method: Method) -> Result<TrackScan> {
+pub fn scan_with(target: &PassageTarget, declared: &BeamWithEffects, method: Method) -> Result<TrackScan> {
     let st = declared.state(&[])?;
     let modal = ModalModel::from_beam("scan", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
     let x_lo = -0.5 * DIP_WIDTH;

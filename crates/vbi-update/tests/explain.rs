@@ -9,7 +9,7 @@ use vbi_fe::spec::BeamSpec;
 use vbi_update::effects::{library, AddedMass, Effect, End, LocalStiffnessLoss, RotationalSpring};
 use vbi_update::explain::{explain_modes, Options, Report};
 use vbi_update::measured::{Direction, ModalData, Sensor, StaticTest};
-use vbi_update::model::{static_deflection, Model};
+use vbi_update::model::{static_deflection, BeamWithEffects};
 
 const SIGMA_F: f64 = 0.003; // relative frequency noise (and declared uncertainty)
 const SIGMA_PHI: f64 = 0.01; // shape noise, fraction of each mode's peak
@@ -29,7 +29,7 @@ fn gauss(rng: &mut SplitMix) -> f64 {
 fn measure(effect: Option<(&dyn Effect, &[f64])>, n_modes: usize, with_static: bool, seed: u64) -> ModalData {
     let effects: Vec<&dyn Effect> = effect.iter().map(|e| e.0).collect();
     let p: Vec<f64> = effect.map(|e| e.1.to_vec()).unwrap_or_default();
-    let truth = Model { base: base(), effects };
+    let truth = BeamWithEffects { base: base(), effects };
     let mm = truth.modal(&p, n_modes).unwrap();
     let l = base().span;
     let sensors: Vec<Sensor> =

@@ -4,7 +4,7 @@
 use vbi_update::frame::{apply, calibrate, predict, Setup};
 use vbi_update::measured::{pontelagoscuro, ModalData};
 
-fn stiffness_of(m: &vbi_frame::FrameModel, g: &str) -> f64 {
+fn stiffness_of(m: &vbi_frame::FrameSpec, g: &str) -> f64 {
     m.groups[m.group(g).unwrap()].stiffness
 }
 

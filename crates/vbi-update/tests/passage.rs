@@ -9,7 +9,7 @@ use vbi_core::vehicle::VehicleModelKind;
 use vbi_fe::spec::BeamSpec;
 use vbi_update::effects::{library, Effect};
 use vbi_update::explain::Options;
-use vbi_update::model::Model;
+use vbi_update::model::BeamWithEffects;
 use vbi_update::passage::{simulate, Channel, Quantity, Record, TrainSpec};
 use vbi_update::passage_loop::explain_passages;
 
@@ -58,7 +58,7 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
     let n = ((5.0 + vbi_fe::reference::PONTELAGOSCURO_SPAN + 51.0) / v / dt) as usize + 100;
     let mut rec =
         Record { name: format!("{kmh} km/h"), dt, values: vec![vec![0.0; n]; 2], channels, train_spec: spec, train, estimate_speed: false };
-    let truth = Model { base: base(), effects: vec![effect] };
+    let truth = BeamWithEffects { base: base(), effects: vec![effect] };
     let sim = simulate(&truth.state(p).unwrap(), &rec, v, -5.0, n).unwrap();
     let mut rng = SplitMix::new(seed);
     rec.values = vec![

@@ -97,7 +97,7 @@ pub fn main(a: Args) -> Result<()> {
         "2d" => BridgeInput::Beam,
         "3d" => {
             let model = match &a.frame {
-                Some(p) => vbi_frame::FrameModel::load(p)?,
+                Some(p) => vbi_frame::FrameSpec::load(p)?,
                 None => vbi_frame::model::pontelagoscuro_calibrated(),
             };
             BridgeInput::Frame { model: Box::new(model), modes: a.modes }

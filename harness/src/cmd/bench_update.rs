@@ -13,7 +13,7 @@ use vbi_fe::spec::BeamSpec;
 use vbi_update::compare::{objective, pair_modes};
 use vbi_update::effects::{AddedMass, End, RotationalSpring};
 use vbi_update::measured::{Direction, ModalData, Sensor};
-use vbi_update::model::{measured_shapes, Model};
+use vbi_update::model::{measured_shapes, BeamWithEffects};
 use vbi_update::optimize::{minimize, DeOptions};
 
 /// Arguments of `vbi bench-update`.
@@ -42,7 +42,7 @@ pub struct Args {
 }
 
 /// The truth's modes (4) at seven vertical sensors, noise-free.
-fn data(model: &Model) -> ModalData {
+fn data(model: &BeamWithEffects) -> ModalData {
     let truth = [0.3, 1.0];
     let mm = model.modal(&truth, 4).expect("the truth builds");
     let l = model.base.span;
@@ -68,7 +68,7 @@ fn data(model: &Model) -> ModalData {
 }
 
 /// Eq. 6.18 of the model at p against the data.
-fn h(model: &Model, d: &ModalData, p: &[f64]) -> f64 {
+fn h(model: &BeamWithEffects, d: &ModalData, p: &[f64]) -> f64 {
     let Ok(pred) = model.predict(p, d) else { return f64::INFINITY };
     let (shapes, _) = measured_shapes(d);
     objective(&pair_modes(&d.frequency_hz, &shapes, &pred.frequency_hz, &pred.shapes), 1.0, 1.0)
@@ -83,7 +83,7 @@ fn problem() -> (AddedMass, RotationalSpring) {
 /// the objective of each (for scipy in `vbi bench-update`).
 pub fn serve() -> Result<()> {
     let (a, b) = problem();
-    let model = Model { base: vbi_fe::reference::pontelagoscuro(), effects: vec![&a, &b] };
+    let model = BeamWithEffects { base: vbi_fe::reference::pontelagoscuro(), effects: vec![&a, &b] };
     let d = data(&model);
     let stdin = std::io::stdin();
     let mut out = std::io::stdout().lock();
@@ -106,7 +106,7 @@ pub fn main(a: Args) -> Result<()> {
         a.python.display()
     );
     let (e1, e2) = problem();
-    let model = Model { base: vbi_fe::reference::pontelagoscuro(), effects: vec![&e1, &e2] };
+    let model = BeamWithEffects { base: vbi_fe::reference::pontelagoscuro(), effects: vec![&e1, &e2] };
     let d = data(&model);
     let (lo, hi) = model.bounds();
     let mut rows = Vec::new();
@@ -171,7 +171,7 @@ fn gauss(rng: &mut vbi_core::track::SplitMix) -> f64 {
 fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
     use vbi_update::passage::{simulate, Channel, Quantity, Record, TrainSpec};
     let e = vbi_update::effects::DippedJoints::default();
-    let truth = Model { base: BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() }, effects: vec![&e] };
+    let truth = BeamWithEffects { base: BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() }, effects: vec![&e] };
     let st = truth.state(&[12.0, 2e-3, 7.3 / 12.0])?;
     let mid = vbi_fe::reference::PONTELAGOSCURO_MIDSPAN;
     let ch = |name: &str, x: f64, quantity: Quantity, sigma: f64, offset: bool, drift: bool| Channel {
@@ -228,10 +228,10 @@ fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
 fn eval_times(target: &vbi_update::passage::PassageTarget, base: &BeamSpec) -> Result<(f64, f64, f64, f64)> {
     use vbi_update::explain::Target;
     use vbi_update::passage::simulate_reference;
-    let declared = Model { base: base.clone(), effects: vec![] };
+    let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
     let spring = vbi_update::effects::RotationalSpring(End::Both);
-    let structural = Model { base: base.clone(), effects: vec![&spring] };
-    let per_eval = |old: bool, m: &Model, p: &[f64]| -> Result<f64> {
+    let structural = BeamWithEffects { base: base.clone(), effects: vec![&spring] };
+    let per_eval = |old: bool, m: &BeamWithEffects, p: &[f64]| -> Result<f64> {
         let reps = 4;
         let t0 = Instant::now();
         for _ in 0..reps {
@@ -263,7 +263,7 @@ fn stage_table(
     r: &vbi_update::passage_loop::PassageReport,
     a: &Args,
     target: &vbi_update::passage::PassageTarget,
-    declared: &Model,
+    declared: &BeamWithEffects,
     total: f64,
     old_d: f64,
 ) -> Result<(String, ScanPair)> {
@@ -313,7 +313,7 @@ fn passages(a: &Args) -> Result<()> {
         lib.len()
     );
     // the old path beside it: the core's solver per evaluation, one simulation per scan point
-    let declared = Model { base: base.clone(), effects: vec![] };
+    let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
     let aligned = records.iter().map(|rec| Ok((rec, align(&declared, rec)?))).collect::<Result<Vec<_>>>()?;
     let target = PassageTarget::new(aligned, &declared)?;
     let evals = eval_times(&target, &base)?;

@@ -266,7 +266,7 @@ fn frequency_plot(r: &Report) -> String {
 /// `vbi explain --frame`: the 3D calibration (see `vbi_update::frame`).
 fn frame(a: &Args, file: &str) -> Result<()> {
     use std::fmt::Write;
-    let base = if file == "builtin" { vbi_frame::model::pontelagoscuro() } else { vbi_frame::FrameModel::load(Path::new(file))? };
+    let base = if file == "builtin" { vbi_frame::model::pontelagoscuro() } else { vbi_frame::FrameSpec::load(Path::new(file))? };
     let data = match a.measured.first() {
         Some(p) => ModalData::from_file(p)?,
         None => vbi_update::measured::pontelagoscuro(),

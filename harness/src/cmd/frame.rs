@@ -4,7 +4,7 @@
 //! for the bridge FMU and K, M in Matrix Market format.
 use anyhow::{Context, Result};
 use std::path::PathBuf;
-use vbi_frame::{model, Frame, FrameModel};
+use vbi_frame::{model, Frame, FrameSpec};
 
 /// Arguments of `vbi frame`.
 #[derive(clap::Args)]
@@ -57,9 +57,9 @@ pub struct Args {
 }
 
 /// Load the model and apply the options that change it.
-pub fn load(a: &Args) -> Result<FrameModel> {
+pub fn load(a: &Args) -> Result<FrameSpec> {
     let mut m = match &a.model {
-        Some(p) => FrameModel::load(p)?,
+        Some(p) => FrameSpec::load(p)?,
         None => model::pontelagoscuro(),
     };
     if a.timoshenko {
