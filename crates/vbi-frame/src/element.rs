@@ -241,7 +241,17 @@ mod tests {
     use super::*;
 
     fn props() -> Props {
-        let s = Section { name: "s".into(), a: 0.01, iy: 2e-4, iz: 1e-4, j: 5e-5, asy: Some(0.004), asz: Some(0.006), fibres: vec![] };
+        let s = Section {
+            name: "s".into(),
+            a: 0.01,
+            iy: 2e-4,
+            iz: 1e-4,
+            j: 5e-5,
+            asy: Some(0.004),
+            asz: Some(0.006),
+            fibres: vec![],
+            shape: crate::model::Shape::Generic { wall: crate::model::Wall::Closed },
+        };
         Props::new(&s, 2e11, 8e10, 7850.0, 10.0, Theory::Timoshenko, 2.0)
     }
 

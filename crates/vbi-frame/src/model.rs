@@ -14,7 +14,7 @@
 //! material,<name>,E=<Pa>,nu=<->,rho=<kg/m3>
 //! section,<name>,box,b=,h=,tf=,tw=   # closed box of plates (b wide along local y, h deep along local z)
 //! section,<name>,ishape,b=,h=,tf=,tw=  # double T, flanges normal to local z
-//! section,<name>,generic,A=,Iy=,Iz=,J=[,Asy=,Asz=][,ymax=,zmax=]
+//! section,<name>,generic,A=,Iy=,Iz=,J=[,Asy=,Asz=][,ymax=,zmax=][,wall=closed|open]
 //! group,<name>,material=<m>[,density=<kg/m3>][,added_mass=<kg/m>][,stiffness=<factor>]
 //! node,<name>,x,y,z                  # m; x along the track, y lateral, z up
 //! member,<name>,<node i>,<node j>,section=<s>,group=<g>[,ref=x|y|z|a:b:c][,divide=<n>]
@@ -34,7 +34,8 @@
 //! * `ishape`: A = 2bt_f + (h−2t_f)t_w; I_y = [bh³ − (b−t_w)(h−2t_f)³]/12; I_z = [2t_f b³ + (h−2t_f)t_w³]/12;
 //!   J = [2bt_f³ + (h−2t_f)t_w³]/3 (open thin-walled); shear areas h t_w (z) and 5/6·2bt_f (y);
 //!   fibre points at the four flange tips.
-//! * `generic`: properties as given; fibre points (±ymax, ±zmax) when given, else none.
+//! * `generic`: properties as given; fibre points (±ymax, ±zmax) when given, else none; `wall`
+//!   (default closed) says how J scales when the section is scaled ([`Section::scaled`]).
 //! * A group's `density` overrides its material's ρ for the members of the group (the calibration
 //!   varies it); `added_mass` is non-structural mass per metre spread over the group's members
 //!   (translational only); `stiffness` multiplies the material's E and G for the group's members.
@@ -92,6 +93,112 @@ pub struct Section {
     pub asz: Option<f64>,
     /// Fibre points (local y, local z) where normal stresses are recovered.
     pub fibres: Vec<(f64, f64)>,
+    /// How the section was given, which is how it scales ([`Section::scaled`]).
+    pub shape: Shape,
+}
+
+/// The shape a section was given by.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    /// A closed box of four plates: width b (local y), depth h (local z), flange and web thickness.
+    Box {
+        /// Width (m).
+        b: f64,
+        /// Depth (m).
+        h: f64,
+        /// Flange thickness (m).
+        tf: f64,
+        /// Web thickness (m).
+        tw: f64,
+    },
+    /// A double T: flange width b, depth h, flange and web thickness.
+    IShape {
+        /// Flange width (m).
+        b: f64,
+        /// Depth (m).
+        h: f64,
+        /// Flange thickness (m).
+        tf: f64,
+        /// Web thickness (m).
+        tw: f64,
+    },
+    /// Properties given directly; `wall` says how its torsion constant scales.
+    Generic {
+        /// Closed (J ∝ t·w³, a box or a laced section with plates) or open (J ∝ t³·w, battened
+        /// angles, a double T).
+        wall: Wall,
+    },
+}
+
+/// Whether a thin-walled section is closed or open (for its torsion constant).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wall {
+    /// Closed cells (Bredt).
+    Closed,
+    /// Open thin walls (St-Venant, Σ b t³/3).
+    Open,
+}
+
+impl Section {
+    /// The section with every plate thickness multiplied by `thickness` and every plate width and
+    /// the depth by `width` — the two ways a designer makes a riveted section heavier.
+    ///
+    /// Box and double-T sections are recomputed exactly from their scaled plates. A generic
+    /// section scales by the thin-walled laws: A, shear areas ∝ t·w; I ∝ t·w³; J ∝ t·w³ (closed)
+    /// or t³·w (open); fibre distances ∝ w. Both factors must be positive and finite (the
+    /// caller's parameters are bounded).
+    pub fn scaled(&self, thickness: f64, width: f64) -> Section {
+        let (t, w) = (thickness, width);
+        match self.shape {
+            Shape::Box { b, h, tf, tw } => plate_section(&self.name, true, w * b, w * h, t * tf, t * tw),
+            Shape::IShape { b, h, tf, tw } => plate_section(&self.name, false, w * b, w * h, t * tf, t * tw),
+            Shape::Generic { wall } => Section {
+                name: self.name.clone(),
+                a: self.a * t * w,
+                iy: self.iy * t * w.powi(3),
+                iz: self.iz * t * w.powi(3),
+                j: self.j * if wall == Wall::Closed { t * w.powi(3) } else { t.powi(3) * w },
+                asy: self.asy.map(|v| v * t * w),
+                asz: self.asz.map(|v| v * t * w),
+                fibres: self.fibres.iter().map(|&(y, z)| (y * w, z * w)).collect(),
+                shape: self.shape,
+            },
+        }
+    }
+}
+
+/// A box (`hollow`) or double-T section of plates (formulas in the module docs).
+fn plate_section(name: &str, hollow: bool, b: f64, h: f64, tf: f64, tw: f64) -> Section {
+    let fibres = vec![(b / 2.0, h / 2.0), (-b / 2.0, h / 2.0), (-b / 2.0, -h / 2.0), (b / 2.0, -h / 2.0)];
+    if hollow {
+        let (bi, hi) = (b - 2.0 * tw, h - 2.0 * tf);
+        let am = (b - tw) * (h - tf);
+        let circ = 2.0 * (b - tw) / tf + 2.0 * (h - tf) / tw;
+        Section {
+            name: name.into(),
+            a: b * h - bi * hi,
+            iy: (b * h.powi(3) - bi * hi.powi(3)) / 12.0,
+            iz: (h * b.powi(3) - hi * bi.powi(3)) / 12.0,
+            j: 4.0 * am * am / circ,
+            asy: Some(2.0 * b * tf),
+            asz: Some(2.0 * h * tw),
+            fibres,
+            shape: Shape::Box { b, h, tf, tw },
+        }
+    } else {
+        let hw = h - 2.0 * tf;
+        Section {
+            name: name.into(),
+            a: 2.0 * b * tf + hw * tw,
+            iy: (b * h.powi(3) - (b - tw) * hw.powi(3)) / 12.0,
+            iz: (2.0 * tf * b.powi(3) + hw * tw.powi(3)) / 12.0,
+            j: (2.0 * b * tf.powi(3) + hw * tw.powi(3)) / 3.0,
+            asy: Some(5.0 / 6.0 * 2.0 * b * tf),
+            asz: Some(h * tw),
+            fibres,
+            shape: Shape::IShape { b, h, tf, tw },
+        }
+    }
 }
 
 /// An element group: members sharing a material and a (calibratable) density.
@@ -322,34 +429,7 @@ fn section_from(name: &str, kind: &str, f: &mut Fields) -> Result<Section> {
             if 2.0 * tf >= h || web_too_thick {
                 return Err(file_err(file, line, "tf", "plate thicknesses leave no section (t too large for b, h)"));
             }
-            let fibres = vec![(b / 2.0, h / 2.0), (-b / 2.0, h / 2.0), (-b / 2.0, -h / 2.0), (b / 2.0, -h / 2.0)];
-            if hollow {
-                let (bi, hi) = (b - 2.0 * tw, h - 2.0 * tf);
-                let am = (b - tw) * (h - tf);
-                let circ = 2.0 * (b - tw) / tf + 2.0 * (h - tf) / tw;
-                Section {
-                    name: name.into(),
-                    a: b * h - bi * hi,
-                    iy: (b * h.powi(3) - bi * hi.powi(3)) / 12.0,
-                    iz: (h * b.powi(3) - hi * bi.powi(3)) / 12.0,
-                    j: 4.0 * am * am / circ,
-                    asy: Some(2.0 * b * tf),
-                    asz: Some(2.0 * h * tw),
-                    fibres,
-                }
-            } else {
-                let hw = h - 2.0 * tf;
-                Section {
-                    name: name.into(),
-                    a: 2.0 * b * tf + hw * tw,
-                    iy: (b * h.powi(3) - (b - tw) * hw.powi(3)) / 12.0,
-                    iz: (2.0 * tf * b.powi(3) + hw * tw.powi(3)) / 12.0,
-                    j: (2.0 * b * tf.powi(3) + hw * tw.powi(3)) / 3.0,
-                    asy: Some(5.0 / 6.0 * 2.0 * b * tf),
-                    asz: Some(h * tw),
-                    fibres,
-                }
-            }
+            plate_section(name, hollow, b, h, tf, tw)
         }
         "generic" => {
             let a = f.positive("A")?;
@@ -365,7 +445,12 @@ fn section_from(name: &str, kind: &str, f: &mut Fields) -> Result<Section> {
                 (None, None) => vec![],
                 _ => return Err(file_err(file, line, "ymax", "give both ymax and zmax or neither")),
             };
-            Section { name: name.into(), a, iy, iz, j, asy, asz, fibres }
+            let wall = match f.get("wall") {
+                None | Some("closed") => Wall::Closed,
+                Some("open") => Wall::Open,
+                Some(other) => return Err(file_err(file, line, "wall", format!("'{other}': closed or open"))),
+            };
+            Section { name: name.into(), a, iy, iz, j, asy, asz, fibres, shape: Shape::Generic { wall } }
         }
         other => return Err(file_err(file, line, "kind", format!("unknown section kind '{other}' (box, ishape, generic)"))),
     };
@@ -561,7 +646,18 @@ impl FrameSpec {
             let _ = writeln!(s, "material,{},E={:e},nu={},rho={}", m.name, m.e, nu, m.rho);
         }
         for x in &self.sections {
+            match x.shape {
+                Shape::Box { b, h, tf, tw } | Shape::IShape { b, h, tf, tw } => {
+                    let kind = if matches!(x.shape, Shape::Box { .. }) { "box" } else { "ishape" };
+                    let _ = writeln!(s, "section,{},{kind},b={b},h={h},tf={tf},tw={tw}", x.name);
+                    continue;
+                }
+                Shape::Generic { .. } => {}
+            }
             let _ = write!(s, "section,{},generic,A={:e},Iy={:e},Iz={:e},J={:e}", x.name, x.a, x.iy, x.iz, x.j);
+            if let Shape::Generic { wall: Wall::Open } = x.shape {
+                s.push_str(",wall=open");
+            }
             if let Some(v) = x.asy {
                 let _ = write!(s, ",Asy={v:e}");
             }

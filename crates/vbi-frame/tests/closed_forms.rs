@@ -259,3 +259,48 @@ fn rails_that_do_not_match_are_refused_for_the_track_model() {
     assert!(fr.modal_model(&md, &[0.01, 0.01], None).is_err());
     assert!(vbi_frame::stress::StressRecovery::new(&fr, &md).is_err());
 }
+
+#[test]
+fn a_scaled_section_is_its_scaled_plates_and_a_generic_one_follows_the_thin_walled_laws() {
+    let text = "vbi-frame,1\nname,s\nmaterial,steel,E=2e11,nu=0.3,rho=7850\n\
+        section,bx,box,b=0.50,h=0.60,tf=0.012,tw=0.010\n\
+        section,it,ishape,b=0.30,h=0.90,tf=0.020,tw=0.012\n\
+        section,go,generic,A=0.01,Iy=2e-4,Iz=1e-4,J=3e-7,Asy=0.004,Asz=0.005,ymax=0.2,zmax=0.3,wall=open\n\
+        section,gc,generic,A=0.01,Iy=2e-4,Iz=1e-4,J=3e-4\n";
+    let tail = "group,g,material=steel\nnode,a,0,0,0\nnode,b,1,0,0\nmember,m,a,b,section=bx,group=g\nsupport,a,fixed\n";
+    let spec = FrameSpec::parse(&format!("{text}{tail}"), "s.frame").unwrap();
+    let (bx, it, go, gc) = (&spec.sections[0], &spec.sections[1], &spec.sections[2], &spec.sections[3]);
+    // the identity changes nothing
+    for s in [bx, it, go, gc] {
+        assert_eq!(&s.scaled(1.0, 1.0), s);
+    }
+    // a box with every plate 1.3× thicker and 1.1× wider, against the box written out
+    let written =
+        FrameSpec::parse(&format!("{}section,bx2,box,b={},h={},tf={},tw={}\n{tail}", text, 0.55, 0.66, 0.012 * 1.3, 0.013), "t.frame")
+            .unwrap();
+    let (a, b) = (bx.scaled(1.3, 1.1), &written.sections[4]);
+    for (x, y) in [(a.a, b.a), (a.iy, b.iy), (a.iz, b.iz), (a.j, b.j)] {
+        assert!(rel(x, y) < 1e-12, "{x} {y}");
+    }
+    // the thin box's exact scaling approaches the thin-walled law t·w (area) and t·w³ (I): the
+    // difference is of the order of t/b = 2 %
+    let t = bx.scaled(1.3, 1.1);
+    assert!(rel(t.a / bx.a, 1.3 * 1.1) < 0.03 && rel(t.iy / bx.iy, 1.3 * 1.1f64.powi(3)) < 0.03);
+    // generic sections: the laws exactly; J by the wall
+    let (o, c) = (go.scaled(2.0, 1.5), gc.scaled(2.0, 1.5));
+    assert!(rel(o.a, 0.01 * 3.0) < 1e-15 && rel(o.iy, 2e-4 * 2.0 * 3.375) < 1e-15 && rel(o.iz, 1e-4 * 6.75) < 1e-15);
+    assert!(rel(o.j, 3e-7 * 8.0 * 1.5) < 1e-15, "open: J ∝ t³w");
+    assert!(rel(c.j, 3e-4 * 2.0 * 3.375) < 1e-15, "closed: J ∝ tw³");
+    assert!(rel(o.fibres[0].1, 0.45) < 1e-15 && rel(o.asz.unwrap(), 0.015) < 1e-15);
+    // written and read back, a scaled section is the same section
+    let mut s2 = spec.clone();
+    s2.sections = vec![bx.scaled(1.3, 1.1), it.scaled(0.8, 1.2), go.scaled(2.0, 1.5), gc.clone()];
+    let back = FrameSpec::parse(&s2.to_text(), "back.frame").unwrap();
+    for (x, y) in back.sections.iter().zip(&s2.sections) {
+        assert!(rel(x.a, y.a) < 1e-12 && rel(x.iy, y.iy) < 1e-12 && rel(x.j, y.j) < 1e-12, "{x:?} {y:?}");
+        assert_eq!(std::mem::discriminant(&x.shape), std::mem::discriminant(&y.shape));
+    }
+    let e =
+        FrameSpec::parse(&format!("{text}section,bad,generic,A=1,Iy=1,Iz=1,J=1,wall=porous\n{tail}"), "w.frame").unwrap_err().to_string();
+    assert!(e.contains("w.frame") && e.contains("w.frame:8") && e.contains("wall"), "{e}");
+}
