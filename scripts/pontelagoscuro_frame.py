@@ -131,6 +131,18 @@ w("check,diagonal_1,member=Da0")
 w("check,diagonal_2,member=Da1")
 w("check,upper_bracing,member=UBa0")
 w("check,lower_bracing,member=LBa0")
+w("""# What a reconstruction from evidence may vary (vbi explain --frame --evidence), with priors. The
+# sections above are guesses (the drawings are lost): every plate of a family may be thicker or thinner
+# by a factor whose logarithm has a standard deviation of ln 2 (the guess may be off by a factor of 2),
+# within 1/4..4; plate widths and depths are bound by the geometry of the truss and its gussets:
+# ln 1.25, within 1/2..2. The track (rails 2 x 60 kg/m, timber sleepers and fastenings ~150 kg/m,
+# guard rails, walkway ~100 kg/m: ~500 kg/m in all) rests on the two stringers: 250 +- 125 kg/m each.
+# The riveted angle bracing's effective stiffness (connection slip, eccentricity): ln 2 within 1/4..4.""")
+for sec in ("chord", "vert_end", "vert", "diag_end", "diag", "floor", "strut", "stringer", "brace"):
+    w(f"vary,thickness,section={sec},sigma=0.693,range=4")
+    w(f"vary,width,section={sec},sigma=0.223,range=2")
+w("vary,added_mass,group=stringer,mean=250,sigma=125,min=0,max=1000")
+w("vary,stiffness,group=bracing,sigma=0.693,range=4")
 p = pathlib.Path(__file__).resolve().parent.parent / "crates" / "vbi-frame" / "data" / "pontelagoscuro.frame"
 p.write_text("\n".join(out) + "\n")
 print(f"wrote {p} ({len(out)} lines)")

@@ -3,6 +3,17 @@
 //! Every node has six DOFs (ux, uy, uz, rx, ry, rz) in global axes; DOFs fixed by supports are
 //! removed, springs add to the diagonal of K, point masses to the diagonal of M. K and M are stored
 //! as full symmetric compressed-column matrices (faer sparse) over the free DOFs.
+//!
+//! **Warping torsion of open sections.** The element has St-Venant torsion only (six DOFs per
+//! node, no warping DOF). An open section (a stringer's double T) resists twisting mostly by the
+//! bending of its flanges: a member of length L between torsional restraints (the floor beams),
+//! twisted in one half-wave θ = θ₀ sin(πx/L) with the ends free to warp (fork supports), stores
+//! the energy of `GJ + π²E·I_w/L²` per unit of (θ′)² — Vlasov's result, exact for that first
+//! shape. Each member therefore gets the equivalent constant `J_eq = J + π²E·I_w/(G·L²)` over its
+//! length. It is exact for the member's first torsional half-wave (its lowest local torsion mode,
+//! the one that otherwise appears as a cluster of spurious modes) and errs on the soft side for
+//! shorter twist waves; closed sections (I_w = 0) are unchanged. Without it the 4.95 m stringers
+//! of a 600 mm double T twist at ≈ 11 Hz, one mode per bay and stringer; with it at ≈ 2.2× that.
 use crate::element::{self, Props, M12};
 use crate::error::{FrameError, Result};
 use crate::model::{dist, FrameSpec, MassKind};
@@ -95,7 +106,11 @@ pub fn mesh(model: &FrameSpec) -> Result<Mesh> {
         let sec = &model.sections[mb.section];
         let g = &model.groups[mb.group];
         let mat = &model.materials[g.material];
-        let props = Props::new(sec, mat.e * g.stiffness, mat.g * g.stiffness, g.density, g.added_mass, model.theory, l);
+        let mut props = Props::new(sec, mat.e * g.stiffness, mat.g * g.stiffness, g.density, g.added_mass, model.theory, l);
+        // warping torsion of an open section as the equivalent St-Venant constant over the
+        // member (module docs)
+        let lm = dist(a, b);
+        props.j += std::f64::consts::PI.powi(2) * mat.e * sec.iw / (mat.g * lm * lm);
         let mut chain = vec![mb.nodes[0]];
         for k in 1..mb.divide {
             let t = k as f64 / mb.divide as f64;

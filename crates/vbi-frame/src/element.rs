@@ -247,6 +247,7 @@ mod tests {
             iy: 2e-4,
             iz: 1e-4,
             j: 5e-5,
+            iw: 0.0,
             asy: Some(0.004),
             asz: Some(0.006),
             fibres: vec![],

@@ -14,6 +14,7 @@
 
 pub mod assemble;
 pub mod damping;
+pub mod design;
 pub mod element;
 pub mod error;
 pub mod lanczos;

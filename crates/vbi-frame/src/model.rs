@@ -14,7 +14,7 @@
 //! material,<name>,E=<Pa>,nu=<->,rho=<kg/m3>
 //! section,<name>,box,b=,h=,tf=,tw=   # closed box of plates (b wide along local y, h deep along local z)
 //! section,<name>,ishape,b=,h=,tf=,tw=  # double T, flanges normal to local z
-//! section,<name>,generic,A=,Iy=,Iz=,J=[,Asy=,Asz=][,ymax=,zmax=][,wall=closed|open]
+//! section,<name>,generic,A=,Iy=,Iz=,J=[,Iw=][,Asy=,Asz=][,ymax=,zmax=][,wall=closed|open]
 //! group,<name>,material=<m>[,density=<kg/m3>][,added_mass=<kg/m>][,stiffness=<factor>]
 //! node,<name>,x,y,z                  # m; x along the track, y lateral, z up
 //! member,<name>,<node i>,<node j>,section=<s>,group=<g>[,ref=x|y|z|a:b:c][,divide=<n>]
@@ -24,6 +24,9 @@
 //! rail,<name>,y=<m>,z=<m>            # the nodes on this line (after division) carry a rail
 //! sensor,<name>,<node>,<+x|-x|+y|-y|+z|-z>
 //! check,<name>,member=<m>[,points=<n>]   # a member whose stresses are recovered (fatigue)
+//! vary,thickness|width,section=<s>,sigma=<ln>,range=<factor>      # what a reconstruction may vary,
+//! vary,stiffness,group=<g>[+<g>],sigma=<ln>,range=<factor>        # with its prior
+//! vary,added_mass|density,group=<g>[+<g>],[mean=,]sigma=,[min=,]max=
 //! ```
 //! * Section local axes: local x runs from node i to node j; local z is the component of the
 //!   reference vector `ref` normal to the member (default: global z, or global x for a member parallel
@@ -32,13 +35,18 @@
 //!   J by Bredt, 4A_m²/∮ds/t with the mid-line rectangle (b−t_w)×(h−t_f); shear areas 2h t_w (z) and
 //!   2b t_f (y); fibre points at the four corners.
 //! * `ishape`: A = 2bt_f + (h−2t_f)t_w; I_y = [bh³ − (b−t_w)(h−2t_f)³]/12; I_z = [2t_f b³ + (h−2t_f)t_w³]/12;
-//!   J = [2bt_f³ + (h−2t_f)t_w³]/3 (open thin-walled); shear areas h t_w (z) and 5/6·2bt_f (y);
+//!   J = [2bt_f³ + (h−2t_f)t_w³]/3 (open thin-walled), warping constant I_w = t_f b³ (h−t_f)²/24;
+//!   shear areas h t_w (z) and 5/6·2bt_f (y);
 //!   fibre points at the four flange tips.
 //! * `generic`: properties as given; fibre points (±ymax, ±zmax) when given, else none; `wall`
 //!   (default closed) says how J scales when the section is scaled ([`Section::scaled`]).
 //! * A group's `density` overrides its material's ρ for the members of the group (the calibration
 //!   varies it); `added_mass` is non-structural mass per metre spread over the group's members
 //!   (translational only); `stiffness` multiplies the material's E and G for the group's members.
+//! * `vary`: a property a reconstruction from evidence may change (`vbi_update::reconstruct`),
+//!   with its prior: for the factors a normal prior on ln(factor) with standard deviation `sigma`,
+//!   centred on the file's value, bounded to `[1/range, range]`; for masses (kg/m) and densities
+//!   (kg/m³) a normal prior of mean `mean` (default the file's value) bounded to `[min, max]`.
 //! * `divide=n` splits a member into n elements with n−1 new nodes named `<member>@1..`.
 use crate::error::{file_err, FrameError, Result};
 use std::collections::HashMap;
@@ -85,8 +93,12 @@ pub struct Section {
     pub iy: f64,
     /// Second moment about local z (m⁴): bending in the local x–y plane.
     pub iz: f64,
-    /// Torsion constant (m⁴).
+    /// Torsion constant (m⁴): St-Venant's.
     pub j: f64,
+    /// Warping constant (m⁶): an open section's resistance to torsion through the bending of its
+    /// flanges (0 for closed sections, where it is negligible). See [`crate::assemble`]: it enters
+    /// each member as the equivalent `J + π²E·Iw/(G·L²)` over the member's length L.
+    pub iw: f64,
     /// Shear area for shear along local y (m²), if known.
     pub asy: Option<f64>,
     /// Shear area for shear along local z (m²), if known.
@@ -158,6 +170,7 @@ impl Section {
                 iy: self.iy * t * w.powi(3),
                 iz: self.iz * t * w.powi(3),
                 j: self.j * if wall == Wall::Closed { t * w.powi(3) } else { t.powi(3) * w },
+                iw: self.iw * t * w.powi(5),
                 asy: self.asy.map(|v| v * t * w),
                 asz: self.asz.map(|v| v * t * w),
                 fibres: self.fibres.iter().map(|&(y, z)| (y * w, z * w)).collect(),
@@ -180,6 +193,7 @@ fn plate_section(name: &str, hollow: bool, b: f64, h: f64, tf: f64, tw: f64) -> 
             iy: (b * h.powi(3) - bi * hi.powi(3)) / 12.0,
             iz: (h * b.powi(3) - hi * bi.powi(3)) / 12.0,
             j: 4.0 * am * am / circ,
+            iw: 0.0,
             asy: Some(2.0 * b * tf),
             asz: Some(2.0 * h * tw),
             fibres,
@@ -193,6 +207,8 @@ fn plate_section(name: &str, hollow: bool, b: f64, h: f64, tf: f64, tw: f64) -> 
             iy: (b * h.powi(3) - (b - tw) * hw.powi(3)) / 12.0,
             iz: (2.0 * tf * b.powi(3) + hw * tw.powi(3)) / 12.0,
             j: (2.0 * b * tf.powi(3) + hw * tw.powi(3)) / 3.0,
+            // two flanges, each I_f = t_f b³/12, at (h − t_f)/2 from the shear centre
+            iw: tf * b.powi(3) * (h - tf).powi(2) / 24.0,
             asy: Some(5.0 / 6.0 * 2.0 * b * tf),
             asz: Some(h * tw),
             fibres,
@@ -311,6 +327,41 @@ pub struct Check {
     pub points: usize,
 }
 
+/// What a `vary` line lets a reconstruction change.
+#[derive(Debug, Clone, PartialEq)]
+pub enum VaryWhat {
+    /// The plate-thickness factor of a section ([`Section::scaled`]).
+    Thickness(usize),
+    /// The plate-width factor of a section.
+    Width(usize),
+    /// The factor on E and G of groups.
+    Stiffness(Vec<usize>),
+    /// The non-structural mass per metre of groups (kg/m).
+    AddedMass(Vec<usize>),
+    /// The density of groups (kg/m³).
+    Density(Vec<usize>),
+}
+
+/// A property a reconstruction may vary, with the prior the file states for it: for the factors
+/// (thickness, width, stiffness) the prior is on ln(factor), centred on 1 (the file's value) with
+/// standard deviation `sigma` and bounds `[1/range, range]`; for masses and densities on the value,
+/// mean `mean` (default: the file's), bounds `[min, max]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vary {
+    /// What.
+    pub what: VaryWhat,
+    /// Prior mean (own scale: 0 for the factors' logarithm).
+    pub mean: f64,
+    /// Prior standard deviation (own scale).
+    pub sigma: f64,
+    /// Bounds (own scale).
+    pub lo: f64,
+    /// Bounds (own scale).
+    pub hi: f64,
+    /// Line of the file.
+    pub line: usize,
+}
+
 /// DOF names in node order.
 pub const DOF_NAMES: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
 
@@ -347,6 +398,8 @@ pub struct FrameSpec {
     pub sensors: Vec<Sensor>,
     /// Fatigue check members.
     pub checks: Vec<Check>,
+    /// What a reconstruction may vary (`vary` lines).
+    pub vary: Vec<Vary>,
 }
 
 struct Fields<'a> {
@@ -436,6 +489,10 @@ fn section_from(name: &str, kind: &str, f: &mut Fields) -> Result<Section> {
             let iy = f.positive("Iy")?;
             let iz = f.positive("Iz")?;
             let j = f.positive("J")?;
+            let iw = f.num("Iw")?.unwrap_or(0.0);
+            if iw < 0.0 {
+                return Err(file_err(file, line, "Iw", format!("{iw} must be ≥ 0")));
+            }
             let asy = f.opt_positive("Asy")?;
             let asz = f.opt_positive("Asz")?;
             let ym = f.opt_positive("ymax")?;
@@ -450,7 +507,7 @@ fn section_from(name: &str, kind: &str, f: &mut Fields) -> Result<Section> {
                 Some("open") => Wall::Open,
                 Some(other) => return Err(file_err(file, line, "wall", format!("'{other}': closed or open"))),
             };
-            Section { name: name.into(), a, iy, iz, j, asy, asz, fibres, shape: Shape::Generic { wall } }
+            Section { name: name.into(), a, iy, iz, j, iw, asy, asz, fibres, shape: Shape::Generic { wall } }
         }
         other => return Err(file_err(file, line, "kind", format!("unknown section kind '{other}' (box, ishape, generic)"))),
     };
@@ -658,6 +715,9 @@ impl FrameSpec {
             if let Shape::Generic { wall: Wall::Open } = x.shape {
                 s.push_str(",wall=open");
             }
+            if x.iw > 0.0 {
+                let _ = write!(s, ",Iw={:e}", x.iw);
+            }
             if let Some(v) = x.asy {
                 let _ = write!(s, ",Asy={v:e}");
             }
@@ -715,6 +775,20 @@ impl FrameSpec {
         }
         for c in &self.checks {
             let _ = writeln!(s, "check,{},member={},points={}", c.name, self.members[c.member].name, c.points);
+        }
+        let groups = |g: &[usize]| g.iter().map(|&k| self.groups[k].name.as_str()).collect::<Vec<_>>().join("+");
+        for v in &self.vary {
+            let _ = match &v.what {
+                VaryWhat::Thickness(k) | VaryWhat::Width(k) => {
+                    let w = if matches!(v.what, VaryWhat::Thickness(_)) { "thickness" } else { "width" };
+                    writeln!(s, "vary,{w},section={},sigma={},range={}", self.sections[*k].name, v.sigma, v.hi.exp())
+                }
+                VaryWhat::Stiffness(g) => writeln!(s, "vary,stiffness,group={},sigma={},range={}", groups(g), v.sigma, v.hi.exp()),
+                VaryWhat::AddedMass(g) | VaryWhat::Density(g) => {
+                    let w = if matches!(v.what, VaryWhat::AddedMass(_)) { "added_mass" } else { "density" };
+                    writeln!(s, "vary,{w},group={},mean={},sigma={},min={},max={}", groups(g), v.mean, v.sigma, v.lo, v.hi)
+                }
+            };
         }
         s
     }
@@ -776,6 +850,7 @@ impl<'f> Parser<'f> {
             rails: vec![],
             sensors: vec![],
             checks: vec![],
+            vary: vec![],
         };
         Self { file, m, node_ix: HashMap::new(), member_ix: HashMap::new(), node_line: Vec::new() }
     }
@@ -823,6 +898,7 @@ impl<'f> Parser<'f> {
             "rail" => self.rail(&l)?,
             "sensor" => self.sensor(&l)?,
             "check" => self.check(&l)?,
+            "vary" => self.vary(&l)?,
             other => return Err(self.err(ln, "keyword", format!("unknown line kind '{other}'"))),
         }
         Ok(())
@@ -1027,6 +1103,58 @@ impl<'f> Parser<'f> {
             return Err(self.err(ln, "sensor", "too many fields (sensor,<name>,<node>,<direction>)"));
         }
         self.m.sensors.push(Sensor { name: items[1].into(), node: n, dir, sign });
+        Ok(())
+    }
+
+    fn groups_of(&self, ln: usize, list: &str) -> Result<Vec<usize>> {
+        list.split('+').map(|g| self.m.group(g.trim()).ok_or_else(|| self.err(ln, "group", format!("unknown group '{g}'")))).collect()
+    }
+
+    fn vary(&mut self, l: &Line) -> Result<()> {
+        let (file, ln, items) = (self.file, l.ln, l.items);
+        l.need(file, 2, "vary,thickness|width|stiffness|added_mass|density,...")?;
+        let mut f = Fields::new(file, ln, &items[2..])?;
+        let section = |p: &Self, f: &mut Fields| -> Result<usize> {
+            let s = f.get("section").ok_or_else(|| p.err(ln, "section", "missing"))?;
+            p.m.sections.iter().position(|x| x.name == s).ok_or_else(|| p.err(ln, "section", format!("unknown section '{s}'")))
+        };
+        let group = |p: &Self, f: &mut Fields| -> Result<Vec<usize>> {
+            let g = f.get("group").ok_or_else(|| p.err(ln, "group", "missing"))?;
+            p.groups_of(ln, g)
+        };
+        let what = match items[1] {
+            "thickness" => VaryWhat::Thickness(section(self, &mut f)?),
+            "width" => VaryWhat::Width(section(self, &mut f)?),
+            "stiffness" => VaryWhat::Stiffness(group(self, &mut f)?),
+            "added_mass" => VaryWhat::AddedMass(group(self, &mut f)?),
+            "density" => VaryWhat::Density(group(self, &mut f)?),
+            o => return Err(self.err(ln, "vary", format!("'{o}': thickness, width, stiffness, added_mass or density"))),
+        };
+        let sigma = f.positive("sigma")?;
+        let v = match &what {
+            VaryWhat::Thickness(_) | VaryWhat::Width(_) | VaryWhat::Stiffness(_) => {
+                let range = f.positive("range")?;
+                if range <= 1.0 {
+                    return Err(self.err(ln, "range", format!("{range} must be > 1 (the factor's bounds are [1/range, range])")));
+                }
+                Vary { what, mean: 0.0, sigma, lo: -range.ln(), hi: range.ln(), line: ln }
+            }
+            VaryWhat::AddedMass(g) | VaryWhat::Density(g) => {
+                let now =
+                    |k: usize| if matches!(what, VaryWhat::AddedMass(_)) { self.m.groups[k].added_mass } else { self.m.groups[k].density };
+                let mean = f.num("mean")?.unwrap_or_else(|| now(g[0]));
+                let (lo, hi) = (f.num("min")?.unwrap_or(0.0), f.req_num("max")?);
+                if !(lo <= mean && mean <= hi && lo < hi) || lo < 0.0 {
+                    return Err(self.err(ln, "max", format!("needs 0 ≤ min ≤ mean ≤ max, min < max (min {lo}, mean {mean}, max {hi})")));
+                }
+                Vary { what, mean, sigma, lo, hi, line: ln }
+            }
+        };
+        f.finish()?;
+        if let Some(prev) = self.m.vary.iter().find(|x| x.what == v.what) {
+            return Err(self.err(ln, "vary", format!("the same property is varied on line {}", prev.line)));
+        }
+        self.m.vary.push(v);
         Ok(())
     }
 

@@ -60,6 +60,10 @@ pub struct Classification {
     pub kind: ModeKind,
     /// Shares (lateral, vertical, torsional), summing to 1.
     pub shares: [f64; 3],
+    /// The part of the mode's translational mass-weighted motion that the cross-sections' rigid
+    /// motion (lateral, vertical, twist per station) carries: near 1 for a global mode of the
+    /// bridge, small for a local one (a stringer twisting, a bar vibrating between its ends).
+    pub global: f64,
 }
 
 /// A stress recovery point of a check member.
@@ -291,7 +295,11 @@ impl Frame {
                 let shares = [e[0] / t, e[1] / t, e[2] / t];
                 let k = (0..3).max_by(|&a, &b| shares[a].total_cmp(&shares[b])).unwrap_or(0);
                 let kind = [ModeKind::Lateral, ModeKind::Vertical, ModeKind::Torsional][k];
-                Classification { kind, shares }
+                // the whole translational motion Σ mᵢ|uᵢ|² (lateral and vertical) of the mode
+                let all: f64 = (0..mesh.coords.len())
+                    .map(|i| mass[i] * (self.displacement(md, j, i, 1).powi(2) + self.displacement(md, j, i, 2).powi(2)))
+                    .sum();
+                Classification { kind, shares, global: (t / all.max(1e-300)).min(1.0) }
             })
             .collect()
     }

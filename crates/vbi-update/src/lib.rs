@@ -3,6 +3,8 @@
 //! Compare a model with measurements, find the residual, trace it to an effect the model lacks,
 //! add that effect, and report the error before and after.
 //!
+//! * [`evidence`] — an evidence set: measured modes, static tests, the mass, and results of another
+//!   model under stated assumptions, each with its source and uncertainty, labelled measurement or model.
 //! * [`measured`] — measured modal data (frequencies, damping, shapes at named sensors, with
 //!   optional uncertainties); the shipped Pontelagoscuro measurements.
 //! * [`compare`] — MAC, NMD, one-to-one mode pairing (Hungarian), the seed's objective (eq. 6.18),
@@ -31,6 +33,7 @@
 pub mod compare;
 pub mod effects;
 pub mod error;
+pub mod evidence;
 pub mod explain;
 pub mod frame;
 pub mod measured;
@@ -38,6 +41,7 @@ pub mod model;
 pub mod optimize;
 pub mod passage;
 pub mod passage_loop;
+pub mod reconstruct;
 pub mod state;
 pub mod stepper;
 pub mod track_scan;

@@ -39,6 +39,12 @@ pub struct Args {
     /// calibration.json and calibrated.frame.
     #[arg(long, num_args = 0..=1, default_missing_value = "builtin")]
     frame: Option<String>,
+    /// With --frame: reconstruct the frame from an evidence set (a `*.evidence` file, or without
+    /// a value the built-in Pontelagoscuro evidence: the measured modes and what the seed publishes
+    /// about its own model) by the frame's `vary` lines; reports identifiability. Writes report.md,
+    /// reconstruction.json and reconstructed.frame.
+    #[arg(long, num_args = 0..=1, default_missing_value = "builtin")]
+    evidence: Option<String>,
 }
 
 #[derive(serde::Deserialize)]
@@ -120,8 +126,12 @@ fn passages(a: &Args) -> Result<()> {
 /// `vbi explain`.
 pub fn main(a: Args) -> Result<()> {
     if let Some(f) = &a.frame {
+        if let Some(e) = &a.evidence {
+            return reconstruct(&a, f, e);
+        }
         return frame(&a, f);
     }
+    anyhow::ensure!(a.evidence.is_none(), "--evidence needs --frame (the reconstruction is of a 3D frame model)");
     if !a.measured.is_empty() && a.measured.iter().all(|p| p.extension().is_some_and(|e| e == "toml")) {
         return passages(&a);
     }
@@ -261,6 +271,30 @@ fn frequency_plot(r: &Report) -> String {
         "Hz",
         &[("measured", &x, &meas), ("declared", &x, &before), ("updated", &x, &after)],
     )
+}
+
+/// `vbi explain --frame --evidence`: the reconstruction (see `vbi_update::reconstruct`).
+fn reconstruct(a: &Args, file: &str, evidence: &str) -> Result<()> {
+    use vbi_update::reconstruct as rc;
+    let base = if file == "builtin" { vbi_frame::model::pontelagoscuro() } else { vbi_frame::FrameSpec::load(Path::new(file))? };
+    let ev = if evidence == "builtin" {
+        vbi_update::evidence::pontelagoscuro()
+    } else {
+        vbi_update::evidence::Evidence::from_file(Path::new(evidence))?
+    };
+    let params = rc::params_of(&base)?;
+    vbi_report::claim_output_dir(&a.out)?;
+    let t0 = std::time::Instant::now();
+    let rec = rc::reconstruct(&base, &params, &ev, &rc::Options::default())?;
+    let md = rc::markdown(&rec, &ev, &base.name, t0.elapsed().as_secs_f64());
+    write_atomic(&a.out.join("report.md"), md.as_bytes())?;
+    write_atomic(&a.out.join("reconstruction.json"), serde_json::to_string_pretty(&rec)?.as_bytes())?;
+    let model = rc::apply(&base, &params, &rec.x);
+    let text = format!("# reconstructed by `vbi explain --frame --evidence` from {}\n{}", ev.name, model.to_text());
+    write_atomic(&a.out.join("reconstructed.frame"), text.as_bytes())?;
+    print!("{md}");
+    println!("wrote {}/report.md, reconstruction.json, reconstructed.frame", a.out.display());
+    Ok(())
 }
 
 /// `vbi explain --frame`: the 3D calibration (see `vbi_update::frame`).

@@ -151,9 +151,9 @@ pub fn main(a: Args) -> Result<()> {
     }
     println!("# assembly {t_asm:.3} s, Lanczos {t_eig:.3} s ({} steps)", md.steps);
     let cls = fr.classify(&md);
-    println!("mode,frequency_hz,kind,lateral,vertical,torsional");
+    println!("mode,frequency_hz,kind,lateral,vertical,torsional,global");
     for (j, (f, c)) in md.frequencies_hz().iter().zip(&cls).enumerate() {
-        println!("{},{f:.4},{},{:.2},{:.2},{:.2}", j + 1, c.kind, c.shares[0], c.shares[1], c.shares[2]);
+        println!("{},{f:.4},{},{:.2},{:.2},{:.2},{:.2}", j + 1, c.kind, c.shares[0], c.shares[1], c.shares[2], c.global);
     }
     if a.dense_check {
         let de = fr.dense_modes(a.modes)?;

@@ -1,0 +1,266 @@
+//! Design sanity of a frame model: every member under dead load plus a train, against yield and
+//! against flexural buckling — the check a designer would have made, used to refuse a model that
+//! no engineer could have built (a floor beam of 5 mm plates, a diagonal that buckles under one
+//! freight train).
+//!
+//! **Loads.** Dead load: the weight of every element (ρA + non-structural mass per metre, times
+//! g), half at each end node, and of the point masses. Live load: the train's axles as static
+//! vertical forces on the track, each split between the two rails and between the rail nodes on
+//! either side of it (linear), moved along the bridge in steps of `step` from the first axle's
+//! arrival until the last has left. Influence lines: one static solution per rail station (one
+//! factorisation of K, a right-hand side per station); the response to a position of the train
+//! is their sum weighted by the axle loads — exact for the linear static model.
+//!
+//! **Internal forces.** At both ends of every element (so at every node along a divided member),
+//! the axial force N and the bending moments M_y, M_z from the element's end forces (see
+//! [`crate::element`]); a member's extreme fibre stress is `|N|/A + |M_y| z_max/I_y + |M_z| y_max/I_z`
+//! at the section's fibre points (N/A alone for a section without fibres).
+//!
+//! **Checks** (EN 1993-1-1), with the design values of the loads unfactored (a service check of
+//! an existing bridge, not a design to the code's ultimate limit state):
+//! * yield: the extreme fibre stress over f_y;
+//! * compression members: flexural buckling about the weaker axis with the system length L of the
+//!   member (pinned ends, k = 1), `N_cr = π²E·I_min/L²`, `λ̄ = √(A f_y/N_cr)`,
+//!   `Φ = ½[1 + α(λ̄ − 0.2) + λ̄²]`, `χ = 1/(Φ + √(Φ² − λ̄²)) ≤ 1`, α = 0.49 (curve c, built-up
+//!   riveted sections), and the beam-column interaction taken linearly
+//!   `N/(χ A f_y) + σ_bending/f_y` (§6.3.3 with the interaction factors at 1).
+//!
+//! The utilisation of a member is the largest of these over its points and the train's positions;
+//! above 1 the member fails its service check.
+use crate::error::{FrameError, Result};
+use crate::model::dist;
+use crate::modes::Frame;
+use faer::linalg::solvers::Solve;
+use faer::Mat;
+
+/// Settings of the service check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DesignOptions {
+    /// Yield strength (Pa).
+    pub fy: f64,
+    /// Imperfection factor of the buckling curve (curve c: 0.49).
+    pub alpha: f64,
+    /// Gravity (m/s²).
+    pub g: f64,
+    /// Step of the train's position (m).
+    pub step: f64,
+}
+
+impl Default for DesignOptions {
+    fn default() -> Self {
+        DesignOptions { fy: 235e6, alpha: 0.49, g: 9.81, step: 0.45 }
+    }
+}
+
+/// What governs a member's utilisation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Governing {
+    /// The extreme fibre stress.
+    Yield,
+    /// Flexural buckling with bending.
+    Buckling,
+}
+
+/// One member's check.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MemberCheck {
+    /// Member.
+    pub member: String,
+    /// Its section.
+    pub section: String,
+    /// Largest extreme fibre stress (Pa).
+    pub stress: f64,
+    /// Largest compression (N, positive).
+    pub compression: f64,
+    /// Buckling resistance χ A f_y (N).
+    pub resistance: f64,
+    /// Non-dimensional slenderness λ̄.
+    pub slenderness: f64,
+    /// Utilisation (≤ 1 passes).
+    pub utilisation: f64,
+    /// What governs it.
+    pub governing: Governing,
+}
+
+/// The buckling reduction factor χ of EN 1993-1-1 §6.3.1.2 for slenderness λ̄ and imperfection α.
+pub fn chi(lambda: f64, alpha: f64) -> f64 {
+    if lambda <= 0.2 {
+        return 1.0;
+    }
+    let phi = 0.5 * (1.0 + alpha * (lambda - 0.2) + lambda * lambda);
+    (1.0 / (phi + (phi * phi - lambda * lambda).sqrt())).min(1.0)
+}
+
+/// Flexural buckling of a pinned strut: (λ̄, N_b,Rd = χ A f_y) for area `a`, weaker second moment
+/// `i_min`, modulus `e`, system length `l`, yield `fy` and imperfection `alpha` (module docs).
+pub fn buckling_resistance(a: f64, i_min: f64, e: f64, l: f64, fy: f64, alpha: f64) -> (f64, f64) {
+    let ncr = std::f64::consts::PI.powi(2) * e * i_min / (l * l);
+    let lambda = (a * fy / ncr).sqrt();
+    (lambda, chi(lambda, alpha) * a * fy)
+}
+
+/// The utilisation of a point carrying axial force `n` (tension positive) and an extreme bending
+/// stress `bend` (Pa) in a member of area `a` and buckling resistance `nb`: the larger of the
+/// yield ratio `(|N|/A + σ_b)/f_y` and, in compression, the interaction `N/N_b,Rd + σ_b/f_y`.
+pub fn utilisation(n: f64, bend: f64, a: f64, nb: f64, fy: f64) -> (f64, Governing) {
+    let uy = (n.abs() / a + bend) / fy;
+    let ub = if n < 0.0 { -n / nb + bend / fy } else { 0.0 };
+    if ub > uy {
+        (ub, Governing::Buckling)
+    } else {
+        (uy, Governing::Yield)
+    }
+}
+
+/// A check point: an element end, with what its stresses need.
+struct Point {
+    member: usize,
+    element: usize,
+    /// ξ = 0 (element start) or 1 (end).
+    xi: f64,
+}
+
+/// (N, M_y, M_z) at a point for a global displacement vector.
+fn forces(fr: &Frame, p: &Point, u: &[f64]) -> [f64; 3] {
+    let mesh = fr.mesh();
+    let el = &mesh.elements[p.element];
+    let mut d = [0.0; 12];
+    d[..6].copy_from_slice(&u[6 * el.nodes[0]..6 * el.nodes[0] + 6]);
+    d[6..].copy_from_slice(&u[6 * el.nodes[1]..6 * el.nodes[1] + 6]);
+    let dl = crate::element::to_local(&d, &el.rot);
+    let kl = crate::element::local_stiffness(&el.props, el.l);
+    let mut f = [0.0; 12];
+    for r in 0..12 {
+        f[r] = (0..12).map(|c| kl[r][c] * dl[c]).sum();
+    }
+    [f[6], -f[4] * (1.0 - p.xi) + f[10] * p.xi, -f[5] * (1.0 - p.xi) + f[11] * p.xi]
+}
+
+/// Check every member under dead load plus `axles` (offset behind the first axle m, load N),
+/// see module docs. Members come back in the model's order.
+pub fn service_check(fr: &Frame, axles: &[(f64, f64)], opt: &DesignOptions) -> Result<Vec<MemberCheck>> {
+    let model = &fr.model;
+    let bad = |field: &str, v: f64| FrameError::Invalid {
+        field: field.into(),
+        value: v.to_string(),
+        reason: "must be positive and finite".into(),
+    };
+    for (f, v) in [("fy", opt.fy), ("g", opt.g), ("step", opt.step)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(bad(f, v));
+        }
+    }
+    let mesh = fr.mesh();
+    let rails = fr.checked_rails()?;
+    let ns = rails[0].len();
+    let n = mesh.n_free();
+    // right-hand sides: a unit downward load at each station, then the dead load
+    let mut rhs = Mat::<f64>::zeros(n, ns + 1);
+    for s in 0..ns {
+        for r in &rails {
+            if let Some(f) = mesh.dof(r[s].1, 2) {
+                rhs[(f, s)] -= 0.5;
+            }
+        }
+    }
+    for el in &mesh.elements {
+        let w = el.props.mu * opt.g * el.l / 2.0;
+        for &node in &el.nodes {
+            if let Some(f) = mesh.dof(node, 2) {
+                rhs[(f, ns)] -= w;
+            }
+        }
+    }
+    for pm in &model.masses {
+        if let Some(f) = mesh.dof(pm.node, 2) {
+            rhs[(f, ns)] -= pm.m * opt.g;
+        }
+    }
+    let llt = fr
+        .system
+        .k
+        .sp_cholesky(faer::Side::Lower)
+        .map_err(|e| FrameError::Singular { file: model.file.clone(), reason: format!("K not positive definite ({e:?})") })?;
+    llt.solve_in_place(rhs.as_mut());
+    let mut points = Vec::new();
+    for (mi, els) in mesh.member_elements.iter().enumerate() {
+        for &e in els {
+            points.push(Point { member: mi, element: e, xi: 0.0 });
+        }
+        if let Some(&last) = els.last() {
+            points.push(Point { member: mi, element: last, xi: 1.0 });
+        }
+    }
+    // influence of each station and the dead load, per point: [point][case] → (N, My, Mz)
+    let cases: Vec<Vec<f64>> = (0..=ns).map(|c| mesh.expand(&(0..n).map(|i| rhs[(i, c)]).collect::<Vec<_>>())).collect();
+    let infl: Vec<Vec<[f64; 3]>> = points.iter().map(|p| cases.iter().map(|u| forces(fr, p, u)).collect()).collect();
+    // train positions: per position the (station, weight × load) of the axles on the bridge
+    let xs: Vec<f64> = rails[0].iter().map(|(x, _)| *x).collect();
+    let (x_first, x_last) = (xs[0], xs[ns - 1]);
+    let last = axles.iter().map(|a| a.0).fold(0.0, f64::max);
+    let mut positions: Vec<Vec<(usize, f64)>> = Vec::new();
+    let mut x0 = x_first;
+    while x0 <= x_last + last + 1e-9 {
+        let mut w = Vec::new();
+        for &(off, load) in axles {
+            let x = x0 - off;
+            if !(x_first..=x_last).contains(&x) {
+                continue;
+            }
+            let k = xs.partition_point(|&s| s < x).min(ns - 1);
+            if k == 0 || (xs[k] - x).abs() < 1e-12 {
+                w.push((k, load));
+            } else {
+                let t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
+                w.push((k - 1, load * (1.0 - t)));
+                w.push((k, load * t));
+            }
+        }
+        positions.push(w);
+        x0 += opt.step;
+    }
+    if positions.is_empty() {
+        positions.push(vec![]);
+    }
+    let mut out: Vec<MemberCheck> = model
+        .members
+        .iter()
+        .map(|mb| MemberCheck {
+            member: mb.name.clone(),
+            section: model.sections[mb.section].name.clone(),
+            stress: 0.0,
+            compression: 0.0,
+            resistance: f64::INFINITY,
+            slenderness: 0.0,
+            utilisation: 0.0,
+            governing: Governing::Yield,
+        })
+        .collect();
+    for (p, inf) in points.iter().zip(&infl) {
+        let mb = &model.members[p.member];
+        let sec = &model.sections[mb.section];
+        let props = &mesh.elements[p.element].props;
+        let (zm, ym) = sec.fibres.iter().fold((0.0f64, 0.0f64), |(z, y), f| (z.max(f.1.abs()), y.max(f.0.abs())));
+        let lm = dist(model.nodes[mb.nodes[0]].x, model.nodes[mb.nodes[1]].x);
+        let (lambda, nb) = buckling_resistance(props.a, props.iy.min(props.iz), props.e, lm, opt.fy, opt.alpha);
+        let c = &mut out[p.member];
+        c.resistance = nb;
+        c.slenderness = lambda;
+        for w in &positions {
+            let mut q = inf[ns];
+            for &(s, l) in w {
+                for k in 0..3 {
+                    q[k] += l * inf[s][k];
+                }
+            }
+            let bend = q[1].abs() * zm / props.iy + q[2].abs() * ym / props.iz;
+            c.stress = c.stress.max(q[0].abs() / props.a + bend);
+            c.compression = c.compression.max(-q[0]);
+            let (u, gov) = utilisation(q[0], bend, props.a, nb, opt.fy);
+            if u > c.utilisation {
+                (c.utilisation, c.governing) = (u, gov);
+            }
+        }
+    }
+    Ok(out)
+}

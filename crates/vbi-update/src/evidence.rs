@@ -1,0 +1,494 @@
+//! An evidence set: everything known about a bridge that a model must agree with, each item with
+//! its source, its standard uncertainty and what it is — a **measurement** of the bridge, or a
+//! result of **another model** of it (the seed's FE model, built from the lost drawings) under
+//! stated assumptions, which the loop compares with the same assumptions applied to ours.
+//!
+//! ## Format (`*.evidence`, text, `#` starts a comment)
+//! ```text
+//! vbi-evidence,1
+//! name,<text>
+//! modes,<file>,kind=measurement,source=<text>          # a vbi-modes file, relative to this one
+//! frequency,<kind>:<n>,<Hz>,sigma=<Hz>,kind=model,assumptions=steel-only+hinged,source=<text>
+//! static,x_load=<m>,load=<N>,x=<m>,deflection=<m>,at=track|chords,sigma=<m>,kind=model,assumptions=hinged,source=<text>
+//! mass,<value>,unit=kg|t|kN,sigma=<same unit>,kind=model,source=<text>
+//! ```
+//! * Every item needs `kind` (`measurement` or `model`), `source` and, except `modes` (whose file
+//!   carries its own uncertainties or the loop's defaults), `sigma` — a standard uncertainty,
+//!   positive.
+//! * `frequency`: the n-th mode of a kind (`lateral`, `vertical`, `torsional`) of the model in
+//!   the stated assumptions, by the frame's mode classification.
+//! * `static`: a static load at `x_load` on the track (half on each rail), the downward deflection
+//!   at `x` of the track (mean of the rails) or of the chords (mean of the two lower chords' nodes
+//!   at x); both positions on the structure.
+//! * `mass`: the total mass; `kN` is a weight (the seed's self-weight reactions), divided by
+//!   g = 9.81 m/s² as the seed does (eq. 7.1). A mass without a unit is refused.
+//! * `assumptions`: `steel-only` (no non-structural mass, every group at its material's density,
+//!   no point masses), `hinged` (both ends hinged: longitudinal freedom removed at every support);
+//!   none = the model as it is in service.
+//! * Two items that claim the same quantity (the same mode, the same load case, a second mass)
+//!   are refused as contradictory duplicates, naming both lines.
+use crate::error::{Result, UpdateError};
+use crate::measured::ModalData;
+use std::path::{Path, PathBuf};
+
+/// What an evidence item is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Kind {
+    /// Measured on the bridge.
+    Measurement,
+    /// A result of another model of the bridge (not a measurement).
+    Model,
+}
+
+impl Kind {
+    /// The word for reports.
+    pub fn label(self) -> &'static str {
+        match self {
+            Kind::Measurement => "measurement",
+            Kind::Model => "another model (not a measurement)",
+        }
+    }
+}
+
+/// The assumptions under which an item holds (applied to our model before it is compared).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+pub struct Assumptions {
+    /// No non-structural mass; every group at its material's density.
+    pub steel_only: bool,
+    /// Both ends hinged.
+    pub hinged: bool,
+}
+
+impl Assumptions {
+    /// Words for reports.
+    pub fn label(&self) -> String {
+        match (self.steel_only, self.hinged) {
+            (false, false) => "as in service".into(),
+            (true, false) => "steel only".into(),
+            (false, true) => "hinged at both ends".into(),
+            (true, true) => "steel only, hinged at both ends".into(),
+        }
+    }
+}
+
+/// Where a static deflection is read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum At {
+    /// The track: the mean of the two rails.
+    Track,
+    /// The lower chords: the mean of the two girders' lowest nodes at x.
+    Chords,
+}
+
+/// A mode kind of the frame's classification.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum ModeKind {
+    /// Lateral.
+    Lateral,
+    /// Vertical.
+    Vertical,
+    /// Torsional.
+    Torsional,
+}
+
+/// What an item says.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub enum Quantity {
+    /// The n-th (1-based) mode of a kind has this frequency (Hz).
+    Frequency {
+        /// Kind.
+        mode: ModeKind,
+        /// Its rank among the modes of the kind.
+        n: usize,
+        /// Hz.
+        hz: f64,
+    },
+    /// A static load test.
+    Static {
+        /// Load position (m).
+        x_load: f64,
+        /// Load (N, downward).
+        load: f64,
+        /// Where the deflection is read (m).
+        x: f64,
+        /// Deflection (m, downward).
+        deflection: f64,
+        /// Track or chords.
+        at: At,
+    },
+    /// The total mass (kg).
+    Mass {
+        /// kg.
+        kg: f64,
+    },
+}
+
+/// One item: what it says, how sure, what it is, where it comes from.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Item {
+    /// The quantity.
+    pub quantity: Quantity,
+    /// Standard uncertainty, in the quantity's SI unit.
+    pub sigma: f64,
+    /// Measurement or model.
+    pub kind: Kind,
+    /// Under which assumptions.
+    pub assumptions: Assumptions,
+    /// Where it comes from.
+    pub source: String,
+    /// Line of the evidence file.
+    pub line: usize,
+}
+
+impl Item {
+    /// A short label, e.g. `vertical mode 1 (Hz)`.
+    pub fn label(&self) -> String {
+        match &self.quantity {
+            Quantity::Frequency { mode, n, .. } => format!("{} mode {n} (Hz)", format!("{mode:?}").to_lowercase()),
+            Quantity::Static { x_load, load, x, at, .. } => {
+                format!(
+                    "deflection at x = {x} m ({}) under {} kN at {x_load} m (mm)",
+                    if *at == At::Track { "track" } else { "chords" },
+                    load / 1e3
+                )
+            }
+            Quantity::Mass { .. } => "total mass (t)".into(),
+        }
+    }
+
+    /// The value in the report's unit (Hz, mm, t) and the factor from SI to it.
+    pub fn value_and_unit_factor(&self) -> (f64, f64) {
+        match self.quantity {
+            Quantity::Frequency { hz, .. } => (hz, 1.0),
+            Quantity::Static { deflection, .. } => (1e3 * deflection, 1e3),
+            Quantity::Mass { kg } => (1e-3 * kg, 1e-3),
+        }
+    }
+
+    /// The value in SI.
+    pub fn value(&self) -> f64 {
+        match self.quantity {
+            Quantity::Frequency { hz, .. } => hz,
+            Quantity::Static { deflection, .. } => deflection,
+            Quantity::Mass { kg } => kg,
+        }
+    }
+}
+
+/// Measured modes and where they come from.
+#[derive(Debug, Clone)]
+pub struct ModesItem {
+    /// The data.
+    pub data: ModalData,
+    /// The file.
+    pub file: PathBuf,
+    /// Measurement or model.
+    pub kind: Kind,
+    /// Where they come from.
+    pub source: String,
+}
+
+/// An evidence set.
+#[derive(Debug, Clone)]
+pub struct Evidence {
+    /// Name.
+    pub name: String,
+    /// The file it was read from.
+    pub file: String,
+    /// Measured (or modelled) modes, if any.
+    pub modes: Option<ModesItem>,
+    /// The scalar items.
+    pub items: Vec<Item>,
+}
+
+/// g of the seed's eq. 7.1 (m/s²), for masses given as weights.
+pub const G_SEED: f64 = 9.81;
+
+/// `key=value` fields of a line, each used once.
+struct Fields<'a> {
+    file: &'a str,
+    line: usize,
+    kv: Vec<(&'a str, &'a str, bool)>,
+}
+
+impl<'a> Fields<'a> {
+    fn new(file: &'a str, line: usize, items: &[&'a str]) -> Result<Self> {
+        let mut kv: Vec<(&str, &str, bool)> = Vec::new();
+        for it in items {
+            let Some((k, v)) = it.split_once('=') else {
+                return Err(UpdateError::file(file, line, it.trim(), "expected key=value".into()));
+            };
+            let (k, v) = (k.trim(), v.trim());
+            if kv.iter().any(|(kk, _, _)| *kk == k) {
+                return Err(UpdateError::file(file, line, k, "given twice".into()));
+            }
+            kv.push((k, v, false));
+        }
+        Ok(Fields { file, line, kv })
+    }
+    fn get(&mut self, key: &str) -> Option<&'a str> {
+        let e = self.kv.iter_mut().find(|(k, _, _)| *k == key)?;
+        e.2 = true;
+        Some(e.1)
+    }
+    fn req(&mut self, key: &str) -> Result<&'a str> {
+        self.get(key).ok_or_else(|| UpdateError::file(self.file, self.line, key, "missing".into()))
+    }
+    fn num(&mut self, key: &str) -> Result<f64> {
+        let v = self.req(key)?;
+        number(self.file, self.line, key, v)
+    }
+    fn positive(&mut self, key: &str) -> Result<f64> {
+        let x = self.num(key)?;
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(UpdateError::file(self.file, self.line, key, format!("{x} must be > 0")))
+        }
+    }
+    fn kind(&mut self) -> Result<Kind> {
+        match self.req("kind")? {
+            "measurement" => Ok(Kind::Measurement),
+            "model" => Ok(Kind::Model),
+            other => Err(UpdateError::file(self.file, self.line, "kind", format!("'{other}': measurement or model"))),
+        }
+    }
+    fn source(&mut self) -> Result<String> {
+        let s = self.req("source")?;
+        if s.is_empty() {
+            return Err(UpdateError::file(self.file, self.line, "source", "empty: say where the item comes from".into()));
+        }
+        Ok(s.to_string())
+    }
+    fn assumptions(&mut self) -> Result<Assumptions> {
+        let mut a = Assumptions::default();
+        if let Some(list) = self.get("assumptions") {
+            for w in list.split('+').map(str::trim) {
+                match w {
+                    "steel-only" => a.steel_only = true,
+                    "hinged" => a.hinged = true,
+                    other => {
+                        return Err(UpdateError::file(
+                            self.file,
+                            self.line,
+                            "assumptions",
+                            format!("'{other}': steel-only, hinged (joined by +)"),
+                        ))
+                    }
+                }
+            }
+        }
+        Ok(a)
+    }
+    fn finish(&self) -> Result<()> {
+        match self.kv.iter().find(|(_, _, used)| !used) {
+            Some((k, _, _)) => Err(UpdateError::file(self.file, self.line, k, "unknown field".into())),
+            None => Ok(()),
+        }
+    }
+}
+
+fn number(file: &str, line: usize, field: &str, v: &str) -> Result<f64> {
+    let x: f64 = v.parse().map_err(|_| UpdateError::file(file, line, field, format!("'{v}' is not a number")))?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(UpdateError::file(file, line, field, format!("{v} is not finite")))
+    }
+}
+
+fn mode_of(file: &str, line: usize, s: &str) -> Result<(ModeKind, usize)> {
+    let bad = || UpdateError::file(file, line, "mode", format!("'{s}': <lateral|vertical|torsional>:<n ≥ 1>"));
+    let (k, n) = s.split_once(':').ok_or_else(bad)?;
+    let kind = match k.trim() {
+        "lateral" => ModeKind::Lateral,
+        "vertical" => ModeKind::Vertical,
+        "torsional" => ModeKind::Torsional,
+        _ => return Err(bad()),
+    };
+    let n: usize = n.trim().parse().map_err(|_| bad())?;
+    if n == 0 {
+        return Err(bad());
+    }
+    Ok((kind, n))
+}
+
+impl Evidence {
+    /// Read an evidence file (a `modes` file relative to it).
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let text = vbi_io::read_text(path, vbi_io::MAX_TEXT_BYTES)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        Self::parse(&text, &path.display().to_string(), |f| {
+            let p = dir.join(f);
+            Ok((ModalData::from_file(&p)?, p))
+        })
+    }
+
+    /// Parse the text; `modes` loads a modes file named on a `modes` line.
+    pub fn parse(text: &str, file: &str, mut modes: impl FnMut(&str) -> Result<(ModalData, PathBuf)>) -> Result<Self> {
+        let mut ev = Evidence { name: "evidence".into(), file: file.into(), modes: None, items: vec![] };
+        let mut header = false;
+        let mut modes_line = 0;
+        for (i, raw) in text.lines().enumerate() {
+            let ln = i + 1;
+            let line = raw.split('#').next().unwrap_or("").trim();
+            if line.is_empty() {
+                continue;
+            }
+            let parts: Vec<&str> = line.split(',').map(str::trim).collect();
+            if !header {
+                if parts != ["vbi-evidence", "1"] {
+                    return Err(UpdateError::file(file, ln, "header", format!("expected 'vbi-evidence,1', found '{line}'")));
+                }
+                header = true;
+                continue;
+            }
+            match parts[0] {
+                "name" => ev.name = parts[1..].join(","),
+                "modes" => {
+                    if modes_line > 0 {
+                        return Err(UpdateError::file(file, ln, "modes", format!("a second modes file (the first on line {modes_line})")));
+                    }
+                    let name = parts.get(1).copied().filter(|s| !s.is_empty() && !s.contains('='));
+                    let name =
+                        name.ok_or_else(|| UpdateError::file(file, ln, "file", "missing: modes,<file>,kind=...,source=...".into()))?;
+                    let mut f = Fields::new(file, ln, &parts[2..])?;
+                    let (kind, source) = (f.kind()?, f.source()?);
+                    f.finish()?;
+                    let (data, path) = modes(name)?;
+                    ev.modes = Some(ModesItem { data, file: path, kind, source });
+                    modes_line = ln;
+                }
+                "frequency" | "static" | "mass" => {
+                    let item = Self::item(file, ln, &parts)?;
+                    if let Some(prev) = ev.items.iter().find(|p| same_quantity(&p.quantity, &item.quantity)) {
+                        return Err(UpdateError::file(
+                            file,
+                            ln,
+                            parts[0],
+                            format!("contradictory duplicate: line {} already gives {}", prev.line, prev.label()),
+                        ));
+                    }
+                    ev.items.push(item);
+                }
+                other => {
+                    return Err(UpdateError::file(
+                        file,
+                        ln,
+                        "kind",
+                        format!("unknown row '{other}' (name, modes, frequency, static, mass)"),
+                    ))
+                }
+            }
+        }
+        if !header {
+            return Err(UpdateError::file(file, 0, "header", "empty file (expected 'vbi-evidence,1')".into()));
+        }
+        if ev.modes.is_none() && ev.items.is_empty() {
+            return Err(UpdateError::file(file, 0, "items", "no evidence in the file".into()));
+        }
+        Ok(ev)
+    }
+
+    fn item(file: &str, ln: usize, parts: &[&str]) -> Result<Item> {
+        let (quantity, rest, sigma_scale) = match parts[0] {
+            "frequency" => {
+                let m = parts.get(1).ok_or_else(|| UpdateError::file(file, ln, "mode", "missing".into()))?;
+                let (mode, n) = mode_of(file, ln, m)?;
+                let v = parts.get(2).ok_or_else(|| UpdateError::file(file, ln, "frequency", "missing".into()))?;
+                let hz = number(file, ln, "frequency", v)?;
+                if hz <= 0.0 {
+                    return Err(UpdateError::file(file, ln, "frequency", format!("{hz} must be > 0")));
+                }
+                (Quantity::Frequency { mode, n, hz }, &parts[3..], 1.0)
+            }
+            "mass" => {
+                let v = parts.get(1).ok_or_else(|| UpdateError::file(file, ln, "mass", "missing".into()))?;
+                let x = number(file, ln, "mass", v)?;
+                let mut f = Fields::new(file, ln, &parts[2..])?;
+                let unit =
+                    f.get("unit").ok_or_else(|| UpdateError::file(file, ln, "unit", "missing: a mass needs unit=kg, t or kN".into()))?;
+                let scale = match unit {
+                    "kg" => 1.0,
+                    "t" => 1e3,
+                    "kN" => 1e3 / G_SEED,
+                    other => return Err(UpdateError::file(file, ln, "unit", format!("'{other}': kg, t or kN"))),
+                };
+                if x <= 0.0 {
+                    return Err(UpdateError::file(file, ln, "mass", format!("{x} must be > 0")));
+                }
+                let sigma = f.positive("sigma")? * scale;
+                let (kind, assumptions, source) = (f.kind()?, f.assumptions()?, f.source()?);
+                f.finish()?;
+                return Ok(Item { quantity: Quantity::Mass { kg: x * scale }, sigma, kind, assumptions, source, line: ln });
+            }
+            _ => {
+                let mut f = Fields::new(file, ln, &parts[1..])?;
+                let (x_load, load, x, deflection) = (f.num("x_load")?, f.num("load")?, f.num("x")?, f.num("deflection")?);
+                let at = match f.get("at") {
+                    None | Some("track") => At::Track,
+                    Some("chords") => At::Chords,
+                    Some(other) => return Err(UpdateError::file(file, ln, "at", format!("'{other}': track or chords"))),
+                };
+                if load == 0.0 {
+                    return Err(UpdateError::file(file, ln, "load", "a static test needs a load".into()));
+                }
+                let sigma = f.positive("sigma")?;
+                let (kind, assumptions, source) = (f.kind()?, f.assumptions()?, f.source()?);
+                f.finish()?;
+                return Ok(Item {
+                    quantity: Quantity::Static { x_load, load, x, deflection, at },
+                    sigma,
+                    kind,
+                    assumptions,
+                    source,
+                    line: ln,
+                });
+            }
+        };
+        let mut f = Fields::new(file, ln, rest)?;
+        let sigma = f.positive("sigma")? * sigma_scale;
+        let (kind, assumptions, source) = (f.kind()?, f.assumptions()?, f.source()?);
+        f.finish()?;
+        Ok(Item { quantity, sigma, kind, assumptions, source, line: ln })
+    }
+
+    /// Check every item against a structure spanning `[x0, x1]` along the track: a static test off
+    /// it is an error naming the line and field.
+    pub fn check_span(&self, x0: f64, x1: f64) -> Result<()> {
+        for it in &self.items {
+            if let Quantity::Static { x_load, x, .. } = it.quantity {
+                for (field, v) in [("x_load", x_load), ("x", x)] {
+                    if !(x0 - 1e-9..=x1 + 1e-9).contains(&v) {
+                        return Err(UpdateError::file(&self.file, it.line, field, format!("{v} m is off the structure [{x0}, {x1}] m")));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn same_quantity(a: &Quantity, b: &Quantity) -> bool {
+    match (a, b) {
+        (Quantity::Frequency { mode: m1, n: n1, .. }, Quantity::Frequency { mode: m2, n: n2, .. }) => m1 == m2 && n1 == n2,
+        (Quantity::Mass { .. }, Quantity::Mass { .. }) => true,
+        (Quantity::Static { x_load: a1, load: l1, x: x1, at: t1, .. }, Quantity::Static { x_load: a2, load: l2, x: x2, at: t2, .. }) => {
+            a1 == a2 && l1 == l2 && x1 == x2 && t1 == t2
+        }
+        _ => false,
+    }
+}
+
+/// The shipped evidence on the Pontelagoscuro side span (`data/pontelagoscuro.evidence`): the
+/// measured modes and what the seed publishes about its own model.
+pub fn pontelagoscuro() -> Evidence {
+    Evidence::parse(include_str!("../data/pontelagoscuro.evidence"), "vbi-update/data/pontelagoscuro.evidence", |f| {
+        if f == "pontelagoscuro.modes.csv" {
+            Ok((crate::measured::pontelagoscuro(), PathBuf::from("vbi-update/data/pontelagoscuro.modes.csv")))
+        } else {
+            Err(UpdateError::file("vbi-update/data/pontelagoscuro.evidence", 0, "modes", format!("unknown built-in file {f}")))
+        }
+    })
+    .expect("the built-in evidence is valid")
+}
