@@ -141,6 +141,18 @@ w("""# What a reconstruction from evidence may vary (vbi explain --frame --evide
 for sec in ("chord", "vert_end", "vert", "diag_end", "diag", "floor", "strut", "stringer", "brace"):
     w(f"vary,thickness,section={sec},sigma=0.693,range=4")
     w(f"vary,width,section={sec},sigma=0.223,range=2")
+w("""# The cross-frames' racking stiffness: gusset plates and the knee braces of the portals and sway
+# frames (not modelled as members) stiffen the struts' and the posts' bending in the cross-frame
+# plane beyond their bare sections: a factor on their second moments, ln 3 within 1..10 (never softer
+# than the bare section).""")
+for sec in ("strut", "vert_end", "vert"):
+    w(f"vary,bending,section={sec},sigma=1.099,range=10,min=1")
+w("""# The bearings: steel rockers and rollers with lateral guides have play and flexible seats; the
+# roller end may be partly locked longitudinally (corrosion, friction). Stiffness as log10(k N/m):
+# lateral at each end 10^8 (+- a decade, 10^6..10^11); longitudinal at the roller 10^7 (10^5..10^10).""")
+w("vary,spring,node=La0+Lb0,dof=uy,mean=8,sigma=1,min=6,max=11")
+w(f"vary,spring,node=La{NP}+Lb{NP},dof=uy,mean=8,sigma=1,min=6,max=11")
+w(f"vary,spring,node=La{NP}+Lb{NP},dof=ux,mean=7,sigma=1.5,min=5,max=10")
 w("vary,added_mass,group=stringer,mean=250,sigma=125,min=0,max=1000")
 w("vary,stiffness,group=bracing,sigma=0.693,range=4")
 p = pathlib.Path(__file__).resolve().parent.parent / "crates" / "vbi-frame" / "data" / "pontelagoscuro.frame"

@@ -1,4 +1,4 @@
-//! The seed's analyses A–D (ch. 8) as a library: trains A–D crossing the calibrated 3D frame of
+//! The seed's analyses A–D (ch. 8) as a library: trains A–D crossing the reconstructed 3D frame of
 //! the Pontelagoscuro side span through the master — midspan vertical and lateral displacement
 //! and acceleration at the track centre, the response of a car body (A, B: the 2nd vehicle; C, D:
 //! the locomotive) — beside the seed's values, for the seed's step (0.01 s) and finer ones, and
@@ -76,7 +76,7 @@ impl AbcdOptions {
     }
 }
 
-/// The two bridge FMUs (the calibrated frame for the vehicles' contract, the 2D beam beside it),
+/// The two bridge FMUs (the reconstructed frame for the vehicles' contract, the 2D beam beside it),
 /// the frame's initial lateral displacement (3D) and words for the report.
 #[derive(Debug, Clone)]
 pub struct AbcdBridges {
@@ -94,7 +94,7 @@ pub struct AbcdBridges {
 
 /// Build the bridge FMUs into `fmu_dir` (stage 1).
 pub fn bridges(opt: &AbcdOptions, fmu_dir: &Path) -> Result<AbcdBridges> {
-    let frame = vbi_frame::Frame::new(vbi_frame::model::pontelagoscuro_calibrated())?;
+    let frame = vbi_frame::Frame::new(vbi_frame::model::pontelagoscuro_reconstructed())?;
     let md = frame.modes(opt.modes)?;
     let (_, zeta) = vbi_frame::damping::rayleigh(&md)?;
     let contract = if opt.lateral() { Contract::Spatial } else { Contract::Vertical };
@@ -348,7 +348,7 @@ pub fn write(res: &AbcdResults, out: &Path) -> Result<String> {
     let lateral = res.options.lateral();
     let track = if lateral { "vertical, lateral and roll of the track (3D contract)" } else { "vertical at the track centre" };
     let mut md = format!(
-        "# Analyses A–D (seed ch. 8) on the calibrated 3D frame\n\nBridge: {}, \
+        "# Analyses A–D (seed ch. 8) on the reconstructed 3D frame\n\nBridge: {}, \
          {track}, starting {}; vehicles: {} ({}). Maxima over the crossing and 2 s after; y positive to the \
          right; 'lat. end/start' = lateral amplitude in the last second over the first. The seed: vertical 15 / 11 / 40 / 28 mm, \
          midspan accelerations 0.3–0.4 m/s² in both directions for A and B, the initial lateral oscillation dies out \

@@ -23,16 +23,37 @@ pub const TRUSS_HEIGHT: f64 = 7.5;
 /// Steel's Young's modulus (Pa, seed Table 5.3).
 pub const E_STEEL: f64 = 200e9;
 
+/// Which modes a frame's stress chain keeps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ModeSet {
+    /// The lowest n.
+    Count(usize),
+    /// Every mode up to a frequency (Hz), at most `max` ([`vbi_frame::Frame::modes_below`]).
+    Below {
+        /// Cut-off (Hz).
+        hz: f64,
+        /// Most modes.
+        max: usize,
+    },
+}
+
+impl Default for ModeSet {
+    /// Up to [`vbi_frame::stress::STRESS_CUTOFF_HZ`].
+    fn default() -> Self {
+        ModeSet::Below { hz: vbi_frame::stress::STRESS_CUTOFF_HZ, max: vbi_frame::stress::STRESS_MAX_MODES }
+    }
+}
+
 /// Which bridge model to assess.
 pub enum BridgeInput {
     /// The seed's 2D equivalent beam of the Pontelagoscuro span (10 modes).
     Beam,
-    /// A frame description (e.g. `vbi_frame::model::pontelagoscuro_calibrated`) and its modes.
+    /// A frame description (e.g. `vbi_frame::model::pontelagoscuro_reconstructed`) and its modes.
     Frame {
         /// The frame.
         model: Box<vbi_frame::FrameSpec>,
         /// Modes of the modal model.
-        modes: usize,
+        modes: ModeSet,
     },
 }
 
@@ -87,19 +108,24 @@ impl Bridge {
                 })
             }
             BridgeInput::Frame { model, modes } => {
-                if modes < 2 {
-                    let reason = "at least two modes (the Rayleigh damping is anchored at two)";
-                    return Err(AssessError::Option { option: "--modes", value: modes.to_string(), reason });
-                }
                 let frame = vbi_frame::Frame::new(*model)?;
-                let md = frame.modes(modes)?;
+                let md = match modes {
+                    ModeSet::Count(n) if n < 2 => {
+                        let reason = "at least two modes (the Rayleigh damping is anchored at two)";
+                        return Err(AssessError::Option { option: "--modes", value: n.to_string(), reason });
+                    }
+                    ModeSet::Count(n) => frame.modes(n)?,
+                    ModeSet::Below { hz, max } => frame.modes_below(hz, max)?,
+                };
                 let (rayleigh, zeta) = vbi_frame::damping::rayleigh(&md)?;
                 let modal = frame.modal_model_for(vbi_frame::damping::Contract::Vertical, &md, &zeta, None)?;
                 let stress = vbi_frame::stress::StressRecovery::new(&frame, &md)?;
                 if stress.points.is_empty() {
                     return Err(AssessError::NoCheckPoints { file: frame.model.file.clone() });
                 }
-                let title = format!("{} ({} modes, {} free DOFs)", frame.model.name, md.len(), frame.mesh().n_free());
+                let f_last = md.frequencies_hz().last().copied().unwrap_or(0.0);
+                let title =
+                    format!("{} ({} modes up to {:.1} Hz, {} free DOFs)", frame.model.name, md.len(), f_last, frame.mesh().n_free());
                 let chain = StressChain::Frame { frame: Box::new(frame), stress, a0: rayleigh.a0, a1: rayleigh.a1 };
                 Ok(Self { title, modal, chain })
             }

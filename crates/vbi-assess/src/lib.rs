@@ -28,7 +28,7 @@ pub mod error;
 pub mod passage;
 pub mod report;
 
-pub use bridge::{Bridge, BridgeInput, StressChain};
+pub use bridge::{Bridge, BridgeInput, ModeSet, StressChain};
 pub use cache::PassageCache;
 pub use check::DirectCheck;
 pub use damage::{PointResult, StressHistories, Years};

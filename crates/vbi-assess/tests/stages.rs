@@ -40,9 +40,14 @@ fn beam_chord_stresses_are_the_first_modes_moment_over_the_section_modulus() {
 fn a_frame_without_check_members_is_refused_by_name() {
     let mut model = vbi_frame::model::pontelagoscuro_calibrated();
     model.checks.clear();
-    let e = Bridge::new(BridgeInput::Frame { model: Box::new(model), modes: 20 }).err().unwrap();
+    let e = Bridge::new(BridgeInput::Frame { model: Box::new(model), modes: vbi_assess::ModeSet::Count(20) }).err().unwrap();
     assert!(matches!(e, AssessError::NoCheckPoints { .. }), "{e}");
-    let e = Bridge::new(BridgeInput::Frame { model: Box::new(vbi_frame::model::pontelagoscuro_calibrated()), modes: 1 }).err().unwrap();
+    let e = Bridge::new(BridgeInput::Frame {
+        model: Box::new(vbi_frame::model::pontelagoscuro_calibrated()),
+        modes: vbi_assess::ModeSet::Count(1),
+    })
+    .err()
+    .unwrap();
     assert!(e.to_string().starts_with("--modes 1: at least two modes"), "{e}");
 }
 

@@ -25,6 +25,12 @@
 //!   riveted sections), and the beam-column interaction taken linearly
 //!   `N/(χ A f_y) + σ_bending/f_y` (§6.3.3 with the interaction factors at 1).
 //!
+//! * plate slenderness (EN 1993-1-1 Table 5.2, the class 3 limits with ε = √(235/f_y)): a web
+//!   c/t ≤ 124ε (internal part in bending), a box flange c/t ≤ 42ε (internal part in
+//!   compression), a double-T flange outstand c/t ≤ 14ε — a plate beyond them buckles locally
+//!   before it yields, which no riveted section of the period was built with. Box and double-T
+//!   sections only (a generic section has no plates to check).
+//!
 //! The utilisation of a member is the largest of these over its points and the train's positions;
 //! above 1 the member fails its service check.
 use crate::error::{FrameError, Result};
@@ -59,6 +65,20 @@ pub enum Governing {
     Yield,
     /// Flexural buckling with bending.
     Buckling,
+    /// A plate's slenderness beyond the class 3 limit.
+    Plate,
+}
+
+/// The largest plate slenderness of a section over its class 3 limit (0 for a generic section),
+/// for yield strength `fy` (module docs).
+pub fn plate_slenderness(shape: &crate::model::Shape, fy: f64) -> f64 {
+    use crate::model::Shape;
+    let eps = (235e6 / fy).sqrt();
+    match *shape {
+        Shape::Box { b, h, tf, tw } => ((h - 2.0 * tf) / tw / (124.0 * eps)).max((b - 2.0 * tw) / tf / (42.0 * eps)),
+        Shape::IShape { b, h, tf, tw } => ((h - 2.0 * tf) / tw / (124.0 * eps)).max((b - tw) / 2.0 / tf / (14.0 * eps)),
+        Shape::Generic { .. } => 0.0,
+    }
 }
 
 /// One member's check.
@@ -136,20 +156,11 @@ fn forces(fr: &Frame, p: &Point, u: &[f64]) -> [f64; 3] {
     [f[6], -f[4] * (1.0 - p.xi) + f[10] * p.xi, -f[5] * (1.0 - p.xi) + f[11] * p.xi]
 }
 
-/// Check every member under dead load plus `axles` (offset behind the first axle m, load N),
-/// see module docs. Members come back in the model's order.
-pub fn service_check(fr: &Frame, axles: &[(f64, f64)], opt: &DesignOptions) -> Result<Vec<MemberCheck>> {
+/// The check points (element ends) and their internal forces (N, M_y, M_z) per unit load at each
+/// rail station and under the dead load (`infl[point][station or ns]`), and the stations' x.
+#[allow(clippy::type_complexity)]
+fn influence(fr: &Frame, opt: &DesignOptions) -> Result<(Vec<Point>, Vec<Vec<[f64; 3]>>, Vec<f64>)> {
     let model = &fr.model;
-    let bad = |field: &str, v: f64| FrameError::Invalid {
-        field: field.into(),
-        value: v.to_string(),
-        reason: "must be positive and finite".into(),
-    };
-    for (f, v) in [("fy", opt.fy), ("g", opt.g), ("step", opt.step)] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(bad(f, v));
-        }
-    }
     let mesh = fr.mesh();
     let rails = fr.checked_rails()?;
     let ns = rails[0].len();
@@ -194,8 +205,14 @@ pub fn service_check(fr: &Frame, axles: &[(f64, f64)], opt: &DesignOptions) -> R
     // influence of each station and the dead load, per point: [point][case] → (N, My, Mz)
     let cases: Vec<Vec<f64>> = (0..=ns).map(|c| mesh.expand(&(0..n).map(|i| rhs[(i, c)]).collect::<Vec<_>>())).collect();
     let infl: Vec<Vec<[f64; 3]>> = points.iter().map(|p| cases.iter().map(|u| forces(fr, p, u)).collect()).collect();
-    // train positions: per position the (station, weight × load) of the axles on the bridge
     let xs: Vec<f64> = rails[0].iter().map(|(x, _)| *x).collect();
+    Ok((points, infl, xs))
+}
+
+/// Per position of the train (first axle from the first station on, in steps of `step`, until the
+/// last axle has left): the (station, share of the axle loads) of the axles on the bridge.
+fn train_positions(xs: &[f64], axles: &[(f64, f64)], step: f64) -> Vec<Vec<(usize, f64)>> {
+    let ns = xs.len();
     let (x_first, x_last) = (xs[0], xs[ns - 1]);
     let last = axles.iter().map(|a| a.0).fold(0.0, f64::max);
     let mut positions: Vec<Vec<(usize, f64)>> = Vec::new();
@@ -217,23 +234,46 @@ pub fn service_check(fr: &Frame, axles: &[(f64, f64)], opt: &DesignOptions) -> R
             }
         }
         positions.push(w);
-        x0 += opt.step;
+        x0 += step;
     }
+    positions
+}
+
+/// Check every member under dead load plus `axles` (offset behind the first axle m, load N),
+/// see module docs. Members come back in the model's order.
+pub fn service_check(fr: &Frame, axles: &[(f64, f64)], opt: &DesignOptions) -> Result<Vec<MemberCheck>> {
+    let model = &fr.model;
+    let bad = |field: &str, v: f64| FrameError::Invalid {
+        field: field.into(),
+        value: v.to_string(),
+        reason: "must be positive and finite".into(),
+    };
+    for (f, v) in [("fy", opt.fy), ("g", opt.g), ("step", opt.step)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(bad(f, v));
+        }
+    }
+    let (points, infl, xs) = influence(fr, opt)?;
+    let (ns, mesh) = (xs.len(), fr.mesh());
+    let mut positions = train_positions(&xs, axles, opt.step);
     if positions.is_empty() {
         positions.push(vec![]);
     }
     let mut out: Vec<MemberCheck> = model
         .members
         .iter()
-        .map(|mb| MemberCheck {
-            member: mb.name.clone(),
-            section: model.sections[mb.section].name.clone(),
-            stress: 0.0,
-            compression: 0.0,
-            resistance: f64::INFINITY,
-            slenderness: 0.0,
-            utilisation: 0.0,
-            governing: Governing::Yield,
+        .map(|mb| {
+            let plate = plate_slenderness(&model.sections[mb.section].shape, opt.fy);
+            MemberCheck {
+                member: mb.name.clone(),
+                section: model.sections[mb.section].name.clone(),
+                stress: 0.0,
+                compression: 0.0,
+                resistance: f64::INFINITY,
+                slenderness: 0.0,
+                utilisation: plate,
+                governing: Governing::Plate,
+            }
         })
         .collect();
     for (p, inf) in points.iter().zip(&infl) {

@@ -24,9 +24,10 @@
 //! rail,<name>,y=<m>,z=<m>            # the nodes on this line (after division) carry a rail
 //! sensor,<name>,<node>,<+x|-x|+y|-y|+z|-z>
 //! check,<name>,member=<m>[,points=<n>]   # a member whose stresses are recovered (fatigue)
-//! vary,thickness|width,section=<s>,sigma=<ln>,range=<factor>      # what a reconstruction may vary,
-//! vary,stiffness,group=<g>[+<g>],sigma=<ln>,range=<factor>        # with its prior
+//! vary,thickness|width|bending,section=<s>,sigma=<ln>,range=<factor>  # what a reconstruction may vary,
+//! vary,stiffness,group=<g>[+<g>],sigma=<ln>,range=<factor>[,min=<factor>]   # with its prior
 //! vary,added_mass|density,group=<g>[+<g>],[mean=,]sigma=,[min=,]max=
+//! vary,spring,node=<n>[+<n>],dof=<ux..rz>,mean=,sigma=,min=,max=   # log10 of a bearing's stiffness
 //! ```
 //! * Section local axes: local x runs from node i to node j; local z is the component of the
 //!   reference vector `ref` normal to the member (default: global z, or global x for a member parallel
@@ -45,8 +46,10 @@
 //!   (translational only); `stiffness` multiplies the material's E and G for the group's members.
 //! * `vary`: a property a reconstruction from evidence may change (`vbi_update::reconstruct`),
 //!   with its prior: for the factors a normal prior on ln(factor) with standard deviation `sigma`,
-//!   centred on the file's value, bounded to `[1/range, range]`; for masses (kg/m) and densities
-//!   (kg/m³) a normal prior of mean `mean` (default the file's value) bounded to `[min, max]`.
+//!   centred on the file's value, bounded to `[min, range]` (min default 1/range); for masses (kg/m) and densities
+//!   (kg/m³) a normal prior of mean `mean` (default the file's value) bounded to `[min, max]`; for
+//!   a bearing spring on log10 of its stiffness (N/m, N m/rad), the spring replacing the support's
+//!   fixity of that DOF at each node.
 //! * `divide=n` splits a member into n elements with n−1 new nodes named `<member>@1..`.
 use crate::error::{file_err, FrameError, Result};
 use std::collections::HashMap;
@@ -152,6 +155,17 @@ pub enum Wall {
 }
 
 impl Section {
+    /// The section with its second moments I_y, I_z multiplied by `factor` (area, torsion and mass
+    /// unchanged): given as generic from then on, its wall kept.
+    pub fn with_bending(&self, factor: f64) -> Section {
+        let wall = match self.shape {
+            Shape::Box { .. } => Wall::Closed,
+            Shape::IShape { .. } => Wall::Open,
+            Shape::Generic { wall } => wall,
+        };
+        Section { iy: self.iy * factor, iz: self.iz * factor, shape: Shape::Generic { wall }, ..self.clone() }
+    }
+
     /// The section with every plate thickness multiplied by `thickness` and every plate width and
     /// the depth by `width` — the two ways a designer makes a riveted section heavier.
     ///
@@ -334,12 +348,24 @@ pub enum VaryWhat {
     Thickness(usize),
     /// The plate-width factor of a section.
     Width(usize),
+    /// A factor on a section's second moments (I_y, I_z) alone: the effective bending stiffness
+    /// of members that gussets, knee braces or battens stiffen beyond their bare section (the
+    /// racking stiffness of cross-frames); mass and area unchanged.
+    Bending(usize),
     /// The factor on E and G of groups.
     Stiffness(Vec<usize>),
     /// The non-structural mass per metre of groups (kg/m).
     AddedMass(Vec<usize>),
     /// The density of groups (kg/m³).
     Density(Vec<usize>),
+    /// log10 of the stiffness (N/m or N m/rad) of a bearing: a grounded spring on one DOF of each
+    /// of the nodes, replacing a support's fixity of that DOF.
+    Spring {
+        /// Nodes.
+        nodes: Vec<usize>,
+        /// DOF 0..6.
+        dof: usize,
+    },
 }
 
 /// A property a reconstruction may vary, with the prior the file states for it: for the factors
@@ -690,18 +716,21 @@ impl FrameSpec {
 }
 
 impl FrameSpec {
-    /// The model as a description file (sections written as `generic` with their computed
-    /// properties and fibre extremes; parsing it back gives the same model).
-    pub fn to_text(&self) -> String {
-        use std::fmt::Write;
-        let mut s = String::from("vbi-frame,1\n");
-        let _ = writeln!(s, "name,{}", self.name);
-        let _ = writeln!(s, "element,{}", if self.theory == Theory::Timoshenko { "timoshenko" } else { "euler-bernoulli" });
-        let _ = writeln!(s, "mass_matrix,{}", if self.mass_kind == MassKind::Lumped { "lumped" } else { "consistent" });
-        for m in &self.materials {
-            let nu = m.e / (2.0 * m.g) - 1.0;
-            let _ = writeln!(s, "material,{},E={:e},nu={},rho={}", m.name, m.e, nu, m.rho);
+    /// Put a grounded spring of stiffness `k` on DOF `dof` of `node`, releasing a support's fixity
+    /// of that DOF and replacing an earlier spring there.
+    pub fn set_spring(&mut self, node: usize, dof: usize, k: f64) {
+        for s in self.supports.iter_mut().filter(|s| s.node == node) {
+            s.fixed[dof] = false;
         }
+        match self.springs.iter_mut().find(|s| s.node == node && s.dof == dof) {
+            Some(s) => s.k = k,
+            None => self.springs.push(Spring { node, dof, k }),
+        }
+    }
+
+    /// The `section` lines of [`FrameSpec::to_text`].
+    fn write_sections(&self, s: &mut String) {
+        use std::fmt::Write;
         for x in &self.sections {
             match x.shape {
                 Shape::Box { b, h, tf, tw } | Shape::IShape { b, h, tf, tw } => {
@@ -729,6 +758,60 @@ impl FrameSpec {
             }
             s.push('\n');
         }
+    }
+
+    /// The `vary` lines of [`FrameSpec::to_text`].
+    fn write_vary(&self, s: &mut String) {
+        use std::fmt::Write;
+        let groups = |g: &[usize]| g.iter().map(|&k| self.groups[k].name.as_str()).collect::<Vec<_>>().join("+");
+        for v in &self.vary {
+            let _ = match &v.what {
+                VaryWhat::Thickness(k) | VaryWhat::Width(k) | VaryWhat::Bending(k) => {
+                    let w = match v.what {
+                        VaryWhat::Thickness(_) => "thickness",
+                        VaryWhat::Width(_) => "width",
+                        _ => "bending",
+                    };
+                    writeln!(s, "vary,{w},section={},sigma={},range={},min={}", self.sections[*k].name, v.sigma, v.hi.exp(), v.lo.exp())
+                }
+                VaryWhat::Stiffness(g) => {
+                    writeln!(s, "vary,stiffness,group={},sigma={},range={},min={}", groups(g), v.sigma, v.hi.exp(), v.lo.exp())
+                }
+                VaryWhat::Spring { nodes, dof } => {
+                    let names: Vec<&str> = nodes.iter().map(|&k| self.nodes[k].name.as_str()).collect();
+                    writeln!(
+                        s,
+                        "vary,spring,node={},dof={},mean={},sigma={},min={},max={}",
+                        names.join("+"),
+                        DOF_NAMES[*dof],
+                        v.mean,
+                        v.sigma,
+                        v.lo,
+                        v.hi
+                    )
+                }
+                VaryWhat::AddedMass(g) | VaryWhat::Density(g) => {
+                    let w = if matches!(v.what, VaryWhat::AddedMass(_)) { "added_mass" } else { "density" };
+                    writeln!(s, "vary,{w},group={},mean={},sigma={},min={},max={}", groups(g), v.mean, v.sigma, v.lo, v.hi)
+                }
+            };
+        }
+    }
+
+    /// The model as a description file (box and double-T sections by their plates, others as
+    /// `generic` with their computed properties and fibre extremes; parsing it back gives the
+    /// same model).
+    pub fn to_text(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::from("vbi-frame,1\n");
+        let _ = writeln!(s, "name,{}", self.name);
+        let _ = writeln!(s, "element,{}", if self.theory == Theory::Timoshenko { "timoshenko" } else { "euler-bernoulli" });
+        let _ = writeln!(s, "mass_matrix,{}", if self.mass_kind == MassKind::Lumped { "lumped" } else { "consistent" });
+        for m in &self.materials {
+            let nu = m.e / (2.0 * m.g) - 1.0;
+            let _ = writeln!(s, "material,{},E={:e},nu={},rho={}", m.name, m.e, nu, m.rho);
+        }
+        self.write_sections(&mut s);
         for g in &self.groups {
             let _ = writeln!(
                 s,
@@ -776,20 +859,7 @@ impl FrameSpec {
         for c in &self.checks {
             let _ = writeln!(s, "check,{},member={},points={}", c.name, self.members[c.member].name, c.points);
         }
-        let groups = |g: &[usize]| g.iter().map(|&k| self.groups[k].name.as_str()).collect::<Vec<_>>().join("+");
-        for v in &self.vary {
-            let _ = match &v.what {
-                VaryWhat::Thickness(k) | VaryWhat::Width(k) => {
-                    let w = if matches!(v.what, VaryWhat::Thickness(_)) { "thickness" } else { "width" };
-                    writeln!(s, "vary,{w},section={},sigma={},range={}", self.sections[*k].name, v.sigma, v.hi.exp())
-                }
-                VaryWhat::Stiffness(g) => writeln!(s, "vary,stiffness,group={},sigma={},range={}", groups(g), v.sigma, v.hi.exp()),
-                VaryWhat::AddedMass(g) | VaryWhat::Density(g) => {
-                    let w = if matches!(v.what, VaryWhat::AddedMass(_)) { "added_mass" } else { "density" };
-                    writeln!(s, "vary,{w},group={},mean={},sigma={},min={},max={}", groups(g), v.mean, v.sigma, v.lo, v.hi)
-                }
-            };
-        }
+        self.write_vary(&mut s);
         s
     }
 }
@@ -799,6 +869,15 @@ impl FrameSpec {
 /// calibration and compare).
 pub fn pontelagoscuro_calibrated() -> FrameSpec {
     FrameSpec::parse(include_str!("../data/pontelagoscuro.calibrated.frame"), "vbi-frame/data/pontelagoscuro.calibrated.frame")
+        .expect("the built-in model is valid")
+}
+
+/// The Pontelagoscuro side span reconstructed from all the evidence by `vbi explain --frame
+/// --evidence` (`data/pontelagoscuro.reconstructed.frame`, written by that command from the base
+/// model's `vary` lines and `vbi-update`'s shipped evidence; `vbi-update`'s tests re-run the
+/// reconstruction and compare). The default bridge of the 3D assessment.
+pub fn pontelagoscuro_reconstructed() -> FrameSpec {
+    FrameSpec::parse(include_str!("../data/pontelagoscuro.reconstructed.frame"), "vbi-frame/data/pontelagoscuro.reconstructed.frame")
         .expect("the built-in model is valid")
 }
 
@@ -1125,19 +1204,42 @@ impl<'f> Parser<'f> {
         let what = match items[1] {
             "thickness" => VaryWhat::Thickness(section(self, &mut f)?),
             "width" => VaryWhat::Width(section(self, &mut f)?),
+            "bending" => VaryWhat::Bending(section(self, &mut f)?),
             "stiffness" => VaryWhat::Stiffness(group(self, &mut f)?),
             "added_mass" => VaryWhat::AddedMass(group(self, &mut f)?),
             "density" => VaryWhat::Density(group(self, &mut f)?),
-            o => return Err(self.err(ln, "vary", format!("'{o}': thickness, width, stiffness, added_mass or density"))),
+            "spring" => {
+                let list = f.get("node").ok_or_else(|| self.err(ln, "node", "missing"))?;
+                let nodes = list.split('+').map(|n| self.node_of(ln, n.trim(), "node")).collect::<Result<Vec<_>>>()?;
+                let d = f.get("dof").ok_or_else(|| self.err(ln, "dof", "missing"))?;
+                let dof = dof_index(d).ok_or_else(|| self.err(ln, "dof", format!("unknown DOF '{d}' (ux, uy, uz, rx, ry, rz)")))?;
+                VaryWhat::Spring { nodes, dof }
+            }
+            o => return Err(self.err(ln, "vary", format!("'{o}': thickness, width, bending, stiffness, added_mass, density or spring"))),
         };
         let sigma = f.positive("sigma")?;
         let v = match &what {
-            VaryWhat::Thickness(_) | VaryWhat::Width(_) | VaryWhat::Stiffness(_) => {
+            VaryWhat::Thickness(_) | VaryWhat::Width(_) | VaryWhat::Bending(_) | VaryWhat::Stiffness(_) => {
                 let range = f.positive("range")?;
                 if range <= 1.0 {
                     return Err(self.err(ln, "range", format!("{range} must be > 1 (the factor's bounds are [1/range, range])")));
                 }
-                Vary { what, mean: 0.0, sigma, lo: -range.ln(), hi: range.ln(), line: ln }
+                let min = f.opt_positive("min")?.unwrap_or(1.0 / range);
+                if min > 1.0 {
+                    return Err(self.err(ln, "min", format!("{min} must be ≤ 1 (the file's value is the factor 1)")));
+                }
+                Vary { what, mean: 0.0, sigma, lo: min.ln(), hi: range.ln(), line: ln }
+            }
+            VaryWhat::Spring { .. } => {
+                let (mean, lo, hi) = (f.req_num("mean")?, f.req_num("min")?, f.req_num("max")?);
+                if !(lo <= mean && mean <= hi && lo < hi) {
+                    return Err(self.err(
+                        ln,
+                        "max",
+                        format!("needs min ≤ mean ≤ max, min < max (log10 k: min {lo}, mean {mean}, max {hi})"),
+                    ));
+                }
+                Vary { what, mean, sigma, lo, hi, line: ln }
             }
             VaryWhat::AddedMass(g) | VaryWhat::Density(g) => {
                 let now =

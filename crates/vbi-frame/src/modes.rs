@@ -116,6 +116,36 @@ impl Frame {
         self.modes_with(&lanczos::Options::new(n))
     }
 
+    /// Every mode up to `cutoff_hz` (at least two, at most `max`): Lanczos for a growing number of
+    /// modes until the last one found lies above the cut-off, then the set cut there. The modal
+    /// set of a stress chain is chosen this way — by the frequencies the loads can excite and the
+    /// convergence of the stresses (`vbi_frame::stress::STRESS_CUTOFF_HZ`), not by a count that
+    /// may fall inside a cluster of local modes.
+    pub fn modes_below(&self, cutoff_hz: f64, max: usize) -> Result<Modes> {
+        if !(cutoff_hz.is_finite() && cutoff_hz > 0.0) || max < 2 {
+            return Err(FrameError::Invalid {
+                field: "cutoff_hz".into(),
+                value: cutoff_hz.to_string(),
+                reason: "must be a positive frequency, with at least two modes allowed".into(),
+            });
+        }
+        let wc = 2.0 * std::f64::consts::PI * cutoff_hz;
+        let mut n = 40.min(max).max(2);
+        loop {
+            let md = self.modes(n)?;
+            let above = md.omega.last().is_some_and(|w| *w > wc);
+            if above || n == max || md.len() < n {
+                let keep = md.omega.iter().filter(|w| **w <= wc).count().max(2).min(md.len());
+                return Ok(md.truncate(keep));
+            }
+            // the next count from the mean modal density so far (n ∝ f), with a 30 % margin for
+            // clusters of local modes; at least half as many again
+            let w_last = md.omega.last().copied().unwrap_or(wc).max(1e-9);
+            let guess = (n as f64 * (wc / w_last) * 1.3).ceil() as usize;
+            n = guess.max(n * 3 / 2).min(max);
+        }
+    }
+
     /// [`Frame::modes`] with explicit solver options (e.g. a single run, `max_runs = 1`, where only
     /// well-separated global modes matter and speed does, as in a calibration loop).
     pub fn modes_with(&self, opts: &lanczos::Options) -> Result<Modes> {

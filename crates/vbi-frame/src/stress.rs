@@ -16,11 +16,16 @@
 //! effective matrix `K + (2/Δt)C + (4/Δt²)M` is factorised once (sparse Cholesky).
 use crate::assemble::matvec;
 
-/// Modes used for stress recovery in the fatigue assessment. With the static correction, a 4-axle
-/// passage over the Pontelagoscuro frame gives every peak above Δσ_L/2 within 0.91 % of the direct
-/// FE run with 80 modes (1.09 % with 10, 1.01 % with 40: the end diagonal feels local modes of the
-/// end floor beam); `tests/pontelagoscuro.rs` checks it.
-pub const STRESS_MODES: usize = 80;
+/// Frequency cut-off (Hz) of the modal set used for stress recovery in the fatigue assessment
+/// ([`Frame::modes_below`]). With the static correction, a 4-axle passage over the Pontelagoscuro
+/// frame (open sections with warping torsion) gives every peak above Δσ_L/2 within 1 % of the
+/// direct FE run only from about 48 Hz up: the worst point (a stringer near the end) is at 1.05 %
+/// with the modes below 40 Hz (80 modes), 1.03 % below 42 Hz (100), 0.92 % below 48 Hz (130) —
+/// local modes of the floor system keep contributing; `tests/pontelagoscuro.rs` checks it.
+pub const STRESS_CUTOFF_HZ: f64 = 50.0;
+
+/// The most modes a stress chain computes to reach [`STRESS_CUTOFF_HZ`].
+pub const STRESS_MAX_MODES: usize = 400;
 use crate::error::{FrameError, Result};
 use crate::modes::{Frame, Modes, StressPoint};
 use faer::linalg::solvers::Solve;
@@ -262,4 +267,52 @@ pub fn direct_response(
         record(step, &mesh.expand(&u));
     }
     Ok(())
+}
+
+/// The live-load stress extremes of every check member under a train of moving axle loads, by the
+/// direct FE time integration ([`direct_response`]; the chains' Rayleigh damping,
+/// [`crate::damping::rayleigh`] on the first ten modes): per check (its name), the most negative
+/// and the most positive normal stress (Pa) over its stress points and the passage, from the
+/// first axle's arrival until one second after the last has left. `axles`: (offset behind the
+/// first axle m, load N); `speed` m/s; `dt` s. No vehicle dynamics and no track profile: what it
+/// gives is the moving-load answer, for comparing a model with another model's stresses.
+pub fn moving_load_extremes(frame: &Frame, axles: &[(f64, f64)], speed: f64, dt: f64) -> Result<Vec<(String, f64, f64)>> {
+    if !(speed.is_finite() && speed > 0.0 && dt.is_finite() && dt > 0.0) || axles.is_empty() {
+        return Err(FrameError::Invalid {
+            field: "passage".into(),
+            value: format!("speed {speed}, dt {dt}, {} axles", axles.len()),
+            reason: "needs a positive speed and step and at least one axle".into(),
+        });
+    }
+    let md10 = frame.modes(10)?;
+    let (r, _) = crate::damping::rayleigh(&md10)?;
+    let points = frame.stress_points(&md10);
+    let rails = frame.checked_rails()?;
+    let span = rails[0].last().map_or(0.0, |s| s.0) - rails[0][0].0;
+    let last = axles.iter().map(|a| a.0).fold(0.0, f64::max);
+    let n_steps = ((span + last) / speed / dt).ceil() as usize + (1.0 / dt).ceil() as usize;
+    let mut ext: Vec<(f64, f64)> = vec![(0.0, 0.0); frame.model.checks.len()];
+    direct_response(
+        frame,
+        dt,
+        n_steps,
+        r.a0,
+        r.a1,
+        |k| {
+            let mut l = Vec::new();
+            for &(off, f) in axles {
+                track_loads(&rails, speed * k as f64 * dt - off, f, &mut l);
+            }
+            l
+        },
+        |_, u| {
+            for p in &points {
+                let s = frame.stress_at(p, u);
+                let e = &mut ext[p.check_index];
+                e.0 = e.0.min(s);
+                e.1 = e.1.max(s);
+            }
+        },
+    )?;
+    Ok(frame.model.checks.iter().zip(ext).map(|(c, (lo, hi))| (c.name.clone(), lo, hi)).collect())
 }

@@ -304,3 +304,44 @@ fn a_scaled_section_is_its_scaled_plates_and_a_generic_one_follows_the_thin_wall
         FrameSpec::parse(&format!("{text}section,bad,generic,A=1,Iy=1,Iz=1,J=1,wall=porous\n{tail}"), "w.frame").unwrap_err().to_string();
     assert!(e.contains("w.frame") && e.contains("w.frame:8") && e.contains("wall"), "{e}");
 }
+
+#[test]
+fn vary_lines_are_read_written_back_and_refused_by_line_and_field() {
+    let head = "vbi-frame,1\nname,v\nmaterial,steel,E=2e11,nu=0.3,rho=7850\nsection,s,ishape,b=0.3,h=0.6,tf=0.02,tw=0.01\n\
+        group,g,material=steel\nnode,a,0,0,0\nnode,b,4,0,0\nmember,m,a,b,section=s,group=g\nsupport,a,fixed\n";
+    let good = format!(
+        "{head}vary,thickness,section=s,sigma=0.5,range=4\nvary,bending,section=s,sigma=1,range=10,min=1\n\
+         vary,added_mass,group=g,mean=100,sigma=50,max=500\nvary,spring,node=b,dof=uz,mean=8,sigma=1,min=6,max=11\n"
+    );
+    let m = FrameSpec::parse(&good, "v.frame").unwrap();
+    assert_eq!(m.vary.len(), 4);
+    assert!((m.vary[0].lo + 4f64.ln()).abs() < 1e-15 && (m.vary[1].lo).abs() < 1e-15);
+    assert_eq!((m.vary[2].mean, m.vary[2].lo, m.vary[2].hi), (100.0, 0.0, 500.0));
+    let back = FrameSpec::parse(&m.to_text(), "back.frame").unwrap();
+    for (x, y) in back.vary.iter().zip(&m.vary) {
+        assert_eq!(x.what, y.what);
+        assert!((x.lo - y.lo).abs() < 1e-12 && (x.hi - y.hi).abs() < 1e-12 && x.sigma == y.sigma && x.mean == y.mean);
+    }
+    for (line, field) in [
+        ("vary,thickness,section=t,sigma=0.5,range=4", "section"),
+        ("vary,thickness,section=s,sigma=0.5,range=0.5", "range"),
+        ("vary,thickness,section=s,range=4", "sigma"),
+        ("vary,width,section=s,sigma=0.2,range=2,min=1.5", "min"),
+        ("vary,added_mass,group=h,sigma=5,max=10", "group"),
+        ("vary,added_mass,group=g,mean=20,sigma=5,max=10", "max"),
+        ("vary,spring,node=b,dof=uw,mean=8,sigma=1,min=6,max=11", "dof"),
+        ("vary,spring,node=c,dof=uz,mean=8,sigma=1,min=6,max=11", "node"),
+        ("vary,spring,node=b,dof=uz,sigma=1,min=6,max=11", "mean"),
+        ("vary,colour,section=s,sigma=1,range=2", "vary"),
+    ] {
+        let e = FrameSpec::parse(&format!("{head}{line}\n"), "v.frame").unwrap_err().to_string();
+        assert!(e.contains("v.frame:10") && e.contains(&format!("'{field}'")), "{line}: {e}");
+    }
+    let e = FrameSpec::parse(
+        &format!("{head}vary,thickness,section=s,sigma=0.5,range=4\nvary,thickness,section=s,sigma=0.2,range=2\n"),
+        "v.frame",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("v.frame:11") && e.contains("line 10"), "{e}");
+}

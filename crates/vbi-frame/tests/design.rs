@@ -59,7 +59,13 @@ fn two_simply_supported_girders_under_their_weight_and_one_axle() {
     let m = 0.5 * p * 9.0 / 4.0 + w * 81.0 / 8.0;
     let sigma = m * 0.30 / sec.iy;
     assert!(rel(gl.stress, sigma) < 1e-6, "{} vs {sigma}", gl.stress);
-    assert!(rel(gl.utilisation, sigma / 235e6) < 1e-6 && gl.governing == Governing::Yield);
+    // its plates are within the class 3 limits: web 560/12 = 46.7 of 124, flange outstand
+    // 144/20 = 7.2 of 14 (0.51, more than the stress's σ/f_y: the plates govern)
+    let plate = vbi_frame::design::plate_slenderness(&sec.shape, 235e6);
+    assert!(rel(plate, (0.56 / 0.012 / 124.0f64).max(0.144 / 0.020 / 14.0)) < 1e-12, "{plate}");
+    assert!(sigma / 235e6 < plate && rel(gl.utilisation, plate) < 1e-12 && gl.governing == Governing::Plate, "{gl:?}");
+    let thin = sec.scaled(0.2, 1.0);
+    assert!(rel(vbi_frame::design::plate_slenderness(&thin.shape, 235e6), (0.30 - 0.0024) / 2.0 / 0.004 / 14.0) < 1e-9);
     assert!(gl.compression < 1e-3 * p, "no axial force in a simply supported girder: {}", gl.compression);
     // bad settings are refused by name
     let e = service_check(&fr, &[(0.0, p)], &DesignOptions { fy: f64::NAN, ..opt }).unwrap_err().to_string();

@@ -85,9 +85,18 @@ struct Passage {
     plain: Vec<Vec<f64>>,
 }
 
-fn passage(nm: usize) -> Passage {
+/// The modes of a passage: all of them (dense), or those below a cut-off.
+enum Set {
+    All,
+    Below(f64),
+}
+
+fn passage(set: Set) -> Passage {
     let fr = Frame::new(model::pontelagoscuro()).unwrap();
-    let md = if nm >= fr.mesh().n_free() { fr.dense_modes(nm).unwrap() } else { fr.modes(nm).unwrap() };
+    let md = match set {
+        Set::All => fr.dense_modes(fr.mesh().n_free()).unwrap(),
+        Set::Below(hz) => fr.modes_below(hz, vbi_frame::stress::STRESS_MAX_MODES).unwrap(),
+    };
     let nm = md.len();
     let sm = StressRecovery::new(&fr, &md).unwrap();
     let ref10 = fr.modes(10).unwrap();
@@ -151,7 +160,7 @@ fn peak(x: &[f64]) -> f64 {
 fn with_all_modes_modal_stresses_equal_the_direct_fe_run() {
     // the chain's exactness: stress modes, load mapping and integration are the same discrete
     // problem as the direct run when no mode is left out (differences are rounding)
-    let p = passage(usize::MAX);
+    let p = passage(Set::All);
     let top = p.direct.iter().map(|d| peak(d)).fold(0.0, f64::max);
     for (i, name) in p.names.iter().enumerate() {
         let e = p.direct[i].iter().zip(&p.plain[i]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
@@ -164,10 +173,10 @@ fn the_stress_modes_of_the_assessment_give_the_peak_stresses_within_one_percent(
     // Truncation: the left-out modes respond quasi-statically except near the ends, where an axle
     // stepping onto the end floor beam excites local modes. The peaks that matter for fatigue —
     // those whose range could pass the cut-off Δσ_L = 28.7 MPa of detail 71, i.e. peak > Δσ_L/2 —
-    // must agree within 1 % with the number of modes the assessment uses (measured worst case:
-    // 10 modes 1.09 %, 40 modes 1.01 % at the end diagonal, 80 modes 0.91 %); every point's figures
-    // are printed.
-    let p = passage(vbi_frame::stress::STRESS_MODES);
+    // must agree within 1 % with the modes the assessment uses (up to STRESS_CUTOFF_HZ; measured
+    // worst case: below 40 Hz 1.05 %, 42 Hz 1.03 %, 48 Hz 0.92 % at a stringer near the end); every
+    // point's figures are printed.
+    let p = passage(Set::Below(vbi_frame::stress::STRESS_CUTOFF_HZ));
     let mut n = 0;
     for (i, name) in p.names.iter().enumerate() {
         let (d, c, u) = (peak(&p.direct[i]), peak(&p.corrected[i]), peak(&p.plain[i]));

@@ -7,14 +7,19 @@
 //! ```text
 //! vbi-evidence,1
 //! name,<text>
-//! modes,<file>,kind=measurement,source=<text>          # a vbi-modes file, relative to this one
+//! modes,<file>,kind=measurement,source=<text>[,frequency_sigma=<fraction>][,shape_sigma=<fraction>]
 //! frequency,<kind>:<n>,<Hz>,sigma=<Hz>,kind=model,assumptions=steel-only+hinged,source=<text>
 //! static,x_load=<m>,load=<N>,x=<m>,deflection=<m>,at=track|chords,sigma=<m>,kind=model,assumptions=hinged,source=<text>
 //! mass,<value>,unit=kg|t|kN,sigma=<same unit>,kind=model,source=<text>
+//! peak_stress,<check>,<MPa>,unit=MPa,train=<catalogue name>,kind=model,source=<text>
 //! ```
-//! * Every item needs `kind` (`measurement` or `model`), `source` and, except `modes` (whose file
-//!   carries its own uncertainties or the loop's defaults), `sigma` — a standard uncertainty,
-//!   positive.
+//! * `peak_stress` rows are **held out**: never fitted, they validate the result — the largest
+//!   stress (signed: compression negative) of a check member's history while the train crosses at
+//!   its catalogue speed, compared with the model's moving-load answer after the fit.
+//! * Every item needs `kind` (`measurement` or `model`), `source` and, except `modes`, `sigma` — a
+//!   standard uncertainty, positive. The modes file carries its own uncertainties, or the `modes`
+//!   row states them as fractions (of each frequency; of each mode's largest component), or the
+//!   loop's defaults apply (0.5 %, 2 %).
 //! * `frequency`: the n-th mode of a kind (`lateral`, `vertical`, `torsional`) of the model in
 //!   the stated assumptions, by the frame's mode classification.
 //! * `static`: a static load at `x_load` on the track (half on each rail), the downward deflection
@@ -175,6 +180,23 @@ impl Item {
     }
 }
 
+/// A peak stress held out of the fit: what the reconstruction is validated against.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Validation {
+    /// The check member (a `check` of the frame file).
+    pub check: String,
+    /// The largest stress of the member's history, signed (Pa; compression negative).
+    pub stress: f64,
+    /// The train (catalogue name) at its catalogue speed.
+    pub train: String,
+    /// Measurement or model.
+    pub kind: Kind,
+    /// Where it comes from.
+    pub source: String,
+    /// Line of the evidence file.
+    pub line: usize,
+}
+
 /// Measured modes and where they come from.
 #[derive(Debug, Clone)]
 pub struct ModesItem {
@@ -199,6 +221,8 @@ pub struct Evidence {
     pub modes: Option<ModesItem>,
     /// The scalar items.
     pub items: Vec<Item>,
+    /// Peak stresses held out of the fit (validation).
+    pub validation: Vec<Validation>,
 }
 
 /// g of the seed's eq. 7.1 (m/s²), for masses given as weights.
@@ -326,7 +350,7 @@ impl Evidence {
 
     /// Parse the text; `modes` loads a modes file named on a `modes` line.
     pub fn parse(text: &str, file: &str, mut modes: impl FnMut(&str) -> Result<(ModalData, PathBuf)>) -> Result<Self> {
-        let mut ev = Evidence { name: "evidence".into(), file: file.into(), modes: None, items: vec![] };
+        let mut ev = Evidence { name: "evidence".into(), file: file.into(), modes: None, items: vec![], validation: vec![] };
         let mut header = false;
         let mut modes_line = 0;
         for (i, raw) in text.lines().enumerate() {
@@ -349,14 +373,7 @@ impl Evidence {
                     if modes_line > 0 {
                         return Err(UpdateError::file(file, ln, "modes", format!("a second modes file (the first on line {modes_line})")));
                     }
-                    let name = parts.get(1).copied().filter(|s| !s.is_empty() && !s.contains('='));
-                    let name =
-                        name.ok_or_else(|| UpdateError::file(file, ln, "file", "missing: modes,<file>,kind=...,source=...".into()))?;
-                    let mut f = Fields::new(file, ln, &parts[2..])?;
-                    let (kind, source) = (f.kind()?, f.source()?);
-                    f.finish()?;
-                    let (data, path) = modes(name)?;
-                    ev.modes = Some(ModesItem { data, file: path, kind, source });
+                    ev.modes = Some(Self::modes_row(file, ln, &parts, &mut modes)?);
                     modes_line = ln;
                 }
                 "frequency" | "static" | "mass" => {
@@ -371,12 +388,24 @@ impl Evidence {
                     }
                     ev.items.push(item);
                 }
+                "peak_stress" => {
+                    let v = Self::peak_stress_row(file, ln, &parts)?;
+                    if let Some(prev) = ev.validation.iter().find(|p| p.check == v.check && p.train == v.train) {
+                        return Err(UpdateError::file(
+                            file,
+                            ln,
+                            "peak_stress",
+                            format!("contradictory duplicate: line {} already gives {} under {}", prev.line, v.check, v.train),
+                        ));
+                    }
+                    ev.validation.push(v);
+                }
                 other => {
                     return Err(UpdateError::file(
                         file,
                         ln,
                         "kind",
-                        format!("unknown row '{other}' (name, modes, frequency, static, mass)"),
+                        format!("unknown row '{other}' (name, modes, frequency, static, mass, peak_stress)"),
                     ))
                 }
             }
@@ -388,6 +417,65 @@ impl Evidence {
             return Err(UpdateError::file(file, 0, "items", "no evidence in the file".into()));
         }
         Ok(ev)
+    }
+
+    /// A `modes` row: the file read by `modes`, with the row's uncertainties (module docs).
+    fn modes_row(file: &str, ln: usize, parts: &[&str], modes: &mut impl FnMut(&str) -> Result<(ModalData, PathBuf)>) -> Result<ModesItem> {
+        let name = parts.get(1).copied().filter(|s| !s.is_empty() && !s.contains('='));
+        let name = name.ok_or_else(|| UpdateError::file(file, ln, "file", "missing: modes,<file>,kind=...,source=...".into()))?;
+        let mut f = Fields::new(file, ln, &parts[2..])?;
+        let (kind, source) = (f.kind()?, f.source()?);
+        let fraction = |f: &mut Fields, key: &str| -> Result<Option<f64>> {
+            match f.get(key) {
+                None => Ok(None),
+                Some(v) => {
+                    let x = number(file, ln, key, v)?;
+                    if x > 0.0 && x < 1.0 {
+                        Ok(Some(x))
+                    } else {
+                        Err(UpdateError::file(file, ln, key, format!("{x} must be a fraction in (0, 1)")))
+                    }
+                }
+            }
+        };
+        let (fs, ss) = (fraction(&mut f, "frequency_sigma")?, fraction(&mut f, "shape_sigma")?);
+        f.finish()?;
+        let (mut data, path) = modes(name)?;
+        if let Some(x) = fs {
+            if data.frequency_sigma_hz.is_some() {
+                return Err(UpdateError::file(
+                    file,
+                    ln,
+                    "frequency_sigma",
+                    format!("{} gives its own frequency uncertainties", path.display()),
+                ));
+            }
+            data.frequency_sigma_hz = Some(data.frequency_hz.iter().map(|f| x * f).collect());
+        }
+        if let Some(x) = ss {
+            if data.shape_sigma.is_some() {
+                return Err(UpdateError::file(file, ln, "shape_sigma", format!("{} gives its own shape uncertainties", path.display())));
+            }
+            let peaks: Vec<f64> = (0..data.n_modes()).map(|k| data.shapes.iter().fold(0.0f64, |m, r| m.max(r[k].abs()))).collect();
+            data.shape_sigma = Some(data.shapes.iter().map(|_| peaks.iter().map(|p| x * p).collect()).collect());
+        }
+        Ok(ModesItem { data, file: path, kind, source })
+    }
+
+    /// A `peak_stress` row (held out of the fit).
+    fn peak_stress_row(file: &str, ln: usize, parts: &[&str]) -> Result<Validation> {
+        let check = parts.get(1).copied().filter(|s| !s.is_empty() && !s.contains('='));
+        let check = check.ok_or_else(|| UpdateError::file(file, ln, "check", "missing: peak_stress,<check>,<MPa>,...".into()))?;
+        let v = parts.get(2).ok_or_else(|| UpdateError::file(file, ln, "stress", "missing".into()))?;
+        let mpa = number(file, ln, "stress", v)?;
+        let mut f = Fields::new(file, ln, parts.get(3..).unwrap_or(&[]))?;
+        if f.req("unit")? != "MPa" {
+            return Err(UpdateError::file(file, ln, "unit", "peak stresses are given in MPa (unit=MPa)".into()));
+        }
+        let train = f.req("train")?.to_string();
+        let (kind, source) = (f.kind()?, f.source()?);
+        f.finish()?;
+        Ok(Validation { check: check.into(), stress: mpa * 1e6, train, kind, source, line: ln })
     }
 
     fn item(file: &str, ln: usize, parts: &[&str]) -> Result<Item> {

@@ -6,12 +6,16 @@
 //! ## Parameters and priors
 //! Each parameter is a property a bridge engineer would vary, with a prior: the value the model
 //! file states (a plausible guess) and a standard deviation saying how far that guess may be off.
+//! * `bending(<section>)`: ln of a factor on the second moments alone (gussets, knee braces: the
+//!   racking stiffness of cross-frames);
 //! * `thickness(<section>)`, `width(<section>)`: ln of the factors of [`vbi_frame::model::Section::scaled`]
 //!   — every plate of a member family thicker, or every plate wider (the section stays a
 //!   plausible riveted section: area ∝ t·w, bending ∝ t·w³);
 //! * `stiffness(<groups>)`: ln of a factor on E and G (connection slip of riveted angles);
 //! * `added_mass(<groups>)`: non-structural mass per metre (kg/m) — track, sleepers, walkways;
-//! * `density(<groups>)`: kg/m³ (the seed's update varied two densities).
+//! * `density(<groups>)`: kg/m³ (the seed's update varied two densities);
+//! * `log10 k(<nodes> <dof>)`: a bearing's stiffness, a spring in place of the support's fixity
+//!   (the "hinged" assumption of another model fixes it again).
 //!
 //! The fit works in the prior-whitened coordinates `z = (x − μ)/σ`, so every parameter's prior is
 //! a unit residual.
@@ -26,16 +30,26 @@
 //! in the cross-sections' rigid motion) are counted, so a local mode of a bar is never taken for a
 //! mode of the bridge. Each residual is `(model − item)/σ`.
 //!
+//! ## Design sanity
+//! With [`Options::service`], every candidate is checked member by member under dead load plus a
+//! train ([`vbi_frame::design::service_check`]: yield, flexural buckling); a member above
+//! utilisation `1 − tolerance` adds a penalty residual `(u − 1 + tol)/tol`, so a candidate that
+//! fails its service check is pushed back and the check of the result is reported. The penalty
+//! is not evidence: it is reported apart from χ².
+//!
 //! ## Fit
 //! Levenberg–Marquardt on the stacked residuals `[evidence; z]` (a maximum a posteriori estimate
 //! under Gaussian errors and priors), the Jacobian by forward differences (columns in parallel),
-//! steps clipped to the bounds. It stops when a step lowers the cost by less than 1e-6 of itself
-//! (converged), or reports where and why it stopped otherwise ([`Convergence`]).
+//! steps clipped to the bounds. It stops when a step lowers the cost by less than [`MIN_DECREASE`]
+//! (or 1e-6 of itself) — converged — or reports where and why it stopped otherwise ([`Convergence`]).
 //!
 //! ## Identifiability
 //! With `J` the evidence residuals' Jacobian in z, `F = JᵀJ` is the Fisher information relative
 //! to the prior, and the Laplace approximation of the posterior in z has covariance
-//! `C = (F + I)⁻¹`. Per parameter, `√C_jj` is its posterior standard deviation over its prior one:
+//! `C = (F + I)⁻¹`. When the evidence does not fit within its stated uncertainties (χ² ≫ ν: the
+//! model's own error, not noise), F is first divided by the Birge ratio `χ²/ν` — the standard
+//! inflation of the uncertainties to what the residual shows — so that a misfit is not counted as
+//! information. Per parameter, `√C_jj` is its posterior standard deviation over its prior one:
 //! near 0 the evidence fixes it, near 1 the answer is still the prior's. The eigenvectors of `F`
 //! with eigenvalue above 1 are the combinations the evidence determines better than the prior
 //! ([`identifiability`]); the others are what the evidence leaves open, and what a fatigue answer
@@ -51,6 +65,10 @@ use vbi_frame::{Frame, FrameSpec};
 /// global mode of the bridge.
 pub const GLOBAL_MIN: f64 = 0.8;
 
+/// A step that lowers the cost (χ² with the priors) by less than this has converged: a change of
+/// χ² far below 1 moves no parameter by a noticeable part of its uncertainty.
+pub const MIN_DECREASE: f64 = 0.02;
+
 /// What a parameter changes.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub enum Target {
@@ -58,12 +76,21 @@ pub enum Target {
     Thickness(String),
     /// ln of the plate-width factor of a section.
     Width(String),
+    /// ln of the factor on a section's second moments alone.
+    Bending(String),
     /// ln of the factor on E and G of groups.
     Stiffness(Vec<String>),
     /// Non-structural mass per metre on groups (kg/m).
     AddedMass(Vec<String>),
     /// Density of groups (kg/m³).
     Density(Vec<String>),
+    /// log10 of bearing springs' stiffness on one DOF of nodes.
+    Spring {
+        /// Node names.
+        nodes: Vec<String>,
+        /// DOF 0..6.
+        dof: usize,
+    },
 }
 
 /// A parameter with its prior and bounds (in the parameter's own scale).
@@ -87,16 +114,18 @@ impl Param {
         match &self.target {
             Target::Thickness(s) => format!("thickness({s})"),
             Target::Width(s) => format!("width({s})"),
+            Target::Bending(s) => format!("bending({s})"),
             Target::Stiffness(g) => format!("stiffness({})", g.join("+")),
             Target::AddedMass(g) => format!("added_mass({}) kg/m", g.join("+")),
             Target::Density(g) => format!("density({}) kg/m3", g.join("+")),
+            Target::Spring { nodes, dof } => format!("log10 k({} {})", nodes.join("+"), vbi_frame::model::DOF_NAMES[*dof]),
         }
     }
 
     /// The value as an engineer reads it: factors for the log parameters, else the value.
     pub fn display(&self, x: f64) -> f64 {
         match self.target {
-            Target::Thickness(_) | Target::Width(_) | Target::Stiffness(_) => x.exp(),
+            Target::Thickness(_) | Target::Width(_) | Target::Bending(_) | Target::Stiffness(_) => x.exp(),
             _ => x,
         }
     }
@@ -121,9 +150,13 @@ pub fn params_of(spec: &FrameSpec) -> Result<Vec<Param>> {
             let target = match &v.what {
                 VaryWhat::Thickness(k) => Target::Thickness(spec.sections[*k].name.clone()),
                 VaryWhat::Width(k) => Target::Width(spec.sections[*k].name.clone()),
+                VaryWhat::Bending(k) => Target::Bending(spec.sections[*k].name.clone()),
                 VaryWhat::Stiffness(g) => Target::Stiffness(names(g)),
                 VaryWhat::AddedMass(g) => Target::AddedMass(names(g)),
                 VaryWhat::Density(g) => Target::Density(names(g)),
+                VaryWhat::Spring { nodes, dof } => {
+                    Target::Spring { nodes: nodes.iter().map(|&k| spec.nodes[k].name.clone()).collect(), dof: *dof }
+                }
             };
             Param { target, mean: v.mean, sigma: v.sigma, lo: v.lo, hi: v.hi }
         })
@@ -145,7 +178,7 @@ pub fn check(base: &FrameSpec, params: &[Param]) -> Result<()> {
             ));
         }
         match &p.target {
-            Target::Thickness(s) | Target::Width(s) => {
+            Target::Thickness(s) | Target::Width(s) | Target::Bending(s) => {
                 if !base.sections.iter().any(|x| &x.name == s) {
                     return Err(invalid("section", s, format!("no section '{s}' in {}", base.file)));
                 }
@@ -157,6 +190,13 @@ pub fn check(base: &FrameSpec, params: &[Param]) -> Result<()> {
                     }
                 }
             }
+            Target::Spring { nodes, dof } => {
+                for name in nodes {
+                    if base.node(name).is_none() || *dof >= 6 {
+                        return Err(invalid("node", name, format!("no node '{name}' in {} (or DOF {dof} out of 0..6)", base.file)));
+                    }
+                }
+            }
         }
     }
     Ok(())
@@ -165,24 +205,37 @@ pub fn check(base: &FrameSpec, params: &[Param]) -> Result<()> {
 /// The base model with the parameters at `x` (their own scale; [`check`]ed beforehand).
 pub fn apply(base: &FrameSpec, params: &[Param], x: &[f64]) -> FrameSpec {
     let mut m = base.clone();
-    let (mut thick, mut width) = (vec![1.0; m.sections.len()], vec![1.0; m.sections.len()]);
+    let ns = m.sections.len();
+    let (mut thick, mut width, mut bend) = (vec![1.0; ns], vec![1.0; ns], vec![1.0; ns]);
     for (p, &v) in params.iter().zip(x) {
         let groups = |g: &Vec<String>| g.iter().filter_map(|n| base.group(n)).collect::<Vec<_>>();
         match &p.target {
-            Target::Thickness(s) | Target::Width(s) => {
+            Target::Thickness(s) | Target::Width(s) | Target::Bending(s) => {
                 if let Some(k) = m.sections.iter().position(|x| &x.name == s) {
-                    let f = if matches!(p.target, Target::Thickness(_)) { &mut thick } else { &mut width };
+                    let f = match p.target {
+                        Target::Thickness(_) => &mut thick,
+                        Target::Width(_) => &mut width,
+                        _ => &mut bend,
+                    };
                     f[k] *= v.exp();
                 }
             }
             Target::Stiffness(g) => groups(g).into_iter().for_each(|k| m.groups[k].stiffness *= v.exp()),
             Target::AddedMass(g) => groups(g).into_iter().for_each(|k| m.groups[k].added_mass = v),
             Target::Density(g) => groups(g).into_iter().for_each(|k| m.groups[k].density = v),
+            Target::Spring { nodes, dof } => {
+                for k in nodes.iter().filter_map(|n| base.node(n)) {
+                    m.set_spring(k, *dof, 10f64.powf(v));
+                }
+            }
         }
     }
     for (k, s) in m.sections.iter_mut().enumerate() {
         if thick[k] != 1.0 || width[k] != 1.0 {
             *s = s.scaled(thick[k], width[k]);
+        }
+        if bend[k] != 1.0 {
+            *s = s.with_bending(bend[k]);
         }
     }
     m
@@ -209,6 +262,50 @@ pub fn variant(spec: &FrameSpec, a: Assumptions) -> FrameSpec {
     m
 }
 
+/// The service check a reconstruction must pass: a train and the design settings.
+#[derive(Debug, Clone)]
+pub struct Service {
+    /// The train's name.
+    pub train: String,
+    /// Its axles: (offset behind the first m, load N).
+    pub axles: Vec<(f64, f64)>,
+    /// Design settings.
+    pub design: vbi_frame::design::DesignOptions,
+    /// Width of the penalty: a member at utilisation u adds `max(0, u − (1 − tolerance))/tolerance`
+    /// to the residuals — 1 at u = 1, so that the softness of the penalty does not leave the
+    /// optimum's members above 1.
+    pub tolerance: f64,
+}
+
+impl Service {
+    /// The check under a train of the catalogue.
+    pub fn with_train(train: &vbi_core::train::Train) -> Self {
+        Service {
+            train: train.name.clone(),
+            axles: train.axles.iter().map(|a| (a.offset, a.load)).collect(),
+            design: Default::default(),
+            tolerance: 0.01,
+        }
+    }
+}
+
+/// The train of `names` (catalogue) that puts the most load on a span of length `span`: the
+/// largest sum of axle loads within any window of that length.
+pub fn heaviest_train(names: &[String], span: f64) -> Result<vbi_core::train::Train> {
+    let mut best: Option<(f64, vbi_core::train::Train)> = None;
+    for n in names {
+        let t = vbi_core::train::Train::catalogue(n)?;
+        let mut load: f64 = 0.0;
+        for (i, a) in t.axles.iter().enumerate() {
+            load = load.max(t.axles[i..].iter().take_while(|b| b.offset - a.offset <= span).map(|b| b.load).sum());
+        }
+        if best.as_ref().is_none_or(|(l, _)| load > *l) {
+            best = Some((load, t));
+        }
+    }
+    best.map(|b| b.1).ok_or_else(|| invalid("train", "", "no trains to choose from".into()))
+}
+
 /// Settings of a reconstruction.
 #[derive(Debug, Clone)]
 pub struct Options {
@@ -216,11 +313,13 @@ pub struct Options {
     pub n_modes: usize,
     /// Most Levenberg–Marquardt iterations.
     pub max_iterations: usize,
+    /// The service check every candidate must pass (penalised where it fails); none: no check.
+    pub service: Option<Service>,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { n_modes: 12, max_iterations: 30 }
+        Options { n_modes: 12, max_iterations: 60, service: None }
     }
 }
 
@@ -235,6 +334,8 @@ pub struct Prediction {
     pub modes_residuals: Vec<f64>,
     /// Total mass in service (kg) and steel mass (kg).
     pub mass_kg: (f64, f64),
+    /// The service check of every member, in service (empty without [`Options::service`]).
+    pub service: Vec<vbi_frame::design::MemberCheck>,
 }
 
 fn kind_of(k: ModeKind) -> FrameKind {
@@ -357,8 +458,12 @@ pub fn predict(base: &FrameSpec, params: &[Param], x: &[f64], ev: &Evidence, opt
         modes_residuals = r;
         pairs = p.iter().map(|q| (q.measured, q.model, q.f_model, q.f_measured, q.mac)).collect();
     }
+    let service = match &opt.service {
+        Some(sv) => vbi_frame::design::service_check(vs.get(Assumptions::default(), false)?.0, &sv.axles, &sv.design)?,
+        None => vec![],
+    };
     let steel = variant(&spec, Assumptions { steel_only: true, hinged: false }).total_mass();
-    Ok(Prediction { items, pairs, modes_residuals, mass_kg: (spec.total_mass(), steel) })
+    Ok(Prediction { items, pairs, modes_residuals, mass_kg: (spec.total_mass(), steel), service })
 }
 
 /// Whitened evidence residuals of a prediction: scalar items, then the measured modes.
@@ -371,7 +476,7 @@ pub fn evidence_residuals(p: &Prediction, ev: &Evidence) -> Vec<f64> {
 /// Why a fit stopped.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub enum Convergence {
-    /// A step lowered the cost by less than 1e-6 of itself, or none could lower it.
+    /// A step lowered the cost by less than [`MIN_DECREASE`], or none could lower it.
     Converged {
         /// Iterations.
         iterations: usize,
@@ -464,21 +569,34 @@ pub struct Reconstruction {
     pub after: Prediction,
     /// Evidence χ² before and after; prior penalty after (Σ z²).
     pub chi2: (f64, f64, f64),
+    /// The service penalty (Σ of the squared penalty residuals) before and after.
+    pub service_penalty: (f64, f64),
     /// Number of evidence residuals.
     pub nu: usize,
+    /// The Birge ratio `max(1, χ²/ν)` by which the evidence's information was deflated.
+    pub birge: f64,
     /// Why it stopped.
     pub convergence: Convergence,
     /// Identifiability at the optimum.
     pub identifiability: Identifiability,
+    /// The held-out peak stresses.
+    pub validation: Vec<Validated>,
     /// Model evaluations.
     pub evaluations: usize,
 }
 
-/// The whitened residual vector `[evidence; z]` at z, or None where the model fails.
+/// The service penalty residuals: `max(0, u − (1 − tolerance))/tolerance` per member.
+pub fn service_residuals(p: &Prediction, opt: &Options) -> Vec<f64> {
+    let tol = opt.service.as_ref().map_or(1.0, |s| s.tolerance);
+    p.service.iter().map(|c| (c.utilisation - (1.0 - tol)).max(0.0) / tol).collect()
+}
+
+/// The whitened residual vector `[evidence; service; z]` at z, or None where the model fails.
 fn stacked(base: &FrameSpec, params: &[Param], z: &[f64], ev: &Evidence, opt: &Options) -> Option<Vec<f64>> {
     let x = to_x(params, z);
     let p = predict(base, params, &x, ev, opt).ok()?;
     let mut r = evidence_residuals(&p, ev);
+    r.extend(service_residuals(&p, opt));
     r.extend_from_slice(z);
     r.iter().all(|v| v.is_finite()).then_some(r)
 }
@@ -579,7 +697,7 @@ pub fn reconstruct(base: &FrameSpec, params: &[Param], ev: &Evidence, opt: &Opti
                 _ => lambda *= 4.0,
             }
         }
-        if !improved || last_decrease < 1e-6 {
+        if !improved || last_decrease < 1e-6 || last_decrease * c0 < MIN_DECREASE {
             break Convergence::Converged { iterations: it };
         }
     };
@@ -587,18 +705,98 @@ pub fn reconstruct(base: &FrameSpec, params: &[Param], ev: &Evidence, opt: &Opti
     let after = predict(base, params, &x, ev, opt)?;
     let j = jacobian(base, params, &z, &r, ev, opt)?;
     evaluations += n;
-    let ne = r.len() - n;
-    let je = Mat::<f64>::from_fn(ne, n, |i, k| j[(i, k)]);
+    let ne = evidence_residuals(&after, ev).len();
+    // the evidence's information, deflated by the Birge ratio when the residual exceeds the stated
+    // uncertainties (module docs)
+    let birge = (cost(&r[..ne]) / ne as f64).max(1.0);
+    let je = Mat::<f64>::from_fn(ne, n, |i, k| j[(i, k)] / birge.sqrt());
     let labels: Vec<String> = params.iter().map(Param::label).collect();
     let identifiability = identifiability(&je, &labels)?;
     let chi2_before = cost(&evidence_residuals(&before, ev));
     let chi2 = (chi2_before, cost(&r[..ne]), cost(&z));
-    Ok(Reconstruction { params: params.to_vec(), x, before, after, chi2, nu: ne, convergence, identifiability, evaluations })
+    let service_penalty = (cost(&service_residuals(&before, opt)), cost(&service_residuals(&after, opt)));
+    let validation = validate(base, &before_x(params), &x, params, ev)?;
+    Ok(Reconstruction {
+        validation,
+        params: params.to_vec(),
+        x,
+        before,
+        after,
+        chi2,
+        service_penalty,
+        nu: ne,
+        birge,
+        convergence,
+        identifiability,
+        evaluations,
+    })
+}
+
+fn before_x(params: &[Param]) -> Vec<f64> {
+    params.iter().map(|p| p.mean).collect()
+}
+
+/// A held-out peak stress beside the model's.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Validated {
+    /// Check member.
+    pub check: String,
+    /// Train.
+    pub train: String,
+    /// The item's stress (Pa, signed).
+    pub item: f64,
+    /// The model's extreme of the item's sign, before and after (Pa).
+    pub before: f64,
+    /// After.
+    pub after: f64,
+    /// The model's (most negative, most positive) stress after (Pa).
+    pub after_range: (f64, f64),
+}
+
+/// Time step of the validation passages (s).
+const VALIDATION_DT: f64 = 2e-3;
+
+/// The held-out peak stresses of the evidence on the model at `x0` (before) and `x` (after): per
+/// item, the model's extreme of the same sign as the item's (moving loads, direct FE,
+/// [`vbi_frame::stress::moving_load_extremes`]).
+pub fn validate(base: &FrameSpec, x0: &[f64], x: &[f64], params: &[Param], ev: &Evidence) -> Result<Vec<Validated>> {
+    let mut trains: Vec<&str> = ev.validation.iter().map(|v| v.train.as_str()).collect();
+    trains.sort_unstable();
+    trains.dedup();
+    let mut out = Vec::new();
+    let models = [Frame::new(apply(base, params, x0))?, Frame::new(apply(base, params, x))?];
+    for t in trains {
+        let train = vbi_core::train::Train::catalogue(t)?;
+        let axles: Vec<(f64, f64)> = train.axles.iter().map(|a| (a.offset, a.load)).collect();
+        let ext: Vec<Vec<(String, f64, f64)>> = models
+            .iter()
+            .map(|fr| vbi_frame::stress::moving_load_extremes(fr, &axles, train.speed, VALIDATION_DT))
+            .collect::<std::result::Result<_, _>>()?;
+        for v in ev.validation.iter().filter(|v| v.train == t) {
+            let range = |e: &[(String, f64, f64)]| -> Result<(f64, f64)> {
+                let (_, lo, hi) = e.iter().find(|c| c.0 == v.check).ok_or_else(|| {
+                    UpdateError::file(&ev.file, v.line, "check", format!("the model {} has no check member '{}'", base.file, v.check))
+                })?;
+                Ok((*lo, *hi))
+            };
+            let (b, a) = (range(&ext[0])?, range(&ext[1])?);
+            let pick = |r: (f64, f64)| if v.stress < 0.0 { r.0 } else { r.1 };
+            out.push(Validated {
+                check: v.check.clone(),
+                train: t.to_string(),
+                item: v.stress,
+                before: pick(b),
+                after: pick(a),
+                after_range: a,
+            });
+        }
+    }
+    Ok(out)
 }
 
 /// The reconstruction as Markdown: the evidence (measurements and another model's results kept
 /// apart), the parameters with their identifiability, the combinations the evidence determines.
-pub fn markdown(rec: &Reconstruction, ev: &Evidence, title: &str, seconds: f64) -> String {
+pub fn markdown(rec: &Reconstruction, ev: &Evidence, title: &str, seconds: f64, opt_train: Option<&str>) -> String {
     use std::fmt::Write;
     let mut md = String::new();
     let _ = writeln!(md, "# Reconstruction of {title} from {}\n", ev.name);
@@ -621,6 +819,16 @@ pub fn markdown(rec: &Reconstruction, ev: &Evidence, title: &str, seconds: f64) 
         rec.before.mass_kg.0 / 1e3,
         rec.before.mass_kg.1 / 1e3
     );
+    md_evidence(&mut md, rec, ev);
+    md_service(&mut md, rec, opt_train);
+    md_validation(&mut md, rec);
+    md_parameters(&mut md, rec);
+    md
+}
+
+/// The evidence tables of [`markdown`].
+fn md_evidence(md: &mut String, rec: &Reconstruction, ev: &Evidence) {
+    use std::fmt::Write;
     let _ = writeln!(md, "## The evidence\n\n| item | what it is | assumptions | value ± σ | before | after | after − value (σ) | source (line) |\n|---|---|---|---|---|---|---|---|");
     for (k, it) in ev.items.iter().enumerate() {
         let (v, f) = it.value_and_unit_factor();
@@ -659,15 +867,76 @@ pub fn markdown(rec: &Reconstruction, ev: &Evidence, title: &str, seconds: f64) 
             );
         }
     }
-    let _ = writeln!(md, "\n## Parameters and identifiability\n\nσ_post/σ_prior from the Laplace approximation at the optimum: below 0.5 the evidence fixes the parameter, above 0.9 the value is still the prior's.\n");
+}
+
+/// The service check of [`markdown`].
+fn md_service(md: &mut String, rec: &Reconstruction, opt_train: Option<&str>) {
+    use std::fmt::Write;
+    if !rec.after.service.is_empty() {
+        let train = opt_train.unwrap_or("the check's train");
+        let _ = writeln!(md, "\n## Service check\n\nEvery member under dead load plus {train}, moved along the bridge (static, unfactored; yield at f_y, flexural buckling on curve c with the member's length; `vbi_frame::design`). Penalty Σ {:.2} → {:.2}. Largest utilisation per section:\n", rec.service_penalty.0, rec.service_penalty.1);
+        let _ = writeln!(md, "| section | before: utilisation (member, governing) | after: utilisation (member, governing) | after: largest stress (MPa), compression (kN), N_b,Rd (kN) |\n|---|---|---|---|");
+        let worst = |p: &Prediction, sec: &str| {
+            p.service.iter().filter(|c| c.section == sec).max_by(|a, b| a.utilisation.total_cmp(&b.utilisation)).cloned()
+        };
+        let mut secs: Vec<String> = rec.after.service.iter().map(|c| c.section.clone()).collect();
+        secs.dedup();
+        let mut seen = std::collections::BTreeSet::new();
+        for sec in secs.into_iter().filter(|s| seen.insert(s.clone())) {
+            let (Some(b), Some(a)) = (worst(&rec.before, &sec), worst(&rec.after, &sec)) else { continue };
+            let _ = writeln!(
+                md,
+                "| {sec} | {:.2} ({}, {:?}) | {}{:.2} ({}, {:?}) | {:.0}, {:.0}, {:.0} |",
+                b.utilisation,
+                b.member,
+                b.governing,
+                if a.utilisation > 1.0 { "**fails** " } else { "" },
+                a.utilisation,
+                a.member,
+                a.governing,
+                a.stress / 1e6,
+                a.compression / 1e3,
+                a.resistance / 1e3
+            );
+        }
+    }
+}
+
+/// The held-out stresses of [`markdown`].
+fn md_validation(md: &mut String, rec: &Reconstruction) {
+    use std::fmt::Write;
+    if !rec.validation.is_empty() {
+        let _ = writeln!(md, "\n## Validation: peak stresses held out of the fit\n\nLive load only, moving axle loads at the train's catalogue speed, direct FE time integration of the whole frame (`vbi_frame::stress::moving_load_extremes`); the largest stress of the item's sign over the check member's points. The items are another model's (the seed's VBI analysis with its vehicles), not measurements.\n");
+        let _ = writeln!(md, "| check member | train | the item (MPa) | before (MPa) | after (MPa) | after / item | after: range (MPa) |\n|---|---|---|---|---|---|---|");
+        for v in &rec.validation {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {:.0} | {:.1} | {:.1} | {:.2} | {:.1} … {:+.1} |",
+                v.check,
+                v.train,
+                v.item / 1e6,
+                v.before / 1e6,
+                v.after / 1e6,
+                v.after / v.item,
+                v.after_range.0 / 1e6,
+                v.after_range.1 / 1e6
+            );
+        }
+    }
+}
+
+/// The parameters and identifiability of [`markdown`].
+fn md_parameters(md: &mut String, rec: &Reconstruction) {
+    use std::fmt::Write;
+    let _ = writeln!(md, "\n## Parameters and identifiability\n\nσ_post/σ_prior from the Laplace approximation at the optimum, the evidence's information divided by the Birge ratio χ²/ν = {:.1} (the residual is larger than the stated uncertainties: the model's own error): below 0.5 the evidence fixes the parameter, above 0.9 the value is still the prior's.\n", rec.birge);
     let _ = writeln!(md, "| parameter | prior | fitted | σ_post/σ_prior | verdict |\n|---|---|---|---|---|");
     for ((p, x), id) in rec.params.iter().zip(&rec.x).zip(&rec.identifiability.params) {
         let prior = match p.target {
-            Target::Thickness(_) | Target::Width(_) | Target::Stiffness(_) => format!("× 1, ln σ {:.3}", p.sigma),
+            Target::Thickness(_) | Target::Width(_) | Target::Bending(_) | Target::Stiffness(_) => format!("× 1, ln σ {:.3}", p.sigma),
             _ => format!("{:.0} ± {:.0}", p.mean, p.sigma),
         };
         let fitted = match p.target {
-            Target::Thickness(_) | Target::Width(_) | Target::Stiffness(_) => format!("× {:.3}", p.display(*x)),
+            Target::Thickness(_) | Target::Width(_) | Target::Bending(_) | Target::Stiffness(_) => format!("× {:.3}", p.display(*x)),
             _ => format!("{:.1}", x),
         };
         let _ = writeln!(md, "| {} | {prior} | {fitted} | {:.2} | {} |", p.label(), id.ratio, id.verdict);
@@ -682,5 +951,4 @@ pub fn markdown(rec: &Reconstruction, ev: &Evidence, title: &str, seconds: f64) 
     }
     let open = rec.params.len() - rec.identifiability.determined.len();
     let _ = writeln!(md, "\n{open} of {} directions in parameter space are left to the priors: they are what an answer built on this model must carry as uncertainty.", rec.params.len());
-    md
 }

@@ -1,4 +1,4 @@
-//! `vbi abcd`: the seed's analyses A–D (ch. 8) on the calibrated 3D frame — the options, then
+//! `vbi abcd`: the seed's analyses A–D (ch. 8) on the reconstructed 3D frame — the options, then
 //! [`vbi_assess::abcd`] does the work (see there).
 use anyhow::Result;
 use std::path::PathBuf;

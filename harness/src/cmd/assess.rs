@@ -39,16 +39,19 @@ pub struct Args {
     /// runs, with what it would cost).
     #[arg(long, default_value_t = vbi_cosim::run::DEFAULT_MAX_STEPS)]
     max_steps: u64,
-    /// Bridge model: 3d (the calibrated frame: stresses at its check members' fibre points) or
+    /// Bridge model: 3d (the reconstructed frame: stresses at its check members' fibre points) or
     /// 2d (the equivalent beam: the midspan chords).
     #[arg(long, default_value = "3d")]
     bridge: String,
-    /// Frame description for --bridge 3d (default: the calibrated Pontelagoscuro side span).
+    /// Frame description for --bridge 3d (default: the Pontelagoscuro side span reconstructed from the evidence).
     #[arg(long)]
     frame: Option<PathBuf>,
-    /// Modes of the 3D bridge.
-    #[arg(long, default_value_t = vbi_frame::stress::STRESS_MODES)]
-    modes: usize,
+    /// Modes of the 3D bridge: every mode up to this frequency (Hz).
+    #[arg(long, default_value_t = vbi_frame::stress::STRESS_CUTOFF_HZ)]
+    cutoff_hz: f64,
+    /// Modes of the 3D bridge as a count instead of a cut-off.
+    #[arg(long)]
+    modes: Option<usize>,
     /// Skip the direct FE check of the 3D stresses.
     #[arg(long)]
     no_direct_check: bool,
@@ -98,9 +101,13 @@ pub fn main(a: Args) -> Result<()> {
         "3d" => {
             let model = match &a.frame {
                 Some(p) => vbi_frame::FrameSpec::load(p)?,
-                None => vbi_frame::model::pontelagoscuro_calibrated(),
+                None => vbi_frame::model::pontelagoscuro_reconstructed(),
             };
-            BridgeInput::Frame { model: Box::new(model), modes: a.modes }
+            let modes = match a.modes {
+                Some(n) => vbi_assess::ModeSet::Count(n),
+                None => vbi_assess::ModeSet::Below { hz: a.cutoff_hz, max: vbi_frame::stress::STRESS_MAX_MODES },
+            };
+            BridgeInput::Frame { model: Box::new(model), modes }
         }
         o => bail!("--bridge {o}: expected 3d or 2d"),
     };

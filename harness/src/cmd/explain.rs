@@ -283,10 +283,14 @@ fn reconstruct(a: &Args, file: &str, evidence: &str) -> Result<()> {
         vbi_update::evidence::Evidence::from_file(Path::new(evidence))?
     };
     let params = rc::params_of(&base)?;
+    let span = base.nodes.iter().map(|n| n.x[0]).fold(0.0, f64::max) - base.nodes.iter().map(|n| n.x[0]).fold(f64::INFINITY, f64::min);
+    let ec1: Vec<String> = (1..=12).map(|k| format!("ec1-{k}")).collect();
+    let service = rc::Service::with_train(&rc::heaviest_train(&ec1, span)?);
     vbi_report::claim_output_dir(&a.out)?;
     let t0 = std::time::Instant::now();
-    let rec = rc::reconstruct(&base, &params, &ev, &rc::Options::default())?;
-    let md = rc::markdown(&rec, &ev, &base.name, t0.elapsed().as_secs_f64());
+    let train = service.train.clone();
+    let rec = rc::reconstruct(&base, &params, &ev, &rc::Options { service: Some(service), ..Default::default() })?;
+    let md = rc::markdown(&rec, &ev, &base.name, t0.elapsed().as_secs_f64(), Some(&train));
     write_atomic(&a.out.join("report.md"), md.as_bytes())?;
     write_atomic(&a.out.join("reconstruction.json"), serde_json::to_string_pretty(&rec)?.as_bytes())?;
     let model = rc::apply(&base, &params, &rec.x);

@@ -1,0 +1,121 @@
+//! The evidence reader (every row kind; bad rows named by file, line and field) and the
+//! reconstruction's identifiability on a case where one parameter is known to be unobservable.
+use std::path::PathBuf;
+use vbi_update::evidence::{Assumptions, At, Evidence, Kind, Quantity};
+use vbi_update::reconstruct::{self, Options};
+
+fn parse(text: &str) -> Result<Evidence, vbi_update::UpdateError> {
+    Evidence::parse(text, "e.evidence", |f| Ok((vbi_update::measured::pontelagoscuro(), PathBuf::from(f))))
+}
+
+#[test]
+fn every_row_kind_is_read_with_its_unit_kind_and_assumptions() {
+    let e = parse(
+        "vbi-evidence,1\nname,test\n\
+         modes,m.csv,kind=measurement,source=a test\n\
+         frequency,torsional:1,5.766,sigma=0.1,kind=model,assumptions=steel-only+hinged,source=table\n\
+         static,x_load=10,load=1e5,x=12,deflection=1.6e-3,at=chords,sigma=5e-5,kind=measurement,source=load test\n\
+         mass,225.2,unit=t,sigma=4.5,kind=model,source=reactions\n",
+    )
+    .unwrap();
+    assert_eq!(e.name, "test");
+    assert_eq!(e.modes.as_ref().unwrap().kind, Kind::Measurement);
+    assert_eq!(e.items.len(), 3);
+    let f = &e.items[0];
+    assert!(matches!(f.quantity, Quantity::Frequency { n: 1, hz, .. } if hz == 5.766));
+    assert_eq!(f.assumptions, Assumptions { steel_only: true, hinged: true });
+    assert_eq!((f.kind, f.line), (Kind::Model, 4));
+    assert!(matches!(e.items[1].quantity, Quantity::Static { at: At::Chords, x: 12.0, .. }));
+    assert_eq!(e.items[1].assumptions, Assumptions::default());
+    // masses in t and as a weight in kN (g = 9.81, the seed's)
+    assert!(matches!(e.items[2].quantity, Quantity::Mass { kg } if (kg - 225_200.0).abs() < 1e-6));
+    assert!((e.items[2].sigma - 4500.0).abs() < 1e-9);
+    let w = parse("vbi-evidence,1\nmass,2208.96,unit=kN,sigma=44,kind=model,source=x\n").unwrap();
+    assert!(matches!(w.items[0].quantity, Quantity::Mass { kg } if (kg - 2208.96e3 / 9.81).abs() < 1e-6));
+    // the shipped set
+    let p = vbi_update::evidence::pontelagoscuro();
+    assert_eq!(p.items.len(), 6);
+    assert!(p.items.iter().all(|i| i.kind == Kind::Model) && p.modes.unwrap().kind == Kind::Measurement);
+}
+
+#[test]
+fn bad_rows_are_named_by_file_line_and_field() {
+    let cases = [
+        ("vbi-evidence,2\n", 1, "header"),
+        ("vbi-evidence,1\nmass,225,sigma=4,kind=model,source=x\n", 2, "unit"),
+        ("vbi-evidence,1\nmass,225,unit=lb,sigma=4,kind=model,source=x\n", 2, "unit"),
+        ("vbi-evidence,1\nmass,225,unit=t,kind=model,source=x\n", 2, "sigma"),
+        ("vbi-evidence,1\nmass,225,unit=t,sigma=4,source=x\n", 2, "kind"),
+        ("vbi-evidence,1\nmass,225,unit=t,sigma=4,kind=guess,source=x\n", 2, "kind"),
+        ("vbi-evidence,1\nmass,225,unit=t,sigma=4,kind=model\n", 2, "source"),
+        ("vbi-evidence,1\nmass,225,unit=t,sigma=-4,kind=model,source=x\n", 2, "sigma"),
+        ("vbi-evidence,1\nfrequency,sideways:1,3,sigma=0.1,kind=model,source=x\n", 2, "mode"),
+        ("vbi-evidence,1\nfrequency,lateral:0,3,sigma=0.1,kind=model,source=x\n", 2, "mode"),
+        ("vbi-evidence,1\nfrequency,lateral:1,abc,sigma=0.1,kind=model,source=x\n", 2, "frequency"),
+        ("vbi-evidence,1\nfrequency,lateral:1,3,sigma=0.1,kind=model,assumptions=cold,source=x\n", 2, "assumptions"),
+        ("vbi-evidence,1\nfrequency,lateral:1,3,sigma=0.1,kind=model,colour=red,source=x\n", 2, "colour"),
+        ("vbi-evidence,1\nstatic,x_load=1,load=1e5,x=1,deflection=1e-3,at=deck,sigma=1e-5,kind=model,source=x\n", 2, "at"),
+        ("vbi-evidence,1\nstatic,x_load=1,x=1,deflection=1e-3,sigma=1e-5,kind=model,source=x\n", 2, "load"),
+        ("vbi-evidence,1\nwind,3\n", 2, "kind"),
+        (
+            "vbi-evidence,1\nfrequency,lateral:1,3,sigma=0.1,kind=model,source=x\n# a second claim of the same mode\nfrequency,lateral:1,3.2,sigma=0.1,kind=model,source=y\n",
+            4,
+            "frequency",
+        ),
+        ("vbi-evidence,1\nmass,225,unit=t,sigma=4,kind=model,source=x\nmass,220,unit=t,sigma=4,kind=model,source=y\n", 3, "mass"),
+        ("vbi-evidence,1\nname,nothing\n", 0, "items"),
+    ];
+    for (text, line, field) in cases {
+        let e = parse(text).unwrap_err().to_string();
+        let at = if line == 0 { "e.evidence: ".to_string() } else { format!("e.evidence:{line}") };
+        assert!(e.contains(&at) && e.contains(&format!("'{field}'")), "{text:?}: {e}");
+    }
+    // a duplicate names the first line too
+    let e =
+        parse("vbi-evidence,1\nmass,225,unit=t,sigma=4,kind=model,source=x\nmass,220,unit=t,sigma=4,kind=model,source=y\n").unwrap_err();
+    assert!(e.to_string().contains("line 2"), "{e}");
+    // a static test off the structure
+    let e = parse("vbi-evidence,1\nstatic,x_load=70,load=1e5,x=29.7,deflection=1e-3,sigma=1e-5,kind=model,source=x\n").unwrap();
+    let err = e.check_span(0.0, 59.4).unwrap_err().to_string();
+    assert!(err.contains("e.evidence:2") && err.contains("x_load") && err.contains("off the structure"), "{err}");
+}
+
+/// Two girders under the rails, 12 m, tied by end cross-beams; the cross-beams' section is
+/// varied too, but nothing in the evidence (a static deflection at midspan, a mass) sees it.
+const GIRDERS: &str = "vbi-frame,1\nname,two girders\nmaterial,steel,E=2e11,nu=0.3,rho=7850\n\
+    section,g,ishape,b=0.30,h=0.80,tf=0.020,tw=0.012\nsection,x,ishape,b=0.20,h=0.40,tf=0.012,tw=0.008\n\
+    group,main,material=steel\ngroup,cross,material=steel,density=1\n\
+    node,l0,0,0.75,0\nnode,l1,12,0.75,0\nnode,r0,0,-0.75,0\nnode,r1,12,-0.75,0\n\
+    member,Gl,l0,l1,section=g,group=main,divide=8\nmember,Gr,r0,r1,section=g,group=main,divide=8\n\
+    member,X0,l0,r0,section=x,group=cross\nmember,X1,l1,r1,section=x,group=cross\n\
+    support,l0,dofs=ux;uy;uz;rx\nsupport,r0,dofs=ux;uy;uz;rx\nsupport,l1,dofs=uy;uz;rx\nsupport,r1,dofs=uy;uz;rx\n\
+    rail,left,y=0.75,z=0\nrail,right,y=-0.75,z=0\n\
+    vary,thickness,section=g,sigma=0.5,range=4\nvary,thickness,section=x,sigma=0.5,range=4\n";
+
+#[test]
+fn a_parameter_nothing_sees_is_reported_as_not_fixed_and_the_truth_is_recovered() {
+    let base = vbi_frame::FrameSpec::parse(GIRDERS, "girders.frame").unwrap();
+    let params = reconstruct::params_of(&base).unwrap();
+    // the truth: girders 1.3× thicker; the evidence made from it with 1 % uncertainty
+    let truth = reconstruct::apply(&base, &params, &[1.3f64.ln(), 0.0]);
+    let fr = vbi_frame::Frame::new(truth.clone()).unwrap();
+    let w = reconstruct::static_deflection(&fr, 6.0, 1e5, 6.0, At::Track).unwrap();
+    let text = format!(
+        "vbi-evidence,1\nstatic,x_load=6,load=1e5,x=6,deflection={w},sigma={},kind=measurement,source=synthetic\nmass,{},unit=kg,sigma={},kind=measurement,source=synthetic\n",
+        0.01 * w,
+        truth.total_mass(),
+        0.01 * truth.total_mass()
+    );
+    let ev = parse(&text).unwrap();
+    let rec = reconstruct::reconstruct(&base, &params, &ev, &Options::default()).unwrap();
+    assert!(matches!(rec.convergence, reconstruct::Convergence::Converged { .. }), "{:?}", rec.convergence);
+    // the girders are found (the prior pulls by less than the evidence's 1 %)...
+    let found = rec.x[0].exp();
+    assert!((found - 1.3).abs() < 0.02, "{found}");
+    assert!(rec.identifiability.params[0].ratio < 0.1, "{:?}", rec.identifiability.params[0]);
+    // ...and the cross-beams, which carry nothing and weigh nothing (density 1), stay the prior's
+    let x = &rec.identifiability.params[1];
+    assert!(x.ratio > 0.99 && x.verdict.starts_with("not fixed"), "{x:?}");
+    assert!(rec.x[1].abs() < 1e-6, "{}", rec.x[1]);
+    assert_eq!(rec.identifiability.determined.len(), 1);
+}
