@@ -6,7 +6,7 @@
 //!
 //! Stages, each a function: [`bridges`] (the two bridge FMUs and the frame's initial state) →
 //! [`crossing`] (one train at one step on one bridge) → [`run`] (every train and step, typed
-//! [`AbcdResults`]) → [`write`] (Markdown, JSON, SVG).
+//! [`AbcdResults`]) → [`write()`] (Markdown, JSON, SVG).
 //!
 //! With spatial vehicles (the 27-DOF cars) the bridge is the 3D track contract (lateral and roll
 //! coupled) and starts, as in the seed (§8), from `initial_mode1` × its first lateral
