@@ -36,6 +36,11 @@ pub struct Args {
     /// Length of each passage record (s), with `--passages`.
     #[arg(long, default_value_t = 30.0)]
     duration: f64,
+    /// Instead: the reconstruction of the Pontelagoscuro frame from its evidence (`vbi explain
+    /// --frame --evidence`), on all cores and on one, with the cost of each part of one model
+    /// evaluation measured beside it.
+    #[arg(long)]
+    reconstruct: bool,
     /// Skip the old path's scan (it takes minutes), with `--passages`.
     #[arg(long)]
     no_old_scan: bool,
@@ -99,6 +104,9 @@ pub fn serve() -> Result<()> {
 pub fn main(a: Args) -> Result<()> {
     if a.passages {
         return passages(&a);
+    }
+    if a.reconstruct {
+        return reconstruct();
     }
     ensure!(
         a.python.is_file(),
@@ -352,5 +360,68 @@ fn passages(a: &Args) -> Result<()> {
         t += &format!("\nScan, block pass: {}\nScan, one simulation per point: {}\n", f(&new), f(&Some(old)));
     }
     println!("{t}");
+    Ok(())
+}
+
+/// `vbi bench-update --reconstruct`: the whole reconstruction on all cores and on one, and one
+/// model evaluation's parts on the reconstructed frame, in one run.
+fn reconstruct() -> Result<()> {
+    use std::time::Instant;
+    use vbi_update::evidence::Assumptions;
+    use vbi_update::reconstruct as rc;
+    let base = vbi_frame::model::pontelagoscuro();
+    let ev = vbi_update::evidence::pontelagoscuro();
+    let params = rc::params_of(&base)?;
+    let ec1: Vec<String> = (1..=12).map(|k| format!("ec1-{k}")).collect();
+    let service = rc::Service::with_train(&rc::heaviest_train(&ec1, 59.4)?);
+    let opt = rc::Options { service: Some(service.clone()), ..Default::default() };
+    let mut rows = Vec::new();
+    for threads in [0usize, 1] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+        let t = Instant::now();
+        let rec = pool.install(|| rc::reconstruct(&base, &params, &ev, &opt))?;
+        let secs = t.elapsed().as_secs_f64();
+        rows.push((if threads == 0 { pool.current_num_threads() } else { 1 }, secs, rec.evaluations, rec.x));
+    }
+    println!("| threads | seconds | model evaluations | ms per evaluation |\n|---|---|---|---|");
+    for (n, s, e, _) in &rows {
+        println!("| {n} | {s:.1} | {e} | {:.1} |", 1e3 * s / *e as f64);
+    }
+    println!("\nparallel Jacobian: {:.2}× faster; same optimum: {}\n", rows[1].1 / rows[0].1, rows[0].3 == rows[1].3);
+    // one evaluation's parts, on the reconstructed model (mean of 10)
+    let spec = rc::apply(&base, &params, &rows[0].3);
+    let reps = 10;
+    let time = |f: &mut dyn FnMut() -> Result<()>| -> Result<f64> {
+        let t = Instant::now();
+        for _ in 0..reps {
+            f()?;
+        }
+        Ok(1e3 * t.elapsed().as_secs_f64() / reps as f64)
+    };
+    let lz = vbi_frame::lanczos::Options { max_runs: 1, ..vbi_frame::lanczos::Options::new(opt.n_modes) };
+    let service_fr = vbi_frame::Frame::new(spec.clone())?;
+    let hinged = vbi_frame::Frame::new(rc::variant(&spec, Assumptions { steel_only: false, hinged: true }))?;
+    let parts: Vec<(&str, f64)> = vec![
+        ("assembly (one variant)", time(&mut || Ok(vbi_frame::Frame::new(spec.clone()).map(|_| ())?))?),
+        ("12 modes, in service", time(&mut || Ok(service_fr.modes_with(&lz).map(|_| ())?))?),
+        ("12 modes, steel only and hinged", {
+            let so = vbi_frame::Frame::new(rc::variant(&spec, Assumptions { steel_only: true, hinged: true }))?;
+            time(&mut || Ok(so.modes_with(&lz).map(|_| ())?))?
+        }),
+        (
+            "static deflection, hinged",
+            time(&mut || Ok(rc::static_deflection(&hinged, 29.7, 1e5, 29.7, vbi_update::evidence::At::Track).map(|_| ())?))?,
+        ),
+        (
+            "service check (dead load + ec1 train)",
+            time(&mut || Ok(vbi_frame::design::service_check(&service_fr, &service.axles, &service.design).map(|_| ())?))?,
+        ),
+        ("one whole evaluation (predict)", time(&mut || Ok(rc::predict(&base, &params, &rows[0].3, &ev, &opt).map(|_| ())?))?),
+    ];
+    println!("| part of one evaluation | ms | share of the whole |\n|---|---|---|");
+    let whole = parts.last().map_or(1.0, |p| p.1);
+    for (what, ms) in &parts {
+        println!("| {what} | {ms:.2} | {:.0} % |", 100.0 * ms / whole);
+    }
     Ok(())
 }
