@@ -137,7 +137,9 @@ w("""# What a reconstruction from evidence may vary (vbi explain --frame --evide
 # within 1/4..4; plate widths and depths are bound by the geometry of the truss and its gussets:
 # ln 1.25, within 1/2..2. The track (rails 2 x 60 kg/m, timber sleepers and fastenings ~150 kg/m,
 # guard rails, walkway ~100 kg/m: ~500 kg/m in all) rests on the two stringers: 250 +- 125 kg/m each.
-# The riveted angle bracing's effective stiffness (connection slip, eccentricity): ln 2 within 1/4..4.""")
+# The riveted angle bracing's effective stiffness (connection slip, eccentricity): ln 2 within 1/4..4.
+# Lines with effect=<name> are effects: added together, one effect at a time, where the evidence
+# supports them (BIC); the others are the base parameters, always fitted.""")
 for sec in ("chord", "vert_end", "vert", "diag_end", "diag", "floor", "strut", "stringer", "brace"):
     w(f"vary,thickness,section={sec},sigma=0.693,range=4")
     w(f"vary,width,section={sec},sigma=0.223,range=2")
@@ -146,15 +148,15 @@ w("""# The cross-frames' racking stiffness: gusset plates and the knee braces of
 # plane beyond their bare sections: a factor on their second moments, ln 3 within 1..10 (never softer
 # than the bare section).""")
 for sec in ("strut", "vert_end", "vert"):
-    w(f"vary,bending,section={sec},sigma=1.099,range=10,min=1")
+    w(f"vary,bending,section={sec},sigma=1.099,range=10,min=1,effect=racking")
 w("""# The bearings: steel rockers and rollers with lateral guides have play and flexible seats; the
 # roller end may be partly locked longitudinally (corrosion, friction). Stiffness as log10(k N/m):
 # lateral at each end 10^8 (+- a decade, 10^6..10^11); longitudinal at the roller 10^7 (10^5..10^10).""")
-w("vary,spring,node=La0+Lb0,dof=uy,mean=8,sigma=1,min=6,max=11")
-w(f"vary,spring,node=La{NP}+Lb{NP},dof=uy,mean=8,sigma=1,min=6,max=11")
-w(f"vary,spring,node=La{NP}+Lb{NP},dof=ux,mean=7,sigma=1.5,min=5,max=10")
+w("vary,spring,node=La0+Lb0,dof=uy,mean=8,sigma=1,min=6,max=11,effect=bearings-lateral")
+w(f"vary,spring,node=La{NP}+Lb{NP},dof=uy,mean=8,sigma=1,min=6,max=11,effect=bearings-lateral")
+w(f"vary,spring,node=La{NP}+Lb{NP},dof=ux,mean=7,sigma=1.5,min=5,max=10,effect=roller-friction")
 w("vary,added_mass,group=stringer,mean=250,sigma=125,min=0,max=1000")
-w("vary,stiffness,group=bracing,sigma=0.693,range=4")
+w("vary,stiffness,group=bracing,sigma=0.693,range=4,effect=bracing-slip")
 p = pathlib.Path(__file__).resolve().parent.parent / "crates" / "vbi-frame" / "data" / "pontelagoscuro.frame"
 p.write_text("\n".join(out) + "\n")
 print(f"wrote {p} ({len(out)} lines)")

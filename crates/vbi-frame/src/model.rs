@@ -28,6 +28,7 @@
 //! vary,stiffness,group=<g>[+<g>],sigma=<ln>,range=<factor>[,min=<factor>]   # with its prior
 //! vary,added_mass|density,group=<g>[+<g>],[mean=,]sigma=,[min=,]max=
 //! vary,spring,node=<n>[+<n>],dof=<ux..rz>,mean=,sigma=,min=,max=   # log10 of a bearing's stiffness
+//!   (any vary line: [,effect=<name>] — the parameters of an effect are added together, by BIC)
 //! ```
 //! * Section local axes: local x runs from node i to node j; local z is the component of the
 //!   reference vector `ref` normal to the member (default: global z, or global x for a member parallel
@@ -384,6 +385,10 @@ pub struct Vary {
     pub lo: f64,
     /// Bounds (own scale).
     pub hi: f64,
+    /// The effect it belongs to (`effect=<name>`): parameters of an effect are added together,
+    /// and only when the evidence supports them (the staged loop); none = the base parameters,
+    /// always fitted.
+    pub effect: Option<String>,
     /// Line of the file.
     pub line: usize,
 }
@@ -772,14 +777,14 @@ impl FrameSpec {
                         VaryWhat::Width(_) => "width",
                         _ => "bending",
                     };
-                    writeln!(s, "vary,{w},section={},sigma={},range={},min={}", self.sections[*k].name, v.sigma, v.hi.exp(), v.lo.exp())
+                    write!(s, "vary,{w},section={},sigma={},range={},min={}", self.sections[*k].name, v.sigma, v.hi.exp(), v.lo.exp())
                 }
                 VaryWhat::Stiffness(g) => {
-                    writeln!(s, "vary,stiffness,group={},sigma={},range={},min={}", groups(g), v.sigma, v.hi.exp(), v.lo.exp())
+                    write!(s, "vary,stiffness,group={},sigma={},range={},min={}", groups(g), v.sigma, v.hi.exp(), v.lo.exp())
                 }
                 VaryWhat::Spring { nodes, dof } => {
                     let names: Vec<&str> = nodes.iter().map(|&k| self.nodes[k].name.as_str()).collect();
-                    writeln!(
+                    write!(
                         s,
                         "vary,spring,node={},dof={},mean={},sigma={},min={},max={}",
                         names.join("+"),
@@ -792,9 +797,13 @@ impl FrameSpec {
                 }
                 VaryWhat::AddedMass(g) | VaryWhat::Density(g) => {
                     let w = if matches!(v.what, VaryWhat::AddedMass(_)) { "added_mass" } else { "density" };
-                    writeln!(s, "vary,{w},group={},mean={},sigma={},min={},max={}", groups(g), v.mean, v.sigma, v.lo, v.hi)
+                    write!(s, "vary,{w},group={},mean={},sigma={},min={},max={}", groups(g), v.mean, v.sigma, v.lo, v.hi)
                 }
             };
+            if let Some(e) = &v.effect {
+                let _ = write!(s, ",effect={e}");
+            }
+            s.push('\n');
         }
     }
 
@@ -1218,7 +1227,11 @@ impl<'f> Parser<'f> {
             o => return Err(self.err(ln, "vary", format!("'{o}': thickness, width, bending, stiffness, added_mass, density or spring"))),
         };
         let sigma = f.positive("sigma")?;
-        let v = match &what {
+        let effect = f.get("effect").map(str::to_string);
+        if effect.as_deref().is_some_and(|e| e.is_empty() || e.contains(char::is_whitespace)) {
+            return Err(self.err(ln, "effect", "an effect name is one word"));
+        }
+        let mut v = match &what {
             VaryWhat::Thickness(_) | VaryWhat::Width(_) | VaryWhat::Bending(_) | VaryWhat::Stiffness(_) => {
                 let range = f.positive("range")?;
                 if range <= 1.0 {
@@ -1228,7 +1241,7 @@ impl<'f> Parser<'f> {
                 if min > 1.0 {
                     return Err(self.err(ln, "min", format!("{min} must be ≤ 1 (the file's value is the factor 1)")));
                 }
-                Vary { what, mean: 0.0, sigma, lo: min.ln(), hi: range.ln(), line: ln }
+                Vary { what, mean: 0.0, sigma, lo: min.ln(), hi: range.ln(), effect: None, line: ln }
             }
             VaryWhat::Spring { .. } => {
                 let (mean, lo, hi) = (f.req_num("mean")?, f.req_num("min")?, f.req_num("max")?);
@@ -1239,7 +1252,7 @@ impl<'f> Parser<'f> {
                         format!("needs min ≤ mean ≤ max, min < max (log10 k: min {lo}, mean {mean}, max {hi})"),
                     ));
                 }
-                Vary { what, mean, sigma, lo, hi, line: ln }
+                Vary { what, mean, sigma, lo, hi, effect: None, line: ln }
             }
             VaryWhat::AddedMass(g) | VaryWhat::Density(g) => {
                 let now =
@@ -1249,9 +1262,10 @@ impl<'f> Parser<'f> {
                 if !(lo <= mean && mean <= hi && lo < hi) || lo < 0.0 {
                     return Err(self.err(ln, "max", format!("needs 0 ≤ min ≤ mean ≤ max, min < max (min {lo}, mean {mean}, max {hi})")));
                 }
-                Vary { what, mean, sigma, lo, hi, line: ln }
+                Vary { what, mean, sigma, lo, hi, effect: None, line: ln }
             }
         };
+        v.effect = effect;
         f.finish()?;
         if let Some(prev) = self.m.vary.iter().find(|x| x.what == v.what) {
             return Err(self.err(ln, "vary", format!("the same property is varied on line {}", prev.line)));

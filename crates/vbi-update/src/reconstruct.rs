@@ -106,6 +106,8 @@ pub struct Param {
     pub lo: f64,
     /// Upper bound.
     pub hi: f64,
+    /// The effect it belongs to (none: a base parameter).
+    pub effect: Option<String>,
 }
 
 impl Param {
@@ -132,7 +134,7 @@ impl Param {
 
     /// A log-factor parameter centred on 1 with a prior factor spread `e^σ` and bounds `[1/r, r]`.
     pub fn factor(target: Target, sigma: f64, range: f64) -> Self {
-        Param { target, mean: 0.0, sigma, lo: -range.ln(), hi: range.ln() }
+        Param { target, mean: 0.0, sigma, lo: -range.ln(), hi: range.ln(), effect: None }
     }
 }
 
@@ -158,7 +160,7 @@ pub fn params_of(spec: &FrameSpec) -> Result<Vec<Param>> {
                     Target::Spring { nodes: nodes.iter().map(|&k| spec.nodes[k].name.clone()).collect(), dof: *dof }
                 }
             };
-            Param { target, mean: v.mean, sigma: v.sigma, lo: v.lo, hi: v.hi }
+            Param { target, mean: v.mean, sigma: v.sigma, lo: v.lo, hi: v.hi, effect: v.effect.clone() }
         })
         .collect())
 }
@@ -610,11 +612,11 @@ fn cost(r: &[f64]) -> f64 {
 }
 
 /// Forward-difference Jacobian of the stacked residuals at z (columns in parallel).
-fn jacobian(base: &FrameSpec, params: &[Param], z: &[f64], r0: &[f64], ev: &Evidence, opt: &Options) -> Result<Mat<f64>> {
+fn jacobian(base: &FrameSpec, params: &[Param], z: &[f64], r0: &[f64], ev: &Evidence, opt: &Options, free: &[usize]) -> Result<Mat<f64>> {
     const H: f64 = 1e-3;
-    let cols: Vec<Option<Vec<f64>>> = (0..z.len())
-        .into_par_iter()
-        .map(|k| {
+    let cols: Vec<Option<Vec<f64>>> = free
+        .par_iter()
+        .map(|&k| {
             let mut zk = z.to_vec();
             // step inwards at an upper bound
             let hk = if params[k].mean + params[k].sigma * (z[k] + H) > params[k].hi { -H } else { H };
@@ -622,8 +624,9 @@ fn jacobian(base: &FrameSpec, params: &[Param], z: &[f64], r0: &[f64], ev: &Evid
             stacked(base, params, &zk, ev, opt).map(|r| r.iter().zip(r0).map(|(a, b)| (a - b) / hk).collect())
         })
         .collect();
-    let mut j = Mat::<f64>::zeros(r0.len(), z.len());
-    for (k, c) in cols.into_iter().enumerate() {
+    let mut j = Mat::<f64>::zeros(r0.len(), free.len());
+    for (col, c) in cols.into_iter().enumerate() {
+        let k = free[col];
         let c = c.ok_or_else(|| invalid("parameter", &params[k].label(), "the model fails next to the current point".into()))?;
         if c.len() != r0.len() {
             return Err(invalid(
@@ -633,7 +636,7 @@ fn jacobian(base: &FrameSpec, params: &[Param], z: &[f64], r0: &[f64], ev: &Evid
             ));
         }
         for (i, v) in c.into_iter().enumerate() {
-            j[(i, k)] = v;
+            j[(i, col)] = v;
         }
     }
     Ok(j)
@@ -653,25 +656,27 @@ fn lm_step(j: &Mat<f64>, r: &[f64], lambda: f64) -> Option<Vec<f64>> {
     Some((0..n).map(|k| g[k]).collect())
 }
 
-/// Fit the parameters to the evidence (module docs).
-pub fn reconstruct(base: &FrameSpec, params: &[Param], ev: &Evidence, opt: &Options) -> Result<Reconstruction> {
-    check(base, params)?;
-    let span = base.nodes.iter().map(|n| n.x[0]).fold(f64::NEG_INFINITY, f64::max);
-    let start = base.nodes.iter().map(|n| n.x[0]).fold(f64::INFINITY, f64::min);
-    ev.check_span(start, span)?;
-    let n = params.len();
-    let mut z = vec![0.0; n];
-    let before = predict(base, params, &to_x(params, &z), ev, opt)?;
-    let mut r = stacked(base, params, &z, ev, opt).ok_or_else(|| invalid("model", &base.file, "fails at the prior means".into()))?;
+/// A Levenberg–Marquardt run.
+struct Fit {
+    z: Vec<f64>,
+    r: Vec<f64>,
+    convergence: Convergence,
+    evaluations: usize,
+}
+
+/// Levenberg–Marquardt from `z` over the parameters `free` (the others held), see module docs.
+fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evidence, opt: &Options, max_iterations: usize) -> Result<Fit> {
+    let mut z = z;
+    let mut r = stacked(base, params, &z, ev, opt).ok_or_else(|| invalid("model", &base.file, "fails at the starting point".into()))?;
     let mut evaluations = 1;
     let (mut lambda, mut it, mut last_decrease) = (1e-2, 0, f64::INFINITY);
     let convergence = loop {
-        if it == opt.max_iterations {
+        if it == max_iterations {
             break Convergence::MaxIterations { last_decrease };
         }
         it += 1;
-        let j = jacobian(base, params, &z, &r, ev, opt)?;
-        evaluations += n;
+        let j = jacobian(base, params, &z, &r, ev, opt, free)?;
+        evaluations += free.len();
         let c0 = cost(&r);
         let mut improved = false;
         for _ in 0..8 {
@@ -679,12 +684,11 @@ pub fn reconstruct(base: &FrameSpec, params: &[Param], ev: &Evidence, opt: &Opti
                 lambda *= 4.0;
                 continue;
             };
-            let zt: Vec<f64> = z
-                .iter()
-                .zip(&d)
-                .zip(params)
-                .map(|((z, d), p)| (z + d).clamp((p.lo - p.mean) / p.sigma, (p.hi - p.mean) / p.sigma))
-                .collect();
+            let mut zt = z.clone();
+            for (col, &k) in free.iter().enumerate() {
+                let p = &params[k];
+                zt[k] = (z[k] + d[col]).clamp((p.lo - p.mean) / p.sigma, (p.hi - p.mean) / p.sigma);
+            }
             evaluations += 1;
             match stacked(base, params, &zt, ev, opt) {
                 Some(rt) if cost(&rt) < c0 => {
@@ -701,9 +705,18 @@ pub fn reconstruct(base: &FrameSpec, params: &[Param], ev: &Evidence, opt: &Opti
             break Convergence::Converged { iterations: it };
         }
     };
+    Ok(Fit { z, r, convergence, evaluations })
+}
+
+/// The outcome of a fit of `params` at `fit`: predictions, identifiability, validation.
+fn finish(base: &FrameSpec, params: &[Param], fit: Fit, ev: &Evidence, opt: &Options) -> Result<Reconstruction> {
+    let Fit { z, r, convergence, mut evaluations } = fit;
+    let n = params.len();
+    let before = predict(base, params, &before_x(params), ev, opt)?;
     let x = to_x(params, &z);
     let after = predict(base, params, &x, ev, opt)?;
-    let j = jacobian(base, params, &z, &r, ev, opt)?;
+    let all: Vec<usize> = (0..n).collect();
+    let j = jacobian(base, params, &z, &r, ev, opt, &all)?;
     evaluations += n;
     let ne = evidence_residuals(&after, ev).len();
     // the evidence's information, deflated by the Birge ratio when the residual exceeds the stated
@@ -730,6 +743,134 @@ pub fn reconstruct(base: &FrameSpec, params: &[Param], ev: &Evidence, opt: &Opti
         identifiability,
         evaluations,
     })
+}
+
+fn check_all(base: &FrameSpec, params: &[Param], ev: &Evidence) -> Result<()> {
+    check(base, params)?;
+    let span = base.nodes.iter().map(|n| n.x[0]).fold(f64::NEG_INFINITY, f64::max);
+    let start = base.nodes.iter().map(|n| n.x[0]).fold(f64::INFINITY, f64::min);
+    ev.check_span(start, span)
+}
+
+/// Fit every parameter at once to the evidence (module docs).
+pub fn reconstruct(base: &FrameSpec, params: &[Param], ev: &Evidence, opt: &Options) -> Result<Reconstruction> {
+    check_all(base, params, ev)?;
+    let all: Vec<usize> = (0..params.len()).collect();
+    let fit = lm(base, params, vec![0.0; params.len()], &all, ev, opt, opt.max_iterations)?;
+    finish(base, params, fit, ev, opt)
+}
+
+/// One step of the staged loop: the candidates' scores and what was kept.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Stage {
+    /// The effect added (none: the base parameters).
+    pub added: Option<String>,
+    /// Every candidate effect of this step with its score after screening (own parameters only,
+    /// the base held); the best [`JOINT_REFITS`] are then refitted jointly.
+    pub candidates: Vec<(String, f64)>,
+    /// The score after the step's joint fit.
+    pub score: f64,
+    /// Parameters fitted so far.
+    pub k: usize,
+}
+
+/// The staged reconstruction: the stages and the final fit.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Staged {
+    /// The stages, the base first.
+    pub stages: Vec<Stage>,
+    /// Effects not added (the evidence does not support them).
+    pub not_added: Vec<String>,
+    /// The final fit (its parameters: the base and the added effects).
+    pub result: Reconstruction,
+}
+
+/// Candidates refitted jointly per step of the staged loop.
+pub const JOINT_REFITS: usize = 2;
+/// Iterations of a joint refit while choosing (the chosen model is refitted to convergence).
+pub const JOINT_ITERATIONS: usize = 8;
+
+/// The score of a fit for the information criterion: `χ²/s² + penalty + Σz² + k ln ν` with s² the
+/// Birge ratio of the fit of every parameter — the misfit no effect of the library removes, the
+/// model's own error, which must not make every extra parameter look significant.
+fn score(r: &[f64], ne: usize, s2: f64, k: usize) -> f64 {
+    cost(&r[..ne]) / s2 + cost(&r[ne..]) + k as f64 * (ne as f64).ln()
+}
+
+/// The base parameters first, then effects (the `effect=` of the `vary` lines) added one at a
+/// time while one lowers the score by more than [`crate::explain::MIN_GAIN`]: each candidate is
+/// screened with its own parameters, the best [`JOINT_REFITS`] refitted jointly. The scores'
+/// noise level is the Birge ratio of a fit of every parameter at once (the floor of the misfit).
+pub fn reconstruct_staged(base: &FrameSpec, params: &[Param], ev: &Evidence, opt: &Options) -> Result<Staged> {
+    check_all(base, params, ev)?;
+    let mut effects: Vec<String> = Vec::new();
+    for p in params.iter().filter_map(|p| p.effect.clone()) {
+        if !effects.contains(&p) {
+            effects.push(p);
+        }
+    }
+    let subset = |chosen: &[String], extra: Option<&str>| -> Vec<Param> {
+        params.iter().filter(|p| p.effect.as_ref().is_none_or(|e| chosen.contains(e) || Some(e.as_str()) == extra)).cloned().collect()
+    };
+    // the misfit floor: every parameter fitted; its Birge ratio scales every score (module docs)
+    let every: Vec<usize> = (0..params.len()).collect();
+    let full = lm(base, params, vec![0.0; params.len()], &every, ev, opt, opt.max_iterations)?;
+    let ne = evidence_residuals(&predict(base, params, &to_x(params, &full.z), ev, opt)?, ev).len();
+    let s2 = (cost(&full.r[..ne]) / ne as f64).max(1.0);
+    let mut chosen: Vec<String> = Vec::new();
+    let mut active = subset(&chosen, None);
+    let all: Vec<usize> = (0..active.len()).collect();
+    let mut fit = lm(base, &active, vec![0.0; active.len()], &all, ev, opt, opt.max_iterations)?;
+    let mut current = score(&fit.r, ne, s2, active.len());
+    let mut stages = vec![Stage { added: None, candidates: vec![], score: current, k: active.len() }];
+    let mut evaluations = full.evaluations + fit.evaluations;
+    loop {
+        let mut cands = Vec::new();
+        for e in effects.iter().filter(|e| !chosen.contains(e)) {
+            let ps = subset(&chosen, Some(e));
+            // the current optimum, the candidate's parameters at their prior means
+            let z0: Vec<f64> = ps.iter().map(|p| active.iter().position(|q| q == p).map_or(0.0, |k| fit.z[k])).collect();
+            let own: Vec<usize> = (0..ps.len()).filter(|&k| ps[k].effect.as_ref() == Some(e)).collect();
+            let f = lm(base, &ps, z0, &own, ev, opt, 10)?;
+            evaluations += f.evaluations;
+            cands.push((e.clone(), score(&f.r, ne, s2, ps.len()), ps, f));
+        }
+        if cands.is_empty() {
+            break;
+        }
+        // screening alone misses what an effect gains once the base parameters move with it:
+        // the best JOINT_REFITS candidates are refitted jointly (a few iterations) and compared
+        cands.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let names: Vec<(String, f64)> = cands.iter().map(|c| (c.0.clone(), c.1)).collect();
+        let mut best: Option<(String, f64, Vec<Param>, Fit)> = None;
+        for (e, _, ps, f) in cands.into_iter().take(JOINT_REFITS) {
+            let all: Vec<usize> = (0..ps.len()).collect();
+            let joint = lm(base, &ps, f.z, &all, ev, opt, JOINT_ITERATIONS)?;
+            evaluations += joint.evaluations;
+            let sc = score(&joint.r, ne, s2, ps.len());
+            if best.as_ref().is_none_or(|b| sc < b.1) {
+                best = Some((e, sc, ps, joint));
+            }
+        }
+        let Some((e, sc, ps, joint)) = best else { break };
+        if sc >= current - crate::explain::MIN_GAIN {
+            stages.push(Stage { added: None, candidates: names, score: current, k: active.len() });
+            break;
+        }
+        current = sc;
+        chosen.push(e.clone());
+        stages.push(Stage { added: Some(e), candidates: names, score: current, k: ps.len() });
+        (active, fit) = (ps, joint);
+    }
+    // the final model refitted to convergence
+    let all: Vec<usize> = (0..active.len()).collect();
+    let last = lm(base, &active, fit.z.clone(), &all, ev, opt, opt.max_iterations)?;
+    evaluations += last.evaluations;
+    fit = last;
+    fit.evaluations = evaluations;
+    let result = finish(base, &active, fit, ev, opt)?;
+    let not_added = effects.into_iter().filter(|e| !chosen.contains(e)).collect();
+    Ok(Staged { stages, not_added, result })
 }
 
 fn before_x(params: &[Param]) -> Vec<f64> {
@@ -823,6 +964,34 @@ pub fn markdown(rec: &Reconstruction, ev: &Evidence, title: &str, seconds: f64, 
     md_service(&mut md, rec, opt_train);
     md_validation(&mut md, rec);
     md_parameters(&mut md, rec);
+    md
+}
+
+/// The staged reconstruction as Markdown: the stages, then [`markdown`] of the final fit.
+pub fn markdown_staged(st: &Staged, ev: &Evidence, title: &str, seconds: f64, train: Option<&str>) -> String {
+    use std::fmt::Write;
+    let mut md = markdown(&st.result, ev, title, seconds, train);
+    let mut t = String::from("\n## Stages\n\nThe base parameters first, then effects one at a time, each screened with its own parameters and kept when the score `χ²/s² + penalty + Σz² + k ln ν` (s² the Birge ratio of the fit of every parameter at once: the misfit floor, so that a misfit larger than the stated uncertainties does not make every extra parameter look significant) falls by more than ");
+    let _ = write!(
+        t,
+        "{}:\n\n| stage | parameters | score | candidates (score after screening) |\n|---|---|---|---|\n",
+        crate::explain::MIN_GAIN
+    );
+    for (k, s) in st.stages.iter().enumerate() {
+        let what = match (&s.added, k) {
+            (_, 0) => "base".to_string(),
+            (Some(e), _) => format!("+ {e}"),
+            (None, _) => "stop: no candidate gains enough".to_string(),
+        };
+        let c: Vec<String> = s.candidates.iter().map(|(e, v)| format!("{e} {v:.1}")).collect();
+        let _ = writeln!(t, "| {what} | {} | {:.1} | {} |", s.k, s.score, if c.is_empty() { "—".into() } else { c.join(", ") });
+    }
+    if !st.not_added.is_empty() {
+        let _ = writeln!(t, "\nNot added (the evidence does not support them): {}.", st.not_added.join(", "));
+    }
+    // after the first section (title and fit line)
+    let cut = md.find("\n## ").unwrap_or(md.len());
+    md.insert_str(cut, &t);
     md
 }
 

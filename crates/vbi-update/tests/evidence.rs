@@ -119,3 +119,34 @@ fn a_parameter_nothing_sees_is_reported_as_not_fixed_and_the_truth_is_recovered(
     assert!(rec.x[1].abs() < 1e-6, "{}", rec.x[1]);
     assert_eq!(rec.identifiability.determined.len(), 1);
 }
+
+/// Evidence from a truth: static deflections at the quarter points and midspan, and the mass (1 %).
+fn synthetic(truth: &vbi_frame::FrameSpec) -> Evidence {
+    let fr = vbi_frame::Frame::new(truth.clone()).unwrap();
+    let mut text = String::from("vbi-evidence,1\n");
+    for x in [3.0, 6.0, 9.0] {
+        let w = reconstruct::static_deflection(&fr, x, 1e5, x, At::Track).unwrap();
+        text += &format!("static,x_load={x},load=1e5,x={x},deflection={w},sigma={},kind=measurement,source=synthetic\n", 0.01 * w);
+    }
+    text += &format!("mass,{},unit=kg,sigma={},kind=measurement,source=synthetic\n", truth.total_mass(), 0.01 * truth.total_mass());
+    parse(&text).unwrap()
+}
+
+#[test]
+fn the_staged_loop_adds_an_effect_only_where_the_evidence_needs_it() {
+    let text = format!("{GIRDERS}vary,spring,node=l1+r1,dof=uz,mean=8,sigma=1,min=5,max=11,effect=soft-bearing\n");
+    let base = vbi_frame::FrameSpec::parse(&text, "girders.frame").unwrap();
+    let params = reconstruct::params_of(&base).unwrap();
+    assert_eq!(params[2].effect.as_deref(), Some("soft-bearing"));
+    // truth A: girders 1.3× thicker, bearings rigid — nothing to add
+    let truth_a = reconstruct::apply(&base, &params[..2], &[1.3f64.ln(), 0.0]);
+    let st = reconstruct::reconstruct_staged(&base, &params, &synthetic(&truth_a), &Options::default()).unwrap();
+    assert_eq!(st.not_added, vec!["soft-bearing".to_string()], "{:?}", st.stages);
+    assert!((st.result.x[0].exp() - 1.3).abs() < 0.02 && st.result.params.len() == 2);
+    // truth B: and the far bearings on springs of 10^7 N/m — the base cannot bend that way
+    let truth_b = reconstruct::apply(&base, &params, &[1.3f64.ln(), 0.0, 7.0]);
+    let st = reconstruct::reconstruct_staged(&base, &params, &synthetic(&truth_b), &Options::default()).unwrap();
+    assert_eq!(st.stages[1].added.as_deref(), Some("soft-bearing"), "{:?}", st.stages);
+    let k = st.result.x[2];
+    assert!((k - 7.0).abs() < 0.05 && (st.result.x[0].exp() - 1.3).abs() < 0.02, "log10 k {k}, thickness {}", st.result.x[0].exp());
+}

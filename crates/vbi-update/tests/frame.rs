@@ -88,11 +88,15 @@ fn the_shipped_reconstructed_model_is_the_reconstruction_from_the_evidence() {
     let params = rc::params_of(&base).unwrap();
     let ec1: Vec<String> = (1..=12).map(|k| format!("ec1-{k}")).collect();
     let service = rc::Service::with_train(&rc::heaviest_train(&ec1, 59.4).unwrap());
-    let rec = rc::reconstruct(&base, &params, &ev, &rc::Options { service: Some(service), ..Default::default() }).unwrap();
+    let st = rc::reconstruct_staged(&base, &params, &ev, &rc::Options { service: Some(service), ..Default::default() }).unwrap();
+    let rec = &st.result;
     assert!(matches!(rec.convergence, rc::Convergence::Converged { .. }), "{:?}", rec.convergence);
+    // the effects the evidence supports (docs/bridge-3d.md): the bearings, the roller's friction,
+    // the bracing's slip — not the racking factors
+    assert_eq!(st.not_added, vec!["racking".to_string()], "{:?}", st.stages);
     // the shipped file is this result: every section and group as recomputed (LM is deterministic;
     // faer's run-time SIMD choice may change the last bits of the path, not the optimum's digits)
-    let mine = rc::apply(&base, &params, &rec.x);
+    let mine = rc::apply(&base, &rec.params, &rec.x);
     let shipped = vbi_frame::model::pontelagoscuro_reconstructed();
     for (a, b) in mine.sections.iter().zip(&shipped.sections) {
         assert!((a.a - b.a).abs() < 1e-3 * b.a && (a.iy - b.iy).abs() < 1e-3 * b.iy, "{}: A {} vs {}", a.name, a.a, b.a);
@@ -100,19 +104,19 @@ fn the_shipped_reconstructed_model_is_the_reconstruction_from_the_evidence() {
     for (a, b) in mine.groups.iter().zip(&shipped.groups) {
         assert!((a.added_mass - b.added_mass).abs() < 1.0 && (a.stiffness - b.stiffness).abs() < 1e-3 * b.stiffness, "{}", a.name);
     }
-    // what the reconstruction reaches (docs/bridge-3d.md): the measured modes within 2 % with MAC
+    // what the reconstruction reaches (docs/bridge-3d.md): the measured modes within 1 % with MAC
     // ≥ 0.95 (modes 1, 2, 4) and ≥ 0.85 (mode 3); the seed's deflection and mass within 3 %; every
     // member passes its service check
     for &(m, _, f, fm, mac) in &rec.after.pairs {
-        assert!((f / fm - 1.0).abs() < 0.02, "mode {}: {f} vs {fm}", m + 1);
+        assert!((f / fm - 1.0).abs() < 0.01, "mode {}: {f} vs {fm}", m + 1);
         assert!(mac >= if m == 2 { 0.85 } else { 0.95 }, "mode {}: MAC {mac}", m + 1);
     }
     for (it, v) in ev.items.iter().zip(&rec.after.items) {
         let e = v / it.value() - 1.0;
         match it.quantity {
             vbi_update::evidence::Quantity::Frequency { .. } => {
-                // the seed's steel-only frequencies stay 4–9 % above ours: not reached (docs)
-                assert!(e < 0.0 && e > -0.10, "{}: {e}", it.label())
+                // the seed's steel-only frequencies: within 3 % but the first lateral (−4.8 %, docs)
+                assert!(e < 0.0 && e > -0.05, "{}: {e}", it.label())
             }
             _ => assert!(e.abs() < 0.03, "{}: {e}", it.label()),
         }

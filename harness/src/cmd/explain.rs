@@ -41,10 +41,16 @@ pub struct Args {
     frame: Option<String>,
     /// With --frame: reconstruct the frame from an evidence set (a `*.evidence` file, or without
     /// a value the built-in Pontelagoscuro evidence: the measured modes and what the seed publishes
-    /// about its own model) by the frame's `vary` lines; reports identifiability. Writes report.md,
-    /// reconstruction.json and reconstructed.frame.
+    /// about its own model) by the frame's `vary` lines, in stages kept by BIC; reports
+    /// identifiability and the held-out validation. Writes report.md, reconstruction.json and
+    /// reconstructed.frame.
     #[arg(long, num_args = 0..=1, default_missing_value = "builtin")]
     evidence: Option<String>,
+    /// With --evidence: fit every `vary` parameter at once with its prior (about 30 s) instead of
+    /// the staged loop (the base parameters first, then the effects one at a time where the
+    /// Birge-scaled BIC supports them; about 150 s).
+    #[arg(long)]
+    at_once: bool,
 }
 
 #[derive(serde::Deserialize)]
@@ -289,11 +295,21 @@ fn reconstruct(a: &Args, file: &str, evidence: &str) -> Result<()> {
     vbi_report::claim_output_dir(&a.out)?;
     let t0 = std::time::Instant::now();
     let train = service.train.clone();
-    let rec = rc::reconstruct(&base, &params, &ev, &rc::Options { service: Some(service), ..Default::default() })?;
-    let md = rc::markdown(&rec, &ev, &base.name, t0.elapsed().as_secs_f64(), Some(&train));
+    let opt = rc::Options { service: Some(service), ..Default::default() };
+    let (rec, md, json) = if !a.at_once {
+        let st = rc::reconstruct_staged(&base, &params, &ev, &opt)?;
+        let md = rc::markdown_staged(&st, &ev, &base.name, t0.elapsed().as_secs_f64(), Some(&train));
+        let json = serde_json::to_string_pretty(&st)?;
+        (st.result, md, json)
+    } else {
+        let rec = rc::reconstruct(&base, &params, &ev, &opt)?;
+        let md = rc::markdown(&rec, &ev, &base.name, t0.elapsed().as_secs_f64(), Some(&train));
+        let json = serde_json::to_string_pretty(&rec)?;
+        (rec, md, json)
+    };
     write_atomic(&a.out.join("report.md"), md.as_bytes())?;
-    write_atomic(&a.out.join("reconstruction.json"), serde_json::to_string_pretty(&rec)?.as_bytes())?;
-    let model = rc::apply(&base, &params, &rec.x);
+    write_atomic(&a.out.join("reconstruction.json"), json.as_bytes())?;
+    let model = rc::apply(&base, &rec.params, &rec.x);
     let text = format!("# reconstructed by `vbi explain --frame --evidence` from {}\n{}", ev.name, model.to_text());
     write_atomic(&a.out.join("reconstructed.frame"), text.as_bytes())?;
     print!("{md}");
