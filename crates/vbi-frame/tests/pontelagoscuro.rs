@@ -6,8 +6,9 @@ use vbi_frame::{model, Frame, FrameSpec};
 
 #[test]
 fn lanczos_equals_dense_on_the_base_model() {
-    // 40 modes reach past the cluster of ~24 local torsion modes of the (identical) stringer bays
-    // near 11.25 Hz, some of them repeated eigenvalues: a Lanczos that found one copy only fails here
+    // 40 modes reach past the clusters of local modes of identical members (the inner verticals
+    // bending out of plane near 11.8–12.3 Hz, nearly repeated eigenvalues; before warping torsion
+    // the stringer bays' 24 torsion modes at 11.25 Hz): a Lanczos that found one copy only fails here
     let nm = 40;
     let fr = Frame::new(model::pontelagoscuro()).unwrap();
     let sp = fr.modes(nm).unwrap();
