@@ -166,3 +166,22 @@ fn bridge_spec_files() {
         })
     });
 }
+
+#[test]
+fn evidence_files() {
+    let e = include_str!("../../crates/vbi-update/data/pontelagoscuro.evidence");
+    fuzz("evidence", "e.evidence", &[e], CI_CASES, |t| {
+        vbi_update::evidence::Evidence::parse(t, "e.evidence", |_| Ok((vbi_update::measured::pontelagoscuro(), "m.csv".into())))
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    });
+}
+
+#[test]
+fn reconstructed_frame_files() {
+    // the vary lines (priors, effects, bearing springs) and the plate sections written back
+    let a = include_str!("../../crates/vbi-frame/data/pontelagoscuro.reconstructed.frame");
+    fuzz("frame (reconstructed)", "x.frame", &[a], CI_CASES / 3, |t| {
+        vbi_frame::FrameSpec::parse(t, "x.frame").map(|_| ()).map_err(|e| e.to_string())
+    });
+}
