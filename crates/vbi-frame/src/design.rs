@@ -140,20 +140,17 @@ struct Point {
     xi: f64,
 }
 
-/// (N, M_y, M_z) at a point for a global displacement vector.
-fn forces(fr: &Frame, p: &Point, u: &[f64]) -> [f64; 3] {
-    let mesh = fr.mesh();
-    let el = &mesh.elements[p.element];
+/// (N, M_y, M_z) at a point for a global displacement vector, with the element's local stiffness
+/// `kl` (computed once per point, not per load case); only the five rows of the end forces that
+/// N, M_y and M_z need are formed.
+fn forces(fr: &Frame, p: &Point, kl: &crate::element::M12, u: &[f64]) -> [f64; 3] {
+    let el = &fr.mesh().elements[p.element];
     let mut d = [0.0; 12];
     d[..6].copy_from_slice(&u[6 * el.nodes[0]..6 * el.nodes[0] + 6]);
     d[6..].copy_from_slice(&u[6 * el.nodes[1]..6 * el.nodes[1] + 6]);
     let dl = crate::element::to_local(&d, &el.rot);
-    let kl = crate::element::local_stiffness(&el.props, el.l);
-    let mut f = [0.0; 12];
-    for r in 0..12 {
-        f[r] = (0..12).map(|c| kl[r][c] * dl[c]).sum();
-    }
-    [f[6], -f[4] * (1.0 - p.xi) + f[10] * p.xi, -f[5] * (1.0 - p.xi) + f[11] * p.xi]
+    let f = |r: usize| -> f64 { (0..12).map(|c| kl[r][c] * dl[c]).sum() };
+    [f(6), -f(4) * (1.0 - p.xi) + f(10) * p.xi, -f(5) * (1.0 - p.xi) + f(11) * p.xi]
 }
 
 /// The check points (element ends) and their internal forces (N, M_y, M_z) per unit load at each
@@ -204,7 +201,14 @@ fn influence(fr: &Frame, opt: &DesignOptions) -> Result<(Vec<Point>, Vec<Vec<[f6
     }
     // influence of each station and the dead load, per point: [point][case] → (N, My, Mz)
     let cases: Vec<Vec<f64>> = (0..=ns).map(|c| mesh.expand(&(0..n).map(|i| rhs[(i, c)]).collect::<Vec<_>>())).collect();
-    let infl: Vec<Vec<[f64; 3]>> = points.iter().map(|p| cases.iter().map(|u| forces(fr, p, u)).collect()).collect();
+    let infl: Vec<Vec<[f64; 3]>> = points
+        .iter()
+        .map(|p| {
+            let el = &mesh.elements[p.element];
+            let kl = crate::element::local_stiffness(&el.props, el.l);
+            cases.iter().map(|u| forces(fr, p, &kl, u)).collect()
+        })
+        .collect();
     let xs: Vec<f64> = rails[0].iter().map(|(x, _)| *x).collect();
     Ok((points, infl, xs))
 }
