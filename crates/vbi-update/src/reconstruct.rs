@@ -124,11 +124,17 @@ impl Param {
         }
     }
 
+    /// Whether the parameter is the logarithm of a factor (thickness, width, bending, stiffness).
+    pub fn is_factor(&self) -> bool {
+        matches!(self.target, Target::Thickness(_) | Target::Width(_) | Target::Bending(_) | Target::Stiffness(_))
+    }
+
     /// The value as an engineer reads it: factors for the log parameters, else the value.
     pub fn display(&self, x: f64) -> f64 {
-        match self.target {
-            Target::Thickness(_) | Target::Width(_) | Target::Bending(_) | Target::Stiffness(_) => x.exp(),
-            _ => x,
+        if self.is_factor() {
+            x.exp()
+        } else {
+            x
         }
     }
 
@@ -1098,17 +1104,15 @@ fn md_validation(md: &mut String, rec: &Reconstruction) {
 fn md_parameters(md: &mut String, rec: &Reconstruction) {
     use std::fmt::Write;
     let _ = writeln!(md, "\n## Parameters and identifiability\n\nσ_post/σ_prior from the Laplace approximation at the optimum, the evidence's information divided by the Birge ratio χ²/ν = {:.1} (the residual is larger than the stated uncertainties: the model's own error): below 0.5 the evidence fixes the parameter, above 0.9 the value is still the prior's.\n", rec.birge);
-    let _ = writeln!(md, "| parameter | prior | fitted | σ_post/σ_prior | verdict |\n|---|---|---|---|---|");
+    let _ = writeln!(md, "| parameter | prior | fitted | ± one posterior σ | σ_post/σ_prior | verdict |\n|---|---|---|---|---|---|");
     for ((p, x), id) in rec.params.iter().zip(&rec.x).zip(&rec.identifiability.params) {
-        let prior = match p.target {
-            Target::Thickness(_) | Target::Width(_) | Target::Bending(_) | Target::Stiffness(_) => format!("× 1, ln σ {:.3}", p.sigma),
-            _ => format!("{:.0} ± {:.0}", p.mean, p.sigma),
+        let sp = id.ratio * p.sigma;
+        let (prior, fitted, band) = if p.is_factor() {
+            (format!("× 1, ln σ {:.3}", p.sigma), format!("× {:.3}", x.exp()), format!("× {:.2} … {:.2}", (x - sp).exp(), (x + sp).exp()))
+        } else {
+            (format!("{:.0} ± {:.0}", p.mean, p.sigma), format!("{x:.1}"), format!("{:.1} … {:.1}", x - sp, x + sp))
         };
-        let fitted = match p.target {
-            Target::Thickness(_) | Target::Width(_) | Target::Bending(_) | Target::Stiffness(_) => format!("× {:.3}", p.display(*x)),
-            _ => format!("{:.1}", x),
-        };
-        let _ = writeln!(md, "| {} | {prior} | {fitted} | {:.2} | {} |", p.label(), id.ratio, id.verdict);
+        let _ = writeln!(md, "| {} | {prior} | {fitted} | {band} | {:.2} | {} |", p.label(), id.ratio, id.verdict);
     }
     let _ = writeln!(md, "\nCombinations the evidence determines better than the prior (eigenvalue of the prior-whitened Fisher information > 1; the weights of a unit vector in the parameters' prior-whitened coordinates, |w| ≥ 0.25):\n");
     if rec.identifiability.determined.is_empty() {
