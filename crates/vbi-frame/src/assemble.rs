@@ -34,6 +34,55 @@ pub struct Element {
     pub props: Props,
     /// Length (m).
     pub l: f64,
+    /// Rotational springs (N m/rad) between the element's bending rotations
+    /// [`element::END_ROTATIONS`] and its nodes: the joint fixity of the member's ends
+    /// (`f64::INFINITY` rigid, the default and every interior element).
+    pub ends: [f64; 4],
+}
+
+impl Element {
+    /// Local stiffness, end springs condensed ([`element::with_end_springs`]).
+    pub fn local_stiffness(&self) -> M12 {
+        let k = element::local_stiffness(&self.props, self.l);
+        if self.ends.iter().all(|s| s.is_infinite()) {
+            return k;
+        }
+        element::with_end_springs(&k, &k, &self.ends).0
+    }
+
+    /// Local stiffness and mass of the given kind, end springs condensed.
+    pub fn local_matrices(&self, kind: MassKind) -> (M12, M12) {
+        let k = element::local_stiffness(&self.props, self.l);
+        let m = match kind {
+            MassKind::Consistent => element::local_consistent_mass(&self.props, self.l),
+            MassKind::Lumped => element::local_lumped_mass(&self.props, self.l),
+        };
+        element::with_end_springs(&k, &m, &self.ends)
+    }
+}
+
+/// The end springs of the `sub`-th of `n` elements of a member (fixity of its group, see
+/// [`crate::model`]): the in-plane bending rotation is the one about the local axis (y or z)
+/// nearer to the plane's normal.
+fn end_springs(rot: &[[f64; 3]; 3], props: &Props, fixity: [f64; 2], normal: usize, member_l: f64, sub: usize, n: usize) -> [f64; 4] {
+    let mut ends = [f64::INFINITY; 4];
+    if fixity == [1.0; 2] {
+        return ends;
+    }
+    // slot 0 = θy, 1 = θz; which of them bends in the plane
+    let in_plane = if rot[1][normal].abs() >= rot[2][normal].abs() { 0 } else { 1 };
+    let ei = [props.e * props.iy, props.e * props.iz];
+    for axis in 0..2 {
+        let r = if axis == in_plane { fixity[0] } else { fixity[1] };
+        let k = element::fixity_spring(r, ei[axis], member_l);
+        if sub == 0 {
+            ends[axis] = k;
+        }
+        if sub + 1 == n {
+            ends[2 + axis] = k;
+        }
+    }
+    ends
 }
 
 /// The meshed structure with its DOF map.
@@ -122,7 +171,8 @@ pub fn mesh(model: &FrameSpec) -> Result<Mesh> {
         let mut list = Vec::with_capacity(mb.divide);
         for s in 0..mb.divide {
             list.push(elements.len());
-            elements.push(Element { member: mi, sub: s, nodes: [chain[s], chain[s + 1]], rot, props, l });
+            let ends = end_springs(&rot, &props, g.fixity, g.plane_normal, lm, s, mb.divide);
+            elements.push(Element { member: mi, sub: s, nodes: [chain[s], chain[s + 1]], rot, props, l, ends });
         }
         member_elements.push(list);
     }
@@ -170,12 +220,8 @@ pub fn assemble(model: &FrameSpec) -> Result<System> {
     let mut tk = Vec::with_capacity(mesh.elements.len() * 80);
     let mut tm = Vec::with_capacity(mesh.elements.len() * 60);
     for e in &mesh.elements {
-        let kl = element::local_stiffness(&e.props, e.l);
+        let (kl, ml) = e.local_matrices(model.mass_kind);
         scatter(&mut tk, &mesh, e, &element::to_global(&kl, &e.rot));
-        let ml = match model.mass_kind {
-            MassKind::Consistent => element::local_consistent_mass(&e.props, e.l),
-            MassKind::Lumped => element::local_lumped_mass(&e.props, e.l),
-        };
         scatter(&mut tm, &mesh, e, &element::to_global(&ml, &e.rot));
     }
     for s in &model.springs {

@@ -205,7 +205,7 @@ fn influence(fr: &Frame, opt: &DesignOptions) -> Result<(Vec<Point>, Vec<Vec<[f6
         .iter()
         .map(|p| {
             let el = &mesh.elements[p.element];
-            let kl = crate::element::local_stiffness(&el.props, el.l);
+            let kl = el.local_stiffness();
             cases.iter().map(|u| forces(fr, p, &kl, u)).collect()
         })
         .collect();

@@ -31,6 +31,20 @@
 //! forces at ξ = s/L are N = f₆ (= −f₀), M_y(ξ) = −f₄(1−ξ) + f₁₀ξ, M_z(ξ) = −f₅(1−ξ) + f₁₁ξ (exact for a
 //! member without span loads), and the normal stress at fibre (y, z) is
 //! `σ = N/A + M_y z/I_y − M_z y/I_z` (tension positive).
+//!
+//! **Semi-rigid ends (joint fixity).** A riveted gusset joint is neither a pin nor a rigid joint.
+//! Each bending rotation at a member end may be connected to its node through a rotational spring
+//! of stiffness k instead of rigidly: the element's own end rotation becomes an internal DOF θ′,
+//! tied to the node's rotation θ by the energy ½k(θ − θ′)². With the external DOFs `e` and the
+//! internal ones `i` the augmented stiffness is `[K_ee K_ei; K_ie K_ii]`, and the internal DOFs,
+//! which carry no load, are condensed statically: `K_c = K_ee − K_ei K_ii⁻¹ K_ie`, exact for the
+//! statics. The mass is reduced with the same transformation `T = [I; −K_ii⁻¹ K_ie]`,
+//! `M_c = Tᵀ M_aug T` (Guyan within the element; the internal rotations' own inertia is tiny).
+//! k = 0 is a full release (a pin in that plane), k = ∞ the rigid joint (no condensation). The
+//! end forces `K_c d` are the member's end forces (the spring passes the end moment on), so the
+//! stress recovery of the module needs nothing else. The engineer's measure is the **fixity
+//! factor** `r = 1/(1 + 3EI/(kL))` of the member of length L (Monforton & Wu, 1963): 0 pinned,
+//! 1 rigid, `k = 3EI·r/(L(1 − r))`; [`crate::assemble`] converts.
 use crate::model::{Section, Theory};
 
 /// Element properties needed for the matrices.
@@ -162,6 +176,106 @@ pub fn local_lumped_mass(p: &Props, l: f64) -> M12 {
         m[i][i] = c[i][i] * sw;
     }
     m
+}
+
+/// The local bending rotation DOFs that may be released: θy, θz at node i, then at node j.
+pub const END_ROTATIONS: [usize; 4] = [4, 5, 10, 11];
+
+/// Condense rotational end springs (module docs): `springs[k]` (N m/rad) connects DOF
+/// [`END_ROTATIONS`]`[k]` to the element, `f64::INFINITY` meaning rigid. Returns the condensed
+/// stiffness and mass; the inputs unchanged when every end is rigid.
+pub fn with_end_springs(k: &M12, m: &M12, springs: &[f64; 4]) -> (M12, M12) {
+    let released: Vec<(usize, f64)> =
+        END_ROTATIONS.iter().zip(springs).filter(|(_, s)| s.is_finite()).map(|(&d, &s)| (d, s.max(0.0))).collect();
+    if released.is_empty() {
+        return (*k, *m);
+    }
+    let n = released.len();
+    // index of each element DOF in the augmented system (12 + n)
+    let mut at: [usize; 12] = std::array::from_fn(|i| i);
+    for (j, &(d, _)) in released.iter().enumerate() {
+        at[d] = 12 + j;
+    }
+    let size = 12 + n;
+    let mut ka = vec![vec![0.0; size]; size];
+    let mut ma = vec![vec![0.0; size]; size];
+    for a in 0..12 {
+        for b in 0..12 {
+            ka[at[a]][at[b]] += k[a][b];
+            ma[at[a]][at[b]] += m[a][b];
+        }
+    }
+    for (j, &(d, s)) in released.iter().enumerate() {
+        let q = 12 + j;
+        ka[d][d] += s;
+        ka[q][q] += s;
+        ka[d][q] -= s;
+        ka[q][d] -= s;
+    }
+    // G = −K_ii⁻¹ K_ie (n × 12), by Gauss–Jordan on the small SPD block
+    let mut kii: Vec<Vec<f64>> = (0..n).map(|r| (0..n).map(|c| ka[12 + r][12 + c]).collect()).collect();
+    let mut g: Vec<Vec<f64>> = (0..n).map(|r| (0..12).map(|c| -ka[12 + r][c]).collect()).collect();
+    for p in 0..n {
+        let piv = (p..n).max_by(|&a, &b| kii[a][p].abs().total_cmp(&kii[b][p].abs())).unwrap_or(p);
+        kii.swap(p, piv);
+        g.swap(p, piv);
+        let d = kii[p][p];
+        for c in 0..n {
+            kii[p][c] /= d;
+        }
+        for c in 0..12 {
+            g[p][c] /= d;
+        }
+        for r in 0..n {
+            if r != p {
+                let f = kii[r][p];
+                for c in 0..n {
+                    kii[r][c] -= f * kii[p][c];
+                }
+                for c in 0..12 {
+                    g[r][c] -= f * g[p][c];
+                }
+            }
+        }
+    }
+    // T = [I; G]: A_c = Tᵀ A_aug T
+    let reduce = |a: &Vec<Vec<f64>>| {
+        let mut at_ = [[0.0; 12]; 12];
+        for r in 0..12 {
+            for c in 0..12 {
+                let mut v = a[r][c];
+                for q in 0..n {
+                    v += a[r][12 + q] * g[q][c] + g[q][r] * a[12 + q][c];
+                    for s in 0..n {
+                        v += g[q][r] * a[12 + q][12 + s] * g[s][c];
+                    }
+                }
+                at_[r][c] = v;
+            }
+        }
+        // symmetric by construction; remove round-off asymmetry
+        for r in 0..12 {
+            for c in r + 1..12 {
+                let v = 0.5 * (at_[r][c] + at_[c][r]);
+                at_[r][c] = v;
+                at_[c][r] = v;
+            }
+        }
+        at_
+    };
+    (reduce(&ka), reduce(&ma))
+}
+
+/// Rotational spring (N m/rad) of a fixity factor `r` (module docs) for a member of bending
+/// stiffness `ei` and length `l`: ∞ for r ≥ 1, 0 for r ≤ 0.
+pub fn fixity_spring(r: f64, ei: f64, l: f64) -> f64 {
+    if r >= 1.0 {
+        f64::INFINITY
+    } else if r <= 0.0 {
+        0.0
+    } else {
+        3.0 * ei * r / (l * (1.0 - r))
+    }
 }
 
 /// Rotation matrix (rows = local axes in global coordinates) of a member from `a` to `b` with an
@@ -301,5 +415,58 @@ mod tests {
         let c = local_consistent_mass(&p, 2.0);
         let total: f64 = [0, 6].iter().flat_map(|&i| [0, 6].map(|j| c[i][j])).sum();
         assert!((total - p.mu * 2.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn end_springs_keep_symmetry_rigid_body_modes_and_limits() {
+        let p = props();
+        let l = 2.0;
+        let (k, m) = (local_stiffness(&p, l), local_consistent_mass(&p, l));
+        // rigid: unchanged
+        let (k1, m1) = with_end_springs(&k, &m, &[f64::INFINITY; 4]);
+        assert_eq!(k1, k);
+        assert_eq!(m1, m);
+        // a very stiff spring tends to the rigid element
+        let (k2, _) = with_end_springs(&k, &m, &[1e6 * p.e * p.iy / l; 4]);
+        for i in 0..12 {
+            for j in 0..12 {
+                assert!((k2[i][j] - k[i][j]).abs() <= 1e-5 * k[i][i].abs().max(k[j][j].abs()), "{i},{j}");
+            }
+        }
+        // half-fixed at i in both planes, pinned at j about z only
+        let springs = [fixity_spring(0.5, p.e * p.iy, l), fixity_spring(0.5, p.e * p.iz, l), f64::INFINITY, 0.0];
+        let (kc, mc) = with_end_springs(&k, &m, &springs);
+        let rigid: Vec<[f64; 12]> = vec![
+            [1., 0., 0., 0., 0., 0., 1., 0., 0., 0., 0., 0.],
+            [0., 1., 0., 0., 0., 0., 0., 1., 0., 0., 0., 0.],
+            [0., 0., 1., 0., 0., 0., 0., 0., 1., 0., 0., 0.],
+            [0., 0., 0., 1., 0., 0., 0., 0., 0., 1., 0., 0.],
+            [0., 0., 0., 0., 0., 1., 0., l, 0., 0., 0., 1.],
+            [0., 0., 0., 0., 1., 0., 0., 0., -l, 0., 1., 0.],
+        ];
+        for d in &rigid {
+            for i in 0..12 {
+                let f: f64 = (0..12).map(|j| kc[i][j] * d[j]).sum();
+                assert!(f.abs() < 1e-6 * k[1][1], "rigid-body force {f} at {i}");
+            }
+        }
+        for i in 0..12 {
+            for j in 0..12 {
+                assert_eq!(kc[i][j], kc[j][i]);
+                assert_eq!(mc[i][j], mc[j][i]);
+            }
+        }
+        // the pinned end carries no moment about z whatever the displacements
+        for c in 0..12 {
+            assert!(kc[11][c].abs() < 1e-9 * k[1][1], "moment at a pin: {}", kc[11][c]);
+        }
+        // positive semi-definite: xᵀKx ≥ 0 for a spread of vectors; mass keeps the element mass
+        for s in 0..50u32 {
+            let x: [f64; 12] = std::array::from_fn(|i| ((i as f64 + 1.0) * (s as f64 + 0.37)).sin());
+            let e: f64 = (0..12).map(|i| (0..12).map(|j| x[i] * kc[i][j] * x[j]).sum::<f64>()).sum();
+            assert!(e >= -1e-9 * k[1][1]);
+        }
+        let total: f64 = [0, 6].iter().flat_map(|&i| [0, 6].map(|j| mc[i][j])).sum();
+        assert!((total - p.mu * l).abs() < 1e-9);
     }
 }

@@ -16,6 +16,7 @@
 //! section,<name>,ishape,b=,h=,tf=,tw=  # double T, flanges normal to local z
 //! section,<name>,generic,A=,Iy=,Iz=,J=[,Iw=][,Asy=,Asz=][,ymax=,zmax=][,wall=closed|open]
 //! group,<name>,material=<m>[,density=<kg/m3>][,added_mass=<kg/m>][,stiffness=<factor>]
+//!       [,fixity=<r>|fixity_in=<r>,fixity_out=<r>][,plane=xz|xy|yz]   # joint fixity of the members' ends
 //! node,<name>,x,y,z                  # m; x along the track, y lateral, z up
 //! member,<name>,<node i>,<node j>,section=<s>,group=<g>[,ref=x|y|z|a:b:c][,divide=<n>]
 //! support,<node>,hinge|roller-x|roller-y|fixed|dofs=ux;uy;uz;rx;ry;rz
@@ -28,6 +29,7 @@
 //! vary,stiffness,group=<g>[+<g>],sigma=<ln>,range=<factor>[,min=<factor>]   # with its prior
 //! vary,added_mass|density,group=<g>[+<g>],[mean=,]sigma=,[min=,]max=
 //! vary,spring,node=<n>[+<n>],dof=<ux..rz>,mean=,sigma=,min=,max=   # log10 of a bearing's stiffness
+//! vary,fixity|fixity_in|fixity_out,group=<g>[+<g>],[mean=,]sigma=,min=,max=   # joint fixity factor
 //!   (any vary line: [,effect=<name>] — the parameters of an effect are added together, by BIC)
 //! ```
 //! * Section local axes: local x runs from node i to node j; local z is the component of the
@@ -45,6 +47,12 @@
 //! * A group's `density` overrides its material's ρ for the members of the group (the calibration
 //!   varies it); `added_mass` is non-structural mass per metre spread over the group's members
 //!   (translational only); `stiffness` multiplies the material's E and G for the group's members.
+//! * A group's joint fixity: every member of the group is connected at both ends through
+//!   rotational springs of fixity factor r (0 pinned, 1 rigid, the default; see
+//!   [`crate::element`]) — `fixity_in` for bending in the group's plane (`plane`, default `xz`, the
+//!   main trusses of a bridge along x), `fixity_out` out of it, `fixity` both. In-plane bending of
+//!   a member is the one about its local axis (y or z) nearer to the plane's normal. Torsion and
+//!   the axial force stay rigid.
 //! * `vary`: a property a reconstruction from evidence may change (`vbi_update::reconstruct`),
 //!   with its prior: for the factors a normal prior on ln(factor) with standard deviation `sigma`,
 //!   centred on the file's value, bounded to `[min, range]` (min default 1/range); for masses (kg/m) and densities
@@ -246,6 +254,10 @@ pub struct Group {
     /// Factor on the material's E and G for the group's members (effective stiffness, e.g. of
     /// riveted connections); 1 by default.
     pub stiffness: f64,
+    /// Fixity factors of the members' end joints, [in the plane, out of it] (0 pinned, 1 rigid).
+    pub fixity: [f64; 2],
+    /// The global axis (0 x, 1 y, 2 z) normal to the group's plane (`plane=xz` → 1).
+    pub plane_normal: usize,
 }
 
 /// A node.
@@ -359,6 +371,9 @@ pub enum VaryWhat {
     AddedMass(Vec<usize>),
     /// The density of groups (kg/m³).
     Density(Vec<usize>),
+    /// The joint fixity factor (0 pinned … 1 rigid) of groups' member ends: in their plane
+    /// (`Some(0)`), out of it (`Some(1)`) or both (`None`).
+    Fixity(Vec<usize>, Option<usize>),
     /// log10 of the stiffness (N/m or N m/rad) of a bearing: a grounded spring on one DOF of each
     /// of the nodes, replacing a support's fixity of that DOF.
     Spring {
@@ -799,6 +814,10 @@ impl FrameSpec {
                     let w = if matches!(v.what, VaryWhat::AddedMass(_)) { "added_mass" } else { "density" };
                     write!(s, "vary,{w},group={},mean={},sigma={},min={},max={}", groups(g), v.mean, v.sigma, v.lo, v.hi)
                 }
+                VaryWhat::Fixity(g, which) => {
+                    let w = ["fixity_in", "fixity_out"].get(which.unwrap_or(2)).copied().unwrap_or("fixity");
+                    write!(s, "vary,{w},group={},mean={},sigma={},min={},max={}", groups(g), v.mean, v.sigma, v.lo, v.hi)
+                }
             };
             if let Some(e) = &v.effect {
                 let _ = write!(s, ",effect={e}");
@@ -822,11 +841,18 @@ impl FrameSpec {
         }
         self.write_sections(&mut s);
         for g in &self.groups {
-            let _ = writeln!(
+            let _ = write!(
                 s,
                 "group,{},material={},density={},added_mass={},stiffness={}",
                 g.name, self.materials[g.material].name, g.density, g.added_mass, g.stiffness
             );
+            if g.fixity != [1.0; 2] {
+                let _ = write!(s, ",fixity_in={},fixity_out={}", g.fixity[0], g.fixity[1]);
+            }
+            if g.plane_normal != 1 {
+                let _ = write!(s, ",plane={}", ["yz", "xz", "xy"][g.plane_normal]);
+            }
+            s.push('\n');
         }
         for n in &self.nodes {
             let _ = writeln!(s, "node,{},{},{},{}", n.name, n.x[0], n.x[1], n.x[2]);
@@ -1040,11 +1066,29 @@ impl<'f> Parser<'f> {
             return Err(self.err(ln, "added_mass", format!("{added} must be >= 0")));
         }
         let stiffness = f.opt_positive("stiffness")?.unwrap_or(1.0);
+        let both = f.num("fixity")?;
+        let mut fixity = [1.0; 2];
+        for (k, key) in ["fixity_in", "fixity_out"].iter().enumerate() {
+            let v = f.num(key)?;
+            if both.is_some() && v.is_some() {
+                return Err(self.err(ln, key, "give fixity (both planes) or fixity_in/fixity_out, not both"));
+            }
+            fixity[k] = v.or(both).unwrap_or(1.0);
+            if !(0.0..=1.0).contains(&fixity[k]) {
+                return Err(self.err(ln, key, format!("{} must be in [0, 1] (0 pinned, 1 rigid)", fixity[k])));
+            }
+        }
+        let plane_normal = match f.get("plane").unwrap_or("xz") {
+            "xz" | "zx" => 1,
+            "xy" | "yx" => 2,
+            "yz" | "zy" => 0,
+            o => return Err(self.err(ln, "plane", format!("'{o}' is not one of xz, xy, yz"))),
+        };
         f.finish()?;
         if self.m.groups.iter().any(|x| x.name == items[1]) {
             return Err(self.err(ln, "name", format!("group '{}' defined twice", items[1])));
         }
-        self.m.groups.push(Group { name: items[1].into(), material: mi, density, added_mass: added, stiffness });
+        self.m.groups.push(Group { name: items[1].into(), material: mi, density, added_mass: added, stiffness, fixity, plane_normal });
         Ok(())
     }
 
@@ -1217,6 +1261,9 @@ impl<'f> Parser<'f> {
             "stiffness" => VaryWhat::Stiffness(group(self, &mut f)?),
             "added_mass" => VaryWhat::AddedMass(group(self, &mut f)?),
             "density" => VaryWhat::Density(group(self, &mut f)?),
+            "fixity" => VaryWhat::Fixity(group(self, &mut f)?, None),
+            "fixity_in" => VaryWhat::Fixity(group(self, &mut f)?, Some(0)),
+            "fixity_out" => VaryWhat::Fixity(group(self, &mut f)?, Some(1)),
             "spring" => {
                 let list = f.get("node").ok_or_else(|| self.err(ln, "node", "missing"))?;
                 let nodes = list.split('+').map(|n| self.node_of(ln, n.trim(), "node")).collect::<Result<Vec<_>>>()?;
@@ -1224,7 +1271,13 @@ impl<'f> Parser<'f> {
                 let dof = dof_index(d).ok_or_else(|| self.err(ln, "dof", format!("unknown DOF '{d}' (ux, uy, uz, rx, ry, rz)")))?;
                 VaryWhat::Spring { nodes, dof }
             }
-            o => return Err(self.err(ln, "vary", format!("'{o}': thickness, width, bending, stiffness, added_mass, density or spring"))),
+            o => {
+                return Err(self.err(
+                    ln,
+                    "vary",
+                    format!("'{o}': thickness, width, bending, stiffness, added_mass, density, fixity, fixity_in, fixity_out or spring"),
+                ))
+            }
         };
         let sigma = f.positive("sigma")?;
         let effect = f.get("effect").map(str::to_string);
@@ -1261,6 +1314,15 @@ impl<'f> Parser<'f> {
                 let (lo, hi) = (f.num("min")?.unwrap_or(0.0), f.req_num("max")?);
                 if !(lo <= mean && mean <= hi && lo < hi) || lo < 0.0 {
                     return Err(self.err(ln, "max", format!("needs 0 ≤ min ≤ mean ≤ max, min < max (min {lo}, mean {mean}, max {hi})")));
+                }
+                Vary { what, mean, sigma, lo, hi, effect: None, line: ln }
+            }
+            VaryWhat::Fixity(g, which) => {
+                let now = self.m.groups[g[0]].fixity[which.unwrap_or(0)];
+                let mean = f.num("mean")?.unwrap_or(now);
+                let (lo, hi) = (f.req_num("min")?, f.req_num("max")?);
+                if !(0.0 <= lo && lo <= mean && mean <= hi && hi <= 1.0 && lo < hi) {
+                    return Err(self.err(ln, "max", format!("needs 0 ≤ min ≤ mean ≤ max ≤ 1, min < max (min {lo}, mean {mean}, max {hi})")));
                 }
                 Vary { what, mean, sigma, lo, hi, effect: None, line: ln }
             }

@@ -452,7 +452,7 @@ impl Frame {
         d[..6].copy_from_slice(&u[6 * el.nodes[0]..6 * el.nodes[0] + 6]);
         d[6..].copy_from_slice(&u[6 * el.nodes[1]..6 * el.nodes[1] + 6]);
         let dl = element::to_local(&d, &el.rot);
-        let kl = element::local_stiffness(&el.props, el.l);
+        let kl = el.local_stiffness();
         let mut f = [0.0; 12];
         for r in 0..12 {
             f[r] = (0..12).map(|c| kl[r][c] * dl[c]).sum();

@@ -345,3 +345,65 @@ fn vary_lines_are_read_written_back_and_refused_by_line_and_field() {
     .to_string();
     assert!(e.contains("v.frame:11") && e.contains("line 10"), "{e}");
 }
+
+/// A beam between two clamped nodes whose member ends are semi-rigid (fixity r), under a central
+/// point load: with the end moment M the end rotation of the simply supported beam, θ₀ = PL²/16EI,
+/// less that of two equal end moments, ML/2EI, equals the spring's rotation M/k, so
+/// M = θ₀/(1/k + L/2EI) with 1/k = (1/r − 1)L/3EI, and the deflection is PL³/48EI − ML²/8EI
+/// (exact for cubic elements with the load at a node).
+fn semi_rigid_midspan(p: f64, l: f64, ei: f64, r: f64) -> f64 {
+    let theta0 = p * l * l / (16.0 * ei);
+    let flex = if r > 0.0 { (1.0 / r - 1.0) * l / (3.0 * ei) } else { f64::INFINITY };
+    let m = if flex.is_finite() { theta0 / (flex + l / (2.0 * ei)) } else { 0.0 };
+    p * l.powi(3) / (48.0 * ei) - m * l * l / (8.0 * ei)
+}
+
+#[test]
+fn semi_rigid_joints_match_the_closed_form_in_and_out_of_plane() {
+    let (l, p) = (8.0, 1.0e4);
+    for (r_in, r_out) in [(1.0, 1.0), (0.0, 0.0), (0.3, 0.7), (0.85, 0.05)] {
+        let mut text = beam(l, 4, "support,a,fixed\nsupport,b,fixed\n", "");
+        text = text.replace("group,g,material=steel", &format!("group,g,material=steel,fixity_in={r_in},fixity_out={r_out}"));
+        let fr = frame(&text);
+        let mid = fr.mesh().names.iter().position(|n| n == "m@2").unwrap();
+        let u = fr.static_displacements(&[(mid, 2, -p), (mid, 1, p)]).unwrap();
+        // the xz plane's normal is y: in-plane bending is about local y (I_y, vertical), out of it about z
+        let (w, v) = (-u[6 * mid + 2], u[6 * mid + 1]);
+        let (w0, v0) = (semi_rigid_midspan(p, l, E * IY, r_in), semi_rigid_midspan(p, l, E * IZ, r_out));
+        assert!(rel(w, w0) < 1e-9, "in plane r={r_in}: {w} vs {w0}");
+        assert!(rel(v, v0) < 1e-9, "out of plane r={r_out}: {v} vs {v0}");
+    }
+    // the released beam between clamped nodes vibrates as a simply supported one (the element's
+    // internal rotations are condensed statically, which costs an O(h²) error at the end elements)
+    let mut text = beam(l, NE, "support,a,fixed\nsupport,b,fixed\n", "");
+    text = text.replace("group,g,material=steel", "group,g,material=steel,fixity=0");
+    let fr = frame(&text);
+    let md = fr.modes(4).unwrap();
+    let exact = PI / (2.0 * l * l) * (E * IZ / (RHO * A)).sqrt();
+    let got = family_freqs(&fr, &md, 1)[0];
+    assert!(rel(got, exact) < 1e-4, "pinned-pinned lateral: {got} vs {exact}");
+}
+
+#[test]
+fn fixity_lines_are_read_written_back_and_refused_by_line_and_field() {
+    let head = "vbi-frame,1\nname,v\nmaterial,steel,E=2e11,nu=0.3,rho=7850\nsection,s,ishape,b=0.3,h=0.6,tf=0.02,tw=0.01\n";
+    let tail = "node,a,0,0,0\nnode,b,4,0,0\nmember,m,a,b,section=s,group=g\nsupport,a,fixed\n";
+    let good = format!("{head}group,g,material=steel,fixity_in=0.4,fixity_out=0.9,plane=xy\n{tail}vary,fixity_in,group=g,sigma=0.2,min=0,max=1\n");
+    let m = FrameSpec::parse(&good, "f.frame").unwrap();
+    assert_eq!((m.groups[0].fixity, m.groups[0].plane_normal), ([0.4, 0.9], 2));
+    assert_eq!((m.vary[0].mean, m.vary[0].lo, m.vary[0].hi), (0.4, 0.0, 1.0));
+    let back = FrameSpec::parse(&m.to_text(), "back.frame").unwrap();
+    assert_eq!(back.groups, m.groups);
+    assert_eq!(back.vary[0].what, m.vary[0].what);
+    for (group, vary, field) in [
+        ("group,g,material=steel,fixity=1.2", "", "fixity_in"),
+        ("group,g,material=steel,fixity=0.5,fixity_out=0.2", "", "fixity_out"),
+        ("group,g,material=steel,plane=xx", "", "plane"),
+        ("group,g,material=steel", "vary,fixity,group=g,sigma=0.2,min=0,max=1.5", "max"),
+        ("group,g,material=steel", "vary,fixity_out,group=h,sigma=0.2,min=0,max=1", "group"),
+    ] {
+        let e = FrameSpec::parse(&format!("{head}{group}\n{tail}{vary}\n"), "f.frame").unwrap_err().to_string();
+        let line = if vary.is_empty() { 5 } else { 10 };
+        assert!(e.contains(&format!("f.frame:{line}")) && e.contains(&format!("'{field}'")), "{group} {vary}: {e}");
+    }
+}

@@ -84,6 +84,9 @@ pub enum Target {
     AddedMass(Vec<String>),
     /// Density of groups (kg/m³).
     Density(Vec<String>),
+    /// Joint fixity factor (0 pinned … 1 rigid) of groups' member ends: in their plane (`Some(0)`),
+    /// out of it (`Some(1)`), both (`None`).
+    Fixity(Vec<String>, Option<usize>),
     /// log10 of bearing springs' stiffness on one DOF of nodes.
     Spring {
         /// Node names.
@@ -120,6 +123,7 @@ impl Param {
             Target::Stiffness(g) => format!("stiffness({})", g.join("+")),
             Target::AddedMass(g) => format!("added_mass({}) kg/m", g.join("+")),
             Target::Density(g) => format!("density({}) kg/m3", g.join("+")),
+            Target::Fixity(g, w) => format!("{}({})", ["fixity_in", "fixity_out"].get(w.unwrap_or(2)).unwrap_or(&"fixity"), g.join("+")),
             Target::Spring { nodes, dof } => format!("log10 k({} {})", nodes.join("+"), vbi_frame::model::DOF_NAMES[*dof]),
         }
     }
@@ -162,6 +166,7 @@ pub fn params_of(spec: &FrameSpec) -> Result<Vec<Param>> {
                 VaryWhat::Stiffness(g) => Target::Stiffness(names(g)),
                 VaryWhat::AddedMass(g) => Target::AddedMass(names(g)),
                 VaryWhat::Density(g) => Target::Density(names(g)),
+                VaryWhat::Fixity(g, w) => Target::Fixity(names(g), *w),
                 VaryWhat::Spring { nodes, dof } => {
                     Target::Spring { nodes: nodes.iter().map(|&k| spec.nodes[k].name.clone()).collect(), dof: *dof }
                 }
@@ -191,7 +196,7 @@ pub fn check(base: &FrameSpec, params: &[Param]) -> Result<()> {
                     return Err(invalid("section", s, format!("no section '{s}' in {}", base.file)));
                 }
             }
-            Target::Stiffness(g) | Target::AddedMass(g) | Target::Density(g) => {
+            Target::Stiffness(g) | Target::AddedMass(g) | Target::Density(g) | Target::Fixity(g, _) => {
                 for name in g {
                     if base.group(name).is_none() {
                         return Err(invalid("group", name, format!("no group '{name}' in {}", base.file)));
@@ -231,6 +236,14 @@ pub fn apply(base: &FrameSpec, params: &[Param], x: &[f64]) -> FrameSpec {
             Target::Stiffness(g) => groups(g).into_iter().for_each(|k| m.groups[k].stiffness *= v.exp()),
             Target::AddedMass(g) => groups(g).into_iter().for_each(|k| m.groups[k].added_mass = v),
             Target::Density(g) => groups(g).into_iter().for_each(|k| m.groups[k].density = v),
+            Target::Fixity(g, w) => {
+                for k in groups(g) {
+                    match w {
+                        Some(i) => m.groups[k].fixity[*i] = v.clamp(0.0, 1.0),
+                        None => m.groups[k].fixity = [v.clamp(0.0, 1.0); 2],
+                    }
+                }
+            }
             Target::Spring { nodes, dof } => {
                 for k in nodes.iter().filter_map(|n| base.node(n)) {
                     m.set_spring(k, *dof, 10f64.powf(v));
