@@ -612,15 +612,23 @@ pub fn service_residuals(p: &Prediction, opt: &Options) -> Vec<f64> {
     p.service.iter().map(|c| (c.utilisation - (1.0 - tol)).max(0.0) / tol).collect()
 }
 
-/// The whitened residual vector `[evidence; service; z]` at z, or None where the model fails.
-fn stacked(base: &FrameSpec, params: &[Param], z: &[f64], ev: &Evidence, opt: &Options) -> Option<Vec<f64>> {
+/// The whitened residual vector `[evidence; service; z]` at z and the largest service utilisation
+/// (0 without a check), or None where the model fails.
+fn stacked(base: &FrameSpec, params: &[Param], z: &[f64], ev: &Evidence, opt: &Options) -> Option<(Vec<f64>, f64)> {
     let x = to_x(params, z);
     let p = predict(base, params, &x, ev, opt).ok()?;
     let mut r = evidence_residuals(&p, ev);
     r.extend(service_residuals(&p, opt));
     r.extend_from_slice(z);
-    r.iter().all(|v| v.is_finite()).then_some(r)
+    let max_u = p.service.iter().map(|c| c.utilisation).fold(0.0, f64::max);
+    r.iter().all(|v| v.is_finite()).then_some((r, max_u))
 }
+
+/// How far below the penalty's onset (`1 − tolerance`) every utilisation must lie for the
+/// Jacobian to skip the service check: a column's step (1e-3 σ of one parameter) moves a
+/// utilisation by about 1e-3·σ·∂ln u/∂ln p ≈ 1e-3 for a section factor, twenty times less than
+/// this margin, so the penalty stays zero and its derivative is exactly the 0 the check would give.
+pub const SERVICE_MARGIN: f64 = 0.02;
 
 fn to_x(params: &[Param], z: &[f64]) -> Vec<f64> {
     params.iter().zip(z).map(|(p, z)| (p.mean + p.sigma * z).clamp(p.lo, p.hi)).collect()
@@ -630,9 +638,22 @@ fn cost(r: &[f64]) -> f64 {
     r.iter().map(|v| v * v).sum()
 }
 
-/// Forward-difference Jacobian of the stacked residuals at z (columns in parallel).
-fn jacobian(base: &FrameSpec, params: &[Param], z: &[f64], r0: &[f64], ev: &Evidence, opt: &Options, free: &[usize]) -> Result<Mat<f64>> {
+/// Forward-difference Jacobian of the stacked residuals at z (columns in parallel). With every
+/// utilisation at z more than [`SERVICE_MARGIN`] below the penalty (`max_u`), the columns skip the
+/// service check and carry its zero derivative.
+fn jacobian(
+    base: &FrameSpec,
+    params: &[Param],
+    z: &[f64],
+    (r0, max_u): (&[f64], f64),
+    ev: &Evidence,
+    opt: &Options,
+    free: &[usize],
+) -> Result<Mat<f64>> {
     const H: f64 = 1e-3;
+    let skip = opt.service.as_ref().is_some_and(|s| max_u < 1.0 - s.tolerance - SERVICE_MARGIN);
+    let lean = Options { service: None, ..opt.clone() };
+    let col_opt = if skip { &lean } else { opt };
     let cols: Vec<Option<Vec<f64>>> = free
         .par_iter()
         .map(|&k| {
@@ -640,13 +661,20 @@ fn jacobian(base: &FrameSpec, params: &[Param], z: &[f64], r0: &[f64], ev: &Evid
             // step inwards at an upper bound
             let hk = if params[k].mean + params[k].sigma * (z[k] + H) > params[k].hi { -H } else { H };
             zk[k] += hk;
-            stacked(base, params, &zk, ev, opt).map(|r| r.iter().zip(r0).map(|(a, b)| (a - b) / hk).collect())
+            let (mut r, _) = stacked(base, params, &zk, ev, col_opt)?;
+            if skip {
+                // the service rows sit between the evidence and the prior rows: unchanged
+                let n_service = r0.len() - r.len();
+                let at = r.len() - z.len();
+                r.splice(at..at, r0[at..at + n_service].iter().copied());
+            }
+            Some(r.iter().zip(r0).map(|(a, b)| (a - b) / hk).collect())
         })
         .collect();
     let mut j = Mat::<f64>::zeros(r0.len(), free.len());
     for (col, c) in cols.into_iter().enumerate() {
         let k = free[col];
-        let c = c.ok_or_else(|| invalid("parameter", &params[k].label(), "the model fails next to the current point".into()))?;
+        let c: Vec<f64> = c.ok_or_else(|| invalid("parameter", &params[k].label(), "the model fails next to the current point".into()))?;
         if c.len() != r0.len() {
             return Err(invalid(
                 "parameter",
@@ -679,6 +707,7 @@ fn lm_step(j: &Mat<f64>, r: &[f64], lambda: f64) -> Option<Vec<f64>> {
 struct Fit {
     z: Vec<f64>,
     r: Vec<f64>,
+    max_u: f64,
     convergence: Convergence,
     evaluations: usize,
 }
@@ -686,7 +715,8 @@ struct Fit {
 /// Levenberg–Marquardt from `z` over the parameters `free` (the others held), see module docs.
 fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evidence, opt: &Options, max_iterations: usize) -> Result<Fit> {
     let mut z = z;
-    let mut r = stacked(base, params, &z, ev, opt).ok_or_else(|| invalid("model", &base.file, "fails at the starting point".into()))?;
+    let (mut r, mut max_u) =
+        stacked(base, params, &z, ev, opt).ok_or_else(|| invalid("model", &base.file, "fails at the starting point".into()))?;
     let mut evaluations = 1;
     let (mut lambda, mut it, mut last_decrease) = (1e-2, 0, f64::INFINITY);
     let convergence = loop {
@@ -694,7 +724,7 @@ fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evid
             break Convergence::MaxIterations { last_decrease };
         }
         it += 1;
-        let j = jacobian(base, params, &z, &r, ev, opt, free)?;
+        let j = jacobian(base, params, &z, (&r, max_u), ev, opt, free)?;
         evaluations += free.len();
         let c0 = cost(&r);
         let mut improved = false;
@@ -710,9 +740,9 @@ fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evid
             }
             evaluations += 1;
             match stacked(base, params, &zt, ev, opt) {
-                Some(rt) if cost(&rt) < c0 => {
+                Some((rt, ut)) if cost(&rt) < c0 => {
                     last_decrease = (c0 - cost(&rt)) / c0.max(1e-300);
-                    (z, r) = (zt, rt);
+                    (z, r, max_u) = (zt, rt, ut);
                     lambda = (lambda / 3.0).max(1e-7);
                     improved = true;
                     break;
@@ -724,18 +754,18 @@ fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evid
             break Convergence::Converged { iterations: it };
         }
     };
-    Ok(Fit { z, r, convergence, evaluations })
+    Ok(Fit { z, r, max_u, convergence, evaluations })
 }
 
 /// The outcome of a fit of `params` at `fit`: predictions, identifiability, validation.
 fn finish(base: &FrameSpec, params: &[Param], fit: Fit, ev: &Evidence, opt: &Options) -> Result<Reconstruction> {
-    let Fit { z, r, convergence, mut evaluations } = fit;
+    let Fit { z, r, max_u, convergence, mut evaluations } = fit;
     let n = params.len();
     let before = predict(base, params, &before_x(params), ev, opt)?;
     let x = to_x(params, &z);
     let after = predict(base, params, &x, ev, opt)?;
     let all: Vec<usize> = (0..n).collect();
-    let j = jacobian(base, params, &z, &r, ev, opt, &all)?;
+    let j = jacobian(base, params, &z, (&r, max_u), ev, opt, &all)?;
     evaluations += n;
     let ne = evidence_residuals(&after, ev).len();
     // the evidence's information, deflated by the Birge ratio when the residual exceeds the stated
