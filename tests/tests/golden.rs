@@ -55,6 +55,9 @@ fn study_table_equals_the_golden_file() {
 /// (summation orders that differ between CPUs move a damage by ~1e-13 relative, amplified by the
 /// eigensolve and the S-N slope of 5 well below that) or 1e-15 of its column's peak (a zero); on
 /// the machine that wrote them the files were identical. With `report`, `report.md` too, as text.
+/// Under `--seed-rules` (the seed's chapter 9: full ranges, no dead load, γ = 1), which the
+/// results were written with before EN 1993-1-9's rules became the default; the report was
+/// rewritten when it gained the rules' section and the dead-load column.
 fn assess_equals_the_golden_file(args: &[&str], golden: &str, report: Option<&str>) {
     let tmp = tempfile::tempdir().unwrap();
     let mut all = vec!["assess", "--no-cache", "-o", "out"];
@@ -87,10 +90,14 @@ fn assess_equals_the_golden_file(args: &[&str], golden: &str, report: Option<&st
 
 #[test]
 fn assessment_on_the_2d_beam_equals_the_golden_file() {
-    assess_equals_the_golden_file(&["--bridge", "2d", "--mix", "heavy"], "assess_2d_heavy_results.csv", Some("assess_2d_heavy_report.md"));
+    assess_equals_the_golden_file(
+        &["--bridge", "2d", "--mix", "heavy", "--seed-rules"],
+        "assess_2d_heavy_results.csv",
+        Some("assess_2d_heavy_report.md"),
+    );
 }
 
 #[test]
 fn assessment_on_the_3d_frame_equals_the_golden_file() {
-    assess_equals_the_golden_file(&["--mix", "heavy", "--no-direct-check"], "assess_3d_heavy_results.csv", None);
+    assess_equals_the_golden_file(&["--mix", "heavy", "--no-direct-check", "--seed-rules"], "assess_3d_heavy_results.csv", None);
 }

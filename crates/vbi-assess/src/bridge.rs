@@ -132,6 +132,25 @@ impl Bridge {
         }
     }
 
+    /// The stress (MPa) of every check point under the dead load, in [`Bridge::points`]' order:
+    /// for the frame, its static response to its own weight and non-structural masses
+    /// (`vbi_frame::design::dead_load`); for the equivalent beam, `±(μ g L²/8)/W` at midspan
+    /// (lower chord in tension).
+    pub fn dead_stresses(&self) -> Result<Vec<f64>> {
+        const G: f64 = 9.81;
+        match &self.chain {
+            StressChain::Beam { w, .. } => {
+                let spec = vbi_fe::reference::pontelagoscuro();
+                let m = spec.mass_per_length * G * spec.span * spec.span / 8.0;
+                Ok(vec![m / w / 1e6, -m / w / 1e6])
+            }
+            StressChain::Frame { frame, stress, .. } => {
+                let u = frame.static_displacements(&vbi_frame::design::dead_load(frame, G))?;
+                Ok(stress.points.iter().map(|p| frame.stress_at(p, &u) / 1e6).collect())
+            }
+        }
+    }
+
     /// The check points: (point, member).
     pub fn points(&self) -> Vec<(String, String)> {
         match &self.chain {

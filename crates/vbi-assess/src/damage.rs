@@ -1,7 +1,8 @@
 //! Stage 4: cycles, damage and life at every check point.
 //!
 //! Each point's history of each passage is rainflow-counted once (`vbi_fatigue::rainflow`) and the
-//! cycles summed by Miner's rule on every S-N curve (no dead load: the trains' stresses only);
+//! cycles summed by Miner's rule on every S-N curve, each cycle's stresses shifted by the point's
+//! dead-load stress (zero when the code's rules leave it out: the seed's trains-only stresses);
 //! the mix weights the passages into a damage per day, and `vbi_fatigue::damage::life` turns that
 //! into the damage over the service life and the past years and the remaining life.
 use crate::error::Result;
@@ -52,17 +53,24 @@ pub fn cycles_at(histories: &[StressHistories], p: usize, point: &str, residue: 
 /// Every point's damage and life on every curve, points in order, curves in order within a point.
 pub fn damage(
     points: &[(String, String)],
+    dead: &[f64],
     histories: &[StressHistories],
     curves: &[&dyn SnCurve],
     mix: &TrafficMix,
     residue: Residue,
     years: Years,
 ) -> Result<Vec<PointResult>> {
+    if dead.len() != points.len() {
+        return Err(crate::AssessError::Missing {
+            what: format!("one dead-load stress per check point ({} for {})", dead.len(), points.len()),
+        });
+    }
     let mut results = Vec::new();
     for (p, (pname, member)) in points.iter().enumerate() {
         let cycles = cycles_at(histories, p, pname, residue)?;
         for curve in curves {
-            let per: Vec<(String, f64)> = histories.iter().zip(&cycles).map(|(h, c)| (h.train.clone(), miner(c, *curve, 0.0))).collect();
+            let per: Vec<(String, f64)> =
+                histories.iter().zip(&cycles).map(|(h, c)| (h.train.clone(), miner(c, *curve, dead[p]))).collect();
             let l = life(mix.damage_per_day(&per)?, years.service, years.past)?;
             results.push(PointResult { point: pname.clone(), member: member.clone(), curve: curve.label(), per_passage: per, life: l });
         }

@@ -34,13 +34,51 @@ pub use check::DirectCheck;
 pub use damage::{PointResult, StressHistories, Years};
 pub use error::{AssessError, Result};
 pub use passage::{Passage, PassageSpec};
+pub use vbi_fatigue::sn::{Consequence, Method};
 
 use std::path::Path;
 use vbi_core::train::Train;
 use vbi_core::vehicle::{Suspensions, VehicleModelKind};
 use vbi_fatigue::damage::TrafficMix;
 use vbi_fatigue::rainflow::Residue;
-use vbi_fatigue::sn::{Ec3, Factors, Riveted, SnCurve};
+use vbi_fatigue::sn::{Ec3, Factors, MeanStress, Riveted, SnCurve};
+
+/// The code's rules of an assessment (EN 1993-1-9), each named in the report with its clause.
+/// [`Default`]: the rules on (the bridge is riveted), γ_Mf of a damage-tolerant assessment with
+/// low consequence (1.00) and γ_Ff = 1.0; [`CodeRules::seed`] reproduces the seed's chapter 9.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CodeRules {
+    /// §7.2.1(1): the compressive part of a range counts at 60 % on the EN 1993-1-9 curve
+    /// (non-welded details; `vbi_fatigue::sn::MeanStress`).
+    pub compression_60: bool,
+    /// Each cycle's stresses include the point's dead-load stress ([`Bridge::dead_stresses`]): in
+    /// the riveted curve's R and in the §7.2.1 rule (the ranges do not change).
+    pub dead_load: bool,
+    /// Table 3.1: the assessment method.
+    pub method: Method,
+    /// Table 3.1: the consequence of failure.
+    pub consequence: Consequence,
+    /// γ_Ff on the stress ranges (§3(6): 1.0 recommended).
+    pub gamma_ff: f64,
+}
+
+impl Default for CodeRules {
+    fn default() -> Self {
+        Self { compression_60: true, dead_load: true, method: Method::DamageTolerant, consequence: Consequence::Low, gamma_ff: 1.0 }
+    }
+}
+
+impl CodeRules {
+    /// The seed's chapter 9: full ranges, trains' stresses only, γ = 1.0.
+    pub fn seed() -> Self {
+        Self { compression_60: false, dead_load: false, ..Self::default() }
+    }
+
+    /// The partial factors.
+    pub fn factors(&self) -> Factors {
+        Factors { gamma_ff: self.gamma_ff, gamma_mf: vbi_fatigue::sn::gamma_mf(self.method, self.consequence) }
+    }
+}
 
 /// The options of an assessment (the command line's defaults in [`Default`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -59,6 +97,8 @@ pub struct Options {
     pub max_steps: u64,
     /// Run the direct FE check of the 3D stresses.
     pub direct_check: bool,
+    /// The code's rules.
+    pub rules: CodeRules,
 }
 
 impl Default for Options {
@@ -71,6 +111,7 @@ impl Default for Options {
             step: 1e-3,
             max_steps: vbi_cosim::run::DEFAULT_MAX_STEPS,
             direct_check: true,
+            rules: CodeRules::default(),
         }
     }
 }
@@ -90,13 +131,27 @@ impl Options {
                 reason: "must be a time step in (0, 0.1] s",
             });
         }
+        if !(self.rules.gamma_ff.is_finite() && self.rules.gamma_ff >= 1.0 && self.rules.gamma_ff <= 2.0) {
+            return Err(AssessError::Option {
+                option: "--gamma-ff",
+                value: self.rules.gamma_ff.to_string(),
+                reason: "must be a partial factor in [1, 2]",
+            });
+        }
         self.ec3()?;
         Ok(())
     }
 
-    /// The EN 1993-1-9 curve of the category.
+    /// The EN 1993-1-9 curve of the category, with the rules' factors and mean-stress rule.
     pub fn ec3(&self) -> Result<Ec3> {
-        Ok(Ec3::category(self.category, Factors::default())?)
+        let rule = if self.rules.compression_60 { MeanStress::NonWelded60 } else { MeanStress::FullRange };
+        Ok(Ec3::category(self.category, self.rules.factors())?.with_mean_stress(rule))
+    }
+
+    /// The riveted stress-ratio curve with the rules' factors.
+    pub fn riveted(&self) -> Result<Riveted> {
+        let d = Riveted::default();
+        Ok(Riveted::new(d.delta_c0, d.n_cutoff, self.rules.factors())?)
     }
 }
 
@@ -131,6 +186,8 @@ pub struct Assessment {
     pub points: Vec<(String, String)>,
     /// Every passage's stress histories, in the mix's order.
     pub histories: Vec<StressHistories>,
+    /// Every point's dead-load stress (MPa; zeros when the rules leave it out).
+    pub dead: Vec<f64>,
     /// Every point's result on each curve (EN 1993-1-9, then riveted).
     pub results: Vec<PointResult>,
     /// The direct FE check (3D, when asked for).
@@ -177,7 +234,7 @@ pub fn assess(
 ) -> Result<Assessment> {
     opt.check()?;
     let trains = trains(mix)?;
-    let (ec3, riveted) = (opt.ec3()?, Riveted::default());
+    let (ec3, riveted) = (opt.ec3()?, opt.riveted()?);
     let curves: [&dyn SnCurve; 2] = [&ec3, &riveted];
     let mut timing = Vec::new();
     let clock = std::time::Instant::now();
@@ -212,7 +269,8 @@ pub fn assess(
     };
     lap("stress recovery");
     let points = bridge.points();
-    let results = damage::damage(&points, &histories, &curves, mix, opt.residue, opt.years)?;
+    let dead = if opt.rules.dead_load { bridge.dead_stresses()? } else { vec![0.0; points.len()] };
+    let results = damage::damage(&points, &dead, &histories, &curves, mix, opt.residue, opt.years)?;
     lap("rainflow and damage");
     let check = match &bridge.chain {
         StressChain::Frame { frame, stress, a0, a1 } if opt.direct_check => {
@@ -222,7 +280,7 @@ pub fn assess(
         _ => None,
     };
     lap("direct FE check");
-    Ok(Assessment { title: bridge.title.clone(), mix: mix.clone(), options: opt.clone(), points, histories, results, check, timing })
+    Ok(Assessment { title: bridge.title.clone(), mix: mix.clone(), options: opt.clone(), points, histories, dead, results, check, timing })
 }
 
 /// Every passage of `specs`, in parallel, from the cache where a record verifies (and into it

@@ -24,6 +24,19 @@ pub fn seed_row(member: &str) -> Option<[f64; 6]> {
     })
 }
 
+/// The verdict on a member from its damage on a curve: the service record first (a member whose
+/// damage over the years already served is ≥ 1 would have cracked, and it has not), then the
+/// service life.
+pub fn verdict(r: &PointResult, past_years: f64) -> String {
+    if past_years > 0.0 && r.life.past >= 1.0 {
+        format!("contradicts the record: the model predicts cracking within the {past_years} years served, which were not observed — its stresses here are likely too high, or the detail better than the curve")
+    } else if r.life.service >= 1.0 {
+        "inspect: exhausted within the service life (D ≥ 1)".into()
+    } else {
+        "OK (D < 1 over the service life)".into()
+    }
+}
+
 fn fmt_life(y: f64) -> String {
     if y.is_infinite() {
         "∞".into()
@@ -73,7 +86,13 @@ pub fn write(a: &Assessment, out: &Path) -> Result<String> {
     }
     write_atomic(&out.join("stresses.json"), serde_json::to_string(&worst_histories(&v))?.as_bytes())?;
     let check = a.check.as_ref().map(ToString::to_string);
-    let json = serde_json::json!({ "mix": a.mix, "bridge": a.title, "results": a.results, "direct_check": check });
+    let r = &a.options.rules;
+    let rules = serde_json::json!({
+        "compression_60": r.compression_60, "dead_load": r.dead_load, "method": r.method.name(),
+        "consequence": r.consequence.name(), "gamma_ff": r.factors().gamma_ff, "gamma_mf": r.factors().gamma_mf,
+    });
+    let dead: BTreeMap<&str, f64> = a.points.iter().zip(&a.dead).map(|((p, _), d)| (p.as_str(), *d)).collect();
+    let json = serde_json::json!({ "mix": a.mix, "bridge": a.title, "rules": rules, "dead_load_mpa": dead, "results": a.results, "direct_check": check });
     write_atomic(&out.join("results.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
     write_atomic(&out.join("results.csv"), csv(a).as_bytes())?;
     write_atomic(&out.join("report.md"), md.as_bytes())?;
@@ -93,7 +112,8 @@ fn markdown(v: &View) -> String {
         o.model,
         o.residue,
     );
-    md += &format!("| member | worst point | {c0} D{s} | D{p} | RFL (y) | {c1} D{s} | D{p} | RFL (y) | seed EC3 D100 / D65 / RFL | seed riveted D100 / D65 / RFL |\n|---|---|---|---|---|---|---|---|---|---|\n", c0 = v.curves[0], c1 = v.curves.get(1).cloned().unwrap_or_default());
+    md += &rules_section(a);
+    md += &format!("| member | worst point | σ_G (MPa) | {c0} D{s} | D{p} | RFL (y) | {c1} D{s} | D{p} | RFL (y) | seed EC3 D100 / D65 / RFL | seed riveted D100 / D65 / RFL |\n|---|---|---|---|---|---|---|---|---|---|---|\n", c0 = v.curves[0], c1 = v.curves.get(1).cloned().unwrap_or_default());
     for m in &v.members {
         let (Some(e), r) = (v.worst(m, &v.curves[0]), v.curves.get(1).and_then(|c| v.worst(m, c))) else { continue };
         let cell = |r: Option<&PointResult>| {
@@ -104,7 +124,15 @@ fn markdown(v: &View) -> String {
         let seed = seed_row(m).map_or("| — | — ".into(), |v| {
             format!("| {} / {} / {} | {} / {} / {} ", v[0], v[1], fmt_life(v[2]), v[3], v[4], fmt_life(v[5]))
         });
-        md += &format!("| {m} | {} {}{}{}|\n", e.point, cell(Some(e)), cell(r), seed);
+        let dead = v.point_index(&e.point).and_then(|p| a.dead.get(p)).copied().unwrap_or(0.0);
+        md += &format!("| {m} | {} | {dead:.1} {}{}{}|\n", e.point, cell(Some(e)), cell(r), seed);
+    }
+    md += "\nVerdicts (the worse of the two curves at each member's worst points):\n\n| member | verdict |\n|---|---|\n";
+    for m in &v.members {
+        let worst = v.curves.iter().filter_map(|c| v.worst(m, c)).max_by(|x, y| x.life.service.total_cmp(&y.life.service));
+        if let Some(r) = worst {
+            md += &format!("| {m} | {} ({}) |\n", verdict(r, p), r.curve);
+        }
     }
     if let Some(c) = &a.check {
         md += &format!("\n{c}\n");
@@ -126,6 +154,42 @@ fn markdown(v: &View) -> String {
         }
     }
     md += "\nPlots: damage per member (`damage_ec3.svg`, `damage_riveted.svg`), stress histories and rainflow histograms (cycles a day) at each member's worst point (`stress_<member>.svg`, `rainflow_<member>.svg`); the worst points' histories in `stresses.json`, every point's damage per passage in `results.json` and `results.csv`; all of it in `report.html`.\n";
+    md
+}
+
+/// The code's rules of the assessment, each with its clause.
+fn rules_section(a: &Assessment) -> String {
+    let r = &a.options.rules;
+    let f = r.factors();
+    let mut md = String::from(
+        "## The code's rules (EN 1993-1-9)
+
+",
+    );
+    md += &format!(
+        "* Partial factors (§3, Table 3.1): {} assessment, {} consequence of failure → γ_Mf = {:.2}; γ_Ff = {:.2} (§3(6)).
+",
+        r.method.name(),
+        r.consequence.name(),
+        f.gamma_mf,
+        f.gamma_ff
+    );
+    md += if r.compression_60 {
+        "* Mean stress of non-welded details (§7.2.1(1)): on the EN 1993-1-9 curve the compressive part of each stress range counts at 60 % (`Δσ_E = σ_max − 0.6 σ_min` across zero, `0.6 Δσ` wholly in compression). Not on the riveted curve, whose f(R) already carries the mean stress.
+"
+    } else {
+        "* Mean stress: full stress ranges on the EN 1993-1-9 curve (the seed's; §7.2.1(1) not applied).
+"
+    };
+    md += if r.dead_load {
+        "* Dead load: every cycle's stresses include the point's stress under the structure's own weight and the track (σ_G below; static, the frame's nodal self-weight): in the riveted curve's R and in the §7.2.1 rule. Ranges do not change.
+
+"
+    } else {
+        "* Dead load: not included (the trains' stresses only, as the seed's).
+
+"
+    };
     md
 }
 

@@ -69,7 +69,7 @@ fn damage_is_miners_sum_over_the_mix_on_the_closed_form_curve() {
     let ec3 = Ec3::category(71.0, Factors::default()).unwrap();
     let years = Years { service: 100.0, past: 10.0 };
     let points = [("p".to_string(), "m".to_string())];
-    let r = damage(&points, &histories, &[&ec3 as &dyn SnCurve], &mix, Residue::Half, years).unwrap();
+    let r = damage(&points, &[0.0], &histories, &[&ec3 as &dyn SnCurve], &mix, Residue::Half, years).unwrap();
     assert_eq!(r.len(), 1);
     let n_f = |s: f64| ec3.cycles_to_failure(s, -s / 2.0, s / 2.0);
     assert!(60.0 >= ec3.delta_d(), "both full ranges on the slope-3 branch");
@@ -203,4 +203,84 @@ fn the_lateral_trend_of_an_exponential_decay_is_its_decay_over_all_but_one_secon
     let y: Vec<f64> = t.iter().map(|t| (-lambda * t).exp()).collect();
     let r = vbi_assess::abcd::lateral_trend(&t, &y);
     assert!((r - (-lambda * (t_end - 1.0)).exp()).abs() < 1e-12, "{r}");
+}
+
+#[test]
+fn the_codes_rules_against_hand_calculations() {
+    // one full cycle 0 → −80 → 0 (a compressed member) a passage, and its two half cycles
+    let h = StressHistories { train: "a".into(), time: vec![0.0, 1.0, 2.0, 3.0], stress: vec![vec![0.0, -80.0, 0.0, -80.0]] };
+    let mix = TrafficMix { name: "test".into(), trains: vec![("a".into(), 1.0)] };
+    let years = Years { service: 100.0, past: 0.0 };
+    let points = [("p".to_string(), "m".to_string())];
+    let d = |opt: &Options, dead: f64| {
+        let (e, r) = (opt.ec3().unwrap(), opt.riveted().unwrap());
+        damage(&points, &[dead], std::slice::from_ref(&h), &[&e as &dyn SnCurve, &r], &mix, Residue::Half, years).unwrap()
+    };
+    let seed = Options { rules: vbi_assess::CodeRules::seed(), ..Default::default() };
+    let code = Options::default();
+    // the counted cycles: one of 80 MPa and two halves of 80 MPa (0 → −80 → 0 → −80): 1.5 cycles at 80
+    // seed: 1.5/N(80) on category 71 (slope 3); §7.2.1 with σ_G = −40 (wholly compressed, −120 … −40):
+    // 0.6 · 80 = 48 MPa, between Δσ_L and Δσ_D: N = 5e6 (Δσ_D/48)⁵
+    let ec3 = Ec3::category(71.0, Factors::default()).unwrap();
+    let n80 = 2e6 * (71.0f64 / 80.0).powi(3);
+    let r = d(&seed, -40.0);
+    assert!((r[0].per_passage[0].1 / (1.5 / n80) - 1.0).abs() < 1e-12, "seed rules ignore the dead load: {}", r[0].per_passage[0].1);
+    let r = d(&code, -40.0);
+    let want = 1.5 / (5e6 * (ec3.delta_d() / 48.0).powi(5));
+    assert!((r[0].per_passage[0].1 / want - 1.0).abs() < 1e-12, "§7.2.1: {} against {want}", r[0].per_passage[0].1);
+    // with a dead load of +100 MPa the cycles lie in tension (20 … 100): the full range counts, and
+    // the riveted curve sees R = 0.2: f = 0.8/0.88, N = 2e6 (f·71/80)⁵
+    let r = d(&code, 100.0);
+    assert!((r[0].per_passage[0].1 / (1.5 / n80) - 1.0).abs() < 1e-12);
+    let f = 0.8 / 0.88;
+    assert!((r[1].per_passage[0].1 / (1.5 / (2e6 * (f * 71.0 / 80.0f64).powi(5))) - 1.0).abs() < 1e-12);
+    // γ_Mf = 1.35 (safe life, high consequence) on the seed's full range: N = 2e6 (71/1.35/80)³
+    let safe = Options {
+        rules: vbi_assess::CodeRules {
+            method: vbi_assess::Method::SafeLife,
+            consequence: vbi_assess::Consequence::High,
+            ..vbi_assess::CodeRules::seed()
+        },
+        ..Default::default()
+    };
+    let r = d(&safe, 0.0);
+    assert!((r[0].per_passage[0].1 / (1.5 / (2e6 * (71.0 / 1.35 / 80.0f64).powi(3))) - 1.0).abs() < 1e-12);
+    let bad = Options { rules: vbi_assess::CodeRules { gamma_ff: 0.8, ..Default::default() }, ..Default::default() };
+    assert!(bad.check().unwrap_err().to_string().starts_with("--gamma-ff 0.8"));
+    assert!(damage(&points, &[], &[h], &[&ec3 as &dyn SnCurve], &mix, Residue::Half, years).is_err());
+}
+
+#[test]
+fn dead_load_stresses_of_the_beam_and_the_frame() {
+    // the beam: μ g L²/8 over W, the lower chord in tension
+    let b = Bridge::new(BridgeInput::Beam).unwrap();
+    let StressChain::Beam { w, .. } = &b.chain else { panic!("the 2D chain") };
+    let spec = vbi_fe::reference::pontelagoscuro();
+    let m = spec.mass_per_length * 9.81 * spec.span.powi(2) / 8.0;
+    let dead = b.dead_stresses().unwrap();
+    assert!((dead[0] - m / w / 1e6).abs() < 1e-12 * dead[0] && dead[1] == -dead[0], "{dead:?}");
+    // the frame: the two girders' upper chords carry the compression of the span's dead-load moment
+    // over the height between chord axes, M/h, less what the upper bracing and struts share with
+    // them (their area along x is about a tenth of the chords'); the lower chords share their
+    // tension with the stringers and the lower bracing as well
+    let fr = Bridge::new(BridgeInput::Frame {
+        model: Box::new(vbi_frame::model::pontelagoscuro_reconstructed()),
+        modes: vbi_assess::ModeSet::Count(20),
+    })
+    .unwrap();
+    let dead = fr.dead_stresses().unwrap();
+    let pts = fr.points();
+    let at = |member: &str| -> Vec<f64> { pts.iter().zip(&dead).filter(|((_, m), _)| m == member).map(|(_, d)| *d).collect() };
+    let (lower, upper) = (at("lower_chord"), at("upper_chord"));
+    assert!(lower.iter().all(|&s| s > 0.0) && upper.iter().all(|&s| s < 0.0), "lower {lower:?} upper {upper:?}");
+    assert!(dead.iter().all(|s| s.is_finite() && s.abs() < 235.0));
+    let spec = vbi_frame::model::pontelagoscuro_reconstructed();
+    let chord = spec.sections.iter().find(|s| s.name == "chord").unwrap().a;
+    let w = spec.total_mass() * 9.81 / 59.4;
+    let x = 24.75; // the check panel's node nearer the support (the panel UCa5, 24.75 … 29.7 m)
+    let m = w * x * (59.4 - x) / 2.0;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let share = -mean(&upper) * 1e6 * chord * 2.0 * 7.5 / m;
+    assert!((0.7..1.0).contains(&share), "the upper chords carry {share:.3} of M/h");
+    assert!(mean(&lower) < -mean(&upper), "the lower chords share their tension with the floor");
 }

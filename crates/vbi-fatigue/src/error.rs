@@ -45,6 +45,16 @@ pub enum FatigueError {
         /// Why.
         reason: String,
     },
+    /// A named choice that does not exist (a method or consequence class of EN 1993-1-9).
+    #[error("{field} '{value}' does not exist: {reason}")]
+    Choice {
+        /// What was chosen.
+        field: String,
+        /// The value given.
+        value: String,
+        /// What exists.
+        reason: String,
+    },
     /// A traffic mix entry with a negative or non-finite count.
     #[error("traffic mix '{mix}': train '{train}' runs {count} times a day (must be finite, ≥ 0 and at most 1e4)")]
     NegativeCount {

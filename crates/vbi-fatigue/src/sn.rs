@@ -37,6 +37,18 @@
 //!   holes also grow under compression-only cycles (residual tension around the hole); counting
 //!   them at the fully-reversed strength rather than ignoring them is again conservative;
 //! * `0 < R < 1`: the formula; `R → 1` is a vanishing range.
+//!
+//! ## The code's rules on the EN 1993-1-9 curve
+//! * **§7.2.1(1), mean stress of non-welded details.** In non-welded (riveted, bolted) or
+//!   stress-relieved welded details the compressive part of a stress range may be reduced to 60 %:
+//!   a cycle between σ_min and σ_max (the total stresses, dead load included) counts as
+//!   `Δσ_E = σ_max − 0.6 σ_min` when it crosses zero, `0.6 (σ_max − σ_min)` when wholly in
+//!   compression, and its full range when wholly in tension ([`MeanStress::NonWelded60`]). The
+//!   riveted curve below already carries the mean-stress effect through f(R), so the rule applies
+//!   to the EN 1993-1-9 curve only: applying both would count the same effect twice.
+//! * **§3, Table 3.1, partial factor γ_Mf** by assessment method and consequence of failure:
+//!   damage tolerant 1.00 (low consequence) / 1.15 (high), safe life 1.15 / 1.35 ([`gamma_mf`]).
+//!   γ_Ff = 1.0 is the recommended value (§3(6)); the seed uses 1.0 and 1.0.
 use crate::error::{invalid, FatigueError, Result};
 
 /// The direct-stress detail categories of EN 1993-1-9 (Δσ_C in MPa).
@@ -69,6 +81,99 @@ impl Factors {
     }
 }
 
+/// EN 1993-1-9 Table 3.1: the assessment method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Method {
+    /// Damage tolerant: inspected and maintained, load paths that redistribute.
+    DamageTolerant,
+    /// Safe life: no inspection relied on.
+    SafeLife,
+}
+
+/// EN 1993-1-9 Table 3.1: the consequence of failure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Consequence {
+    /// Low consequence.
+    Low,
+    /// High consequence.
+    High,
+}
+
+impl Method {
+    /// `damage-tolerant` or `safe-life`.
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "damage-tolerant" => Ok(Self::DamageTolerant),
+            "safe-life" => Ok(Self::SafeLife),
+            _ => Err(FatigueError::Choice {
+                field: "method".into(),
+                value: s.into(),
+                reason: "an assessment method of EN 1993-1-9 Table 3.1: damage-tolerant or safe-life".into(),
+            }),
+        }
+    }
+    /// The name [`Method::parse`] reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::DamageTolerant => "damage-tolerant",
+            Self::SafeLife => "safe-life",
+        }
+    }
+}
+
+impl Consequence {
+    /// `low` or `high`.
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "low" => Ok(Self::Low),
+            "high" => Ok(Self::High),
+            _ => Err(FatigueError::Choice {
+                field: "consequence".into(),
+                value: s.into(),
+                reason: "a consequence class of EN 1993-1-9 Table 3.1: low or high".into(),
+            }),
+        }
+    }
+    /// The name [`Consequence::parse`] reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Low => "low",
+            Self::High => "high",
+        }
+    }
+}
+
+/// γ_Mf of EN 1993-1-9 Table 3.1 (module docs).
+pub fn gamma_mf(method: Method, consequence: Consequence) -> f64 {
+    match (method, consequence) {
+        (Method::DamageTolerant, Consequence::Low) => 1.00,
+        (Method::DamageTolerant, Consequence::High) => 1.15,
+        (Method::SafeLife, Consequence::Low) => 1.15,
+        (Method::SafeLife, Consequence::High) => 1.35,
+    }
+}
+
+/// How the EN 1993-1-9 curve treats a cycle's mean stress (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum MeanStress {
+    /// The full range counts, whatever the mean (welded details).
+    FullRange,
+    /// §7.2.1(1): the compressive part of the range counts at 60 % (non-welded details).
+    NonWelded60,
+}
+
+impl MeanStress {
+    /// The range that enters the curve for a cycle between `min` and `max` (total stresses).
+    pub fn effective_range(self, min: f64, max: f64) -> f64 {
+        match self {
+            Self::FullRange => max - min,
+            Self::NonWelded60 if min >= 0.0 => max - min,
+            Self::NonWelded60 if max <= 0.0 => 0.6 * (max - min),
+            Self::NonWelded60 => max - 0.6 * min,
+        }
+    }
+}
+
 /// An S-N curve: cycles to failure of a cycle.
 pub trait SnCurve: Send + Sync {
     /// Cycles to failure of a cycle of `range` (MPa) between `min` and `max` (MPa); `∞` below the
@@ -85,6 +190,8 @@ pub struct Ec3 {
     pub delta_c: f64,
     /// Partial factors.
     pub factors: Factors,
+    /// The mean-stress rule (full range unless set, [`Ec3::with_mean_stress`]).
+    pub mean_stress: MeanStress,
 }
 
 impl Ec3 {
@@ -94,7 +201,11 @@ impl Ec3 {
             return Err(FatigueError::UnknownCategory { value: delta_c, known: CATEGORIES.map(|c| c.to_string()).join(", ") });
         }
         factors.check()?;
-        Ok(Self { delta_c, factors })
+        Ok(Self { delta_c, factors, mean_stress: MeanStress::FullRange })
+    }
+    /// The same curve with a mean-stress rule.
+    pub fn with_mean_stress(self, mean_stress: MeanStress) -> Self {
+        Self { mean_stress, ..self }
     }
     /// Δσ_C/γ_Mf.
     pub fn delta_c_design(&self) -> f64 {
@@ -111,7 +222,11 @@ impl Ec3 {
 }
 
 impl SnCurve for Ec3 {
-    fn cycles_to_failure(&self, range: f64, _min: f64, _max: f64) -> f64 {
+    fn cycles_to_failure(&self, range: f64, min: f64, max: f64) -> f64 {
+        let range = match self.mean_stress {
+            MeanStress::FullRange => range,
+            rule => rule.effective_range(min, max),
+        };
         let s = self.factors.gamma_ff * range;
         let (d, l) = (self.delta_d(), self.delta_l());
         if s >= d {
@@ -123,7 +238,10 @@ impl SnCurve for Ec3 {
         }
     }
     fn label(&self) -> String {
-        format!("EN 1993-1-9 category {}", self.delta_c)
+        match self.mean_stress {
+            MeanStress::FullRange => format!("EN 1993-1-9 category {}", self.delta_c),
+            MeanStress::NonWelded60 => format!("EN 1993-1-9 category {} (§7.2.1: 60 % of compression)", self.delta_c),
+        }
     }
 }
 
@@ -230,5 +348,25 @@ mod tests {
         assert_eq!(r.cycles_to_failure(cut, 0.0, cut), f64::INFINITY);
         assert!((r.cycles_to_failure(cut * 1.000001, 0.0, cut * 1.000001) / 1e8 - 1.0).abs() < 1e-4);
         assert!(Riveted::new(-1.0, 1e8, Factors::default()).is_err());
+    }
+
+    #[test]
+    fn the_compression_rule_and_table_3_1_against_hand_calculations() {
+        let r = MeanStress::NonWelded60;
+        // tension only: the range; compression only: 60 % of it; crossing zero: σ_max − 0.6 σ_min
+        assert_eq!(r.effective_range(10.0, 90.0), 80.0);
+        assert!((r.effective_range(-90.0, -10.0) - 48.0).abs() < 1e-12);
+        assert!((r.effective_range(-50.0, 30.0) - 60.0).abs() < 1e-12);
+        assert_eq!(MeanStress::FullRange.effective_range(-50.0, 30.0), 80.0);
+        // a 100 MPa cycle wholly in compression counts as 60 MPa on category 71: N = 2e6 (71/60)³
+        let c = Ec3::category(71.0, Factors::default()).unwrap().with_mean_stress(r);
+        assert!((c.cycles_to_failure(100.0, -120.0, -20.0) / (2e6 * (71.0f64 / 60.0).powi(3)) - 1.0).abs() < 1e-12);
+        // the same cycle moved into tension by a dead load counts in full
+        assert!((c.cycles_to_failure(100.0, 20.0, 120.0) / (2e6 * (0.71f64).powi(3)) - 1.0).abs() < 1e-12);
+        assert_eq!(gamma_mf(Method::DamageTolerant, Consequence::Low), 1.0);
+        assert_eq!(gamma_mf(Method::SafeLife, Consequence::High), 1.35);
+        assert_eq!(gamma_mf(Method::parse("safe-life").unwrap(), Consequence::parse("low").unwrap()), 1.15);
+        assert!(Consequence::parse("medium").unwrap_err().to_string().contains("medium"));
+        assert!(Method::parse("fail-safe").is_err());
     }
 }

@@ -153,6 +153,22 @@ fn forces(fr: &Frame, p: &Point, kl: &crate::element::M12, u: &[f64]) -> [f64; 3
     [f(6), -f(4) * (1.0 - p.xi) + f(10) * p.xi, -f(5) * (1.0 - p.xi) + f(11) * p.xi]
 }
 
+/// The dead load as nodal loads `(mesh node, DOF, N)`: each element's weight (structural and
+/// non-structural mass per metre) in halves at its two nodes, and the point masses' weights,
+/// downwards (−z). Lumping leaves out the span moments of the self-weight within an element
+/// (w l²/12 at its ends, against which a member's end moments from the frame action are large
+/// for the divided members and small for a one-element chord panel).
+pub fn dead_load(fr: &Frame, g: f64) -> Vec<(usize, usize, f64)> {
+    let mesh = fr.mesh();
+    let mut loads: Vec<(usize, usize, f64)> = Vec::with_capacity(2 * mesh.elements.len());
+    for el in &mesh.elements {
+        let w = el.props.mu * g * el.l / 2.0;
+        loads.extend(el.nodes.iter().map(|&node| (node, 2, -w)));
+    }
+    loads.extend(fr.model.masses.iter().map(|pm| (pm.node, 2, -pm.m * g)));
+    loads
+}
+
 /// The check points (element ends) and their internal forces (N, M_y, M_z) per unit load at each
 /// rail station and under the dead load (`infl[point][station or ns]`), and the stations' x.
 #[allow(clippy::type_complexity)]
@@ -171,17 +187,9 @@ fn influence(fr: &Frame, opt: &DesignOptions) -> Result<(Vec<Point>, Vec<Vec<[f6
             }
         }
     }
-    for el in &mesh.elements {
-        let w = el.props.mu * opt.g * el.l / 2.0;
-        for &node in &el.nodes {
-            if let Some(f) = mesh.dof(node, 2) {
-                rhs[(f, ns)] -= w;
-            }
-        }
-    }
-    for pm in &model.masses {
-        if let Some(f) = mesh.dof(pm.node, 2) {
-            rhs[(f, ns)] -= pm.m * opt.g;
+    for (node, d, v) in dead_load(fr, opt.g) {
+        if let Some(f) = mesh.dof(node, d) {
+            rhs[(f, ns)] += v;
         }
     }
     let llt = fr

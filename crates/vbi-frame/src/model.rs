@@ -1322,7 +1322,11 @@ impl<'f> Parser<'f> {
                 let mean = f.num("mean")?.unwrap_or(now);
                 let (lo, hi) = (f.req_num("min")?, f.req_num("max")?);
                 if !(0.0 <= lo && lo <= mean && mean <= hi && hi <= 1.0 && lo < hi) {
-                    return Err(self.err(ln, "max", format!("needs 0 ≤ min ≤ mean ≤ max ≤ 1, min < max (min {lo}, mean {mean}, max {hi})")));
+                    return Err(self.err(
+                        ln,
+                        "max",
+                        format!("needs 0 ≤ min ≤ mean ≤ max ≤ 1, min < max (min {lo}, mean {mean}, max {hi})"),
+                    ));
                 }
                 Vary { what, mean, sigma, lo, hi, effect: None, line: ln }
             }

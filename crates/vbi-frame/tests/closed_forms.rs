@@ -388,7 +388,8 @@ fn semi_rigid_joints_match_the_closed_form_in_and_out_of_plane() {
 fn fixity_lines_are_read_written_back_and_refused_by_line_and_field() {
     let head = "vbi-frame,1\nname,v\nmaterial,steel,E=2e11,nu=0.3,rho=7850\nsection,s,ishape,b=0.3,h=0.6,tf=0.02,tw=0.01\n";
     let tail = "node,a,0,0,0\nnode,b,4,0,0\nmember,m,a,b,section=s,group=g\nsupport,a,fixed\n";
-    let good = format!("{head}group,g,material=steel,fixity_in=0.4,fixity_out=0.9,plane=xy\n{tail}vary,fixity_in,group=g,sigma=0.2,min=0,max=1\n");
+    let good =
+        format!("{head}group,g,material=steel,fixity_in=0.4,fixity_out=0.9,plane=xy\n{tail}vary,fixity_in,group=g,sigma=0.2,min=0,max=1\n");
     let m = FrameSpec::parse(&good, "f.frame").unwrap();
     assert_eq!((m.groups[0].fixity, m.groups[0].plane_normal), ([0.4, 0.9], 2));
     assert_eq!((m.vary[0].mean, m.vary[0].lo, m.vary[0].hi), (0.4, 0.0, 1.0));

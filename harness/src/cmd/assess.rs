@@ -52,6 +52,19 @@ pub struct Args {
     /// Modes of the 3D bridge as a count instead of a cut-off.
     #[arg(long)]
     modes: Option<usize>,
+    /// The seed's chapter 9 rules instead of EN 1993-1-9's for riveted members: full stress ranges
+    /// (no §7.2.1 60 % of compression), no dead load in the stresses, γ_Ff = γ_Mf = 1.0.
+    #[arg(long)]
+    seed_rules: bool,
+    /// EN 1993-1-9 Table 3.1 assessment method: damage-tolerant or safe-life.
+    #[arg(long, default_value = "damage-tolerant")]
+    method: String,
+    /// EN 1993-1-9 Table 3.1 consequence of failure: low or high.
+    #[arg(long, default_value = "low")]
+    consequence: String,
+    /// γ_Ff on the stress ranges (EN 1993-1-9 §3(6): 1.0).
+    #[arg(long, default_value_t = 1.0)]
+    gamma_ff: f64,
     /// Skip the direct FE check of the 3D stresses.
     #[arg(long)]
     no_direct_check: bool,
@@ -89,7 +102,11 @@ pub fn main(a: Args) -> Result<()> {
     vbi_assess::trains(&mix)?;
     let years = Years { service: a.service_years, past: a.past_years };
     let (model, step, max_steps, direct_check) = (a.model, a.step, a.max_steps, !a.no_direct_check);
-    let opt = Options { model, category: a.category, residue: a.residue, years, step, max_steps, direct_check };
+    let method = vbi_fatigue::sn::Method::parse(&a.method)?;
+    let consequence = vbi_fatigue::sn::Consequence::parse(&a.consequence)?;
+    let base = if a.seed_rules { vbi_assess::CodeRules::seed() } else { vbi_assess::CodeRules::default() };
+    let rules = vbi_assess::CodeRules { method, consequence, gamma_ff: a.gamma_ff, ..base };
+    let opt = Options { model, category: a.category, residue: a.residue, years, step, max_steps, direct_check, rules };
     opt.check()?;
     let vehicles = match &a.vehicles {
         Some(p) => vbi_core::vehicle::Suspensions::load(p)?,
