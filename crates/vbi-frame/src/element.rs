@@ -212,32 +212,7 @@ pub fn with_end_springs(k: &M12, m: &M12, springs: &[f64; 4]) -> (M12, M12) {
         ka[d][q] -= s;
         ka[q][d] -= s;
     }
-    // G = −K_ii⁻¹ K_ie (n × 12), by Gauss–Jordan on the small SPD block
-    let mut kii: Vec<Vec<f64>> = (0..n).map(|r| (0..n).map(|c| ka[12 + r][12 + c]).collect()).collect();
-    let mut g: Vec<Vec<f64>> = (0..n).map(|r| (0..12).map(|c| -ka[12 + r][c]).collect()).collect();
-    for p in 0..n {
-        let piv = (p..n).max_by(|&a, &b| kii[a][p].abs().total_cmp(&kii[b][p].abs())).unwrap_or(p);
-        kii.swap(p, piv);
-        g.swap(p, piv);
-        let d = kii[p][p];
-        for c in 0..n {
-            kii[p][c] /= d;
-        }
-        for c in 0..12 {
-            g[p][c] /= d;
-        }
-        for r in 0..n {
-            if r != p {
-                let f = kii[r][p];
-                for c in 0..n {
-                    kii[r][c] -= f * kii[p][c];
-                }
-                for c in 0..12 {
-                    g[r][c] -= f * g[p][c];
-                }
-            }
-        }
-    }
+    let g = condensation(&ka, n);
     // T = [I; G]: A_c = Tᵀ A_aug T
     let reduce = |a: &Vec<Vec<f64>>| {
         let mut at_ = [[0.0; 12]; 12];
@@ -264,6 +239,37 @@ pub fn with_end_springs(k: &M12, m: &M12, springs: &[f64; 4]) -> (M12, M12) {
         at_
     };
     (reduce(&ka), reduce(&ma))
+}
+
+/// `G = −K_ii⁻¹ K_ie` (n × 12) of an augmented matrix whose last `n` DOFs are internal, by
+/// Gauss–Jordan with partial pivoting on the small SPD block.
+fn condensation(ka: &[Vec<f64>], n: usize) -> Vec<Vec<f64>> {
+    let mut kii: Vec<Vec<f64>> = (0..n).map(|r| (0..n).map(|c| ka[12 + r][12 + c]).collect()).collect();
+    let mut g: Vec<Vec<f64>> = (0..n).map(|r| (0..12).map(|c| -ka[12 + r][c]).collect()).collect();
+    for p in 0..n {
+        let piv = (p..n).max_by(|&a, &b| kii[a][p].abs().total_cmp(&kii[b][p].abs())).unwrap_or(p);
+        kii.swap(p, piv);
+        g.swap(p, piv);
+        let d = kii[p][p];
+        for c in 0..n {
+            kii[p][c] /= d;
+        }
+        for c in 0..12 {
+            g[p][c] /= d;
+        }
+        for r in 0..n {
+            if r != p {
+                let f = kii[r][p];
+                for c in 0..n {
+                    kii[r][c] -= f * kii[p][c];
+                }
+                for c in 0..12 {
+                    g[r][c] -= f * g[p][c];
+                }
+            }
+        }
+    }
+    g
 }
 
 /// Rotational spring (N m/rad) of a fixity factor `r` (module docs) for a member of bending

@@ -1284,7 +1284,19 @@ impl<'f> Parser<'f> {
         if effect.as_deref().is_some_and(|e| e.is_empty() || e.contains(char::is_whitespace)) {
             return Err(self.err(ln, "effect", "an effect name is one word"));
         }
-        let mut v = match &what {
+        let mut v = self.vary_prior(ln, &mut f, what, sigma)?;
+        v.effect = effect;
+        f.finish()?;
+        if let Some(prev) = self.m.vary.iter().find(|x| x.what == v.what) {
+            return Err(self.err(ln, "vary", format!("the same property is varied on line {}", prev.line)));
+        }
+        self.m.vary.push(v);
+        Ok(())
+    }
+
+    /// The prior and bounds of a `vary` line (see the module docs), in the parameter's own scale.
+    fn vary_prior(&self, ln: usize, f: &mut Fields, what: VaryWhat, sigma: f64) -> Result<Vary> {
+        Ok(match &what {
             VaryWhat::Thickness(_) | VaryWhat::Width(_) | VaryWhat::Bending(_) | VaryWhat::Stiffness(_) => {
                 let range = f.positive("range")?;
                 if range <= 1.0 {
@@ -1330,14 +1342,7 @@ impl<'f> Parser<'f> {
                 }
                 Vary { what, mean, sigma, lo, hi, effect: None, line: ln }
             }
-        };
-        v.effect = effect;
-        f.finish()?;
-        if let Some(prev) = self.m.vary.iter().find(|x| x.what == v.what) {
-            return Err(self.err(ln, "vary", format!("the same property is varied on line {}", prev.line)));
-        }
-        self.m.vary.push(v);
-        Ok(())
+        })
     }
 
     fn check(&mut self, l: &Line) -> Result<()> {
