@@ -376,6 +376,25 @@ mod tests {
         Props::new(&s, 2e11, 8e10, 7850.0, 10.0, Theory::Timoshenko, 2.0)
     }
 
+    /// The six rigid-body motions of an element of length `l` (translations; rotations about
+    /// node i: v₂ = Lθz, w₂ = −Lθy) produce no force beyond round-off of `scale`.
+    fn assert_rigid_body_modes_free(k: &M12, l: f64, scale: f64) {
+        let rigid: [[f64; 12]; 6] = [
+            [1., 0., 0., 0., 0., 0., 1., 0., 0., 0., 0., 0.],
+            [0., 1., 0., 0., 0., 0., 0., 1., 0., 0., 0., 0.],
+            [0., 0., 1., 0., 0., 0., 0., 0., 1., 0., 0., 0.],
+            [0., 0., 0., 1., 0., 0., 0., 0., 0., 1., 0., 0.],
+            [0., 0., 0., 0., 0., 1., 0., l, 0., 0., 0., 1.],
+            [0., 0., 0., 0., 1., 0., 0., 0., -l, 0., 1., 0.],
+        ];
+        for d in rigid {
+            for i in 0..12 {
+                let f: f64 = (0..12).map(|j| k[i][j] * d[j]).sum();
+                assert!(f.abs() < 1e-6 * scale, "rigid-body force {f} at {i}");
+            }
+        }
+    }
+
     #[test]
     fn symmetric_and_rigid_body_modes_free_of_strain() {
         let p = props();
@@ -391,22 +410,7 @@ mod tests {
         // the same rigid-body checks on the local element: translations and rotations about the node i
         let kl = local_stiffness(&p, 2.0);
         let l = 2.0;
-        let rigid: Vec<[f64; 12]> = vec![
-            [1., 0., 0., 0., 0., 0., 1., 0., 0., 0., 0., 0.],
-            [0., 1., 0., 0., 0., 0., 0., 1., 0., 0., 0., 0.],
-            [0., 0., 1., 0., 0., 0., 0., 0., 1., 0., 0., 0.],
-            [0., 0., 0., 1., 0., 0., 0., 0., 0., 1., 0., 0.],
-            // rotation θz about node i: v₂ = L θ
-            [0., 0., 0., 0., 0., 1., 0., l, 0., 0., 0., 1.],
-            // rotation θy about node i: w₂ = −L θ
-            [0., 0., 0., 0., 1., 0., 0., 0., -l, 0., 1., 0.],
-        ];
-        for d in rigid {
-            for i in 0..12 {
-                let f: f64 = (0..12).map(|j| kl[i][j] * d[j]).sum();
-                assert!(f.abs() < 1e-6 * kl[1][1], "rigid-body force {f} at {i}");
-            }
-        }
+        assert_rigid_body_modes_free(&kl, l, kl[1][1]);
     }
 
     #[test]
@@ -442,20 +446,7 @@ mod tests {
         // half-fixed at i in both planes, pinned at j about z only
         let springs = [fixity_spring(0.5, p.e * p.iy, l), fixity_spring(0.5, p.e * p.iz, l), f64::INFINITY, 0.0];
         let (kc, mc) = with_end_springs(&k, &m, &springs);
-        let rigid: Vec<[f64; 12]> = vec![
-            [1., 0., 0., 0., 0., 0., 1., 0., 0., 0., 0., 0.],
-            [0., 1., 0., 0., 0., 0., 0., 1., 0., 0., 0., 0.],
-            [0., 0., 1., 0., 0., 0., 0., 0., 1., 0., 0., 0.],
-            [0., 0., 0., 1., 0., 0., 0., 0., 0., 1., 0., 0.],
-            [0., 0., 0., 0., 0., 1., 0., l, 0., 0., 0., 1.],
-            [0., 0., 0., 0., 1., 0., 0., 0., -l, 0., 1., 0.],
-        ];
-        for d in &rigid {
-            for i in 0..12 {
-                let f: f64 = (0..12).map(|j| kc[i][j] * d[j]).sum();
-                assert!(f.abs() < 1e-6 * k[1][1], "rigid-body force {f} at {i}");
-            }
-        }
+        assert_rigid_body_modes_free(&kc, l, k[1][1]);
         for i in 0..12 {
             for j in 0..12 {
                 assert_eq!(kc[i][j], kc[j][i]);

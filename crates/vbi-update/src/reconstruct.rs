@@ -58,6 +58,7 @@ use crate::error::{Result, UpdateError};
 use crate::evidence::{Assumptions, At, Evidence, Item, ModeKind, Quantity};
 use faer::Mat;
 use rayon::prelude::*;
+use vbi_frame::model::VaryWhat;
 use vbi_frame::modes::ModeKind as FrameKind;
 use vbi_frame::{Frame, FrameSpec};
 
@@ -69,38 +70,14 @@ pub const GLOBAL_MIN: f64 = 0.8;
 /// χ² far below 1 moves no parameter by a noticeable part of its uncertainty.
 pub const MIN_DECREASE: f64 = 0.02;
 
-/// What a parameter changes.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub enum Target {
-    /// ln of the plate-thickness factor of a section.
-    Thickness(String),
-    /// ln of the plate-width factor of a section.
-    Width(String),
-    /// ln of the factor on a section's second moments alone.
-    Bending(String),
-    /// ln of the factor on E and G of groups.
-    Stiffness(Vec<String>),
-    /// Non-structural mass per metre on groups (kg/m).
-    AddedMass(Vec<String>),
-    /// Density of groups (kg/m³).
-    Density(Vec<String>),
-    /// Joint fixity factor (0 pinned … 1 rigid) of groups' member ends: in their plane (`Some(0)`),
-    /// out of it (`Some(1)`), both (`None`).
-    Fixity(Vec<String>, Option<usize>),
-    /// log10 of bearing springs' stiffness on one DOF of nodes.
-    Spring {
-        /// Node names.
-        nodes: Vec<String>,
-        /// DOF 0..6.
-        dof: usize,
-    },
-}
-
 /// A parameter with its prior and bounds (in the parameter's own scale).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Param {
-    /// What it changes.
-    pub target: Target,
+    /// What it changes: the `vary` line's property, by index into the model it was read from.
+    #[serde(skip)]
+    pub what: VaryWhat,
+    /// A label like `thickness(chord)`, with the model's names.
+    pub label: String,
     /// Prior mean.
     pub mean: f64,
     /// Prior standard deviation (> 0).
@@ -115,22 +92,13 @@ pub struct Param {
 
 impl Param {
     /// A label like `thickness(chord)`.
-    pub fn label(&self) -> String {
-        match &self.target {
-            Target::Thickness(s) => format!("thickness({s})"),
-            Target::Width(s) => format!("width({s})"),
-            Target::Bending(s) => format!("bending({s})"),
-            Target::Stiffness(g) => format!("stiffness({})", g.join("+")),
-            Target::AddedMass(g) => format!("added_mass({}) kg/m", g.join("+")),
-            Target::Density(g) => format!("density({}) kg/m3", g.join("+")),
-            Target::Fixity(g, w) => format!("{}({})", ["fixity_in", "fixity_out"].get(w.unwrap_or(2)).unwrap_or(&"fixity"), g.join("+")),
-            Target::Spring { nodes, dof } => format!("log10 k({} {})", nodes.join("+"), vbi_frame::model::DOF_NAMES[*dof]),
-        }
+    pub fn label(&self) -> &str {
+        &self.label
     }
 
     /// Whether the parameter is the logarithm of a factor (thickness, width, bending, stiffness).
     pub fn is_factor(&self) -> bool {
-        matches!(self.target, Target::Thickness(_) | Target::Width(_) | Target::Bending(_) | Target::Stiffness(_))
+        matches!(self.what, VaryWhat::Thickness(_) | VaryWhat::Width(_) | VaryWhat::Bending(_) | VaryWhat::Stiffness(_))
     }
 
     /// The value as an engineer reads it: factors for the log parameters, else the value.
@@ -141,75 +109,70 @@ impl Param {
             x
         }
     }
-
-    /// A log-factor parameter centred on 1 with a prior factor spread `e^σ` and bounds `[1/r, r]`.
-    pub fn factor(target: Target, sigma: f64, range: f64) -> Self {
-        Param { target, mean: 0.0, sigma, lo: -range.ln(), hi: range.ln(), effect: None }
-    }
 }
 
 /// The parameters a frame file declares (its `vary` lines), with their priors.
 pub fn params_of(spec: &FrameSpec) -> Result<Vec<Param>> {
-    use vbi_frame::model::VaryWhat;
     if spec.vary.is_empty() {
         return Err(invalid("vary", &spec.file, "the model declares nothing a reconstruction may vary (no `vary` lines)".into()));
     }
-    let names = |g: &[usize]| g.iter().map(|&k| spec.groups[k].name.clone()).collect::<Vec<_>>();
     Ok(spec
         .vary
         .iter()
-        .map(|v| {
-            let target = match &v.what {
-                VaryWhat::Thickness(k) => Target::Thickness(spec.sections[*k].name.clone()),
-                VaryWhat::Width(k) => Target::Width(spec.sections[*k].name.clone()),
-                VaryWhat::Bending(k) => Target::Bending(spec.sections[*k].name.clone()),
-                VaryWhat::Stiffness(g) => Target::Stiffness(names(g)),
-                VaryWhat::AddedMass(g) => Target::AddedMass(names(g)),
-                VaryWhat::Density(g) => Target::Density(names(g)),
-                VaryWhat::Fixity(g, w) => Target::Fixity(names(g), *w),
-                VaryWhat::Spring { nodes, dof } => {
-                    Target::Spring { nodes: nodes.iter().map(|&k| spec.nodes[k].name.clone()).collect(), dof: *dof }
-                }
-            };
-            Param { target, mean: v.mean, sigma: v.sigma, lo: v.lo, hi: v.hi, effect: v.effect.clone() }
+        .map(|v| Param {
+            what: v.what.clone(),
+            label: label_of(spec, &v.what),
+            mean: v.mean,
+            sigma: v.sigma,
+            lo: v.lo,
+            hi: v.hi,
+            effect: v.effect.clone(),
         })
         .collect())
+}
+
+/// The label of a varied property with the model's names.
+fn label_of(spec: &FrameSpec, what: &VaryWhat) -> String {
+    let groups = |g: &[usize]| g.iter().map(|&k| spec.groups[k].name.as_str()).collect::<Vec<_>>().join("+");
+    match what {
+        VaryWhat::Thickness(k) => format!("thickness({})", spec.sections[*k].name),
+        VaryWhat::Width(k) => format!("width({})", spec.sections[*k].name),
+        VaryWhat::Bending(k) => format!("bending({})", spec.sections[*k].name),
+        VaryWhat::Stiffness(g) => format!("stiffness({})", groups(g)),
+        VaryWhat::AddedMass(g) => format!("added_mass({}) kg/m", groups(g)),
+        VaryWhat::Density(g) => format!("density({}) kg/m3", groups(g)),
+        VaryWhat::Fixity(g, w) => format!("{}({})", ["fixity_in", "fixity_out"].get(w.unwrap_or(2)).unwrap_or(&"fixity"), groups(g)),
+        VaryWhat::Spring { nodes, dof } => {
+            let names: Vec<&str> = nodes.iter().map(|&k| spec.nodes[k].name.as_str()).collect();
+            format!("log10 k({} {})", names.join("+"), vbi_frame::model::DOF_NAMES[*dof])
+        }
+    }
 }
 
 fn invalid(field: &str, value: &str, reason: String) -> UpdateError {
     UpdateError::Invalid(vbi_fe::InvalidValue { field: field.into(), value: value.into(), reason })
 }
 
-/// Check that every parameter names something of the model and has a usable prior.
+/// Check that every parameter names something of the model (its indices are the model's) and
+/// has a usable prior.
 pub fn check(base: &FrameSpec, params: &[Param]) -> Result<()> {
     for p in params {
         if !(p.sigma.is_finite() && p.sigma > 0.0 && p.lo < p.hi && (p.lo..=p.hi).contains(&p.mean)) {
             return Err(invalid(
                 "prior",
-                &p.label(),
+                p.label(),
                 format!("needs σ > 0 and lo ≤ mean ≤ hi (σ {}, [{}, {}], mean {})", p.sigma, p.lo, p.hi, p.mean),
             ));
         }
-        match &p.target {
-            Target::Thickness(s) | Target::Width(s) | Target::Bending(s) => {
-                if !base.sections.iter().any(|x| &x.name == s) {
-                    return Err(invalid("section", s, format!("no section '{s}' in {}", base.file)));
-                }
+        let within = match &p.what {
+            VaryWhat::Thickness(k) | VaryWhat::Width(k) | VaryWhat::Bending(k) => *k < base.sections.len(),
+            VaryWhat::Stiffness(g) | VaryWhat::AddedMass(g) | VaryWhat::Density(g) | VaryWhat::Fixity(g, _) => {
+                g.iter().all(|&k| k < base.groups.len())
             }
-            Target::Stiffness(g) | Target::AddedMass(g) | Target::Density(g) | Target::Fixity(g, _) => {
-                for name in g {
-                    if base.group(name).is_none() {
-                        return Err(invalid("group", name, format!("no group '{name}' in {}", base.file)));
-                    }
-                }
-            }
-            Target::Spring { nodes, dof } => {
-                for name in nodes {
-                    if base.node(name).is_none() || *dof >= 6 {
-                        return Err(invalid("node", name, format!("no node '{name}' in {} (or DOF {dof} out of 0..6)", base.file)));
-                    }
-                }
-            }
+            VaryWhat::Spring { nodes, dof } => *dof < 6 && nodes.iter().all(|&k| k < base.nodes.len()),
+        };
+        if !within {
+            return Err(invalid("parameter", p.label(), format!("names a section, group or node that {} does not have", base.file)));
         }
     }
     Ok(())
@@ -221,34 +184,22 @@ pub fn apply(base: &FrameSpec, params: &[Param], x: &[f64]) -> FrameSpec {
     let ns = m.sections.len();
     let (mut thick, mut width, mut bend) = (vec![1.0; ns], vec![1.0; ns], vec![1.0; ns]);
     for (p, &v) in params.iter().zip(x) {
-        let groups = |g: &Vec<String>| g.iter().filter_map(|n| base.group(n)).collect::<Vec<_>>();
-        match &p.target {
-            Target::Thickness(s) | Target::Width(s) | Target::Bending(s) => {
-                if let Some(k) = m.sections.iter().position(|x| &x.name == s) {
-                    let f = match p.target {
-                        Target::Thickness(_) => &mut thick,
-                        Target::Width(_) => &mut width,
-                        _ => &mut bend,
-                    };
-                    f[k] *= v.exp();
-                }
-            }
-            Target::Stiffness(g) => groups(g).into_iter().for_each(|k| m.groups[k].stiffness *= v.exp()),
-            Target::AddedMass(g) => groups(g).into_iter().for_each(|k| m.groups[k].added_mass = v),
-            Target::Density(g) => groups(g).into_iter().for_each(|k| m.groups[k].density = v),
-            Target::Fixity(g, w) => {
-                for k in groups(g) {
+        match &p.what {
+            VaryWhat::Thickness(k) => thick[*k] *= v.exp(),
+            VaryWhat::Width(k) => width[*k] *= v.exp(),
+            VaryWhat::Bending(k) => bend[*k] *= v.exp(),
+            VaryWhat::Stiffness(g) => g.iter().for_each(|&k| m.groups[k].stiffness *= v.exp()),
+            VaryWhat::AddedMass(g) => g.iter().for_each(|&k| m.groups[k].added_mass = v),
+            VaryWhat::Density(g) => g.iter().for_each(|&k| m.groups[k].density = v),
+            VaryWhat::Fixity(g, w) => {
+                for &k in g {
                     match w {
                         Some(i) => m.groups[k].fixity[*i] = v.clamp(0.0, 1.0),
                         None => m.groups[k].fixity = [v.clamp(0.0, 1.0); 2],
                     }
                 }
             }
-            Target::Spring { nodes, dof } => {
-                for k in nodes.iter().filter_map(|n| base.node(n)) {
-                    m.set_spring(k, *dof, 10f64.powf(v));
-                }
-            }
+            VaryWhat::Spring { nodes, dof } => nodes.iter().for_each(|&k| m.set_spring(k, *dof, 10f64.powf(v))),
         }
     }
     for (k, s) in m.sections.iter_mut().enumerate() {
@@ -674,11 +625,11 @@ fn jacobian(
     let mut j = Mat::<f64>::zeros(r0.len(), free.len());
     for (col, c) in cols.into_iter().enumerate() {
         let k = free[col];
-        let c: Vec<f64> = c.ok_or_else(|| invalid("parameter", &params[k].label(), "the model fails next to the current point".into()))?;
+        let c: Vec<f64> = c.ok_or_else(|| invalid("parameter", params[k].label(), "the model fails next to the current point".into()))?;
         if c.len() != r0.len() {
             return Err(invalid(
                 "parameter",
-                &params[k].label(),
+                params[k].label(),
                 "the residual count changes next to the current point (a mode lost)".into(),
             ));
         }
@@ -772,7 +723,7 @@ fn finish(base: &FrameSpec, params: &[Param], fit: Fit, ev: &Evidence, opt: &Opt
     // uncertainties (module docs)
     let birge = (cost(&r[..ne]) / ne as f64).max(1.0);
     let je = Mat::<f64>::from_fn(ne, n, |i, k| j[(i, k)] / birge.sqrt());
-    let labels: Vec<String> = params.iter().map(Param::label).collect();
+    let labels: Vec<String> = params.iter().map(|p| p.label.clone()).collect();
     let identifiability = identifiability(&je, &labels)?;
     let chi2_before = cost(&evidence_residuals(&before, ev));
     let chi2 = (chi2_before, cost(&r[..ne]), cost(&z));
