@@ -38,26 +38,33 @@ pub struct Element {
     /// [`element::END_ROTATIONS`] and its nodes: the joint fixity of the member's ends
     /// (`f64::INFINITY` rigid, the default and every interior element).
     pub ends: [f64; 4],
+    /// Local stiffness, end springs condensed: formed once, read by assembly and by every stress
+    /// recovery (a hot path of the direct FE runs).
+    kl: M12,
 }
 
 impl Element {
-    /// Local stiffness, end springs condensed ([`element::with_end_springs`]).
-    pub fn local_stiffness(&self) -> M12 {
-        let k = element::local_stiffness(&self.props, self.l);
-        if self.ends.iter().all(|s| s.is_infinite()) {
-            return k;
-        }
-        element::with_end_springs(&k, &k, &self.ends).0
+    fn new(member: usize, sub: usize, nodes: [usize; 2], rot: [[f64; 3]; 3], props: Props, l: f64, ends: [f64; 4]) -> Self {
+        let k = element::local_stiffness(&props, l);
+        let kl = if ends.iter().all(|s| s.is_infinite()) { k } else { element::with_end_springs(&k, &k, &ends).0 };
+        Element { member, sub, nodes, rot, props, l, ends, kl }
     }
 
-    /// Local stiffness and mass of the given kind, end springs condensed.
-    pub fn local_matrices(&self, kind: MassKind) -> (M12, M12) {
-        let k = element::local_stiffness(&self.props, self.l);
+    /// Local stiffness, end springs condensed ([`element::with_end_springs`]).
+    pub fn local_stiffness(&self) -> &M12 {
+        &self.kl
+    }
+
+    /// Local mass of the given kind, end springs condensed.
+    pub fn local_mass(&self, kind: MassKind) -> M12 {
         let m = match kind {
             MassKind::Consistent => element::local_consistent_mass(&self.props, self.l),
             MassKind::Lumped => element::local_lumped_mass(&self.props, self.l),
         };
-        element::with_end_springs(&k, &m, &self.ends)
+        if self.ends.iter().all(|s| s.is_infinite()) {
+            return m;
+        }
+        element::with_end_springs(&element::local_stiffness(&self.props, self.l), &m, &self.ends).1
     }
 }
 
@@ -172,7 +179,7 @@ pub fn mesh(model: &FrameSpec) -> Result<Mesh> {
         for s in 0..mb.divide {
             list.push(elements.len());
             let ends = end_springs(&rot, &props, g.fixity, g.plane_normal, lm, s, mb.divide);
-            elements.push(Element { member: mi, sub: s, nodes: [chain[s], chain[s + 1]], rot, props, l, ends });
+            elements.push(Element::new(mi, s, [chain[s], chain[s + 1]], rot, props, l, ends));
         }
         member_elements.push(list);
     }
@@ -220,9 +227,8 @@ pub fn assemble(model: &FrameSpec) -> Result<System> {
     let mut tk = Vec::with_capacity(mesh.elements.len() * 80);
     let mut tm = Vec::with_capacity(mesh.elements.len() * 60);
     for e in &mesh.elements {
-        let (kl, ml) = e.local_matrices(model.mass_kind);
-        scatter(&mut tk, &mesh, e, &element::to_global(&kl, &e.rot));
-        scatter(&mut tm, &mesh, e, &element::to_global(&ml, &e.rot));
+        scatter(&mut tk, &mesh, e, &element::to_global(e.local_stiffness(), &e.rot));
+        scatter(&mut tm, &mesh, e, &element::to_global(&e.local_mass(model.mass_kind), &e.rot));
     }
     for s in &model.springs {
         if let Some(f) = mesh.dof(s.node, s.dof) {

@@ -214,7 +214,7 @@ fn influence(fr: &Frame, opt: &DesignOptions) -> Result<(Vec<Point>, Vec<Vec<[f6
         .map(|p| {
             let el = &mesh.elements[p.element];
             let kl = el.local_stiffness();
-            cases.iter().map(|u| forces(fr, p, &kl, u)).collect()
+            cases.iter().map(|u| forces(fr, p, kl, u)).collect()
         })
         .collect();
     let xs: Vec<f64> = rails[0].iter().map(|(x, _)| *x).collect();
