@@ -90,13 +90,7 @@ impl TrafficMix {
         let mut trains: Vec<(String, f64)> = Vec::new();
         let mut lines: Vec<usize> = Vec::new();
         let mut header = false;
-        for (i, raw) in text.lines().enumerate() {
-            let ln = i + 1;
-            let body = raw.split('#').next().unwrap_or("").trim();
-            if body.is_empty() {
-                continue;
-            }
-            let f: Vec<&str> = body.split(',').map(str::trim).collect();
+        for (ln, _, f) in vbi_io::fields::rows(text) {
             if !header {
                 if f != ["vbi-mix", "1"] {
                     return Err(err(ln, "header", "the first line must be 'vbi-mix,1'".into()));

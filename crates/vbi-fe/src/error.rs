@@ -15,21 +15,7 @@ pub struct InvalidValue {
     pub reason: String,
 }
 
-/// A data file that could not be parsed or failed validation. Shown as `file:line: field 'f':
-/// reason`, or `file: field 'f': reason` when the whole file is concerned (line 0: a row that is
-/// missing, two rows that disagree).
-#[derive(Debug, Error, Clone, PartialEq)]
-#[error("{file}{}: field '{field}': {reason}", if *line > 0 { format!(":{line}") } else { String::new() })]
-pub struct FileError {
-    /// The file (path or built-in name).
-    pub file: String,
-    /// 1-based line number (0 if the whole file is concerned).
-    pub line: usize,
-    /// The column / field name.
-    pub field: String,
-    /// What went wrong.
-    pub reason: String,
-}
+pub use vbi_io::fields::FileError;
 
 /// Errors of the FE crate.
 #[derive(Debug, Error, Clone, PartialEq)]

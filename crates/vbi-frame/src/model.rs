@@ -62,6 +62,7 @@
 //! * `divide=n` splits a member into n elements with n−1 new nodes named `<member>@1..`.
 use crate::error::{file_err, FrameError, Result};
 use std::collections::HashMap;
+use vbi_io::fields::Fields;
 
 /// Beam theory of the elements.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -448,75 +449,8 @@ pub struct FrameSpec {
     pub vary: Vec<Vary>,
 }
 
-struct Fields<'a> {
-    file: &'a str,
-    line: usize,
-    kv: Vec<(&'a str, &'a str)>,
-    used: Vec<bool>,
-}
-
-impl<'a> Fields<'a> {
-    fn new(file: &'a str, line: usize, items: &[&'a str]) -> Result<Self> {
-        let mut kv = Vec::new();
-        for it in items {
-            let Some((k, v)) = it.split_once('=') else {
-                return Err(file_err(file, line, it, "expected key=value"));
-            };
-            let (k, v) = (k.trim(), v.trim());
-            if kv.iter().any(|(kk, _)| *kk == k) {
-                return Err(file_err(file, line, k, "given twice"));
-            }
-            kv.push((k, v));
-        }
-        let used = vec![false; kv.len()];
-        Ok(Fields { file, line, kv, used })
-    }
-    fn get(&mut self, key: &str) -> Option<&'a str> {
-        let i = self.kv.iter().position(|(k, _)| *k == key)?;
-        self.used[i] = true;
-        Some(self.kv[i].1)
-    }
-    fn num(&mut self, key: &str) -> Result<Option<f64>> {
-        match self.get(key) {
-            None => Ok(None),
-            Some(v) => {
-                let x: f64 = v.parse().map_err(|_| file_err(self.file, self.line, key, format!("'{v}' is not a number")))?;
-                if !x.is_finite() {
-                    return Err(file_err(self.file, self.line, key, format!("{v} is not finite")));
-                }
-                Ok(Some(x))
-            }
-        }
-    }
-    fn req_num(&mut self, key: &str) -> Result<f64> {
-        self.num(key)?.ok_or_else(|| file_err(self.file, self.line, key, "missing"))
-    }
-    fn positive(&mut self, key: &str) -> Result<f64> {
-        let x = self.req_num(key)?;
-        if x > 0.0 {
-            Ok(x)
-        } else {
-            Err(file_err(self.file, self.line, key, format!("{x} must be > 0")))
-        }
-    }
-    fn opt_positive(&mut self, key: &str) -> Result<Option<f64>> {
-        match self.num(key)? {
-            Some(x) if x <= 0.0 => Err(file_err(self.file, self.line, key, format!("{x} must be > 0"))),
-            o => Ok(o),
-        }
-    }
-    fn finish(&self) -> Result<()> {
-        for (i, (k, _)) in self.kv.iter().enumerate() {
-            if !self.used[i] {
-                return Err(file_err(self.file, self.line, k, "unknown field"));
-            }
-        }
-        Ok(())
-    }
-}
-
 fn section_from(name: &str, kind: &str, f: &mut Fields) -> Result<Section> {
-    let (file, line) = (f.file, f.line);
+    let (file, line) = (f.file(), f.line());
     let s = match kind {
         "box" | "ishape" => {
             let b = f.positive("b")?;
@@ -576,13 +510,7 @@ impl FrameSpec {
     pub fn parse(text: &str, file: &str) -> Result<Self> {
         let mut p = Parser::new(file);
         let mut seen_header = false;
-        for (ln0, raw) in text.lines().enumerate() {
-            let ln = ln0 + 1;
-            let body = raw.split('#').next().unwrap_or("").trim();
-            if body.is_empty() {
-                continue;
-            }
-            let items: Vec<&str> = body.split(',').map(str::trim).collect();
+        for (ln, _, items) in vbi_io::fields::rows(text) {
             if !seen_header {
                 if items[0] != "vbi-frame" || items.get(1) != Some(&"1") {
                     return Err(file_err(file, ln, "header", "the first line must be 'vbi-frame,1'"));

@@ -20,6 +20,7 @@
 //! passage lasts minutes. A request beyond them is far more likely a typo than a model.
 #![deny(clippy::indexing_slicing)]
 pub mod cache;
+pub mod fields;
 
 use std::io::Read;
 use std::path::Path;

@@ -35,6 +35,7 @@
 use crate::error::{Result, UpdateError};
 use crate::measured::ModalData;
 use std::path::{Path, PathBuf};
+use vbi_io::fields::Fields;
 
 /// What an evidence item is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -229,96 +230,41 @@ pub struct Evidence {
 pub const G_SEED: f64 = 9.81;
 
 /// `key=value` fields of a line, each used once.
-struct Fields<'a> {
-    file: &'a str,
-    line: usize,
-    kv: Vec<(&'a str, &'a str, bool)>,
+/// The row's `kind=` (measurement or model).
+fn kind(f: &mut Fields) -> Result<Kind> {
+    match f.req("kind")? {
+        "measurement" => Ok(Kind::Measurement),
+        "model" => Ok(Kind::Model),
+        other => Err(f.err("kind", format!("'{other}': measurement or model")).into()),
+    }
 }
 
-impl<'a> Fields<'a> {
-    fn new(file: &'a str, line: usize, items: &[&'a str]) -> Result<Self> {
-        let mut kv: Vec<(&str, &str, bool)> = Vec::new();
-        for it in items {
-            let Some((k, v)) = it.split_once('=') else {
-                return Err(UpdateError::file(file, line, it.trim(), "expected key=value".into()));
-            };
-            let (k, v) = (k.trim(), v.trim());
-            if kv.iter().any(|(kk, _, _)| *kk == k) {
-                return Err(UpdateError::file(file, line, k, "given twice".into()));
-            }
-            kv.push((k, v, false));
-        }
-        Ok(Fields { file, line, kv })
+/// The row's `source=`, never empty.
+fn source(f: &mut Fields) -> Result<String> {
+    let s = f.req("source")?;
+    if s.is_empty() {
+        return Err(f.err("source", "empty: say where the item comes from").into());
     }
-    fn get(&mut self, key: &str) -> Option<&'a str> {
-        let e = self.kv.iter_mut().find(|(k, _, _)| *k == key)?;
-        e.2 = true;
-        Some(e.1)
-    }
-    fn req(&mut self, key: &str) -> Result<&'a str> {
-        self.get(key).ok_or_else(|| UpdateError::file(self.file, self.line, key, "missing".into()))
-    }
-    fn num(&mut self, key: &str) -> Result<f64> {
-        let v = self.req(key)?;
-        number(self.file, self.line, key, v)
-    }
-    fn positive(&mut self, key: &str) -> Result<f64> {
-        let x = self.num(key)?;
-        if x > 0.0 {
-            Ok(x)
-        } else {
-            Err(UpdateError::file(self.file, self.line, key, format!("{x} must be > 0")))
-        }
-    }
-    fn kind(&mut self) -> Result<Kind> {
-        match self.req("kind")? {
-            "measurement" => Ok(Kind::Measurement),
-            "model" => Ok(Kind::Model),
-            other => Err(UpdateError::file(self.file, self.line, "kind", format!("'{other}': measurement or model"))),
-        }
-    }
-    fn source(&mut self) -> Result<String> {
-        let s = self.req("source")?;
-        if s.is_empty() {
-            return Err(UpdateError::file(self.file, self.line, "source", "empty: say where the item comes from".into()));
-        }
-        Ok(s.to_string())
-    }
-    fn assumptions(&mut self) -> Result<Assumptions> {
-        let mut a = Assumptions::default();
-        if let Some(list) = self.get("assumptions") {
-            for w in list.split('+').map(str::trim) {
-                match w {
-                    "steel-only" => a.steel_only = true,
-                    "hinged" => a.hinged = true,
-                    other => {
-                        return Err(UpdateError::file(
-                            self.file,
-                            self.line,
-                            "assumptions",
-                            format!("'{other}': steel-only, hinged (joined by +)"),
-                        ))
-                    }
-                }
+    Ok(s.to_string())
+}
+
+/// The row's `assumptions=` (steel-only, hinged, joined by +).
+fn assumptions(f: &mut Fields) -> Result<Assumptions> {
+    let mut a = Assumptions::default();
+    if let Some(list) = f.get("assumptions") {
+        for w in list.split('+').map(str::trim) {
+            match w {
+                "steel-only" => a.steel_only = true,
+                "hinged" => a.hinged = true,
+                other => return Err(f.err("assumptions", format!("'{other}': steel-only, hinged (joined by +)")).into()),
             }
         }
-        Ok(a)
     }
-    fn finish(&self) -> Result<()> {
-        match self.kv.iter().find(|(_, _, used)| !used) {
-            Some((k, _, _)) => Err(UpdateError::file(self.file, self.line, k, "unknown field".into())),
-            None => Ok(()),
-        }
-    }
+    Ok(a)
 }
 
 fn number(file: &str, line: usize, field: &str, v: &str) -> Result<f64> {
-    let x: f64 = v.parse().map_err(|_| UpdateError::file(file, line, field, format!("'{v}' is not a number")))?;
-    if x.is_finite() {
-        Ok(x)
-    } else {
-        Err(UpdateError::file(file, line, field, format!("{v} is not finite")))
-    }
+    Ok(vbi_io::fields::number(file, line, field, v)?)
 }
 
 fn mode_of(file: &str, line: usize, s: &str) -> Result<(ModeKind, usize)> {
@@ -353,13 +299,7 @@ impl Evidence {
         let mut ev = Evidence { name: "evidence".into(), file: file.into(), modes: None, items: vec![], validation: vec![] };
         let mut header = false;
         let mut modes_line = 0;
-        for (i, raw) in text.lines().enumerate() {
-            let ln = i + 1;
-            let line = raw.split('#').next().unwrap_or("").trim();
-            if line.is_empty() {
-                continue;
-            }
-            let parts: Vec<&str> = line.split(',').map(str::trim).collect();
+        for (ln, line, parts) in vbi_io::fields::rows(text) {
             if !header {
                 if parts != ["vbi-evidence", "1"] {
                     return Err(UpdateError::file(file, ln, "header", format!("expected 'vbi-evidence,1', found '{line}'")));
@@ -424,7 +364,7 @@ impl Evidence {
         let name = parts.get(1).copied().filter(|s| !s.is_empty() && !s.contains('='));
         let name = name.ok_or_else(|| UpdateError::file(file, ln, "file", "missing: modes,<file>,kind=...,source=...".into()))?;
         let mut f = Fields::new(file, ln, &parts[2..])?;
-        let (kind, source) = (f.kind()?, f.source()?);
+        let (kind, source) = (kind(&mut f)?, source(&mut f)?);
         let fraction = |f: &mut Fields, key: &str| -> Result<Option<f64>> {
             match f.get(key) {
                 None => Ok(None),
@@ -473,7 +413,7 @@ impl Evidence {
             return Err(UpdateError::file(file, ln, "unit", "peak stresses are given in MPa (unit=MPa)".into()));
         }
         let train = f.req("train")?.to_string();
-        let (kind, source) = (f.kind()?, f.source()?);
+        let (kind, source) = (kind(&mut f)?, source(&mut f)?);
         f.finish()?;
         Ok(Validation { check: check.into(), stress: mpa * 1e6, train, kind, source, line: ln })
     }
@@ -506,13 +446,13 @@ impl Evidence {
                     return Err(UpdateError::file(file, ln, "mass", format!("{x} must be > 0")));
                 }
                 let sigma = f.positive("sigma")? * scale;
-                let (kind, assumptions, source) = (f.kind()?, f.assumptions()?, f.source()?);
+                let (kind, assumptions, source) = (kind(&mut f)?, assumptions(&mut f)?, source(&mut f)?);
                 f.finish()?;
                 return Ok(Item { quantity: Quantity::Mass { kg: x * scale }, sigma, kind, assumptions, source, line: ln });
             }
             _ => {
                 let mut f = Fields::new(file, ln, &parts[1..])?;
-                let (x_load, load, x, deflection) = (f.num("x_load")?, f.num("load")?, f.num("x")?, f.num("deflection")?);
+                let (x_load, load, x, deflection) = (f.req_num("x_load")?, f.req_num("load")?, f.req_num("x")?, f.req_num("deflection")?);
                 let at = match f.get("at") {
                     None | Some("track") => At::Track,
                     Some("chords") => At::Chords,
@@ -522,7 +462,7 @@ impl Evidence {
                     return Err(UpdateError::file(file, ln, "load", "a static test needs a load".into()));
                 }
                 let sigma = f.positive("sigma")?;
-                let (kind, assumptions, source) = (f.kind()?, f.assumptions()?, f.source()?);
+                let (kind, assumptions, source) = (kind(&mut f)?, assumptions(&mut f)?, source(&mut f)?);
                 f.finish()?;
                 return Ok(Item {
                     quantity: Quantity::Static { x_load, load, x, deflection, at },
@@ -536,7 +476,7 @@ impl Evidence {
         };
         let mut f = Fields::new(file, ln, rest)?;
         let sigma = f.positive("sigma")? * sigma_scale;
-        let (kind, assumptions, source) = (f.kind()?, f.assumptions()?, f.source()?);
+        let (kind, assumptions, source) = (kind(&mut f)?, assumptions(&mut f)?, source(&mut f)?);
         f.finish()?;
         Ok(Item { quantity, sigma, kind, assumptions, source, line: ln })
     }

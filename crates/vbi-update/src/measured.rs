@@ -168,13 +168,7 @@ impl ModalData {
         let mut once: Vec<(&str, usize)> = vec![];
         let mut sigma_rows: Vec<(usize, String, Vec<f64>)> = vec![];
         let mut shape_rows: Vec<(usize, String, Vec<f64>)> = vec![];
-        for (i, raw) in text.lines().enumerate() {
-            let ln = i + 1;
-            let line = raw.split('#').next().unwrap_or("").trim();
-            if line.is_empty() {
-                continue;
-            }
-            let cols: Vec<&str> = line.split(',').map(str::trim).collect();
+        for (ln, line, cols) in vbi_io::fields::rows(text) {
             if !header {
                 if cols[..] != ["vbi-modes", "1"] {
                     return Err(err(ln, "format", format!("expected 'vbi-modes,1' as the first line, found '{line}'")));
