@@ -91,7 +91,7 @@ fn assess_equals_the_golden_file(args: &[&str], golden: &str, report: Option<&st
 #[test]
 fn assessment_on_the_2d_beam_equals_the_golden_file() {
     assess_equals_the_golden_file(
-        &["--bridge", "2d", "--mix", "heavy", "--seed-rules"],
+        &["--bridge", "2d", "--mix", "heavy", "--seed-rules", "--no-monte-carlo"],
         "assess_2d_heavy_results.csv",
         Some("assess_2d_heavy_report.md"),
     );
@@ -99,5 +99,9 @@ fn assessment_on_the_2d_beam_equals_the_golden_file() {
 
 #[test]
 fn assessment_on_the_3d_frame_equals_the_golden_file() {
-    assess_equals_the_golden_file(&["--mix", "heavy", "--no-direct-check", "--seed-rules"], "assess_3d_heavy_results.csv", None);
+    assess_equals_the_golden_file(
+        &["--mix", "heavy", "--no-direct-check", "--seed-rules", "--no-monte-carlo"],
+        "assess_3d_heavy_results.csv",
+        None,
+    );
 }

@@ -13,7 +13,9 @@
 //! 4. **cycles, damage, life** ([`damage`]): rainflow, Miner's rule on each S-N curve (EN 1993-1-9
 //!    category, the riveted stress-ratio curve), the mix, the years;
 //! 5. **the direct FE check** of the 3D stresses ([`check`]);
-//! 6. **the report** ([`report`]): Markdown, HTML with the plots inline, JSON and CSV.
+//! 6. **the traffic Monte Carlo** ([`monte_carlo`]): P5/P50/P95 of damage and remaining life,
+//!    and the remaining life conditioned on the service record;
+//! 7. **the report** ([`report`]): Markdown, HTML with the plots inline, JSON and CSV.
 //!
 //! [`assess`] runs them all, passages in parallel (rayon). Nothing here speaks FMI: the FMUs are
 //! built by `vbi-pack` and run by `vbi-cosim`'s master, like any importer would run them.
@@ -25,6 +27,7 @@ pub mod cache;
 pub mod check;
 pub mod damage;
 pub mod error;
+pub mod monte_carlo;
 pub mod passage;
 pub mod report;
 
@@ -99,6 +102,8 @@ pub struct Options {
     pub direct_check: bool,
     /// The code's rules.
     pub rules: CodeRules,
+    /// The traffic Monte Carlo; none: the deterministic assessment only.
+    pub monte_carlo: Option<monte_carlo::McOptions>,
 }
 
 impl Default for Options {
@@ -112,6 +117,7 @@ impl Default for Options {
             max_steps: vbi_cosim::run::DEFAULT_MAX_STEPS,
             direct_check: true,
             rules: CodeRules::default(),
+            monte_carlo: Some(monte_carlo::McOptions::default()),
         }
     }
 }
@@ -137,6 +143,9 @@ impl Options {
                 value: self.rules.gamma_ff.to_string(),
                 reason: "must be a partial factor in [1, 2]",
             });
+        }
+        if let Some(mc) = &self.monte_carlo {
+            mc.check()?;
         }
         self.ec3()?;
         Ok(())
@@ -190,6 +199,8 @@ pub struct Assessment {
     pub dead: Vec<f64>,
     /// Every point's result on each curve (EN 1993-1-9, then riveted).
     pub results: Vec<PointResult>,
+    /// The traffic Monte Carlo's band per member and curve (empty when not asked for).
+    pub bands: Vec<monte_carlo::MemberBand>,
     /// The direct FE check (3D, when asked for).
     pub check: Option<DirectCheck>,
     /// Wall time of each stage (what, seconds).
@@ -272,6 +283,22 @@ pub fn assess(
     let dead = if opt.rules.dead_load { bridge.dead_stresses()? } else { vec![0.0; points.len()] };
     let results = damage::damage(&points, &dead, &histories, &curves, mix, opt.residue, opt.years)?;
     lap("rainflow and damage");
+    let bands = match &opt.monte_carlo {
+        Some(mc) => {
+            let input = monte_carlo::McInput {
+                points: &points,
+                dead: &dead,
+                histories: &histories,
+                curves: &curves,
+                mix,
+                residue: opt.residue,
+                years: opt.years,
+            };
+            monte_carlo::run(&input, mc)?
+        }
+        None => vec![],
+    };
+    lap("traffic Monte Carlo");
     let check = match &bridge.chain {
         StressChain::Frame { frame, stress, a0, a1 } if opt.direct_check => {
             let chain = check::FrameChain { frame, stress, rayleigh: (*a0, *a1) };
@@ -280,7 +307,18 @@ pub fn assess(
         _ => None,
     };
     lap("direct FE check");
-    Ok(Assessment { title: bridge.title.clone(), mix: mix.clone(), options: opt.clone(), points, histories, dead, results, check, timing })
+    Ok(Assessment {
+        title: bridge.title.clone(),
+        mix: mix.clone(),
+        options: opt.clone(),
+        points,
+        histories,
+        dead,
+        results,
+        bands,
+        check,
+        timing,
+    })
 }
 
 /// Every passage of `specs`, in parallel, from the cache where a record verifies (and into it

@@ -92,7 +92,7 @@ pub fn write(a: &Assessment, out: &Path) -> Result<String> {
         "consequence": r.consequence.name(), "gamma_ff": r.factors().gamma_ff, "gamma_mf": r.factors().gamma_mf,
     });
     let dead: BTreeMap<&str, f64> = a.points.iter().zip(&a.dead).map(|((p, _), d)| (p.as_str(), *d)).collect();
-    let json = serde_json::json!({ "mix": a.mix, "bridge": a.title, "rules": rules, "dead_load_mpa": dead, "results": a.results, "direct_check": check });
+    let json = serde_json::json!({ "mix": a.mix, "bridge": a.title, "rules": rules, "dead_load_mpa": dead, "results": a.results, "monte_carlo": { "options": a.options.monte_carlo, "bands": a.bands }, "direct_check": check });
     write_atomic(&out.join("results.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
     write_atomic(&out.join("results.csv"), csv(a).as_bytes())?;
     write_atomic(&out.join("report.md"), md.as_bytes())?;
@@ -134,6 +134,7 @@ fn markdown(v: &View) -> String {
             md += &format!("| {m} | {} ({}) |\n", verdict(r, p), r.curve);
         }
     }
+    md += &bands_section(a);
     if let Some(c) = &a.check {
         md += &format!("\n{c}\n");
     }
@@ -154,6 +155,77 @@ fn markdown(v: &View) -> String {
         }
     }
     md += "\nPlots: damage per member (`damage_ec3.svg`, `damage_riveted.svg`), stress histories and rainflow histograms (cycles a day) at each member's worst point (`stress_<member>.svg`, `rainflow_<member>.svg`); the worst points' histories in `stresses.json`, every point's damage per passage in `results.json` and `results.csv`; all of it in `report.html`.\n";
+    md
+}
+
+/// A damage to three significant digits.
+fn sig3(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else if (0.01..1000.0).contains(&x.abs()) {
+        let d = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+        format!("{x:.d$}")
+    } else {
+        format!("{x:.2e}")
+    }
+}
+
+/// Years as whole numbers; ∞ where nothing damages.
+fn years(y: f64) -> String {
+    if y.is_infinite() {
+        "∞".into()
+    } else if y >= 10_000.0 {
+        "> 10 000".into()
+    } else {
+        format!("{y:.0}")
+    }
+}
+
+/// The traffic Monte Carlo's bands (`crate::monte_carlo`).
+fn bands_section(a: &Assessment) -> String {
+    let Some(mc) = &a.options.monte_carlo else { return String::new() };
+    if a.bands.is_empty() {
+        return String::new();
+    }
+    let (s, p) = (a.options.years.service, a.options.years.past);
+    let mut md = format!(
+        "\n## Remaining life as a band (traffic Monte Carlo)\n\n{} traffic histories (seed {}): each train type's load level lognormal with mean 1 and cov {} (assumed), Poisson counts around the mix, past traffic growing {} % a year (today's level in the future); the passages at their catalogue speeds, the model and the S-N curves fixed (not drawn). A member's damage in a draw is its worst point's. `survived` is the share of histories in which the member would not have cracked in the {p} years served (D{p} < 1); the remaining life given survival is over those histories only: the record of no reported cracking is evidence. ± is the Monte Carlo standard error of the median.\n\n| member | curve | D{s} P5 / P50 / P95 | D{p} P50 | RFL (years) P5 / P50 / P95 | survived {p} years | RFL given survival (years) P5 / P50 / P95 |\n|---|---|---|---|---|---|---|\n",
+        mc.draws,
+        mc.seed,
+        mc.load_cov,
+        100.0 * mc.growth
+    );
+    for b in &a.bands {
+        let given = b
+            .remaining_given_survival
+            .map_or("— (no history survives)".to_string(), |r| format!("{} / {} / {}", years(r.p5), years(r.p50), years(r.p95)));
+        let curve = if b.curve.starts_with("EN") { "EN 1993-1-9" } else { "riveted" };
+        md += &format!(
+            "| {} | {curve} | {} / {} ± {} / {} | {} | {} / {} / {} | {:.1} % | {given} |\n",
+            b.member,
+            sig3(b.service.p5),
+            sig3(b.service.p50),
+            sig3(b.service_p50_se),
+            sig3(b.service.p95),
+            sig3(b.past.p50),
+            years(b.remaining.p5),
+            years(b.remaining.p50),
+            years(b.remaining.p95),
+            100.0 * b.survival
+        );
+    }
+    let contradicted: Vec<String> = a
+        .bands
+        .iter()
+        .filter(|b| b.past.p50 >= 1.0)
+        .map(|b| format!("{} ({})", b.member, if b.curve.starts_with("EN") { "EN 1993-1-9" } else { "riveted" }))
+        .collect();
+    if !contradicted.is_empty() {
+        md += &format!(
+            "\nThe model predicts cracking that has not been observed at: {}. In most histories these members would have cracked within the {p} years served; they have not, so the model's stresses there are likely too high (or the details better than their curves). Their lives given survival are conditioned on histories the model finds unlikely, and should be read as such.\n",
+            contradicted.join(", ")
+        );
+    }
     md
 }
 

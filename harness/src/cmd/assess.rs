@@ -65,6 +65,24 @@ pub struct Args {
     /// γ_Ff on the stress ranges (EN 1993-1-9 §3(6): 1.0).
     #[arg(long, default_value_t = 1.0)]
     gamma_ff: f64,
+    /// Traffic histories drawn by the Monte Carlo (load level per train type, Poisson counts,
+    /// growth): P5/P50/P95 of damage and remaining life, and the life given survival so far.
+    #[arg(long, default_value_t = 2000)]
+    draws: usize,
+    /// Seed of the Monte Carlo (the same seed, the same numbers).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Yearly traffic growth over the past years (0.01 = 1 %: traffic t years ago was today's
+    /// divided by 1.01^t).
+    #[arg(long, default_value_t = 0.0)]
+    growth: f64,
+    /// Coefficient of variation of each train type's load level against the catalogue's (an
+    /// assumption: 0.10).
+    #[arg(long, default_value_t = 0.10)]
+    load_cov: f64,
+    /// Skip the traffic Monte Carlo.
+    #[arg(long)]
+    no_monte_carlo: bool,
     /// Skip the direct FE check of the 3D stresses.
     #[arg(long)]
     no_direct_check: bool,
@@ -106,7 +124,9 @@ pub fn main(a: Args) -> Result<()> {
     let consequence = vbi_fatigue::sn::Consequence::parse(&a.consequence)?;
     let base = if a.seed_rules { vbi_assess::CodeRules::seed() } else { vbi_assess::CodeRules::default() };
     let rules = vbi_assess::CodeRules { method, consequence, gamma_ff: a.gamma_ff, ..base };
-    let opt = Options { model, category: a.category, residue: a.residue, years, step, max_steps, direct_check, rules };
+    let mc = vbi_assess::monte_carlo::McOptions { draws: a.draws, seed: a.seed, growth: a.growth, load_cov: a.load_cov };
+    let monte_carlo = (!a.no_monte_carlo).then_some(mc);
+    let opt = Options { model, category: a.category, residue: a.residue, years, step, max_steps, direct_check, rules, monte_carlo };
     opt.check()?;
     let vehicles = match &a.vehicles {
         Some(p) => vbi_core::vehicle::Suspensions::load(p)?,

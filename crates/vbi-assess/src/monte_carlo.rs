@@ -1,0 +1,303 @@
+//! Stage 7: the traffic Monte Carlo — remaining life as a band, and conditioned on the service
+//! record.
+//!
+//! The deterministic assessment takes one traffic: today's mix every day of the past and the
+//! future, each train at its catalogue loads. Here each draw is one possible traffic history:
+//!
+//! * **Load level per train type** — a factor `a_k` on all of train k's stresses, lognormal with
+//!   mean 1 and coefficient of variation `load_cov` (`σ² = ln(1 + cov²)`), drawn once per draw:
+//!   the systematic uncertainty of a train type's real axle loads against the catalogue's. (The
+//!   passage-to-passage scatter averages out over the ~10⁵ passages of a train type's history;
+//!   what does not average out is the level.) The stresses of a passage scale with its axle loads
+//!   (the bridge is linear, the vehicles' dynamics change little with their load), so a passage's
+//!   cycles scale by `a_k`; the dead load does not. Each draw's damage of a passage is the direct
+//!   Miner sum of its scaled cycles ([`scaled_damage`]; no interpolation: with the dead load, the
+//!   §7.2.1 rule, the riveted curve's R and the cut-offs the damage is not a power of `a`).
+//! * **Passages** — Poisson counts: over the past years the count of train k is
+//!   `Poisson(365 n_k ∫₀ᴾ (1+g)^{−t} dt)` (traffic t years ago was today's divided by (1+g)^t:
+//!   `growth` g, `P` the past years; g = 0 gives 365 n_k P), and over the rest of the service
+//!   life `Poisson(365 n_k (S − P))` at today's level (no future growth is assumed).
+//! * **Damage** of a point: `D_past = Σ_k N_k,past D_k(a_k)`, `D_service = D_past + Σ_k
+//!   N_k,future D_k(a_k)`, the yearly rate today `D_year = 365 Σ_k n_k D_k(a_k)` and the remaining
+//!   life `(1 − D_past)/D_year` (0 once `D_past ≥ 1`). A member's damage in a draw is that of its
+//!   worst point in that draw.
+//! * **Survival conditioning.** The bridge has stood `P` years without reported fatigue cracks;
+//!   a draw in which a member's `D_past ≥ 1` is a history that did not happen. The distribution of
+//!   the remaining life over the draws with `D_past < 1` is the survival-conditioned answer
+//!   (Bayes with the record as the likelihood: a draw survives or not), given beside the
+//!   unconditioned one with the probability of survival. A member whose median `D_past ≥ 1`
+//!   contradicts the record: its model stresses are likely too high.
+//!
+//! Quantiles are the order statistics (nearest rank); the Monte Carlo standard error of the
+//! median of `D_service` is from 20 batch medians (`sd/√20`). Every draw comes from one ChaCha8
+//! stream seeded by `seed`: the same seed gives the same numbers on any machine.
+//!
+//! Not drawn (left to the bounds and the sensitivity of the deterministic runs): the speeds of
+//! the trains (the passages are at their catalogue speeds), the model's parameters, the S-N
+//! curve's scatter.
+use crate::damage::{cycles_at, StressHistories};
+use crate::error::{AssessError, Result};
+use rand::SeedableRng;
+use rand_distr::{Distribution, Poisson, StandardNormal};
+use vbi_fatigue::damage::{miner, TrafficMix, DAYS_PER_YEAR};
+use vbi_fatigue::rainflow::{Cycle, Residue};
+use vbi_fatigue::sn::SnCurve;
+
+/// Batches of the standard error.
+pub const BATCHES: usize = 20;
+
+/// The settings of the Monte Carlo (see module docs).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct McOptions {
+    /// Draws (traffic histories), ≥ [`BATCHES`].
+    pub draws: usize,
+    /// Seed of the random stream.
+    pub seed: u64,
+    /// Yearly traffic growth over the past years (0.01 = 1 % a year; > −1).
+    pub growth: f64,
+    /// Coefficient of variation of each train type's load level (≥ 0).
+    pub load_cov: f64,
+}
+
+impl Default for McOptions {
+    /// 2 000 draws, seed 1, no growth, load level cov 10 % (an assumption: the catalogue trains
+    /// are nominal, real traffic is not).
+    fn default() -> Self {
+        Self { draws: 2000, seed: 1, growth: 0.0, load_cov: 0.10 }
+    }
+}
+
+impl McOptions {
+    /// Refuse settings that cannot be drawn, naming them.
+    pub fn check(&self) -> Result<()> {
+        let bad = |option: &'static str, value: String, reason: &'static str| Err(AssessError::Option { option, value, reason });
+        if self.draws < BATCHES || self.draws > 10_000_000 {
+            return bad("--draws", self.draws.to_string(), "must be between 20 and 10⁷ draws");
+        }
+        if !(self.growth.is_finite() && self.growth > -1.0 && self.growth < 1.0) {
+            return bad(
+                "--growth",
+                self.growth.to_string(),
+                "a yearly growth rate in (−1, 1): at −1 or below past traffic would be infinite or negative",
+            );
+        }
+        if !(self.load_cov.is_finite() && (0.0..=1.0).contains(&self.load_cov)) {
+            return bad("--load-cov", self.load_cov.to_string(), "a coefficient of variation in [0, 1]");
+        }
+        Ok(())
+    }
+}
+
+/// P5, P50, P95 of a quantity over the draws.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Band {
+    /// 5 % quantile.
+    pub p5: f64,
+    /// Median.
+    pub p50: f64,
+    /// 95 % quantile.
+    pub p95: f64,
+}
+
+impl Band {
+    /// Nearest-rank quantiles of `v` (sorted here); `None` when empty.
+    pub fn of(v: &mut [f64]) -> Option<Self> {
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let q = |p: f64| v[(((p * v.len() as f64).ceil() as usize).max(1) - 1).min(v.len() - 1)];
+        Some(Band { p5: q(0.05), p50: q(0.5), p95: q(0.95) })
+    }
+}
+
+/// A member's band on one curve.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MemberBand {
+    /// The member.
+    pub member: String,
+    /// The curve's label.
+    pub curve: String,
+    /// Damage over the service life.
+    pub service: Band,
+    /// Its median's Monte Carlo standard error.
+    pub service_p50_se: f64,
+    /// Damage over the past years.
+    pub past: Band,
+    /// Remaining life (years; ∞ where nothing damages).
+    pub remaining: Band,
+    /// Share of the draws in which the member survived the past years (`D_past < 1`).
+    pub survival: f64,
+    /// Remaining life over the surviving draws (none survived: `None`).
+    pub remaining_given_survival: Option<Band>,
+}
+
+/// Miner's damage of `cycles` with the live stresses scaled by `a` (the dead stress not).
+/// Equal to [`miner`] of the scaled cycles (`tests/monte_carlo.rs`), without building them.
+pub fn scaled_damage(cycles: &[Cycle], curve: &dyn SnCurve, dead: f64, a: f64) -> f64 {
+    cycles
+        .iter()
+        .map(|c| {
+            let n = curve.cycles_to_failure(a * c.range, dead + a * c.min(), dead + a * c.max());
+            if n.is_finite() {
+                c.count / n
+            } else {
+                0.0
+            }
+        })
+        .sum()
+}
+
+/// One point's damages on one curve in every draw: service, past, yearly rate today.
+struct PointDraws {
+    service: Vec<f64>,
+    past: Vec<f64>,
+    rate: Vec<f64>,
+}
+
+fn point_draws(cycles: &[Vec<Cycle>], curve: &dyn SnCurve, dead: f64, traffic: &[Traffic], mix: &TrafficMix) -> PointDraws {
+    let n = traffic.len();
+    let mut d = PointDraws { service: Vec::with_capacity(n), past: Vec::with_capacity(n), rate: Vec::with_capacity(n) };
+    // without load scatter every draw has the same passages' damages
+    let fixed: Option<Vec<f64>> =
+        traffic.iter().all(|t| t.ln_a.iter().all(|&x| x == 0.0)).then(|| cycles.iter().map(|c| miner(c, curve, dead)).collect());
+    for t in traffic {
+        let (mut s, mut q, mut y) = (0.0, 0.0, 0.0);
+        for (k, (_, per_day)) in mix.trains.iter().enumerate() {
+            let dk = fixed.as_ref().map_or_else(|| scaled_damage(&cycles[k], curve, dead, t.ln_a[k].exp()), |f| f[k]);
+            q += t.past[k] * dk;
+            s += (t.past[k] + t.future[k]) * dk;
+            y += DAYS_PER_YEAR * per_day * dk;
+        }
+        d.service.push(s);
+        d.past.push(q);
+        d.rate.push(y);
+    }
+    d
+}
+
+/// What the Monte Carlo needs of an assessment.
+pub struct McInput<'a> {
+    /// Check points (point, member).
+    pub points: &'a [(String, String)],
+    /// Their dead-load stresses (MPa).
+    pub dead: &'a [f64],
+    /// The passages' stress histories, in the mix's order.
+    pub histories: &'a [StressHistories],
+    /// The curves.
+    pub curves: &'a [&'a dyn SnCurve],
+    /// The mix.
+    pub mix: &'a TrafficMix,
+    /// Residue of the rainflow count.
+    pub residue: Residue,
+    /// Service and past years.
+    pub years: crate::Years,
+}
+
+/// One draw's traffic: per train the log load factor and the past and future counts.
+struct Traffic {
+    ln_a: Vec<f64>,
+    past: Vec<f64>,
+    future: Vec<f64>,
+}
+
+fn draw_traffic(rng: &mut rand_chacha::ChaCha8Rng, mix: &TrafficMix, opt: &McOptions, years: crate::Years) -> Result<Traffic> {
+    let sigma = (1.0 + opt.load_cov * opt.load_cov).ln().sqrt();
+    let g = (1.0 + opt.growth).ln();
+    let past_years = if g.abs() < 1e-12 { years.past } else { (1.0 - (-g * years.past).exp()) / g };
+    let future_years = (years.service - years.past).max(0.0);
+    let poisson = |rng: &mut rand_chacha::ChaCha8Rng, lambda: f64| -> Result<f64> {
+        if lambda <= 0.0 {
+            return Ok(0.0);
+        }
+        let p = Poisson::new(lambda).map_err(|e| AssessError::Missing { what: format!("a Poisson count of mean {lambda}: {e}") })?;
+        Ok(p.sample(rng))
+    };
+    let (mut ln_a, mut past, mut future) = (vec![], vec![], vec![]);
+    for (_, n) in &mix.trains {
+        let z: f64 = StandardNormal.sample(rng);
+        ln_a.push(sigma * z - 0.5 * sigma * sigma);
+        past.push(poisson(rng, DAYS_PER_YEAR * n * past_years)?);
+        future.push(poisson(rng, DAYS_PER_YEAR * n * future_years)?);
+    }
+    Ok(Traffic { ln_a, past, future })
+}
+
+/// Run the Monte Carlo (module docs): one band per member and curve, members in order of first
+/// appearance, curves in order within a member.
+pub fn run(input: &McInput, opt: &McOptions) -> Result<Vec<MemberBand>> {
+    opt.check()?;
+    let (points, mix, years) = (input.points, input.mix, input.years);
+    if input.dead.len() != points.len() || input.histories.len() != mix.trains.len() {
+        return Err(AssessError::Missing { what: "one dead-load stress per point and one passage per train of the mix".into() });
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opt.seed);
+    let traffic: Vec<Traffic> = (0..opt.draws).map(|_| draw_traffic(&mut rng, mix, opt, years)).collect::<Result<_>>()?;
+    // draws[point][curve]
+    let draws: Vec<Vec<PointDraws>> = {
+        use rayon::prelude::*;
+        (0..points.len())
+            .into_par_iter()
+            .map(|p| {
+                let cycles = cycles_at(input.histories, p, &points[p].0, input.residue)?;
+                Ok(input.curves.iter().map(|c| point_draws(&cycles, *c, input.dead[p], &traffic, mix)).collect())
+            })
+            .collect::<Result<_>>()?
+    };
+    let mut members: Vec<&str> = vec![];
+    for (_, m) in points {
+        if !members.contains(&m.as_str()) {
+            members.push(m);
+        }
+    }
+    let mut out = Vec::new();
+    for m in members {
+        let at: Vec<usize> = (0..points.len()).filter(|&p| points[p].1 == m).collect();
+        for (c, curve) in input.curves.iter().enumerate() {
+            out.push(member_band(m, &curve.label(), &at, &draws, c));
+        }
+    }
+    Ok(out)
+}
+
+fn member_band(member: &str, curve: &str, at: &[usize], draws: &[Vec<PointDraws>], c: usize) -> MemberBand {
+    let n = draws.first().and_then(|d| d.get(c)).map_or(0, |d| d.service.len());
+    let (mut service, mut past, mut remaining) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+    for r in 0..n {
+        // the worst point of the member in this draw
+        let (mut ds, mut dp, mut rate) = (0.0f64, 0.0f64, 0.0f64);
+        for &p in at {
+            let d = &draws[p][c];
+            if d.service[r] > ds || (d.service[r] == ds && d.past[r] > dp) {
+                (ds, dp, rate) = (d.service[r], d.past[r], d.rate[r]);
+            }
+        }
+        service.push(ds);
+        past.push(dp);
+        remaining.push(if dp >= 1.0 {
+            0.0
+        } else if rate > 0.0 {
+            (1.0 - dp) / rate
+        } else {
+            f64::INFINITY
+        });
+    }
+    let mut alive: Vec<f64> = past.iter().zip(&remaining).filter(|(d, _)| **d < 1.0).map(|(_, r)| *r).collect();
+    let survival = alive.len() as f64 / n as f64;
+    let batch = n / BATCHES;
+    let mut medians: Vec<f64> =
+        (0..BATCHES).filter_map(|b| Band::of(&mut service[b * batch..(b + 1) * batch].to_vec()).map(|x| x.p50)).collect();
+    let mean = medians.iter().sum::<f64>() / BATCHES as f64;
+    let sd = (medians.iter_mut().map(|x| (*x - mean).powi(2)).sum::<f64>() / (BATCHES - 1) as f64).sqrt();
+    let band = |v: &mut Vec<f64>| Band::of(v).unwrap_or(Band { p5: 0.0, p50: 0.0, p95: 0.0 });
+    MemberBand {
+        member: member.into(),
+        curve: curve.into(),
+        service: band(&mut service),
+        service_p50_se: sd / (BATCHES as f64).sqrt(),
+        past: band(&mut past),
+        remaining: band(&mut remaining),
+        survival,
+        remaining_given_survival: Band::of(&mut alive),
+    }
+}
