@@ -100,7 +100,7 @@ fn assessment_on_the_2d_beam_equals_the_golden_file() {
 #[test]
 fn assessment_on_the_3d_frame_equals_the_golden_file() {
     assess_equals_the_golden_file(
-        &["--mix", "heavy", "--no-direct-check", "--seed-rules", "--no-monte-carlo"],
+        &["--mix", "heavy", "--no-direct-check", "--seed-rules", "--no-monte-carlo", "--no-bounds"],
         "assess_3d_heavy_results.csv",
         None,
     );

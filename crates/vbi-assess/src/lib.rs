@@ -13,7 +13,8 @@
 //! 4. **cycles, damage, life** ([`damage`]): rainflow, Miner's rule on each S-N curve (EN 1993-1-9
 //!    category, the riveted stress-ratio curve), the mix, the years;
 //! 5. **the direct FE check** of the 3D stresses ([`check`]);
-//! 6. **the traffic Monte Carlo** ([`monte_carlo`]): P5/P50/P95 of damage and remaining life,
+//! 6. **the bounds** ([`bounds`]: the frame's `bound` lines, each assessed) and **the traffic
+//!    Monte Carlo** ([`monte_carlo`]): P5/P50/P95 of damage and remaining life,
 //!    and the remaining life conditioned on the service record;
 //! 7. **the report** ([`report`]): Markdown, HTML with the plots inline, JSON and CSV.
 //!
@@ -22,6 +23,7 @@
 #![deny(missing_docs)]
 
 pub mod abcd;
+pub mod bounds;
 pub mod bridge;
 pub mod cache;
 pub mod check;
@@ -199,6 +201,8 @@ pub struct Assessment {
     pub dead: Vec<f64>,
     /// Every point's result on each curve (EN 1993-1-9, then riveted).
     pub results: Vec<PointResult>,
+    /// The assessment under each bound of the frame ([`bounds::run`]; empty unless run).
+    pub bounds: Vec<bounds::BoundResult>,
     /// The traffic Monte Carlo's band per member and curve (empty when not asked for).
     pub bands: Vec<monte_carlo::MemberBand>,
     /// The direct FE check (3D, when asked for).
@@ -315,6 +319,7 @@ pub fn assess(
         histories,
         dead,
         results,
+        bounds: vec![],
         bands,
         check,
         timing,

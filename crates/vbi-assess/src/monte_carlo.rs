@@ -10,9 +10,14 @@
 //!   passage-to-passage scatter averages out over the ~10⁵ passages of a train type's history;
 //!   what does not average out is the level.) The stresses of a passage scale with its axle loads
 //!   (the bridge is linear, the vehicles' dynamics change little with their load), so a passage's
-//!   cycles scale by `a_k`; the dead load does not. Each draw's damage of a passage is the direct
-//!   Miner sum of its scaled cycles ([`scaled_damage`]; no interpolation: with the dead load, the
-//!   §7.2.1 rule, the riveted curve's R and the cut-offs the damage is not a power of `a`).
+//!   cycles scale by `a_k`; the dead load does not. A passage's damage at `a` is the Miner sum of
+//!   its scaled cycles ([`scaled_damage`]), interpolated between direct sums on a grid of `ln a`
+//!   over the draws' range, linear in `(ln a, ln D)` (a power law is exact) or in D next to a
+//!   zero. The grid is **checked where it is worst**: at every cell's midpoint the direct sum is
+//!   compared, and a cell off by more than [`GRID_TOL`] is split (a cycle crossing a cut-off or a
+//!   knee inside it), up to [`GRID_ROUNDS`] times; a cell that still fails holds a jump (a cycle
+//!   crossing a cut-off) and the draws that fall into it are summed directly. The largest verified
+//!   midpoint error is reported ([`MemberBand::grid_error`]).
 //! * **Passages** — Poisson counts: over the past years the count of train k is
 //!   `Poisson(365 n_k ∫₀ᴾ (1+g)^{−t} dt)` (traffic t years ago was today's divided by (1+g)^t:
 //!   `growth` g, `P` the past years; g = 0 gives 365 n_k P), and over the rest of the service
@@ -39,10 +44,16 @@ use crate::damage::{cycles_at, StressHistories};
 use crate::error::{AssessError, Result};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson, StandardNormal};
-use vbi_fatigue::damage::{miner, TrafficMix, DAYS_PER_YEAR};
+use vbi_fatigue::damage::{TrafficMix, DAYS_PER_YEAR};
 use vbi_fatigue::rainflow::{Cycle, Residue};
 use vbi_fatigue::sn::SnCurve;
 
+/// Initial points of a passage's load-factor grid.
+pub const GRID: usize = 17;
+/// The largest relative error of the grid at a cell's midpoint that is accepted.
+pub const GRID_TOL: f64 = 2e-3;
+/// The most rounds of cell splitting.
+pub const GRID_ROUNDS: usize = 10;
 /// Batches of the standard error.
 pub const BATCHES: usize = 20;
 
@@ -130,10 +141,81 @@ pub struct MemberBand {
     pub survival: f64,
     /// Remaining life over the surviving draws (none survived: `None`).
     pub remaining_given_survival: Option<Band>,
+    /// The largest relative error of the load-factor grids of the member's points at their cells'
+    /// midpoints (checked; passages whose grid failed were summed directly).
+    pub grid_error: f64,
+}
+
+/// A passage's damage as a function of ln a: grid points and, per cell, whether it was verified.
+struct Grid {
+    points: Vec<(f64, f64)>,
+    ok: Vec<bool>,
+}
+
+impl Grid {
+    /// The interpolated damage at `la`, or `None` in a cell that failed its check.
+    fn at(&self, la: f64) -> Option<f64> {
+        let g = &self.points;
+        if g.len() == 1 {
+            return Some(g[0].1);
+        }
+        let i = g.partition_point(|p| p.0 <= la).clamp(1, g.len() - 1) - 1;
+        self.ok[i].then(|| interpolate(g[i], g[i + 1], la))
+    }
+}
+
+fn interpolate((x0, d0): (f64, f64), (x1, d1): (f64, f64), la: f64) -> f64 {
+    let w = ((la - x0) / (x1 - x0)).clamp(0.0, 1.0);
+    if d0 > 0.0 && d1 > 0.0 {
+        (d0.ln() * (1.0 - w) + d1.ln() * w).exp()
+    } else {
+        d0 * (1.0 - w) + d1 * w
+    }
+}
+
+/// The checked grid of one passage over `[lo, hi]` of ln a (module docs), and its largest
+/// verified midpoint error.
+fn grid(cycles: &[Cycle], curve: &dyn SnCurve, dead: f64, lo: f64, hi: f64) -> (Grid, f64) {
+    let d = |la: f64| scaled_damage(cycles, curve, dead, la.exp());
+    if hi - lo < 1e-12 {
+        return (Grid { points: vec![(lo, d(lo))], ok: vec![] }, 0.0);
+    }
+    let mut g: Vec<(f64, f64)> = (0..GRID).map(|i| lo + (hi - lo) * i as f64 / (GRID - 1) as f64).map(|x| (x, d(x))).collect();
+    let mut ok = vec![false; g.len() - 1];
+    let mut unchecked: Vec<usize> = (0..g.len() - 1).collect();
+    let mut worst = 0.0f64;
+    for _ in 0..GRID_ROUNDS {
+        let mut split = Vec::new();
+        for &i in &unchecked {
+            let mid = 0.5 * (g[i].0 + g[i + 1].0);
+            let (exact, via) = (d(mid), interpolate(g[i], g[i + 1], mid));
+            let err = if exact > 0.0 { (via - exact).abs() / exact } else { via };
+            if exact > 0.0 && err > GRID_TOL || exact == 0.0 && via > 0.0 {
+                split.push((i, mid, exact));
+            } else {
+                ok[i] = true;
+                worst = worst.max(if exact > 0.0 { err } else { 0.0 });
+            }
+        }
+        if split.is_empty() {
+            break;
+        }
+        // insert from the back so the indices hold; both halves are checked next round
+        for &(i, mid, exact) in split.iter().rev() {
+            g.insert(i + 1, (mid, exact));
+            ok.insert(i + 1, false);
+        }
+        unchecked.clear();
+        for (shift, &(i, _, _)) in split.iter().enumerate() {
+            unchecked.extend([i + shift, i + shift + 1]);
+        }
+    }
+    (Grid { points: g, ok }, worst)
 }
 
 /// Miner's damage of `cycles` with the live stresses scaled by `a` (the dead stress not).
-/// Equal to [`miner`] of the scaled cycles (`tests/monte_carlo.rs`), without building them.
+/// Equal to `vbi_fatigue::damage::miner` of the scaled cycles (`tests/monte_carlo.rs`), without
+/// building them.
 pub fn scaled_damage(cycles: &[Cycle], curve: &dyn SnCurve, dead: f64, a: f64) -> f64 {
     cycles
         .iter()
@@ -155,16 +237,23 @@ struct PointDraws {
     rate: Vec<f64>,
 }
 
-fn point_draws(cycles: &[Vec<Cycle>], curve: &dyn SnCurve, dead: f64, traffic: &[Traffic], mix: &TrafficMix) -> PointDraws {
+fn point_draws(cycles: &[Vec<Cycle>], curve: &dyn SnCurve, dead: f64, traffic: &[Traffic], mix: &TrafficMix) -> (PointDraws, f64) {
     let n = traffic.len();
     let mut d = PointDraws { service: Vec::with_capacity(n), past: Vec::with_capacity(n), rate: Vec::with_capacity(n) };
-    // without load scatter every draw has the same passages' damages
-    let fixed: Option<Vec<f64>> =
-        traffic.iter().all(|t| t.ln_a.iter().all(|&x| x == 0.0)).then(|| cycles.iter().map(|c| miner(c, curve, dead)).collect());
+    let mut worst = 0.0f64;
+    let fns: Vec<Grid> = (0..mix.trains.len())
+        .map(|k| {
+            let lo = traffic.iter().map(|t| t.ln_a[k]).fold(f64::INFINITY, f64::min);
+            let hi = traffic.iter().map(|t| t.ln_a[k]).fold(f64::NEG_INFINITY, f64::max);
+            let (f, e) = grid(&cycles[k], curve, dead, lo, hi);
+            worst = worst.max(e);
+            f
+        })
+        .collect();
     for t in traffic {
         let (mut s, mut q, mut y) = (0.0, 0.0, 0.0);
         for (k, (_, per_day)) in mix.trains.iter().enumerate() {
-            let dk = fixed.as_ref().map_or_else(|| scaled_damage(&cycles[k], curve, dead, t.ln_a[k].exp()), |f| f[k]);
+            let dk = fns[k].at(t.ln_a[k]).unwrap_or_else(|| scaled_damage(&cycles[k], curve, dead, t.ln_a[k].exp()));
             q += t.past[k] * dk;
             s += (t.past[k] + t.future[k]) * dk;
             y += DAYS_PER_YEAR * per_day * dk;
@@ -173,7 +262,14 @@ fn point_draws(cycles: &[Vec<Cycle>], curve: &dyn SnCurve, dead: f64, traffic: &
         d.past.push(q);
         d.rate.push(y);
     }
-    d
+    (d, worst)
+}
+
+/// One passage's damage at `e^{la}` through the checked grid the Monte Carlo builds over
+/// `[lo, hi]` (for the tests), and the grid's verified midpoint error.
+pub fn grid_damage(cycles: &[Cycle], curve: &dyn SnCurve, dead: f64, (lo, hi): (f64, f64), la: f64) -> (f64, f64) {
+    let (g, e) = grid(cycles, curve, dead, lo, hi);
+    (g.at(la).unwrap_or_else(|| scaled_damage(cycles, curve, dead, la.exp())), e)
 }
 
 /// What the Monte Carlo needs of an assessment.
@@ -233,8 +329,8 @@ pub fn run(input: &McInput, opt: &McOptions) -> Result<Vec<MemberBand>> {
     }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opt.seed);
     let traffic: Vec<Traffic> = (0..opt.draws).map(|_| draw_traffic(&mut rng, mix, opt, years)).collect::<Result<_>>()?;
-    // draws[point][curve]
-    let draws: Vec<Vec<PointDraws>> = {
+    // draws[point][curve], with the grids' verified error
+    let draws: Vec<Vec<(PointDraws, f64)>> = {
         use rayon::prelude::*;
         (0..points.len())
             .into_par_iter()
@@ -260,14 +356,15 @@ pub fn run(input: &McInput, opt: &McOptions) -> Result<Vec<MemberBand>> {
     Ok(out)
 }
 
-fn member_band(member: &str, curve: &str, at: &[usize], draws: &[Vec<PointDraws>], c: usize) -> MemberBand {
-    let n = draws.first().and_then(|d| d.get(c)).map_or(0, |d| d.service.len());
+fn member_band(member: &str, curve: &str, at: &[usize], draws: &[Vec<(PointDraws, f64)>], c: usize) -> MemberBand {
+    let n = draws.first().and_then(|d| d.get(c)).map_or(0, |d| d.0.service.len());
+    let grid_error = at.iter().map(|&p| draws[p][c].1).fold(0.0, f64::max);
     let (mut service, mut past, mut remaining) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     for r in 0..n {
         // the worst point of the member in this draw
         let (mut ds, mut dp, mut rate) = (0.0f64, 0.0f64, 0.0f64);
         for &p in at {
-            let d = &draws[p][c];
+            let d = &draws[p][c].0;
             if d.service[r] > ds || (d.service[r] == ds && d.past[r] > dp) {
                 (ds, dp, rate) = (d.service[r], d.past[r], d.rate[r]);
             }
@@ -299,5 +396,6 @@ fn member_band(member: &str, curve: &str, at: &[usize], draws: &[Vec<PointDraws>
         remaining: band(&mut remaining),
         survival,
         remaining_given_survival: Band::of(&mut alive),
+        grid_error,
     }
 }

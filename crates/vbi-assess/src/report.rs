@@ -68,7 +68,7 @@ impl<'a> View<'a> {
 
     /// The point of `member` with the largest service-life damage on `curve`.
     fn worst(&self, member: &str, curve: &str) -> Option<&'a PointResult> {
-        self.a.results.iter().filter(|r| r.member == member && r.curve == curve).max_by(|x, y| x.life.service.total_cmp(&y.life.service))
+        worst_of(&self.a.results, member, curve)
     }
 
     fn point_index(&self, point: &str) -> Option<usize> {
@@ -92,7 +92,9 @@ pub fn write(a: &Assessment, out: &Path) -> Result<String> {
         "consequence": r.consequence.name(), "gamma_ff": r.factors().gamma_ff, "gamma_mf": r.factors().gamma_mf,
     });
     let dead: BTreeMap<&str, f64> = a.points.iter().zip(&a.dead).map(|((p, _), d)| (p.as_str(), *d)).collect();
-    let json = serde_json::json!({ "mix": a.mix, "bridge": a.title, "rules": rules, "dead_load_mpa": dead, "results": a.results, "monte_carlo": { "options": a.options.monte_carlo, "bands": a.bands }, "direct_check": check });
+    let bounds: Vec<serde_json::Value> =
+        a.bounds.iter().map(|b| serde_json::json!({ "name": b.name, "description": b.description, "results": b.results })).collect();
+    let json = serde_json::json!({ "mix": a.mix, "bridge": a.title, "rules": rules, "dead_load_mpa": dead, "results": a.results, "bounds": bounds, "monte_carlo": { "options": a.options.monte_carlo, "bands": a.bands }, "direct_check": check });
     write_atomic(&out.join("results.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
     write_atomic(&out.join("results.csv"), csv(a).as_bytes())?;
     write_atomic(&out.join("report.md"), md.as_bytes())?;
@@ -134,6 +136,7 @@ fn markdown(v: &View) -> String {
             md += &format!("| {m} | {} ({}) |\n", verdict(r, p), r.curve);
         }
     }
+    md += &bounds_section(v);
     md += &bands_section(a);
     if let Some(c) = &a.check {
         md += &format!("\n{c}\n");
@@ -181,6 +184,46 @@ fn years(y: f64) -> String {
     }
 }
 
+/// The worst point of `member` on `curve` among `results`.
+fn worst_of<'r>(results: &'r [PointResult], member: &str, curve: &str) -> Option<&'r PointResult> {
+    results.iter().filter(|r| r.member == member && r.curve == curve).max_by(|x, y| x.life.service.total_cmp(&y.life.service))
+}
+
+/// The assessment under each bound beside the model as given (`crate::bounds`).
+fn bounds_section(v: &View) -> String {
+    let a = v.a;
+    if a.bounds.is_empty() {
+        return String::new();
+    }
+    let s = a.options.years.service;
+    let mut md = format!(
+        "\n## Bounds\n\nThe deterministic assessment repeated on the model under each of its bounds (its own modes, stress modes and passages): what the evidence cannot fix, drawn at its limits. Per member D{s} / remaining life (years) at its worst point.\n\n"
+    );
+    for b in &a.bounds {
+        md += &format!("* **{}**: {}\n", b.name, b.description);
+    }
+    md += "\n| member | curve | as given |";
+    for b in &a.bounds {
+        md += &format!(" {} |", b.name);
+    }
+    md += "\n|---|---|---|";
+    md += &"---|".repeat(a.bounds.len());
+    md += "\n";
+    let cell =
+        |r: Option<&PointResult>| r.map_or("—".to_string(), |r| format!("{} / {}", sig3(r.life.service), years(r.life.remaining_years)));
+    for m in &v.members {
+        for c in &v.curves {
+            let short = if c.starts_with("EN") { "EN 1993-1-9" } else { "riveted" };
+            md += &format!("| {m} | {short} | {} |", cell(worst_of(&a.results, m, c)));
+            for b in &a.bounds {
+                md += &format!(" {} |", cell(worst_of(&b.results, m, c)));
+            }
+            md += "\n";
+        }
+    }
+    md
+}
+
 /// The traffic Monte Carlo's bands (`crate::monte_carlo`).
 fn bands_section(a: &Assessment) -> String {
     let Some(mc) = &a.options.monte_carlo else { return String::new() };
@@ -214,6 +257,12 @@ fn bands_section(a: &Assessment) -> String {
             100.0 * b.survival
         );
     }
+    let grid = a.bands.iter().map(|b| b.grid_error).fold(0.0, f64::max);
+    md += &format!(
+        "\nEach draw's damage of a passage comes from a grid of direct Miner sums over the load factor, checked at every cell's midpoint: the largest verified error is {:.2} % (cells off by more than {:.1} % were split, passages whose grid still failed summed directly).\n",
+        100.0 * grid,
+        100.0 * crate::monte_carlo::GRID_TOL
+    );
     let contradicted: Vec<String> = a
         .bands
         .iter()

@@ -2,7 +2,7 @@
 //! its survival conditioning, a draw's damage as Miner's sum of the scaled cycles, the standard error's
 //! 1/√n, determinism, bad settings refused by name.
 use vbi_assess::damage::{StressHistories, Years};
-use vbi_assess::monte_carlo::{run, scaled_damage, Band, McInput, McOptions, BATCHES};
+use vbi_assess::monte_carlo::{grid_damage, run, scaled_damage, Band, McInput, McOptions, BATCHES, GRID_TOL};
 use vbi_fatigue::damage::TrafficMix;
 use vbi_fatigue::rainflow::{count, Residue};
 use vbi_fatigue::sn::{Ec3, Factors, SnCurve};
@@ -137,6 +137,24 @@ fn a_draws_damage_is_miners_sum_of_the_scaled_cycles() {
         scaled_damage(&cycles, &ec3, -20.0, 2.0) > 2f64.powi(3) * scaled_damage(&cycles, &ec3, -20.0, 1.0),
         "cycles rise above the cut-off"
     );
+    // the checked grid against direct sums everywhere over ln a ∈ [−0.6, 0.6]: within 1 % (the
+    // issue's criterion), the verified midpoint error within GRID_TOL — for the spectrum, and for a
+    // single cycle that crosses the cut-off (a jump: the grid splits at it, or gives way to direct sums)
+    let one = count("one", &[0.0, 30.0, 0.0], Residue::Half).unwrap();
+    for (what, cy) in [("spectrum", &cycles), ("one cycle at the cut-off", &one)] {
+        let (mut worst, mut verified) = (0.0f64, 0.0);
+        for i in 0..2001 {
+            let la = -0.6 + 1.2 * i as f64 / 2000.0;
+            let direct = scaled_damage(cy, &ec3, -20.0, la.exp());
+            let (via, e) = grid_damage(cy, &ec3, -20.0, (-0.6, 0.6), la);
+            verified = e;
+            if direct > 0.0 {
+                worst = worst.max((via / direct - 1.0).abs());
+            }
+        }
+        assert!(verified <= GRID_TOL, "{what}: verified {verified}");
+        assert!(worst <= 0.01, "{what}: the grid is off by {:.3} %", 100.0 * worst);
+    }
 }
 
 #[test]

@@ -31,6 +31,7 @@
 //! vary,spring,node=<n>[+<n>],dof=<ux..rz>,mean=,sigma=,min=,max=   # log10 of a bearing's stiffness
 //! vary,fixity|fixity_in|fixity_out,group=<g>[+<g>],[mean=,]sigma=,min=,max=   # joint fixity factor
 //!   (any vary line: [,effect=<name>] — the parameters of an effect are added together, by BIC)
+//! bound,<name>,group=<g>[+<g>],fixity_in=<r>|fixity_out=<r>|fixity=<r>   # an assessment bound
 //! ```
 //! * Section local axes: local x runs from node i to node j; local z is the component of the
 //!   reference vector `ref` normal to the member (default: global z, or global x for a member parallel
@@ -447,6 +448,23 @@ pub struct FrameSpec {
     pub checks: Vec<Check>,
     /// What a reconstruction may vary (`vary` lines).
     pub vary: Vec<Vary>,
+    /// The bounds an assessment is run on besides the model as given (`bound` lines).
+    pub bounds: Vec<Bound>,
+}
+
+/// A bound of the assessment: the model with the joint fixity of some groups set to a limit the
+/// evidence cannot exclude (web members pinned in their plane, stringer cleats released), run
+/// beside the model as given ([`FrameSpec::bounded`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bound {
+    /// Name (one word).
+    pub name: String,
+    /// Groups.
+    pub groups: Vec<usize>,
+    /// Fixity in the groups' plane and out of it (none: unchanged).
+    pub fixity: [Option<f64>; 2],
+    /// Line in the file.
+    pub line: usize,
 }
 
 fn section_from(name: &str, kind: &str, f: &mut Fields) -> Result<Section> {
@@ -823,7 +841,31 @@ impl FrameSpec {
             let _ = writeln!(s, "check,{},member={},points={}", c.name, self.members[c.member].name, c.points);
         }
         self.write_vary(&mut s);
+        for b in &self.bounds {
+            let groups: Vec<&str> = b.groups.iter().map(|&k| self.groups[k].name.as_str()).collect();
+            let _ = write!(s, "bound,{},group={}", b.name, groups.join("+"));
+            for (k, r) in b.fixity.iter().enumerate() {
+                if let Some(r) = r {
+                    let _ = write!(s, ",{}={r}", ["fixity_in", "fixity_out"][k]);
+                }
+            }
+            s.push('\n');
+        }
         s
+    }
+
+    /// The model under a bound: its groups' fixities set.
+    pub fn bounded(&self, b: &Bound) -> FrameSpec {
+        let mut m = self.clone();
+        for &g in &b.groups {
+            for k in 0..2 {
+                if let Some(r) = b.fixity[k] {
+                    m.groups[g].fixity[k] = r;
+                }
+            }
+        }
+        m.name = format!("{} — bound {}", self.name, b.name);
+        m
     }
 }
 
@@ -893,6 +935,7 @@ impl<'f> Parser<'f> {
             sensors: vec![],
             checks: vec![],
             vary: vec![],
+            bounds: vec![],
         };
         Self { file, m, node_ix: HashMap::new(), member_ix: HashMap::new(), node_line: Vec::new() }
     }
@@ -941,6 +984,7 @@ impl<'f> Parser<'f> {
             "sensor" => self.sensor(&l)?,
             "check" => self.check(&l)?,
             "vary" => self.vary(&l)?,
+            "bound" => self.bound(&l)?,
             other => return Err(self.err(ln, "keyword", format!("unknown line kind '{other}'"))),
         }
         Ok(())
@@ -1271,6 +1315,43 @@ impl<'f> Parser<'f> {
                 Vary { what, mean, sigma, lo, hi, effect: None, line: ln }
             }
         })
+    }
+
+    fn bound(&mut self, l: &Line) -> Result<()> {
+        let (file, ln, items) = (self.file, l.ln, l.items);
+        l.need(file, 3, "bound,<name>,group=<g>[+<g>],fixity_in=|fixity_out=|fixity=")?;
+        let name = items[1];
+        if name.is_empty() || name.contains(char::is_whitespace) || name.contains('=') {
+            return Err(self.err(ln, "name", "a bound's name is one word"));
+        }
+        if let Some(prev) = self.m.bounds.iter().find(|b| b.name == name) {
+            return Err(self.err(ln, "name", format!("bound '{name}' is already defined on line {}", prev.line)));
+        }
+        let mut f = Fields::new(file, ln, &items[2..])?;
+        let groups = self.groups_of(ln, f.req("group")?)?;
+        let both = f.num("fixity")?;
+        let mut fixity = [f.num("fixity_in")?, f.num("fixity_out")?];
+        if both.is_some() && fixity.iter().any(Option::is_some) {
+            return Err(self.err(ln, "fixity", "give fixity (both planes) or fixity_in/fixity_out, not both"));
+        }
+        if both.is_some() {
+            fixity = [both, both];
+        }
+        if fixity.iter().all(Option::is_none) {
+            return Err(self.err(ln, "fixity_in", "a bound sets fixity, fixity_in or fixity_out"));
+        }
+        for (k, r) in fixity.iter().enumerate() {
+            if r.is_some_and(|r| !(0.0..=1.0).contains(&r)) {
+                return Err(self.err(
+                    ln,
+                    ["fixity_in", "fixity_out"][k],
+                    format!("{} must be in [0, 1] (0 pinned, 1 rigid)", r.unwrap_or(0.0)),
+                ));
+            }
+        }
+        f.finish()?;
+        self.m.bounds.push(Bound { name: name.into(), groups, fixity, line: ln });
+        Ok(())
     }
 
     fn check(&mut self, l: &Line) -> Result<()> {

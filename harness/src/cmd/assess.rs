@@ -80,6 +80,9 @@ pub struct Args {
     /// assumption: 0.10).
     #[arg(long, default_value_t = 0.10)]
     load_cov: f64,
+    /// Skip the bounds (the frame's `bound` lines: the assessment repeated with each).
+    #[arg(long)]
+    no_bounds: bool,
     /// Skip the traffic Monte Carlo.
     #[arg(long)]
     no_monte_carlo: bool,
@@ -133,6 +136,7 @@ pub fn main(a: Args) -> Result<()> {
         None => vbi_core::vehicle::Suspensions::default(),
     };
     let clock = std::time::Instant::now();
+    let mut bounded: Option<(vbi_frame::FrameSpec, vbi_assess::ModeSet)> = None;
     let input = match a.bridge.as_str() {
         "2d" => BridgeInput::Beam,
         "3d" => {
@@ -144,6 +148,9 @@ pub fn main(a: Args) -> Result<()> {
                 Some(n) => vbi_assess::ModeSet::Count(n),
                 None => vbi_assess::ModeSet::Below { hz: a.cutoff_hz, max: vbi_frame::stress::STRESS_MAX_MODES },
             };
+            if !a.no_bounds && !model.bounds.is_empty() {
+                bounded = Some((model.clone(), modes));
+            }
             BridgeInput::Frame { model: Box::new(model), modes }
         }
         o => bail!("--bridge {o}: expected 3d or 2d"),
@@ -158,13 +165,22 @@ pub fn main(a: Args) -> Result<()> {
     let cache = cache_dir.as_deref().map(PassageCache::open).transpose()?;
     stages.push(("outputs claimed, cache opened".into(), t0.elapsed().as_secs_f64()));
     let fmu_dir = a.out.join("fmus");
-    let bar = indicatif::ProgressBar::new(mix.trains.len() as u64);
+    let n_bounds = bounded.as_ref().map_or(0, |(m, _)| m.bounds.len());
+    let bar = indicatif::ProgressBar::new((mix.trains.len() * (1 + n_bounds)) as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} passages {elapsed}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let progress = Progress(bar);
-    let r = vbi_assess::assess(&bridge, &mix, &vehicles, &opt, &Workspace { fmu_dir: &fmu_dir, cache: cache.as_ref() }, &progress);
+    let ws = Workspace { fmu_dir: &fmu_dir, cache: cache.as_ref() };
+    let r = vbi_assess::assess(&bridge, &mix, &vehicles, &opt, &ws, &progress);
+    let t_bounds = std::time::Instant::now();
+    let r = r.and_then(|mut r| {
+        if let Some((model, modes)) = &bounded {
+            r.bounds = vbi_assess::bounds::run(model, *modes, &mix, &vehicles, &opt, &ws, &progress)?;
+        }
+        Ok(r)
+    });
     progress.0.finish_and_clear();
     let r = r?;
     // the library's stages, from its cumulative clock
@@ -172,6 +188,9 @@ pub fn main(a: Args) -> Result<()> {
     for (w, t) in &r.timing {
         stages.push((w.clone(), t - prev));
         prev = *t;
+    }
+    if bounded.is_some() {
+        stages.push(("bounds (each: modes, passages, damage)".into(), t_bounds.elapsed().as_secs_f64()));
     }
     let t0 = std::time::Instant::now();
     let md = vbi_assess::report::write(&r, &a.out)?;
