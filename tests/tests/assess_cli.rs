@@ -65,7 +65,14 @@ fn the_3d_assessment_reports_every_check_member_and_its_direct_fe_check() {
     }
     // a restarted run reuses the cached passages and gives the same numbers
     let cached: Vec<_> = std::fs::read_dir(dir.path().join("cache")).unwrap().map(|e| e.unwrap().path()).collect();
-    assert_eq!(cached.len(), 4, "one cached record per train of the mix: {cached:?}");
+    // the model as given and each of its two bounds (web-pinned, cleats-released): three bridges
+    let bounds = vbi_frame::model::pontelagoscuro_reconstructed().bounds.len();
+    assert_eq!(bounds, 2);
+    assert_eq!(cached.len(), 4 * (1 + bounds), "one cached record per train of the mix and bridge: {cached:?}");
+    assert!(md.contains("## Bounds") && md.contains("| web-pinned | cleats-released |"), "the bounds' table");
+    assert!(md.contains("## Remaining life as a band") && md.contains("RFL given survival"), "the Monte Carlo's table");
+    assert_eq!(r["monte_carlo"]["bands"].as_array().unwrap().len(), 8 * 2, "a band per member and curve");
+    assert_eq!(r["bounds"].as_array().unwrap().len(), bounds);
     let before = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
     let stamp: Vec<_> = cached.iter().map(|p| std::fs::metadata(p).unwrap().modified().unwrap()).collect();
     let again =
@@ -109,6 +116,12 @@ fn a_refused_run_writes_nothing() {
         ("NaN service years", vec!["--service-years", "nan"]),
         ("negative past years", vec!["--past-years", "-1"]),
         ("a device as the mix", vec!["--mix", "/dev/zero"]),
+        ("zero Monte Carlo draws", vec!["--draws", "0"]),
+        ("a growth that makes past traffic negative", vec!["--growth=-1.5"]),
+        ("a negative load spread", vec!["--load-cov=-0.1"]),
+        ("a consequence class that does not exist", vec!["--consequence", "medium"]),
+        ("a method that does not exist", vec!["--method", "fail-safe"]),
+        ("γ_Ff below 1", vec!["--gamma-ff", "0.5"]),
     ] {
         let out_dir = dir.path().join("out");
         let out = vbi().arg("assess").args(&args).arg("-o").arg(&out_dir).arg("--cache").arg(dir.path().join("cache")).output().unwrap();
