@@ -311,19 +311,8 @@ pub fn assess(
         _ => None,
     };
     lap("direct FE check");
-    Ok(Assessment {
-        title: bridge.title.clone(),
-        mix: mix.clone(),
-        options: opt.clone(),
-        points,
-        histories,
-        dead,
-        results,
-        bounds: vec![],
-        bands,
-        check,
-        timing,
-    })
+    let (title, mix, options, bounds) = (bridge.title.clone(), mix.clone(), opt.clone(), vec![]);
+    Ok(Assessment { title, mix, options, points, histories, dead, results, bounds, bands, check, timing })
 }
 
 /// Every passage of `specs`, in parallel, from the cache where a record verifies (and into it

@@ -116,11 +116,8 @@ impl vbi_assess::Observer for Progress {
     }
 }
 
-/// `vbi assess`.
-pub fn main(a: Args) -> Result<()> {
-    // every input is checked before anything is written (a refused run leaves no output)
-    let mix = vbi_assess::mix(&a.mix)?;
-    vbi_assess::trains(&mix)?;
+/// The library's options from the command line, checked.
+fn options(a: &Args) -> Result<Options> {
     let years = Years { service: a.service_years, past: a.past_years };
     let (model, step, max_steps, direct_check) = (a.model, a.step, a.max_steps, !a.no_direct_check);
     let method = vbi_fatigue::sn::Method::parse(&a.method)?;
@@ -131,6 +128,15 @@ pub fn main(a: Args) -> Result<()> {
     let monte_carlo = (!a.no_monte_carlo).then_some(mc);
     let opt = Options { model, category: a.category, residue: a.residue, years, step, max_steps, direct_check, rules, monte_carlo };
     opt.check()?;
+    Ok(opt)
+}
+
+/// `vbi assess`.
+pub fn main(a: Args) -> Result<()> {
+    // every input is checked before anything is written (a refused run leaves no output)
+    let mix = vbi_assess::mix(&a.mix)?;
+    vbi_assess::trains(&mix)?;
+    let opt = options(&a)?;
     let vehicles = match &a.vehicles {
         Some(p) => vbi_core::vehicle::Suspensions::load(p)?,
         None => vbi_core::vehicle::Suspensions::default(),
