@@ -161,6 +161,15 @@ fn markdown(v: &View) -> String {
     md
 }
 
+/// A curve's short name in a table (the labels start with the standard's name or "riveted").
+fn curve_short(label: &str) -> &'static str {
+    if label.starts_with("EN") {
+        "EN 1993-1-9"
+    } else {
+        "riveted"
+    }
+}
+
 /// A damage to three significant digits.
 fn sig3(x: f64) -> String {
     if x == 0.0 {
@@ -213,7 +222,7 @@ fn bounds_section(v: &View) -> String {
         |r: Option<&PointResult>| r.map_or("—".to_string(), |r| format!("{} / {}", sig3(r.life.service), years(r.life.remaining_years)));
     for m in &v.members {
         for c in &v.curves {
-            let short = if c.starts_with("EN") { "EN 1993-1-9" } else { "riveted" };
+            let short = curve_short(c);
             md += &format!("| {m} | {short} | {} |", cell(worst_of(&a.results, m, c)));
             for b in &a.bounds {
                 md += &format!(" {} |", cell(worst_of(&b.results, m, c)));
@@ -242,7 +251,7 @@ fn bands_section(a: &Assessment) -> String {
         let given = b
             .remaining_given_survival
             .map_or("— (no history survives)".to_string(), |r| format!("{} / {} / {}", years(r.p5), years(r.p50), years(r.p95)));
-        let curve = if b.curve.starts_with("EN") { "EN 1993-1-9" } else { "riveted" };
+        let curve = curve_short(&b.curve);
         md += &format!(
             "| {} | {curve} | {} / {} ± {} / {} | {} | {} / {} / {} | {:.1} % | {given} |\n",
             b.member,
@@ -263,12 +272,8 @@ fn bands_section(a: &Assessment) -> String {
         100.0 * grid,
         100.0 * crate::monte_carlo::GRID_TOL
     );
-    let contradicted: Vec<String> = a
-        .bands
-        .iter()
-        .filter(|b| b.past.p50 >= 1.0)
-        .map(|b| format!("{} ({})", b.member, if b.curve.starts_with("EN") { "EN 1993-1-9" } else { "riveted" }))
-        .collect();
+    let contradicted: Vec<String> =
+        a.bands.iter().filter(|b| b.past.p50 >= 1.0).map(|b| format!("{} ({})", b.member, curve_short(&b.curve))).collect();
     if !contradicted.is_empty() {
         md += &format!(
             "\nThe model predicts cracking that has not been observed at: {}. In most histories these members would have cracked within the {p} years served; they have not, so the model's stresses there are likely too high (or the details better than their curves). Their lives given survival are conditioned on histories the model finds unlikely, and should be read as such.\n",
