@@ -25,6 +25,17 @@ vbi_find_libclang() {
   return 0
 }
 
+# Prints the path of a headless Chromium that `vbi assess --pdf` and the browser test would run
+# (the names vbi_report::pdf looks for, in its order), or fails.
+vbi_find_chromium() {
+  local b
+  if [ -n "${VBI_CHROMIUM:-}" ] && [ -x "$VBI_CHROMIUM" ]; then echo "$VBI_CHROMIUM"; return 0; fi
+  for b in chromium-headless-shell chromium chromium-browser google-chrome; do
+    if command -v "$b" >/dev/null 2>&1; then command -v "$b"; return 0; fi
+  done
+  return 1
+}
+
 vbi_as_root() { if [ "$(id -u)" = 0 ]; then "$@"; else sudo "$@"; fi; }
 
 vbi_apt_updated=0
@@ -45,5 +56,15 @@ vbi_prereqs() {
   if ! command -v nm >/dev/null 2>&1; then
     echo "== installing binutils (nm, used by the symbol-export tests)"
     vbi_apt_install binutils
+  fi
+}
+
+# The tests' extra prerequisite (scripts/test.sh only): the report's browser test
+# (tests/python/test_report_browser.py) and `vbi assess --pdf` run a headless Chromium; where none
+# can be installed the test says so and is skipped.
+vbi_browser_prereq() {
+  if ! vbi_find_chromium >/dev/null; then
+    echo "== installing chromium-headless-shell (the report's browser test and --pdf)"
+    vbi_apt_install chromium-headless-shell || echo "warning: chromium-headless-shell could not be installed: the browser test of the report will be skipped" >&2
   fi
 }

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs what the tests need and runs every test. This is the README's test command; .ci/run calls it.
 #   - libclang-dev (bindgen in fmi-sys needs it) via apt when missing
+#   - chromium-headless-shell via apt when no headless Chromium is found (the report's browser test)
 #   - a Python venv in .venv with the pinned packages of tests/requirements.txt (fmpy, pythonfmu,
-#     libcosimpy, scipy, rainflow, fatpack, pytest, numpy)
+#     libcosimpy, scipy, rainflow, fatpack, pytest, numpy, websocket-client, html5lib)
 #   - cargo fmt --check, cargo clippy -D warnings, cargo doc -D warnings, release build, Rust tests,
 #     Python tests (fmpy, pythonfmu, libcosim)
 set -euo pipefail
@@ -10,9 +11,10 @@ cd "$(dirname "$0")/.."
 
 source scripts/prereq.sh
 vbi_prereqs
+vbi_browser_prereq
 
 PY=${PYTHON:-python3}
-if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, pythonfmu, pytest, numpy, scipy, libcosimpy, rainflow, fatpack" 2>/dev/null \
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, pythonfmu, pytest, numpy, scipy, libcosimpy, rainflow, fatpack, websocket, html5lib" 2>/dev/null \
    || ! cmp -s tests/requirements.txt .venv/.requirements 2>/dev/null; then
   echo "== creating .venv with tests/requirements.txt"
   rm -rf .venv
@@ -32,5 +34,5 @@ echo "== cargo build --release"
 cargo build --release
 echo "== cargo test --release"
 cargo test --release
-echo "== python tests (fmpy, pythonfmu, libcosim)"
-.venv/bin/python -m pytest -q tests/python
+echo "== python tests (fmpy, pythonfmu, libcosim, the report in a headless Chromium)"
+.venv/bin/python -m pytest -q -rs tests/python

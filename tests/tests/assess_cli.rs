@@ -216,6 +216,22 @@ fn a_refused_run_writes_nothing() {
 }
 
 #[test]
+fn a_pdf_without_a_browser_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out");
+    let out = vbi()
+        .args(["assess", "--bridge", "2d", "--pdf", "-o"])
+        .arg(&out_dir)
+        .env("VBI_CHROMIUM", dir.path().join("no-such-browser"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--pdf needs a headless Chromium") && err.contains("chromium-headless-shell"), "{err}");
+    assert!(!out_dir.exists(), "a refused run writes nothing");
+}
+
+#[test]
 fn a_corrupt_or_foreign_cache_record_is_recomputed_with_a_warning() {
     let dir = tempfile::tempdir().unwrap();
     let (out, cache) = (dir.path().join("out"), dir.path().join("cache"));

@@ -87,6 +87,8 @@ pub enum StressChain {
         a0: f64,
         /// Rayleigh `a₁` (s).
         a1: f64,
+        /// The modes of the chain (the calibration's fit is drawn from them).
+        modes: Box<vbi_frame::Modes>,
     },
 }
 
@@ -135,7 +137,7 @@ impl Bridge {
                 let f_last = md.frequencies_hz().last().copied().unwrap_or(0.0);
                 let title =
                     format!("{} ({} modes up to {:.1} Hz, {} free DOFs)", frame.model.name, md.len(), f_last, frame.mesh().n_free());
-                let chain = StressChain::Frame { frame: Box::new(frame), stress, a0: rayleigh.a0, a1: rayleigh.a1 };
+                let chain = StressChain::Frame { frame: Box::new(frame), stress, a0: rayleigh.a0, a1: rayleigh.a1, modes: Box::new(md) };
                 Ok(Self { title, modal, chain })
             }
         }

@@ -7,7 +7,7 @@ use crate::Assessment;
 use vbi_io::cache::fnv1a64;
 
 /// A train's description.
-fn describe(name: &str) -> String {
+pub(crate) fn describe(name: &str) -> String {
     match name.strip_prefix("ec1-") {
         Some(n) => format!("EN 1991-2 Annex D fatigue train type {n}"),
         None => match name {

@@ -33,10 +33,13 @@ pub mod abcd;
 pub mod bounds;
 pub mod bridge;
 pub mod cache;
+pub mod calibration;
 pub mod check;
 pub mod damage;
 pub mod error;
+mod figures;
 mod inputs;
+pub mod layout;
 pub mod monte_carlo;
 mod numbers;
 pub mod passage;
@@ -249,6 +252,10 @@ pub struct Assessment {
     pub sensitivity: Option<sensitivity::Sensitivity>,
     /// The Monte Carlo's speed grid (when it draws speeds).
     pub speeds: Option<speeds::SpeedGrid>,
+    /// Where the members, points and sensors are.
+    pub layout: layout::Layout,
+    /// The frame's fit to the evidence's modes ([`assess_all`] with evidence holding modes).
+    pub calibration: Option<calibration::Calibration>,
     /// Wall time of each stage (what, seconds).
     pub timing: Vec<(String, f64)>,
 }
@@ -310,22 +317,19 @@ fn assess_stages(
     let mut timing = Vec::new();
     let clock = std::time::Instant::now();
     let mut lap = |what: &str| timing.push((what.to_string(), clock.elapsed().as_secs_f64()));
-    std::fs::create_dir_all(ws.fmu_dir).map_err(|cause| AssessError::Directory { path: ws.fmu_dir.to_path_buf(), cause })?;
-    let bridge_fmu = ws.fmu_dir.join("bridge.fmu");
-    vbi_pack::bridge_fmu(&bridge_fmu, &bridge.modal, "pontelagoscuro", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
-    vbi_report::record_output(&bridge_fmu);
+    let bridge_fmu = write_bridge_fmu(bridge, ws)?;
     lap("bridge FMU");
     let specs = passage_specs(mix, trains, vehicles, opt);
     let passages = run_passages(bridge, &bridge_fmu, &specs, ws, observer)?;
     lap("passages (co-simulation or cache)");
     let mut histories = stress_histories(bridge, &specs, &passages)?;
     lap("stress recovery");
-    let points = bridge.points();
-    let dead = if opt.rules.dead_load { bridge.dead_stresses()? } else { vec![0.0; points.len()] };
+    let (points, dead) = (bridge.points(), if opt.rules.dead_load { bridge.dead_stresses()? } else { vec![] });
+    let dead = if dead.is_empty() { vec![0.0; points.len()] } else { dead };
     let mut results = damage::damage(&points, &dead, &histories, &curves, mix, opt.residue, opt.years)?;
     lap("rainflow and damage");
     let check = match &bridge.chain {
-        StressChain::Frame { frame, stress, a0, a1 } if opt.direct_check => {
+        StressChain::Frame { frame, stress, a0, a1, .. } if opt.direct_check => {
             let chain = check::FrameChain { frame, stress, rayleigh: (*a0, *a1) };
             let c = check::direct_check(&chain, &passages, &mut histories, &results, curves.len())?;
             if c.substituted().next().is_some() {
@@ -347,18 +351,8 @@ fn assess_stages(
     let speeds = match &opt.monte_carlo {
         Some(mc) if mc.speed_cov > 0.0 => {
             let residue = opt.residue;
-            let g = speeds::GridInput {
-                bridge,
-                bridge_fmu: &bridge_fmu,
-                specs: &specs,
-                passages: &passages,
-                points: &points,
-                dead: &dead,
-                net,
-                curves: &curves,
-                mix,
-                residue,
-            };
+            let (bridge_fmu, specs, passages, points, dead, curves) = (&bridge_fmu, &specs, &passages, &points, &dead, &curves);
+            let g = speeds::GridInput { bridge, bridge_fmu, specs, passages, points, dead, net, curves, mix, residue };
             let grid = speeds::build(&g, mc.speed_cov, ws, observer)?;
             lap("speed grid (passages and their check)");
             Some(grid)
@@ -366,11 +360,35 @@ fn assess_stages(
         _ => None,
     };
     let bands = if run_mc { traffic_bands(opt, &points, &dead, &histories, &curves, mix, speeds.as_ref())? } else { vec![] };
-    if run_mc && opt.monte_carlo.is_some() {
-        lap("traffic Monte Carlo");
-    }
+    (run_mc && opt.monte_carlo.is_some()).then(|| lap("traffic Monte Carlo"));
     let (title, mix, options, bounds) = (bridge.title.clone(), mix.clone(), opt.clone(), vec![]);
-    Ok(Assessment { title, mix, options, points, histories, dead, results, bounds, bands, check, sensitivity: None, speeds, timing })
+    let (layout, sensitivity, calibration) = (layout::Layout::of(&bridge.chain, vbi_fe::reference::PONTELAGOSCURO_SPAN), None, None);
+    Ok(Assessment {
+        title,
+        mix,
+        options,
+        points,
+        histories,
+        dead,
+        results,
+        bounds,
+        bands,
+        check,
+        sensitivity,
+        speeds,
+        layout,
+        calibration,
+        timing,
+    })
+}
+
+/// The bridge FMU of the assessment, in the workspace's FMU directory.
+fn write_bridge_fmu(bridge: &Bridge, ws: &Workspace) -> Result<std::path::PathBuf> {
+    std::fs::create_dir_all(ws.fmu_dir).map_err(|cause| AssessError::Directory { path: ws.fmu_dir.to_path_buf(), cause })?;
+    let bridge_fmu = ws.fmu_dir.join("bridge.fmu");
+    vbi_pack::bridge_fmu(&bridge_fmu, &bridge.modal, "pontelagoscuro", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
+    vbi_report::record_output(&bridge_fmu);
+    Ok(bridge_fmu)
 }
 
 /// The whole assessment of a bridge and its bounds ([`bounds::bridges`]): [`assess`] and
@@ -443,6 +461,9 @@ pub fn assess_all(
             a.timing.push(("traffic and model Monte Carlo".into(), last + t0.elapsed().as_secs_f64()));
         }
         a.sensitivity = Some(sens);
+    }
+    if let (Some(ev), StressChain::Frame { frame, modes, .. }) = (evidence, &bridge.chain) {
+        a.calibration = calibration::of(frame, modes, ev)?;
     }
     a.options = opt.clone();
     Ok(a)

@@ -7,12 +7,23 @@
 use crate::damage::{worst_of, PointResult};
 use crate::error::Result;
 use crate::numbers::{curve_short, sig3, years};
-use crate::seed_table::seed_row;
 use crate::Assessment;
 use std::collections::BTreeMap;
 use std::path::Path;
-use vbi_fatigue::rainflow::count;
+use vbi_report::html::Figure;
 use vbi_report::write_atomic;
+
+/// The verdict in one word — `exhausted` (the damage of the years served ≥ 1), `inspect` (D ≥ 1
+/// within the service life), `OK` (D < 1 over the service life) — the rule under the table.
+pub fn verdict_short(r: &PointResult, past_years: f64) -> &'static str {
+    if past_years > 0.0 && r.life.past >= 1.0 {
+        "exhausted"
+    } else if r.life.service >= 1.0 {
+        "inspect"
+    } else {
+        "OK"
+    }
+}
 
 /// The verdict on a member from its damage on a curve: the service record first (a member whose
 /// damage over the years already served is ≥ 1 would have cracked, and it has not), then the
@@ -83,17 +94,17 @@ impl<'a> View<'a> {
 /// Write the report into `out` (see module docs); returns the Markdown.
 pub fn write(a: &Assessment, out: &Path) -> Result<String> {
     let v = View::new(a);
-    let md = markdown(&v);
-    let mut svgs = member_plots(&v, out)?;
-    for plot in damage_plots(&v, out)? {
-        svgs.insert(0, plot);
-    }
+    let mut figures = drawings(&v)?;
+    figures.extend(member_plots(&v)?);
     if let Some(sens) = &a.sensitivity {
-        for (file, title, svg) in crate::sensitivity_report::tornados(sens, a.options.years.service) {
-            write_atomic(&out.join(file), svg.as_bytes())?;
-            svgs.push((title, svg));
+        for (file, caption, svg) in crate::sensitivity_report::tornados(sens, a.options.years.service) {
+            figures.push(Figure { file, caption, svg });
         }
     }
+    for f in &figures {
+        write_atomic(&out.join(&f.file), f.svg.as_bytes())?;
+    }
+    let md = markdown(&v, &figures);
     write_atomic(&out.join("stresses.json"), serde_json::to_string(&worst_histories(&v))?.as_bytes())?;
     let check = a.check.as_ref().map(|c| serde_json::json!({ "summary": c.to_string(), "tolerance": crate::check::TOLERANCE, "passages": c.passages, "steps": c.steps, "points": c.points }));
     let r = &a.options.rules;
@@ -104,15 +115,23 @@ pub fn write(a: &Assessment, out: &Path) -> Result<String> {
     let dead: BTreeMap<&str, f64> = a.points.iter().zip(&a.dead).map(|((p, _), d)| (p.as_str(), *d)).collect();
     let bounds: Vec<serde_json::Value> =
         a.bounds.iter().map(|b| serde_json::json!({ "name": b.name, "description": b.description, "results": b.results })).collect();
-    let json = serde_json::json!({ "version": env!("CARGO_PKG_VERSION"), "inputs_hash": crate::inputs::input_hash(a), "mix": a.mix, "bridge": a.title, "rules": rules, "dead_load_mpa": dead, "results": a.results, "bounds": bounds, "monte_carlo": { "options": a.options.monte_carlo, "bands": a.bands }, "direct_check": check, "sensitivity": a.sensitivity, "speeds": a.speeds });
+    let conventions = serde_json::json!({ "remaining_years": "years; 0: exhausted (the damage of the years served ≥ 1); null: infinite (no cycle above the cut-off — JSON has no infinity)", "stress": "MPa, tension positive", "damage": "Miner sums, service and past years" });
+    let json = serde_json::json!({ "version": env!("CARGO_PKG_VERSION"), "conventions": conventions, "layout": a.layout, "calibration": a.calibration, "inputs_hash": crate::inputs::input_hash(a), "mix": a.mix, "bridge": a.title, "rules": rules, "dead_load_mpa": dead, "results": a.results, "bounds": bounds, "monte_carlo": { "options": a.options.monte_carlo, "bands": a.bands }, "direct_check": check, "sensitivity": a.sensitivity, "speeds": a.speeds });
     write_atomic(&out.join("results.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
     write_atomic(&out.join("results.csv"), csv(a).as_bytes())?;
-    write_atomic(&out.join("report.md"), md.as_bytes())?;
-    write_atomic(&out.join("report.html"), vbi_report::html::page("Fatigue assessment", &md, &svgs).as_bytes())?;
+    // the page stands alone: the note on the files beside it is the Markdown's only
+    let files = "\nFiles beside this report: the figures above as SVG, the worst points' histories in `stresses.json`, every point's damage per passage in `results.json` and `results.csv`; all of it in the self-contained `report.html`.\n";
+    write_atomic(&out.join("report.md"), format!("{md}{files}").as_bytes())?;
+    write_atomic(&out.join("report.html"), vbi_report::html::page("Fatigue assessment", &md, &figures).as_bytes())?;
     Ok(md)
 }
 
-fn markdown(v: &View) -> String {
+/// The Markdown line of a figure (`![caption](file)`), empty when there is no such figure.
+fn fig(figures: &[Figure], file: &str) -> String {
+    figures.iter().find(|f| f.file == file).map_or(String::new(), |f| format!("\n![{}]({})\n", f.caption, f.file))
+}
+
+fn markdown(v: &View, figures: &[Figure]) -> String {
     let (a, o) = (v.a, &v.a.options);
     let (s, p) = (o.years.service, o.years.past);
     let mut md = format!(
@@ -128,21 +147,13 @@ fn markdown(v: &View) -> String {
         },
     );
     md += &rules_section(a);
-    md += &format!("| member | {c0}: worst point | σ_G (MPa) | D{s} | D{p} | RFL (y) | {c1}: worst point | D{s} | D{p} | RFL (y) | seed EC3 D100 / D65 / RFL (y) | seed riveted D100 / D65 / RFL (y) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n", c0 = v.curves[0], c1 = v.curves.get(1).cloned().unwrap_or_default());
-    for m in &v.members {
-        let (Some(e), r) = (v.worst(m, &v.curves[0]), v.curves.get(1).and_then(|c| v.worst(m, c))) else { continue };
-        let cell = |r: Option<&PointResult>| {
-            r.map_or("| — | — | — ".to_string(), |r| {
-                format!("| {} | {} | {} ", sig3(r.life.service), sig3(r.life.past), fmt_life(r.life.remaining_years))
-            })
-        };
-        let seed = seed_row(m).map_or("| — | — ".into(), |v| {
-            format!("| {} / {} / {} | {} / {} / {} ", sig3(v[0]), sig3(v[1]), fmt_life(v[2]), sig3(v[3]), sig3(v[4]), fmt_life(v[5]))
-        });
-        let dead = v.point_index(&e.point).and_then(|p| a.dead.get(p)).copied().unwrap_or(0.0);
-        let rp = r.map_or("—", |r| r.point.as_str());
-        md += &format!("| {m} | {} | {dead:.1} {}| {rp} {}{}|\n", e.point, cell(Some(e)), cell(r), seed);
+    md += &summary_table(v);
+    md += &points_table(v);
+    for f in ["drawing_ec3.svg", "drawing_riveted.svg", "damage_ec3.svg", "damage_riveted.svg"] {
+        md += &fig(figures, f);
     }
+    md += &crate::calibration::markdown(a.calibration.as_ref());
+    md += &fig(figures, "drawing_sensors.svg");
     md += "\nVerdicts (the worse of the two curves at each member's worst points):\n\n| member | verdict |\n|---|---|\n";
     for m in &v.members {
         let worst = v.curves.iter().filter_map(|c| v.worst(m, c)).max_by(|x, y| x.life.service.total_cmp(&y.life.service));
@@ -155,11 +166,60 @@ fn markdown(v: &View) -> String {
     md += &crate::seed_table::markdown(a, &v.members);
     if let Some(sens) = &a.sensitivity {
         md += &crate::sensitivity_report::markdown(sens, s);
+        md += &fig(figures, "tornado_ec3.svg");
+        md += &fig(figures, "tornado_riveted.svg");
     }
     if let Some(c) = &a.check {
         md += &format!("\n{c}\n");
     }
-    md += "\nDamage per passage at each member's worst point (first curve):\n\n| member |";
+    md += &per_passage_table(v);
+    if let Some(c) = &a.check {
+        md += &check_table(c);
+    }
+    md += "\n## Per member\n\nAt each member's worst point on the first curve: the rainflow ranges of the whole traffic over the service life on a log axis, with the S-N curves (cycles to failure of a tension cycle from 0) and the cut-offs over them, beside the share of the point's damage each range bin does; then the stress of each passage.\n";
+    for m in &v.members {
+        let stem = m.replace(' ', "_");
+        md += &fig(figures, &format!("rainflow_{stem}.svg"));
+        md += &fig(figures, &format!("stress_{stem}.svg"));
+    }
+    md += &crate::inputs::markdown(a);
+    md
+}
+
+/// Per member: its verdict and, on each curve, its worst point's damage and remaining life.
+fn summary_table(v: &View) -> String {
+    let a = v.a;
+    let (s, p) = (a.options.years.service, a.options.years.past);
+    let c1 = v.curves.get(1).cloned().unwrap_or_default();
+    let mut md = String::new();
+    md += &format!(
+        "Curves: **{}** = {}; **{}** = {c1}. The seed's own values are in the section on its Table 10.1.\n\n| member | verdict | {}: worst point | σ_G (MPa) | D{s} | D{p} | RFL (years) | {}: worst point | D{s} | D{p} | RFL (years) |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        curve_short(&v.curves[0]),
+        v.curves[0],
+        curve_short(&c1),
+        curve_short(&v.curves[0]),
+        curve_short(&c1)
+    );
+    for m in &v.members {
+        let (Some(e), r) = (v.worst(m, &v.curves[0]), v.curves.get(1).and_then(|c| v.worst(m, c))) else { continue };
+        let cell = |r: Option<&PointResult>| {
+            r.map_or("| — | — | — ".to_string(), |r| {
+                format!("| {} | {} | {} ", sig3(r.life.service), sig3(r.life.past), fmt_life(r.life.remaining_years))
+            })
+        };
+        let dead = v.point_index(&e.point).and_then(|p| a.dead.get(p)).copied().unwrap_or(0.0);
+        let rp = r.map_or("—", |r| r.point.as_str());
+        let worse = r.filter(|r| r.life.service > e.life.service).unwrap_or(e);
+        md += &format!("| {m} | {} | {} | {dead:.1} {}| {rp} {}|\n", verdict_short(worse, p), e.point, cell(Some(e)), cell(r));
+    }
+    md += &format!("\nVerdict (the worse of the two curves): **exhausted** — the damage of the {p} years served is ≥ 1 (D{p} ≥ 1; for a member in service without reported cracks this contradicts the record: see below); **inspect** — D{s} ≥ 1, exhausted within the {s}-year service life; **OK** — D{s} < 1.\n");
+    md
+}
+
+/// Damage of one passage of each train at each member's worst point (first curve).
+fn per_passage_table(v: &View) -> String {
+    let a = v.a;
+    let mut md = "\nDamage per passage at each member's worst point (first curve):\n\n| member |".to_string();
     for (t, _) in &a.mix.trains {
         md += &format!(" {t} |");
     }
@@ -175,11 +235,6 @@ fn markdown(v: &View) -> String {
             md += "\n";
         }
     }
-    if let Some(c) = &a.check {
-        md += &check_table(c);
-    }
-    md += &crate::inputs::markdown(a);
-    md += "\nPlots: damage per member (`damage_ec3.svg`, `damage_riveted.svg`), stress histories and rainflow histograms (cycles a day) at each member's worst point (`stress_<member>.svg`, `rainflow_<member>.svg`); the worst points' histories in `stresses.json`, every point's damage per passage in `results.json` and `results.csv`; all of it in `report.html`.\n";
     md
 }
 
@@ -335,52 +390,70 @@ fn rules_section(a: &Assessment) -> String {
     md
 }
 
-/// Per member: the stress histories and the rainflow histogram (cycles a day) at its worst point.
-fn member_plots(v: &View, out: &Path) -> Result<Vec<(String, String)>> {
+/// The drawings (the bridge coloured by damage per curve, the sensors by the calibration's
+/// residuals) and the damage per member per curve, the first curve first.
+fn drawings(v: &View) -> Result<Vec<Figure>> {
     let a = v.a;
-    let delta_l = a.options.ec3()?.delta_l();
-    let per_day: BTreeMap<&str, f64> = a.mix.trains.iter().map(|(t, n)| (t.as_str(), *n)).collect();
-    let mut svgs = Vec::new();
-    for m in &v.members {
-        let Some(r) = v.worst(m, &v.curves[0]) else { continue };
-        let Some(p) = v.point_index(&r.point) else { continue };
-        let series: Vec<(&str, &[f64], &[f64])> =
-            a.histories.iter().map(|h| (h.train.as_str(), h.time.as_slice(), h.stress[p].as_slice())).collect();
-        let plot = vbi_report::charts::lines(&format!("stress at {} ({m})", r.point), "time (s)", "stress (MPa)", &series);
-        write_atomic(&out.join(format!("stress_{}.svg", m.replace(' ', "_"))), plot.as_bytes())?;
-        svgs.push((format!("{m}: stress histories at {}", r.point), plot));
-        let mut cycles = Vec::new();
-        for h in &a.histories {
-            let w = per_day.get(h.train.as_str()).copied().unwrap_or(0.0);
-            for mut c in count(&format!("{} at {}", h.train, r.point), &h.stress[p], a.options.residue)? {
-                c.count *= w;
-                cycles.push(c);
-            }
-        }
-        let (upper, counts) = vbi_fatigue::rainflow::histogram(&cycles, 30);
-        let edges: Vec<f64> = std::iter::once(0.0).chain(upper.iter().copied()).collect();
-        let title = format!("rainflow ranges a day at {} ({m})", r.point);
-        let h =
-            vbi_report::charts::histogram(&title, "stress range (MPa)", "cycles a day", &edges, &counts, Some((delta_l, "cut-off Δσ_L")));
-        write_atomic(&out.join(format!("rainflow_{}.svg", m.replace(' ', "_"))), h.as_bytes())?;
-        svgs.push((format!("{m}: rainflow histogram at {}", r.point), h));
+    let mut figures = Vec::new();
+    let file = |k: usize, what: &str| format!("{what}_{}.svg", if k == 0 { "ec3" } else { "riveted" });
+    for (k, c) in v.curves.iter().enumerate() {
+        let svg = crate::figures::damage_drawing(a, c, &v.members);
+        figures.push(Figure { file: file(k, "drawing"), caption: format!("The bridge coloured by damage ({c})"), svg });
     }
-    Ok(svgs)
+    if let Some(svg) = crate::figures::sensor_drawing(a) {
+        figures.push(Figure { file: "drawing_sensors.svg".into(), caption: "The sensors and the calibration's residuals".into(), svg });
+    }
+    for (k, c) in v.curves.iter().enumerate() {
+        let svg = crate::figures::damage_bars(a, c, &v.members);
+        figures.push(Figure {
+            file: file(k, "damage"),
+            caption: format!("Damage in {} years per member ({c})", a.options.years.service),
+            svg,
+        });
+    }
+    Ok(figures)
 }
 
-/// Damage per member, one plot per curve (the last curve's first in the page, as before).
-fn damage_plots(v: &View, out: &Path) -> Result<Vec<(String, String)>> {
-    let years = v.a.options.years.service;
-    let mut plots = Vec::new();
-    for c in &v.curves {
-        let labels: Vec<String> = v.members.iter().filter(|m| v.worst(m, c).is_some()).cloned().collect();
-        let values: Vec<f64> = labels.iter().map(|m| v.worst(m, c).map_or(0.0, |r| r.life.service)).collect();
-        let b = vbi_report::charts::bars(&format!("damage in {years} years, {c}"), "Miner damage (log)", &labels, &values, true);
-        let file = if c == &v.curves[0] { "damage_ec3.svg" } else { "damage_riveted.svg" };
-        write_atomic(&out.join(file), b.as_bytes())?;
-        plots.push((format!("damage in {years} years per member ({c})"), b));
+/// Per member, at its worst point on the first curve: the rainflow spectrum beside the damage
+/// share, and the stress histories per train.
+fn member_plots(v: &View) -> Result<Vec<Figure>> {
+    let a = v.a;
+    let (ec3, riveted) = (a.options.ec3()?, a.options.riveted()?);
+    let curves: [&dyn vbi_fatigue::sn::SnCurve; 2] = [&ec3, &riveted];
+    let mut figures = Vec::new();
+    for m in &v.members {
+        let Some(r) = v.worst(m, &v.curves[0]) else { continue };
+        let stem = m.replace(' ', "_");
+        let svg = crate::figures::spectrum(a, m, &r.point, &curves, &v.curves)?;
+        figures.push(Figure {
+            file: format!("rainflow_{stem}.svg"),
+            caption: format!("{m}: rainflow spectrum and damage at {}", r.point),
+            svg,
+        });
+        let svg = crate::figures::histories(a, m, &r.point);
+        figures.push(Figure { file: format!("stress_{stem}.svg"), caption: format!("{m}: stress histories at {}", r.point), svg });
     }
-    Ok(plots)
+    Ok(figures)
+}
+
+/// The points the report names, decoded (`crate::layout`).
+fn points_table(v: &View) -> String {
+    let mut named: Vec<&str> = Vec::new();
+    for m in &v.members {
+        for c in &v.curves {
+            if let Some(r) = v.worst(m, c) {
+                if !named.contains(&r.point.as_str()) {
+                    named.push(&r.point);
+                }
+            }
+        }
+    }
+    let mut md = String::from("\nThe points named above (`<check>.<station>.<fibre>`: stations 0, 1, … along the member from its first node, fibres 0, 1, … of its section):\n\n| point | where |\n|---|---|\n");
+    for p in named {
+        let place = v.a.layout.place(p).map_or_else(|| "—".to_string(), |x| x.describe());
+        md += &format!("| {p} | {place} |\n");
+    }
+    md
 }
 
 /// The histories of each member's worst points (every curve), per train.

@@ -96,7 +96,7 @@ pub fn markdown(a: &Assessment, members: &[String]) -> String {
     let s = a.options.years.service;
     let ec3 = a.results.first().map(|r| r.curve.clone()).unwrap_or_default();
     let mut md = format!(
-        "\n## The seed's Table 10.1 beside ours\n\nThe seed's D{s} and remaining life on EN 1993-1-9 category 71 (its rules: full ranges, no dead load) beside ours ({}, worst point, under this assessment's rules). The explanation column checks the seed's row against the peak stress it states under its train D (one cycle per passage of train D at that peak is a lower bound on its D{s}) and places the seed's value against our Monte Carlo band and our bounds; nothing is tuned to the seed.\n\n| member | seed D{s} | seed RFL (y) | ours D{s} | ours RFL (y) | explanation |\n|---|---|---|---|---|---|\n",
+        "\n## The seed's Table 10.1 beside ours\n\nThe seed's D{s} and remaining life on EN 1993-1-9 category 71 (its rules: full ranges, no dead load) beside ours ({}, worst point, under this assessment's rules). The explanation column checks the seed's row against the peak stress it states under its train D (one cycle per passage of train D at that peak is a lower bound on its D{s}) and places the seed's value against our Monte Carlo band and our bounds; nothing is tuned to the seed.\n\n| member | seed D{s} | seed D65 | seed RFL (years) | ours D{s} | ours RFL (years) | seed riveted D{s} / D65 / RFL (years) | explanation |\n|---|---|---|---|---|---|---|---|\n",
         curve_short(&ec3)
     );
     for m in members {
@@ -104,11 +104,15 @@ pub fn markdown(a: &Assessment, members: &[String]) -> String {
             continue;
         };
         md += &format!(
-            "| {m} | {} | {} | {} | {} | {} |\n",
+            "| {m} | {} | {} | {} | {} | {} | {} / {} / {} | {} |\n",
             sig3(row[0]),
+            sig3(row[1]),
             years(row[2]),
             sig3(r.life.service),
             years(r.life.remaining_years),
+            sig3(row[3]),
+            sig3(row[4]),
+            years(row[5]),
             explain(a, m, r.life.service, row[0])
         );
     }

@@ -2,7 +2,7 @@
 //! bar charts and multi-series line plots, each returned as one self-contained SVG string.
 use plotters::prelude::*;
 
-const COLORS: [RGBColor; 8] = [
+pub(crate) const COLORS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -19,11 +19,11 @@ const COLORS: [RGBColor; 8] = [
 const DRAWABLE: f64 = 1e150;
 
 /// Whether a value can be drawn (finite, below [`DRAWABLE`]).
-fn drawable(x: f64) -> bool {
+pub(crate) fn drawable(x: f64) -> bool {
     x.is_finite() && x.abs() < DRAWABLE
 }
 
-fn finite_range(v: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(crate) fn finite_range(v: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for x in v.filter(|x| drawable(*x)) {
         lo = lo.min(x);
@@ -70,8 +70,10 @@ pub fn histogram(title: &str, xlabel: &str, ylabel: &str, edges: &[f64], counts:
     s
 }
 
-/// A bar chart of labelled values (log scale when `log` and every value > 0).
-pub fn bars(title: &str, ylabel: &str, labels: &[String], values: &[f64], log: bool) -> String {
+/// A bar chart of labelled values, on a log scale when `log` and some value is > 0; a zero value
+/// is shown as `0` at the baseline (it has a bar of no height, not no bar); `reference` draws a
+/// horizontal line with its label (e.g. D = 1), inside the range.
+pub fn bars(title: &str, ylabel: &str, labels: &[String], values: &[f64], log: bool, reference: Option<(f64, &str)>) -> String {
     let mut s = String::new();
     'draw: {
         let root = SVGBackend::with_string(&mut s, (720, 420)).into_drawing_area();
@@ -87,8 +89,9 @@ pub fn bars(title: &str, ylabel: &str, labels: &[String], values: &[f64], log: b
                 String::new()
             }
         };
+        let refv = reference.map(|r| r.0).filter(|v| drawable(*v) && (!log || *v > 0.0));
         if draw_log {
-            let (lo, hi) = finite_range(pos.iter().copied());
+            let (lo, hi) = finite_range(pos.iter().copied().chain(refv));
             let Ok(mut ch) = ChartBuilder::on(&root)
                 .caption(title, ("sans-serif", 18))
                 .margin(10)
@@ -105,8 +108,10 @@ pub fn bars(title: &str, ylabel: &str, labels: &[String], values: &[f64], log: b
                         Rectangle::new([(i as f64 + 0.15, lo / 3.0), (i as f64 + 0.85, *v)], COLORS[i % COLORS.len()].filled())
                     }),
                 );
+            zeros(&mut ch, values, lo / 3.0 * 1.4);
+            reference_line(&mut ch, reference, n, hi * 3.0);
         } else {
-            let (_, hi) = finite_range(values.iter().copied().chain([0.0]));
+            let (_, hi) = finite_range(values.iter().copied().chain([0.0]).chain(refv));
             let Ok(mut ch) = ChartBuilder::on(&root)
                 .caption(title, ("sans-serif", 18))
                 .margin(10)
@@ -123,10 +128,53 @@ pub fn bars(title: &str, ylabel: &str, labels: &[String], values: &[f64], log: b
                     .enumerate()
                     .map(|(i, v)| Rectangle::new([(i as f64 + 0.15, 0.0), (i as f64 + 0.85, *v)], COLORS[i % COLORS.len()].filled())),
             );
+            zeros(&mut ch, values, 0.02 * hi);
+            reference_line(&mut ch, reference, n, hi * 1.1);
         }
         let _ = root.present();
     }
     s
+}
+
+type Bars<'a, Y> = ChartContext<'a, SVGBackend<'a>, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>;
+
+/// `0` over the baseline of every zero bar.
+fn zeros<Y: Ranged<ValueType = f64>>(ch: &mut Bars<'_, Y>, values: &[f64], at: f64) {
+    let _ = ch.draw_series(
+        values.iter().enumerate().filter(|(_, v)| **v == 0.0).map(|(i, _)| Text::new("0", (i as f64 + 0.45, at), ("sans-serif", 14))),
+    );
+}
+
+/// The reference line and its label, when inside the range (below `top`).
+fn reference_line<Y: Ranged<ValueType = f64>>(ch: &mut Bars<'_, Y>, reference: Option<(f64, &str)>, n: usize, top: f64) {
+    let Some((v, label)) = reference.filter(|r| drawable(r.0) && r.0 < top) else { return };
+    let _ = ch.draw_series(LineSeries::new([(0.0, v), (n as f64, v)], COLORS[3].stroke_width(2)));
+    let _ = ch.draw_series([Text::new(label.to_string(), (n as f64 - 0.6, v), ("sans-serif", 13).into_font().color(&COLORS[3]))]);
+}
+
+/// A long series thinned to ≤ 4000 points keeping each bucket's extremes (peaks stay visible).
+pub(crate) fn thin(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    let n = x.len().min(y.len());
+    let bucket = (n / 2000).max(1);
+    let mut pts = Vec::with_capacity(2 * n / bucket + 2);
+    for b in (0..n).step_by(bucket) {
+        let e = (b + bucket).min(n);
+        let (mut imin, mut imax) = (b, b);
+        for i in b..e {
+            if y[i] < y[imin] {
+                imin = i;
+            }
+            if y[i] > y[imax] {
+                imax = i;
+            }
+        }
+        let (a, bb) = if imin < imax { (imin, imax) } else { (imax, imin) };
+        pts.push((x[a], y[a]));
+        if bb != a {
+            pts.push((x[bb], y[bb]));
+        }
+    }
+    pts
 }
 
 /// Several (x, y) series on one plot, with a legend; long series are thinned to ≤ 4000 points
@@ -151,26 +199,7 @@ pub fn lines(title: &str, xlabel: &str, ylabel: &str, series: &[(&str, &[f64], &
         let _ = ch.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw();
         for (k, (label, x, y)) in series.iter().enumerate() {
             let c = COLORS[k % COLORS.len()];
-            let n = x.len().min(y.len());
-            let bucket = (n / 2000).max(1);
-            let mut pts = Vec::with_capacity(2 * n / bucket + 2);
-            for b in (0..n).step_by(bucket) {
-                let e = (b + bucket).min(n);
-                let (mut imin, mut imax) = (b, b);
-                for i in b..e {
-                    if y[i] < y[imin] {
-                        imin = i;
-                    }
-                    if y[i] > y[imax] {
-                        imax = i;
-                    }
-                }
-                let (a, bb) = if imin < imax { (imin, imax) } else { (imax, imin) };
-                pts.push((x[a], y[a]));
-                if bb != a {
-                    pts.push((x[bb], y[bb]));
-                }
-            }
+            let pts = thin(x, y);
             let _ = ch
                 .draw_series(LineSeries::new(pts, c.stroke_width(1)))
                 .map(|l| l.label(*label).legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c)));
@@ -242,9 +271,9 @@ mod tests {
     #[test]
     fn huge_and_non_finite_values_do_not_hang_the_axes() {
         let huge = [1e308, f64::MAX, 3.0, f64::NAN, f64::INFINITY];
-        let s = finishes(move || bars("b", "D", &["a", "b", "c", "d", "e"].map(String::from), &huge, true));
+        let s = finishes(move || bars("b", "D", &["a", "b", "c", "d", "e"].map(String::from), &huge, true, Some((1.0, "D = 1"))));
         assert!(s.contains("<svg"));
-        let s = finishes(move || bars("b", "D", &["a", "b", "c", "d", "e"].map(String::from), &huge, false));
+        let s = finishes(move || bars("b", "D", &["a", "b", "c", "d", "e"].map(String::from), &huge, false, None));
         assert!(s.contains("<svg"));
         let s = finishes(|| histogram("h", "x", "n", &[0.0, 1e308, f64::MAX], &[1e308, 2.0], Some((1e308, "cut"))));
         assert!(s.contains("<svg"));

@@ -3,8 +3,35 @@
 //!
 //! Only the Markdown a report here writes is understood: `#`/`##`/`###` headings, `|`-tables
 //! (the row above the `|---` separator as the header, cells of numbers kept on one line),
-//! `* ` lists, paragraphs, `code` and **bold**; everything else is escaped text. Print CSS gives
-//! A4 pages.
+//! `* ` lists, paragraphs, `code` and **bold**, and figures: a line `![caption](file)` whose file
+//! is one of the page's [`Figure`]s becomes that SVG inline (the Markdown shows
+//! the file beside it, the page stands alone); figures no line names follow at the end. Everything
+//! else is escaped text. Print CSS gives A4 pages.
+
+/// A figure of a page: the file it is also written to, its caption, the SVG.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// The file name (as the Markdown names it).
+    pub file: String,
+    /// The caption.
+    pub caption: String,
+    /// The SVG.
+    pub svg: String,
+}
+
+/// A figure's SVG element (any XML prologue dropped) in a `<figure>` named by its caption.
+fn figure(f: &Figure) -> String {
+    let svg = f.svg.trim_start_matches(|c| c != '<').split_once("<svg").map(|(_, r)| format!("<svg{r}")).unwrap_or_else(|| f.svg.clone());
+    // the SVG carries its own title: the caption is the figure's name for tools, not shown twice
+    format!("<figure title=\"{}\">\n{svg}\n</figure>\n", escape(&f.caption).replace('"', "&quot;"))
+}
+
+/// A Markdown image line `![caption](file)`: the file.
+fn image(line: &str) -> Option<&str> {
+    let rest = line.trim().strip_prefix("![")?;
+    let (_, r) = rest.split_once("](")?;
+    r.strip_suffix(')')
+}
 
 /// Escape text for HTML.
 pub fn escape(s: &str) -> String {
@@ -54,12 +81,14 @@ const STYLE: &str = "body{font-family:sans-serif;max-width:1200px;margin:auto;pa
 td,th{border:1px solid #999;padding:2px 6px;text-align:left;vertical-align:top}\
 th{background:#eee}td.n{text-align:right;white-space:nowrap}\
 svg{max-width:100%;height:auto}code{font-size:90%}\
+figure{margin:12px 0}\
 @page{size:A4;margin:12mm}\
-@media print{body{max-width:none}table{font-size:8pt}h2{break-after:avoid}svg{break-inside:avoid}.t{overflow:visible}}";
+@media print{body{max-width:none}table{font-size:8pt}h2{break-after:avoid}figure{break-inside:avoid}.t{overflow:visible}}";
 
 /// The page: `md` converted (headings, paragraphs, lists, tables with their header row as
-/// `<th>`), then each `(heading, svg)` as a section; print CSS for A4.
-pub fn page(title: &str, md: &str, svgs: &[(String, String)]) -> String {
+/// `<th>`, figures where a line names them), then the figures no line names; print CSS for A4.
+pub fn page(title: &str, md: &str, figures: &[Figure]) -> String {
+    let mut placed = vec![false; figures.len()];
     let mut h = format!(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{STYLE}</style></head><body>\n",
         escape(title)
@@ -75,7 +104,10 @@ pub fn page(title: &str, md: &str, svgs: &[(String, String)]) -> String {
             h += "</ul>\n";
             in_list = false;
         }
-        if let Some(t) = line.strip_prefix("### ") {
+        if let Some(k) = image(line).and_then(|file| figures.iter().position(|f| f.file == file)) {
+            h += &figure(&figures[k]);
+            placed[k] = true;
+        } else if let Some(t) = line.strip_prefix("### ") {
             h += &format!("<h3>{}</h3>\n", inline(t));
         } else if let Some(t) = line.strip_prefix("## ") {
             h += &format!("<h2>{}</h2>\n", inline(t));
@@ -118,10 +150,8 @@ pub fn page(title: &str, md: &str, svgs: &[(String, String)]) -> String {
     if in_list {
         h += "</ul>\n";
     }
-    for (m, s) in svgs {
-        h += &format!("<h2>{}</h2>\n", escape(m));
-        h += s.trim_start_matches(|c| c != '<').split_once("<svg").map(|(_, r)| format!("<svg{r}")).as_deref().unwrap_or(s);
-        h += "\n";
+    for (f, _) in figures.iter().zip(&placed).filter(|(_, p)| !**p) {
+        h += &figure(f);
     }
     h += "</body></html>\n";
     h
@@ -133,11 +163,16 @@ mod tests {
     fn headings_tables_paragraphs_and_plots_become_one_escaped_page() {
         let md = "# A & B\n\n| a | <b> |\n|---|---|\n| 1 | 2 |\n\ntext <x>\n";
         let svg = "<?xml version=\"1.0\"?>\n<svg width=\"1\"></svg>".to_string();
-        let h = super::page("T<", md, &[("plot".into(), svg)]);
+        let fig = |file: &str, caption: &str| super::Figure { file: file.into(), caption: caption.into(), svg: svg.clone() };
+        let md = format!("{md}\n![the first](a.svg)\n");
+        let h = super::page("T<", &md, &[fig("b.svg", "plot"), fig("a.svg", "first")]);
         assert!(h.contains("<title>T&lt;</title>") && h.contains("<h1>A &amp; B</h1>"));
         // the row above the separator is the header; numbers do not wrap
         assert!(h.contains("<table><thead><tr><th>a</th><th>&lt;b&gt;</th></tr></thead><tbody>\n<tr><td class=\"n\">1</td><td class=\"n\">2</td></tr>\n</tbody></table>"), "{h}");
-        assert!(h.contains("<p>text &lt;x&gt;</p>") && h.contains("<h2>plot</h2>\n<svg width=\"1\"></svg>") && !h.contains("<?xml"));
+        assert!(h.contains("<p>text &lt;x&gt;</p>") && !h.contains("<?xml"));
+        // a figure where its line names it, the others at the end
+        let (a, b) = (h.find("<figure title=\"first\">\n<svg width=\"1\"></svg>").unwrap(), h.find("<figure title=\"plot\">").unwrap());
+        assert!(h.find("<p>text").unwrap() < a && a < b && !h.contains("![") && h.matches("<figure ").count() == 2, "{h}");
     }
 
     #[test]

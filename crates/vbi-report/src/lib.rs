@@ -1,8 +1,10 @@
 //! # vbi-report: what every command writes
 //!
-//! Charts ([`charts`]: line plots, histograms, bar charts; [`heatmap`]: MAC matrices), all SVG
+//! Charts ([`charts`]: line plots, histograms, bar charts; [`panels`]: a spectrum beside its
+//! shares, small multiples; [`heatmap`]: MAC matrices), line
+//! drawings of a structure to scale coloured by a value ([`drawing`]), all SVG
 //! without font or system dependencies, CSV tables ([`table`]), Markdown to a self-contained HTML
-//! page ([`html`])
+//! page ([`html`]) and its PDF through a headless Chromium ([`pdf`]),
 //! and files written atomically ([`write_atomic`]: to a temporary name unique to the process and
 //! the call, then renamed, so that after a failure no output is left looking complete and two runs
 //! writing the same file never write into each other's temporary). Nothing here knows of FMI, of
@@ -23,8 +25,11 @@
 #![deny(missing_docs)]
 
 pub mod charts;
+pub mod drawing;
 pub mod heatmap;
 pub mod html;
+pub mod panels;
+pub mod pdf;
 pub mod table;
 
 use std::io::Write;

@@ -123,6 +123,11 @@ pub struct Args {
     /// (`~/.cache/vbi/passages`).
     #[arg(long, value_name = "DIR")]
     cache: Option<PathBuf>,
+    /// Also print report.html to report.pdf (A4) with a headless Chromium
+    /// (`chromium-headless-shell`, `chromium`, … on the PATH, or VBI_CHROMIUM); refused before any
+    /// work when there is none.
+    #[arg(long)]
+    pdf: bool,
 }
 
 /// A progress bar over the passages; warnings printed above it.
@@ -155,12 +160,37 @@ fn options(a: &Args) -> Result<Options> {
     Ok(opt)
 }
 
+/// The bridge to assess and, when its bounds are to be run, its frame and modes again.
+type Bounded = Option<(vbi_frame::FrameSpec, vbi_assess::ModeSet)>;
+
+fn bridge_input(a: &Args) -> Result<(BridgeInput, Bounded)> {
+    Ok(match a.bridge.as_str() {
+        "2d" => (BridgeInput::Beam, None),
+        "3d" => {
+            let model = match &a.frame {
+                Some(p) => vbi_frame::FrameSpec::load(p)?,
+                None => vbi_frame::model::pontelagoscuro_reconstructed(),
+            };
+            let modes = match a.modes {
+                Some(n) => vbi_assess::ModeSet::Count(n),
+                None => vbi_assess::ModeSet::Below { hz: a.cutoff_hz, max: vbi_frame::stress::STRESS_MAX_MODES },
+            };
+            let bounded = (!a.no_bounds && !model.bounds.is_empty()).then(|| (model.clone(), modes));
+            (BridgeInput::Frame { model: Box::new(model), modes }, bounded)
+        }
+        o => bail!("--bridge {o}: expected 3d or 2d"),
+    })
+}
+
 /// `vbi assess`.
 pub fn main(a: Args) -> Result<()> {
     // every input is checked before anything is written (a refused run leaves no output)
     let mix = vbi_assess::mix(&a.mix)?;
     vbi_assess::trains(&mix)?;
     let opt = options(&a)?;
+    if a.pdf && vbi_report::pdf::find_browser().is_none() {
+        return Err(vbi_report::pdf::PdfError::NoBrowser.into());
+    }
     let vehicles = match &a.vehicles {
         Some(p) => vbi_core::vehicle::Suspensions::load(p)?,
         None => vbi_core::vehicle::Suspensions::default(),
@@ -171,25 +201,7 @@ pub fn main(a: Args) -> Result<()> {
         _ => None,
     };
     let clock = std::time::Instant::now();
-    let mut bounded: Option<(vbi_frame::FrameSpec, vbi_assess::ModeSet)> = None;
-    let input = match a.bridge.as_str() {
-        "2d" => BridgeInput::Beam,
-        "3d" => {
-            let model = match &a.frame {
-                Some(p) => vbi_frame::FrameSpec::load(p)?,
-                None => vbi_frame::model::pontelagoscuro_reconstructed(),
-            };
-            let modes = match a.modes {
-                Some(n) => vbi_assess::ModeSet::Count(n),
-                None => vbi_assess::ModeSet::Below { hz: a.cutoff_hz, max: vbi_frame::stress::STRESS_MAX_MODES },
-            };
-            if !a.no_bounds && !model.bounds.is_empty() {
-                bounded = Some((model.clone(), modes));
-            }
-            BridgeInput::Frame { model: Box::new(model), modes }
-        }
-        o => bail!("--bridge {o}: expected 3d or 2d"),
-    };
+    let (input, bounded) = bridge_input(&a)?;
     // the bridge and the bridges of its bounds are built together (each eigensolver is serial)
     let (bridge, bound_bridges) = rayon::join(
         || Bridge::new(input),
@@ -229,6 +241,11 @@ pub fn main(a: Args) -> Result<()> {
     let t0 = std::time::Instant::now();
     let md = vbi_assess::report::write(&r, &a.out)?;
     stages.push(("report and plots".into(), t0.elapsed().as_secs_f64()));
+    if a.pdf {
+        let t0 = std::time::Instant::now();
+        vbi_report::pdf::print(&a.out.join("report.html"), &a.out.join("report.pdf"))?;
+        stages.push(("PDF".into(), t0.elapsed().as_secs_f64()));
+    }
     println!("{md}");
     let parts: Vec<String> = stages.iter().map(|(w, s)| format!("{w} {s:.2} s")).collect();
     println!("timing: {} (total {:.2} s)", parts.join(", "), clock.elapsed().as_secs_f64());
