@@ -85,7 +85,10 @@ fn the_3d_assessment_reports_every_check_member_and_its_direct_fe_check() {
     for c in r["speeds"]["checks"].as_array().unwrap() {
         assert!(c["error"].as_f64().unwrap().is_finite(), "{c}");
     }
-    assert!(md.contains("## Bounds") && md.contains("| web-pinned | cleats-released |"), "the bounds' table");
+    assert!(
+        md.contains("## Bounds") && md.contains("| web-pinned: D100 / RFL (years) | cleats-released: D100 / RFL (years) |"),
+        "the bounds' table"
+    );
     assert!(md.contains("## Remaining life as a band") && md.contains("RFL given survival"), "the Monte Carlo's table");
     assert_eq!(r["monte_carlo"]["bands"].as_array().unwrap().len(), 8 * 2, "a band per member and curve");
     assert_eq!(r["bounds"].as_array().unwrap().len(), bounds);

@@ -12,7 +12,8 @@ use std::path::Path;
 use std::process::Command;
 
 fn vbi(args: &[&str], dir: &Path) {
-    let out = Command::new(vbi_tests::vbi_exe()).args(args).current_dir(dir).output().unwrap();
+    // the report's date from SOURCE_DATE_EPOCH (a reproducible report, as reproducible builds do)
+    let out = Command::new(vbi_tests::vbi_exe()).args(args).current_dir(dir).env("SOURCE_DATE_EPOCH", "1798761600").output().unwrap();
     assert!(out.status.success(), "vbi {args:?}: {}", String::from_utf8_lossy(&out.stderr));
 }
 

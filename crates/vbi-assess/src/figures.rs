@@ -265,3 +265,16 @@ pub fn damage_bars(a: &Assessment, curve: &str, members: &[String]) -> String {
     let ylabel = if log { format!("Miner damage D{s} (log)") } else { format!("Miner damage D{s}") };
     vbi_report::charts::bars(&format!("damage in {s} years per member, {curve}"), &ylabel, &labels, &values, log, Some((1.0, "D = 1")))
 }
+
+/// The Monte Carlo's band of the damage over the service life per member on a curve: P5–P95 as a
+/// bar, P50 as a tick, D = 1 drawn (None without bands).
+pub fn band_chart(a: &Assessment, curve: &str) -> Option<String> {
+    let s = a.options.years.service;
+    let rows: Vec<(String, f64, f64, f64)> =
+        a.bands.iter().filter(|b| b.curve == curve).map(|b| (b.member.clone(), b.service.p5, b.service.p50, b.service.p95)).collect();
+    if rows.is_empty() {
+        return None;
+    }
+    let title = format!("D{s} per member, {}: Monte Carlo P5–P95 (bar) and P50 (tick)", curve_short(curve));
+    Some(vbi_report::charts::intervals(&title, &format!("Miner damage D{s} (log; 0 at the left end)"), &rows, Some((1.0, "D = 1"))))
+}

@@ -1,7 +1,7 @@
 //! The report's section of every input and convention: the traffic per train, the S-N curves
 //! with their limits and factors, the sign and residue conventions, the tool's version and a hash
-//! of the inputs (the same inputs, the same hash; no date, so that a report can be compared with
-//! another run's byte for byte).
+//! of the inputs (the same inputs, the same hash), the date of the run (`SOURCE_DATE_EPOCH` when
+//! set, so that a report can be reproduced byte for byte), the bridge model and its calibration.
 use crate::numbers::sig3;
 use crate::Assessment;
 use vbi_io::cache::fnv1a64;
@@ -25,11 +25,37 @@ pub fn input_hash(a: &Assessment) -> String {
     format!("{:016x}", fnv1a64(&[text.as_bytes()]))
 }
 
+/// The bridge model, its calibration and what the evidence leaves open, in words.
+fn bridge_model(a: &Assessment) -> String {
+    let mut md = format!("Bridge model: {}.", a.title);
+    if let Some(c) = &a.calibration {
+        let worst = c.modes.iter().map(|m| ((m.f_model - m.f_measured) / m.f_measured).abs()).fold(0.0, f64::max);
+        let mac = c.modes.iter().map(|m| m.mac).fold(1.0, f64::min);
+        md += &format!(
+            " Against the {} modes of {}: frequencies within {:.1} %, MAC ≥ {:.2} (the section on the calibration).",
+            if c.measured { "measured" } else { "reference model's" },
+            c.source,
+            100.0 * worst,
+            mac
+        );
+    }
+    if let Some(s) = &a.sensitivity {
+        let open = s.model.as_ref().map_or(0, |m| m.labels.len());
+        md += &format!(
+            " Its parameters' uncertainty: {}; {} fixed by the evidence, {open} left open and varied in the sensitivity and the Monte Carlo.",
+            s.posterior,
+            s.fixed.len()
+        );
+    }
+    md + "\n\n"
+}
+
 /// The section (Markdown).
 pub fn markdown(a: &Assessment) -> String {
     let o = &a.options;
-    let mut md = String::from(
-        "\n## Inputs and conventions\n\nTraffic (every passage at the train's catalogue speed; the Monte Carlo draws speeds and load levels around them):\n\n| train | what | speed (km/h) | axles | total load (kN) | heaviest axle (kN) | length (m) | passages a day |\n|---|---|---|---|---|---|---|---|\n",
+    let mut md = format!(
+        "\n## Inputs and conventions\n\n{}Traffic (every passage at the train's catalogue speed; the Monte Carlo draws speeds and load levels around them):\n\n| train | what | speed (km/h) | axles | total load (kN) | heaviest axle (kN) | length (m) | passages a day |\n|---|---|---|---|---|---|---|---|\n",
+        bridge_model(a)
     );
     let trains = crate::trains(&a.mix).unwrap_or_default();
     for ((name, per_day), t) in a.mix.trains.iter().zip(&trains) {
@@ -71,7 +97,7 @@ pub fn markdown(a: &Assessment) -> String {
         );
     }
     md += &format!(
-        "\nStress sign: tension positive, at the fibre points of each check member's section (member.station.fibre: station 0 at the member's first node). Dead load: {}. Rainflow: ASTM E1049-85 four-point, {}. Service life {} years, {} past, the same traffic assumed unless a growth is given.\n\nTool: vbi {}; inputs hash {} (the bridge, the mix, every option).\n",
+        "\nStress sign: tension positive, at the fibre points of each check member's section (member.station.fibre: station 0 at the member's first node). Dead load: {}. Rainflow: ASTM E1049-85 four-point, {}. Service life {} years, {} past, the same traffic assumed unless a growth is given.\n\nTool: vbi {}; run {}; inputs hash {} (the bridge, the mix, every option).\n",
         if o.rules.dead_load { "in every cycle's stresses (σ_G)" } else { "not included" },
         match o.residue {
             vbi_fatigue::rainflow::Residue::Half => "the residue as half cycles",
@@ -80,6 +106,7 @@ pub fn markdown(a: &Assessment) -> String {
         o.years.service,
         o.years.past,
         env!("CARGO_PKG_VERSION"),
+        crate::numbers::report_date(),
         input_hash(a)
     );
     md

@@ -163,6 +163,8 @@ fn markdown(v: &View, figures: &[Figure]) -> String {
     }
     md += &bounds_section(v);
     md += &bands_section(a);
+    md += &fig(figures, "band_ec3.svg");
+    md += &fig(figures, "band_riveted.svg");
     md += &crate::seed_table::markdown(a, &v.members);
     if let Some(sens) = &a.sensitivity {
         md += &crate::sensitivity_report::markdown(sens, s);
@@ -221,7 +223,7 @@ fn per_passage_table(v: &View) -> String {
     let a = v.a;
     let mut md = "\nDamage per passage at each member's worst point (first curve):\n\n| member |".to_string();
     for (t, _) in &a.mix.trains {
-        md += &format!(" {t} |");
+        md += &format!(" {t}: D of one passage |");
     }
     md += "\n|---|";
     md += &"---|".repeat(a.mix.trains.len());
@@ -251,9 +253,9 @@ fn bounds_section(v: &View) -> String {
     for b in &a.bounds {
         md += &format!("* **{}**: {}\n", b.name, b.description);
     }
-    md += "\n| member | curve | as given |";
+    md += &format!("\n| member | curve | as given: D{s} / RFL (years) |");
     for b in &a.bounds {
-        md += &format!(" {} |", b.name);
+        md += &format!(" {}: D{s} / RFL (years) |", b.name);
     }
     md += "\n|---|---|---|";
     md += &"---|".repeat(a.bounds.len());
@@ -410,6 +412,9 @@ fn drawings(v: &View) -> Result<Vec<Figure>> {
             caption: format!("Damage in {} years per member ({c})", a.options.years.service),
             svg,
         });
+        if let Some(svg) = crate::figures::band_chart(a, c) {
+            figures.push(Figure { file: file(k, "band"), caption: format!("The Monte Carlo's band per member ({c})"), svg });
+        }
     }
     Ok(figures)
 }

@@ -7,7 +7,7 @@ use crate::sensitivity::{Factor, Sensitivity, Swing};
 fn cell(s: &Swing) -> String {
     match &s.low {
         Some(l) => format!("{}–{}", sig3(l.service), sig3(s.high.service)),
-        None => format!("→ {}", sig3(s.high.service)),
+        None => sig3(s.high.service),
     }
 }
 
@@ -40,7 +40,7 @@ pub fn markdown(sens: &Sensitivity, service: f64) -> String {
             sig3(c.linearised)
         );
     }
-    md += &format!("| rank | factor | what | low | high | largest effect: member (curve), D{service} as given → low–high |\n|---|---|---|---|---|---|\n");
+    md += &format!("| rank | factor | what | low (the factor's value) | high (the factor's value) | largest effect: member (curve), D{service} as given → low–high (one-sided: → the value) |\n|---|---|---|---|---|---|\n");
     for (i, (f, s)) in ranked(sens).iter().enumerate() {
         md += &format!(
             "| {} | {} | {} | {} | {} | {} ({}): {} → {} |\n",
@@ -55,7 +55,7 @@ pub fn markdown(sens: &Sensitivity, service: f64) -> String {
             cell(s)
         );
     }
-    md += &format!("\nThe three largest effects per member and curve (D{service} as given, then each factor's low–high):\n\n| member | curve | D{service} | RFL (y) | 1st | 2nd | 3rd |\n|---|---|---|---|---|---|---|\n");
+    md += &format!("\nThe three largest effects per member and curve (D{service} as given, then each factor's low–high):\n\n| member | curve | D{service} | RFL (years) | 1st | 2nd | 3rd |\n|---|---|---|---|---|---|---|\n");
     for (member, curve, top) in top_three(sens) {
         let Some(first) = top.first() else { continue };
         let mut row =

@@ -255,6 +255,56 @@ pub fn tornado(title: &str, xlabel: &str, base: f64, rows: &[(String, f64, f64)]
     s
 }
 
+/// Intervals on a log axis, one row each top-down in the order given: a bar from `lo` to `hi`
+/// with a tick at `mid` (e.g. P5, P50, P95 of a damage); values ≤ 0 drawn at the axis' left end
+/// (a zero damage); `reference` a vertical line with its label (e.g. D = 1) inside the range.
+pub fn intervals(title: &str, xlabel: &str, rows: &[(String, f64, f64, f64)], reference: Option<(f64, &str)>) -> String {
+    let mut s = String::new();
+    'draw: {
+        let h = 90 + 30 * rows.len().max(1) as u32;
+        let root = SVGBackend::with_string(&mut s, (900, h)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let pos = rows.iter().flat_map(|r| [r.1, r.2, r.3]).chain(reference.map(|r| r.0)).filter(|v| *v > 0.0 && drawable(*v));
+        let (lo, hi) = finite_range(pos);
+        let (lo, hi) = (lo / 3.0, hi * 3.0);
+        let n = rows.len().max(1);
+        let name = |y: &f64| {
+            let k = (n as f64 - y - 0.5).round();
+            if (n as f64 - y - 0.5 - k).abs() < 0.2 && k >= 0.0 {
+                rows.get(k as usize).map(|r| r.0.clone()).unwrap_or_default()
+            } else {
+                String::new()
+            }
+        };
+        let Ok(mut ch) = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 16))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(200)
+            .build_cartesian_2d((lo..hi).log_scale(), 0.0..n as f64)
+        else {
+            break 'draw;
+        };
+        let _ = ch.configure_mesh().disable_y_mesh().y_labels(4 * n + 1).y_label_formatter(&name).x_desc(xlabel).draw();
+        let at = |v: f64| if v > 0.0 && drawable(v) { v.clamp(lo, hi) } else { lo };
+        let _ = ch.draw_series(rows.iter().enumerate().map(|(i, r)| {
+            let y = n as f64 - i as f64 - 1.0;
+            Rectangle::new([(at(r.1), y + 0.3), (at(r.3).max(at(r.1) * 1.02), y + 0.7)], COLORS[0].mix(0.6).filled())
+        }));
+        let _ = ch.draw_series(rows.iter().enumerate().map(|(i, r)| {
+            let y = n as f64 - i as f64 - 1.0;
+            PathElement::new([(at(r.2), y + 0.15), (at(r.2), y + 0.85)], BLACK.stroke_width(3))
+        }));
+        if let Some((v, label)) = reference.filter(|r| r.0 > lo && r.0 < hi) {
+            let _ = ch.draw_series(LineSeries::new([(v, 0.0), (v, n as f64)], COLORS[3].stroke_width(2)));
+            let _ =
+                ch.draw_series([Text::new(label.to_string(), (v * 1.1, n as f64 - 0.2), ("sans-serif", 13).into_font().color(&COLORS[3]))]);
+        }
+        let _ = root.present();
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -275,6 +325,9 @@ mod tests {
         assert!(s.contains("<svg"));
         let s = finishes(move || bars("b", "D", &["a", "b", "c", "d", "e"].map(String::from), &huge, false, None));
         assert!(s.contains("<svg"));
+        let s =
+            finishes(|| intervals("i", "D", &[("a".into(), 0.0, 1e308, f64::NAN), ("b".into(), 1e-3, 1e-2, 0.1)], Some((1.0, "D = 1"))));
+        assert!(s.contains("<svg") && s.contains("D = 1"));
         let s = finishes(|| histogram("h", "x", "n", &[0.0, 1e308, f64::MAX], &[1e308, 2.0], Some((1e308, "cut"))));
         assert!(s.contains("<svg"));
         let s = finishes(|| {
