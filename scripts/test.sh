@@ -3,7 +3,9 @@
 #   - libclang-dev (bindgen in fmi-sys needs it) via apt when missing
 #   - chromium-headless-shell via apt when no headless Chromium is found (the report's browser test)
 #   - a Python venv in .venv with the pinned packages of tests/requirements.txt (fmpy, pythonfmu,
-#     libcosimpy, scipy, rainflow, fatpack, pytest, numpy, websocket-client, html5lib)
+#     libcosimpy, scipy, rainflow, fatpack, pytest, numpy, websocket-client, html5lib, maturin,
+#     pandas, ray)
+#   - the Python package `vbi` (python/, scripts/build-wheel.sh) built and installed into .venv
 #   - cargo fmt --check, cargo clippy -D warnings, cargo doc -D warnings, release build, Rust tests,
 #     Python tests (fmpy, pythonfmu, libcosim)
 set -euo pipefail
@@ -14,7 +16,7 @@ vbi_prereqs
 vbi_browser_prereq
 
 PY=${PYTHON:-python3}
-if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, pythonfmu, pytest, numpy, scipy, libcosimpy, rainflow, fatpack, websocket, html5lib" 2>/dev/null \
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, pythonfmu, pytest, numpy, scipy, libcosimpy, rainflow, fatpack, websocket, html5lib, pandas, ray" 2>/dev/null \
    || ! cmp -s tests/requirements.txt .venv/.requirements 2>/dev/null; then
   echo "== creating .venv with tests/requirements.txt"
   rm -rf .venv
@@ -28,11 +30,15 @@ echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy"
 cargo clippy --release --all-targets -- -D warnings
+cargo clippy --release -p vbi-py -- -D warnings
 echo "== cargo doc (warnings denied: a broken doc link fails)"
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace --quiet
 echo "== cargo build --release"
 cargo build --release
 echo "== cargo test --release"
 cargo test --release
-echo "== python tests (fmpy, pythonfmu, libcosim, the report in a headless Chromium)"
+echo "== the Python package (maturin, abi3 wheel) into .venv"
+scripts/build-wheel.sh
+.venv/bin/pip install -q --force-reinstall --no-deps target/wheels/vbi-*-cp39-abi3-*.whl
+echo "== python tests (fmpy, pythonfmu, libcosim, the report in a headless Chromium, the vbi package, Ray)"
 .venv/bin/python -m pytest -q -rs tests/python

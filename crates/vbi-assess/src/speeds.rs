@@ -117,6 +117,31 @@ pub const ROUNDS: usize = 1;
 /// The relative error of the interpolated daily damage above which the grid is refined.
 pub const TOLERANCE: f64 = 0.01;
 
+/// The grid's first nodes beside the nominal speed: `1 ± 2 cov`.
+fn first_nodes(cov: f64) -> Vec<f64> {
+    vec![1.0 - 2.0 * cov, 1.0, 1.0 + 2.0 * cov]
+}
+
+/// Speeds midway between nodes.
+fn midway(nodes: &[f64]) -> Vec<f64> {
+    nodes.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
+}
+
+/// Every speed factor besides 1 that [`build`] may run passages at, were every round refined:
+/// the work items a distributed run computes ahead (into the shared cache), in the very floats
+/// the grid computes them with (so their cache keys are the grid's).
+pub fn planned_speeds(cov: f64) -> Vec<f64> {
+    let mut nodes = first_nodes(cov);
+    let mut out = vec![nodes[0], nodes[2]];
+    for _ in 0..=ROUNDS {
+        let between = midway(&nodes);
+        out.extend(&between);
+        nodes.extend(between);
+        nodes.sort_by(f64::total_cmp);
+    }
+    out
+}
+
 /// Build the grid with speed cov `cov` (module docs).
 pub fn build(inp: &GridInput, cov: f64, ws: &Workspace, observer: &dyn Observer) -> Result<SpeedGrid> {
     use rayon::prelude::*;
@@ -133,11 +158,11 @@ pub fn build(inp: &GridInput, cov: f64, ws: &Workspace, observer: &dyn Observer)
         }
         Ok(specs.len())
     };
-    let mut nodes = vec![1.0 - 2.0 * cov, 1.0, 1.0 + 2.0 * cov];
+    let mut nodes = first_nodes(cov);
     let mut passages = run(&[nodes[0], nodes[2]], &mut known)?;
     let mut round = 0;
     loop {
-        let between: Vec<f64> = nodes.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+        let between = midway(&nodes);
         passages += run(&between, &mut known)?;
         let grid = grid_of(inp, &nodes, &known, cov, passages);
         let at = |f: f64| &known.iter().find(|k| (k.0 - f).abs() < 1e-12).map(|k| &k.1).unwrap_or(&known[0].1)[..];

@@ -1,0 +1,102 @@
+"""The Python package `vbi` (python/, built by scripts/build-wheel.sh into the test venv): the same
+numbers as the Rust library and the CLI, errors with their fields, an abi3 wheel that imports in a
+fresh venv."""
+import json
+import subprocess
+import sys
+import venv
+
+import numpy as np
+import pytest
+import rainflow as pypi_rainflow
+
+import vbi
+from conftest import BIN, ROOT, run
+
+
+def wheel():
+    ws = sorted((ROOT / "target" / "wheels").glob("vbi-*-cp39-abi3-*.whl"))
+    assert ws, "scripts/build-wheel.sh builds the abi3 wheel into target/wheels"
+    return ws[-1]
+
+
+def test_the_abi3_wheel_imports_in_a_fresh_venv(tmp_path):
+    venv.create(tmp_path / "v", with_pip=True)
+    py = tmp_path / "v" / "bin" / "python"
+    run(py, "-m", "pip", "install", "-q", "--no-deps", "--no-index", wheel())
+    out = run(py, "-c", "import vbi; print(vbi.__version__, len(vbi.trains()), vbi.Frame().name)").stdout
+    assert out.startswith(vbi.__version__) and "Pontelagoscuro" in out, out
+
+
+def test_a_bad_frame_raises_a_vbi_error_naming_file_line_and_field():
+    with pytest.raises(vbi.VbiError) as e:
+        vbi.Frame(text="vbi-frame,1\nname,x\nnode,a,1,2\n", name="bad.frame")
+    assert (e.value.kind, e.value.file, e.value.line, e.value.field) == ("File", "bad.frame", 3, "node")
+    with pytest.raises(vbi.VbiError) as e:
+        vbi.Bridge("2d").passage("no-such-train")
+    assert "no-such-train" in str(e.value) and e.value.file is None
+    with pytest.raises(vbi.VbiError) as e:
+        vbi.Bridge("2d").passage("ec1-1", speed_factor=float("nan"))
+    assert e.value.kind == "Argument"
+    with pytest.raises(vbi.VbiError):
+        vbi.rainflow(np.array([0.0, float("nan"), 1.0]))
+
+
+def test_rainflow_equals_pypi_rainflow():
+    x = np.cumsum(np.random.default_rng(7).normal(size=2000))
+    ours = vbi.rainflow(x)
+    theirs = sorted((r, m, c) for r, m, c, _, _ in pypi_rainflow.extract_cycles(x))
+    mine = sorted(zip(ours["range"], ours["mean"], ours["count"]))
+    assert len(mine) == len(theirs)
+    assert np.allclose(np.array(mine), np.array(theirs), rtol=0, atol=1e-12)
+
+
+def test_sn_curves_and_miner():
+    c = vbi.SnCurve.ec3(71)
+    n = c.cycles_to_failure(np.array([71.0, 52.31, 20.0]), np.zeros(3), np.array([71.0, 52.31, 20.0]))
+    assert n[0] == pytest.approx(2e6, rel=1e-12) and n[1] == pytest.approx(5e6, rel=1e-3) and np.isinf(n[2])
+    # Miner on EN 1993-1-9 category 71 (full ranges), recomputed from PyPI rainflow's cycles
+    x = 20 * np.cumsum(np.random.default_rng(3).normal(size=3000)) / 30
+    dd, dl = 0.4 ** (1 / 3) * 71, 0.05 ** 0.2 * 0.4 ** (1 / 3) * 71
+
+    def n_of(r):
+        return 2e6 * (71 / r) ** 3 if r >= dd else 5e6 * (dd / r) ** 5 if r >= dl else np.inf
+
+    want = sum(cnt / n_of(r) for r, _, cnt, _, _ in pypi_rainflow.extract_cycles(x))
+    assert want > 0 and c.damage(x) == pytest.approx(want, rel=1e-12)
+    with pytest.raises(vbi.VbiError):
+        vbi.SnCurve.ec3(70)
+
+
+def test_a_frame_gives_its_modes_as_arrays():
+    m = vbi.Frame().modes(n=4)
+    f, s = m["frequency_hz"], m["shapes"]
+    assert f.shape == (4,) and np.all(np.diff(f) >= 0) and f[0] > 1
+    assert s.shape[1] == 4 and s.shape[0] > 1000
+    assert vbi.beam_frequencies({"span": 20.0, "ei": 1e10, "mass_per_length": 5000, "elements": 20, "modes": 2})[0] == \
+        pytest.approx(np.pi / (2 * 20.0**2) * np.sqrt(1e10 / 5000), rel=1e-4)
+
+
+def test_passages_and_the_assessment_equal_the_cli(tmp_path):
+    run(BIN / "vbi", "assess", "--bridge", "2d", "--mix", "heavy", "--seed-rules", "--no-monte-carlo", "--no-cache",
+        "-o", tmp_path / "cli")
+    cli = json.loads((tmp_path / "cli" / "stresses.json").read_text())
+    b = vbi.Bridge("2d", workdir=str(tmp_path / "work"))
+    assert [p for p, _ in b.points()] == ["midspan lower chord", "midspan upper chord"]
+    for h in cli:
+        p = b.passage(h["train"])
+        s = b.stresses(p)
+        assert np.array_equal(p.t, np.array(h["time"])), h["train"]
+        assert np.array_equal(s[0], np.array(h["stress_mpa"]["midspan lower chord"])), h["train"]
+    a = vbi.assess("2d", mix="heavy", seed_rules=True, monte_carlo=False, workdir=str(tmp_path / "work2"))
+    rows = (tmp_path / "cli" / "results.csv").read_text().splitlines()[1:]
+    assert len(rows) == len(a.results())
+    for row, r in zip(rows, a.results()):
+        head, numbers = row.split('",', 1)
+        point, member, curve = head.split(",", 2)
+        service, past = (float(v) for v in numbers.split(",")[:2])
+        assert (point, member, curve[1:]) == (r["point"], r["member"], r["curve"])
+        assert (service, past) == (r["damage_service"], r["damage_past"]), (row, r)
+    df = vbi.results_frame(a)
+    assert {"point", "member", "curve", "damage_service", "remaining_years"} <= set(df.columns)
+    assert len(df) == len(rows)
