@@ -42,6 +42,9 @@ enum Cmd {
     BenchEigen(cmd::bench_eigen::Args),
     /// Benchmark of rainflow counting: 10⁷ samples by vbi-fatigue, PyPI rainflow and fatpack.
     BenchRainflow(cmd::bench_rainflow::Args),
+    /// Benchmark of the Python package: a passage through the Rust library and through
+    /// `vbi` in Python; with --ray, passages a second on a local Ray cluster of 1 and 2 workers.
+    BenchPython(cmd::bench_python::Args),
     /// Evaluate the objective of `bench-update` for parameter vectors read from stdin (for scipy).
     #[command(hide = true)]
     Objective,
@@ -79,6 +82,7 @@ fn main() {
         Cmd::BenchUpdate(a) => cmd::bench_update::main(a),
         Cmd::BenchEigen(a) => cmd::bench_eigen::main(a),
         Cmd::BenchRainflow(a) => cmd::bench_rainflow::main(a),
+        Cmd::BenchPython(a) => cmd::bench_python::main(a),
         Cmd::Objective => cmd::bench_update::serve(),
         Cmd::SourceId => {
             println!("{}", env!("VBI_SOURCE_ID"));

@@ -11,6 +11,7 @@ import os
 import pathlib
 import re
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
@@ -55,7 +56,7 @@ class Page:
             [browser(), "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
              "--remote-debugging-port=0", f"--user-data-dir={self.profile}",
              f"--window-size={width},{height}", "about:blank"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
         port = None
         t0 = time.time()
         while port is None and time.time() - t0 < 60:
@@ -112,7 +113,11 @@ class Page:
         try:
             self.ws.close()
         finally:
-            self.proc.kill()
+            # the Debian command is a shell script that starts the browser: end the whole group
+            try:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
             self.proc.wait()
             shutil.rmtree(self.profile, ignore_errors=True)
 

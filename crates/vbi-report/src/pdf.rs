@@ -54,7 +54,11 @@ pub fn print(html: &Path, pdf: &Path) -> Result<(), PdfError> {
     // the browser's messages to a file (a pipe left undrained could fill and stall it)
     let log = profile.join("stderr.log");
     let log_file = std::fs::File::create(&log).map_err(|e| fail(e.to_string()))?;
+    use std::os::unix::process::CommandExt;
+    // its own process group: the Debian command is a script that starts the browser, and a
+    // timeout must end both
     let mut child = std::process::Command::new(&browser)
+        .process_group(0)
         .args([
             "--headless",
             "--no-sandbox",
@@ -76,6 +80,7 @@ pub fn print(html: &Path, pdf: &Path) -> Result<(), PdfError> {
         match child.try_wait().map_err(|e| fail(e.to_string()))? {
             Some(s) => break s,
             None if t0.elapsed() > TIMEOUT => {
+                let _ = std::process::Command::new("kill").args(["-KILL", "--", &format!("-{}", child.id())]).status();
                 let _ = child.kill();
                 let _ = child.wait();
                 let _ = std::fs::remove_dir_all(&profile);

@@ -3,6 +3,7 @@ pub mod abcd;
 pub mod assess;
 pub mod bench;
 pub mod bench_eigen;
+pub mod bench_python;
 pub mod bench_rainflow;
 pub mod bench_update;
 pub mod explain;
