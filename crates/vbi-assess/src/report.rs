@@ -1,9 +1,11 @@
-//! Stage 6: the report of an assessment, into a directory: `report.md` and `report.html` (the
-//! plots inline, `vbi_report::html`), `results.json` and `results.csv` (every point's damage per
-//! passage), `stresses.json` (the histories of each member's worst points), and the plots as SVG
-//! (damage per member per curve; stress histories and rainflow histograms, cycles a day, at each
-//! member's worst point). An infinite remaining life is written `inf` in the CSV and `null` in
-//! the JSON (JSON has no infinity).
+//! Stage 6: the report of an assessment, into a directory: `report.md` and the self-contained
+//! `report.html` (the figures inline where the Markdown names them, `vbi_report::html`),
+//! `results.json` and `results.csv` (every point's damage per passage), `stresses.json` (the
+//! histories of each member's worst points), and every figure as SVG (`crate::figures`: the bridge
+//! drawn and coloured by damage per curve, the sensors by the calibration's residuals, damage per
+//! member, the Monte Carlo's bands, the tornados, per member the rainflow spectrum and the stress
+//! histories). An infinite remaining life is written `inf` in the CSV and `null` in the JSON (JSON
+//! has no infinity; its `conventions` field says so).
 use crate::damage::{worst_of, PointResult};
 use crate::error::Result;
 use crate::numbers::{curve_short, sig3, years};
