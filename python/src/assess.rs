@@ -119,14 +119,15 @@ fn options(o: &Opts) -> PyResult<vbi_assess::Options> {
 }
 
 /// The whole assessment of a bridge (`"3d"`: `frame`, default the reconstructed span, with the
-/// shipped evidence for its posterior unless `evidence` names a file; `"2d"`: the seed's beam)
+/// shipped evidence for its posterior unless `evidence` names a file; `"2d"`: the seed's beam, or
+/// `beam`, a dict as `vbi.Bridge` takes)
 /// under a traffic `mix` (`standard`, `heavy`, `abcd` or a mix file): the code's rules (the
 /// seed's with `seed_rules`), the traffic Monte Carlo (`draws`, `seed`, speeds drawn with
 /// `speed_cov`), the sensitivity, the frame's bounds and the direct FE check each on unless turned
 /// off; passages cached in `cache` (a directory; None: not cached), FMUs written under
 /// `workdir`, `progress(done, total)` called after each passage.
 #[pyfunction]
-#[pyo3(signature = (bridge="3d", frame=None, mix="standard", evidence=None, *, seed_rules=false, monte_carlo=true, draws=2000, seed=1, speed_cov=0.05, sensitivity=true, bounds=true, direct_check=true, cache=None, workdir=None, progress=None))]
+#[pyo3(signature = (bridge="3d", frame=None, mix="standard", evidence=None, *, beam=None, seed_rules=false, monte_carlo=true, draws=2000, seed=1, speed_cov=0.05, sensitivity=true, bounds=true, direct_check=true, cache=None, workdir=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn assess(
     py: Python<'_>,
@@ -134,6 +135,7 @@ pub fn assess(
     frame: Option<&crate::Frame>,
     mix: &str,
     evidence: Option<PathBuf>,
+    beam: Option<&Bound<'_, PyDict>>,
     seed_rules: bool,
     monte_carlo: bool,
     draws: usize,
@@ -155,15 +157,17 @@ pub fn assess(
         (None, "3d", None) => Some(vbi_update::evidence::pontelagoscuro()),
         _ => None,
     };
-    let (input, bounded) = match bridge {
-        "2d" => (vbi_assess::BridgeInput::Beam, None),
-        "3d" => {
+    let (input, bounded) = match (bridge, beam) {
+        ("2d", Some(d)) => (crate::beam_input(d)?, None),
+        (_, Some(_)) => return Err(bad("assess: a beam is for bridge '2d'".into())),
+        ("2d", None) => (vbi_assess::BridgeInput::Beam, None),
+        ("3d", None) => {
             let model = frame.map_or_else(vbi_frame::model::pontelagoscuro_reconstructed, |f| f.spec.clone());
             let modes = vbi_assess::ModeSet::default();
             let bounded = (o.bounds && !model.bounds.is_empty()).then(|| model.clone());
             (vbi_assess::BridgeInput::Frame { model: Box::new(model), modes }, bounded)
         }
-        other => return Err(bad(format!("assess: bridge '{other}': expected '3d' or '2d'"))),
+        (other, None) => return Err(bad(format!("assess: bridge '{other}': expected '3d' or '2d'"))),
     };
     let workdir = workdir.unwrap_or_else(|| std::env::temp_dir().join(format!("vbi-py-{}", std::process::id())));
     let n_passages =

@@ -202,7 +202,10 @@ impl Bridge {
     /// named; modes up to `cutoff_hz`) or `"2d"` (the seed's equivalent beam). Its FMUs are
     /// written under `workdir`.
     #[new]
-    #[pyo3(signature = (kind="3d", frame=None, cutoff_hz=None, workdir=None, bound=None))]
+    /// `"2d"` with `beam` (a dict: a beam spec as `vbi.beam_frequencies` takes, and `w`, its
+    /// section modulus at midspan in m³, or `height`, the chord distance of the truss it stands
+    /// for: W = 2 EI/(E h)): that beam instead of the seed's.
+    #[pyo3(signature = (kind="3d", frame=None, cutoff_hz=None, workdir=None, bound=None, beam=None))]
     fn new(
         py: Python<'_>,
         kind: &str,
@@ -210,10 +213,13 @@ impl Bridge {
         cutoff_hz: Option<f64>,
         workdir: Option<PathBuf>,
         bound: Option<&str>,
+        beam: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let input = match kind {
-            "2d" => vbi_assess::BridgeInput::Beam,
-            "3d" => {
+        let input = match (kind, beam) {
+            ("2d", Some(d)) => beam_input(d)?,
+            (_, Some(_)) => return Err(bad("Bridge: a beam is for kind '2d'".into())),
+            ("2d", None) => vbi_assess::BridgeInput::Beam,
+            ("3d", None) => {
                 let mut model = frame.map_or_else(vbi_frame::model::pontelagoscuro_reconstructed, |f| f.spec.clone());
                 if let Some(name) = bound {
                     let b = model.bounds.iter().find(|b| b.name == name).ok_or_else(|| {
@@ -228,7 +234,7 @@ impl Bridge {
                 };
                 vbi_assess::BridgeInput::Frame { model: Box::new(model), modes }
             }
-            o => return Err(bad(format!("Bridge: kind '{o}': expected '3d' or '2d'"))),
+            (o, None) => return Err(bad(format!("Bridge: kind '{o}': expected '3d' or '2d'"))),
         };
         let bridge = py.detach(move || vbi_assess::Bridge::new(input)).map_err(err)?;
         let workdir = workdir.unwrap_or_else(|| std::env::temp_dir().join(format!("vbi-py-{}", std::process::id())));
@@ -300,6 +306,27 @@ impl Bridge {
         let s = py.detach(|| self.bridge.stresses(&passage.p)).map_err(err)?;
         array2(py, &s)
     }
+}
+
+/// A 2D bridge from a beam dict (`Bridge`'s `beam`).
+pub(crate) fn beam_input(d: &Bound<'_, PyDict>) -> PyResult<vbi_assess::BridgeInput> {
+    let d = d.copy()?;
+    let w: Option<f64> = d.get_item("w")?.map(|v| v.extract()).transpose()?;
+    let h: Option<f64> = d.get_item("height")?.map(|v| v.extract()).transpose()?;
+    for k in ["w", "height"] {
+        if d.contains(k)? {
+            d.del_item(k)?;
+        }
+    }
+    let text: String = PyModule::import(d.py(), "json")?.call_method1("dumps", (&d,))?.extract()?;
+    let spec: vbi_fe::spec::BeamSpec = serde_json::from_str(&text).map_err(|e| bad(format!("beam: {e}")))?;
+    let w = match (w, h) {
+        (Some(w), None) => w,
+        (None, Some(h)) if h.is_finite() && h > 0.0 => 2.0 * spec.ei / (vbi_assess::bridge::E_STEEL * h),
+        (None, Some(h)) => return Err(bad(format!("beam: height {h}: must be > 0 m"))),
+        _ => return Err(bad("beam: give its section modulus `w` (m³) or the chord distance `height` (m), one of them".into())),
+    };
+    Ok(vbi_assess::BridgeInput::BeamSpec { spec: Box::new(spec), w })
 }
 
 /// The passage specification of a train by name.

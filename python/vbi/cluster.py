@@ -19,6 +19,7 @@ Each worker builds a bridge once per process (the modes of a 3D frame take secon
 Rayon's threads inside a task are limited to the task's CPUs (`RAYON_NUM_THREADS`).
 """
 import hashlib
+import json
 import os
 import time
 
@@ -27,26 +28,27 @@ import vbi
 _BRIDGES = {}
 
 
-def plan(kind="3d", frame=None, mix="standard", speed_cov=0.05, bounds=True, model="3dof", step=1e-3):
+def plan(kind="3d", frame=None, mix="standard", speed_cov=0.05, bounds=True, model="3dof", step=1e-3, beam=None):
     """The work items of an assessment: dicts with `kind`, `frame` (the frame's text or None),
-    `bound` (a bound's name or None), `train`, `speed_factor`, `model`, `step`."""
+    `beam` (a 2D beam's dict or None), `bound` (a bound's name or None), `train`, `speed_factor`,
+    `model`, `step`."""
     text = frame.text() if frame is not None else (vbi.Frame().text() if kind == "3d" else None)
     trains = [t for t, _ in vbi.mix(mix)]
     speeds = [1.0] + (vbi.planned_speeds(speed_cov) if speed_cov > 0 else [])
-    items = [dict(kind=kind, frame=text, bound=None, train=t, speed_factor=f, model=model, step=step)
-             for f in speeds for t in trains]
+    base = dict(kind=kind, frame=text, beam=beam, model=model, step=step)
+    items = [dict(base, bound=None, train=t, speed_factor=f) for f in speeds for t in trains]
     if bounds and kind == "3d":
         for b in vbi.Frame(text=text).bounds():
-            items += [dict(kind=kind, frame=text, bound=b, train=t, speed_factor=1.0, model=model, step=step)
-                      for t in trains]
+            items += [dict(base, bound=b, train=t, speed_factor=1.0) for t in trains]
     return items
 
 
-def _bridge(kind, text, bound, workdir):
-    key = (kind, hashlib.sha256((text or "").encode()).hexdigest(), bound)
+def _bridge(kind, text, beam, bound, workdir):
+    key = (kind, hashlib.sha256((text or "").encode()).hexdigest(), beam, bound)
     if key not in _BRIDGES:
         frame = vbi.Frame(text=text, name="<cluster frame>") if text is not None else None
-        _BRIDGES[key] = vbi.Bridge(kind, frame=frame, bound=bound, workdir=workdir)
+        b = json.loads(beam) if beam is not None else None
+        _BRIDGES[key] = vbi.Bridge(kind, frame=frame, bound=bound, workdir=workdir, beam=b)
     return _BRIDGES[key]
 
 
@@ -55,11 +57,12 @@ def run_items(items, cache, workdir=None):
     workdir = workdir or os.path.join(cache, ".work", str(os.getpid()))
     groups = {}
     for it in items:
-        groups.setdefault((it["kind"], it["frame"], it["bound"], it["model"], it["step"]), []).append(
+        beam = json.dumps(it["beam"], sort_keys=True) if it.get("beam") is not None else None
+        groups.setdefault((it["kind"], it["frame"], beam, it["bound"], it["model"], it["step"]), []).append(
             (it["train"], it["speed_factor"]))
     n = 0
-    for (kind, text, bound, model, step), todo in groups.items():
-        n += _bridge(kind, text, bound, workdir).run_passages(todo, cache, model=model, step=step)
+    for (kind, text, beam, bound, model, step), todo in groups.items():
+        n += _bridge(kind, text, beam, bound, workdir).run_passages(todo, cache, model=model, step=step)
     return n
 
 
@@ -92,7 +95,7 @@ def assess(kind="3d", frame=None, mix="standard", cache=None, batch=4, progress=
     if cache is None:
         raise ValueError("vbi.cluster.assess needs a cache directory every node sees")
     speed_cov = options.get("speed_cov", 0.05) if options.get("monte_carlo", True) else 0.0
-    items = plan(kind, frame, mix, speed_cov=speed_cov, bounds=options.get("bounds", True))
+    items = plan(kind, frame, mix, speed_cov=speed_cov, bounds=options.get("bounds", True), beam=options.get("beam"))
     t0 = time.time()
     run(items, cache, batch=batch, progress=progress, address=address)
     t = time.time() - t0

@@ -10,6 +10,8 @@ A portfolio (TOML) lists bridges, each a table `[[bridge]]`:
     kind = "3d"                    # "3d" (a frame) or "2d" (the seed's equivalent beam)
     frame = "spans/x.frame"        # the frame file, relative to the portfolio (3d; default: the
                                    # reconstructed Pontelagoscuro span)
+    [bridge.beam]                  # 2d: a beam of its own (span, ei, mass_per_length, elements,
+                                   # modes, ..., and w or height; default: the seed's beam)
     evidence = "x.evidence"        # optional: the evidence of the frame's posterior
     mix = "standard"               # standard, heavy, abcd or a mix file (relative to the portfolio)
     [bridge.options]               # optional: vbi.assess's options (speed_cov, draws, seed,
@@ -30,7 +32,7 @@ import sys
 import vbi
 
 OPTIONS = {"seed_rules", "monte_carlo", "draws", "seed", "speed_cov", "sensitivity", "bounds", "direct_check"}
-FIELDS = {"name", "kind", "frame", "evidence", "mix", "options"}
+FIELDS = {"name", "kind", "frame", "beam", "evidence", "mix", "options"}
 
 
 class PortfolioError(ValueError):
@@ -87,6 +89,14 @@ def load(path):
                 frame = vbi.Frame(path=str(fp))
             except vbi.VbiError as err:
                 raise bad("frame", str(err)) from None
+        beam = e.get("beam")
+        if beam is not None:
+            if kind != "2d":
+                raise bad("beam", "a beam is for kind = 2d")
+            try:
+                vbi.Bridge("2d", beam=dict(beam), workdir=None)
+            except (vbi.VbiError, TypeError) as err:
+                raise bad("beam", str(err)) from None
         evidence = None
         if "evidence" in e:
             evidence = path.parent / e["evidence"]
@@ -106,7 +116,7 @@ def load(path):
         options = dict(e.get("options", {}))
         if set(options) - OPTIONS:
             raise bad("options", f"unknown option '{sorted(set(options) - OPTIONS)[0]}' (known: {', '.join(sorted(OPTIONS))})")
-        out.append(dict(name=name, kind=kind, frame=frame, evidence=evidence, mix=mix, options=options))
+        out.append(dict(name=name, kind=kind, frame=frame, beam=beam, evidence=evidence, mix=mix, options=options))
     return out
 
 
@@ -157,6 +167,8 @@ def run(path, out, cache=None, ray_address=None, progress=print):
         progress(f"{b['name']}: {b['kind']}, {b['mix']}")
         try:
             kw = dict(frame=b["frame"], mix=b["mix"], evidence=str(b["evidence"]) if b["evidence"] else None, **b["options"])
+            if b["beam"] is not None:
+                kw["beam"] = dict(b["beam"])
             bcache = str(pathlib.Path(cache) / b["name"]) if cache else None
             if ray_address is not None:
                 import vbi.cluster as vc

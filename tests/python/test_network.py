@@ -45,7 +45,8 @@ mix = "heavy"
     assert "| 1 | " in md and "truss" in md and "beam" in md
     assert len((tmp_path / "out" / "network.csv").read_text().splitlines()) == len(rows) + 1
     # the example portfolio loads (its files exist, its mixes run)
-    assert [b["name"] for b in net.load(EXAMPLE / "portfolio.toml")] == ["pontelagoscuro", "pontelagoscuro-2d", "truss-45m", "truss-74m"]
+    assert [b["name"] for b in net.load(EXAMPLE / "portfolio.toml")] == \
+        ["pontelagoscuro", "pontelagoscuro-2d", "truss-45m", "truss-74m", "girder-30m"]
 
 
 @pytest.mark.parametrize("entry, field, says", [
@@ -54,6 +55,7 @@ mix = "heavy"
     ('name = "a"\nkind = "2d"\nmix = "m.mix"', "mix", "ec1-77"),
     ('name = "a"\nkind = "2d"\nmix = "heavy"\n[bridge.options]\nspeedcov = 0', "options", "speedcov"),
     ('name = "a"\nkind = "4d"\nmix = "heavy"', "kind", "4d"),
+    ('name = "a"\nkind = "2d"\nmix = "heavy"\n[bridge.beam]\nspan = 30.0', "beam", "beam"),
 ])
 def test_a_bad_entry_is_named_before_any_work(tmp_path, entry, field, says):
     (tmp_path / "m.mix").write_text("vbi-mix,1\ntrain,ec1-5,2\ntrain,ec1-77,1\n")

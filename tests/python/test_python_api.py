@@ -100,3 +100,17 @@ def test_passages_and_the_assessment_equal_the_cli(tmp_path):
     df = vbi.results_frame(a)
     assert {"point", "member", "curve", "damage_service", "remaining_years"} <= set(df.columns)
     assert len(df) == len(rows)
+
+
+def test_a_beam_of_its_own_is_a_2d_bridge(tmp_path):
+    seed = {"span": 59.4, "ei": 2e11 * 1.3645, "mass_per_length": 3790.81, "elements": 25, "modes": 10}
+    # the seed's beam given as a dict: the built-in 2D bridge's stresses, exactly
+    a, b = vbi.Bridge("2d", beam=dict(seed, height=7.5), workdir=str(tmp_path)), vbi.Bridge("2d", workdir=str(tmp_path))
+    pa, pb = a.passage("ec1-2"), b.passage("ec1-2")
+    assert np.array_equal(a.stresses(pa), b.stresses(pb))
+    short = vbi.Bridge("2d", beam=dict(seed, span=30.0, w=0.5), workdir=str(tmp_path))
+    # the same 25 elements over 30 m: every frequency × (59.4/30)², exactly as the FE model scales
+    assert "30.00 m" in short.title
+    assert short.frequencies_hz()[0] == pytest.approx((59.4 / 30.0) ** 2 * b.frequencies_hz()[0], rel=1e-9)
+    with pytest.raises(vbi.VbiError):
+        vbi.Bridge("2d", beam=dict(seed))  # no w, no height

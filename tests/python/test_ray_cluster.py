@@ -32,11 +32,13 @@ def processes():
                 pass
 
 
-def single(tmp_path):
-    return vbi.assess("2d", mix="heavy", seed_rules=True, workdir=str(tmp_path / "single"))
+@pytest.fixture(scope="module")
+def single(tmp_path_factory):
+    """The single-process assessment (no Ray, no cache)."""
+    return vbi.assess("2d", mix="heavy", seed_rules=True, workdir=str(tmp_path_factory.mktemp("single")))
 
 
-def test_the_cluster_gives_the_single_process_numbers_and_reports_progress(cluster, tmp_path):
+def test_the_cluster_gives_the_single_process_numbers_and_reports_progress(cluster, single, tmp_path):
     seen = []
     a, _ = vc.assess("2d", mix="heavy", cache=str(tmp_path / "cache"), seed_rules=True,
                      progress=lambda done, total: seen.append((done, total)))
@@ -44,13 +46,12 @@ def test_the_cluster_gives_the_single_process_numbers_and_reports_progress(clust
     assert len(items) == 4 * (1 + len(vbi.planned_speeds(0.05)))
     # every task reported, in order, while running
     assert seen == [(k, seen[-1][1]) for k in range(1, seen[-1][1] + 1)] and seen[-1][1] == -(-len(items) // 4)
-    b = single(tmp_path)
-    assert a.results() == b.results() and a.bands() == b.bands()
+    assert a.results() == single.results() and a.bands() == single.bands()
     # the driver found every passage in the cache: the cluster's work is the assessment's
     assert len(list((tmp_path / "cache").glob("*.bin"))) >= len(items)
 
 
-def test_a_worker_killed_mid_run_is_retried_and_changes_nothing(cluster, tmp_path):
+def test_a_worker_killed_mid_run_is_retried_and_changes_nothing(cluster, single, tmp_path):
     killed = []
 
     def killer():
@@ -72,4 +73,4 @@ def test_a_worker_killed_mid_run_is_retried_and_changes_nothing(cluster, tmp_pat
     assert killed, "a worker was killed while it ran a task"
     assert n == len(items), "every item done, the killed task's by its retry"
     a = vbi.assess("2d", mix="heavy", seed_rules=True, cache=str(tmp_path / "cache"), workdir=str(tmp_path / "w"))
-    assert a.results() == single(tmp_path).results()
+    assert a.results() == single.results()

@@ -2,8 +2,8 @@
 Chromium (Debian's chromium-headless-shell, installed by scripts/test.sh), driven over the
 DevTools protocol; the page parsed by html5lib's strict parser; the PDF printed by `--pdf`.
 
-The report comes from one 3D assessment (the heavy mix, speeds at their catalogue values, the rest
-the defaults). The screenshots are kept in target/test-artefacts/ (the first screen at 1280 px
+The report comes from one 3D assessment (the heavy mix, speeds at their catalogue values, no
+bounds or sensitivity, the rest the defaults). The screenshots are kept in target/test-artefacts/ (the first screen at 1280 px
 and the whole page)."""
 import base64
 import json
@@ -43,7 +43,10 @@ def report(tmp_path_factory):
         pytest.skip("no headless Chromium (scripts/test.sh installs chromium-headless-shell with apt; "
                     "it could not be installed here)")
     d = tmp_path_factory.mktemp("report")
-    run(BIN / "vbi", "assess", "--mix", "heavy", "--speed-cov", "0", "--pdf", "-o", d, "--cache", d / "cache")
+    # the heavy mix at catalogue speeds, without the bounds' and the sensitivity's reruns (their
+    # sections are checked in tests/tests/assess_cli.rs): the page's figures and tables are all there
+    run(BIN / "vbi", "assess", "--mix", "heavy", "--speed-cov", "0", "--no-bounds", "--no-sensitivity", "--pdf",
+        "-o", d, "--cache", d / "cache")
     return d, json.loads((d / "results.json").read_text())
 
 

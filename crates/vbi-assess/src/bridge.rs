@@ -12,7 +12,9 @@
 //! `σ = ±M/(2 h A_c) = ±M E h/(2 EI)`: the section modulus `W = 2 EI/(E h)` follows from the
 //! equivalent beam itself (h = [`TRUSS_HEIGHT`] between chord axes, E = [`E_STEEL`], seed
 //! Table 5.3), with no chord area to assume. Stresses from the trains only (no dead load), as the
-//! seed's.
+//! seed's. [`BridgeInput::BeamSpec`]: any beam spec with its section modulus `W` at midspan
+//! (the same chain: the bottom and top fibres at ±M/W; for the equivalent beam of a truss of
+//! height h, `W = 2 EI/(E h)` as above).
 use crate::error::{AssessError, Result};
 use crate::passage::Passage;
 use vbi_fe::modal::ModalModel;
@@ -57,6 +59,13 @@ impl Default for ModeSet {
 pub enum BridgeInput {
     /// The seed's 2D equivalent beam of the Pontelagoscuro span (10 modes).
     Beam,
+    /// A 2D beam of any spec, its section modulus at midspan (m³).
+    BeamSpec {
+        /// The beam.
+        spec: Box<vbi_fe::spec::BeamSpec>,
+        /// Section modulus (m³) of the bottom and top fibres at midspan.
+        w: f64,
+    },
     /// A frame description (e.g. `vbi_frame::model::pontelagoscuro_reconstructed`) and its modes.
     Frame {
         /// The frame.
@@ -70,6 +79,8 @@ pub enum BridgeInput {
 pub enum StressChain {
     /// The equivalent beam: `EI`, the section modulus `W`, and `φⱼ″` at midspan.
     Beam {
+        /// The beam.
+        spec: Box<vbi_fe::spec::BeamSpec>,
         /// Bending stiffness (N m²).
         ei: f64,
         /// Section modulus (m³).
@@ -108,15 +119,18 @@ impl Bridge {
         match input {
             BridgeInput::Beam => {
                 let spec = vbi_fe::reference::pontelagoscuro();
-                let modal = spec.modal()?;
-                let mut curv = vec![0.0; modal.n_modes()];
-                modal.curvature_at(0.5 * spec.span, &mut curv);
                 let w = 2.0 * spec.ei / (E_STEEL * TRUSS_HEIGHT);
-                Ok(Self {
-                    title: "2D equivalent beam (59.40 m, 10 modes)".into(),
-                    modal,
-                    chain: StressChain::Beam { ei: spec.ei, w, curv },
-                })
+                let mut b = Self::beam(spec, w)?;
+                b.title = format!("2D equivalent beam ({:.2} m, {} modes)", b.span(), b.modal.n_modes());
+                Ok(b)
+            }
+            BridgeInput::BeamSpec { spec, w } => {
+                if !(w.is_finite() && w > 0.0) {
+                    return Err(AssessError::Option { option: "w", value: w.to_string(), reason: "a section modulus > 0 m³" });
+                }
+                let mut b = Self::beam(*spec, w)?;
+                b.title = format!("2D beam ({:.2} m, {} modes, W = {w:.4e} m³)", b.span(), b.modal.n_modes());
+                Ok(b)
             }
             BridgeInput::Frame { model, modes } => {
                 let frame = vbi_frame::Frame::new(*model)?;
@@ -143,14 +157,34 @@ impl Bridge {
         }
     }
 
+    /// A beam bridge (its title set by the caller).
+    fn beam(spec: vbi_fe::spec::BeamSpec, w: f64) -> Result<Self> {
+        let modal = spec.modal()?;
+        let mut curv = vec![0.0; modal.n_modes()];
+        modal.curvature_at(0.5 * spec.span, &mut curv);
+        let ei = spec.ei;
+        Ok(Self { title: String::new(), modal, chain: StressChain::Beam { spec: Box::new(spec), ei, w, curv } })
+    }
+
+    /// The span (m): the beam's, or the frame's extent along x.
+    pub fn span(&self) -> f64 {
+        match &self.chain {
+            StressChain::Beam { spec, .. } => spec.span,
+            StressChain::Frame { frame, .. } => {
+                let x = frame.model.nodes.iter().map(|n| n.x[0]);
+                let (lo, hi) = x.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+                hi - lo
+            }
+        }
+    }
+
     /// The stress (MPa) of every check point under the dead load, in [`Bridge::points`]' order:
     /// for the frame, its static response to its own weight and non-structural masses
     /// (`vbi_frame::design::dead_load`); for the equivalent beam, `±(μ g L²/8)/W` at midspan
     /// (lower chord in tension).
     pub fn dead_stresses(&self) -> Result<Vec<f64>> {
         match &self.chain {
-            StressChain::Beam { w, .. } => {
-                let spec = vbi_fe::reference::pontelagoscuro();
+            StressChain::Beam { spec, w, .. } => {
                 let m = spec.mass_per_length * GRAVITY * spec.span * spec.span / 8.0;
                 Ok(vec![m / w / 1e6, -m / w / 1e6])
             }
@@ -178,7 +212,7 @@ impl Bridge {
     pub fn stresses(&self, r: &Passage) -> Result<Vec<Vec<f64>>> {
         let n = r.t.len();
         match &self.chain {
-            StressChain::Beam { ei, w, curv } => {
+            StressChain::Beam { ei, w, curv, .. } => {
                 let m: Vec<f64> = (0..n).map(|k| -ei * (0..r.q.len()).map(|j| curv[j] * r.q[j][k]).sum::<f64>()).collect();
                 Ok([1.0, -1.0].iter().map(|s| m.iter().map(|m| s * m / w / 1e6).collect()).collect())
             }

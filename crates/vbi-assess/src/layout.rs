@@ -91,10 +91,10 @@ pub struct Layout {
 
 impl Layout {
     /// The layout of a bridge's stress chain.
-    pub fn of(chain: &StressChain, span: f64) -> Self {
+    pub fn of(chain: &StressChain) -> Self {
         match chain {
             StressChain::Frame { frame, stress, .. } => of_frame(&frame.model, &stress.points),
-            StressChain::Beam { .. } => of_beam(span),
+            StressChain::Beam { spec, .. } => of_beam(spec.span),
         }
     }
 

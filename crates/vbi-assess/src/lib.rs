@@ -362,7 +362,7 @@ fn assess_stages(
     let bands = if run_mc { traffic_bands(opt, &points, &dead, &histories, &curves, mix, speeds.as_ref())? } else { vec![] };
     (run_mc && opt.monte_carlo.is_some()).then(|| lap("traffic Monte Carlo"));
     let (title, mix, options, bounds) = (bridge.title.clone(), mix.clone(), opt.clone(), vec![]);
-    let (layout, sensitivity, calibration) = (layout::Layout::of(&bridge.chain, vbi_fe::reference::PONTELAGOSCURO_SPAN), None, None);
+    let (layout, sensitivity, calibration) = (layout::Layout::of(&bridge.chain), None, None);
     Ok(Assessment {
         title,
         mix,

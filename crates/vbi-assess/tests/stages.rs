@@ -22,6 +22,14 @@ fn beam_chord_stresses_are_the_first_modes_moment_over_the_section_modulus() {
     assert_eq!(b.points().len(), 2);
     let StressChain::Beam { ei, w, .. } = &b.chain else { panic!("the 2D chain") };
     assert!((w - 2.0 * ei / (E_STEEL * TRUSS_HEIGHT)).abs() <= 1e-15 * w);
+    // a beam of any spec: the same chain with its own W; its dead load and span its own
+    let mut spec = vbi_fe::reference::pontelagoscuro();
+    spec.span = 30.0;
+    let short = Bridge::new(BridgeInput::BeamSpec { spec: Box::new(spec.clone()), w: *w }).unwrap();
+    assert!((short.span() - 30.0).abs() < 1e-12 && short.title.contains("30.00 m"));
+    let m = spec.mass_per_length * 9.81 * 30.0 * 30.0 / 8.0;
+    assert!((short.dead_stresses().unwrap()[0] - m / w / 1e6).abs() < 1e-12 * m / w / 1e6);
+    assert!(matches!(Bridge::new(BridgeInput::BeamSpec { spec: Box::new(spec), w: 0.0 }), Err(vbi_assess::AssessError::Option { .. })));
     let spec = vbi_fe::reference::pontelagoscuro();
     let (l, m) = (spec.span, spec.mass_per_length);
     // mode 1 of a simply supported beam, mass-normalised: φ = √(2/(mL)) sin(πx/L), so at midspan
