@@ -210,6 +210,17 @@ pub fn lines(title: &str, xlabel: &str, ylabel: &str, series: &[(&str, &[f64], &
     s
 }
 
+/// The label of a horizontal-bar chart's y tick: row `k` (top-down, `n` rows, row k's bar
+/// centred at y = n − k − 0.5) where the tick is at a row's centre, else nothing.
+fn row_label(y: &f64, n: usize, name: impl Fn(usize) -> Option<String>) -> String {
+    let k = (n as f64 - y - 0.5).round();
+    if (n as f64 - y - 0.5 - k).abs() < 0.2 && k >= 0.0 {
+        name(k as usize).unwrap_or_default()
+    } else {
+        String::new()
+    }
+}
+
 /// A tornado chart: one horizontal bar per row from its low to its high value (a one-sided row has
 /// low = the base) on a log axis, the base value as a vertical line, the rows top-down in the
 /// order given (largest first, as a tornado is read); rows with no positive value are left out.
@@ -224,14 +235,7 @@ pub fn tornado(title: &str, xlabel: &str, base: f64, rows: &[(String, f64, f64)]
         let (lo, hi) = finite_range(pos);
         let (lo, hi) = (lo / 1.5, hi * 1.5);
         let n = rows.len().max(1);
-        let name = |y: &f64| {
-            let k = (n as f64 - y - 0.5).round();
-            if (n as f64 - y - 0.5 - k).abs() < 0.2 && k >= 0.0 {
-                rows.get(k as usize).map(|r| r.0.clone()).unwrap_or_default()
-            } else {
-                String::new()
-            }
-        };
+        let name = |y: &f64| row_label(y, n, |k| rows.get(k).map(|r| r.0.clone()));
         let Ok(mut ch) = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 16))
             .margin(10)
@@ -268,14 +272,7 @@ pub fn intervals(title: &str, xlabel: &str, rows: &[(String, f64, f64, f64)], re
         let (lo, hi) = finite_range(pos);
         let (lo, hi) = (lo / 3.0, hi * 3.0);
         let n = rows.len().max(1);
-        let name = |y: &f64| {
-            let k = (n as f64 - y - 0.5).round();
-            if (n as f64 - y - 0.5 - k).abs() < 0.2 && k >= 0.0 {
-                rows.get(k as usize).map(|r| r.0.clone()).unwrap_or_default()
-            } else {
-                String::new()
-            }
-        };
+        let name = |y: &f64| row_label(y, n, |k| rows.get(k).map(|r| r.0.clone()));
         let Ok(mut ch) = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 16))
             .margin(10)
