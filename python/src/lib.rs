@@ -359,13 +359,15 @@ fn passage_spec(train: &str, model: &str, speed_factor: f64, step: f64) -> PyRes
     .at_speed(speed_factor))
 }
 
-/// The bridge FMU in `dir` (written once: to a temporary name of this process, then renamed, so
-/// that processes sharing the directory never see half an archive).
+/// The bridge FMU in `dir` (written once: to a temporary name of this process and call, then
+/// renamed, so that processes and threads sharing the directory never see half an archive).
 fn bridge_fmu(bridge: &vbi_assess::Bridge, dir: &Path) -> vbi_assess::error::Result<PathBuf> {
     std::fs::create_dir_all(dir).map_err(|cause| vbi_assess::AssessError::Directory { path: dir.to_path_buf(), cause })?;
     let fmu = dir.join("bridge.fmu");
     if !fmu.is_file() {
-        let tmp = dir.join(format!(".bridge.{}.fmu", std::process::id()));
+        static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let tmp = dir.join(format!(".bridge.{}.{n}.fmu", std::process::id()));
         vbi_pack::bridge_fmu(&tmp, &bridge.modal, "pontelagoscuro", vbi_pack::DEFAULT_CHANNELS, vbi_pack::DEFAULT_MAX_STEP)?;
         std::fs::rename(&tmp, &fmu).map_err(|cause| vbi_assess::AssessError::Directory { path: fmu.clone(), cause })?;
     }
@@ -460,11 +462,13 @@ impl SnCurve {
     }
 
     /// The riveted stress-ratio corrected curve (Δσ_C,0 = `delta_c0` MPa at R = 0, cut-off at
-    /// `n_cutoff` cycles).
+    /// `n_cutoff` cycles, never below `threshold_floor` of its R = 0 value; 0: the seed's curve).
     #[staticmethod]
-    #[pyo3(signature = (delta_c0=71.0, n_cutoff=1e8, gamma_mf=1.0, gamma_ff=1.0))]
-    fn riveted(delta_c0: f64, n_cutoff: f64, gamma_mf: f64, gamma_ff: f64) -> PyResult<Self> {
-        let c = vbi_fatigue::sn::Riveted::new(delta_c0, n_cutoff, vbi_fatigue::sn::Factors { gamma_ff, gamma_mf }).map_err(err)?;
+    #[pyo3(signature = (delta_c0=71.0, n_cutoff=1e8, gamma_mf=1.0, gamma_ff=1.0, threshold_floor=vbi_fatigue::sn::THRESHOLD_FLOOR))]
+    fn riveted(delta_c0: f64, n_cutoff: f64, gamma_mf: f64, gamma_ff: f64, threshold_floor: f64) -> PyResult<Self> {
+        let c = vbi_fatigue::sn::Riveted::new(delta_c0, n_cutoff, vbi_fatigue::sn::Factors { gamma_ff, gamma_mf })
+            .and_then(|c| c.with_threshold_floor(threshold_floor))
+            .map_err(err)?;
         Ok(Self { curve: Box::new(c) })
     }
 

@@ -114,3 +114,18 @@ def test_a_beam_of_its_own_is_a_2d_bridge(tmp_path):
     assert short.frequencies_hz()[0] == pytest.approx((59.4 / 30.0) ** 2 * b.frequencies_hz()[0], rel=1e-9)
     with pytest.raises(vbi.VbiError):
         vbi.Bridge("2d", beam=dict(seed))  # no w, no height
+
+
+def test_passages_from_threads_sharing_one_bridge_equal_serial_ones(tmp_path):
+    # the GIL is released during a passage, so a user's thread pool runs passages at once on one
+    # bridge and one work directory: its FMU is written once without a clash, the records serial's
+    from concurrent.futures import ThreadPoolExecutor
+
+    b = vbi.Bridge("2d", workdir=str(tmp_path / "w"))
+    jobs = [("ec1-2", 1.0), ("ec1-2", 0.9), ("ec1-5", 1.0), ("ec1-5", 1.1)]
+    with ThreadPoolExecutor(4) as ex:
+        threaded = list(ex.map(lambda j: b.passage(j[0], speed_factor=j[1]), jobs))
+    serial = vbi.Bridge("2d", workdir=str(tmp_path / "s"))
+    for (train, speed), p in zip(jobs, threaded):
+        q = serial.passage(train, speed_factor=speed)
+        assert np.array_equal(p.q, q.q) and np.array_equal(p.fz, q.fz)

@@ -150,6 +150,51 @@ fn a_mix_file_with_an_unknown_train_or_a_negative_count_is_refused() {
     assert!(e.contains("m.mix:2") && e.contains("per_day"), "{e}");
 }
 
+#[test]
+fn the_speed_grid_is_verified_against_passages_at_every_step_of_the_speed() {
+    // two trains on the 2D beam; the grid's expected damage over the passages' speed scatter
+    // against the one over passages every 0.02 of the catalogue speed (11 a train)
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("two.mix");
+    std::fs::write(&m, "vbi-mix,1\ntrain,ec1-2,12\ntrain,ec1-5,7\n").unwrap();
+    let out = vbi()
+        .args(["assess", "--bridge", "2d", "--mix"])
+        .arg(&m)
+        .args(["--verify-speed-grid", "0.02", "-o"])
+        .arg(dir.path().join("o"))
+        .arg("--cache")
+        .arg(dir.path().join("cache"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("o/results.json")).unwrap()).unwrap();
+    let g = &r["speeds"];
+    let nodes: Vec<f64> = serde_json::from_value(g["nodes"].clone()).unwrap();
+    assert!((nodes[0] - 0.9).abs() < 1e-12 && (nodes[nodes.len() - 1] - 1.1).abs() < 1e-12, "1 ± 2 cov: {nodes:?}");
+    let verified = g["verified"].as_array().unwrap();
+    assert_eq!(verified.len(), 4, "two members × two curves");
+    for v in verified {
+        assert_eq!(v["against"], 11, "{v}");
+        let (coarse, dense) = (v["coarse"].as_f64().unwrap(), v["refined"].as_f64().unwrap());
+        assert!(dense > 0.0 && (coarse / dense - 1.0).abs() <= 0.01, "the grid within 1 % of the dense passages: {v}");
+    }
+    // the speed grid's passages are cached beside the catalogue ones: 2 trains × (1 + grid + dense)
+    let records = std::fs::read_dir(dir.path().join("cache")).unwrap().count();
+    assert_eq!(records, g["passages"].as_u64().unwrap() as usize + 2);
+    let md = std::fs::read_to_string(dir.path().join("o/report.md")).unwrap();
+    assert!(md.contains("verified against passages at every 0.02 of the catalogue speed (11 speeds a train)"), "the report says so");
+    // a spacing coarser than the scatter, or negative, is refused before anything runs
+    for bad in ["0.2", "-0.01"] {
+        let out = vbi()
+            .args(["assess", "--bridge", "2d", &format!("--verify-speed-grid={bad}"), "-o"])
+            .arg(dir.path().join("x"))
+            .output()
+            .unwrap();
+        assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--verify-speed-grid"), "{bad}");
+        assert!(!dir.path().join("x").exists());
+    }
+}
+
 /// `vbi assess` on the 2D beam and the heavy mix, into `out`, with the passage cache `cache`.
 fn assess_2d(out: &std::path::Path, cache: &std::path::Path, extra: &[&str]) -> std::process::Output {
     vbi().args(["assess", "--bridge", "2d", "--mix", "heavy", "-o"]).arg(out).arg("--cache").arg(cache).args(extra).output().unwrap()

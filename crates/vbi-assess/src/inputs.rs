@@ -88,12 +88,14 @@ pub fn markdown(a: &Assessment) -> String {
     if let Ok(r) = o.riveted() {
         let c = r.delta_c0 / f.gamma_mf;
         md += &format!(
-            "| riveted, stress-ratio corrected | {} · f(R) at R = min/max (f(0) = 1) | — | {} · f(R) at {:.0e} cycles | 5 | {:.2} | {:.2} | the seed's §9.4, eqs. 9.6–9.8 (Δσ_C,0 and the cut-off ours) |\n",
+            "| riveted, stress-ratio corrected | {} · f(R) at R = min/max (f(0) = 1) | — | {} · {} at {:.0e} cycles | 5 | {:.2} | {:.2} | the seed's §9.4, eqs. 9.6–9.8 (Δσ_C,0 and the cut-off ours{}) |\n",
             sig3(c),
             sig3(c * (2e6 / r.n_cutoff).powf(0.2)),
+            if r.threshold_floor > 0.0 { format!("max(f(R), {:.3})", r.threshold_floor) } else { "f(R)".into() },
             r.n_cutoff,
             f.gamma_mf,
-            f.gamma_ff
+            f.gamma_ff,
+            if r.threshold_floor > 0.0 { "; the cut-off's floor BS 7910's threshold at high R" } else { "" }
         );
     }
     md += &format!(

@@ -85,6 +85,9 @@ pub struct CodeRules {
     /// A_net (≥ 1; 1: the gross section, as the seed). An option: the hole pattern of each member
     /// is not known, so the ratio is the user's.
     pub net_section: f64,
+    /// The riveted curve's cut-off not below [`vbi_fatigue::sn::THRESHOLD_FLOOR`] of its R = 0
+    /// value (the crack-growth threshold at high R, BS 7910; off: the seed's f(R) all the way).
+    pub riveted_floor: bool,
 }
 
 impl Default for CodeRules {
@@ -96,14 +99,16 @@ impl Default for CodeRules {
             consequence: Consequence::Low,
             gamma_ff: 1.0,
             net_section: 1.0,
+            riveted_floor: true,
         }
     }
 }
 
 impl CodeRules {
-    /// The seed's chapter 9: full ranges, trains' stresses only, γ = 1.0.
+    /// The seed's chapter 9: full ranges, trains' stresses only, γ = 1.0, its riveted curve as
+    /// published.
     pub fn seed() -> Self {
-        Self { compression_60: false, dead_load: false, ..Self::default() }
+        Self { compression_60: false, dead_load: false, riveted_floor: false, ..Self::default() }
     }
 
     /// The partial factors.
@@ -202,7 +207,8 @@ impl Options {
     /// The riveted stress-ratio curve with the rules' factors.
     pub fn riveted(&self) -> Result<Riveted> {
         let d = Riveted::default();
-        Ok(Riveted::new(d.delta_c0, d.n_cutoff, self.rules.factors())?)
+        let floor = if self.rules.riveted_floor { vbi_fatigue::sn::THRESHOLD_FLOOR } else { 0.0 };
+        Ok(Riveted::new(d.delta_c0, d.n_cutoff, self.rules.factors())?.with_threshold_floor(floor)?)
     }
 }
 
@@ -353,7 +359,7 @@ fn assess_stages(
             let residue = opt.residue;
             let (bridge_fmu, specs, passages, points, dead, curves) = (&bridge_fmu, &specs, &passages, &points, &dead, &curves);
             let g = speeds::GridInput { bridge, bridge_fmu, specs, passages, points, dead, net, curves, mix, residue };
-            let grid = speeds::build(&g, mc.speed_cov, ws, observer)?;
+            let grid = speeds::build(&g, mc.speed_cov, mc.speed_verify, ws, observer)?;
             lap("speed grid (passages and their check)");
             Some(grid)
         }

@@ -43,9 +43,10 @@
 //!   [`crate::sensitivity`] (`ln a_pk = Σ_j h_pkj u_j`, from the ∓1 sd runs), added to the load
 //!   level's `ln a` before the grid (the dead-load stresses stay the model's).
 //!
-//! * **Speeds** (`speed_cov` > 0): each train type's mean speed a factor `1 + speed_cov·z` per
-//!   draw, clipped to ±2 speed_cov; the passage's damage times the speed grid's ratio
-//!   ([`crate::speeds`]).
+//! * **Speeds** (`speed_cov` > 0): each passage's speed scatters around its train type's
+//!   catalogue speed (cov `speed_cov`, truncated at ±2 cov); a history's ~10⁵ passages of a type
+//!   give it the expected damage of one passage, so each passage's damage is scaled by the speed
+//!   grid's `E[D(s)]/D(1)` ([`crate::speeds`]), the same in every draw.
 //!
 //! Not drawn (left to the bounds and the sensitivity): the S-N curve's scatter (the curves are the code's characteristic
 //! ones; the sensitivity gives the mean curve).
@@ -77,16 +78,19 @@ pub struct McOptions {
     pub growth: f64,
     /// Coefficient of variation of each train type's load level (≥ 0).
     pub load_cov: f64,
-    /// Coefficient of variation of each train type's mean speed (0: the catalogue speeds; the
-    /// passages are run on a speed grid, `crate::speeds`).
+    /// Coefficient of variation of a train type's speed from passage to passage (0: the catalogue
+    /// speeds; the passages are run on a speed grid, `crate::speeds`).
     pub speed_cov: f64,
+    /// Verify the speed grid against passages at every `speed_verify` of the catalogue speed over
+    /// the grid's span (0: not verified; [`crate::speeds::verify`]).
+    pub speed_verify: f64,
 }
 
 impl Default for McOptions {
-    /// 2 000 draws, seed 1, no growth, load level cov 10 %, mean speed cov 5 % (assumptions: the
+    /// 2 000 draws, seed 1, no growth, load level cov 10 %, speed cov 5 % (assumptions: the
     /// catalogue trains are nominal, real traffic is not).
     fn default() -> Self {
-        Self { draws: 2000, seed: 1, growth: 0.0, load_cov: 0.10, speed_cov: 0.05 }
+        Self { draws: 2000, seed: 1, growth: 0.0, load_cov: 0.10, speed_cov: 0.05, speed_verify: 0.0 }
     }
 }
 
@@ -109,6 +113,15 @@ impl McOptions {
         }
         if !(self.speed_cov.is_finite() && (0.0..=0.2).contains(&self.speed_cov)) {
             return bad("--speed-cov", self.speed_cov.to_string(), "a coefficient of variation in [0, 0.2] (the grid spans ±2 cov)");
+        }
+        if !(self.speed_verify.is_finite()
+            && (self.speed_verify == 0.0 || (self.speed_verify >= 1e-3 && self.speed_verify <= self.speed_cov)))
+        {
+            return bad(
+                "--verify-speed-grid",
+                self.speed_verify.to_string(),
+                "a spacing of speed factors in [0.001, --speed-cov] (finer than the grid, coarse enough to run)",
+            );
         }
         Ok(())
     }
@@ -292,7 +305,7 @@ fn point_draws(
             let la = ln_scale(t, k, h);
             let mut dk = fns[k].at(la).unwrap_or_else(|| scaled_damage(&cycles[k], curve, dead, la.exp()));
             if let Some(g) = at.speeds {
-                dk *= g.ratio_at(at.c, at.p, k, t.speed[k]);
+                dk *= g.expected[at.c][at.p][k];
             }
             q += t.past[k] * dk;
             s += (t.past[k] + t.future[k]) * dk;
@@ -354,7 +367,6 @@ struct Traffic {
     past: Vec<f64>,
     future: Vec<f64>,
     u: Vec<f64>,
-    speed: Vec<f64>,
 }
 
 /// A factor `L` with `L Lᵀ = corr` (eigen-decomposition, negative eigenvalues of a correlation
@@ -375,7 +387,6 @@ fn draw_traffic(
     opt: &McOptions,
     years: crate::Years,
     l: &[Vec<f64>],
-    speeds: Option<&crate::speeds::SpeedGrid>,
 ) -> Result<Traffic> {
     let sigma = (1.0 + opt.load_cov * opt.load_cov).ln().sqrt();
     let g = (1.0 + opt.growth).ln();
@@ -397,16 +408,7 @@ fn draw_traffic(
     }
     let xi: Vec<f64> = (0..l.len()).map(|_| StandardNormal.sample(rng)).collect();
     let u = l.iter().map(|row| row.iter().zip(&xi).map(|(a, b)| a * b).sum()).collect();
-    let speed = match speeds {
-        Some(g) => (0..mix.trains.len())
-            .map(|_| {
-                let z: f64 = StandardNormal.sample(rng);
-                (1.0 + g.cov * z).clamp(g.nodes[0], g.nodes[g.nodes.len() - 1])
-            })
-            .collect(),
-        None => vec![],
-    };
-    Ok(Traffic { ln_a, past, future, u, speed })
+    Ok(Traffic { ln_a, past, future, u })
 }
 
 /// Run the Monte Carlo (module docs): one band per member and curve, members in order of first
@@ -422,7 +424,7 @@ pub fn run(input: &McInput, opt: &McOptions) -> Result<Vec<MemberBand>> {
         Some(m) => correlation_factor(&m.corr)?,
         None => vec![],
     };
-    let traffic: Vec<Traffic> = (0..opt.draws).map(|_| draw_traffic(&mut rng, mix, opt, years, &l, input.speeds)).collect::<Result<_>>()?;
+    let traffic: Vec<Traffic> = (0..opt.draws).map(|_| draw_traffic(&mut rng, mix, opt, years, &l)).collect::<Result<_>>()?;
     // draws[point][curve], with the grids' verified error
     let draws: Vec<Vec<(PointDraws, f64)>> = {
         use rayon::prelude::*;

@@ -113,6 +113,7 @@ pub fn write(a: &Assessment, out: &Path) -> Result<String> {
     let rules = serde_json::json!({
         "compression_60": r.compression_60, "dead_load": r.dead_load, "method": r.method.name(),
         "consequence": r.consequence.name(), "gamma_ff": r.factors().gamma_ff, "gamma_mf": r.factors().gamma_mf, "net_section": r.net_section,
+        "riveted_threshold_floor": if r.riveted_floor { vbi_fatigue::sn::THRESHOLD_FLOOR } else { 0.0 },
     });
     let dead: BTreeMap<&str, f64> = a.points.iter().zip(&a.dead).map(|((p, _), d)| (p.as_str(), *d)).collect();
     let bounds: Vec<serde_json::Value> =
@@ -277,6 +278,21 @@ fn bounds_section(v: &View) -> String {
     md
 }
 
+/// The speed grid's verification against dense passages, in words (nothing when not asked).
+fn verified_words(g: &crate::speeds::SpeedGrid) -> String {
+    match g.verified.iter().max_by(|x, y| x.error.total_cmp(&y.error)) {
+        Some(w) => format!(
+            "; verified against passages at every {} of the catalogue speed ({} speeds a train): the grid's expected daily damage within {:.2} % of theirs for every member and curve (worst {}, {})",
+            g.verify_step,
+            w.against,
+            100.0 * w.error,
+            w.member,
+            curve_short(&w.curve)
+        ),
+        None => String::new(),
+    }
+}
+
 /// The traffic Monte Carlo's bands (`crate::monte_carlo`).
 fn bands_section(a: &Assessment) -> String {
     let Some(mc) = &a.options.monte_carlo else { return String::new() };
@@ -301,14 +317,14 @@ fn bands_section(a: &Assessment) -> String {
             Some(g) => {
                 let w = g.checks.iter().max_by(|x, y| x.error.total_cmp(&y.error));
                 format!(
-                    "each train type's mean speed drawn around its catalogue speed (cov {}, clipped to ±{:.0} %), its damage interpolated between passages at {} of the catalogue speed ({} more passages), checked against passages midway between them (the column `speed grid`: the interpolated daily damage's largest difference from the passages'; worst {}, {})",
+                    "each passage's speed scattered around its train type's catalogue speed (normal, cov {}, truncated at ±{:.0} %; assumed), a history's damage from a type its count times one passage's expected damage over that scatter (not the damage at the mean speed: a passage's damage jumps where cycles cross a cut-off), from passages at {} of the catalogue speed ({} more passages, the damage interpolated between them); the column `speed grid` is what the last refinement of that grid changed in the member's expected daily damage (worst {}, {}; the grid used is the refined one)",
                     g.cov,
                     200.0 * g.cov,
                     g.nodes.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", "),
                     g.passages,
                     w.map_or("—".into(), |w| format!("{:.1} %", 100.0 * w.error)),
-                    w.map_or(String::new(), |w| format!("{}, {}, at {:.3}", w.member, curve_short(&w.curve), w.speed))
-                )
+                    w.map_or(String::new(), |w| format!("{}, {}, from {} to {} nodes", w.member, curve_short(&w.curve), w.nodes, w.against))
+                ) + &verified_words(g)
             }
             None => "the passages at their catalogue speeds".into(),
         }
@@ -382,6 +398,11 @@ fn rules_section(a: &Assessment) -> String {
     } else {
         md += "* Gross section: the members' stresses on the gross section (the net section at the rivet holes, EN 1993-1-9 Table 8.1, is an option: `--net-section A_gross/A_net`).\n";
     }
+    md += if r.riveted_floor {
+        "* Riveted curve's cut-off at high R: not below 63/170 = 0.371 of its R = 0 value (12.0 MPa; BS 7910's crack-growth threshold for unwelded steels in air, ΔK₀ = 170 − 214R N/mm^3/2 down to 63 for R ≥ 0.5): the seed's f(R) takes the cut-off to 0 as R → 1, so ripples of tenths of an MPa about a high mean stress would count; above the cut-off the curve is the seed's.\n"
+    } else {
+        "* Riveted curve's cut-off: f(R) times its R = 0 value all the way to R → 1 (the seed's curve as published; ripples about a high mean stress count).\n"
+    };
     md += if r.dead_load {
         "* Dead load: every cycle's stresses include the point's stress under the structure's own weight and the track (σ_G below; static, the frame's nodal self-weight): in the riveted curve's R and in the §7.2.1 rule. Ranges do not change.
 

@@ -81,7 +81,7 @@ fn poisson_counts_alone_give_the_closed_form_band() {
     // one train 2 a day, 65 of 100 years past: N_past ~ Poisson(λ = 47 450), D_past = N D₁
     let c = one_train(2.0, 3, 100.0);
     let years = Years { service: 100.0, past: 65.0 };
-    let opt = McOptions { draws: 4000, seed: 7, growth: 0.0, load_cov: 0.0, speed_cov: 0.0 };
+    let opt = McOptions { draws: 4000, seed: 7, growth: 0.0, load_cov: 0.0, speed_cov: 0.0, speed_verify: 0.0 };
     let b = bands(&c, &Slope3, years, &opt);
     let d1 = 3.0 / (2e6 * (71.0f64 / 100.0).powi(3));
     let lambda = 365.0 * 2.0 * 65.0;
@@ -104,7 +104,7 @@ fn survival_conditioning_of_a_lognormal_damage_rate() {
     let n_day = 30.0;
     let c = one_train(n_day, 1, 100.0);
     let years = Years { service: 100.0, past: 65.0 };
-    let opt = McOptions { draws: 8000, seed: 3, growth: 0.0, load_cov: 0.3, speed_cov: 0.0 };
+    let opt = McOptions { draws: 8000, seed: 3, growth: 0.0, load_cov: 0.3, speed_cov: 0.0, speed_verify: 0.0 };
     let b = bands(&c, &Slope3, years, &opt);
     let sigma = (1.0f64 + 0.09).ln().sqrt();
     let d1 = 1.0 / (2e6 * (71.0f64 / 100.0).powi(3));
@@ -182,13 +182,14 @@ fn the_standard_error_falls_as_one_over_root_n_and_a_seed_repeats() {
     let c = one_train(10.0, 1, 100.0);
     let years = Years { service: 100.0, past: 65.0 };
     let se = |n: usize, seed: u64| {
-        bands(&c, &Slope3, years, &McOptions { draws: n, seed, growth: 0.0, load_cov: 0.2, speed_cov: 0.0 }).service_p50_se
+        bands(&c, &Slope3, years, &McOptions { draws: n, seed, growth: 0.0, load_cov: 0.2, speed_cov: 0.0, speed_verify: 0.0 })
+            .service_p50_se
     };
     // the batch estimate of the standard error has a relative error of about 1/√(2·19) = 16 %:
     // the ratio of two is within a factor 1.6 of 1/4 (three such errors)
     let ratio = se(6400, 5) / se(400, 6);
     assert!((0.25 / 1.6..0.25 * 1.6).contains(&ratio), "SE(6400)/SE(400) = {ratio}");
-    let opt = McOptions { draws: 500, seed: 9, growth: 0.01, load_cov: 0.2, speed_cov: 0.0 };
+    let opt = McOptions { draws: 500, seed: 9, growth: 0.01, load_cov: 0.2, speed_cov: 0.0, speed_verify: 0.0 };
     assert_eq!(bands(&c, &Slope3, years, &opt), bands(&c, &Slope3, years, &opt));
     // growth lowers the past traffic: ∫₀⁶⁵ 1.01^−t dt = 46.9 of 65 years' worth
     let grown = bands(&c, &Slope3, years, &McOptions { load_cov: 0.0, ..opt });
@@ -216,7 +217,7 @@ fn the_models_parameters_are_drawn_with_their_posterior_correlations() {
     // the Poisson counts remain (relative sd 1/√λ = 0.46 %); 0: sd 0.15·√2.
     let c = one_train(2.0, 3, 100.0);
     let years = Years { service: 100.0, past: 65.0 };
-    let opt = McOptions { draws: 4000, seed: 3, growth: 0.0, load_cov: 0.0, speed_cov: 0.0 };
+    let opt = McOptions { draws: 4000, seed: 3, growth: 0.0, load_cov: 0.0, speed_cov: 0.0, speed_verify: 0.0 };
     let ratio = |rho: f64| {
         let model = vbi_assess::monte_carlo::ModelUncertainty {
             labels: vec!["a".into(), "b".into()],

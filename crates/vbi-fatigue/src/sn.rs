@@ -25,7 +25,18 @@
 //!   2008) give category 71 with a single slope m = 5 (cited from memory: no copy was at hand to
 //!   check the clause), taken here as the R = 0 value of the curve;
 //! * `N_L = 10⁸`: the cut-off at the same number of cycles as EN 1993-1-9's `Δσ_L`, so that the
-//!   two curves ignore cycles on the same footing (for R = 0 it sits at 32.6 MPa).
+//!   two curves ignore cycles on the same footing (for R = 0 it sits at 32.6 MPa);
+//! * **the cut-off's floor at high R** ([`Riveted::threshold_floor`], on by default): f(R) → 0 as
+//!   R → 1 whatever the stresses' magnitude, so with the dead load in every cycle a ripple of a
+//!   few tenths of an MPa about a mean of 100 MPa (R ≈ 0.999) would count, with `N ≈ 2·10⁶
+//!   (Δσ_C,0/((1 − 0.6R) σ_max))⁵` ≈ 3·10⁷ cycles however small its range. A range that small
+//!   propagates no crack: the threshold of crack growth falls with R but not to zero. BS 7910
+//!   (unwelded steels in air) gives `ΔK₀ = 170 − 214R` N/mm^{3/2} for `0 ≤ R < 0.5` and 63 for
+//!   `R ≥ 0.5`; the IIW's figures for ferritic steels, 5.38 − 6.77R and 2.0 MPa√m, have the same
+//!   ratio (both as quoted in a review of fatigue thresholds, not checked against the documents).
+//!   The threshold range at high R is thus ≥ 63/170 = 0.371 of its value at R = 0, and the
+//!   cut-off here is `max(f(R), 0.371) Δσ_C,0' (2·10⁶/N_L)^{1/5}` (12.0 MPa at least); the curve
+//!   above the cut-off is the seed's. `threshold_floor = 0` is the seed's curve as published.
 //!
 //! ## R outside [−1, 1) (our convention)
 //! `R = σ_min/σ_max` of each cycle, the stresses including a constant (dead-load) stress when
@@ -294,18 +305,25 @@ pub struct Riveted {
     pub delta_c0: f64,
     /// Cycles at the cut-off.
     pub n_cutoff: f64,
+    /// The cut-off never below this share of its value at R = 0 (module docs; 0: f(R) all the
+    /// way, the seed's curve).
+    pub threshold_floor: f64,
     /// Partial factors.
     pub factors: Factors,
 }
 
+/// The crack-growth threshold's floor at high R as a share of its value at R = 0: BS 7910's
+/// 63/170 N/mm^{3/2} (module docs).
+pub const THRESHOLD_FLOOR: f64 = 63.0 / 170.0;
+
 impl Default for Riveted {
     fn default() -> Self {
-        Self { delta_c0: 71.0, n_cutoff: 1e8, factors: Factors::default() }
+        Self { delta_c0: 71.0, n_cutoff: 1e8, threshold_floor: THRESHOLD_FLOOR, factors: Factors::default() }
     }
 }
 
 impl Riveted {
-    /// A curve with checked parameters.
+    /// A curve with checked parameters and the cut-off's floor at [`THRESHOLD_FLOOR`].
     pub fn new(delta_c0: f64, n_cutoff: f64, factors: Factors) -> Result<Self> {
         if !(delta_c0.is_finite() && delta_c0 > 0.0) {
             return Err(invalid("delta_c0", delta_c0, "must be > 0 MPa"));
@@ -314,7 +332,15 @@ impl Riveted {
             return Err(invalid("n_cutoff", n_cutoff, "must be ≥ 2·10⁶ cycles"));
         }
         factors.check()?;
-        Ok(Self { delta_c0, n_cutoff, factors })
+        Ok(Self { delta_c0, n_cutoff, threshold_floor: THRESHOLD_FLOOR, factors })
+    }
+
+    /// The same curve with the cut-off's floor at `floor` (0: none, the seed's curve; at most 1).
+    pub fn with_threshold_floor(self, floor: f64) -> Result<Self> {
+        if !(floor.is_finite() && (0.0..=1.0).contains(&floor)) {
+            return Err(invalid("threshold_floor", floor, "must be a share of the R = 0 cut-off in [0, 1]"));
+        }
+        Ok(Self { threshold_floor: floor, ..self })
     }
 
     /// The stress ratio of a cycle with our convention outside [−1, 1) (module docs).
@@ -338,8 +364,9 @@ impl Riveted {
 impl SnCurve for Riveted {
     fn cycles_to_failure(&self, range: f64, min: f64, max: f64) -> f64 {
         let s = self.factors.gamma_ff * range;
-        let c = Self::f(Self::ratio(min, max)) * self.delta_c0 / self.factors.gamma_mf;
-        let cutoff = c * (2e6 / self.n_cutoff).powf(0.2);
+        let f = Self::f(Self::ratio(min, max));
+        let c = f * self.delta_c0 / self.factors.gamma_mf;
+        let cutoff = f.max(self.threshold_floor) * self.delta_c0 / self.factors.gamma_mf * (2e6 / self.n_cutoff).powf(0.2);
         if s <= cutoff || s <= 0.0 {
             f64::INFINITY
         } else {
@@ -409,6 +436,31 @@ mod tests {
         assert_eq!(r.cycles_to_failure(cut, 0.0, cut), f64::INFINITY);
         assert!((r.cycles_to_failure(cut * 1.000001, 0.0, cut * 1.000001) / 1e8 - 1.0).abs() < 1e-4);
         assert!(Riveted::new(-1.0, 1e8, Factors::default()).is_err());
+    }
+
+    #[test]
+    fn the_riveted_cut_off_has_a_floor_at_high_stress_ratios() {
+        let floored = Riveted::default();
+        let seed = floored.with_threshold_floor(0.0).unwrap();
+        let cut0 = 71.0 * (2e6f64 / 1e8).powf(0.2);
+        // a ripple of 0.3 MPa about 100 MPa: the seed's curve counts it (N from σ_max alone,
+        // 2·10⁶ (71/((1 − 0.6R) σ_max))⁵), the floored one does not
+        let (lo, hi): (f64, f64) = (99.85, 100.15);
+        let r = lo / hi;
+        let by_hand = 2e6 * (71.0 / ((1.0 - 0.6 * r) * hi)).powi(5);
+        assert!((seed.cycles_to_failure(0.3, lo, hi) / by_hand - 1.0).abs() < 1e-9);
+        assert_eq!(floored.cycles_to_failure(0.3, lo, hi), f64::INFINITY);
+        // the floor is 63/170 of the R = 0 cut-off: just above it at R = 0.9 the cycle counts,
+        // with the seed's N above the cut-off
+        let floor = THRESHOLD_FLOOR * cut0;
+        assert!((floor - 12.03).abs() < 0.01, "{floor}");
+        let (s, hi) = (floor * 1.001, floor * 1.001 / 0.1);
+        let n = floored.cycles_to_failure(s, hi - s, hi);
+        assert!((n / seed.cycles_to_failure(s, hi - s, hi) - 1.0).abs() < 1e-12 && n.is_finite());
+        assert_eq!(floored.cycles_to_failure(floor * 0.999, hi - floor * 0.999, hi), f64::INFINITY);
+        // at R = 0 the floor is not active: the same curve
+        assert_eq!(floored.cycles_to_failure(40.0, 0.0, 40.0), seed.cycles_to_failure(40.0, 0.0, 40.0));
+        assert!(floored.with_threshold_floor(1.5).is_err() && floored.with_threshold_floor(f64::NAN).is_err());
     }
 
     #[test]

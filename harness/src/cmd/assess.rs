@@ -53,9 +53,14 @@ pub struct Args {
     #[arg(long)]
     modes: Option<usize>,
     /// The seed's chapter 9 rules instead of EN 1993-1-9's for riveted members: full stress ranges
-    /// (no §7.2.1 60 % of compression), no dead load in the stresses, γ_Ff = γ_Mf = 1.0.
+    /// (no §7.2.1 60 % of compression), no dead load in the stresses, γ_Ff = γ_Mf = 1.0, the
+    /// riveted curve's cut-off without its floor.
     #[arg(long)]
     seed_rules: bool,
+    /// The riveted curve's cut-off follows f(R) to 0 as R → 1 (the seed's curve as published)
+    /// instead of stopping at 63/170 of its R = 0 value (the crack-growth threshold at high R).
+    #[arg(long)]
+    no_riveted_floor: bool,
     /// EN 1993-1-9 Table 3.1 assessment method: damage-tolerant or safe-life.
     #[arg(long, default_value = "damage-tolerant")]
     method: String,
@@ -96,11 +101,15 @@ pub struct Args {
     /// Skip the sensitivity (3D).
     #[arg(long)]
     no_sensitivity: bool,
-    /// Coefficient of variation of each train type's mean speed in the Monte Carlo (an
-    /// assumption: 0.05; each train's passage is also run at 1 ± 2 cov and checked at 1 ± cov of
-    /// its catalogue speed; 0: the catalogue speeds).
+    /// Coefficient of variation of a train type's speed from passage to passage in the Monte Carlo
+    /// (an assumption: 0.05; each train's passage is also run on a grid of speeds over 1 ± 2 cov
+    /// of its catalogue speed; 0: the catalogue speeds).
     #[arg(long, default_value_t = 0.05)]
     speed_cov: f64,
+    /// Verify the speed grid against passages at every STEP of the catalogue speed over the
+    /// grid's span (e.g. 0.01: 4·cov/STEP more passages a train; off by default).
+    #[arg(long, value_name = "STEP", default_value_t = 0.0)]
+    verify_speed_grid: f64,
     /// Skip the bounds (the frame's `bound` lines: the assessment repeated with each).
     #[arg(long)]
     no_bounds: bool,
@@ -149,9 +158,16 @@ fn options(a: &Args) -> Result<Options> {
     let method = vbi_fatigue::sn::Method::parse(&a.method)?;
     let consequence = vbi_fatigue::sn::Consequence::parse(&a.consequence)?;
     let base = if a.seed_rules { vbi_assess::CodeRules::seed() } else { vbi_assess::CodeRules::default() };
-    let rules = vbi_assess::CodeRules { method, consequence, gamma_ff: a.gamma_ff, net_section: a.net_section, ..base };
-    let mc =
-        vbi_assess::monte_carlo::McOptions { draws: a.draws, seed: a.seed, growth: a.growth, load_cov: a.load_cov, speed_cov: a.speed_cov };
+    let riveted_floor = base.riveted_floor && !a.no_riveted_floor;
+    let rules = vbi_assess::CodeRules { method, consequence, gamma_ff: a.gamma_ff, net_section: a.net_section, riveted_floor, ..base };
+    let mc = vbi_assess::monte_carlo::McOptions {
+        draws: a.draws,
+        seed: a.seed,
+        growth: a.growth,
+        load_cov: a.load_cov,
+        speed_cov: a.speed_cov,
+        speed_verify: a.verify_speed_grid,
+    };
     let monte_carlo = (!a.no_monte_carlo).then_some(mc);
     let sensitivity = (!a.no_sensitivity).then_some(vbi_assess::sensitivity::SensOptions { sn_sd: a.sn_sd, load_cov: a.load_cov });
     let opt =
