@@ -82,7 +82,7 @@ pub struct McOptions {
     /// speeds; the passages are run on a speed grid, `crate::speeds`).
     pub speed_cov: f64,
     /// Verify the speed grid against passages at every `speed_verify` of the catalogue speed over
-    /// the grid's span (0: not verified; [`crate::speeds::verify`]).
+    /// the grid's span (0: not verified; see [`crate::speeds`]).
     pub speed_verify: f64,
 }
 

@@ -27,6 +27,11 @@
 //! among its nodes; the last check reported ([`SpeedGrid::checks`], passed or not) is the
 //! difference the last refinement made, an estimate of the error of the grid before it (for the
 //! O(h) convergence of a function with jumps the finest grid's error is about half of it).
+//!
+//! **Checked against direct passages** (on request, `verify_step` > 0; `--verify-speed-grid`):
+//! passages at every `verify_step` of the speed over `1 ± 2 cov`, their damages taken as the
+//! nodes of a dense grid, and its expectation compared with the grid's per member and curve
+//! ([`SpeedGrid::verified`]): the error of the grid used, not of the one before it.
 use crate::damage::StressHistories;
 use crate::error::Result;
 use crate::passage::{Passage, PassageSpec};
@@ -36,7 +41,7 @@ use vbi_fatigue::rainflow::{count, Residue};
 use vbi_fatigue::sn::SnCurve;
 
 /// One check of the grid: its expectation against the refined grid's, or against a dense set of
-/// passages ([`verify`]).
+/// passages (the module docs: checked against direct passages).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SpeedCheck {
     /// Nodes of the grid checked.
@@ -72,7 +77,7 @@ pub struct SpeedGrid {
     pub checks: Vec<SpeedCheck>,
     /// Passages co-simulated (or read from the cache) for the grid and its checks.
     pub passages: usize,
-    /// The grid against passages at every `verify_step` of the speed ([`verify`]; empty when not
+    /// The grid against passages at every `verify_step` of the speed (the module docs; empty when not
     /// asked), per member and curve.
     pub verified: Vec<SpeedCheck>,
     /// The spacing of those passages (0: not verified).
@@ -188,7 +193,7 @@ pub fn planned_speeds(cov: f64) -> Vec<f64> {
 }
 
 /// Build the grid with speed cov `cov` (module docs), verified against passages at every
-/// `verify_step` of the speed when that is > 0 ([`verify`]).
+/// `verify_step` of the speed when that is > 0 (the module docs: checked against direct passages).
 pub fn build(inp: &GridInput, cov: f64, verify_step: f64, ws: &Workspace, observer: &dyn Observer) -> Result<SpeedGrid> {
     use rayon::prelude::*;
     let nt = inp.specs.len();
