@@ -119,6 +119,43 @@ pub fn lowest_modes(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, 
     Ok(finish(locked, steps, sign_dofs))
 }
 
+/// The number of eigenvalues of `K φ = λ M φ` below `sigma` (a Sturm count): by Sylvester's law
+/// of inertia, the number of negative pivots of `K − σM = P L D Lᵀ Pᵀ` (M positive definite, so
+/// `λ < σ` exactly where `K − σM` has a negative direction). The factorisation is faer's
+/// simplicial LDLᵀ with its fill-reducing ordering and **no pivoting**, so a pivot may be tiny
+/// when σ lies on an eigenvalue; `None` when a pivot is zero or not finite (no count can be
+/// trusted), and callers use the count as a first guess that they check, never as the answer.
+pub fn count_below(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>, sigma: f64) -> Option<usize> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering};
+    use faer::sparse::linalg::SupernodalThreshold;
+    let a = add_scaled(k, m, -sigma).ok()?;
+    let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL, ..Default::default() };
+    let symbolic = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params).ok()?;
+    let SymbolicCholeskyRaw::Simplicial(simplicial) = symbolic.raw() else { return None };
+    let mut values = vec![0.0f64; symbolic.len_val()];
+    let par = faer::Par::Seq;
+    let mut buf = MemBuffer::new(symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
+    symbolic
+        .factorize_numeric_ldlt(&mut values, a.as_ref(), Side::Lower, Default::default(), par, MemStack::new(&mut buf), Default::default())
+        .ok()?;
+    // each column of the simplicial factor starts with its diagonal, which holds D
+    let (col_ptr, row_idx) = (simplicial.col_ptr(), simplicial.row_idx());
+    let mut negative = 0;
+    for j in 0..a.nrows() {
+        let at = col_ptr[j];
+        if row_idx.get(at) != Some(&j) {
+            return None;
+        }
+        let d = values[at];
+        if !d.is_finite() || d == 0.0 {
+            return None;
+        }
+        negative += usize::from(d < 0.0);
+    }
+    Some(negative)
+}
+
 type Pair = (f64, Vec<f64>, Vec<f64>);
 
 /// One Lanczos run in the M-orthogonal complement of `locked`; returns `want` converged pairs.

@@ -117,7 +117,9 @@ impl Frame {
     }
 
     /// Every mode up to `cutoff_hz` (at least two, at most `max`): Lanczos for a growing number of
-    /// modes until the last one found lies above the cut-off, then the set cut there. The modal
+    /// modes until the last one found lies above the cut-off, then the set cut there. The first
+    /// count is the Sturm count below the cut-off plus one ([`lanczos::count_below`]), so one run
+    /// usually suffices; the loop checks it all the same. The modal
     /// set of a stress chain is chosen this way — by the frequencies the loads can excite and the
     /// convergence of the stresses (`vbi_frame::stress::STRESS_CUTOFF_HZ`), not by a count that
     /// may fall inside a cluster of local modes.
@@ -130,7 +132,10 @@ impl Frame {
             });
         }
         let wc = 2.0 * std::f64::consts::PI * cutoff_hz;
-        let mut n = 40.min(max).max(2);
+        // a Sturm count of the modes up to the cut-off makes the first guess (one more, so that
+        // the last mode found lies above it); without one, 40 and the density ladder below
+        let counted = lanczos::count_below(&self.system.k, &self.system.m, wc * wc * (1.0 + 1e-9));
+        let mut n = counted.map_or(40, |c| c + 1).min(max).max(2);
         loop {
             let md = self.modes(n)?;
             let above = md.omega.last().is_some_and(|w| *w > wc);

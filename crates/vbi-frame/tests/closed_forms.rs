@@ -205,6 +205,39 @@ fn lanczos_equals_the_dense_solver_with_both_mass_matrices() {
     }
 }
 
+/// The Sturm count (negative pivots of K − σM) equals the number of the dense solver's
+/// eigenvalues below σ, at shifts between every pair of them, and `modes_below` built on it
+/// returns exactly the modes up to the cut-off.
+#[test]
+fn the_sturm_count_equals_the_dense_eigenvalues_below_every_shift() {
+    for mass in ["consistent", "lumped"] {
+        let text = format!(
+            "vbi-frame,1\nmass_matrix,{mass}\nmaterial,steel,E={E},nu={NU},rho={RHO}\nsection,s,box,b=0.3,h=0.5,tf=0.02,tw=0.015\ngroup,g,material=steel,added_mass=150\n\
+             node,1,0,0,0\nnode,2,8,0,0\nnode,3,8,3,0\nnode,4,0,3,0\nnode,5,4,1.5,3\n\
+             member,a,1,2,section=s,group=g,divide=6\nmember,b,2,3,section=s,group=g,divide=3\nmember,c,3,4,section=s,group=g,divide=6\nmember,d,4,1,section=s,group=g,divide=3\n\
+             member,e,1,5,section=s,group=g,divide=4\nmember,f,2,5,section=s,group=g,divide=4\nmember,g,3,5,section=s,group=g,divide=4\nmember,h,4,5,section=s,group=g,divide=4\n\
+             support,1,hinge\nsupport,2,roller-x\nsupport,3,dofs=uz\nsupport,4,dofs=uz\nmass,5,m=500,Ixx=10\n"
+        );
+        let fr = frame(&text);
+        let de = fr.dense_modes(30).unwrap();
+        let lam: Vec<f64> = de.omega.iter().map(|w| w * w).collect();
+        for j in 0..lam.len() - 1 {
+            if rel(lam[j], lam[j + 1]) < 1e-6 {
+                continue; // a repeated pair: no shift strictly between them
+            }
+            let sigma = (lam[j] * lam[j + 1]).sqrt();
+            let below = lam.iter().filter(|l| **l < sigma).count();
+            assert_eq!(vbi_frame::lanczos::count_below(&fr.system.k, &fr.system.m, sigma), Some(below), "{mass}, σ = {sigma}");
+        }
+        let cut = (lam[11] * lam[12]).sqrt().sqrt() / (2.0 * std::f64::consts::PI);
+        let md = fr.modes_below(cut, 100).unwrap();
+        assert_eq!(md.len(), 12, "{mass}: modes below {cut} Hz");
+        for j in 0..12 {
+            assert!(rel(md.omega[j], de.omega[j]) < 1e-8, "{mass} mode {j}: {} vs {}", md.omega[j], de.omega[j]);
+        }
+    }
+}
+
 fn err(text: &str) -> FrameError {
     match FrameSpec::parse(text, "bad.frame").and_then(Frame::new) {
         Ok(fr) => fr.modes(3).expect_err("bad input accepted"),

@@ -23,7 +23,7 @@
 //!
 //! Resources: `bridge.modal.csv` (see `vbi_fe::modal`), `bridge.cfg` (`name`, `channels`,
 //! `max_step`).
-use crate::common::{read_header, read_range, write_header};
+use crate::common::{dot3, read_header, read_range, write_header};
 use crate::config::{self, Config};
 use crate::contact::{add_field, FORCE, FORCE_TEXT, FORCE_UNIT, MOTION, MOTION_TEXT, MOTION_UNIT, N_FIELDS, X, Z};
 use crate::error::{ModelError, Result};
@@ -309,12 +309,7 @@ impl BridgeModel {
             let [f0, f1, f2] = MOTION[c].map(|f| self.field0[f]);
             for &i in &self.active {
                 let phi = &self.cache[(i * nc + c) * nm..(i * nc + c + 1) * nm];
-                let (mut z, mut v, mut a) = (0.0, 0.0, 0.0);
-                for j in 0..nm {
-                    z += phi[j] * self.q[j];
-                    v += phi[j] * self.qd[j];
-                    a += phi[j] * self.qdd[j];
-                }
+                let (z, v, a) = dot3(phi, &self.q, &self.qd, &self.qdd);
                 self.v[f0 + i] = z;
                 self.v[f1 + i] = v;
                 self.v[f2 + i] = a;
@@ -327,10 +322,10 @@ impl BridgeModel {
         self.v[self.vr_max_step + 2] = x1;
         for (k, p) in self.modal.points.iter().enumerate() {
             let base = self.vr_points0 + 3 * k;
-            let dot = |v: &[f64]| p.phi.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
-            self.v[base] = dot(&self.q);
-            self.v[base + 1] = dot(&self.qd);
-            self.v[base + 2] = dot(&self.qdd);
+            let (w, v, a) = dot3(&p.phi, &self.q, &self.qd, &self.qdd);
+            self.v[base] = w;
+            self.v[base + 1] = v;
+            self.v[base + 2] = a;
         }
     }
 
