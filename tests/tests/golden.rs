@@ -4,10 +4,14 @@
 //! table).
 //!
 //! On the machine that wrote them the outputs were bit-identical (checked with `cmp` on the full
-//! files). Here the comparison allows 1e-12 of each column's
-//! peak: faer selects SIMD kernels at run time, so a CPU with other vector units may sum in another
-//! order (rounding at 1e-16 relative, amplified by the eigensolve and 8 700 time steps to well below
-//! 1e-12). The study table is compared as text (two decimals).
+//! files). Here the comparison allows 1e-11 of each column's peak: faer selects SIMD kernels at
+//! run time, so a CPU with other vector units may sum in another order (rounding at 1e-16
+//! relative, amplified by the eigensolve, the coupling and 8 700 time steps). Measured: when the
+//! bridge FMU's output sums were reordered into four lanes (the same sums, another order), the
+//! midspan acceleration moved by 1.43e-12 of its peak and no other physical column by more than
+//! 1e-14. `master.residual` is the normalised size of the last coupling correction (≤ 1 when
+//! converged): a difference of nearly equal values over the tolerance, which the same reordering
+//! moved by 1.0e-7; it is compared to 1e-6. The study table is compared as text (two decimals).
 use std::path::Path;
 use std::process::Command;
 
@@ -38,7 +42,8 @@ fn default_scenario_time_series_equals_the_golden_file() {
     for (k, name) in h1.iter().enumerate() {
         let peak = want.iter().map(|r| r[k].abs()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
         let worst = got.iter().zip(&want).map(|(a, b)| (a[k] - b[k]).abs()).fold(0.0, f64::max);
-        assert!(worst <= 1e-12 * peak, "{name}: differs by {worst:e} (peak {peak:e})");
+        let allowed = if name == "master.residual" { 1e-6 } else { 1e-11 * peak };
+        assert!(worst <= allowed, "{name}: differs by {worst:e} (peak {peak:e})");
     }
 }
 
@@ -58,7 +63,8 @@ fn study_table_equals_the_golden_file() {
 /// the machine that wrote them the files were identical. With `report`, `report.md` too, as text.
 /// Under `--seed-rules` (the seed's chapter 9: full ranges, no dead load, γ = 1), which the
 /// results were written with before EN 1993-1-9's rules became the default; the report was
-/// rewritten when it gained the rules' section and the dead-load column.
+/// rewritten when it gained the rules' section and the dead-load column, and when the riveted
+/// curve's cut-off floor became a named rule (off under `--seed-rules`: the numbers unchanged, 2.5e-11).
 fn assess_equals_the_golden_file(args: &[&str], golden: &str, report: Option<&str>) {
     let tmp = tempfile::tempdir().unwrap();
     let mut all = vec!["assess", "--no-cache", "-o", "out"];
