@@ -16,6 +16,10 @@
 //!   `depth` over a length `width`, shaped `r = depth/2 (1 − cos 2πs/width)` for `0 ≤ s ≤ width`
 //!   (C¹; the curvature jumps at the ends, as at a real joint);
 //! * [`Profile::Dip`]: one such dip;
+//! * [`Profile::SmoothDip`], [`Profile::SmoothDips`]: dips shaped `r = depth sin⁴(πs/width)`,
+//!   whose curvature is continuous (zero at both ends): a passage's response moves smoothly with
+//!   their position, where a curvature jump's reaches a time-stepped model at the next step (the
+//!   explain loop's track effects fit their position with these);
 //! * [`Profile::Random`]: a stationary random profile synthesised from a one-sided PSD (German
 //!   vertical spectrum, REFERENCE §5): `r(x) = Σₖ √(2 S(Ωₖ) ΔΩ) cos(Ωₖ x + φₖ)` on a grid of
 //!   wavenumbers in `[Ω_min, Ω_max]` with phases from a seeded generator (its variance equals
@@ -53,6 +57,26 @@ pub enum Profile {
         /// Depth (m).
         depth: f64,
         /// Length (m).
+        width: f64,
+    },
+    /// One dip with continuous curvature, `r = depth sin⁴(πs/width)` for `0 ≤ s ≤ width`.
+    SmoothDip {
+        /// Where it starts (m).
+        at: f64,
+        /// Depth (m).
+        depth: f64,
+        /// Length (m).
+        width: f64,
+    },
+    /// Periodic dips with continuous curvature, each as [`Profile::SmoothDip`].
+    SmoothDips {
+        /// Abscissa of the first dip's start (m).
+        first: f64,
+        /// Spacing (m).
+        spacing: f64,
+        /// Depth (m, positive = down).
+        depth: f64,
+        /// Length of each dip (m).
         width: f64,
     },
     /// Random profile: amplitudes and phases of cosines `(Ω, amplitude, phase)`.
@@ -207,6 +231,14 @@ impl Profile {
                     return (0.0, 0.0, 0.0);
                 }
                 dip(s - (s / spacing).floor() * spacing, *depth, *width)
+            }
+            Profile::SmoothDip { at, depth, width } => smooth_dip(x - at, *depth, *width),
+            Profile::SmoothDips { first, spacing, depth, width } => {
+                let s = x - first;
+                if s < 0.0 {
+                    return (0.0, 0.0, 0.0);
+                }
+                smooth_dip(s - (s / spacing).floor() * spacing, *depth, *width)
             }
             Profile::Random(terms) => terms.iter().fold((0.0, 0.0, 0.0), |(r, d, dd), &(w, a, p)| {
                 let (s, c) = (w * x + p).sin_cos();
@@ -363,9 +395,41 @@ fn dip(s: f64, depth: f64, width: f64) -> (f64, f64, f64) {
     (0.5 * depth * (1.0 - cs), 0.5 * depth * k * sn, 0.5 * depth * k * k * cs)
 }
 
+/// One dip `depth sin⁴(πs/width)` for `0 ≤ s ≤ width`, and its derivatives: r, r′, r″ and r‴
+/// vanish at both ends, so a wheel meets no jump in the rail's curvature. A load that jumps
+/// reaches a time-stepped model at the first step after it, so a passage's response to a
+/// [`Profile::Dip`] moves in steps as the dip moves by less than a step's run of the train; to
+/// this one it moves smoothly (what a fit in the dip's position needs: `vbi_update`'s track
+/// effects use it).
+fn smooth_dip(s: f64, depth: f64, width: f64) -> (f64, f64, f64) {
+    if !(0.0..=width).contains(&s) {
+        return (0.0, 0.0, 0.0);
+    }
+    let a = std::f64::consts::PI / width;
+    let (sn, cs) = (a * s).sin_cos();
+    let (s2, c2) = (sn * sn, cs * cs);
+    (depth * s2 * s2, 4.0 * depth * a * s2 * sn * cs, 4.0 * depth * a * a * s2 * (3.0 * c2 - s2))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_smooth_dip_has_its_depth_at_the_middle_and_no_curvature_jump_at_its_ends() {
+        let (d, w) = (2e-3, 1.5);
+        let p = Profile::SmoothDip { at: 1.0, depth: d, width: w };
+        assert!((p.eval(1.0 + 0.5 * w).0 - d).abs() <= 1e-15);
+        for x in [1.0, 1.0 + w] {
+            for e in [-1e-9, 1e-9] {
+                let (r, r1, r2) = p.eval(x + e);
+                assert!(r.abs() <= 1e-20 && r1.abs() <= 1e-15 && r2.abs() <= 1e-8, "at {x}{e:+e}: {r} {r1} {r2}");
+            }
+        }
+        // the cosine dip's curvature jumps by depth/2 (2π/width)² there
+        let (_, _, c2) = Profile::Dip { at: 1.0, depth: d, width: w }.eval(1.0 + 1e-9);
+        assert!((c2 - 0.5 * d * (2.0 * std::f64::consts::PI / w).powi(2)).abs() <= 1e-9);
+    }
 
     #[test]
     fn derivatives_match_finite_differences() {
@@ -373,6 +437,8 @@ mod tests {
             Profile::dips(1.0, 12.0, 2e-3, 1.2).unwrap(),
             Profile::random_german(1.08e-6, 1.0, 80.0, 200, 7).unwrap(),
             Profile::Sum(vec![Profile::Dip { at: 3.0, depth: 1e-3, width: 2.0 }, Profile::None]),
+            Profile::SmoothDips { first: 1.0, spacing: 12.0, depth: 2e-3, width: 1.5 },
+            Profile::SmoothDip { at: 3.0, depth: 1e-3, width: 2.0 },
         ];
         for p in &profiles {
             for &x in &[3.3, 13.5, 20.07, 40.9] {

@@ -112,6 +112,23 @@ impl ModalModel {
         self.omega.len()
     }
 
+    /// The model with its first `n` modes only (every mode when `n` ≥ their number; at least
+    /// one): frequencies, damping ratios, shapes, slopes, output points and lateral rows cut alike.
+    pub fn first_modes(&self, n: usize) -> ModalModel {
+        let n = n.clamp(1, self.n_modes().max(1)).min(self.n_modes());
+        let cut = |rows: &[Vec<f64>]| rows.iter().map(|r| r[..n.min(r.len())].to_vec()).collect::<Vec<_>>();
+        ModalModel {
+            name: self.name.clone(),
+            omega: self.omega[..n].to_vec(),
+            zeta: self.zeta[..n].to_vec(),
+            stations: self.stations.clone(),
+            phi: cut(&self.phi),
+            slope: self.slope.as_deref().map(cut),
+            points: self.points.iter().map(|p| OutputPoint { name: p.name.clone(), phi: p.phi[..n.min(p.phi.len())].to_vec() }).collect(),
+            lateral: self.lateral.as_ref().map(|l| Lateral { y: cut(&l.y), roll: cut(&l.roll) }),
+        }
+    }
+
     /// First and last station (m).
     pub fn track_range(&self) -> (f64, f64) {
         (self.stations[0], *self.stations.last().expect("validated: >= 2 stations"))

@@ -247,7 +247,9 @@ impl Effect for PointMassAt {
     }
 }
 
-/// Width of each dip of [`DippedJoints`] and [`LocalDip`] (m).
+/// Width of each dip of [`DippedJoints`] and [`LocalDip`] (m), shaped `depth sin⁴(πs/width)`
+/// (`vbi_core::track::Profile::SmoothDip`: continuous curvature, so that the fit's χ² moves
+/// smoothly with the dips' positions; a joint's kink is represented by a smooth dip of its depth).
 pub const DIP_WIDTH: f64 = 1.5;
 
 /// Periodic dipped rail joints (a track irregularity): spacing, depth and the position of the
@@ -287,7 +289,7 @@ impl Effect for DippedJoints {
         ]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
-        add_profile(m, vbi_core::track::Profile::Dips { first: p[2] * p[0], spacing: p[0], depth: p[1], width: DIP_WIDTH });
+        add_profile(m, vbi_core::track::Profile::SmoothDips { first: p[2] * p[0], spacing: p[0], depth: p[1], width: DIP_WIDTH });
     }
     fn describe(&self, p: &[f64]) -> String {
         format!("dipped rail joints every {:.2} m, {:.2} mm deep (first at {:.2} m)", p[0], 1e3 * p[1], p[2] * p[0])
@@ -335,7 +337,7 @@ impl Effect for LocalDip {
         vec![Param { name: "x", unit: "x/L", lo: self.x.0, hi: self.x.1 }, Param { name: "depth", unit: "m", lo: 0.0, hi: 5e-3 }]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
-        add_profile(m, vbi_core::track::Profile::Dip { at: p[0] * m.span - 0.5 * DIP_WIDTH, depth: p[1], width: DIP_WIDTH });
+        add_profile(m, vbi_core::track::Profile::SmoothDip { at: p[0] * m.span - 0.5 * DIP_WIDTH, depth: p[1], width: DIP_WIDTH });
     }
     fn describe(&self, p: &[f64]) -> String {
         format!("a local rail dip {:.2} mm deep at x = {:.3} L", 1e3 * p[1], p[0])

@@ -30,7 +30,10 @@
 //! uncertainty. The model carries the best-scoring member, flagged as not unique.
 //!
 //! **Uncertainty** of a fitted parameter: from the curvature of χ² at the optimum
-//! (covariance ≈ 2 H⁻¹, H the Hessian of χ² by central differences at 1 % of each range).
+//! (covariance ≈ 2 H⁻¹, H the Hessian of χ² by central differences at 1 % of each range), with
+//! the target's nuisance parameters (a passage's arrival) minimised out at every point
+//! ([`Target::chi2_profiled`]): the curvature of the profile is that of the marginal, so a
+//! parameter correlated with a nuisance carries its uncertainty.
 use crate::compare::Pair;
 use crate::effects::{Effect, Param};
 use crate::error::Result;
@@ -168,6 +171,12 @@ pub trait Target: Sync {
     fn evaluations(&self) -> usize {
         0
     }
+    /// χ² with the target's nuisance parameters (passages: the arrivals) minimised out at p: the
+    /// uncertainties come from its curvature, so that they carry the nuisances' own. The plain
+    /// χ² where there are none.
+    fn chi2_profiled(&self, model: &BeamWithEffects, p: &[f64]) -> f64 {
+        self.chi2(model, p)
+    }
 }
 
 /// Wall time of one stage of a run: (what, seconds, χ² evaluations).
@@ -215,19 +224,21 @@ fn fit_held(model: &BeamWithEffects, target: &dyn Target, opt: &Options, held: &
         seed: opt.seed,
         ..Default::default()
     };
-    let r = minimize(|q| target.chi2(model, &with(q)), lo, hi, &de)?;
+    let r = minimize(|q| target.chi2_profiled(model, &with(q)), lo, hi, &de)?;
     Ok((with(&r.x), r.value))
 }
 
-/// Free every parameter of `model` from `start` and refine (Nelder–Mead, [`polish`]): never worse
-/// than `start`.
+/// Free every parameter of `model` from `start` and refine (Nelder–Mead, [`polish`]) on χ² with
+/// the target's nuisances profiled out ([`Target::chi2_profiled`]: a passage's arrival is fitted
+/// jointly with the effects, not held at the value the previous model gave): never worse than
+/// `start`.
 fn refit(model: &BeamWithEffects, target: &dyn Target, start: &[f64]) -> Result<(Vec<f64>, f64)> {
     let (lo, hi) = model.bounds();
     if lo.is_empty() {
         return Ok((vec![], target.chi2(model, &[])));
     }
     let o = PolishOptions { vtr1: 1e-5, vtr2: 1e-3, max_evaluations: 60 * (lo.len() + 1), ..Default::default() };
-    let r = polish(|p| target.chi2(model, p), start, &lo, &hi, &o)?;
+    let r = polish(|p| target.chi2_profiled(model, p), start, &lo, &hi, &o)?;
     Ok((r.x, r.value))
 }
 
@@ -237,12 +248,9 @@ fn candidate(c: &dyn Effect, m: &BeamWithEffects, p: Vec<f64>, x2: f64, ln: f64,
     Candidate { effect: c.name(), chi2: x2, bic: x2 + m.n_params() as f64 * ln, description: c.describe(own), params: p, joint }
 }
 
-/// Standard uncertainties from the curvature of χ² at `p` (see module docs).
-pub(crate) fn uncertainty(model: &BeamWithEffects, p: &[f64], target: &dyn Target) -> Vec<f64> {
-    let (lo, hi) = model.bounds();
+/// The Hessian of χ² at `p` by central differences with steps `h` (`2n² + 1` evaluations of `f`).
+fn hessian(f: &dyn Fn(&[f64]) -> f64, p: &[f64], h: &[f64]) -> faer::Mat<f64> {
     let n = p.len();
-    let h: Vec<f64> = (0..n).map(|j| 0.01 * (hi[j] - lo[j])).collect();
-    let f = |q: &[f64]| target.chi2(model, q);
     let f0 = f(p);
     let at = |d: &[(usize, f64)]| {
         let mut q = p.to_vec();
@@ -262,6 +270,20 @@ pub(crate) fn uncertainty(model: &BeamWithEffects, p: &[f64], target: &dyn Targe
             hess[(b, a)] = v;
         }
     }
+    hess
+}
+
+/// The finite-difference steps of [`hessian`]: 1 % of each parameter's range.
+fn steps_of(model: &BeamWithEffects) -> Vec<f64> {
+    let (lo, hi) = model.bounds();
+    lo.iter().zip(&hi).map(|(l, h)| 0.01 * (h - l)).collect()
+}
+
+/// Standard uncertainties from the curvature of χ² at `p` (see module docs).
+pub(crate) fn uncertainty(model: &BeamWithEffects, p: &[f64], target: &dyn Target) -> Vec<f64> {
+    let n = p.len();
+    let f = |q: &[f64]| target.chi2_profiled(model, q);
+    let hess = hessian(&f, p, &steps_of(model));
     // the diagonal of H⁻¹ (LU: the curvature need not be positive away from the optimum); a
     // singular H shows as non-finite entries: every parameter then is unbounded
     let mut inv = faer::Mat::<f64>::identity(n, n);
@@ -429,7 +451,8 @@ fn joint_refits(
 pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&dyn Effect], opt: &Options) -> Result<Selection> {
     let ln = (nu as f64).ln();
     let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
-    let chi2_before = target.chi2(&declared, &[]);
+    // with the target's nuisances profiled out, as every candidate's fit (passages: the arrivals)
+    let chi2_before = target.chi2_profiled(&declared, &[]);
     let mut chosen: Vec<usize> = Vec::new();
     let (mut p_cur, mut chi2_cur) = (Vec::new(), chi2_before);
     let (mut steps, mut unique) = (Vec::new(), Vec::new());
@@ -474,7 +497,10 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
         // read the data again through the model found (passages: re-align), and refit there
         let (t0, e0) = (std::time::Instant::now(), target.evaluations());
         if target.refine(&model_with(None, &chosen), &p_cur)? {
-            (p_cur, chi2_cur) = refit(&model_with(None, &chosen), &*target, &p_cur)?;
+            (p_cur, _) = refit(&model_with(None, &chosen), &*target, &p_cur)?;
+            // the nuisances at the refitted model (passages: the arrivals), then its χ² with them
+            target.refine(&model_with(None, &chosen), &p_cur)?;
+            chi2_cur = target.chi2(&model_with(None, &chosen), &p_cur);
         }
         timings.push((format!("step {}: re-read the data, refit", steps.len() + 1), t0.elapsed().as_secs_f64(), target.evaluations() - e0));
         let reason = if equal.len() > 1 {

@@ -15,7 +15,7 @@ use crate::compare::{pair_modes, Pair};
 use crate::effects::Effect;
 use crate::error::{Result, UpdateError};
 use crate::measured::{Direction, ModalData};
-use vbi_fe::modal::{ModalDamping, ModalModel};
+use vbi_fe::modal::ModalModel;
 use vbi_fe::spec::BeamSpec;
 
 /// Default frequency uncertainty when the data give none (fraction of f).
@@ -83,6 +83,8 @@ impl<'a> BeamWithEffects<'a> {
             span: self.base.span,
             profile: vbi_core::track::Profile::None,
             damping: self.base.damping.ratio,
+            damping_kind: self.base.damping.kind,
+            modes: self.base.modes,
             suspension: (1.0, 1.0),
         };
         let mut k = 0;
@@ -97,8 +99,7 @@ impl<'a> BeamWithEffects<'a> {
     /// The modal model (n modes) at `p`.
     pub fn modal(&self, p: &[f64], n_modes: usize) -> Result<ModalModel> {
         let st = self.state(p)?;
-        let damping = ModalDamping::Constant(st.damping);
-        Ok(ModalModel::from_beam("updated", &st.beam, n_modes, &damping)?)
+        Ok(ModalModel::from_beam("updated", &st.beam, n_modes, &st.modal_damping())?)
     }
 
     /// Modes at the vertical sensors of `data`.

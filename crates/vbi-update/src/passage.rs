@@ -39,14 +39,38 @@
 //! Channels with `drift` get an offset and a linear drift; the alignment solves their offset
 //! only (a drift would trade against the arrival time), the fits both.
 //!
+//! **The arrival as a nuisance parameter.** The alignment above is good to a fraction of a
+//! sample (at 25 m/s and 200 Hz one sample is 12.5 cm of track), while a dip's position or a
+//! joint spacing is fitted to fractions of a millimetre: an arrival held fixed biases them and
+//! leaves their uncertainty too small. So after each effect the loop adds (`Target::refine`) the
+//! arrival is refined on the full χ² with the model found (up to [`ALIGN_ROUNDS`] Gauss–Newton
+//! steps in the first-axle position), the effects are refitted on χ² with every estimated
+//! arrival minimised out (linearly about the alignment, jointly with the channels' offsets and
+//! drifts; two simulations per record per evaluation, `Target::chi2_profiled`), and their
+//! uncertainties come from the curvature of that profiled χ².
+//!
 //! ## Simulation
-//! The model's beam reduced to [`N_MODES`] modes (constant damping ratio of the model state: the
-//! spec's, or a damping effect's), the train with the default suspension data scaled by the
-//! state's suspension factors (stiffness, damping)
-//! through the core's monolithic solver (`vbi_core::solve::monolithic_passage`, equal to the
-//! co-simulation to ≤ 1e-6, tests/tests/cosim.rs) at the record's sampling step, with the model's
-//! rail profile. Channels: `w = Σ φⱼ(x) qⱼ`, `a = Σ φⱼ(x) q̈ⱼ`, strain `ε = −e Σ φⱼ″(x) qⱼ` (e below
-//! the neutral axis; sagging curvature w″ < 0 with w downward gives tension at the bottom).
+//! The model's beam reduced to the declared spec's modes (`[beam].modes`) up to the record's band
+//! [`RECORD_BAND`]` / dt` (0.4 of the sampling rate, where acquisition systems' anti-aliasing
+//! filters start to cut; the Nyquist frequency is 0.5) — a record cannot show a mode above it,
+//! and the step below would have to resolve it for nothing — with the spec's damping (`kind = "constant"`: the ratio for
+//! every mode; `"rayleigh"`: the ratio at the first and last FE frequency; the ratio the state's,
+//! i.e. the spec's or a damping effect's), the train with the default suspension data scaled by
+//! the state's suspension factors (stiffness, damping), with the model's rail profile.
+//!
+//! **The integration step is the model's, not the record's.** Newmark's average acceleration
+//! lengthens a mode's period by `(ωh)²/12` of it, so at the record's step (5 ms at 200 Hz) a
+//! 53 Hz mode is integrated with `ωh` = 1.7 — its period 23 % long and the accelerations far off
+//! (the issue that found it measured 70 % RMS). The passage is stepped at `h = dt/s`, `s` the
+//! least integer with `h ≤ T/`[`STEPS_PER_PERIOD`] for the highest frequency of the bridge's
+//! modes and of the vehicles' own modes within the band (a period error ≤ 1.3 % on it, less on
+//! every lower mode), and sampled at the record's times (every `s`-th step). As the modes kept
+//! lie within the band, `s ≤ 7`. Planar vehicles go through
+//! [`crate::stepper`]; the others, and any case it refuses, through the core's monolithic solver
+//! (`vbi_core::solve::monolithic_passage`, equal to the co-simulation to ≤ 1e-6,
+//! tests/tests/cosim.rs). Channels: `w = Σ φⱼ(x) qⱼ`, `a = Σ φⱼ(x) q̈ⱼ`, strain
+//! `ε = −e Σ φⱼ″(x) qⱼ` (e below the neutral axis; sagging curvature w″ < 0 with w downward gives
+//! tension at the bottom).
 use crate::effects::Effect;
 use crate::error::{Result, UpdateError};
 use crate::explain::Target;
@@ -56,10 +80,52 @@ use std::path::{Path, PathBuf};
 use vbi_core::solve::{monolithic_passage, Crossing, ModalBridge, Passage};
 use vbi_core::train::Train;
 use vbi_core::vehicle::VehicleModelKind;
-use vbi_fe::modal::{ModalDamping, ModalModel};
+use vbi_fe::modal::ModalModel;
 
-/// Modes of the bridge in a passage simulation.
-pub const N_MODES: usize = 4;
+/// Parabola rounds of the continuous alignment on the full χ² (module docs).
+pub const ALIGN_ROUNDS: usize = 4;
+
+/// Newmark steps per period of the highest frequency a passage resolves (module docs).
+pub const STEPS_PER_PERIOD: f64 = 16.0;
+
+/// Modes reported as separating measurements (their frequencies, by a modal test).
+const OBSERVED_MODES: usize = 4;
+
+/// The band a record is trusted in, as a fraction of its sampling rate: an acquisition system's
+/// anti-aliasing filter passes up to about 0.4–0.45 `f_s` (the Nyquist frequency is 0.5 `f_s`).
+pub const RECORD_BAND: f64 = 0.4;
+
+/// The passage modal model of a state for records sampled every `dt`: the declared spec's modes
+/// up to the record's band `RECORD_BAND / dt` (at least one), with the state's damping (module
+/// docs).
+pub fn passage_modal(st: &ModelState, dt: f64) -> Result<ModalModel> {
+    let all = ModalModel::from_beam("passage", &st.beam, st.modes, &st.modal_damping())?;
+    let band = 2.0 * std::f64::consts::PI * RECORD_BAND / dt;
+    let keep = all.omega.iter().filter(|w| **w <= band).count().max(1);
+    Ok(all.first_modes(keep))
+}
+
+/// The vehicles' natural circular frequencies (rad/s): `K φ = ω² M φ` with the diagonal M.
+fn vehicle_omegas(veh: &vbi_core::vehicle::LinearVehicle) -> Vec<f64> {
+    let n = veh.m.nrows();
+    if n == 0 || (0..n).any(|i| veh.m[(i, i)].is_nan() || veh.m[(i, i)] <= 0.0) {
+        return vec![];
+    }
+    let s: Vec<f64> = (0..n).map(|i| 1.0 / veh.m[(i, i)].sqrt()).collect();
+    let a = nalgebra::DMatrix::from_fn(n, n, |i, j| 0.5 * (veh.k[(i, j)] + veh.k[(j, i)]) * s[i] * s[j]);
+    a.symmetric_eigenvalues().iter().map(|l| l.max(0.0).sqrt()).collect()
+}
+
+/// Steps per sample of a passage on `modal` with `veh`, sampled every `dt` (module docs).
+pub fn substeps(modal: &ModalModel, veh: &vbi_core::vehicle::LinearVehicle, dt: f64) -> usize {
+    let band = 2.0 * std::f64::consts::PI * RECORD_BAND / dt;
+    let top = modal.omega.iter().copied().chain(vehicle_omegas(veh)).filter(|w| *w <= band).fold(0.0f64, f64::max);
+    if !(top > 0.0 && dt > 0.0) {
+        return 1;
+    }
+    let h_max = 2.0 * std::f64::consts::PI / (top * STEPS_PER_PERIOD);
+    ((dt / h_max) * (1.0 - 1e-12)).ceil().clamp(1.0, 8.0) as usize
+}
 
 /// Default channel noise when the sidecar gives none (fraction of the channel's peak).
 pub const DEFAULT_SIGMA: f64 = 0.02;
@@ -376,7 +442,7 @@ fn channel_line(text: &str, k: usize, key: &str) -> usize {
 /// Channel series of a model state for a train at `speed` with the first axle at `x0` (t = 0),
 /// `n` samples at `dt`.
 pub fn simulate(st: &ModelState, rec: &Record, speed: f64, x0: f64, n: usize) -> Result<Vec<Vec<f64>>> {
-    let modal = ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
+    let modal = passage_modal(st, rec.dt)?;
     simulate_modal(&modal, st, &st.profile, rec, speed, x0, n)
 }
 
@@ -441,12 +507,13 @@ pub(crate) fn simulate_modal(
     let veh = vehicle(st, rec)?;
     let valid = speed.is_finite() && speed > 0.0 && rec.dt.is_finite() && rec.dt > 0.0 && x0.is_finite() && n >= 2;
     if valid {
-        if let Ok(Some(planar)) = crate::stepper::Planar::new(modal, &veh, rec.dt) {
+        let sub = substeps(modal, &veh, rec.dt);
+        if let Ok(Some(planar)) = crate::stepper::Planar::new(modal, &veh, rec.dt / sub as f64) {
             let mut out = vec![vec![0.0; n]; coeff.len()];
             let rough = !profile.is_none();
             let ran = planar.run(
                 1,
-                n,
+                (n - 1) * sub + 1,
                 speed,
                 x0,
                 true,
@@ -459,9 +526,12 @@ pub(crate) fn simulate_modal(
                     }
                 },
                 |step, _, q, qa| {
+                    if step % sub != 0 {
+                        return;
+                    }
                     for (o, (c, acc)) in out.iter_mut().zip(&coeff) {
                         let src = if *acc { qa } else { q };
-                        o[step] = src.iter().zip(c).map(|(a, b)| a * b).sum();
+                        o[step / sub] = src.iter().zip(c).map(|(a, b)| a * b).sum();
                     }
                 },
             );
@@ -487,7 +557,9 @@ pub fn simulate_modal_reference(
 ) -> Result<Vec<Vec<f64>>> {
     let coeff = channel_coefficients(modal, st.span, rec)?;
     let veh = vehicle(st, rec)?;
-    let cr = Crossing { speed, x0, dt: rec.dt, t_end: (n - 1) as f64 * rec.dt, newmark: Default::default() };
+    let sub = substeps(modal, &veh, rec.dt);
+    let h = rec.dt / sub as f64;
+    let cr = Crossing { speed, x0, dt: h, t_end: ((n - 1) * sub) as f64 * h, newmark: Default::default() };
     let passage = Passage { irregularity: profile.clone(), record_bridge: true, ..Passage::default() };
     let bridge = ModalBridge::new(modal.clone());
     let r = monolithic_passage(&bridge, &veh, &cr, 0.5 * st.span, &passage)?;
@@ -495,7 +567,7 @@ pub fn simulate_modal_reference(
         .iter()
         .map(|(c, acc)| {
             let src = if *acc { &r.bridge_a } else { &r.bridge_x };
-            src.iter().take(n).map(|q| q.iter().zip(c).map(|(a, b)| a * b).sum()).collect()
+            src.iter().step_by(sub).take(n).map(|q| q.iter().zip(c).map(|(a, b)| a * b).sum()).collect()
         })
         .collect())
 }
@@ -503,7 +575,7 @@ pub fn simulate_modal_reference(
 /// [`simulate`] through the core's solver ([`simulate_modal_reference`]).
 #[doc(hidden)]
 pub fn simulate_reference(st: &ModelState, rec: &Record, speed: f64, x0: f64, n: usize) -> Result<Vec<Vec<f64>>> {
-    let modal = ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
+    let modal = passage_modal(st, rec.dt)?;
     simulate_modal_reference(&modal, st, &st.profile, rec, speed, x0, n)
 }
 
@@ -655,7 +727,9 @@ pub struct PassageTarget<'a> {
     pub records: Vec<(&'a Record, Alignment)>,
     /// The declared model's beam and its modal reduction: an effect that leaves the beam alone
     /// (track, damping, suspensions) needs no eigenmodes per evaluation.
-    declared: Option<(vbi_fe::beam::BeamModel, ModalModel)>,
+    declared: Option<(vbi_fe::beam::BeamModel, f64, ModalModel)>,
+    /// The finest sampling step of the records.
+    dt: f64,
     evaluations: std::sync::atomic::AtomicUsize,
 }
 
@@ -663,20 +737,29 @@ impl<'a> PassageTarget<'a> {
     /// Records with their alignments, the declared model's modes computed once.
     pub fn new(records: Vec<(&'a Record, Alignment)>, declared: &BeamWithEffects) -> Result<Self> {
         let st = declared.state(&[])?;
-        let modal = ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
-        Ok(Self { records, declared: Some((st.beam, modal)), evaluations: Default::default() })
+        let dt = records.iter().map(|(r, _)| r.dt).fold(f64::INFINITY, f64::min);
+        let modal = passage_modal(&st, dt)?;
+        Ok(Self { records, dt, declared: Some((st.beam, st.damping, modal)), evaluations: Default::default() })
+    }
+
+    /// The finest sampling step of the records (the modes kept lie within its band).
+    pub fn dt(&self) -> f64 {
+        self.dt
     }
 
     /// The state's modal model: the declared one's shapes and frequencies when the beam is the
-    /// declared beam (the damping ratio set to the state's), else a new reduction.
+    /// declared beam (the damping ratios scaled to the state's ratio: both kinds of damping are
+    /// proportional to it on a fixed beam), else a new reduction.
     pub(crate) fn modal(&self, st: &ModelState) -> Result<ModalModel> {
         match &self.declared {
-            Some((beam, modal)) if *beam == st.beam && vbi_fe::error::damping_ratio("damping", st.damping).is_ok() => {
+            Some((beam, ratio, modal))
+                if *beam == st.beam && *ratio > 0.0 && vbi_fe::error::damping_ratio("damping", st.damping).is_ok() =>
+            {
                 let mut m = modal.clone();
-                m.zeta.iter_mut().for_each(|z| *z = st.damping);
+                m.zeta.iter_mut().for_each(|z| *z *= st.damping / ratio);
                 Ok(m)
             }
-            _ => Ok(ModalModel::from_beam("passage", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?),
+            _ => passage_modal(st, self.dt),
         }
     }
 
@@ -703,6 +786,74 @@ impl<'a> PassageTarget<'a> {
                     .collect())
             })
             .collect()
+    }
+
+    /// χ² of one record with its first axle at `x0` at t = 0.
+    fn record_chi2(modal: &ModalModel, st: &ModelState, rec: &Record, speed: f64, x0: f64) -> Result<f64> {
+        let n = rec.values[0].len();
+        let sim = simulate_modal(modal, st, &st.profile, rec, speed, x0, n)?;
+        Ok(rec
+            .values
+            .iter()
+            .enumerate()
+            .map(|(c, meas)| {
+                let d: Vec<f64> = meas.iter().zip(&sim[c]).take(n).map(|(a, b)| a - b).collect();
+                let (a, b) = trend(&rec.channels[c], &d);
+                let sg = sigma_of(rec, c);
+                d.iter().enumerate().map(|(k, v)| ((v - a - b * k as f64) / sg).powi(2)).sum::<f64>()
+            })
+            .sum())
+    }
+
+    /// A record's χ² with its first-axle position profiled out about `x0`, and the position's
+    /// optimal shift (module docs, *the arrival as a nuisance parameter*): the model's channels at
+    /// `x0` and at `x0 + δ` (δ a quarter of the distance the train runs in a sample) give the
+    /// derivative `g` of the prediction in x0; with the residual r and g both cleared of the
+    /// channel's offset and drift (the same least squares, so that the shift is fitted jointly with
+    /// them), `χ²_min = Σ r²/σ² − (Σ r g/σ²)² / Σ g²/σ²` at the shift `Δ = Σ r g/σ² / Σ g²/σ²`:
+    /// exact for a prediction linear in x0 over Δ, which the alignment's few millimetres are.
+    fn record_chi2_profiled(modal: &ModalModel, st: &ModelState, rec: &Record, al: &Alignment) -> Result<(f64, f64)> {
+        let n = rec.values[0].len();
+        let d = 0.25 * al.speed * rec.dt;
+        let s0 = simulate_modal(modal, st, &st.profile, rec, al.speed, al.x0, n)?;
+        let s1 = simulate_modal(modal, st, &st.profile, rec, al.speed, al.x0 + d, n)?;
+        let (mut rr, mut rg, mut gg) = (0.0, 0.0, 0.0);
+        for (c, meas) in rec.values.iter().enumerate() {
+            let ch = &rec.channels[c];
+            let sg2 = sigma_of(rec, c).powi(2);
+            let res: Vec<f64> = meas.iter().zip(&s0[c]).take(n).map(|(a, b)| a - b).collect();
+            let der: Vec<f64> = s1[c].iter().zip(&s0[c]).take(n).map(|(a, b)| (a - b) / d).collect();
+            let clear = |v: &[f64]| {
+                let (a, b) = trend(ch, v);
+                v.iter().enumerate().map(|(k, x)| x - a - b * k as f64).collect::<Vec<f64>>()
+            };
+            let (r, g) = (clear(&res), clear(&der));
+            for (x, y) in r.iter().zip(&g) {
+                rr += x * x / sg2;
+                rg += x * y / sg2;
+                gg += y * y / sg2;
+            }
+        }
+        if gg.is_nan() || gg <= 0.0 {
+            return Ok((rr, 0.0));
+        }
+        Ok(((rr - rg * rg / gg).max(0.0), rg / gg))
+    }
+
+    /// The first-axle position that minimises a record's full χ² given the model: Gauss–Newton
+    /// steps of [`PassageTarget::record_chi2_profiled`] from `al.x0`, each at most a sample's run
+    /// of the train.
+    fn best_x0(modal: &ModalModel, st: &ModelState, rec: &Record, al: &Alignment, rounds: usize) -> Result<f64> {
+        let mut al = al.clone();
+        let reach = al.speed * rec.dt;
+        for _ in 0..rounds {
+            let (_, shift) = Self::record_chi2_profiled(modal, st, rec, &al)?;
+            al.x0 += shift.clamp(-reach, reach);
+            if shift.abs() < 1e-6 * reach {
+                break;
+            }
+        }
+        Ok(al.x0)
     }
 
     /// Residuals in all.
@@ -734,19 +885,51 @@ impl Target for PassageTarget<'_> {
     /// Align the records again with the model found: the declared model's error biased the
     /// first alignment.
     fn refine(&mut self, model: &BeamWithEffects, p: &[f64]) -> Result<bool> {
+        let st = model.state(p)?;
+        let modal = self.modal(&st)?;
         let mut changed = false;
         for (rec, al) in &mut self.records {
-            let new = align_params(model, p, rec)?;
+            let mut new = align_params(model, p, rec)?;
+            if rec.train_spec.x0.is_none() {
+                // the coarse alignment (whole samples, low-passed) refined on the full χ²
+                let x0 = Self::best_x0(&modal, &st, rec, &new, ALIGN_ROUNDS)?;
+                new.x0 = x0;
+                new.arrival = Some(-x0 / new.speed);
+            }
             changed |= new != *al;
             *al = new;
         }
         Ok(changed)
     }
+    /// χ² with each estimated arrival profiled out (linearly, about the current alignment:
+    /// the module docs, *the arrival as a nuisance parameter*): fitted on this, the effects and the arrivals are
+    /// fitted jointly, and its curvature gives the effects' uncertainty with the arrivals' in it.
+    fn chi2_profiled(&self, model: &BeamWithEffects, p: &[f64]) -> f64 {
+        let run = || -> Result<f64> {
+            let st = model.state(p)?;
+            let modal = self.modal(&st)?;
+            use rayon::prelude::*;
+            let per: Vec<f64> = self
+                .records
+                .par_iter()
+                .map(|(rec, al)| {
+                    if rec.train_spec.x0.is_some() {
+                        Self::record_chi2(&modal, &st, rec, al.speed, al.x0)
+                    } else {
+                        Ok(Self::record_chi2_profiled(&modal, &st, rec, al)?.0)
+                    }
+                })
+                .collect::<Result<_>>()?;
+            Ok(per.iter().sum())
+        };
+        self.evaluations.fetch_add(2, std::sync::atomic::Ordering::Relaxed);
+        run().unwrap_or(f64::INFINITY)
+    }
     /// What passages do not contain but a modal or a load test would: the model's lowest
     /// frequencies and its static midspan deflection under 100 kN at midspan.
     fn observables(&self, model: &BeamWithEffects, p: &[f64]) -> Vec<(String, f64, f64)> {
         let mut out = Vec::new();
-        if let Ok(mm) = model.modal(p, N_MODES) {
+        if let Ok(mm) = model.modal(p, OBSERVED_MODES.min(model.base.modes)) {
             for (j, w) in mm.omega.iter().enumerate() {
                 let f = w / (2.0 * std::f64::consts::PI);
                 out.push((format!("the frequency of vertical mode {} (a modal test)", j + 1), f, crate::model::DEFAULT_SIGMA_F * f));

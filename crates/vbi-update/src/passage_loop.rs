@@ -7,7 +7,7 @@ use crate::compare::spectrum_at;
 use crate::effects::Effect;
 use crate::error::{Result, UpdateError};
 use crate::model::BeamWithEffects;
-use crate::passage::{align, Alignment, PassageTarget, Record, N_MODES};
+use crate::passage::{align, passage_modal, Alignment, PassageTarget, Record};
 
 /// Every record checked against the bridge and aligned with the declared model.
 fn aligned<'a>(records: &'a [Record], base: &vbi_fe::spec::BeamSpec, declared: &BeamWithEffects) -> Result<PassageTarget<'a>> {
@@ -53,7 +53,7 @@ pub type Signature = (Vec<(f64, f64, f64)>, bool);
 /// `(speed, frequency of λ* there, λ*)` and the verdict.
 pub fn wavelength_signature(target: &PassageTarget, declared: &BeamWithEffects) -> Result<Signature> {
     let res = target.residuals(declared, &[])?;
-    let modal = declared.modal(&[], N_MODES)?;
+    let modal = passage_modal(&declared.state(&[])?, target.dt())?;
     let natural: Vec<f64> = modal.omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
     let masked = |f: f64| natural.iter().any(|n| (f / n - 1.0).abs() <= 0.1) || f < 0.5;
     let lambdas: Vec<f64> = (0..400).map(|k| 2.0 * (20.0f64).powf(k as f64 / 399.0)).collect(); // 2 … 40 m

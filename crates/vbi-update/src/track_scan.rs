@@ -18,7 +18,7 @@
 //! Every single-dip position and every periodic pattern (spacing `s` in
 //! [`SPACINGS`], spaced so that the last joint in the stretch moves by at most `h` from one
 //! spacing to the next; first joint `f ∈ [0, s)` in steps of `h`, joints at `f + j s ≥ 0` as in
-//! [`vbi_core::track::Profile::Dips`]) is then scored at the cost of a few inner products. This is
+//! [`vbi_core::track::Profile::SmoothDips`]) is then scored at the cost of a few inner products. This is
 //! a global search; a DE over (spacing, depth, phase) is not, because the χ² of periodic joints
 //! has a local minimum wherever some of the joints line up with some of the true ones. The loop
 //! narrows the track effects' bounds to the scan's best pattern ([`crate::effects::Hints`]) and
@@ -44,10 +44,10 @@
 use crate::effects::DIP_WIDTH;
 use crate::error::Result;
 use crate::model::{BeamWithEffects, ModelState};
-use crate::passage::{channel_coefficients, sigma_of, simulate_modal_reference, trend, vehicle, Alignment, PassageTarget, Record, N_MODES};
+use crate::passage::{channel_coefficients, sigma_of, simulate_modal_reference, trend, vehicle, Alignment, PassageTarget, Record};
 use rayon::prelude::*;
 use vbi_core::track::Profile;
-use vbi_fe::modal::{ModalDamping, ModalModel};
+use vbi_fe::modal::ModalModel;
 
 /// The most response values the scan holds for one record (grid points × samples × channels):
 /// 5·10⁸, 4 GB — a 60 m bridge (700 grid points) with four channels at 200 Hz for two minutes
@@ -108,7 +108,7 @@ fn reach(target: &PassageTarget) -> f64 {
 
 /// A unit dip starting at `x`.
 fn unit_dip(x: f64) -> Profile {
-    Profile::Dip { at: x, depth: UNIT, width: DIP_WIDTH }
+    Profile::SmoothDip { at: x, depth: UNIT, width: DIP_WIDTH }
 }
 
 /// Each channel of a record's simulated series (laid out channel after channel) projected like
@@ -131,7 +131,8 @@ pub fn dip_responses(rec: &Record, al: &Alignment, modal: &ModalModel, st: &Mode
     let rows = n * rec.channels.len();
     let veh = vehicle(st, rec)?;
     let coeff = channel_coefficients(modal, st.span, rec)?;
-    let Some(planar) = crate::stepper::Planar::new(modal, &veh, rec.dt)? else {
+    let sub = crate::passage::substeps(modal, &veh, rec.dt);
+    let Some(planar) = crate::stepper::Planar::new(modal, &veh, rec.dt / sub as f64)? else {
         return dip_responses_per_point(rec, al, modal, st, xs);
     };
     let (v, x0) = (al.speed, al.x0);
@@ -142,7 +143,7 @@ pub fn dip_responses(rec: &Record, al: &Alignment, modal: &ModalModel, st: &Mode
             let mut g = vec![0.0; rows * part.len()];
             planar.run(
                 part.len(),
-                n,
+                (n - 1) * sub + 1,
                 v,
                 x0,
                 false,
@@ -157,9 +158,12 @@ pub fn dip_responses(rec: &Record, al: &Alignment, modal: &ModalModel, st: &Mode
                     }
                 },
                 |step, col, q, qa| {
+                    if step % sub != 0 {
+                        return;
+                    }
                     for (c, (cf, acc)) in coeff.iter().enumerate() {
                         let src = if *acc { qa } else { q };
-                        g[col * rows + c * n + step] = src.iter().zip(cf).map(|(a, b)| a * b).sum();
+                        g[col * rows + c * n + step / sub] = src.iter().zip(cf).map(|(a, b)| a * b).sum();
                     }
                 },
             )?;
@@ -264,7 +268,7 @@ pub fn scan(target: &PassageTarget, declared: &BeamWithEffects) -> Result<TrackS
 /// [`scan`] with the responses tabulated by `method`.
 pub fn scan_with(target: &PassageTarget, declared: &BeamWithEffects, method: Method) -> Result<TrackScan> {
     let st = declared.state(&[])?;
-    let modal = ModalModel::from_beam("scan", &st.beam, N_MODES, &ModalDamping::Constant(st.damping))?;
+    let modal = crate::passage::passage_modal(&st, target.dt())?;
     let x_lo = -0.5 * DIP_WIDTH;
     let x_hi = st.span + reach(target);
     // the grid and its Gram matrix (k² values) within the budget before anything is allocated

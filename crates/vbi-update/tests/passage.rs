@@ -106,6 +106,9 @@ fn undeclared_dipped_rail_joints_are_found_from_two_passages() {
     let t0 = std::time::Instant::now();
     let r = explain_passages(&recs, &base(), &library(), &Options { max_effects: 2, max_generations: 40, ..Default::default() }).unwrap();
     eprintln!("{:.1} s; scan {:?}", t0.elapsed().as_secs_f64(), r.track_scan);
+    for ((name, a), (_, b)) in r.alignments.iter().zip(&r.alignments_final) {
+        eprintln!("{name}: x0 {} → {} (truth -5)", a.x0, b.x0);
+    }
     eprintln!(
         "χ² {:.0} → {:.0} (ν = {}); effects {:?}; steps {:?}",
         r.chi2_before,
@@ -210,4 +213,85 @@ fn bad_records_are_named_by_line_and_field() {
     rec.channels[0].x = 70.0;
     let e = explain_passages(&[rec], &base(), &library(), &Options::default()).unwrap_err().to_string();
     assert!(e.starts_with("p.toml") && e.contains("channel[1].x") && e.contains("'w' at x = 70 m is outside the bridge"), "{e}");
+}
+
+/// The passage model is stepped at the model's step and sampled at the record's times.
+///
+/// * A record at 200 Hz (5 ms) is stepped at 1 ms (the least s with 5 ms/s ≤ T₄/16, mode 4 at
+///   ~53 Hz), so its samples are those of a record at 1 kHz (stepped at 1 ms too) at the common
+///   times, to round-off.
+/// * Against a record at 2 kHz (0.5 ms): Newmark's period error `(ωh)²/12` is 0.9 % on mode 4 at
+///   1 ms, and a mode's free vibration drifts in phase by about that error over its decay time
+///   `1/(ζω)`, i.e. `ε/ζ` ≈ 0.47 rad at ζ = 2 % — most of mode 4's free response, which carries a
+///   few per cent of the midspan acceleration: a difference of a few per cent of the RMS, bounded
+///   at 5 % (the co-simulation's own sub-step is 1 ms too).
+/// * Stepped at the record's 5 ms (as the tool once did) the accelerations are far off (ωh ≈ 1.7
+///   on mode 4): ≥ 10 % here.
+#[test]
+fn a_passage_is_integrated_at_the_model_step_and_sampled_at_the_record_times() {
+    use vbi_core::solve::{monolithic_passage, Crossing, ModalBridge, Passage};
+    let spec = BeamSpec { modes: 4, ..vbi_fe::reference::pontelagoscuro() };
+    let st = BeamWithEffects { base: spec, effects: vec![] }.state(&[]).unwrap();
+    let kmh = 120.0;
+    let v = kmh / 3.6;
+    let train = Train::parse_csv(TRAIN, "test train").unwrap().remove(0).1;
+    let channel = Channel {
+        name: "a_mid".into(),
+        x: vbi_fe::reference::PONTELAGOSCURO_MIDSPAN,
+        direction: vbi_update::measured::Direction::Vertical,
+        quantity: Quantity::Acceleration,
+        unit: "m/s2".into(),
+        sigma: Some(0.01),
+        offset: false,
+        drift: false,
+        fibre: 0.0,
+    };
+    let duration = (5.0 + vbi_fe::reference::PONTELAGOSCURO_SPAN + 51.0) / v + 0.5;
+    let at = |dt: f64| {
+        let n = (duration / dt) as usize;
+        let spec = TrainSpec { name: "test train".into(), model: VehicleModelKind::SprungMass, speed_kmh: kmh, x0: None };
+        let rec = Record {
+            name: format!("{dt} s"),
+            dt,
+            values: vec![vec![0.0; n]],
+            channels: vec![channel.clone()],
+            train_spec: spec,
+            train: train.clone(),
+            estimate_speed: false,
+        };
+        let a = simulate(&st, &rec, v, -5.0, n).unwrap().remove(0);
+        (rec, a)
+    };
+    let (coarse_rec, coarse) = at(0.005);
+    let (_, same_step) = at(0.001);
+    let (_, fine) = at(0.0005);
+    let peak = same_step.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (k, a) in coarse.iter().enumerate().take(same_step.len() / 5) {
+        assert!((a - same_step[5 * k]).abs() <= 1e-9 * peak, "sample {k}: {a} against {}", same_step[5 * k]);
+    }
+    let fine_at: Vec<f64> = fine.iter().step_by(10).take(coarse.len()).copied().collect();
+    let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+    let diff = |a: &[f64], b: &[f64]| rms(&a.iter().zip(b).map(|(x, y)| x - y).collect::<Vec<_>>());
+    let signal = rms(&fine_at);
+    let err = diff(&coarse, &fine_at) / signal;
+    // the record's step: the core's solver stepped at 5 ms on the same modes and vehicle
+    let modal = vbi_update::passage::passage_modal(&st, 0.005).unwrap();
+    assert_eq!(modal.n_modes(), 4, "every declared mode lies within the 80 Hz band");
+    let veh = VehicleModelKind::SprungMass.model().build(&train, &Default::default()).unwrap();
+    let n = coarse.len();
+    let cr = Crossing { speed: v, x0: -5.0, dt: 0.005, t_end: (n - 1) as f64 * 0.005, newmark: Default::default() };
+    let passage = Passage { record_bridge: true, ..Passage::default() };
+    let r = monolithic_passage(&ModalBridge::new(modal.clone()), &veh, &cr, 0.5 * st.span, &passage).unwrap();
+    let mut phi = vec![0.0; 4];
+    modal.shape_at(channel.x, &mut phi);
+    let old: Vec<f64> = r.bridge_a.iter().take(n).map(|q| q.iter().zip(&phi).map(|(a, b)| a * b).sum()).collect();
+    let old_err = diff(&old, &fine_at) / signal;
+    eprintln!(
+        "acceleration RMS {signal:.4} m/s²: 200 Hz record against 2 kHz {:.2} % (record's step: {:.1} %); {} sub-steps",
+        100.0 * err,
+        100.0 * old_err,
+        vbi_update::passage::substeps(&modal, &veh, coarse_rec.dt)
+    );
+    assert!(err <= 0.05, "{err}");
+    assert!(old_err >= 0.10, "the record's step is far off: {old_err}");
 }

@@ -106,13 +106,7 @@ fn the_block_scan_pass_equals_one_simulation_per_grid_point() {
     let base = BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() };
     let declared = BeamWithEffects { base, effects: vec![] };
     let st = declared.state(&[]).unwrap();
-    let modal = vbi_fe::modal::ModalModel::from_beam(
-        "t",
-        &st.beam,
-        vbi_update::passage::N_MODES,
-        &vbi_fe::modal::ModalDamping::Constant(st.damping),
-    )
-    .unwrap();
+    let modal = vbi_fe::modal::ModalModel::from_beam("t", &st.beam, 4, &st.modal_damping()).unwrap();
     let two = Train::parse_csv(TRAIN, "t").unwrap().remove(0).1;
     for kind in [VehicleModelKind::SprungMass, VehicleModelKind::ThreeDof] {
         let rec = record(kind, two.clone(), 1000);
