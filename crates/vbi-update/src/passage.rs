@@ -82,7 +82,7 @@ use vbi_core::train::Train;
 use vbi_core::vehicle::VehicleModelKind;
 use vbi_fe::modal::ModalModel;
 
-/// Parabola rounds of the continuous alignment on the full χ² (module docs).
+/// Most Gauss–Newton steps of the continuous alignment on the full χ² (module docs).
 pub const ALIGN_ROUNDS: usize = 4;
 
 /// Newmark steps per period of the highest frequency a passage resolves (module docs).
@@ -901,9 +901,10 @@ impl Target for PassageTarget<'_> {
         }
         Ok(changed)
     }
-    /// χ² with each estimated arrival profiled out (linearly, about the current alignment:
-    /// the module docs, *the arrival as a nuisance parameter*): fitted on this, the effects and the arrivals are
-    /// fitted jointly, and its curvature gives the effects' uncertainty with the arrivals' in it.
+    /// χ² with each estimated arrival profiled out (linearly, about the current alignment: the
+    /// module docs, *the arrival as a nuisance parameter*): fitted on this, the effects and the
+    /// arrivals are fitted jointly, and its curvature gives the effects' uncertainty with the
+    /// arrivals' in it.
     fn chi2_profiled(&self, model: &BeamWithEffects, p: &[f64]) -> f64 {
         let run = || -> Result<f64> {
             let st = model.state(p)?;
