@@ -182,17 +182,22 @@ fn rigid_body_motions_produce_no_force() {
     }
 }
 
+/// A pyramid of boxes on a rectangle (hinge, roller and two vertical supports), a point mass at
+/// its apex, with the `mass` matrix ("consistent" or "lumped").
+fn pyramid(mass: &str) -> Frame {
+    frame(&format!(
+        "vbi-frame,1\nmass_matrix,{mass}\nmaterial,steel,E={E},nu={NU},rho={RHO}\nsection,s,box,b=0.3,h=0.5,tf=0.02,tw=0.015\ngroup,g,material=steel,added_mass=150\n\
+         node,1,0,0,0\nnode,2,8,0,0\nnode,3,8,3,0\nnode,4,0,3,0\nnode,5,4,1.5,3\n\
+         member,a,1,2,section=s,group=g,divide=6\nmember,b,2,3,section=s,group=g,divide=3\nmember,c,3,4,section=s,group=g,divide=6\nmember,d,4,1,section=s,group=g,divide=3\n\
+         member,e,1,5,section=s,group=g,divide=4\nmember,f,2,5,section=s,group=g,divide=4\nmember,g,3,5,section=s,group=g,divide=4\nmember,h,4,5,section=s,group=g,divide=4\n\
+         support,1,hinge\nsupport,2,roller-x\nsupport,3,dofs=uz\nsupport,4,dofs=uz\nmass,5,m=500,Ixx=10\n"
+    ))
+}
+
 #[test]
 fn lanczos_equals_the_dense_solver_with_both_mass_matrices() {
     for mass in ["consistent", "lumped"] {
-        let text = format!(
-            "vbi-frame,1\nmass_matrix,{mass}\nmaterial,steel,E={E},nu={NU},rho={RHO}\nsection,s,box,b=0.3,h=0.5,tf=0.02,tw=0.015\ngroup,g,material=steel,added_mass=150\n\
-             node,1,0,0,0\nnode,2,8,0,0\nnode,3,8,3,0\nnode,4,0,3,0\nnode,5,4,1.5,3\n\
-             member,a,1,2,section=s,group=g,divide=6\nmember,b,2,3,section=s,group=g,divide=3\nmember,c,3,4,section=s,group=g,divide=6\nmember,d,4,1,section=s,group=g,divide=3\n\
-             member,e,1,5,section=s,group=g,divide=4\nmember,f,2,5,section=s,group=g,divide=4\nmember,g,3,5,section=s,group=g,divide=4\nmember,h,4,5,section=s,group=g,divide=4\n\
-             support,1,hinge\nsupport,2,roller-x\nsupport,3,dofs=uz\nsupport,4,dofs=uz\nmass,5,m=500,Ixx=10\n"
-        );
-        let fr = frame(&text);
+        let fr = pyramid(mass);
         let sp = fr.modes(10).unwrap();
         let de = fr.dense_modes(10).unwrap();
         for j in 0..10 {
@@ -211,14 +216,7 @@ fn lanczos_equals_the_dense_solver_with_both_mass_matrices() {
 #[test]
 fn the_sturm_count_equals_the_dense_eigenvalues_below_every_shift() {
     for mass in ["consistent", "lumped"] {
-        let text = format!(
-            "vbi-frame,1\nmass_matrix,{mass}\nmaterial,steel,E={E},nu={NU},rho={RHO}\nsection,s,box,b=0.3,h=0.5,tf=0.02,tw=0.015\ngroup,g,material=steel,added_mass=150\n\
-             node,1,0,0,0\nnode,2,8,0,0\nnode,3,8,3,0\nnode,4,0,3,0\nnode,5,4,1.5,3\n\
-             member,a,1,2,section=s,group=g,divide=6\nmember,b,2,3,section=s,group=g,divide=3\nmember,c,3,4,section=s,group=g,divide=6\nmember,d,4,1,section=s,group=g,divide=3\n\
-             member,e,1,5,section=s,group=g,divide=4\nmember,f,2,5,section=s,group=g,divide=4\nmember,g,3,5,section=s,group=g,divide=4\nmember,h,4,5,section=s,group=g,divide=4\n\
-             support,1,hinge\nsupport,2,roller-x\nsupport,3,dofs=uz\nsupport,4,dofs=uz\nmass,5,m=500,Ixx=10\n"
-        );
-        let fr = frame(&text);
+        let fr = pyramid(mass);
         let de = fr.dense_modes(30).unwrap();
         let lam: Vec<f64> = de.omega.iter().map(|w| w * w).collect();
         for j in 0..lam.len() - 1 {

@@ -594,6 +594,12 @@ pub(crate) fn sigma_of(rec: &Record, c: usize) -> f64 {
     rec.channels[c].sigma.unwrap_or_else(|| DEFAULT_SIGMA * rec.values[c].iter().fold(0.0f64, |a, v| a.max(v.abs()))).max(f64::MIN_POSITIVE)
 }
 
+/// `v` less the channel's offset and drift fitted to it ([`trend`]).
+pub(crate) fn detrend(ch: &Channel, v: &[f64]) -> Vec<f64> {
+    let (a, b) = trend(ch, v);
+    v.iter().enumerate().map(|(k, x)| x - a - b * k as f64).collect()
+}
+
 /// The channel's estimated offset and drift per sample, `(a, b)`, for the differences `d` =
 /// measured − model (least squares; zero where the channel declares neither).
 pub(crate) fn trend(ch: &Channel, d: &[f64]) -> (f64, f64) {
@@ -769,27 +775,12 @@ impl<'a> PassageTarget<'a> {
         let modal = self.modal(&st)?;
         // records are independent: one thread each (the order of the result is theirs)
         use rayon::prelude::*;
-        self.records
-            .par_iter()
-            .map(|(rec, al)| {
-                let n = rec.values[0].len();
-                let sim = simulate_modal(&modal, &st, &st.profile, rec, al.speed, al.x0, n)?;
-                Ok(rec
-                    .values
-                    .iter()
-                    .enumerate()
-                    .map(|(c, meas)| {
-                        let d: Vec<f64> = meas.iter().zip(&sim[c]).take(n).map(|(a, b)| a - b).collect();
-                        let (a, b) = trend(&rec.channels[c], &d);
-                        d.iter().enumerate().map(|(k, v)| v - a - b * k as f64).collect()
-                    })
-                    .collect())
-            })
-            .collect()
+        self.records.par_iter().map(|(rec, al)| Self::record_residuals(&modal, &st, rec, al.speed, al.x0)).collect()
     }
 
-    /// χ² of one record with its first axle at `x0` at t = 0.
-    fn record_chi2(modal: &ModalModel, st: &ModelState, rec: &Record, speed: f64, x0: f64) -> Result<f64> {
+    /// One record's residual channels (measured − model − offset and drift) with its first axle
+    /// at `x0` at t = 0.
+    fn record_residuals(modal: &ModalModel, st: &ModelState, rec: &Record, speed: f64, x0: f64) -> Result<Vec<Vec<f64>>> {
         let n = rec.values[0].len();
         let sim = simulate_modal(modal, st, &st.profile, rec, speed, x0, n)?;
         Ok(rec
@@ -798,9 +789,20 @@ impl<'a> PassageTarget<'a> {
             .enumerate()
             .map(|(c, meas)| {
                 let d: Vec<f64> = meas.iter().zip(&sim[c]).take(n).map(|(a, b)| a - b).collect();
-                let (a, b) = trend(&rec.channels[c], &d);
+                detrend(&rec.channels[c], &d)
+            })
+            .collect())
+    }
+
+    /// χ² of one record with its first axle at `x0` at t = 0.
+    fn record_chi2(modal: &ModalModel, st: &ModelState, rec: &Record, speed: f64, x0: f64) -> Result<f64> {
+        let res = Self::record_residuals(modal, st, rec, speed, x0)?;
+        Ok(res
+            .iter()
+            .enumerate()
+            .map(|(c, r)| {
                 let sg = sigma_of(rec, c);
-                d.iter().enumerate().map(|(k, v)| ((v - a - b * k as f64) / sg).powi(2)).sum::<f64>()
+                r.iter().map(|v| (v / sg).powi(2)).sum::<f64>()
             })
             .sum())
     }
@@ -823,11 +825,7 @@ impl<'a> PassageTarget<'a> {
             let sg2 = sigma_of(rec, c).powi(2);
             let res: Vec<f64> = meas.iter().zip(&s0[c]).take(n).map(|(a, b)| a - b).collect();
             let der: Vec<f64> = s1[c].iter().zip(&s0[c]).take(n).map(|(a, b)| (a - b) / d).collect();
-            let clear = |v: &[f64]| {
-                let (a, b) = trend(ch, v);
-                v.iter().enumerate().map(|(k, x)| x - a - b * k as f64).collect::<Vec<f64>>()
-            };
-            let (r, g) = (clear(&res), clear(&der));
+            let (r, g) = (detrend(ch, &res), detrend(ch, &der));
             for (x, y) in r.iter().zip(&g) {
                 rr += x * x / sg2;
                 rg += x * y / sg2;
