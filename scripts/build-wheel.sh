@@ -5,7 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 MATURIN=${MATURIN:-.venv/bin/maturin}
-cargo build --release -p vbi_bridge -p vbi_vehicle
+# the workspace's default members, as `cargo build --release` selects them: the FMU libraries
+# built with the same features as the tests' (selecting only the two FMU crates would resolve
+# other features and rebuild the whole tree)
+cargo build --release
 mkdir -p python/vbi/lib
 cp target/release/libvbi_bridge.so target/release/libvbi_vehicle.so python/vbi/lib/
 rm -f target/wheels/vbi-*.whl

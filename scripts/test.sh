@@ -29,8 +29,7 @@ fi
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy"
-cargo clippy --release --all-targets -- -D warnings
-cargo clippy --release -p vbi-py -- -D warnings
+cargo clippy --release --workspace --all-targets -- -D warnings
 echo "== cargo doc (warnings denied: a broken doc link fails)"
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace --quiet
 echo "== cargo build --release"

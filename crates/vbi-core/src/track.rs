@@ -83,6 +83,14 @@ pub enum Profile {
     Random(Vec<(f64, f64, f64)>),
     /// Sum of profiles.
     Sum(Vec<Profile>),
+    /// A profile seen from the other end, `r(about − x)`: what a train running from `about`
+    /// towards 0 meets, in a frame where it runs from 0 upwards.
+    Mirrored {
+        /// The abscissa the frame turns about (m): the far end of the bridge.
+        about: f64,
+        /// The profile in the declared frame.
+        inner: Box<Profile>,
+    },
     /// A sampled profile: abscissae (strictly increasing), values, and the clamped spline's
     /// second derivatives ([`Profile::sampled`] builds it).
     Sampled {
@@ -216,6 +224,7 @@ impl Profile {
         match self {
             Profile::None => true,
             Profile::Sum(v) => v.iter().all(Profile::is_none),
+            Profile::Mirrored { inner, .. } => inner.is_none(),
             _ => false,
         }
     }
@@ -263,6 +272,19 @@ impl Profile {
                 let e = p.eval(x);
                 (acc.0 + e.0, acc.1 + e.1, acc.2 + e.2)
             }),
+            Profile::Mirrored { about, inner } => {
+                let (r, d, dd) = inner.eval(about - x);
+                (r, -d, dd)
+            }
+        }
+    }
+
+    /// This profile seen from the other end ([`Profile::Mirrored`]); the zero profile stays zero.
+    pub fn mirrored(&self, about: f64) -> Profile {
+        match self {
+            p if p.is_none() => Profile::None,
+            Profile::Mirrored { about: a, inner } if *a == about => (**inner).clone(),
+            p => Profile::Mirrored { about, inner: Box::new(p.clone()) },
         }
     }
 }

@@ -104,6 +104,77 @@ pub enum ModalDamping {
     /// Rayleigh damping with `ratio` at the first and at the last frequency of the full FE model
     /// (the seed's choice), expressed per mode as `ν(ω) = a₀/2ω + a₁ω/2`.
     RayleighFirstLast(f64),
+    /// Rayleigh damping with the two ratios at two anchors (modes or frequencies an engineer
+    /// chose, e.g. 1.5 % at modes 1 and 3).
+    Rayleigh {
+        /// Where the ratios are prescribed.
+        anchors: RayleighAnchors,
+        /// The ratios at the first and the second anchor.
+        ratios: (f64, f64),
+    },
+}
+
+/// Where a Rayleigh damping's two ratios are prescribed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RayleighAnchors {
+    /// The first and the last frequency of the full FE model.
+    FirstLast,
+    /// Two modes of the FE model (1-based, in order of frequency).
+    Modes(usize, usize),
+    /// Two frequencies (Hz).
+    Hz(f64, f64),
+}
+
+impl ModalDamping {
+    /// The ratios of the first `n` modes of a model whose FE circular frequencies (all of them,
+    /// ascending) are `all_omega`.
+    pub fn ratios(&self, all_omega: &[f64], n: usize) -> Result<Vec<f64>> {
+        let n = n.min(all_omega.len());
+        Ok(match self {
+            ModalDamping::Constant(z) => {
+                damping_ratio("damping", *z)?;
+                vec![*z; n]
+            }
+            ModalDamping::PerMode(v) => {
+                if v.len() < n {
+                    return Err(invalid("damping", format!("{} ratios", v.len()), format!("need one per mode kept ({n})")));
+                }
+                for z in v {
+                    damping_ratio("damping", *z)?;
+                }
+                v[..n].to_vec()
+            }
+            ModalDamping::RayleighFirstLast(z) => {
+                ModalDamping::Rayleigh { anchors: RayleighAnchors::FirstLast, ratios: (*z, *z) }.ratios(all_omega, n)?
+            }
+            ModalDamping::Rayleigh { anchors, ratios } => {
+                let two_pi = 2.0 * std::f64::consts::PI;
+                let (wi, wj) = match *anchors {
+                    RayleighAnchors::FirstLast => (all_omega[0], *all_omega.last().expect("non-empty")),
+                    RayleighAnchors::Modes(i, j) => {
+                        let at = |k: usize| -> Result<f64> {
+                            all_omega
+                                .get(k.wrapping_sub(1))
+                                .copied()
+                                .ok_or_else(|| invalid("damping.modes", k, format!("the model has modes 1 to {}", all_omega.len())))
+                        };
+                        (at(i)?, at(j)?)
+                    }
+                    RayleighAnchors::Hz(fi, fj) => (two_pi * fi, two_pi * fj),
+                };
+                let r = Rayleigh::from_pairs(wi, ratios.0, wj, ratios.1)?;
+                let z: Vec<f64> = all_omega[..n].iter().map(|w| r.ratio(*w)).collect();
+                if let Some((k, v)) = z.iter().enumerate().find(|(_, v)| damping_ratio("damping", **v).is_err()) {
+                    return Err(invalid(
+                        "damping",
+                        format!("{:.4} at mode {}", v, k + 1),
+                        "the Rayleigh curve through the two ratios leaves [0, 1) at a mode kept",
+                    ));
+                }
+                z
+            }
+        })
+    }
 }
 
 impl ModalModel {
@@ -146,6 +217,26 @@ impl ModalModel {
     /// φⱼ(x) for all modes into `out`; returns false (and zeros) when x is off the track.
     pub fn shape_at(&self, x: f64, out: &mut [f64]) -> bool {
         self.fill(shape::locate(&self.stations, x), out)
+    }
+
+    /// The model seen from the other end: stations `x → about − x` (in increasing order again),
+    /// slopes negated, the shapes the same functions of the place. A train running from `about`
+    /// towards 0 runs from 0 upwards on the mirrored model; the modal coordinates are the same.
+    /// Output points and lateral rows are dropped (they belong to the declared frame).
+    pub fn mirrored(&self, about: f64) -> ModalModel {
+        let stations = self.stations.iter().rev().map(|x| about - x).collect();
+        let phi = self.phi.iter().rev().cloned().collect();
+        let slope = self.slope.as_ref().map(|s| s.iter().rev().map(|r| r.iter().map(|v| -v).collect()).collect());
+        ModalModel {
+            name: format!("{} (mirrored)", self.name),
+            omega: self.omega.clone(),
+            zeta: self.zeta.clone(),
+            stations,
+            phi,
+            slope,
+            points: vec![],
+            lateral: None,
+        }
     }
 
     /// Curvature φⱼ″(x) of every mode into `out` (Hermite models only: the cubic in the element
@@ -293,6 +384,14 @@ impl ModalModel {
         Ok(())
     }
 
+    /// Every circular frequency (rad/s, ascending) of a beam model's FE discretisation: what a
+    /// [`ModalDamping`]'s ratios are computed from.
+    pub fn all_omega(beam: &BeamModel) -> Result<Vec<f64>> {
+        let asm = beam.assemble()?;
+        let w_dofs: Vec<usize> = (0..beam.n_nodes()).filter_map(|i| asm.w_dof(i)).collect();
+        Ok(eigen::modes(&asm.k, &asm.m, &w_dofs)?.omega)
+    }
+
     /// Build from a beam model: all modes computed, the first `n_modes` kept; stations = nodes,
     /// with slopes (Hermite); a `midspan` output point (the deflection at L/2).
     pub fn from_beam(name: &str, beam: &BeamModel, n_modes: usize, damping: &ModalDamping) -> Result<Self> {
@@ -302,25 +401,7 @@ impl ModalModel {
         if n_modes == 0 || n_modes > all.len() {
             return Err(invalid("modes", n_modes, format!("must be in 1..={}", all.len())));
         }
-        let zeta: Vec<f64> = match damping {
-            ModalDamping::Constant(z) => {
-                damping_ratio("damping", *z)?;
-                vec![*z; n_modes]
-            }
-            ModalDamping::PerMode(v) => {
-                if v.len() != n_modes {
-                    return Err(invalid("damping", format!("{} ratios", v.len()), format!("need {n_modes}")));
-                }
-                for z in v {
-                    damping_ratio("damping", *z)?;
-                }
-                v.clone()
-            }
-            ModalDamping::RayleighFirstLast(z) => {
-                let r = Rayleigh::from_pairs(all.omega[0], *z, *all.omega.last().expect("non-empty"), *z)?;
-                all.omega[..n_modes].iter().map(|w| r.ratio(*w)).collect()
-            }
-        };
+        let zeta = damping.ratios(&all.omega, n_modes)?;
         let modes = all.truncate(n_modes);
         let nodes = asm.node_x.clone();
         let mut phi = Vec::with_capacity(nodes.len());

@@ -109,3 +109,51 @@ fn non_uniform_beam_matches_uniform_when_properties_agree() {
     s.elements[3].ei *= 3.0;
     assert!(freqs(&s)[0] > 1.05 * exact);
 }
+
+/// Damping as engineers declare it: Rayleigh at two chosen modes or frequencies reproduces the
+/// two ratios there (and `ζ(ω) = a₀/2ω + a₁ω/2` between them, below its anchors' ratios), per-mode
+/// ratios are taken as given, the old default (the first and the last FE frequency) is unchanged,
+/// and contradictory or incomplete declarations are refused by field.
+#[test]
+fn rayleigh_at_chosen_modes_and_per_mode_ratios() {
+    use vbi_fe::spec::{BeamSpec, DampingKind, DampingSpec};
+    let base = BeamSpec { modes: 6, ..vbi_fe::reference::pontelagoscuro() };
+    let with = |d: DampingSpec| BeamSpec { damping: d, ..base.clone() }.modal();
+    let at_modes = DampingSpec { kind: DampingKind::Rayleigh, ratio: 0.015, modes: Some([1, 3]), ..Default::default() };
+    let m = with(at_modes.clone()).unwrap();
+    assert!((m.zeta[0] - 0.015).abs() < 1e-12 && (m.zeta[2] - 0.015).abs() < 1e-12, "{:?}", m.zeta);
+    // between equal anchors the curve dips below them, beyond them it rises (a₁ω/2 dominates)
+    assert!(m.zeta[1] < 0.015 && m.zeta[5] > 0.015, "{:?}", m.zeta);
+    // the same through frequencies: the anchors at modes 1 and 3's frequencies give the same ratios
+    let f: Vec<f64> = m.omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
+    let hz = with(DampingSpec { modes: None, frequencies_hz: Some([f[0], f[2]]), ..at_modes.clone() }).unwrap();
+    for (a, b) in hz.zeta.iter().zip(&m.zeta) {
+        assert!((a - b).abs() < 1e-12);
+    }
+    // two different ratios
+    let two = with(DampingSpec { ratios: Some(vec![0.01, 0.03]), ..at_modes.clone() }).unwrap();
+    assert!((two.zeta[0] - 0.01).abs() < 1e-12 && (two.zeta[2] - 0.03).abs() < 1e-12);
+    // per mode, as given
+    let v = vec![0.01, 0.011, 0.012, 0.013, 0.014, 0.015];
+    let pm = with(DampingSpec { kind: DampingKind::PerMode, ratios: Some(v.clone()), ..Default::default() }).unwrap();
+    assert_eq!(pm.zeta, v);
+    // the old declaration: Rayleigh through `ratio` at the first and the last FE frequency
+    let old = with(DampingSpec::default()).unwrap();
+    let all = vbi_fe::modal::ModalModel::all_omega(&base.beam().unwrap()).unwrap();
+    let r = vbi_fe::damping::Rayleigh::from_pairs(all[0], 0.02, *all.last().unwrap(), 0.02).unwrap();
+    for (z, w) in old.zeta.iter().zip(&old.omega) {
+        assert!((z - r.ratio(*w)).abs() < 1e-15);
+    }
+    // refused: both kinds of anchors, a mode beyond the model, the same mode twice, three
+    // Rayleigh ratios, per-mode without ratios, too few per-mode ratios
+    let field = |d: DampingSpec| match with(d).unwrap_err() {
+        FeError::Invalid(InvalidValue { field, .. }) => field,
+        e => panic!("{e}"),
+    };
+    assert_eq!(field(DampingSpec { frequencies_hz: Some([1.0, 9.0]), ..at_modes.clone() }), "damping");
+    assert_eq!(field(DampingSpec { modes: Some([1, 999]), ..at_modes.clone() }), "damping.modes");
+    assert_eq!(field(DampingSpec { modes: Some([2, 2]), ..at_modes.clone() }), "damping.modes");
+    assert_eq!(field(DampingSpec { ratios: Some(vec![0.01, 0.02, 0.03]), ..at_modes.clone() }), "damping.ratios");
+    assert_eq!(field(DampingSpec { kind: DampingKind::PerMode, ..Default::default() }), "damping.ratios");
+    assert_eq!(field(DampingSpec { kind: DampingKind::PerMode, ratios: Some(vec![0.01; 3]), ..Default::default() }), "damping");
+}

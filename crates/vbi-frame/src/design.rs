@@ -172,7 +172,7 @@ pub fn dead_load(fr: &Frame, g: f64) -> Vec<(usize, usize, f64)> {
 /// The check points (element ends) and their internal forces (N, M_y, M_z) per unit load at each
 /// rail station and under the dead load (`infl[point][station or ns]`), and the stations' x.
 #[allow(clippy::type_complexity)]
-fn influence(fr: &Frame, opt: &DesignOptions) -> Result<(Vec<Point>, Vec<Vec<[f64; 3]>>, Vec<f64>)> {
+fn influence(fr: &Frame, opt: &DesignOptions, only: Option<&[bool]>) -> Result<(Vec<Point>, Vec<Vec<[f64; 3]>>, Vec<f64>)> {
     let model = &fr.model;
     let mesh = fr.mesh();
     let rails = fr.checked_rails()?;
@@ -200,6 +200,9 @@ fn influence(fr: &Frame, opt: &DesignOptions) -> Result<(Vec<Point>, Vec<Vec<[f6
     llt.solve_in_place(rhs.as_mut());
     let mut points = Vec::new();
     for (mi, els) in mesh.member_elements.iter().enumerate() {
+        if only.is_some_and(|o| !o.get(mi).copied().unwrap_or(true)) {
+            continue;
+        }
         for &e in els {
             points.push(Point { member: mi, element: e, xi: 0.0 });
         }
@@ -251,9 +254,73 @@ fn train_positions(xs: &[f64], axles: &[(f64, f64)], step: f64) -> Vec<Vec<(usiz
     positions
 }
 
+/// A check point's section constants.
+struct Pc {
+    zm: f64,
+    ym: f64,
+    a: f64,
+    iy: f64,
+    iz: f64,
+    nb: f64,
+}
+
+/// Per point, over the train's positions: the largest stress, compression and utilisation (the
+/// first position to reach it names the governing check).
+#[allow(clippy::type_complexity)]
+fn position_maxima(
+    pc: &[Pc],
+    infl: &[Vec<[f64; 3]>],
+    ns: usize,
+    positions: &[Vec<(usize, f64)>],
+    fy: f64,
+) -> (Vec<f64>, Vec<f64>, Vec<(f64, Governing)>) {
+    // the influences laid out by case and component, over the points (the train's positions then
+    // sum contiguous rows, which vectorises): soa[case][k][point]
+    let np = pc.len();
+    let mut soa = vec![[vec![0.0; np], vec![0.0; np], vec![0.0; np]]; ns + 1];
+    for (pi, inf) in infl.iter().enumerate() {
+        for (c, row) in inf.iter().enumerate() {
+            for k in 0..3 {
+                soa[c][k][pi] = row[k];
+            }
+        }
+    }
+    let (mut stress, mut comp) = (vec![0.0f64; np], vec![0.0f64; np]);
+    let mut best: Vec<(f64, Governing)> = vec![(f64::NEG_INFINITY, Governing::Plate); np];
+    let mut q = [vec![0.0; np], vec![0.0; np], vec![0.0; np]];
+    for w in positions {
+        for k in 0..3 {
+            q[k].copy_from_slice(&soa[ns][k]);
+        }
+        for &(s, l) in w {
+            for k in 0..3 {
+                q[k].iter_mut().zip(&soa[s][k]).for_each(|(a, b)| *a += l * b);
+            }
+        }
+        for (pi, c) in pc.iter().enumerate() {
+            let (n, m1, m2) = (q[0][pi], q[1][pi], q[2][pi]);
+            let bend = m1.abs() * c.zm / c.iy + m2.abs() * c.ym / c.iz;
+            stress[pi] = stress[pi].max(n.abs() / c.a + bend);
+            comp[pi] = comp[pi].max(-n);
+            let (u, gov) = utilisation(n, bend, c.a, c.nb, fy);
+            if u > best[pi].0 {
+                best[pi] = (u, gov);
+            }
+        }
+    }
+    (stress, comp, best)
+}
+
 /// Check every member under dead load plus `axles` (offset behind the first axle m, load N),
 /// see module docs. Members come back in the model's order.
 pub fn service_check(fr: &Frame, axles: &[(f64, f64)], opt: &DesignOptions) -> Result<Vec<MemberCheck>> {
+    service_check_members(fr, axles, opt, None)
+}
+
+/// [`service_check`] of the members `only` marks (all when `None`); the others come back with
+/// utilisation 0 (for a derivative where they lie far below their limit, which a small change of
+/// the model cannot bring them to).
+pub fn service_check_members(fr: &Frame, axles: &[(f64, f64)], opt: &DesignOptions, only: Option<&[bool]>) -> Result<Vec<MemberCheck>> {
     let model = &fr.model;
     let bad = |field: &str, v: f64| FrameError::Invalid {
         field: field.into(),
@@ -265,7 +332,7 @@ pub fn service_check(fr: &Frame, axles: &[(f64, f64)], opt: &DesignOptions) -> R
             return Err(bad(f, v));
         }
     }
-    let (points, infl, xs) = influence(fr, opt)?;
+    let (points, infl, xs) = influence(fr, opt, only)?;
     let (ns, mesh) = (xs.len(), fr.mesh());
     let mut positions = train_positions(&xs, axles, opt.step);
     if positions.is_empty() {
@@ -274,8 +341,10 @@ pub fn service_check(fr: &Frame, axles: &[(f64, f64)], opt: &DesignOptions) -> R
     let mut out: Vec<MemberCheck> = model
         .members
         .iter()
-        .map(|mb| {
-            let plate = plate_slenderness(&model.sections[mb.section].shape, opt.fy);
+        .enumerate()
+        .map(|(mi, mb)| {
+            let checked = only.is_none_or(|o| o.get(mi).copied().unwrap_or(true));
+            let plate = if checked { plate_slenderness(&model.sections[mb.section].shape, opt.fy) } else { 0.0 };
             MemberCheck {
                 member: mb.name.clone(),
                 section: model.sections[mb.section].name.clone(),
@@ -288,7 +357,9 @@ pub fn service_check(fr: &Frame, axles: &[(f64, f64)], opt: &DesignOptions) -> R
             }
         })
         .collect();
-    for (p, inf) in points.iter().zip(&infl) {
+    // per point: its section's constants
+    let mut pc = Vec::with_capacity(points.len());
+    for p in &points {
         let mb = &model.members[p.member];
         let sec = &model.sections[mb.section];
         let props = &mesh.elements[p.element].props;
@@ -298,20 +369,17 @@ pub fn service_check(fr: &Frame, axles: &[(f64, f64)], opt: &DesignOptions) -> R
         let c = &mut out[p.member];
         c.resistance = nb;
         c.slenderness = lambda;
-        for w in &positions {
-            let mut q = inf[ns];
-            for &(s, l) in w {
-                for k in 0..3 {
-                    q[k] += l * inf[s][k];
-                }
-            }
-            let bend = q[1].abs() * zm / props.iy + q[2].abs() * ym / props.iz;
-            c.stress = c.stress.max(q[0].abs() / props.a + bend);
-            c.compression = c.compression.max(-q[0]);
-            let (u, gov) = utilisation(q[0], bend, props.a, nb, opt.fy);
-            if u > c.utilisation {
-                (c.utilisation, c.governing) = (u, gov);
-            }
+        pc.push(Pc { zm, ym, a: props.a, iy: props.iy, iz: props.iz, nb });
+    }
+    let (stress, comp, best) = position_maxima(&pc, &infl, ns, &positions, opt.fy);
+    // each member's maxima over its points, in the points' order (the first to reach a maximum
+    // names the governing check, as position by position would)
+    for (pi, p) in points.iter().enumerate() {
+        let c = &mut out[p.member];
+        c.stress = c.stress.max(stress[pi]);
+        c.compression = c.compression.max(comp[pi]);
+        if best[pi].0 > c.utilisation {
+            (c.utilisation, c.governing) = best[pi];
         }
     }
     Ok(out)

@@ -49,7 +49,32 @@ pub trait Effect: Send + Sync {
     fn with_hints(&self, _hints: &Hints) -> Option<Box<dyn Effect>> {
         None
     }
+    /// Why fitted values `p` lie outside what this effect plausibly is on a declared model (a
+    /// finding to question, not a fit), or `None` (the plausible ranges are in
+    /// `docs/measured-data.md`).
+    fn implausible(&self, _p: &[f64]) -> Option<String> {
+        None
+    }
 }
+
+/// A global stiffness or mass change beyond this fraction of the declared model's is a finding
+/// to question: a declared model is built from drawings whose sections and densities are known
+/// much better than that.
+pub const PLAUSIBLE_GLOBAL: f64 = 0.3;
+
+/// A local stiffness loss beyond this fraction is damage to inspect for, not a fit.
+pub const PLAUSIBLE_LOCAL_LOSS: f64 = 0.5;
+
+/// A point mass beyond this fraction of the span's mass is a finding to question.
+pub const PLAUSIBLE_POINT_MASS: f64 = 0.2;
+
+/// Modal damping ratios of steel railway bridges lie within this range (EN 1991-2 §6.4.6.3.1
+/// gives 0.5 % to 2 % as lower bounds by span; measured ones rarely exceed 5 %).
+pub const PLAUSIBLE_DAMPING: (f64, f64) = (0.003, 0.05);
+
+/// A suspension's stiffness or damping beyond this factor of the data's (either way) is a finding
+/// to question (log10 of the factor).
+pub const PLAUSIBLE_SUSPENSION_LOG10: f64 = 0.3;
 
 /// What the diagnosis of a residual found, for effects to narrow their search.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -113,6 +138,15 @@ impl Effect for AddedMass {
     fn describe(&self, p: &[f64]) -> String {
         format!("uniform added mass {:+.1} % of the structural mass", 100.0 * p[0])
     }
+    fn implausible(&self, p: &[f64]) -> Option<String> {
+        (p[0].abs() > PLAUSIBLE_GLOBAL).then(|| {
+            format!(
+                "a uniform mass change of {:+.0} % is beyond the ±{:.0} % a declared model's mass is plausibly off",
+                100.0 * p[0],
+                100.0 * PLAUSIBLE_GLOBAL
+            )
+        })
+    }
 }
 
 /// Global bending stiffness factor: `EI → EI (1 + a)`.
@@ -133,6 +167,15 @@ impl Effect for GlobalStiffness {
     }
     fn describe(&self, p: &[f64]) -> String {
         format!("global bending stiffness {:+.1} %", 100.0 * p[0])
+    }
+    fn implausible(&self, p: &[f64]) -> Option<String> {
+        (p[0].abs() > PLAUSIBLE_GLOBAL).then(|| {
+            format!(
+                "a global stiffness change of {:+.0} % is beyond the ±{:.0} % a declared model's stiffness is plausibly off",
+                100.0 * p[0],
+                100.0 * PLAUSIBLE_GLOBAL
+            )
+        })
     }
 }
 
@@ -224,6 +267,15 @@ impl Effect for LocalStiffnessLoss {
     fn describe(&self, p: &[f64]) -> String {
         format!("bending stiffness {:.0} % lower over {:.0} % of the span around x = {:.2} L", 100.0 * p[1], 100.0 * LOSS_WIDTH, p[0])
     }
+    fn implausible(&self, p: &[f64]) -> Option<String> {
+        (p[1] > PLAUSIBLE_LOCAL_LOSS).then(|| {
+            format!(
+                "a local loss of {:.0} % of the stiffness (more than {:.0} %) is damage to inspect for on site, not a fit to accept",
+                100.0 * p[1],
+                100.0 * PLAUSIBLE_LOCAL_LOSS
+            )
+        })
+    }
 }
 
 /// A point mass at `x/L` (a fraction of the structural mass).
@@ -244,6 +296,15 @@ impl Effect for PointMassAt {
     }
     fn describe(&self, p: &[f64]) -> String {
         format!("point mass of {:.1} % of the span's mass at x = {:.2} L", 100.0 * p[1], p[0])
+    }
+    fn implausible(&self, p: &[f64]) -> Option<String> {
+        (p[1] > PLAUSIBLE_POINT_MASS).then(|| {
+            format!(
+                "a point mass of {:.0} % of the span's mass (more than {:.0} %) is a finding to question",
+                100.0 * p[1],
+                100.0 * PLAUSIBLE_POINT_MASS
+            )
+        })
     }
 }
 
@@ -375,7 +436,67 @@ impl Effect for BridgeDamping {
         m.damping = p[0];
     }
     fn describe(&self, p: &[f64]) -> String {
-        format!("modal damping ratio {:.2} % (every mode)", 100.0 * p[0])
+        format!("modal damping ratio {:.2} % (the declared kind's ratio: every mode's ratio scaled alike)", 100.0 * p[0])
+    }
+    fn implausible(&self, p: &[f64]) -> Option<String> {
+        let (lo, hi) = PLAUSIBLE_DAMPING;
+        (!(lo..=hi).contains(&p[0])).then(|| {
+            format!(
+                "a damping ratio of {:.2} % is outside the {:.1}–{:.0} % steel railway bridges show",
+                100.0 * p[0],
+                100.0 * lo,
+                100.0 * hi
+            )
+        })
+    }
+    fn structural(&self) -> bool {
+        false
+    }
+}
+
+/// The bridge's damping is a Rayleigh curve `ζ(ω) = a₀/2ω + a₁ω/2` other than the declared one:
+/// two parameters, the ratios at two anchors — the declared spec's (`modes` or `frequencies_hz`),
+/// else modes 1 and 3 (2 when only two are kept). Any two anchors parametrise the same family of
+/// curves, so the anchors change the parameters' meaning, not what the effect can fit.
+#[derive(Debug, Clone, Copy)]
+pub struct BridgeRayleigh;
+
+impl BridgeRayleigh {
+    fn anchors(m: &ModelState) -> vbi_fe::modal::RayleighAnchors {
+        use vbi_fe::modal::RayleighAnchors;
+        match (m.damping_spec.modes, m.damping_spec.frequencies_hz) {
+            (Some([i, j]), _) => RayleighAnchors::Modes(i, j),
+            (None, Some([a, b])) => RayleighAnchors::Hz(a, b),
+            (None, None) => RayleighAnchors::Modes(1, m.modes.clamp(2, 3)),
+        }
+    }
+}
+
+impl Effect for BridgeRayleigh {
+    fn name(&self) -> String {
+        "bridge-rayleigh".into()
+    }
+    fn parameters(&self) -> Vec<Param> {
+        vec![
+            Param { name: "ratio_1", unit: "ζ at the first anchor", lo: 0.002, hi: 0.08 },
+            Param { name: "ratio_2", unit: "ζ at the second anchor", lo: 0.002, hi: 0.08 },
+        ]
+    }
+    fn apply(&self, p: &[f64], m: &mut ModelState) {
+        m.damping_pair = Some((Self::anchors(m), p[0], p[1]));
+    }
+    fn describe(&self, p: &[f64]) -> String {
+        format!(
+            "Rayleigh damping through {:.2} % and {:.2} % at its two anchors (the declared ones, else modes 1 and 3)",
+            100.0 * p[0],
+            100.0 * p[1]
+        )
+    }
+    fn implausible(&self, p: &[f64]) -> Option<String> {
+        let (lo, hi) = PLAUSIBLE_DAMPING;
+        p.iter().find(|z| !(lo..=hi).contains(*z)).map(|z| {
+            format!("a damping ratio of {:.2} % is outside the {:.1}–{:.0} % steel railway bridges show", 100.0 * z, 100.0 * lo, 100.0 * hi)
+        })
     }
     fn structural(&self) -> bool {
         false
@@ -404,6 +525,17 @@ impl Effect for SuspensionScale {
     fn describe(&self, p: &[f64]) -> String {
         format!("vehicle suspensions: stiffness × {:.3}, damping × {:.3}", 10f64.powf(p[0]), 10f64.powf(p[1]))
     }
+    fn implausible(&self, p: &[f64]) -> Option<String> {
+        let f = PLAUSIBLE_SUSPENSION_LOG10;
+        (p.iter().any(|v| v.abs() > f)).then(|| {
+            format!(
+                "suspension factors ×{:.2} (stiffness) and ×{:.2} (damping) go beyond a factor {:.1} of the vehicle data either way",
+                10f64.powf(p[0]),
+                10f64.powf(p[1]),
+                10f64.powf(f)
+            )
+        })
+    }
     fn structural(&self) -> bool {
         false
     }
@@ -424,6 +556,7 @@ pub fn library() -> Vec<Box<dyn Effect>> {
         Box::new(DippedJoints::default()),
         Box::new(LocalDip::default()),
         Box::new(BridgeDamping),
+        Box::new(BridgeRayleigh),
         Box::new(SuspensionScale),
     ]
 }

@@ -3,10 +3,32 @@
 //!
 //! ## Choosing, and knowing when not to
 //! Each step fits every remaining candidate effect beside the effects already chosen and scores
-//! it by the Bayesian information criterion `BIC = χ² + k ln ν` (ν residuals, k parameters): an effect must buy more
-//! than `ln ν` of χ² per parameter, so noise is not explained. The best candidate is added if it
-//! lowers the BIC by more than [`MIN_GAIN`]; the loop stops when none does, or when χ² is at the
-//! noise level (`χ² ≤ ν + 2√(2ν)`: a correct model has `E χ² = ν`, standard deviation `√(2ν)`).
+//! it by the Bayesian information criterion with the residuals that are independent:
+//! `BIC = χ²/τ + k ln(ν/τ)` (ν residuals, k parameters, τ the samples per independent residual
+//! of the current model's residual, `crate::noise`: 1 for modal data and for a white residual;
+//! a smooth misfit sampled at 200 Hz has τ of tens to hundreds, and χ² summed over it counts the
+//! same evidence τ times). An effect must buy more than `ln(ν/τ)` of χ²/τ per parameter, so
+//! neither noise nor the detail of a smooth misfit is explained. The best candidate is added if
+//! it lowers the BIC by more than [`MIN_GAIN`]; the loop stops when none does, when χ² is at the
+//! noise level (`χ² ≤ ν + 2√(2ν)`: a correct model has `E χ² = ν`, standard deviation `√(2ν)`),
+//! or at `max_effects`, which the last step then says.
+//!
+//! **No compensation.** From the second step on, a candidate is admitted only if it was
+//! significant alone at the first (it lowered the declared model's BIC by more than
+//! [`MIN_GAIN`] by itself): an effect that pays only together with the chosen ones moved to
+//! compensate it (a stiffness loss beside a mass loss beside springs) is passed over and named
+//! in the step's reason.
+//!
+//! **Plausibility.** Each effect states the range it plausibly takes on a declared model
+//! (`Effect::implausible`: a global stiffness or mass change beyond ±30 %, a local loss beyond
+//! 50 %, a point mass beyond 20 % of the span's mass, a damping ratio outside 0.3–5 %, a
+//! suspension beyond a factor 2); a fitted value outside it is reported as a finding to question,
+//! not a fit ([`Selection::questioned`]).
+//!
+//! **Adequacy.** After the last step the RMS residual is compared with the noise (`√(χ²/ν)`, the
+//! noise as declared or as read from the record): above [`ADEQUATE_RATIO`] the verdict says that
+//! something the library lacks remains and that the effects found are conditional on it
+//! ([`Adequacy`]).
 //!
 //! **Screening, then a joint refit.** The first step fits each candidate by DE-Q from random
 //! starts in its bounds. Later steps first *screen*: the new effect's parameters by DE-Q with the
@@ -33,7 +55,9 @@
 //! (covariance ≈ 2 H⁻¹, H the Hessian of χ² by central differences at 1 % of each range), with
 //! the target's nuisance parameters (a passage's arrival) minimised out at every point
 //! ([`Target::chi2_profiled`]): the curvature of the profile is that of the marginal, so a
-//! parameter correlated with a nuisance carries its uncertainty.
+//! parameter correlated with a nuisance carries its uncertainty. The curvature counts every
+//! residual as independent and the noise as stated, so the covariance is scaled by τ (the final
+//! residual's correlation time) and, when χ² > ν, by the Birge ratio χ²/ν.
 use crate::compare::Pair;
 use crate::effects::{Effect, Param};
 use crate::error::Result;
@@ -117,6 +141,10 @@ pub struct Step {
     pub discriminating_measurement: Option<String>,
     /// Why the loop went on or stopped.
     pub reason: String,
+    /// Samples per independent residual at the start of the step (`crate::noise`).
+    pub correlation_time: f64,
+    /// The effective number of residuals ν/τ the step scored with.
+    pub nu_effective: f64,
 }
 
 /// The outcome.
@@ -140,6 +168,10 @@ pub struct Report {
     pub effects: Vec<(String, String, Vec<FittedParam>)>,
     /// Whether each found effect is a unique explanation.
     pub unique: Vec<bool>,
+    /// Per effect found, why its value is a finding to question, or `None`.
+    pub questioned: Vec<Option<String>>,
+    /// Whether the final model reaches the data.
+    pub adequacy: Adequacy,
     /// The steps.
     pub steps: Vec<Step>,
 }
@@ -176,6 +208,29 @@ pub trait Target: Sync {
     /// χ² where there are none.
     fn chi2_profiled(&self, model: &BeamWithEffects, p: &[f64]) -> f64 {
         self.chi2(model, p)
+    }
+    /// Samples per independent residual of the model at p (`crate::noise`: the residual's
+    /// integrated autocorrelation time); 1 where the residuals are independent (modal data).
+    fn correlation_time(&self, _model: &BeamWithEffects, _p: &[f64]) -> f64 {
+        1.0
+    }
+}
+
+/// How a step scores a fit: `BIC = χ²/τ + k ln(ν/τ)` with τ the residual's correlation time
+/// (module docs).
+#[derive(Debug, Clone, Copy)]
+struct Score {
+    tau: f64,
+    ln: f64,
+}
+
+impl Score {
+    fn new(nu: usize, tau: f64) -> Self {
+        let tau = if tau.is_finite() { tau.max(1.0) } else { 1.0 };
+        Self { tau, ln: (nu as f64 / tau).max(1.0).ln() }
+    }
+    fn bic(&self, chi2: f64, k: usize) -> f64 {
+        chi2 / self.tau + k as f64 * self.ln
     }
 }
 
@@ -243,9 +298,9 @@ fn refit(model: &BeamWithEffects, target: &dyn Target, start: &[f64]) -> Result<
 }
 
 /// A fitted candidate, scored.
-fn candidate(c: &dyn Effect, m: &BeamWithEffects, p: Vec<f64>, x2: f64, ln: f64, joint: bool) -> Candidate {
+fn candidate(c: &dyn Effect, m: &BeamWithEffects, p: Vec<f64>, x2: f64, score: Score, joint: bool) -> Candidate {
     let own = &p[p.len().saturating_sub(c.parameters().len())..];
-    Candidate { effect: c.name(), chi2: x2, bic: x2 + m.n_params() as f64 * ln, description: c.describe(own), params: p, joint }
+    Candidate { effect: c.name(), chi2: x2, bic: score.bic(x2, m.n_params()), description: c.describe(own), params: p, joint }
 }
 
 /// The Hessian of χ² at `p` by central differences with steps `h` (`2n² + 1` evaluations of `f`).
@@ -329,11 +384,12 @@ fn observables(model: &BeamWithEffects, p: &[f64], data: &ModalData) -> Vec<(Str
     out
 }
 
-/// The observable that separates the fitted models most (in units of its uncertainty).
+/// The observables that separate the fitted models most, ranked by how many of their
+/// uncertainties the models' predictions lie apart: the best in full, then the next two.
 fn discriminator(models: &[(BeamWithEffects, Vec<f64>)], target: &dyn Target, names: &[String]) -> Option<String> {
     let obs: Vec<Vec<(String, f64, f64)>> = models.iter().map(|(m, p)| target.observables(m, p)).collect();
     let n = obs.iter().map(Vec::len).min()?;
-    let mut best: Option<(f64, String)> = None;
+    let mut ranked: Vec<(f64, usize)> = Vec::new();
     for k in 0..n {
         let label = &obs[0][k].0;
         if obs.iter().any(|o| &o[k].0 != label) {
@@ -342,13 +398,18 @@ fn discriminator(models: &[(BeamWithEffects, Vec<f64>)], target: &dyn Target, na
         let vals: Vec<f64> = obs.iter().map(|o| o[k].1).collect();
         let sigma = obs[0][k].2.max(f64::MIN_POSITIVE);
         let spread = vals.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)) - vals.iter().fold(f64::INFINITY, |a, &b| a.min(b));
-        let score = spread / sigma;
-        if best.as_ref().is_none_or(|(s, _)| score > *s) {
-            let values = names.iter().zip(&vals).map(|(nm, v)| format!("{nm}: {v:.4}")).collect::<Vec<_>>().join(", ");
-            best = Some((score, format!("measure {label} ({values}; {score:.1}σ apart)")));
+        if (spread / sigma).is_finite() {
+            ranked.push((spread / sigma, k));
         }
     }
-    best.map(|b| b.1)
+    ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let (best, k) = *ranked.first()?;
+    let values = names.iter().zip(&obs).map(|(nm, o)| format!("{nm}: {:.4e}", o[k].1)).collect::<Vec<_>>().join(", ");
+    let mut out = format!("measure {} ({values}; {best:.1}σ apart)", obs[0][k].0);
+    for &(score, k) in ranked.iter().skip(1).take(2) {
+        out += &format!("; next, {} ({score:.1}σ)", obs[0][k].0);
+    }
+    Some(out)
 }
 
 /// The outcome of [`select`]: which effects of the library, their parameters and uncertainties.
@@ -369,6 +430,11 @@ pub struct Selection {
     pub steps: Vec<Step>,
     /// Wall time of each fit, re-alignment and the uncertainties.
     pub timings: Vec<Timing>,
+    /// Whether the final model reaches the data.
+    pub adequacy: Adequacy,
+    /// Per effect added, why its fitted value is a finding to question (outside what the effect
+    /// plausibly is), or `None`.
+    pub questioned: Vec<Option<String>>,
 }
 
 /// What one step of [`select`] fits against: the base, the library, the effects chosen so far and
@@ -376,7 +442,7 @@ pub struct Selection {
 struct StepContext<'a, 'e> {
     base: &'a BeamSpec,
     library: &'a [&'e dyn Effect],
-    ln: f64,
+    score: Score,
     chosen: &'a [usize],
     p_cur: &'a [f64],
     step: usize,
@@ -399,7 +465,7 @@ fn screen(ctx: &StepContext, target: &dyn Target, opt: &Options, timings: &mut V
         }
         let what = format!("step {}: fit {}{held}", ctx.step, c.name());
         let (p, x2) = timed(timings, what, target, || fit_held(&m, target, opt, ctx.p_cur))?;
-        cands.push((candidate(*c, &m, p, x2, ctx.ln, ctx.chosen.is_empty()), ci));
+        cands.push((candidate(*c, &m, p, x2, ctx.score, ctx.chosen.is_empty()), ci));
     }
     Ok(cands)
 }
@@ -437,7 +503,7 @@ fn joint_refits(
             let (p, x2) = r?;
             let ci = cands[k].1;
             names.push(cands[k].0.effect.clone());
-            cands[k].0 = candidate(ctx.library[ci], &ctx.model(ci), p, x2, ctx.ln, true);
+            cands[k].0 = candidate(ctx.library[ci], &ctx.model(ci), p, x2, ctx.score, true);
         }
     }
     if !names.is_empty() {
@@ -449,7 +515,6 @@ fn joint_refits(
 
 /// The loop itself (see module docs) for any [`Target`] with `nu` residuals.
 pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&dyn Effect], opt: &Options) -> Result<Selection> {
-    let ln = (nu as f64).ln();
     let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
     // with the target's nuisances profiled out, as every candidate's fit (passages: the arrivals)
     let chi2_before = target.chi2_profiled(&declared, &[]);
@@ -462,51 +527,49 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
         base: base.clone(),
         effects: chosen.iter().chain(extra.iter()).map(|&i| library[i]).collect(),
     };
+    // each effect's gain alone over the declared model (the first step fits every one alone)
+    let mut alone: Vec<f64> = vec![f64::NAN; library.len()];
     for _ in 0..opt.max_effects {
-        let bic_cur = chi2_cur + p_cur.len() as f64 * ln;
-        if chi2_cur <= noise {
-            steps.push(stop_step(chi2_cur, bic_cur, "the residual is at the noise level"));
-            break;
-        }
-        let ctx = StepContext { base, library, ln, chosen: &chosen, p_cur: &p_cur, step: steps.len() + 1 };
-        let mut cands = screen(&ctx, &*target, opt, &mut timings)?;
-        if !chosen.is_empty() {
-            joint_refits(&ctx, &*target, opt, bic_cur, &mut cands, &mut timings)?;
-        }
-        cands.sort_by(|a, b| a.0.bic.total_cmp(&b.0.bic));
-        let Some((best, bi)) = cands.first().cloned() else { break };
-        if best.bic >= bic_cur - MIN_GAIN {
-            let mut s = stop_step(chi2_cur, bic_cur, "no candidate lowers the information criterion by more than its parameters cost");
-            s.candidates = cands.into_iter().map(|c| c.0).collect();
-            steps.push(s);
-            break;
-        }
-        let equal: Vec<(Candidate, usize)> = cands.iter().filter(|c| c.0.bic <= best.bic + AMBIGUITY).cloned().collect();
-        let names: Vec<String> = equal.iter().map(|c| c.0.effect.clone()).collect();
-        let disc = if equal.len() > 1 {
-            let models: Vec<(BeamWithEffects, Vec<f64>)> =
-                equal.iter().map(|(c, ci)| (model_with(Some(*ci), &chosen), c.params.clone())).collect();
-            discriminator(&models, target, &names)
-        } else {
-            None
+        let tau = target.correlation_time(&model_with(None, &chosen), &p_cur);
+        let score = Score::new(nu, tau);
+        let bic_cur = score.bic(chi2_cur, p_cur.len());
+        let stop = |reason: &str| Step {
+            correlation_time: score.tau,
+            nu_effective: nu as f64 / score.tau,
+            ..stop_step(chi2_cur, bic_cur, reason)
         };
+        if chi2_cur <= noise {
+            steps.push(stop("the residual is at the noise level"));
+            break;
+        }
+        let ctx = StepContext { base, library, score, chosen: &chosen, p_cur: &p_cur, step: steps.len() + 1 };
+        let cands = candidates(&ctx, &*target, opt, bic_cur, &mut alone, &mut timings)?;
+        let (best, bi, equal, skipped) = match decide(&cands, bic_cur, chosen.is_empty(), &alone) {
+            Ok(d) => d,
+            Err(reason) => {
+                let mut s = stop(&reason);
+                s.candidates = cands.into_iter().map(|c| c.0).collect();
+                steps.push(s);
+                break;
+            }
+        };
+        let names: Vec<String> = equal.iter().map(|c| c.0.effect.clone()).collect();
+        let models: Vec<(BeamWithEffects, Vec<f64>)> =
+            equal.iter().map(|(c, ci)| (model_with(Some(*ci), &chosen), c.params.clone())).collect();
+        let disc = (equal.len() > 1).then(|| discriminator(&models, target, &names)).flatten();
         unique.push(equal.len() == 1);
         chosen.push(bi);
         p_cur = best.params.clone();
         chi2_cur = best.chi2;
         // read the data again through the model found (passages: re-align), and refit there
         let (t0, e0) = (std::time::Instant::now(), target.evaluations());
-        if target.refine(&model_with(None, &chosen), &p_cur)? {
-            (p_cur, _) = refit(&model_with(None, &chosen), &*target, &p_cur)?;
-            // the nuisances at the refitted model (passages: the arrivals), then its χ² with them
-            target.refine(&model_with(None, &chosen), &p_cur)?;
-            chi2_cur = target.chi2(&model_with(None, &chosen), &p_cur);
+        if let Some((p, x2)) = reread(target, &model_with(None, &chosen), &p_cur)? {
+            (p_cur, chi2_cur) = (p, x2);
         }
         timings.push((format!("step {}: re-read the data, refit", steps.len() + 1), t0.elapsed().as_secs_f64(), target.evaluations() - e0));
-        let reason = if equal.len() > 1 {
-            format!("{} candidates explain the residual equally well: not unique", equal.len())
-        } else {
-            "the best candidate, unique".into()
+        let reason = match equal.len() {
+            1 => format!("the best candidate, unique{skipped}"),
+            k => format!("{k} candidates explain the residual equally well: not unique{skipped}"),
         };
         steps.push(Step {
             chi2_before: steps_last_chi2(&steps, chi2_before),
@@ -516,10 +579,158 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
             equally_good: names,
             discriminating_measurement: disc,
             reason,
+            correlation_time: score.tau,
+            nu_effective: nu as f64 / score.tau,
         });
     }
-    let sigma = timed(&mut timings, "uncertainties".into(), &*target, || uncertainty(&model_with(None, &chosen), &p_cur, &*target));
-    Ok(Selection { chi2_before, chi2_after: chi2_cur, chosen, params: p_cur, sigma, unique, steps, timings })
+    let fin = model_with(None, &chosen);
+    // the loop ran out of effects to add, not of evidence for them
+    if steps.last().is_some_and(|s: &Step| s.added.is_some()) && chosen.len() == opt.max_effects && chi2_cur > noise {
+        steps.push(limit_step(&*target, &fin, &p_cur, chi2_cur, nu, opt.max_effects));
+    }
+    let (sigma, adequacy) =
+        timed(&mut timings, "uncertainties".into(), &*target, || uncertainty_and_adequacy(&fin, &p_cur, &*target, chi2_cur, nu));
+    let questioned = questioned(&chosen, library, &p_cur);
+    Ok(Selection { chi2_before, chi2_after: chi2_cur, chosen, params: p_cur, sigma, unique, steps, timings, adequacy, questioned })
+}
+
+/// A step's candidates, best first: screened (at the first step each alone, its gain recorded
+/// in `alone`), then the best refitted jointly.
+fn candidates(
+    ctx: &StepContext,
+    target: &dyn Target,
+    opt: &Options,
+    bic_cur: f64,
+    alone: &mut [f64],
+    timings: &mut Vec<Timing>,
+) -> Result<Vec<(Candidate, usize)>> {
+    let mut cands = screen(ctx, target, opt, timings)?;
+    if ctx.chosen.is_empty() {
+        for (c, ci) in &cands {
+            alone[*ci] = bic_cur - c.bic;
+        }
+    } else {
+        joint_refits(ctx, target, opt, bic_cur, &mut cands, timings)?;
+    }
+    cands.sort_by(|a, b| a.0.bic.total_cmp(&b.0.bic));
+    Ok(cands)
+}
+
+/// Read the data again through the model found (passages: re-align) and, when that changed
+/// anything, refit there: the refitted parameters and their χ² with the nuisances at them.
+fn reread(target: &mut dyn Target, model: &BeamWithEffects, p: &[f64]) -> Result<Option<(Vec<f64>, f64)>> {
+    if !target.refine(model, p)? {
+        return Ok(None);
+    }
+    let (q, _) = refit(model, &*target, p)?;
+    // the nuisances at the refitted model (passages: the arrivals), then its χ² with them
+    target.refine(model, &q)?;
+    let x2 = target.chi2(model, &q);
+    Ok(Some((q, x2)))
+}
+
+/// The step that says the loop stopped at its limit of effects with the residual above the noise.
+fn limit_step(target: &dyn Target, fin: &BeamWithEffects, p: &[f64], chi2: f64, nu: usize, max_effects: usize) -> Step {
+    let score = Score::new(nu, target.correlation_time(fin, p));
+    let reason = format!("stopped at the limit of {max_effects} effects (`max_effects`) with the residual above the noise");
+    Step { correlation_time: score.tau, nu_effective: nu as f64 / score.tau, ..stop_step(chi2, score.bic(chi2, p.len()), &reason) }
+}
+
+/// The best admissible candidate of a step that passes (module docs: the gain, the rule against
+/// compensation), with the equally good ones and a note on the candidates passed over; or why
+/// the loop stops.
+#[allow(clippy::type_complexity)]
+fn decide(
+    cands: &[(Candidate, usize)],
+    bic_cur: f64,
+    first: bool,
+    alone: &[f64],
+) -> std::result::Result<(Candidate, usize, Vec<(Candidate, usize)>, String), String> {
+    // an effect added beside others must have been significant alone (module docs)
+    let admissible = |ci: usize| first || alone[ci] > MIN_GAIN;
+    let passes = |c: &Candidate| c.bic < bic_cur - MIN_GAIN;
+    let Some((best, bi)) = cands.iter().find(|(c, ci)| admissible(*ci) && passes(c)).cloned() else {
+        let compensating: Vec<&str> = cands.iter().filter(|(c, ci)| passes(c) && !admissible(*ci)).map(|c| c.0.effect.as_str()).collect();
+        return Err(if compensating.is_empty() {
+            "no candidate lowers the information criterion by more than its parameters cost".to_string()
+        } else {
+            format!(
+                "only {} lower the criterion, and only together with the effects chosen (not significant alone): compensation, not an explanation",
+                compensating.join(", ")
+            )
+        });
+    };
+    let skipped: Vec<&str> = cands
+        .iter()
+        .take_while(|(c, _)| c.bic < best.bic)
+        .filter(|(c, ci)| passes(c) && !admissible(*ci))
+        .map(|c| c.0.effect.as_str())
+        .collect();
+    let note = if skipped.is_empty() {
+        String::new()
+    } else {
+        format!("; {} fit better only together with the effects chosen (not significant alone): not accepted", skipped.join(", "))
+    };
+    let equal = cands.iter().filter(|(c, ci)| admissible(*ci) && c.bic <= best.bic + AMBIGUITY).cloned().collect();
+    Ok((best, bi, equal, note))
+}
+
+/// The uncertainties at the final model, scaled (the curvature counts every residual as
+/// independent and the noise as stated: by the correlation time and, where the residual exceeds
+/// the noise, by the Birge ratio), and the adequacy verdict.
+fn uncertainty_and_adequacy(fin: &BeamWithEffects, p: &[f64], target: &dyn Target, chi2: f64, nu: usize) -> (Vec<f64>, Adequacy) {
+    let tau = target.correlation_time(fin, p);
+    let inflation = (tau.max(1.0) * (chi2 / nu.max(1) as f64).max(1.0)).sqrt();
+    let sigma = uncertainty(fin, p, target).into_iter().map(|s| s * inflation).collect();
+    (sigma, Adequacy::of(chi2, nu, tau, fin.effects.len()))
+}
+
+/// Per chosen effect, why its fitted values are implausible (or `None`).
+fn questioned(chosen: &[usize], library: &[&dyn Effect], p: &[f64]) -> Vec<Option<String>> {
+    let mut k = 0;
+    chosen
+        .iter()
+        .map(|&i| {
+            let n = library[i].parameters().len();
+            let q = &p[k.min(p.len())..(k + n).min(p.len())];
+            k += n;
+            library[i].implausible(q)
+        })
+        .collect()
+}
+
+/// The residual after the effects found against the noise: whether the model reaches the data.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Adequacy {
+    /// RMS residual in units of the noise, `√(χ²/ν)`: 1 at the noise.
+    pub noise_ratio: f64,
+    /// Samples per independent residual after the effects (1: white).
+    pub correlation_time: f64,
+    /// Whether the residual is within [`ADEQUATE_RATIO`] of the noise.
+    pub adequate: bool,
+    /// The verdict in words.
+    pub verdict: String,
+}
+
+/// A model whose RMS residual is within this multiple of the noise reaches the data.
+pub const ADEQUATE_RATIO: f64 = 1.5;
+
+impl Adequacy {
+    fn of(chi2: f64, nu: usize, tau: f64, n_effects: usize) -> Self {
+        let ratio = (chi2 / nu.max(1) as f64).max(0.0).sqrt();
+        let adequate = ratio <= ADEQUATE_RATIO;
+        let verdict = if adequate {
+            format!("the residual after these effects is {ratio:.2}× the noise: the model reaches the data")
+        } else if n_effects == 0 {
+            format!("the residual of the declared model is {ratio:.1}× the noise and no effect of the library explains it: something the library lacks remains")
+        } else {
+            let corr = if tau > 1.05 { format!(" (correlated over {tau:.0} samples)") } else { String::new() };
+            format!(
+                "the residual after these effects is {ratio:.1}× the noise{corr}: something the library lacks remains, and the effects found are conditional on it, not a clean explanation"
+            )
+        };
+        Self { noise_ratio: ratio, correlation_time: tau, adequate, verdict }
+    }
 }
 
 /// The effects of a selection with their fitted values, for a report.
@@ -560,6 +771,8 @@ pub fn explain_modes(data: &ModalData, base: &BeamSpec, library: &[Box<dyn Effec
         mac_after: crate::compare::mac_matrix(&meas, &pred1.shapes),
         effects: fitted(&sel, &library),
         unique: sel.unique,
+        questioned: sel.questioned,
+        adequacy: sel.adequacy,
         steps: sel.steps,
     })
 }
@@ -577,5 +790,7 @@ fn stop_step(chi2: f64, bic: f64, reason: &str) -> Step {
         equally_good: vec![],
         discriminating_measurement: None,
         reason: reason.into(),
+        correlation_time: 1.0,
+        nu_effective: f64::NAN,
     }
 }

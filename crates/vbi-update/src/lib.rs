@@ -38,6 +38,7 @@ pub mod explain;
 pub mod frame;
 pub mod measured;
 pub mod model;
+pub mod noise;
 pub mod optimize;
 pub mod passage;
 pub mod passage_loop;

@@ -83,7 +83,8 @@ impl<'a> BeamWithEffects<'a> {
             span: self.base.span,
             profile: vbi_core::track::Profile::None,
             damping: self.base.damping.ratio,
-            damping_kind: self.base.damping.kind,
+            damping_spec: self.base.damping.clone(),
+            damping_pair: None,
             modes: self.base.modes,
             suspension: (1.0, 1.0),
         };
@@ -99,7 +100,7 @@ impl<'a> BeamWithEffects<'a> {
     /// The modal model (n modes) at `p`.
     pub fn modal(&self, p: &[f64], n_modes: usize) -> Result<ModalModel> {
         let st = self.state(p)?;
-        Ok(ModalModel::from_beam("updated", &st.beam, n_modes, &st.modal_damping())?)
+        Ok(ModalModel::from_beam("updated", &st.beam, n_modes, &st.modal_damping()?)?)
     }
 
     /// Modes at the vertical sensors of `data`.

@@ -20,20 +20,45 @@
 //! sigma = 2e-5                     # noise, in the channel's unit, > 0 (default: 2 % of the peak)
 //! offset = true                    # an unknown constant offset (estimated)
 //! # drift = true                   # an unknown linear drift (offset + slope, estimated)
+//! # drift_order = 3                # a smooth drift: a polynomial of this degree (2 to 6)
 //! # fibre = 1.2                    # strain: distance of the gauge below the neutral axis (m)
 //! ```
+//! and, at the top level, optionally `quiet = [[0.0, 2.5], [40.0, 42.0]]` (times in the CSV's
+//! clock, s, when the bridge is known to be at rest: each at least a second, inside the record;
+//! the channels' noise is estimated there, `crate::noise`) and `resample = true` (a record whose
+//! sampling has gaps or jitter is interpolated linearly onto its median step, instead of
+//! refused) and `window = [5.0, 40.0]` (the analysis window, the CSV's clock: the samples outside
+//! it are dropped; the model starts at rest at its start, so it must begin before the train
+//! reaches the bridge; quiet segments must lie inside it).
+//!
+//! **Drift.** A channel's drift is a polynomial in time fitted with the model by least squares:
+//! degree 0 with `offset`, 1 with `drift`, `drift_order` for a smooth drift such as a gauge's
+//! thermal ramp before the train and its decaying tail after. A polynomial of degree k over a
+//! record of duration T follows features of about T/k; the train's passage lasts at least
+//! `L_train / v`, so a degree above `T v / (2 L_train)` (or 6) could take the response itself
+//! for drift and is refused.
 //!
 //! Values (and `sigma`) are converted to SI on reading (`g` = 9.806 65 m/s²); any other unit is
 //! refused, as are a `sigma` that is not a positive number and a direction other than vertical
 //! (the passage model is the 2D beam). Errors name the sidecar, the line and the field.
 //!
+//! **Direction of travel.** `[train] direction = "right-to-left"` declares a train crossing from
+//! x = L towards x = 0 (default `"left-to-right"`). Its passage is simulated in the mirrored frame
+//! (`x → L − x`: the same modes, their shapes and the rail profile seen from the other end), so
+//! that one-sided effects (a spring at the left support, a dip at 20 m) stay where they are when
+//! records of both directions are fitted together; the channels stay at their declared `x`. Its
+//! `x0` and alignment are along the direction of travel: `x0 = −5` is 5 m before the support it
+//! enters over (the right one).
+//!
 //! ## Alignment before effects
 //! Real records give only a nominal speed and no arrival time, and carry offsets. With the
 //! declared model: (1) the response to the train arriving at x = 0 at t = 0 is simulated once;
-//! the arrival time τ is the shift (whole samples, refined by a parabola through the neighbours)
-//! that minimises the residual seen through a moving average over two periods of the model's
-//! fundamental mode (the quasi-static response, which the train's position decides, rather than
-//! dynamics an undeclared effect may add), each offset channel's offset solved by least squares; (2) with
+//! the arrival time τ is the shift (searched over the whole record as far as it holds 90 % of the
+//! response, coarse to fine, refined by a parabola through the neighbours) that minimises the
+//! residual seen through a moving average over two periods of the model's fundamental mode (the
+//! quasi-static response, which the train's position decides, rather than dynamics an undeclared
+//! effect may add), each offset channel's offset solved by least squares; an arrival at an end of
+//! the search is reported as a warning; (2) with
 //! `estimate_speed`, the speed by a golden-section search in ±5 % of the nominal one, τ found
 //! again at each trial speed; (3) the train's first-axle position at t = 0 is then `x₀ = −v τ`.
 //! Channels with `drift` get an offset and a linear drift; the alignment solves their offset
@@ -76,6 +101,7 @@ use crate::error::{Result, UpdateError};
 use crate::explain::Target;
 use crate::measured::Direction;
 use crate::model::{BeamWithEffects, ModelState};
+use crate::noise::NoiseSource;
 use std::path::{Path, PathBuf};
 use vbi_core::solve::{monolithic_passage, Crossing, ModalBridge, Passage};
 use vbi_core::train::Train;
@@ -99,7 +125,7 @@ pub const RECORD_BAND: f64 = 0.4;
 /// up to the record's band `RECORD_BAND / dt` (at least one), with the state's damping (module
 /// docs).
 pub fn passage_modal(st: &ModelState, dt: f64) -> Result<ModalModel> {
-    let all = ModalModel::from_beam("passage", &st.beam, st.modes, &st.modal_damping())?;
+    let all = ModalModel::from_beam("passage", &st.beam, st.modes, &st.modal_damping()?)?;
     let band = 2.0 * std::f64::consts::PI * RECORD_BAND / dt;
     let keep = all.omega.iter().filter(|w| **w <= band).count().max(1);
     Ok(all.first_modes(keep))
@@ -127,8 +153,7 @@ pub fn substeps(modal: &ModalModel, veh: &vbi_core::vehicle::LinearVehicle, dt: 
     ((dt / h_max) * (1.0 - 1e-12)).ceil().clamp(1.0, 8.0) as usize
 }
 
-/// Default channel noise when the sidecar gives none (fraction of the channel's peak).
-pub const DEFAULT_SIGMA: f64 = 0.02;
+pub use crate::noise::DEFAULT_SIGMA;
 
 /// What a channel measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -170,6 +195,9 @@ pub struct Channel {
     /// An unknown linear drift (with an offset): `a + b t` estimated by least squares.
     #[serde(default)]
     pub drift: bool,
+    /// A smooth drift: a polynomial of this degree in time (module docs, *drift*).
+    #[serde(default)]
+    pub drift_order: Option<usize>,
     /// Strain gauges: distance below the neutral axis (m).
     #[serde(default)]
     pub fibre: f64,
@@ -185,9 +213,58 @@ pub struct TrainSpec {
     pub model: VehicleModelKind,
     /// Speed (km/h), nominal unless `estimate_speed` is false.
     pub speed_kmh: f64,
-    /// First axle at t = 0 (m); absent: estimated.
+    /// First axle at t = 0 (m); absent: estimated. Along the direction of travel, from the
+    /// support the train enters over (module docs, *direction of travel*).
     pub x0: Option<f64>,
+    /// Which way the train crosses.
+    #[serde(default)]
+    pub direction: Travel,
 }
+
+/// Which way a train crosses the bridge.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Travel {
+    /// From x = 0 towards x = L.
+    #[default]
+    LeftToRight,
+    /// From x = L towards x = 0.
+    RightToLeft,
+}
+
+/// The modal model and the rail profile in the frame the train runs in: as declared for a train
+/// running left to right; mirrored (`x → L − x`) for one running right to left, so that every
+/// train enters at 0 of its own frame. The modal coordinates are the same in both frames, so the
+/// channels (at their declared places) read them through the declared model.
+pub(crate) fn travel_frame<'m>(
+    modal: &'m ModalModel,
+    profile: &'m vbi_core::track::Profile,
+    rec: &Record,
+    span: f64,
+) -> (std::borrow::Cow<'m, ModalModel>, std::borrow::Cow<'m, vbi_core::track::Profile>) {
+    use std::borrow::Cow;
+    match rec.train_spec.direction {
+        Travel::LeftToRight => (Cow::Borrowed(modal), Cow::Borrowed(profile)),
+        Travel::RightToLeft => (Cow::Owned(modal.mirrored(span)), Cow::Owned(profile.mirrored(span))),
+    }
+}
+
+impl Channel {
+    /// The degree of the drift polynomial fitted with the model: `None` for none, 0 for an
+    /// offset, 1 for a linear drift, or `drift_order` (module docs, *drift*).
+    pub fn trend_order(&self) -> Option<usize> {
+        self.drift_order.or(if self.drift {
+            Some(1)
+        } else if self.offset {
+            Some(0)
+        } else {
+            None
+        })
+    }
+}
+
+/// The highest `drift_order` a record admits, at most (module docs, *drift*).
+pub const MAX_DRIFT_ORDER: usize = 6;
 
 #[derive(serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -195,6 +272,12 @@ struct Sidecar {
     data: PathBuf,
     #[serde(default)]
     estimate_speed: bool,
+    #[serde(default)]
+    quiet: Vec<[f64; 2]>,
+    #[serde(default)]
+    window: Option<[f64; 2]>,
+    #[serde(default)]
+    resample: bool,
     train: TrainSpec,
     channel: Vec<Channel>,
 }
@@ -206,6 +289,8 @@ pub struct Record {
     pub name: String,
     /// Sampling step (s).
     pub dt: f64,
+    /// The CSV's time of the first sample (s): the model's t = 0.
+    pub t0: f64,
     /// Samples per channel.
     pub values: Vec<Vec<f64>>,
     /// Channels.
@@ -216,6 +301,10 @@ pub struct Record {
     pub train: Train,
     /// Estimate the speed.
     pub estimate_speed: bool,
+    /// Declared quiet segments, as sample ranges `[a, b)` (module docs).
+    pub quiet: Vec<(usize, usize)>,
+    /// Where each channel's noise came from (`crate::noise`): declared until estimated.
+    pub noise: Vec<crate::noise::NoiseSource>,
 }
 
 impl Record {
@@ -261,7 +350,64 @@ impl Record {
                 )
             })?
         };
-        Self::parse(&csv, &csv_path.display().to_string(), sc.channel, sc.train, train, sc.estimate_speed, &name)
+        let mut rec =
+            Self::parse_with(&csv, &csv_path.display().to_string(), sc.channel, sc.train, train, sc.estimate_speed, &name, sc.resample)?;
+        if let Some(w) = sc.window {
+            rec.crop(w).map_err(|why| UpdateError::file(&name, vbi_io::toml_key_line(&text, "window"), "window", why))?;
+        }
+        rec.check_drift_orders(&name, &text)?;
+        rec.quiet = quiet_ranges(&sc.quiet, rec.t0, rec.dt, rec.values[0].len())
+            .map_err(|why| UpdateError::file(&name, vbi_io::toml_key_line(&text, "quiet"), "quiet", why))?;
+        Ok(rec)
+    }
+
+    /// Keep the samples within the analysis window `[a, b]` (the CSV's clock, s): at least 16
+    /// samples inside the record. A declared `x0` (the first axle at the record's first time)
+    /// moves with the window's start, along the direction of travel.
+    fn crop(&mut self, [a, b]: [f64; 2]) -> std::result::Result<(), String> {
+        let n = self.values[0].len();
+        let (ia, ib) = sample_range(a, b, self.t0, self.dt, n)?;
+        if ib < ia + 16 {
+            return Err(format!("[{a}, {b}] s holds {} samples; at least 16 are needed", ib.saturating_sub(ia)));
+        }
+        for v in &mut self.values {
+            *v = v[ia..ib].to_vec();
+        }
+        let shift = ia as f64 * self.dt;
+        if let Some(x0) = self.train_spec.x0.as_mut() {
+            *x0 += self.train_spec.speed_kmh / 3.6 * shift;
+        }
+        self.t0 += shift;
+        Ok(())
+    }
+
+    /// Each channel's `drift_order` against what the record supports (module docs, *drift*).
+    fn check_drift_orders(&self, name: &str, text: &str) -> Result<()> {
+        let duration = self.dt * (self.values[0].len() - 1) as f64;
+        let speed = self.train_spec.speed_kmh / 3.6;
+        let supported = ((duration * speed / (2.0 * self.train.length.max(1.0))).floor() as usize).clamp(1, MAX_DRIFT_ORDER);
+        for (k, c) in self.channels.iter().enumerate() {
+            if let Some(o) = c.drift_order {
+                if !(2..=supported).contains(&o) {
+                    let why = if o < 2 {
+                        format!("{o}: a drift of degree 0 or 1 is `offset` or `drift`; drift_order is 2 to {MAX_DRIFT_ORDER}")
+                    } else {
+                        format!(
+                            "{o}: above what the record supports ({supported}): {duration:.1} s of record and a {:.0} m train at {:.1} m/s \
+                             (a degree above T·v/(2·L_train) can take the passage's response for drift)",
+                            self.train.length, speed
+                        )
+                    };
+                    return Err(UpdateError::file(
+                        name,
+                        channel_line(text, k, "drift_order"),
+                        &format!("channel[{}].drift_order", k + 1),
+                        why,
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// From CSV text and the sidecar's content: the values are converted to SI by each channel's
@@ -274,6 +420,22 @@ impl Record {
         train: Train,
         estimate_speed: bool,
         name: &str,
+    ) -> Result<Self> {
+        Self::parse_with(csv, file, channels, train_spec, train, estimate_speed, name, false)
+    }
+
+    /// [`Record::parse`], and with `resample` a record with gaps or jitter interpolated linearly
+    /// onto its median step (module docs) instead of refused.
+    #[allow(clippy::too_many_arguments)]
+    pub fn parse_with(
+        csv: &str,
+        file: &str,
+        channels: Vec<Channel>,
+        train_spec: TrainSpec,
+        train: Train,
+        estimate_speed: bool,
+        name: &str,
+        resample: bool,
     ) -> Result<Self> {
         let err = |line: usize, field: &str, reason: String| UpdateError::file(file, line, field, reason);
         let mut lines = csv.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
@@ -319,8 +481,11 @@ impl Record {
         if t.len() < 16 {
             return Err(err(hl + 1, "time", format!("{} samples; at least 16 are needed", t.len())));
         }
-        uniform_sampling(file, &t, &rows)?;
-        let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+        if channels.is_empty() {
+            return Err(UpdateError::file(name, 0, "channel", "no [[channel]] declared: a record needs at least one".into()));
+        }
+        let dt = sampling(file, &t, &rows, &mut values, resample)?;
+        let t0 = t[0];
         if !(train_spec.speed_kmh.is_finite() && train_spec.speed_kmh >= 1.0 && train_spec.speed_kmh <= 1000.0) {
             return Err(UpdateError::file(
                 name,
@@ -329,35 +494,170 @@ impl Record {
                 format!("{} km/h: a train crosses at 1 to 1000 km/h", train_spec.speed_kmh),
             ));
         }
-        // the values in SI (each channel's unit checked; `from_file` has named a bad one's line)
-        let mut channels = channels;
-        for (k, (c, v)) in channels.iter_mut().zip(values.iter_mut()).enumerate() {
-            let s = unit_scale(c.quantity, &c.unit).map_err(|why| UpdateError::file(name, 0, &format!("channel[{}].unit", k + 1), why))?;
-            v.iter_mut().for_each(|x| *x *= s);
-            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-                let line = rows.get(i).copied().unwrap_or(0);
-                return Err(UpdateError::file(file, line, &c.name, format!("not finite in SI ({} {} × {s})", v[i] / s, c.unit)));
-            }
-            c.unit = si_unit(c.quantity).into();
-        }
-        Ok(Self { name: name.into(), dt, values, channels, train_spec, train, estimate_speed })
+        let channels = to_si(channels, &mut values, name, file, &rows)?;
+        let noise = channels.iter().map(|c| if c.sigma.is_some() { NoiseSource::Declared } else { NoiseSource::Default }).collect();
+        Ok(Self { name: name.into(), dt, t0, values, channels, train_spec, train, estimate_speed, quiet: vec![], noise })
     }
+
+    /// The record with each channel's noise that the sidecar does not declare estimated from the
+    /// record (`crate::noise`), given its alignment, the span and the decay rate `ζω` (1/s) of
+    /// the fundamental mode.
+    pub fn with_noise(&self, al: &Alignment, span: f64, decay: f64) -> Record {
+        let n = self.values[0].len();
+        let sample = |t: f64| ((t / self.dt).floor().max(0.0) as usize).min(n);
+        let min_len = (crate::noise::MIN_QUIET / self.dt).ceil() as usize;
+        // before the first axle reaches x = 0; after the last has left and its vibration decayed
+        let entry = sample(-al.x0 / al.speed - crate::noise::ENTRY_GUARD);
+        // the first sample at or after the decay (the entry side rounds down, this one up)
+        let exit = if decay > 0.0 {
+            let t = (span + self.train.length - al.x0) / al.speed + 100f64.ln() / decay;
+            ((t / self.dt).ceil().max(0.0) as usize).min(n)
+        } else {
+            n
+        };
+        let mut rec = self.clone();
+        rec.noise.resize(self.channels.len(), NoiseSource::Default);
+        for c in 0..self.channels.len() {
+            if self.channels[c].sigma.is_some() {
+                rec.noise[c] = NoiseSource::Declared;
+                continue;
+            }
+            let seconds = |segs: &[(usize, usize)]| segs.iter().map(|(a, b)| (b - a) as f64 * self.dt).sum::<f64>();
+            let found = if !self.quiet.is_empty() {
+                crate::noise::segment_sigma(&self.values[c], &self.quiet)
+                    .map(|s| (s.0, NoiseSource::Quiet { seconds: seconds(&self.quiet) }))
+            } else if entry >= min_len {
+                crate::noise::segment_sigma(&self.values[c], &[(0, entry)])
+                    .map(|s| (s.0, NoiseSource::BeforeEntry { seconds: seconds(&[(0, entry)]) }))
+            } else if n.saturating_sub(exit) >= min_len {
+                crate::noise::segment_sigma(&self.values[c], &[(exit, n)])
+                    .map(|s| (s.0, NoiseSource::AfterExit { seconds: seconds(&[(exit, n)]) }))
+            } else {
+                None
+            };
+            if let Some((s, src)) = found.filter(|f| f.0 > 0.0) {
+                rec.channels[c].sigma = Some(s);
+                rec.noise[c] = src;
+            } else {
+                rec.noise[c] = NoiseSource::Default;
+            }
+        }
+        rec
+    }
+}
+
+/// The record's step: uniform sampling checked ([`uniform_sampling`]) or, with `resample`, the
+/// values interpolated linearly onto the median step.
+fn sampling(file: &str, t: &[f64], rows: &[usize], values: &mut [Vec<f64>], resample: bool) -> Result<f64> {
+    if resample {
+        let step = median_step(t);
+        let n = ((t[t.len() - 1] - t[0]) / step + 1e-9).floor() as usize + 1;
+        // gaps are filled linearly; a record whose median step is far below its mean one is not
+        // a record with gaps but an irregular one, and resampling it would invent most samples
+        if n > 4 * t.len() {
+            return Err(UpdateError::file(
+                file,
+                rows.first().copied().unwrap_or(0),
+                "time",
+                format!(
+                    "resampling at the median step {step} s would give {n} samples from {}: the sampling is irregular, not gapped",
+                    t.len()
+                ),
+            ));
+        }
+        for v in values.iter_mut() {
+            *v = (0..n).map(|k| interpolate(t, v, t[0] + k as f64 * step)).collect();
+        }
+        Ok(step)
+    } else {
+        uniform_sampling(file, t, rows)?;
+        Ok((t[t.len() - 1] - t[0]) / (t.len() - 1) as f64)
+    }
+}
+
+/// The median step of increasing times.
+fn median_step(t: &[f64]) -> f64 {
+    let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    steps[steps.len() / 2]
+}
+
+/// Linear interpolation of `(t, v)` (increasing t) at `x`, held at the ends.
+fn interpolate(t: &[f64], v: &[f64], x: f64) -> f64 {
+    let k = t.partition_point(|s| *s <= x);
+    if k == 0 {
+        return v[0];
+    }
+    if k >= t.len() {
+        return v[v.len() - 1];
+    }
+    let w = (x - t[k - 1]) / (t[k] - t[k - 1]);
+    v[k - 1] + w * (v[k] - v[k - 1])
+}
+
+/// Declared quiet segments (times in the CSV's clock) as sample ranges, or why they are refused.
+fn quiet_ranges(segs: &[[f64; 2]], t0: f64, dt: f64, n: usize) -> std::result::Result<Vec<(usize, usize)>, String> {
+    segs.iter()
+        .enumerate()
+        .map(|(k, &[a, b])| {
+            let (ia, ib) = sample_range(a, b, t0, dt, n).map_err(|why| format!("segment {}: {why}", k + 1))?;
+            if b - a < crate::noise::MIN_QUIET {
+                return Err(format!(
+                    "segment {}: [{a}, {b}] lasts {:.3} s; a quiet segment needs at least {} s",
+                    k + 1,
+                    b - a,
+                    crate::noise::MIN_QUIET
+                ));
+            }
+            Ok((ia, ib))
+        })
+        .collect()
+}
+
+/// The samples `[ia, ib)` within the times `[a, b]` (to a millionth of a step) of a record of `n`
+/// samples from `t0` every `dt`, or why the interval is refused (not one, or outside the record).
+fn sample_range(a: f64, b: f64, t0: f64, dt: f64, n: usize) -> std::result::Result<(usize, usize), String> {
+    let end = t0 + dt * (n - 1) as f64;
+    if !(a.is_finite() && b.is_finite() && b > a) {
+        return Err(format!("[{a}, {b}] is not an interval of times"));
+    }
+    if a < t0 - 0.5 * dt || b > end + 0.5 * dt {
+        return Err(format!("[{a}, {b}] s is outside the record [{t0}, {end}] s"));
+    }
+    let ia = ((a - t0) / dt - 1e-6).ceil().max(0.0) as usize;
+    let ib = ((((b - t0) / dt + 1e-6).floor().max(0.0)) as usize + 1).min(n);
+    Ok((ia, ib))
+}
+
+/// The values in SI, each channel's unit checked (`from_file` has named a bad one's line), its
+/// unit then SI's.
+fn to_si(channels: Vec<Channel>, values: &mut [Vec<f64>], name: &str, file: &str, rows: &[usize]) -> Result<Vec<Channel>> {
+    let mut channels = channels;
+    for (k, (c, v)) in channels.iter_mut().zip(values.iter_mut()).enumerate() {
+        let s = unit_scale(c.quantity, &c.unit).map_err(|why| UpdateError::file(name, 0, &format!("channel[{}].unit", k + 1), why))?;
+        v.iter_mut().for_each(|x| *x *= s);
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            let line = rows.get(i).copied().unwrap_or(0);
+            return Err(UpdateError::file(file, line, &c.name, format!("not finite in SI ({} {} × {s})", v[i] / s, c.unit)));
+        }
+        c.unit = si_unit(c.quantity).into();
+    }
+    Ok(channels)
 }
 
 /// The sampling step is the median step (a gap does not shift it, as it shifts the mean); every
 /// step must be within 0.1 % of it, and a step that is not is reported where it is (`rows`: the
 /// line of each sample).
 fn uniform_sampling(file: &str, t: &[f64], rows: &[usize]) -> Result<()> {
-    let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-    steps.sort_by(f64::total_cmp);
-    let step = steps[steps.len() / 2];
+    let step = median_step(t);
     if let Some(k) = (1..t.len()).find(|&k| ((t[k] - t[k - 1]) / step - 1.0).abs() > 1e-3) {
         return Err(UpdateError::file(
             file,
             rows[k],
             "time",
             format!(
-                "sampling is not uniform: {} s from t = {} to t = {} where the record's step is {step} s ({:.1} steps: a gap or a jitter)",
+                "sampling is not uniform: {} s from t = {} to t = {} where the record's step is {step} s ({:.1} steps: a gap or a jitter; \
+                 `resample = true` in the sidecar interpolates the record onto its step)",
                 t[k] - t[k - 1],
                 t[k - 1],
                 t[k],
@@ -503,9 +803,12 @@ pub(crate) fn simulate_modal(
     x0: f64,
     n: usize,
 ) -> Result<Vec<Vec<f64>>> {
+    let (declared_modal, declared_profile) = (modal, profile);
     let coeff = channel_coefficients(modal, st.span, rec)?;
     let veh = vehicle(st, rec)?;
     let valid = speed.is_finite() && speed > 0.0 && rec.dt.is_finite() && rec.dt > 0.0 && x0.is_finite() && n >= 2;
+    let (run_modal, run_profile) = travel_frame(modal, profile, rec, st.span);
+    let (modal, profile) = (run_modal.as_ref(), run_profile.as_ref());
     if valid {
         let sub = substeps(modal, &veh, rec.dt);
         if let Ok(Some(planar)) = crate::stepper::Planar::new(modal, &veh, rec.dt / sub as f64) {
@@ -540,7 +843,7 @@ pub(crate) fn simulate_modal(
             }
         }
     }
-    simulate_modal_reference(modal, st, profile, rec, speed, x0, n)
+    simulate_modal_reference(declared_modal, st, declared_profile, rec, speed, x0, n)
 }
 
 /// [`simulate_modal`] through the core's monolithic solver (`vbi_core::solve::monolithic_passage`),
@@ -560,8 +863,9 @@ pub fn simulate_modal_reference(
     let sub = substeps(modal, &veh, rec.dt);
     let h = rec.dt / sub as f64;
     let cr = Crossing { speed, x0, dt: h, t_end: ((n - 1) * sub) as f64 * h, newmark: Default::default() };
-    let passage = Passage { irregularity: profile.clone(), record_bridge: true, ..Passage::default() };
-    let bridge = ModalBridge::new(modal.clone());
+    let (run_modal, run_profile) = travel_frame(modal, profile, rec, st.span);
+    let passage = Passage { irregularity: run_profile.into_owned(), record_bridge: true, ..Passage::default() };
+    let bridge = ModalBridge::new(run_modal.into_owned());
     let r = monolithic_passage(&bridge, &veh, &cr, 0.5 * st.span, &passage)?;
     Ok(coeff
         .iter()
@@ -588,23 +892,40 @@ pub struct Alignment {
     pub x0: f64,
     /// Arrival at x = 0 (s), when estimated.
     pub arrival: Option<f64>,
+    /// Bounds of the estimate that are active (the arrival at an end of the record, the speed at
+    /// an end of its ±5 %): in words.
+    pub warnings: Vec<String>,
 }
 
+/// A channel's noise: declared or estimated ([`Record::with_noise`]), else [`DEFAULT_SIGMA`] of
+/// its range (max − min, which an offset does not change).
 pub(crate) fn sigma_of(rec: &Record, c: usize) -> f64 {
-    rec.channels[c].sigma.unwrap_or_else(|| DEFAULT_SIGMA * rec.values[c].iter().fold(0.0f64, |a, v| a.max(v.abs()))).max(f64::MIN_POSITIVE)
+    rec.channels[c]
+        .sigma
+        .unwrap_or_else(|| {
+            let v = &rec.values[c];
+            DEFAULT_SIGMA * (v.iter().copied().fold(f64::NEG_INFINITY, f64::max) - v.iter().copied().fold(f64::INFINITY, f64::min))
+        })
+        .max(f64::MIN_POSITIVE)
 }
 
-/// `v` less the channel's offset and drift fitted to it ([`trend`]).
+/// `v` less the channel's drift polynomial fitted to it (module docs, *drift*).
 pub(crate) fn detrend(ch: &Channel, v: &[f64]) -> Vec<f64> {
-    let (a, b) = trend(ch, v);
-    v.iter().enumerate().map(|(k, x)| x - a - b * k as f64).collect()
+    match ch.trend_order() {
+        Some(o) if o >= 2 => crate::noise::remove_polynomial(v, o),
+        _ => {
+            let (a, b) = trend(ch, v);
+            v.iter().enumerate().map(|(k, x)| x - a - b * k as f64).collect()
+        }
+    }
 }
 
 /// The channel's estimated offset and drift per sample, `(a, b)`, for the differences `d` =
-/// measured − model (least squares; zero where the channel declares neither).
+/// measured − model (least squares; zero where the channel declares neither; a smooth drift's
+/// is [`detrend`]'s, this its offset and slope only).
 pub(crate) fn trend(ch: &Channel, d: &[f64]) -> (f64, f64) {
     let n = d.len() as f64;
-    if ch.drift {
+    if ch.trend_order().is_some_and(|o| o >= 1) {
         let (mk, md) = ((n - 1.0) / 2.0, d.iter().sum::<f64>() / n);
         let (mut sxy, mut sxx) = (0.0, 0.0);
         for (k, v) in d.iter().enumerate() {
@@ -613,29 +934,68 @@ pub(crate) fn trend(ch: &Channel, d: &[f64]) -> (f64, f64) {
         }
         let b = if sxx > 0.0 { sxy / sxx } else { 0.0 };
         (md - b * mk, b)
-    } else if ch.offset {
+    } else if ch.trend_order() == Some(0) {
         (d.iter().sum::<f64>() / n, 0.0)
     } else {
         (0.0, 0.0)
     }
 }
 
-/// χ² of simulated channels against a record, offsets solved where the channel has one; `shift`
-/// delays the simulation by whole samples (zero before).
-fn chi2_shifted(rec: &Record, sim: &[Vec<f64>], shift: usize, window: usize) -> f64 {
-    let n = rec.values[0].len();
-    let mut total = 0.0;
-    for (c, meas) in rec.values.iter().enumerate() {
-        let s = |k: usize| if k >= shift { sim[c].get(k - shift).copied().unwrap_or(0.0) } else { 0.0 };
-        let d0: Vec<f64> = (0..n).map(|k| meas[k] - s(k)).collect();
-        let d = low_pass(&d0, window);
-        // the alignment solves offsets only: a drift would trade against the arrival time
-        let ch = &rec.channels[c];
-        let (a, b) = trend(&Channel { drift: false, offset: ch.offset || ch.drift, ..ch.clone() }, &d);
-        let sg = sigma_of(rec, c);
-        total += d.iter().enumerate().map(|(k, v)| ((v - a - b * k as f64) / sg).powi(2)).sum::<f64>();
+/// The records' and the simulation's channels seen through the alignment's moving average.
+struct Smoothed {
+    meas: Vec<Vec<f64>>,
+    sim: Vec<Vec<f64>>,
+    /// Per channel, the cumulative energy of the smoothed simulation (`cum[k] = Σ_{j<k} s_j²`).
+    cum: Vec<Vec<f64>>,
+}
+
+/// A shift is searched only where the record holds at least this fraction of the simulated
+/// response's energy: the train absent, or mostly past the record's end, is not an arrival.
+pub const IN_RECORD: f64 = 0.9;
+
+impl Smoothed {
+    fn new(rec: &Record, sim: &[Vec<f64>], window: usize) -> Self {
+        let sim: Vec<Vec<f64>> = sim.iter().map(|s| low_pass(s, window)).collect();
+        let cum = sim
+            .iter()
+            .map(|s| {
+                let mut c = vec![0.0; s.len() + 1];
+                for (k, v) in s.iter().enumerate() {
+                    c[k + 1] = c[k] + v * v;
+                }
+                c
+            })
+            .collect();
+        Self { meas: rec.values.iter().map(|m| low_pass(m, window)).collect(), sim, cum }
     }
-    total
+
+    /// Whether the record holds [`IN_RECORD`] of the response delayed by `shift` samples (the
+    /// channels' energies pooled, each weighted by its 1/σ²: a long ringing tail on one channel
+    /// does not hold the arrival back).
+    fn inside(&self, rec: &Record, shift: usize) -> bool {
+        let (mut total, mut kept) = (0.0, 0.0);
+        for (c, (cum, m)) in self.cum.iter().zip(&self.meas).enumerate() {
+            let w = 1.0 / sigma_of(rec, c).powi(2);
+            total += w * cum[cum.len() - 1];
+            kept += w * cum[m.len().saturating_sub(shift).min(cum.len() - 1)];
+        }
+        total.is_nan() || total <= 0.0 || kept >= IN_RECORD * total
+    }
+
+    /// χ² of the smoothed simulation delayed by `shift` samples (zero before) against the smoothed
+    /// record, each offset channel's offset solved by least squares (the alignment solves
+    /// offsets only: a drift would trade against the arrival time).
+    fn chi2(&self, rec: &Record, shift: usize) -> f64 {
+        let mut total = 0.0;
+        for (c, m) in self.meas.iter().enumerate() {
+            let n = m.len();
+            let s = |k: usize| if k >= shift { self.sim[c].get(k - shift).copied().unwrap_or(0.0) } else { 0.0 };
+            let d: Vec<f64> = (0..n).map(|k| m[k] - s(k)).collect();
+            let mean = if rec.channels[c].trend_order().is_some() { d.iter().sum::<f64>() / n as f64 } else { 0.0 };
+            total += d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / sigma_of(rec, c).powi(2);
+        }
+        total
+    }
 }
 
 /// The alignment compares the residual through a moving average over this many periods of the
@@ -658,14 +1018,25 @@ fn low_pass(x: &[f64], w: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Best arrival shift (s) for a simulation of the train arriving at t = 0, and its χ².
-fn best_shift(rec: &Record, sim: &[Vec<f64>], window: usize) -> (f64, f64) {
+/// Best arrival shift (s) for a simulation of the train arriving at t = 0, its χ², and whether
+/// it lies at an end of the search (the whole record, up to the latest arrival whose response the
+/// record holds, [`IN_RECORD`]). The search is coarse-to-fine: every quarter of the low-pass
+/// window (the residual seen through it changes on that scale at the least), then every sample
+/// about the best, then a parabola through the neighbours.
+fn best_shift(rec: &Record, sim: &[Vec<f64>], window: usize) -> (f64, f64, bool) {
     let n = rec.values[0].len();
-    let chis: Vec<f64> = (0..n / 2).map(|k| chi2_shifted(rec, sim, k, window)).collect();
-    let k = (0..chis.len()).fold(0, |b, i| if chis[i] < chis[b] { i } else { b });
-    let frac = if k > 0 && k + 1 < chis.len() {
-        let (a, b, c) = (chis[k - 1], chis[k], chis[k + 1]);
-        let d = a - 2.0 * b + c;
+    let stride = (window / 4).max(1);
+    let sm = Smoothed::new(rec, sim, window);
+    // the shifts with the response in the record (all of them if none: a cut record)
+    let last = (0..n).rev().find(|&k| sm.inside(rec, k)).map_or(n - 1, |k| k);
+    let at = |k: usize| sm.chi2(rec, k);
+    let argmin =
+        |ks: &mut dyn Iterator<Item = usize>| ks.map(|k| (k, at(k))).fold((0, f64::INFINITY), |b, (k, c)| if c < b.1 { (k, c) } else { b });
+    let (kc, _) = argmin(&mut (0..=last).step_by(stride));
+    let (k, ck) = argmin(&mut (kc.saturating_sub(stride)..=(kc + stride).min(last)));
+    let frac = if k > 0 && k + 1 < n {
+        let (a, c) = (at(k - 1), at(k + 1));
+        let d = a - 2.0 * ck + c;
         if d > 0.0 {
             0.5 * (a - c) / d
         } else {
@@ -674,7 +1045,7 @@ fn best_shift(rec: &Record, sim: &[Vec<f64>], window: usize) -> (f64, f64) {
     } else {
         0.0
     };
-    ((k as f64 + frac) * rec.dt, chis[k])
+    ((k as f64 + frac) * rec.dt, ck, k == 0 || k >= last)
 }
 
 /// Align a record with the declared model (see module docs).
@@ -690,13 +1061,13 @@ pub fn align_params(base: &BeamWithEffects, p: &[f64], rec: &Record) -> Result<A
     let nominal = rec.train_spec.speed_kmh / 3.6;
     let n = rec.values[0].len();
     if let (Some(x0), false) = (rec.train_spec.x0, rec.estimate_speed) {
-        return Ok(Alignment { speed: nominal, x0, arrival: None });
+        return Ok(Alignment { speed: nominal, x0, arrival: None, warnings: vec![] });
     }
-    let trial = |v: f64| -> Result<(f64, f64)> {
+    let trial = |v: f64| -> Result<(f64, f64, bool)> {
         match rec.train_spec.x0 {
             Some(x0) => {
                 let sim = simulate(&st, rec, v, x0, n)?;
-                Ok((-x0 / v, chi2_shifted(rec, &sim, 0, window)))
+                Ok((-x0 / v, Smoothed::new(rec, &sim, window).chi2(rec, 0), false))
             }
             None => Ok(best_shift(rec, &simulate(&st, rec, v, 0.0, n)?, window)),
         }
@@ -722,18 +1093,33 @@ pub fn align_params(base: &BeamWithEffects, p: &[f64], rec: &Record) -> Result<A
     } else {
         nominal
     };
-    let (tau, _) = trial(speed)?;
+    let (tau, _, at_end) = trial(speed)?;
+    let mut warnings = Vec::new();
+    if rec.estimate_speed && (speed / nominal - 1.0).abs() > 0.049 {
+        warnings.push(format!(
+            "{}: the speed estimate {:.2} km/h is at the end of its bounds (±5 % of the nominal {:.1} km/h): the true speed may lie outside",
+            rec.name,
+            3.6 * speed,
+            3.6 * nominal
+        ));
+    }
+    if at_end {
+        warnings.push(format!(
+            "{}: the arrival estimate (t = {tau:.3} s) is at an end of the record: the train may not be in it, or arrive before it starts",
+            rec.name
+        ));
+    }
     let x0 = rec.train_spec.x0.unwrap_or(-speed * tau);
-    Ok(Alignment { speed, x0, arrival: rec.train_spec.x0.is_none().then_some(tau) })
+    Ok(Alignment { speed, x0, arrival: rec.train_spec.x0.is_none().then_some(tau), warnings })
 }
 
 /// Aligned records as a [`Target`] of the explain loop.
 pub struct PassageTarget<'a> {
     /// Records with their alignments.
     pub records: Vec<(&'a Record, Alignment)>,
-    /// The declared model's beam and its modal reduction: an effect that leaves the beam alone
-    /// (track, damping, suspensions) needs no eigenmodes per evaluation.
-    declared: Option<(vbi_fe::beam::BeamModel, f64, ModalModel)>,
+    /// The declared model's beam, its FE frequencies and its modal reduction: an effect that
+    /// leaves the beam alone (track, damping, suspensions) needs no eigenmodes per evaluation.
+    declared: Option<(vbi_fe::beam::BeamModel, Vec<f64>, ModalModel)>,
     /// The finest sampling step of the records.
     dt: f64,
     evaluations: std::sync::atomic::AtomicUsize,
@@ -745,7 +1131,8 @@ impl<'a> PassageTarget<'a> {
         let st = declared.state(&[])?;
         let dt = records.iter().map(|(r, _)| r.dt).fold(f64::INFINITY, f64::min);
         let modal = passage_modal(&st, dt)?;
-        Ok(Self { records, dt, declared: Some((st.beam, st.damping, modal)), evaluations: Default::default() })
+        let omega = ModalModel::all_omega(&st.beam)?;
+        Ok(Self { records, dt, declared: Some((st.beam, omega, modal)), evaluations: Default::default() })
     }
 
     /// The finest sampling step of the records (the modes kept lie within its band).
@@ -754,15 +1141,13 @@ impl<'a> PassageTarget<'a> {
     }
 
     /// The state's modal model: the declared one's shapes and frequencies when the beam is the
-    /// declared beam (the damping ratios scaled to the state's ratio: both kinds of damping are
-    /// proportional to it on a fixed beam), else a new reduction.
+    /// declared beam (the damping ratios the state's, from the declared FE frequencies), else a
+    /// new reduction.
     pub(crate) fn modal(&self, st: &ModelState) -> Result<ModalModel> {
         match &self.declared {
-            Some((beam, ratio, modal))
-                if *beam == st.beam && *ratio > 0.0 && vbi_fe::error::damping_ratio("damping", st.damping).is_ok() =>
-            {
+            Some((beam, omega, modal)) if *beam == st.beam => {
                 let mut m = modal.clone();
-                m.zeta.iter_mut().for_each(|z| *z *= st.damping / ratio);
+                m.zeta = st.modal_damping()?.ratios(omega, m.n_modes())?;
                 Ok(m)
             }
             _ => passage_modal(st, self.dt),
@@ -880,6 +1265,19 @@ impl Target for PassageTarget<'_> {
     fn evaluations(&self) -> usize {
         self.evaluations.load(std::sync::atomic::Ordering::Relaxed)
     }
+    /// The residual's integrated autocorrelation time, pooled over the records' channels by
+    /// their χ² (`crate::noise`).
+    fn correlation_time(&self, model: &BeamWithEffects, p: &[f64]) -> f64 {
+        let Ok(res) = self.residuals(model, p) else { return 1.0 };
+        let mut series: Vec<(&[f64], f64)> = Vec::new();
+        for (rr, (rec, _)) in res.iter().zip(&self.records) {
+            for (c, r) in rr.iter().enumerate() {
+                let sg = sigma_of(rec, c);
+                series.push((r, r.iter().map(|v| (v / sg).powi(2)).sum()));
+            }
+        }
+        crate::noise::pooled_autocorrelation_time(&series)
+    }
     /// Align the records again with the model found: the declared model's error biased the
     /// first alignment.
     fn refine(&mut self, model: &BeamWithEffects, p: &[f64]) -> Result<bool> {
@@ -934,14 +1332,62 @@ impl Target for PassageTarget<'_> {
                 out.push((format!("the frequency of vertical mode {} (a modal test)", j + 1), f, crate::model::DEFAULT_SIGMA_F * f));
             }
         }
-        let half = 0.5 * model.base.span;
-        if let Ok(w) = model.state(p).and_then(|st| crate::model::static_deflection(&st, half, 1e5, half)) {
-            out.push((
-                "the static deflection at midspan under 100 kN at midspan (a load test)".into(),
-                w,
-                crate::model::DEFAULT_SIGMA_STATIC * w.abs(),
-            ));
+        let span = model.base.span;
+        for (at, name) in [(0.5, "midspan"), (0.25, "the quarter point")] {
+            let x = at * span;
+            if let Ok(w) = model.state(p).and_then(|st| crate::model::static_deflection(&st, x, 1e5, x)) {
+                out.push((
+                    format!("the static deflection at {name} ({x:.2} m) under 100 kN there (a load test)"),
+                    w,
+                    crate::model::DEFAULT_SIGMA_STATIC * w.abs(),
+                ));
+            }
         }
+        out.extend(self.probe_channels(model, p).unwrap_or_default());
         out
+    }
+}
+
+/// Where [`PassageTarget`] probes for channels a record lacks: these fractions of the span.
+const PROBE_AT: [f64; 7] = [0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875];
+
+impl PassageTarget<'_> {
+    /// Channels the records lack, as a model predicts them in the first record's passage: the
+    /// peak displacement at [`PROBE_AT`] (σ: the record's first displacement channel's noise,
+    /// else 2 % of the peak), and where the record has a strain gauge the peak strain at the same
+    /// fibre there (its noise).
+    fn probe_channels(&self, model: &BeamWithEffects, p: &[f64]) -> Result<Vec<(String, f64, f64)>> {
+        let Some((rec, al)) = self.records.first() else { return Ok(vec![]) };
+        let st = model.state(p)?;
+        let modal = self.modal(&st)?;
+        let first = |q: Quantity| rec.channels.iter().position(|c| c.quantity == q);
+        let disp_sigma = first(Quantity::Displacement).map(|c| sigma_of(rec, c));
+        let strain = first(Quantity::Strain).map(|c| (rec.channels[c].fibre, sigma_of(rec, c)));
+        let mut probe = (*rec).clone();
+        probe.channels = Vec::new();
+        for a in PROBE_AT {
+            let x = a * st.span;
+            let proto = Channel { sigma: None, offset: false, drift: false, drift_order: None, ..rec.channels[0].clone() };
+            probe.channels.push(Channel { name: format!("w({x:.2})"), x, quantity: Quantity::Displacement, fibre: 0.0, ..proto.clone() });
+            if let Some((fibre, _)) = strain {
+                probe.channels.push(Channel { name: format!("e({x:.2})"), x, quantity: Quantity::Strain, fibre, ..proto });
+            }
+        }
+        let n = rec.values[0].len();
+        probe.values = vec![vec![0.0; n]; probe.channels.len()];
+        let sim = simulate_modal(&modal, &st, &st.profile, &probe, al.speed, al.x0, n)?;
+        Ok(probe
+            .channels
+            .iter()
+            .zip(&sim)
+            .map(|(c, v)| {
+                let peak = v.iter().copied().fold(0.0f64, |m, y| if y.abs() > m.abs() { y } else { m });
+                let (what, sigma) = match c.quantity {
+                    Quantity::Strain => ("strain (a gauge at the record's fibre)", strain.map_or(0.02 * peak.abs(), |s| s.1)),
+                    _ => ("displacement (a displacement channel)", disp_sigma.unwrap_or(0.02 * peak.abs())),
+                };
+                (format!("the peak {what} at x = {:.2} m during {}", c.x, rec.name), peak, sigma.max(f64::MIN_POSITIVE))
+            })
+            .collect())
     }
 }

@@ -6,11 +6,12 @@
 use crate::compare::spectrum_at;
 use crate::effects::Effect;
 use crate::error::{Result, UpdateError};
+use crate::explain::Target;
 use crate::model::BeamWithEffects;
 use crate::passage::{align, passage_modal, Alignment, PassageTarget, Record};
 
 /// Every record checked against the bridge and aligned with the declared model.
-fn aligned<'a>(records: &'a [Record], base: &vbi_fe::spec::BeamSpec, declared: &BeamWithEffects) -> Result<PassageTarget<'a>> {
+fn aligned(records: &[Record], base: &vbi_fe::spec::BeamSpec, declared: &BeamWithEffects) -> Result<Vec<Alignment>> {
     let mut aligned = Vec::new();
     for r in records {
         if let Some(c) = r.channels.iter().find(|c| !(0.0..=base.span).contains(&c.x)) {
@@ -22,9 +23,28 @@ fn aligned<'a>(records: &'a [Record], base: &vbi_fe::spec::BeamSpec, declared: &
                 format!("channel '{}' at x = {} m is outside the bridge [0, {}] m", c.name, c.x, base.span),
             ));
         }
-        aligned.push((r, align(declared, r)?));
+        aligned.push(align(declared, r)?);
     }
-    PassageTarget::new(aligned, declared)
+    Ok(aligned)
+}
+
+/// Each channel's noise of a record: where it came from and its σ (SI).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ChannelNoise {
+    /// Record.
+    pub record: String,
+    /// Channel.
+    pub channel: String,
+    /// σ (SI).
+    pub sigma: f64,
+    /// Where it came from.
+    pub source: crate::noise::NoiseSource,
+    /// RMS residual of the declared model in units of σ.
+    pub ratio_before: f64,
+    /// RMS residual of the final model in units of σ.
+    pub ratio_after: f64,
+    /// The channel's range (max − min, SI), for residuals in % of it.
+    pub range: f64,
 }
 
 /// The residual series of every channel before and after: (record, channel, dt, before, after).
@@ -97,7 +117,9 @@ pub struct PassageReport {
     /// Alignment again with the model found after each effect added (the declared model's error
     /// biases the first one); the parameters are refitted on it.
     pub alignments_final: Vec<(String, Alignment)>,
-    /// Residuals ν.
+    /// Mode pairs of the declared and the final model, when modes were fitted with the passages.
+    pub mode_pairs: Option<ModePairs>,
+    /// Residuals ν (the passages' samples, and the modes' residuals when given).
     pub n_residuals: usize,
     /// χ² of the declared model.
     pub chi2_before: f64,
@@ -113,10 +135,18 @@ pub struct PassageReport {
     pub fixed_in_wavelength: bool,
     /// The track scan of the declared model's residual (when the library has track effects).
     pub track_scan: Option<crate::track_scan::TrackScan>,
+    /// Each channel's noise, its source and the residual against it.
+    pub noise: Vec<ChannelNoise>,
+    /// Whether the final model reaches the data.
+    pub adequacy: crate::explain::Adequacy,
+    /// What the reader must know: active bounds of the alignment, missing models.
+    pub warnings: Vec<String>,
     /// Effects found, with fitted values.
     pub effects: Vec<(String, String, Vec<crate::explain::FittedParam>)>,
     /// Whether each is unique.
     pub unique: Vec<bool>,
+    /// Per effect found, why its value is a finding to question, or `None`.
+    pub questioned: Vec<Option<String>>,
     /// The steps.
     pub steps: Vec<crate::explain::Step>,
     /// Wall time of each stage: (what, seconds, χ² evaluations).
@@ -139,6 +169,116 @@ fn rms(target: &PassageTarget, model: &BeamWithEffects, p: &[f64]) -> Result<Vec
         .collect())
 }
 
+/// Each channel's noise against the residuals before and after, and the warnings: the
+/// alignments' active bounds, and strain channels a global beam cannot reach.
+fn noise_and_warnings(
+    target: &PassageTarget,
+    rms_before: &[(String, String, f64)],
+    rms_after: &[(String, String, f64)],
+) -> (Vec<ChannelNoise>, Vec<String>) {
+    let mut noise = Vec::new();
+    let (mut k, mut warnings) = (0, Vec::new());
+    for (rec, al) in &target.records {
+        for w in &al.warnings {
+            if !warnings.contains(w) {
+                warnings.push(w.clone());
+            }
+        }
+        for (c, ch) in rec.channels.iter().enumerate() {
+            let sigma = crate::passage::sigma_of(rec, c);
+            let v = &rec.values[c];
+            let range = v.iter().copied().fold(f64::NEG_INFINITY, f64::max) - v.iter().copied().fold(f64::INFINITY, f64::min);
+            noise.push(ChannelNoise {
+                record: rec.name.clone(),
+                channel: ch.name.clone(),
+                sigma,
+                source: rec.noise.get(c).copied().unwrap_or(crate::noise::NoiseSource::Default),
+                ratio_before: rms_before[k].2 / sigma,
+                ratio_after: rms_after[k].2 / sigma,
+                range,
+            });
+            k += 1;
+        }
+    }
+    // a strain gauge reads its member's local bending, which a global beam does not model
+    let strained: Vec<String> = noise
+        .iter()
+        .zip(target.records.iter().flat_map(|(r, _)| r.channels.iter()))
+        .filter(|(n, ch)| ch.quantity == crate::passage::Quantity::Strain && n.ratio_after > crate::explain::ADEQUATE_RATIO)
+        .map(|(n, _)| format!("{} ({:.0}× the noise)", n.channel, n.ratio_after))
+        .collect();
+    if !strained.is_empty() {
+        warnings.push(format!(
+            "strain channels {} stay above the noise: a gauge reads its own member's local bending (a stringer between floor beams, a \
+             chord's panel), which a global beam lacks; a local model is missing, and a local stiffness effect fitted there is not damage",
+            strained.join(", ")
+        ));
+    }
+    (noise, warnings)
+}
+
+/// The track scan of the declared model's residual, when the library has track effects.
+fn track_scan_of(
+    target: &PassageTarget,
+    declared: &BeamWithEffects,
+    library: &[Box<dyn Effect>],
+    opt: &crate::explain::Options,
+    timings: &mut Vec<crate::explain::Timing>,
+) -> Result<Option<crate::track_scan::TrackScan>> {
+    Ok(if library.iter().any(|e| e.track()) {
+        if let Some(pr) = opt.progress {
+            pr("scanning the residual for rail dips");
+        }
+        let clock = std::time::Instant::now();
+        let s = crate::track_scan::scan(target, declared)?;
+        timings.push(("track scan".into(), clock.elapsed().as_secs_f64(), 0));
+        Some(s)
+    } else {
+        None
+    })
+}
+
+/// Passage records and measured modes as one [`Target`]: χ² is the sum, the modes' residuals
+/// independent (τ = 1), pooled with the passages' correlation by their χ² (`crate::noise`).
+struct WithModes<'a, 'd> {
+    passages: PassageTarget<'a>,
+    modes: Option<&'d crate::measured::ModalData>,
+}
+
+impl Target for WithModes<'_, '_> {
+    fn chi2(&self, model: &BeamWithEffects, p: &[f64]) -> f64 {
+        self.passages.chi2(model, p) + self.modes.map_or(0.0, |d| crate::model::chi2(model, p, d))
+    }
+    fn accepts(&self, e: &dyn Effect) -> bool {
+        self.passages.accepts(e)
+    }
+    fn observables(&self, model: &BeamWithEffects, p: &[f64]) -> Vec<(String, f64, f64)> {
+        self.passages.observables(model, p)
+    }
+    fn refine(&mut self, model: &BeamWithEffects, p: &[f64]) -> Result<bool> {
+        self.passages.refine(model, p)
+    }
+    fn evaluations(&self) -> usize {
+        self.passages.evaluations()
+    }
+    fn chi2_profiled(&self, model: &BeamWithEffects, p: &[f64]) -> f64 {
+        self.passages.chi2_profiled(model, p) + self.modes.map_or(0.0, |d| crate::model::chi2(model, p, d))
+    }
+    fn correlation_time(&self, model: &BeamWithEffects, p: &[f64]) -> f64 {
+        let tau = self.passages.correlation_time(model, p);
+        let Some(d) = self.modes else { return tau };
+        let (xp, xm) = (self.passages.chi2(model, p), crate::model::chi2(model, p, d));
+        if !(xp + xm > 0.0 && (xp + xm).is_finite()) {
+            return tau;
+        }
+        (xp * tau + xm) / (xp + xm)
+    }
+}
+
+/// Mode pairs (measured against the model) of the declared and the final model, when modal data
+/// were given with the passages.
+pub type ModePairs = (Vec<crate::compare::Pair>, Vec<crate::compare::Pair>);
+
 /// The loop on passage records: align them with the declared model, then add effects (structural
 /// and track) as for modal data ([`crate::explain::select`]).
 pub fn explain_passages(
@@ -147,11 +287,32 @@ pub fn explain_passages(
     library: &[Box<dyn Effect>],
     opt: &crate::explain::Options,
 ) -> Result<PassageReport> {
+    explain_passages_with_modes(records, None, base, library, opt)
+}
+
+/// [`explain_passages`] with measured modes fitted in the same run (their χ² added to the
+/// passages'; a measured frequency fixes the stiffness-to-mass ratio the passages alone may
+/// leave open).
+pub fn explain_passages_with_modes(
+    records: &[Record],
+    modes: Option<&crate::measured::ModalData>,
+    base: &vbi_fe::spec::BeamSpec,
+    library: &[Box<dyn Effect>],
+    opt: &crate::explain::Options,
+) -> Result<PassageReport> {
+    if let Some(d) = modes {
+        crate::model::check(d, base)?;
+    }
     let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
     let mut timings: Vec<crate::explain::Timing> = Vec::new();
     let clock = std::time::Instant::now();
-    let target = aligned(records, base, &declared)?;
-    timings.push(("alignment with the declared model".into(), clock.elapsed().as_secs_f64(), 0));
+    let first = aligned(records, base, &declared)?;
+    // each channel's noise from the record where the sidecar does not declare it (crate::noise)
+    let m1 = passage_modal(&declared.state(&[])?, records.iter().map(|r| r.dt).fold(f64::INFINITY, f64::min))?;
+    let decay = m1.zeta[0] * m1.omega[0];
+    let noisy: Vec<Record> = records.iter().zip(&first).map(|(r, a)| r.with_noise(a, base.span, decay)).collect();
+    let target = PassageTarget::new(noisy.iter().zip(first).collect(), &declared)?;
+    timings.push(("alignment with the declared model, noise".into(), clock.elapsed().as_secs_f64(), 0));
     let clock = std::time::Instant::now();
     let first_alignments: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
     let (residual_peaks, fixed_in_wavelength) = wavelength_signature(&target, &declared)?;
@@ -161,17 +322,7 @@ pub fn explain_passages(
     let lambda = residual_peaks.first().map(|p| p.2).unwrap_or(f64::NAN);
     // where rail dips would explain the residual: a global scan, linear in the profile
     timings.push(("wavelength signature, residual RMS".into(), clock.elapsed().as_secs_f64(), 0));
-    let track_scan = if library.iter().any(|e| e.track()) {
-        if let Some(pr) = opt.progress {
-            pr("scanning the residual for rail dips");
-        }
-        let clock = std::time::Instant::now();
-        let s = crate::track_scan::scan(&target, &declared)?;
-        timings.push(("track scan".into(), clock.elapsed().as_secs_f64(), 0));
-        Some(s)
-    } else {
-        None
-    };
+    let track_scan = track_scan_of(&target, &declared, library, opt, &mut timings)?;
     let ts = track_scan.as_ref();
     let hints = crate::effects::Hints {
         wavelength: fixed_in_wavelength.then_some(lambda),
@@ -184,20 +335,26 @@ pub fn explain_passages(
     let lib: Vec<&dyn Effect> = library.iter().zip(&hinted).map(|(e, h)| h.as_deref().unwrap_or(e.as_ref())).collect();
     let library = &lib[..];
     // the loop re-aligns the records after each effect it adds (PassageTarget::refine) and refits
-    let mut target = target;
-    let nu = target.n_residuals();
-    let mut sel = crate::explain::select(&mut target, nu, base, library, opt)?;
+    let modal_nu = modes.map(|d| declared.predict(&[], d).map(|p| crate::model::residuals(&p, d).0.len())).transpose()?.unwrap_or(0);
+    let mut both = WithModes { passages: target, modes };
+    let nu = both.passages.n_residuals() + modal_nu;
+    let mut sel = crate::explain::select(&mut both, nu, base, library, opt)?;
+    let target = both.passages;
     timings.append(&mut sel.timings);
     let clock = std::time::Instant::now();
     let fin = BeamWithEffects { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
     let alignments_final: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
     let rms_after = rms(&target, &fin, &sel.params)?;
     let residual_series = series(&target, &declared, &fin, &sel.params)?;
+    let (noise, warnings) = noise_and_warnings(&target, &rms_before, &rms_after);
+    let pairs = |m: &BeamWithEffects, p: &[f64], d: &crate::measured::ModalData| m.predict(p, d).map(|q| crate::model::residuals(&q, d).1);
+    let mode_pairs = modes.map(|d| Ok::<_, crate::UpdateError>((pairs(&declared, &[], d)?, pairs(&fin, &sel.params, d)?))).transpose()?;
     timings.push(("final residuals".into(), clock.elapsed().as_secs_f64(), 0));
     Ok(PassageReport {
         alignments: first_alignments,
         alignments_final,
-        n_residuals: target.n_residuals(),
+        mode_pairs,
+        n_residuals: nu,
         chi2_before: sel.chi2_before,
         chi2_after: sel.chi2_after,
         rms_before,
@@ -205,8 +362,12 @@ pub fn explain_passages(
         residual_peaks,
         fixed_in_wavelength,
         track_scan,
+        noise,
+        adequacy: sel.adequacy.clone(),
+        warnings,
         effects: crate::explain::fitted(&sel, library),
         unique: sel.unique.clone(),
+        questioned: sel.questioned.clone(),
         steps: sel.steps,
         timings,
         residual_series,

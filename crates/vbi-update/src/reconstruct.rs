@@ -247,6 +247,9 @@ pub struct Service {
     /// to the residuals — 1 at u = 1, so that the softness of the penalty does not leave the
     /// optimum's members above 1.
     pub tolerance: f64,
+    /// The members checked (all when `None`; the others report utilisation 0): a Jacobian's
+    /// columns check only those near the penalty (`SERVICE_MARGIN`).
+    pub only: Option<Vec<bool>>,
 }
 
 impl Service {
@@ -257,6 +260,7 @@ impl Service {
             axles: train.axles.iter().map(|a| (a.offset, a.load)).collect(),
             design: Default::default(),
             tolerance: 0.01,
+            only: None,
         }
     }
 }
@@ -431,7 +435,9 @@ pub fn predict(base: &FrameSpec, params: &[Param], x: &[f64], ev: &Evidence, opt
         pairs = p.iter().map(|q| (q.measured, q.model, q.f_model, q.f_measured, q.mac)).collect();
     }
     let service = match &opt.service {
-        Some(sv) => vbi_frame::design::service_check(vs.get(Assumptions::default(), false)?.0, &sv.axles, &sv.design)?,
+        Some(sv) => {
+            vbi_frame::design::service_check_members(vs.get(Assumptions::default(), false)?.0, &sv.axles, &sv.design, sv.only.as_deref())?
+        }
         None => vec![],
     };
     let steel = variant(&spec, Assumptions { steel_only: true, hinged: false }).total_mass();
@@ -580,9 +586,9 @@ pub fn posterior_at(spec: &FrameSpec, ev: &Evidence, n_modes: usize) -> Result<P
     let x = file_values(spec, &params);
     let z: Vec<f64> = params.iter().zip(&x).map(|(p, x)| (x - p.mean) / p.sigma).collect();
     let opt = Options { n_modes, service: None, ..Options::default() };
-    let (r, max_u) = stacked(spec, &params, &z, ev, &opt).ok_or_else(|| invalid("model", &spec.file, "fails at its own values".into()))?;
+    let (r, u) = stacked(spec, &params, &z, ev, &opt).ok_or_else(|| invalid("model", &spec.file, "fails at its own values".into()))?;
     let all: Vec<usize> = (0..params.len()).collect();
-    let j = jacobian(spec, &params, &z, (&r, max_u), ev, &opt, &all)?;
+    let j = jacobian(spec, &params, &z, (&r, &u), ev, &opt, &all)?;
     let ne = r.len() - z.len();
     let chi2 = cost(&r[..ne]);
     let birge = (chi2 / ne as f64).max(1.0);
@@ -627,16 +633,16 @@ pub fn service_residuals(p: &Prediction, opt: &Options) -> Vec<f64> {
     p.service.iter().map(|c| (c.utilisation - (1.0 - tol)).max(0.0) / tol).collect()
 }
 
-/// The whitened residual vector `[evidence; service; z]` at z and the largest service utilisation
-/// (0 without a check), or None where the model fails.
-fn stacked(base: &FrameSpec, params: &[Param], z: &[f64], ev: &Evidence, opt: &Options) -> Option<(Vec<f64>, f64)> {
+/// The whitened residual vector `[evidence; service; z]` at z and the members' service
+/// utilisations (none without a check), or None where the model fails.
+fn stacked(base: &FrameSpec, params: &[Param], z: &[f64], ev: &Evidence, opt: &Options) -> Option<(Vec<f64>, Vec<f64>)> {
     let x = to_x(params, z);
     let p = predict(base, params, &x, ev, opt).ok()?;
     let mut r = evidence_residuals(&p, ev);
     r.extend(service_residuals(&p, opt));
     r.extend_from_slice(z);
-    let max_u = p.service.iter().map(|c| c.utilisation).fold(0.0, f64::max);
-    r.iter().all(|v| v.is_finite()).then_some((r, max_u))
+    let u = p.service.iter().map(|c| c.utilisation).collect();
+    r.iter().all(|v| v.is_finite()).then_some((r, u))
 }
 
 /// How far below the penalty's onset (`1 − tolerance`) every utilisation must lie for the
@@ -660,15 +666,25 @@ fn jacobian(
     base: &FrameSpec,
     params: &[Param],
     z: &[f64],
-    (r0, max_u): (&[f64], f64),
+    (r0, u0): (&[f64], &[f64]),
     ev: &Evidence,
     opt: &Options,
     free: &[usize],
 ) -> Result<Mat<f64>> {
     const H: f64 = 1e-3;
+    let max_u = u0.iter().copied().fold(0.0, f64::max);
     let skip = opt.service.as_ref().is_some_and(|s| max_u < 1.0 - s.tolerance - SERVICE_MARGIN);
     let lean = Options { service: None, ..opt.clone() };
-    let col_opt = if skip { &lean } else { opt };
+    // the members within the margin of the penalty are checked in every column; the others' rows
+    // stay zero, as the check would give them (see SERVICE_MARGIN)
+    let near = Options {
+        service: opt
+            .service
+            .as_ref()
+            .map(|s| Service { only: Some(u0.iter().map(|&u| u >= 1.0 - s.tolerance - SERVICE_MARGIN).collect()), ..s.clone() }),
+        ..opt.clone()
+    };
+    let col_opt = if skip { &lean } else { &near };
     let cols: Vec<Option<Vec<f64>>> = free
         .par_iter()
         .map(|&k| {
@@ -722,7 +738,7 @@ fn lm_step(j: &Mat<f64>, r: &[f64], lambda: f64) -> Option<Vec<f64>> {
 struct Fit {
     z: Vec<f64>,
     r: Vec<f64>,
-    max_u: f64,
+    u: Vec<f64>,
     convergence: Convergence,
     evaluations: usize,
 }
@@ -730,7 +746,7 @@ struct Fit {
 /// Levenberg–Marquardt from `z` over the parameters `free` (the others held), see module docs.
 fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evidence, opt: &Options, max_iterations: usize) -> Result<Fit> {
     let mut z = z;
-    let (mut r, mut max_u) =
+    let (mut r, mut u) =
         stacked(base, params, &z, ev, opt).ok_or_else(|| invalid("model", &base.file, "fails at the starting point".into()))?;
     let mut evaluations = 1;
     let (mut lambda, mut it, mut last_decrease) = (1e-2, 0, f64::INFINITY);
@@ -739,7 +755,7 @@ fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evid
             break Convergence::MaxIterations { last_decrease };
         }
         it += 1;
-        let j = jacobian(base, params, &z, (&r, max_u), ev, opt, free)?;
+        let j = jacobian(base, params, &z, (&r, &u), ev, opt, free)?;
         evaluations += free.len();
         let c0 = cost(&r);
         let mut improved = false;
@@ -757,7 +773,7 @@ fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evid
             match stacked(base, params, &zt, ev, opt) {
                 Some((rt, ut)) if cost(&rt) < c0 => {
                     last_decrease = (c0 - cost(&rt)) / c0.max(1e-300);
-                    (z, r, max_u) = (zt, rt, ut);
+                    (z, r, u) = (zt, rt, ut);
                     lambda = (lambda / 3.0).max(1e-7);
                     improved = true;
                     break;
@@ -769,18 +785,18 @@ fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evid
             break Convergence::Converged { iterations: it };
         }
     };
-    Ok(Fit { z, r, max_u, convergence, evaluations })
+    Ok(Fit { z, r, u, convergence, evaluations })
 }
 
 /// The outcome of a fit of `params` at `fit`: predictions, identifiability, validation.
 fn finish(base: &FrameSpec, params: &[Param], fit: Fit, ev: &Evidence, opt: &Options) -> Result<Reconstruction> {
-    let Fit { z, r, max_u, convergence, mut evaluations } = fit;
+    let Fit { z, r, u, convergence, mut evaluations } = fit;
     let n = params.len();
     let before = predict(base, params, &before_x(params), ev, opt)?;
     let x = to_x(params, &z);
     let after = predict(base, params, &x, ev, opt)?;
     let all: Vec<usize> = (0..n).collect();
-    let j = jacobian(base, params, &z, (&r, max_u), ev, opt, &all)?;
+    let j = jacobian(base, params, &z, (&r, &u), ev, opt, &all)?;
     evaluations += n;
     let ne = evidence_residuals(&after, ev).len();
     // the evidence's information, deflated by the Birge ratio when the residual exceeds the stated

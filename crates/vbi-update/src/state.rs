@@ -15,11 +15,13 @@ pub struct ModelState {
     pub span: f64,
     /// Rail profile the wheels follow (track effects; passages only).
     pub profile: vbi_core::track::Profile,
-    /// Modal damping ratio of the bridge (passages): every mode's, or the Rayleigh ratio at the
-    /// first and last FE frequency, as `damping_kind` says (the declared spec's kind).
+    /// Modal damping ratio of the bridge (passages): the declared spec's `ratio`, or a
+    /// `bridge-damping` effect's, which scales every ratio the spec sets by `damping / ratio`.
     pub damping: f64,
-    /// How `damping` sets the modes' ratios (the declared `[beam]` spec's `damping.kind`).
-    pub damping_kind: vbi_fe::spec::DampingKind,
+    /// The declared `[beam]` spec's damping (kind, anchors, ratios).
+    pub damping_spec: vbi_fe::spec::DampingSpec,
+    /// A fitted Rayleigh curve: its anchors and the ratios there (`bridge-rayleigh`).
+    pub damping_pair: Option<(vbi_fe::modal::RayleighAnchors, f64, f64)>,
     /// Modes of the declared spec (`[beam].modes`): a passage keeps those of them up to the
     /// record's band (`crate::passage::RECORD_BAND`).
     pub modes: usize,
@@ -29,11 +31,20 @@ pub struct ModelState {
 }
 
 impl ModelState {
-    /// The modal damping of the state's bridge: `damping` as its kind says.
-    pub fn modal_damping(&self) -> vbi_fe::modal::ModalDamping {
-        match self.damping_kind {
-            vbi_fe::spec::DampingKind::Rayleigh => vbi_fe::modal::ModalDamping::RayleighFirstLast(self.damping),
-            vbi_fe::spec::DampingKind::Constant => vbi_fe::modal::ModalDamping::Constant(self.damping),
+    /// The modal damping of the state's bridge: the declared spec's, scaled to `damping`, or the
+    /// fitted Rayleigh curve.
+    pub fn modal_damping(&self) -> vbi_fe::error::Result<vbi_fe::modal::ModalDamping> {
+        let declared = self.damping_spec.ratio;
+        if declared > 0.0 || self.damping_pair.is_some() {
+            return self.damping_spec.modal_damping_scaled(self.damping / declared.max(f64::MIN_POSITIVE), self.damping_pair);
         }
+        // an undamped declaration: nothing to scale, so the fitted ratio itself, as the kind says
+        let spec = match self.damping_spec.kind {
+            vbi_fe::spec::DampingKind::PerMode => {
+                vbi_fe::spec::DampingSpec { kind: vbi_fe::spec::DampingKind::Constant, ..self.damping_spec.clone() }
+            }
+            _ => self.damping_spec.clone(),
+        };
+        vbi_fe::spec::DampingSpec { ratio: self.damping, ratios: None, ..spec }.modal_damping()
     }
 }

@@ -44,7 +44,7 @@
 use crate::effects::DIP_WIDTH;
 use crate::error::Result;
 use crate::model::{BeamWithEffects, ModelState};
-use crate::passage::{channel_coefficients, sigma_of, simulate_modal_reference, trend, vehicle, Alignment, PassageTarget, Record};
+use crate::passage::{channel_coefficients, detrend, sigma_of, simulate_modal_reference, vehicle, Alignment, PassageTarget, Record};
 use rayon::prelude::*;
 use vbi_core::track::Profile;
 use vbi_fe::modal::ModalModel;
@@ -116,9 +116,9 @@ fn unit_dip(x: f64) -> Profile {
 fn project(rec: &Record, g: &mut [f64]) {
     let n = rec.values[0].len();
     for (c, s) in g.chunks_mut(n).enumerate() {
-        let (a, b) = trend(&rec.channels[c], s);
         let sg = sigma_of(rec, c);
-        s.iter_mut().enumerate().for_each(|(k, v)| *v = (*v - a - b * k as f64) / sg);
+        let d = detrend(&rec.channels[c], s);
+        s.iter_mut().zip(d).for_each(|(v, d)| *v = d / sg);
     }
 }
 
@@ -132,7 +132,12 @@ pub fn dip_responses(rec: &Record, al: &Alignment, modal: &ModalModel, st: &Mode
     let veh = vehicle(st, rec)?;
     let coeff = channel_coefficients(modal, st.span, rec)?;
     let sub = crate::passage::substeps(modal, &veh, rec.dt);
-    let Some(planar) = crate::stepper::Planar::new(modal, &veh, rec.dt / sub as f64)? else {
+    // the train's frame (mirrored for a train running right to left): a contact at x of it is at
+    // the bridge's `x` or `L − x`, and meets a dip's slope with the sign of its direction
+    let (run_modal, _) = crate::passage::travel_frame(modal, &Profile::None, rec, st.span);
+    let mirrored = rec.train_spec.direction == crate::passage::Travel::RightToLeft;
+    let (span, sign) = (st.span, if mirrored { -1.0 } else { 1.0 });
+    let Some(planar) = crate::stepper::Planar::new(&run_modal, &veh, rec.dt / sub as f64)? else {
         return dip_responses_per_point(rec, al, modal, st, xs);
     };
     let (v, x0) = (al.speed, al.x0);
@@ -148,12 +153,13 @@ pub fn dip_responses(rec: &Record, al: &Alignment, modal: &ModalModel, st: &Mode
                 x0,
                 false,
                 |_t, pos, loads| {
-                    for (i, &x) in pos.iter().enumerate() {
+                    for (i, &xt) in pos.iter().enumerate() {
+                        let x = if mirrored { span - xt } else { xt };
                         let lo = part.partition_point(|&s| s < x - DIP_WIDTH - GRID);
                         let hi = part.partition_point(|&s| s <= x + GRID);
                         for (j, &s) in part.iter().enumerate().take(hi).skip(lo) {
                             let (r, d, dd) = unit_dip(s).eval(x);
-                            loads.push(crate::stepper::ProfileLoad { col: j, contact: i, r: (r, v * d, v * v * dd) });
+                            loads.push(crate::stepper::ProfileLoad { col: j, contact: i, r: (r, sign * v * d, v * v * dd) });
                         }
                     }
                 },
@@ -269,8 +275,11 @@ pub fn scan(target: &PassageTarget, declared: &BeamWithEffects) -> Result<TrackS
 pub fn scan_with(target: &PassageTarget, declared: &BeamWithEffects, method: Method) -> Result<TrackScan> {
     let st = declared.state(&[])?;
     let modal = crate::passage::passage_modal(&st, target.dt())?;
-    let x_lo = -0.5 * DIP_WIDTH;
-    let x_hi = st.span + reach(target);
+    // a wheel is behind the support its train leaves over while its vehicle is on the bridge:
+    // beyond L for trains running left to right, before 0 for those running right to left
+    let dirs = |d: crate::passage::Travel| target.records.iter().any(|(r, _)| r.train_spec.direction == d);
+    let x_lo = -0.5 * DIP_WIDTH - if dirs(crate::passage::Travel::RightToLeft) { reach(target) } else { 0.0 };
+    let x_hi = st.span + if dirs(crate::passage::Travel::LeftToRight) { reach(target) } else { 0.5 * DIP_WIDTH };
     // the grid and its Gram matrix (k² values) within the budget before anything is allocated
     let k_f = ((x_hi - x_lo) / GRID).floor() + 1.0;
     let budget = vbi_io::Budget::new("values of the track scan's Gram matrix (grid points²)", MAX_SCAN_VALUES as f64);

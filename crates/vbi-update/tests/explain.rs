@@ -137,7 +137,7 @@ fn added_mass_is_not_unique_from_modes_alone_and_a_load_test_decides() {
     );
     assert!(!r.unique[0], "a single confident cause here would be wrong");
     let d = s.discriminating_measurement.as_deref().unwrap_or("");
-    assert!(d.contains("static deflection"), "the measurement that separates them: {d}");
+    assert!(d.starts_with("measure the static deflection"), "the measurement that separates them, ranked first: {d}");
     // with the load test the tool picks the right one
     let r = run(&measure(Some((&e, &truth)), 4, true, 3));
     assert_found(&r, "added-mass", &truth);

@@ -38,6 +38,7 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
             sigma: Some(2e-5),
             offset: true,
             drift: true,
+            drift_order: None,
             fibre: 0.0,
         },
         Channel {
@@ -49,15 +50,32 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
             sigma: Some(0.01),
             offset: false,
             drift: false,
+            drift_order: None,
             fibre: 0.0,
         },
     ];
-    let spec = TrainSpec { name: "test train".into(), model: VehicleModelKind::SprungMass, speed_kmh: kmh, x0: None };
+    let spec = TrainSpec {
+        name: "test train".into(),
+        model: VehicleModelKind::SprungMass,
+        speed_kmh: kmh,
+        x0: None,
+        direction: Default::default(),
+    };
     let v = kmh / 3.6;
     let dt = 0.005;
     let n = ((5.0 + vbi_fe::reference::PONTELAGOSCURO_SPAN + 51.0) / v / dt) as usize + 100;
-    let mut rec =
-        Record { name: format!("{kmh} km/h"), dt, values: vec![vec![0.0; n]; 2], channels, train_spec: spec, train, estimate_speed: false };
+    let mut rec = Record {
+        name: format!("{kmh} km/h"),
+        dt,
+        values: vec![vec![0.0; n]; 2],
+        channels,
+        train_spec: spec,
+        train,
+        estimate_speed: false,
+        t0: 0.0,
+        quiet: vec![],
+        noise: vec![],
+    };
     let truth = BeamWithEffects { base: base(), effects: vec![effect] };
     let sim = simulate(&truth.state(p).unwrap(), &rec, v, -5.0, n).unwrap();
     let mut rng = SplitMix::new(seed);
@@ -173,6 +191,124 @@ fn undeclared_bridge_damping_is_found_from_two_passages() {
     assert!((excess(r.chi2_before) / excess(r.chi2_after)).sqrt() >= 5.0);
 }
 
+/// The control record that once went wrong: its generator used Rayleigh damping of 1.5 % at modes
+/// 1 and 3, the declared model Rayleigh 2 % at the first and last FE frequency. The loop must name
+/// the damping (a two-parameter Rayleigh curve), not stiffness or dips, and reach the noise.
+#[test]
+fn rayleigh_damping_at_chosen_modes_is_found_not_stiffness_or_dips() {
+    use vbi_update::effects::{BridgeDamping, BridgeRayleigh, GlobalStiffness, LocalDip};
+    let truth = [0.015, 0.015];
+    let recs = [record(&BridgeRayleigh, &truth, 90.0, 21), record(&BridgeRayleigh, &truth, 120.0, 22)];
+    let lib: Vec<Box<dyn Effect>> =
+        vec![Box::new(GlobalStiffness), Box::new(LocalDip::default()), Box::new(BridgeDamping), Box::new(BridgeRayleigh)];
+    let r = explain_passages(&recs, &base(), &lib, &Options { max_effects: 2, max_generations: 30, ..Default::default() }).unwrap();
+    eprintln!("χ² {:.0} → {:.0} (ν = {}); {}; effects {:?}", r.chi2_before, r.chi2_after, r.n_residuals, r.adequacy.verdict, r.effects);
+    assert_eq!(r.effects.iter().map(|e| e.0.as_str()).collect::<Vec<_>>(), vec!["bridge-rayleigh"]);
+    for (fp, t) in r.effects[0].2.iter().zip(truth) {
+        assert!((fp.value - t).abs() <= 3.0 * fp.sigma, "{}: {} ± {} vs {t}", fp.param.name, fp.value, fp.sigma);
+    }
+    assert!(r.adequacy.adequate, "{}", r.adequacy.verdict);
+}
+
+/// A train running right to left over a beam with a spring at its left support reads, at x, what
+/// a train running left to right over the mirrored beam (the spring at its right support) reads
+/// at L − x — with the rail dip mirrored too; on both paths (the block stepper, the core's
+/// monolithic solver), to round-off.
+#[test]
+fn a_train_running_right_to_left_is_the_mirror_image_of_one_running_left_to_right() {
+    use vbi_update::effects::{End, LocalDip, RotationalSpring};
+    use vbi_update::passage::{simulate_reference, Travel};
+    let (left, right, dip) = (RotationalSpring(End::Left), RotationalSpring(End::Right), LocalDip::default());
+    let span = vbi_fe::reference::PONTELAGOSCURO_SPAN;
+    let ltr = BeamWithEffects { base: base(), effects: vec![&right, &dip] };
+    let rtl = BeamWithEffects { base: base(), effects: vec![&left, &dip] };
+    // a dip 1 mm deep centred at 0.3 L for the right-to-left run, at 0.7 L for its mirror image
+    let (st_ltr, st_rtl) = (ltr.state(&[0.5, 0.7, 1e-3]).unwrap(), rtl.state(&[0.5, 0.3, 1e-3]).unwrap());
+    let mut rec = record(&vbi_update::effects::AddedMass, &[0.0], 100.0, 1);
+    let n = rec.values[0].len();
+    let mut mirror = rec.clone();
+    rec.train_spec.direction = Travel::RightToLeft;
+    for c in &mut mirror.channels {
+        c.x = span - c.x;
+    }
+    // channels off midspan, so that the mirror moves them
+    rec.channels[0].x = 20.0;
+    mirror.channels[0].x = span - 20.0;
+    for (a, b) in [
+        (simulate(&st_rtl, &rec, 100.0 / 3.6, -5.0, n).unwrap(), simulate(&st_ltr, &mirror, 100.0 / 3.6, -5.0, n).unwrap()),
+        (
+            simulate_reference(&st_rtl, &rec, 100.0 / 3.6, -5.0, n).unwrap(),
+            simulate_reference(&st_ltr, &mirror, 100.0 / 3.6, -5.0, n).unwrap(),
+        ),
+    ] {
+        for (ca, cb) in a.iter().zip(&b) {
+            let peak = cb.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let worst = ca.iter().zip(cb).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+            assert!(peak > 0.0 && worst <= 1e-9 * peak, "mirror differs by {worst} of a peak {peak}");
+        }
+    }
+    // and it is not the same passage as left to right over the beam as it is
+    rec.train_spec.direction = Travel::LeftToRight;
+    let same_way = simulate(&st_rtl, &rec, 100.0 / 3.6, -5.0, n).unwrap();
+    let b = simulate(&st_ltr, &mirror, 100.0 / 3.6, -5.0, n).unwrap();
+    let peak = b[0].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(same_way[0].iter().zip(&b[0]).any(|(x, y)| (x - y).abs() > 1e-3 * peak));
+}
+
+/// Measured modes given with the passages are fitted in the same run: a uniform added mass of
+/// 25 % (which passages alone once gave as a point mass, a local loss and 6 % of mass) is named
+/// by the two together, with the measured frequencies matched after.
+#[test]
+fn measured_modes_and_passages_are_fitted_in_one_run() {
+    use vbi_update::effects::{AddedMass, GlobalStiffness, PointMassAt};
+    use vbi_update::measured::{Direction, ModalData, Sensor};
+    let truth = [0.25];
+    let recs = [record(&AddedMass, &truth, 90.0, 31), record(&AddedMass, &truth, 120.0, 32)];
+    // the truth's first two modes at seven sensors, 0.3 % on the frequencies, 1 % on the shapes
+    let mm = BeamWithEffects { base: base(), effects: vec![&AddedMass] }.modal(&truth, 2).unwrap();
+    let l = vbi_fe::reference::PONTELAGOSCURO_SPAN;
+    let sensors: Vec<Sensor> =
+        (1..=7).map(|k| Sensor { name: format!("S{k}"), x: k as f64 * l / 8.0, y: 0.0, direction: Direction::Vertical }).collect();
+    let mut rng = SplitMix::new(33);
+    let f: Vec<f64> = mm.omega.iter().map(|w| w / (2.0 * std::f64::consts::PI) * (1.0 + 0.003 * gauss(&mut rng))).collect();
+    let mut phi = vec![0.0; 2];
+    let mut shapes: Vec<Vec<f64>> = sensors
+        .iter()
+        .map(|s| {
+            mm.shape_at(s.x, &mut phi);
+            phi.clone()
+        })
+        .collect();
+    for k in 0..2 {
+        let peak = shapes.iter().fold(0.0f64, |m, r| m.max(r[k].abs()));
+        shapes.iter_mut().for_each(|r| r[k] += 0.01 * peak * gauss(&mut rng));
+    }
+    let modes = ModalData {
+        name: "synthetic modes".into(),
+        damping_ratio: vec![0.02; 2],
+        frequency_sigma_hz: Some(f.iter().map(|v| 0.003 * v).collect()),
+        frequency_hz: f.clone(),
+        sensors,
+        shapes,
+        shape_sigma: None,
+        statics: vec![],
+    };
+    let lib: Vec<Box<dyn Effect>> = vec![Box::new(AddedMass), Box::new(GlobalStiffness), Box::new(PointMassAt)];
+    let opt = Options { max_effects: 1, max_generations: 25, ..Default::default() };
+    let r = vbi_update::passage_loop::explain_passages_with_modes(&recs, Some(&modes), &base(), &lib, &opt).unwrap();
+    eprintln!("χ² {:.0} → {:.0} (ν = {}); {}; effects {:?}", r.chi2_before, r.chi2_after, r.n_residuals, r.adequacy.verdict, r.effects);
+    assert_eq!(r.effects[0].0, "added-mass");
+    let fp = &r.effects[0].2[0];
+    assert!((fp.value - truth[0]).abs() <= 3.0 * fp.sigma, "{} ± {} vs {}", fp.value, fp.sigma, truth[0]);
+    let (before, after) = r.mode_pairs.as_ref().expect("the modes' pairs");
+    let samples: usize = recs.iter().map(|r| r.values.len() * r.values[0].len()).sum();
+    assert_eq!(r.n_residuals, samples + 2 * (7 + 1), "the modes' residuals counted (a frequency and 7 shape components each)");
+    for (b, a) in before.iter().zip(after) {
+        // the declared model is 25 % too light: ~11 % too high in frequency; after, within 3σ
+        assert!(b.f_error > 0.08 && a.f_error.abs() < 3.0 * 0.003, "mode {}: {:+.4} → {:+.4}", a.measured + 1, b.f_error, a.f_error);
+    }
+}
+
 #[test]
 fn bad_records_are_named_by_line_and_field() {
     let train = Train::parse_csv(TRAIN, "t").unwrap().remove(0).1;
@@ -185,9 +321,11 @@ fn bad_records_are_named_by_line_and_field() {
         sigma: None,
         offset: false,
         drift: false,
+        drift_order: None,
         fibre: 0.0,
     }];
-    let spec = TrainSpec { name: "t".into(), model: VehicleModelKind::SprungMass, speed_kmh: 100.0, x0: Some(0.0) };
+    let spec =
+        TrainSpec { name: "t".into(), model: VehicleModelKind::SprungMass, speed_kmh: 100.0, x0: Some(0.0), direction: Default::default() };
     let csv = |rows: &[&str]| format!("time,w\n{}\n", rows.join("\n"));
     let good: Vec<String> = (0..20).map(|k| format!("{},{}", k as f64 * 0.01, 0.001 * k as f64)).collect();
     let parse = |text: String| Record::parse(&text, "p.csv", ch.clone(), spec.clone(), train.clone(), false, "p.toml");
@@ -244,12 +382,19 @@ fn a_passage_is_integrated_at_the_model_step_and_sampled_at_the_record_times() {
         sigma: Some(0.01),
         offset: false,
         drift: false,
+        drift_order: None,
         fibre: 0.0,
     };
     let duration = (5.0 + vbi_fe::reference::PONTELAGOSCURO_SPAN + 51.0) / v + 0.5;
     let at = |dt: f64| {
         let n = (duration / dt) as usize;
-        let spec = TrainSpec { name: "test train".into(), model: VehicleModelKind::SprungMass, speed_kmh: kmh, x0: None };
+        let spec = TrainSpec {
+            name: "test train".into(),
+            model: VehicleModelKind::SprungMass,
+            speed_kmh: kmh,
+            x0: None,
+            direction: Default::default(),
+        };
         let rec = Record {
             name: format!("{dt} s"),
             dt,
@@ -258,6 +403,9 @@ fn a_passage_is_integrated_at_the_model_step_and_sampled_at_the_record_times() {
             train_spec: spec,
             train: train.clone(),
             estimate_speed: false,
+            t0: 0.0,
+            quiet: vec![],
+            noise: vec![],
         };
         let a = simulate(&st, &rec, v, -5.0, n).unwrap().remove(0);
         (rec, a)

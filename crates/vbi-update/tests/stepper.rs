@@ -25,6 +25,7 @@ fn channel(name: &str, x: f64, quantity: Quantity) -> Channel {
         sigma: Some(1.0),
         offset: false,
         drift: false,
+        drift_order: None,
         fibre: 1.2,
     }
 }
@@ -36,8 +37,19 @@ fn record(model: VehicleModelKind, train: Train, n: usize) -> Record {
         channel("w_q", 14.85, Quantity::Displacement),
         channel("e", 20.0, Quantity::Strain),
     ];
-    let spec = TrainSpec { name: "t".into(), model, speed_kmh: 100.0, x0: None };
-    Record { name: "r".into(), dt: 0.005, values: vec![vec![0.0; n]; 4], channels, train_spec: spec, train, estimate_speed: false }
+    let spec = TrainSpec { name: "t".into(), model, speed_kmh: 100.0, x0: None, direction: Default::default() };
+    Record {
+        name: "r".into(),
+        dt: 0.005,
+        values: vec![vec![0.0; n]; 4],
+        channels,
+        train_spec: spec,
+        train,
+        estimate_speed: false,
+        t0: 0.0,
+        quiet: vec![],
+        noise: vec![],
+    }
 }
 
 #[test]
@@ -106,11 +118,11 @@ fn the_block_scan_pass_equals_one_simulation_per_grid_point() {
     let base = BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() };
     let declared = BeamWithEffects { base, effects: vec![] };
     let st = declared.state(&[]).unwrap();
-    let modal = vbi_fe::modal::ModalModel::from_beam("t", &st.beam, 4, &st.modal_damping()).unwrap();
+    let modal = vbi_fe::modal::ModalModel::from_beam("t", &st.beam, 4, &st.modal_damping().unwrap()).unwrap();
     let two = Train::parse_csv(TRAIN, "t").unwrap().remove(0).1;
     for kind in [VehicleModelKind::SprungMass, VehicleModelKind::ThreeDof] {
         let rec = record(kind, two.clone(), 1000);
-        let al = Alignment { speed: 90.0 / 3.6, x0: -5.0, arrival: None };
+        let al = Alignment { speed: 90.0 / 3.6, x0: -5.0, arrival: None, warnings: vec![] };
         let (block, point) =
             (dip_responses(&rec, &al, &modal, &st, &xs).unwrap(), dip_responses_per_point(&rec, &al, &modal, &st, &xs).unwrap());
         let rows = 1000 * rec.channels.len();

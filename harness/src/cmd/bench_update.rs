@@ -191,6 +191,7 @@ fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
         sigma: Some(sigma),
         offset,
         drift,
+        drift_order: None,
         fibre: 1.2,
     };
     let channels = vec![
@@ -205,7 +206,13 @@ fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
     let mut rng = vbi_core::track::SplitMix::new(11);
     let mut out = Vec::new();
     for kmh in [90.0, 120.0] {
-        let spec = TrainSpec { name: "ec1-9".into(), model: vbi_core::vehicle::VehicleModelKind::SprungMass, speed_kmh: kmh, x0: None };
+        let spec = TrainSpec {
+            name: "ec1-9".into(),
+            model: vbi_core::vehicle::VehicleModelKind::SprungMass,
+            speed_kmh: kmh,
+            x0: None,
+            direction: Default::default(),
+        };
         let mut rec = Record {
             name: format!("ec1-9 at {kmh} km/h"),
             dt,
@@ -214,6 +221,9 @@ fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
             train_spec: spec,
             train: train.clone(),
             estimate_speed: false,
+            t0: 0.0,
+            quiet: vec![],
+            noise: vec![],
         };
         let sim = simulate(&st, &rec, kmh / 3.6, -40.0, n)?;
         rec.values = sim

@@ -12,8 +12,8 @@ use vbi_update::measured::ModalData;
 #[derive(clap::Args)]
 pub struct Args {
     /// Measured data (docs/measured-data.md): one modal data file (`*.modes.csv`), or one or more
-    /// passage records (their `*.toml` sidecars). Default: the shipped Pontelagoscuro
-    /// measurements (with --modes 2, their vertical mode).
+    /// passage records (their `*.toml` sidecars), or both (fitted in one run). Default: the
+    /// shipped Pontelagoscuro measurements (with --modes 2, their vertical mode).
     measured: Vec<PathBuf>,
     /// The declared model: a TOML file with a `[beam]` table (docs/scenario.md); default: the
     /// seed's 59.4 m Pontelagoscuro equivalent beam.
@@ -73,15 +73,38 @@ fn library(names: &[String]) -> Result<Vec<Box<dyn vbi_update::effects::Effect>>
     Ok(names.iter().map(|n| vbi_update::effects::by_name(n)).collect::<Result<_, _>>()?)
 }
 
+/// The passage records among the measured files, and the modal data file given with them.
+fn passage_inputs(a: &Args) -> Result<(Vec<vbi_update::passage::Record>, Option<ModalData>)> {
+    let is_sidecar = |p: &&PathBuf| p.extension().is_some_and(|e| e == "toml");
+    let records = a.measured.iter().filter(is_sidecar).map(|p| vbi_update::passage::Record::from_file(p)).collect::<Result<Vec<_>, _>>()?;
+    // measured modes given with the passages are fitted in the same run
+    let others: Vec<&PathBuf> = a.measured.iter().filter(|p| !is_sidecar(p)).collect();
+    ensure!(others.len() <= 1, "give at most one modal data file with the passage sidecars");
+    let mut modes = others.first().map(|p| ModalData::from_file(p)).transpose()?;
+    if let (Some(d), false) = (&modes, a.modes.is_empty()) {
+        modes = Some(d.select_modes(&a.modes)?);
+    }
+    Ok((records, modes))
+}
+
 /// Passage records: align, fit, report.
 fn passages(a: &Args) -> Result<()> {
-    let records = a.measured.iter().map(|p| vbi_update::passage::Record::from_file(p)).collect::<Result<Vec<_>, _>>()?;
+    let (records, modes) = passage_inputs(a)?;
     let base = declared(a.model.as_deref())?;
     let lib = library(&a.effects)?;
     let bar = indicatif::ProgressBar::new_spinner();
-    let progress = |m: &str| bar.set_message(m.to_string());
-    let r = vbi_update::passage_loop::explain_passages(
+    let (tty, started) = (std::io::IsTerminal::is_terminal(&std::io::stderr()), std::time::Instant::now());
+    // without a terminal (a log, CI) the spinner shows nothing: each stage as a line instead
+    let progress = |m: &str| {
+        if tty {
+            bar.set_message(m.to_string())
+        } else {
+            eprintln!("[{:.0} s] {m}", started.elapsed().as_secs_f64())
+        }
+    };
+    let r = vbi_update::passage_loop::explain_passages_with_modes(
         &records,
+        modes.as_ref(),
         &base,
         &lib,
         &Options { progress: Some(&progress), seed: a.seed, ..Default::default() },
@@ -112,12 +135,23 @@ fn passages(a: &Args) -> Result<()> {
         md += &line("best periodic joints", &ts.joints);
         md += "\n";
     }
-    md += "| record | channel | RMS residual, declared | updated |\n|---|---|---|---|\n";
-    for (b, f) in r.rms_before.iter().zip(&r.rms_after) {
-        md += &format!("| {} | {} | {:.3e} | {:.3e} |\n", b.0, b.1, b.2, f.2);
+    if !r.warnings.is_empty() {
+        md += "## Warnings\n\n";
+        for w in &r.warnings {
+            md += &format!("* ⚠ {w}\n");
+        }
+        md += "\n";
     }
+    md += &residual_table(&r);
+    md += &mode_table(&r);
+    md += &format!("\n## Adequacy\n\n{}.\n", r.adequacy.verdict);
     md += "\n## Effects found\n\n";
-    md += &effects_list(&r.effects, &r.unique, " (not unique)");
+    if r.effects.is_empty() {
+        md += "None.\n";
+    }
+    md += &effects_list(&r.effects, &r.unique, &r.questioned, &r.adequacy, " (not unique)");
+    md += "\n## Steps\n\n";
+    md += &steps_list(&r.steps);
     vbi_report::claim_output_dir(&a.out)?;
     residual_plots(&a.out, &r)?;
     write_atomic(
@@ -129,6 +163,60 @@ fn passages(a: &Args) -> Result<()> {
     Ok(())
 }
 
+/// The measured modes fitted with the passages, declared and updated model.
+fn mode_table(r: &vbi_update::passage_loop::PassageReport) -> String {
+    match &r.mode_pairs {
+        Some((before, after)) => format!("\nMeasured modes fitted with the passages:\n\n{}", pairs_table(before, after)),
+        None => String::new(),
+    }
+}
+
+/// Per measured mode: its frequency, the declared and the updated model's, their errors and MACs.
+fn pairs_table(before: &[vbi_update::compare::Pair], after: &[vbi_update::compare::Pair]) -> String {
+    let mut s = String::from(
+        "| mode | measured (Hz) | declared (Hz) | error | MAC | updated (Hz) | error | MAC |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for (p0, p1) in before.iter().zip(after) {
+        s += &format!(
+            "| {} | {:.3} | {:.3} | {:+.2} % | {:.3} | {:.3} | {:+.2} % | {:.3} |\n",
+            p0.measured + 1,
+            p0.f_measured,
+            p0.f_model,
+            100.0 * p0.f_error,
+            p0.mac,
+            p1.f_model,
+            100.0 * p1.f_error,
+            p1.mac
+        );
+    }
+    s
+}
+
+/// Per record and channel: the noise, where it came from, the RMS residuals before and after (in
+/// % of the channel's range and in units of its noise).
+fn residual_table(r: &vbi_update::passage_loop::PassageReport) -> String {
+    let mut md = String::new();
+    md += "| record | channel | noise σ (SI) | noise from | RMS residual, declared | updated | in units of σ: declared → updated |\n\
+           |---|---|---|---|---|---|---|\n";
+    for ((b, f), n) in r.rms_before.iter().zip(&r.rms_after).zip(&r.noise) {
+        let pct = |v: f64| if n.range > 0.0 { format!(" ({:.2} % of range)", 100.0 * v / n.range) } else { String::new() };
+        md += &format!(
+            "| {} | {} | {:.3e} | {} | {:.3e}{} | {:.3e}{} | {:.1} → {:.1} |\n",
+            b.0,
+            b.1,
+            n.sigma,
+            n.source.describe(),
+            b.2,
+            pct(b.2),
+            f.2,
+            pct(f.2),
+            n.ratio_before,
+            n.ratio_after
+        );
+    }
+    md
+}
+
 /// `vbi explain`.
 pub fn main(a: Args) -> Result<()> {
     if let Some(f) = &a.frame {
@@ -138,7 +226,7 @@ pub fn main(a: Args) -> Result<()> {
         return frame(&a, f);
     }
     anyhow::ensure!(a.evidence.is_none(), "--evidence needs --frame (the reconstruction is of a 3D frame model)");
-    if !a.measured.is_empty() && a.measured.iter().all(|p| p.extension().is_some_and(|e| e == "toml")) {
+    if a.measured.iter().any(|p| p.extension().is_some_and(|e| e == "toml")) {
         return passages(&a);
     }
     ensure!(a.measured.len() <= 1, "give one modal data file, or passage sidecars (*.toml)");
@@ -153,7 +241,15 @@ pub fn main(a: Args) -> Result<()> {
     let base = declared(a.model.as_deref())?;
     let library = library(&a.effects)?;
     let bar = indicatif::ProgressBar::new_spinner();
-    let progress = |m: &str| bar.set_message(m.to_string());
+    let (tty, started) = (std::io::IsTerminal::is_terminal(&std::io::stderr()), std::time::Instant::now());
+    // without a terminal (a log, CI) the spinner shows nothing: each stage as a line instead
+    let progress = |m: &str| {
+        if tty {
+            bar.set_message(m.to_string())
+        } else {
+            eprintln!("[{:.0} s] {m}", started.elapsed().as_secs_f64())
+        }
+    };
     let r = explain_modes(&data, &base, &library, &Options { progress: Some(&progress), seed: a.seed, ..Default::default() });
     bar.finish_and_clear();
     let r = r?;
@@ -199,15 +295,51 @@ fn residual_plots(dir: &Path, r: &vbi_update::passage_loop::PassageReport) -> Re
 
 /// The effects found, one markdown bullet each: name, description and fitted parameters ± σ;
 /// `not_unique` is appended to the name of an effect that another explains equally well.
-fn effects_list(effects: &[(String, String, Vec<FittedParam>)], unique: &[bool], not_unique: &str) -> String {
+fn effects_list(
+    effects: &[(String, String, Vec<FittedParam>)],
+    unique: &[bool],
+    questioned: &[Option<String>],
+    adequacy: &vbi_update::explain::Adequacy,
+    not_unique: &str,
+) -> String {
     let mut s = String::new();
-    for ((name, desc, ps), unique) in effects.iter().zip(unique) {
+    if !effects.is_empty() && !adequacy.adequate {
+        s += "**Conditional**: the residual stays above the noise after these effects (see *Adequacy*); they are what the \
+              library's best fit needs, not a clean explanation.\n\n";
+    }
+    for (k, ((name, desc, ps), unique)) in effects.iter().zip(unique).enumerate() {
         let vals = ps
             .iter()
             .map(|p| format!("{} = {:.4} ± {:.4} ({})", p.param.name, p.value, p.sigma, p.param.unit))
             .collect::<Vec<_>>()
             .join("; ");
         s += &format!("* **{name}**{}: {desc} — {vals}\n", if *unique { "" } else { not_unique });
+        if let Some(Some(q)) = questioned.get(k) {
+            s += &format!("  * ⚠ a finding to question, not a fit: {q}\n");
+        }
+    }
+    s
+}
+
+/// The loop's steps: why each went on or stopped, its effective ν, and its best candidates.
+fn steps_list(steps: &[vbi_update::explain::Step]) -> String {
+    let mut s = String::new();
+    for (k, st) in steps.iter().enumerate() {
+        s += &format!("{}. {}", k + 1, st.reason);
+        if st.equally_good.len() > 1 {
+            s += &format!(" — equally good: {}", st.equally_good.join(", "));
+        }
+        if let Some(d) = &st.discriminating_measurement {
+            s += &format!(" — to tell them apart, {d}");
+        }
+        if st.correlation_time > 1.05 {
+            s += &format!(" (residual correlated over {:.1} samples: scored with ν_eff = {:.0})", st.correlation_time, st.nu_effective);
+        }
+        s += "\n";
+        for c in st.candidates.iter().take(6) {
+            let held = if c.joint { "" } else { " (screened: the chosen effects held; an upper bound)" };
+            s += &format!("   * {}: χ² {:.1}, BIC {:.1}{held} — {}\n", c.effect, c.chi2, c.bic, c.description);
+        }
     }
     s
 }
@@ -219,20 +351,7 @@ fn markdown(data: &ModalData, r: &Report) -> String {
         "χ² {:.1} → {:.1} for ν = {} residuals (the noise level is χ² ≈ ν); RMS frequency error {b:.2} % → {a:.2} %.\n\n",
         r.chi2_before, r.chi2_after, r.n_residuals
     );
-    s += "| mode | measured (Hz) | declared (Hz) | error | MAC | updated (Hz) | error | MAC |\n|---|---|---|---|---|---|---|---|\n";
-    for (p0, p1) in r.pairs_before.iter().zip(&r.pairs_after) {
-        s += &format!(
-            "| {} | {:.3} | {:.3} | {:+.2} % | {:.3} | {:.3} | {:+.2} % | {:.3} |\n",
-            p0.measured + 1,
-            p0.f_measured,
-            p0.f_model,
-            100.0 * p0.f_error,
-            p0.mac,
-            p1.f_model,
-            100.0 * p1.f_error,
-            p1.mac
-        );
-    }
+    s += &pairs_table(&r.pairs_before, &r.pairs_after);
     let mac = |m: &Vec<Vec<f64>>| {
         let mut t = String::from("| measured \\ model |");
         t += &(1..=m.first().map_or(0, Vec::len)).map(|j| format!(" {j} |")).collect::<String>();
@@ -247,22 +366,10 @@ fn markdown(data: &ModalData, r: &Report) -> String {
     if r.effects.is_empty() {
         s += "None: the declared model explains the data within the noise.\n";
     }
-    s += &effects_list(&r.effects, &r.unique, " (not unique, see below)");
+    s += &effects_list(&r.effects, &r.unique, &r.questioned, &r.adequacy, " (not unique, see below)");
+    s += &format!("\n## Adequacy\n\n{}.\n", r.adequacy.verdict);
     s += "\n## Steps\n\n";
-    for (k, st) in r.steps.iter().enumerate() {
-        s += &format!("{}. {}", k + 1, st.reason);
-        if st.equally_good.len() > 1 {
-            s += &format!(" — equally good: {}", st.equally_good.join(", "));
-        }
-        if let Some(d) = &st.discriminating_measurement {
-            s += &format!(" — to tell them apart, {d}");
-        }
-        s += "\n";
-        for c in st.candidates.iter().take(6) {
-            let held = if c.joint { "" } else { " (screened: the chosen effects held; an upper bound)" };
-            s += &format!("   * {}: χ² {:.1}, BIC {:.1}{held} — {}\n", c.effect, c.chi2, c.bic, c.description);
-        }
-    }
+    s += &steps_list(&r.steps);
     s
 }
 
