@@ -25,7 +25,7 @@ fn explain_reads_passage_files_and_writes_its_report() {
     // the truth's record (first axle 4 m before the bridge at t = 0), written to p.csv
     let base = vbi_fe::spec::BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() };
     let e = RotationalSpring(End::Both);
-    let truth = BeamWithEffects { base: base.clone(), effects: vec![&e as &dyn Effect] };
+    let truth = BeamWithEffects { base: base.clone(), effects: vec![&e as &dyn Effect], frame: None };
     let n = 900;
     let placeholder: String = (0..n).map(|k| format!("{},0\n", k as f64 * 0.005)).collect();
     std::fs::write(dir.join("p.csv"), format!("time,w\n{placeholder}")).unwrap();
@@ -66,4 +66,51 @@ fn explain_on_the_shipped_data_writes_tables_and_plots() {
     for f in ["report.json", "report.md", "frequencies.svg", "mac_before.svg", "mac_after.svg"] {
         assert!(tmp.path().join("out").join(f).is_file(), "{f}");
     }
+}
+
+#[test]
+fn explain_on_a_frame_reads_node_and_member_channels_and_finds_the_roller_spring() {
+    use vbi_update::frame_passage::{declared_model, FramePassage};
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let frame = include_str!("../../crates/vbi-update/tests/data/pratt-30m.frame");
+    std::fs::write(dir.join("pratt.frame"), frame).unwrap();
+    std::fs::write(dir.join("train.csv"), TRAIN).unwrap();
+    let side = "data = \"p.csv\"\n[train]\nname = \"train.csv\"\nmodel = \"sprung-mass\"\nspeed_kmh = 100.0\n\
+                [[channel]]\nname = \"w\"\nnode = \"La3\"\nquantity = \"displacement\"\nunit = \"mm\"\nsigma = 0.02\noffset = true\n\
+                [[channel]]\nname = \"e\"\nmember = \"LCa0\"\nfibre_yz = [0.0, 0.0]\nquantity = \"strain\"\nunit = \"ue\"\nsigma = 1.0\n";
+    std::fs::write(dir.join("p.toml"), side).unwrap();
+    // the truth (the roller's spring 10^7.7 N/m, unknown to the file), first axle 4 m before the bridge
+    let n = 700;
+    let placeholder: String = (0..n).map(|k| format!("{},0,0\n", k as f64 * 0.005)).collect();
+    std::fs::write(dir.join("p.csv"), format!("time,w,e\n{placeholder}")).unwrap();
+    let rec = Record::from_file(&dir.join("p.toml")).unwrap();
+    let spec = vbi_frame::FrameSpec::parse(frame, "pratt.frame").unwrap();
+    let fp = std::sync::Arc::new(FramePassage::new(spec, 12, 0.01, std::slice::from_ref(&rec)).unwrap());
+    let own = fp.effects();
+    let mut truth = declared_model(fp).unwrap();
+    truth.effects = vec![own.iter().find(|e| e.name() == "roller-friction").unwrap().as_ref()];
+    let s = simulate(&truth.state(&[7.7]).unwrap(), &rec, 100.0 / 3.6, -4.0, n).unwrap();
+    let rows: String = (0..n).map(|k| format!("{},{},{}\n", k as f64 * 0.005, 1e3 * s[0][k] + 3.0, 1e6 * s[1][k])).collect();
+    std::fs::write(dir.join("p.csv"), format!("time,w,e\n{rows}")).unwrap();
+    let out = Command::new(vbi_tests::vbi_exe())
+        .args(["explain", "--frame", "pratt.frame", "--frame-modes", "12", "p.toml", "-o", "out"])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let md = std::fs::read_to_string(dir.join("out/report.md")).unwrap();
+    assert!(md.contains("**roller-friction**") && md.contains("pratt.frame"), "{md}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out/report.json")).unwrap()).unwrap();
+    let k = json["report"]["effects"][0][2][0]["value"].as_f64().unwrap();
+    assert!((k - 7.7).abs() < 0.01, "log10 k {k}");
+    // a channel on a member the frame lacks is refused by file, line and field
+    std::fs::write(dir.join("p.toml"), side.replace("LCa0", "LCa9")).unwrap();
+    let bad = Command::new(vbi_tests::vbi_exe())
+        .args(["explain", "--frame", "pratt.frame", "p.toml", "-o", "out2"])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success() && err.contains("p.toml:15") && err.contains("channel[2].member"), "{err}");
 }

@@ -618,6 +618,11 @@ impl FrameSpec {
         self.nodes.iter().position(|g| g.name == name)
     }
 
+    /// Index of a member by name.
+    pub fn member(&self, name: &str) -> Option<usize> {
+        self.members.iter().position(|m| m.name == name)
+    }
+
     /// Total structural + non-structural mass (kg) of the members, plus point masses.
     pub fn total_mass(&self) -> f64 {
         let mut t: f64 = self.masses.iter().map(|p| p.m).sum();

@@ -452,14 +452,21 @@ impl Frame {
 
     /// Normal stress (Pa) at a stress point for a global displacement vector (six per mesh node).
     pub fn stress_at(&self, p: &StressPoint, u: &[f64]) -> f64 {
+        self.member_stress(self.model.checks[p.check_index].member, p.xi, p.fibre, u)
+    }
+
+    /// Normal stress (Pa) in member `member` (index into the model's members) at the fraction
+    /// `xi` of its length from its first node, at the section fibre `(y, z)` (m, the section's
+    /// axes), for a global displacement vector (six per mesh node).
+    pub fn member_stress(&self, member: usize, xi: f64, fibre: (f64, f64), u: &[f64]) -> f64 {
         let mesh = self.mesh();
-        let ch = &self.model.checks[p.check_index];
-        let mb = &self.model.members[ch.member];
+        let mb = &self.model.members[member];
         let sec = &self.model.sections[mb.section];
         let ne = mb.divide;
-        let ei = ((p.xi * ne as f64).floor() as usize).min(ne - 1);
-        let xe = p.xi * ne as f64 - ei as f64;
-        let el = &mesh.elements[mesh.member_elements[ch.member][ei]];
+        let xi = xi.clamp(0.0, 1.0);
+        let ei = ((xi * ne as f64).floor() as usize).min(ne - 1);
+        let xe = xi * ne as f64 - ei as f64;
+        let el = &mesh.elements[mesh.member_elements[member][ei]];
         let mut d = [0.0; 12];
         d[..6].copy_from_slice(&u[6 * el.nodes[0]..6 * el.nodes[0] + 6]);
         d[6..].copy_from_slice(&u[6 * el.nodes[1]..6 * el.nodes[1] + 6]);
@@ -469,7 +476,7 @@ impl Frame {
         for r in 0..12 {
             f[r] = (0..12).map(|c| kl[r][c] * dl[c]).sum();
         }
-        element::normal_stress(&f, sec, xe, p.fibre.0, p.fibre.1)
+        element::normal_stress(&f, sec, xe, fibre.0, fibre.1)
     }
 
     /// The modal bridge model of the 2D contract (see module docs), with the given damping ratios

@@ -17,7 +17,7 @@ use vbi_fe::beam::{PointMass, SupportKind};
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Param {
     /// Name.
-    pub name: &'static str,
+    pub name: std::borrow::Cow<'static, str>,
     /// Unit of the value the optimiser searches (e.g. "log10(kr·L/EI)").
     pub unit: &'static str,
     /// Lower bound.
@@ -48,6 +48,22 @@ pub trait Effect: Send + Sync {
     /// wavelength across speeds), or `None` to use this one as it is.
     fn with_hints(&self, _hints: &Hints) -> Option<Box<dyn Effect>> {
         None
+    }
+    /// Where a local fit of this effect starts, when the effect has a declared value inside its
+    /// bounds (a frame's `vary` parameters: the file's values, near which the evidence put the
+    /// model): the loop then screens it by a Nelder–Mead refinement from there instead of a
+    /// global search of its bounds (`crate::explain`, *screening*). `None`: search globally.
+    fn start(&self) -> Option<Vec<f64>> {
+        None
+    }
+    /// Whether it applies to a 2D beam model.
+    fn on_beam(&self) -> bool {
+        true
+    }
+    /// Whether it applies to a frame model (`crate::frame_passage`): the rail profile, the
+    /// damping and the vehicles' suspensions do; the beam's structural effects do not.
+    fn on_frame(&self) -> bool {
+        false
     }
     /// Why fitted values `p` lie outside what this effect plausibly is on a declared model (a
     /// finding to question, not a fit), or `None` (the plausible ranges are in
@@ -128,7 +144,7 @@ impl Effect for AddedMass {
         "added-mass".into()
     }
     fn parameters(&self) -> Vec<Param> {
-        vec![Param { name: "ratio", unit: "Δm/m", lo: -0.3, hi: 1.5 }]
+        vec![Param { name: "ratio".into(), unit: "Δm/m", lo: -0.3, hi: 1.5 }]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
         for e in &mut m.beam.elements {
@@ -158,7 +174,7 @@ impl Effect for GlobalStiffness {
         "global-stiffness".into()
     }
     fn parameters(&self) -> Vec<Param> {
-        vec![Param { name: "ratio", unit: "ΔEI/EI", lo: -0.5, hi: 0.5 }]
+        vec![Param { name: "ratio".into(), unit: "ΔEI/EI", lo: -0.5, hi: 0.5 }]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
         for e in &mut m.beam.elements {
@@ -188,7 +204,7 @@ impl Effect for RotationalSpring {
         format!("rotational-spring-{}", self.0.tag())
     }
     fn parameters(&self) -> Vec<Param> {
-        vec![Param { name: "log10_kr", unit: "log10(kr·L/EI)", lo: -1.0, hi: 3.0 }]
+        vec![Param { name: "log10_kr".into(), unit: "log10(kr·L/EI)", lo: -1.0, hi: 3.0 }]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
         let kr = 10f64.powf(p[0]) * m.ei0 / m.span;
@@ -208,7 +224,7 @@ impl Effect for SoftSupport {
         format!("soft-support-{}", self.0.tag())
     }
     fn parameters(&self) -> Vec<Param> {
-        vec![Param { name: "log10_kv", unit: "log10(kv·L³/EI)", lo: 0.5, hi: 4.0 }]
+        vec![Param { name: "log10_kv".into(), unit: "log10(kv·L³/EI)", lo: 0.5, hi: 4.0 }]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
         let kv = 10f64.powf(p[0]) * m.ei0 / m.span.powi(3);
@@ -251,7 +267,7 @@ impl Effect for LocalStiffnessLoss {
         "local-stiffness-loss".into()
     }
     fn parameters(&self) -> Vec<Param> {
-        vec![Param { name: "x", unit: "x/L", lo: 0.05, hi: 0.95 }, Param { name: "loss", unit: "ΔEI/EI", lo: 0.0, hi: 0.8 }]
+        vec![Param { name: "x".into(), unit: "x/L", lo: 0.05, hi: 0.95 }, Param { name: "loss".into(), unit: "ΔEI/EI", lo: 0.0, hi: 0.8 }]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
         let (c, half) = (p[0] * m.span, 0.5 * LOSS_WIDTH * m.span);
@@ -287,7 +303,7 @@ impl Effect for PointMassAt {
         "point-mass".into()
     }
     fn parameters(&self) -> Vec<Param> {
-        vec![Param { name: "x", unit: "x/L", lo: 0.05, hi: 0.95 }, Param { name: "mass", unit: "M/(m L)", lo: 0.0, hi: 0.5 }]
+        vec![Param { name: "x".into(), unit: "x/L", lo: 0.05, hi: 0.95 }, Param { name: "mass".into(), unit: "M/(m L)", lo: 0.0, hi: 0.5 }]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
         let ne = m.beam.elements.len();
@@ -339,14 +355,17 @@ fn add_profile(m: &mut ModelState, p: vbi_core::track::Profile) {
 }
 
 impl Effect for DippedJoints {
+    fn on_frame(&self) -> bool {
+        true
+    }
     fn name(&self) -> String {
         "dipped-joints".into()
     }
     fn parameters(&self) -> Vec<Param> {
         vec![
-            Param { name: "spacing", unit: "m", lo: self.spacing.0, hi: self.spacing.1 },
-            Param { name: "depth", unit: "m", lo: 0.0, hi: 4e-3 },
-            Param { name: "phase", unit: "first joint / spacing", lo: self.phase.0, hi: self.phase.1 },
+            Param { name: "spacing".into(), unit: "m", lo: self.spacing.0, hi: self.spacing.1 },
+            Param { name: "depth".into(), unit: "m", lo: 0.0, hi: 4e-3 },
+            Param { name: "phase".into(), unit: "first joint / spacing", lo: self.phase.0, hi: self.phase.1 },
         ]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
@@ -391,11 +410,17 @@ impl Default for LocalDip {
 }
 
 impl Effect for LocalDip {
+    fn on_frame(&self) -> bool {
+        true
+    }
     fn name(&self) -> String {
         "local-dip".into()
     }
     fn parameters(&self) -> Vec<Param> {
-        vec![Param { name: "x", unit: "x/L", lo: self.x.0, hi: self.x.1 }, Param { name: "depth", unit: "m", lo: 0.0, hi: 5e-3 }]
+        vec![
+            Param { name: "x".into(), unit: "x/L", lo: self.x.0, hi: self.x.1 },
+            Param { name: "depth".into(), unit: "m", lo: 0.0, hi: 5e-3 },
+        ]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
         add_profile(m, vbi_core::track::Profile::SmoothDip { at: p[0] * m.span - 0.5 * DIP_WIDTH, depth: p[1], width: DIP_WIDTH });
@@ -426,11 +451,14 @@ impl Effect for LocalDip {
 pub struct BridgeDamping;
 
 impl Effect for BridgeDamping {
+    fn on_frame(&self) -> bool {
+        true
+    }
     fn name(&self) -> String {
         "bridge-damping".into()
     }
     fn parameters(&self) -> Vec<Param> {
-        vec![Param { name: "ratio", unit: "ζ", lo: 0.001, hi: 0.1 }]
+        vec![Param { name: "ratio".into(), unit: "ζ", lo: 0.001, hi: 0.1 }]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
         m.damping = p[0];
@@ -473,13 +501,16 @@ impl BridgeRayleigh {
 }
 
 impl Effect for BridgeRayleigh {
+    fn on_frame(&self) -> bool {
+        true
+    }
     fn name(&self) -> String {
         "bridge-rayleigh".into()
     }
     fn parameters(&self) -> Vec<Param> {
         vec![
-            Param { name: "ratio_1", unit: "ζ at the first anchor", lo: 0.002, hi: 0.08 },
-            Param { name: "ratio_2", unit: "ζ at the second anchor", lo: 0.002, hi: 0.08 },
+            Param { name: "ratio_1".into(), unit: "ζ at the first anchor", lo: 0.002, hi: 0.08 },
+            Param { name: "ratio_2".into(), unit: "ζ at the second anchor", lo: 0.002, hi: 0.08 },
         ]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {
@@ -510,13 +541,16 @@ impl Effect for BridgeRayleigh {
 pub struct SuspensionScale;
 
 impl Effect for SuspensionScale {
+    fn on_frame(&self) -> bool {
+        true
+    }
     fn name(&self) -> String {
         "suspension-scale".into()
     }
     fn parameters(&self) -> Vec<Param> {
         vec![
-            Param { name: "stiffness", unit: "log10(k/k_data)", lo: -0.7, hi: 0.7 },
-            Param { name: "damping", unit: "log10(c/c_data)", lo: -1.0, hi: 1.0 },
+            Param { name: "stiffness".into(), unit: "log10(k/k_data)", lo: -0.7, hi: 0.7 },
+            Param { name: "damping".into(), unit: "log10(c/c_data)", lo: -1.0, hi: 1.0 },
         ]
     }
     fn apply(&self, p: &[f64], m: &mut ModelState) {

@@ -28,7 +28,12 @@
 //! **Adequacy.** After the last step the RMS residual is compared with the noise (`√(χ²/ν)`, the
 //! noise as declared or as read from the record): above [`ADEQUATE_RATIO`] the verdict says that
 //! something the library lacks remains and that the effects found are conditional on it
-//! ([`Adequacy`]).
+//! ([`Adequacy`]). So it does when the residual is small against the noise but its excess is
+//! significant: χ² of noise alone has mean ν and standard deviation `√(2ντ)` for residuals
+//! correlated over τ samples, widened by the noise scale's own uncertainty u (an estimated σ² is
+//! uncertain by `√(2/n)` from n samples; a default σ by 1), so an excess `(χ² − ν)/√(2ντ + (uν)²)`
+//! above [`ADEQUATE_EXCESS_SIGMAS`] is a structure the model does not reproduce — compensating
+//! effects fitted to a model-form difference (a beam declared for a truss) leave exactly that.
 //!
 //! **Screening, then a joint refit.** The first step fits each candidate by DE-Q from random
 //! starts in its bounds. Later steps first *screen*: the new effect's parameters by DE-Q with the
@@ -42,7 +47,11 @@
 //! promoted by screening; one that does so near the chosen values is found by the refit. After an
 //! effect is added and the data are read again (passages: re-aligned), the parameters are refined
 //! from where they were, not searched again from scratch. Each candidate says whether its χ² is
-//! joint ([`Candidate::joint`]).
+//! joint ([`Candidate::joint`]). An effect with a declared value inside its bounds
+//! ([`Effect::start`]: a frame's `vary` parameters, whose file values the evidence already put near
+//! the truth, each eigen-solve of the frame costing tens of milliseconds) is fitted instead by
+//! Nelder–Mead from that value: a local update, as model updating from a calibrated model is,
+//! rather than a global search of bounds that span factors of four.
 //!
 //! **Non-unique explanations.** Every candidate whose BIC is within [`AMBIGUITY`] of the best
 //! explains the data as well, within the noise. Then the report names them as one non-unique set,
@@ -214,6 +223,12 @@ pub trait Target: Sync {
     fn correlation_time(&self, _model: &BeamWithEffects, _p: &[f64]) -> f64 {
         1.0
     }
+    /// The relative uncertainty of the noise scale χ² is measured in: 0 where the noise is
+    /// declared, about `√(2/n)` where a σ was estimated from n samples (σ² from n samples is
+    /// uncertain by that), 1 where it is a default guess ([`Adequacy`]).
+    fn noise_scale_uncertainty(&self) -> f64 {
+        0.0
+    }
 }
 
 /// How a step scores a fit: `BIC = χ²/τ + k ln(ν/τ)` with τ the residual's correlation time
@@ -258,6 +273,14 @@ impl Target for ModalTarget<'_> {
     fn observables(&self, model: &BeamWithEffects, p: &[f64]) -> Vec<(String, f64, f64)> {
         observables(model, p, self.0)
     }
+    /// Declared uncertainties are taken as given; a default one is a guess.
+    fn noise_scale_uncertainty(&self) -> f64 {
+        if self.0.frequency_sigma_hz.is_some() && self.0.shape_sigma.is_some() {
+            0.0
+        } else {
+            1.0
+        }
+    }
 }
 
 /// Fit the last effect of `model` with the parameters of the ones before it held at `held`
@@ -269,6 +292,12 @@ fn fit_held(model: &BeamWithEffects, target: &dyn Target, opt: &Options, held: &
     let with = |q: &[f64]| -> Vec<f64> { held.iter().chain(q).copied().collect() };
     if lo.is_empty() {
         return Ok((held.to_vec(), target.chi2(model, held)));
+    }
+    if let Some(start) = model.effects.last().and_then(|e| e.start()).filter(|s| s.len() == lo.len()) {
+        // a declared value to refine from (module docs, *screening*)
+        let o = PolishOptions { vtr1: 1e-5, vtr2: 1e-3, max_evaluations: 60 * (lo.len() + 1), ..Default::default() };
+        let r = polish(|q| target.chi2_profiled(model, &with(q)), &start, lo, hi, &o)?;
+        return Ok((with(&r.x), r.value));
     }
     let de = DeOptions {
         np: (10 * lo.len()).max(15),
@@ -440,7 +469,7 @@ pub struct Selection {
 /// What one step of [`select`] fits against: the base, the library, the effects chosen so far and
 /// their parameters.
 struct StepContext<'a, 'e> {
-    base: &'a BeamSpec,
+    declared: &'a BeamWithEffects<'a>,
     library: &'a [&'e dyn Effect],
     score: Score,
     chosen: &'a [usize],
@@ -450,7 +479,7 @@ struct StepContext<'a, 'e> {
 
 impl<'e> StepContext<'_, 'e> {
     fn model(&self, extra: usize) -> BeamWithEffects<'e> {
-        BeamWithEffects { base: self.base.clone(), effects: self.chosen.iter().chain([&extra]).map(|&i| self.library[i]).collect() }
+        self.declared.with_effects(self.chosen.iter().chain([&extra]).map(|&i| self.library[i]).collect())
     }
 }
 
@@ -514,19 +543,17 @@ fn joint_refits(
 }
 
 /// The loop itself (see module docs) for any [`Target`] with `nu` residuals.
-pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&dyn Effect], opt: &Options) -> Result<Selection> {
-    let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
+pub fn select(target: &mut dyn Target, nu: usize, declared: &BeamWithEffects, library: &[&dyn Effect], opt: &Options) -> Result<Selection> {
+    let declared = &declared.with_effects(vec![]);
     // with the target's nuisances profiled out, as every candidate's fit (passages: the arrivals)
-    let chi2_before = target.chi2_profiled(&declared, &[]);
+    let chi2_before = target.chi2_profiled(declared, &[]);
     let mut chosen: Vec<usize> = Vec::new();
     let (mut p_cur, mut chi2_cur) = (Vec::new(), chi2_before);
     let (mut steps, mut unique) = (Vec::new(), Vec::new());
     let mut timings = Vec::new();
     let noise = nu as f64 + 2.0 * (2.0 * nu as f64).sqrt();
-    let model_with = |extra: Option<usize>, chosen: &[usize]| BeamWithEffects {
-        base: base.clone(),
-        effects: chosen.iter().chain(extra.iter()).map(|&i| library[i]).collect(),
-    };
+    let model_with =
+        |extra: Option<usize>, chosen: &[usize]| declared.with_effects(chosen.iter().chain(extra.iter()).map(|&i| library[i]).collect());
     // each effect's gain alone over the declared model (the first step fits every one alone)
     let mut alone: Vec<f64> = vec![f64::NAN; library.len()];
     for _ in 0..opt.max_effects {
@@ -542,7 +569,7 @@ pub fn select(target: &mut dyn Target, nu: usize, base: &BeamSpec, library: &[&d
             steps.push(stop("the residual is at the noise level"));
             break;
         }
-        let ctx = StepContext { base, library, score, chosen: &chosen, p_cur: &p_cur, step: steps.len() + 1 };
+        let ctx = StepContext { declared, library, score, chosen: &chosen, p_cur: &p_cur, step: steps.len() + 1 };
         let cands = candidates(&ctx, &*target, opt, bic_cur, &mut alone, &mut timings)?;
         let (best, bi, equal, skipped) = match decide(&cands, bic_cur, chosen.is_empty(), &alone) {
             Ok(d) => d,
@@ -682,7 +709,7 @@ fn uncertainty_and_adequacy(fin: &BeamWithEffects, p: &[f64], target: &dyn Targe
     let tau = target.correlation_time(fin, p);
     let inflation = (tau.max(1.0) * (chi2 / nu.max(1) as f64).max(1.0)).sqrt();
     let sigma = uncertainty(fin, p, target).into_iter().map(|s| s * inflation).collect();
-    (sigma, Adequacy::of(chi2, nu, tau, fin.effects.len()))
+    (sigma, Adequacy::of(chi2, nu, tau, fin.effects.len(), target.noise_scale_uncertainty()))
 }
 
 /// Per chosen effect, why its fitted values are implausible (or `None`).
@@ -706,21 +733,44 @@ pub struct Adequacy {
     pub noise_ratio: f64,
     /// Samples per independent residual after the effects (1: white).
     pub correlation_time: f64,
+    /// How far χ² lies above ν in standard deviations of a noise-only χ²
+    /// (`(χ² − ν)/√(2ντ + (uν)²)`, u the noise scale's uncertainty).
+    pub excess_sigmas: f64,
     /// Whether the residual is within [`ADEQUATE_RATIO`] of the noise.
     pub adequate: bool,
     /// The verdict in words.
     pub verdict: String,
 }
 
-/// A model whose RMS residual is within this multiple of the noise reaches the data.
+/// A model whose RMS residual is within this multiple of the noise reaches the data (when its
+/// excess is not significant either, [`ADEQUATE_EXCESS_SIGMAS`]).
 pub const ADEQUATE_RATIO: f64 = 1.5;
 
+/// A χ² more than this many standard deviations of a noise-only χ² above ν holds structure the
+/// model does not reproduce, however small it is against the noise.
+pub const ADEQUATE_EXCESS_SIGMAS: f64 = 3.0;
+
 impl Adequacy {
-    fn of(chi2: f64, nu: usize, tau: f64, n_effects: usize) -> Self {
-        let ratio = (chi2 / nu.max(1) as f64).max(0.0).sqrt();
-        let adequate = ratio <= ADEQUATE_RATIO;
+    /// The verdict on χ² for ν residuals correlated over τ samples, after `n_effects` effects,
+    /// the noise scale uncertain by the fraction u (module docs, *adequacy*).
+    fn of(chi2: f64, nu: usize, tau: f64, n_effects: usize, u: f64) -> Self {
+        let nuf = nu.max(1) as f64;
+        let ratio = (chi2 / nuf).max(0.0).sqrt();
+        let excess = (chi2 - nuf) / (2.0 * nuf * tau.max(1.0) + (u * nuf).powi(2)).sqrt();
+        let adequate = ratio <= ADEQUATE_RATIO && excess <= ADEQUATE_EXCESS_SIGMAS;
         let verdict = if adequate {
             format!("the residual after these effects is {ratio:.2}× the noise: the model reaches the data")
+        } else if ratio <= ADEQUATE_RATIO {
+            let after = if n_effects == 0 { "of the declared model" } else { "after these effects" };
+            let tail = if n_effects == 0 {
+                "no effect of the library explains it: something the library lacks remains"
+            } else {
+                "something the library lacks remains, and the effects found are conditional on it, not a clean explanation"
+            };
+            format!(
+                "the residual {after} is {ratio:.2}× the noise but {excess:.1} standard deviations above what noise alone leaves \
+                 (χ² {chi2:.0} for ν = {nu}, correlated over {tau:.1} samples): the data hold a structure the model does not reproduce; {tail}"
+            )
         } else if n_effects == 0 {
             format!("the residual of the declared model is {ratio:.1}× the noise and no effect of the library explains it: something the library lacks remains")
         } else {
@@ -729,7 +779,7 @@ impl Adequacy {
                 "the residual after these effects is {ratio:.1}× the noise{corr}: something the library lacks remains, and the effects found are conditional on it, not a clean explanation"
             )
         };
-        Self { noise_ratio: ratio, correlation_time: tau, adequate, verdict }
+        Self { noise_ratio: ratio, correlation_time: tau, excess_sigmas: excess, adequate, verdict }
     }
 }
 
@@ -752,13 +802,13 @@ pub fn fitted(sel: &Selection, library: &[&dyn Effect]) -> Vec<(String, String, 
 /// Run the loop on modal data with the effects of `library` (see module docs).
 pub fn explain_modes(data: &ModalData, base: &BeamSpec, library: &[Box<dyn Effect>], opt: &Options) -> Result<Report> {
     check(data, base)?;
-    let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
+    let declared = BeamWithEffects::declared(base);
     let pred0 = declared.predict(&[], data)?;
     let (r0, pairs_before) = residuals(&pred0, data);
     let (meas, _) = crate::model::measured_shapes(data);
     let library: Vec<&dyn Effect> = library.iter().map(|e| e.as_ref()).collect();
-    let sel = select(&mut ModalTarget(data), r0.len(), base, &library, opt)?;
-    let fin = BeamWithEffects { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
+    let sel = select(&mut ModalTarget(data), r0.len(), &declared, &library, opt)?;
+    let fin = declared.with_effects(sel.chosen.iter().map(|&i| library[i]).collect());
     let pred1 = fin.predict(&sel.params, data)?;
     let (_, pairs_after) = residuals(&pred1, data);
     Ok(Report {

@@ -19,6 +19,8 @@
 //! * [`passage`] — passage records (sampled channels and a sidecar), their alignment with the
 //!   declared model (arrival time, speed, offsets), simulation; [`passage_loop`] — the loop on
 //!   passages (alignment of all records, the wavelength signature, the scan, the selection).
+//! * [`frame_passage`] — passages on a 3D frame: channels at its nodes and members, its `vary`
+//!   lines as effects.
 //! * [`stepper`] — the planar coupled passage stepped by block elimination, for many load cases
 //!   at once (the scan's grid points), equal to the core's monolithic solver to round-off.
 //! * [`track_scan`] — a global scan of a passage residual for rail dips (single, periodic), linear
@@ -36,6 +38,7 @@ pub mod error;
 pub mod evidence;
 pub mod explain;
 pub mod frame;
+pub mod frame_passage;
 pub mod measured;
 pub mod model;
 pub mod noise;

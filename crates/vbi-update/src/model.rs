@@ -33,6 +33,9 @@ pub struct BeamWithEffects<'a> {
     pub base: BeamSpec,
     /// The effects, each with its slice of the parameter vector.
     pub effects: Vec<&'a dyn Effect>,
+    /// The declared frame, when the bridge is one (`crate::frame_passage`; passages only): `base`
+    /// is then a placeholder beam of the track's length carrying the declared damping.
+    pub frame: Option<std::sync::Arc<dyn crate::state::FrameModel>>,
 }
 
 /// Model modes at the sensors.
@@ -63,6 +66,16 @@ pub fn static_deflection(st: &ModelState, x_load: f64, load: f64, x: f64) -> Res
 }
 
 impl<'a> BeamWithEffects<'a> {
+    /// The declared beam, without effects.
+    pub fn declared(base: &BeamSpec) -> Self {
+        Self { base: base.clone(), effects: vec![], frame: None }
+    }
+
+    /// The same declared bridge (beam or frame) with other effects.
+    pub fn with_effects<'b>(&self, effects: Vec<&'b dyn Effect>) -> BeamWithEffects<'b> {
+        BeamWithEffects { base: self.base.clone(), effects, frame: self.frame.clone() }
+    }
+
     /// Number of parameters of all effects.
     pub fn n_params(&self) -> usize {
         self.effects.iter().map(|e| e.parameters().len()).sum()
@@ -87,6 +100,8 @@ impl<'a> BeamWithEffects<'a> {
             damping_pair: None,
             modes: self.base.modes,
             suspension: (1.0, 1.0),
+            frame: self.frame.clone(),
+            frame_x: Vec::new(),
         };
         let mut k = 0;
         for e in &self.effects {

@@ -125,6 +125,9 @@ pub const RECORD_BAND: f64 = 0.4;
 /// up to the record's band `RECORD_BAND / dt` (at least one), with the state's damping (module
 /// docs).
 pub fn passage_modal(st: &ModelState, dt: f64) -> Result<ModalModel> {
+    if let Some(fr) = &st.frame {
+        return Ok(fr.modal(st, dt)?.0);
+    }
     let all = ModalModel::from_beam("passage", &st.beam, st.modes, &st.modal_damping()?)?;
     let band = 2.0 * std::f64::consts::PI * RECORD_BAND / dt;
     let keep = all.omega.iter().filter(|w| **w <= band).count().max(1);
@@ -177,7 +180,9 @@ fn vertical() -> Direction {
 pub struct Channel {
     /// CSV column.
     pub name: String,
-    /// Position along the track (m).
+    /// Position along the track (m): a beam model's channels (a frame's are at a `node` or a
+    /// `member`; absent: NaN).
+    #[serde(default = "no_position")]
     pub x: f64,
     /// Direction (a 2D model: vertical).
     #[serde(default = "vertical")]
@@ -201,6 +206,42 @@ pub struct Channel {
     /// Strain gauges: distance below the neutral axis (m).
     #[serde(default)]
     pub fibre: f64,
+    /// Frame models: the node of a displacement or acceleration channel (`crate::frame_passage`).
+    #[serde(default)]
+    pub node: Option<String>,
+    /// Frame models: the member of a strain gauge.
+    #[serde(default)]
+    pub member: Option<String>,
+    /// Frame models: the gauge's station along its member, a fraction of its length from its
+    /// first node (default 0.5).
+    #[serde(default)]
+    pub station: Option<f64>,
+    /// Frame models: the gauge's fibre `[y, z]` in the member section's axes (m).
+    #[serde(default)]
+    pub fibre_yz: Option<[f64; 2]>,
+    /// The sidecar's lines of this channel's keys (for errors found once the model is known).
+    #[serde(skip)]
+    pub lines: Vec<(String, usize)>,
+}
+
+fn no_position() -> f64 {
+    f64::NAN
+}
+
+/// The key of a frame channel's output point in a frame's modal model (`None` for a beam
+/// channel).
+pub(crate) fn point_key(c: &Channel) -> Option<String> {
+    if let Some(n) = &c.node {
+        return Some(format!("node {n} {:?}", c.direction));
+    }
+    let m = c.member.as_ref()?;
+    let [y, z] = c.fibre_yz.unwrap_or([f64::NAN; 2]);
+    Some(format!("member {m} at {} fibre ({y}, {z})", c.station.unwrap_or(0.5)))
+}
+
+/// Whether a channel is placed on a frame (a node or a member) rather than at an `x` of a beam.
+pub fn is_frame_channel(c: &Channel) -> bool {
+    c.node.is_some() || c.member.is_some() || c.station.is_some() || c.fibre_yz.is_some()
 }
 
 /// The train of a record.
@@ -250,6 +291,33 @@ pub(crate) fn travel_frame<'m>(
 }
 
 impl Channel {
+    /// A beam channel at `x` (m): vertical, its noise read from the record, no offset or drift.
+    pub fn at(name: &str, x: f64, quantity: Quantity, unit: &str) -> Self {
+        Channel {
+            name: name.into(),
+            x,
+            direction: Direction::Vertical,
+            quantity,
+            unit: unit.into(),
+            sigma: None,
+            offset: false,
+            drift: false,
+            drift_order: None,
+            fibre: 0.0,
+            node: None,
+            member: None,
+            station: None,
+            fibre_yz: None,
+            lines: vec![],
+        }
+    }
+
+    /// The sidecar line of one of this channel's keys (its table's line, or 0 when not read from
+    /// a sidecar).
+    pub fn line_of(&self, key: &str) -> usize {
+        self.lines.iter().find(|(k, _)| k == key).or_else(|| self.lines.first()).map_or(0, |l| l.1)
+    }
+
     /// The degree of the drift polynomial fitted with the model: `None` for none, 0 for an
     /// offset, 1 for a linear drift, or `drift_order` (module docs, *drift*).
     pub fn trend_order(&self) -> Option<usize> {
@@ -317,10 +385,18 @@ impl Record {
         for (k, c) in sc.channel.iter_mut().enumerate() {
             let line = |key: &str| channel_line(&text, k, key);
             let fail = |key: &str, reason: String| UpdateError::file(&name, line(key), &format!("channel[{}].{key}", k + 1), reason);
-            if c.direction != Direction::Vertical {
+            c.lines = ["channel", "x", "node", "member", "station", "fibre_yz", "direction", "quantity"]
+                .iter()
+                .map(|key| (key.to_string(), line(if *key == "channel" { "\u{0}" } else { key })))
+                .collect();
+            let on_frame = is_frame_channel(c);
+            if c.direction != Direction::Vertical && c.node.is_none() {
                 return Err(fail(
                     "direction",
-                    format!("'{}': the passage model is the 2D beam, vertical only", direction_name(c.direction)),
+                    format!(
+                        "'{}': a beam's channels (at an x) are vertical; a frame's displacement or acceleration at a `node` may be lateral or longitudinal",
+                        direction_name(c.direction)
+                    ),
                 ));
             }
             let scale = unit_scale(c.quantity, &c.unit).map_err(|why| fail("unit", why))?;
@@ -330,8 +406,8 @@ impl Record {
                 }
                 c.sigma = Some(s * scale);
             }
-            if !c.x.is_finite() {
-                return Err(fail("x", format!("{} is not a position", c.x)));
+            if !c.x.is_finite() && !on_frame {
+                return Err(fail("x", "no position: a beam's channel needs `x` (a frame's: `node` or `member`)".into()));
             }
         }
         let csv_path = base.join(&sc.data);
@@ -769,6 +845,18 @@ pub(crate) fn channel_coefficients(modal: &ModalModel, span: f64, rec: &Record) 
     rec.channels
         .iter()
         .map(|c| {
+            if let Some(key) = point_key(c) {
+                // a frame's channel: the modal model's output point at its place
+                let p = modal.points.iter().find(|p| p.name == key).ok_or_else(|| {
+                    UpdateError::file(
+                        &rec.name,
+                        c.line_of("channel"),
+                        &c.name,
+                        "a frame's channel on a model that does not place it (a beam?)".into(),
+                    )
+                })?;
+                return Ok((p.phi.clone(), c.quantity == Quantity::Acceleration));
+            }
             if !(0.0..=span).contains(&c.x) {
                 return Err(UpdateError::SensorOutside { sensor: c.name.clone(), x: c.x, span });
             }
@@ -1122,6 +1210,8 @@ pub struct PassageTarget<'a> {
     declared: Option<(vbi_fe::beam::BeamModel, Vec<f64>, ModalModel)>,
     /// The finest sampling step of the records.
     dt: f64,
+    /// The declared frame, when the bridge is one.
+    frame: Option<std::sync::Arc<dyn crate::state::FrameModel>>,
     evaluations: std::sync::atomic::AtomicUsize,
 }
 
@@ -1130,9 +1220,11 @@ impl<'a> PassageTarget<'a> {
     pub fn new(records: Vec<(&'a Record, Alignment)>, declared: &BeamWithEffects) -> Result<Self> {
         let st = declared.state(&[])?;
         let dt = records.iter().map(|(r, _)| r.dt).fold(f64::INFINITY, f64::min);
-        let modal = passage_modal(&st, dt)?;
-        let omega = ModalModel::all_omega(&st.beam)?;
-        Ok(Self { records, dt, declared: Some((st.beam, omega, modal)), evaluations: Default::default() })
+        let (modal, omega) = match &st.frame {
+            Some(fr) => fr.modal(&st, dt)?,
+            None => (passage_modal(&st, dt)?, ModalModel::all_omega(&st.beam)?),
+        };
+        Ok(Self { records, dt, declared: Some((st.beam, omega, modal)), frame: st.frame, evaluations: Default::default() })
     }
 
     /// The finest sampling step of the records (the modes kept lie within its band).
@@ -1145,7 +1237,7 @@ impl<'a> PassageTarget<'a> {
     /// new reduction.
     pub(crate) fn modal(&self, st: &ModelState) -> Result<ModalModel> {
         match &self.declared {
-            Some((beam, omega, modal)) if *beam == st.beam => {
+            Some((beam, omega, modal)) if *beam == st.beam && st.frame_x.is_empty() => {
                 let mut m = modal.clone();
                 m.zeta = st.modal_damping()?.ratios(omega, m.n_modes())?;
                 Ok(m)
@@ -1259,8 +1351,12 @@ impl Target for PassageTarget<'_> {
             Err(_) => f64::INFINITY,
         }
     }
-    fn accepts(&self, _e: &dyn Effect) -> bool {
-        true
+    fn accepts(&self, e: &dyn Effect) -> bool {
+        if self.frame.is_some() {
+            e.on_frame()
+        } else {
+            e.on_beam()
+        }
     }
     fn evaluations(&self) -> usize {
         self.evaluations.load(std::sync::atomic::Ordering::Relaxed)
@@ -1277,6 +1373,33 @@ impl Target for PassageTarget<'_> {
             }
         }
         crate::noise::pooled_autocorrelation_time(&series)
+    }
+    /// Per channel, the uncertainty of its σ² (`√(2/n)` from n samples of record, 0 declared, 1 a
+    /// default), pooled by the channels' numbers of samples.
+    fn noise_scale_uncertainty(&self) -> f64 {
+        let (mut sum, mut count) = (0.0, 0.0);
+        for (rec, _) in &self.records {
+            let n = rec.values.first().map_or(0, Vec::len) as f64;
+            for c in 0..rec.channels.len() {
+                let u = match rec.noise.get(c) {
+                    Some(crate::noise::NoiseSource::Declared) => 0.0,
+                    Some(
+                        crate::noise::NoiseSource::Quiet { seconds }
+                        | crate::noise::NoiseSource::BeforeEntry { seconds }
+                        | crate::noise::NoiseSource::AfterExit { seconds },
+                    ) => (2.0 * rec.dt / seconds.max(rec.dt)).sqrt(),
+                    _ if rec.channels[c].sigma.is_some() => 0.0,
+                    _ => 1.0,
+                };
+                sum += u * n;
+                count += n;
+            }
+        }
+        if count > 0.0 {
+            sum / count
+        } else {
+            0.0
+        }
     }
     /// Align the records again with the model found: the declared model's error biased the
     /// first alignment.
@@ -1325,6 +1448,9 @@ impl Target for PassageTarget<'_> {
     /// What passages do not contain but a modal or a load test would: the model's lowest
     /// frequencies and its static midspan deflection under 100 kN at midspan.
     fn observables(&self, model: &BeamWithEffects, p: &[f64]) -> Vec<(String, f64, f64)> {
+        if self.frame.is_some() {
+            return self.frame_observables(model, p).unwrap_or_default();
+        }
         let mut out = Vec::new();
         if let Ok(mm) = model.modal(p, OBSERVED_MODES.min(model.base.modes)) {
             for (j, w) in mm.omega.iter().enumerate() {
@@ -1345,6 +1471,65 @@ impl Target for PassageTarget<'_> {
         }
         out.extend(self.probe_channels(model, p).unwrap_or_default());
         out
+    }
+}
+
+impl PassageTarget<'_> {
+    /// What a frame's passages do not contain but a modal test, a load test or another gauge
+    /// would: the frame's lowest frequencies, the track's static deflection under 100 kN at
+    /// midspan and at the quarter point, and the peak strain at each check member's middle
+    /// (`crate::state::FrameModel::probes`) during the first record's passage.
+    fn frame_observables(&self, model: &BeamWithEffects, p: &[f64]) -> Result<Vec<(String, f64, f64)>> {
+        let st = model.state(p)?;
+        let Some(fr) = st.frame.clone() else { return Ok(vec![]) };
+        let modal = self.modal(&st)?;
+        let mut out = Vec::new();
+        for (j, w) in modal.omega.iter().take(OBSERVED_MODES).enumerate() {
+            let f = w / (2.0 * std::f64::consts::PI);
+            out.push((format!("the frequency of mode {} of the frame (a modal test)", j + 1), f, crate::model::DEFAULT_SIGMA_F * f));
+        }
+        for (at, name) in [(0.5, "midspan"), (0.25, "the quarter point")] {
+            let x = at * st.span;
+            let w = fr.static_deflection(&st, x, 1e5)?;
+            out.push((
+                format!("the static deflection of the track at {name} ({x:.2} m) under 100 kN there (a load test)"),
+                w,
+                crate::model::DEFAULT_SIGMA_STATIC * w.abs(),
+            ));
+        }
+        let Some((rec, al)) = self.records.first() else { return Ok(out) };
+        let strain_sigma = rec.channels.iter().position(|c| c.quantity == Quantity::Strain).map(|c| sigma_of(rec, c));
+        let mut probe = (*rec).clone();
+        probe.channels = fr
+            .probes()
+            .into_iter()
+            .map(|(name, member, station, fibre)| Channel {
+                name,
+                x: f64::NAN,
+                direction: Direction::Vertical,
+                quantity: Quantity::Strain,
+                unit: "-".into(),
+                sigma: None,
+                offset: false,
+                drift: false,
+                drift_order: None,
+                fibre: 0.0,
+                node: None,
+                member: Some(member),
+                station: Some(station),
+                fibre_yz: Some(fibre),
+                lines: vec![],
+            })
+            .collect();
+        let n = rec.values[0].len();
+        probe.values = vec![vec![0.0; n]; probe.channels.len()];
+        let sim = simulate_modal(&modal, &st, &st.profile, &probe, al.speed, al.x0, n)?;
+        for (c, v) in probe.channels.iter().zip(&sim) {
+            let peak = v.iter().copied().fold(0.0f64, |m, y| if y.abs() > m.abs() { y } else { m });
+            let sigma = strain_sigma.unwrap_or(0.02 * peak.abs()).max(f64::MIN_POSITIVE);
+            out.push((format!("the peak strain at {} (a gauge) during {}", c.name, rec.name), peak, sigma));
+        }
+        Ok(out)
     }
 }
 

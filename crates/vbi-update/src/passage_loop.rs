@@ -11,17 +11,20 @@ use crate::model::BeamWithEffects;
 use crate::passage::{align, passage_modal, Alignment, PassageTarget, Record};
 
 /// Every record checked against the bridge and aligned with the declared model.
-fn aligned(records: &[Record], base: &vbi_fe::spec::BeamSpec, declared: &BeamWithEffects) -> Result<Vec<Alignment>> {
+fn aligned(records: &[Record], declared: &BeamWithEffects) -> Result<Vec<Alignment>> {
+    let span = declared.base.span;
     let mut aligned = Vec::new();
     for r in records {
-        if let Some(c) = r.channels.iter().find(|c| !(0.0..=base.span).contains(&c.x)) {
-            let k = r.channels.iter().position(|d| d.name == c.name).unwrap_or(0);
-            return Err(UpdateError::file(
-                &r.name,
-                0,
-                &format!("channel[{}].x", k + 1),
-                format!("channel '{}' at x = {} m is outside the bridge [0, {}] m", c.name, c.x, base.span),
-            ));
+        // a frame's channels were placed by `FramePassage::new`; a beam's are at an x on it
+        for (k, c) in r.channels.iter().enumerate().filter(|_| declared.frame.is_none()) {
+            let fail = |key: &str, why: String| UpdateError::file(&r.name, c.line_of(key), &format!("channel[{}].{key}", k + 1), why);
+            if crate::passage::is_frame_channel(c) {
+                let why = format!("channel '{}' is placed on a frame (node, member, station, fibre_yz) but the model is a beam", c.name);
+                return Err(fail("channel", why));
+            }
+            if !(0.0..=span).contains(&c.x) {
+                return Err(fail("x", format!("channel '{}' at x = {} m is outside the bridge [0, {span}] m", c.name, c.x)));
+            }
         }
         aligned.push(align(declared, r)?);
     }
@@ -221,7 +224,7 @@ fn noise_and_warnings(
 fn track_scan_of(
     target: &PassageTarget,
     declared: &BeamWithEffects,
-    library: &[Box<dyn Effect>],
+    library: &[&dyn Effect],
     opt: &crate::explain::Options,
     timings: &mut Vec<crate::explain::Timing>,
 ) -> Result<Option<crate::track_scan::TrackScan>> {
@@ -264,6 +267,9 @@ impl Target for WithModes<'_, '_> {
     fn chi2_profiled(&self, model: &BeamWithEffects, p: &[f64]) -> f64 {
         self.passages.chi2_profiled(model, p) + self.modes.map_or(0.0, |d| crate::model::chi2(model, p, d))
     }
+    fn noise_scale_uncertainty(&self) -> f64 {
+        self.passages.noise_scale_uncertainty()
+    }
     fn correlation_time(&self, model: &BeamWithEffects, p: &[f64]) -> f64 {
         let tau = self.passages.correlation_time(model, p);
         let Some(d) = self.modes else { return tau };
@@ -303,26 +309,54 @@ pub fn explain_passages_with_modes(
     if let Some(d) = modes {
         crate::model::check(d, base)?;
     }
-    let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
+    let library: Vec<&dyn Effect> = library.iter().map(|e| e.as_ref()).collect();
+    run(records, modes, &BeamWithEffects::declared(base), &library, opt)
+}
+
+/// The loop on passages with a frame as the declared bridge (`crate::frame_passage`): the
+/// effects of `library` that apply to a frame (the rail profile, damping, suspensions) and the
+/// frame's own (its `vary` lines).
+pub fn explain_passages_on_frame(
+    records: &[Record],
+    frame: crate::frame_passage::FramePassage,
+    library: &[Box<dyn Effect>],
+    opt: &crate::explain::Options,
+) -> Result<PassageReport> {
+    let frame = std::sync::Arc::new(frame);
+    let own = frame.effects();
+    let declared = crate::frame_passage::declared_model(frame)?;
+    let library: Vec<&dyn Effect> = library.iter().chain(&own).map(|e| e.as_ref()).filter(|e| e.on_frame()).collect();
+    run(records, None, &declared, &library, opt)
+}
+
+/// [`explain_passages_with_modes`] on a declared beam or frame.
+fn run(
+    records: &[Record],
+    modes: Option<&crate::measured::ModalData>,
+    declared: &BeamWithEffects,
+    library: &[&dyn Effect],
+    opt: &crate::explain::Options,
+) -> Result<PassageReport> {
+    let base = &declared.base;
     let mut timings: Vec<crate::explain::Timing> = Vec::new();
     let clock = std::time::Instant::now();
-    let first = aligned(records, base, &declared)?;
+    let first = aligned(records, declared)?;
     // each channel's noise from the record where the sidecar does not declare it (crate::noise)
     let m1 = passage_modal(&declared.state(&[])?, records.iter().map(|r| r.dt).fold(f64::INFINITY, f64::min))?;
     let decay = m1.zeta[0] * m1.omega[0];
     let noisy: Vec<Record> = records.iter().zip(&first).map(|(r, a)| r.with_noise(a, base.span, decay)).collect();
-    let target = PassageTarget::new(noisy.iter().zip(first).collect(), &declared)?;
+    let target = PassageTarget::new(noisy.iter().zip(first).collect(), declared)?;
     timings.push(("alignment with the declared model, noise".into(), clock.elapsed().as_secs_f64(), 0));
     let clock = std::time::Instant::now();
     let first_alignments: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
-    let (residual_peaks, fixed_in_wavelength) = wavelength_signature(&target, &declared)?;
-    let rms_before = rms(&target, &declared, &[])?;
+    let (residual_peaks, fixed_in_wavelength) = wavelength_signature(&target, declared)?;
+    let rms_before = rms(&target, declared, &[])?;
     // diagnosis → the candidates: a residual fixed in wavelength points at periodic joints with
     // that spacing (or a multiple: λ is the fundamental of the pattern)
     let lambda = residual_peaks.first().map(|p| p.2).unwrap_or(f64::NAN);
     // where rail dips would explain the residual: a global scan, linear in the profile
     timings.push(("wavelength signature, residual RMS".into(), clock.elapsed().as_secs_f64(), 0));
-    let track_scan = track_scan_of(&target, &declared, library, opt, &mut timings)?;
+    let track_scan = track_scan_of(&target, declared, library, opt, &mut timings)?;
     let ts = track_scan.as_ref();
     let hints = crate::effects::Hints {
         wavelength: fixed_in_wavelength.then_some(lambda),
@@ -332,23 +366,23 @@ pub fn explain_passages_with_modes(
         span: Some(base.span),
     };
     let hinted: Vec<Option<Box<dyn Effect>>> = library.iter().map(|e| e.with_hints(&hints)).collect();
-    let lib: Vec<&dyn Effect> = library.iter().zip(&hinted).map(|(e, h)| h.as_deref().unwrap_or(e.as_ref())).collect();
+    let lib: Vec<&dyn Effect> = library.iter().zip(&hinted).map(|(e, h)| h.as_deref().unwrap_or(*e)).collect();
     let library = &lib[..];
     // the loop re-aligns the records after each effect it adds (PassageTarget::refine) and refits
     let modal_nu = modes.map(|d| declared.predict(&[], d).map(|p| crate::model::residuals(&p, d).0.len())).transpose()?.unwrap_or(0);
     let mut both = WithModes { passages: target, modes };
     let nu = both.passages.n_residuals() + modal_nu;
-    let mut sel = crate::explain::select(&mut both, nu, base, library, opt)?;
+    let mut sel = crate::explain::select(&mut both, nu, declared, library, opt)?;
     let target = both.passages;
     timings.append(&mut sel.timings);
     let clock = std::time::Instant::now();
-    let fin = BeamWithEffects { base: base.clone(), effects: sel.chosen.iter().map(|&i| library[i]).collect() };
+    let fin = declared.with_effects(sel.chosen.iter().map(|&i| library[i]).collect());
     let alignments_final: Vec<(String, Alignment)> = target.records.iter().map(|(r, a)| (r.name.clone(), a.clone())).collect();
     let rms_after = rms(&target, &fin, &sel.params)?;
-    let residual_series = series(&target, &declared, &fin, &sel.params)?;
+    let residual_series = series(&target, declared, &fin, &sel.params)?;
     let (noise, warnings) = noise_and_warnings(&target, &rms_before, &rms_after);
     let pairs = |m: &BeamWithEffects, p: &[f64], d: &crate::measured::ModalData| m.predict(p, d).map(|q| crate::model::residuals(&q, d).1);
-    let mode_pairs = modes.map(|d| Ok::<_, crate::UpdateError>((pairs(&declared, &[], d)?, pairs(&fin, &sel.params, d)?))).transpose()?;
+    let mode_pairs = modes.map(|d| Ok::<_, crate::UpdateError>((pairs(declared, &[], d)?, pairs(&fin, &sel.params, d)?))).transpose()?;
     timings.push(("final residuals".into(), clock.elapsed().as_secs_f64(), 0));
     Ok(PassageReport {
         alignments: first_alignments,

@@ -28,6 +28,12 @@ pub struct ModelState {
     /// Factors on the vehicles' suspension stiffness and damping, primary and secondary
     /// (passages).
     pub suspension: (f64, f64),
+    /// The declared frame, when the bridge is a frame (`crate::frame_passage`): the beam above is
+    /// then a placeholder of the track's length that no effect on a frame changes.
+    pub frame: Option<std::sync::Arc<dyn FrameModel>>,
+    /// The frame's `vary` parameters the effects set: (index into its parameters, value in the
+    /// parameter's own scale); the others stay at the file's values.
+    pub frame_x: Vec<(usize, f64)>,
 }
 
 impl ModelState {
@@ -47,4 +53,17 @@ impl ModelState {
         };
         vbi_fe::spec::DampingSpec { ratio: self.damping, ratios: None, ..spec }.modal_damping()
     }
+}
+
+/// A declared frame as the passages see it (`crate::frame_passage::FramePassage` is the one): the
+/// modal model a state gives it and what a load test or a gauge would read.
+pub trait FrameModel: std::fmt::Debug + Send + Sync {
+    /// The passage modal model of a state (its `frame_x` applied) for records sampled every
+    /// `dt`, and the circular frequencies of every mode computed (the damping's anchors).
+    fn modal(&self, st: &ModelState, dt: f64) -> crate::Result<(vbi_fe::modal::ModalModel, Vec<f64>)>;
+    /// The track's static deflection (m, downward) at `x` (m from the first rail node) under
+    /// `load` (N) there.
+    fn static_deflection(&self, st: &ModelState, x: f64, load: f64) -> crate::Result<f64>;
+    /// Strain gauges a measurement could add: (label, member, station, fibre `[y, z]`).
+    fn probes(&self) -> Vec<(String, String, f64, [f64; 2])>;
 }

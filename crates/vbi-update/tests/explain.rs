@@ -29,7 +29,7 @@ fn gauss(rng: &mut SplitMix) -> f64 {
 fn measure(effect: Option<(&dyn Effect, &[f64])>, n_modes: usize, with_static: bool, seed: u64) -> ModalData {
     let effects: Vec<&dyn Effect> = effect.iter().map(|e| e.0).collect();
     let p: Vec<f64> = effect.map(|e| e.1.to_vec()).unwrap_or_default();
-    let truth = BeamWithEffects { base: base(), effects };
+    let truth = BeamWithEffects { base: base(), effects, frame: None };
     let mm = truth.modal(&p, n_modes).unwrap();
     let l = base().span;
     let sensors: Vec<Sensor> =

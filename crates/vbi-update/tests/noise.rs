@@ -36,6 +36,11 @@ fn channel(name: &str, x: f64, quantity: Quantity, unit: &str) -> Channel {
         drift: false,
         drift_order: None,
         fibre: 0.0,
+        node: None,
+        member: None,
+        station: None,
+        fibre_yz: None,
+        lines: vec![],
     }
 }
 
@@ -82,7 +87,7 @@ fn record(truth: &BeamWithEffects, p: &[f64], lead: f64, tail: f64, seed: u64) -
 
 #[test]
 fn the_noise_is_read_from_the_record_where_the_bridge_is_at_rest() {
-    let declared = BeamWithEffects { base: base(), effects: vec![] };
+    let declared = BeamWithEffects { base: base(), effects: vec![], frame: None };
     let decay = {
         let m = vbi_update::passage::passage_modal(&declared.state(&[]).unwrap(), 0.005).unwrap();
         m.zeta[0] * m.omega[0]
@@ -205,7 +210,7 @@ fn quiet_segments_drift_orders_and_gaps_are_checked_against_the_record() {
 #[test]
 fn a_residual_the_library_cannot_reach_is_reported_as_such() {
     let point = vbi_update::effects::PointMassAt;
-    let truth = BeamWithEffects { base: base(), effects: vec![&point] };
+    let truth = BeamWithEffects { base: base(), effects: vec![&point], frame: None };
     let p = [0.5, 0.15];
     let recs = [record(&truth, &p, 60.0, 0.5, 11), record(&truth, &p, 60.0, 0.5, 12)];
     let lib: Vec<Box<dyn Effect>> = vec![Box::new(vbi_update::effects::LocalDip::default())];

@@ -40,6 +40,11 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
             drift: true,
             drift_order: None,
             fibre: 0.0,
+            node: None,
+            member: None,
+            station: None,
+            fibre_yz: None,
+            lines: vec![],
         },
         Channel {
             name: "a_mid".into(),
@@ -52,6 +57,11 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
             drift: false,
             drift_order: None,
             fibre: 0.0,
+            node: None,
+            member: None,
+            station: None,
+            fibre_yz: None,
+            lines: vec![],
         },
     ];
     let spec = TrainSpec {
@@ -76,7 +86,7 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
         quiet: vec![],
         noise: vec![],
     };
-    let truth = BeamWithEffects { base: base(), effects: vec![effect] };
+    let truth = BeamWithEffects { base: base(), effects: vec![effect], frame: None };
     let sim = simulate(&truth.state(p).unwrap(), &rec, v, -5.0, n).unwrap();
     let mut rng = SplitMix::new(seed);
     rec.values = vec![
@@ -220,8 +230,8 @@ fn a_train_running_right_to_left_is_the_mirror_image_of_one_running_left_to_righ
     use vbi_update::passage::{simulate_reference, Travel};
     let (left, right, dip) = (RotationalSpring(End::Left), RotationalSpring(End::Right), LocalDip::default());
     let span = vbi_fe::reference::PONTELAGOSCURO_SPAN;
-    let ltr = BeamWithEffects { base: base(), effects: vec![&right, &dip] };
-    let rtl = BeamWithEffects { base: base(), effects: vec![&left, &dip] };
+    let ltr = BeamWithEffects { base: base(), effects: vec![&right, &dip], frame: None };
+    let rtl = BeamWithEffects { base: base(), effects: vec![&left, &dip], frame: None };
     // a dip 1 mm deep centred at 0.3 L for the right-to-left run, at 0.7 L for its mirror image
     let (st_ltr, st_rtl) = (ltr.state(&[0.5, 0.7, 1e-3]).unwrap(), rtl.state(&[0.5, 0.3, 1e-3]).unwrap());
     let mut rec = record(&vbi_update::effects::AddedMass, &[0.0], 100.0, 1);
@@ -265,7 +275,7 @@ fn measured_modes_and_passages_are_fitted_in_one_run() {
     let truth = [0.25];
     let recs = [record(&AddedMass, &truth, 90.0, 31), record(&AddedMass, &truth, 120.0, 32)];
     // the truth's first two modes at seven sensors, 0.3 % on the frequencies, 1 % on the shapes
-    let mm = BeamWithEffects { base: base(), effects: vec![&AddedMass] }.modal(&truth, 2).unwrap();
+    let mm = BeamWithEffects { base: base(), effects: vec![&AddedMass], frame: None }.modal(&truth, 2).unwrap();
     let l = vbi_fe::reference::PONTELAGOSCURO_SPAN;
     let sensors: Vec<Sensor> =
         (1..=7).map(|k| Sensor { name: format!("S{k}"), x: k as f64 * l / 8.0, y: 0.0, direction: Direction::Vertical }).collect();
@@ -323,6 +333,11 @@ fn bad_records_are_named_by_line_and_field() {
         drift: false,
         drift_order: None,
         fibre: 0.0,
+        node: None,
+        member: None,
+        station: None,
+        fibre_yz: None,
+        lines: vec![],
     }];
     let spec =
         TrainSpec { name: "t".into(), model: VehicleModelKind::SprungMass, speed_kmh: 100.0, x0: Some(0.0), direction: Default::default() };
@@ -369,22 +384,12 @@ fn bad_records_are_named_by_line_and_field() {
 fn a_passage_is_integrated_at_the_model_step_and_sampled_at_the_record_times() {
     use vbi_core::solve::{monolithic_passage, Crossing, ModalBridge, Passage};
     let spec = BeamSpec { modes: 4, ..vbi_fe::reference::pontelagoscuro() };
-    let st = BeamWithEffects { base: spec, effects: vec![] }.state(&[]).unwrap();
+    let st = BeamWithEffects { base: spec, effects: vec![], frame: None }.state(&[]).unwrap();
     let kmh = 120.0;
     let v = kmh / 3.6;
     let train = Train::parse_csv(TRAIN, "test train").unwrap().remove(0).1;
-    let channel = Channel {
-        name: "a_mid".into(),
-        x: vbi_fe::reference::PONTELAGOSCURO_MIDSPAN,
-        direction: vbi_update::measured::Direction::Vertical,
-        quantity: Quantity::Acceleration,
-        unit: "m/s2".into(),
-        sigma: Some(0.01),
-        offset: false,
-        drift: false,
-        drift_order: None,
-        fibre: 0.0,
-    };
+    let channel =
+        Channel { sigma: Some(0.01), ..Channel::at("a_mid", vbi_fe::reference::PONTELAGOSCURO_MIDSPAN, Quantity::Acceleration, "m/s2") };
     let duration = (5.0 + vbi_fe::reference::PONTELAGOSCURO_SPAN + 51.0) / v + 0.5;
     let at = |dt: f64| {
         let n = (duration / dt) as usize;

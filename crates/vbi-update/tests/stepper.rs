@@ -27,6 +27,11 @@ fn channel(name: &str, x: f64, quantity: Quantity) -> Channel {
         drift: false,
         drift_order: None,
         fibre: 1.2,
+        node: None,
+        member: None,
+        station: None,
+        fibre_yz: None,
+        lines: vec![],
     }
 }
 
@@ -56,7 +61,7 @@ fn record(model: VehicleModelKind, train: Train, n: usize) -> Record {
 fn the_stepper_equals_the_core_monolithic_solver_for_planar_vehicles_profiles_and_departures() {
     let base = BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() };
     let e = SuspensionScale;
-    let model = BeamWithEffects { base, effects: vec![&e as &dyn Effect] };
+    let model = BeamWithEffects { base, effects: vec![&e as &dyn Effect], frame: None };
     let two = Train::parse_csv(TRAIN, "t").unwrap().remove(0).1;
     let six = Train::catalogue("ec1-9").unwrap();
     let profiles = [
@@ -116,7 +121,7 @@ fn the_block_scan_pass_equals_one_simulation_per_grid_point() {
     // either method ≈ 1e-13 of the largest response (measured: ≤ 6e-14), held to 1e-10
     let xs = [-0.75, 0.35, 12.05, 29.7, 59.0, 66.3];
     let base = BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() };
-    let declared = BeamWithEffects { base, effects: vec![] };
+    let declared = BeamWithEffects { base, effects: vec![], frame: None };
     let st = declared.state(&[]).unwrap();
     let modal = vbi_fe::modal::ModalModel::from_beam("t", &st.beam, 4, &st.modal_damping().unwrap()).unwrap();
     let two = Train::parse_csv(TRAIN, "t").unwrap().remove(0).1;
@@ -146,7 +151,7 @@ fn the_scan_finds_the_same_dips_with_the_block_pass_as_with_one_simulation_per_p
     // 1e-9: the Gram matrix is summed in another order, ≈ 1e-13 of its entries)
     let base = BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() };
     let e = vbi_update::effects::DippedJoints::default();
-    let truth = BeamWithEffects { base: base.clone(), effects: vec![&e as &dyn Effect] };
+    let truth = BeamWithEffects { base: base.clone(), effects: vec![&e as &dyn Effect], frame: None };
     let st = truth.state(&[12.0, 2e-3, 7.3 / 12.0]).unwrap();
     let two = Train::parse_csv(TRAIN, "t").unwrap().remove(0).1;
     let mut rec = record(VehicleModelKind::SprungMass, two, 900);
@@ -154,7 +159,7 @@ fn the_scan_finds_the_same_dips_with_the_block_pass_as_with_one_simulation_per_p
     rec.channels[0].sigma = Some(2e-5);
     rec.channels[1].sigma = Some(0.01);
     rec.values = simulate(&st, &rec, 100.0 / 3.6, -5.0, 900).unwrap();
-    let declared = BeamWithEffects { base, effects: vec![] };
+    let declared = BeamWithEffects { base, effects: vec![], frame: None };
     let target = PassageTarget::new(vec![(&rec, align(&declared, &rec).unwrap())], &declared).unwrap();
     let (a, b) = (scan_with(&target, &declared, Method::Block).unwrap(), scan_with(&target, &declared, Method::PerPoint).unwrap());
     eprintln!("block {a:?}\nper point {b:?}");

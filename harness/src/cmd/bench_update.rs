@@ -41,6 +41,12 @@ pub struct Args {
     /// evaluation measured beside it.
     #[arg(long)]
     reconstruct: bool,
+    /// Instead: `vbi explain --frame` on two passage records of the reconstructed Pontelagoscuro
+    /// frame (20 modes, the whole frame library: its `vary` lines and the library's track, damping
+    /// and suspension effects), a truth with a longitudinal spring at the roller and a strain gauge
+    /// on the lower chord; the time of every stage.
+    #[arg(long)]
+    frame_passages: bool,
     /// Skip the old path's scan (it takes minutes), with `--passages`.
     #[arg(long)]
     no_old_scan: bool,
@@ -88,7 +94,7 @@ fn problem() -> (AddedMass, RotationalSpring) {
 /// the objective of each (for scipy in `vbi bench-update`).
 pub fn serve() -> Result<()> {
     let (a, b) = problem();
-    let model = BeamWithEffects { base: vbi_fe::reference::pontelagoscuro(), effects: vec![&a, &b] };
+    let model = BeamWithEffects { base: vbi_fe::reference::pontelagoscuro(), effects: vec![&a, &b], frame: None };
     let d = data(&model);
     let stdin = std::io::stdin();
     let mut out = std::io::stdout().lock();
@@ -108,13 +114,16 @@ pub fn main(a: Args) -> Result<()> {
     if a.reconstruct {
         return reconstruct();
     }
+    if a.frame_passages {
+        return frame_passages();
+    }
     ensure!(
         a.python.is_file(),
         "{} not found: run scripts/test.sh first (it creates .venv with scipy), or pass --python",
         a.python.display()
     );
     let (e1, e2) = problem();
-    let model = BeamWithEffects { base: vbi_fe::reference::pontelagoscuro(), effects: vec![&e1, &e2] };
+    let model = BeamWithEffects { base: vbi_fe::reference::pontelagoscuro(), effects: vec![&e1, &e2], frame: None };
     let d = data(&model);
     let (lo, hi) = model.bounds();
     let mut rows = Vec::new();
@@ -179,7 +188,7 @@ fn gauss(rng: &mut vbi_core::track::SplitMix) -> f64 {
 fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
     use vbi_update::passage::{simulate, Channel, Quantity, Record, TrainSpec};
     let e = vbi_update::effects::DippedJoints::default();
-    let truth = BeamWithEffects { base: BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() }, effects: vec![&e] };
+    let truth = BeamWithEffects { base: BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() }, effects: vec![&e], frame: None };
     let st = truth.state(&[12.0, 2e-3, 7.3 / 12.0])?;
     let mid = vbi_fe::reference::PONTELAGOSCURO_MIDSPAN;
     let ch = |name: &str, x: f64, quantity: Quantity, sigma: f64, offset: bool, drift: bool| Channel {
@@ -193,6 +202,11 @@ fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
         drift,
         drift_order: None,
         fibre: 1.2,
+        node: None,
+        member: None,
+        station: None,
+        fibre_yz: None,
+        lines: vec![],
     };
     let channels = vec![
         ch("w_mid", mid, Quantity::Displacement, 2e-5, true, true),
@@ -246,9 +260,9 @@ fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
 fn eval_times(target: &vbi_update::passage::PassageTarget, base: &BeamSpec) -> Result<(f64, f64, f64, f64)> {
     use vbi_update::explain::Target;
     use vbi_update::passage::simulate_reference;
-    let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
+    let declared = BeamWithEffects { base: base.clone(), effects: vec![], frame: None };
     let spring = vbi_update::effects::RotationalSpring(End::Both);
-    let structural = BeamWithEffects { base: base.clone(), effects: vec![&spring] };
+    let structural = BeamWithEffects { base: base.clone(), effects: vec![&spring], frame: None };
     let per_eval = |old: bool, m: &BeamWithEffects, p: &[f64]| -> Result<f64> {
         let reps = 4;
         let t0 = Instant::now();
@@ -331,7 +345,7 @@ fn passages(a: &Args) -> Result<()> {
         lib.len()
     );
     // the old path beside it: the core's solver per evaluation, one simulation per scan point
-    let declared = BeamWithEffects { base: base.clone(), effects: vec![] };
+    let declared = BeamWithEffects { base: base.clone(), effects: vec![], frame: None };
     let aligned = records.iter().map(|rec| Ok((rec, align(&declared, rec)?))).collect::<Result<Vec<_>>>()?;
     let target = PassageTarget::new(aligned, &declared)?;
     let evals = eval_times(&target, &base)?;
@@ -432,6 +446,89 @@ fn reconstruct() -> Result<()> {
     let whole = parts.last().map_or(1.0, |p| p.1);
     for (what, ms) in &parts {
         println!("| {what} | {ms:.2} | {:.0} % |", 100.0 * ms / whole);
+    }
+    Ok(())
+}
+
+/// `--frame-passages` (see [`Args::frame_passages`]): ec1-9 at 90 and 120 km/h, the first axle 40 m
+/// before the bridge (not declared), the truth's roller spring 10^8 N/m; vertical displacement and
+/// acceleration at midspan of the lower chord, a gauge on its middle panel.
+fn frame_passages() -> Result<()> {
+    use vbi_update::frame_passage::{declared_model, FramePassage};
+    use vbi_update::passage::{simulate, Channel, Quantity, Record, TrainSpec};
+    let spec = vbi_frame::model::pontelagoscuro_reconstructed();
+    let ch = |name: &str, quantity: Quantity, node: Option<&str>, member: Option<&str>, sigma: f64| Channel {
+        name: name.into(),
+        x: f64::NAN,
+        direction: Direction::Vertical,
+        quantity,
+        unit: "SI".into(),
+        sigma: Some(sigma),
+        offset: quantity != Quantity::Acceleration,
+        drift: false,
+        drift_order: None,
+        fibre: 0.0,
+        node: node.map(Into::into),
+        member: member.map(Into::into),
+        station: member.map(|_| 0.5),
+        fibre_yz: member.map(|_| [0.0, 0.0]),
+        lines: vec![],
+    };
+    let channels = vec![
+        ch("w_mid", Quantity::Displacement, Some("La6"), None, 2e-5),
+        ch("a_mid", Quantity::Acceleration, Some("La6"), None, 0.01),
+        ch("e_chord", Quantity::Strain, None, Some("LCa5"), 1e-6),
+    ];
+    let (dt, n) = (0.005, 4000);
+    let train = vbi_core::train::Train::catalogue("ec1-9")?;
+    let mut records: Vec<Record> = [90.0, 120.0]
+        .iter()
+        .map(|&kmh| Record {
+            name: format!("ec1-9 at {kmh} km/h"),
+            dt,
+            values: vec![vec![0.0; n]; channels.len()],
+            channels: channels.clone(),
+            train_spec: TrainSpec {
+                name: "ec1-9".into(),
+                model: vbi_core::vehicle::VehicleModelKind::SprungMass,
+                speed_kmh: kmh,
+                x0: None,
+                direction: Default::default(),
+            },
+            train: train.clone(),
+            estimate_speed: false,
+            t0: 0.0,
+            quiet: vec![],
+            noise: vec![],
+        })
+        .collect();
+    let fp = std::sync::Arc::new(FramePassage::new(spec.clone(), 20, 0.01, &records)?);
+    let own = fp.effects();
+    let spring = own.iter().find(|e| e.name() == "roller-friction").ok_or_else(|| anyhow::anyhow!("no roller-friction effect"))?;
+    let mut truth = declared_model(fp.clone())?;
+    truth.effects = vec![spring.as_ref()];
+    let st = truth.state(&[8.0])?;
+    let mut rng = vbi_core::track::SplitMix::new(5);
+    for r in &mut records {
+        let sim = simulate(&st, r, r.train_spec.speed_kmh / 3.6, -40.0, n)?;
+        r.values = sim.iter().zip(&r.channels).map(|(s, c)| s.iter().map(|v| v + c.sigma.unwrap() * gauss(&mut rng)).collect()).collect();
+    }
+    let clock = std::time::Instant::now();
+    let fresh = FramePassage::new(spec, 20, 0.01, &records)?;
+    let lib = vbi_update::effects::library();
+    let progress = |m: &str| eprintln!("[{:.0} s] {m}", clock.elapsed().as_secs_f64());
+    let opt = vbi_update::explain::Options { progress: Some(&progress), ..Default::default() };
+    let r = vbi_update::passage_loop::explain_passages_on_frame(&records, fresh, &lib, &opt)?;
+    let total = clock.elapsed().as_secs_f64();
+    println!("# vbi bench-update --frame-passages\n");
+    println!("Two records (ec1-9 at 90 and 120 km/h, {n} samples at {} Hz, 3 channels) on the reconstructed Pontelagoscuro frame, 20 modes, {} threads.\n", 1.0 / dt, rayon::current_num_threads());
+    println!("| stage | s | evaluations |\n|---|---|---|");
+    for (what, secs, evals) in &r.timings {
+        println!("| {what} | {secs:.1} | {evals} |");
+    }
+    println!("\ntotal {total:.1} s; chi2 {:.1} -> {:.1} for nu = {}", r.chi2_before, r.chi2_after, r.n_residuals);
+    for (name, desc, _) in &r.effects {
+        println!("* {name}: {desc}");
     }
     Ok(())
 }

@@ -51,6 +51,13 @@ pub struct Args {
     /// Birge-scaled BIC supports them; about 150 s).
     #[arg(long)]
     at_once: bool,
+    /// With --frame and passage records: the most modes of the frame kept (none above the
+    /// records' band).
+    #[arg(long, default_value_t = vbi_update::frame_passage::DEFAULT_FRAME_MODES)]
+    frame_modes: usize,
+    /// With --frame and passage records: the frame's damping ratio at modes 1 and 10 (Rayleigh).
+    #[arg(long, default_value_t = vbi_update::frame_passage::DEFAULT_FRAME_DAMPING)]
+    frame_damping: f64,
 }
 
 #[derive(serde::Deserialize)]
@@ -87,11 +94,30 @@ fn passage_inputs(a: &Args) -> Result<(Vec<vbi_update::passage::Record>, Option<
     Ok((records, modes))
 }
 
+/// The frame of `--frame` for passage records (`builtin`: the reconstructed Pontelagoscuro
+/// frame), their channels placed on it; `None` without `--frame`.
+fn passage_frame(
+    a: &Args,
+    records: &[vbi_update::passage::Record],
+    with_modes: bool,
+) -> Result<Option<vbi_update::frame_passage::FramePassage>> {
+    let Some(f) = a.frame.as_deref() else { return Ok(None) };
+    ensure!(!with_modes, "--frame with passages takes no modal data file (fit the modes with --frame --evidence)");
+    ensure!(a.model.is_none(), "--frame and --model both declare the bridge: give one");
+    let spec = if f == "builtin" { vbi_frame::model::pontelagoscuro_reconstructed() } else { vbi_frame::FrameSpec::load(Path::new(f))? };
+    Ok(Some(vbi_update::frame_passage::FramePassage::new(spec, a.frame_modes, a.frame_damping, records)?))
+}
+
 /// Passage records: align, fit, report.
 fn passages(a: &Args) -> Result<()> {
     let (records, modes) = passage_inputs(a)?;
     let base = declared(a.model.as_deref())?;
     let lib = library(&a.effects)?;
+    let frame = passage_frame(a, &records, modes.is_some())?;
+    let declared_json = match &frame {
+        Some(f) => serde_json::json!({ "frame": f.spec.file, "modes": f.modes, "damping": f.damping }),
+        None => serde_json::to_value(&base)?,
+    };
     let bar = indicatif::ProgressBar::new_spinner();
     let (tty, started) = (std::io::IsTerminal::is_terminal(&std::io::stderr()), std::time::Instant::now());
     // without a terminal (a log, CI) the spinner shows nothing: each stage as a line instead
@@ -102,16 +128,25 @@ fn passages(a: &Args) -> Result<()> {
             eprintln!("[{:.0} s] {m}", started.elapsed().as_secs_f64())
         }
     };
-    let r = vbi_update::passage_loop::explain_passages_with_modes(
-        &records,
-        modes.as_ref(),
-        &base,
-        &lib,
-        &Options { progress: Some(&progress), seed: a.seed, ..Default::default() },
-    );
+    let opt = Options { progress: Some(&progress), seed: a.seed, ..Default::default() };
+    let r = match frame {
+        Some(f) => vbi_update::passage_loop::explain_passages_on_frame(&records, f, &lib, &opt),
+        None => vbi_update::passage_loop::explain_passages_with_modes(&records, modes.as_ref(), &base, &lib, &opt),
+    };
     bar.finish_and_clear();
     let r = r?;
     let mut md = String::from("# vbi explain: passages\n\n");
+    md += &match &declared_json["frame"] {
+        serde_json::Value::String(f) => format!(
+            "Declared bridge: the frame `{f}`, at most {} modes (none above the records' band), Rayleigh damping {:.2} % at modes 1 and 10.\n\n",
+            declared_json["modes"],
+            100.0 * declared_json["damping"].as_f64().unwrap_or(f64::NAN)
+        ),
+        _ => format!(
+            "Declared bridge: the 2D beam, span {} m, EI {:.4e} N·m², {:.1} kg/m, {} modes.\n\n",
+            base.span, base.ei, base.mass_per_length, base.modes
+        ),
+    };
     for ((name, al), (_, fin)) in r.alignments.iter().zip(&r.alignments_final) {
         md += &format!("* {name}: speed {:.3} m/s, first axle at t = 0: {:.3} m (with the final model {:.3} m)\n", al.speed, al.x0, fin.x0);
     }
@@ -156,7 +191,7 @@ fn passages(a: &Args) -> Result<()> {
     residual_plots(&a.out, &r)?;
     write_atomic(
         &a.out.join("report.json"),
-        serde_json::to_string_pretty(&serde_json::json!({ "declared_model": base, "report": r }))?.as_bytes(),
+        serde_json::to_string_pretty(&serde_json::json!({ "declared_model": declared_json, "report": r }))?.as_bytes(),
     )?;
     write_atomic(&a.out.join("report.md"), md.as_bytes())?;
     println!("{md}");
@@ -219,9 +254,14 @@ fn residual_table(r: &vbi_update::passage_loop::PassageReport) -> String {
 
 /// `vbi explain`.
 pub fn main(a: Args) -> Result<()> {
+    let has_passages = a.measured.iter().any(|p| p.extension().is_some_and(|e| e == "toml"));
     if let Some(f) = &a.frame {
         if let Some(e) = &a.evidence {
+            ensure!(!has_passages, "--evidence reconstructs a frame from an evidence set; passage records are explained without it");
             return reconstruct(&a, f, e);
+        }
+        if has_passages {
+            return passages(&a);
         }
         return frame(&a, f);
     }
