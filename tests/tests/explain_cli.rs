@@ -114,3 +114,46 @@ fn explain_on_a_frame_reads_node_and_member_channels_and_finds_the_roller_spring
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(!bad.status.success() && err.contains("p.toml:15") && err.contains("channel[2].member"), "{err}");
 }
+
+#[test]
+fn explain_takes_a_modal_model_file_as_the_declared_bridge_of_passages() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    std::fs::write(dir.join("train.csv"), TRAIN).unwrap();
+    // the bridge as the bridge FMU takes it: a modal model file (the 2D beam's first 8 modes, 1 %)
+    let damping = vbi_fe::spec::DampingSpec { kind: vbi_fe::spec::DampingKind::Constant, ratio: 0.01, ..Default::default() };
+    let spec = vbi_fe::spec::BeamSpec { modes: 8, damping, ..vbi_fe::reference::pontelagoscuro() };
+    let beam = spec.beam().unwrap();
+    let mm = vbi_fe::modal::ModalModel::from_beam("beam", &beam, 8, &vbi_fe::modal::ModalDamping::Constant(0.01)).unwrap();
+    std::fs::write(dir.join("b.modal.csv"), mm.to_text()).unwrap();
+    std::fs::write(dir.join("bridge.toml"), "name = \"bridge\"\nmodal_file = \"b.modal.csv\"\n").unwrap();
+    let side = "data = \"p.csv\"\n[train]\nname = \"train.csv\"\nmodel = \"sprung-mass\"\nspeed_kmh = 100.0\n\
+                [[channel]]\nname = \"a\"\nx = 29.7\nquantity = \"acceleration\"\nunit = \"m/s2\"\nsigma = 0.002\n\
+                [[channel]]\nname = \"w\"\nx = 29.7\nquantity = \"displacement\"\nunit = \"m\"\nsigma = 2e-5\n";
+    std::fs::write(dir.join("p.toml"), side).unwrap();
+    let n = 1200;
+    let placeholder: String = (0..n).map(|k| format!("{},0,0\n", k as f64 * 0.005)).collect();
+    std::fs::write(dir.join("p.csv"), format!("time,a,w\n{placeholder}")).unwrap();
+    let rec = Record::from_file(&dir.join("p.toml")).unwrap();
+    // the truth: a 2 mm rail dip at 0.4 L that the file does not know
+    let dip = vbi_update::effects::LocalDip::default();
+    let truth = BeamWithEffects { base: spec, effects: vec![&dip as &dyn Effect], frame: None };
+    let a = simulate(&truth.state(&[0.4, 2e-3]).unwrap(), &rec, 100.0 / 3.6, -4.0, n).unwrap();
+    let rows: String = (0..n).map(|k| format!("{},{},{}\n", k as f64 * 0.005, a[0][k], a[1][k])).collect();
+    std::fs::write(dir.join("p.csv"), format!("time,a,w\n{rows}")).unwrap();
+    let out = Command::new(vbi_tests::vbi_exe())
+        .args(["explain", "p.toml", "-m", "bridge.toml", "-o", "out", "--effects", "local-dip,global-stiffness,bridge-damping"])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let md = std::fs::read_to_string(dir.join("out/report.md")).unwrap();
+    assert!(md.contains("modal model file") && md.contains("**local-dip**"), "{md}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out/report.json")).unwrap()).unwrap();
+    let depth = json["report"]["effects"][0][2][1]["value"].as_f64().unwrap();
+    assert!((depth - 2e-3).abs() < 0.1e-3, "depth {depth}: {md}");
+    // measured modes cannot be explained on a modal model file: said, naming the field
+    let bad = Command::new(vbi_tests::vbi_exe()).args(["explain", "-m", "bridge.toml", "-o", "out2"]).current_dir(dir).output().unwrap();
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success() && err.contains("modal_file") && err.contains("passage records only"), "{err}");
+}

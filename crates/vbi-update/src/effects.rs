@@ -60,8 +60,9 @@ pub trait Effect: Send + Sync {
     fn on_beam(&self) -> bool {
         true
     }
-    /// Whether it applies to a frame model (`crate::frame_passage`): the rail profile, the
-    /// damping and the vehicles' suspensions do; the beam's structural effects do not.
+    /// Whether it applies to a bridge given by its modes, a frame (`crate::frame_passage`) or a
+    /// modal model file (`crate::modal_file`): the rail profile, the damping and the vehicles'
+    /// suspensions do; the beam's structural effects do not.
     fn on_frame(&self) -> bool {
         false
     }

@@ -96,11 +96,14 @@ pub struct Options<'a> {
     pub max_effects: usize,
     /// Largest number of DE generations per fit.
     pub max_generations: usize,
+    /// Screen every effect by the global search of its bounds (DE), also those with a declared
+    /// value to refine from ([`Effect::start`]; module docs, *screening*).
+    pub global: bool,
 }
 
 impl Default for Options<'_> {
     fn default() -> Self {
-        Self { progress: None, seed: 7, max_effects: 3, max_generations: 80 }
+        Self { progress: None, seed: 7, max_effects: 3, max_generations: 80, global: false }
     }
 }
 
@@ -293,7 +296,7 @@ fn fit_held(model: &BeamWithEffects, target: &dyn Target, opt: &Options, held: &
     if lo.is_empty() {
         return Ok((held.to_vec(), target.chi2(model, held)));
     }
-    if let Some(start) = model.effects.last().and_then(|e| e.start()).filter(|s| s.len() == lo.len()) {
+    if let Some(start) = model.effects.last().and_then(|e| e.start()).filter(|s| s.len() == lo.len() && !opt.global) {
         // a declared value to refine from (module docs, *screening*)
         let o = PolishOptions { vtr1: 1e-5, vtr2: 1e-3, max_evaluations: 60 * (lo.len() + 1), ..Default::default() };
         let r = polish(|q| target.chi2_profiled(model, &with(q)), &start, lo, hi, &o)?;

@@ -39,7 +39,7 @@ use crate::effects::{Effect, Param as EffectParam};
 use crate::error::{Result, UpdateError};
 use crate::passage::{point_key, Channel, Quantity, Record};
 use crate::reconstruct::{self, Param};
-use crate::state::FrameModel;
+use crate::state::ModalSource;
 use crate::state::ModelState;
 use std::sync::Arc;
 use vbi_fe::modal::{ModalModel, OutputPoint};
@@ -286,15 +286,18 @@ pub fn declared_model(frame: Arc<FramePassage>) -> Result<crate::model::BeamWith
         },
         ..vbi_fe::reference::pontelagoscuro()
     };
-    Ok(crate::model::BeamWithEffects { base, effects: vec![], frame: Some(frame as Arc<dyn FrameModel>) })
+    Ok(crate::model::BeamWithEffects { base, effects: vec![], frame: Some(frame as Arc<dyn ModalSource>) })
 }
 
-impl FrameModel for FramePassage {
+impl ModalSource for FramePassage {
     fn modal(&self, st: &ModelState, dt: f64) -> Result<(ModalModel, Vec<f64>)> {
         FramePassage::modal(self, st, dt)
     }
     fn static_deflection(&self, st: &ModelState, x: f64, load: f64) -> Result<f64> {
         FramePassage::static_deflection(self, st, x, load)
+    }
+    fn has_nodes(&self) -> bool {
+        true
     }
     fn probes(&self) -> Vec<(String, String, f64, [f64; 2])> {
         FramePassage::probes(self).into_iter().filter_map(|c| Some((c.name, c.member?, c.station.unwrap_or(0.5), c.fibre_yz?))).collect()

@@ -21,6 +21,7 @@
 //!   passages (alignment of all records, the wavelength signature, the scan, the selection).
 //! * [`frame_passage`] — passages on a 3D frame: channels at its nodes and members, its `vary`
 //!   lines as effects.
+//! * [`modal_file`] — a modal model file as the declared bridge of passages.
 //! * [`stepper`] — the planar coupled passage stepped by block elimination, for many load cases
 //!   at once (the scan's grid points), equal to the core's monolithic solver to round-off.
 //! * [`track_scan`] — a global scan of a passage residual for rail dips (single, periodic), linear
@@ -40,6 +41,7 @@ pub mod explain;
 pub mod frame;
 pub mod frame_passage;
 pub mod measured;
+pub mod modal_file;
 pub mod model;
 pub mod noise;
 pub mod optimize;

@@ -35,7 +35,7 @@ pub struct BeamWithEffects<'a> {
     pub effects: Vec<&'a dyn Effect>,
     /// The declared frame, when the bridge is one (`crate::frame_passage`; passages only): `base`
     /// is then a placeholder beam of the track's length carrying the declared damping.
-    pub frame: Option<std::sync::Arc<dyn crate::state::FrameModel>>,
+    pub frame: Option<std::sync::Arc<dyn crate::state::ModalSource>>,
 }
 
 /// Model modes at the sensors.

@@ -1211,7 +1211,7 @@ pub struct PassageTarget<'a> {
     /// The finest sampling step of the records.
     dt: f64,
     /// The declared frame, when the bridge is one.
-    frame: Option<std::sync::Arc<dyn crate::state::FrameModel>>,
+    frame: Option<std::sync::Arc<dyn crate::state::ModalSource>>,
     evaluations: std::sync::atomic::AtomicUsize,
 }
 
@@ -1478,7 +1478,7 @@ impl PassageTarget<'_> {
     /// What a frame's passages do not contain but a modal test, a load test or another gauge
     /// would: the frame's lowest frequencies, the track's static deflection under 100 kN at
     /// midspan and at the quarter point, and the peak strain at each check member's middle
-    /// (`crate::state::FrameModel::probes`) during the first record's passage.
+    /// (`crate::state::ModalSource::probes`) during the first record's passage.
     fn frame_observables(&self, model: &BeamWithEffects, p: &[f64]) -> Result<Vec<(String, f64, f64)>> {
         let st = model.state(p)?;
         let Some(fr) = st.frame.clone() else { return Ok(vec![]) };
@@ -1490,7 +1490,7 @@ impl PassageTarget<'_> {
         }
         for (at, name) in [(0.5, "midspan"), (0.25, "the quarter point")] {
             let x = at * st.span;
-            let w = fr.static_deflection(&st, x, 1e5)?;
+            let Ok(w) = fr.static_deflection(&st, x, 1e5) else { continue };
             out.push((
                 format!("the static deflection of the track at {name} ({x:.2} m) under 100 kN there (a load test)"),
                 w,

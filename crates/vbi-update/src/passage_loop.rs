@@ -16,10 +16,11 @@ fn aligned(records: &[Record], declared: &BeamWithEffects) -> Result<Vec<Alignme
     let mut aligned = Vec::new();
     for r in records {
         // a frame's channels were placed by `FramePassage::new`; a beam's are at an x on it
-        for (k, c) in r.channels.iter().enumerate().filter(|_| declared.frame.is_none()) {
+        for (k, c) in r.channels.iter().enumerate().filter(|_| !declared.frame.as_ref().is_some_and(|f| f.has_nodes())) {
             let fail = |key: &str, why: String| UpdateError::file(&r.name, c.line_of(key), &format!("channel[{}].{key}", k + 1), why);
             if crate::passage::is_frame_channel(c) {
-                let why = format!("channel '{}' is placed on a frame (node, member, station, fibre_yz) but the model is a beam", c.name);
+                let why =
+                    format!("channel '{}' is placed on a frame (node, member, station, fibre_yz) but the model is not a frame", c.name);
                 return Err(fail("channel", why));
             }
             if !(0.0..=span).contains(&c.x) {
@@ -329,7 +330,21 @@ pub fn explain_passages_on_frame(
     run(records, None, &declared, &library, opt)
 }
 
-/// [`explain_passages_with_modes`] on a declared beam or frame.
+/// The loop on passages with a modal model file as the declared bridge (`crate::modal_file`):
+/// the effects of `library` that apply to a bridge given by its modes (the rail profile, damping,
+/// suspensions).
+pub fn explain_passages_on_modal_file(
+    records: &[Record],
+    file: crate::modal_file::ModalFile,
+    library: &[Box<dyn Effect>],
+    opt: &crate::explain::Options,
+) -> Result<PassageReport> {
+    let declared = file.declared()?;
+    let library: Vec<&dyn Effect> = library.iter().map(|e| e.as_ref()).filter(|e| e.on_frame()).collect();
+    run(records, None, &declared, &library, opt)
+}
+
+/// [`explain_passages_with_modes`] on a declared beam, frame or modal model file.
 fn run(
     records: &[Record],
     modes: Option<&crate::measured::ModalData>,

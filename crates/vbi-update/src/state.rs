@@ -28,9 +28,10 @@ pub struct ModelState {
     /// Factors on the vehicles' suspension stiffness and damping, primary and secondary
     /// (passages).
     pub suspension: (f64, f64),
-    /// The declared frame, when the bridge is a frame (`crate::frame_passage`): the beam above is
-    /// then a placeholder of the track's length that no effect on a frame changes.
-    pub frame: Option<std::sync::Arc<dyn FrameModel>>,
+    /// The declared bridge's modes, when it is a frame (`crate::frame_passage`) or a modal model
+    /// file (`crate::modal_file`): the beam above is then a placeholder of the track's length that
+    /// no effect applied to it changes.
+    pub frame: Option<std::sync::Arc<dyn ModalSource>>,
     /// The frame's `vary` parameters the effects set: (index into its parameters, value in the
     /// parameter's own scale); the others stay at the file's values.
     pub frame_x: Vec<(usize, f64)>,
@@ -55,9 +56,10 @@ impl ModelState {
     }
 }
 
-/// A declared frame as the passages see it (`crate::frame_passage::FramePassage` is the one): the
-/// modal model a state gives it and what a load test or a gauge would read.
-pub trait FrameModel: std::fmt::Debug + Send + Sync {
+/// A declared bridge given by its modes rather than a beam, as the passages see it: a frame
+/// (`crate::frame_passage::FramePassage`) or a modal model file (`crate::modal_file::ModalFile`) —
+/// the modal model a state gives it and what a load test or a gauge would read.
+pub trait ModalSource: std::fmt::Debug + Send + Sync {
     /// The passage modal model of a state (its `frame_x` applied) for records sampled every
     /// `dt`, and the circular frequencies of every mode computed (the damping's anchors).
     fn modal(&self, st: &ModelState, dt: f64) -> crate::Result<(vbi_fe::modal::ModalModel, Vec<f64>)>;
@@ -66,4 +68,9 @@ pub trait FrameModel: std::fmt::Debug + Send + Sync {
     fn static_deflection(&self, st: &ModelState, x: f64, load: f64) -> crate::Result<f64>;
     /// Strain gauges a measurement could add: (label, member, station, fibre `[y, z]`).
     fn probes(&self) -> Vec<(String, String, f64, [f64; 2])>;
+    /// Whether channels are placed on its nodes and members (a frame) rather than at an `x`
+    /// along the track.
+    fn has_nodes(&self) -> bool {
+        false
+    }
 }

@@ -5,7 +5,8 @@
 //! depths `d_j` starting at `x_j` therefore adds `Σ_j d_j g(x_j)` to every channel, where `g(x)`
 //! is the response to a unit-depth dip starting at `x`. The scan
 //!
-//! 1. tabulates `g` on a grid `x_k = −w/2 + k h` ([`GRID`]) over the stretch where a wheel can be
+//! 1. tabulates `g` on a grid `x_k = −w/2 + k h` ([`grid_step`]: 0.1 m, finer for fast trains
+//!    over stiff modes) over the stretch where a wheel can be
 //!    while an axle of its vehicle is on the bridge (`[−w/2, L + reach]`, `reach` the longest
 //!    axle base of one vehicle in the train), each projected like the residual (the channel's
 //!    offset and drift removed) and weighted by 1/σ;
@@ -25,7 +26,12 @@
 //! fits them there with the full model.
 //!
 //! The interpolation between grid points is exact on the grid and second-order between
-//! (`h = 0.1 m` against a 1.5 m dip: ≲ 0.5 % of the response), which is why the loop refits.
+//! (`h = 0.1 m` against a 1.5 m dip: ≲ 0.5 % of a displacement's response), which is why the loop
+//! refits. An acceleration channel's response to a dip is dominated by the stiffest mode it
+//! excites and repeats, one period later, for a dip one wavelength `v/f` further on (0.82 m at
+//! 100 km/h for a 34 Hz mode): on a 0.1 m grid a dip 4 cm off the truth then removes 9 % less χ²,
+//! and a dip one wavelength off can score higher than the grid points either side of the truth.
+//! The grid is therefore at most an eighth of the shortest such wavelength ([`grid_step`]).
 //!
 //! ## One pass for all grid points
 //! `g_k` is the response of the coupled system, from rest, to the loads of the dip at `x_k` alone
@@ -54,8 +60,29 @@ use vbi_fe::modal::ModalModel;
 /// needs 7·10⁷.
 pub const MAX_SCAN_VALUES: usize = 500_000_000;
 
-/// Grid step of the scan (m).
+/// The coarsest grid step of the scan (m); finer where the response varies faster along the track
+/// ([`grid_step`]).
 pub const GRID: f64 = 0.1;
+
+/// Grid points per wavelength `v/f` of the fastest response the model holds (module docs).
+pub const GRID_PER_WAVELENGTH: f64 = 8.0;
+
+/// The finest grid step of the scan (m): its cost grows as the inverse square of the step.
+pub const MIN_GRID: f64 = 0.02;
+
+/// The scan's grid step for a model and records: [`GRID`], or finer where the fastest mode kept
+/// (frequency `f`) and the slowest train (`v`) make the response of a dip change over `v/f`
+/// along the track — a dip one wavelength further on excites that mode one period later, and
+/// between grid points an acceleration channel's response is not interpolated to the stated
+/// accuracy unless the step is a small part of it: `min(GRID, v/(8 f))`, at least [`MIN_GRID`].
+pub fn grid_step(target: &PassageTarget, modal: &ModalModel) -> f64 {
+    let v = target.records.iter().map(|(_, al)| al.speed).fold(f64::INFINITY, f64::min);
+    let f = modal.omega.iter().copied().fold(0.0f64, f64::max) / (2.0 * std::f64::consts::PI);
+    if !(v.is_finite() && v > 0.0 && f > 0.0) {
+        return GRID;
+    }
+    (v / (GRID_PER_WAVELENGTH * f)).clamp(MIN_GRID, GRID)
+}
 
 /// Spacings of periodic joints the scan tries (m).
 pub const SPACINGS: (f64, f64) = (3.0, 40.0);
@@ -281,11 +308,12 @@ pub fn scan_with(target: &PassageTarget, declared: &BeamWithEffects, method: Met
     let x_lo = -0.5 * DIP_WIDTH - if dirs(crate::passage::Travel::RightToLeft) { reach(target) } else { 0.0 };
     let x_hi = st.span + if dirs(crate::passage::Travel::LeftToRight) { reach(target) } else { 0.5 * DIP_WIDTH };
     // the grid and its Gram matrix (k² values) within the budget before anything is allocated
-    let k_f = ((x_hi - x_lo) / GRID).floor() + 1.0;
+    let h = grid_step(target, &modal);
+    let k_f = ((x_hi - x_lo) / h).floor() + 1.0;
     let budget = vbi_io::Budget::new("values of the track scan's Gram matrix (grid points²)", MAX_SCAN_VALUES as f64);
     budget.check(k_f * k_f, 8.0)?;
     let k_n = k_f as usize;
-    let xs: Vec<f64> = (0..k_n).map(|k| x_lo + k as f64 * GRID).collect();
+    let xs: Vec<f64> = (0..k_n).map(|k| x_lo + k as f64 * h).collect();
     let (c, gram, chi2) = normal_equations(target, declared, method, &modal, &st, &xs)?;
     let gram = |i: usize, j: usize| gram[j * k_n + i];
     let score = |u: &[(usize, f64)]| -> Option<(f64, f64)> {
@@ -295,7 +323,7 @@ pub fn scan_with(target: &PassageTarget, declared: &BeamWithEffects, method: Met
     };
     // a dip starting at x, as grid weights
     let weights = |x: f64, u: &mut Vec<(usize, f64)>| {
-        let s = (x - x_lo) / GRID;
+        let s = (x - x_lo) / h;
         let k = s.floor();
         if k >= 0.0 && (k as usize) < k_n {
             let (k, w) = (k as usize, s - k);
@@ -310,21 +338,19 @@ pub fn scan_with(target: &PassageTarget, declared: &BeamWithEffects, method: Met
         (a, b) => a.or(b),
     };
     let dip = (0..k_n)
-        .filter_map(|k| {
-            score(&[(k, 1.0)]).map(|(d, gain)| Found { spacing: None, first: x_lo + k as f64 * GRID, depth: d, chi2_gain: gain })
-        })
+        .filter_map(|k| score(&[(k, 1.0)]).map(|(d, gain)| Found { spacing: None, first: x_lo + k as f64 * h, depth: d, chi2_gain: gain }))
         .fold(None, |a, b| best(a, Some(b)));
     let stretch = x_hi - x_lo;
     let mut spacings = vec![SPACINGS.0];
     while let Some(&s) = spacings.last().filter(|&&s| s < SPACINGS.1) {
-        spacings.push(s * (1.0 + GRID / stretch));
+        spacings.push(s * (1.0 + h / stretch));
     }
     let joints = spacings
         .par_iter()
         .map(|&s| {
             let mut found = None;
             let mut u = Vec::new();
-            for f in (0..).map(|i| i as f64 * GRID).take_while(|f| *f < s) {
+            for f in (0..).map(|i| i as f64 * h).take_while(|f| *f < s) {
                 u.clear();
                 for x in (0..).map(|j| f + j as f64 * s).take_while(|x| *x <= x_hi) {
                     weights(x, &mut u);
@@ -336,5 +362,5 @@ pub fn scan_with(target: &PassageTarget, declared: &BeamWithEffects, method: Met
             found
         })
         .reduce(|| None, best);
-    Ok(TrackScan { grid: GRID, stretch, chi2, dip, joints })
+    Ok(TrackScan { grid: h, stretch, chi2, dip, joints })
 }

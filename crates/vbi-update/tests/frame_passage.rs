@@ -177,7 +177,7 @@ fn frame_channels_the_frame_lacks_are_named_by_file_line_and_field() {
     let e = vbi_update::passage_loop::explain_passages(&[rec], &base, &vbi_update::effects::library(), &Default::default())
         .unwrap_err()
         .to_string();
-    assert!(e.contains("channel[1].channel") && e.contains("the model is a beam"), "{e}");
+    assert!(e.contains("channel[1].channel") && e.contains("the model is not a frame"), "{e}");
     let path = sidecar(&dir, "quantity = \"strain\"");
     let e = Record::from_file(&path).unwrap_err().to_string();
     assert!(e.contains("channel[1].x") && e.contains("a frame's: `node` or `member`"), "{e}");

@@ -453,10 +453,9 @@ fn reconstruct() -> Result<()> {
 /// `--frame-passages` (see [`Args::frame_passages`]): ec1-9 at 90 and 120 km/h, the first axle 40 m
 /// before the bridge (not declared), the truth's roller spring 10^8 N/m; vertical displacement and
 /// acceleration at midspan of the lower chord, a gauge on its middle panel.
-fn frame_passages() -> Result<()> {
+fn frame_passage_records(spec: &vbi_frame::FrameSpec) -> Result<Vec<vbi_update::passage::Record>> {
     use vbi_update::frame_passage::{declared_model, FramePassage};
     use vbi_update::passage::{simulate, Channel, Quantity, Record, TrainSpec};
-    let spec = vbi_frame::model::pontelagoscuro_reconstructed();
     let ch = |name: &str, quantity: Quantity, node: Option<&str>, member: Option<&str>, sigma: f64| Channel {
         name: name.into(),
         x: f64::NAN,
@@ -513,13 +512,25 @@ fn frame_passages() -> Result<()> {
         let sim = simulate(&st, r, r.train_spec.speed_kmh / 3.6, -40.0, n)?;
         r.values = sim.iter().zip(&r.channels).map(|(s, c)| s.iter().map(|v| v + c.sigma.unwrap() * gauss(&mut rng)).collect()).collect();
     }
-    let clock = std::time::Instant::now();
-    let fresh = FramePassage::new(spec, 20, 0.01, &records)?;
+    Ok(records)
+}
+
+fn frame_passages() -> Result<()> {
+    use vbi_update::frame_passage::FramePassage;
+    let spec = vbi_frame::model::pontelagoscuro_reconstructed();
+    let records = frame_passage_records(&spec)?;
+    let (dt, n) = (records[0].dt, records[0].values[0].len());
     let lib = vbi_update::effects::library();
-    let progress = |m: &str| eprintln!("[{:.0} s] {m}", clock.elapsed().as_secs_f64());
-    let opt = vbi_update::explain::Options { progress: Some(&progress), ..Default::default() };
-    let r = vbi_update::passage_loop::explain_passages_on_frame(&records, fresh, &lib, &opt)?;
-    let total = clock.elapsed().as_secs_f64();
+    let run = |global: bool| -> Result<(vbi_update::passage_loop::PassageReport, f64)> {
+        let clock = std::time::Instant::now();
+        let fresh = FramePassage::new(spec.clone(), 20, 0.01, &records)?;
+        let progress = |m: &str| eprintln!("[{:.0} s] {}{m}", clock.elapsed().as_secs_f64(), if global { "(global) " } else { "" });
+        let opt = vbi_update::explain::Options { progress: Some(&progress), global, ..Default::default() };
+        let r = vbi_update::passage_loop::explain_passages_on_frame(&records, fresh, &lib, &opt)?;
+        Ok((r, clock.elapsed().as_secs_f64()))
+    };
+    let (r, total) = run(false)?;
+    let (g, total_g) = run(true)?;
     println!("# vbi bench-update --frame-passages\n");
     println!("Two records (ec1-9 at 90 and 120 km/h, {n} samples at {} Hz, 3 channels) on the reconstructed Pontelagoscuro frame, 20 modes, {} threads.\n", 1.0 / dt, rayon::current_num_threads());
     println!("| stage | s | evaluations |\n|---|---|---|");
@@ -530,5 +541,14 @@ fn frame_passages() -> Result<()> {
     for (name, desc, _) in &r.effects {
         println!("* {name}: {desc}");
     }
+    let found = |r: &vbi_update::passage_loop::PassageReport| r.effects.iter().map(|e| e.1.clone()).collect::<Vec<_>>().join("; ");
+    println!(
+        "\nThe frame effects screened by DE over their bounds instead (`explain::Options::global`), the same run: {total_g:.1} s \
+         ({:.2}× the local screening's {total:.1} s), χ² {:.1} → {:.1}; found: {}",
+        total_g / total,
+        g.chi2_before,
+        g.chi2_after,
+        found(&g)
+    );
     Ok(())
 }

@@ -62,15 +62,38 @@ pub struct Args {
 
 #[derive(serde::Deserialize)]
 struct ModelFile {
-    beam: BeamSpec,
+    beam: Option<BeamSpec>,
+    modal_file: Option<PathBuf>,
 }
 
-fn declared(path: Option<&Path>) -> Result<BeamSpec> {
-    let Some(p) = path else { return Ok(BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() }) };
+/// The declared bridge of `-m`: a `[beam]`, or a modal model file (`modal_file`, relative to the
+/// model file; passages only, `vbi_update::modal_file`).
+enum Bridge {
+    Beam(BeamSpec),
+    Modes(PathBuf),
+}
+
+fn declared_bridge(path: Option<&Path>) -> Result<Bridge> {
+    let Some(p) = path else { return Ok(Bridge::Beam(BeamSpec { modes: 10, ..vbi_fe::reference::pontelagoscuro() })) };
     let text = vbi_io::read_text(p, vbi_io::MAX_TEXT_BYTES)?;
     let m: ModelFile =
         vbi_io::parse_toml(&text).map_err(|(line, field, msg)| anyhow::anyhow!("{}:{line}: field '{field}': {msg}", p.display()))?;
-    Ok(m.beam)
+    match (m.beam, m.modal_file) {
+        (Some(b), None) => Ok(Bridge::Beam(b)),
+        (None, Some(f)) => Ok(Bridge::Modes(if f.is_relative() { p.parent().unwrap_or(Path::new(".")).join(f) } else { f })),
+        _ => anyhow::bail!("{}: field 'beam': the model needs exactly one of a [beam] table or modal_file", p.display()),
+    }
+}
+
+fn declared(path: Option<&Path>) -> Result<BeamSpec> {
+    match declared_bridge(path)? {
+        Bridge::Beam(b) => Ok(b),
+        Bridge::Modes(f) => anyhow::bail!(
+            "{}: field 'modal_file': measured modes are explained on a [beam] (the effects change its FE model); a modal model file ({}) declares a bridge for passage records only",
+            path.map(|p| p.display().to_string()).unwrap_or_default(),
+            f.display()
+        ),
+    }
 }
 
 fn library(names: &[String]) -> Result<Vec<Box<dyn vbi_update::effects::Effect>>> {
@@ -94,6 +117,68 @@ fn passage_inputs(a: &Args) -> Result<(Vec<vbi_update::passage::Record>, Option<
     Ok((records, modes))
 }
 
+/// The declared bridge of passage records: `-m`'s beam or modal model file, or `--frame`'s frame.
+enum PassageBridge {
+    Beam(BeamSpec),
+    Frame(Box<vbi_update::frame_passage::FramePassage>),
+    Modes(Box<vbi_update::modal_file::ModalFile>),
+}
+
+impl PassageBridge {
+    fn of(a: &Args, records: &[vbi_update::passage::Record], with_modes: bool) -> Result<Self> {
+        if let Some(f) = passage_frame(a, records, with_modes)? {
+            return Ok(Self::Frame(Box::new(f)));
+        }
+        Ok(match declared_bridge(a.model.as_deref())? {
+            Bridge::Beam(b) => Self::Beam(b),
+            Bridge::Modes(f) => {
+                ensure!(!with_modes, "a modal model file declares a bridge for passages only: give the modal data with a [beam] model");
+                Self::Modes(Box::new(vbi_update::modal_file::ModalFile::load(&f)?))
+            }
+        })
+    }
+
+    /// The report's line on what was declared.
+    fn describe(&self) -> String {
+        match self {
+            Self::Beam(b) => format!(
+                "Declared bridge: the 2D beam, span {} m, EI {:.4e} N·m², {:.1} kg/m, {} modes.\n\n",
+                b.span, b.ei, b.mass_per_length, b.modes
+            ),
+            Self::Frame(f) => format!(
+                "Declared bridge: the frame `{}`, at most {} modes (none above the records' band), Rayleigh damping {:.2} % at modes 1 and 10.\n\n",
+                f.spec.file,
+                f.modes,
+                100.0 * f.damping
+            ),
+            Self::Modes(m) => format!("Declared bridge: the modal model file `{}` ({} modes).\n\n", m.file, m.modal.n_modes()),
+        }
+    }
+
+    fn json(&self) -> Result<serde_json::Value> {
+        Ok(match self {
+            Self::Beam(b) => serde_json::to_value(b)?,
+            Self::Frame(f) => serde_json::json!({ "frame": f.spec.file, "modes": f.modes, "damping": f.damping }),
+            Self::Modes(m) => serde_json::json!({ "modal_file": m.file, "modes": m.modal.n_modes() }),
+        })
+    }
+
+    fn explain(
+        self,
+        records: &[vbi_update::passage::Record],
+        modes: Option<&ModalData>,
+        lib: &[Box<dyn vbi_update::effects::Effect>],
+        opt: &Options,
+    ) -> vbi_update::Result<vbi_update::passage_loop::PassageReport> {
+        use vbi_update::passage_loop as pl;
+        match self {
+            Self::Beam(b) => pl::explain_passages_with_modes(records, modes, &b, lib, opt),
+            Self::Frame(f) => pl::explain_passages_on_frame(records, *f, lib, opt),
+            Self::Modes(m) => pl::explain_passages_on_modal_file(records, *m, lib, opt),
+        }
+    }
+}
+
 /// The frame of `--frame` for passage records (`builtin`: the reconstructed Pontelagoscuro
 /// frame), their channels placed on it; `None` without `--frame`.
 fn passage_frame(
@@ -111,13 +196,8 @@ fn passage_frame(
 /// Passage records: align, fit, report.
 fn passages(a: &Args) -> Result<()> {
     let (records, modes) = passage_inputs(a)?;
-    let base = declared(a.model.as_deref())?;
+    let bridge = PassageBridge::of(a, &records, modes.is_some())?;
     let lib = library(&a.effects)?;
-    let frame = passage_frame(a, &records, modes.is_some())?;
-    let declared_json = match &frame {
-        Some(f) => serde_json::json!({ "frame": f.spec.file, "modes": f.modes, "damping": f.damping }),
-        None => serde_json::to_value(&base)?,
-    };
     let bar = indicatif::ProgressBar::new_spinner();
     let (tty, started) = (std::io::IsTerminal::is_terminal(&std::io::stderr()), std::time::Instant::now());
     // without a terminal (a log, CI) the spinner shows nothing: each stage as a line instead
@@ -129,24 +209,12 @@ fn passages(a: &Args) -> Result<()> {
         }
     };
     let opt = Options { progress: Some(&progress), seed: a.seed, ..Default::default() };
-    let r = match frame {
-        Some(f) => vbi_update::passage_loop::explain_passages_on_frame(&records, f, &lib, &opt),
-        None => vbi_update::passage_loop::explain_passages_with_modes(&records, modes.as_ref(), &base, &lib, &opt),
-    };
+    let (line, declared_json) = (bridge.describe(), bridge.json()?);
+    let r = bridge.explain(&records, modes.as_ref(), &lib, &opt);
     bar.finish_and_clear();
     let r = r?;
     let mut md = String::from("# vbi explain: passages\n\n");
-    md += &match &declared_json["frame"] {
-        serde_json::Value::String(f) => format!(
-            "Declared bridge: the frame `{f}`, at most {} modes (none above the records' band), Rayleigh damping {:.2} % at modes 1 and 10.\n\n",
-            declared_json["modes"],
-            100.0 * declared_json["damping"].as_f64().unwrap_or(f64::NAN)
-        ),
-        _ => format!(
-            "Declared bridge: the 2D beam, span {} m, EI {:.4e} N·m², {:.1} kg/m, {} modes.\n\n",
-            base.span, base.ei, base.mass_per_length, base.modes
-        ),
-    };
+    md += &line;
     for ((name, al), (_, fin)) in r.alignments.iter().zip(&r.alignments_final) {
         md += &format!("* {name}: speed {:.3} m/s, first axle at t = 0: {:.3} m (with the final model {:.3} m)\n", al.speed, al.x0, fin.x0);
     }
