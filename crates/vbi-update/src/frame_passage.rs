@@ -126,22 +126,12 @@ impl FramePassage {
             .filter_map(|ch| {
                 let mb = &self.spec.members[ch.member];
                 let f = *self.spec.sections[mb.section].fibres.first()?;
+                let name = format!("{} (member {}, middle, fibre [{:.3}, {:.3}] m)", ch.name, mb.name, f.0, f.1);
                 Some(Channel {
-                    name: format!("{} (member {}, middle, fibre [{:.3}, {:.3}] m)", ch.name, mb.name, f.0, f.1),
-                    x: f64::NAN,
-                    direction: crate::measured::Direction::Vertical,
-                    quantity: Quantity::Strain,
-                    unit: "-".into(),
-                    sigma: None,
-                    offset: false,
-                    drift: false,
-                    drift_order: None,
-                    fibre: 0.0,
-                    node: None,
                     member: Some(mb.name.clone()),
                     station: Some(0.5),
                     fibre_yz: Some([f.0, f.1]),
-                    lines: vec![],
+                    ..Channel::at(&name, f64::NAN, Quantity::Strain, "-")
                 })
             })
             .collect()

@@ -1504,21 +1504,10 @@ impl PassageTarget<'_> {
             .probes()
             .into_iter()
             .map(|(name, member, station, fibre)| Channel {
-                name,
-                x: f64::NAN,
-                direction: Direction::Vertical,
-                quantity: Quantity::Strain,
-                unit: "-".into(),
-                sigma: None,
-                offset: false,
-                drift: false,
-                drift_order: None,
-                fibre: 0.0,
-                node: None,
                 member: Some(member),
                 station: Some(station),
                 fibre_yz: Some(fibre),
-                lines: vec![],
+                ..Channel::at(&name, f64::NAN, Quantity::Strain, "-")
             })
             .collect();
         let n = rec.values[0].len();

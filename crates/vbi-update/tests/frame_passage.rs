@@ -9,7 +9,6 @@ use vbi_core::vehicle::VehicleModelKind;
 use vbi_frame::FrameSpec;
 use vbi_update::effects::Effect;
 use vbi_update::frame_passage::{declared_model, FramePassage};
-use vbi_update::measured::Direction;
 use vbi_update::passage::{simulate, Channel, Quantity, Record, TrainSpec};
 use vbi_update::passage_loop::explain_passages_on_frame;
 
@@ -28,21 +27,13 @@ fn gauss(rng: &mut SplitMix) -> f64 {
 
 fn channel(name: &str, quantity: Quantity, node: Option<&str>, member: Option<&str>, sigma: f64) -> Channel {
     Channel {
-        name: name.into(),
-        x: f64::NAN,
-        direction: Direction::Vertical,
-        quantity,
-        unit: if quantity == Quantity::Strain { "-".into() } else { "m".into() },
         sigma: Some(sigma),
         offset: quantity != Quantity::Acceleration,
-        drift: false,
-        drift_order: None,
-        fibre: 0.0,
         node: node.map(Into::into),
         member: member.map(Into::into),
         station: member.map(|_| 0.5),
         fibre_yz: member.map(|_| [0.0, 0.0]),
-        lines: vec![],
+        ..Channel::at(name, f64::NAN, quantity, if quantity == Quantity::Strain { "-" } else { "m" })
     }
 }
 

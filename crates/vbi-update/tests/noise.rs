@@ -25,23 +25,7 @@ fn gauss(rng: &mut SplitMix) -> f64 {
 }
 
 fn channel(name: &str, x: f64, quantity: Quantity, unit: &str) -> Channel {
-    Channel {
-        name: name.into(),
-        x,
-        direction: vbi_update::measured::Direction::Vertical,
-        quantity,
-        unit: unit.into(),
-        sigma: None,
-        offset: true,
-        drift: false,
-        drift_order: None,
-        fibre: 0.0,
-        node: None,
-        member: None,
-        station: None,
-        fibre_yz: None,
-        lines: vec![],
-    }
+    Channel { offset: true, ..Channel::at(name, x, quantity, unit) }
 }
 
 /// A record of `truth` at 100 km/h, its first axle `lead` metres before the bridge at t = 0, with

@@ -28,41 +28,10 @@ fn gauss(rng: &mut SplitMix) -> f64 {
 /// A record of the truth at `kmh`, first axle 5 m before the bridge at t = 0 (not declared).
 fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
     let train = Train::parse_csv(TRAIN, "test train").unwrap().remove(0).1;
+    let mid = vbi_fe::reference::PONTELAGOSCURO_MIDSPAN;
     let channels = vec![
-        Channel {
-            name: "w_mid".into(),
-            x: vbi_fe::reference::PONTELAGOSCURO_MIDSPAN,
-            direction: vbi_update::measured::Direction::Vertical,
-            quantity: Quantity::Displacement,
-            unit: "m".into(),
-            sigma: Some(2e-5),
-            offset: true,
-            drift: true,
-            drift_order: None,
-            fibre: 0.0,
-            node: None,
-            member: None,
-            station: None,
-            fibre_yz: None,
-            lines: vec![],
-        },
-        Channel {
-            name: "a_mid".into(),
-            x: vbi_fe::reference::PONTELAGOSCURO_MIDSPAN,
-            direction: vbi_update::measured::Direction::Vertical,
-            quantity: Quantity::Acceleration,
-            unit: "m/s2".into(),
-            sigma: Some(0.01),
-            offset: false,
-            drift: false,
-            drift_order: None,
-            fibre: 0.0,
-            node: None,
-            member: None,
-            station: None,
-            fibre_yz: None,
-            lines: vec![],
-        },
+        Channel { sigma: Some(2e-5), offset: true, drift: true, ..Channel::at("w_mid", mid, Quantity::Displacement, "m") },
+        Channel { sigma: Some(0.01), ..Channel::at("a_mid", mid, Quantity::Acceleration, "m/s2") },
     ];
     let spec = TrainSpec {
         name: "test train".into(),
@@ -322,23 +291,7 @@ fn measured_modes_and_passages_are_fitted_in_one_run() {
 #[test]
 fn bad_records_are_named_by_line_and_field() {
     let train = Train::parse_csv(TRAIN, "t").unwrap().remove(0).1;
-    let ch = vec![Channel {
-        name: "w".into(),
-        x: vbi_fe::reference::PONTELAGOSCURO_MIDSPAN,
-        direction: vbi_update::measured::Direction::Vertical,
-        quantity: Quantity::Displacement,
-        unit: "m".into(),
-        sigma: None,
-        offset: false,
-        drift: false,
-        drift_order: None,
-        fibre: 0.0,
-        node: None,
-        member: None,
-        station: None,
-        fibre_yz: None,
-        lines: vec![],
-    }];
+    let ch = vec![Channel::at("w", vbi_fe::reference::PONTELAGOSCURO_MIDSPAN, Quantity::Displacement, "m")];
     let spec =
         TrainSpec { name: "t".into(), model: VehicleModelKind::SprungMass, speed_kmh: 100.0, x0: Some(0.0), direction: Default::default() };
     let csv = |rows: &[&str]| format!("time,w\n{}\n", rows.join("\n"));

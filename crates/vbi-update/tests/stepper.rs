@@ -16,23 +16,7 @@ use vbi_update::track_scan::{dip_responses, dip_responses_per_point, scan_with, 
 const TRAIN: &str = include_str!("data/two_coaches.csv");
 
 fn channel(name: &str, x: f64, quantity: Quantity) -> Channel {
-    Channel {
-        name: name.into(),
-        x,
-        direction: vbi_update::measured::Direction::Vertical,
-        quantity,
-        unit: "-".into(),
-        sigma: Some(1.0),
-        offset: false,
-        drift: false,
-        drift_order: None,
-        fibre: 1.2,
-        node: None,
-        member: None,
-        station: None,
-        fibre_yz: None,
-        lines: vec![],
-    }
+    Channel { sigma: Some(1.0), fibre: 1.2, ..Channel::at(name, x, quantity, "-") }
 }
 
 fn record(model: VehicleModelKind, train: Train, n: usize) -> Record {

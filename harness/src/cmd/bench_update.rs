@@ -192,21 +192,11 @@ fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
     let st = truth.state(&[12.0, 2e-3, 7.3 / 12.0])?;
     let mid = vbi_fe::reference::PONTELAGOSCURO_MIDSPAN;
     let ch = |name: &str, x: f64, quantity: Quantity, sigma: f64, offset: bool, drift: bool| Channel {
-        name: name.into(),
-        x,
-        direction: Direction::Vertical,
-        quantity,
-        unit: "SI".into(),
         sigma: Some(sigma),
         offset,
         drift,
-        drift_order: None,
         fibre: 1.2,
-        node: None,
-        member: None,
-        station: None,
-        fibre_yz: None,
-        lines: vec![],
+        ..Channel::at(name, x, quantity, "SI")
     };
     let channels = vec![
         ch("w_mid", mid, Quantity::Displacement, 2e-5, true, true),
@@ -457,21 +447,13 @@ fn frame_passage_records(spec: &vbi_frame::FrameSpec) -> Result<Vec<vbi_update::
     use vbi_update::frame_passage::{declared_model, FramePassage};
     use vbi_update::passage::{simulate, Channel, Quantity, Record, TrainSpec};
     let ch = |name: &str, quantity: Quantity, node: Option<&str>, member: Option<&str>, sigma: f64| Channel {
-        name: name.into(),
-        x: f64::NAN,
-        direction: Direction::Vertical,
-        quantity,
-        unit: "SI".into(),
         sigma: Some(sigma),
         offset: quantity != Quantity::Acceleration,
-        drift: false,
-        drift_order: None,
-        fibre: 0.0,
         node: node.map(Into::into),
         member: member.map(Into::into),
         station: member.map(|_| 0.5),
         fibre_yz: member.map(|_| [0.0, 0.0]),
-        lines: vec![],
+        ..Channel::at(name, f64::NAN, quantity, "SI")
     };
     let channels = vec![
         ch("w_mid", Quantity::Displacement, Some("La6"), None, 2e-5),
