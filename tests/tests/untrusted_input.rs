@@ -107,7 +107,7 @@ fn passage_units_are_converted_or_refused() {
         assert!(e.contains("p.toml:11: field 'channel[1].sigma'") && e.contains("positive"), "{s}: {e}");
     }
     let e = bad("quantity = \"displacement\"\nunit = \"m\"\ndirection = \"lateral\"\n");
-    assert!(e.contains("p.toml:11: field 'channel[1].direction'") && e.contains("vertical only"), "{e}");
+    assert!(e.contains("p.toml:11: field 'channel[1].direction'") && e.contains("a beam's channels (at an x) are vertical"), "{e}");
 }
 
 #[test]
