@@ -23,7 +23,9 @@
 //! (`Effect::implausible`: a global stiffness or mass change beyond ±30 %, a local loss beyond
 //! 50 %, a point mass beyond 20 % of the span's mass, a damping ratio outside 0.3–5 %, a
 //! suspension beyond a factor 2); a fitted value outside it is reported as a finding to question,
-//! not a fit ([`Selection::questioned`]).
+//! not a fit ([`Selection::questioned`]). So is a pair of effects whose parameters are correlated
+//! beyond [`COMPENSATING_CORRELATION`] at the final model (from the curvature of χ² there): each
+//! is named as compensating the other.
 //!
 //! **Adequacy.** After the last step the RMS residual is compared with the noise (`√(χ²/ν)`, the
 //! noise as declared or as read from the record): above [`ADEQUATE_RATIO`] the verdict says that
@@ -366,8 +368,10 @@ fn steps_of(model: &BeamWithEffects) -> Vec<f64> {
     lo.iter().zip(&hi).map(|(l, h)| 0.01 * (h - l)).collect()
 }
 
-/// Standard uncertainties from the curvature of χ² at `p` (see module docs).
-pub(crate) fn uncertainty(model: &BeamWithEffects, p: &[f64], target: &dyn Target) -> Vec<f64> {
+/// Standard uncertainties from the curvature of χ² at `p` (see module docs) and the parameters'
+/// correlation matrix `ρ_ab = C_ab/√(C_aa C_bb)` with `C = 2H⁻¹` (NaN where a parameter is
+/// unbounded).
+fn uncertainty_and_correlation(model: &BeamWithEffects, p: &[f64], target: &dyn Target) -> (Vec<f64>, Vec<Vec<f64>>) {
     let n = p.len();
     let f = |q: &[f64]| target.chi2_profiled(model, q);
     let hess = hessian(&f, p, &steps_of(model));
@@ -376,10 +380,15 @@ pub(crate) fn uncertainty(model: &BeamWithEffects, p: &[f64], target: &dyn Targe
     let mut inv = faer::Mat::<f64>::identity(n, n);
     faer::linalg::solvers::Solve::solve_in_place(&hess.partial_piv_lu(), inv.as_mut());
     if (0..n).any(|j| !inv[(j, j)].is_finite()) {
-        return vec![f64::INFINITY; n];
+        return (vec![f64::INFINITY; n], vec![vec![f64::NAN; n]; n]);
     }
-    (0..n).map(|j| (2.0 * inv[(j, j)]).abs().sqrt()).collect()
+    let corr = (0..n).map(|a| (0..n).map(|b| inv[(a, b)] / (inv[(a, a)] * inv[(b, b)]).abs().sqrt()).collect()).collect();
+    ((0..n).map(|j| (2.0 * inv[(j, j)]).abs().sqrt()).collect(), corr)
 }
+
+/// Two effects whose parameters are correlated beyond this at the final model compensate each
+/// other: the data fix their combination, not each of them.
+pub const COMPENSATING_CORRELATION: f64 = 0.9;
 
 /// Observables the data lack, predicted by a model: (label, value, uncertainty).
 fn observables(model: &BeamWithEffects, p: &[f64], data: &ModalData) -> Vec<(String, f64, f64)> {
@@ -618,9 +627,10 @@ pub fn select(target: &mut dyn Target, nu: usize, declared: &BeamWithEffects, li
     if steps.last().is_some_and(|s: &Step| s.added.is_some()) && chosen.len() == opt.max_effects && chi2_cur > noise {
         steps.push(limit_step(&*target, &fin, &p_cur, chi2_cur, nu, opt.max_effects));
     }
-    let (sigma, adequacy) =
+    let (sigma, corr, adequacy) =
         timed(&mut timings, "uncertainties".into(), &*target, || uncertainty_and_adequacy(&fin, &p_cur, &*target, chi2_cur, nu));
-    let questioned = questioned(&chosen, library, &p_cur);
+    let mut questioned = questioned(&chosen, library, &p_cur);
+    compensating(&chosen, library, &corr, &mut questioned);
     Ok(Selection { chi2_before, chi2_after: chi2_cur, chosen, params: p_cur, sigma, unique, steps, timings, adequacy, questioned })
 }
 
@@ -708,11 +718,53 @@ fn decide(
 /// The uncertainties at the final model, scaled (the curvature counts every residual as
 /// independent and the noise as stated: by the correlation time and, where the residual exceeds
 /// the noise, by the Birge ratio), and the adequacy verdict.
-fn uncertainty_and_adequacy(fin: &BeamWithEffects, p: &[f64], target: &dyn Target, chi2: f64, nu: usize) -> (Vec<f64>, Adequacy) {
+fn uncertainty_and_adequacy(
+    fin: &BeamWithEffects,
+    p: &[f64],
+    target: &dyn Target,
+    chi2: f64,
+    nu: usize,
+) -> (Vec<f64>, Vec<Vec<f64>>, Adequacy) {
     let tau = target.correlation_time(fin, p);
     let inflation = (tau.max(1.0) * (chi2 / nu.max(1) as f64).max(1.0)).sqrt();
-    let sigma = uncertainty(fin, p, target).into_iter().map(|s| s * inflation).collect();
-    (sigma, Adequacy::of(chi2, nu, tau, fin.effects.len(), target.noise_scale_uncertainty()))
+    let (sigma, corr) = uncertainty_and_correlation(fin, p, target);
+    let sigma = sigma.into_iter().map(|s| s * inflation).collect();
+    (sigma, corr, Adequacy::of(chi2, nu, tau, fin.effects.len(), target.noise_scale_uncertainty()))
+}
+
+/// Per pair of chosen effects whose parameters are correlated beyond
+/// [`COMPENSATING_CORRELATION`], a note on each naming the other (appended to `questioned`).
+fn compensating(chosen: &[usize], library: &[&dyn Effect], corr: &[Vec<f64>], questioned: &mut [Option<String>]) {
+    let mut ranges = Vec::new();
+    let mut k = 0;
+    for &i in chosen {
+        let n = library[i].parameters().len();
+        ranges.push(k..k + n);
+        k += n;
+    }
+    for a in 0..chosen.len() {
+        for b in 0..chosen.len() {
+            let rho = ranges[a]
+                .clone()
+                .flat_map(|x| ranges[b].clone().map(move |y| (x, y)))
+                .filter_map(|(x, y)| corr.get(x).and_then(|r| r.get(y)).copied())
+                .filter(|r| r.is_finite())
+                .fold(0.0f64, |m, r| if r.abs() > m.abs() { r } else { m });
+            if a == b || rho.abs() <= COMPENSATING_CORRELATION {
+                continue;
+            }
+            // |ρ| a little above 1 is a curvature not quite positive there: a full degeneracy
+            let note = format!(
+                "it compensates {} (parameter correlation {:+.2}): the data fix their combination, not each of them",
+                library[chosen[b]].name(),
+                rho.clamp(-1.0, 1.0)
+            );
+            questioned[a] = Some(match questioned[a].take() {
+                Some(q) => format!("{q}; {note}"),
+                None => note,
+            });
+        }
+    }
 }
 
 /// Per chosen effect, why its fitted values are implausible (or `None`).

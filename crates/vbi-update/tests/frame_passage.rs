@@ -235,4 +235,7 @@ fn a_beam_declared_for_a_frames_records_adds_nothing_or_says_it_is_inadequate() 
         r.effects.iter().map(|e| &e.1).collect::<Vec<_>>()
     );
     assert!(r.effects.is_empty() || !r.adequacy.adequate, "{:?} with the verdict {}", r.effects, r.adequacy.verdict);
+    // and effects that only trade against each other are named so
+    let named = r.questioned.iter().flatten().filter(|q| q.contains("compensates")).count();
+    assert!(r.effects.len() < 2 || named >= 2, "{:?}: {:?}", r.effects, r.questioned);
 }
