@@ -262,6 +262,14 @@ pub struct TrainSpec {
     pub direction: Travel,
 }
 
+impl TrainSpec {
+    /// The train `name` (catalogue or file) as `model`, crossing left to right at `speed_kmh`,
+    /// its arrival to be estimated.
+    pub fn new(name: &str, model: VehicleModelKind, speed_kmh: f64) -> Self {
+        Self { name: name.into(), model, speed_kmh, x0: None, direction: Travel::LeftToRight }
+    }
+}
+
 /// Which way a train crosses the bridge.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -435,6 +443,23 @@ impl Record {
         rec.quiet = quiet_ranges(&sc.quiet, rec.t0, rec.dt, rec.values[0].len())
             .map_err(|why| UpdateError::file(&name, vbi_io::toml_key_line(&text, "quiet"), "quiet", why))?;
         Ok(rec)
+    }
+
+    /// A record of `n` zero samples every `dt` s on `channels` (SI, their noise as declared):
+    /// one a model fills ([`simulate`]) or a caller writes into.
+    pub fn blank(name: &str, dt: f64, n: usize, channels: Vec<Channel>, train_spec: TrainSpec, train: Train) -> Self {
+        Self {
+            name: name.into(),
+            dt,
+            t0: 0.0,
+            values: vec![vec![0.0; n]; channels.len()],
+            channels,
+            train_spec,
+            train,
+            estimate_speed: false,
+            quiet: vec![],
+            noise: vec![],
+        }
     }
 
     /// Keep the samples within the analysis window `[a, b]` (the CSV's clock, s): at least 16

@@ -53,25 +53,8 @@ fn skeleton(with_strains: bool) -> Record {
     }
     let (v, dt) = (100.0 / 3.6, 0.005);
     let n = ((5.0 + 30.0 + train.length) / v / dt) as usize + 200;
-    let spec = TrainSpec {
-        name: "test train".into(),
-        model: VehicleModelKind::SprungMass,
-        speed_kmh: 100.0,
-        x0: None,
-        direction: Default::default(),
-    };
-    Record {
-        name: format!("truss{}", if with_strains { " with gauges" } else { "" }),
-        dt,
-        t0: 0.0,
-        values: vec![vec![0.0; n]; channels.len()],
-        channels,
-        train_spec: spec,
-        train,
-        estimate_speed: false,
-        quiet: vec![],
-        noise: vec![],
-    }
+    let spec = TrainSpec::new("test train", VehicleModelKind::SprungMass, 100.0);
+    Record::blank(&format!("truss{}", if with_strains { " with gauges" } else { "" }), dt, n, channels, spec, train)
 }
 
 /// The record of the truth (the roller's spring 10^7.7 N/m) with white noise.

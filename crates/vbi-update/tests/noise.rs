@@ -41,25 +41,8 @@ fn record(truth: &BeamWithEffects, p: &[f64], lead: f64, tail: f64, seed: u64) -
     let v = 100.0 / 3.6;
     let dt = 0.005;
     let n = ((lead + vbi_fe::reference::PONTELAGOSCURO_SPAN + train.length) / v / dt + tail / dt) as usize;
-    let spec = TrainSpec {
-        name: "test train".into(),
-        model: VehicleModelKind::SprungMass,
-        speed_kmh: 100.0,
-        x0: None,
-        direction: Default::default(),
-    };
-    let mut rec = Record {
-        name: format!("lead {lead} m"),
-        dt,
-        t0: 0.0,
-        values: vec![vec![0.0; n]; 3],
-        channels,
-        train_spec: spec,
-        train,
-        estimate_speed: false,
-        quiet: vec![],
-        noise: vec![],
-    };
+    let spec = TrainSpec::new("test train", VehicleModelKind::SprungMass, 100.0);
+    let mut rec = Record::blank(&format!("lead {lead} m"), dt, n, channels, spec, train);
     let sim = simulate(&truth.state(p).unwrap(), &rec, v, -lead, n).unwrap();
     let mut rng = SplitMix::new(seed);
     let sd = [2e-5, 0.01, 2e-5];

@@ -33,28 +33,11 @@ fn record(effect: &dyn Effect, p: &[f64], kmh: f64, seed: u64) -> Record {
         Channel { sigma: Some(2e-5), offset: true, drift: true, ..Channel::at("w_mid", mid, Quantity::Displacement, "m") },
         Channel { sigma: Some(0.01), ..Channel::at("a_mid", mid, Quantity::Acceleration, "m/s2") },
     ];
-    let spec = TrainSpec {
-        name: "test train".into(),
-        model: VehicleModelKind::SprungMass,
-        speed_kmh: kmh,
-        x0: None,
-        direction: Default::default(),
-    };
+    let spec = TrainSpec::new("test train", VehicleModelKind::SprungMass, kmh);
     let v = kmh / 3.6;
     let dt = 0.005;
     let n = ((5.0 + vbi_fe::reference::PONTELAGOSCURO_SPAN + 51.0) / v / dt) as usize + 100;
-    let mut rec = Record {
-        name: format!("{kmh} km/h"),
-        dt,
-        values: vec![vec![0.0; n]; 2],
-        channels,
-        train_spec: spec,
-        train,
-        estimate_speed: false,
-        t0: 0.0,
-        quiet: vec![],
-        noise: vec![],
-    };
+    let mut rec = Record::blank(&format!("{kmh} km/h"), dt, n, channels, spec, train);
     let truth = BeamWithEffects { base: base(), effects: vec![effect], frame: None };
     let sim = simulate(&truth.state(p).unwrap(), &rec, v, -5.0, n).unwrap();
     let mut rng = SplitMix::new(seed);
@@ -346,25 +329,8 @@ fn a_passage_is_integrated_at_the_model_step_and_sampled_at_the_record_times() {
     let duration = (5.0 + vbi_fe::reference::PONTELAGOSCURO_SPAN + 51.0) / v + 0.5;
     let at = |dt: f64| {
         let n = (duration / dt) as usize;
-        let spec = TrainSpec {
-            name: "test train".into(),
-            model: VehicleModelKind::SprungMass,
-            speed_kmh: kmh,
-            x0: None,
-            direction: Default::default(),
-        };
-        let rec = Record {
-            name: format!("{dt} s"),
-            dt,
-            values: vec![vec![0.0; n]],
-            channels: vec![channel.clone()],
-            train_spec: spec,
-            train: train.clone(),
-            estimate_speed: false,
-            t0: 0.0,
-            quiet: vec![],
-            noise: vec![],
-        };
+        let spec = TrainSpec::new("test train", VehicleModelKind::SprungMass, kmh);
+        let rec = Record::blank(&format!("{dt} s"), dt, n, vec![channel.clone()], spec, train.clone());
         let a = simulate(&st, &rec, v, -5.0, n).unwrap().remove(0);
         (rec, a)
     };

@@ -26,19 +26,7 @@ fn record(model: VehicleModelKind, train: Train, n: usize) -> Record {
         channel("w_q", 14.85, Quantity::Displacement),
         channel("e", 20.0, Quantity::Strain),
     ];
-    let spec = TrainSpec { name: "t".into(), model, speed_kmh: 100.0, x0: None, direction: Default::default() };
-    Record {
-        name: "r".into(),
-        dt: 0.005,
-        values: vec![vec![0.0; n]; 4],
-        channels,
-        train_spec: spec,
-        train,
-        estimate_speed: false,
-        t0: 0.0,
-        quiet: vec![],
-        noise: vec![],
-    }
+    Record::blank("r", 0.005, n, channels, TrainSpec::new("t", model, 100.0), train)
 }
 
 #[test]

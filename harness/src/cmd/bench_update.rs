@@ -210,25 +210,8 @@ fn passage_records(duration: f64) -> Result<Vec<vbi_update::passage::Record>> {
     let mut rng = vbi_core::track::SplitMix::new(11);
     let mut out = Vec::new();
     for kmh in [90.0, 120.0] {
-        let spec = TrainSpec {
-            name: "ec1-9".into(),
-            model: vbi_core::vehicle::VehicleModelKind::SprungMass,
-            speed_kmh: kmh,
-            x0: None,
-            direction: Default::default(),
-        };
-        let mut rec = Record {
-            name: format!("ec1-9 at {kmh} km/h"),
-            dt,
-            values: vec![vec![0.0; n]; channels.len()],
-            channels: channels.clone(),
-            train_spec: spec,
-            train: train.clone(),
-            estimate_speed: false,
-            t0: 0.0,
-            quiet: vec![],
-            noise: vec![],
-        };
+        let spec = TrainSpec::new("ec1-9", vbi_core::vehicle::VehicleModelKind::SprungMass, kmh);
+        let mut rec = Record::blank(&format!("ec1-9 at {kmh} km/h"), dt, n, channels.clone(), spec, train.clone());
         let sim = simulate(&st, &rec, kmh / 3.6, -40.0, n)?;
         rec.values = sim
             .iter()
@@ -464,23 +447,9 @@ fn frame_passage_records(spec: &vbi_frame::FrameSpec) -> Result<Vec<vbi_update::
     let train = vbi_core::train::Train::catalogue("ec1-9")?;
     let mut records: Vec<Record> = [90.0, 120.0]
         .iter()
-        .map(|&kmh| Record {
-            name: format!("ec1-9 at {kmh} km/h"),
-            dt,
-            values: vec![vec![0.0; n]; channels.len()],
-            channels: channels.clone(),
-            train_spec: TrainSpec {
-                name: "ec1-9".into(),
-                model: vbi_core::vehicle::VehicleModelKind::SprungMass,
-                speed_kmh: kmh,
-                x0: None,
-                direction: Default::default(),
-            },
-            train: train.clone(),
-            estimate_speed: false,
-            t0: 0.0,
-            quiet: vec![],
-            noise: vec![],
+        .map(|&kmh| {
+            let spec = TrainSpec::new("ec1-9", vbi_core::vehicle::VehicleModelKind::SprungMass, kmh);
+            Record::blank(&format!("ec1-9 at {kmh} km/h"), dt, n, channels.clone(), spec, train.clone())
         })
         .collect();
     let fp = std::sync::Arc::new(FramePassage::new(spec.clone(), 20, 0.01, &records)?);

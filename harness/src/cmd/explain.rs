@@ -193,21 +193,38 @@ fn passage_frame(
     Ok(Some(vbi_update::frame_passage::FramePassage::new(spec, a.frame_modes, a.frame_damping, records)?))
 }
 
+/// What the loop is doing: a spinner on a terminal; without one (a log, CI), where the spinner
+/// shows nothing, each stage as a line with the seconds since the start.
+struct Progress {
+    bar: indicatif::ProgressBar,
+    tty: bool,
+    started: std::time::Instant,
+}
+
+impl Progress {
+    fn new() -> Self {
+        let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
+        Self { bar: indicatif::ProgressBar::new_spinner(), tty, started: std::time::Instant::now() }
+    }
+    fn say(&self, m: &str) {
+        if self.tty {
+            self.bar.set_message(m.to_string())
+        } else {
+            eprintln!("[{:.0} s] {m}", self.started.elapsed().as_secs_f64())
+        }
+    }
+    fn finish_and_clear(&self) {
+        self.bar.finish_and_clear()
+    }
+}
+
 /// Passage records: align, fit, report.
 fn passages(a: &Args) -> Result<()> {
     let (records, modes) = passage_inputs(a)?;
     let bridge = PassageBridge::of(a, &records, modes.is_some())?;
     let lib = library(&a.effects)?;
-    let bar = indicatif::ProgressBar::new_spinner();
-    let (tty, started) = (std::io::IsTerminal::is_terminal(&std::io::stderr()), std::time::Instant::now());
-    // without a terminal (a log, CI) the spinner shows nothing: each stage as a line instead
-    let progress = |m: &str| {
-        if tty {
-            bar.set_message(m.to_string())
-        } else {
-            eprintln!("[{:.0} s] {m}", started.elapsed().as_secs_f64())
-        }
-    };
+    let bar = Progress::new();
+    let progress = |m: &str| bar.say(m);
     let opt = Options { progress: Some(&progress), seed: a.seed, ..Default::default() };
     let (line, declared_json) = (bridge.describe(), bridge.json()?);
     let r = bridge.explain(&records, modes.as_ref(), &lib, &opt);
@@ -348,16 +365,8 @@ pub fn main(a: Args) -> Result<()> {
     }
     let base = declared(a.model.as_deref())?;
     let library = library(&a.effects)?;
-    let bar = indicatif::ProgressBar::new_spinner();
-    let (tty, started) = (std::io::IsTerminal::is_terminal(&std::io::stderr()), std::time::Instant::now());
-    // without a terminal (a log, CI) the spinner shows nothing: each stage as a line instead
-    let progress = |m: &str| {
-        if tty {
-            bar.set_message(m.to_string())
-        } else {
-            eprintln!("[{:.0} s] {m}", started.elapsed().as_secs_f64())
-        }
-    };
+    let bar = Progress::new();
+    let progress = |m: &str| bar.say(m);
     let r = explain_modes(&data, &base, &library, &Options { progress: Some(&progress), seed: a.seed, ..Default::default() });
     bar.finish_and_clear();
     let r = r?;
