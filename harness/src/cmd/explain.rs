@@ -36,7 +36,9 @@ pub struct Args {
     /// Pontelagoscuro side span) against the measured modes: the seed's two-density update, then
     /// the loop (far support, track mass, bracing stiffness). The model needs the groups `lower`,
     /// `stringer`, `upper`, `bracing` and the measured sensors' names. Writes report.md,
-    /// calibration.json and calibrated.frame.
+    /// calibration.json and calibrated.frame. With passage records instead: explain them on the
+    /// frame (without a value the shipped reconstructed Pontelagoscuro frame), channels at its
+    /// nodes and members (docs/measured-data.md).
     #[arg(long, num_args = 0..=1, default_missing_value = "builtin")]
     frame: Option<String>,
     /// With --frame: reconstruct the frame from an evidence set (a `*.evidence` file, or without
