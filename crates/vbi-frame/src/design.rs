@@ -140,17 +140,27 @@ struct Point {
     xi: f64,
 }
 
-/// (N, M_y, M_z) at a point for a global displacement vector, with the element's local stiffness
-/// `kl` (computed once per point, not per load case); only the five rows of the end forces that
-/// N, M_y and M_z need are formed.
-fn forces(fr: &Frame, p: &Point, kl: &crate::element::M12, u: &[f64]) -> [f64; 3] {
-    let el = &fr.mesh().elements[p.element];
-    let mut d = [0.0; 12];
-    d[..6].copy_from_slice(&u[6 * el.nodes[0]..6 * el.nodes[0] + 6]);
-    d[6..].copy_from_slice(&u[6 * el.nodes[1]..6 * el.nodes[1] + 6]);
-    let dl = crate::element::to_local(&d, &el.rot);
-    let f = |r: usize| -> f64 { (0..12).map(|c| kl[r][c] * dl[c]).sum() };
-    [f(6), -f(4) * (1.0 - p.xi) + f(10) * p.xi, -f(5) * (1.0 - p.xi) + f(11) * p.xi]
+/// The rows that give (N, M_y, M_z) at a point from its element's twelve global displacements:
+/// the local stiffness rows of the end forces (N from row 6, the moments interpolated between
+/// the ends' rows 4/10 and 5/11 at ξ) times the element's rotation, formed once per point so that
+/// each load case costs three dot products of twelve.
+fn force_rows(p: &Point, kl: &crate::element::M12, rot: &[[f64; 3]; 3]) -> [[f64; 12]; 3] {
+    let mut local = [[0.0; 12]; 3];
+    for c in 0..12 {
+        local[0][c] = kl[6][c];
+        local[1][c] = -kl[4][c] * (1.0 - p.xi) + kl[10][c] * p.xi;
+        local[2][c] = -kl[5][c] * (1.0 - p.xi) + kl[11][c] * p.xi;
+    }
+    // local displacements are R·d per node block: a row g acting on them is gᵀR on the global ones
+    let mut rows = [[0.0; 12]; 3];
+    for (row, l) in rows.iter_mut().zip(&local) {
+        for blk in 0..4 {
+            for k in 0..3 {
+                row[3 * blk + k] = (0..3).map(|i| l[3 * blk + i] * rot[i][k]).sum();
+            }
+        }
+    }
+    rows
 }
 
 /// The dead load as nodal loads `(mesh node, DOF, N)`: each element's weight (structural and
@@ -216,8 +226,15 @@ fn influence(fr: &Frame, opt: &DesignOptions, only: Option<&[bool]>) -> Result<(
         .iter()
         .map(|p| {
             let el = &mesh.elements[p.element];
-            let kl = el.local_stiffness();
-            cases.iter().map(|u| forces(fr, p, kl, u)).collect()
+            let rows = force_rows(p, el.local_stiffness(), &el.rot);
+            let (a, b) = (6 * el.nodes[0], 6 * el.nodes[1]);
+            cases
+                .iter()
+                .map(|u| {
+                    let d = |c: usize| if c < 6 { u[a + c] } else { u[b + c - 6] };
+                    rows.map(|row| (0..12).map(|c| row[c] * d(c)).sum())
+                })
+                .collect()
         })
         .collect();
     let xs: Vec<f64> = rails[0].iter().map(|(x, _)| *x).collect();
@@ -264,8 +281,15 @@ struct Pc {
     nb: f64,
 }
 
+/// Train positions superposed per block: the block's internal forces are one matrix product.
+const POSITION_BLOCK: usize = 64;
+
 /// Per point, over the train's positions: the largest stress, compression and utilisation (the
-/// first position to reach it names the governing check).
+/// larger of the largest yield ratio and the largest buckling interaction names the governing
+/// check; `utilisation` is the same per position, the maximum over positions of the larger). The internal forces of a block of
+/// positions are `Q = W S`: W (positions × cases) the axle loads' shares of each station and 1 for
+/// the dead load, S (cases × 3·points) the influences — one dense product instead of a sum per
+/// axle (W is about half full: a train covers the span).
 #[allow(clippy::type_complexity)]
 fn position_maxima(
     pc: &[Pc],
@@ -274,40 +298,43 @@ fn position_maxima(
     positions: &[Vec<(usize, f64)>],
     fy: f64,
 ) -> (Vec<f64>, Vec<f64>, Vec<(f64, Governing)>) {
-    // the influences laid out by case and component, over the points (the train's positions then
-    // sum contiguous rows, which vectorises): soa[case][k][point]
     let np = pc.len();
-    let mut soa = vec![[vec![0.0; np], vec![0.0; np], vec![0.0; np]]; ns + 1];
-    for (pi, inf) in infl.iter().enumerate() {
-        for (c, row) in inf.iter().enumerate() {
-            for k in 0..3 {
-                soa[c][k][pi] = row[k];
+    let s = Mat::<f64>::from_fn(ns + 1, 3 * np, |c, col| infl[col % np][c][col / np]);
+    // per point over the positions: the largest stress (its yield utilisation is stress/f_y) and
+    // the largest buckling interaction N/N_b,Rd + σ_b/f_y (in compression)
+    let (mut stress, mut comp, mut buckling) = (vec![0.0f64; np], vec![0.0f64; np], vec![f64::NEG_INFINITY; np]);
+    let mut q = Mat::<f64>::zeros(POSITION_BLOCK, 3 * np);
+    let inv_fy = 1.0 / fy;
+    for block in positions.chunks(POSITION_BLOCK) {
+        let nb = block.len();
+        let mut w = Mat::<f64>::zeros(nb, ns + 1);
+        for (r, pos) in block.iter().enumerate() {
+            w[(r, ns)] = 1.0;
+            for &(st, l) in pos {
+                w[(r, st)] += l;
             }
         }
-    }
-    let (mut stress, mut comp) = (vec![0.0f64; np], vec![0.0f64; np]);
-    let mut best: Vec<(f64, Governing)> = vec![(f64::NEG_INFINITY, Governing::Plate); np];
-    let mut q = [vec![0.0; np], vec![0.0; np], vec![0.0; np]];
-    for w in positions {
-        for k in 0..3 {
-            q[k].copy_from_slice(&soa[ns][k]);
-        }
-        for &(s, l) in w {
-            for k in 0..3 {
-                q[k].iter_mut().zip(&soa[s][k]).for_each(|(a, b)| *a += l * b);
-            }
-        }
+        faer::linalg::matmul::matmul(q.as_mut().subrows_mut(0, nb), faer::Accum::Replace, w.as_ref(), s.as_ref(), 1.0, faer::Par::Seq);
+        // point by point (faer's columns are contiguous), branch-free over the block's positions
         for (pi, c) in pc.iter().enumerate() {
-            let (n, m1, m2) = (q[0][pi], q[1][pi], q[2][pi]);
-            let bend = m1.abs() * c.zm / c.iy + m2.abs() * c.ym / c.iz;
-            stress[pi] = stress[pi].max(n.abs() / c.a + bend);
-            comp[pi] = comp[pi].max(-n);
-            let (u, gov) = utilisation(n, bend, c.a, c.nb, fy);
-            if u > best[pi].0 {
-                best[pi] = (u, gov);
+            let (nn, my, mz) = (&q.col_as_slice(pi)[..nb], &q.col_as_slice(np + pi)[..nb], &q.col_as_slice(2 * np + pi)[..nb]);
+            let (zm_iy, ym_iz, inv_a, inv_nb) = (c.zm / c.iy, c.ym / c.iz, 1.0 / c.a, 1.0 / c.nb);
+            let (mut st, mut cm, mut bk) = (stress[pi], comp[pi], buckling[pi]);
+            for r in 0..nb {
+                let (n, m1, m2) = (nn[r], my[r], mz[r]);
+                let bend = m1.abs() * zm_iy + m2.abs() * ym_iz;
+                st = st.max(n.abs() * inv_a + bend);
+                cm = cm.max(-n);
+                bk = bk.max(if n < 0.0 { -n * inv_nb + bend * inv_fy } else { 0.0 });
             }
+            (stress[pi], comp[pi], buckling[pi]) = (st, cm, bk);
         }
     }
+    let best = stress
+        .iter()
+        .zip(&buckling)
+        .map(|(&st, &bk)| if bk > st * inv_fy { (bk, Governing::Buckling) } else { (st * inv_fy, Governing::Yield) })
+        .collect();
     (stress, comp, best)
 }
 

@@ -47,8 +47,19 @@ impl Options {
     }
 }
 
+/// `aᵀb` in eight interleaved partial sums (independent accumulators the compiler vectorises;
+/// a single running sum must keep its order and runs one multiply-add at a time). The
+/// orthogonalisation against the basis is most of a Lanczos run's work.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    let mut acc = [0.0f64; 8];
+    for (x, y) in ca.zip(cb) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    acc.iter().sum::<f64>() + tail
 }
 
 /// A small deterministic generator for the start vector (reproducible runs).
@@ -169,63 +180,60 @@ fn one_run(
 ) -> Result<(Vec<Pair>, usize)> {
     let n = m.nrows();
     let max_basis = opts.max_basis.min(n - locked.len());
-    let mut q: Vec<Vec<f64>> = Vec::new();
-    let mut mq: Vec<Vec<f64>> = Vec::new();
+    let mut basis = Basis { n, q: Vec::new(), mq: Vec::new() };
     let mut alpha: Vec<f64> = Vec::new();
     let mut beta: Vec<f64> = Vec::new();
     let mut w = start_vector(n, seed);
     let mut mw = vec![0.0; n];
     let mut seed = seed * 1000;
     let mut rhs = Mat::<f64>::zeros(n, 1);
-    let orth = |w: &mut Vec<f64>, q: &[Vec<f64>], mq: &[Vec<f64>]| orthogonalise(w, locked, q, mq);
     loop {
-        orth(&mut w, &q, &mq);
+        orthogonalise(&mut w, locked, &basis);
         matvec(m, &w, &mut mw);
         let b = dot(&w, &mw).max(0.0).sqrt();
         if !b.is_finite() {
             return Err(FrameError::LinearAlgebra { what: "Lanczos".into(), reason: "a non-finite vector (check K and M)".into() });
         }
         let scale = alpha.iter().fold(0.0f64, |s, a| s.max(a.abs()));
-        if !q.is_empty() && b <= 1e-10 * scale {
+        if basis.len() > 0 && b <= 1e-10 * scale {
             // invariant subspace: continue with a fresh vector, decoupled in T
-            if q.len() >= max_basis {
+            if basis.len() >= max_basis {
                 break;
             }
             seed += 1;
             w = start_vector(n, seed);
-            orth(&mut w, &q, &mq);
+            orthogonalise(&mut w, locked, &basis);
             matvec(m, &w, &mut mw);
             let b2 = dot(&w, &mw).sqrt();
             w.iter_mut().for_each(|x| *x /= b2);
             mw.iter_mut().for_each(|x| *x /= b2);
             beta.push(0.0);
         } else {
-            if !q.is_empty() {
+            if basis.len() > 0 {
                 beta.push(b);
             }
             w.iter_mut().for_each(|x| *x /= b);
             mw.iter_mut().for_each(|x| *x /= b);
         }
-        q.push(std::mem::take(&mut w));
-        mq.push(std::mem::take(&mut mw));
-        let j = q.len() - 1;
+        basis.push(&w, &mw);
+        let j = basis.len() - 1;
         // w = Op q_j = A⁻¹ M q_j
         for i in 0..n {
-            rhs[(i, 0)] = mq[j][i];
+            rhs[(i, 0)] = basis.mcol(j)[i];
         }
         llt.solve_in_place(rhs.as_mut());
         w = (0..n).map(|i| rhs[(i, 0)]).collect();
         mw = vec![0.0; n];
-        alpha.push(dot(&mq[j], &w));
-        let mlen = q.len();
+        alpha.push(dot(basis.mcol(j), &w));
+        let mlen = basis.len();
         if (mlen >= want && mlen.is_multiple_of(5)) || mlen == max_basis {
             // β_m: the M-norm of the next (orthogonalised) vector
             let mut wt = w.clone();
-            orth(&mut wt, &q, &mq);
+            orthogonalise(&mut wt, locked, &basis);
             let mut mwt = vec![0.0; n];
             matvec(m, &wt, &mut mwt);
             let bm = dot(&wt, &mwt).max(0.0).sqrt();
-            if let Some(pairs) = converged(m, &q, &alpha, &beta, bm, want, mlen == max_basis, opts)? {
+            if let Some(pairs) = converged(m, &basis, &alpha, &beta, bm, want, mlen == max_basis, opts)? {
                 return Ok((pairs, mlen));
             }
         }
@@ -233,16 +241,49 @@ fn one_run(
     Err(FrameError::LinearAlgebra { what: "shift-invert Lanczos".into(), reason: "basis exhausted".into() })
 }
 
-/// Twice (classical Gram–Schmidt, repeated): `w` M-orthogonal to the locked vectors and the basis.
-fn orthogonalise(w: &mut [f64], locked: &[Pair], q: &[Vec<f64>], mq: &[Vec<f64>]) {
+/// The Lanczos vectors and their products with M, column after column in one contiguous block
+/// each, so that a Gram–Schmidt pass against the basis is two matrix–vector products.
+struct Basis {
+    n: usize,
+    q: Vec<f64>,
+    mq: Vec<f64>,
+}
+
+impl Basis {
+    fn len(&self) -> usize {
+        self.q.len() / self.n
+    }
+
+    fn push(&mut self, x: &[f64], mx: &[f64]) {
+        self.q.extend_from_slice(x);
+        self.mq.extend_from_slice(mx);
+    }
+
+    fn col(&self, j: usize) -> &[f64] {
+        &self.q[j * self.n..(j + 1) * self.n]
+    }
+
+    fn mcol(&self, j: usize) -> &[f64] {
+        &self.mq[j * self.n..(j + 1) * self.n]
+    }
+}
+
+/// Twice (classical Gram–Schmidt, repeated): `w` M-orthogonal to the locked vectors and the basis
+/// (`c = (MQ)ᵀw`, `w −= Q c`).
+fn orthogonalise(w: &mut [f64], locked: &[Pair], basis: &Basis) {
+    use faer::linalg::matmul::matmul;
+    use faer::{Accum, MatMut, MatRef, Par};
+    let (n, m) = (basis.n, basis.len());
+    let mut c = Mat::<f64>::zeros(m, 1);
     for _ in 0..2 {
         for (_, x, mx) in locked {
             let c = dot(mx, w);
             w.iter_mut().zip(x).for_each(|(a, b)| *a -= c * b);
         }
-        for (qi, mqi) in q.iter().zip(mq) {
-            let c = dot(mqi, w);
-            w.iter_mut().zip(qi).for_each(|(a, b)| *a -= c * b);
+        if m > 0 {
+            let (q, mq) = (MatRef::from_column_major_slice(&basis.q, n, m), MatRef::from_column_major_slice(&basis.mq, n, m));
+            matmul(c.as_mut(), Accum::Replace, mq.transpose(), MatRef::from_column_major_slice(w, n, 1), 1.0, Par::Seq);
+            matmul(MatMut::from_column_major_slice_mut(w, n, 1), Accum::Add, q, c.as_ref(), -1.0, Par::Seq);
         }
     }
 }
@@ -253,7 +294,7 @@ fn orthogonalise(w: &mut [f64], locked: &[Pair], q: &[Vec<f64>], mq: &[Vec<f64>]
 #[allow(clippy::too_many_arguments)]
 fn converged(
     m: &SparseColMat<usize, f64>,
-    q: &[Vec<f64>],
+    q: &Basis,
     alpha: &[f64],
     beta: &[f64],
     bm: f64,
@@ -281,9 +322,9 @@ fn converged(
         .map(|&i| {
             let lam = opts.shift + 1.0 / theta[i];
             let mut x = vec![0.0; n];
-            for (r, qr) in q.iter().enumerate() {
+            for r in 0..mlen {
                 let c = s[(r, i)];
-                x.iter_mut().zip(qr).for_each(|(a, b)| *a += c * b);
+                x.iter_mut().zip(q.col(r)).for_each(|(a, b)| *a += c * b);
             }
             let mut mx = vec![0.0; n];
             matvec(m, &x, &mut mx);

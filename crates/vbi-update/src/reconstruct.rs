@@ -42,6 +42,15 @@
 //! under Gaussian errors and priors), the Jacobian by forward differences (columns in parallel),
 //! steps clipped to the bounds. It stops when a step lowers the cost by less than [`MIN_DECREASE`]
 //! (or 1e-6 of itself) — converged — or reports where and why it stopped otherwise ([`Convergence`]).
+//! One evaluation solves its independent problems in parallel (the in-service modes, the modes
+//! under another model's assumptions, the service check).
+//!
+//! The cost is not smooth everywhere — the service penalty has a kink at its onset, the pairing
+//! of measured modes by MAC and the classification of modes as global switch — so it has several
+//! local optima, and which one a run reaches depends on its path. The staged loop's misfit floor
+//! (a fit of every parameter of which only the misfit is used) takes Broyden's secant updates
+//! between Jacobians ([`Options::floor_by_secant`]); the stages' fits take differences every
+//! iteration, because with secant updates their path ends in a worse optimum (docs/bridge-3d.md).
 //!
 //! ## Identifiability
 //! With `J` the evidence residuals' Jacobian in z, `F = JᵀJ` is the Fisher information relative
@@ -291,11 +300,16 @@ pub struct Options {
     pub max_iterations: usize,
     /// The service check every candidate must pass (penalised where it fails); none: no check.
     pub service: Option<Service>,
+    /// The staged loop's misfit floor (the fit of every parameter at once, of which only the
+    /// misfit is used) by Broyden's secant updates between Jacobians (default), or by differences
+    /// every iteration. The stages' own fits always take differences: with secant updates their
+    /// path ends in another optimum (docs/bridge-3d.md).
+    pub floor_by_secant: bool,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { n_modes: 12, max_iterations: 60, service: None }
+        Options { n_modes: 12, max_iterations: 60, service: None, floor_by_secant: true }
     }
 }
 
@@ -372,29 +386,57 @@ pub fn static_deflection(fr: &Frame, x_load: f64, load: f64, x: f64, at: At) -> 
     Ok(-read.iter().map(|&(n, w)| w * u[6 * n + 2]).sum::<f64>())
 }
 
-/// The model's variants under the assumptions the evidence asks for, built once each.
-struct Variants<'a> {
-    spec: &'a FrameSpec,
-    n_modes: usize,
+/// The model's variants under the assumptions the evidence asks for, each built once, their
+/// modes and the service check solved in parallel (one evaluation is three independent
+/// eigen/static problems: the in-service modes, the steel-only modes, the service check).
+struct Variants {
     frames: Vec<(Assumptions, Frame, Option<vbi_frame::Modes>)>,
+    service: Vec<vbi_frame::design::MemberCheck>,
 }
 
-impl Variants<'_> {
-    /// The frame under `a`, with its modes when `modes` is set.
-    fn get(&mut self, a: Assumptions, modes: bool) -> Result<(&Frame, Option<&vbi_frame::Modes>)> {
-        let k = match self.frames.iter().position(|(b, _, _)| *b == a) {
-            Some(k) => k,
-            None => {
-                self.frames.push((a, Frame::new(variant(self.spec, a))?, None));
-                self.frames.len() - 1
-            }
+impl Variants {
+    fn build(spec: &FrameSpec, ev: &Evidence, opt: &Options) -> Result<Self> {
+        let mut need: Vec<(Assumptions, bool)> = Vec::new();
+        let mut want = |a: Assumptions, modes: bool| match need.iter_mut().find(|(b, _)| *b == a) {
+            Some(e) => e.1 |= modes,
+            None => need.push((a, modes)),
         };
-        if modes && self.frames[k].2.is_none() {
-            let o = vbi_frame::lanczos::Options { max_runs: 1, ..vbi_frame::lanczos::Options::new(self.n_modes) };
-            let md = self.frames[k].1.modes_with(&o)?;
-            self.frames[k].2 = Some(md);
+        for it in &ev.items {
+            match it.quantity {
+                Quantity::Frequency { .. } => want(it.assumptions, true),
+                Quantity::Static { .. } => want(it.assumptions, false),
+                Quantity::Mass { .. } => {}
+            }
         }
-        let (_, fr, md) = &self.frames[k];
+        if ev.modes.is_some() {
+            want(Assumptions::default(), true);
+        }
+        if opt.service.is_some() {
+            want(Assumptions::default(), false);
+        }
+        let frames: Vec<Frame> = need.par_iter().map(|(a, _)| Frame::new(variant(spec, *a))).collect::<vbi_frame::Result<_>>()?;
+        let o = vbi_frame::lanczos::Options { max_runs: 1, ..vbi_frame::lanczos::Options::new(opt.n_modes) };
+        let in_service = need.iter().position(|(a, _)| *a == Assumptions::default());
+        let (modes, service) = rayon::join(
+            || {
+                frames
+                    .par_iter()
+                    .zip(&need)
+                    .map(|(fr, (_, m))| if *m { fr.modes_with(&o).map(Some) } else { Ok(None) })
+                    .collect::<vbi_frame::Result<Vec<_>>>()
+            },
+            || match (&opt.service, in_service) {
+                (Some(sv), Some(k)) => vbi_frame::design::service_check_members(&frames[k], &sv.axles, &sv.design, sv.only.as_deref()),
+                _ => Ok(vec![]),
+            },
+        );
+        let frames = need.into_iter().zip(frames).zip(modes?).map(|(((a, _), fr), md)| (a, fr, md)).collect();
+        Ok(Variants { frames, service: service? })
+    }
+
+    /// The frame under `a`, with its modes when the evidence needs them.
+    fn get(&self, a: Assumptions) -> Result<(&Frame, Option<&vbi_frame::Modes>)> {
+        let (_, fr, md) = self.frames.iter().find(|(b, _, _)| *b == a).ok_or_else(no_modes)?;
         Ok((fr, md.as_ref()))
     }
 }
@@ -406,12 +448,12 @@ fn no_modes() -> UpdateError {
 /// Everything the model at `x` predicts for the evidence.
 pub fn predict(base: &FrameSpec, params: &[Param], x: &[f64], ev: &Evidence, opt: &Options) -> Result<Prediction> {
     let spec = apply(base, params, x);
-    let mut vs = Variants { spec: &spec, n_modes: opt.n_modes, frames: vec![] };
+    let vs = Variants::build(&spec, ev, opt)?;
     let mut items = Vec::with_capacity(ev.items.len());
     for it in &ev.items {
         let v = match it.quantity {
             Quantity::Frequency { mode, n, .. } => {
-                let (fr, md) = vs.get(it.assumptions, true)?;
+                let (fr, md) = vs.get(it.assumptions)?;
                 nth_mode(fr, md.ok_or_else(no_modes)?, mode, n).ok_or_else(|| UpdateError::Mode {
                     mode: n,
                     reason: format!(
@@ -420,28 +462,22 @@ pub fn predict(base: &FrameSpec, params: &[Param], x: &[f64], ev: &Evidence, opt
                     ),
                 })?
             }
-            Quantity::Static { x_load, load, x, at, .. } => static_deflection(vs.get(it.assumptions, false)?.0, x_load, load, x, at)?,
+            Quantity::Static { x_load, load, x, at, .. } => static_deflection(vs.get(it.assumptions)?.0, x_load, load, x, at)?,
             Quantity::Mass { .. } => variant(&spec, it.assumptions).total_mass(),
         };
         items.push(v);
     }
     let (mut pairs, mut modes_residuals) = (vec![], vec![]);
     if let Some(m) = &ev.modes {
-        let (fr, md) = vs.get(Assumptions::default(), true)?;
+        let (fr, md) = vs.get(Assumptions::default())?;
         let md = md.ok_or_else(no_modes)?;
         let shapes = crate::frame::shapes_at_data(fr, md, &m.data)?;
         let (r, p) = crate::frame::residuals(&md.frequencies_hz(), &shapes, &m.data);
         modes_residuals = r;
         pairs = p.iter().map(|q| (q.measured, q.model, q.f_model, q.f_measured, q.mac)).collect();
     }
-    let service = match &opt.service {
-        Some(sv) => {
-            vbi_frame::design::service_check_members(vs.get(Assumptions::default(), false)?.0, &sv.axles, &sv.design, sv.only.as_deref())?
-        }
-        None => vec![],
-    };
     let steel = variant(&spec, Assumptions { steel_only: true, hinged: false }).total_mass();
-    Ok(Prediction { items, pairs, modes_residuals, mass_kg: (spec.total_mass(), steel), service })
+    Ok(Prediction { items, pairs, modes_residuals, mass_kg: (spec.total_mass(), steel), service: vs.service })
 }
 
 /// Whitened evidence residuals of a prediction: scalar items, then the measured modes.
@@ -743,23 +779,69 @@ struct Fit {
     evaluations: usize,
 }
 
+/// Trial steps with a Broyden-updated Jacobian before it is recomputed by differences.
+const STALE_TRIALS: usize = 2;
+
+/// How a Levenberg–Marquardt run gets its Jacobians, and its iteration budget.
+#[derive(Debug, Clone, Copy)]
+struct Budget {
+    iterations: usize,
+    /// Broyden's secant update between Jacobians by differences (see [`lm`]).
+    secant: bool,
+}
+
+impl Budget {
+    /// A Jacobian by differences every iteration.
+    fn differences(iterations: usize) -> Self {
+        Budget { iterations, secant: false }
+    }
+}
+
+/// Broyden's rank-1 update of `j` after the step `d` (free coordinates) changed the residuals
+/// from `r0` to `r1`: `J += (Δr − J d) dᵀ / dᵀd`, the least change of J that reproduces the
+/// step's secant. Linear rows (the priors) stay exact.
+fn broyden(j: &mut Mat<f64>, d: &[f64], r0: &[f64], r1: &[f64]) {
+    let dd: f64 = d.iter().map(|v| v * v).sum();
+    if dd <= 0.0 {
+        return;
+    }
+    for i in 0..j.nrows() {
+        let jd: f64 = (0..d.len()).map(|c| j[(i, c)] * d[c]).sum();
+        let e = (r1[i] - r0[i] - jd) / dd;
+        for (c, dc) in d.iter().enumerate() {
+            j[(i, c)] += e * dc;
+        }
+    }
+}
+
 /// Levenberg–Marquardt from `z` over the parameters `free` (the others held), see module docs.
-fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evidence, opt: &Options, max_iterations: usize) -> Result<Fit> {
+/// With `budget.secant`, the Jacobian is recomputed by differences at the start, whenever
+/// [`STALE_TRIALS`] steps with the updated one fail, and before convergence is declared (so
+/// convergence is judged on a fresh one); between, Broyden's update keeps it (one evaluation per
+/// step instead of one per parameter).
+fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evidence, opt: &Options, budget: Budget) -> Result<Fit> {
     let mut z = z;
     let (mut r, mut u) =
         stacked(base, params, &z, ev, opt).ok_or_else(|| invalid("model", &base.file, "fails at the starting point".into()))?;
     let mut evaluations = 1;
     let (mut lambda, mut it, mut last_decrease) = (1e-2, 0, f64::INFINITY);
+    let mut kept: Option<Mat<f64>> = None;
     let convergence = loop {
-        if it == max_iterations {
+        if it == budget.iterations {
             break Convergence::MaxIterations { last_decrease };
         }
         it += 1;
-        let j = jacobian(base, params, &z, (&r, &u), ev, opt, free)?;
-        evaluations += free.len();
+        let fresh = kept.is_none();
+        let mut j = match kept.take() {
+            Some(j) => j,
+            None => {
+                evaluations += free.len();
+                jacobian(base, params, &z, (&r, &u), ev, opt, free)?
+            }
+        };
         let c0 = cost(&r);
-        let mut improved = false;
-        for _ in 0..8 {
+        let mut step = None;
+        for _ in 0..if fresh { 8 } else { STALE_TRIALS } {
             let Some(d) = lm_step(&j, &r, lambda) else {
                 lambda *= 4.0;
                 continue;
@@ -772,16 +854,31 @@ fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evid
             evaluations += 1;
             match stacked(base, params, &zt, ev, opt) {
                 Some((rt, ut)) if cost(&rt) < c0 => {
-                    last_decrease = (c0 - cost(&rt)) / c0.max(1e-300);
-                    (z, r, u) = (zt, rt, ut);
+                    step = Some((zt, rt, ut));
                     lambda = (lambda / 3.0).max(1e-7);
-                    improved = true;
                     break;
                 }
                 _ => lambda *= 4.0,
             }
         }
-        if !improved || last_decrease < 1e-6 || last_decrease * c0 < MIN_DECREASE {
+        let Some((zt, rt, ut)) = step else {
+            if fresh {
+                break Convergence::Converged { iterations: it };
+            }
+            // the updated Jacobian no longer leads downhill: recompute it (not an iteration)
+            (it, lambda) = (it - 1, lambda / 16.0);
+            continue;
+        };
+        last_decrease = (c0 - cost(&rt)) / c0.max(1e-300);
+        let small = last_decrease < 1e-6 || last_decrease * c0 < MIN_DECREASE;
+        if budget.secant && !small {
+            let d: Vec<f64> = free.iter().map(|&k| zt[k] - z[k]).collect();
+            broyden(&mut j, &d, &r, &rt);
+            kept = Some(j);
+        }
+        (z, r, u) = (zt, rt, ut);
+        // a small step on an updated Jacobian is checked on a fresh one
+        if small && fresh {
             break Convergence::Converged { iterations: it };
         }
     };
@@ -836,7 +933,7 @@ fn check_all(base: &FrameSpec, params: &[Param], ev: &Evidence) -> Result<()> {
 pub fn reconstruct(base: &FrameSpec, params: &[Param], ev: &Evidence, opt: &Options) -> Result<Reconstruction> {
     check_all(base, params, ev)?;
     let all: Vec<usize> = (0..params.len()).collect();
-    let fit = lm(base, params, vec![0.0; params.len()], &all, ev, opt, opt.max_iterations)?;
+    let fit = lm(base, params, vec![0.0; params.len()], &all, ev, opt, Budget::differences(opt.max_iterations))?;
     finish(base, params, fit, ev, opt)
 }
 
@@ -894,13 +991,14 @@ pub fn reconstruct_staged(base: &FrameSpec, params: &[Param], ev: &Evidence, opt
     };
     // the misfit floor: every parameter fitted; its Birge ratio scales every score (module docs)
     let every: Vec<usize> = (0..params.len()).collect();
-    let full = lm(base, params, vec![0.0; params.len()], &every, ev, opt, opt.max_iterations)?;
+    let full =
+        lm(base, params, vec![0.0; params.len()], &every, ev, opt, Budget { iterations: opt.max_iterations, secant: opt.floor_by_secant })?;
     let ne = evidence_residuals(&predict(base, params, &to_x(params, &full.z), ev, opt)?, ev).len();
     let s2 = (cost(&full.r[..ne]) / ne as f64).max(1.0);
     let mut chosen: Vec<String> = Vec::new();
     let mut active = subset(&chosen, None);
     let all: Vec<usize> = (0..active.len()).collect();
-    let mut fit = lm(base, &active, vec![0.0; active.len()], &all, ev, opt, opt.max_iterations)?;
+    let mut fit = lm(base, &active, vec![0.0; active.len()], &all, ev, opt, Budget::differences(opt.max_iterations))?;
     let mut current = score(&fit.r, ne, s2, active.len());
     let mut stages = vec![Stage { added: None, candidates: vec![], score: current, k: active.len() }];
     let mut evaluations = full.evaluations + fit.evaluations;
@@ -911,7 +1009,7 @@ pub fn reconstruct_staged(base: &FrameSpec, params: &[Param], ev: &Evidence, opt
             // the current optimum, the candidate's parameters at their prior means
             let z0: Vec<f64> = ps.iter().map(|p| active.iter().position(|q| q == p).map_or(0.0, |k| fit.z[k])).collect();
             let own: Vec<usize> = (0..ps.len()).filter(|&k| ps[k].effect.as_ref() == Some(e)).collect();
-            let f = lm(base, &ps, z0, &own, ev, opt, 10)?;
+            let f = lm(base, &ps, z0, &own, ev, opt, Budget::differences(10))?;
             evaluations += f.evaluations;
             cands.push((e.clone(), score(&f.r, ne, s2, ps.len()), ps, f));
         }
@@ -925,7 +1023,7 @@ pub fn reconstruct_staged(base: &FrameSpec, params: &[Param], ev: &Evidence, opt
         let mut best: Option<(String, f64, Vec<Param>, Fit)> = None;
         for (e, _, ps, f) in cands.into_iter().take(JOINT_REFITS) {
             let all: Vec<usize> = (0..ps.len()).collect();
-            let joint = lm(base, &ps, f.z, &all, ev, opt, JOINT_ITERATIONS)?;
+            let joint = lm(base, &ps, f.z, &all, ev, opt, Budget::differences(JOINT_ITERATIONS))?;
             evaluations += joint.evaluations;
             let sc = score(&joint.r, ne, s2, ps.len());
             if best.as_ref().is_none_or(|b| sc < b.1) {
@@ -944,13 +1042,28 @@ pub fn reconstruct_staged(base: &FrameSpec, params: &[Param], ev: &Evidence, opt
     }
     // the final model refitted to convergence
     let all: Vec<usize> = (0..active.len()).collect();
-    let last = lm(base, &active, fit.z.clone(), &all, ev, opt, opt.max_iterations)?;
+    let last = lm(base, &active, fit.z.clone(), &all, ev, opt, Budget::differences(opt.max_iterations))?;
     evaluations += last.evaluations;
     fit = last;
     fit.evaluations = evaluations;
     let result = finish(base, &active, fit, ev, opt)?;
     let not_added = effects.into_iter().filter(|e| !chosen.contains(e)).collect();
     Ok(Staged { stages, not_added, result })
+}
+
+/// The fitted parameters as comment lines of a model file, `# fitted,<label>,<value>` (own
+/// scale), which [`fitted_values`] reads back: a reconstructed file records the point it was
+/// made from, so a re-run can be compared with it parameter by parameter.
+pub fn fitted_comment(params: &[Param], x: &[f64]) -> String {
+    params.iter().zip(x).map(|(p, v)| format!("# fitted,{},{v}\n", p.label)).collect()
+}
+
+/// The `# fitted,<label>,<value>` lines of a model file's text ([`fitted_comment`]).
+pub fn fitted_values(text: &str) -> Vec<(String, f64)> {
+    text.lines()
+        .filter_map(|l| l.strip_prefix("# fitted,"))
+        .filter_map(|l| l.rsplit_once(',').and_then(|(label, v)| Some((label.to_string(), v.trim().parse().ok()?))))
+        .collect()
 }
 
 fn before_x(params: &[Param]) -> Vec<f64> {

@@ -94,15 +94,31 @@ fn the_shipped_reconstructed_model_is_the_reconstruction_from_the_evidence() {
     // the effects the evidence supports (docs/bridge-3d.md): the bearings, the roller's friction,
     // the bracing's slip — not the racking factors
     assert_eq!(st.not_added, vec!["racking".to_string()], "{:?}", st.stages);
-    // the shipped file is this result: every section and group as recomputed (LM is deterministic;
-    // faer's run-time SIMD choice may change the last bits of the path, not the optimum's digits)
-    let mine = rc::apply(&base, &rec.params, &rec.x);
-    let shipped = vbi_frame::model::pontelagoscuro_reconstructed();
-    for (a, b) in mine.sections.iter().zip(&shipped.sections) {
-        assert!((a.a - b.a).abs() < 1e-3 * b.a && (a.iy - b.iy).abs() < 1e-3 * b.iy, "{}: A {} vs {}", a.name, a.a, b.a);
+    // the shipped file is this result: the parameters it records (`# fitted` lines) against the
+    // re-run's, each within 2√MIN_DECREASE of its posterior standard deviation. A run stops where a
+    // step lowers the cost by less than MIN_DECREASE; the cost is quadratic near the optimum with
+    // one unit per posterior variance (the undeflated one; the reported ratio, deflated by the
+    // Birge ratio, is larger), so a run stops within √MIN_DECREASE posterior σ of it, and two runs
+    // that differ in the last bits (a summation order, faer's run-time SIMD choice) within twice
+    // that. A different optimum is many σ away.
+    let text = include_str!("../../vbi-frame/data/pontelagoscuro.reconstructed.frame");
+    let fitted = rc::fitted_values(text);
+    assert_eq!(fitted.len(), rec.params.len(), "the shipped file records {} parameters", fitted.len());
+    for ((p, x), (label, xf)) in rec.params.iter().zip(&rec.x).zip(&fitted) {
+        assert_eq!(&p.label, label);
+        let ratio = rec.identifiability.params.iter().find(|q| q.label == p.label).unwrap().ratio;
+        let tol = 2.0 * rc::MIN_DECREASE.sqrt() * ratio * p.sigma;
+        assert!((x - xf).abs() <= tol, "{label}: re-run {x} vs shipped {xf} (within {tol}: posterior σ/prior σ {ratio})");
     }
-    for (a, b) in mine.groups.iter().zip(&shipped.groups) {
-        assert!((a.added_mass - b.added_mass).abs() < 1.0 && (a.stiffness - b.stiffness).abs() < 1e-3 * b.stiffness, "{}", a.name);
+    // and the file's sections and groups are the base model at the recorded parameters
+    let xf: Vec<f64> = fitted.iter().map(|f| f.1).collect();
+    let at = rc::apply(&base, &rec.params, &xf);
+    let shipped = vbi_frame::model::pontelagoscuro_reconstructed();
+    for (a, b) in at.sections.iter().zip(&shipped.sections) {
+        assert!((a.a - b.a).abs() < 1e-12 * b.a && (a.iy - b.iy).abs() < 1e-12 * b.iy, "{}: A {} vs {}", a.name, a.a, b.a);
+    }
+    for (a, b) in at.groups.iter().zip(&shipped.groups) {
+        assert!((a.added_mass - b.added_mass).abs() < 1e-9 && (a.stiffness - b.stiffness).abs() < 1e-12 * b.stiffness, "{}", a.name);
     }
     // what the reconstruction reaches (docs/bridge-3d.md): the measured modes within 1 % with MAC
     // ≥ 0.95 (modes 1, 2, 4) and ≥ 0.85 (mode 3); the seed's mass within 3 %; every member passes

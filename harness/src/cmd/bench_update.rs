@@ -372,6 +372,24 @@ fn reconstruct() -> Result<()> {
     let ec1: Vec<String> = (1..=12).map(|k| format!("ec1-{k}")).collect();
     let service = rc::Service::with_train(&rc::heaviest_train(&ec1, 59.4)?);
     let opt = rc::Options { service: Some(service.clone()), ..Default::default() };
+    // the staged reconstruction (what `vbi explain --frame --evidence` runs), its misfit floor by
+    // secant updates (the default) and by differences every iteration, side by side
+    println!("| staged reconstruction, misfit floor by | seconds | model evaluations | ms per evaluation | evidence χ² | effects added |\n|---|---|---|---|---|---|");
+    for secant in [true, false] {
+        let t = Instant::now();
+        let st = rc::reconstruct_staged(&base, &params, &ev, &rc::Options { floor_by_secant: secant, ..opt.clone() })?;
+        let secs = t.elapsed().as_secs_f64();
+        let added: Vec<String> = st.stages.iter().filter_map(|s| s.added.clone()).collect();
+        let e = st.result.evaluations;
+        println!(
+            "| {} | {secs:.1} | {e} | {:.1} | {:.1} | {} |",
+            if secant { "secant updates" } else { "differences" },
+            1e3 * secs / e as f64,
+            st.result.chi2.1,
+            added.join(", ")
+        );
+    }
+    println!();
     let mut rows = Vec::new();
     for threads in [0usize, 1] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;

@@ -536,7 +536,12 @@ fn reconstruct(a: &Args, file: &str, evidence: &str) -> Result<()> {
     write_atomic(&a.out.join("report.md"), md.as_bytes())?;
     write_atomic(&a.out.join("reconstruction.json"), json.as_bytes())?;
     let model = rc::apply(&base, &rec.params, &rec.x);
-    let text = format!("# reconstructed by `vbi explain --frame --evidence` from {}\n{}", ev.name, model.to_text());
+    let text = format!(
+        "# reconstructed by `vbi explain --frame --evidence` from {}\n{}{}",
+        ev.name,
+        rc::fitted_comment(&rec.params, &rec.x),
+        model.to_text()
+    );
     write_atomic(&a.out.join("reconstructed.frame"), text.as_bytes())?;
     print!("{md}");
     println!("wrote {}/report.md, reconstruction.json, reconstructed.frame", a.out.display());
