@@ -284,10 +284,10 @@ struct Pc {
 /// Train positions superposed per block: the block's internal forces are one matrix product.
 const POSITION_BLOCK: usize = 64;
 
-/// Per point, over the train's positions: the largest stress, compression and utilisation (the
-/// larger of the largest yield ratio and the largest buckling interaction names the governing
-/// check; `utilisation` is the same per position, the maximum over positions of the larger). The internal forces of a block of
-/// positions are `Q = W S`: W (positions × cases) the axle loads' shares of each station and 1 for
+/// Per point, over the train's positions: the largest stress, compression and utilisation. The
+/// utilisation is the larger of the largest yield ratio (the largest stress over f_y) and the
+/// largest buckling interaction, which names the governing check: the same as the largest over
+/// the positions of [`utilisation`] at each. The internal forces of a block of positions are `Q = W S`: W (positions × cases) the axle loads' shares of each station and 1 for
 /// the dead load, S (cases × 3·points) the influences — one dense product instead of a sum per
 /// axle (W is about half full: a train covers the span).
 #[allow(clippy::type_complexity)]
