@@ -48,11 +48,16 @@ pub struct Args {
     /// reconstructed.frame.
     #[arg(long, num_args = 0..=1, default_missing_value = "builtin")]
     evidence: Option<String>,
-    /// With --evidence: fit every `vary` parameter at once with its prior (about 30 s) instead of
-    /// the staged loop (the base parameters first, then the effects one at a time where the
-    /// Birge-scaled BIC supports them; about 150 s).
+    /// With --evidence: fit every `vary` parameter at once with its prior (about 20 s on 2 cores)
+    /// instead of the staged loop (the base parameters first, then the effects one at a time where
+    /// the Birge-scaled BIC supports them; about 50 s).
     #[arg(long)]
     at_once: bool,
+    /// Screen every effect by a global search of its bounds (differential evolution), also those
+    /// whose model file declares a value to start from (a frame's `vary` lines); slower, for a
+    /// truth far from the file's values.
+    #[arg(long)]
+    global: bool,
     /// With --frame and passage records: the most modes of the frame kept (none above the
     /// records' band).
     #[arg(long, default_value_t = vbi_update::frame_passage::DEFAULT_FRAME_MODES)]
@@ -227,7 +232,7 @@ fn passages(a: &Args) -> Result<()> {
     let lib = library(&a.effects)?;
     let bar = Progress::new();
     let progress = |m: &str| bar.say(m);
-    let opt = Options { progress: Some(&progress), seed: a.seed, ..Default::default() };
+    let opt = Options { progress: Some(&progress), seed: a.seed, global: a.global, ..Default::default() };
     let (line, declared_json) = (bridge.describe(), bridge.json()?);
     let r = bridge.explain(&records, modes.as_ref(), &lib, &opt);
     bar.finish_and_clear();
@@ -369,7 +374,8 @@ pub fn main(a: Args) -> Result<()> {
     let library = library(&a.effects)?;
     let bar = Progress::new();
     let progress = |m: &str| bar.say(m);
-    let r = explain_modes(&data, &base, &library, &Options { progress: Some(&progress), seed: a.seed, ..Default::default() });
+    let r =
+        explain_modes(&data, &base, &library, &Options { progress: Some(&progress), seed: a.seed, global: a.global, ..Default::default() });
     bar.finish_and_clear();
     let r = r?;
     let md = markdown(&data, &r);
