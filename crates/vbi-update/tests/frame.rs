@@ -100,7 +100,8 @@ fn the_shipped_reconstructed_model_is_the_reconstruction_from_the_evidence() {
     // one unit per posterior variance (the undeflated one; the reported ratio, deflated by the
     // Birge ratio, is larger), so a run stops within √MIN_DECREASE posterior σ of it, and two runs
     // that differ in the last bits (a summation order, faer's run-time SIMD choice) within twice
-    // that. A different optimum is many σ away.
+    // that (measured: 0.10 σ at most). The other optima found (docs/bridge-3d.md) keep fewer
+    // effects and fail the check above.
     let text = include_str!("../../vbi-frame/data/pontelagoscuro.reconstructed.frame");
     let fitted = rc::fitted_values(text);
     assert_eq!(fitted.len(), rec.params.len(), "the shipped file records {} parameters", fitted.len());
