@@ -222,3 +222,20 @@ fn a_beam_declared_for_a_frames_records_adds_nothing_or_says_it_is_inadequate() 
     let named = r.questioned.iter().flatten().filter(|q| q.contains("compensates")).count();
     assert!(r.effects.len() < 2 || named >= 2, "{:?}: {:?}", r.effects, r.questioned);
 }
+
+#[test]
+fn the_global_screening_finds_the_same_spring_from_the_bounds() {
+    // `Options::global` (`vbi explain --global`): the frame's effects screened by DE over their
+    // bounds, not from the file's values; on the records with both gauges it must reach what the
+    // local screening does (the spring alone, its value within three standard deviations)
+    let rec = record(true, 11);
+    let spec = FrameSpec::parse(&truss(), "truss.frame").unwrap();
+    let fp = FramePassage::new(spec, 12, 0.01, std::slice::from_ref(&rec)).unwrap();
+    let lib = vbi_update::effects::library();
+    let opt = vbi_update::explain::Options { global: true, ..Default::default() };
+    let r = explain_passages_on_frame(&[rec], fp, &lib, &opt).unwrap();
+    assert!(r.unique[0] && r.effects.len() == 1, "{:?}", r.steps.iter().map(|s| &s.reason).collect::<Vec<_>>());
+    let (name, _, p) = &r.effects[0];
+    assert_eq!(name, "roller-friction");
+    assert!((p[0].value - 7.7).abs() < 3.0 * p[0].sigma && p[0].sigma < 0.02, "{:?}", p[0]);
+}
