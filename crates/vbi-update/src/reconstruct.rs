@@ -1055,7 +1055,8 @@ pub fn reconstruct_staged(base: &FrameSpec, params: &[Param], ev: &Evidence, opt
 /// scale), which [`fitted_values`] reads back: a reconstructed file records the point it was
 /// made from, so a re-run can be compared with it parameter by parameter.
 pub fn fitted_comment(params: &[Param], x: &[f64]) -> String {
-    params.iter().zip(x).map(|(p, v)| format!("# fitted,{},{v}\n", p.label)).collect()
+    let head = "# the fitted parameters in their own scales: ln of the factor for thickness, width, bending and stiffness, log10 of N/m for springs, kg/m for added mass, kg/m³ for density, the fixity factor r itself\n";
+    std::iter::once(head.to_string()).chain(params.iter().zip(x).map(|(p, v)| format!("# fitted,{},{v}\n", p.label))).collect()
 }
 
 /// The `# fitted,<label>,<value>` lines of a model file's text ([`fitted_comment`]).
