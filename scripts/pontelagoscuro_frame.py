@@ -157,6 +157,11 @@ w(f"vary,spring,node=La{NP}+Lb{NP},dof=uy,mean=8,sigma=1,min=6,max=11,effect=bea
 w(f"vary,spring,node=La{NP}+Lb{NP},dof=ux,mean=7,sigma=1.5,min=5,max=10,effect=roller-friction")
 w("vary,added_mass,group=stringer,mean=250,sigma=125,min=0,max=1000")
 w("vary,stiffness,group=bracing,sigma=0.693,range=4,effect=bracing-slip")
+w("""# The bounds of the assessment (`vbi assess` repeats it under each): what the evidence cannot fix.
+# The measured modes fix the web members' out-of-plane fixity (the portals' racking) but not their
+# in-plane fixity (pinned in plane moves no mode by more than 0.2 %), nor the stringer cleats'.""")
+w("bound,web-pinned,group=web,fixity_in=0")
+w("bound,cleats-released,group=stringer,fixity_in=0")
 p = pathlib.Path(__file__).resolve().parent.parent / "crates" / "vbi-frame" / "data" / "pontelagoscuro.frame"
 p.write_text("\n".join(out) + "\n")
 print(f"wrote {p} ({len(out)} lines)")

@@ -28,7 +28,9 @@
 //! frequency item names the n-th mode of a kind: the model's modes are classified
 //! ([`vbi_frame::Frame::classify`]) and only global modes (more than [`GLOBAL_MIN`] of the motion
 //! in the cross-sections' rigid motion) are counted, so a local mode of a bar is never taken for a
-//! mode of the bridge. Each residual is `(model − item)/σ`.
+//! mode of the bridge; where a candidate's named mode lies above its first [`Options::n_modes`],
+//! twice as many are computed, up to [`MODES_GROWTH`] times as many. Each residual is
+//! `(model − item)/σ`.
 //!
 //! ## Design sanity
 //! With [`Options::service`], every candidate is checked member by member under dead load plus a
@@ -40,8 +42,15 @@
 //! ## Fit
 //! Levenberg–Marquardt on the stacked residuals `[evidence; z]` (a maximum a posteriori estimate
 //! under Gaussian errors and priors), the Jacobian by forward differences (columns in parallel),
-//! steps clipped to the bounds. It stops when a step lowers the cost by less than [`MIN_DECREASE`]
-//! (or 1e-6 of itself) — converged — or reports where and why it stopped otherwise ([`Convergence`]).
+//! steps clipped to the bounds; where a column's model fails on the forward side (a mode lost next
+//! to the point) the column is taken on the backward side. Where no damped step lowers the cost,
+//! or one lowers it by less than [`MIN_DECREASE`] (or 1e-6 of itself), the Gauss–Newton step
+//! shortened by halving is tried (the service penalty of a member that the Jacobian sees below its
+//! onset can start within the full step and stop every damped one); only when that gains nothing
+//! either has the fit stopped. It has then **converged** if the Gauss–Newton step of the linear
+//! model predicts a decrease of at most [`STALL_DECREASE`], and has **stalled** (not converged: the
+//! cost is not smooth there) if it predicts more; a fit that runs out of iterations says so too
+//! ([`Convergence`]). A fit started elsewhere than at the priors' means: [`reconstruct_from`].
 //! One evaluation solves its independent problems in parallel (the in-service modes, the modes
 //! under another model's assumptions, the service check).
 //!
@@ -394,6 +403,10 @@ struct Variants {
     service: Vec<vbi_frame::design::MemberCheck>,
 }
 
+/// How many times [`Options::n_modes`] a variant's modes may grow to when an item's mode is not
+/// among the first `n_modes` (a candidate with many local modes below it).
+pub const MODES_GROWTH: usize = 4;
+
 impl Variants {
     fn build(spec: &FrameSpec, ev: &Evidence, opt: &Options) -> Result<Self> {
         let mut need: Vec<(Assumptions, bool)> = Vec::new();
@@ -415,14 +428,29 @@ impl Variants {
             want(Assumptions::default(), false);
         }
         let frames: Vec<Frame> = need.par_iter().map(|(a, _)| Frame::new(variant(spec, *a))).collect::<vbi_frame::Result<_>>()?;
-        let o = vbi_frame::lanczos::Options { max_runs: 1, ..vbi_frame::lanczos::Options::new(opt.n_modes) };
+        // the modes an item names (the n-th global mode of a kind) may lie above the first
+        // n_modes when a candidate has many local modes: then twice as many, up to MODES_GROWTH×
+        let solve = |fr: &Frame, a: Assumptions| -> vbi_frame::Result<vbi_frame::Modes> {
+            let mut n = opt.n_modes;
+            loop {
+                let md = fr.modes_with(&vbi_frame::lanczos::Options { max_runs: 1, ..vbi_frame::lanczos::Options::new(n) })?;
+                let found = ev.items.iter().filter(|it| it.assumptions == a).all(|it| match it.quantity {
+                    Quantity::Frequency { mode, n, .. } => nth_mode(fr, &md, mode, n).is_some(),
+                    _ => true,
+                });
+                if found || n >= MODES_GROWTH * opt.n_modes || 2 * n > fr.system.mesh.n_free() {
+                    return Ok(md);
+                }
+                n *= 2;
+            }
+        };
         let in_service = need.iter().position(|(a, _)| *a == Assumptions::default());
         let (modes, service) = rayon::join(
             || {
                 frames
                     .par_iter()
                     .zip(&need)
-                    .map(|(fr, (_, m))| if *m { fr.modes_with(&o).map(Some) } else { Ok(None) })
+                    .map(|(fr, (a, m))| if *m { solve(fr, *a).map(Some) } else { Ok(None) })
                     .collect::<vbi_frame::Result<Vec<_>>>()
             },
             || match (&opt.service, in_service) {
@@ -454,11 +482,14 @@ pub fn predict(base: &FrameSpec, params: &[Param], x: &[f64], ev: &Evidence, opt
         let v = match it.quantity {
             Quantity::Frequency { mode, n, .. } => {
                 let (fr, md) = vs.get(it.assumptions)?;
-                nth_mode(fr, md.ok_or_else(no_modes)?, mode, n).ok_or_else(|| UpdateError::Mode {
+                let md = md.ok_or_else(no_modes)?;
+                nth_mode(fr, md, mode, n).ok_or_else(|| UpdateError::Mode {
                     mode: n,
                     reason: format!(
                         "no {n} global {mode:?} modes among the model's first {} (line {} of {})",
-                        opt.n_modes, it.line, ev.file
+                        md.frequencies_hz().len(),
+                        it.line,
+                        ev.file
                     ),
                 })?
             }
@@ -500,7 +531,22 @@ pub enum Convergence {
         /// The last relative decrease of the cost.
         last_decrease: f64,
     },
+    /// No step lowered the cost although the local model (the Jacobian by differences) predicts
+    /// a decrease of more than [`STALL_DECREASE`]: the cost is not smooth here (a mode pairing by
+    /// MAC, a mode classification or the service penalty switches next to the point), so the
+    /// point is where the fit stuck, not an optimum.
+    Stalled {
+        /// Iterations.
+        iterations: usize,
+        /// The cost decrease the Gauss–Newton step predicts (χ² units).
+        predicted_decrease: f64,
+    },
 }
+
+/// A fit whose every trial step fails while its Gauss–Newton step predicts a decrease of the
+/// cost by more than this has stalled, not converged ([`Convergence::Stalled`]): one unit of χ²
+/// is a point one posterior σ away from where it stopped, fifty times [`MIN_DECREASE`].
+pub const STALL_DECREASE: f64 = 1.0;
 
 /// A parameter's identifiability.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -724,31 +770,32 @@ fn jacobian(
     let cols: Vec<Option<Vec<f64>>> = free
         .par_iter()
         .map(|&k| {
-            let mut zk = z.to_vec();
-            // step inwards at an upper bound
-            let hk = if params[k].mean + params[k].sigma * (z[k] + H) > params[k].hi { -H } else { H };
-            zk[k] += hk;
-            let (mut r, _) = stacked(base, params, &zk, ev, col_opt)?;
-            if skip {
-                // the service rows sit between the evidence and the prior rows: unchanged
-                let n_service = r0.len() - r.len();
-                let at = r.len() - z.len();
-                r.splice(at..at, r0[at..at + n_service].iter().copied());
-            }
+            // step inwards at an upper bound; where the model fails on that side (a mode lost
+            // next to the point), the other side, if it is within the bounds
+            let up = params[k].mean + params[k].sigma * (z[k] + H) <= params[k].hi;
+            let down = params[k].mean + params[k].sigma * (z[k] - H) >= params[k].lo;
+            let side = |hk: f64| {
+                let mut zk = z.to_vec();
+                zk[k] += hk;
+                let (mut r, _) = stacked(base, params, &zk, ev, col_opt)?;
+                if skip {
+                    // the service rows sit between the evidence and the prior rows: unchanged
+                    let n_service = r0.len().checked_sub(r.len())?;
+                    let at = r.len() - z.len();
+                    r.splice(at..at, r0[at..at + n_service].iter().copied());
+                }
+                (r.len() == r0.len()).then_some((hk, r))
+            };
+            let (hk, r) = if up { side(H).or_else(|| down.then(|| side(-H)).flatten()) } else { side(-H) }?;
             Some(r.iter().zip(r0).map(|(a, b)| (a - b) / hk).collect())
         })
         .collect();
     let mut j = Mat::<f64>::zeros(r0.len(), free.len());
     for (col, c) in cols.into_iter().enumerate() {
         let k = free[col];
-        let c: Vec<f64> = c.ok_or_else(|| invalid("parameter", params[k].label(), "the model fails next to the current point".into()))?;
-        if c.len() != r0.len() {
-            return Err(invalid(
-                "parameter",
-                params[k].label(),
-                "the residual count changes next to the current point (a mode lost)".into(),
-            ));
-        }
+        let c: Vec<f64> = c.ok_or_else(|| {
+            invalid("parameter", params[k].label(), "the model fails, or loses a mode, next to the current point on both sides".into())
+        })?;
         for (i, v) in c.into_iter().enumerate() {
             j[(i, col)] = v;
         }
@@ -770,6 +817,71 @@ fn lm_step(j: &Mat<f64>, r: &[f64], lambda: f64) -> Option<Vec<f64>> {
     Some((0..n).map(|k| g[k]).collect())
 }
 
+/// The decrease of the cost that the linear model `r + J·d` predicts for the Gauss–Newton step
+/// (λ → 0) clipped to the bounds: near 0 at an optimum, large where the cost is not smooth.
+fn predicted_decrease(j: &Mat<f64>, r: &[f64], params: &[Param], z: &[f64], free: &[usize]) -> f64 {
+    let Some(d) = lm_step(j, r, 1e-9) else { return 0.0 };
+    let d: Vec<f64> = free
+        .iter()
+        .zip(&d)
+        .map(|(&k, &dk)| {
+            let p = &params[k];
+            (z[k] + dk).clamp((p.lo - p.mean) / p.sigma, (p.hi - p.mean) / p.sigma) - z[k]
+        })
+        .collect();
+    model_decrease(j, r, &d)
+}
+
+/// The decrease of the cost that the linear model `r + J·d` predicts for the step d (over the
+/// free parameters).
+fn model_decrease(j: &Mat<f64>, r: &[f64], d: &[f64]) -> f64 {
+    let model: f64 = (0..r.len()).map(|i| (r[i] + (0..d.len()).map(|c| j[(i, c)] * d[c]).sum::<f64>()).powi(2)).sum();
+    cost(r) - model
+}
+
+/// Consecutive small steps (each lowering the cost by less than [`MIN_DECREASE`], the shortened
+/// Gauss–Newton step no better) taken while the local model predicts a gain above
+/// [`STALL_DECREASE`], before the fit is called stalled.
+const SMALL_STEPS: usize = 3;
+
+/// Halvings of the Gauss–Newton step tried by [`line_search`] (down to 1/64 of it).
+const LINE_HALVINGS: usize = 7;
+
+/// The Gauss–Newton step (clipped to the bounds) shortened by halving until it lowers the cost by
+/// more than [`MIN_DECREASE`], then once more if that is better: the point, residuals and
+/// utilisations, if a gain was found, and the evaluations spent.
+fn line_search(
+    base: &FrameSpec,
+    params: &[Param],
+    (z, r): (&[f64], &[f64]),
+    j: &Mat<f64>,
+    free: &[usize],
+    ev: &Evidence,
+    opt: &Options,
+) -> (Option<Point>, usize) {
+    let Some(d) = lm_step(j, r, 1e-9) else { return (None, 0) };
+    let c0 = cost(r);
+    let at = |t: f64| {
+        let mut zt = z.to_vec();
+        for (col, &k) in free.iter().enumerate() {
+            let p = &params[k];
+            zt[k] = (z[k] + t * d[col]).clamp((p.lo - p.mean) / p.sigma, (p.hi - p.mean) / p.sigma);
+        }
+        stacked(base, params, &zt, ev, opt).map(|(rt, ut)| (zt, rt, ut))
+    };
+    let (mut t, mut n) = (1.0, 0);
+    for _ in 0..LINE_HALVINGS {
+        n += 1;
+        if let Some(found) = at(t).filter(|(_, rt, _)| cost(rt) < c0 - MIN_DECREASE) {
+            n += 1;
+            let shorter = at(t / 2.0).filter(|(_, rs, _)| cost(rs) < cost(&found.1));
+            return (Some(shorter.unwrap_or(found)), n);
+        }
+        t /= 2.0;
+    }
+    (None, n)
+}
+
 /// A Levenberg–Marquardt run.
 struct Fit {
     z: Vec<f64>,
@@ -778,6 +890,14 @@ struct Fit {
     convergence: Convergence,
     evaluations: usize,
 }
+
+/// The damping of a fit's first step (relative to the diagonal of JᵀJ).
+const LAMBDA_START: f64 = 1e-2;
+
+/// The largest damping (relative to the diagonal of JᵀJ) tried on a fresh Jacobian: the step is
+/// then a gradient step a millionth of the Gauss–Newton scale, whose gain no model evaluation can
+/// resolve.
+const LAMBDA_MAX: f64 = 1e6;
 
 /// Trial steps with a Broyden-updated Jacobian before it is recomputed by differences.
 const STALE_TRIALS: usize = 2;
@@ -814,6 +934,60 @@ fn broyden(j: &mut Mat<f64>, d: &[f64], r0: &[f64], r1: &[f64]) {
     }
 }
 
+/// A point of a fit: whitened z, the stacked residuals there and the members' utilisations.
+type Point = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// Damped Gauss–Newton trials from z: on a fresh Jacobian the damping grows until a step lowers
+/// the cost or the step is a vanishing gradient step (λ beyond [`LAMBDA_MAX`]); on an updated one
+/// [`STALE_TRIALS`] trials. The step found, if any, and the evaluations spent; λ is updated.
+#[allow(clippy::too_many_arguments)]
+fn damped_step(
+    base: &FrameSpec,
+    params: &[Param],
+    (z, r): (&[f64], &[f64]),
+    j: &Mat<f64>,
+    free: &[usize],
+    ev: &Evidence,
+    opt: &Options,
+    lambda: &mut f64,
+    fresh: bool,
+) -> (Option<Point>, usize) {
+    let c0 = cost(r);
+    let (mut trials, mut evaluations) = (0, 0);
+    while if fresh { *lambda <= LAMBDA_MAX } else { trials < STALE_TRIALS } {
+        trials += 1;
+        let Some(d) = lm_step(j, r, *lambda) else {
+            *lambda *= 4.0;
+            continue;
+        };
+        evaluations += 1;
+        let mut zt = z.to_vec();
+        for (col, &k) in free.iter().enumerate() {
+            let p = &params[k];
+            zt[k] = (z[k] + d[col]).clamp((p.lo - p.mean) / p.sigma, (p.hi - p.mean) / p.sigma);
+        }
+        match stacked(base, params, &zt, ev, opt) {
+            Some((rt, ut)) if cost(&rt) < c0 => {
+                *lambda = (*lambda / 3.0).max(1e-7);
+                return (Some((zt, rt, ut)), evaluations);
+            }
+            _ => *lambda *= 4.0,
+        }
+    }
+    (None, evaluations)
+}
+
+/// Where a fit stops: converged if the Gauss–Newton step predicts a decrease of at most
+/// [`STALL_DECREASE`], else stalled.
+fn stop_verdict(j: &Mat<f64>, r: &[f64], params: &[Param], z: &[f64], free: &[usize], iterations: usize) -> Convergence {
+    let predicted_decrease = predicted_decrease(j, r, params, z, free);
+    if predicted_decrease > STALL_DECREASE {
+        Convergence::Stalled { iterations, predicted_decrease }
+    } else {
+        Convergence::Converged { iterations }
+    }
+}
+
 /// Levenberg–Marquardt from `z` over the parameters `free` (the others held), see module docs.
 /// With `budget.secant`, the Jacobian is recomputed by differences at the start, whenever
 /// [`STALE_TRIALS`] steps with the updated one fail, and before convergence is declared (so
@@ -824,7 +998,7 @@ fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evid
     let (mut r, mut u) =
         stacked(base, params, &z, ev, opt).ok_or_else(|| invalid("model", &base.file, "fails at the starting point".into()))?;
     let mut evaluations = 1;
-    let (mut lambda, mut it, mut last_decrease) = (1e-2, 0, f64::INFINITY);
+    let (mut lambda, mut it, mut last_decrease, mut stuck) = (LAMBDA_START, 0, f64::INFINITY, 0);
     let mut kept: Option<Mat<f64>> = None;
     let convergence = loop {
         if it == budget.iterations {
@@ -840,47 +1014,52 @@ fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evid
             }
         };
         let c0 = cost(&r);
-        let mut step = None;
-        for _ in 0..if fresh { 8 } else { STALE_TRIALS } {
-            let Some(d) = lm_step(&j, &r, lambda) else {
-                lambda *= 4.0;
+        let (step, n) = damped_step(base, params, (&z, &r), &j, free, ev, opt, &mut lambda, fresh);
+        evaluations += n;
+        // where no step, or only a step lowering the cost by less than MIN_DECREASE, is found on
+        // a fresh Jacobian: the Gauss–Newton direction, shortened, may still gain (a member's
+        // service penalty that starts within the full step, which the Jacobian cannot see, stops
+        // the damped steps); if not, converged where the local model agrees, else stalled
+        let small = step.as_ref().is_some_and(|(_, rt, _)| {
+            let d = c0 - cost(rt);
+            d < 1e-6 * c0 || d < MIN_DECREASE
+        });
+        if fresh && (step.is_none() || small) {
+            let (searched, n) = line_search(base, params, (&z, &r), &j, free, ev, opt);
+            evaluations += n;
+            let floor = step.as_ref().map_or(c0, |(_, rt, _)| cost(rt)) - MIN_DECREASE;
+            if let Some((zl, rl, ul)) = searched.filter(|(_, rl, _)| cost(rl) < floor) {
+                last_decrease = (c0 - cost(&rl)) / c0.max(1e-300);
+                (z, r, u, lambda) = (zl, rl, ul, LAMBDA_START);
                 continue;
-            };
-            let mut zt = z.clone();
-            for (col, &k) in free.iter().enumerate() {
-                let p = &params[k];
-                zt[k] = (z[k] + d[col]).clamp((p.lo - p.mean) / p.sigma, (p.hi - p.mean) / p.sigma);
             }
-            evaluations += 1;
-            match stacked(base, params, &zt, ev, opt) {
-                Some((rt, ut)) if cost(&rt) < c0 => {
-                    step = Some((zt, rt, ut));
-                    lambda = (lambda / 3.0).max(1e-7);
-                    break;
-                }
-                _ => lambda *= 4.0,
+            let verdict = stop_verdict(&j, &r, params, &z, free, it);
+            let moved = step.is_some();
+            if let Some((zt, rt, ut)) = step {
+                (z, r, u) = (zt, rt, ut);
             }
+            // a small step where the local model still predicts a gain: judged again on a
+            // fresh Jacobian at the new point, a few times, before the fit is called stalled
+            if moved && matches!(verdict, Convergence::Stalled { .. }) && stuck < SMALL_STEPS {
+                stuck += 1;
+                continue;
+            }
+            break verdict;
         }
+        stuck = 0;
         let Some((zt, rt, ut)) = step else {
-            if fresh {
-                break Convergence::Converged { iterations: it };
-            }
             // the updated Jacobian no longer leads downhill: recompute it (not an iteration)
             (it, lambda) = (it - 1, lambda / 16.0);
             continue;
         };
         last_decrease = (c0 - cost(&rt)) / c0.max(1e-300);
-        let small = last_decrease < 1e-6 || last_decrease * c0 < MIN_DECREASE;
         if budget.secant && !small {
             let d: Vec<f64> = free.iter().map(|&k| zt[k] - z[k]).collect();
             broyden(&mut j, &d, &r, &rt);
             kept = Some(j);
         }
-        (z, r, u) = (zt, rt, ut);
         // a small step on an updated Jacobian is checked on a fresh one
-        if small && fresh {
-            break Convergence::Converged { iterations: it };
-        }
+        (z, r, u) = (zt, rt, ut);
     };
     Ok(Fit { z, r, u, convergence, evaluations })
 }
@@ -934,6 +1113,20 @@ pub fn reconstruct(base: &FrameSpec, params: &[Param], ev: &Evidence, opt: &Opti
     check_all(base, params, ev)?;
     let all: Vec<usize> = (0..params.len()).collect();
     let fit = lm(base, params, vec![0.0; params.len()], &all, ev, opt, Budget::differences(opt.max_iterations))?;
+    finish(base, params, fit, ev, opt)
+}
+
+/// Fit `params` starting from `x0` (their own scale, clamped to the bounds) instead of the prior
+/// means: a re-run from a previous result, or another start to test whether a fit's optimum is the
+/// cost's lowest (module docs: the cost has several local optima).
+pub fn reconstruct_from(base: &FrameSpec, params: &[Param], x0: &[f64], ev: &Evidence, opt: &Options) -> Result<Reconstruction> {
+    check_all(base, params, ev)?;
+    if x0.len() != params.len() {
+        return Err(invalid("x0", &x0.len().to_string(), format!("{} parameters need as many starting values", params.len())));
+    }
+    let z0: Vec<f64> = params.iter().zip(x0).map(|(p, &x)| (x.clamp(p.lo, p.hi) - p.mean) / p.sigma).collect();
+    let all: Vec<usize> = (0..params.len()).collect();
+    let fit = lm(base, params, z0, &all, ev, opt, Budget::differences(opt.max_iterations))?;
     finish(base, params, fit, ev, opt)
 }
 
@@ -1139,6 +1332,9 @@ pub fn markdown(rec: &Reconstruction, ev: &Evidence, title: &str, seconds: f64, 
         Convergence::Converged { iterations } => format!("converged in {iterations} Levenberg–Marquardt iterations"),
         Convergence::MaxIterations { last_decrease } => {
             format!("**not converged**: stopped at the iteration budget with the cost still falling by {last_decrease:.1e} per step — the values below are where it stopped, not a calibration")
+        }
+        Convergence::Stalled { iterations, predicted_decrease } => {
+            format!("**not converged**: stalled after {iterations} Levenberg–Marquardt iterations — no step lowered the cost although the local model predicts a decrease of {predicted_decrease:.1} (the cost is not smooth here: a mode pairing, mode classification or service penalty switches) — the values below are where it stuck, not a calibration")
         }
     };
     let _ = writeln!(

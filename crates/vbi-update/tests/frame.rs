@@ -131,16 +131,42 @@ fn the_shipped_reconstructed_model_is_the_reconstruction_from_the_evidence() {
     for (it, v) in ev.items.iter().zip(&rec.after.items) {
         let e = v / it.value() - 1.0;
         match it.quantity {
-            vbi_update::evidence::Quantity::Frequency { .. } => {
-                // the seed's steel-only frequencies: within 3 % but the first lateral (−4.8 %, docs)
-                assert!(e < 0.0 && e > -0.05, "{}: {e}", it.label())
+            // the seed's steel-only frequencies within the issue's 3 %, but the first lateral,
+            // −4.5 %, the reconstruction's known miss (docs/bridge-3d.md)
+            vbi_update::evidence::Quantity::Frequency { mode: vbi_update::evidence::ModeKind::Lateral, n: 1, .. } => {
+                assert!(e.abs() < 0.05, "{}: {e}", it.label())
             }
-            // the deflection ends at −3.03 %, just outside the 3 % the issue asks (docs)
-            vbi_update::evidence::Quantity::Static { .. } => assert!(e < 0.0 && e > -0.035, "{}: {e}", it.label()),
             _ => assert!(e.abs() < 0.03, "{}: {e}", it.label()),
         }
     }
     assert!(rec.after.service.iter().all(|c| c.utilisation <= 1.0), "a member fails its service check");
     // the as-built guess failed it (the second diagonal buckles under dead load and the train)
     assert!(rec.before.service.iter().any(|c| c.utilisation > 1.0));
+}
+
+#[test]
+fn a_fit_from_the_shipped_reconstruction_converges_where_it_starts() {
+    use vbi_update::reconstruct as rc;
+    // the shipped file's recorded point is an optimum: a fit from it stops at once by the
+    // convergence test (no step gains MIN_DECREASE and the Gauss–Newton step, the local model's
+    // optimum, predicts no more than STALL_DECREASE) and moves no parameter by more than the
+    // staged test's tolerance, 2√MIN_DECREASE posterior σ
+    let base = vbi_frame::model::pontelagoscuro();
+    let ev = vbi_update::evidence::pontelagoscuro();
+    let all = rc::params_of(&base).unwrap();
+    let fitted = rc::fitted_values(include_str!("../../vbi-frame/data/pontelagoscuro.reconstructed.frame"));
+    let params: Vec<rc::Param> = fitted.iter().map(|(l, _)| all.iter().find(|p| &p.label == l).unwrap().clone()).collect();
+    let x0: Vec<f64> = fitted.iter().map(|f| f.1).collect();
+    let ec1: Vec<String> = (1..=12).map(|k| format!("ec1-{k}")).collect();
+    let service = rc::Service::with_train(&rc::heaviest_train(&ec1, 59.4).unwrap());
+    let rec = rc::reconstruct_from(&base, &params, &x0, &ev, &rc::Options { service: Some(service), ..Default::default() }).unwrap();
+    assert!(matches!(rec.convergence, rc::Convergence::Converged { .. }), "{:?}", rec.convergence);
+    for ((p, x), x0) in rec.params.iter().zip(&rec.x).zip(&x0) {
+        let ratio = rec.identifiability.params.iter().find(|q| q.label == p.label).unwrap().ratio;
+        let tol = 2.0 * rc::MIN_DECREASE.sqrt() * ratio * p.sigma;
+        assert!((x - x0).abs() <= tol, "{}: from {x0} to {x} (within {tol})", p.label);
+    }
+    // a start of the wrong length is refused, naming the field
+    let e = rc::reconstruct_from(&base, &params, &x0[1..], &ev, &rc::Options::default()).unwrap_err();
+    assert!(e.to_string().contains("x0"), "{e}");
 }

@@ -551,6 +551,13 @@ fn reconstruct(a: &Args, file: &str, evidence: &str) -> Result<()> {
     write_atomic(&a.out.join("reconstructed.frame"), text.as_bytes())?;
     print!("{md}");
     println!("wrote {}/report.md, reconstruction.json, reconstructed.frame", a.out.display());
+    if !matches!(rec.convergence, rc::Convergence::Converged { .. }) {
+        eprintln!(
+            "warning: the reconstruction did not converge ({:?}): {}/reconstructed.frame is where the fit stopped, not a calibration",
+            rec.convergence,
+            a.out.display()
+        );
+    }
     Ok(())
 }
 
