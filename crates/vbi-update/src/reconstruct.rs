@@ -464,7 +464,10 @@ impl Variants {
 
     /// The frame under `a`, with its modes when the evidence needs them.
     fn get(&self, a: Assumptions) -> Result<(&Frame, Option<&vbi_frame::Modes>)> {
-        let (_, fr, md) = self.frames.iter().find(|(b, _, _)| *b == a).ok_or_else(no_modes)?;
+        let (_, fr, md) = self.frames.iter().find(|(b, _, _)| *b == a).ok_or_else(|| UpdateError::Mode {
+            mode: 0,
+            reason: format!("the model under the assumptions {a:?} was not built (no evidence item asked for it)"),
+        })?;
         Ok((fr, md.as_ref()))
     }
 }

@@ -150,3 +150,21 @@ fn the_staged_loop_adds_an_effect_only_where_the_evidence_needs_it() {
     let k = st.result.x[2];
     assert!((k - 7.0).abs() < 0.05 && (st.result.x[0].exp() - 1.3).abs() < 0.02, "log10 k {k}, thickness {}", st.result.x[0].exp());
 }
+
+#[test]
+fn a_fit_out_of_iterations_is_reported_as_not_converged() {
+    // the girders' truth is two steps away from the prior: one iteration cannot reach it, and the
+    // result says so instead of presenting where it stopped as a calibration
+    let base = vbi_frame::FrameSpec::parse(GIRDERS, "girders.frame").unwrap();
+    let params = reconstruct::params_of(&base).unwrap();
+    let truth = reconstruct::apply(&base, &params, &[1.3f64.ln(), 0.0]);
+    let opt = Options { max_iterations: 1, ..Options::default() };
+    let rec = reconstruct::reconstruct(&base, &params, &synthetic(&truth), &opt).unwrap();
+    assert!(matches!(rec.convergence, reconstruct::Convergence::MaxIterations { .. }), "{:?}", rec.convergence);
+    let md = reconstruct::markdown(&rec, &synthetic(&truth), "girders", 0.0, None);
+    assert!(md.contains("**not converged**"), "{md}");
+    // with its budget the same fit converges, and says so
+    let rec = reconstruct::reconstruct(&base, &params, &synthetic(&truth), &Options::default()).unwrap();
+    assert!(matches!(rec.convergence, reconstruct::Convergence::Converged { .. }), "{:?}", rec.convergence);
+    assert!(reconstruct::markdown(&rec, &synthetic(&truth), "girders", 0.0, None).contains("converged in"));
+}
