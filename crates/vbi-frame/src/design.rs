@@ -29,7 +29,8 @@
 //!   c/t ≤ 124ε (internal part in bending), a box flange c/t ≤ 42ε (internal part in
 //!   compression), a double-T flange outstand c/t ≤ 14ε — a plate beyond them buckles locally
 //!   before it yields, which no riveted section of the period was built with. Box and double-T
-//!   sections only (a generic section has no plates to check).
+//!   sections only (a generic section has no plates to check), also where a racking factor raised
+//!   their second moments beyond the plates' ([`crate::model::Section::plate_shape`]).
 //!
 //! The utilisation of a member is the largest of these over its points and the train's positions;
 //! above 1 the member fails its service check.
@@ -371,7 +372,7 @@ pub fn service_check_members(fr: &Frame, axles: &[(f64, f64)], opt: &DesignOptio
         .enumerate()
         .map(|(mi, mb)| {
             let checked = only.is_none_or(|o| o.get(mi).copied().unwrap_or(true));
-            let plate = if checked { plate_slenderness(&model.sections[mb.section].shape, opt.fy) } else { 0.0 };
+            let plate = if checked { plate_slenderness(model.sections[mb.section].plate_shape(), opt.fy) } else { 0.0 };
             MemberCheck {
                 member: mb.name.clone(),
                 section: model.sections[mb.section].name.clone(),

@@ -372,6 +372,7 @@ mod tests {
             asz: Some(0.006),
             fibres: vec![],
             shape: crate::model::Shape::Generic { wall: crate::model::Wall::Closed },
+            plates: None,
         };
         Props::new(&s, 2e11, 8e10, 7850.0, 10.0, Theory::Timoshenko, 2.0)
     }

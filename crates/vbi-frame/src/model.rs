@@ -121,6 +121,12 @@ pub struct Section {
     pub fibres: Vec<(f64, f64)>,
     /// How the section was given, which is how it scales ([`Section::scaled`]).
     pub shape: Shape,
+    /// The plates of a box or double-T section given as generic because its second moments were
+    /// raised beyond its plates' ([`Section::with_bending`]: gussets, knee braces): the plates are
+    /// unchanged, and the plate-slenderness check reads them ([`Section::plate_shape`]). None
+    /// otherwise (a file's generic section has no plates to check). Not written by
+    /// [`FrameSpec::to_text`]: a file written from such a model gives the section as generic.
+    pub plates: Option<Shape>,
 }
 
 /// The shape a section was given by.
@@ -174,7 +180,17 @@ impl Section {
             Shape::IShape { .. } => Wall::Open,
             Shape::Generic { wall } => wall,
         };
-        Section { iy: self.iy * factor, iz: self.iz * factor, shape: Shape::Generic { wall }, ..self.clone() }
+        let plates = match self.shape {
+            Shape::Generic { .. } => self.plates,
+            plated => Some(plated),
+        };
+        Section { iy: self.iy * factor, iz: self.iz * factor, shape: Shape::Generic { wall }, plates, ..self.clone() }
+    }
+
+    /// The shape whose plates the plate-slenderness check reads: the section's own, or for a
+    /// plated section given as generic by [`Section::with_bending`], its plates.
+    pub fn plate_shape(&self) -> &Shape {
+        self.plates.as_ref().unwrap_or(&self.shape)
     }
 
     /// The section with every plate thickness multiplied by `thickness` and every plate width and
@@ -200,6 +216,11 @@ impl Section {
                 asz: self.asz.map(|v| v * t * w),
                 fibres: self.fibres.iter().map(|&(y, z)| (y * w, z * w)).collect(),
                 shape: self.shape,
+                plates: self.plates.map(|p| match p {
+                    Shape::Box { b, h, tf, tw } => Shape::Box { b: w * b, h: w * h, tf: t * tf, tw: t * tw },
+                    Shape::IShape { b, h, tf, tw } => Shape::IShape { b: w * b, h: w * h, tf: t * tf, tw: t * tw },
+                    generic => generic,
+                }),
             },
         }
     }
@@ -223,6 +244,7 @@ fn plate_section(name: &str, hollow: bool, b: f64, h: f64, tf: f64, tw: f64) -> 
             asz: Some(2.0 * h * tw),
             fibres,
             shape: Shape::Box { b, h, tf, tw },
+            plates: None,
         }
     } else {
         let hw = h - 2.0 * tf;
@@ -238,6 +260,7 @@ fn plate_section(name: &str, hollow: bool, b: f64, h: f64, tf: f64, tw: f64) -> 
             asz: Some(h * tw),
             fibres,
             shape: Shape::IShape { b, h, tf, tw },
+            plates: None,
         }
     }
 }
@@ -505,7 +528,7 @@ fn section_from(name: &str, kind: &str, f: &mut Fields) -> Result<Section> {
                 Some("open") => Wall::Open,
                 Some(other) => return Err(file_err(file, line, "wall", format!("'{other}': closed or open"))),
             };
-            Section { name: name.into(), a, iy, iz, j, iw, asy, asz, fibres, shape: Shape::Generic { wall } }
+            Section { name: name.into(), a, iy, iz, j, iw, asy, asz, fibres, shape: Shape::Generic { wall }, plates: None }
         }
         other => return Err(file_err(file, line, "kind", format!("unknown section kind '{other}' (box, ishape, generic)"))),
     };

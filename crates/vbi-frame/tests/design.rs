@@ -66,6 +66,14 @@ fn two_simply_supported_girders_under_their_weight_and_one_axle() {
     assert!(sigma / 235e6 < plate && rel(gl.utilisation, plate) < 1e-12 && gl.governing == Governing::Plate, "{gl:?}");
     let thin = sec.scaled(0.2, 1.0);
     assert!(rel(vbi_frame::design::plate_slenderness(&thin.shape, 235e6), (0.30 - 0.0024) / 2.0 / 0.004 / 14.0) < 1e-9);
+    // second moments raised beyond the plates' (a racking factor: gussets, knee braces) leave the
+    // plates and their check as they were, also when the plates are scaled afterwards; the check
+    // is continuous across a factor of 1 (it once vanished for any factor but 1)
+    let bent = sec.with_bending(1.0 + 1e-12);
+    assert!(matches!(bent.shape, vbi_frame::model::Shape::Generic { .. }) && rel(bent.iy, sec.iy) < 1e-11);
+    assert_eq!(vbi_frame::design::plate_slenderness(bent.plate_shape(), 235e6), plate);
+    let bent_thin = sec.with_bending(3.0).scaled(0.2, 1.0);
+    assert!(rel(vbi_frame::design::plate_slenderness(bent_thin.plate_shape(), 235e6), (0.30 - 0.0024) / 2.0 / 0.004 / 14.0) < 1e-9);
     assert!(gl.compression < 1e-3 * p, "no axial force in a simply supported girder: {}", gl.compression);
     // bad settings are refused by name
     let e = service_check(&fr, &[(0.0, p)], &DesignOptions { fy: f64::NAN, ..opt }).unwrap_err().to_string();

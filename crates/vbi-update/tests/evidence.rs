@@ -153,8 +153,9 @@ fn the_staged_loop_adds_an_effect_only_where_the_evidence_needs_it() {
 
 #[test]
 fn a_fit_out_of_iterations_is_reported_as_not_converged() {
-    // the girders' truth is two steps away from the prior: one iteration cannot reach it, and the
-    // result says so instead of presenting where it stopped as a calibration
+    // the girders' truth 1.3× thicker, from the prior's 1×: one iteration does not converge (the
+    // default budget does, below), and the result says so instead of presenting where it stopped
+    // as a calibration
     let base = vbi_frame::FrameSpec::parse(GIRDERS, "girders.frame").unwrap();
     let params = reconstruct::params_of(&base).unwrap();
     let truth = reconstruct::apply(&base, &params, &[1.3f64.ln(), 0.0]);
