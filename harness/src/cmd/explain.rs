@@ -48,9 +48,9 @@ pub struct Args {
     /// reconstructed.frame.
     #[arg(long, num_args = 0..=1, default_missing_value = "builtin")]
     evidence: Option<String>,
-    /// With --evidence: fit every `vary` parameter at once with its prior (about 20 s on 2 cores)
+    /// With --evidence: fit every `vary` parameter at once with its prior (about 25 s on 2 cores)
     /// instead of the staged loop (the base parameters first, then the effects one at a time where
-    /// the Birge-scaled BIC supports them; about 50 s).
+    /// the Birge-scaled BIC supports them; about 55 s).
     #[arg(long)]
     at_once: bool,
     /// Screen every effect by a global search of its bounds (differential evolution), also those
