@@ -824,15 +824,36 @@ fn lm_step(j: &Mat<f64>, r: &[f64], lambda: f64) -> Option<Vec<f64>> {
 /// (λ → 0) clipped to the bounds: near 0 at an optimum, large where the cost is not smooth.
 fn predicted_decrease(j: &Mat<f64>, r: &[f64], params: &[Param], z: &[f64], free: &[usize]) -> f64 {
     let Some(d) = lm_step(j, r, 1e-9) else { return 0.0 };
-    let d: Vec<f64> = free
-        .iter()
-        .zip(&d)
-        .map(|(&k, &dk)| {
-            let p = &params[k];
-            (z[k] + dk).clamp((p.lo - p.mean) / p.sigma, (p.hi - p.mean) / p.sigma) - z[k]
-        })
-        .collect();
+    let zt = stepped(params, free, z, &d, 1.0);
+    let d: Vec<f64> = free.iter().map(|&k| zt[k] - z[k]).collect();
     model_decrease(j, r, &d)
+}
+
+/// z moved by t·d over the free parameters (d indexed like `free`), clipped to the bounds.
+fn stepped(params: &[Param], free: &[usize], z: &[f64], d: &[f64], t: f64) -> Vec<f64> {
+    let mut zt = z.to_vec();
+    for (col, &k) in free.iter().enumerate() {
+        let p = &params[k];
+        zt[k] = (z[k] + t * d[col]).clamp((p.lo - p.mean) / p.sigma, (p.hi - p.mean) / p.sigma);
+    }
+    zt
+}
+
+/// What one fit holds fixed: the model, its parameters, those free in this fit, the evidence
+/// and the options.
+struct Problem<'a> {
+    base: &'a FrameSpec,
+    params: &'a [Param],
+    free: &'a [usize],
+    ev: &'a Evidence,
+    opt: &'a Options,
+}
+
+impl Problem<'_> {
+    /// The stacked residuals and utilisations at z ([`stacked`]), as a point.
+    fn at(&self, z: Vec<f64>) -> Option<Point> {
+        stacked(self.base, self.params, &z, self.ev, self.opt).map(|(r, u)| (z, r, u))
+    }
 }
 
 /// The decrease of the cost that the linear model `r + J·d` predicts for the step d (over the
@@ -853,25 +874,10 @@ const LINE_HALVINGS: usize = 7;
 /// The Gauss–Newton step (clipped to the bounds) shortened by halving until it lowers the cost by
 /// more than [`MIN_DECREASE`], then once more if that is better: the point, residuals and
 /// utilisations, if a gain was found, and the evaluations spent.
-fn line_search(
-    base: &FrameSpec,
-    params: &[Param],
-    (z, r): (&[f64], &[f64]),
-    j: &Mat<f64>,
-    free: &[usize],
-    ev: &Evidence,
-    opt: &Options,
-) -> (Option<Point>, usize) {
+fn line_search(pb: &Problem, (z, r): (&[f64], &[f64]), j: &Mat<f64>) -> (Option<Point>, usize) {
     let Some(d) = lm_step(j, r, 1e-9) else { return (None, 0) };
     let c0 = cost(r);
-    let at = |t: f64| {
-        let mut zt = z.to_vec();
-        for (col, &k) in free.iter().enumerate() {
-            let p = &params[k];
-            zt[k] = (z[k] + t * d[col]).clamp((p.lo - p.mean) / p.sigma, (p.hi - p.mean) / p.sigma);
-        }
-        stacked(base, params, &zt, ev, opt).map(|(rt, ut)| (zt, rt, ut))
-    };
+    let at = |t: f64| pb.at(stepped(pb.params, pb.free, z, &d, t));
     let (mut t, mut n) = (1.0, 0);
     for _ in 0..LINE_HALVINGS {
         n += 1;
@@ -943,18 +949,7 @@ type Point = (Vec<f64>, Vec<f64>, Vec<f64>);
 /// Damped Gauss–Newton trials from z: on a fresh Jacobian the damping grows until a step lowers
 /// the cost or the step is a vanishing gradient step (λ beyond [`LAMBDA_MAX`]); on an updated one
 /// [`STALE_TRIALS`] trials. The step found, if any, and the evaluations spent; λ is updated.
-#[allow(clippy::too_many_arguments)]
-fn damped_step(
-    base: &FrameSpec,
-    params: &[Param],
-    (z, r): (&[f64], &[f64]),
-    j: &Mat<f64>,
-    free: &[usize],
-    ev: &Evidence,
-    opt: &Options,
-    lambda: &mut f64,
-    fresh: bool,
-) -> (Option<Point>, usize) {
+fn damped_step(pb: &Problem, (z, r): (&[f64], &[f64]), j: &Mat<f64>, lambda: &mut f64, fresh: bool) -> (Option<Point>, usize) {
     let c0 = cost(r);
     let (mut trials, mut evaluations) = (0, 0);
     while if fresh { *lambda <= LAMBDA_MAX } else { trials < STALE_TRIALS } {
@@ -964,15 +959,10 @@ fn damped_step(
             continue;
         };
         evaluations += 1;
-        let mut zt = z.to_vec();
-        for (col, &k) in free.iter().enumerate() {
-            let p = &params[k];
-            zt[k] = (z[k] + d[col]).clamp((p.lo - p.mean) / p.sigma, (p.hi - p.mean) / p.sigma);
-        }
-        match stacked(base, params, &zt, ev, opt) {
-            Some((rt, ut)) if cost(&rt) < c0 => {
+        match pb.at(stepped(pb.params, pb.free, z, &d, 1.0)) {
+            Some(point) if cost(&point.1) < c0 => {
                 *lambda = (*lambda / 3.0).max(1e-7);
-                return (Some((zt, rt, ut)), evaluations);
+                return (Some(point), evaluations);
             }
             _ => *lambda *= 4.0,
         }
@@ -1003,6 +993,7 @@ fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evid
     let mut evaluations = 1;
     let (mut lambda, mut it, mut last_decrease, mut stuck) = (LAMBDA_START, 0, f64::INFINITY, 0);
     let mut kept: Option<Mat<f64>> = None;
+    let pb = Problem { base, params, free, ev, opt };
     let convergence = loop {
         if it == budget.iterations {
             break Convergence::MaxIterations { last_decrease };
@@ -1017,7 +1008,7 @@ fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evid
             }
         };
         let c0 = cost(&r);
-        let (step, n) = damped_step(base, params, (&z, &r), &j, free, ev, opt, &mut lambda, fresh);
+        let (step, n) = damped_step(&pb, (&z, &r), &j, &mut lambda, fresh);
         evaluations += n;
         // where no step, or only a step lowering the cost by less than MIN_DECREASE, is found on
         // a fresh Jacobian: the Gauss–Newton direction, shortened, may still gain (a member's
@@ -1028,7 +1019,7 @@ fn lm(base: &FrameSpec, params: &[Param], z: Vec<f64>, free: &[usize], ev: &Evid
             d < 1e-6 * c0 || d < MIN_DECREASE
         });
         if fresh && (step.is_none() || small) {
-            let (searched, n) = line_search(base, params, (&z, &r), &j, free, ev, opt);
+            let (searched, n) = line_search(&pb, (&z, &r), &j);
             evaluations += n;
             let floor = step.as_ref().map_or(c0, |(_, rt, _)| cost(rt)) - MIN_DECREASE;
             if let Some((zl, rl, ul)) = searched.filter(|(_, rl, _)| cost(rl) < floor) {
