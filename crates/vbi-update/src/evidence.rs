@@ -63,16 +63,28 @@ pub struct Assumptions {
     pub steel_only: bool,
     /// Both ends hinged.
     pub hinged: bool,
+    /// Hinged at the first end, an ideal roller at the far end: free along the span, fixed across
+    /// and vertically, no bearing springs.
+    pub roller: bool,
 }
 
 impl Assumptions {
     /// Words for reports.
     pub fn label(&self) -> String {
-        match (self.steel_only, self.hinged) {
-            (false, false) => "as in service".into(),
-            (true, false) => "steel only".into(),
-            (false, true) => "hinged at both ends".into(),
-            (true, true) => "steel only, hinged at both ends".into(),
+        let mut w: Vec<&str> = Vec::new();
+        if self.steel_only {
+            w.push("steel only");
+        }
+        if self.hinged {
+            w.push("hinged at both ends");
+        }
+        if self.roller {
+            w.push("hinge at the first end, roller at the far end");
+        }
+        if w.is_empty() {
+            "as in service".into()
+        } else {
+            w.join(", ")
         }
     }
 }
@@ -248,7 +260,7 @@ fn source(f: &mut Fields) -> Result<String> {
     Ok(s.to_string())
 }
 
-/// The row's `assumptions=` (steel-only, hinged, joined by +).
+/// The row's `assumptions=` (steel-only, hinged or roller, joined by +).
 fn assumptions(f: &mut Fields) -> Result<Assumptions> {
     let mut a = Assumptions::default();
     if let Some(list) = f.get("assumptions") {
@@ -256,9 +268,13 @@ fn assumptions(f: &mut Fields) -> Result<Assumptions> {
             match w {
                 "steel-only" => a.steel_only = true,
                 "hinged" => a.hinged = true,
-                other => return Err(f.err("assumptions", format!("'{other}': steel-only, hinged (joined by +)")).into()),
+                "roller" => a.roller = true,
+                other => return Err(f.err("assumptions", format!("'{other}': steel-only, hinged, roller (joined by +)")).into()),
             }
         }
+    }
+    if a.hinged && a.roller {
+        return Err(f.err("assumptions", "hinged and roller contradict each other: the far end is one or the other").into());
     }
     Ok(a)
 }

@@ -50,6 +50,7 @@ pub mod passage_loop;
 pub mod reconstruct;
 pub mod state;
 pub mod stepper;
+pub mod tension;
 pub mod track_scan;
 
 pub use error::{Result, UpdateError};

@@ -232,7 +232,9 @@ pub fn apply(base: &FrameSpec, params: &[Param], x: &[f64]) -> FrameSpec {
 }
 
 /// The model under an item's assumptions: `steel_only` removes non-structural and point masses and
-/// puts every group at its material's density; `hinged` fixes the translations at every support.
+/// puts every group at its material's density; `hinged` fixes the translations at every support;
+/// `roller` fixes them too but frees the one along the span (x) at the supports of the far end
+/// (the largest x) and removes the springs on that freedom there (an ideal roller).
 pub fn variant(spec: &FrameSpec, a: Assumptions) -> FrameSpec {
     let mut m = spec.clone();
     if a.steel_only {
@@ -242,12 +244,23 @@ pub fn variant(spec: &FrameSpec, a: Assumptions) -> FrameSpec {
         }
         m.masses.clear();
     }
-    if a.hinged {
+    if a.hinged || a.roller {
         for s in &mut m.supports {
             for d in 0..3 {
                 s.fixed[d] = true;
             }
         }
+    }
+    if a.roller {
+        let far = m.nodes.iter().map(|n| n.x[0]).fold(f64::NEG_INFINITY, f64::max);
+        let at_far = |node: usize| (m.nodes[node].x[0] - far).abs() < 1e-3;
+        let far_supports: Vec<usize> = m.supports.iter().map(|s| s.node).filter(|&n| at_far(n)).collect();
+        for s in &mut m.supports {
+            if far_supports.contains(&s.node) {
+                s.fixed[0] = false;
+            }
+        }
+        m.springs.retain(|s| !(s.dof == 0 && far_supports.contains(&s.node)));
     }
     m
 }
@@ -510,7 +523,7 @@ pub fn predict(base: &FrameSpec, params: &[Param], x: &[f64], ev: &Evidence, opt
         modes_residuals = r;
         pairs = p.iter().map(|q| (q.measured, q.model, q.f_model, q.f_measured, q.mac)).collect();
     }
-    let steel = variant(&spec, Assumptions { steel_only: true, hinged: false }).total_mass();
+    let steel = variant(&spec, Assumptions { steel_only: true, ..Assumptions::default() }).total_mass();
     Ok(Prediction { items, pairs, modes_residuals, mass_kg: (spec.total_mass(), steel), service: vs.service })
 }
 
@@ -708,6 +721,9 @@ pub struct Reconstruction {
     pub identifiability: Identifiability,
     /// The held-out peak stresses.
     pub validation: Vec<Validated>,
+    /// What bringing each item outside its uncertainty within it would cost the rest
+    /// ([`crate::tension`]), the largest first.
+    pub tensions: Vec<crate::tension::Tension>,
     /// Model evaluations.
     pub evaluations: usize,
 }
@@ -1079,8 +1095,10 @@ fn finish(base: &FrameSpec, params: &[Param], fit: Fit, ev: &Evidence, opt: &Opt
     let chi2 = (chi2_before, cost(&r[..ne]), cost(&z));
     let service_penalty = (cost(&service_residuals(&before, opt)), cost(&service_residuals(&after, opt)));
     let validation = validate(base, &before_x(params), &x, params, ev)?;
+    let tensions = tensions_at(params, &z, (&j, &r), &after, ev, &labels)?;
     Ok(Reconstruction {
         validation,
+        tensions,
         params: params.to_vec(),
         x,
         before,
@@ -1093,6 +1111,33 @@ fn finish(base: &FrameSpec, params: &[Param], fit: Fit, ev: &Evidence, opt: &Opt
         identifiability,
         evaluations,
     })
+}
+
+/// Row groups of the stacked residuals (items, measured modes' frequency and shape, the service
+/// check, the priors) and the tensions of the scalar items and measured frequencies.
+fn tensions_at(
+    params: &[Param],
+    z: &[f64],
+    (j, r): (&Mat<f64>, &[f64]),
+    after: &Prediction,
+    ev: &Evidence,
+    labels: &[String],
+) -> Result<Vec<crate::tension::Tension>> {
+    let mut groups: Vec<String> = ev.items.iter().map(|it| format!("{} ({})", it.label(), it.assumptions.label())).collect();
+    let mut rows: Vec<usize> = (0..groups.len()).collect();
+    if let Some(m) = &ev.modes {
+        for p in &after.pairs {
+            rows.push(groups.len());
+            groups.push(format!("measured mode {} frequency", p.0 + 1));
+            groups.extend(std::iter::repeat_n(format!("measured mode {} shape", p.0 + 1), m.data.sensors.len()));
+        }
+    }
+    let n_service = r.len().saturating_sub(z.len() + groups.len());
+    groups.extend(std::iter::repeat_n("service check".to_string(), n_service));
+    groups.extend(labels.iter().map(|l| format!("prior of {l}")));
+    let room: Vec<(f64, f64)> = params.iter().zip(z).map(|(p, z)| ((p.lo - p.mean) / p.sigma - z, (p.hi - p.mean) / p.sigma - z)).collect();
+    let lin = crate::tension::Linearised { j, r, groups: &groups, params: labels, room: &room };
+    crate::tension::tensions(&lin, &rows)
 }
 
 fn check_all(base: &FrameSpec, params: &[Param], ev: &Evidence) -> Result<()> {
@@ -1345,6 +1390,7 @@ pub fn markdown(rec: &Reconstruction, ev: &Evidence, title: &str, seconds: f64, 
         rec.before.mass_kg.1 / 1e3
     );
     md_evidence(&mut md, rec, ev);
+    md_tensions(&mut md, rec);
     md_service(&mut md, rec, opt_train);
     md_validation(&mut md, rec);
     md_parameters(&mut md, rec);
@@ -1419,6 +1465,38 @@ fn md_evidence(md: &mut String, rec: &Reconstruction, ev: &Evidence) {
                 a.4
             );
         }
+    }
+}
+
+/// The tensions of [`markdown`].
+fn md_tensions(md: &mut String, rec: &Reconstruction) {
+    use std::fmt::Write;
+    if rec.tensions.is_empty() {
+        return;
+    }
+    let _ = writeln!(md, "\n## Tensions: what bringing an item within its uncertainty would cost the rest\n\nFor each item outside ±1 σ: the fit's local linear model asked to bring it to ±1 σ with every parameter free (`vbi_update::tension`). *Cost to the rest* is the rise of everything else's χ² (evidence, service penalty, priors); where it exceeds the item's own gain, the evidence pulls against the item under this model's form. Linear: members below the service penalty's onset that the step would load are not seen.\n\n| item | residual (σ) | leverage | item's gain | cost to the rest | who gives (Δχ²) | what moves (prior σ) |\n|---|---|---|---|---|---|---|");
+    for t in &rec.tensions {
+        if t.cost.is_infinite() {
+            let _ = writeln!(
+                md,
+                "| {} | {:+.2} | 0 | — | ∞ | no parameter moves it (none sees it, or those that do are at their bounds) | — |",
+                t.item, t.residual
+            );
+            continue;
+        }
+        let gives: Vec<String> = t.gives.iter().filter(|g| g.1 > 0.05).map(|(g, v)| format!("{g} {v:+.1}")).collect();
+        let moves: Vec<String> = t.moves.iter().map(|(p, v)| format!("{p} {v:+.2}")).collect();
+        let _ = writeln!(
+            md,
+            "| {} | {:+.2} | {:.2} | {:.1} | {:.1} | {} | {} |",
+            t.item,
+            t.residual,
+            t.leverage,
+            t.gain,
+            t.cost,
+            gives.join(", "),
+            moves.join(", ")
+        );
     }
 }
 

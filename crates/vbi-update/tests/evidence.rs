@@ -23,10 +23,14 @@ fn every_row_kind_is_read_with_its_unit_kind_and_assumptions() {
     assert_eq!(e.items.len(), 3);
     let f = &e.items[0];
     assert!(matches!(f.quantity, Quantity::Frequency { n: 1, hz, .. } if hz == 5.766));
-    assert_eq!(f.assumptions, Assumptions { steel_only: true, hinged: true });
+    assert_eq!(f.assumptions, Assumptions { steel_only: true, hinged: true, roller: false });
     assert_eq!((f.kind, f.line), (Kind::Model, 4));
     assert!(matches!(e.items[1].quantity, Quantity::Static { at: At::Chords, x: 12.0, .. }));
     assert_eq!(e.items[1].assumptions, Assumptions::default());
+    let r =
+        parse("vbi-evidence,1\nstatic,x_load=1,load=1e5,x=1,deflection=1e-3,sigma=1e-5,kind=model,assumptions=roller,source=x\n").unwrap();
+    assert_eq!(r.items[0].assumptions, Assumptions { roller: true, ..Assumptions::default() });
+    assert_eq!(r.items[0].assumptions.label(), "hinge at the first end, roller at the far end");
     // masses in t and as a weight in kN (g = 9.81, the seed's)
     assert!(matches!(e.items[2].quantity, Quantity::Mass { kg } if (kg - 225_200.0).abs() < 1e-6));
     assert!((e.items[2].sigma - 4500.0).abs() < 1e-9);
@@ -53,6 +57,7 @@ fn bad_rows_are_named_by_file_line_and_field() {
         ("vbi-evidence,1\nfrequency,lateral:0,3,sigma=0.1,kind=model,source=x\n", 2, "mode"),
         ("vbi-evidence,1\nfrequency,lateral:1,abc,sigma=0.1,kind=model,source=x\n", 2, "frequency"),
         ("vbi-evidence,1\nfrequency,lateral:1,3,sigma=0.1,kind=model,assumptions=cold,source=x\n", 2, "assumptions"),
+        ("vbi-evidence,1\nfrequency,lateral:1,3,sigma=0.1,kind=model,assumptions=hinged+roller,source=x\n", 2, "assumptions"),
         ("vbi-evidence,1\nfrequency,lateral:1,3,sigma=0.1,kind=model,colour=red,source=x\n", 2, "colour"),
         ("vbi-evidence,1\nstatic,x_load=1,load=1e5,x=1,deflection=1e-3,at=deck,sigma=1e-5,kind=model,source=x\n", 2, "at"),
         ("vbi-evidence,1\nstatic,x_load=1,x=1,deflection=1e-3,sigma=1e-5,kind=model,source=x\n", 2, "load"),
@@ -91,6 +96,30 @@ const GIRDERS: &str = "vbi-frame,1\nname,two girders\nmaterial,steel,E=2e11,nu=0
     support,l0,dofs=ux;uy;uz;rx\nsupport,r0,dofs=ux;uy;uz;rx\nsupport,l1,dofs=uy;uz;rx\nsupport,r1,dofs=uy;uz;rx\n\
     rail,left,y=0.75,z=0\nrail,right,y=-0.75,z=0\n\
     vary,thickness,section=g,sigma=0.5,range=4\nvary,thickness,section=x,sigma=0.5,range=4\n";
+
+#[test]
+fn a_roller_frees_the_far_ends_supports_along_the_span_and_drops_their_springs_there() {
+    let text = format!("{GIRDERS}spring,l1,dof=ux,k=1e7\nspring,l1,dof=uy,k=1e8\nspring,l0,dof=ux,k=1e9\n");
+    let base = vbi_frame::FrameSpec::parse(&text, "girders.frame").unwrap();
+    let m = reconstruct::variant(&base, Assumptions { roller: true, ..Assumptions::default() });
+    for s in &m.supports {
+        let far = base.nodes[s.node].x[0] > 6.0;
+        assert_eq!(&s.fixed[..3], &[!far, true, true], "{}", base.nodes[s.node].name);
+        // the rotations as the file says
+        assert_eq!(s.fixed[3..], base.supports.iter().find(|b| b.node == s.node).unwrap().fixed[3..]);
+    }
+    // the far end's spring along the span goes; the others stay (on fixed freedoms they carry nothing)
+    let kept: Vec<(String, usize)> = m.springs.iter().map(|s| (base.nodes[s.node].name.clone(), s.dof)).collect();
+    assert_eq!(kept, [("l1".to_string(), 1), ("l0".to_string(), 0)]);
+    // its deflection under a midspan load: the girders' axes are at the bearings, so freeing the
+    // far end along the span changes nothing in bending (no arch action) — the same as hinged
+    let w = |a: Assumptions| {
+        let fr = vbi_frame::Frame::new(reconstruct::variant(&base, a)).unwrap();
+        reconstruct::static_deflection(&fr, 6.0, 1e5, 6.0, At::Track).unwrap()
+    };
+    let (r, h) = (w(Assumptions { roller: true, ..Assumptions::default() }), w(Assumptions { hinged: true, ..Assumptions::default() }));
+    assert!((r / h - 1.0).abs() < 1e-9, "roller {r} hinged {h}");
+}
 
 #[test]
 fn a_parameter_nothing_sees_is_reported_as_not_fixed_and_the_truth_is_recovered() {
@@ -168,4 +197,82 @@ fn a_fit_out_of_iterations_is_reported_as_not_converged() {
     let rec = reconstruct::reconstruct(&base, &params, &synthetic(&truth), &Options::default()).unwrap();
     assert!(matches!(rec.convergence, reconstruct::Convergence::Converged { .. }), "{:?}", rec.convergence);
     assert!(reconstruct::markdown(&rec, &synthetic(&truth), "girders", 0.0, None).contains("converged in"));
+}
+
+#[test]
+fn an_items_tension_is_the_exact_cost_of_meeting_it_on_a_linear_problem() {
+    use vbi_update::tension::{self, Linearised};
+    // two measurements of one parameter z (σ 1) at 3 and −1 and its prior N(0, 1): the optimum is
+    // z = 2/3; bringing the first within 1 σ (z = 2) costs the second 9 − 25/9 = 56/9 and the
+    // prior 4 − 4/9 = 32/9, and gains the first 49/9 − 1 = 40/9; its leverage is 1/3
+    let j = faer::Mat::<f64>::from_fn(3, 1, |_, _| 1.0);
+    let z = 2.0 / 3.0;
+    let r = [z - 3.0, z + 1.0, z];
+    let groups = ["a", "b", "prior"].map(String::from);
+    let params = ["z".to_string()];
+    let lin = Linearised { j: &j, r: &r, groups: &groups, params: &params, room: &[(-10.0, 10.0)] };
+    let t = tension::tension(&lin, 0, -1.0).unwrap().unwrap();
+    let near = |a: f64, b: f64| (a - b).abs() < 1e-12;
+    assert!(near(t.cost, 88.0 / 9.0) && near(t.gain, 40.0 / 9.0) && near(t.leverage, 1.0 / 3.0), "{t:?}");
+    assert_eq!(t.gives.iter().map(|g| g.0.as_str()).collect::<Vec<_>>(), ["b", "prior"]);
+    assert!(near(t.gives[0].1, 56.0 / 9.0) && near(t.moves[0].1, 4.0 / 3.0), "{t:?}");
+    // held at its upper bound, z cannot rise: nothing brings the first item closer (an infinite
+    // cost in the list), while the second, which needs z lower, still can be
+    let held = Linearised { room: &[(-10.0, 0.0)], ..lin };
+    assert!(tension::tension(&held, 0, -1.0).unwrap().is_none());
+    let all = tension::tensions(&held, &[0, 1]).unwrap();
+    assert_eq!(all.len(), 2);
+    assert!(all[0].cost.is_infinite() && all[0].item == "a" && all[1].item == "b" && all[1].cost.is_finite(), "{all:?}");
+    // an item within its uncertainty has no tension
+    assert!(tension::tensions(&lin, &[2]).unwrap().is_empty());
+}
+
+#[test]
+fn an_items_tension_on_a_frame_agrees_with_the_nonlinear_cost_of_meeting_it() {
+    // girders whose deflection says 1.3× thicker and whose mass says 1.25× (σ 1 % each): the fit
+    // lies between, each item about 2 σ off; bringing the deflection within 1 σ costs the mass and
+    // the prior what the linearised tension says
+    let base = vbi_frame::FrameSpec::parse(GIRDERS, "girders.frame").unwrap();
+    let params = reconstruct::params_of(&base).unwrap();
+    let stiff = reconstruct::apply(&base, &params, &[1.3f64.ln(), 0.0]);
+    let heavy = reconstruct::apply(&base, &params, &[1.25f64.ln(), 0.0]);
+    let w = reconstruct::static_deflection(&vbi_frame::Frame::new(stiff).unwrap(), 6.0, 1e5, 6.0, At::Track).unwrap();
+    let m = heavy.total_mass();
+    let text = format!(
+        "vbi-evidence,1\nstatic,x_load=6,load=1e5,x=6,deflection={w},sigma={},kind=measurement,source=synthetic\nmass,{m},unit=kg,sigma={},kind=measurement,source=synthetic\n",
+        0.01 * w,
+        0.01 * m
+    );
+    let ev = parse(&text).unwrap();
+    let opt = Options::default();
+    let rec = reconstruct::reconstruct(&base, &params, &ev, &opt).unwrap();
+    assert!(matches!(rec.convergence, reconstruct::Convergence::Converged { .. }), "{:?}", rec.convergence);
+    let t = rec.tensions.iter().find(|t| t.item.starts_with("deflection")).unwrap_or_else(|| panic!("{:?}", rec.tensions));
+    // the nonlinear cost: the girders' thickness where the deflection's residual is the goal (one
+    // parameter sees it: bisection), the cross-beams where the fit left them
+    let whitened = |x0: f64| {
+        let x = [x0, rec.x[1]];
+        let p = reconstruct::predict(&base, &params, &x, &ev, &opt).unwrap();
+        let z: Vec<f64> = params.iter().zip(&x).map(|(p, x)| (x - p.mean) / p.sigma).collect();
+        (reconstruct::evidence_residuals(&p, &ev), z)
+    };
+    let f = |x0: f64| whitened(x0).0[0] - t.goal;
+    let (mut a, mut b) = (rec.x[0], [rec.x[0] - 0.1, rec.x[0] + 0.1].into_iter().find(|&b| f(b) * f(rec.x[0]) < 0.0).unwrap());
+    for _ in 0..60 {
+        let mid = 0.5 * (a + b);
+        if f(mid) * f(a) > 0.0 {
+            a = mid;
+        } else {
+            b = mid;
+        }
+    }
+    let (lo, hi) = (a, b);
+    let rest = |(r, z): (Vec<f64>, Vec<f64>)| r[1] * r[1] + z.iter().map(|v| v * v).sum::<f64>();
+    let nonlinear = rest(whitened(0.5 * (lo + hi))) - rest(whitened(rec.x[0]));
+    assert!((whitened(0.5 * (lo + hi)).0[0] - t.goal).abs() < 1e-6);
+    // the deflection goes as 1/thickness, the mass as thickness: over the step (≈ 1 % of thickness)
+    // the residuals' linearisation errs by about half the step's relative size, 0.5 %, and their
+    // squares by twice that: 2 % of the cost covers it
+    assert!((t.cost / nonlinear - 1.0).abs() < 0.02, "linearised {} nonlinear {nonlinear} ({t:?})", t.cost);
+    assert!(t.residual.abs() > 1.5 && t.cost > t.gain * 0.5, "{t:?}");
 }

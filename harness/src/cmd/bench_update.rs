@@ -415,12 +415,12 @@ fn reconstruct() -> Result<()> {
     };
     let lz = vbi_frame::lanczos::Options { max_runs: 1, ..vbi_frame::lanczos::Options::new(opt.n_modes) };
     let service_fr = vbi_frame::Frame::new(spec.clone())?;
-    let hinged = vbi_frame::Frame::new(rc::variant(&spec, Assumptions { steel_only: false, hinged: true }))?;
+    let hinged = vbi_frame::Frame::new(rc::variant(&spec, Assumptions { hinged: true, ..Assumptions::default() }))?;
     let parts: Vec<(&str, f64)> = vec![
         ("assembly (one variant)", time(&mut || Ok(vbi_frame::Frame::new(spec.clone()).map(|_| ())?))?),
         ("12 modes, in service", time(&mut || Ok(service_fr.modes_with(&lz).map(|_| ())?))?),
         ("12 modes, steel only and hinged", {
-            let so = vbi_frame::Frame::new(rc::variant(&spec, Assumptions { steel_only: true, hinged: true }))?;
+            let so = vbi_frame::Frame::new(rc::variant(&spec, Assumptions { steel_only: true, hinged: true, ..Assumptions::default() }))?;
             time(&mut || Ok(so.modes_with(&lz).map(|_| ())?))?
         }),
         (
