@@ -12,8 +12,9 @@
 //! element,euler-bernoulli            # or timoshenko (shear deformation, needs shear areas)
 //! mass_matrix,consistent             # or lumped (HRZ diagonal scaling)
 //! material,<name>,E=<Pa>,nu=<->,rho=<kg/m3>
-//! section,<name>,box,b=,h=,tf=,tw=   # closed box of plates (b wide along local y, h deep along local z)
-//! section,<name>,ishape,b=,h=,tf=,tw=  # double T, flanges normal to local z
+//! section,<name>,box,b=,h=,tf=,tw=[,bending=<k>]   # closed box of plates (b wide along local y, h deep
+//!                                    # along local z); bending: I_y, I_z × k (gussets, knee braces)
+//! section,<name>,ishape,b=,h=,tf=,tw=[,bending=<k>]  # double T, flanges normal to local z
 //! section,<name>,generic,A=,Iy=,Iz=,J=[,Iw=][,Asy=,Asz=][,ymax=,zmax=][,wall=closed|open]
 //! group,<name>,material=<m>[,density=<kg/m3>][,added_mass=<kg/m>][,stiffness=<factor>]
 //!       [,fixity=<r>|fixity_in=<r>,fixity_out=<r>][,plane=xz|xy|yz]   # joint fixity of the members' ends
@@ -124,8 +125,9 @@ pub struct Section {
     /// The plates of a box or double-T section given as generic because its second moments were
     /// raised beyond its plates' ([`Section::with_bending`]: gussets, knee braces): the plates are
     /// unchanged, and the plate-slenderness check reads them ([`Section::plate_shape`]). None
-    /// otherwise (a file's generic section has no plates to check). Not written by
-    /// [`FrameSpec::to_text`]: a file written from such a model gives the section as generic.
+    /// otherwise (a file's generic section has no plates to check). [`FrameSpec::to_text`] writes
+    /// such a section as its plates with `bending=<factor>` when its other properties are its
+    /// plates' (a section raised after it was scaled); else as generic, without plates.
     pub plates: Option<Shape>,
 }
 
@@ -224,6 +226,22 @@ impl Section {
             },
         }
     }
+}
+
+/// A plated section's kind, plates and the factor by which its second moments were raised
+/// ([`Section::with_bending`]), where the section is exactly its plates' with both second moments
+/// raised by it — what a file line `box|ishape,…,bending=<k>` reads back; None otherwise (it is
+/// written as generic, and a model read from that file has no plates for the plate check).
+fn raised_plates(x: &Section) -> Option<(&'static str, [f64; 4], f64)> {
+    let (kind, (b, h, tf, tw)) = match x.plates? {
+        Shape::Box { b, h, tf, tw } => ("box", (b, h, tf, tw)),
+        Shape::IShape { b, h, tf, tw } => ("ishape", (b, h, tf, tw)),
+        Shape::Generic { .. } => return None,
+    };
+    let p = plate_section(&x.name, kind == "box", b, h, tf, tw);
+    let (ky, kz) = (x.iy / p.iy, x.iz / p.iz);
+    let same = p.a == x.a && p.j == x.j && p.iw == x.iw && p.asy == x.asy && p.asz == x.asz && p.fibres == x.fibres;
+    (same && (ky - kz).abs() <= 1e-12 * ky).then_some((kind, [b, h, tf, tw], ky))
 }
 
 /// A box (`hollow`) or double-T section of plates (formulas in the module docs).
@@ -503,7 +521,11 @@ fn section_from(name: &str, kind: &str, f: &mut Fields) -> Result<Section> {
             if 2.0 * tf >= h || web_too_thick {
                 return Err(file_err(file, line, "tf", "plate thicknesses leave no section (t too large for b, h)"));
             }
-            plate_section(name, hollow, b, h, tf, tw)
+            let plated = plate_section(name, hollow, b, h, tf, tw);
+            match f.opt_positive("bending")? {
+                Some(k) if k != 1.0 => plated.with_bending(k),
+                _ => plated,
+            }
         }
         "generic" => {
             let a = f.positive("A")?;
@@ -733,6 +755,10 @@ impl FrameSpec {
                     continue;
                 }
                 Shape::Generic { .. } => {}
+            }
+            if let Some((kind, [b, h, tf, tw], k)) = raised_plates(x) {
+                let _ = writeln!(s, "section,{},{kind},b={b},h={h},tf={tf},tw={tw},bending={k}", x.name);
+                continue;
             }
             let _ = write!(s, "section,{},generic,A={:e},Iy={:e},Iz={:e},J={:e}", x.name, x.a, x.iy, x.iz, x.j);
             if let Shape::Generic { wall: Wall::Open } = x.shape {

@@ -74,6 +74,22 @@ fn two_simply_supported_girders_under_their_weight_and_one_axle() {
     assert_eq!(vbi_frame::design::plate_slenderness(bent.plate_shape(), 235e6), plate);
     let bent_thin = sec.with_bending(3.0).scaled(0.2, 1.0);
     assert!(rel(vbi_frame::design::plate_slenderness(bent_thin.plate_shape(), 235e6), (0.30 - 0.0024) / 2.0 / 0.004 / 14.0) < 1e-9);
+    // written and read back, a raised section keeps its plates (as `ishape,…,bending=3`) and the
+    // same service check; raised after scaling too (the order a reconstruction applies)
+    let mut raised = fr.model.clone();
+    raised.sections[0] = sec.scaled(0.9, 1.1).with_bending(3.0);
+    let text = raised.to_text();
+    assert!(text.contains("section,g,ishape,") && text.contains(",bending=3"), "{text}");
+    let back = FrameSpec::parse(&text, "raised.frame").unwrap();
+    let (a, b) = (&back.sections[0], &raised.sections[0]);
+    assert_eq!((a.plates, a.a, a.j, &a.fibres), (b.plates, b.a, b.j, &b.fibres));
+    assert!(rel(a.iy, b.iy) < 1e-15 && rel(a.iz, b.iz) < 1e-15, "{a:?} {b:?}");
+    let u = |m: FrameSpec| service_check(&Frame::new(m).unwrap(), &[(0.0, p)], &opt).unwrap();
+    let (ua, ub) = (u(back), u(raised.clone()));
+    assert!(ua.iter().zip(&ub).all(|(x, y)| rel(x.utilisation, y.utilisation) < 1e-12 && x.governing == y.governing));
+    // a section raised and then scaled is no longer its plates' (thin-walled laws): generic, as before
+    raised.sections[0] = sec.with_bending(3.0).scaled(0.9, 1.1);
+    assert!(raised.to_text().contains("section,g,generic,"));
     assert!(gl.compression < 1e-3 * p, "no axial force in a simply supported girder: {}", gl.compression);
     // bad settings are refused by name
     let e = service_check(&fr, &[(0.0, p)], &DesignOptions { fy: f64::NAN, ..opt }).unwrap_err().to_string();
