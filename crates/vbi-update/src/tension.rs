@@ -118,9 +118,9 @@ fn constrained(lin: &Linearised, h: &Mat<f64>, i: usize, goal: f64, free: &[usiz
 /// it (no parameter sees it, or every one that does is held at a bound).
 pub fn tension(lin: &Linearised, i: usize, goal: f64) -> Result<Option<Tension>> {
     let n = lin.j.ncols();
-    if lin.r.len() != lin.j.nrows() || lin.groups.len() != lin.r.len() || lin.params.len() != n || lin.room.len() != n {
+    if lin.r.len() != lin.j.nrows() || lin.groups.len() != lin.r.len() || lin.params.len() != n || lin.room.len() != n || i >= lin.r.len() {
         return Err(invalid(format!(
-            "{} residuals, {} row groups, {}×{} Jacobian, {} parameters, {} bounds",
+            "row {i} of {} residuals, {} row groups, {}×{} Jacobian, {} parameters, {} bounds",
             lin.r.len(),
             lin.groups.len(),
             lin.j.nrows(),

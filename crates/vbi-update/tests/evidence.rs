@@ -223,8 +223,10 @@ fn an_items_tension_is_the_exact_cost_of_meeting_it_on_a_linear_problem() {
     let all = tension::tensions(&held, &[0, 1]).unwrap();
     assert_eq!(all.len(), 2);
     assert!(all[0].cost.is_infinite() && all[0].item == "a" && all[1].item == "b" && all[1].cost.is_finite(), "{all:?}");
-    // an item within its uncertainty has no tension
+    // an item within its uncertainty has no tension; a row that is not there is an error, not a panic
     assert!(tension::tensions(&lin, &[2]).unwrap().is_empty());
+    assert!(tension::tension(&lin, 3, 1.0).unwrap_err().to_string().contains("row 3 of 3"));
+    assert!(tension::tensions(&lin, &[7]).is_err());
 }
 
 #[test]
