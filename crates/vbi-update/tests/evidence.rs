@@ -119,6 +119,18 @@ fn a_roller_frees_the_far_ends_supports_along_the_span_and_drops_their_springs_t
     };
     let (r, h) = (w(Assumptions { roller: true, ..Assumptions::default() }), w(Assumptions { hinged: true, ..Assumptions::default() }));
     assert!((r / h - 1.0).abs() < 1e-9, "roller {r} hinged {h}");
+    // a truss on bearings below its axis: the two hinges tie the lower chord. Compliance under a
+    // load (w = Fᵀ K⁻¹ F) can only rise as constraints are freed, and the constraint sets nest:
+    // two hinges ⊃ the roller ⊃ the file's own (a roller too, with one girder's bearings free
+    // across, which the floor beams' bending spreads a little)
+    let pratt = vbi_frame::FrameSpec::parse(include_str!("data/pratt-30m.frame"), "pratt-30m.frame").unwrap();
+    let w =
+        |m: vbi_frame::FrameSpec| reconstruct::static_deflection(&vbi_frame::Frame::new(m).unwrap(), 15.0, 1e5, 15.0, At::Track).unwrap();
+    let own = w(pratt.clone());
+    let r = w(reconstruct::variant(&pratt, Assumptions { roller: true, ..Assumptions::default() }));
+    let h = w(reconstruct::variant(&pratt, Assumptions { hinged: true, ..Assumptions::default() }));
+    // (+12 % here: the tie is no rounding effect)
+    assert!(h < r && r <= own && r > 1.05 * h, "own {own} roller {r} hinged {h}");
 }
 
 #[test]
