@@ -101,6 +101,32 @@ fn array2<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyArra
     PyArray2::from_vec2(py, rows).map_err(|e| bad(e.to_string()))
 }
 
+/// Reconstruct a frame from an evidence set (docs/bridge-3d.md, what `vbi explain --frame
+/// --evidence` runs): `frame` with its `vary` lines (default the Pontelagoscuro side span as
+/// guessed), `evidence` a `*.evidence` file (default the shipped Pontelagoscuro evidence), staged
+/// by BIC or every parameter at once. A dict: `report` (Markdown), `result` (the JSON of the fit,
+/// and of the stages when staged), `frame` (the reconstructed `Frame`), `frame_text` (its file,
+/// with the fitted values as comments), `converged` (False: where the fit stopped, not a
+/// calibration).
+#[pyfunction]
+#[pyo3(signature = (frame=None, evidence=None, at_once=false))]
+fn reconstruct<'py>(py: Python<'py>, frame: Option<&Frame>, evidence: Option<PathBuf>, at_once: bool) -> PyResult<Bound<'py, PyDict>> {
+    let base = frame.map_or_else(vbi_frame::model::pontelagoscuro, |f| f.spec.clone());
+    let ev = match evidence {
+        Some(p) => vbi_update::evidence::Evidence::from_file(&p).map_err(err)?,
+        None => vbi_update::evidence::pontelagoscuro(),
+    };
+    let out = py.detach(move || vbi_update::reconstruct::run(&base, &ev, at_once, "vbi.reconstruct")).map_err(err)?;
+    let spec = vbi_frame::FrameSpec::parse(&out.frame_text, "reconstructed.frame").map_err(err)?;
+    let d = PyDict::new(py);
+    d.set_item("report", &out.markdown)?;
+    d.set_item("result", py.import("json")?.call_method1("loads", (&out.json,))?)?;
+    d.set_item("frame", Bound::new(py, Frame { spec })?)?;
+    d.set_item("frame_text", &out.frame_text)?;
+    d.set_item("converged", matches!(out.result.convergence, vbi_update::reconstruct::Convergence::Converged { .. }))?;
+    Ok(d)
+}
+
 /// A frame model (`vbi-frame,1` file or text; docs/bridge-3d.md).
 #[pyclass(module = "vbi._vbi", frozen)]
 struct Frame {
@@ -539,6 +565,7 @@ fn _vbi(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<assess::Assessment>()?;
     m.add_function(wrap_pyfunction!(beam_frequencies, m)?)?;
     m.add_function(wrap_pyfunction!(rainflow, m)?)?;
+    m.add_function(wrap_pyfunction!(reconstruct, m)?)?;
     m.add_function(wrap_pyfunction!(assess::assess, m)?)?;
     m.add_function(wrap_pyfunction!(trains, m)?)?;
     m.add_function(wrap_pyfunction!(mix, m)?)?;

@@ -2,7 +2,7 @@
 
 A thin layer over the native module `vbi._vbi` (the Rust library, PyO3): frames and beams, their
 modes (numpy arrays), passages co-simulated through the FMI master, stress histories, rainflow,
-S-N curves and Miner's damage, and the whole assessment with its results as records for pandas.
+S-N curves and Miner's damage, the frame's reconstruction from an evidence set, and the whole assessment with its results as records for pandas.
 Errors are `VbiError` with the library error's fields (`kind`, `file`, `line`, `field`).
 """
 import json as _json
@@ -27,13 +27,14 @@ from ._vbi import (  # noqa: E402
     mix,
     planned_speeds,
     rainflow,
+    reconstruct,
     trains,
 )
 from ._vbi import beam_frequencies as _beam_frequencies
 
 __all__ = [
     "Assessment", "Bridge", "Frame", "Passage", "SnCurve", "VbiError", "__version__", "assess",
-    "beam_frequencies", "mix", "planned_speeds", "rainflow", "results_frame", "trains",
+    "beam_frequencies", "mix", "planned_speeds", "rainflow", "reconstruct", "results_frame", "trains",
 ]
 
 

@@ -129,3 +129,40 @@ def test_passages_from_threads_sharing_one_bridge_equal_serial_ones(tmp_path):
     for (train, speed), p in zip(jobs, threaded):
         q = serial.passage(train, speed_factor=speed)
         assert np.array_equal(p.q, q.q) and np.array_equal(p.fz, q.fz)
+
+
+GIRDERS = (
+    "vbi-frame,1\nname,two girders\nmaterial,steel,E=2e11,nu=0.3,rho=7850\n"
+    "section,g,ishape,b=0.30,h=0.80,tf=0.020,tw=0.012\nsection,x,ishape,b=0.20,h=0.40,tf=0.012,tw=0.008\n"
+    "group,main,material=steel\ngroup,cross,material=steel,density=1\n"
+    "node,l0,0,0.75,0\nnode,l1,12,0.75,0\nnode,r0,0,-0.75,0\nnode,r1,12,-0.75,0\n"
+    "member,Gl,l0,l1,section=g,group=main,divide=8\nmember,Gr,r0,r1,section=g,group=main,divide=8\n"
+    "member,X0,l0,r0,section=x,group=cross\nmember,X1,l1,r1,section=x,group=cross\n"
+    "support,l0,dofs=ux;uy;uz;rx\nsupport,r0,dofs=ux;uy;uz;rx\nsupport,l1,dofs=uy;uz;rx\nsupport,r1,dofs=uy;uz;rx\n"
+    "rail,left,y=0.75,z=0\nrail,right,y=-0.75,z=0\n"
+    "vary,thickness,section=g,sigma=0.5,range=4\nvary,thickness,section=x,sigma=0.5,range=4\n"
+)
+
+
+def test_a_reconstruction_equals_the_clis(tmp_path):
+    # two girders whose mass (1 %) says 1.2× the file's: the girders' plates are found thicker,
+    # the same fit, report and file as `vbi explain --frame --evidence`; bad evidence is named
+    frame = vbi.Frame(text=GIRDERS, name="girders.frame")
+    (tmp_path / "g.frame").write_text(GIRDERS)
+    ev = tmp_path / "e.evidence"
+    m = 1.2 * frame.mass_kg
+    ev.write_text(f"vbi-evidence,1\nmass,{m},unit=kg,sigma={0.01 * m},kind=measurement,source=synthetic\n")
+    r = vbi.reconstruct(frame, str(ev), at_once=True)
+    assert r["converged"] and isinstance(r["frame"], vbi.Frame), r["report"]
+    # within the evidence's 1 % (the prior, σ ln 1.65 per factor, pulls by far less)
+    assert abs(r["frame"].mass_kg / m - 1) < 0.01, r["frame"].mass_kg
+    run(BIN / "vbi", "explain", "--frame", tmp_path / "g.frame", "--evidence", ev, "--at-once", "-o", tmp_path / "out")
+    cli = json.loads((tmp_path / "out" / "reconstruction.json").read_text())
+    assert r["result"]["x"] == cli["x"] and r["result"]["tensions"] == cli["tensions"]
+    written = (tmp_path / "out" / "reconstructed.frame").read_text()
+    assert r["frame_text"].split("\n", 1)[1] == written.split("\n", 1)[1]
+    assert r["frame_text"].startswith("# reconstructed by vbi.reconstruct from")
+    (tmp_path / "bad.evidence").write_text("vbi-evidence,1\nmass,225,sigma=4,kind=model,source=x\n")
+    with pytest.raises(vbi.VbiError) as e:
+        vbi.reconstruct(frame, str(tmp_path / "bad.evidence"))
+    assert (e.value.file, e.value.line, e.value.field) == (str(tmp_path / "bad.evidence"), 2, "unit")

@@ -1283,6 +1283,51 @@ pub fn reconstruct_staged(base: &FrameSpec, params: &[Param], ev: &Evidence, opt
     Ok(Staged { stages, not_added, result })
 }
 
+/// A whole reconstruction as the CLI and the Python package run it ([`run`]).
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The final fit.
+    pub result: Reconstruction,
+    /// The stages (None for a fit of every parameter at once).
+    pub staged: Option<Vec<Stage>>,
+    /// The report (Markdown).
+    pub markdown: String,
+    /// The result as JSON (the stages and the fit, or the fit).
+    pub json: String,
+    /// The reconstructed model as a frame file: a header naming `by` and the evidence, the fitted
+    /// values as comments ([`fitted_comment`]), the model.
+    pub frame_text: String,
+}
+
+/// Reconstruct `base` from `ev` with the service check under the heaviest EC1 fatigue train over
+/// the span (types 1–12), staged by BIC or (`at_once`) every parameter at once; `by` names the
+/// caller in the written frame's header.
+pub fn run(base: &FrameSpec, ev: &Evidence, at_once: bool, by: &str) -> Result<Outcome> {
+    let params = params_of(base)?;
+    let xs = base.nodes.iter().map(|n| n.x[0]);
+    let span = xs.clone().fold(f64::NEG_INFINITY, f64::max) - xs.fold(f64::INFINITY, f64::min);
+    let ec1: Vec<String> = (1..=12).map(|k| format!("ec1-{k}")).collect();
+    let service = Service::with_train(&heaviest_train(&ec1, span)?);
+    let train = service.train.clone();
+    let opt = Options { service: Some(service), ..Default::default() };
+    let t0 = std::time::Instant::now();
+    let json_err = |e: serde_json::Error| invalid("json", "reconstruction", e.to_string());
+    let (result, staged, markdown, json) = if at_once {
+        let rec = reconstruct(base, &params, ev, &opt)?;
+        let md = markdown(&rec, ev, &base.name, t0.elapsed().as_secs_f64(), Some(&train));
+        let json = serde_json::to_string_pretty(&rec).map_err(json_err)?;
+        (rec, None, md, json)
+    } else {
+        let st = reconstruct_staged(base, &params, ev, &opt)?;
+        let md = markdown_staged(&st, ev, &base.name, t0.elapsed().as_secs_f64(), Some(&train));
+        let json = serde_json::to_string_pretty(&st).map_err(json_err)?;
+        (st.result, Some(st.stages), md, json)
+    };
+    let model = apply(base, &result.params, &result.x);
+    let frame_text = format!("# reconstructed by {by} from {}\n{}{}", ev.name, fitted_comment(&result.params, &result.x), model.to_text());
+    Ok(Outcome { result, staged, markdown, json, frame_text })
+}
+
 /// The fitted parameters as comment lines of a model file, `# fitted,<label>,<value>` (own
 /// scale), which [`fitted_values`] reads back: a reconstructed file records the point it was
 /// made from, so a re-run can be compared with it parameter by parameter.

@@ -520,41 +520,17 @@ fn reconstruct(a: &Args, file: &str, evidence: &str) -> Result<()> {
     } else {
         vbi_update::evidence::Evidence::from_file(Path::new(evidence))?
     };
-    let params = rc::params_of(&base)?;
-    let span = base.nodes.iter().map(|n| n.x[0]).fold(0.0, f64::max) - base.nodes.iter().map(|n| n.x[0]).fold(f64::INFINITY, f64::min);
-    let ec1: Vec<String> = (1..=12).map(|k| format!("ec1-{k}")).collect();
-    let service = rc::Service::with_train(&rc::heaviest_train(&ec1, span)?);
     vbi_report::claim_output_dir(&a.out)?;
-    let t0 = std::time::Instant::now();
-    let train = service.train.clone();
-    let opt = rc::Options { service: Some(service), ..Default::default() };
-    let (rec, md, json) = if !a.at_once {
-        let st = rc::reconstruct_staged(&base, &params, &ev, &opt)?;
-        let md = rc::markdown_staged(&st, &ev, &base.name, t0.elapsed().as_secs_f64(), Some(&train));
-        let json = serde_json::to_string_pretty(&st)?;
-        (st.result, md, json)
-    } else {
-        let rec = rc::reconstruct(&base, &params, &ev, &opt)?;
-        let md = rc::markdown(&rec, &ev, &base.name, t0.elapsed().as_secs_f64(), Some(&train));
-        let json = serde_json::to_string_pretty(&rec)?;
-        (rec, md, json)
-    };
-    write_atomic(&a.out.join("report.md"), md.as_bytes())?;
-    write_atomic(&a.out.join("reconstruction.json"), json.as_bytes())?;
-    let model = rc::apply(&base, &rec.params, &rec.x);
-    let text = format!(
-        "# reconstructed by `vbi explain --frame --evidence` from {}\n{}{}",
-        ev.name,
-        rc::fitted_comment(&rec.params, &rec.x),
-        model.to_text()
-    );
-    write_atomic(&a.out.join("reconstructed.frame"), text.as_bytes())?;
-    print!("{md}");
+    let out = rc::run(&base, &ev, a.at_once, "`vbi explain --frame --evidence`")?;
+    write_atomic(&a.out.join("report.md"), out.markdown.as_bytes())?;
+    write_atomic(&a.out.join("reconstruction.json"), out.json.as_bytes())?;
+    write_atomic(&a.out.join("reconstructed.frame"), out.frame_text.as_bytes())?;
+    print!("{}", out.markdown);
     println!("wrote {}/report.md, reconstruction.json, reconstructed.frame", a.out.display());
-    if !matches!(rec.convergence, rc::Convergence::Converged { .. }) {
+    if !matches!(out.result.convergence, rc::Convergence::Converged { .. }) {
         eprintln!(
             "warning: the reconstruction did not converge ({:?}): {}/reconstructed.frame is where the fit stopped, not a calibration",
-            rec.convergence,
+            out.result.convergence,
             a.out.display()
         );
     }
