@@ -709,11 +709,22 @@ pub fn pontelagoscuro() -> FrameSpec {
 }
 
 impl FrameSpec {
+    /// The smallest and the largest x of the nodes: the structure's extent along the track.
+    pub fn x_range(&self) -> (f64, f64) {
+        self.nodes.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), n| (lo.min(n.x[0]), hi.max(n.x[0])))
+    }
+
+    /// The supported nodes at the `x_end` end: those whose x is within 1 mm of it.
+    pub fn supported_at(&self, x_end: f64) -> Vec<usize> {
+        self.supports.iter().map(|s| s.node).filter(|&n| (self.nodes[n].x[0] - x_end).abs() < 1e-3).collect()
+    }
+
     /// Replace the supports of the nodes at the `x_end` end by the given kind (for support studies):
-    /// every supported node whose x is within 1 mm of `x_end` gets `fixed`.
+    /// every node of [`FrameSpec::supported_at`] gets `fixed`.
     pub fn set_supports_at(&mut self, x_end: f64, fixed: [bool; 6]) {
+        let at = self.supported_at(x_end);
         for s in &mut self.supports {
-            if (self.nodes[s.node].x[0] - x_end).abs() < 1e-3 {
+            if at.contains(&s.node) {
                 s.fixed = fixed;
             }
         }

@@ -140,8 +140,7 @@ pub fn apply(base: &FrameSpec, v: &Variant, x: &[f64]) -> Result<FrameSpec> {
         }
     }
     if v.far_hinge {
-        let xmax = m.nodes.iter().map(|n| n.x[0]).fold(f64::NEG_INFINITY, f64::max);
-        m.set_supports_at(xmax, [true, true, true, false, false, false]);
+        m.set_supports_at(m.x_range().1, [true, true, true, false, false, false]);
     }
     Ok(m)
 }

@@ -119,6 +119,11 @@ impl Param {
         matches!(self.what, VaryWhat::Thickness(_) | VaryWhat::Width(_) | VaryWhat::Bending(_) | VaryWhat::Stiffness(_))
     }
 
+    /// The bounds in the prior-whitened coordinate z = (x − μ)/σ.
+    pub fn z_bounds(&self) -> (f64, f64) {
+        ((self.lo - self.mean) / self.sigma, (self.hi - self.mean) / self.sigma)
+    }
+
     /// The value as an engineer reads it: factors for the log parameters, else the value.
     pub fn display(&self, x: f64) -> f64 {
         if self.is_factor() {
@@ -252,9 +257,7 @@ pub fn variant(spec: &FrameSpec, a: Assumptions) -> FrameSpec {
         }
     }
     if a.roller {
-        let far = m.nodes.iter().map(|n| n.x[0]).fold(f64::NEG_INFINITY, f64::max);
-        let at_far = |node: usize| (m.nodes[node].x[0] - far).abs() < 1e-3;
-        let far_supports: Vec<usize> = m.supports.iter().map(|s| s.node).filter(|&n| at_far(n)).collect();
+        let far_supports = m.supported_at(m.x_range().1);
         for s in &mut m.supports {
             if far_supports.contains(&s.node) {
                 s.fixed[0] = false;
@@ -849,8 +852,8 @@ fn predicted_decrease(j: &Mat<f64>, r: &[f64], params: &[Param], z: &[f64], free
 fn stepped(params: &[Param], free: &[usize], z: &[f64], d: &[f64], t: f64) -> Vec<f64> {
     let mut zt = z.to_vec();
     for (col, &k) in free.iter().enumerate() {
-        let p = &params[k];
-        zt[k] = (z[k] + t * d[col]).clamp((p.lo - p.mean) / p.sigma, (p.hi - p.mean) / p.sigma);
+        let (lo, hi) = params[k].z_bounds();
+        zt[k] = (z[k] + t * d[col]).clamp(lo, hi);
     }
     zt
 }
@@ -1135,16 +1138,15 @@ fn tensions_at(
     let n_service = r.len().saturating_sub(z.len() + groups.len());
     groups.extend(std::iter::repeat_n("service check".to_string(), n_service));
     groups.extend(labels.iter().map(|l| format!("prior of {l}")));
-    let room: Vec<(f64, f64)> = params.iter().zip(z).map(|(p, z)| ((p.lo - p.mean) / p.sigma - z, (p.hi - p.mean) / p.sigma - z)).collect();
+    let room: Vec<(f64, f64)> = params.iter().zip(z).map(|(p, z)| (p.z_bounds().0 - z, p.z_bounds().1 - z)).collect();
     let lin = crate::tension::Linearised { j, r, groups: &groups, params: labels, room: &room };
     crate::tension::tensions(&lin, &rows)
 }
 
 fn check_all(base: &FrameSpec, params: &[Param], ev: &Evidence) -> Result<()> {
     check(base, params)?;
-    let span = base.nodes.iter().map(|n| n.x[0]).fold(f64::NEG_INFINITY, f64::max);
-    let start = base.nodes.iter().map(|n| n.x[0]).fold(f64::INFINITY, f64::min);
-    ev.check_span(start, span)
+    let (start, end) = base.x_range();
+    ev.check_span(start, end)
 }
 
 /// Fit every parameter at once to the evidence (module docs).
@@ -1288,8 +1290,6 @@ pub fn reconstruct_staged(base: &FrameSpec, params: &[Param], ev: &Evidence, opt
 pub struct Outcome {
     /// The final fit.
     pub result: Reconstruction,
-    /// The stages (None for a fit of every parameter at once).
-    pub staged: Option<Vec<Stage>>,
     /// The report (Markdown).
     pub markdown: String,
     /// The result as JSON (the stages and the fit, or the fit).
@@ -1304,28 +1304,28 @@ pub struct Outcome {
 /// caller in the written frame's header.
 pub fn run(base: &FrameSpec, ev: &Evidence, at_once: bool, by: &str) -> Result<Outcome> {
     let params = params_of(base)?;
-    let xs = base.nodes.iter().map(|n| n.x[0]);
-    let span = xs.clone().fold(f64::NEG_INFINITY, f64::max) - xs.fold(f64::INFINITY, f64::min);
+    let (start, end) = base.x_range();
+    let span = end - start;
     let ec1: Vec<String> = (1..=12).map(|k| format!("ec1-{k}")).collect();
     let service = Service::with_train(&heaviest_train(&ec1, span)?);
     let train = service.train.clone();
     let opt = Options { service: Some(service), ..Default::default() };
     let t0 = std::time::Instant::now();
     let json_err = |e: serde_json::Error| invalid("json", "reconstruction", e.to_string());
-    let (result, staged, markdown, json) = if at_once {
+    let (result, markdown, json) = if at_once {
         let rec = reconstruct(base, &params, ev, &opt)?;
         let md = markdown(&rec, ev, &base.name, t0.elapsed().as_secs_f64(), Some(&train));
         let json = serde_json::to_string_pretty(&rec).map_err(json_err)?;
-        (rec, None, md, json)
+        (rec, md, json)
     } else {
         let st = reconstruct_staged(base, &params, ev, &opt)?;
         let md = markdown_staged(&st, ev, &base.name, t0.elapsed().as_secs_f64(), Some(&train));
         let json = serde_json::to_string_pretty(&st).map_err(json_err)?;
-        (st.result, Some(st.stages), md, json)
+        (st.result, md, json)
     };
     let model = apply(base, &result.params, &result.x);
     let frame_text = format!("# reconstructed by {by} from {}\n{}{}", ev.name, fitted_comment(&result.params, &result.x), model.to_text());
-    Ok(Outcome { result, staged, markdown, json, frame_text })
+    Ok(Outcome { result, markdown, json, frame_text })
 }
 
 /// The fitted parameters as comment lines of a model file, `# fitted,<label>,<value>` (own

@@ -94,14 +94,25 @@ fn times(j: &Mat<f64>, d: &[f64]) -> Vec<f64> {
 /// The model's own minimum `d₀`, the constrained step `d`, the leverage and the row at `d₀`.
 type Step = (Vec<f64>, Vec<f64>, f64, f64);
 
+/// The Gauss–Newton matrix `H = JᵀJ` and the descent direction `−g = −Jᵀr`, shared by every row.
+struct Normal {
+    h: Mat<f64>,
+    minus_g: Vec<f64>,
+}
+
+fn normal(lin: &Linearised) -> Normal {
+    let (j, r) = (lin.j, lin.r);
+    let minus_g = (0..j.ncols()).map(|k| -(0..r.len()).map(|q| j[(q, k)] * r[q]).sum::<f64>()).collect();
+    Normal { h: j.transpose() * j, minus_g }
+}
+
 /// The constrained step for row `i` to reach `goal` over the free columns (module docs): the
 /// step from the model's own minimum and its cost over that minimum; None when the row cannot be
 /// moved (zero leverage).
-fn constrained(lin: &Linearised, h: &Mat<f64>, i: usize, goal: f64, free: &[usize]) -> Result<Option<Step>> {
-    let (j, r) = (lin.j, lin.r);
+fn constrained(lin: &Linearised, nm: &Normal, i: usize, goal: f64, free: &[usize]) -> Result<Option<Step>> {
+    let (j, r, h) = (lin.j, lin.r, &nm.h);
     let n = j.ncols();
-    let g: Vec<f64> = (0..n).map(|k| -(0..r.len()).map(|q| j[(q, k)] * r[q]).sum::<f64>()).collect();
-    let d0 = solve(h, free, &g)?;
+    let d0 = solve(h, free, &nm.minus_g)?;
     let ji: Vec<f64> = (0..n).map(|k| if free.contains(&k) { j[(i, k)] } else { 0.0 }).collect();
     let y = solve(h, free, &ji)?;
     let lev: f64 = ji.iter().zip(&y).map(|(a, b)| a * b).sum();
@@ -117,6 +128,12 @@ fn constrained(lin: &Linearised, h: &Mat<f64>, i: usize, goal: f64, free: &[usiz
 /// What bringing row `i` (an item's only row) to `goal` costs the rest; None when nothing moves
 /// it (no parameter sees it, or every one that does is held at a bound).
 pub fn tension(lin: &Linearised, i: usize, goal: f64) -> Result<Option<Tension>> {
+    check(lin, i)?;
+    tension_with(lin, &normal(lin), i, goal)
+}
+
+/// The shapes of `lin` agree and row `i` is one of its rows.
+fn check(lin: &Linearised, i: usize) -> Result<()> {
     let n = lin.j.ncols();
     if lin.r.len() != lin.j.nrows() || lin.groups.len() != lin.r.len() || lin.params.len() != n || lin.room.len() != n || i >= lin.r.len() {
         return Err(invalid(format!(
@@ -129,11 +146,16 @@ pub fn tension(lin: &Linearised, i: usize, goal: f64) -> Result<Option<Tension>>
             lin.room.len()
         )));
     }
-    let h = lin.j.transpose() * lin.j;
+    Ok(())
+}
+
+/// [`tension`] with the shapes checked and the normal equations formed.
+fn tension_with(lin: &Linearised, nm: &Normal, i: usize, goal: f64) -> Result<Option<Tension>> {
+    let n = lin.j.ncols();
     let mut free: Vec<usize> = (0..n).collect();
     // hold a parameter at its bound where the step would push it beyond (an active set)
     let (d0, d, lev, at0) = loop {
-        let Some((d0, d, lev, at0)) = constrained(lin, &h, i, goal, &free)? else { return Ok(None) };
+        let Some((d0, d, lev, at0)) = constrained(lin, nm, i, goal, &free)? else { return Ok(None) };
         let out: Vec<usize> = free
             .iter()
             .copied()
@@ -176,8 +198,13 @@ pub fn tension(lin: &Linearised, i: usize, goal: f64) -> Result<Option<Tension>>
 /// cost first; an item that nothing moves has an infinite cost and no givers.
 pub fn tensions(lin: &Linearised, rows: &[usize]) -> Result<Vec<Tension>> {
     let mut out = Vec::new();
+    let Some(&first) = rows.first() else { return Ok(out) };
+    // the shapes checked before the normal equations are formed from them
+    check(lin, first)?;
+    let nm = normal(lin);
     for &i in rows {
-        let r = *lin.r.get(i).ok_or_else(|| invalid(format!("row {i} of {}", lin.r.len())))?;
+        check(lin, i)?;
+        let r = lin.r[i];
         if r.abs() > 1.0 {
             let stuck = || Tension {
                 item: lin.groups[i].clone(),
@@ -189,7 +216,7 @@ pub fn tensions(lin: &Linearised, rows: &[usize]) -> Result<Vec<Tension>> {
                 gives: vec![],
                 moves: vec![],
             };
-            out.push(tension(lin, i, r.signum())?.unwrap_or_else(stuck));
+            out.push(tension_with(lin, &nm, i, r.signum())?.unwrap_or_else(stuck));
         }
     }
     out.sort_by(|x, y| y.cost.total_cmp(&x.cost));

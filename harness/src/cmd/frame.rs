@@ -69,7 +69,7 @@ pub fn load(a: &Args) -> Result<FrameSpec> {
         m.mass_kind = model::MassKind::Lumped;
     }
     m.refine(a.refine)?;
-    let xmax = m.nodes.iter().map(|n| n.x[0]).fold(f64::NEG_INFINITY, f64::max);
+    let xmax = m.x_range().1;
     match a.far_support.as_str() {
         "roller" => {}
         "hinge" => m.set_supports_at(xmax, [true, true, true, false, false, false]),
